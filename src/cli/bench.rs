@@ -1,0 +1,88 @@
+//! `heft bench`: times the whole of `heft design` per stage over repeated
+//! runs and prints the median, minimum and maximum of each.
+
+use super::design::{design_from, DesignInputs};
+use clap::Args;
+use std::time::Duration;
+
+/// Arguments of `heft bench`.
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// What to design.
+    #[command(flatten)]
+    pub inputs: DesignInputs,
+    /// Timed runs (after one warm-up run).
+    #[arg(long, default_value_t = 15)]
+    pub runs: usize,
+}
+
+fn ms(d: Duration) -> f64 {
+    d.as_secs_f64() * 1e3
+}
+
+/// Median, minimum and maximum in ms.
+pub fn summary(mut v: Vec<Duration>) -> (f64, f64, f64) {
+    v.sort();
+    let n = v.len();
+    let median = if n % 2 == 1 {
+        ms(v[n / 2])
+    } else {
+        (ms(v[n / 2 - 1]) + ms(v[n / 2])) / 2.0
+    };
+    (median, ms(v[0]), ms(v[n - 1]))
+}
+
+/// Runs `heft bench`.
+pub fn run(args: &BenchArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
+    anyhow::ensure!(
+        (1..=10_000).contains(&args.runs),
+        "--runs {}: expected 1 to 10000",
+        args.runs
+    );
+    design_from(&args.inputs)?;
+    let mut stages: [Vec<Duration>; 7] = Default::default();
+    for _ in 0..args.runs {
+        let t = std::time::Instant::now();
+        let r = design_from(&args.inputs)?;
+        let total = t.elapsed();
+        let tm = r.timings;
+        for (k, d) in [
+            tm.grid,
+            tm.placement,
+            tm.carving,
+            tm.refine,
+            tm.reach,
+            tm.assemble,
+            total,
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            stages[k].push(d);
+        }
+    }
+    writeln!(
+        out,
+        "heft bench: design --target-size {} --outline {}, {} runs",
+        args.inputs.target_size, args.inputs.outline, args.runs
+    )?;
+    writeln!(
+        out,
+        "{:<34} {:>10} {:>10} {:>10}",
+        "stage", "median ms", "min ms", "max ms"
+    )?;
+    let names = [
+        "grid + cell states",
+        "weight placement",
+        "inner carving",
+        "flip refinement",
+        "reachable ranges",
+        "assemble",
+        "total (incl. loading inputs)",
+    ];
+    for (name, v) in names.iter().zip(stages) {
+        let (med, lo, hi) = summary(v);
+        writeln!(out, "{name:<34} {med:>10.2} {lo:>10.2} {hi:>10.2}")?;
+    }
+    Ok(())
+}

@@ -1,0 +1,123 @@
+//! Inner carving, Fujinawa et al. 2017, Sec. 5.5.3: with the balls placed, a
+//! carving ratio `β_p ∈ [0, β_max]` (default 0.81, a 9 × 9 mm square) per
+//! remaining pair; a cell loses a centred square of side `c √β`, so its mass is
+//! proportional to `β`. A square smaller than the minimum feature is not cut:
+//! pairs that end between 0 and the ratio of the minimum feature are fixed to
+//! the nearer of the two and the rest solved again, until none is left there.
+
+use super::cells::CellStates;
+use super::cost::Objective;
+use super::placement::StageInput;
+use super::solver::{solve, SolveReport};
+use super::space::{CarvingSpace, DesignSpace};
+use crate::error::Result;
+use crate::material::Material;
+
+/// Most re-solves for the minimum-feature rule.
+pub const MAX_SNAP_ROUNDS: usize = 8;
+/// Ratios below this are zero (interior-point residue).
+const ZERO_RATIO: f64 = 1e-6;
+
+/// The result of inner carving.
+#[derive(Debug, Clone)]
+pub struct Carving {
+    /// Carving ratio per pair (0 for ball pairs).
+    pub beta: Vec<f64>,
+    /// Diagnostics of the last solve.
+    pub report: SolveReport,
+    /// Solves made (1 + re-solves for the minimum feature).
+    pub rounds: usize,
+}
+
+/// Runs inner carving for the pairs without balls.
+pub fn carve(
+    input: &StageInput,
+    material: &Material,
+    balls: &[bool],
+    max_carve_ratio: f64,
+    min_feature_mm: f64,
+) -> Result<Carving> {
+    let grid = input.grid;
+    let free: Vec<usize> = (0..grid.pairs.len()).filter(|&p| !balls[p]).collect();
+    let base = (0..grid.pairs.len())
+        .filter(|&p| balls[p])
+        .fold(input.plate, |acc, p| {
+            acc + CellStates::sum(&input.states.ball_in_socket, &grid.pairs[p])
+        });
+    let c = grid.options.cell_size_mm;
+    let beta_min = (min_feature_mm / c).powi(2).min(max_carve_ratio);
+    let mut space = CarvingSpace {
+        base,
+        pairs: free
+            .iter()
+            .map(|&p| grid.pairs[p].iter().map(|&i| grid.centers[i]).collect())
+            .collect(),
+        cell_size_mm: c,
+        material: material.clone(),
+        lower: vec![0.0; free.len()],
+        upper: vec![max_carve_ratio; free.len()],
+        rows: vec![],
+    };
+    let objective = Objective::design(input.target, input.w_shape, input.w_mass);
+    let mut x = vec![max_carve_ratio; free.len()];
+    let mut rounds = 0;
+    let report = loop {
+        rounds += 1;
+        let report = solve(
+            "inner carving",
+            &space,
+            input.model,
+            &objective,
+            input.max_mass_g,
+            &x,
+            &input.solver,
+        )?;
+        x = report.x.clone();
+        let mut snapped = false;
+        for j in 0..x.len() {
+            if space.upper[j] - space.lower[j] <= 1e-12 {
+                continue;
+            }
+            if x[j] < ZERO_RATIO {
+                x[j] = 0.0;
+            } else if x[j] < beta_min - 1e-9 {
+                let v = if x[j] < beta_min / 2.0 { 0.0 } else { beta_min };
+                // Snapping up adds no mass, snapping down adds at most one
+                // small square's worth; keep the limit.
+                x[j] = v;
+                space.lower[j] = v;
+                space.upper[j] = v;
+                snapped = true;
+            }
+        }
+        if !snapped || rounds >= MAX_SNAP_ROUNDS {
+            // Final clean-up of any that remain below the minimum feature.
+            for v in x.iter_mut() {
+                if *v < beta_min - 1e-9 {
+                    *v = if *v < beta_min / 2.0 { 0.0 } else { beta_min };
+                }
+            }
+            break report;
+        }
+        if space.eval(&x).0.mass_g > input.max_mass_g {
+            // Filling small carvings pushed the mass over the limit: carve
+            // them fully instead; the re-solve restores the balance.
+            for j in 0..x.len() {
+                if space.upper[j] == 0.0 && space.lower[j] == 0.0 {
+                    space.lower[j] = beta_min;
+                    space.upper[j] = beta_min;
+                    x[j] = beta_min;
+                }
+            }
+        }
+    };
+    let mut beta = vec![0.0; grid.pairs.len()];
+    for (j, &p) in free.iter().enumerate() {
+        beta[p] = x[j];
+    }
+    Ok(Carving {
+        beta,
+        report,
+        rounds,
+    })
+}

@@ -1,0 +1,166 @@
+//! Weight placement, Fujinawa et al. 2017, Sec. 5.5.2: starting from every
+//! cell carved to its largest square, a density ratio `α_p ∈ [0, 1]` per
+//! mirrored pair scales the change a ball makes (the ball, minus the socket it
+//! sits in, plus the carving it replaces), so the mass properties are affine
+//! in `α`. The continuous problem is solved with the constrained solver of
+//! [`super::solver`], then rounded to balls: by the paper's threshold at 0.5,
+//! and then by a best-improvement local search over flips and swaps (a ball
+//! moved to another pair) that keeps the mass limit. Both costs are reported.
+
+use super::cells::CellStates;
+use super::cost::{CostTerms, Objective};
+use super::grid::Grid;
+use super::refine::ranked_moves;
+use super::solver::{solve, SolveReport, SolverOptions};
+use super::space::AffineSpace;
+use crate::error::Result;
+use crate::mass::MassProperties;
+use crate::perception::Model;
+use crate::target::ShapeSize;
+
+/// Inputs shared by the stages.
+pub struct StageInput<'a> {
+    /// The grid.
+    pub grid: &'a Grid,
+    /// Per-cell state properties.
+    pub states: &'a CellStates,
+    /// The solid plate of the outline.
+    pub plate: MassProperties,
+    /// Perception model.
+    pub model: &'a Model,
+    /// Target.
+    pub target: ShapeSize,
+    /// `w_S`, 1/mm².
+    pub w_shape: f64,
+    /// `w_m`, 1/g.
+    pub w_mass: f64,
+    /// Mass limit, g.
+    pub max_mass_g: f64,
+    /// Solver options.
+    pub solver: SolverOptions,
+}
+
+impl StageInput<'_> {
+    /// Every cell carved to its largest square, no balls: the lightest design.
+    pub fn all_carved(&self) -> MassProperties {
+        self.states
+            .carved_max
+            .iter()
+            .fold(self.plate, |acc, c| acc - *c)
+    }
+
+    /// What placing a ball in pair `p` adds to the all-carved design.
+    pub fn ball_column(&self, p: usize) -> MassProperties {
+        let pair = &self.grid.pairs[p];
+        CellStates::sum(&self.states.ball_in_socket, pair)
+            + CellStates::sum(&self.states.carved_max, pair)
+    }
+
+    /// Design cost of mass properties `p`.
+    pub fn cost(&self, p: &MassProperties) -> Result<CostTerms> {
+        Ok(CostTerms::evaluate(self.model, p, self.target, self.w_shape, self.w_mass)?.0)
+    }
+}
+
+/// The result of weight placement.
+#[derive(Debug, Clone)]
+pub struct Placement {
+    /// Continuous density ratios, one per pair.
+    pub alpha: Vec<f64>,
+    /// Solver diagnostics of the continuous problem.
+    pub report: SolveReport,
+    /// Cost of the continuous optimum (a lower bound for the rounded designs).
+    pub cost_continuous: CostTerms,
+    /// Balls by thresholding at 0.5, one flag per pair.
+    pub threshold: Vec<bool>,
+    /// Its cost.
+    pub cost_threshold: CostTerms,
+    /// Balls after the local search.
+    pub local_search: Vec<bool>,
+    /// Its cost.
+    pub cost_local_search: CostTerms,
+    /// Flips the local search made.
+    pub flips: usize,
+}
+
+/// Runs weight placement.
+pub fn place(input: &StageInput) -> Result<Placement> {
+    let n = input.grid.pairs.len();
+    let base = input.all_carved();
+    let columns: Vec<MassProperties> = (0..n).map(|p| input.ball_column(p)).collect();
+    let space = AffineSpace {
+        base,
+        columns: columns.clone(),
+        lower: vec![0.0; n],
+        upper: vec![1.0; n],
+        rows: vec![],
+    };
+    let objective = Objective::design(input.target, input.w_shape, input.w_mass);
+    let report = solve(
+        "weight placement",
+        &space,
+        input.model,
+        &objective,
+        input.max_mass_g,
+        &vec![0.0; n],
+        &input.solver,
+    )?;
+    let alpha = report.x.clone();
+    let props = |balls: &[bool]| {
+        balls
+            .iter()
+            .zip(&columns)
+            .filter(|(b, _)| **b)
+            .fold(base, |acc, (_, c)| acc + *c)
+    };
+    let continuous = columns
+        .iter()
+        .zip(&alpha)
+        .fold(base, |acc, (c, &a)| acc + *c * a);
+    let cost_continuous = input.cost(&continuous)?;
+
+    // The paper's rounding: threshold at 0.5, then drop the least certain
+    // balls while over the mass limit.
+    let mut threshold: Vec<bool> = alpha.iter().map(|&a| a >= 0.5).collect();
+    let mut order: Vec<usize> = (0..n).filter(|&p| threshold[p]).collect();
+    order.sort_by(|&a, &b| alpha[a].total_cmp(&alpha[b]));
+    for p in order {
+        if props(&threshold).mass_g <= input.max_mass_g {
+            break;
+        }
+        threshold[p] = false;
+    }
+    let cost_threshold = input.cost(&props(&threshold))?;
+
+    // Local search: the best flip or swap while it lowers the cost.
+    let mut balls = threshold.clone();
+    let mut current = props(&balls);
+    let mut cost = cost_threshold.total;
+    let mut flips = 0;
+    for _ in 0..(4 * n + 16) {
+        let delta: Vec<MassProperties> = (0..n)
+            .map(|p| if balls[p] { -columns[p] } else { columns[p] })
+            .collect();
+        let Some(&(c, m)) = ranked_moves(input, current, &delta, &balls, 1).first() else {
+            break;
+        };
+        if c >= cost - 1e-12 * (1.0 + cost.abs()) {
+            break;
+        }
+        m.apply(&mut balls);
+        current = props(&balls);
+        cost = c;
+        flips += 1;
+    }
+    let cost_local_search = input.cost(&current)?;
+    Ok(Placement {
+        alpha,
+        report,
+        cost_continuous,
+        threshold,
+        cost_threshold,
+        local_search: balls,
+        cost_local_search,
+        flips,
+    })
+}

@@ -1,0 +1,80 @@
+//! The reachable ranges of an outline: the least and greatest perceived
+//! length and width that designs of this outline within the mass limit can
+//! have.
+//!
+//! Found by optimization over the convex relaxation of the design space: per
+//! mirrored pair, a mixture of its three extreme states — carved to the
+//! largest square (the base), a ball (`a_p`), solid (`s_p`), with
+//! `a_p, s_p ≥ 0`, `a_p + s_p ≤ 1` — under which the mass properties are
+//! affine. Every fabricable design lies in it (a carving of ratio `β` is,
+//! up to the square's own `s⁴/12` term, the mixture of solid and fully carved),
+//! and its vertices are fabricable designs, so the bounds are tight up to the
+//! one pair the mass limit may leave fractional. Each bound is one solve of
+//! [`super::solver`] with the linear objective `±f_L` or `±f_W`.
+//!
+//! # Units
+//! mm.
+
+use super::cells::CellStates;
+use super::cost::Objective;
+use super::placement::StageInput;
+use super::solver::{solve, SolveReport};
+use super::space::AffineSpace;
+use crate::error::Result;
+use serde::{Deserialize, Serialize};
+
+/// The reachable ranges and how they were found.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Ranges {
+    /// `[min, max]` perceived length, mm.
+    pub length_mm: [f64; 2],
+    /// `[min, max]` perceived width, mm.
+    pub width_mm: [f64; 2],
+    /// Diagnostics of the four solves: min L, max L, min W, max W.
+    pub solves: Vec<SolveReport>,
+}
+
+/// Computes the reachable ranges.
+pub fn ranges(input: &StageInput) -> Result<Ranges> {
+    let grid = input.grid;
+    let n = grid.pairs.len();
+    let base = input.all_carved();
+    let mut columns = Vec::with_capacity(2 * n);
+    for p in 0..n {
+        columns.push(input.ball_column(p));
+        columns.push(CellStates::sum(&input.states.carved_max, &grid.pairs[p]));
+    }
+    let rows = (0..n)
+        .map(|p| (vec![(2 * p, 1.0), (2 * p + 1, 1.0)], 1.0))
+        .collect();
+    let space = AffineSpace {
+        base,
+        columns,
+        lower: vec![0.0; 2 * n],
+        upper: vec![1.0; 2 * n],
+        rows,
+    };
+    let mut bounds = [0.0; 4];
+    let mut solves = Vec::with_capacity(4);
+    for (k, (output, sign)) in [(0, 1.0), (0, -1.0), (1, 1.0), (1, -1.0)]
+        .into_iter()
+        .enumerate()
+    {
+        let r = solve(
+            "reachable range",
+            &space,
+            input.model,
+            &Objective::extreme(output, sign),
+            input.max_mass_g,
+            &vec![0.0; 2 * n],
+            &input.solver,
+        )?;
+        bounds[k] = sign * r.cost;
+        solves.push(r);
+    }
+    Ok(Ranges {
+        length_mm: [bounds[0], bounds[1]],
+        width_mm: [bounds[2], bounds[3]],
+        solves,
+    })
+}

@@ -1,0 +1,193 @@
+//! Flip refinement after inner carving: a local search over ball flips and
+//! swaps in which every candidate is judged by the cost it has after inner
+//! carving is solved again, not by the cost before carving. This goes beyond
+//! the paper (Fujinawa et al. 2017, Sec. 5.5.2 rounds once, by a threshold):
+//! rounding loses up to a ball's worth of mass properties, and only carving
+//! can win it back, so the ball set is chosen with carving in the loop.
+//!
+//! Each round ranks all flips and swaps (a ball moved to another pair) by the cost the flip gives with the present
+//! carving kept, re-carves the best [`DEFAULT_CANDIDATES`] of them, and keeps
+//! the best if it lowers the cost; it stops when none does.
+
+use super::carving::{carve, Carving};
+use super::cells::CellStates;
+use super::placement::StageInput;
+use crate::error::Result;
+use crate::geometry::AreaMoments;
+use crate::mass::MassProperties;
+use crate::material::Material;
+
+/// Default flips re-carved per round.
+pub const DEFAULT_CANDIDATES: usize = 6;
+/// Default most rounds.
+pub const DEFAULT_MAX_ROUNDS: usize = 40;
+
+/// The refined design.
+#[derive(Debug, Clone)]
+pub struct Refined {
+    /// Ball flags per pair.
+    pub balls: Vec<bool>,
+    /// Its carving.
+    pub carving: Carving,
+    /// Total cost after carving.
+    pub cost: f64,
+    /// Flips accepted.
+    pub flips: usize,
+    /// Candidate carvings solved.
+    pub evaluated: usize,
+}
+
+/// Mass properties of a design with balls `balls` and carving ratios `beta`.
+pub fn properties(
+    input: &StageInput,
+    material: &Material,
+    balls: &[bool],
+    beta: &[f64],
+) -> MassProperties {
+    let grid = input.grid;
+    let c = grid.options.cell_size_mm;
+    (0..grid.pairs.len()).fold(input.plate, |acc, p| {
+        if balls[p] {
+            acc + CellStates::sum(&input.states.ball_in_socket, &grid.pairs[p])
+        } else if beta[p] > 0.0 {
+            let side = c * beta[p].sqrt();
+            acc - grid.pairs[p]
+                .iter()
+                .map(|&i| {
+                    MassProperties::plate(&AreaMoments::square(grid.centers[i], side), material)
+                })
+                .sum::<MassProperties>()
+        } else {
+            acc
+        }
+    })
+}
+
+/// A change of the ball set.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Move {
+    /// Add or remove the ball of one pair.
+    Flip(usize),
+    /// Move a ball from the first pair to the second.
+    Swap(usize, usize),
+}
+
+impl Move {
+    /// Applies the move to ball flags.
+    pub fn apply(self, balls: &mut [bool]) {
+        match self {
+            Move::Flip(p) => balls[p] = !balls[p],
+            Move::Swap(a, b) => {
+                balls[a] = false;
+                balls[b] = true;
+            }
+        }
+    }
+}
+
+/// Every flip and swap, ranked by the cost of `current + delta`, where
+/// `flip_delta[p]` is what flipping pair `p` changes; moves over the mass
+/// limit or outside the model's domain are left out. Returns at most `keep`.
+pub fn ranked_moves(
+    input: &StageInput,
+    current: MassProperties,
+    flip_delta: &[MassProperties],
+    balls: &[bool],
+    keep: usize,
+) -> Vec<(f64, Move)> {
+    let n = balls.len();
+    let mut out: Vec<(f64, Move)> = Vec::new();
+    let mut consider = |props: MassProperties, m: Move| {
+        if props.mass_g <= input.max_mass_g {
+            if let Ok(c) = input.cost(&props) {
+                out.push((c.total, m));
+            }
+        }
+    };
+    for p in 0..n {
+        consider(current + flip_delta[p], Move::Flip(p));
+    }
+    for a in (0..n).filter(|&a| balls[a]) {
+        for b in (0..n).filter(|&b| !balls[b]) {
+            consider(current + flip_delta[a] + flip_delta[b], Move::Swap(a, b));
+        }
+    }
+    out.sort_by(|x, y| x.0.total_cmp(&y.0));
+    out.truncate(keep);
+    out
+}
+
+/// Refines `balls` with carving in the loop, starting from its carving `first`.
+pub fn refine(
+    input: &StageInput,
+    material: &Material,
+    balls: Vec<bool>,
+    first: Carving,
+    max_carve_ratio: f64,
+    min_feature_mm: f64,
+) -> Result<Refined> {
+    let grid = input.grid;
+    let c = grid.options.cell_size_mm;
+    let cost_of = |balls: &[bool], beta: &[f64]| -> Result<f64> {
+        Ok(input.cost(&properties(input, material, balls, beta))?.total)
+    };
+    let mut best = Refined {
+        cost: cost_of(&balls, &first.beta)?,
+        balls,
+        carving: first,
+        flips: 0,
+        evaluated: 0,
+    };
+    for _ in 0..DEFAULT_MAX_ROUNDS {
+        let current = properties(input, material, &best.balls, &best.carving.beta);
+        // What flipping each pair changes, the rest of the carving kept; a
+        // pair that loses its ball starts fully carved, as carving does.
+        let flip_delta: Vec<MassProperties> = (0..grid.pairs.len())
+            .map(|p| {
+                let pair = &grid.pairs[p];
+                let ball = CellStates::sum(&input.states.ball_in_socket, pair);
+                if best.balls[p] {
+                    -(ball + CellStates::sum(&input.states.carved_max, pair))
+                } else {
+                    let side = c * best.carving.beta[p].sqrt();
+                    ball + pair
+                        .iter()
+                        .map(|&i| {
+                            MassProperties::plate(
+                                &AreaMoments::square(grid.centers[i], side),
+                                material,
+                            )
+                        })
+                        .sum::<MassProperties>()
+                }
+            })
+            .collect();
+        let mut improved: Option<(f64, Vec<bool>, Carving)> = None;
+        for (_, m) in ranked_moves(input, current, &flip_delta, &best.balls, DEFAULT_CANDIDATES) {
+            let mut b = best.balls.clone();
+            m.apply(&mut b);
+            let Ok(carving) = carve(input, material, &b, max_carve_ratio, min_feature_mm) else {
+                continue;
+            };
+            best.evaluated += 1;
+            let props = properties(input, material, &b, &carving.beta);
+            if props.mass_g > input.max_mass_g * (1.0 + 1e-9) {
+                continue;
+            }
+            let c = cost_of(&b, &carving.beta)?;
+            if c < best.cost - 1e-9 * (1.0 + best.cost.abs())
+                && improved.as_ref().is_none_or(|i| c < i.0)
+            {
+                improved = Some((c, b, carving));
+            }
+        }
+        let Some((c, b, carving)) = improved else {
+            break;
+        };
+        best.cost = c;
+        best.balls = b;
+        best.carving = carving;
+        best.flips += 1;
+    }
+    Ok(best)
+}

@@ -1,0 +1,512 @@
+//! The box- and mass-constrained solver of both optimization stages:
+//! sequential quadratic programming with Levenberg–Marquardt damping
+//! (Gauss–Newton on the perception residuals; Nocedal & Wright 2006,
+//! Sec. 10.3 and 18), each subproblem a convex QP solved exactly by clarabel
+//! (Goulart & Chen 2024, interior point).
+//!
+//! At the iterate `x_k`, with `r = f(P(x_k)) − t` and `J = ∂f/∂x` (the model's
+//! gradient times the design space's Jacobian), the subproblem over `x` is
+//!
+//! `min Σ_i s_i (r_i + J_i (x − x_k))² + Σ_i l_i J_i x + w_m ∇m·x + λ/2 ‖x − x_k‖²`
+//! `s.t. lo ≤ x ≤ hi, m(x_k) + ∇m (x − x_k) ≤ m_max, A x ≤ b`,
+//!
+//! with the residual linearization as auxiliary variables so the QP stays
+//! sparse. Mass is linear in the variables of every design space, so the mass
+//! limit is met exactly, not penalized. A step is accepted when the true cost
+//! falls by at least a tenth of what the QP predicted (then `λ` shrinks), else
+//! `λ` grows and the step is retried. With the linear perception model and no
+//! curvature in the space the first subproblem is the exact QP of the stage.
+//!
+//! argmin's L-BFGS has no bounds, which these problems need; this is the
+//! sound constrained method the issue asks for, not a penalty.
+
+use super::cost::Objective;
+use super::space::DesignSpace;
+use crate::error::{Error, Result};
+use crate::perception::Model;
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{
+    DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
+};
+use serde::{Deserialize, Serialize};
+
+/// Default most outer iterations.
+pub const DEFAULT_MAX_ITERATIONS: usize = 200;
+/// Default relative cost decrease below which the solver has converged.
+pub const DEFAULT_TOLERANCE: f64 = 1e-10;
+
+/// Options of the solver.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SolverOptions {
+    /// Most outer (SQP) iterations; default 200.
+    pub max_iterations: usize,
+    /// Relative decrease of the cost that counts as converged; default 1e-10.
+    pub tolerance: f64,
+}
+
+impl Default for SolverOptions {
+    fn default() -> Self {
+        SolverOptions {
+            max_iterations: DEFAULT_MAX_ITERATIONS,
+            tolerance: DEFAULT_TOLERANCE,
+        }
+    }
+}
+
+/// How the solver stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SolveStatus {
+    /// The cost stopped decreasing within the tolerance.
+    Converged,
+    /// No step could be found that decreases the cost (damping at its limit).
+    Stalled,
+    /// The iteration limit was reached.
+    MaxIterations,
+}
+
+/// The result of a solve and its diagnostics.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SolveReport {
+    /// The solution, within bounds.
+    #[serde(skip)]
+    pub x: Vec<f64>,
+    /// Objective at `x`.
+    pub cost: f64,
+    /// Outer iterations (accepted and rejected steps).
+    pub iterations: usize,
+    /// QP subproblems solved.
+    pub qp_solves: usize,
+    /// How it stopped.
+    pub status: SolveStatus,
+    /// Cost decrease the last subproblem predicted.
+    pub last_predicted_decrease: f64,
+    /// Mass at `x`, g.
+    pub mass_g: f64,
+}
+
+/// Minimizes `objective` over `space` from the feasible start `x0`, keeping
+/// the mass at most `max_mass_g`. `stage` names the caller in errors.
+pub fn solve(
+    stage: &str,
+    space: &dyn DesignSpace,
+    model: &Model,
+    objective: &Objective,
+    max_mass_g: f64,
+    x0: &[f64],
+    options: &SolverOptions,
+) -> Result<SolveReport> {
+    let n = space.len();
+    let evaluate = |x: &[f64]| -> Result<Linearization> {
+        let (p, jac) = space.eval(x);
+        let f = model.predict(p.features())?;
+        let jf = [f.d_length, f.d_width].map(|g| {
+            (0..n)
+                .map(|j| g[0] * jac[1][j] + g[1] * jac[2][j] + g[2] * jac[3][j])
+                .collect()
+        });
+        let [jm, ..] = jac;
+        Ok(Linearization {
+            cost: objective.value([f.length_mm, f.width_mm], p.mass_g),
+            f: [f.length_mm, f.width_mm],
+            jf,
+            jm,
+            mass: p.mass_g,
+        })
+    };
+    let mut x: Vec<f64> = x0
+        .iter()
+        .zip(space.lower().iter().zip(space.upper()))
+        .map(|(&v, (&l, &u))| v.clamp(l, u))
+        .collect();
+    let mut at = evaluate(&x).map_err(|e| match e {
+        Error::ModelDomain { model, message } => Error::ModelDomain {
+            model,
+            message: format!("{message} (at the start of {stage})"),
+        },
+        other => other,
+    })?;
+    if at.mass > max_mass_g * (1.0 + 1e-9) + 1e-9 {
+        return Err(Error::Internal(format!(
+            "{stage}: start is {:.3} g, over the {max_mass_g} g limit",
+            at.mass
+        )));
+    }
+    let (jf, jm) = (&at.jf, &at.jm);
+    let curvature = (0..n)
+        .map(|j| {
+            (0..2)
+                .map(|i| 2.0 * objective.squared[i] * jf[i][j] * jf[i][j])
+                .sum::<f64>()
+        })
+        .fold(0.0, f64::max);
+    let slope = (0..n)
+        .map(|j| {
+            ((0..2).map(|i| objective.linear[i] * jf[i][j]).sum::<f64>() + objective.w_mass * jm[j])
+                .abs()
+        })
+        .fold(0.0, f64::max);
+    let scale = curvature.max(slope).max(1e-12);
+    let mut lambda = if curvature > 0.0 {
+        1e-4 * scale
+    } else {
+        10.0 * scale
+    };
+    let (lambda_min, lambda_max) = (1e-12 * scale, 1e10 * scale);
+    let mut report = SolveReport {
+        x: vec![],
+        cost: at.cost,
+        iterations: 0,
+        qp_solves: 0,
+        status: SolveStatus::MaxIterations,
+        last_predicted_decrease: f64::NAN,
+        mass_g: at.mass,
+    };
+    let mut failures = 0;
+    while report.iterations < options.max_iterations {
+        report.iterations += 1;
+        if n == 0 {
+            report.status = SolveStatus::Converged;
+            break;
+        }
+        report.qp_solves += 1;
+        let sub = match subproblem(space, objective, max_mass_g, &x, &at, lambda) {
+            Ok(s) => s,
+            Err(status) => {
+                failures += 1;
+                if failures > 20 || lambda > lambda_max {
+                    if report.qp_solves == failures {
+                        return Err(Error::Solver {
+                            stage: stage.into(),
+                            iterations: report.iterations,
+                            cost: at.cost,
+                            reason: format!("QP subproblem failed: {status}"),
+                        });
+                    }
+                    report.status = SolveStatus::Stalled;
+                    break;
+                }
+                lambda *= 10.0;
+                continue;
+            }
+        };
+        let predicted = at.cost - sub.predicted_cost;
+        report.last_predicted_decrease = predicted;
+        let tol = options.tolerance * (1.0 + at.cost.abs());
+        if predicted <= tol {
+            report.status = SolveStatus::Converged;
+            break;
+        }
+        let trial = evaluate(&sub.x);
+        match trial {
+            Ok(next) if next.cost.is_finite() && at.cost - next.cost >= 0.1 * predicted => {
+                let decrease = at.cost - next.cost;
+                x = sub.x;
+                at = next;
+                lambda = (lambda / 4.0).max(lambda_min);
+                if decrease <= tol && predicted <= 10.0 * tol {
+                    report.status = SolveStatus::Converged;
+                    break;
+                }
+            }
+            _ => {
+                lambda *= 8.0;
+                if lambda > lambda_max {
+                    report.status = SolveStatus::Stalled;
+                    break;
+                }
+            }
+        }
+    }
+    report.x = x;
+    report.cost = at.cost;
+    report.mass_g = at.mass;
+    Ok(report)
+}
+
+/// The objective, prediction and their Jacobians at an iterate.
+struct Linearization {
+    cost: f64,
+    f: [f64; 2],
+    /// `∂f_i/∂x`: 2 × #variables.
+    jf: [Vec<f64>; 2],
+    /// `∂m/∂x`: #variables.
+    jm: Vec<f64>,
+    mass: f64,
+}
+
+struct Subproblem {
+    x: Vec<f64>,
+    predicted_cost: f64,
+}
+
+fn subproblem(
+    space: &dyn DesignSpace,
+    obj: &Objective,
+    max_mass_g: f64,
+    x0: &[f64],
+    at: &Linearization,
+    lambda: f64,
+) -> std::result::Result<Subproblem, String> {
+    let (f0, jf, jm, m0) = (at.f, &at.jf, &at.jm, at.mass);
+    let n = space.len();
+    let (lo, hi) = (space.lower(), space.upper());
+    let nz = n + 2;
+    // Objective ½ zᵀPz + qᵀz over z = [x, r].
+    let mut p_diag = vec![lambda; n];
+    p_diag.extend([2.0 * obj.squared[0], 2.0 * obj.squared[1]]);
+    let mut q: Vec<f64> = (0..n)
+        .map(|j| {
+            (0..2).map(|i| obj.linear[i] * jf[i][j]).sum::<f64>() + obj.w_mass * jm[j]
+                - lambda * x0[j]
+        })
+        .collect();
+    q.extend([0.0, 0.0]);
+    // Constraint rows: A z + s = b, s in cones (zero cone first).
+    let mut trips: Vec<(usize, usize, f64)> = Vec::new();
+    let mut b: Vec<f64> = Vec::new();
+    let mut row = 0;
+    for i in 0..2 {
+        // r_i − J_i x = f_i − t_i − J_i x0
+        trips.push((row, n + i, 1.0));
+        for j in 0..n {
+            if jf[i][j] != 0.0 {
+                trips.push((row, j, -jf[i][j]));
+            }
+        }
+        b.push(f0[i] - obj.target[i] - (0..n).map(|j| jf[i][j] * x0[j]).sum::<f64>());
+        row += 1;
+    }
+    let fixed: Vec<usize> = (0..n).filter(|&j| hi[j] - lo[j] <= 1e-12).collect();
+    for &j in &fixed {
+        trips.push((row, j, 1.0));
+        b.push(lo[j]);
+        row += 1;
+    }
+    let zero_rows = row;
+    for j in (0..n).filter(|&j| hi[j] - lo[j] > 1e-12) {
+        trips.push((row, j, 1.0));
+        b.push(hi[j]);
+        trips.push((row + 1, j, -1.0));
+        b.push(-lo[j]);
+        row += 2;
+    }
+    for (j, &g) in jm.iter().enumerate() {
+        if g != 0.0 {
+            trips.push((row, j, g));
+        }
+    }
+    b.push(max_mass_g - m0 + jm.iter().zip(x0).map(|(g, x)| g * x).sum::<f64>());
+    row += 1;
+    for (coefs, rhs) in space.rows() {
+        for &(j, a) in coefs {
+            trips.push((row, j, a));
+        }
+        b.push(*rhs);
+        row += 1;
+    }
+    let a = csc(row, nz, trips);
+    let p = csc(
+        nz,
+        nz,
+        p_diag
+            .iter()
+            .enumerate()
+            .filter(|(_, &v)| v != 0.0)
+            .map(|(j, &v)| (j, j, v))
+            .collect(),
+    );
+    let cones = [
+        SupportedConeT::ZeroConeT(zero_rows),
+        SupportedConeT::NonnegativeConeT(row - zero_rows),
+    ];
+    let settings = DefaultSettingsBuilder::default()
+        .verbose(false)
+        .max_iter(200)
+        .build()
+        .map_err(|e| e.to_string())?;
+    let mut solver =
+        DefaultSolver::new(&p, &q, &a, &b, &cones, settings).map_err(|e| format!("{e:?}"))?;
+    solver.solve();
+    match solver.solution.status {
+        SolverStatus::Solved | SolverStatus::AlmostSolved => {}
+        s => return Err(format!("{s:?}")),
+    }
+    let z = &solver.solution.x;
+    let x: Vec<f64> = (0..n).map(|j| z[j].clamp(lo[j], hi[j])).collect();
+    // Cost of the linearized model at x (without the damping term).
+    let f_lin: [f64; 2] =
+        std::array::from_fn(|i| f0[i] + (0..n).map(|j| jf[i][j] * (x[j] - x0[j])).sum::<f64>());
+    let m_lin = m0 + (0..n).map(|j| jm[j] * (x[j] - x0[j])).sum::<f64>();
+    Ok(Subproblem {
+        predicted_cost: obj.value(f_lin, m_lin),
+        x,
+    })
+}
+
+/// A CSC matrix from `(row, col, value)` triplets (no duplicates).
+fn csc(m: usize, n: usize, mut trips: Vec<(usize, usize, f64)>) -> CscMatrix<f64> {
+    trips.sort_by_key(|&(r, c, _)| (c, r));
+    let mut colptr = vec![0usize; n + 1];
+    for &(_, c, _) in &trips {
+        colptr[c + 1] += 1;
+    }
+    for c in 0..n {
+        colptr[c + 1] += colptr[c];
+    }
+    let rowval = trips.iter().map(|t| t.0).collect();
+    let nzval = trips.iter().map(|t| t.2).collect();
+    CscMatrix::new(m, n, colptr, rowval, nzval)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::design::space::AffineSpace;
+    use crate::mass::MassProperties;
+    use crate::perception::linear::{Linear, LinearOutput};
+    use crate::perception::{FeatureUnits, ModelFile, PerceptionModel};
+    use std::path::Path;
+
+    fn linear_model() -> Model {
+        let eval = Linear {
+            length: LinearOutput {
+                intercept_mm: 0.0,
+                coef: [1.0, 0.0, 0.0],
+            },
+            width: LinearOutput {
+                intercept_mm: 0.0,
+                coef: [0.0, 1.0, 0.0],
+            },
+        };
+        let file = ModelFile {
+            format: crate::perception::MODEL_FORMAT.into(),
+            version: 1,
+            name: "identity".into(),
+            family: "linear".into(),
+            is_prior: false,
+            features: FeatureUnits::default(),
+            parameters: eval.parameters(),
+            provenance: serde_json::json!({"source": "test", "description": "L = Ix, W = Iy"}),
+        };
+        Model::from_file(file, Path::new("test")).unwrap()
+    }
+
+    fn mp(mass: f64, ix: f64, iy: f64) -> MassProperties {
+        MassProperties {
+            mass_g: mass,
+            ix_g_mm2: ix,
+            iy_g_mm2: iy,
+            my_g_mm: 1.0,
+            mx_g_mm: 0.0,
+        }
+    }
+
+    /// Two variables; L = 1 + 2 x0 + x1, W = 1 + x1, mass = x0 + x1.
+    fn space() -> AffineSpace {
+        AffineSpace {
+            base: mp(0.0, 1.0, 1.0),
+            columns: vec![mp(1.0, 2.0, 0.0), mp(1.0, 1.0, 1.0)],
+            lower: vec![0.0; 2],
+            upper: vec![1.0; 2],
+            rows: vec![],
+        }
+    }
+
+    #[test]
+    fn reaches_interior_target_exactly() {
+        let obj = Objective {
+            target: [2.5, 1.5],
+            squared: [1.0, 1.0],
+            linear: [0.0; 2],
+            w_mass: 0.0,
+        };
+        let r = solve(
+            "t",
+            &space(),
+            &linear_model(),
+            &obj,
+            10.0,
+            &[0.0, 0.0],
+            &SolverOptions::default(),
+        )
+        .unwrap();
+        assert_eq!(r.status, SolveStatus::Converged);
+        assert!(
+            (r.x[0] - 0.5).abs() < 1e-6 && (r.x[1] - 0.5).abs() < 1e-6,
+            "{:?}",
+            r.x
+        );
+    }
+
+    #[test]
+    fn respects_bounds_and_mass_limit() {
+        // Target beyond reach: both variables want to go to 1, mass limit 1.2 stops them.
+        let obj = Objective {
+            target: [10.0, 10.0],
+            squared: [1.0, 1.0],
+            linear: [0.0; 2],
+            w_mass: 0.0,
+        };
+        let r = solve(
+            "t",
+            &space(),
+            &linear_model(),
+            &obj,
+            1.2,
+            &[0.0, 0.0],
+            &SolverOptions::default(),
+        )
+        .unwrap();
+        assert!(r.x.iter().all(|&v| (-1e-9..=1.0 + 1e-9).contains(&v)));
+        assert!(r.mass_g <= 1.2 + 1e-6, "{}", r.mass_g);
+        assert!(
+            (r.mass_g - 1.2).abs() < 1e-4,
+            "mass limit active: {}",
+            r.mass_g
+        );
+    }
+
+    #[test]
+    fn extreme_objective_finds_vertex() {
+        // max L = 1 + 2 x0 + x1 with x0 + x1 ≤ 1 (row) → x0 = 1, x1 = 0, L = 3.
+        let mut s = space();
+        s.rows.push((vec![(0, 1.0), (1, 1.0)], 1.0));
+        let r = solve(
+            "t",
+            &s,
+            &linear_model(),
+            &Objective::extreme(0, -1.0),
+            10.0,
+            &[0.0, 0.0],
+            &SolverOptions::default(),
+        )
+        .unwrap();
+        assert!((r.cost + 3.0).abs() < 1e-5, "{r:?}");
+    }
+
+    #[test]
+    fn fixed_variables_stay_fixed() {
+        let mut s = space();
+        s.lower[1] = 0.25;
+        s.upper[1] = 0.25;
+        let obj = Objective {
+            target: [3.0, 3.0],
+            squared: [1.0, 1.0],
+            linear: [0.0; 2],
+            w_mass: 0.0,
+        };
+        let r = solve(
+            "t",
+            &s,
+            &linear_model(),
+            &obj,
+            10.0,
+            &[0.0, 0.25],
+            &SolverOptions::default(),
+        )
+        .unwrap();
+        assert_eq!(r.x[1], 0.25);
+    }
+}

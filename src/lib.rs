@@ -1,0 +1,22 @@
+//! heft: computational design of hand-held VR controllers that feel like the
+//! virtual object they stand for (haptic shape illusion; Fujinawa, Yoshida,
+//! Koyama, Narumi, Tanikawa, Hirose, VRST 2017).
+//!
+//! Layers, each using only those below it: `geometry`, `material`, `mass`;
+//! `perception`, `target`; `design`; `preview`, `report`; the `cli`.
+
+#![warn(missing_docs)]
+
+pub mod cli;
+pub mod design;
+pub mod error;
+pub mod geometry;
+pub mod io;
+pub mod mass;
+pub mod material;
+pub mod perception;
+pub mod preview;
+pub mod report;
+pub mod target;
+
+pub use error::{Error, Result};

@@ -1,0 +1,223 @@
+//! Mass properties about the handle frame's origin, exactly, from area
+//! moments (Green's theorem) and closed forms for balls.
+//!
+//! A prism of plane region `R`, thickness `t`, density `ρ`, mid-plane `z = 0`:
+//! `m = ρ t A`, `M_y = ρ t ∫y dA`, `I_x = ρ (t ∫y² dA + A t³/12)`,
+//! `I_y = ρ (t ∫x² dA + A t³/12)` — the `t³/12` term is `∫z² dV`.
+//! A solid ball of radius `r` at `(cx, cy, 0)`: `m = ρ 4/3 π r³`,
+//! `I_x = m (cy² + 2r²/5)`, `I_y = m (cx² + 2r²/5)`, `M_y = m cy`.
+//!
+//! # Units
+//! `mass_g` in g, `mx_g_mm`, `my_g_mm` in g·mm, `ix_g_mm2`, `iy_g_mm2` in g·mm².
+
+use crate::geometry::{AreaMoments, Point};
+use crate::material::{Material, Weight};
+use serde::{Deserialize, Serialize};
+use std::ops::{Add, Mul, Neg, Sub};
+
+/// Mass, static moments and moments of inertia about the handle frame's origin.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct MassProperties {
+    /// Mass, g.
+    pub mass_g: f64,
+    /// `I_x = ∫ρ(y² + z²) dV`, g·mm².
+    pub ix_g_mm2: f64,
+    /// `I_y = ∫ρ(x² + z²) dV`, g·mm².
+    pub iy_g_mm2: f64,
+    /// Static moment `M_y = ∫ρ y dV`, g·mm.
+    pub my_g_mm: f64,
+    /// Static moment `M_x = ∫ρ x dV`, g·mm (zero for a symmetric design).
+    pub mx_g_mm: f64,
+}
+
+impl MassProperties {
+    /// A plate of the region with area moments `m`, cut from `material`.
+    pub fn plate(m: &AreaMoments, material: &Material) -> Self {
+        Self::prism(m, material.thickness_mm, material.density_g_per_mm3())
+    }
+
+    /// A prism of plane region with moments `m`, thickness `t_mm`, density
+    /// `rho_g_per_mm3`, centred on `z = 0`.
+    pub fn prism(m: &AreaMoments, t_mm: f64, rho_g_per_mm3: f64) -> Self {
+        let z2 = m.area_mm2 * t_mm.powi(3) / 12.0;
+        MassProperties {
+            mass_g: rho_g_per_mm3 * t_mm * m.area_mm2,
+            ix_g_mm2: rho_g_per_mm3 * (t_mm * m.jyy_mm4 + z2),
+            iy_g_mm2: rho_g_per_mm3 * (t_mm * m.jxx_mm4 + z2),
+            my_g_mm: rho_g_per_mm3 * t_mm * m.sy_mm3,
+            mx_g_mm: rho_g_per_mm3 * t_mm * m.sx_mm3,
+        }
+    }
+
+    /// A solid ball of `weight` centred at `center` on the mid-plane.
+    pub fn ball(center: Point, weight: &Weight) -> Self {
+        let r = weight.diameter_mm / 2.0;
+        let m = weight.mass_g();
+        let k = 0.4 * r * r;
+        MassProperties {
+            mass_g: m,
+            ix_g_mm2: m * (center[1] * center[1] + k),
+            iy_g_mm2: m * (center[0] * center[0] + k),
+            my_g_mm: m * center[1],
+            mx_g_mm: m * center[0],
+        }
+    }
+
+    /// The three features of the shape perception model, `(I_x, I_y, M_y)`.
+    pub fn features(&self) -> [f64; 3] {
+        [self.ix_g_mm2, self.iy_g_mm2, self.my_g_mm]
+    }
+
+    /// The values as `[mass, I_x, I_y, M_y]`, the row order of design Jacobians.
+    pub fn as_array(&self) -> [f64; 4] {
+        [self.mass_g, self.ix_g_mm2, self.iy_g_mm2, self.my_g_mm]
+    }
+
+    /// Largest relative difference of mass, `I_x`, `I_y` and `M_y` to `other`.
+    pub fn max_rel_diff(&self, other: &Self) -> f64 {
+        self.as_array()
+            .iter()
+            .zip(other.as_array())
+            .map(|(a, b)| (a - b).abs() / b.abs().max(1e-12))
+            .fold(0.0, f64::max)
+    }
+}
+
+impl Add for MassProperties {
+    type Output = Self;
+    fn add(self, o: Self) -> Self {
+        MassProperties {
+            mass_g: self.mass_g + o.mass_g,
+            ix_g_mm2: self.ix_g_mm2 + o.ix_g_mm2,
+            iy_g_mm2: self.iy_g_mm2 + o.iy_g_mm2,
+            my_g_mm: self.my_g_mm + o.my_g_mm,
+            mx_g_mm: self.mx_g_mm + o.mx_g_mm,
+        }
+    }
+}
+
+impl Mul<f64> for MassProperties {
+    type Output = Self;
+    fn mul(self, k: f64) -> Self {
+        MassProperties {
+            mass_g: self.mass_g * k,
+            ix_g_mm2: self.ix_g_mm2 * k,
+            iy_g_mm2: self.iy_g_mm2 * k,
+            my_g_mm: self.my_g_mm * k,
+            mx_g_mm: self.mx_g_mm * k,
+        }
+    }
+}
+
+impl Neg for MassProperties {
+    type Output = Self;
+    fn neg(self) -> Self {
+        self * -1.0
+    }
+}
+
+impl Sub for MassProperties {
+    type Output = Self;
+    fn sub(self, o: Self) -> Self {
+        self + (-o)
+    }
+}
+
+impl std::iter::Sum for MassProperties {
+    fn sum<I: Iterator<Item = Self>>(iter: I) -> Self {
+        iter.fold(Self::default(), |a, b| a + b)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::polygon::{circle_ring, rectangle_ring};
+    use crate::geometry::Polygon;
+    use crate::material::Catalog;
+    use proptest::prelude::*;
+
+    fn mdf() -> Material {
+        Catalog::builtin().material("mdf-5.5").unwrap().clone()
+    }
+
+    #[test]
+    fn rectangular_plate_matches_textbook() {
+        // A 200 × 260 mm plate whose lower edge is 40 mm above the origin.
+        let mat = mdf();
+        let (w, h, y0) = (200.0, 260.0, 40.0);
+        let p = MassProperties::plate(
+            &AreaMoments::of_ring(&rectangle_ring(-w / 2.0, y0, w / 2.0, y0 + h)),
+            &mat,
+        );
+        let (t, rho) = (5.5, 0.75e-3);
+        let m = rho * w * h * t;
+        let cy = y0 + h / 2.0;
+        assert!((p.mass_g - m).abs() < 1e-9);
+        assert!((p.mass_g - 214.5).abs() < 1e-9);
+        // Parallel axis theorem: I_x = m (cy² + h²/12 + t²/12).
+        assert!((p.ix_g_mm2 - m * (cy * cy + h * h / 12.0 + t * t / 12.0)).abs() < 1e-6);
+        assert!((p.iy_g_mm2 - m * (w * w / 12.0 + t * t / 12.0)).abs() < 1e-6);
+        assert!((p.my_g_mm - m * cy).abs() < 1e-9);
+        assert!(p.mx_g_mm.abs() < 1e-9);
+    }
+
+    #[test]
+    fn disc_plate_matches_textbook() {
+        // Solid cylinder (disc) of radius r, thickness t: I about a diameter
+        // through its centre = m (r²/4 + t²/12).
+        let mat = mdf();
+        let (r, c) = (30.0, [0.0, 100.0]);
+        let p = MassProperties::plate(&AreaMoments::disc(c, r), &mat);
+        let m = 0.75e-3 * std::f64::consts::PI * r * r * 5.5;
+        assert!((p.mass_g - m).abs() < 1e-12);
+        assert!((p.ix_g_mm2 - m * (c[1] * c[1] + r * r / 4.0 + 5.5 * 5.5 / 12.0)).abs() < 1e-6);
+        assert!((p.iy_g_mm2 - m * (r * r / 4.0 + 5.5 * 5.5 / 12.0)).abs() < 1e-6);
+    }
+
+    #[test]
+    fn ball_matches_sphere_formula() {
+        let lead = Catalog::builtin().weight("lead-9").unwrap().clone();
+        let b = MassProperties::ball([20.0, 150.0], &lead);
+        let m = lead.mass_g();
+        assert!((b.ix_g_mm2 - m * (150.0f64.powi(2) + 0.4 * 4.5 * 4.5)).abs() < 1e-9);
+        assert!((b.iy_g_mm2 - m * (400.0 + 0.4 * 4.5 * 4.5)).abs() < 1e-9);
+    }
+
+    #[test]
+    fn plate_with_holes_is_sum_of_parts() {
+        let mat = mdf();
+        let outer = rectangle_ring(-60.0, 0.0, 60.0, 200.0);
+        let sq = rectangle_ring(-24.5, 95.5, -15.5, 104.5);
+        let disc = circle_ring([30.0, 150.0], 4.55, 20000);
+        let whole = MassProperties::plate(
+            &AreaMoments::of_polygon(&Polygon {
+                outer: outer.clone(),
+                holes: vec![sq.clone(), disc],
+            }),
+            &mat,
+        );
+        let parts = MassProperties::plate(&AreaMoments::of_ring(&outer), &mat)
+            - MassProperties::plate(&AreaMoments::square([-20.0, 100.0], 9.0), &mat)
+            - MassProperties::plate(&AreaMoments::disc([30.0, 150.0], 4.55), &mat);
+        assert!(whole.max_rel_diff(&parts) < 1e-7, "{whole:?} vs {parts:?}");
+    }
+
+    proptest! {
+        /// Cutting a rectangle in two at any height: the parts add up to the whole.
+        #[test]
+        fn mass_properties_add_up(x0 in -200.0f64..0.0, w in 1.0f64..300.0, y0 in -100.0f64..100.0,
+                                  h in 1.0f64..500.0, cut in 0.01f64..0.99) {
+            let mat = mdf();
+            let yc = y0 + cut * h;
+            let whole = MassProperties::plate(&AreaMoments::of_ring(&rectangle_ring(x0, y0, x0 + w, y0 + h)), &mat);
+            let a = MassProperties::plate(&AreaMoments::of_ring(&rectangle_ring(x0, y0, x0 + w, yc)), &mat);
+            let b = MassProperties::plate(&AreaMoments::of_ring(&rectangle_ring(x0, yc, x0 + w, y0 + h)), &mat);
+            let sum = a + b;
+            prop_assert!((sum.mass_g - whole.mass_g).abs() <= 1e-9 * whole.mass_g);
+            prop_assert!((sum.ix_g_mm2 - whole.ix_g_mm2).abs() <= 1e-9 * whole.ix_g_mm2);
+            prop_assert!((sum.iy_g_mm2 - whole.iy_g_mm2).abs() <= 1e-9 * whole.iy_g_mm2);
+            prop_assert!((sum.my_g_mm - whole.my_g_mm).abs() <= 1e-9 * (whole.my_g_mm.abs() + whole.mass_g * h));
+        }
+    }
+}

@@ -1,0 +1,269 @@
+//! Plate materials and ball weights as data: the built-ins of
+//! `templates/materials.toml` plus any from a user's TOML file.
+//!
+//! # Units
+//! `thickness_mm`, `diameter_mm`, `socket_clearance_mm` in mm;
+//! `density_g_per_cm3` in g/cm³ (1 g/cm³ = 10⁻³ g/mm³).
+
+use crate::error::{Error, Result};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// The built-in catalogue, embedded at compile time.
+pub const BUILTIN_MATERIALS_TOML: &str = include_str!("../templates/materials.toml");
+
+/// Default plate material: the paper's 5.5 mm MDF.
+pub const DEFAULT_MATERIAL: &str = "mdf-5.5";
+/// Default weight: the paper's 9 mm lead ball.
+pub const DEFAULT_WEIGHT: &str = "lead-9";
+/// Default socket fit clearance when a material file gives none, mm.
+pub const DEFAULT_SOCKET_CLEARANCE_MM: f64 = 0.1;
+/// Largest material file heft reads, bytes.
+const MAX_FILE_BYTES: u64 = 1 << 20;
+
+/// A plate material: a sheet of constant thickness and density.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Material {
+    /// Name used on the command line, e.g. `mdf-5.5`.
+    pub name: String,
+    /// Sheet thickness, mm.
+    pub thickness_mm: f64,
+    /// Density, g/cm³.
+    pub density_g_per_cm3: f64,
+    /// Diameter added to a ball's for its socket, mm; default 0.1.
+    #[serde(default = "default_clearance")]
+    pub socket_clearance_mm: f64,
+    /// Free text.
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub description: String,
+}
+
+fn default_clearance() -> f64 {
+    DEFAULT_SOCKET_CLEARANCE_MM
+}
+
+impl Material {
+    /// Density in g/mm³.
+    pub fn density_g_per_mm3(&self) -> f64 {
+        self.density_g_per_cm3 * 1e-3
+    }
+}
+
+/// A ball weight.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Weight {
+    /// Name used on the command line, e.g. `lead-9`.
+    pub name: String,
+    /// Ball diameter, mm.
+    pub diameter_mm: f64,
+    /// Density, g/cm³.
+    pub density_g_per_cm3: f64,
+    /// Free text.
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub description: String,
+}
+
+impl Weight {
+    /// Density in g/mm³.
+    pub fn density_g_per_mm3(&self) -> f64 {
+        self.density_g_per_cm3 * 1e-3
+    }
+
+    /// Mass of one ball, g.
+    pub fn mass_g(&self) -> f64 {
+        let r = self.diameter_mm / 2.0;
+        self.density_g_per_mm3() * 4.0 / 3.0 * std::f64::consts::PI * r * r * r
+    }
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CatalogFile {
+    #[serde(default)]
+    material: Vec<Material>,
+    #[serde(default)]
+    weight: Vec<Weight>,
+}
+
+/// Materials and weights known to a run.
+#[derive(Debug, Clone)]
+pub struct Catalog {
+    /// Plate materials, built-ins first.
+    pub materials: Vec<Material>,
+    /// Weights, built-ins first.
+    pub weights: Vec<Weight>,
+}
+
+impl Catalog {
+    /// The built-in catalogue.
+    pub fn builtin() -> Self {
+        let file: CatalogFile = toml::from_str(BUILTIN_MATERIALS_TOML)
+            .expect("templates/materials.toml is valid (tested)");
+        Catalog {
+            materials: file.material,
+            weights: file.weight,
+        }
+    }
+
+    /// The built-ins plus the entries of a user TOML file, which replace
+    /// built-ins of the same name.
+    pub fn with_user_file(path: &Path) -> Result<Self> {
+        let text = crate::io::read_user_file(path, MAX_FILE_BYTES)?;
+        let mut cat = Self::builtin();
+        cat.merge_toml(&text, path)?;
+        Ok(cat)
+    }
+
+    fn merge_toml(&mut self, text: &str, path: &Path) -> Result<()> {
+        let file: CatalogFile =
+            toml::from_str(text).map_err(|e| Error::bad_file(path, e.to_string()))?;
+        for (i, m) in file.material.iter().enumerate() {
+            validate_material(m).map_err(|msg| {
+                Error::bad_file(path, format!("material[{i}] '{}': {msg}", m.name))
+            })?;
+        }
+        for (i, w) in file.weight.iter().enumerate() {
+            validate_weight(w)
+                .map_err(|msg| Error::bad_file(path, format!("weight[{i}] '{}': {msg}", w.name)))?;
+        }
+        for m in file.material {
+            self.materials.retain(|x| x.name != m.name);
+            self.materials.push(m);
+        }
+        for w in file.weight {
+            self.weights.retain(|x| x.name != w.name);
+            self.weights.push(w);
+        }
+        Ok(())
+    }
+
+    /// The material called `name`.
+    pub fn material(&self, name: &str) -> Result<&Material> {
+        self.materials
+            .iter()
+            .find(|m| m.name == name)
+            .ok_or_else(|| Error::UnknownName {
+                kind: "material",
+                name: name.to_owned(),
+                known: self
+                    .materials
+                    .iter()
+                    .map(|m| m.name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            })
+    }
+
+    /// The weight called `name`.
+    pub fn weight(&self, name: &str) -> Result<&Weight> {
+        self.weights
+            .iter()
+            .find(|w| w.name == name)
+            .ok_or_else(|| Error::UnknownName {
+                kind: "weight",
+                name: name.to_owned(),
+                known: self
+                    .weights
+                    .iter()
+                    .map(|w| w.name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            })
+    }
+}
+
+fn in_range(field: &str, v: f64, lo: f64, hi: f64, unit: &str) -> std::result::Result<(), String> {
+    if v.is_finite() && v > lo && v <= hi {
+        Ok(())
+    } else {
+        Err(format!(
+            "{field} = {v} {unit}, expected more than {lo} and at most {hi}"
+        ))
+    }
+}
+
+fn validate_material(m: &Material) -> std::result::Result<(), String> {
+    if m.name.trim().is_empty() {
+        return Err("name is empty".into());
+    }
+    in_range("thickness_mm", m.thickness_mm, 0.0, 100.0, "mm")?;
+    in_range("density_g_per_cm3", m.density_g_per_cm3, 0.0, 25.0, "g/cm³")?;
+    if !(m.socket_clearance_mm.is_finite() && (0.0..=2.0).contains(&m.socket_clearance_mm)) {
+        return Err(format!(
+            "socket_clearance_mm = {}, expected 0 to 2 mm",
+            m.socket_clearance_mm
+        ));
+    }
+    Ok(())
+}
+
+fn validate_weight(w: &Weight) -> std::result::Result<(), String> {
+    if w.name.trim().is_empty() {
+        return Err("name is empty".into());
+    }
+    in_range(
+        "diameter_mm",
+        w.diameter_mm,
+        0.0,
+        9.5,
+        "mm (a ball must fit a 10 mm cell with a web)",
+    )?;
+    in_range("density_g_per_cm3", w.density_g_per_cm3, 0.0, 25.0, "g/cm³")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn builtins_are_valid_and_complete() {
+        let cat = Catalog::builtin();
+        for name in ["mdf-5.5", "plywood-3", "acrylic-5", "pla-100"] {
+            let m = cat.material(name).unwrap();
+            validate_material(m).unwrap();
+        }
+        for name in ["lead-9", "steel-9"] {
+            validate_weight(cat.weight(name).unwrap()).unwrap();
+        }
+        let mdf = cat.material("mdf-5.5").unwrap();
+        assert_eq!((mdf.thickness_mm, mdf.density_g_per_cm3), (5.5, 0.75));
+        // A 9 mm lead ball weighs 4.33 g.
+        assert!((cat.weight("lead-9").unwrap().mass_g() - 4.3284).abs() < 1e-3);
+    }
+
+    #[test]
+    fn user_file_adds_and_overrides() {
+        let mut cat = Catalog::builtin();
+        let text = "[[material]]\nname = \"mdf-5.5\"\nthickness_mm = 6.0\ndensity_g_per_cm3 = 0.8\n\n[[material]]\nname = \"oak-4\"\nthickness_mm = 4.0\ndensity_g_per_cm3 = 0.7\n";
+        cat.merge_toml(text, Path::new("m.toml")).unwrap();
+        assert_eq!(cat.material("mdf-5.5").unwrap().thickness_mm, 6.0);
+        assert_eq!(cat.material("oak-4").unwrap().socket_clearance_mm, 0.1);
+    }
+
+    #[test]
+    fn bad_user_file_names_field() {
+        let mut cat = Catalog::builtin();
+        let err = cat
+            .merge_toml(
+                "[[material]]\nname = \"x\"\nthickness_mm = -1\ndensity_g_per_cm3 = 0.8\n",
+                Path::new("m.toml"),
+            )
+            .unwrap_err();
+        let msg = err.to_string();
+        assert!(
+            msg.contains("m.toml") && msg.contains("thickness_mm"),
+            "{msg}"
+        );
+        assert!(err.is_user_error());
+        let err = cat
+            .merge_toml("[[material]]\nname = 3\n", Path::new("m.toml"))
+            .unwrap_err();
+        assert!(err.to_string().contains("m.toml"));
+        assert!(matches!(
+            cat.material("nope"),
+            Err(Error::UnknownName { .. })
+        ));
+    }
+}

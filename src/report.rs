@@ -1,0 +1,110 @@
+//! The short text report `heft design` prints.
+
+use crate::design::{Design, StageTimings};
+use std::fmt::Write;
+
+/// Renders the report of a design.
+pub fn render(d: &Design, timings: Option<&StageTimings>) -> String {
+    let mut s = String::new();
+    let c = &d.costs;
+    let r = &d.reachable;
+    let carved_area: f64 = d.holes.iter().map(|h| h.side_mm * h.side_mm).sum();
+    let _ = writeln!(
+        s,
+        "heft design — outline {} in {}, {} balls",
+        d.outline_name, d.material.name, d.weight.name
+    );
+    let _ = writeln!(
+        s,
+        "  target     length {:8.1} mm   width {:8.1} mm",
+        d.target.length_mm, d.target.width_mm
+    );
+    let _ = writeln!(
+        s,
+        "  predicted  length {:8.1} mm   width {:8.1} mm   (off by {:+.2} / {:+.2} mm)",
+        d.predicted.length_mm,
+        d.predicted.width_mm,
+        d.predicted.length_mm - d.target.length_mm,
+        d.predicted.width_mm - d.target.width_mm
+    );
+    let _ = writeln!(
+        s,
+        "  model      {} [{}]{}",
+        d.model.name,
+        d.model.family,
+        if d.model.is_prior {
+            " — a PRIOR from the dynamic-touch literature, not measured on people"
+        } else {
+            ""
+        }
+    );
+    let _ = writeln!(
+        s,
+        "  mass       {:.1} g (limit {} g)   Ix {:.4e} g·mm²   Iy {:.4e} g·mm²   My {:.4e} g·mm",
+        d.mass_properties.mass_g,
+        d.options.max_mass_g,
+        d.mass_properties.ix_g_mm2,
+        d.mass_properties.iy_g_mm2,
+        d.mass_properties.my_g_mm
+    );
+    let _ = writeln!(
+        s,
+        "  balls      {} × {} ({:.2} g each)",
+        d.balls.len(),
+        d.weight.name,
+        d.weight.mass_g
+    );
+    let _ = writeln!(
+        s,
+        "  carvings   {} squares, {:.0} mm² in all; {} cells in the grid",
+        d.holes.len(),
+        carved_area,
+        d.cells.len()
+    );
+    let _ = writeln!(
+        s,
+        "  cost E = w_S (E_L + E_W) + w_m m   (w_S {} /mm², w_m {} /g)",
+        d.options.w_shape, d.options.w_mass
+    );
+    for (name, t) in [
+        ("placement, continuous", &c.placement_continuous),
+        ("placement, threshold 0.5", &c.placement_threshold),
+        ("placement, + local search", &c.placement_local_search),
+        ("after inner carving", &c.carving),
+        ("after flip refinement", &c.refined),
+    ] {
+        let _ = writeln!(
+            s,
+            "    {name:<27} E {:12.4}   E_L {:10.3} mm²   E_W {:10.3} mm²   m {:6.1} g",
+            t.total, t.e_length_mm2, t.e_width_mm2, t.e_mass_g
+        );
+    }
+    let _ = writeln!(
+        s,
+        "  reachable  {}   this outline within {} g feels {:.0}–{:.0} mm long, {:.0}–{:.0} mm wide",
+        if r.reachable { "yes" } else { "NO" },
+        d.options.max_mass_g,
+        r.length_mm[0],
+        r.length_mm[1],
+        r.width_mm[0],
+        r.width_mm[1]
+    );
+    if let Some(h) = &r.hint {
+        let _ = writeln!(s, "  hint       {h}");
+    }
+    if let Some(t) = timings {
+        let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
+        let _ = writeln!(
+            s,
+            "  time       {:.1} ms (grid {:.1}, placement {:.1}, carving {:.1}, refinement {:.1}, ranges {:.1}, assemble {:.1})",
+            ms(t.total()),
+            ms(t.grid),
+            ms(t.placement),
+            ms(t.carving),
+            ms(t.refine),
+            ms(t.reach),
+            ms(t.assemble)
+        );
+    }
+    s
+}

@@ -1,0 +1,84 @@
+//! What to design for and within: the target shape and the controller's
+//! outline with its handle.
+//!
+//! This sources are a size given on the command line and an outline
+//! from a template or a file; targets from 3D models plug in beside them.
+
+pub mod outline;
+
+pub use outline::{Handle, Outline};
+
+use crate::error::{Error, Result};
+use serde::{Deserialize, Serialize};
+
+/// Largest target size heft accepts, mm (the paper's scope is objects up to
+/// about 1 m; perceived sizes were measured up to 1.5 m).
+pub const MAX_TARGET_MM: f64 = 5000.0;
+
+/// A target or perceived shape: length from the handle's centre along `+y`,
+/// full width along `x` (ARCHITECTURE.md).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ShapeSize {
+    /// Length, mm.
+    pub length_mm: f64,
+    /// Width, mm.
+    pub width_mm: f64,
+}
+
+impl ShapeSize {
+    /// Parses `LxW` in mm (e.g. `300x160`), naming `field` in errors.
+    pub fn parse(text: &str, field: &str) -> Result<Self> {
+        let (l, w) = parse_pair(text, field, "LxW in mm, e.g. 300x160")?;
+        let size = ShapeSize {
+            length_mm: l,
+            width_mm: w,
+        };
+        size.validate(field)?;
+        Ok(size)
+    }
+
+    /// Checks that both sizes are positive, finite and within [`MAX_TARGET_MM`].
+    pub fn validate(&self, field: &str) -> Result<()> {
+        for (name, v) in [("length", self.length_mm), ("width", self.width_mm)] {
+            if !(v.is_finite() && v > 0.0 && v <= MAX_TARGET_MM) {
+                return Err(Error::invalid(
+                    field,
+                    format!(
+                        "{name} {v} mm: expected a positive size of at most {MAX_TARGET_MM} mm"
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Parses `AxB` into two numbers.
+pub fn parse_pair(text: &str, field: &str, expected: &str) -> Result<(f64, f64)> {
+    let bad = || Error::invalid(field, format!("'{text}': expected {expected}"));
+    let (a, b) = text.split_once(['x', 'X']).ok_or_else(bad)?;
+    let a: f64 = a.trim().parse().map_err(|_| bad())?;
+    let b: f64 = b.trim().parse().map_err(|_| bad())?;
+    Ok((a, b))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parses_and_rejects_sizes() {
+        assert_eq!(
+            ShapeSize::parse("300x160", "t").unwrap(),
+            ShapeSize {
+                length_mm: 300.0,
+                width_mm: 160.0
+            }
+        );
+        for bad in ["-300x160", "300", "axb", "0x10", "300x1e9", "NaNx3"] {
+            let e = ShapeSize::parse(bad, "--target-size").unwrap_err();
+            assert!(e.to_string().contains("--target-size"), "{e}");
+            assert!(e.is_user_error());
+        }
+    }
+}
