@@ -98,8 +98,14 @@ mod tests {
     fn net_area_subtracts_holes_and_sockets() {
         let part = Part {
             outline: vec![[0.0, 0.0], [100.0, 0.0], [100.0, 50.0], [0.0, 50.0]],
-            holes: vec![SquareHole { center_mm: [20.0, 20.0], side_mm: 9.0 }],
-            sockets: vec![Socket { center_mm: [60.0, 20.0], diameter_mm: 2.0 }],
+            holes: vec![SquareHole {
+                center_mm: [20.0, 20.0],
+                side_mm: 9.0,
+            }],
+            sockets: vec![Socket {
+                center_mm: [60.0, 20.0],
+                diameter_mm: 2.0,
+            }],
             balls: vec![],
             thickness_mm: 5.5,
             material: "mdf-5.5".into(),

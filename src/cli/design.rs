@@ -22,7 +22,7 @@ pub enum RoundingArg {
 #[derive(Debug, Clone, Args)]
 pub struct DesignInputs {
     /// Target perceived size LxW in mm (length from the handle centre along +y, full width).
-    #[arg(long, value_name = "LxW")]
+    #[arg(long, value_name = "LxW", allow_hyphen_values = true)]
     pub target_size: String,
     /// Controller outline: a built-in name (paper-frame, paper-sample) or a .json/.svg file.
     #[arg(long, value_name = "NAME|FILE", default_value = "paper-frame")]
@@ -43,19 +43,19 @@ pub struct DesignInputs {
     #[arg(long, value_name = "FILE")]
     pub model: Option<PathBuf>,
     /// Shape weight w_S of the cost, 1/mm².
-    #[arg(long, default_value_t = crate::design::cost::DEFAULT_W_SHAPE)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = crate::design::cost::DEFAULT_W_SHAPE)]
     pub w_shape: f64,
     /// Mass weight w_m of the cost, 1/g.
-    #[arg(long, default_value_t = crate::design::cost::DEFAULT_W_MASS)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = crate::design::cost::DEFAULT_W_MASS)]
     pub w_mass: f64,
     /// Mass limit in g (a constraint of the optimization).
-    #[arg(long, default_value_t = crate::design::pipeline::DEFAULT_MAX_MASS_G)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = crate::design::pipeline::DEFAULT_MAX_MASS_G)]
     pub max_mass: f64,
     /// Smallest carved square that is cut, mm.
-    #[arg(long, default_value_t = crate::design::pipeline::DEFAULT_MIN_FEATURE_MM)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = crate::design::pipeline::DEFAULT_MIN_FEATURE_MM)]
     pub min_feature: f64,
     /// Margin from the outline and the handle to every cell, mm.
-    #[arg(long, default_value_t = crate::design::grid::DEFAULT_MARGIN_MM)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = crate::design::grid::DEFAULT_MARGIN_MM)]
     pub margin: f64,
     /// How the continuous weight placement becomes balls.
     #[arg(long, value_enum, default_value = "local-search")]

@@ -7,7 +7,7 @@
 
 use super::cost::CostTerms;
 use super::pipeline::{DesignOptions, Rounding};
-use super::solver::SolveReport;
+use super::solver::SolveDiagnostics;
 use crate::error::{Error, Result};
 use crate::mass::MassProperties;
 use crate::material::Material;
@@ -168,13 +168,13 @@ pub struct StageCosts {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SolverRecord {
     /// Weight placement.
-    pub placement: SolveReport,
+    pub placement: SolveDiagnostics,
     /// Inner carving (its last solve).
-    pub carving: SolveReport,
+    pub carving: SolveDiagnostics,
     /// Inner carving solves (minimum-feature re-solves included).
     pub carving_rounds: usize,
     /// Reachable-range solves: min L, max L, min W, max W.
-    pub reach: Vec<SolveReport>,
+    pub reach: Vec<SolveDiagnostics>,
 }
 
 /// Whether the target is reachable and the outline's ranges.

@@ -373,7 +373,12 @@ fn assemble(
                 .into(),
             hint: None,
         },
-        solver: SolverRecord { placement: placement.report, carving: carving.report.clone(), carving_rounds: carving.rounds, reach: ranges.solves },
+        solver: SolverRecord {
+            placement: placement.report.diagnostics,
+            carving: carving.report.diagnostics.clone(),
+            carving_rounds: carving.rounds,
+            reach: ranges.solves,
+        },
     };
     let props = design.geometry_mass_properties();
     if props.mass_g > opt.max_mass_g * (1.0 + 1e-6) {

@@ -18,7 +18,7 @@
 use super::cells::CellStates;
 use super::cost::Objective;
 use super::placement::StageInput;
-use super::solver::{solve, SolveReport};
+use super::solver::{solve, SolveDiagnostics};
 use super::space::AffineSpace;
 use crate::error::Result;
 use serde::{Deserialize, Serialize};
@@ -31,7 +31,7 @@ pub struct Ranges {
     /// `[min, max]` perceived width, mm.
     pub width_mm: [f64; 2],
     /// Diagnostics of the four solves: min L, max L, min W, max W.
-    pub solves: Vec<SolveReport>,
+    pub solves: Vec<SolveDiagnostics>,
 }
 
 /// Computes the reachable ranges.
@@ -69,8 +69,8 @@ pub fn ranges(input: &StageInput) -> Result<Ranges> {
             &vec![0.0; 2 * n],
             &input.solver,
         )?;
-        bounds[k] = sign * r.cost;
-        solves.push(r);
+        bounds[k] = sign * r.diagnostics.cost;
+        solves.push(r.diagnostics);
     }
     Ok(Ranges {
         length_mm: [bounds[0], bounds[1]],

@@ -67,11 +67,17 @@ pub enum SolveStatus {
 }
 
 /// The result of a solve and its diagnostics.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct SolveReport {
     /// The solution, within bounds.
-    #[serde(skip)]
     pub x: Vec<f64>,
+    /// How the solve went.
+    pub diagnostics: SolveDiagnostics,
+}
+
+/// Diagnostics of a solve, as written to `design.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SolveDiagnostics {
     /// Objective at `x`.
     pub cost: f64,
     /// Outer iterations (accepted and rejected steps).
@@ -154,8 +160,7 @@ pub fn solve(
         10.0 * scale
     };
     let (lambda_min, lambda_max) = (1e-12 * scale, 1e10 * scale);
-    let mut report = SolveReport {
-        x: vec![],
+    let mut report = SolveDiagnostics {
         cost: at.cost,
         iterations: 0,
         qp_solves: 0,
@@ -219,10 +224,12 @@ pub fn solve(
             }
         }
     }
-    report.x = x;
     report.cost = at.cost;
     report.mass_g = at.mass;
-    Ok(report)
+    Ok(SolveReport {
+        x,
+        diagnostics: report,
+    })
 }
 
 /// The objective, prediction and their Jacobians at an iterate.
@@ -432,7 +439,7 @@ mod tests {
             &SolverOptions::default(),
         )
         .unwrap();
-        assert_eq!(r.status, SolveStatus::Converged);
+        assert_eq!(r.diagnostics.status, SolveStatus::Converged);
         assert!(
             (r.x[0] - 0.5).abs() < 1e-6 && (r.x[1] - 0.5).abs() < 1e-6,
             "{:?}",
@@ -460,11 +467,15 @@ mod tests {
         )
         .unwrap();
         assert!(r.x.iter().all(|&v| (-1e-9..=1.0 + 1e-9).contains(&v)));
-        assert!(r.mass_g <= 1.2 + 1e-6, "{}", r.mass_g);
         assert!(
-            (r.mass_g - 1.2).abs() < 1e-4,
+            r.diagnostics.mass_g <= 1.2 + 1e-6,
+            "{}",
+            r.diagnostics.mass_g
+        );
+        assert!(
+            (r.diagnostics.mass_g - 1.2).abs() < 1e-4,
             "mass limit active: {}",
-            r.mass_g
+            r.diagnostics.mass_g
         );
     }
 
@@ -483,7 +494,7 @@ mod tests {
             &SolverOptions::default(),
         )
         .unwrap();
-        assert!((r.cost + 3.0).abs() < 1e-5, "{r:?}");
+        assert!((r.diagnostics.cost + 3.0).abs() < 1e-5, "{r:?}");
     }
 
     #[test]

@@ -226,9 +226,15 @@ mod tests {
             [10.0, 20.0],
             [0.0, 20.0],
         ];
-        assert!(rect_inside_region([1.0, 1.0, 9.0, 19.0], std::slice::from_ref(&l)));
+        assert!(rect_inside_region(
+            [1.0, 1.0, 9.0, 19.0],
+            std::slice::from_ref(&l)
+        ));
         // Corners all inside the bounding box but the reflex corner pokes in.
-        assert!(!rect_inside_region([5.0, 5.0, 15.0, 15.0], std::slice::from_ref(&l)));
+        assert!(!rect_inside_region(
+            [5.0, 5.0, 15.0, 15.0],
+            std::slice::from_ref(&l)
+        ));
         // Touching the boundary from inside is allowed.
         assert!(rect_inside_region([0.0, 0.0, 10.0, 20.0], &[l]));
     }

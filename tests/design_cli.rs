@@ -1,0 +1,332 @@
+//! End-to-end tests of `heft design`: outputs, reachability, error paths.
+
+mod common;
+use common::*;
+use heft::design::Design;
+
+fn design(args: &[&str], name: &str) -> (Design, String, std::path::PathBuf) {
+    let dir = temp_dir(name);
+    let out = dir.join("out");
+    let mut all: Vec<&str> = vec!["design"];
+    all.extend_from_slice(args);
+    let out_s = out.display().to_string();
+    all.extend_from_slice(&["--out", &out_s]);
+    let o = heft(&all);
+    let (stdout, stderr) = text(&o);
+    assert!(o.status.success(), "heft {all:?} failed: {stderr}");
+    let d = Design::load(&out.join("design.json")).unwrap();
+    (d, stdout, out)
+}
+
+#[test]
+fn readme_example_is_reachable_and_writes_both_files() {
+    let (d, stdout, out) = design(
+        &["--target-size", "300x160", "--outline", "paper-frame"],
+        "readme",
+    );
+    assert!(d.reachable.reachable, "{stdout}");
+    assert!((d.predicted.length_mm - 300.0).abs() <= 1.0);
+    assert!((d.predicted.width_mm - 160.0).abs() <= 1.0);
+    assert!(d.mass_properties.mass_g <= 150.0);
+    for word in [
+        "target",
+        "predicted",
+        "mass",
+        "balls",
+        "carvings",
+        "reachable",
+        "PRIOR",
+        "E_L",
+    ] {
+        assert!(stdout.contains(word), "report lacks {word}: {stdout}");
+    }
+    let svg = std::fs::read_to_string(out.join("preview.svg")).unwrap();
+    let doc = roxmltree::Document::parse(&svg).unwrap();
+    let root = doc.root_element();
+    assert!(root.attribute("width").unwrap().ends_with("mm"));
+    let circles = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("circle"))
+        .count();
+    assert_eq!(circles, d.balls.len());
+    assert!(doc
+        .descendants()
+        .any(|n| n.attribute("id") == Some("target")));
+    assert!(doc
+        .descendants()
+        .any(|n| n.attribute("id") == Some("predicted")));
+    // No temporary files left behind.
+    let names: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(names.len(), 2, "{names:?}");
+}
+
+#[test]
+fn design_geometry_is_consistent_and_symmetric() {
+    let (d, _, _) = design(
+        &["--target-size", "330x200", "--outline", "paper-sample"],
+        "consistent",
+    );
+    // Mass properties recomputed from the cut geometry equal the recorded ones.
+    let g = d.geometry_mass_properties();
+    assert!(g.max_rel_diff(&d.mass_properties) < 1e-12);
+    assert!(d.mass_properties.mx_g_mm.abs() < 1e-6 * d.mass_properties.my_g_mm.abs());
+    // Mirrored cells share their state.
+    for c in &d.cells {
+        let mirror = d
+            .cells
+            .iter()
+            .find(|o| o.center_mm == [-c.center_mm[0], c.center_mm[1]])
+            .expect("mirror cell");
+        assert_eq!(mirror.state, c.state);
+        assert_eq!(mirror.carve_ratio, c.carve_ratio);
+        assert!(c.carve_ratio <= 0.81 + 1e-12);
+        if c.state == heft::design::document::CellState::Carved {
+            assert!(
+                10.0 * c.carve_ratio.sqrt() >= 2.0 - 1e-9,
+                "carving below the minimum feature"
+            );
+        }
+    }
+    assert_eq!(d.sockets.len(), d.balls.len());
+    assert!(d
+        .sockets
+        .iter()
+        .all(|s| (s.diameter_mm - 9.1).abs() < 1e-12));
+    // The cost terms after each stage are reported.
+    assert!(d.costs.placement_continuous.total <= d.costs.placement_threshold.total + 1e-9);
+    assert!(d.costs.refined.total <= d.costs.carving.total + 1e-9);
+}
+
+#[test]
+fn unreachable_target_still_designs_with_ranges_and_hint() {
+    let (d, stdout, _) = design(
+        &["--target-size", "900x160", "--outline", "paper-frame"],
+        "unreachable",
+    );
+    assert!(!d.reachable.reachable);
+    assert!(d.reachable.length_mm[1] < 900.0);
+    let hint = d.reachable.hint.clone().unwrap();
+    assert!(hint.contains("larger outline"), "{hint}");
+    assert!(stdout.contains("NO") && stdout.contains("hint"), "{stdout}");
+    // The best design pushes the perceived length toward the target.
+    assert!(
+        d.predicted.length_mm > 0.95 * d.reachable.length_mm[1],
+        "{} vs {:?}",
+        d.predicted.length_mm,
+        d.reachable.length_mm
+    );
+}
+
+#[test]
+fn mass_limit_is_a_constraint() {
+    let (d, _, _) = design(
+        &["--target-size", "357x246", "--max-mass", "90"],
+        "mass-limit",
+    );
+    assert!(
+        d.mass_properties.mass_g <= 90.0 + 1e-6,
+        "{}",
+        d.mass_properties.mass_g
+    );
+    assert!(
+        d.reachable.length_mm[1] < 357.0,
+        "a lower limit shrinks the range"
+    );
+}
+
+#[test]
+fn svg_outline_file_gives_the_same_design_as_the_template() {
+    let svg = fixture("outlines/paper-frame.svg");
+    let (a, _, _) = design(
+        &[
+            "--target-size",
+            "280x180",
+            "--outline",
+            &svg,
+            "--handle-size",
+            "30x80",
+        ],
+        "svg",
+    );
+    let (b, _, _) = design(
+        &["--target-size", "280x180", "--outline", "paper-frame"],
+        "svg-template",
+    );
+    assert_eq!(a.cells.len(), b.cells.len());
+    assert!(a.mass_properties.max_rel_diff(&b.mass_properties) < 1e-9);
+}
+
+#[test]
+fn threshold_rounding_is_selectable_and_reported() {
+    let (d, _, _) = design(
+        &["--target-size", "300x160", "--rounding", "threshold"],
+        "threshold",
+    );
+    assert_eq!(
+        d.costs.placement_rounding,
+        heft::design::Rounding::Threshold
+    );
+    assert!(d.costs.placement_local_search.total <= d.costs.placement_threshold.total + 1e-9);
+}
+
+/// Runs heft expecting exit code 2, an error naming `needle`, and no output.
+fn fails(args: &[&str], needle: &str, name: &str) {
+    let dir = temp_dir(name);
+    let out = dir.join("out");
+    let out_s = out.display().to_string();
+    let mut all: Vec<&str> = vec!["design"];
+    all.extend_from_slice(args);
+    all.extend_from_slice(&["--out", &out_s]);
+    let o = heft(&all);
+    let (_, stderr) = text(&o);
+    assert_eq!(o.status.code(), Some(2), "{all:?}: {stderr}");
+    assert!(
+        stderr.contains(needle),
+        "{all:?}: '{stderr}' lacks '{needle}'"
+    );
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert!(!out.exists(), "output written despite the error");
+}
+
+#[test]
+fn negative_size_is_an_error() {
+    fails(&["--target-size", "-300x160"], "--target-size", "neg");
+    fails(&["--target-size", "300x0"], "--target-size", "zero");
+    fails(&["--target-size", "300by160"], "LxW", "garbled");
+}
+
+#[test]
+fn handle_that_does_not_fit_is_an_error() {
+    fails(
+        &[
+            "--target-size",
+            "300x160",
+            "--outline",
+            &fixture("outlines/too-small-handle.json"),
+        ],
+        "does not fit",
+        "handle",
+    );
+    fails(
+        &["--target-size", "300x160", "--handle-size", "300x80"],
+        "does not fit",
+        "handle-flag",
+    );
+}
+
+#[test]
+fn unknown_material_and_weight_are_errors() {
+    fails(
+        &["--target-size", "300x160", "--material", "balsa-2"],
+        "unknown material 'balsa-2'",
+        "material",
+    );
+    fails(
+        &["--target-size", "300x160", "--weight", "gold-9"],
+        "unknown weight 'gold-9'",
+        "weight",
+    );
+    fails(
+        &["--target-size", "300x160", "--outline", "paper-triangle"],
+        "paper-frame",
+        "outline-name",
+    );
+}
+
+#[test]
+fn unreadable_or_malformed_files_are_errors() {
+    let dir = temp_dir("files");
+    let missing = dir.join("missing.json").display().to_string();
+    fails(
+        &["--target-size", "300x160", "--model", &missing],
+        "missing.json",
+        "model-missing",
+    );
+    let bad = dir.join("bad.json");
+    std::fs::write(&bad, "{ \"format\": \"heft-perception-model\", ").unwrap();
+    fails(
+        &[
+            "--target-size",
+            "300x160",
+            "--model",
+            &bad.display().to_string(),
+        ],
+        "line",
+        "model-bad",
+    );
+    let wrong = dir.join("wrong.json");
+    let mut m: serde_json::Value =
+        serde_json::from_str(heft::perception::prior::EMBEDDED_PRIOR_JSON).unwrap();
+    m["family"] = "cubic".into();
+    std::fs::write(&wrong, m.to_string()).unwrap();
+    fails(
+        &[
+            "--target-size",
+            "300x160",
+            "--model",
+            &wrong.display().to_string(),
+        ],
+        "family 'cubic'",
+        "model-family",
+    );
+    fails(
+        &[
+            "--target-size",
+            "300x160",
+            "--outline",
+            &fixture("outlines/broken.json"),
+        ],
+        "broken.json",
+        "outline-broken",
+    );
+    let mats = dir.join("m.toml");
+    std::fs::write(
+        &mats,
+        "[[material]]\nname = \"x\"\nthickness_mm = 0\ndensity_g_per_cm3 = 1\n",
+    )
+    .unwrap();
+    fails(
+        &[
+            "--target-size",
+            "300x160",
+            "--materials",
+            &mats.display().to_string(),
+        ],
+        "thickness_mm",
+        "materials",
+    );
+}
+
+#[test]
+fn impossible_mass_limit_is_an_error() {
+    fails(
+        &["--target-size", "300x160", "--max-mass", "20"],
+        "--max-mass",
+        "too-light",
+    );
+    fails(
+        &["--target-size", "300x160", "--max-mass", "-5"],
+        "--max-mass",
+        "negative-mass",
+    );
+    fails(
+        &["--target-size", "300x160", "--w-shape", "0"],
+        "--w-shape",
+        "w-shape",
+    );
+}
+
+#[test]
+fn model_command_prints_the_prior() {
+    let o = heft(&["model", "default"]);
+    assert!(o.status.success());
+    let (stdout, _) = text(&o);
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(v["is_prior"], true);
+    let o = heft(&["model", "derive-prior"]);
+    let (derived, _) = text(&o);
+    assert_eq!(derived, stdout);
+}
