@@ -12,7 +12,126 @@
 
 #![warn(missing_docs)]
 
+pub mod dxf_writer;
+pub mod kerf;
+pub mod mesh;
+pub mod pdf_sheet;
+pub mod stl_writer;
+pub mod svg_writer;
+pub mod threemf_writer;
+
 use serde::{Deserialize, Serialize};
+use std::io::Write;
+
+/// Errors of the writers.
+#[derive(Debug, thiserror::Error)]
+pub enum FormatError {
+    /// The underlying writer failed.
+    #[error("I/O: {0}")]
+    Io(#[from] std::io::Error),
+    /// A format library refused the data.
+    #[error("{format}: {message}")]
+    Encode {
+        /// The format.
+        format: &'static str,
+        /// What went wrong.
+        message: String,
+    },
+    /// The part cannot be written (e.g. kerf compensation consumed a hole).
+    #[error("invalid part: {0}")]
+    InvalidPart(String),
+}
+
+/// DXF versions the DXF writer can target.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum DxfVersion {
+    /// AutoCAD R12: POLYLINE entities, for old cutters.
+    R12,
+    /// AutoCAD 2000: LWPOLYLINE; the default.
+    #[default]
+    R2000,
+    /// AutoCAD 2007.
+    R2007,
+}
+
+/// Paper sizes of the assembly sheet.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Paper {
+    /// ISO A4, 210 × 297 mm; the default.
+    #[default]
+    A4,
+    /// US Letter, 215.9 × 279.4 mm.
+    Letter,
+}
+
+impl Paper {
+    /// `(width_mm, height_mm)`, portrait.
+    pub fn size_mm(self) -> (f64, f64) {
+        match self {
+            Paper::A4 => (210.0, 297.0),
+            Paper::Letter => (215.9, 279.4),
+        }
+    }
+}
+
+/// Default segments of a socket circle in meshes.
+pub const DEFAULT_CIRCLE_SEGMENTS: usize = 48;
+
+/// Options of the writers.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ExportOptions {
+    /// Laser kerf, mm: cut formats (DXF, SVG) grow the outline and shrink the
+    /// holes by half of it; default 0 (no compensation).
+    pub kerf_mm: f64,
+    /// DXF version; default R2000.
+    pub dxf_version: DxfVersion,
+    /// Paper of the assembly sheet; default A4.
+    pub paper: Paper,
+    /// Segments of a socket circle in STL and 3MF meshes; default 48.
+    pub circle_segments: usize,
+}
+
+impl Default for ExportOptions {
+    fn default() -> Self {
+        ExportOptions {
+            kerf_mm: 0.0,
+            dxf_version: DxfVersion::default(),
+            paper: Paper::default(),
+            circle_segments: DEFAULT_CIRCLE_SEGMENTS,
+        }
+    }
+}
+
+/// A file format heft can write.
+pub trait Exporter: Sync {
+    /// Name on the command line, e.g. `dxf`.
+    fn name(&self) -> &'static str;
+    /// File name it writes, e.g. `controller.dxf`.
+    fn file_name(&self) -> &'static str;
+    /// Writes `part` to `w`.
+    fn write(
+        &self,
+        part: &Part,
+        options: &ExportOptions,
+        w: &mut dyn Write,
+    ) -> Result<(), FormatError>;
+}
+
+/// The registry of exporters, in the order they are written.
+pub const EXPORTERS: &[&dyn Exporter] = &[
+    &dxf_writer::Dxf,
+    &svg_writer::Svg,
+    &stl_writer::Stl,
+    &threemf_writer::ThreeMf,
+    &pdf_sheet::Pdf,
+];
+
+/// The exporter called `name`.
+pub fn exporter(name: &str) -> Option<&'static dyn Exporter> {
+    EXPORTERS.iter().copied().find(|e| e.name() == name)
+}
 
 /// A point `[x_mm, y_mm]`.
 pub type Point = [f64; 2];
@@ -63,11 +182,29 @@ pub struct Part {
     pub material: String,
     /// Ball weight name.
     pub weight: String,
-    /// Free labels (title, target, date) for the writers to print.
+    /// Summary lines (title, target, predicted, mass, model) for the writers to print.
     pub labels: Vec<String>,
+    /// Plate material density, g/cm³ (for mass properties in the sheet and tests).
+    pub density_g_per_cm3: f64,
+    /// The handle, `[x0, y0, x1, y1]` mm: nothing is cut there; it is taped.
+    pub handle_rect_mm: [f64; 4],
 }
 
 impl Part {
+    /// Bounding box `[x0, y0, x1, y1]` of the outline, mm.
+    pub fn bbox(&self) -> [f64; 4] {
+        self.outline
+            .iter()
+            .fold([f64::MAX, f64::MAX, f64::MIN, f64::MIN], |b, p| {
+                [
+                    b[0].min(p[0]),
+                    b[1].min(p[1]),
+                    b[2].max(p[0]),
+                    b[3].max(p[1]),
+                ]
+            })
+    }
+
     /// Outline area minus holes and sockets, mm² (shoelace formula; the
     /// holes and sockets lie inside the outline and apart).
     pub fn net_area_mm2(&self) -> f64 {
@@ -91,27 +228,76 @@ impl Part {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
-    #[test]
-    fn net_area_subtracts_holes_and_sockets() {
-        let part = Part {
-            outline: vec![[0.0, 0.0], [100.0, 0.0], [100.0, 50.0], [0.0, 50.0]],
-            holes: vec![SquareHole {
-                center_mm: [20.0, 20.0],
-                side_mm: 9.0,
-            }],
-            sockets: vec![Socket {
-                center_mm: [60.0, 20.0],
-                diameter_mm: 2.0,
-            }],
-            balls: vec![],
+    /// A small part: a 60 × 120 mm plate with a handle, two squares, two balls.
+    pub(crate) fn sample_part() -> Part {
+        Part {
+            outline: vec![
+                [-15.0, -40.0],
+                [15.0, -40.0],
+                [15.0, 40.0],
+                [30.0, 40.0],
+                [30.0, 120.0],
+                [-30.0, 120.0],
+                [-30.0, 40.0],
+                [-15.0, 40.0],
+            ],
+            holes: vec![
+                SquareHole {
+                    center_mm: [-15.0, 60.0],
+                    side_mm: 9.0,
+                },
+                SquareHole {
+                    center_mm: [15.0, 60.0],
+                    side_mm: 9.0,
+                },
+            ],
+            sockets: vec![
+                Socket {
+                    center_mm: [-15.0, 100.0],
+                    diameter_mm: 9.1,
+                },
+                Socket {
+                    center_mm: [15.0, 100.0],
+                    diameter_mm: 9.1,
+                },
+            ],
+            balls: vec![
+                Ball {
+                    number: 1,
+                    center_mm: [-15.0, 100.0],
+                    diameter_mm: 9.0,
+                },
+                Ball {
+                    number: 2,
+                    center_mm: [15.0, 100.0],
+                    diameter_mm: 9.0,
+                },
+            ],
             thickness_mm: 5.5,
             material: "mdf-5.5".into(),
             weight: "lead-9".into(),
-            labels: vec![],
-        };
-        assert!((part.net_area_mm2() - (5000.0 - 81.0 - std::f64::consts::PI)).abs() < 1e-9);
+            labels: vec!["target 200 x 100 mm".into()],
+            density_g_per_cm3: 0.75,
+            handle_rect_mm: [-15.0, -40.0, 15.0, 40.0],
+        }
+    }
+
+    #[test]
+    fn net_area_subtracts_holes_and_sockets() {
+        let part = sample_part();
+        let expected =
+            30.0 * 80.0 + 60.0 * 80.0 - 2.0 * 81.0 - 2.0 * std::f64::consts::PI * 4.55 * 4.55;
+        assert!((part.net_area_mm2() - expected).abs() < 1e-9);
+    }
+
+    #[test]
+    fn registry_names_are_unique_and_found() {
+        for e in EXPORTERS {
+            assert_eq!(exporter(e.name()).unwrap().file_name(), e.file_name());
+        }
+        assert!(exporter("step").is_none());
     }
 }

@@ -1,0 +1,244 @@
+//! Closed triangle meshes of the plate and the balls.
+//!
+//! The plate's face (outline minus square holes and sockets) is triangulated
+//! by constrained Delaunay triangulation (spade), the triangles inside the
+//! part kept by flooding from the outside across the constraint edges
+//! (even–odd), and extruded to the thickness: top and bottom faces plus a
+//! wall on every boundary edge. Every edge is then shared by exactly two
+//! triangles with opposite orientations, outward normals.
+//!
+//! Sockets become regular polygons whose area equals the circle's (radius
+//! scaled by `√(2π / (n sin(2π/n)))`), so the mesh volume matches the exact
+//! volume of the part.
+//!
+//! # Units
+//! mm, handle frame; the plate spans `z ∈ [−t/2, t/2]`.
+
+use crate::{FormatError, Part, Point};
+use spade::{ConstrainedDelaunayTriangulation, Point2, Triangulation};
+
+/// A triangle mesh.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Mesh {
+    /// Vertex positions `[x, y, z]`, mm.
+    pub vertices: Vec<[f64; 3]>,
+    /// Triangles as vertex indices, counter-clockwise seen from outside.
+    pub triangles: Vec<[u32; 3]>,
+}
+
+impl Mesh {
+    /// Enclosed volume (divergence theorem), mm³; positive for outward normals.
+    pub fn volume_mm3(&self) -> f64 {
+        self.triangles
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|i| self.vertices[i as usize]);
+                (a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0])
+                    + a[2] * (b[0] * c[1] - b[1] * c[0]))
+                    / 6.0
+            })
+            .sum()
+    }
+
+    /// Whether every directed edge appears once and its reverse once: closed,
+    /// manifold and consistently oriented.
+    pub fn is_closed_and_oriented(&self) -> bool {
+        let mut edges = std::collections::HashMap::<(u32, u32), i32>::new();
+        for t in &self.triangles {
+            for k in 0..3 {
+                *edges.entry((t[k], t[(k + 1) % 3])).or_default() += 1;
+            }
+        }
+        edges
+            .iter()
+            .all(|(&(a, b), &n)| n == 1 && edges.get(&(b, a)) == Some(&1))
+    }
+
+    /// Appends another mesh.
+    pub fn append(&mut self, other: &Mesh) {
+        let base = self.vertices.len() as u32;
+        self.vertices.extend_from_slice(&other.vertices);
+        self.triangles
+            .extend(other.triangles.iter().map(|t| t.map(|i| i + base)));
+    }
+}
+
+/// The regular `n`-gon with the area of the circle of radius `r` (CCW).
+pub fn equal_area_polygon(center: Point, r: f64, n: usize) -> Vec<Point> {
+    let theta = std::f64::consts::TAU / n as f64;
+    let rp = r * (theta / theta.sin()).sqrt();
+    (0..n)
+        .map(|i| {
+            let a = theta * i as f64;
+            [center[0] + rp * a.cos(), center[1] + rp * a.sin()]
+        })
+        .collect()
+}
+
+/// The rings of the part's face: outline first, then squares and sockets.
+pub fn face_rings(part: &Part, circle_segments: usize) -> Vec<Vec<Point>> {
+    let mut rings = vec![part.outline.clone()];
+    for h in &part.holes {
+        let (c, s) = (h.center_mm, h.side_mm / 2.0);
+        rings.push(vec![
+            [c[0] - s, c[1] - s],
+            [c[0] + s, c[1] - s],
+            [c[0] + s, c[1] + s],
+            [c[0] - s, c[1] + s],
+        ]);
+    }
+    for s in &part.sockets {
+        rings.push(equal_area_polygon(
+            s.center_mm,
+            s.diameter_mm / 2.0,
+            circle_segments,
+        ));
+    }
+    rings
+}
+
+/// The 2D triangulation of the part's face: vertices and CCW triangles.
+pub fn triangulate_face(
+    part: &Part,
+    circle_segments: usize,
+) -> Result<(Vec<Point>, Vec<[u32; 3]>), FormatError> {
+    let rings = face_rings(part, circle_segments);
+    let mut points = Vec::new();
+    let mut edges = Vec::new();
+    for ring in &rings {
+        let start = points.len();
+        for (k, p) in ring.iter().enumerate() {
+            points.push(Point2::new(p[0], p[1]));
+            edges.push([start + k, start + (k + 1) % ring.len()]);
+        }
+    }
+    let cdt = ConstrainedDelaunayTriangulation::<Point2<f64>>::bulk_load_cdt(points, edges)
+        .map_err(|e| FormatError::InvalidPart(format!("triangulation failed: {e:?}")))?;
+    // Flood from the outer face: crossing a constraint edge flips inside/outside.
+    let n_faces = cdt.all_faces().count();
+    let mut neighbours: Vec<Vec<(usize, bool)>> = vec![Vec::new(); n_faces];
+    for e in cdt.directed_edges() {
+        let constraint = cdt.is_constraint_edge(e.as_undirected().fix());
+        neighbours[e.face().fix().index()].push((e.rev().face().fix().index(), constraint));
+    }
+    let mut depth: Vec<i64> = vec![-1; n_faces];
+    let outer = cdt.outer_face().fix().index();
+    depth[outer] = 0;
+    let mut queue = std::collections::VecDeque::from([outer]);
+    while let Some(f) = queue.pop_front() {
+        for &(g, constraint) in &neighbours[f] {
+            if depth[g] < 0 {
+                depth[g] = depth[f] + i64::from(constraint);
+                queue.push_back(g);
+            }
+        }
+    }
+    let vertices: Vec<Point> = cdt
+        .vertices()
+        .map(|v| [v.position().x, v.position().y])
+        .collect();
+    let triangles = cdt
+        .inner_faces()
+        .filter(|f| depth[f.fix().index()] % 2 == 1)
+        .map(|f| f.vertices().map(|v| v.fix().index() as u32))
+        .collect();
+    Ok((vertices, triangles))
+}
+
+/// The closed mesh of the plate, `thickness_mm` thick, centred on `z = 0`.
+pub fn plate_mesh(part: &Part, circle_segments: usize) -> Result<Mesh, FormatError> {
+    let (v2, tris) = triangulate_face(part, circle_segments)?;
+    let h = part.thickness_mm / 2.0;
+    let n = v2.len() as u32;
+    let mut vertices: Vec<[f64; 3]> = v2.iter().map(|p| [p[0], p[1], h]).collect();
+    vertices.extend(v2.iter().map(|p| [p[0], p[1], -h]));
+    let mut triangles: Vec<[u32; 3]> = Vec::with_capacity(tris.len() * 2 + 4 * v2.len());
+    let mut directed = std::collections::HashSet::with_capacity(tris.len() * 3);
+    for t in &tris {
+        triangles.push(*t);
+        triangles.push([t[0] + n, t[2] + n, t[1] + n]);
+        for k in 0..3 {
+            directed.insert((t[k], t[(k + 1) % 3]));
+        }
+    }
+    // A boundary edge a→b has no triangle on its other side (b→a).
+    for t in &tris {
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            if !directed.contains(&(b, a)) {
+                triangles.push([a + n, b + n, b]);
+                triangles.push([a + n, b, a]);
+            }
+        }
+    }
+    Ok(Mesh {
+        vertices,
+        triangles,
+    })
+}
+
+/// A closed UV sphere mesh.
+pub fn sphere_mesh(center: [f64; 3], r: f64, rings: usize, segments: usize) -> Mesh {
+    let mut vertices = vec![[center[0], center[1], center[2] + r]];
+    for i in 1..rings {
+        let phi = std::f64::consts::PI * i as f64 / rings as f64;
+        for j in 0..segments {
+            let th = std::f64::consts::TAU * j as f64 / segments as f64;
+            vertices.push([
+                center[0] + r * phi.sin() * th.cos(),
+                center[1] + r * phi.sin() * th.sin(),
+                center[2] + r * phi.cos(),
+            ]);
+        }
+    }
+    vertices.push([center[0], center[1], center[2] - r]);
+    let bottom = (vertices.len() - 1) as u32;
+    let s = segments as u32;
+    let ring = |i: u32, j: u32| 1 + i * s + (j % s);
+    let mut triangles = Vec::new();
+    for j in 0..s {
+        triangles.push([0, ring(0, j), ring(0, j + 1)]);
+    }
+    for i in 0..(rings as u32 - 2) {
+        for j in 0..s {
+            triangles.push([ring(i, j), ring(i + 1, j), ring(i + 1, j + 1)]);
+            triangles.push([ring(i, j), ring(i + 1, j + 1), ring(i, j + 1)]);
+        }
+    }
+    let last = rings as u32 - 2;
+    for j in 0..s {
+        triangles.push([bottom, ring(last, j + 1), ring(last, j)]);
+    }
+    Mesh {
+        vertices,
+        triangles,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::tests::sample_part;
+
+    #[test]
+    fn plate_mesh_is_watertight_with_exact_volume() {
+        let part = sample_part();
+        let m = plate_mesh(&part, 48).unwrap();
+        assert!(m.is_closed_and_oriented());
+        let exact = part.net_area_mm2() * part.thickness_mm;
+        assert!(
+            (m.volume_mm3() - exact).abs() < 1e-6 * exact,
+            "{} vs {exact}",
+            m.volume_mm3()
+        );
+    }
+
+    #[test]
+    fn sphere_is_closed_and_near_its_volume() {
+        let s = sphere_mesh([1.0, 2.0, 0.0], 4.5, 12, 24);
+        assert!(s.is_closed_and_oriented());
+        let exact = 4.0 / 3.0 * std::f64::consts::PI * 4.5f64.powi(3);
+        assert!((s.volume_mm3() / exact - 1.0).abs() < 0.05);
+        assert!(s.volume_mm3() > 0.0);
+    }
+}

@@ -1,0 +1,450 @@
+//! The PDF assembly sheet (printpdf, built-in Helvetica: real, extractable
+//! text). Page 1: the summary, the steps, and the table of every ball with
+//! its position from the handle's centre and from the plate's lower-left
+//! corner (continued on further pages when long). Then a 1:1 template of the
+//! plate with numbered sockets, tiled over as many pages as it needs with a
+//! 10 mm overlap and marks to align the tiles, and a 50 mm scale bar on every
+//! page to check that it printed at 100 %.
+//!
+//! # Units
+//! mm on paper and in the part; printpdf converts to points.
+
+use crate::{ExportOptions, Exporter, FormatError, Part, Point};
+use printpdf::{
+    BuiltinFont, Color, Line, LineDashPattern, LinePoint, Mm, Op, PaintMode, PdfDocument,
+    PdfFontHandle, PdfPage, PdfSaveOptions, Point as PdfPoint, Polygon, PolygonRing, Pt, Rgb,
+    TextItem, WindingOrder,
+};
+use std::io::Write;
+
+/// Page margin, mm.
+pub const MARGIN_MM: f64 = 12.0;
+/// Band at the top of a template page for its title, mm.
+pub const HEADER_MM: f64 = 14.0;
+/// Band at the bottom of a template page for the scale bar, mm.
+pub const FOOTER_MM: f64 = 16.0;
+/// Overlap between template tiles, mm.
+pub const OVERLAP_MM: f64 = 10.0;
+/// Scale bar length, mm.
+pub const SCALE_BAR_MM: f64 = 50.0;
+/// Most pages a sheet may have (a part over a few square metres is refused).
+pub const MAX_PAGES: usize = 200;
+/// Ball rows on the first page / on continuation pages.
+const ROWS_FIRST: usize = 34;
+const ROWS_MORE: usize = 58;
+const ROW_MM: f64 = 4.2;
+
+/// The PDF exporter.
+pub struct Pdf;
+
+fn black() -> Color {
+    Color::Rgb(Rgb {
+        r: 0.0,
+        g: 0.0,
+        b: 0.0,
+        icc_profile: None,
+    })
+}
+
+fn rgb(r: f32, g: f32, b: f32) -> Color {
+    Color::Rgb(Rgb {
+        r,
+        g,
+        b,
+        icc_profile: None,
+    })
+}
+
+fn pt(x: f64, y: f64) -> LinePoint {
+    LinePoint {
+        p: PdfPoint::new(Mm(x as f32), Mm(y as f32)),
+        bezier: false,
+    }
+}
+
+struct Page {
+    ops: Vec<Op>,
+}
+
+impl Page {
+    fn new() -> Self {
+        Page { ops: Vec::new() }
+    }
+
+    fn text(&mut self, x: f64, y: f64, size: f32, bold: bool, s: impl Into<String>) {
+        let font = if bold {
+            BuiltinFont::HelveticaBold
+        } else {
+            BuiltinFont::Helvetica
+        };
+        self.ops.extend([
+            Op::SetFillColor { col: black() },
+            Op::StartTextSection,
+            Op::SetTextCursor {
+                pos: PdfPoint::new(Mm(x as f32), Mm(y as f32)),
+            },
+            Op::SetFont {
+                font: PdfFontHandle::Builtin(font),
+                size: Pt(size),
+            },
+            Op::ShowText {
+                items: vec![TextItem::Text(s.into())],
+            },
+            Op::EndTextSection,
+        ]);
+    }
+
+    fn stroke(&mut self, points: &[Point], closed: bool, width_pt: f32, colour: Color) {
+        self.ops.push(Op::SetOutlineColor { col: colour });
+        self.ops.push(Op::SetOutlineThickness { pt: Pt(width_pt) });
+        self.ops.push(Op::DrawLine {
+            line: Line {
+                points: points.iter().map(|p| pt(p[0], p[1])).collect(),
+                is_closed: closed,
+            },
+        });
+    }
+
+    fn dashed(&mut self, on: bool) {
+        let dash = if on {
+            LineDashPattern::new(0.0, &[3.0, 2.0])
+        } else {
+            LineDashPattern::solid()
+        };
+        self.ops.push(Op::SetLineDashPattern { dash });
+    }
+
+    fn clip(&mut self, r: [f64; 4]) {
+        let ring = [[r[0], r[1]], [r[2], r[1]], [r[2], r[3]], [r[0], r[3]]];
+        self.ops.push(Op::DrawPolygon {
+            polygon: Polygon {
+                rings: vec![PolygonRing {
+                    points: ring.iter().map(|p| pt(p[0], p[1])).collect(),
+                }],
+                mode: PaintMode::Clip,
+                winding_order: WindingOrder::NonZero,
+            },
+        });
+    }
+
+    /// The 50 mm scale bar with its label, left end at `(x, y)`.
+    fn scale_bar(&mut self, x: f64, y: f64) {
+        self.dashed(false);
+        self.stroke(&[[x, y], [x + SCALE_BAR_MM, y]], false, 1.0, black());
+        for k in 0..=5 {
+            let xx = x + SCALE_BAR_MM * k as f64 / 5.0;
+            let h = if k % 5 == 0 { 2.5 } else { 1.2 };
+            self.stroke(&[[xx, y - h], [xx, y + h]], false, 0.6, black());
+        }
+        self.text(x + SCALE_BAR_MM + 3.0, y - 1.2, 8.0, false, format!("{SCALE_BAR_MM:.0} mm: measure this bar; if it is not {SCALE_BAR_MM:.0} mm, print at 100 % (no fit to page)"));
+    }
+}
+
+fn circle(c: Point, r: f64) -> Vec<Point> {
+    (0..48)
+        .map(|i| {
+            let a = std::f64::consts::TAU * i as f64 / 48.0;
+            [c[0] + r * a.cos(), c[1] + r * a.sin()]
+        })
+        .collect()
+}
+
+/// One line of the ball table.
+pub fn ball_row(number: usize, from_handle: Point, from_corner: Point) -> String {
+    format!(
+        "ball {number:>3}    x {:>8.1}   y {:>8.1}    |    x {:>8.1}   y {:>8.1}",
+        from_handle[0], from_handle[1], from_corner[0], from_corner[1]
+    )
+}
+
+/// The pages of the sheet.
+fn pages(part: &Part, options: &ExportOptions) -> Result<Vec<Page>, FormatError> {
+    let (pw, ph) = options.paper.size_mm();
+    let bb = part.bbox();
+    let corner = [bb[0], bb[1]];
+    let mut out = Vec::new();
+
+    // Summary, steps and the ball table.
+    let mut p = Page::new();
+    let mut y = ph - MARGIN_MM - 6.0;
+    p.text(MARGIN_MM, y, 16.0, true, "heft assembly sheet");
+    y -= 9.0;
+    for l in &part.labels {
+        p.text(MARGIN_MM, y, 9.5, false, l.clone());
+        y -= 5.0;
+    }
+    p.text(
+        MARGIN_MM,
+        y,
+        9.5,
+        false,
+        format!(
+            "plate: {} ({} mm); {} balls of {}; outline {:.1} x {:.1} mm",
+            part.material,
+            part.thickness_mm,
+            part.balls.len(),
+            part.weight,
+            bb[2] - bb[0],
+            bb[3] - bb[1]
+        ),
+    );
+    y -= 8.0;
+    p.text(MARGIN_MM, y, 11.0, true, "Steps");
+    y -= 6.0;
+    let steps = [
+        "1. Cut the plate: controller.dxf or controller.svg (inner cuts first, then the outline).",
+        "2. Print this sheet at 100 % and check the 50 mm scale bar on every page with a ruler.",
+        "3. Lay the template pages over the plate (join tiles at the overlap marks) and press each",
+        "   numbered ball into the socket with the same number; the table below gives the positions.",
+        "4. Wrap the handle (dashed rectangle on the template) in tape so the hand feels only the handle.",
+    ];
+    for s in steps {
+        p.text(MARGIN_MM, y, 9.5, false, s);
+        y -= 5.0;
+    }
+    y -= 3.0;
+    p.text(
+        MARGIN_MM,
+        y,
+        11.0,
+        true,
+        "Ball positions, mm: from the handle centre  |  from the plate's lower-left corner",
+    );
+    y -= 6.0;
+    let mut rows_left = ROWS_FIRST;
+    for b in &part.balls {
+        if rows_left == 0 {
+            p.scale_bar(MARGIN_MM, MARGIN_MM);
+            out.push(p);
+            p = Page::new();
+            y = ph - MARGIN_MM - 6.0;
+            p.text(MARGIN_MM, y, 11.0, true, "Ball positions (continued), mm: from the handle centre  |  from the plate's lower-left corner");
+            y -= 7.0;
+            rows_left = ROWS_MORE;
+        }
+        let from_corner = [b.center_mm[0] - corner[0], b.center_mm[1] - corner[1]];
+        p.text(
+            MARGIN_MM,
+            y,
+            9.0,
+            false,
+            ball_row(b.number, b.center_mm, from_corner),
+        );
+        y -= ROW_MM;
+        rows_left -= 1;
+    }
+    if part.balls.is_empty() {
+        p.text(MARGIN_MM, y, 9.0, false, "no balls in this design");
+    }
+    p.scale_bar(MARGIN_MM, MARGIN_MM);
+    out.push(p);
+
+    // The 1:1 template, tiled.
+    let area = [
+        MARGIN_MM,
+        MARGIN_MM + FOOTER_MM,
+        pw - MARGIN_MM,
+        ph - MARGIN_MM - HEADER_MM,
+    ];
+    let (aw, ah) = (area[2] - area[0], area[3] - area[1]);
+    let (w, h) = (bb[2] - bb[0], bb[3] - bb[1]);
+    let tiles = |len: f64, avail: f64| {
+        if len <= avail {
+            1
+        } else {
+            ((len - OVERLAP_MM) / (avail - OVERLAP_MM)).ceil() as usize
+        }
+    };
+    let (nx, ny) = (tiles(w, aw), tiles(h, ah));
+    if out.len() + nx * ny > MAX_PAGES {
+        return Err(FormatError::InvalidPart(format!(
+            "the template would need {} pages (at most {MAX_PAGES})",
+            nx * ny
+        )));
+    }
+    for row in 0..ny {
+        for col in 0..nx {
+            // Part coordinates of this tile's lower-left corner.
+            let tx = bb[0] + col as f64 * (aw - OVERLAP_MM);
+            let ty = bb[1] + row as f64 * (ah - OVERLAP_MM);
+            let map = |q: Point| [area[0] + (q[0] - tx), area[1] + (q[1] - ty)];
+            let mut p = Page::new();
+            p.text(
+                MARGIN_MM,
+                ph - MARGIN_MM - 5.0,
+                11.0,
+                true,
+                format!(
+                    "Template 1:1, tile row {} of {ny}, column {} of {nx}",
+                    row + 1,
+                    col + 1
+                ),
+            );
+            p.text(MARGIN_MM, ph - MARGIN_MM - 10.0, 8.0, false, format!("tile covers x {:.0}..{:.0} mm, y {:.0}..{:.0} mm from the handle centre; neighbouring tiles overlap by {OVERLAP_MM:.0} mm", tx, tx + aw, ty, ty + ah));
+            p.ops.push(Op::SaveGraphicsState);
+            p.clip(area);
+            p.dashed(false);
+            let outline: Vec<Point> = part.outline.iter().map(|&q| map(q)).collect();
+            p.stroke(&outline, true, 0.8, black());
+            for hole in &part.holes {
+                let (c, s) = (hole.center_mm, hole.side_mm / 2.0);
+                let sq = [
+                    [c[0] - s, c[1] - s],
+                    [c[0] + s, c[1] - s],
+                    [c[0] + s, c[1] + s],
+                    [c[0] - s, c[1] + s],
+                ]
+                .map(map);
+                p.stroke(&sq, true, 0.3, rgb(0.45, 0.45, 0.45));
+            }
+            for s in &part.sockets {
+                let ring: Vec<Point> = circle(s.center_mm, s.diameter_mm / 2.0)
+                    .into_iter()
+                    .map(map)
+                    .collect();
+                p.stroke(&ring, true, 0.6, rgb(0.8, 0.0, 0.0));
+            }
+            for b in &part.balls {
+                let c = map(b.center_mm);
+                let dx = if b.number >= 100 {
+                    2.6
+                } else if b.number >= 10 {
+                    1.8
+                } else {
+                    0.9
+                };
+                p.text(c[0] - dx, c[1] - 1.1, 7.0, true, b.number.to_string());
+            }
+            let hr = part.handle_rect_mm;
+            p.dashed(true);
+            p.stroke(
+                &[
+                    [hr[0], hr[1]],
+                    [hr[2], hr[1]],
+                    [hr[2], hr[3]],
+                    [hr[0], hr[3]],
+                ]
+                .map(map),
+                true,
+                0.6,
+                rgb(0.0, 0.3, 0.8),
+            );
+            p.ops.push(Op::RestoreGraphicsState);
+            // Overlap marks: the band shared with the next tile, and corner crosses.
+            p.dashed(true);
+            if col + 1 < nx {
+                let x = area[2] - OVERLAP_MM;
+                p.stroke(
+                    &[[x, area[1]], [x, area[3]]],
+                    false,
+                    0.4,
+                    rgb(0.0, 0.6, 0.0),
+                );
+                p.text(
+                    x + 0.5,
+                    area[3] + 1.0,
+                    6.0,
+                    false,
+                    format!("overlap: align with tile {},{}", row + 1, col + 2),
+                );
+            }
+            if row + 1 < ny {
+                let yy = area[3] - OVERLAP_MM;
+                p.stroke(
+                    &[[area[0], yy], [area[2], yy]],
+                    false,
+                    0.4,
+                    rgb(0.0, 0.6, 0.0),
+                );
+                p.text(
+                    area[0] + 0.5,
+                    yy + 1.0,
+                    6.0,
+                    false,
+                    format!("overlap: align with tile {},{}", row + 2, col + 1),
+                );
+            }
+            p.dashed(false);
+            for c in [
+                [area[0], area[1]],
+                [area[2], area[1]],
+                [area[2], area[3]],
+                [area[0], area[3]],
+            ] {
+                p.stroke(
+                    &[[c[0] - 3.0, c[1]], [c[0] + 3.0, c[1]]],
+                    false,
+                    0.4,
+                    black(),
+                );
+                p.stroke(
+                    &[[c[0], c[1] - 3.0], [c[0], c[1] + 3.0]],
+                    false,
+                    0.4,
+                    black(),
+                );
+            }
+            p.scale_bar(MARGIN_MM, MARGIN_MM + 4.0);
+            out.push(p);
+        }
+    }
+    Ok(out)
+}
+
+impl Exporter for Pdf {
+    fn name(&self) -> &'static str {
+        "pdf"
+    }
+    fn file_name(&self) -> &'static str {
+        "assembly.pdf"
+    }
+    fn write(
+        &self,
+        part: &Part,
+        options: &ExportOptions,
+        w: &mut dyn Write,
+    ) -> Result<(), FormatError> {
+        let (pw, ph) = options.paper.size_mm();
+        let pages: Vec<PdfPage> = pages(part, options)?
+            .into_iter()
+            .map(|p| PdfPage::new(Mm(pw as f32), Mm(ph as f32), p.ops))
+            .collect();
+        let mut doc = PdfDocument::new("heft assembly sheet");
+        let mut warnings = Vec::new();
+        let bytes = doc
+            .with_pages(pages)
+            .save(&PdfSaveOptions::default(), &mut warnings);
+        w.write_all(&bytes)?;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::tests::sample_part;
+
+    #[test]
+    fn a_large_part_tiles_over_several_pages() {
+        let mut part = sample_part();
+        part.outline = vec![
+            [-200.0, -50.0],
+            [200.0, -50.0],
+            [200.0, 500.0],
+            [-200.0, 500.0],
+        ];
+        let p = pages(&part, &ExportOptions::default()).unwrap();
+        // 400 × 550 mm on A4 (186 × 241 mm printable): 3 × 3 tiles + the summary.
+        assert_eq!(p.len(), 1 + 9);
+        let small = pages(&sample_part(), &ExportOptions::default()).unwrap();
+        assert_eq!(small.len(), 2);
+    }
+
+    #[test]
+    fn writes_a_pdf() {
+        let mut buf = Vec::new();
+        Pdf.write(&sample_part(), &ExportOptions::default(), &mut buf)
+            .unwrap();
+        assert!(buf.starts_with(b"%PDF-"));
+    }
+}
