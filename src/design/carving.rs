@@ -1,6 +1,6 @@
 //! Inner carving, Fujinawa et al. 2017, Sec. 5.5.3: with the balls placed, a
-//! carving ratio `β_p ∈ [0, β_max]` (default 0.81, a 9 × 9 mm square) per
-//! remaining pair; a cell loses a centred square of side `c √β`, so its mass is
+//! carving ratio `β_p ∈ [0, β_max]` (default 0.81, a 9 × 9 mm square; less
+//! next to a ball, by the web rules of [`super::webs`]) per remaining pair; a cell loses a centred square of side `c √β`, so its mass is
 //! proportional to `β`. A square smaller than the minimum feature is not cut:
 //! pairs that end between 0 and the ratio of the minimum feature are fixed to
 //! the nearer of the two and the rest solved again, until none is left there.
@@ -45,6 +45,7 @@ pub fn carve(
             acc + CellStates::sum(&input.states.ball_in_socket, &grid.pairs[p])
         });
     let c = grid.options.cell_size_mm;
+    let caps: Vec<f64> = input.webs.carve_caps(balls).into_iter().map(|v| v.min(max_carve_ratio)).collect();
     let beta_min = (min_feature_mm / c).powi(2).min(max_carve_ratio);
     let mut space = CarvingSpace {
         base,
@@ -55,11 +56,11 @@ pub fn carve(
         cell_size_mm: c,
         material: material.clone(),
         lower: vec![0.0; free.len()],
-        upper: vec![max_carve_ratio; free.len()],
+        upper: free.iter().map(|&p| caps[p]).collect(),
         rows: vec![],
     };
     let objective = Objective::design(input.target, input.w_shape, input.w_mass);
-    let mut x = vec![max_carve_ratio; free.len()];
+    let mut x = space.upper.clone();
     let mut rounds = 0;
     let report = loop {
         rounds += 1;

@@ -13,6 +13,7 @@ pub mod reach;
 pub mod refine;
 pub mod solver;
 pub mod space;
+pub mod webs;
 
 pub use document::Design;
 pub use pipeline::{run, DesignOptions, DesignRequest, DesignRun, Rounding, StageTimings};

@@ -8,6 +8,7 @@ use super::document::*;
 use super::grid::{Grid, GridOptions};
 use super::placement::{place, StageInput};
 use super::solver::SolverOptions;
+use super::webs::WebRules;
 use super::{carving, reach, refine};
 use crate::error::{Error, Result};
 use crate::geometry::AreaMoments;
@@ -54,6 +55,8 @@ pub struct DesignOptions {
     pub min_feature_mm: f64,
     /// Largest carving ratio `β`; default 0.81.
     pub max_carve_ratio: f64,
+    /// Smallest web between neighbouring cuts, mm; default 1.
+    pub min_web_mm: f64,
     /// Grid cell size and margin; default 10 mm and 5 mm.
     pub grid: GridOptions,
     /// Rounding of weight placement; default local search.
@@ -73,6 +76,7 @@ impl Default for DesignOptions {
             max_mass_g: DEFAULT_MAX_MASS_G,
             min_feature_mm: DEFAULT_MIN_FEATURE_MM,
             max_carve_ratio: DEFAULT_MAX_CARVE_RATIO,
+            min_web_mm: super::webs::DEFAULT_MIN_WEB_MM,
             grid: GridOptions::default(),
             rounding: Rounding::default(),
             refine: true,
@@ -99,6 +103,7 @@ impl DesignOptions {
         check("--max-mass", self.max_mass_g, 1e-3, 1e6)?;
         check("--min-feature", self.min_feature_mm, 0.0, 9.0)?;
         check("max_carve_ratio", self.max_carve_ratio, 0.0, 1.0)?;
+        check("--min-web", self.min_web_mm, 0.0, 5.0)?;
         if self.solver.max_iterations == 0 || self.solver.max_iterations > 100_000 {
             return Err(Error::invalid("max_iterations", "expected 1 to 100000"));
         }
@@ -176,6 +181,7 @@ pub fn run(req: &DesignRequest) -> Result<DesignRun> {
     }
     let states = CellStates::new(&grid, req.material, req.weight, opt.max_carve_ratio);
     let plate = MassProperties::plate(&AreaMoments::of_ring(&req.outline.ring), req.material);
+    let webs = WebRules::new(&grid, states.socket_diameter_mm, opt.min_web_mm, opt.max_carve_ratio);
     let input = StageInput {
         grid: &grid,
         states: &states,
@@ -186,6 +192,7 @@ pub fn run(req: &DesignRequest) -> Result<DesignRun> {
         w_mass: opt.w_mass,
         max_mass_g: opt.max_mass_g,
         solver: opt.solver,
+        webs: &webs,
     };
     let lightest = input.all_carved();
     if lightest.mass_g > opt.max_mass_g {

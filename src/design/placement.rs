@@ -13,6 +13,7 @@ use super::grid::Grid;
 use super::refine::ranked_moves;
 use super::solver::{solve, SolveReport, SolverOptions};
 use super::space::AffineSpace;
+use super::webs::WebRules;
 use crate::error::Result;
 use crate::mass::MassProperties;
 use crate::perception::Model;
@@ -38,6 +39,8 @@ pub struct StageInput<'a> {
     pub max_mass_g: f64,
     /// Solver options.
     pub solver: SolverOptions,
+    /// Web rules between neighbouring cuts.
+    pub webs: &'a WebRules,
 }
 
 impl StageInput<'_> {
@@ -119,9 +122,16 @@ pub fn place(input: &StageInput) -> Result<Placement> {
         .fold(base, |acc, (c, &a)| acc + *c * a);
     let cost_continuous = input.cost(&continuous)?;
 
-    // The paper's rounding: threshold at 0.5, then drop the least certain
-    // balls while over the mass limit.
-    let mut threshold: Vec<bool> = alpha.iter().map(|&a| a >= 0.5).collect();
+    // The paper's rounding: threshold at 0.5 (most certain first, keeping the
+    // web rules), then drop the least certain balls while over the mass limit.
+    let mut by_alpha: Vec<usize> = (0..n).filter(|&p| alpha[p] >= 0.5).collect();
+    by_alpha.sort_by(|&a, &b| alpha[b].total_cmp(&alpha[a]));
+    let mut threshold = vec![false; n];
+    for p in by_alpha {
+        if input.webs.ball_allowed(p, &threshold) {
+            threshold[p] = true;
+        }
+    }
     let mut order: Vec<usize> = (0..n).filter(|&p| threshold[p]).collect();
     order.sort_by(|&a, &b| alpha[a].total_cmp(&alpha[b]));
     for p in order {

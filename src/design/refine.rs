@@ -87,7 +87,8 @@ impl Move {
 
 /// Every flip and swap, ranked by the cost of `current + delta`, where
 /// `flip_delta[p]` is what flipping pair `p` changes; moves over the mass
-/// limit or outside the model's domain are left out. Returns at most `keep`.
+/// limit, against the web rules or outside the model's domain are left out.
+/// Returns at most `keep`.
 pub fn ranked_moves(
     input: &StageInput,
     current: MassProperties,
@@ -104,13 +105,21 @@ pub fn ranked_moves(
             }
         }
     };
+    let webs = input.webs;
     for p in 0..n {
-        consider(current + flip_delta[p], Move::Flip(p));
-    }
-    for a in (0..n).filter(|&a| balls[a]) {
-        for b in (0..n).filter(|&b| !balls[b]) {
-            consider(current + flip_delta[a] + flip_delta[b], Move::Swap(a, b));
+        if balls[p] || webs.ball_allowed(p, balls) {
+            consider(current + flip_delta[p], Move::Flip(p));
         }
+    }
+    let mut without = balls.to_vec();
+    for a in (0..n).filter(|&a| balls[a]) {
+        without[a] = false;
+        for b in (0..n).filter(|&b| !balls[b] && b != a) {
+            if webs.ball_allowed(b, &without) {
+                consider(current + flip_delta[a] + flip_delta[b], Move::Swap(a, b));
+            }
+        }
+        without[a] = true;
     }
     out.sort_by(|x, y| x.0.total_cmp(&y.0));
     out.truncate(keep);

@@ -1,0 +1,155 @@
+//! Web constraints: the material left between neighbouring cuts must be at
+//! least the minimum web (default 1 mm) so the plate can be cut and stays
+//! rigid. On the 10 mm grid with 9.1 mm sockets (9 mm balls plus clearance)
+//! two orthogonally adjacent balls would leave 0.9 mm, and a 9 mm square next
+//! to a socket 0.95 mm; so the design stages keep to:
+//!
+//! - no two balls in cells whose sockets would be closer than the web
+//!   (`α_p + α_q ≤ 1` in weight placement, and never both after rounding);
+//! - a carving next to a ball at most the side that leaves the web:
+//!   the distance from the socket's centre to the square,
+//!   `√(max(|dx| − s/2, 0)² + max(|dy| − s/2, 0)²)`, at least `r + web`;
+//! - carvings next to each other at most `c − web` wide.
+//!
+//! The manufacturability check of webs measures the same quantities on the
+//! cut geometry.
+//!
+//! # Units
+//! mm.
+
+use super::grid::Grid;
+
+/// Default minimum web between neighbouring cuts, mm.
+pub const DEFAULT_MIN_WEB_MM: f64 = 1.0;
+
+/// The web rules of a grid for one socket size.
+#[derive(Debug, Clone)]
+pub struct WebRules {
+    /// Pairs that cannot both hold balls, `(p, q)` with `p ≤ q`; `(p, p)`
+    /// means pair `p` cannot hold balls at all (its own cells are too close).
+    pub ball_conflicts: Vec<(usize, usize)>,
+    /// For every pair, the pairs with a cell next to one of its cells.
+    pub neighbours: Vec<Vec<usize>>,
+    /// Largest carving ratio of a cell next to a ball.
+    pub carve_ratio_next_to_ball: f64,
+    /// Largest carving ratio anywhere (squares next to squares).
+    pub carve_ratio_max: f64,
+}
+
+/// Largest square side next to a socket of radius `r` at centre offset `(dx, dy)`.
+fn square_cap(dx: f64, dy: f64, r: f64, web: f64) -> f64 {
+    let need = r + web;
+    let (dx, dy) = (dx.abs(), dy.abs());
+    // Largest s with √(max(dx − s/2, 0)² + max(dy − s/2, 0)²) ≥ need, by bisection
+    // (the distance falls monotonically as s grows).
+    let dist = |s: f64| ((dx - s / 2.0).max(0.0).powi(2) + (dy - s / 2.0).max(0.0).powi(2)).sqrt();
+    if dist(0.0) < need {
+        return 0.0;
+    }
+    let (mut lo, mut hi) = (0.0, 2.0 * dx.max(dy));
+    for _ in 0..80 {
+        let mid = 0.5 * (lo + hi);
+        if dist(mid) >= need {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    lo
+}
+
+impl WebRules {
+    /// The rules of `grid` for sockets of `socket_diameter_mm`.
+    pub fn new(grid: &Grid, socket_diameter_mm: f64, min_web_mm: f64, max_carve_ratio: f64) -> Self {
+        let c = grid.options.cell_size_mm;
+        let n = grid.pairs.len();
+        let mut pair_of = vec![0; grid.centers.len()];
+        for (p, cells) in grid.pairs.iter().enumerate() {
+            for &i in cells {
+                pair_of[i] = p;
+            }
+        }
+        let key = |p: &[f64; 2]| ((p[0] / c * 2.0).round() as i64, (p[1] / c * 2.0).round() as i64);
+        let index: std::collections::HashMap<(i64, i64), usize> = grid.centers.iter().enumerate().map(|(i, p)| (key(p), i)).collect();
+        let r = socket_diameter_mm / 2.0;
+        let mut conflicts = std::collections::BTreeSet::new();
+        let mut neighbours = vec![std::collections::BTreeSet::new(); n];
+        let mut cap_side = f64::INFINITY;
+        for (i, p) in grid.centers.iter().enumerate() {
+            let k = key(p);
+            for (kx, ky) in [(-2, -2), (-2, 0), (-2, 2), (0, -2), (0, 2), (2, -2), (2, 0), (2, 2)] {
+                let Some(&j) = index.get(&(k.0 + kx, k.1 + ky)) else { continue };
+                let (a, b) = (pair_of[i], pair_of[j]);
+                neighbours[a].insert(b);
+                let (dx, dy) = (grid.centers[j][0] - p[0], grid.centers[j][1] - p[1]);
+                if (dx * dx + dy * dy).sqrt() < socket_diameter_mm + min_web_mm - 1e-9 {
+                    conflicts.insert((a.min(b), a.max(b)));
+                }
+                cap_side = cap_side.min(square_cap(dx, dy, r, min_web_mm));
+            }
+        }
+        let ratio = |side: f64| (side / c).powi(2).min(max_carve_ratio);
+        WebRules {
+            ball_conflicts: conflicts.into_iter().collect(),
+            neighbours: neighbours.into_iter().map(|s| s.into_iter().collect()).collect(),
+            carve_ratio_next_to_ball: if cap_side.is_finite() { ratio(cap_side) } else { max_carve_ratio },
+            carve_ratio_max: ratio(c - min_web_mm),
+        }
+    }
+
+    /// Whether the ball flags break a ball conflict.
+    pub fn violated(&self, balls: &[bool]) -> bool {
+        self.ball_conflicts.iter().any(|&(p, q)| balls[p] && balls[q])
+    }
+
+    /// Whether pair `p` may hold a ball given the other flags.
+    pub fn ball_allowed(&self, p: usize, balls: &[bool]) -> bool {
+        self.ball_conflicts.iter().all(|&(a, b)| !((a == p && (b == p || balls[b])) || (b == p && balls[a])))
+    }
+
+    /// Upper bound of each pair's carving ratio given the balls.
+    pub fn carve_caps(&self, balls: &[bool]) -> Vec<f64> {
+        (0..balls.len())
+            .map(|p| {
+                if self.neighbours[p].iter().any(|&q| balls[q]) {
+                    self.carve_ratio_next_to_ball.min(self.carve_ratio_max)
+                } else {
+                    self.carve_ratio_max
+                }
+            })
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::design::grid::GridOptions;
+    use crate::target::Outline;
+
+    #[test]
+    fn paper_grid_rules() {
+        let o = Outline::resolve("paper-frame", None).unwrap();
+        let g = Grid::build(&o, GridOptions::default()).unwrap();
+        let w = WebRules::new(&g, 9.1, 1.0, 0.81);
+        // Orthogonal neighbours conflict (0.9 mm web), diagonal ones do not.
+        assert!(!w.ball_conflicts.is_empty());
+        // A square next to a 9.1 mm socket: 10 − s/2 − 4.55 ≥ 1 → s ≤ 8.9 mm.
+        assert!((w.carve_ratio_next_to_ball - 0.89f64.powi(2)).abs() < 1e-9, "{}", w.carve_ratio_next_to_ball);
+        // Squares next to squares: 10 − 9 = 1 mm web, the paper's 0.81 stays.
+        assert!((w.carve_ratio_max - 0.81).abs() < 1e-12);
+        let mut balls = vec![false; g.pairs.len()];
+        let (p, q) = w.ball_conflicts.iter().copied().find(|(a, b)| a != b).unwrap();
+        balls[p] = true;
+        assert!(!w.ball_allowed(q, &balls));
+        balls[q] = true;
+        assert!(w.violated(&balls));
+    }
+
+    #[test]
+    fn square_cap_diagonal() {
+        // Diagonal neighbour: √2 (10 − s/2) ≥ 5.55 → s ≤ 2 (10 − 5.55/√2).
+        let s = square_cap(10.0, 10.0, 4.55, 1.0);
+        assert!((s - 2.0 * (10.0 - 5.55 / 2f64.sqrt())).abs() < 1e-9);
+    }
+}
