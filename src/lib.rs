@@ -9,6 +9,7 @@
 
 pub mod cli;
 pub mod design;
+pub mod fabricate;
 pub mod error;
 pub mod geometry;
 pub mod io;

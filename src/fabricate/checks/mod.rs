@@ -1,0 +1,427 @@
+//! Manufacturability checks, one per file, as fornjot's validation checks:
+//! each returns structured findings — where (cell or coordinate), what was
+//! measured and what is required — and the tests make each fail on purpose.
+//!
+//! # Units
+//! mm, g, g·mm, handle frame.
+
+pub mod bed;
+pub mod bound;
+pub mod carving_size;
+pub mod handle;
+pub mod margin;
+pub mod mass;
+pub mod sockets;
+pub mod symmetry;
+pub mod web;
+
+use crate::design::Design;
+use heft_formats::{Part, Point};
+use serde::Serialize;
+use std::fmt::Write as _;
+
+/// Default smallest distance from a cut to the outline, mm.
+pub const DEFAULT_MARGIN_MM: f64 = 5.0;
+/// Default smallest web between neighbouring cuts, mm.
+pub const DEFAULT_MIN_WEB_MM: f64 = 1.0;
+/// Default machine bed, mm.
+pub const DEFAULT_BED_MM: [f64; 2] = [600.0, 400.0];
+/// Default mass limit, g.
+pub const DEFAULT_MAX_MASS_G: f64 = 150.0;
+/// Default largest offset of the centre of mass from the axis, mm.
+pub const DEFAULT_SYMMETRY_TOLERANCE_MM: f64 = 0.05;
+/// Slack for rounding in comparisons, mm.
+pub const EPS_MM: f64 = 1e-6;
+
+/// Options of the checks.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct CheckOptions {
+    /// Smallest distance from a hole or socket to the outline, mm; default 5.
+    pub margin_mm: f64,
+    /// Smallest web between neighbouring cuts before kerf, mm; default 1.
+    pub min_web_mm: f64,
+    /// Laser kerf, mm; the required web is reduced by it; default 0.
+    pub kerf_mm: f64,
+    /// Machine bed `[width, height]`, mm; default 600 × 400.
+    pub bed_mm: [f64; 2],
+    /// Mass limit, g; default 150.
+    pub max_mass_g: f64,
+    /// Largest offset of the centre of mass from the `y` axis, mm; default 0.05.
+    pub symmetry_tolerance_mm: f64,
+    /// The user's bound `[x_min, x_max, y_min, y_max]`, mm; default none.
+    pub bound_mm: Option<[f64; 4]>,
+    /// Smallest square that is cut, mm; default the design's.
+    pub min_feature_mm: f64,
+    /// Largest square, mm; default the design's (10 · √0.81 = 9).
+    pub max_square_mm: f64,
+}
+
+impl CheckOptions {
+    /// The defaults, with the feature sizes the design was made with.
+    pub fn for_design(d: &Design) -> Self {
+        CheckOptions {
+            margin_mm: DEFAULT_MARGIN_MM,
+            min_web_mm: DEFAULT_MIN_WEB_MM,
+            kerf_mm: 0.0,
+            bed_mm: DEFAULT_BED_MM,
+            max_mass_g: DEFAULT_MAX_MASS_G,
+            symmetry_tolerance_mm: DEFAULT_SYMMETRY_TOLERANCE_MM,
+            bound_mm: None,
+            min_feature_mm: d.options.min_feature_mm,
+            max_square_mm: d.options.grid.cell_size_mm * d.options.max_carve_ratio.sqrt(),
+        }
+    }
+}
+
+/// What a check reads.
+pub struct CheckInput<'a> {
+    /// The design.
+    pub design: &'a Design,
+    /// Its part.
+    pub part: &'a Part,
+    /// Options.
+    pub options: CheckOptions,
+}
+
+/// How the measured value must compare with the required one.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Requirement {
+    /// measured ≥ required.
+    AtLeast,
+    /// measured ≤ required.
+    AtMost,
+}
+
+/// One measurement of a check.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Finding {
+    /// The grid cell, when the finding is about one.
+    pub cell: Option<usize>,
+    /// Where, mm.
+    pub at_mm: Option<Point>,
+    /// What was measured, in `unit`.
+    pub measured: f64,
+    /// What is required, in `unit`.
+    pub required: f64,
+    /// How they must compare.
+    pub requirement: Requirement,
+    /// Unit of both.
+    pub unit: &'static str,
+    /// What it is about.
+    pub what: String,
+}
+
+impl Finding {
+    /// Whether the measurement meets the requirement (with [`EPS_MM`] slack).
+    pub fn passes(&self) -> bool {
+        match self.requirement {
+            Requirement::AtLeast => self.measured >= self.required - EPS_MM,
+            Requirement::AtMost => self.measured <= self.required + EPS_MM,
+        }
+    }
+
+    /// How far it is from failing (positive: passes with room).
+    fn slack(&self) -> f64 {
+        match self.requirement {
+            Requirement::AtLeast => self.measured - self.required,
+            Requirement::AtMost => self.required - self.measured,
+        }
+    }
+}
+
+/// The outcome of one check.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CheckReport {
+    /// Name, e.g. `margin`.
+    pub check: &'static str,
+    /// What it verifies.
+    pub description: &'static str,
+    /// Whether every finding passes.
+    pub passed: bool,
+    /// Set when the check did not apply (e.g. no bound given).
+    pub skipped: Option<String>,
+    /// The finding closest to failing (or the first failing one).
+    pub worst: Option<Finding>,
+    /// Every failing finding.
+    pub failures: Vec<Finding>,
+    /// How many measurements were made.
+    pub measured: usize,
+}
+
+impl CheckReport {
+    /// A report from measurements.
+    pub fn from_findings(check: &'static str, description: &'static str, findings: Vec<Finding>) -> Self {
+        let worst = findings.iter().min_by(|a, b| a.slack().total_cmp(&b.slack())).cloned();
+        let failures: Vec<Finding> = findings.iter().filter(|f| !f.passes()).cloned().collect();
+        CheckReport { check, description, passed: failures.is_empty(), skipped: None, worst, failures, measured: findings.len() }
+    }
+
+    /// A check that did not apply.
+    pub fn skipped(check: &'static str, description: &'static str, why: &str) -> Self {
+        CheckReport { check, description, passed: true, skipped: Some(why.into()), worst: None, failures: vec![], measured: 0 }
+    }
+}
+
+/// A manufacturability check.
+pub trait Check: Sync {
+    /// Name, e.g. `margin`.
+    fn name(&self) -> &'static str;
+    /// What it verifies.
+    fn description(&self) -> &'static str;
+    /// Runs it.
+    fn run(&self, input: &CheckInput) -> CheckReport;
+}
+
+/// The registry of checks, in report order.
+pub const CHECKS: &[&dyn Check] = &[
+    &margin::Margin,
+    &carving_size::CarvingSize,
+    &sockets::Sockets,
+    &web::Web,
+    &handle::HandleFree,
+    &bound::Bound,
+    &symmetry::Symmetry,
+    &bed::Bed,
+    &mass::Mass,
+];
+
+/// Runs every check.
+pub fn run_all(design: &Design, part: &Part, options: CheckOptions) -> Vec<CheckReport> {
+    let input = CheckInput { design, part, options };
+    CHECKS.iter().map(|c| c.run(&input)).collect()
+}
+
+/// Whether every check passed.
+pub fn all_passed(reports: &[CheckReport]) -> bool {
+    reports.iter().all(|r| r.passed)
+}
+
+fn place(f: &Finding) -> String {
+    match (f.cell, f.at_mm) {
+        (Some(c), Some(p)) => format!("cell {c} ({:.1}, {:.1})", p[0], p[1]),
+        (None, Some(p)) => format!("({:.1}, {:.1})", p[0], p[1]),
+        (Some(c), None) => format!("cell {c}"),
+        (None, None) => "part".into(),
+    }
+}
+
+/// The reports as a table.
+pub fn table(reports: &[CheckReport]) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "{:<14} {:<6} {:>12} {:>14}  {:<24} {}", "check", "result", "measured", "required", "where", "what");
+    for r in reports {
+        let status = if r.skipped.is_some() { "skip" } else if r.passed { "ok" } else { "FAIL" };
+        match (&r.skipped, &r.worst) {
+            (Some(why), _) => {
+                let _ = writeln!(s, "{:<14} {:<6} {:>12} {:>14}  {:<24} {}", r.check, status, "-", "-", "-", why);
+            }
+            (None, None) => {
+                let _ = writeln!(s, "{:<14} {:<6} {:>12} {:>14}  {:<24} {}", r.check, status, "-", "-", "-", "nothing to measure");
+            }
+            (None, Some(_)) => {
+                let shown: Vec<&Finding> = if r.failures.is_empty() { r.worst.iter().collect() } else { r.failures.iter().take(5).collect() };
+                for (k, f) in shown.iter().enumerate() {
+                    let op = match f.requirement {
+                        Requirement::AtLeast => ">=",
+                        Requirement::AtMost => "<=",
+                    };
+                    let (name, st) = if k == 0 { (r.check, status) } else { ("", "") };
+                    let _ = writeln!(
+                        s,
+                        "{:<14} {:<6} {:>9.3} {:<2} {:>2} {:>8.3} {:<3}  {:<24} {}",
+                        name, st, f.measured, f.unit, op, f.required, f.unit, place(f), f.what
+                    );
+                }
+                if r.failures.len() > 5 {
+                    let _ = writeln!(s, "{:<14} {:<6} … and {} more failures", "", "", r.failures.len() - 5);
+                }
+            }
+        }
+    }
+    let failed = reports.iter().filter(|r| !r.passed).count();
+    let _ = writeln!(s, "{} checks, {} passed, {} failed", reports.len(), reports.len() - failed, failed);
+    s
+}
+
+/// A cut in the plate.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Cut {
+    /// Axis-aligned square.
+    Square {
+        /// Centre, mm.
+        center: Point,
+        /// Side, mm.
+        side: f64,
+    },
+    /// Circle.
+    Circle {
+        /// Centre, mm.
+        center: Point,
+        /// Radius, mm.
+        r: f64,
+    },
+}
+
+impl Cut {
+    /// Every cut of a part: squares then sockets.
+    pub fn all(part: &Part) -> Vec<Cut> {
+        part.holes
+            .iter()
+            .map(|h| Cut::Square { center: h.center_mm, side: h.side_mm })
+            .chain(part.sockets.iter().map(|s| Cut::Circle { center: s.center_mm, r: s.diameter_mm / 2.0 }))
+            .collect()
+    }
+
+    /// Centre, mm.
+    pub fn center(&self) -> Point {
+        match *self {
+            Cut::Square { center, .. } | Cut::Circle { center, .. } => center,
+        }
+    }
+
+    /// A polygon of the cut (circles by 96 segments, circumscribed).
+    pub fn ring(&self) -> Vec<Point> {
+        match *self {
+            Cut::Square { center: c, side } => {
+                let h = side / 2.0;
+                vec![[c[0] - h, c[1] - h], [c[0] + h, c[1] - h], [c[0] + h, c[1] + h], [c[0] - h, c[1] + h]]
+            }
+            Cut::Circle { center: c, r } => {
+                let n = 96;
+                let rr = r / (std::f64::consts::PI / n as f64).cos();
+                (0..n)
+                    .map(|i| {
+                        let a = std::f64::consts::TAU * i as f64 / n as f64;
+                        [c[0] + rr * a.cos(), c[1] + rr * a.sin()]
+                    })
+                    .collect()
+            }
+        }
+    }
+
+    /// Distance from a point to the cut (0 inside).
+    pub fn distance_to_point(&self, p: Point) -> f64 {
+        match *self {
+            Cut::Square { center: c, side } => {
+                let dx = ((p[0] - c[0]).abs() - side / 2.0).max(0.0);
+                let dy = ((p[1] - c[1]).abs() - side / 2.0).max(0.0);
+                (dx * dx + dy * dy).sqrt()
+            }
+            Cut::Circle { center: c, r } => (((p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2)).sqrt() - r).max(0.0),
+        }
+    }
+
+    /// Distance between two cuts (0 when they touch or overlap).
+    pub fn distance_to(&self, other: &Cut) -> f64 {
+        match (*self, *other) {
+            (Cut::Square { center: a, side: sa }, Cut::Square { center: b, side: sb }) => {
+                let dx = ((a[0] - b[0]).abs() - (sa + sb) / 2.0).max(0.0);
+                let dy = ((a[1] - b[1]).abs() - (sa + sb) / 2.0).max(0.0);
+                (dx * dx + dy * dy).sqrt()
+            }
+            (Cut::Circle { center, r }, sq @ Cut::Square { .. }) | (sq @ Cut::Square { .. }, Cut::Circle { center, r }) => {
+                (sq.distance_to_point(center) - r).max(0.0)
+            }
+            (Cut::Circle { center: a, r: ra }, Cut::Circle { center: b, r: rb }) => {
+                (((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt() - ra - rb).max(0.0)
+            }
+        }
+    }
+
+    /// Distance from the cut to the segment `a`–`b`.
+    pub fn distance_to_segment(&self, a: Point, b: Point) -> f64 {
+        match *self {
+            Cut::Circle { center, r } => (point_segment_distance(center, a, b) - r).max(0.0),
+            Cut::Square { .. } => {
+                let ring = self.ring();
+                let corners = ring.iter().map(|&c| point_segment_distance(c, a, b));
+                let ends = [self.distance_to_point(a), self.distance_to_point(b)];
+                if crate::geometry::polygon::segment_crosses_open_rect(a, b, self.bbox(), 0.0) {
+                    0.0
+                } else {
+                    corners.chain(ends).fold(f64::INFINITY, f64::min)
+                }
+            }
+        }
+    }
+
+    /// Bounding box `[x0, y0, x1, y1]`.
+    pub fn bbox(&self) -> [f64; 4] {
+        let (c, h) = match *self {
+            Cut::Square { center, side } => (center, side / 2.0),
+            Cut::Circle { center, r } => (center, r),
+        };
+        [c[0] - h, c[1] - h, c[0] + h, c[1] + h]
+    }
+}
+
+/// Distance from `p` to the segment `a`–`b`.
+pub fn point_segment_distance(p: Point, a: Point, b: Point) -> f64 {
+    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+    let len2 = dx * dx + dy * dy;
+    let t = if len2 > 0.0 { (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / len2).clamp(0.0, 1.0) } else { 0.0 };
+    ((a[0] + t * dx - p[0]).powi(2) + (a[1] + t * dy - p[1]).powi(2)).sqrt()
+}
+
+/// The grid cell of a design whose centre is `p`, if any.
+pub fn cell_at(design: &Design, p: Point) -> Option<usize> {
+    design.cells.iter().find(|c| (c.center_mm[0] - p[0]).abs() < 1e-9 && (c.center_mm[1] - p[1]).abs() < 1e-9).map(|c| c.id)
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+    use crate::design::{run, DesignOptions, DesignRequest};
+    use crate::material::Catalog;
+    use crate::perception::Model;
+    use crate::target::{Outline, ShapeSize};
+    use std::sync::OnceLock;
+
+    /// One paper-frame design shared by the check tests.
+    pub(crate) fn design() -> &'static Design {
+        static D: OnceLock<Design> = OnceLock::new();
+        D.get_or_init(|| {
+            let cat = Catalog::builtin();
+            let outline = Outline::resolve("paper-frame", None).unwrap();
+            let model = Model::default_prior();
+            let req = DesignRequest {
+                target: ShapeSize { length_mm: 300.0, width_mm: 160.0 },
+                outline: &outline,
+                material: cat.material("mdf-5.5").unwrap(),
+                weight: cat.weight("lead-9").unwrap(),
+                model: &model,
+                model_source: "embedded".into(),
+                options: DesignOptions::default(),
+            };
+            run(&req).unwrap().design
+        })
+    }
+
+    /// Runs check `name` on a design and part.
+    pub(crate) fn run_check(name: &str, d: &Design, part: &Part, options: CheckOptions) -> CheckReport {
+        let c = CHECKS.iter().find(|c| c.name() == name).unwrap();
+        c.run(&CheckInput { design: d, part, options })
+    }
+
+    #[test]
+    fn optimized_design_passes_every_check() {
+        let d = design();
+        let part = crate::fabricate::build_part(d);
+        let reports = run_all(d, &part, CheckOptions::for_design(d));
+        let t = table(&reports);
+        assert!(all_passed(&reports), "{t}");
+        assert!(t.contains("9 checks, 9 passed, 0 failed"), "{t}");
+    }
+
+    #[test]
+    fn cut_distances() {
+        let a = Cut::Square { center: [0.0, 0.0], side: 9.0 };
+        let b = Cut::Square { center: [10.0, 0.0], side: 9.0 };
+        assert!((a.distance_to(&b) - 1.0).abs() < 1e-12);
+        let c = Cut::Circle { center: [10.0, 0.0], r: 4.55 };
+        assert!((a.distance_to(&c) - 0.95).abs() < 1e-12);
+        assert!((a.distance_to_segment([-20.0, 10.0], [20.0, 10.0]) - 5.5).abs() < 1e-12);
+        assert_eq!(a.distance_to_segment([-20.0, 0.0], [20.0, 0.0]), 0.0);
+    }
+}
