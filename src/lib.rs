@@ -9,8 +9,8 @@
 
 pub mod cli;
 pub mod design;
-pub mod fabricate;
 pub mod error;
+pub mod fabricate;
 pub mod geometry;
 pub mod io;
 pub mod mass;

@@ -5,6 +5,12 @@
 //! first), `CUT_OUTER` (the outline), `MARK` (ball numbers and a 50 mm scale
 //! bar, engraved). Entities take their lineweight from their layer (-1).
 //! Dates and GUIDs in the header are fixed so the file is reproducible.
+//!
+//! Two defects of the `dxf` crate's writer (0.6) are mended on its ASCII
+//! output, as ezdxf's audit showed them: table heads are written without a
+//! handle (R2000+: each gets a fresh handle and owner 0, `$HANDSEED` moves
+//! past them), and R12 files carry R2000 subclass markers (group 100), which
+//! R12 readers do not expect (removed).
 
 use crate::kerf::compensate;
 use crate::{DxfVersion, ExportOptions, Exporter, FormatError, Part, Point};
@@ -169,9 +175,74 @@ impl Exporter for Dxf {
             format: "dxf",
             message: e.to_string(),
         })?;
-        w.write_all(&buf)?;
+        let text = String::from_utf8(buf).map_err(|e| FormatError::Encode {
+            format: "dxf",
+            message: e.to_string(),
+        })?;
+        w.write_all(mend(&text, options.dxf_version)?.as_bytes())?;
         Ok(())
     }
+}
+
+/// Mends the crate's ASCII output (see the module doc).
+fn mend(text: &str, version: DxfVersion) -> Result<String, FormatError> {
+    let lines: Vec<&str> = text.lines().collect();
+    if lines.len() % 2 != 0 {
+        return Err(FormatError::Encode {
+            format: "dxf",
+            message: "odd number of lines in the DXF writer's output".into(),
+        });
+    }
+    let pairs: Vec<(&str, &str)> = lines.chunks(2).map(|c| (c[0], c[1])).collect();
+    let code = |c: &str| c.trim().parse::<i32>().unwrap_or(-1);
+    let mut out: Vec<(String, String)> = Vec::with_capacity(pairs.len() + 64);
+    if version == DxfVersion::R12 {
+        out.extend(
+            pairs
+                .iter()
+                .filter(|(c, _)| code(c) != 100)
+                .map(|(c, v)| (c.to_string(), v.to_string())),
+        );
+    } else {
+        let mut next = pairs
+            .iter()
+            .filter(|(c, _)| matches!(code(c), 5 | 105))
+            .filter_map(|(_, v)| u64::from_str_radix(v.trim(), 16).ok())
+            .max()
+            .unwrap_or(0)
+            + 1;
+        let mut k = 0;
+        while k < pairs.len() {
+            let (c, v) = pairs[k];
+            out.push((c.to_string(), v.to_string()));
+            if code(c) == 0
+                && v.trim() == "TABLE"
+                && k + 1 < pairs.len()
+                && code(pairs[k + 1].0) == 2
+            {
+                out.push((pairs[k + 1].0.to_string(), pairs[k + 1].1.to_string()));
+                out.push(("  5".into(), format!("{next:X}")));
+                out.push(("330".into(), "0".into()));
+                next += 1;
+                k += 1;
+            }
+            k += 1;
+        }
+        // $HANDSEED: the next free handle.
+        for i in 0..out.len().saturating_sub(1) {
+            if code(&out[i].0) == 9 && out[i].1.trim() == "$HANDSEED" {
+                out[i + 1].1 = format!("{next:X}");
+            }
+        }
+    }
+    let mut s = String::with_capacity(text.len() + 512);
+    for (c, v) in out {
+        s.push_str(&c);
+        s.push_str("\r\n");
+        s.push_str(&v);
+        s.push_str("\r\n");
+    }
+    Ok(s)
 }
 
 #[cfg(test)]

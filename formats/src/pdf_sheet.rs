@@ -136,7 +136,7 @@ impl Page {
             let h = if k % 5 == 0 { 2.5 } else { 1.2 };
             self.stroke(&[[xx, y - h], [xx, y + h]], false, 0.6, black());
         }
-        self.text(x + SCALE_BAR_MM + 3.0, y - 1.2, 8.0, false, format!("{SCALE_BAR_MM:.0} mm: measure this bar; if it is not {SCALE_BAR_MM:.0} mm, print at 100 % (no fit to page)"));
+        self.text(x + SCALE_BAR_MM + 3.0, y - 1.2, 8.0, false, format!("{SCALE_BAR_MM:.0} mm scale bar: it must measure {SCALE_BAR_MM:.0} mm (print at 100 %)"));
     }
 }
 
@@ -341,7 +341,7 @@ fn pages(part: &Part, options: &ExportOptions) -> Result<Vec<Page>, FormatError>
                     rgb(0.0, 0.6, 0.0),
                 );
                 p.text(
-                    x + 0.5,
+                    x - 42.0,
                     area[3] + 1.0,
                     6.0,
                     false,
@@ -411,11 +411,42 @@ impl Exporter for Pdf {
             .collect();
         let mut doc = PdfDocument::new("heft assembly sheet");
         let mut warnings = Vec::new();
-        let bytes = doc
+        let mut bytes = doc
             .with_pages(pages)
             .save(&PdfSaveOptions::default(), &mut warnings);
+        fix_document_id(&mut bytes);
         w.write_all(&bytes)?;
         Ok(())
+    }
+}
+
+/// printpdf draws the trailer's two 32-character `/ID` strings at random;
+/// they become a hash of the document instead (same length, so the xref
+/// offsets stay valid), which makes the sheet reproducible.
+fn fix_document_id(bytes: &mut [u8]) {
+    const ID_LEN: usize = 32;
+    let Some(at) = bytes.windows(5).rposition(|w| w == b"/ID[(") else {
+        return;
+    };
+    let (a, b) = (at + 5, at + 5 + ID_LEN + 2);
+    if bytes.len() < b + ID_LEN + 2
+        || &bytes[a + ID_LEN..a + ID_LEN + 2] != b")("
+        || &bytes[b + ID_LEN..b + ID_LEN + 2] != b")]"
+    {
+        return;
+    }
+    // FNV-1a over everything but the two strings.
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for (i, &byte) in bytes.iter().enumerate() {
+        if (a..a + ID_LEN).contains(&i) || (b..b + ID_LEN).contains(&i) {
+            continue;
+        }
+        h = (h ^ byte as u64).wrapping_mul(0x0100_0000_01b3);
+    }
+    for k in 0..ID_LEN {
+        let digit = b'A' + ((h.rotate_left((k as u32 * 4) % 64) & 0xF) as u8);
+        bytes[a + k] = digit;
+        bytes[b + k] = digit;
     }
 }
 
@@ -423,6 +454,16 @@ impl Exporter for Pdf {
 mod tests {
     use super::*;
     use crate::tests::sample_part;
+
+    #[test]
+    fn sheet_is_reproducible() {
+        let (mut a, mut b) = (Vec::new(), Vec::new());
+        Pdf.write(&sample_part(), &ExportOptions::default(), &mut a)
+            .unwrap();
+        Pdf.write(&sample_part(), &ExportOptions::default(), &mut b)
+            .unwrap();
+        assert!(a == b, "two writes of the same sheet differ");
+    }
 
     #[test]
     fn a_large_part_tiles_over_several_pages() {

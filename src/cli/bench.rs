@@ -39,11 +39,11 @@ pub fn run(args: &BenchArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
         "--runs {}: expected 1 to 10000",
         args.runs
     );
-    design_from(&args.inputs)?;
+    design_from(&args.inputs, None)?;
     let mut stages: [Vec<Duration>; 7] = Default::default();
     for _ in 0..args.runs {
         let t = std::time::Instant::now();
-        let r = design_from(&args.inputs)?;
+        let r = design_from(&args.inputs, None)?;
         let total = t.elapsed();
         let tm = r.timings;
         for (k, d) in [

@@ -71,10 +71,16 @@ pub struct DesignArgs {
     /// Output folder for design.json and preview.svg.
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
+    /// Also write fabrication files, comma separated: dxf, svg, stl, 3mf, pdf, or all.
+    #[arg(long)]
+    pub formats: Option<String>,
+    /// Export flags (with --formats).
+    #[command(flatten)]
+    pub export: super::export::ExportFlags,
 }
 
 /// Resolves the inputs and runs the design pipeline.
-pub fn design_from(inputs: &DesignInputs) -> Result<DesignRun> {
+pub fn design_from(inputs: &DesignInputs, min_web_mm: Option<f64>) -> Result<DesignRun> {
     let target = ShapeSize::parse(&inputs.target_size, "--target-size")?;
     let handle = match &inputs.handle_size {
         Some(s) => {
@@ -110,6 +116,7 @@ pub fn design_from(inputs: &DesignInputs) -> Result<DesignRun> {
             RoundingArg::Threshold => Rounding::Threshold,
             RoundingArg::LocalSearch => Rounding::LocalSearch,
         },
+        min_web_mm: min_web_mm.unwrap_or(crate::design::webs::DEFAULT_MIN_WEB_MM),
         ..DesignOptions::default()
     };
     design::run(&DesignRequest {
@@ -125,7 +132,12 @@ pub fn design_from(inputs: &DesignInputs) -> Result<DesignRun> {
 
 /// Runs `heft design`.
 pub fn run(args: &DesignArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
-    let run = design_from(&args.inputs)?;
+    let formats = args
+        .formats
+        .as_deref()
+        .map(super::export::formats)
+        .transpose()?;
+    let run = design_from(&args.inputs, args.export.check.min_web)?;
     let json = run.design.to_json();
     let preview = crate::preview::render(&run.design);
     let written = crate::io::write_all(
@@ -142,6 +154,13 @@ pub fn run(args: &DesignArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()
     )?;
     for p in written {
         writeln!(out, "  wrote      {}", p.display())?;
+    }
+    if let Some(formats) = formats {
+        for p in
+            super::export::check_and_write(&run.design, &formats, &args.out, &args.export, out)?
+        {
+            writeln!(out, "  wrote      {}", p.display())?;
+        }
     }
     Ok(())
 }

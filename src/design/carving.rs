@@ -45,7 +45,12 @@ pub fn carve(
             acc + CellStates::sum(&input.states.ball_in_socket, &grid.pairs[p])
         });
     let c = grid.options.cell_size_mm;
-    let caps: Vec<f64> = input.webs.carve_caps(balls).into_iter().map(|v| v.min(max_carve_ratio)).collect();
+    let caps: Vec<f64> = input
+        .webs
+        .carve_caps(balls)
+        .into_iter()
+        .map(|v| v.min(max_carve_ratio))
+        .collect();
     let beta_min = (min_feature_mm / c).powi(2).min(max_carve_ratio);
     let mut space = CarvingSpace {
         base,

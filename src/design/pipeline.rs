@@ -181,7 +181,12 @@ pub fn run(req: &DesignRequest) -> Result<DesignRun> {
     }
     let states = CellStates::new(&grid, req.material, req.weight, opt.max_carve_ratio);
     let plate = MassProperties::plate(&AreaMoments::of_ring(&req.outline.ring), req.material);
-    let webs = WebRules::new(&grid, states.socket_diameter_mm, opt.min_web_mm, opt.max_carve_ratio);
+    let webs = WebRules::new(
+        &grid,
+        states.socket_diameter_mm,
+        opt.min_web_mm,
+        opt.max_carve_ratio,
+    );
     let input = StageInput {
         grid: &grid,
         states: &states,

@@ -91,12 +91,22 @@ pub fn place(input: &StageInput) -> Result<Placement> {
     let n = input.grid.pairs.len();
     let base = input.all_carved();
     let columns: Vec<MassProperties> = (0..n).map(|p| input.ball_column(p)).collect();
+    // Pairs whose sockets would be too close cannot both hold balls.
+    let mut upper = vec![1.0; n];
+    let mut rows = Vec::new();
+    for &(p, q) in &input.webs.ball_conflicts {
+        if p == q {
+            upper[p] = 0.0;
+        } else {
+            rows.push((vec![(p, 1.0), (q, 1.0)], 1.0));
+        }
+    }
     let space = AffineSpace {
         base,
         columns: columns.clone(),
         lower: vec![0.0; n],
-        upper: vec![1.0; n],
-        rows: vec![],
+        upper,
+        rows,
     };
     let objective = Objective::design(input.target, input.w_shape, input.w_mass);
     let report = solve(

@@ -46,14 +46,22 @@ pub fn ranges(input: &StageInput) -> Result<Ranges> {
         columns.push(input.ball_column(p));
         columns.push(CellStates::sum(&input.states.carved_max, &grid.pairs[p]));
     }
-    let rows = (0..n)
+    let mut rows: Vec<(Vec<(usize, f64)>, f64)> = (0..n)
         .map(|p| (vec![(2 * p, 1.0), (2 * p + 1, 1.0)], 1.0))
         .collect();
+    let mut upper = vec![1.0; 2 * n];
+    for &(p, q) in &input.webs.ball_conflicts {
+        if p == q {
+            upper[2 * p] = 0.0;
+        } else {
+            rows.push((vec![(2 * p, 1.0), (2 * q, 1.0)], 1.0));
+        }
+    }
     let space = AffineSpace {
         base,
         columns,
         lower: vec![0.0; 2 * n],
-        upper: vec![1.0; 2 * n],
+        upper,
         rows,
     };
     let mut bounds = [0.0; 4];

@@ -60,7 +60,12 @@ fn square_cap(dx: f64, dy: f64, r: f64, web: f64) -> f64 {
 
 impl WebRules {
     /// The rules of `grid` for sockets of `socket_diameter_mm`.
-    pub fn new(grid: &Grid, socket_diameter_mm: f64, min_web_mm: f64, max_carve_ratio: f64) -> Self {
+    pub fn new(
+        grid: &Grid,
+        socket_diameter_mm: f64,
+        min_web_mm: f64,
+        max_carve_ratio: f64,
+    ) -> Self {
         let c = grid.options.cell_size_mm;
         let n = grid.pairs.len();
         let mut pair_of = vec![0; grid.centers.len()];
@@ -69,16 +74,37 @@ impl WebRules {
                 pair_of[i] = p;
             }
         }
-        let key = |p: &[f64; 2]| ((p[0] / c * 2.0).round() as i64, (p[1] / c * 2.0).round() as i64);
-        let index: std::collections::HashMap<(i64, i64), usize> = grid.centers.iter().enumerate().map(|(i, p)| (key(p), i)).collect();
+        let key = |p: &[f64; 2]| {
+            (
+                (p[0] / c * 2.0).round() as i64,
+                (p[1] / c * 2.0).round() as i64,
+            )
+        };
+        let index: std::collections::HashMap<(i64, i64), usize> = grid
+            .centers
+            .iter()
+            .enumerate()
+            .map(|(i, p)| (key(p), i))
+            .collect();
         let r = socket_diameter_mm / 2.0;
         let mut conflicts = std::collections::BTreeSet::new();
         let mut neighbours = vec![std::collections::BTreeSet::new(); n];
         let mut cap_side = f64::INFINITY;
         for (i, p) in grid.centers.iter().enumerate() {
             let k = key(p);
-            for (kx, ky) in [(-2, -2), (-2, 0), (-2, 2), (0, -2), (0, 2), (2, -2), (2, 0), (2, 2)] {
-                let Some(&j) = index.get(&(k.0 + kx, k.1 + ky)) else { continue };
+            for (kx, ky) in [
+                (-2, -2),
+                (-2, 0),
+                (-2, 2),
+                (0, -2),
+                (0, 2),
+                (2, -2),
+                (2, 0),
+                (2, 2),
+            ] {
+                let Some(&j) = index.get(&(k.0 + kx, k.1 + ky)) else {
+                    continue;
+                };
                 let (a, b) = (pair_of[i], pair_of[j]);
                 neighbours[a].insert(b);
                 let (dx, dy) = (grid.centers[j][0] - p[0], grid.centers[j][1] - p[1]);
@@ -91,20 +117,31 @@ impl WebRules {
         let ratio = |side: f64| (side / c).powi(2).min(max_carve_ratio);
         WebRules {
             ball_conflicts: conflicts.into_iter().collect(),
-            neighbours: neighbours.into_iter().map(|s| s.into_iter().collect()).collect(),
-            carve_ratio_next_to_ball: if cap_side.is_finite() { ratio(cap_side) } else { max_carve_ratio },
+            neighbours: neighbours
+                .into_iter()
+                .map(|s| s.into_iter().collect())
+                .collect(),
+            carve_ratio_next_to_ball: if cap_side.is_finite() {
+                ratio(cap_side)
+            } else {
+                max_carve_ratio
+            },
             carve_ratio_max: ratio(c - min_web_mm),
         }
     }
 
     /// Whether the ball flags break a ball conflict.
     pub fn violated(&self, balls: &[bool]) -> bool {
-        self.ball_conflicts.iter().any(|&(p, q)| balls[p] && balls[q])
+        self.ball_conflicts
+            .iter()
+            .any(|&(p, q)| balls[p] && balls[q])
     }
 
     /// Whether pair `p` may hold a ball given the other flags.
     pub fn ball_allowed(&self, p: usize, balls: &[bool]) -> bool {
-        self.ball_conflicts.iter().all(|&(a, b)| !((a == p && (b == p || balls[b])) || (b == p && balls[a])))
+        self.ball_conflicts
+            .iter()
+            .all(|&(a, b)| !((a == p && (b == p || balls[b])) || (b == p && balls[a])))
     }
 
     /// Upper bound of each pair's carving ratio given the balls.
@@ -135,11 +172,20 @@ mod tests {
         // Orthogonal neighbours conflict (0.9 mm web), diagonal ones do not.
         assert!(!w.ball_conflicts.is_empty());
         // A square next to a 9.1 mm socket: 10 − s/2 − 4.55 ≥ 1 → s ≤ 8.9 mm.
-        assert!((w.carve_ratio_next_to_ball - 0.89f64.powi(2)).abs() < 1e-9, "{}", w.carve_ratio_next_to_ball);
+        assert!(
+            (w.carve_ratio_next_to_ball - 0.89f64.powi(2)).abs() < 1e-9,
+            "{}",
+            w.carve_ratio_next_to_ball
+        );
         // Squares next to squares: 10 − 9 = 1 mm web, the paper's 0.81 stays.
         assert!((w.carve_ratio_max - 0.81).abs() < 1e-12);
         let mut balls = vec![false; g.pairs.len()];
-        let (p, q) = w.ball_conflicts.iter().copied().find(|(a, b)| a != b).unwrap();
+        let (p, q) = w
+            .ball_conflicts
+            .iter()
+            .copied()
+            .find(|(a, b)| a != b)
+            .unwrap();
         balls[p] = true;
         assert!(!w.ball_allowed(q, &balls));
         balls[q] = true;

@@ -31,7 +31,10 @@ pub fn parse_formats(list: &str) -> Result<Vec<&'static str>> {
         }
     }
     if out.is_empty() {
-        return Err(Error::invalid("--formats", "no format given; expected e.g. dxf,svg,stl,3mf,pdf"));
+        return Err(Error::invalid(
+            "--formats",
+            "no format given; expected e.g. dxf,svg,stl,3mf,pdf",
+        ));
     }
     Ok(out)
 }
@@ -51,15 +54,30 @@ pub fn build_part(d: &Design) -> Part {
         weight: d.weight.name.clone(),
         labels: labels(d),
         density_g_per_cm3: d.material.density_g_per_cm3,
-        handle_rect_mm: [-d.handle.width_mm / 2.0, -d.handle.length_mm / 2.0, d.handle.width_mm / 2.0, d.handle.length_mm / 2.0],
+        handle_rect_mm: [
+            -d.handle.width_mm / 2.0,
+            -d.handle.length_mm / 2.0,
+            d.handle.width_mm / 2.0,
+            d.handle.length_mm / 2.0,
+        ],
     };
     for c in &d.cells {
         match c.state {
             CellState::Ball => {
-                part.sockets.push(Socket { center_mm: c.center_mm, diameter_mm: d.weight.diameter_mm + clearance });
-                part.balls.push(Ball { number: part.balls.len() + 1, center_mm: c.center_mm, diameter_mm: d.weight.diameter_mm });
+                part.sockets.push(Socket {
+                    center_mm: c.center_mm,
+                    diameter_mm: d.weight.diameter_mm + clearance,
+                });
+                part.balls.push(Ball {
+                    number: part.balls.len() + 1,
+                    center_mm: c.center_mm,
+                    diameter_mm: d.weight.diameter_mm,
+                });
             }
-            CellState::Carved => part.holes.push(SquareHole { center_mm: c.center_mm, side_mm: c.size_mm * c.carve_ratio.sqrt() }),
+            CellState::Carved => part.holes.push(SquareHole {
+                center_mm: c.center_mm,
+                side_mm: c.size_mm * c.carve_ratio.sqrt(),
+            }),
             CellState::Solid => {}
         }
     }
@@ -68,29 +86,48 @@ pub fn build_part(d: &Design) -> Part {
 
 fn labels(d: &Design) -> Vec<String> {
     vec![
-        format!("target: {:.0} x {:.0} mm (length x width)", d.target.length_mm, d.target.width_mm),
+        format!(
+            "target: {:.0} x {:.0} mm (length x width)",
+            d.target.length_mm, d.target.width_mm
+        ),
         format!(
             "predicted perceived: {:.1} x {:.1} mm ({})",
             d.predicted.length_mm,
             d.predicted.width_mm,
-            if d.reachable.reachable { "reachable" } else { "NOT reachable with this outline" }
+            if d.reachable.reachable {
+                "reachable"
+            } else {
+                "NOT reachable with this outline"
+            }
         ),
-        format!("mass: {:.1} g (limit {:.0} g)", d.mass_properties.mass_g, d.options.max_mass_g),
+        format!(
+            "mass: {:.1} g (limit {:.0} g)",
+            d.mass_properties.mass_g, d.options.max_mass_g
+        ),
         format!(
             "model: {} [{}]{}",
             d.model.name,
             d.model.family,
-            if d.model.is_prior { ", a PRIOR from the literature, not measured on people" } else { ", fitted to measurements" }
+            if d.model.is_prior {
+                ", a PRIOR from the literature, not measured on people"
+            } else {
+                ", fitted to measurements"
+            }
         ),
     ]
 }
 
 /// Renders the part in each format: `(file name, bytes)`. Nothing is written.
-pub fn render(part: &Part, formats: &[&str], options: &ExportOptions) -> Result<Vec<(&'static str, Vec<u8>)>> {
+pub fn render(
+    part: &Part,
+    formats: &[&str],
+    options: &ExportOptions,
+) -> Result<Vec<(&'static str, Vec<u8>)>> {
     formats
         .iter()
         .map(|name| {
-            let e = heft_formats::exporter(name).ok_or_else(|| Error::Internal(format!("format {name} vanished")))?;
+            let e = heft_formats::exporter(name)
+                .ok_or_else(|| Error::Internal(format!("format {name} vanished")))?;
             let mut buf = Vec::new();
             e.write(part, options, &mut buf).map_err(|err| match err {
                 heft_formats::FormatError::InvalidPart(m) => Error::invalid("--kerf", m),

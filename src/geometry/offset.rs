@@ -36,9 +36,16 @@ pub fn inset(ring: &[Point], margin_mm: f64) -> Vec<Ring> {
 /// Area of `a` minus `b` (each a set of rings, non-zero fill), mm².
 pub fn difference_area(a: &[Ring], b: &[Ring]) -> f64 {
     if b.is_empty() {
-        return a.iter().map(|r| crate::geometry::AreaMoments::of_ring(r).area_mm2).sum();
+        return a
+            .iter()
+            .map(|r| crate::geometry::AreaMoments::of_ring(r).area_mm2)
+            .sum();
     }
-    match to_paths(a).to_clipper_subject().add_clip(to_paths(b)).difference(FillRule::NonZero) {
+    match to_paths(a)
+        .to_clipper_subject()
+        .add_clip(to_paths(b))
+        .difference(FillRule::NonZero)
+    {
         Ok(paths) => paths.iter().map(|p| p.signed_area()).sum::<f64>().abs(),
         Err(_) => f64::INFINITY,
     }

@@ -20,10 +20,30 @@ impl Check for Bed {
         // The better orientation: the larger of the two overshoot ratios, minimized.
         let upright = (w / bw).max(h / bh);
         let turned = (h / bw).max(w / bh);
-        let (pw, ph, how) = if upright <= turned { (w, h, "as drawn") } else { (h, w, "turned 90°") };
+        let (pw, ph, how) = if upright <= turned {
+            (w, h, "as drawn")
+        } else {
+            (h, w, "turned 90°")
+        };
         let findings = vec![
-            Finding { cell: None, at_mm: None, measured: pw, required: bw, requirement: Requirement::AtMost, unit: "mm", what: format!("part width on the bed ({how})") },
-            Finding { cell: None, at_mm: None, measured: ph, required: bh, requirement: Requirement::AtMost, unit: "mm", what: format!("part height on the bed ({how})") },
+            Finding {
+                cell: None,
+                at_mm: None,
+                measured: pw,
+                required: bw,
+                requirement: Requirement::AtMost,
+                unit: "mm",
+                what: format!("part width on the bed ({how})"),
+            },
+            Finding {
+                cell: None,
+                at_mm: None,
+                measured: ph,
+                required: bh,
+                requirement: Requirement::AtMost,
+                unit: "mm",
+                what: format!("part height on the bed ({how})"),
+            },
         ];
         CheckReport::from_findings(self.name(), self.description(), findings)
     }

@@ -19,13 +19,45 @@ impl Check for Bound {
         };
         let bb = input.part.bbox();
         let findings = [
-            (bb[0], b[0], Requirement::AtLeast, "x_min of the part", [bb[0], (bb[1] + bb[3]) / 2.0]),
-            (bb[2], b[1], Requirement::AtMost, "x_max of the part", [bb[2], (bb[1] + bb[3]) / 2.0]),
-            (bb[1], b[2], Requirement::AtLeast, "y_min of the part", [(bb[0] + bb[2]) / 2.0, bb[1]]),
-            (bb[3], b[3], Requirement::AtMost, "y_max of the part", [(bb[0] + bb[2]) / 2.0, bb[3]]),
+            (
+                bb[0],
+                b[0],
+                Requirement::AtLeast,
+                "x_min of the part",
+                [bb[0], (bb[1] + bb[3]) / 2.0],
+            ),
+            (
+                bb[2],
+                b[1],
+                Requirement::AtMost,
+                "x_max of the part",
+                [bb[2], (bb[1] + bb[3]) / 2.0],
+            ),
+            (
+                bb[1],
+                b[2],
+                Requirement::AtLeast,
+                "y_min of the part",
+                [(bb[0] + bb[2]) / 2.0, bb[1]],
+            ),
+            (
+                bb[3],
+                b[3],
+                Requirement::AtMost,
+                "y_max of the part",
+                [(bb[0] + bb[2]) / 2.0, bb[3]],
+            ),
         ]
         .into_iter()
-        .map(|(measured, required, requirement, what, at)| Finding { cell: None, at_mm: Some(at), measured, required, requirement, unit: "mm", what: what.into() })
+        .map(|(measured, required, requirement, what, at)| Finding {
+            cell: None,
+            at_mm: Some(at),
+            measured,
+            required,
+            requirement,
+            unit: "mm",
+            what: what.into(),
+        })
         .collect();
         CheckReport::from_findings(self.name(), self.description(), findings)
     }
@@ -48,6 +80,9 @@ mod tests {
         o.bound_mm = Some([-100.0, 100.0, -40.0, 250.0]);
         let r = run_check("bound", d, &part, o);
         assert_eq!(r.failures.len(), 1);
-        assert_eq!((r.failures[0].measured, r.failures[0].required), (300.0, 250.0));
+        assert_eq!(
+            (r.failures[0].measured, r.failures[0].required),
+            (300.0, 250.0)
+        );
     }
 }

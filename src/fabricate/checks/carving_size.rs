@@ -19,10 +19,26 @@ impl Check for CarvingSize {
         for h in &input.part.holes {
             let cell = super::cell_at(input.design, h.center_mm);
             for (required, requirement, what) in [
-                (o.max_square_mm, Requirement::AtMost, "square side (largest carving)"),
-                (o.min_feature_mm, Requirement::AtLeast, "square side (minimum feature)"),
+                (
+                    o.max_square_mm,
+                    Requirement::AtMost,
+                    "square side (largest carving)",
+                ),
+                (
+                    o.min_feature_mm,
+                    Requirement::AtLeast,
+                    "square side (minimum feature)",
+                ),
             ] {
-                findings.push(Finding { cell, at_mm: Some(h.center_mm), measured: h.side_mm, required, requirement, unit: "mm", what: what.into() });
+                findings.push(Finding {
+                    cell,
+                    at_mm: Some(h.center_mm),
+                    measured: h.side_mm,
+                    required,
+                    requirement,
+                    unit: "mm",
+                    what: what.into(),
+                });
             }
         }
         CheckReport::from_findings(self.name(), self.description(), findings)
@@ -44,7 +60,13 @@ mod tests {
         part.holes[1].side_mm = 1.0;
         let r = run_check("carving-size", d, &part, CheckOptions::for_design(d));
         assert_eq!(r.failures.len(), 2, "{r:?}");
-        assert!(r.failures.iter().any(|f| f.measured == 9.5 && f.required == 9.0));
-        assert!(r.failures.iter().any(|f| f.measured == 1.0 && f.required == 2.0));
+        assert!(r
+            .failures
+            .iter()
+            .any(|f| f.measured == 9.5 && f.required == 9.0));
+        assert!(r
+            .failures
+            .iter()
+            .any(|f| f.measured == 1.0 && f.required == 2.0));
     }
 }

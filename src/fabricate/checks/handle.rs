@@ -32,7 +32,8 @@ impl Check for HandleFree {
                         ((dx * dx + dy * dy).sqrt() - r).max(0.0)
                     }
                 };
-                let overlaps = gap == 0.0 && b[0] < h[2] && h[0] < b[2] && b[1] < h[3] && h[1] < b[3];
+                let overlaps =
+                    gap == 0.0 && b[0] < h[2] && h[0] < b[2] && b[1] < h[3] && h[1] < b[3];
                 Finding {
                     cell: super::cell_at(input.design, cut.center()),
                     at_mm: Some(cut.center()),
@@ -59,7 +60,10 @@ mod tests {
         let d = design();
         let mut part = build_part(d);
         assert!(run_check("handle", d, &part, CheckOptions::for_design(d)).passed);
-        part.holes.push(heft_formats::SquareHole { center_mm: [0.0, 0.0], side_mm: 5.0 });
+        part.holes.push(heft_formats::SquareHole {
+            center_mm: [0.0, 0.0],
+            side_mm: 5.0,
+        });
         let r = run_check("handle", d, &part, CheckOptions::for_design(d));
         assert_eq!(r.failures.len(), 1);
         assert_eq!(r.failures[0].at_mm, Some([0.0, 0.0]));

@@ -27,8 +27,15 @@ impl Check for Margin {
                     .map(|k| cut.distance_to_segment(part.outline[k], part.outline[(k + 1) % n]))
                     .fold(f64::INFINITY, f64::min);
                 let outside = difference_area(&[cut.ring()], &region) > 1e-3;
-                let inside_outline = crate::geometry::polygon::point_in_ring(cut.center(), &part.outline);
-                let measured = if !inside_outline { -exact } else if outside { exact.min(m - 1e-3) } else { exact };
+                let inside_outline =
+                    crate::geometry::polygon::point_in_ring(cut.center(), &part.outline);
+                let measured = if !inside_outline {
+                    -exact
+                } else if outside {
+                    exact.min(m - 1e-3)
+                } else {
+                    exact
+                };
                 Finding {
                     cell: super::cell_at(input.design, cut.center()),
                     at_mm: Some(cut.center()),
@@ -64,7 +71,10 @@ mod tests {
         assert_eq!(f.required, 5.0);
         // A socket outside the plate altogether.
         let mut part = build_part(d);
-        part.sockets.push(heft_formats::Socket { center_mm: [150.0, 150.0], diameter_mm: 9.1 });
+        part.sockets.push(heft_formats::Socket {
+            center_mm: [150.0, 150.0],
+            diameter_mm: 9.1,
+        });
         let r = run_check("margin", d, &part, CheckOptions::for_design(d));
         assert!(r.failures.iter().any(|f| f.measured < 0.0), "{r:?}");
     }

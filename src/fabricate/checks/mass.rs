@@ -17,7 +17,15 @@ impl Check for Mass {
     }
     fn run(&self, input: &CheckInput) -> CheckReport {
         let p = part_mass_properties(input);
-        let f = Finding { cell: None, at_mm: None, measured: p.mass_g, required: input.options.max_mass_g, requirement: Requirement::AtMost, unit: "g", what: "plate and balls".into() };
+        let f = Finding {
+            cell: None,
+            at_mm: None,
+            measured: p.mass_g,
+            required: input.options.max_mass_g,
+            requirement: Requirement::AtMost,
+            unit: "g",
+            what: "plate and balls".into(),
+        };
         CheckReport::from_findings(self.name(), self.description(), vec![f])
     }
 }
@@ -36,7 +44,15 @@ mod tests {
         let r = run_check("mass", d, &part, o);
         assert!(r.passed);
         assert!((r.worst.as_ref().unwrap().measured - d.mass_properties.mass_g).abs() < 1e-9);
-        let r = run_check("mass", d, &part, CheckOptions { max_mass_g: 100.0, ..o });
+        let r = run_check(
+            "mass",
+            d,
+            &part,
+            CheckOptions {
+                max_mass_g: 100.0,
+                ..o
+            },
+        );
         assert!(!r.passed);
     }
 }

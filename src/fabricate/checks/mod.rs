@@ -151,15 +151,38 @@ pub struct CheckReport {
 
 impl CheckReport {
     /// A report from measurements.
-    pub fn from_findings(check: &'static str, description: &'static str, findings: Vec<Finding>) -> Self {
-        let worst = findings.iter().min_by(|a, b| a.slack().total_cmp(&b.slack())).cloned();
+    pub fn from_findings(
+        check: &'static str,
+        description: &'static str,
+        findings: Vec<Finding>,
+    ) -> Self {
+        let worst = findings
+            .iter()
+            .min_by(|a, b| a.slack().total_cmp(&b.slack()))
+            .cloned();
         let failures: Vec<Finding> = findings.iter().filter(|f| !f.passes()).cloned().collect();
-        CheckReport { check, description, passed: failures.is_empty(), skipped: None, worst, failures, measured: findings.len() }
+        CheckReport {
+            check,
+            description,
+            passed: failures.is_empty(),
+            skipped: None,
+            worst,
+            failures,
+            measured: findings.len(),
+        }
     }
 
     /// A check that did not apply.
     pub fn skipped(check: &'static str, description: &'static str, why: &str) -> Self {
-        CheckReport { check, description, passed: true, skipped: Some(why.into()), worst: None, failures: vec![], measured: 0 }
+        CheckReport {
+            check,
+            description,
+            passed: true,
+            skipped: Some(why.into()),
+            worst: None,
+            failures: vec![],
+            measured: 0,
+        }
     }
 }
 
@@ -188,7 +211,11 @@ pub const CHECKS: &[&dyn Check] = &[
 
 /// Runs every check.
 pub fn run_all(design: &Design, part: &Part, options: CheckOptions) -> Vec<CheckReport> {
-    let input = CheckInput { design, part, options };
+    let input = CheckInput {
+        design,
+        part,
+        options,
+    };
     CHECKS.iter().map(|c| c.run(&input)).collect()
 }
 
@@ -209,18 +236,37 @@ fn place(f: &Finding) -> String {
 /// The reports as a table.
 pub fn table(reports: &[CheckReport]) -> String {
     let mut s = String::new();
-    let _ = writeln!(s, "{:<14} {:<6} {:>12} {:>14}  {:<24} {}", "check", "result", "measured", "required", "where", "what");
+    let row = |s: &mut String, cols: [&str; 6]| {
+        let _ = writeln!(
+            s,
+            "{:<14} {:<6} {:>12} {:>14}  {:<24} {}",
+            cols[0], cols[1], cols[2], cols[3], cols[4], cols[5]
+        );
+    };
+    row(
+        &mut s,
+        ["check", "result", "measured", "required", "where", "what"],
+    );
     for r in reports {
-        let status = if r.skipped.is_some() { "skip" } else if r.passed { "ok" } else { "FAIL" };
+        let status = if r.skipped.is_some() {
+            "skip"
+        } else if r.passed {
+            "ok"
+        } else {
+            "FAIL"
+        };
         match (&r.skipped, &r.worst) {
-            (Some(why), _) => {
-                let _ = writeln!(s, "{:<14} {:<6} {:>12} {:>14}  {:<24} {}", r.check, status, "-", "-", "-", why);
-            }
-            (None, None) => {
-                let _ = writeln!(s, "{:<14} {:<6} {:>12} {:>14}  {:<24} {}", r.check, status, "-", "-", "-", "nothing to measure");
-            }
+            (Some(why), _) => row(&mut s, [r.check, status, "-", "-", "-", why]),
+            (None, None) => row(
+                &mut s,
+                [r.check, status, "-", "-", "-", "nothing to measure"],
+            ),
             (None, Some(_)) => {
-                let shown: Vec<&Finding> = if r.failures.is_empty() { r.worst.iter().collect() } else { r.failures.iter().take(5).collect() };
+                let shown: Vec<&Finding> = if r.failures.is_empty() {
+                    r.worst.iter().collect()
+                } else {
+                    r.failures.iter().take(5).collect()
+                };
                 for (k, f) in shown.iter().enumerate() {
                     let op = match f.requirement {
                         Requirement::AtLeast => ">=",
@@ -230,17 +276,37 @@ pub fn table(reports: &[CheckReport]) -> String {
                     let _ = writeln!(
                         s,
                         "{:<14} {:<6} {:>9.3} {:<2} {:>2} {:>8.3} {:<3}  {:<24} {}",
-                        name, st, f.measured, f.unit, op, f.required, f.unit, place(f), f.what
+                        name,
+                        st,
+                        f.measured,
+                        f.unit,
+                        op,
+                        f.required,
+                        f.unit,
+                        place(f),
+                        f.what
                     );
                 }
                 if r.failures.len() > 5 {
-                    let _ = writeln!(s, "{:<14} {:<6} … and {} more failures", "", "", r.failures.len() - 5);
+                    let _ = writeln!(
+                        s,
+                        "{:<14} {:<6} … and {} more failures",
+                        "",
+                        "",
+                        r.failures.len() - 5
+                    );
                 }
             }
         }
     }
     let failed = reports.iter().filter(|r| !r.passed).count();
-    let _ = writeln!(s, "{} checks, {} passed, {} failed", reports.len(), reports.len() - failed, failed);
+    let _ = writeln!(
+        s,
+        "{} checks, {} passed, {} failed",
+        reports.len(),
+        reports.len() - failed,
+        failed
+    );
     s
 }
 
@@ -268,8 +334,14 @@ impl Cut {
     pub fn all(part: &Part) -> Vec<Cut> {
         part.holes
             .iter()
-            .map(|h| Cut::Square { center: h.center_mm, side: h.side_mm })
-            .chain(part.sockets.iter().map(|s| Cut::Circle { center: s.center_mm, r: s.diameter_mm / 2.0 }))
+            .map(|h| Cut::Square {
+                center: h.center_mm,
+                side: h.side_mm,
+            })
+            .chain(part.sockets.iter().map(|s| Cut::Circle {
+                center: s.center_mm,
+                r: s.diameter_mm / 2.0,
+            }))
             .collect()
     }
 
@@ -285,7 +357,12 @@ impl Cut {
         match *self {
             Cut::Square { center: c, side } => {
                 let h = side / 2.0;
-                vec![[c[0] - h, c[1] - h], [c[0] + h, c[1] - h], [c[0] + h, c[1] + h], [c[0] - h, c[1] + h]]
+                vec![
+                    [c[0] - h, c[1] - h],
+                    [c[0] + h, c[1] - h],
+                    [c[0] + h, c[1] + h],
+                    [c[0] - h, c[1] + h],
+                ]
             }
             Cut::Circle { center: c, r } => {
                 let n = 96;
@@ -308,19 +385,31 @@ impl Cut {
                 let dy = ((p[1] - c[1]).abs() - side / 2.0).max(0.0);
                 (dx * dx + dy * dy).sqrt()
             }
-            Cut::Circle { center: c, r } => (((p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2)).sqrt() - r).max(0.0),
+            Cut::Circle { center: c, r } => {
+                (((p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2)).sqrt() - r).max(0.0)
+            }
         }
     }
 
     /// Distance between two cuts (0 when they touch or overlap).
     pub fn distance_to(&self, other: &Cut) -> f64 {
         match (*self, *other) {
-            (Cut::Square { center: a, side: sa }, Cut::Square { center: b, side: sb }) => {
+            (
+                Cut::Square {
+                    center: a,
+                    side: sa,
+                },
+                Cut::Square {
+                    center: b,
+                    side: sb,
+                },
+            ) => {
                 let dx = ((a[0] - b[0]).abs() - (sa + sb) / 2.0).max(0.0);
                 let dy = ((a[1] - b[1]).abs() - (sa + sb) / 2.0).max(0.0);
                 (dx * dx + dy * dy).sqrt()
             }
-            (Cut::Circle { center, r }, sq @ Cut::Square { .. }) | (sq @ Cut::Square { .. }, Cut::Circle { center, r }) => {
+            (Cut::Circle { center, r }, sq @ Cut::Square { .. })
+            | (sq @ Cut::Square { .. }, Cut::Circle { center, r }) => {
                 (sq.distance_to_point(center) - r).max(0.0)
             }
             (Cut::Circle { center: a, r: ra }, Cut::Circle { center: b, r: rb }) => {
@@ -360,13 +449,21 @@ impl Cut {
 pub fn point_segment_distance(p: Point, a: Point, b: Point) -> f64 {
     let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
     let len2 = dx * dx + dy * dy;
-    let t = if len2 > 0.0 { (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / len2).clamp(0.0, 1.0) } else { 0.0 };
+    let t = if len2 > 0.0 {
+        (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
     ((a[0] + t * dx - p[0]).powi(2) + (a[1] + t * dy - p[1]).powi(2)).sqrt()
 }
 
 /// The grid cell of a design whose centre is `p`, if any.
 pub fn cell_at(design: &Design, p: Point) -> Option<usize> {
-    design.cells.iter().find(|c| (c.center_mm[0] - p[0]).abs() < 1e-9 && (c.center_mm[1] - p[1]).abs() < 1e-9).map(|c| c.id)
+    design
+        .cells
+        .iter()
+        .find(|c| (c.center_mm[0] - p[0]).abs() < 1e-9 && (c.center_mm[1] - p[1]).abs() < 1e-9)
+        .map(|c| c.id)
 }
 
 #[cfg(test)]
@@ -386,7 +483,10 @@ pub(crate) mod tests {
             let outline = Outline::resolve("paper-frame", None).unwrap();
             let model = Model::default_prior();
             let req = DesignRequest {
-                target: ShapeSize { length_mm: 300.0, width_mm: 160.0 },
+                target: ShapeSize {
+                    length_mm: 300.0,
+                    width_mm: 160.0,
+                },
                 outline: &outline,
                 material: cat.material("mdf-5.5").unwrap(),
                 weight: cat.weight("lead-9").unwrap(),
@@ -399,9 +499,18 @@ pub(crate) mod tests {
     }
 
     /// Runs check `name` on a design and part.
-    pub(crate) fn run_check(name: &str, d: &Design, part: &Part, options: CheckOptions) -> CheckReport {
+    pub(crate) fn run_check(
+        name: &str,
+        d: &Design,
+        part: &Part,
+        options: CheckOptions,
+    ) -> CheckReport {
         let c = CHECKS.iter().find(|c| c.name() == name).unwrap();
-        c.run(&CheckInput { design: d, part, options })
+        c.run(&CheckInput {
+            design: d,
+            part,
+            options,
+        })
     }
 
     #[test]
@@ -416,10 +525,19 @@ pub(crate) mod tests {
 
     #[test]
     fn cut_distances() {
-        let a = Cut::Square { center: [0.0, 0.0], side: 9.0 };
-        let b = Cut::Square { center: [10.0, 0.0], side: 9.0 };
+        let a = Cut::Square {
+            center: [0.0, 0.0],
+            side: 9.0,
+        };
+        let b = Cut::Square {
+            center: [10.0, 0.0],
+            side: 9.0,
+        };
         assert!((a.distance_to(&b) - 1.0).abs() < 1e-12);
-        let c = Cut::Circle { center: [10.0, 0.0], r: 4.55 };
+        let c = Cut::Circle {
+            center: [10.0, 0.0],
+            r: 4.55,
+        };
         assert!((a.distance_to(&c) - 0.95).abs() < 1e-12);
         assert!((a.distance_to_segment([-20.0, 10.0], [20.0, 10.0]) - 5.5).abs() < 1e-12);
         assert_eq!(a.distance_to_segment([-20.0, 0.0], [20.0, 0.0]), 0.0);

@@ -35,14 +35,39 @@ impl Check for Sockets {
             // Room left between the socket and its cell's edge (negative: it pokes out).
             let room = match cell.map(|i| &d.cells[i]) {
                 Some(c) => {
-                    let off = (s.center_mm[0] - c.center_mm[0]).abs().max((s.center_mm[1] - c.center_mm[1]).abs());
+                    let off = (s.center_mm[0] - c.center_mm[0])
+                        .abs()
+                        .max((s.center_mm[1] - c.center_mm[1]).abs());
                     c.size_mm / 2.0 - off - s.diameter_mm / 2.0
                 }
                 None => -s.diameter_mm / 2.0,
             };
-            findings.push(Finding { cell, at_mm: Some(s.center_mm), measured: room, required: 0.0, requirement: Requirement::AtLeast, unit: "mm", what: "room between socket and cell edge".into() });
-            let balls = input.part.balls.iter().filter(|b| (b.center_mm[0] - s.center_mm[0]).hypot(b.center_mm[1] - s.center_mm[1]) < 1e-6).count();
-            findings.push(Finding { cell, at_mm: Some(s.center_mm), measured: balls as f64, required: 1.0, requirement: Requirement::AtLeast, unit: "", what: "balls in the socket".into() });
+            findings.push(Finding {
+                cell,
+                at_mm: Some(s.center_mm),
+                measured: room,
+                required: 0.0,
+                requirement: Requirement::AtLeast,
+                unit: "mm",
+                what: "room between socket and cell edge".into(),
+            });
+            let balls = input
+                .part
+                .balls
+                .iter()
+                .filter(|b| {
+                    (b.center_mm[0] - s.center_mm[0]).hypot(b.center_mm[1] - s.center_mm[1]) < 1e-6
+                })
+                .count();
+            findings.push(Finding {
+                cell,
+                at_mm: Some(s.center_mm),
+                measured: balls as f64,
+                required: 1.0,
+                requirement: Requirement::AtLeast,
+                unit: "",
+                what: "balls in the socket".into(),
+            });
         }
         findings.push(Finding {
             cell: None,
@@ -72,7 +97,15 @@ mod tests {
         part.sockets[1].center_mm[0] += 1.0;
         let r = run_check("sockets", d, &part, CheckOptions::for_design(d));
         assert!(!r.passed);
-        assert!(r.failures.iter().any(|f| (f.measured - 0.6).abs() < 1e-9), "{r:?}");
-        assert!(r.failures.iter().any(|f| f.what.contains("cell edge") || f.what.contains("balls in")), "{r:?}");
+        assert!(
+            r.failures.iter().any(|f| (f.measured - 0.6).abs() < 1e-9),
+            "{r:?}"
+        );
+        assert!(
+            r.failures
+                .iter()
+                .any(|f| f.what.contains("cell edge") || f.what.contains("balls in")),
+            "{r:?}"
+        );
     }
 }

@@ -25,7 +25,11 @@ pub fn part_mass_properties(input: &CheckInput) -> MassProperties {
         density_g_per_cm3: d.weight.density_g_per_cm3,
         description: String::new(),
     };
-    let balls: MassProperties = part.balls.iter().map(|b| MassProperties::ball(b.center_mm, &weight)).sum();
+    let balls: MassProperties = part
+        .balls
+        .iter()
+        .map(|b| MassProperties::ball(b.center_mm, &weight))
+        .sum();
     MassProperties::prism(&area, part.thickness_mm, part.density_g_per_cm3 * 1e-3) + balls
 }
 
@@ -64,7 +68,11 @@ mod tests {
         let mut part = build_part(d);
         assert!(run_check("symmetry", d, &part, CheckOptions::for_design(d)).passed);
         // Drop one ball of a mirrored pair (and its socket).
-        let b = part.balls.iter().position(|b| b.center_mm[0] > 1.0).unwrap();
+        let b = part
+            .balls
+            .iter()
+            .position(|b| b.center_mm[0] > 1.0)
+            .unwrap();
         let c = part.balls.remove(b).center_mm;
         part.sockets.retain(|s| s.center_mm != c);
         let r = run_check("symmetry", d, &part, CheckOptions::for_design(d));

@@ -18,8 +18,14 @@ impl Check for Web {
         let required = (input.options.min_web_mm - input.options.kerf_mm).max(0.0);
         // Neighbours by a uniform bucket grid of 20 mm, so this stays linear.
         let bucket = 20.0;
-        let key = |p: [f64; 2]| ((p[0] / bucket).floor() as i64, (p[1] / bucket).floor() as i64);
-        let mut buckets: std::collections::HashMap<(i64, i64), Vec<usize>> = std::collections::HashMap::new();
+        let key = |p: [f64; 2]| {
+            (
+                (p[0] / bucket).floor() as i64,
+                (p[1] / bucket).floor() as i64,
+            )
+        };
+        let mut buckets: std::collections::HashMap<(i64, i64), Vec<usize>> =
+            std::collections::HashMap::new();
         for (i, c) in cuts.iter().enumerate() {
             buckets.entry(key(c.center())).or_default().push(i);
         }
@@ -28,7 +34,11 @@ impl Check for Web {
             let (kx, ky) = key(a.center());
             for dx in -1..=1 {
                 for dy in -1..=1 {
-                    for &j in buckets.get(&(kx + dx, ky + dy)).map(Vec::as_slice).unwrap_or(&[]) {
+                    for &j in buckets
+                        .get(&(kx + dx, ky + dy))
+                        .map(Vec::as_slice)
+                        .unwrap_or(&[])
+                    {
                         if j <= i {
                             continue;
                         }
@@ -46,7 +56,10 @@ impl Check for Web {
                             required,
                             requirement: Requirement::AtLeast,
                             unit: "mm",
-                            what: format!("web between cuts at ({:.0}, {:.0}) and ({:.0}, {:.0})", ca[0], ca[1], cb[0], cb[1]),
+                            what: format!(
+                                "web between cuts at ({:.0}, {:.0}) and ({:.0}, {:.0})",
+                                ca[0], ca[1], cb[0], cb[1]
+                            ),
                         });
                     }
                 }
@@ -69,13 +82,29 @@ mod tests {
         assert!(run_check("web", d, &part, CheckOptions::for_design(d)).passed);
         // Put a socket right next to an existing one: 10 − 9.1 = 0.9 mm web.
         let s = part.sockets[0].clone();
-        part.holes.retain(|h| (h.center_mm[0] - s.center_mm[0] - 10.0).abs() > 1e-9 || (h.center_mm[1] - s.center_mm[1]).abs() > 1e-9);
-        part.sockets.retain(|o| (o.center_mm[0] - s.center_mm[0] - 10.0).abs() > 1e-9 || (o.center_mm[1] - s.center_mm[1]).abs() > 1e-9);
-        part.sockets.push(heft_formats::Socket { center_mm: [s.center_mm[0] + 10.0, s.center_mm[1]], diameter_mm: 9.1 });
+        part.holes.retain(|h| {
+            (h.center_mm[0] - s.center_mm[0] - 10.0).abs() > 1e-9
+                || (h.center_mm[1] - s.center_mm[1]).abs() > 1e-9
+        });
+        part.sockets.retain(|o| {
+            (o.center_mm[0] - s.center_mm[0] - 10.0).abs() > 1e-9
+                || (o.center_mm[1] - s.center_mm[1]).abs() > 1e-9
+        });
+        part.sockets.push(heft_formats::Socket {
+            center_mm: [s.center_mm[0] + 10.0, s.center_mm[1]],
+            diameter_mm: 9.1,
+        });
         let r = run_check("web", d, &part, CheckOptions::for_design(d));
         assert!(!r.passed);
-        assert!(r.failures.iter().any(|f| (f.measured - 0.9).abs() < 1e-9), "{:?}", r.failures);
-        let kerf = CheckOptions { kerf_mm: 0.15, ..CheckOptions::for_design(d) };
+        assert!(
+            r.failures.iter().any(|f| (f.measured - 0.9).abs() < 1e-9),
+            "{:?}",
+            r.failures
+        );
+        let kerf = CheckOptions {
+            kerf_mm: 0.15,
+            ..CheckOptions::for_design(d)
+        };
         let r = run_check("web", d, &part, kerf);
         assert!(r.failures.iter().all(|f| f.required == 0.85));
     }

@@ -1,0 +1,125 @@
+//! `heft export`: writes the fabrication files of a design, after the
+//! checks (refused, with the report, when one fails, unless `--force`).
+
+use super::check::{failures, options, report, CheckFlags};
+use crate::design::Design;
+use crate::error::Result;
+use crate::fabricate::{build_part, parse_formats, render};
+use clap::{Args, ValueEnum};
+use heft_formats::{DxfVersion, ExportOptions, Paper};
+use std::path::{Path, PathBuf};
+
+/// DXF version on the command line.
+#[derive(Debug, Clone, Copy, ValueEnum, Default)]
+pub enum DxfVersionArg {
+    /// AutoCAD R12 (POLYLINE), for old cutters.
+    R12,
+    /// AutoCAD 2000 (LWPOLYLINE).
+    #[default]
+    R2000,
+    /// AutoCAD 2007.
+    R2007,
+}
+
+/// Paper on the command line.
+#[derive(Debug, Clone, Copy, ValueEnum, Default)]
+pub enum PaperArg {
+    /// ISO A4.
+    #[default]
+    A4,
+    /// US Letter.
+    Letter,
+}
+
+/// Export flags (shared by `export` and `design --formats`).
+#[derive(Debug, Clone, Args)]
+pub struct ExportFlags {
+    /// Check flags.
+    #[command(flatten)]
+    pub check: CheckFlags,
+    /// DXF version.
+    #[arg(long, value_enum, default_value = "r2000")]
+    pub dxf_version: DxfVersionArg,
+    /// Paper of the assembly sheet.
+    #[arg(long, value_enum, default_value = "a4")]
+    pub paper: PaperArg,
+    /// Write the files even when a check fails.
+    #[arg(long)]
+    pub force: bool,
+}
+
+/// Arguments of `heft export`.
+#[derive(Debug, Args)]
+pub struct ExportArgs {
+    /// The design.json to export.
+    pub design: PathBuf,
+    /// Formats, comma separated: dxf, svg, stl, 3mf, pdf, or all.
+    #[arg(long, default_value = "all")]
+    pub formats: String,
+    /// Output folder.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Export flags.
+    #[command(flatten)]
+    pub flags: ExportFlags,
+}
+
+/// The writers' options from the flags.
+pub fn export_options(flags: &ExportFlags) -> ExportOptions {
+    ExportOptions {
+        kerf_mm: flags.check.kerf,
+        dxf_version: match flags.dxf_version {
+            DxfVersionArg::R12 => DxfVersion::R12,
+            DxfVersionArg::R2000 => DxfVersion::R2000,
+            DxfVersionArg::R2007 => DxfVersion::R2007,
+        },
+        paper: match flags.paper {
+            PaperArg::A4 => Paper::A4,
+            PaperArg::Letter => Paper::Letter,
+        },
+        ..ExportOptions::default()
+    }
+}
+
+/// Checks and writes `formats` of `d` into `dir`; the check table is printed.
+/// Returns the files written.
+pub fn check_and_write(
+    d: &Design,
+    formats: &[&str],
+    dir: &Path,
+    flags: &ExportFlags,
+    out: &mut dyn std::io::Write,
+) -> anyhow::Result<Vec<PathBuf>> {
+    let o = options(d, &flags.check, None, None)?;
+    let reports = report(d, o, false, out)?;
+    if let Some(f) = failures(&reports) {
+        if !flags.force {
+            writeln!(out, "export refused: fix the design or pass --force")?;
+            return Err(f.into());
+        }
+        writeln!(out, "checks failed; writing anyway (--force)")?;
+    }
+    let files = render(&build_part(d), formats, &export_options(flags))?;
+    Ok(crate::io::write_all(
+        dir,
+        &files
+            .iter()
+            .map(|(n, b)| (*n, b.clone()))
+            .collect::<Vec<_>>(),
+    )?)
+}
+
+/// Parses the formats flag.
+pub fn formats(list: &str) -> Result<Vec<&'static str>> {
+    parse_formats(list)
+}
+
+/// Runs `heft export`.
+pub fn run(args: &ExportArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
+    let d = Design::load(&args.design)?;
+    let formats = formats(&args.formats)?;
+    for p in check_and_write(&d, &formats, &args.out, &args.flags, out)? {
+        writeln!(out, "  wrote      {}", p.display())?;
+    }
+    Ok(())
+}
