@@ -1,5 +1,6 @@
 //! `heft bench`: times the whole of `heft design` per stage over repeated
-//! runs and prints the median, minimum and maximum of each.
+//! runs, then writing each fabrication format of the result (in memory, no
+//! disk), and prints the median, minimum and maximum of each.
 
 use super::design::{design_from, DesignInputs};
 use clap::Args;
@@ -14,6 +15,9 @@ pub struct BenchArgs {
     /// Timed runs (after one warm-up run).
     #[arg(long, default_value_t = 15)]
     pub runs: usize,
+    /// Also time writing these formats of the design (comma separated, `all`, or `none`).
+    #[arg(long, default_value = "all")]
+    pub formats: String,
 }
 
 fn ms(d: Duration) -> f64 {
@@ -83,6 +87,37 @@ pub fn run(args: &BenchArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
     for (name, v) in names.iter().zip(stages) {
         let (med, lo, hi) = summary(v);
         writeln!(out, "{name:<34} {med:>10.2} {lo:>10.2} {hi:>10.2}")?;
+    }
+    if args.formats != "none" {
+        let formats = crate::fabricate::parse_formats(&args.formats)?;
+        let design = design_from(&args.inputs, None)?.design;
+        let options = heft_formats::ExportOptions::default();
+        let mut times: Vec<Vec<Duration>> = vec![Vec::new(); formats.len() + 1];
+        for _ in 0..args.runs {
+            let all = std::time::Instant::now();
+            let part = crate::fabricate::build_part(&design);
+            for (k, f) in formats.iter().enumerate() {
+                let t = std::time::Instant::now();
+                let files = crate::fabricate::render(&part, &[f], &options)?;
+                std::hint::black_box(files);
+                times[k].push(t.elapsed());
+            }
+            times[formats.len()].push(all.elapsed());
+        }
+        writeln!(
+            out,
+            "{:<34} {:>10} {:>10} {:>10}",
+            "export (in memory)", "median ms", "min ms", "max ms"
+        )?;
+        let labels: Vec<String> = formats
+            .iter()
+            .map(|f| f.to_string())
+            .chain(["all formats + part".to_string()])
+            .collect();
+        for (name, v) in labels.iter().zip(times) {
+            let (med, lo, hi) = summary(v);
+            writeln!(out, "{name:<34} {med:>10.2} {lo:>10.2} {hi:>10.2}")?;
+        }
     }
     Ok(())
 }

@@ -1,0 +1,146 @@
+//! End-to-end tests of `heft check` and `heft export`: the table, JSON,
+//! refusal on failed checks, `--force`, and bad flags.
+
+mod common;
+use common::*;
+
+fn golden_design() -> String {
+    fixture("golden/small-design.json")
+}
+
+#[test]
+fn check_prints_the_table_and_passes() {
+    let o = heft(&["check", &golden_design()]);
+    let (stdout, stderr) = text(&o);
+    assert!(o.status.success(), "{stdout}{stderr}");
+    for name in [
+        "margin",
+        "carving-size",
+        "sockets",
+        "web",
+        "handle",
+        "bound",
+        "symmetry",
+        "bed",
+        "mass",
+    ] {
+        assert!(stdout.contains(name), "table lacks {name}: {stdout}");
+    }
+    assert!(stdout.contains("9 checks, 9 passed, 0 failed"), "{stdout}");
+}
+
+#[test]
+fn check_json_is_machine_readable() {
+    let o = heft(&["check", &golden_design(), "--json", "--bed", "100x100"]);
+    assert_eq!(o.status.code(), Some(1));
+    let (stdout, _) = text(&o);
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(v["passed"], false);
+    let bed = v["checks"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["check"] == "bed")
+        .unwrap();
+    assert_eq!(bed["passed"], false);
+    let f = &bed["failures"][0];
+    assert_eq!(f["required"], 100.0);
+    assert!(f["measured"].as_f64().unwrap() > 100.0);
+}
+
+#[test]
+fn export_is_refused_when_a_check_fails_unless_forced() {
+    let dir = temp_dir("refused");
+    let out = dir.join("cut");
+    let out_s = out.display().to_string();
+    // The small design is 80 mm wide and 180 mm long: a 150 × 150 bed is too small.
+    let o = heft(&[
+        "export",
+        &golden_design(),
+        "--formats",
+        "dxf,svg",
+        "--bed",
+        "150x150",
+        "--out",
+        &out_s,
+    ]);
+    let (stdout, stderr) = text(&o);
+    assert_eq!(o.status.code(), Some(1), "{stdout}{stderr}");
+    assert!(
+        stdout.contains("FAIL") && stdout.contains("export refused"),
+        "{stdout}"
+    );
+    assert!(stderr.contains("checks failed"), "{stderr}");
+    assert!(!out.exists(), "files written despite the failed check");
+    let o = heft(&[
+        "export",
+        &golden_design(),
+        "--formats",
+        "dxf,svg",
+        "--bed",
+        "150x150",
+        "--out",
+        &out_s,
+        "--force",
+    ]);
+    assert!(o.status.success());
+    assert!(out.join("controller.dxf").exists() && out.join("controller.svg").exists());
+    assert!(!out.join("controller.stl").exists());
+}
+
+#[test]
+fn export_writes_every_format_by_default() {
+    let dir = temp_dir("all");
+    let out = dir.join("cut");
+    let o = heft(&[
+        "export",
+        &golden_design(),
+        "--out",
+        &out.display().to_string(),
+    ]);
+    assert!(o.status.success(), "{:?}", text(&o));
+    for f in [
+        "controller.dxf",
+        "controller.svg",
+        "controller.stl",
+        "controller.3mf",
+        "assembly.pdf",
+    ] {
+        assert!(out.join(f).exists(), "{f} missing");
+    }
+    let leftovers: Vec<_> = std::fs::read_dir(&out)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().ends_with(".tmp"))
+        .collect();
+    assert!(leftovers.is_empty());
+}
+
+#[test]
+fn bad_export_flags_are_user_errors() {
+    let dir = temp_dir("bad-flags");
+    let out = dir.join("cut").display().to_string();
+    for (args, needle) in [
+        (vec!["--formats", "step"], "unknown format 'step'"),
+        (vec!["--kerf", "5"], "--kerf"),
+        (vec!["--bed", "axb"], "--bed"),
+        (vec!["--bound", "1,2,3"], "--bound"),
+    ] {
+        let mut all = vec!["export", "GOLDEN", "--out", &out];
+        let g = golden_design();
+        all[1] = &g;
+        all.extend(args.iter());
+        let o = heft(&all);
+        let (_, stderr) = text(&o);
+        assert_eq!(o.status.code(), Some(2), "{all:?}: {stderr}");
+        assert!(stderr.contains(needle), "{stderr} lacks {needle}");
+    }
+    let o = heft(&["check", "/nonexistent/design.json"]);
+    assert_eq!(o.status.code(), Some(2));
+    let dir = temp_dir("not-a-design");
+    let p = dir.join("x.json");
+    std::fs::write(&p, "{\"format\": \"something-else\"}").unwrap();
+    let o = heft(&["check", &p.display().to_string()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o).1.contains("heft-design"));
+}
