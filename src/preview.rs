@@ -89,7 +89,7 @@ pub fn render(d: &Design) -> String {
             .set("font-family", "sans-serif")
             .set("font-size", 4.5)
     };
-    let reach = if d.reachable.reachable {
+    let reach = if d.is_reachable() {
         "reachable"
     } else {
         "NOT reachable"

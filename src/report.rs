@@ -6,8 +6,12 @@ use std::fmt::Write;
 /// Renders the report of a design.
 pub fn render(d: &Design, timings: Option<&StageTimings>) -> String {
     let mut s = String::new();
-    let c = &d.costs;
-    let r = &d.reachable;
+    let (Some(c), Some(r)) = (&d.costs, &d.reachable) else {
+        return format!(
+            "heft controller — {} in {}, {} balls; mass {:.1} g; perceived {:.1} x {:.1} mm (not optimized)\n",
+            d.outline_name, d.material.name, d.balls.len(), d.mass_properties.mass_g, d.predicted.length_mm, d.predicted.width_mm
+        );
+    };
     let carved_area: f64 = d.holes.iter().map(|h| h.side_mm * h.side_mm).sum();
     let _ = writeln!(
         s,

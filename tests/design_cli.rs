@@ -24,7 +24,7 @@ fn readme_example_is_reachable_and_writes_both_files() {
         &["--target-size", "300x160", "--outline", "paper-frame"],
         "readme",
     );
-    assert!(d.reachable.reachable, "{stdout}");
+    assert!(d.is_reachable(), "{stdout}");
     assert!((d.predicted.length_mm - 300.0).abs() <= 1.0);
     assert!((d.predicted.width_mm - 160.0).abs() <= 1.0);
     assert!(d.mass_properties.mass_g <= 150.0);
@@ -96,8 +96,13 @@ fn design_geometry_is_consistent_and_symmetric() {
         .iter()
         .all(|s| (s.diameter_mm - 9.1).abs() < 1e-12));
     // The cost terms after each stage are reported.
-    assert!(d.costs.placement_continuous.total <= d.costs.placement_threshold.total + 1e-9);
-    assert!(d.costs.refined.total <= d.costs.carving.total + 1e-9);
+    assert!(
+        d.costs.as_ref().unwrap().placement_continuous.total
+            <= d.costs.as_ref().unwrap().placement_threshold.total + 1e-9
+    );
+    assert!(
+        d.costs.as_ref().unwrap().refined.total <= d.costs.as_ref().unwrap().carving.total + 1e-9
+    );
 }
 
 #[test]
@@ -106,17 +111,17 @@ fn unreachable_target_still_designs_with_ranges_and_hint() {
         &["--target-size", "900x160", "--outline", "paper-frame"],
         "unreachable",
     );
-    assert!(!d.reachable.reachable);
-    assert!(d.reachable.length_mm[1] < 900.0);
-    let hint = d.reachable.hint.clone().unwrap();
+    assert!(!d.is_reachable());
+    assert!(d.reachable.as_ref().unwrap().length_mm[1] < 900.0);
+    let hint = d.reachable.as_ref().unwrap().hint.clone().unwrap();
     assert!(hint.contains("larger outline"), "{hint}");
     assert!(stdout.contains("NO") && stdout.contains("hint"), "{stdout}");
     // The best design pushes the perceived length toward the target.
     assert!(
-        d.predicted.length_mm > 0.95 * d.reachable.length_mm[1],
+        d.predicted.length_mm > 0.95 * d.reachable.as_ref().unwrap().length_mm[1],
         "{} vs {:?}",
         d.predicted.length_mm,
-        d.reachable.length_mm
+        d.reachable.as_ref().unwrap().length_mm
     );
 }
 
@@ -132,7 +137,7 @@ fn mass_limit_is_a_constraint() {
         d.mass_properties.mass_g
     );
     assert!(
-        d.reachable.length_mm[1] < 357.0,
+        d.reachable.as_ref().unwrap().length_mm[1] < 357.0,
         "a lower limit shrinks the range"
     );
 }
@@ -166,10 +171,13 @@ fn threshold_rounding_is_selectable_and_reported() {
         "threshold",
     );
     assert_eq!(
-        d.costs.placement_rounding,
+        d.costs.as_ref().unwrap().placement_rounding,
         heft::design::Rounding::Threshold
     );
-    assert!(d.costs.placement_local_search.total <= d.costs.placement_threshold.total + 1e-9);
+    assert!(
+        d.costs.as_ref().unwrap().placement_local_search.total
+            <= d.costs.as_ref().unwrap().placement_threshold.total + 1e-9
+    );
 }
 
 /// Runs heft expecting exit code 2, an error naming `needle`, and no output.

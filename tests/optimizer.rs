@@ -107,7 +107,7 @@ fn assert_reaches(outline: &Outline, model: &Model, truth: MassProperties) {
         "target {target:?}: predicted {:?} (off {dl:+.3}, {dw:+.3} mm)",
         d.predicted
     );
-    assert!(d.reachable.reachable);
+    assert!(d.is_reachable());
     assert!(d.mass_properties.mass_g <= 150.0 + 1e-6);
     // The mass term picks a design no heavier than the known one, give or
     // take what a millimetre of error is worth (w_m = 0.02 /g).
@@ -119,12 +119,12 @@ fn assert_reaches(outline: &Outline, model: &Model, truth: MassProperties) {
     );
     // The target lies within the reported ranges.
     assert!(
-        d.reachable.length_mm[0] - 1.0 <= target.length_mm
-            && target.length_mm <= d.reachable.length_mm[1] + 1.0
+        d.reachable.as_ref().unwrap().length_mm[0] - 1.0 <= target.length_mm
+            && target.length_mm <= d.reachable.as_ref().unwrap().length_mm[1] + 1.0
     );
     assert!(
-        d.reachable.width_mm[0] - 1.0 <= target.width_mm
-            && target.width_mm <= d.reachable.width_mm[1] + 1.0
+        d.reachable.as_ref().unwrap().width_mm[0] - 1.0 <= target.width_mm
+            && target.width_mm <= d.reachable.as_ref().unwrap().width_mm[1] + 1.0
     );
 }
 

@@ -237,12 +237,23 @@ pub struct Design {
     pub model: ModelRecord,
     /// The options of the run.
     pub options: DesignOptions,
-    /// Cost terms after each stage.
-    pub costs: StageCosts,
-    /// Reachability.
-    pub reachable: Reachability,
-    /// Solver diagnostics.
-    pub solver: SolverRecord,
+    /// Cost terms after each stage (absent for controllers not optimized,
+    /// such as the calibration kit's).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub costs: Option<StageCosts>,
+    /// Reachability (absent when not optimized).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reachable: Option<Reachability>,
+    /// Solver diagnostics (absent when not optimized).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub solver: Option<SolverRecord>,
+}
+
+impl Design {
+    /// Whether the design reaches its target (false when not optimized).
+    pub fn is_reachable(&self) -> bool {
+        self.reachable.as_ref().is_some_and(|r| r.reachable)
+    }
 }
 
 impl Design {

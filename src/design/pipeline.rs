@@ -363,7 +363,7 @@ fn assemble(
             provenance: req.model.file.provenance.clone(),
         },
         options: opt,
-        costs: StageCosts {
+        costs: Some(StageCosts {
             placement_continuous: placement.cost_continuous,
             placement_threshold: placement.cost_threshold,
             placement_local_search: placement.cost_local_search,
@@ -373,8 +373,8 @@ fn assemble(
             refined: first_carving_cost,
             refine_flips: refined.flips,
             refine_candidates: refined.evaluated,
-        },
-        reachable: Reachability {
+        }),
+        reachable: Some(Reachability {
             reachable: false,
             tolerance_mm: REACH_TOLERANCE_MM,
             length_mm: ranges.length_mm,
@@ -384,13 +384,13 @@ fn assemble(
                      by the constrained SQP solver"
                 .into(),
             hint: None,
-        },
-        solver: SolverRecord {
+        }),
+        solver: Some(SolverRecord {
             placement: placement.report.diagnostics,
             carving: carving.report.diagnostics.clone(),
             carving_rounds: carving.rounds,
             reach: ranges.solves,
-        },
+        }),
     };
     let props = design.geometry_mass_properties();
     if props.mass_g > opt.max_mass_g * (1.0 + 1e-6) {
@@ -405,22 +405,33 @@ fn assemble(
         length_mm: terms.length_mm,
         width_mm: terms.width_mm,
     };
-    design.costs.refined = terms;
+    if let Some(c) = design.costs.as_mut() {
+        c.refined = terms;
+    }
     let dl = terms.length_mm - req.target.length_mm;
     let dw = terms.width_mm - req.target.width_mm;
-    design.reachable.reachable = dl.abs() <= REACH_TOLERANCE_MM && dw.abs() <= REACH_TOLERANCE_MM;
-    if !design.reachable.reachable {
-        design.reachable.hint = Some(hint(&design, opt.max_mass_g));
+    let reachable = dl.abs() <= REACH_TOLERANCE_MM && dw.abs() <= REACH_TOLERANCE_MM;
+    let hint = (!reachable)
+        .then(|| {
+            design
+                .reachable
+                .as_ref()
+                .map(|r| hint(design.target, r, opt.max_mass_g))
+        })
+        .flatten();
+    if let Some(r) = design.reachable.as_mut() {
+        r.reachable = reachable;
+        r.hint = hint;
     }
     Ok(design)
 }
 
-fn hint(d: &Design, max_mass_g: f64) -> String {
-    let r = &d.reachable;
+fn hint(target: ShapeSize, r: &Reachability, max_mass_g: f64) -> String {
+    let d_target = target;
     let mut parts = Vec::new();
     for (name, t, [lo, hi]) in [
-        ("length", d.target.length_mm, r.length_mm),
-        ("width", d.target.width_mm, r.width_mm),
+        ("length", d_target.length_mm, r.length_mm),
+        ("width", d_target.width_mm, r.width_mm),
     ] {
         if t > hi {
             parts.push(format!(
@@ -435,9 +446,9 @@ fn hint(d: &Design, max_mass_g: f64) -> String {
     if parts.is_empty() {
         parts.push("the target length and width are each within range but not together".into());
     }
-    let grow = if d.target.length_mm > r.length_mm[1] || d.target.width_mm > r.width_mm[1] {
+    let grow = if d_target.length_mm > r.length_mm[1] || d_target.width_mm > r.width_mm[1] {
         format!("; use a larger outline (or raise --max-mass above {max_mass_g} g)")
-    } else if d.target.length_mm < r.length_mm[0] || d.target.width_mm < r.width_mm[0] {
+    } else if d_target.length_mm < r.length_mm[0] || d_target.width_mm < r.width_mm[0] {
         "; use a smaller outline".to_string()
     } else {
         "; try another outline shape".to_string()

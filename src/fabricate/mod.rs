@@ -94,10 +94,10 @@ fn labels(d: &Design) -> Vec<String> {
             "predicted perceived: {:.1} x {:.1} mm ({})",
             d.predicted.length_mm,
             d.predicted.width_mm,
-            if d.reachable.reachable {
-                "reachable"
-            } else {
-                "NOT reachable with this outline"
+            match &d.reachable {
+                None => "a calibration controller, not optimized",
+                Some(r) if r.reachable => "reachable",
+                Some(_) => "NOT reachable with this outline",
             }
         ),
         format!(

@@ -9,9 +9,14 @@
 //! Features: `ix_g_mm2`, `iy_g_mm2` in g·mm², `my_g_mm` in g·mm.
 //! Outputs: `length_mm`, `width_mm` in mm; gradients in mm per feature unit.
 
+pub mod data;
+pub mod fit;
+pub mod gpr;
 pub mod linear;
 pub mod power;
 pub mod prior;
+pub mod quadratic;
+pub mod standardize;
 
 use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};
@@ -59,7 +64,12 @@ pub struct Family {
 }
 
 /// The registry of families.
-pub const FAMILIES: &[Family] = &[linear::FAMILY, power::FAMILY];
+pub const FAMILIES: &[Family] = &[
+    linear::FAMILY,
+    quadratic::FAMILY,
+    power::FAMILY,
+    gpr::FAMILY,
+];
 
 /// Feature units a model file must declare.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -1,0 +1,336 @@
+//! Perceptual data for calibration: `responses.csv`, one row per trial, and
+//! the kit's `controllers.csv` with each controller's mass properties.
+//!
+//! `responses.csv` columns (header required, order free): `participant`,
+//! `controller`, `length_mm`, `width_mm`, and either `ix_g_mm2`, `iy_g_mm2`,
+//! `my_g_mm` inline or nothing, in which case the features are joined from
+//! `controllers.csv` (`id`, `ix_g_mm2`, `iy_g_mm2`, `my_g_mm`, …) by
+//! controller id. Optional columns: `start` (min/max), `repetition`,
+//! `source` (`synthetic…` marks simulated data). Extra columns are ignored.
+//!
+//! # Units
+//! mm, g·mm², g·mm.
+
+use crate::error::{Error, Result};
+use sha2::{Digest, Sha256};
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::{Path, PathBuf};
+
+/// Largest CSV file heft reads, bytes.
+pub const MAX_CSV_BYTES: u64 = 64 << 20;
+/// Most trials heft reads.
+pub const MAX_TRIALS: usize = 1_000_000;
+
+/// One trial: a participant's report of one controller.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Trial {
+    /// Line in the CSV file (1 = header).
+    pub line: usize,
+    /// Participant id.
+    pub participant: String,
+    /// Controller id.
+    pub controller: String,
+    /// `[I_x g·mm², I_y g·mm², M_y g·mm]`.
+    pub features: [f64; 3],
+    /// Reported `[length_mm, width_mm]`.
+    pub size_mm: [f64; 2],
+}
+
+/// A data set of trials.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Dataset {
+    /// The trials.
+    pub trials: Vec<Trial>,
+    /// The responses file.
+    pub source: PathBuf,
+    /// SHA-256 of the responses file, hex.
+    pub sha256: String,
+    /// True when the data is marked synthetic (a `source` column starting with `synthetic`).
+    pub synthetic: bool,
+}
+
+impl Dataset {
+    /// Distinct participants.
+    pub fn participants(&self) -> usize {
+        self.trials
+            .iter()
+            .map(|t| &t.participant)
+            .collect::<BTreeSet<_>>()
+            .len()
+    }
+    /// Distinct controllers, sorted.
+    pub fn controllers(&self) -> Vec<String> {
+        self.trials
+            .iter()
+            .map(|t| t.controller.clone())
+            .collect::<BTreeSet<_>>()
+            .into_iter()
+            .collect()
+    }
+}
+
+fn reader(path: &Path) -> Result<(csv::Reader<std::io::Cursor<Vec<u8>>>, String)> {
+    let meta =
+        std::fs::metadata(path).map_err(|e| Error::bad_file(path, format!("cannot read: {e}")))?;
+    if meta.len() > MAX_CSV_BYTES {
+        return Err(Error::bad_file(
+            path,
+            format!(
+                "file is {} bytes, more than the {MAX_CSV_BYTES} heft reads",
+                meta.len()
+            ),
+        ));
+    }
+    let bytes =
+        std::fs::read(path).map_err(|e| Error::bad_file(path, format!("cannot read: {e}")))?;
+    let hash = format!("{:x}", Sha256::digest(&bytes));
+    Ok((
+        csv::ReaderBuilder::new()
+            .trim(csv::Trim::All)
+            .flexible(false)
+            .from_reader(std::io::Cursor::new(bytes)),
+        hash,
+    ))
+}
+
+fn columns(
+    rdr: &mut csv::Reader<std::io::Cursor<Vec<u8>>>,
+    path: &Path,
+) -> Result<BTreeMap<String, usize>> {
+    let h = rdr
+        .headers()
+        .map_err(|e| Error::bad_file(path, format!("header: {e}")))?;
+    Ok(h.iter()
+        .enumerate()
+        .map(|(i, n)| (n.to_string(), i))
+        .collect())
+}
+
+fn need(cols: &BTreeMap<String, usize>, name: &str, path: &Path) -> Result<usize> {
+    cols.get(name).copied().ok_or_else(|| {
+        Error::bad_file(
+            path,
+            format!(
+                "missing column '{name}' (header has: {})",
+                cols.keys().cloned().collect::<Vec<_>>().join(", ")
+            ),
+        )
+    })
+}
+
+fn number(
+    rec: &csv::StringRecord,
+    col: usize,
+    name: &str,
+    line: usize,
+    path: &Path,
+) -> Result<f64> {
+    let s = rec.get(col).unwrap_or("");
+    s.parse::<f64>()
+        .ok()
+        .filter(|v| v.is_finite())
+        .ok_or_else(|| {
+            Error::bad_file(
+                path,
+                format!("line {line}, column {name}: '{s}' is not a number"),
+            )
+        })
+}
+
+/// Reads `controllers.csv`: id → features.
+pub fn load_controllers(path: &Path) -> Result<BTreeMap<String, [f64; 3]>> {
+    let (mut rdr, _) = reader(path)?;
+    let cols = columns(&mut rdr, path)?;
+    let (id, ix, iy, my) = (
+        need(&cols, "id", path)?,
+        need(&cols, "ix_g_mm2", path)?,
+        need(&cols, "iy_g_mm2", path)?,
+        need(&cols, "my_g_mm", path)?,
+    );
+    let mut out = BTreeMap::new();
+    for (k, rec) in rdr.records().enumerate() {
+        let line = k + 2;
+        let rec = rec.map_err(|e| Error::bad_file(path, format!("line {line}: {e}")))?;
+        let name = rec.get(id).unwrap_or("").to_string();
+        if name.is_empty() {
+            return Err(Error::bad_file(path, format!("line {line}: empty id")));
+        }
+        let f = [
+            number(&rec, ix, "ix_g_mm2", line, path)?,
+            number(&rec, iy, "iy_g_mm2", line, path)?,
+            number(&rec, my, "my_g_mm", line, path)?,
+        ];
+        if out.insert(name.clone(), f).is_some() {
+            return Err(Error::bad_file(
+                path,
+                format!("line {line}: controller '{name}' appears twice"),
+            ));
+        }
+        if out.len() > MAX_TRIALS {
+            return Err(Error::bad_file(
+                path,
+                format!("more than {MAX_TRIALS} controllers"),
+            ));
+        }
+    }
+    Ok(out)
+}
+
+/// Reads `responses.csv`; features inline or joined from `controllers`
+/// (default: `controllers.csv` beside it).
+pub fn load_responses(path: &Path, controllers: Option<&Path>) -> Result<Dataset> {
+    let (mut rdr, sha256) = reader(path)?;
+    let cols = columns(&mut rdr, path)?;
+    let (part, ctrl, l, w) = (
+        need(&cols, "participant", path)?,
+        need(&cols, "controller", path)?,
+        need(&cols, "length_mm", path)?,
+        need(&cols, "width_mm", path)?,
+    );
+    let inline = ["ix_g_mm2", "iy_g_mm2", "my_g_mm"].map(|c| cols.get(c).copied());
+    let table = if inline.iter().all(Option::is_some) {
+        None
+    } else {
+        let p = controllers
+            .map(Path::to_path_buf)
+            .unwrap_or_else(|| path.with_file_name("controllers.csv"));
+        if !p.exists() {
+            return Err(Error::bad_file(
+                path,
+                format!("no ix_g_mm2, iy_g_mm2, my_g_mm columns and no controllers file at {} to join them from (give --controllers FILE)", p.display()),
+            ));
+        }
+        Some((load_controllers(&p)?, p))
+    };
+    let source = cols.get("source").copied();
+    let mut trials = Vec::new();
+    let mut synthetic = false;
+    for (k, rec) in rdr.records().enumerate() {
+        let line = k + 2;
+        let rec = rec.map_err(|e| Error::bad_file(path, format!("line {line}: {e}")))?;
+        if trials.len() >= MAX_TRIALS {
+            return Err(Error::bad_file(
+                path,
+                format!("more than {MAX_TRIALS} trials"),
+            ));
+        }
+        let controller = rec.get(ctrl).unwrap_or("").to_string();
+        let participant = rec.get(part).unwrap_or("").to_string();
+        if controller.is_empty() || participant.is_empty() {
+            return Err(Error::bad_file(
+                path,
+                format!("line {line}: empty participant or controller"),
+            ));
+        }
+        let size_mm = [
+            number(&rec, l, "length_mm", line, path)?,
+            number(&rec, w, "width_mm", line, path)?,
+        ];
+        if size_mm.iter().any(|&v| v <= 0.0) {
+            return Err(Error::bad_file(
+                path,
+                format!("line {line}: perceived sizes must be positive, got {size_mm:?} mm"),
+            ));
+        }
+        let features = match &table {
+            None => {
+                let c = inline.map(|c| c.expect("inline"));
+                [number(&rec, c[0], "ix_g_mm2", line, path)?, number(&rec, c[1], "iy_g_mm2", line, path)?, number(&rec, c[2], "my_g_mm", line, path)?]
+            }
+            Some((t, tp)) => *t.get(&controller).ok_or_else(|| {
+                Error::bad_file(path, format!("line {line}: controller '{controller}' has no mass properties in {} (known: {})", tp.display(), t.keys().cloned().collect::<Vec<_>>().join(", ")))
+            })?,
+        };
+        if features[0] <= 0.0 || features[1] <= 0.0 {
+            return Err(Error::bad_file(
+                path,
+                format!("line {line}: moments of inertia must be positive, got {features:?}"),
+            ));
+        }
+        if let Some(s) = source {
+            synthetic |= rec.get(s).unwrap_or("").starts_with("synthetic");
+        }
+        trials.push(Trial {
+            line,
+            participant,
+            controller,
+            features,
+            size_mm,
+        });
+    }
+    if trials.is_empty() {
+        return Err(Error::bad_file(path, "no trials (only a header?)"));
+    }
+    Ok(Dataset {
+        trials,
+        source: path.to_path_buf(),
+        sha256,
+        synthetic,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+        std::fs::create_dir_all(dir).unwrap();
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        p
+    }
+
+    #[test]
+    fn joins_features_and_reports_bad_rows() {
+        let dir = std::env::temp_dir().join(format!("heft-data-{}", std::process::id()));
+        write(
+            &dir,
+            "controllers.csv",
+            "id,mass_g,ix_g_mm2,iy_g_mm2,my_g_mm\nC1,80,3e6,4e5,1.2e4\nC2,90,4e6,3e5,1.5e4\n",
+        );
+        let r = write(&dir, "responses.csv", "participant,controller,start,length_mm,width_mm\nP1,C1,min,300,150\nP1,C2,max,350,140\n");
+        let d = load_responses(&r, None).unwrap();
+        assert_eq!(d.trials.len(), 2);
+        assert_eq!(d.trials[1].features, [4e6, 3e5, 1.5e4]);
+        assert_eq!(d.sha256.len(), 64);
+        assert!(!d.synthetic);
+        let cases = [
+            (
+                "participant,controller,length_mm\nP1,C1,300\n",
+                "missing column 'width_mm'",
+            ),
+            (
+                "participant,controller,length_mm,width_mm\nP1,C1,abc,150\n",
+                "line 2, column length_mm: 'abc'",
+            ),
+            (
+                "participant,controller,length_mm,width_mm\nP1,C9,300,150\n",
+                "controller 'C9' has no mass properties",
+            ),
+            ("participant,controller,length_mm,width_mm\n", "no trials"),
+            (
+                "participant,controller,length_mm,width_mm\nP1,C1,-3,150\n",
+                "positive",
+            ),
+        ];
+        for (text, want) in cases {
+            let p = write(&dir, "bad.csv", text);
+            let e = load_responses(&p, Some(&dir.join("controllers.csv"))).unwrap_err();
+            assert!(e.to_string().contains(want), "{e} lacks {want}");
+            assert!(e.is_user_error());
+        }
+        let p = write(
+            &dir.join("alone"),
+            "responses.csv",
+            "participant,controller,length_mm,width_mm\nP1,C1,300,150\n",
+        );
+        assert!(load_responses(&p, None)
+            .unwrap_err()
+            .to_string()
+            .contains("no ix_g_mm2"));
+        let p = write(&dir, "inline.csv", "participant,controller,length_mm,width_mm,ix_g_mm2,iy_g_mm2,my_g_mm,source\nP1,X,300,150,3e6,4e5,1e4,synthetic seed=1\n");
+        let d = load_responses(&p, None).unwrap();
+        assert!(d.synthetic);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}

@@ -1,0 +1,293 @@
+//! Fitting shape perception models to perceptual data and judging them by
+//! leave-one-controller-out cross-validation (Fujinawa et al. 2017, Sec. 4.2,
+//! Table 1): every trial of the held-out controller is left out together.
+//!
+//! Linear, quadratic and power fits are ordinary least squares (SVD) on
+//! standardized columns — raw `I_x` is ~10⁶ g·mm² and `M_y` ~10⁴ g·mm — and
+//! the linear and power coefficients are mapped back to raw features; GPR is
+//! [`super::gpr::fit_output`].
+//!
+//! # Units
+//! Errors in mm.
+
+use super::data::Dataset;
+use super::gpr::{self, Gpr};
+use super::linear::{Linear, LinearOutput};
+use super::power::{Power, PowerOutput};
+use super::quadratic::{self, Quadratic};
+use super::standardize::Standardizer;
+use super::{FeatureUnits, ModelFile, PerceptionModel, MODEL_FORMAT, MODEL_VERSION};
+use crate::error::{Error, Result};
+use nalgebra::{DMatrix, DVector};
+use serde::Serialize;
+
+/// A family that can be fitted.
+pub struct Fitter {
+    /// Family name (as in model files).
+    pub name: &'static str,
+    /// Fewest distinct controllers the fit needs.
+    pub min_controllers: usize,
+    /// Fits features `x` to responses `y = [L, W]` (mm).
+    pub fit: fn(&[[f64; 3]], &[[f64; 2]]) -> Result<Box<dyn PerceptionModel>>,
+}
+
+/// The fitters, in the order of the comparison table.
+pub const FITTERS: &[Fitter] = &[
+    Fitter {
+        name: "linear",
+        min_controllers: 4,
+        fit: |x, y| Ok(Box::new(fit_linear(x, y)?)),
+    },
+    Fitter {
+        name: "quadratic",
+        min_controllers: 10,
+        fit: |x, y| Ok(Box::new(fit_quadratic(x, y)?)),
+    },
+    Fitter {
+        name: "power",
+        min_controllers: 4,
+        fit: |x, y| Ok(Box::new(fit_power(x, y)?)),
+    },
+    Fitter {
+        name: "gpr",
+        min_controllers: 3,
+        fit: |x, y| Ok(Box::new(fit_gpr(x, y)?)),
+    },
+];
+
+/// The fitter of a family.
+pub fn fitter(name: &str) -> Result<&'static Fitter> {
+    FITTERS
+        .iter()
+        .find(|f| f.name == name)
+        .ok_or_else(|| Error::UnknownName {
+            kind: "family",
+            name: name.into(),
+            known: FITTERS
+                .iter()
+                .map(|f| f.name)
+                .collect::<Vec<_>>()
+                .join(", "),
+        })
+}
+
+fn lstsq(x: &DMatrix<f64>, y: &DVector<f64>) -> Result<DVector<f64>> {
+    x.clone()
+        .svd(true, true)
+        .solve(y, 1e-12)
+        .map_err(|e| Error::Internal(format!("least squares: {e}")))
+}
+
+/// Least squares of both outputs on the rows `design(z)`.
+fn fit_rows<const P: usize>(rows: &[[f64; P]], y: &[[f64; 2]]) -> Result<[Vec<f64>; 2]> {
+    let x = DMatrix::from_fn(rows.len(), P, |i, j| rows[i][j]);
+    let mut out: [Vec<f64>; 2] = Default::default();
+    for k in 0..2 {
+        let b = lstsq(&x, &DVector::from_fn(y.len(), |i, _| y[i][k]))?;
+        out[k] = b.as_slice().to_vec();
+    }
+    Ok(out)
+}
+
+/// Linear least squares, coefficients on raw features.
+pub fn fit_linear(x: &[[f64; 3]], y: &[[f64; 2]]) -> Result<Linear> {
+    let s = Standardizer::fit(x);
+    let rows: Vec<[f64; 4]> = x
+        .iter()
+        .map(|r| {
+            let z = s.apply(*r);
+            [1.0, z[0], z[1], z[2]]
+        })
+        .collect();
+    let [bl, bw] = fit_rows(&rows, y)?;
+    let raw = |b: &[f64]| LinearOutput {
+        intercept_mm: b[0] - (0..3).map(|k| b[k + 1] * s.mean[k] / s.std[k]).sum::<f64>(),
+        coef: [0, 1, 2].map(|k| b[k + 1] / s.std[k]),
+    };
+    Ok(Linear {
+        length: raw(&bl),
+        width: raw(&bw),
+    })
+}
+
+/// Quadratic least squares on standardized features.
+pub fn fit_quadratic(x: &[[f64; 3]], y: &[[f64; 2]]) -> Result<Quadratic> {
+    let s = Standardizer::fit(x);
+    let rows: Vec<[f64; 10]> = x.iter().map(|r| quadratic::terms(s.apply(*r))).collect();
+    let [bl, bw] = fit_rows(&rows, y)?;
+    let arr = |b: Vec<f64>| -> [f64; 10] { b.try_into().expect("10 coefficients") };
+    Ok(Quadratic {
+        standardization: s,
+        length: arr(bl),
+        width: arr(bw),
+    })
+}
+
+/// Log-linear least squares: `ln y = c0 + Σ a_k ln x_k`.
+pub fn fit_power(x: &[[f64; 3]], y: &[[f64; 2]]) -> Result<Power> {
+    if let Some(r) = x.iter().find(|r| r.iter().any(|&v| v <= 0.0)) {
+        return Err(Error::invalid(
+            "--family power",
+            format!("needs positive I_x, I_y and M_y; a controller has {r:?}"),
+        ));
+    }
+    let lx: Vec<[f64; 3]> = x.iter().map(|r| r.map(f64::ln)).collect();
+    let ly: Vec<[f64; 2]> = y.iter().map(|r| r.map(f64::ln)).collect();
+    let s = Standardizer::fit(&lx);
+    let rows: Vec<[f64; 4]> = lx
+        .iter()
+        .map(|r| {
+            let z = s.apply(*r);
+            [1.0, z[0], z[1], z[2]]
+        })
+        .collect();
+    let [bl, bw] = fit_rows(&rows, &ly)?;
+    let raw = |b: &[f64]| PowerOutput {
+        ln_intercept: b[0] - (0..3).map(|k| b[k + 1] * s.mean[k] / s.std[k]).sum::<f64>(),
+        exponents: [0, 1, 2].map(|k| b[k + 1] / s.std[k]),
+    };
+    Ok(Power {
+        length: raw(&bl),
+        width: raw(&bw),
+    })
+}
+
+/// GPR with hyperparameters by maximum marginal likelihood.
+pub fn fit_gpr(x: &[[f64; 3]], y: &[[f64; 2]]) -> Result<Gpr> {
+    let s = Standardizer::fit(x);
+    let z: Vec<[f64; 3]> = x.iter().map(|r| s.apply(*r)).collect();
+    let out = |k: usize| {
+        gpr::fit_output(
+            &z,
+            &y.iter().map(|r| r[k]).collect::<Vec<_>>(),
+            gpr::DEFAULT_MAX_ITERS,
+        )
+    };
+    Ok(Gpr {
+        standardization: s,
+        length: out(0)?,
+        width: out(1)?,
+    })
+}
+
+/// Cross-validated errors of a family.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CvErrors {
+    /// Family.
+    pub family: &'static str,
+    /// Root mean square error of the length, mm.
+    pub loo_rmse_length_mm: f64,
+    /// Root mean square error of the width, mm.
+    pub loo_rmse_width_mm: f64,
+    /// Mean absolute error of the length, mm.
+    pub loo_mae_length_mm: f64,
+    /// Mean absolute error of the width, mm.
+    pub loo_mae_width_mm: f64,
+    /// Folds (controllers held out).
+    pub folds: usize,
+}
+
+fn check_enough(f: &Fitter, controllers: usize) -> Result<()> {
+    if controllers < f.min_controllers {
+        return Err(Error::invalid(
+            "data",
+            format!(
+                "family {} needs at least {} controllers, the data has {controllers}",
+                f.name, f.min_controllers
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// The folds: for each controller, the indices of its trials.
+pub fn folds(d: &Dataset) -> Vec<(String, Vec<usize>)> {
+    d.controllers()
+        .into_iter()
+        .map(|c| {
+            let idx = d
+                .trials
+                .iter()
+                .enumerate()
+                .filter(|(_, t)| t.controller == c)
+                .map(|(i, _)| i)
+                .collect();
+            (c, idx)
+        })
+        .collect()
+}
+
+/// Leave-one-controller-out cross-validation of `f` on `d`.
+pub fn cross_validate(f: &Fitter, d: &Dataset) -> Result<CvErrors> {
+    let folds = folds(d);
+    check_enough(f, folds.len().saturating_sub(1))?;
+    let (mut se, mut ae, mut n) = ([0.0; 2], [0.0; 2], 0usize);
+    for (_, held) in &folds {
+        let keep: Vec<usize> = (0..d.trials.len()).filter(|i| !held.contains(i)).collect();
+        let x: Vec<[f64; 3]> = keep.iter().map(|&i| d.trials[i].features).collect();
+        let y: Vec<[f64; 2]> = keep.iter().map(|&i| d.trials[i].size_mm).collect();
+        let model = (f.fit)(&x, &y)?;
+        for &i in held {
+            let t = &d.trials[i];
+            let p = model.predict(t.features)?;
+            for (k, v) in [p.length_mm, p.width_mm].into_iter().enumerate() {
+                let e = v - t.size_mm[k];
+                se[k] += e * e;
+                ae[k] += e.abs();
+            }
+            n += 1;
+        }
+    }
+    let n = n as f64;
+    Ok(CvErrors {
+        family: f.name,
+        loo_rmse_length_mm: (se[0] / n).sqrt(),
+        loo_rmse_width_mm: (se[1] / n).sqrt(),
+        loo_mae_length_mm: ae[0] / n,
+        loo_mae_width_mm: ae[1] / n,
+        folds: folds.len(),
+    })
+}
+
+/// Fits `f` on all of `d` and writes the model file with its provenance and
+/// cross-validated errors.
+pub fn fit_model_file(f: &Fitter, d: &Dataset, name: &str) -> Result<ModelFile> {
+    let controllers = d.controllers().len();
+    check_enough(f, controllers)?;
+    let x: Vec<[f64; 3]> = d.trials.iter().map(|t| t.features).collect();
+    let y: Vec<[f64; 2]> = d.trials.iter().map(|t| t.size_mm).collect();
+    let model = (f.fit)(&x, &y)?;
+    let cv = cross_validate(f, d)?;
+    let (mut se, n) = ([0.0; 2], d.trials.len() as f64);
+    for t in &d.trials {
+        let p = model.predict(t.features)?;
+        se[0] += (p.length_mm - t.size_mm[0]).powi(2);
+        se[1] += (p.width_mm - t.size_mm[1]).powi(2);
+    }
+    Ok(ModelFile {
+        format: MODEL_FORMAT.into(),
+        version: MODEL_VERSION,
+        name: name.into(),
+        family: f.name.into(),
+        is_prior: false,
+        features: FeatureUnits::default(),
+        parameters: model.parameters(),
+        provenance: serde_json::json!({
+            "source": if d.synthetic { "fit to SYNTHETIC data" } else { "fit" },
+            "description": format!(
+                "{} regression on {} trials of {} participants and {} controllers{}",
+                f.name, d.trials.len(), d.participants(), controllers,
+                if d.synthetic { " (synthetic data, not people)" } else { "" }
+            ),
+            "synthetic": d.synthetic,
+            "data_file": d.source.display().to_string(),
+            "data_sha256": d.sha256,
+            "participants": d.participants(),
+            "controllers": controllers,
+            "trials": d.trials.len(),
+            "training_rmse_length_mm": (se[0] / n).sqrt(),
+            "training_rmse_width_mm": (se[1] / n).sqrt(),
+            "cross_validation": cv,
+        }),
+    })
+}
