@@ -21,6 +21,9 @@ use crate::error::{Error, Result};
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
+/// Fits features (`#trials × 3`) to responses (`#trials × [L, W]`, mm).
+pub type FitFn = fn(&[[f64; 3]], &[[f64; 2]]) -> Result<Box<dyn PerceptionModel>>;
+
 /// A family that can be fitted.
 pub struct Fitter {
     /// Family name (as in model files).
@@ -28,7 +31,7 @@ pub struct Fitter {
     /// Fewest distinct controllers the fit needs.
     pub min_controllers: usize,
     /// Fits features `x` to responses `y = [L, W]` (mm).
-    pub fit: fn(&[[f64; 3]], &[[f64; 2]]) -> Result<Box<dyn PerceptionModel>>,
+    pub fit: FitFn,
 }
 
 /// The fitters, in the order of the comparison table.
