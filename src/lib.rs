@@ -13,11 +13,13 @@ pub mod error;
 pub mod fabricate;
 pub mod geometry;
 pub mod io;
+pub mod kit;
 pub mod mass;
 pub mod material;
 pub mod perception;
 pub mod preview;
 pub mod report;
+pub mod rng;
 pub mod target;
 
 pub use error::{Error, Result};

@@ -1,10 +1,14 @@
 //! The command line: one file per subcommand.
 
 pub mod bench;
+pub mod bench_fit;
 pub mod check;
 pub mod design;
 pub mod export;
+pub mod fit;
+pub mod kit;
 pub mod model;
+pub mod plot;
 
 use clap::{Parser, Subcommand};
 
@@ -26,6 +30,14 @@ pub enum Command {
     Check(check::CheckArgs),
     /// Write the fabrication files of a design.json: DXF, SVG, STL, 3MF, PDF.
     Export(export::ExportArgs),
+    /// Make the calibration kit: sample controllers, their mass properties, the protocol.
+    Kit(kit::KitArgs),
+    /// Fit a perception model to responses.csv, or compare the families.
+    Fit(fit::FitArgs),
+    /// Plot a model's perceived length and width over two features (SVG).
+    Plot(plot::PlotArgs),
+    /// Time fitting every family (and its cross-validation) to responses.csv.
+    BenchFit(bench_fit::BenchFitArgs),
     /// Time `heft design` per stage over repeated runs.
     Bench(bench::BenchArgs),
     /// Show perception models: the embedded default, the families.
@@ -38,7 +50,11 @@ pub fn run(cli: Cli, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
         Command::Design(a) => design::run(&a, out),
         Command::Check(a) => check::run(&a, out),
         Command::Export(a) => export::run(&a, out),
+        Command::Kit(a) => kit::run(&a, out),
+        Command::Fit(a) => fit::run(&a, out),
+        Command::Plot(a) => plot::run(&a, out),
         Command::Bench(a) => bench::run(&a, out),
+        Command::BenchFit(a) => bench_fit::run(&a, out),
         Command::Model(a) => model::run(&a, out),
     }
 }

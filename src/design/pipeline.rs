@@ -273,18 +273,25 @@ pub fn run(req: &DesignRequest) -> Result<DesignRun> {
     Ok(DesignRun { design, timings })
 }
 
-#[allow(clippy::too_many_arguments)]
-fn assemble(
+/// A design of the given balls and carvings (per pair), not optimized: its
+/// cells and cut geometry, exact mass properties and the model's prediction;
+/// `costs`, `reachable` and `solver` are left empty. The calibration kit
+/// makes its controllers with it; [`run`] fills in the rest.
+pub fn layout(
     req: &DesignRequest,
     grid: &Grid,
     states: &CellStates,
-    placement: super::placement::Placement,
-    first_carving_cost: CostTerms,
-    refined: refine::Refined,
-    ranges: reach::Ranges,
+    balls: &[bool],
+    beta: &[f64],
 ) -> Result<Design> {
-    let opt = req.options;
-    let (balls, beta, carving) = (&refined.balls, &refined.carving.beta, &refined.carving);
+    if balls.len() != grid.pairs.len() || beta.len() != grid.pairs.len() {
+        return Err(Error::Internal(format!(
+            "layout of {} pairs given {} balls and {} ratios",
+            grid.pairs.len(),
+            balls.len(),
+            beta.len()
+        )));
+    }
     let c = grid.options.cell_size_mm;
     let mut pair_of = vec![0; grid.centers.len()];
     for (p, cells) in grid.pairs.iter().enumerate() {
@@ -354,7 +361,10 @@ fn assemble(
         sockets,
         balls: ball_list,
         mass_properties: MassProperties::default(),
-        predicted: ShapeSize { length_mm: 0.0, width_mm: 0.0 },
+        predicted: ShapeSize {
+            length_mm: 0.0,
+            width_mm: 0.0,
+        },
         model: ModelRecord {
             name: req.model.file.name.clone(),
             family: req.model.file.family.clone(),
@@ -362,37 +372,33 @@ fn assemble(
             source: req.model_source.clone(),
             provenance: req.model.file.provenance.clone(),
         },
-        options: opt,
-        costs: Some(StageCosts {
-            placement_continuous: placement.cost_continuous,
-            placement_threshold: placement.cost_threshold,
-            placement_local_search: placement.cost_local_search,
-            placement_rounding: opt.rounding,
-            local_search_flips: placement.flips,
-            carving: first_carving_cost,
-            refined: first_carving_cost,
-            refine_flips: refined.flips,
-            refine_candidates: refined.evaluated,
-        }),
-        reachable: Some(Reachability {
-            reachable: false,
-            tolerance_mm: REACH_TOLERANCE_MM,
-            length_mm: ranges.length_mm,
-            width_mm: ranges.width_mm,
-            method: "extremes of the predicted length and width over the convex relaxation of the design space \
-                     (per mirrored pair a mixture of fully carved, ball and solid) within the mass limit, \
-                     by the constrained SQP solver"
-                .into(),
-            hint: None,
-        }),
-        solver: Some(SolverRecord {
-            placement: placement.report.diagnostics,
-            carving: carving.report.diagnostics.clone(),
-            carving_rounds: carving.rounds,
-            reach: ranges.solves,
-        }),
+        options: req.options,
+        costs: None,
+        reachable: None,
+        solver: None,
     };
     let props = design.geometry_mass_properties();
+    let f = req.model.predict(props.features())?;
+    design.mass_properties = props;
+    design.predicted = ShapeSize {
+        length_mm: f.length_mm,
+        width_mm: f.width_mm,
+    };
+    Ok(design)
+}
+
+fn assemble(
+    req: &DesignRequest,
+    grid: &Grid,
+    states: &CellStates,
+    placement: super::placement::Placement,
+    first_carving_cost: CostTerms,
+    refined: refine::Refined,
+    ranges: reach::Ranges,
+) -> Result<Design> {
+    let opt = req.options;
+    let mut design = layout(req, grid, states, &refined.balls, &refined.carving.beta)?;
+    let props = design.mass_properties;
     if props.mass_g > opt.max_mass_g * (1.0 + 1e-6) {
         return Err(Error::Internal(format!(
             "design weighs {:.3} g, over the {} g limit the solver kept",
@@ -400,29 +406,40 @@ fn assemble(
         )));
     }
     let (terms, _) = CostTerms::evaluate(req.model, &props, req.target, opt.w_shape, opt.w_mass)?;
-    design.mass_properties = props;
-    design.predicted = ShapeSize {
-        length_mm: terms.length_mm,
-        width_mm: terms.width_mm,
-    };
-    if let Some(c) = design.costs.as_mut() {
-        c.refined = terms;
-    }
+    design.costs = Some(StageCosts {
+        placement_continuous: placement.cost_continuous,
+        placement_threshold: placement.cost_threshold,
+        placement_local_search: placement.cost_local_search,
+        placement_rounding: opt.rounding,
+        local_search_flips: placement.flips,
+        carving: first_carving_cost,
+        refined: terms,
+        refine_flips: refined.flips,
+        refine_candidates: refined.evaluated,
+    });
     let dl = terms.length_mm - req.target.length_mm;
     let dw = terms.width_mm - req.target.width_mm;
-    let reachable = dl.abs() <= REACH_TOLERANCE_MM && dw.abs() <= REACH_TOLERANCE_MM;
-    let hint = (!reachable)
-        .then(|| {
-            design
-                .reachable
-                .as_ref()
-                .map(|r| hint(design.target, r, opt.max_mass_g))
-        })
-        .flatten();
-    if let Some(r) = design.reachable.as_mut() {
-        r.reachable = reachable;
-        r.hint = hint;
+    let mut reach = Reachability {
+        reachable: dl.abs() <= REACH_TOLERANCE_MM && dw.abs() <= REACH_TOLERANCE_MM,
+        tolerance_mm: REACH_TOLERANCE_MM,
+        length_mm: ranges.length_mm,
+        width_mm: ranges.width_mm,
+        method: "extremes of the predicted length and width over the convex relaxation of the design space \
+                 (per mirrored pair a mixture of fully carved, ball and solid) within the mass limit, \
+                 by the constrained SQP solver"
+            .into(),
+        hint: None,
+    };
+    if !reach.reachable {
+        reach.hint = Some(hint(design.target, &reach, opt.max_mass_g));
     }
+    design.reachable = Some(reach);
+    design.solver = Some(SolverRecord {
+        placement: placement.report.diagnostics,
+        carving: refined.carving.report.diagnostics.clone(),
+        carving_rounds: refined.carving.rounds,
+        reach: ranges.solves,
+    });
     Ok(design)
 }
 

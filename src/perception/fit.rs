@@ -74,11 +74,15 @@ pub fn fitter(name: &str) -> Result<&'static Fitter> {
         })
 }
 
+/// Least squares through the normal equations of the (standardized, so
+/// well-conditioned) columns, solved by Cholesky; a rank-deficient design is
+/// a user error (too few distinct controllers for the family).
 fn lstsq(x: &DMatrix<f64>, y: &DVector<f64>) -> Result<DVector<f64>> {
-    x.clone()
-        .svd(true, true)
-        .solve(y, 1e-12)
-        .map_err(|e| Error::Internal(format!("least squares: {e}")))
+    let xt = x.transpose();
+    let chol = (&xt * x).cholesky().ok_or_else(|| {
+        Error::invalid("data", "the controllers' features do not determine the model (too few distinct controllers, or collinear features)")
+    })?;
+    Ok(chol.solve(&(&xt * y)))
 }
 
 /// Least squares of both outputs on the rows `design(z)`.
@@ -293,4 +297,227 @@ pub fn fit_model_file(f: &Fitter, d: &Dataset, name: &str) -> Result<ModelFile> 
             "cross_validation": cv,
         }),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::perception::data::Trial;
+    use crate::perception::linear::LinearOutput;
+    use crate::perception::synthetic::{simulate, SyntheticOptions};
+    use crate::perception::Model;
+    use crate::rng::Rng;
+    use std::path::PathBuf;
+
+    /// 16 controllers with features drawn log-uniformly and independently
+    /// (so each coefficient is identifiable), kept where `truth` perceives
+    /// them well inside the 30–1500 mm the responses can take.
+    fn controllers(truth: &dyn PerceptionModel) -> Vec<(String, [f64; 3])> {
+        let mut rng = Rng::new(3);
+        let mut out = Vec::new();
+        while out.len() < 16 {
+            let f = [
+                (13.0 + 2.5 * rng.uniform()).exp(),
+                (10.0 + 3.0 * rng.uniform()).exp(),
+                (7.5 + 2.5 * rng.uniform()).exp(),
+            ];
+            let p = truth.predict(f).unwrap();
+            if [p.length_mm, p.width_mm]
+                .iter()
+                .all(|&v| (60.0..1200.0).contains(&v))
+            {
+                out.push((format!("C{:02}", out.len() + 1), f));
+            }
+        }
+        out
+    }
+
+    fn dataset(truth: &dyn PerceptionModel, o: &SyntheticOptions) -> Dataset {
+        let c = controllers(truth);
+        let rows = simulate(&c, truth, o).unwrap();
+        let feats: std::collections::BTreeMap<_, _> = c.into_iter().collect();
+        Dataset {
+            trials: rows
+                .into_iter()
+                .enumerate()
+                .map(|(k, r)| Trial {
+                    line: k + 2,
+                    participant: r.participant,
+                    features: feats[&r.controller],
+                    controller: r.controller,
+                    size_mm: r.size_mm,
+                })
+                .collect(),
+            source: PathBuf::from("synthetic"),
+            sha256: String::new(),
+            synthetic: true,
+        }
+    }
+
+    fn xy(d: &Dataset) -> (Vec<[f64; 3]>, Vec<[f64; 2]>) {
+        (
+            d.trials.iter().map(|t| t.features).collect(),
+            d.trials.iter().map(|t| t.size_mm).collect(),
+        )
+    }
+
+    fn quiet() -> SyntheticOptions {
+        SyntheticOptions {
+            participant_bias: 0.0,
+            start_effect: 0.0,
+            trial_noise: 0.01,
+            ..SyntheticOptions::default()
+        }
+    }
+
+    #[test]
+    fn power_fit_recovers_the_prior_exponents() {
+        let truth = Model::default_prior();
+        let d = dataset(truth.eval.as_ref(), &quiet());
+        let (x, y) = xy(&d);
+        let fit = fit_power(&x, &y).unwrap();
+        let want = Power::from_json(&truth.file.parameters).unwrap();
+        for (a, b) in [(fit.length, want.length), (fit.width, want.width)] {
+            for k in 0..3 {
+                assert!(
+                    (a.exponents[k] - b.exponents[k]).abs() < 0.01,
+                    "{a:?} vs {b:?}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn linear_fit_recovers_a_linear_truth() {
+        let truth = Linear {
+            length: LinearOutput {
+                intercept_mm: 120.0,
+                coef: [3e-5, -1e-4, 4e-3],
+            },
+            width: LinearOutput {
+                intercept_mm: 60.0,
+                coef: [-5e-6, 2e-4, 2e-3],
+            },
+        };
+        let d = dataset(
+            &truth,
+            &SyntheticOptions {
+                trial_noise: 0.002,
+                ..quiet()
+            },
+        );
+        let (x, y) = xy(&d);
+        let fit = fit_linear(&x, &y).unwrap();
+        for (a, b) in [(fit.length, truth.length), (fit.width, truth.width)] {
+            assert!(
+                (a.intercept_mm - b.intercept_mm).abs() < 3.0,
+                "{a:?} vs {b:?}"
+            );
+            for k in 0..3 {
+                assert!(
+                    (a.coef[k] - b.coef[k]).abs() < 0.03 * b.coef[k].abs(),
+                    "coef {k}: {a:?} vs {b:?}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn quadratic_fit_reproduces_a_quadratic_truth() {
+        let prior = Model::default_prior();
+        let d0 = dataset(prior.eval.as_ref(), &quiet());
+        let (x, _) = xy(&d0);
+        let s = Standardizer::fit(&x);
+        let truth = Quadratic {
+            standardization: s,
+            length: [300.0, 40.0, -10.0, 15.0, 2.0, -1.0, 0.5, 3.0, -2.0, 1.0],
+            width: [150.0, -5.0, 30.0, 8.0, 1.0, 2.0, -0.5, 0.3, 0.2, -1.5],
+        };
+        let y: Vec<[f64; 2]> = x
+            .iter()
+            .map(|f| {
+                let p = truth.predict(*f).unwrap();
+                [p.length_mm, p.width_mm]
+            })
+            .collect();
+        let fit = fit_quadratic(&x, &y).unwrap();
+        for k in 0..10 {
+            assert!(
+                (fit.length[k] - truth.length[k]).abs() < 1e-6 * 300.0,
+                "{:?}",
+                fit.length
+            );
+            assert!((fit.width[k] - truth.width[k]).abs() < 1e-6 * 300.0);
+        }
+    }
+
+    #[test]
+    fn gpr_cross_validated_error_is_near_the_noise() {
+        let truth = Model::default_prior();
+        let o = SyntheticOptions {
+            trial_noise: 0.05,
+            ..quiet()
+        };
+        let d = dataset(truth.eval.as_ref(), &o);
+        let cv = cross_validate(fitter("gpr").unwrap(), &d).unwrap();
+        // The noise a perfect model would leave: responses against the truth.
+        let (se, n) = d.trials.iter().fold((0.0, 0.0), |(s, n), t| {
+            let p = truth.predict(t.features).unwrap();
+            (s + (p.length_mm - t.size_mm[0]).powi(2), n + 1.0)
+        });
+        let noise = (se / n).sqrt();
+        assert!(
+            cv.loo_rmse_length_mm < 2.5 * noise,
+            "GPR LOO RMSE {} vs noise {noise}",
+            cv.loo_rmse_length_mm
+        );
+        assert!(cv.loo_rmse_length_mm > 0.8 * noise);
+    }
+
+    #[test]
+    fn folds_hold_out_whole_controllers() {
+        let d = dataset(
+            Model::default_prior().eval.as_ref(),
+            &SyntheticOptions::default(),
+        );
+        let f = folds(&d);
+        assert_eq!(f.len(), 16);
+        let mut seen = vec![false; d.trials.len()];
+        for (c, idx) in &f {
+            assert_eq!(idx.len(), 10 * 2 * 2, "every trial of {c}");
+            for &i in idx {
+                assert_eq!(&d.trials[i].controller, c);
+                assert!(!seen[i]);
+                seen[i] = true;
+            }
+        }
+        assert!(seen.iter().all(|&s| s));
+        // The CV error equals a hand-rolled leave-one-controller-out of the linear fit.
+        let cv = cross_validate(fitter("linear").unwrap(), &d).unwrap();
+        let mut se = 0.0;
+        for (c, _) in &f {
+            let train: Vec<&Trial> = d.trials.iter().filter(|t| &t.controller != c).collect();
+            let m = fit_linear(
+                &train.iter().map(|t| t.features).collect::<Vec<_>>(),
+                &train.iter().map(|t| t.size_mm).collect::<Vec<_>>(),
+            )
+            .unwrap();
+            for t in d.trials.iter().filter(|t| &t.controller == c) {
+                se += (m.predict(t.features).unwrap().length_mm - t.size_mm[0]).powi(2);
+            }
+        }
+        assert!(((se / d.trials.len() as f64).sqrt() - cv.loo_rmse_length_mm).abs() < 1e-9);
+    }
+
+    #[test]
+    fn too_few_controllers_is_a_clear_error() {
+        let mut d = dataset(
+            Model::default_prior().eval.as_ref(),
+            &SyntheticOptions::default(),
+        );
+        d.trials.retain(|t| t.controller.as_str() < "C06");
+        let e = fit_model_file(fitter("quadratic").unwrap(), &d, "q").unwrap_err();
+        assert!(e.to_string().contains("at least 10 controllers"), "{e}");
+        assert!(e.is_user_error());
+    }
 }

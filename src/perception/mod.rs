@@ -17,6 +17,7 @@ pub mod power;
 pub mod prior;
 pub mod quadratic;
 pub mod standardize;
+pub mod synthetic;
 
 use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};

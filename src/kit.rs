@@ -1,0 +1,417 @@
+//! The calibration kit (Fujinawa et al. 2017, Sec. 4.1.1): sample
+//! controllers spanning the space of `(I_x, I_y, M_y)` as widely as the
+//! limits allow, for a perceptual study whose data `heft fit` turns into a
+//! model.
+//!
+//! Candidates are feasible layouts drawn at random: a handle (default
+//! 30 × 100 mm) under a rectangular plate of random length and width within
+//! the size limit (default 360 × 290 mm overall), every grid cell carved to
+//! its largest square, and a random number of mirrored ball pairs at random
+//! cells (keeping the web rules), within the mass limit (default 124 g, the
+//! paper's). The kit is then chosen from them by a greedy maximin
+//! (farthest-point) design in the standardized logarithms of
+//! `(I_x, I_y, M_y)`: each next controller is the candidate farthest from all
+//! chosen so far.
+//!
+//! # Units
+//! mm, g, g·mm², g·mm.
+
+use crate::design::cells::CellStates;
+use crate::design::grid::{Grid, GridOptions};
+use crate::design::pipeline::{layout, DesignOptions, DesignRequest};
+use crate::design::webs::{WebRules, DEFAULT_MIN_WEB_MM};
+use crate::design::Design;
+use crate::error::{Error, Result};
+use crate::geometry::{AreaMoments, Point, Ring};
+use crate::mass::MassProperties;
+use crate::material::{Material, Weight};
+use crate::perception::Model;
+use crate::rng::Rng;
+use crate::target::{Handle, Outline, ShapeSize};
+use std::path::Path;
+
+/// Default number of controllers (the paper's 16).
+pub const DEFAULT_COUNT: usize = 16;
+/// Default largest overall length (handle included), mm.
+pub const DEFAULT_MAX_LENGTH_MM: f64 = 360.0;
+/// Default largest width, mm.
+pub const DEFAULT_MAX_WIDTH_MM: f64 = 290.0;
+/// Default mass limit, g.
+pub const DEFAULT_MAX_MASS_G: f64 = 124.0;
+/// Default candidates drawn.
+pub const DEFAULT_CANDIDATES: usize = 1500;
+/// Smallest plate length beyond the handle and smallest width, mm.
+const MIN_PLATE_MM: (f64, f64) = (60.0, 60.0);
+/// Most ball pairs in a candidate.
+const MAX_BALL_PAIRS: usize = 8;
+
+/// Options of the kit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct KitOptions {
+    /// Controllers; default 16.
+    pub count: usize,
+    /// Largest overall length, handle included, mm; default 360.
+    pub max_length_mm: f64,
+    /// Largest width, mm; default 290.
+    pub max_width_mm: f64,
+    /// Mass limit, g; default 124.
+    pub max_mass_g: f64,
+    /// The handle; default 30 × 100 mm.
+    pub handle: Handle,
+    /// Candidates drawn; default 1500.
+    pub candidates: usize,
+    /// Seed; default 1.
+    pub seed: u64,
+}
+
+impl Default for KitOptions {
+    fn default() -> Self {
+        KitOptions {
+            count: DEFAULT_COUNT,
+            max_length_mm: DEFAULT_MAX_LENGTH_MM,
+            max_width_mm: DEFAULT_MAX_WIDTH_MM,
+            max_mass_g: DEFAULT_MAX_MASS_G,
+            handle: Handle {
+                width_mm: 30.0,
+                length_mm: 100.0,
+            },
+            candidates: DEFAULT_CANDIDATES,
+            seed: 1,
+        }
+    }
+}
+
+/// One sample controller.
+#[derive(Debug, Clone)]
+pub struct KitController {
+    /// Id, `C01`…
+    pub id: String,
+    /// Its design (not optimized; `target` is its own size).
+    pub design: Design,
+}
+
+struct Candidate {
+    size: [f64; 2],
+    balls: Vec<bool>,
+    beta: Vec<f64>,
+    props: MassProperties,
+}
+
+/// A handle under a rectangular plate reaching `length_mm` from the handle centre.
+pub fn plate_outline(handle: Handle, length_mm: f64, width_mm: f64) -> Ring {
+    let (hw, hl, w) = (
+        handle.width_mm / 2.0,
+        handle.length_mm / 2.0,
+        width_mm / 2.0,
+    );
+    vec![
+        [-hw, -hl],
+        [hw, -hl],
+        [hw, hl],
+        [w, hl],
+        [w, length_mm],
+        [-w, length_mm],
+        [-w, hl],
+        [-hw, hl],
+    ]
+}
+
+fn validate(o: &KitOptions) -> Result<()> {
+    if !(1..=200).contains(&o.count) {
+        return Err(Error::invalid(
+            "--count",
+            format!("{}: expected 1 to 200", o.count),
+        ));
+    }
+    let min_len = o.handle.length_mm + MIN_PLATE_MM.0;
+    if !(o.max_length_mm.is_finite() && o.max_length_mm >= min_len && o.max_length_mm <= 2000.0) {
+        return Err(Error::invalid(
+            "--max-size",
+            format!(
+                "length {} mm: expected {min_len} to 2000 mm",
+                o.max_length_mm
+            ),
+        ));
+    }
+    if !(o.max_width_mm.is_finite()
+        && o.max_width_mm >= MIN_PLATE_MM.1.max(o.handle.width_mm)
+        && o.max_width_mm <= 2000.0)
+    {
+        return Err(Error::invalid(
+            "--max-size",
+            format!(
+                "width {} mm: expected {} to 2000 mm",
+                o.max_width_mm, MIN_PLATE_MM.1
+            ),
+        ));
+    }
+    if !(o.max_mass_g.is_finite() && o.max_mass_g > 0.0) {
+        return Err(Error::invalid(
+            "--max-mass",
+            format!("{}: expected a positive mass in g", o.max_mass_g),
+        ));
+    }
+    if o.candidates < o.count || o.candidates > 100_000 {
+        return Err(Error::invalid(
+            "candidates",
+            format!("{}: expected {} to 100000", o.candidates, o.count),
+        ));
+    }
+    Ok(())
+}
+
+/// Designs the kit.
+pub fn make_kit(
+    o: &KitOptions,
+    material: &Material,
+    weight: &Weight,
+    model: &Model,
+) -> Result<Vec<KitController>> {
+    validate(o)?;
+    let mut rng = Rng::new(o.seed);
+    let top_max = o.max_length_mm - o.handle.length_mm / 2.0;
+    let top_min = o.handle.length_mm / 2.0 + MIN_PLATE_MM.0;
+    let mut cands: Vec<(Candidate, Outline, Grid, CellStates)> = Vec::new();
+    let mut tries = 0;
+    while cands.len() < o.candidates && tries < 20 * o.candidates {
+        tries += 1;
+        let length = rng.range(top_min, top_max);
+        let width = rng.range(MIN_PLATE_MM.1.max(o.handle.width_mm + 20.0), o.max_width_mm);
+        let outline = Outline::new(
+            "kit".into(),
+            plate_outline(o.handle, length, width),
+            o.handle,
+            Path::new("kit"),
+        )?;
+        let grid = Grid::build(&outline, GridOptions::default())?;
+        if grid.pairs.is_empty() {
+            continue;
+        }
+        let states = CellStates::new(
+            &grid,
+            material,
+            weight,
+            crate::design::pipeline::DEFAULT_MAX_CARVE_RATIO,
+        );
+        let webs = WebRules::new(
+            &grid,
+            states.socket_diameter_mm,
+            DEFAULT_MIN_WEB_MM,
+            crate::design::pipeline::DEFAULT_MAX_CARVE_RATIO,
+        );
+        let n = grid.pairs.len();
+        let mut balls = vec![false; n];
+        for _ in 0..rng.below(MAX_BALL_PAIRS + 1) {
+            let p = rng.below(n);
+            if webs.ball_allowed(p, &balls) {
+                balls[p] = true;
+            }
+        }
+        let beta: Vec<f64> = webs
+            .carve_caps(&balls)
+            .iter()
+            .zip(&balls)
+            .map(|(&c, &b)| if b { 0.0 } else { c })
+            .collect();
+        let props = properties(&outline, &grid, &states, material, &balls, &beta);
+        if props.mass_g <= o.max_mass_g && props.my_g_mm > 0.0 {
+            cands.push((
+                Candidate {
+                    size: [length, width],
+                    balls,
+                    beta,
+                    props,
+                },
+                outline,
+                grid,
+                states,
+            ));
+        }
+    }
+    if cands.len() < o.count {
+        return Err(Error::Infeasible(format!(
+            "only {} feasible layouts within {} g and {} x {} mm; raise --max-mass or the size",
+            cands.len(),
+            o.max_mass_g,
+            o.max_length_mm,
+            o.max_width_mm
+        )));
+    }
+    let chosen = maximin(
+        &cands.iter().map(|c| c.0.props).collect::<Vec<_>>(),
+        o.count,
+    );
+    let mut kit = Vec::with_capacity(o.count);
+    for (k, &i) in chosen.iter().enumerate() {
+        let (c, outline, grid, states) = &cands[i];
+        let id = format!("C{:02}", k + 1);
+        let mut outline = outline.clone();
+        outline.name = format!("kit {id}: {:.0} x {:.0} mm plate", c.size[0], c.size[1]);
+        let req = DesignRequest {
+            target: ShapeSize {
+                length_mm: c.size[0],
+                width_mm: c.size[1],
+            },
+            outline: &outline,
+            material,
+            weight,
+            model,
+            model_source: "kit".into(),
+            options: DesignOptions {
+                max_mass_g: o.max_mass_g,
+                ..DesignOptions::default()
+            },
+        };
+        kit.push(KitController {
+            id,
+            design: layout(&req, grid, states, &c.balls, &c.beta)?,
+        });
+    }
+    Ok(kit)
+}
+
+fn properties(
+    outline: &Outline,
+    grid: &Grid,
+    states: &CellStates,
+    material: &Material,
+    balls: &[bool],
+    beta: &[f64],
+) -> MassProperties {
+    let c = grid.options.cell_size_mm;
+    let mut p = MassProperties::plate(&AreaMoments::of_ring(&outline.ring), material);
+    for (k, pair) in grid.pairs.iter().enumerate() {
+        if balls[k] {
+            p = p + CellStates::sum(&states.ball_in_socket, pair);
+        } else if beta[k] > 0.0 {
+            for &i in pair {
+                let center: Point = grid.centers[i];
+                p = p - MassProperties::plate(
+                    &AreaMoments::square(center, c * beta[k].sqrt()),
+                    material,
+                );
+            }
+        }
+    }
+    p
+}
+
+/// Greedy maximin selection of `count` of `props` in standardized log features.
+pub fn maximin(props: &[MassProperties], count: usize) -> Vec<usize> {
+    let f: Vec<[f64; 3]> = props
+        .iter()
+        .map(|p| [p.ix_g_mm2.ln(), p.iy_g_mm2.ln(), p.my_g_mm.ln()])
+        .collect();
+    let s = crate::perception::standardize::Standardizer::fit(&f);
+    let z: Vec<[f64; 3]> = f.iter().map(|r| s.apply(*r)).collect();
+    let d2 = |a: &[f64; 3], b: &[f64; 3]| (0..3).map(|k| (a[k] - b[k]).powi(2)).sum::<f64>();
+    // Start at the candidate farthest from the centre (the origin after standardizing).
+    let first = (0..z.len())
+        .max_by(|&a, &b| d2(&z[a], &[0.0; 3]).total_cmp(&d2(&z[b], &[0.0; 3])))
+        .unwrap_or(0);
+    let mut chosen = vec![first];
+    let mut nearest: Vec<f64> = z.iter().map(|p| d2(p, &z[first])).collect();
+    while chosen.len() < count.min(z.len()) {
+        let next = (0..z.len())
+            .max_by(|&a, &b| nearest[a].total_cmp(&nearest[b]))
+            .expect("candidates");
+        chosen.push(next);
+        for (i, p) in z.iter().enumerate() {
+            nearest[i] = nearest[i].min(d2(p, &z[next]));
+        }
+    }
+    chosen
+}
+
+/// The smallest distance between any two chosen controllers, in standardized
+/// log features (a measure of how well the kit spreads).
+pub fn min_spacing(props: &[MassProperties]) -> f64 {
+    let f: Vec<[f64; 3]> = props
+        .iter()
+        .map(|p| [p.ix_g_mm2.ln(), p.iy_g_mm2.ln(), p.my_g_mm.ln()])
+        .collect();
+    let s = crate::perception::standardize::Standardizer::fit(&f);
+    let z: Vec<[f64; 3]> = f.iter().map(|r| s.apply(*r)).collect();
+    let mut best = f64::INFINITY;
+    for i in 0..z.len() {
+        for j in i + 1..z.len() {
+            best = best.min(
+                (0..3)
+                    .map(|k| (z[i][k] - z[j][k]).powi(2))
+                    .sum::<f64>()
+                    .sqrt(),
+            );
+        }
+    }
+    best
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::material::Catalog;
+
+    #[test]
+    fn kit_is_feasible_spread_and_checkable() {
+        let cat = Catalog::builtin();
+        let (m, w) = (
+            cat.material("mdf-5.5").unwrap(),
+            cat.weight("lead-9").unwrap(),
+        );
+        let o = KitOptions {
+            candidates: 400,
+            ..KitOptions::default()
+        };
+        let kit = make_kit(&o, m, w, &Model::default_prior()).unwrap();
+        assert_eq!(kit.len(), 16);
+        for c in &kit {
+            let d = &c.design;
+            assert!(
+                d.mass_properties.mass_g <= 124.0 + 1e-9,
+                "{} g",
+                d.mass_properties.mass_g
+            );
+            let bb = crate::geometry::polygon::bbox(&d.outline).unwrap();
+            assert!(bb[3] - bb[1] <= 360.0 + 1e-9 && bb[2] - bb[0] <= 290.0 + 1e-9);
+            // Kit controllers pass every manufacturability check.
+            let part = crate::fabricate::build_part(d);
+            let mut opts = crate::fabricate::checks::CheckOptions::for_design(d);
+            opts.max_mass_g = 124.0;
+            let reports = crate::fabricate::checks::run_all(d, &part, opts);
+            assert!(
+                crate::fabricate::checks::all_passed(&reports),
+                "{}",
+                crate::fabricate::checks::table(&reports)
+            );
+        }
+        // The maximin kit spreads wider than the first 16 candidates would.
+        let props: Vec<MassProperties> = kit.iter().map(|c| c.design.mass_properties).collect();
+        let spread = |p: &[MassProperties]| {
+            let ix: Vec<f64> = p.iter().map(|q| q.ix_g_mm2.ln()).collect();
+            ix.iter().cloned().fold(f64::MIN, f64::max)
+                - ix.iter().cloned().fold(f64::MAX, f64::min)
+        };
+        assert!(spread(&props) > 1.0, "ln Ix spans only {}", spread(&props));
+        // Deterministic for a seed.
+        let again = make_kit(&o, m, w, &Model::default_prior()).unwrap();
+        assert_eq!(
+            again[5].design.mass_properties,
+            kit[5].design.mass_properties
+        );
+    }
+
+    #[test]
+    fn maximin_picks_the_extremes_first() {
+        let p = |ix: f64| MassProperties {
+            mass_g: 1.0,
+            ix_g_mm2: ix,
+            iy_g_mm2: 1e5,
+            my_g_mm: 1e4,
+            mx_g_mm: 0.0,
+        };
+        let props: Vec<MassProperties> =
+            [1e6, 1.1e6, 5e6, 1e7, 2e6].iter().map(|&v| p(v)).collect();
+        let chosen = maximin(&props, 2);
+        assert!(chosen.contains(&0) && chosen.contains(&3), "{chosen:?}");
+    }
+}

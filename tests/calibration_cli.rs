@@ -1,0 +1,245 @@
+//! End-to-end calibration: `heft kit --simulate`, `heft fit`, a fitted
+//! model in `heft design`, `heft plot`, and the errors of bad data.
+
+mod common;
+use common::*;
+
+fn kit(name: &str) -> std::path::PathBuf {
+    let dir = temp_dir(name).join("kit");
+    let o = heft(&[
+        "kit",
+        "--out",
+        &dir.display().to_string(),
+        "--simulate",
+        "6",
+        "--candidates",
+        "300",
+        "--formats",
+        "dxf",
+    ]);
+    assert!(o.status.success(), "{:?}", text(&o));
+    dir
+}
+
+#[test]
+fn kit_writes_controllers_responses_and_protocol() {
+    let dir = kit("kit");
+    let controllers = std::fs::read_to_string(dir.join("controllers.csv")).unwrap();
+    assert_eq!(controllers.lines().count(), 17, "{controllers}");
+    assert!(controllers.starts_with("id,length_mm,width_mm,balls,mass_g,ix_g_mm2,iy_g_mm2,my_g_mm"));
+    let responses = std::fs::read_to_string(dir.join("responses.csv")).unwrap();
+    assert_eq!(responses.lines().count(), 1 + 6 * 16 * 4);
+    assert!(responses.lines().skip(1).all(|l| l.contains("synthetic")));
+    let readme = std::fs::read_to_string(dir.join("README.md")).unwrap();
+    assert!(
+        readme.contains("SYNTHETIC")
+            && readme.contains("30 s")
+            && readme.contains("reference controller")
+    );
+    for id in ["C01", "C16"] {
+        assert!(
+            dir.join(id).join("design.json").exists()
+                && dir.join(id).join("controller.dxf").exists()
+        );
+        let d = heft::design::Design::load(&dir.join(id).join("design.json")).unwrap();
+        assert!(d.costs.is_none() && d.mass_properties.mass_g <= 124.0);
+    }
+    // Without --simulate, the sheet is empty but for its header.
+    let empty = temp_dir("kit-empty").join("kit");
+    let o = heft(&[
+        "kit",
+        "--out",
+        &empty.display().to_string(),
+        "--candidates",
+        "200",
+        "--formats",
+        "none",
+        "--count",
+        "4",
+    ]);
+    assert!(o.status.success(), "{:?}", text(&o));
+    assert_eq!(
+        std::fs::read_to_string(empty.join("responses.csv"))
+            .unwrap()
+            .lines()
+            .count(),
+        1
+    );
+}
+
+#[test]
+fn fitted_model_loads_into_design_and_changes_it() {
+    let dir = kit("fit-design");
+    let model = dir.join("linear.json");
+    let o = heft(&[
+        "fit",
+        &dir.join("responses.csv").display().to_string(),
+        "--family",
+        "linear",
+        "--out",
+        &model.display().to_string(),
+    ]);
+    let (stdout, stderr) = text(&o);
+    assert!(o.status.success(), "{stdout}{stderr}");
+    assert!(stdout.contains("SYNTHETIC"), "{stdout}");
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&model).unwrap()).unwrap();
+    assert_eq!(m["family"], "linear");
+    assert_eq!(m["is_prior"], false);
+    assert_eq!(m["provenance"]["synthetic"], true);
+    assert_eq!(m["provenance"]["trials"], 6 * 16 * 4);
+    assert_eq!(m["provenance"]["controllers"], 16);
+    assert_eq!(m["provenance"]["data_sha256"].as_str().unwrap().len(), 64);
+    assert!(
+        m["provenance"]["cross_validation"]["loo_rmse_length_mm"]
+            .as_f64()
+            .unwrap()
+            > 0.0
+    );
+
+    let run = |extra: &[&str], name: &str| {
+        let out = temp_dir(name).join("out");
+        let mut args = vec!["design", "--target-size", "280x180", "--out"];
+        let s = out.display().to_string();
+        args.push(&s);
+        args.extend_from_slice(extra);
+        let o = heft(&args);
+        assert!(o.status.success(), "{:?}", text(&o));
+        heft::design::Design::load(&out.join("design.json")).unwrap()
+    };
+    let m_s = model.display().to_string();
+    let fitted = run(&["--model", &m_s], "fitted");
+    let prior = run(&[], "prior");
+    assert_eq!(fitted.model.family, "linear");
+    assert_eq!(fitted.model.source, m_s);
+    assert!(!fitted.model.is_prior && prior.model.is_prior);
+    let states = |d: &heft::design::Design| {
+        d.cells
+            .iter()
+            .map(|c| (c.state, c.carve_ratio.to_bits()))
+            .collect::<Vec<_>>()
+    };
+    assert_ne!(
+        states(&fitted),
+        states(&prior),
+        "the fitted model changed nothing"
+    );
+}
+
+#[test]
+fn compare_prints_table_and_json() {
+    let dir = kit("compare");
+    let r = dir.join("responses.csv").display().to_string();
+    let o = heft(&["fit", &r, "--compare"]);
+    let (stdout, _) = text(&o);
+    assert!(o.status.success());
+    for w in [
+        "linear",
+        "quadratic",
+        "power",
+        "gpr",
+        "RMSE in L [mm]",
+        "MAE in W [mm]",
+    ] {
+        assert!(stdout.contains(w), "{stdout}");
+    }
+    let o = heft(&["fit", &r, "--compare", "--json"]);
+    let v: serde_json::Value = serde_json::from_str(&text(&o).0).unwrap();
+    let fams = v["families"].as_array().unwrap();
+    assert_eq!(fams.len(), 4);
+    for f in fams {
+        for k in [
+            "family",
+            "loo_rmse_length_mm",
+            "loo_rmse_width_mm",
+            "loo_mae_length_mm",
+            "loo_mae_width_mm",
+        ] {
+            assert!(!f[k].is_null(), "{k} missing in {f}");
+        }
+    }
+}
+
+#[test]
+fn plot_writes_an_svg_with_the_controllers() {
+    let dir = kit("plot");
+    let model = dir.join("gpr.json");
+    let o = heft(&[
+        "fit",
+        &dir.join("responses.csv").display().to_string(),
+        "--family",
+        "gpr",
+        "--out",
+        &model.display().to_string(),
+    ]);
+    assert!(o.status.success(), "{:?}", text(&o));
+    let svg = dir.join("model.svg");
+    let o = heft(&[
+        "plot",
+        &model.display().to_string(),
+        "--out",
+        &svg.display().to_string(),
+        "--controllers",
+        &dir.join("controllers.csv").display().to_string(),
+        "--x",
+        "ix",
+        "--y",
+        "my",
+    ]);
+    assert!(o.status.success(), "{:?}", text(&o));
+    let doc = std::fs::read_to_string(&svg).unwrap();
+    let tree = roxmltree::Document::parse(&doc).unwrap();
+    assert_eq!(
+        tree.descendants()
+            .filter(|n| n.has_tag_name("circle"))
+            .count(),
+        2 * 16
+    );
+    assert!(doc.contains("perceived length") && doc.contains("perceived width"));
+}
+
+#[test]
+fn bad_data_is_a_user_error() {
+    let dir = temp_dir("bad-data");
+    let write = |name: &str, text: &str| {
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        p.display().to_string()
+    };
+    let ctrl = write(
+        "controllers.csv",
+        "id,ix_g_mm2,iy_g_mm2,my_g_mm\nC1,3e6,4e5,1e4\nC2,4e6,3e5,2e4\n",
+    );
+    let _ = ctrl;
+    for (body, needle) in [
+        (
+            "participant,controller,length_mm\nP1,C1,300\n",
+            "missing column 'width_mm'",
+        ),
+        (
+            "participant,controller,length_mm,width_mm\nP1,C1,3oo,150\n",
+            "line 2, column length_mm",
+        ),
+        (
+            "participant,controller,length_mm,width_mm\nP1,C7,300,150\n",
+            "controller 'C7'",
+        ),
+        (
+            "participant,controller,length_mm,width_mm\nP1,C1,300,150\nP1,C2,320,140\n",
+            "needs at least 4 controllers",
+        ),
+    ] {
+        let r = write("responses.csv", body);
+        let o = heft(&["fit", &r, "--family", "linear"]);
+        let (_, stderr) = text(&o);
+        assert_eq!(o.status.code(), Some(2), "{stderr}");
+        assert!(stderr.contains(needle), "{stderr} lacks {needle}");
+    }
+    let r = write(
+        "responses.csv",
+        "participant,controller,length_mm,width_mm\nP1,C1,300,150\n",
+    );
+    let o = heft(&["fit", &r, "--family", "cubic"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o).1.contains("unknown family 'cubic'"));
+}
