@@ -257,6 +257,7 @@ pub fn make_kit(
             weight,
             model,
             model_source: "kit".into(),
+            target_source: None,
             options: DesignOptions {
                 max_mass_g: o.max_mass_g,
                 ..DesignOptions::default()

@@ -8,6 +8,7 @@
 #![warn(missing_docs)]
 
 pub mod cli;
+pub mod deform;
 pub mod design;
 pub mod error;
 pub mod fabricate;

@@ -86,6 +86,7 @@ fn design_for(outline: &Outline, model: &Model, target: ShapeSize) -> heft::desi
         weight: cat.weight("lead-9").unwrap(),
         model,
         model_source: "test".into(),
+        target_source: None,
         options: DesignOptions::default(),
     };
     run(&req).unwrap().design

@@ -68,7 +68,13 @@ pub fn run(args: &BenchArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
     writeln!(
         out,
         "heft bench: design --target-size {} --outline {}, {} runs",
-        args.inputs.target_size, args.inputs.outline, args.runs
+        args.inputs
+            .target_size
+            .as_deref()
+            .or(args.inputs.template.as_deref())
+            .unwrap_or("-"),
+        args.inputs.outline.as_deref().unwrap_or("-"),
+        args.runs
     )?;
     writeln!(
         out,

@@ -21,9 +21,6 @@ pub struct CheckFlags {
     /// Smallest web between neighbouring cuts, mm (default: the design's, 1).
     #[arg(long, allow_negative_numbers = true)]
     pub min_web: Option<f64>,
-    /// The user's bound XMIN,XMAX,YMIN,YMAX in mm (handle frame).
-    #[arg(long, value_name = "XMIN,XMAX,YMIN,YMAX", allow_hyphen_values = true)]
-    pub bound: Option<String>,
 }
 
 /// Arguments of `heft check`.
@@ -43,6 +40,9 @@ pub struct CheckArgs {
     /// Print the report as JSON.
     #[arg(long)]
     pub json: bool,
+    /// The user's bound XMIN,XMAX,YMIN,YMAX in mm, handle frame (default: the design's, if any).
+    #[arg(long, value_name = "XMIN,XMAX,YMIN,YMAX", allow_hyphen_values = true)]
+    pub bound: Option<String>,
 }
 
 /// Check failures: the report was printed; the binary exits with code 1.
@@ -69,6 +69,7 @@ pub fn options(
     flags: &CheckFlags,
     margin: Option<f64>,
     max_mass: Option<f64>,
+    bound: Option<&str>,
 ) -> Result<CheckOptions> {
     let mut o = CheckOptions::for_design(d);
     o.margin_mm = positive(
@@ -85,7 +86,8 @@ pub fn options(
     o.kerf_mm = positive("--kerf", flags.kerf, heft_formats::kerf::MAX_KERF_MM)?;
     let (bw, bh) = parse_pair(&flags.bed, "--bed", "WxH in mm, e.g. 600x400")?;
     o.bed_mm = [positive("--bed", bw, 1e5)?, positive("--bed", bh, 1e5)?];
-    if let Some(b) = &flags.bound {
+    o.bound_mm = d.target_source.as_ref().and_then(|s| s.bound_mm);
+    if let Some(b) = bound {
         let v: Vec<f64> = b
             .split(',')
             .map(|s| s.trim().parse::<f64>())
@@ -134,7 +136,13 @@ pub fn failures(reports: &[CheckReport]) -> Option<ChecksFailed> {
 /// Runs `heft check`.
 pub fn run(args: &CheckArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
     let d = Design::load(&args.design)?;
-    let o = options(&d, &args.flags, args.margin, args.max_mass)?;
+    let o = options(
+        &d,
+        &args.flags,
+        args.margin,
+        args.max_mass,
+        args.bound.as_deref(),
+    )?;
     let reports = report(&d, o, args.json, out)?;
     match failures(&reports) {
         Some(f) => Err(f.into()),

@@ -59,6 +59,9 @@ pub struct ExportArgs {
     /// Output folder.
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
+    /// The user's bound XMIN,XMAX,YMIN,YMAX in mm, handle frame (default: the design's, if any).
+    #[arg(long, value_name = "XMIN,XMAX,YMIN,YMAX", allow_hyphen_values = true)]
+    pub bound: Option<String>,
     /// Export flags.
     #[command(flatten)]
     pub flags: ExportFlags,
@@ -88,9 +91,10 @@ pub fn check_and_write(
     formats: &[&str],
     dir: &Path,
     flags: &ExportFlags,
+    bound: Option<&str>,
     out: &mut dyn std::io::Write,
 ) -> anyhow::Result<Vec<PathBuf>> {
-    let o = options(d, &flags.check, None, None)?;
+    let o = options(d, &flags.check, None, None, bound)?;
     let reports = report(d, o, false, out)?;
     if let Some(f) = failures(&reports) {
         if !flags.force {
@@ -118,7 +122,14 @@ pub fn formats(list: &str) -> Result<Vec<&'static str>> {
 pub fn run(args: &ExportArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
     let d = Design::load(&args.design)?;
     let formats = formats(&args.formats)?;
-    for p in check_and_write(&d, &formats, &args.out, &args.flags, out)? {
+    for p in check_and_write(
+        &d,
+        &formats,
+        &args.out,
+        &args.flags,
+        args.bound.as_deref(),
+        out,
+    )? {
         writeln!(out, "  wrote      {}", p.display())?;
     }
     Ok(())

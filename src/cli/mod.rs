@@ -9,6 +9,7 @@ pub mod fit;
 pub mod kit;
 pub mod model;
 pub mod plot;
+pub mod templates;
 
 use clap::{Parser, Subcommand};
 
@@ -36,6 +37,8 @@ pub enum Command {
     Fit(fit::FitArgs),
     /// Plot a model's perceived length and width over two features (SVG).
     Plot(plot::PlotArgs),
+    /// List the built-in targets and outlines with their sizes.
+    Templates,
     /// Time fitting every family (and its cross-validation) to responses.csv.
     BenchFit(bench_fit::BenchFitArgs),
     /// Time `heft design` per stage over repeated runs.
@@ -50,6 +53,7 @@ pub fn run(cli: Cli, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
         Command::Design(a) => design::run(&a, out),
         Command::Check(a) => check::run(&a, out),
         Command::Export(a) => export::run(&a, out),
+        Command::Templates => templates::run(out),
         Command::Kit(a) => kit::run(&a, out),
         Command::Fit(a) => fit::run(&a, out),
         Command::Plot(a) => plot::run(&a, out),

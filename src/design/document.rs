@@ -197,6 +197,27 @@ pub struct Reachability {
     pub hint: Option<String>,
 }
 
+/// Where the target and the controller's outline came from.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TargetSource {
+    /// `size` (`--target-size`), `template` or `model` (a 3D file).
+    pub kind: String,
+    /// The template's name or the model's path.
+    pub name: String,
+    /// The user's bound Ω `[x_min, x_max, y_min, y_max]`, mm, if any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bound_mm: Option<[f64; 4]>,
+    /// How the target outline became the controller's (`bbw`, `scale`, `none`) and its diagnostics.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub deformation: Option<serde_json::Value>,
+    /// Offset of the target's centre of area from the handle axis, mm.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub asymmetry_mm: Option<f64>,
+    /// Warnings given to the user.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub warnings: Vec<String>,
+}
+
 /// A controller design, as written to `design.json`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Design {
@@ -210,6 +231,9 @@ pub struct Design {
     pub units: Units,
     /// The target shape.
     pub target: ShapeSize,
+    /// Where the target came from (absent for `--target-size` alone).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub target_source: Option<TargetSource>,
     /// The plate material.
     pub material: Material,
     /// The ball weight.

@@ -126,6 +126,8 @@ pub struct DesignRequest<'a> {
     pub model: &'a Model,
     /// Where the model came from (`embedded` or a path).
     pub model_source: String,
+    /// Where the target came from.
+    pub target_source: Option<TargetSource>,
     /// Options.
     pub options: DesignOptions,
 }
@@ -346,6 +348,7 @@ pub fn layout(
         generator: format!("heft {}", env!("CARGO_PKG_VERSION")),
         units: Units::default(),
         target: req.target,
+        target_source: req.target_source.clone(),
         material: req.material.clone(),
         weight: WeightRecord {
             name: req.weight.name.clone(),

@@ -4,7 +4,10 @@
 //! This sources are a size given on the command line and an outline
 //! from a template or a file; targets from 3D models plug in beside them.
 
+pub mod from_model;
+pub mod mesh;
 pub mod outline;
+pub mod templates;
 
 pub use outline::{Handle, Outline};
 

@@ -45,6 +45,14 @@ pub const MAX_VERTICES: usize = 20_000;
 pub const MAX_EXTENT_MM: f64 = 3000.0;
 /// Largest relative area of `outline XOR mirror(outline)` accepted as symmetric.
 pub const SYMMETRY_TOLERANCE: f64 = 0.005;
+/// Slack in the handle's fit, mm: clipper2's resolution (1 µm) after offsets
+/// and unions, so a handle as wide as its neck still fits.
+pub const HANDLE_FIT_TOLERANCE_MM: f64 = 1e-3;
+
+fn shrink(r: Bbox, d: f64) -> Bbox {
+    [r[0] + d, r[1] + d, r[2] - d, r[3] - d]
+}
+
 /// Largest outline file heft reads, bytes.
 const MAX_FILE_BYTES: u64 = 16 << 20;
 
@@ -239,7 +247,10 @@ impl Outline {
                 )));
             }
         }
-        if !rect_inside_region(handle.rect(), std::slice::from_ref(&ring)) {
+        if !rect_inside_region(
+            shrink(handle.rect(), HANDLE_FIT_TOLERANCE_MM),
+            std::slice::from_ref(&ring),
+        ) {
             return Err(bad(format!(
                 "the {} × {} mm handle centred at the origin does not fit inside the outline \
                  (outline spans x {:.1}..{:.1}, y {:.1}..{:.1} mm; the origin must be the handle's centre)",

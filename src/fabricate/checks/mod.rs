@@ -492,6 +492,7 @@ pub(crate) mod tests {
                 weight: cat.weight("lead-9").unwrap(),
                 model: &model,
                 model_source: "embedded".into(),
+                target_source: None,
                 options: DesignOptions::default(),
             };
             run(&req).unwrap().design

@@ -1,0 +1,324 @@
+//! From a 3D model to a target (Fujinawa et al. 2017, Sec. 5.1): the handle
+//! frame, the projected outline, and the target's length and width.
+//!
+//! The handle frame, when the handle is a named part: `z` (the plate's
+//! normal) is the object's thinnest direction — the smallest principal axis
+//! of its area-weighted triangle centroids; `y` is the long axis of the
+//! handle's vertices in the plane normal to `z`, pointing from the handle
+//! toward the rest of the object (its tip); `x = y × z`; the origin is the
+//! centre of the handle's extent. The handle's width and length are its
+//! extents along `x` and `y`. Given explicitly (`--handle POINT:AXIS
+//! --normal N`), the frame is taken as is.
+//!
+//! The outline is the union of all triangles projected onto the plane
+//! (clipper2), holes filled, the handle rectangle added, then made
+//! mirror-symmetric about the handle axis (union with its mirror image);
+//! when the object is far from symmetric a warning with the word
+//! "asymmetric" gives the offset of its centre of area from the axis.
+//!
+//! # Units
+//! mm, handle frame.
+
+use super::mesh::Model3;
+use super::outline::{Handle, Outline, DEFAULT_HANDLE};
+use super::ShapeSize;
+use crate::error::{Error, Result};
+use crate::geometry::polygon::{bbox, rectangle_ring};
+use crate::geometry::{AreaMoments, Point, Ring};
+use clipper2::{FillRule, Milli, Paths};
+use nalgebra::{Matrix3, Vector3};
+use std::path::Path;
+
+/// Offset of the centre of area from the axis that counts as asymmetric:
+/// the larger of this and [`ASYMMETRY_FRACTION`] of the width, mm.
+pub const ASYMMETRY_MM: f64 = 1.0;
+/// Fraction of the width that counts as asymmetric.
+pub const ASYMMETRY_FRACTION: f64 = 0.01;
+/// Simplification tolerance of the projected outline, mm.
+pub const SIMPLIFY_MM: f64 = 0.05;
+
+/// How the handle is given.
+#[derive(Debug, Clone, PartialEq)]
+pub enum HandleSpec {
+    /// A part of the model by name.
+    Named(String),
+    /// A point, the handle axis (+y) and the plate normal (+z), in model units.
+    Explicit {
+        /// Handle centre.
+        point: [f64; 3],
+        /// Direction of +y.
+        axis: [f64; 3],
+        /// Direction of +z.
+        normal: [f64; 3],
+    },
+}
+
+/// An orthonormal frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Frame {
+    /// Origin, mm in model coordinates.
+    pub origin: [f64; 3],
+    /// Axes `[x, y, z]` as unit vectors in model coordinates.
+    pub axes: [[f64; 3]; 3],
+}
+
+impl Frame {
+    /// Model coordinates to the handle frame.
+    pub fn to_local(&self, p: [f64; 3]) -> [f64; 3] {
+        let d = [
+            p[0] - self.origin[0],
+            p[1] - self.origin[1],
+            p[2] - self.origin[2],
+        ];
+        self.axes.map(|a| a[0] * d[0] + a[1] * d[1] + a[2] * d[2])
+    }
+}
+
+/// A target from a model.
+#[derive(Debug, Clone)]
+pub struct ModelTarget {
+    /// The symmetric target outline with its handle.
+    pub outline: Outline,
+    /// Its size.
+    pub size: ShapeSize,
+    /// The handle frame.
+    pub frame: Frame,
+    /// Offset of the projected outline's centre of area from the axis, mm.
+    pub asymmetry_mm: f64,
+    /// Warnings for the user.
+    pub warnings: Vec<String>,
+}
+
+fn v3(a: [f64; 3]) -> Vector3<f64> {
+    Vector3::new(a[0], a[1], a[2])
+}
+
+fn unit(v: Vector3<f64>, what: &str) -> Result<Vector3<f64>> {
+    let n = v.norm();
+    if !(n.is_finite() && n > 1e-12) {
+        return Err(Error::invalid(what, "is the zero vector"));
+    }
+    Ok(v / n)
+}
+
+fn covariance(points: &[(Vector3<f64>, f64)]) -> (Vector3<f64>, Matrix3<f64>) {
+    let wsum: f64 = points.iter().map(|p| p.1).sum::<f64>().max(1e-300);
+    let c = points.iter().fold(Vector3::zeros(), |a, (p, w)| a + p * *w) / wsum;
+    let m = points.iter().fold(Matrix3::zeros(), |a, (p, w)| {
+        a + (p - c) * (p - c).transpose() * *w
+    }) / wsum;
+    (c, m)
+}
+
+/// The handle frame and size.
+pub fn handle_frame(
+    model: &Model3,
+    spec: &HandleSpec,
+    mm_per_unit: f64,
+    size: Option<Handle>,
+) -> Result<(Frame, Handle)> {
+    match spec {
+        HandleSpec::Explicit {
+            point,
+            axis,
+            normal,
+        } => {
+            let y = unit(v3(*axis), "--handle axis")?;
+            let z0 = unit(v3(*normal), "--normal")?;
+            let z = unit(
+                z0 - y * y.dot(&z0),
+                "--normal (it is parallel to the handle axis)",
+            )?;
+            let x = y.cross(&z);
+            let origin = point.map(|v| v * mm_per_unit);
+            Ok((
+                Frame {
+                    origin,
+                    axes: [x.into(), y.into(), z.into()],
+                },
+                size.unwrap_or(DEFAULT_HANDLE),
+            ))
+        }
+        HandleSpec::Named(name) => {
+            let handle = model.part_vertices(name).ok_or_else(|| {
+                Error::invalid(
+                    "--handle-node",
+                    format!(
+                        "no part named '{name}' in the model (it has: {})",
+                        model.part_names().join(", ")
+                    ),
+                )
+            })?;
+            // Object: area-weighted triangle centroids.
+            let tris: Vec<(Vector3<f64>, f64)> = model
+                .triangles
+                .iter()
+                .map(|t| {
+                    let [a, b, c] = t.map(|i| v3(model.positions[i as usize]));
+                    ((a + b + c) / 3.0, (b - a).cross(&(c - a)).norm() / 2.0)
+                })
+                .collect();
+            let (obj_c, obj_m) = covariance(&tris);
+            let eig = obj_m.symmetric_eigen();
+            let zi = (0..3)
+                .min_by(|&a, &b| eig.eigenvalues[a].total_cmp(&eig.eigenvalues[b]))
+                .expect("3");
+            let z = unit(eig.eigenvectors.column(zi).into(), "object normal")?;
+            let hp: Vec<(Vector3<f64>, f64)> = handle.iter().map(|&p| (v3(p), 1.0)).collect();
+            let (h_c, _) = covariance(&hp);
+            let flat: Vec<(Vector3<f64>, f64)> =
+                hp.iter().map(|(p, w)| (p - z * z.dot(p), *w)).collect();
+            let (_, hm) = covariance(&flat);
+            let he = hm.symmetric_eigen();
+            let yi = (0..3)
+                .max_by(|&a, &b| he.eigenvalues[a].total_cmp(&he.eigenvalues[b]))
+                .expect("3");
+            let mut y = unit(he.eigenvectors.column(yi).into(), "handle axis")?;
+            y = unit(y - z * z.dot(&y), "handle axis")?;
+            if (obj_c - h_c).dot(&y) < 0.0 {
+                y = -y;
+            }
+            let x = y.cross(&z);
+            let mut frame = Frame {
+                origin: h_c.into(),
+                axes: [x.into(), y.into(), z.into()],
+            };
+            let local: Vec<[f64; 3]> = handle.iter().map(|&p| frame.to_local(p)).collect();
+            let ext = |k: usize| {
+                local.iter().fold((f64::MAX, f64::MIN), |(lo, hi), p| {
+                    (lo.min(p[k]), hi.max(p[k]))
+                })
+            };
+            let (ex, ey, ez) = (ext(0), ext(1), ext(2));
+            let centre = [
+                (ex.0 + ex.1) / 2.0,
+                (ey.0 + ey.1) / 2.0,
+                (ez.0 + ez.1) / 2.0,
+            ];
+            frame.origin = [0, 1, 2].map(|r| {
+                frame.origin[r]
+                    + centre[0] * frame.axes[0][r]
+                    + centre[1] * frame.axes[1][r]
+                    + centre[2] * frame.axes[2][r]
+            });
+            let measured = Handle {
+                width_mm: ex.1 - ex.0,
+                length_mm: ey.1 - ey.0,
+            };
+            if measured.width_mm <= 0.0 || measured.length_mm <= 0.0 {
+                return Err(Error::invalid(
+                    "--handle-node",
+                    format!("part '{name}' is flat in the plate's plane"),
+                ));
+            }
+            Ok((frame, size.unwrap_or(measured)))
+        }
+    }
+}
+
+fn largest(paths: &Paths<Milli>) -> Option<Ring> {
+    paths
+        .iter()
+        .max_by(|a, b| a.signed_area().abs().total_cmp(&b.signed_area().abs()))
+        .map(|p| p.iter().map(|q| [q.x(), q.y()]).collect())
+}
+
+/// The target of a model.
+pub fn target_from_model(
+    model: &Model3,
+    spec: &HandleSpec,
+    mm_per_unit: f64,
+    handle_size: Option<Handle>,
+    name: &str,
+) -> Result<ModelTarget> {
+    let (frame, handle) = handle_frame(model, spec, mm_per_unit, handle_size)?;
+    let local: Vec<Point> = model
+        .positions
+        .iter()
+        .map(|&p| {
+            let q = frame.to_local(p);
+            [q[0], q[1]]
+        })
+        .collect();
+    let tris: Vec<Vec<(f64, f64)>> = model
+        .triangles
+        .iter()
+        .filter_map(|t| {
+            let [a, b, c] = t.map(|i| local[i as usize]);
+            let s = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+            if s.abs() < 1e-9 {
+                None
+            } else if s > 0.0 {
+                Some(vec![(a[0], a[1]), (b[0], b[1]), (c[0], c[1])])
+            } else {
+                Some(vec![(a[0], a[1]), (c[0], c[1]), (b[0], b[1])])
+            }
+        })
+        .collect();
+    if tris.is_empty() {
+        return Err(Error::invalid(
+            "target",
+            "the model projects to nothing on the handle plane (is --normal along the handle?)",
+        ));
+    }
+    let h = handle.rect();
+    let mut all = tris;
+    all.push(vec![(h[0], h[1]), (h[2], h[1]), (h[2], h[3]), (h[0], h[3])]);
+    let union = Paths::<Milli>::from(all)
+        .union_all()
+        .map_err(|e| Error::Internal(format!("clipper union: {e:?}")))?;
+    let ring = largest(&union)
+        .ok_or_else(|| Error::invalid("target", "the projected outline is empty"))?;
+    let m = AreaMoments::of_ring(&ring);
+    let asymmetry_mm = m.sx_mm3 / m.area_mm2;
+    let b = bbox(&ring).expect("non-empty");
+    let mut warnings = Vec::new();
+    if asymmetry_mm.abs() > ASYMMETRY_MM.max(ASYMMETRY_FRACTION * (b[2] - b[0])) {
+        warnings.push(format!(
+            "the target is asymmetric: its centre of area is {asymmetry_mm:+.1} mm from the handle axis; heft designs from its mirror-symmetrized outline (asymmetric designs are not supported yet)"
+        ));
+    }
+    let mirrored: Vec<(f64, f64)> = ring.iter().rev().map(|p| (-p[0], p[1])).collect();
+    let sym = Paths::<Milli>::from(vec![
+        ring.iter().map(|p| (p[0], p[1])).collect::<Vec<_>>(),
+        mirrored,
+    ])
+    .union_all()
+    .map_err(|e| Error::Internal(format!("clipper union: {e:?}")))?
+    .simplify(SIMPLIFY_MM, false);
+    let mut sym_ring = largest(&sym)
+        .ok_or_else(|| Error::invalid("target", "the symmetrized outline is empty"))?;
+    if crate::geometry::polygon::signed_area2(&sym_ring) < 0.0 {
+        sym_ring.reverse();
+    }
+    let outline = Outline::new(name.to_string(), sym_ring, handle, Path::new(name))?;
+    let bb = outline.bbox();
+    Ok(ModelTarget {
+        size: ShapeSize {
+            length_mm: bb[3],
+            width_mm: bb[2] - bb[0],
+        },
+        outline,
+        frame,
+        asymmetry_mm,
+        warnings,
+    })
+}
+
+/// The handle rectangle of a handle (for tests and drawings).
+pub fn handle_ring(h: Handle) -> Ring {
+    let r = h.rect();
+    rectangle_ring(r[0], r[1], r[2], r[3])
+}
+
+trait UnionAll {
+    fn union_all(self) -> std::result::Result<Paths<Milli>, clipper2::ClipperError>;
+}
+
+impl UnionAll for Paths<Milli> {
+    fn union_all(self) -> std::result::Result<Paths<Milli>, clipper2::ClipperError> {
+        self.to_clipper_subject()
+            .add_clip(Paths::<Milli>::new(vec![]))
+            .union(FillRule::NonZero)
+    }
+}
