@@ -207,38 +207,34 @@ fn units_mm(u: UnitsArg) -> (Units, f64) {
     }
 }
 
-/// Resolves the target and the controller's outline.
-fn target_and_outline(
-    inputs: &DesignInputs,
-    handle: Option<Handle>,
-) -> Result<(ShapeSize, Outline, Option<TargetSource>)> {
-    let (kind, name, tgt, asym, warnings) = match (
-        &inputs.target_size,
-        &inputs.target,
-        &inputs.template,
-    ) {
-        (Some(size), None, None) => {
-            if inputs.deform.is_some_and(|d| d != DeformArg::None) {
-                return Err(Error::invalid(
-                    "--deform",
-                    "needs a target outline: give --target FILE or --template NAME",
-                ));
-            }
-            let target = ShapeSize::parse(size, "--target-size")?;
-            let outline =
-                Outline::resolve(inputs.outline.as_deref().unwrap_or("paper-frame"), handle)?;
-            let bound = bound_of(inputs, None)?;
-            let src = bound.map(|b| TargetSource {
-                kind: "size".into(),
-                name: size.clone(),
-                bound_mm: Some([b.x_min, b.x_max, b.y_min, b.y_max]),
-                deformation: None,
-                asymmetry_mm: None,
-                warnings: vec![],
-            });
-            return Ok((target, outline, src));
+/// Resolves a target outline (template or model, with warnings printed) and the bound.
+pub fn resolve_target(inputs: &DesignInputs) -> Result<(Outline, Option<Bound>)> {
+    let handle = match &inputs.handle_size {
+        Some(s) => {
+            let (w, l) = parse_pair(s, "--handle-size", "WxL in mm, e.g. 30x100")?;
+            Some(Handle {
+                width_mm: w,
+                length_mm: l,
+            })
         }
-        (None, Some(path), None) => {
+        None => None,
+    };
+    if inputs.target_size.is_some() {
+        return Err(Error::invalid(
+            "--target-size",
+            "has no outline to deform: give --target FILE or --template NAME",
+        ));
+    }
+    let (_, _, t, _, _) = model_or_template(inputs, handle)?;
+    let b = bound_of(inputs, Some(&t))?;
+    Ok((t, b))
+}
+
+type Resolved = (&'static str, String, Outline, Option<f64>, Vec<String>);
+
+fn model_or_template(inputs: &DesignInputs, handle: Option<Handle>) -> Result<Resolved> {
+    let r: Resolved = match (&inputs.target, &inputs.template) {
+        (Some(path), None) => {
             let ext = path
                 .extension()
                 .and_then(|e| e.to_str())
@@ -275,7 +271,7 @@ fn target_and_outline(
                 t.warnings,
             )
         }
-        (None, None, Some(name)) => {
+        (None, Some(name)) => {
             let mut t = templates::target(name)?;
             if let Some(h) = handle {
                 t = Outline::new(
@@ -294,9 +290,48 @@ fn target_and_outline(
             ))
         }
     };
-    for w in &warnings {
+    for w in &r.4 {
         eprintln!("heft: warning: {w}");
     }
+    Ok(r)
+}
+
+/// Resolves the target and the controller's outline.
+fn target_and_outline(
+    inputs: &DesignInputs,
+    handle: Option<Handle>,
+) -> Result<(ShapeSize, Outline, Option<TargetSource>)> {
+    let (kind, name, tgt, asym, warnings) =
+        match (&inputs.target_size, &inputs.target, &inputs.template) {
+            (Some(size), None, None) => {
+                if inputs.deform.is_some_and(|d| d != DeformArg::None) {
+                    return Err(Error::invalid(
+                        "--deform",
+                        "needs a target outline: give --target FILE or --template NAME",
+                    ));
+                }
+                let target = ShapeSize::parse(size, "--target-size")?;
+                let outline =
+                    Outline::resolve(inputs.outline.as_deref().unwrap_or("paper-frame"), handle)?;
+                let bound = bound_of(inputs, None)?;
+                let src = bound.map(|b| TargetSource {
+                    kind: "size".into(),
+                    name: size.clone(),
+                    bound_mm: Some([b.x_min, b.x_max, b.y_min, b.y_max]),
+                    deformation: None,
+                    asymmetry_mm: None,
+                    warnings: vec![],
+                });
+                return Ok((target, outline, src));
+            }
+            (None, _, _) => model_or_template(inputs, handle)?,
+            _ => {
+                return Err(Error::invalid(
+                    "target",
+                    "give exactly one of --target-size LxW, --target FILE, --template NAME",
+                ))
+            }
+        };
     let tb = tgt.bbox();
     let size = ShapeSize {
         length_mm: tb[3],

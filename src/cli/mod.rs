@@ -3,6 +3,7 @@
 pub mod bench;
 pub mod bench_fit;
 pub mod check;
+pub mod deform;
 pub mod design;
 pub mod export;
 pub mod fit;
@@ -27,6 +28,8 @@ pub struct Cli {
 pub enum Command {
     /// Design a controller: report, design.json and preview.svg.
     Design(design::DesignArgs),
+    /// Deform a target's outline into the bound (BBW) and write it.
+    Deform(deform::DeformArgs),
     /// Check a design.json for manufacturability (exit 1 when a check fails).
     Check(check::CheckArgs),
     /// Write the fabrication files of a design.json: DXF, SVG, STL, 3MF, PDF.
@@ -51,6 +54,7 @@ pub enum Command {
 pub fn run(cli: Cli, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
     match cli.command {
         Command::Design(a) => design::run(&a, out),
+        Command::Deform(a) => deform::run(&a, out),
         Command::Check(a) => check::run(&a, out),
         Command::Export(a) => export::run(&a, out),
         Command::Templates => templates::run(out),

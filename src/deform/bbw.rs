@@ -113,7 +113,10 @@ pub fn bbw(mesh: &TriMesh, controls: &[Vec<usize>]) -> Result<Weights> {
         }
         let settings = DefaultSettingsBuilder::default()
             .verbose(false)
-            .max_iter(200)
+            .max_iter(400)
+            .tol_gap_abs(1e-12)
+            .tol_gap_rel(1e-12)
+            .tol_feas(1e-12)
             .build()
             .map_err(|e| Error::Internal(e.to_string()))?;
         let mut solver = DefaultSolver::new(&p, &vec![0.0; n], &a, &b, &cones, settings)

@@ -84,6 +84,22 @@ pub struct Deformed {
     pub min_triangle_area_mm2: f64,
     /// Largest displacement of a handle vertex, mm (0).
     pub handle_displacement_mm: f64,
+    /// The mesh, controls and weights (BBW only), for inspection.
+    #[serde(skip)]
+    pub rig: Option<Rig>,
+}
+
+/// The deformation rig: mesh, controls and their weights.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Rig {
+    /// Mesh vertices, mm.
+    pub vertices: Vec<Point>,
+    /// Mesh triangles.
+    pub triangles: Vec<[usize; 3]>,
+    /// Vertex indices of each control (the first is the handle).
+    pub controls: Vec<Vec<usize>>,
+    /// Unnormalized weights, #vertices × #controls.
+    pub weights: Vec<Vec<f64>>,
 }
 
 /// Checks Ω and returns the symmetric bound it allows around the axis.
@@ -99,7 +115,8 @@ fn usable(outline: &Outline, b: Bound) -> Result<Bound> {
             format!("{b:?}: expected XMIN < XMAX and YMIN < YMAX"),
         ));
     }
-    if b.x_min > h[0] || b.x_max < h[2] || b.y_min > h[1] || b.y_max < h[3] {
+    let t = BOUND_TOLERANCE_MM;
+    if b.x_min > h[0] + t || b.x_max < h[2] - t || b.y_min > h[1] + t || b.y_max < h[3] - t {
         return Err(Error::invalid(
             "--bound",
             format!(
@@ -242,6 +259,7 @@ pub fn deform(outline: &Outline, bound: Bound, method: Method) -> Result<Deforme
             cage_points: 0,
             min_triangle_area_mm2: f64::NAN,
             handle_displacement_mm: 0.0,
+            rig: None,
         });
     }
     // Where the outline runs along the handle's sides, its corners become
@@ -371,6 +389,12 @@ pub fn deform(outline: &Outline, bound: Bound, method: Method) -> Result<Deforme
         cage_points: cage.len(),
         min_triangle_area_mm2: min_area,
         handle_displacement_mm,
+        rig: Some(Rig {
+            vertices: mesh.vertices.clone(),
+            triangles: mesh.triangles.clone(),
+            controls,
+            weights: w.raw,
+        }),
     })
 }
 

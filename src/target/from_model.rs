@@ -101,13 +101,22 @@ fn unit(v: Vector3<f64>, what: &str) -> Result<Vector3<f64>> {
     Ok(v / n)
 }
 
-fn covariance(points: &[(Vector3<f64>, f64)]) -> (Vector3<f64>, Matrix3<f64>) {
-    let wsum: f64 = points.iter().map(|p| p.1).sum::<f64>().max(1e-300);
-    let c = points.iter().fold(Vector3::zeros(), |a, (p, w)| a + p * *w) / wsum;
-    let m = points.iter().fold(Matrix3::zeros(), |a, (p, w)| {
-        a + (p - c) * (p - c).transpose() * *w
-    }) / wsum;
-    (c, m)
+/// Centroid and covariance of a surface: each triangle contributes its
+/// exact second moment of area, `A/12 (Σ v vᵀ + (Σ v)(Σ v)ᵀ)`, so symmetric
+/// meshes give axes aligned with their symmetry.
+fn surface_covariance(tris: &[[Vector3<f64>; 3]]) -> (Vector3<f64>, Matrix3<f64>) {
+    let (mut area, mut first, mut second) = (0.0, Vector3::zeros(), Matrix3::zeros());
+    for [a, b, c] in tris {
+        let ar = (b - a).cross(&(c - a)).norm() / 2.0;
+        let s = a + b + c;
+        area += ar;
+        first += s * (ar / 3.0);
+        second += (a * a.transpose() + b * b.transpose() + c * c.transpose() + s * s.transpose())
+            * (ar / 12.0);
+    }
+    let area = area.max(1e-300);
+    let centroid = first / area;
+    (centroid, second / area - centroid * centroid.transpose())
 }
 
 /// The handle frame and size.
@@ -140,6 +149,7 @@ pub fn handle_frame(
             ))
         }
         HandleSpec::Named(name) => {
+            let handle_tris = model.part_triangles(name);
             let handle = model.part_vertices(name).ok_or_else(|| {
                 Error::invalid(
                     "--handle-node",
@@ -149,26 +159,22 @@ pub fn handle_frame(
                     ),
                 )
             })?;
-            // Object: area-weighted triangle centroids.
-            let tris: Vec<(Vector3<f64>, f64)> = model
-                .triangles
-                .iter()
-                .map(|t| {
-                    let [a, b, c] = t.map(|i| v3(model.positions[i as usize]));
-                    ((a + b + c) / 3.0, (b - a).cross(&(c - a)).norm() / 2.0)
-                })
-                .collect();
-            let (obj_c, obj_m) = covariance(&tris);
+            let tri = |t: &[u32; 3]| t.map(|i| v3(model.positions[i as usize]));
+            let all: Vec<[Vector3<f64>; 3]> = model.triangles.iter().map(tri).collect();
+            let (obj_c, obj_m) = surface_covariance(&all);
             let eig = obj_m.symmetric_eigen();
             let zi = (0..3)
                 .min_by(|&a, &b| eig.eigenvalues[a].total_cmp(&eig.eigenvalues[b]))
                 .expect("3");
             let z = unit(eig.eigenvectors.column(zi).into(), "object normal")?;
-            let hp: Vec<(Vector3<f64>, f64)> = handle.iter().map(|&p| (v3(p), 1.0)).collect();
-            let (h_c, _) = covariance(&hp);
-            let flat: Vec<(Vector3<f64>, f64)> =
-                hp.iter().map(|(p, w)| (p - z * z.dot(p), *w)).collect();
-            let (_, hm) = covariance(&flat);
+            let htris: Vec<[Vector3<f64>; 3]> = handle_tris
+                .iter()
+                .map(|&t| tri(&model.triangles[t]))
+                .collect();
+            let (h_c, _) = surface_covariance(&htris);
+            let flat: Vec<[Vector3<f64>; 3]> =
+                htris.iter().map(|t| t.map(|p| p - z * z.dot(&p))).collect();
+            let (_, hm) = surface_covariance(&flat);
             let he = hm.symmetric_eigen();
             let yi = (0..3)
                 .max_by(|&a, &b| he.eigenvalues[a].total_cmp(&he.eigenvalues[b]))

@@ -123,6 +123,15 @@ impl Model3 {
         v
     }
 
+    /// The triangles of the parts named `name`.
+    pub fn part_triangles(&self, name: &str) -> Vec<usize> {
+        self.parts
+            .iter()
+            .filter(|p| p.names.iter().any(|n| n == name))
+            .flat_map(|p| p.triangles.iter().copied())
+            .collect()
+    }
+
     /// The vertices of the part named `name`.
     pub fn part_vertices(&self, name: &str) -> Option<Vec<[f64; 3]>> {
         let tris: Vec<usize> = self
@@ -144,8 +153,8 @@ impl Model3 {
         )
     }
 
-    /// Refuses meshes with an edge shared by more than two triangles
-    /// (positions merged to 1 µm first).
+    /// Refuses parts with an edge shared by more than two of their triangles
+    /// (positions merged to 1 µm first); separate parts may touch.
     fn check_manifold(&self, path: &Path) -> Result<()> {
         let key = |p: [f64; 3]| p.map(|v| (v * 1000.0).round() as i64);
         let mut ids: HashMap<[i64; 3], u32> = HashMap::new();
@@ -157,15 +166,23 @@ impl Model3 {
                 *ids.entry(key(p)).or_insert(n)
             })
             .collect();
-        let mut edges: HashMap<(u32, u32), u32> = HashMap::with_capacity(self.triangles.len() * 3);
-        for t in &self.triangles {
+        // Parts may touch each other; within a part, an edge joins at most two triangles.
+        let mut part_of = vec![0u32; self.triangles.len()];
+        for (k, p) in self.parts.iter().enumerate() {
+            for &t in &p.triangles {
+                part_of[t] = k as u32;
+            }
+        }
+        let mut edges: HashMap<(u32, u32, u32), u32> =
+            HashMap::with_capacity(self.triangles.len() * 3);
+        for (ti, t) in self.triangles.iter().enumerate() {
             let v = t.map(|i| canon[i as usize]);
             for k in 0..3 {
                 let (a, b) = (v[k], v[(k + 1) % 3]);
                 if a == b {
                     continue;
                 }
-                let e = edges.entry((a.min(b), a.max(b))).or_default();
+                let e = edges.entry((part_of[ti], a.min(b), a.max(b))).or_default();
                 *e += 1;
                 if *e > 2 {
                     return Err(Error::bad_file(path, format!(

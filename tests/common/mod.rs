@@ -29,6 +29,8 @@ pub fn fixture(rel: &str) -> String {
         .to_string()
 }
 
+pub mod meshes;
+
 /// Stdout and stderr as text.
 pub fn text(o: &Output) -> (String, String) {
     (

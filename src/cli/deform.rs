@@ -1,0 +1,56 @@
+//! `heft deform`: deforms a target's outline into the bound and writes the
+//! controller outline (usable with `--outline`), optionally with the mesh,
+//! controls and bounded biharmonic weights for inspection.
+
+use super::design::{resolve_target, DesignInputs};
+use crate::deform::{deform, Method};
+use crate::error::Error;
+use clap::Args;
+use std::path::PathBuf;
+
+/// Arguments of `heft deform`.
+#[derive(Debug, Args)]
+pub struct DeformArgs {
+    /// The target and the bound (only the target, handle and bound flags apply).
+    #[command(flatten)]
+    pub inputs: DesignInputs,
+    /// Where to write the deformed outline (outline JSON).
+    #[arg(long, value_name = "FILE")]
+    pub out: PathBuf,
+    /// Also write the mesh, controls and unnormalized weights as JSON.
+    #[arg(long, value_name = "FILE")]
+    pub weights: Option<PathBuf>,
+}
+
+/// Runs `heft deform`.
+pub fn run(args: &DeformArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
+    let (target, bound) = resolve_target(&args.inputs)?;
+    let bound = bound
+        .ok_or_else(|| Error::invalid("--bound", "heft deform needs --bound or --max-size"))?;
+    let method = match args.inputs.deform {
+        Some(super::design::DeformArg::Scale) => Method::Scale,
+        Some(super::design::DeformArg::None) => {
+            return Err(Error::invalid("--deform", "none does not deform; use bbw or scale").into())
+        }
+        _ => Method::Bbw,
+    };
+    let t = std::time::Instant::now();
+    let d = deform(&target, bound, method)?;
+    let elapsed = t.elapsed();
+    let json = serde_json::json!({
+        "name": format!("{} deformed", target.name),
+        "description": format!("{} deformed into {:?} by {:?}", target.name, bound, method),
+        "handle": target.handle,
+        "outline": d.ring,
+    });
+    crate::io::write_atomic(&args.out, |w| {
+        w.write_all((serde_json::to_string_pretty(&json)? + "\n").as_bytes())
+    })?;
+    if let (Some(p), Some(rig)) = (&args.weights, &d.rig) {
+        let text = serde_json::to_string(rig)? + "\n";
+        crate::io::write_atomic(p, |w| w.write_all(text.as_bytes()))?;
+    }
+    writeln!(out, "heft deform: {} into x {}..{}, y {}..{} mm by {:?}: scale {:.3} x {:.3}, {} passes, {} triangles, {:.1} ms", target.name, bound.x_min, bound.x_max, bound.y_min, bound.y_max, method, d.scale[0], d.scale[1], d.passes, d.triangles, elapsed.as_secs_f64() * 1e3)?;
+    writeln!(out, "  wrote      {}", args.out.display())?;
+    Ok(())
+}
