@@ -20,6 +20,30 @@ pub struct BenchArgs {
     pub formats: String,
 }
 
+fn describe(i: &DesignInputs) -> String {
+    let target = match (&i.target_size, &i.template, &i.target) {
+        (Some(s), _, _) => format!("--target-size {s}"),
+        (_, Some(t), _) => format!("--template {t}"),
+        (_, _, Some(p)) => format!("--target {}", p.display()),
+        _ => "(no target)".into(),
+    };
+    let bound = i
+        .bound
+        .as_ref()
+        .map(|b| format!(" --bound {b}"))
+        .or(i.max_size.as_ref().map(|m| format!(" --max-size {m}")))
+        .unwrap_or_default();
+    let default = if i.target_size.is_some() {
+        "paper-frame"
+    } else {
+        "(the deformed target)"
+    };
+    format!(
+        "{target}{bound} --outline {}",
+        i.outline.as_deref().unwrap_or(default)
+    )
+}
+
 fn ms(d: Duration) -> f64 {
     d.as_secs_f64() * 1e3
 }
@@ -67,13 +91,8 @@ pub fn run(args: &BenchArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
     }
     writeln!(
         out,
-        "heft bench: design --target-size {} --outline {}, {} runs",
-        args.inputs
-            .target_size
-            .as_deref()
-            .or(args.inputs.template.as_deref())
-            .unwrap_or("-"),
-        args.inputs.outline.as_deref().unwrap_or("-"),
+        "heft bench: design {}, {} runs (the total includes loading the target and any cage deformation)",
+        describe(&args.inputs),
         args.runs
     )?;
     writeln!(
