@@ -99,21 +99,12 @@ struct Candidate {
 
 /// A handle under a rectangular plate reaching `length_mm` from the handle centre.
 pub fn plate_outline(handle: Handle, length_mm: f64, width_mm: f64) -> Ring {
-    let (hw, hl, w) = (
-        handle.width_mm / 2.0,
-        handle.length_mm / 2.0,
-        width_mm / 2.0,
-    );
-    vec![
-        [-hw, -hl],
-        [hw, -hl],
-        [hw, hl],
-        [w, hl],
-        [w, length_mm],
-        [-w, length_mm],
-        [-w, hl],
-        [-hw, hl],
-    ]
+    crate::geometry::polygon::handle_plate_ring(
+        handle.width_mm,
+        handle.length_mm,
+        length_mm,
+        width_mm,
+    )
 }
 
 fn validate(o: &KitOptions) -> Result<()> {
@@ -297,14 +288,19 @@ fn properties(
     p
 }
 
-/// Greedy maximin selection of `count` of `props` in standardized log features.
-pub fn maximin(props: &[MassProperties], count: usize) -> Vec<usize> {
+/// `(ln I_x, ln I_y, ln M_y)` of each, standardized over all of them.
+fn standardized_log_features(props: &[MassProperties]) -> Vec<[f64; 3]> {
     let f: Vec<[f64; 3]> = props
         .iter()
         .map(|p| [p.ix_g_mm2.ln(), p.iy_g_mm2.ln(), p.my_g_mm.ln()])
         .collect();
     let s = crate::perception::standardize::Standardizer::fit(&f);
-    let z: Vec<[f64; 3]> = f.iter().map(|r| s.apply(*r)).collect();
+    f.iter().map(|r| s.apply(*r)).collect()
+}
+
+/// Greedy maximin selection of `count` of `props` in standardized log features.
+pub fn maximin(props: &[MassProperties], count: usize) -> Vec<usize> {
+    let z = standardized_log_features(props);
     let d2 = |a: &[f64; 3], b: &[f64; 3]| (0..3).map(|k| (a[k] - b[k]).powi(2)).sum::<f64>();
     // Start at the candidate farthest from the centre (the origin after standardizing).
     let first = (0..z.len())
@@ -327,12 +323,7 @@ pub fn maximin(props: &[MassProperties], count: usize) -> Vec<usize> {
 /// The smallest distance between any two chosen controllers, in standardized
 /// log features (a measure of how well the kit spreads).
 pub fn min_spacing(props: &[MassProperties]) -> f64 {
-    let f: Vec<[f64; 3]> = props
-        .iter()
-        .map(|p| [p.ix_g_mm2.ln(), p.iy_g_mm2.ln(), p.my_g_mm.ln()])
-        .collect();
-    let s = crate::perception::standardize::Standardizer::fit(&f);
-    let z: Vec<[f64; 3]> = f.iter().map(|r| s.apply(*r)).collect();
+    let z = standardized_log_features(props);
     let mut best = f64::INFINITY;
     for i in 0..z.len() {
         for j in i + 1..z.len() {

@@ -12,7 +12,12 @@ pub fn render(d: &Design, timings: Option<&StageTimings>) -> String {
             d.outline_name, d.material.name, d.balls.len(), d.mass_properties.mass_g, d.predicted.length_mm, d.predicted.width_mm
         );
     };
-    let carved_area: f64 = d.holes.iter().map(|h| h.side_mm * h.side_mm).sum();
+    let carved_area: f64 = d
+        .holes
+        .iter()
+        .map(|h| h.side_mm * h.side_mm)
+        .sum::<f64>()
+        .abs();
     let _ = writeln!(
         s,
         "heft design — outline {} in {}, {} balls",

@@ -469,6 +469,96 @@ mod tests {
             )
             .unwrap();
         }
+        // Away from the squeeze the deformed outline follows the original's
+        // curvature: clearly curved turns (> 0.2 rad) keep their direction and
+        // no turning angle changes by more than 0.6 rad.
+        for (name, b) in [
+            (
+                "guitar",
+                Bound {
+                    x_min: -110.0,
+                    x_max: 110.0,
+                    y_min: -400.0,
+                    y_max: 420.0,
+                },
+            ),
+            (
+                "racket",
+                Bound {
+                    x_min: -100.0,
+                    x_max: 100.0,
+                    y_min: -70.0,
+                    y_max: 300.0,
+                },
+            ),
+        ] {
+            let t = templates::target(name).unwrap();
+            let d = deform(&t, b, Method::Bbw).unwrap();
+            let rig = d.rig.as_ref().unwrap();
+            let mesh = TriMesh {
+                vertices: rig.vertices.clone(),
+                triangles: rig.triangles.clone(),
+            };
+            let ring = mesh.boundary().unwrap();
+            let w = |v: usize| -> Point {
+                // Re-apply the final displacement through the weights.
+                let p = rig.vertices[v];
+                let y_top = t.handle.rect()[3];
+                let (mut dx, mut dy) = (0.0, 0.0);
+                let sum: f64 = rig.weights[v].iter().sum();
+                for (j, c) in rig.controls.iter().enumerate().skip(1) {
+                    let q = scale_point(rig.vertices[c[0]], d.scale, y_top);
+                    let tj = [q[0] - rig.vertices[c[0]][0], q[1] - rig.vertices[c[0]][1]];
+                    dx += rig.weights[v][j] / sum * tj[0];
+                    dy += rig.weights[v][j] / sum * tj[1];
+                }
+                [p[0] + dx, p[1] + dy]
+            };
+            // Turning angle at each boundary vertex, before and after.
+            let angle = |a: Point, b: Point, c: Point| {
+                let (u, v) = ([b[0] - a[0], b[1] - a[1]], [c[0] - b[0], c[1] - b[1]]);
+                (u[0] * v[1] - u[1] * v[0]).atan2(u[0] * v[0] + u[1] * v[1])
+            };
+            let n = ring.len();
+            let mut worst: f64 = 0.0;
+            let (mut before_total, mut after_total) = (0.0, 0.0);
+            for k in 0..n {
+                let (a, b, c) = (ring[(k + n - 1) % n], ring[k], ring[(k + 1) % n]);
+                let (t0, t1) = (
+                    angle(rig.vertices[a], rig.vertices[b], rig.vertices[c]),
+                    angle(w(a), w(b), w(c)),
+                );
+                before_total += t0;
+                after_total += t1;
+                // The squeeze between the fixed handle and the scaled part
+                // bends the outline there by construction; judge the rest.
+                if rig.vertices[b][1] < t.handle.rect()[3] + 20.0 {
+                    continue;
+                }
+                worst = worst.max((t1 - t0).abs());
+                if t0.abs() > 0.2 {
+                    assert_eq!(
+                        t0.signum(),
+                        t1.signum(),
+                        "{name}: the turn at {:?} changed direction ({t0:.3} -> {t1:.3} rad)",
+                        rig.vertices[b]
+                    );
+                }
+            }
+            eprintln!(
+                "{name}: largest change of a turning angle away from the handle {worst:.3} rad"
+            );
+            // Measured: guitar 0.59 rad (its waist), racket 0.40 rad (point
+            // handles dent a gently curved head between cage points).
+            assert!(
+                worst < 0.6,
+                "{name}: a turning angle changed by {worst:.3} rad"
+            );
+            assert!(
+                (before_total - after_total).abs() < 1e-6
+                    && (after_total - std::f64::consts::TAU).abs() < 1e-6
+            );
+        }
         // The guitar's head, beyond the handle, stays where it was.
         let g = templates::target("guitar").unwrap();
         let d = deform(

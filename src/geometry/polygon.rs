@@ -28,6 +28,23 @@ pub fn rectangle_ring(x0: f64, y0: f64, x1: f64, y1: f64) -> Ring {
     vec![[x0, y0], [x1, y0], [x1, y1], [x0, y1]]
 }
 
+/// The CCW ring of a handle `handle_w × handle_l` centred on the origin
+/// under a plate `width_mm` wide reaching `length_mm` along `+y` (the
+/// reference plates of the prior and the kit's blanks).
+pub fn handle_plate_ring(handle_w: f64, handle_l: f64, length_mm: f64, width_mm: f64) -> Ring {
+    let (hw, hl, w) = (handle_w / 2.0, handle_l / 2.0, width_mm / 2.0);
+    vec![
+        [-hw, -hl],
+        [hw, -hl],
+        [hw, hl],
+        [w, hl],
+        [w, length_mm],
+        [-w, length_mm],
+        [-w, hl],
+        [-hw, hl],
+    ]
+}
+
 /// A CCW regular polygon with `n` vertices on the circle (for tests and drawings).
 pub fn circle_ring(center: Point, radius_mm: f64, n: usize) -> Ring {
     (0..n)

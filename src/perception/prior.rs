@@ -44,21 +44,12 @@ pub const WIDTHS_MM: (f64, f64, f64) = (60.0, 450.0, 15.0);
 
 /// The outline of the reference plate of length `length_mm` and width `width_mm`.
 pub fn reference_plate(length_mm: f64, width_mm: f64) -> Ring {
-    let (hw, hl, w) = (
-        HANDLE_WIDTH_MM / 2.0,
-        HANDLE_LENGTH_MM / 2.0,
-        width_mm / 2.0,
-    );
-    vec![
-        [-hw, -hl],
-        [hw, -hl],
-        [hw, hl],
-        [w, hl],
-        [w, length_mm],
-        [-w, length_mm],
-        [-w, hl],
-        [-hw, hl],
-    ]
+    crate::geometry::polygon::handle_plate_ring(
+        HANDLE_WIDTH_MM,
+        HANDLE_LENGTH_MM,
+        length_mm,
+        width_mm,
+    )
 }
 
 fn steps((lo, hi, step): (f64, f64, f64)) -> Vec<f64> {
