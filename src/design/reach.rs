@@ -20,10 +20,16 @@
 use super::cells::CellStates;
 use super::cost::Objective;
 use super::placement::StageInput;
-use super::solver::{solve, SolveDiagnostics};
+use super::solver::{solve, SolveDiagnostics, SolverOptions};
 use super::space::AffineSpace;
 use crate::error::Result;
 use serde::{Deserialize, Serialize};
+
+/// Most SQP iterations of one range solve.
+pub const RANGE_MAX_ITERATIONS: usize = 60;
+/// Relative cost decrease at which a range solve has converged (1e-7 of a
+/// 300 mm range is 0.03 µm).
+pub const RANGE_TOLERANCE: f64 = 1e-7;
 
 /// The reachable ranges and how they were found.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -64,6 +70,13 @@ pub fn ranges(input: &StageInput) -> Result<Ranges> {
         upper,
         rows,
     };
+    // A range is reported to a fraction of a millimetre: a looser tolerance
+    // and fewer iterations than the design stages (nonlinear models such as
+    // GPR otherwise take hundreds of damped steps for digits nobody reads).
+    let range_solver = SolverOptions {
+        max_iterations: RANGE_MAX_ITERATIONS.min(input.solver.max_iterations),
+        tolerance: RANGE_TOLERANCE.max(input.solver.tolerance),
+    };
     let mut bounds = [0.0; 4];
     let mut solves = Vec::with_capacity(4);
     for (k, (output, sign)) in [(0, 1.0), (0, -1.0), (1, 1.0), (1, -1.0)]
@@ -77,7 +90,7 @@ pub fn ranges(input: &StageInput) -> Result<Ranges> {
             &Objective::extreme(output, sign),
             input.max_mass_g,
             &vec![0.0; 2 * n],
-            &input.solver,
+            &range_solver,
         )?;
         bounds[k] = sign * r.diagnostics.cost;
         solves.push(r.diagnostics);
