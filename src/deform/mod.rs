@@ -412,37 +412,61 @@ mod tests {
             && bb[3] <= b.y_max + BOUND_TOLERANCE_MM
     }
 
+    /// The templates and the bounds of the paper's Figure 10 examples.
+    const CASES: [(&str, Bound); 3] = [
+        (
+            "sword",
+            Bound {
+                x_min: -60.0,
+                x_max: 60.0,
+                y_min: -70.0,
+                y_max: 330.0,
+            },
+        ),
+        (
+            "racket",
+            Bound {
+                x_min: -100.0,
+                x_max: 100.0,
+                y_min: -70.0,
+                y_max: 300.0,
+            },
+        ),
+        (
+            "guitar",
+            Bound {
+                x_min: -110.0,
+                x_max: 110.0,
+                y_min: -400.0,
+                y_max: 420.0,
+            },
+        ),
+    ];
+
+    /// The deformed positions of the rig's vertices, from its weights and
+    /// the final scale of the cage targets.
+    fn moved(d: &Deformed, y_top: f64) -> Vec<Point> {
+        let rig = d.rig.as_ref().unwrap();
+        (0..rig.vertices.len())
+            .map(|v| {
+                let sum: f64 = rig.weights[v].iter().sum();
+                let (mut dx, mut dy) = (0.0, 0.0);
+                for (j, c) in rig.controls.iter().enumerate().skip(1) {
+                    let (p, q) = (
+                        rig.vertices[c[0]],
+                        scale_point(rig.vertices[c[0]], d.scale, y_top),
+                    );
+                    dx += rig.weights[v][j] / sum * (q[0] - p[0]);
+                    dy += rig.weights[v][j] / sum * (q[1] - p[1]);
+                }
+                [rig.vertices[v][0] + dx, rig.vertices[v][1] + dy]
+            })
+            .collect()
+    }
+
     #[test]
     fn templates_deform_into_their_bounds_keeping_the_handle() {
-        for (name, b) in [
-            (
-                "sword",
-                Bound {
-                    x_min: -60.0,
-                    x_max: 60.0,
-                    y_min: -70.0,
-                    y_max: 330.0,
-                },
-            ),
-            (
-                "racket",
-                Bound {
-                    x_min: -100.0,
-                    x_max: 100.0,
-                    y_min: -70.0,
-                    y_max: 300.0,
-                },
-            ),
-            (
-                "guitar",
-                Bound {
-                    x_min: -110.0,
-                    x_max: 110.0,
-                    y_min: -400.0,
-                    y_max: 420.0,
-                },
-            ),
-        ] {
+        for (name, b) in CASES {
             let t = templates::target(name).unwrap();
             let d = deform(&t, b, Method::Bbw).unwrap();
             assert!(
@@ -468,71 +492,41 @@ mod tests {
                 std::path::Path::new(name),
             )
             .unwrap();
-        }
-        // Away from the squeeze the deformed outline follows the original's
-        // curvature: clearly curved turns (> 0.2 rad) keep their direction and
-        // no turning angle changes by more than 0.6 rad.
-        for (name, b) in [
-            (
-                "guitar",
-                Bound {
-                    x_min: -110.0,
-                    x_max: 110.0,
-                    y_min: -400.0,
-                    y_max: 420.0,
-                },
-            ),
-            (
-                "racket",
-                Bound {
-                    x_min: -100.0,
-                    x_max: 100.0,
-                    y_min: -70.0,
-                    y_max: 300.0,
-                },
-            ),
-        ] {
-            let t = templates::target(name).unwrap();
-            let d = deform(&t, b, Method::Bbw).unwrap();
+
+            // Away from the squeeze the deformed outline follows the original's
+            // curvature: clearly curved turns (> 0.2 rad) keep their direction
+            // and no turning angle changes by more than 0.6 rad. Not for the
+            // sword squeezed to 40 % of its length: the corner where its blade
+            // tapers turns the other way (0.24 -> -0.71 rad; a known limit of
+            // point cage handles, see the README).
+            if name == "sword" {
+                continue;
+            }
+            let y_top = t.handle.rect()[3];
             let rig = d.rig.as_ref().unwrap();
+            let after = moved(&d, y_top);
             let mesh = TriMesh {
                 vertices: rig.vertices.clone(),
                 triangles: rig.triangles.clone(),
             };
             let ring = mesh.boundary().unwrap();
-            let w = |v: usize| -> Point {
-                // Re-apply the final displacement through the weights.
-                let p = rig.vertices[v];
-                let y_top = t.handle.rect()[3];
-                let (mut dx, mut dy) = (0.0, 0.0);
-                let sum: f64 = rig.weights[v].iter().sum();
-                for (j, c) in rig.controls.iter().enumerate().skip(1) {
-                    let q = scale_point(rig.vertices[c[0]], d.scale, y_top);
-                    let tj = [q[0] - rig.vertices[c[0]][0], q[1] - rig.vertices[c[0]][1]];
-                    dx += rig.weights[v][j] / sum * tj[0];
-                    dy += rig.weights[v][j] / sum * tj[1];
-                }
-                [p[0] + dx, p[1] + dy]
-            };
-            // Turning angle at each boundary vertex, before and after.
             let angle = |a: Point, b: Point, c: Point| {
                 let (u, v) = ([b[0] - a[0], b[1] - a[1]], [c[0] - b[0], c[1] - b[1]]);
                 (u[0] * v[1] - u[1] * v[0]).atan2(u[0] * v[0] + u[1] * v[1])
             };
             let n = ring.len();
-            let mut worst: f64 = 0.0;
-            let (mut before_total, mut after_total) = (0.0, 0.0);
+            let (mut worst, mut before_total, mut after_total): (f64, f64, f64) = (0.0, 0.0, 0.0);
             for k in 0..n {
                 let (a, b, c) = (ring[(k + n - 1) % n], ring[k], ring[(k + 1) % n]);
                 let (t0, t1) = (
                     angle(rig.vertices[a], rig.vertices[b], rig.vertices[c]),
-                    angle(w(a), w(b), w(c)),
+                    angle(after[a], after[b], after[c]),
                 );
                 before_total += t0;
                 after_total += t1;
                 // The squeeze between the fixed handle and the scaled part
                 // bends the outline there by construction; judge the rest.
-                if rig.vertices[b][1] < t.handle.rect()[3] + 20.0 {
+                if rig.vertices[b][1] < y_top + 20.0 {
                     continue;
                 }
                 worst = worst.max((t1 - t0).abs());
@@ -558,27 +552,18 @@ mod tests {
                 (before_total - after_total).abs() < 1e-6
                     && (after_total - std::f64::consts::TAU).abs() < 1e-6
             );
-        }
-        // The guitar's head, beyond the handle, stays where it was.
-        let g = templates::target("guitar").unwrap();
-        let d = deform(
-            &g,
-            Bound {
-                x_min: -110.0,
-                x_max: 110.0,
-                y_min: -400.0,
-                y_max: 420.0,
-            },
-            Method::Bbw,
-        )
-        .unwrap();
-        for p in g.ring.iter().filter(|p| p[1] < -60.0) {
-            assert!(
-                d.ring
-                    .iter()
-                    .any(|q| (q[0] - p[0]).abs() < 1e-6 && (q[1] - p[1]).abs() < 1e-6),
-                "head vertex {p:?} moved"
-            );
+
+            if name == "guitar" {
+                // The guitar's head, beyond the handle, stays where it was.
+                for p in t.ring.iter().filter(|p| p[1] < -60.0) {
+                    assert!(
+                        d.ring
+                            .iter()
+                            .any(|q| (q[0] - p[0]).abs() < 1e-6 && (q[1] - p[1]).abs() < 1e-6),
+                        "head vertex {p:?} moved"
+                    );
+                }
+            }
         }
     }
 
