@@ -22,7 +22,7 @@ use crate::design::pipeline::{layout, DesignOptions, DesignRequest};
 use crate::design::webs::{WebRules, DEFAULT_MIN_WEB_MM};
 use crate::design::Design;
 use crate::error::{Error, Result};
-use crate::geometry::{AreaMoments, Point, Ring};
+use crate::geometry::{AreaMoments, Ring};
 use crate::mass::MassProperties;
 use crate::material::{Material, Weight};
 use crate::perception::Model;
@@ -204,7 +204,13 @@ pub fn make_kit(
             .zip(&balls)
             .map(|(&c, &b)| if b { 0.0 } else { c })
             .collect();
-        let props = properties(&outline, &grid, &states, material, &balls, &beta);
+        let props = states.layout_properties(
+            MassProperties::plate(&AreaMoments::of_ring(&outline.ring), material),
+            &grid,
+            material,
+            &balls,
+            &beta,
+        );
         if props.mass_g <= o.max_mass_g && props.my_g_mm > 0.0 {
             cands.push((
                 Candidate {
@@ -260,32 +266,6 @@ pub fn make_kit(
         });
     }
     Ok(kit)
-}
-
-fn properties(
-    outline: &Outline,
-    grid: &Grid,
-    states: &CellStates,
-    material: &Material,
-    balls: &[bool],
-    beta: &[f64],
-) -> MassProperties {
-    let c = grid.options.cell_size_mm;
-    let mut p = MassProperties::plate(&AreaMoments::of_ring(&outline.ring), material);
-    for (k, pair) in grid.pairs.iter().enumerate() {
-        if balls[k] {
-            p = p + CellStates::sum(&states.ball_in_socket, pair);
-        } else if beta[k] > 0.0 {
-            for &i in pair {
-                let center: Point = grid.centers[i];
-                p = p - MassProperties::plate(
-                    &AreaMoments::square(center, c * beta[k].sqrt()),
-                    material,
-                );
-            }
-        }
-    }
-    p
 }
 
 /// `(ln I_x, ln I_y, ln M_y)` of each, standardized over all of them.

@@ -199,11 +199,11 @@ pub fn bound_of(inputs: &DesignInputs, target: Option<&Outline>) -> Result<Optio
     Ok(None)
 }
 
-fn units_mm(u: UnitsArg) -> (Units, f64) {
+fn units_of(u: UnitsArg) -> Units {
     match u {
-        UnitsArg::Mm => (Units::Mm, 1.0),
-        UnitsArg::Cm => (Units::Cm, 10.0),
-        UnitsArg::M => (Units::M, 1000.0),
+        UnitsArg::Mm => Units::Mm,
+        UnitsArg::Cm => Units::Cm,
+        UnitsArg::M => Units::M,
     }
 }
 
@@ -235,21 +235,8 @@ type Resolved = (&'static str, String, Outline, Option<f64>, Vec<String>);
 fn model_or_template(inputs: &DesignInputs, handle: Option<Handle>) -> Result<Resolved> {
     let r: Resolved = match (&inputs.target, &inputs.template) {
         (Some(path), None) => {
-            let ext = path
-                .extension()
-                .and_then(|e| e.to_str())
-                .unwrap_or("")
-                .to_ascii_lowercase();
-            let model = Model3::load(path, inputs.units.map(|u| units_mm(u).0))?;
-            let mm =
-                inputs
-                    .units
-                    .map(|u| units_mm(u).1)
-                    .unwrap_or(if ext == "gltf" || ext == "glb" {
-                        1000.0
-                    } else {
-                        1.0
-                    });
+            let model = Model3::load(path, inputs.units.map(units_of))?;
+            let mm = model.mm_per_unit;
             let spec = match (&inputs.handle_node, &inputs.handle, &inputs.normal) {
                 (Some(n), None, _) => HandleSpec::Named(n.clone()),
                 (None, Some(h), Some(n)) => {

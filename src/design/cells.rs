@@ -42,6 +42,34 @@ impl CellStates {
         }
     }
 
+    /// Mass properties of a layout: `plate` (the solid outline) with balls
+    /// in the pairs flagged in `balls` and the others carved by `beta`.
+    pub fn layout_properties(
+        &self,
+        plate: MassProperties,
+        grid: &Grid,
+        material: &Material,
+        balls: &[bool],
+        beta: &[f64],
+    ) -> MassProperties {
+        let c = grid.options.cell_size_mm;
+        (0..grid.pairs.len()).fold(plate, |acc, p| {
+            if balls[p] {
+                acc + Self::sum(&self.ball_in_socket, &grid.pairs[p])
+            } else if beta[p] > 0.0 {
+                let side = c * beta[p].sqrt();
+                acc - grid.pairs[p]
+                    .iter()
+                    .map(|&i| {
+                        MassProperties::plate(&AreaMoments::square(grid.centers[i], side), material)
+                    })
+                    .sum::<MassProperties>()
+            } else {
+                acc
+            }
+        })
+    }
+
     /// Sum over the cells of a pair.
     pub fn sum(values: &[MassProperties], pair: &[usize]) -> MassProperties {
         pair.iter().map(|&i| values[i]).sum()

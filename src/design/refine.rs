@@ -44,23 +44,9 @@ pub fn properties(
     balls: &[bool],
     beta: &[f64],
 ) -> MassProperties {
-    let grid = input.grid;
-    let c = grid.options.cell_size_mm;
-    (0..grid.pairs.len()).fold(input.plate, |acc, p| {
-        if balls[p] {
-            acc + CellStates::sum(&input.states.ball_in_socket, &grid.pairs[p])
-        } else if beta[p] > 0.0 {
-            let side = c * beta[p].sqrt();
-            acc - grid.pairs[p]
-                .iter()
-                .map(|&i| {
-                    MassProperties::plate(&AreaMoments::square(grid.centers[i], side), material)
-                })
-                .sum::<MassProperties>()
-        } else {
-            acc
-        }
-    })
+    input
+        .states
+        .layout_properties(input.plate, input.grid, material, balls, beta)
 }
 
 /// A change of the ball set.

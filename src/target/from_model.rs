@@ -23,7 +23,7 @@ use super::mesh::Model3;
 use super::outline::{Handle, Outline, DEFAULT_HANDLE};
 use super::ShapeSize;
 use crate::error::{Error, Result};
-use crate::geometry::polygon::{bbox, rectangle_ring};
+use crate::geometry::polygon::bbox;
 use crate::geometry::{AreaMoments, Point, Ring};
 use clipper2::{FillRule, Milli, Paths};
 use nalgebra::{Matrix3, Vector3};
@@ -309,12 +309,6 @@ pub fn target_from_model(
         asymmetry_mm,
         warnings,
     })
-}
-
-/// The handle rectangle of a handle (for tests and drawings).
-pub fn handle_ring(h: Handle) -> Ring {
-    let r = h.rect();
-    rectangle_ring(r[0], r[1], r[2], r[3])
 }
 
 trait UnionAll {

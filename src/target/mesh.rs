@@ -37,6 +37,8 @@ pub struct Model3 {
     pub triangles: Vec<[u32; 3]>,
     /// Named parts.
     pub parts: Vec<Part>,
+    /// Millimetres per unit of the file the positions were scaled from.
+    pub mm_per_unit: f64,
 }
 
 /// Length units of a model file.
@@ -97,6 +99,7 @@ impl Model3 {
             return Err(Error::bad_file(path, "the model has no triangles"));
         }
         let s = units.unwrap_or(native).mm();
+        model.mm_per_unit = s;
         for p in &mut model.positions {
             *p = p.map(|v| v * s);
         }
