@@ -3,7 +3,7 @@
 //! controls and bounded biharmonic weights for inspection.
 
 use super::design::{resolve_target, DesignInputs};
-use crate::deform::{deform, Method};
+use crate::deform::{deform_with, Method};
 use crate::error::Error;
 use clap::Args;
 use std::path::PathBuf;
@@ -35,7 +35,7 @@ pub fn run(args: &DeformArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()
         _ => Method::Bbw,
     };
     let t = std::time::Instant::now();
-    let d = deform(&target, bound, method)?;
+    let d = deform_with(&target, bound, method, &args.inputs.deform_options()?)?;
     let elapsed = t.elapsed();
     let json = serde_json::json!({
         "name": format!("{} deformed", target.name),
@@ -50,7 +50,14 @@ pub fn run(args: &DeformArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()
         let text = serde_json::to_string(rig)? + "\n";
         crate::io::write_atomic(p, |w| w.write_all(text.as_bytes()))?;
     }
-    writeln!(out, "heft deform: {} into x {}..{}, y {}..{} mm by {:?}: scale {:.3} x {:.3}, {} passes, {} triangles, {:.1} ms", target.name, bound.x_min, bound.x_max, bound.y_min, bound.y_max, method, d.scale[0], d.scale[1], d.passes, d.triangles, elapsed.as_secs_f64() * 1e3)?;
+    writeln!(out, "heft deform: {} into x {}..{}, y {}..{} mm by {:?}: scale {:.3} x {:.3}, {} passes, {} triangles, {} cage points, {:.1} ms", target.name, bound.x_min, bound.x_max, bound.y_min, bound.y_max, method, d.scale[0], d.scale[1], d.passes, d.triangles, d.cage_points, elapsed.as_secs_f64() * 1e3)?;
+    if method == Method::Bbw {
+        writeln!(
+            out,
+            "  outline within {:.3} mm of the cage's squeeze map; smallest triangle {:.2} mm²",
+            d.map_deviation_mm, d.min_triangle_area_mm2
+        )?;
+    }
     writeln!(out, "  wrote      {}", args.out.display())?;
     Ok(())
 }

@@ -1,6 +1,9 @@
 //! `heft design`.
 
-use crate::deform::{deform, Bound, Method};
+use crate::deform::{deform_with, Bound, DeformOptions, Method};
+
+/// Most cage points `--cage-points` accepts.
+const MAX_CAGE_POINTS: usize = 400;
 use crate::design::document::TargetSource;
 use crate::design::grid::GridOptions;
 use crate::design::{self, DesignOptions, DesignRequest, DesignRun, Rounding};
@@ -88,6 +91,13 @@ pub struct DesignInputs {
     /// How a target's outline becomes the controller's: bbw (cage deformation), scale, or none (give --outline).
     #[arg(long, value_enum)]
     pub deform: Option<DeformArg>,
+    /// Cage points of the bbw deformation (each costs one QP).
+    #[arg(long, value_name = "N", default_value_t = crate::deform::DEFAULT_CAGE_POINTS)]
+    pub cage_points: usize,
+    /// Length of the ramps over which the cage's squeeze map grows from the
+    /// fixed handle, mm.
+    #[arg(long, value_name = "MM", default_value_t = crate::deform::squeeze::DEFAULT_RAMP_MM)]
+    pub ramp: f64,
     /// Controller outline: a built-in name (paper-frame, paper-sample) or a .json/.svg file
     /// (default paper-frame with --target-size).
     #[arg(long, value_name = "NAME|FILE")]
@@ -142,6 +152,32 @@ pub struct DesignArgs {
     /// Export flags (with --formats).
     #[command(flatten)]
     pub export: super::export::ExportFlags,
+}
+
+impl DesignInputs {
+    /// The deformation options the flags give.
+    pub fn deform_options(&self) -> Result<DeformOptions> {
+        if !(self.ramp.is_finite() && self.ramp > 0.0 && self.ramp <= 1000.0) {
+            return Err(Error::invalid(
+                "--ramp",
+                format!("{}: expected a length in mm, 0 < MM <= 1000", self.ramp),
+            ));
+        }
+        if !(2..=MAX_CAGE_POINTS).contains(&self.cage_points) {
+            return Err(Error::invalid(
+                "--cage-points",
+                format!(
+                    "{}: expected 2 to {MAX_CAGE_POINTS} (each costs one QP)",
+                    self.cage_points
+                ),
+            ));
+        }
+        Ok(DeformOptions {
+            cage_points: self.cage_points,
+            ramp_mm: self.ramp,
+            ..DeformOptions::default()
+        })
+    }
 }
 
 /// Resolves the inputs and runs the design pipeline.
@@ -347,7 +383,7 @@ fn target_and_outline(
                     "needs --bound XMIN,XMAX,YMIN,YMAX or --max-size WxL",
                 )
             })?;
-            let d = deform(
+            let d = deform_with(
                 &tgt,
                 b,
                 if m == DeformArg::Bbw {
@@ -355,6 +391,7 @@ fn target_and_outline(
                 } else {
                     Method::Scale
                 },
+                &inputs.deform_options()?,
             )?;
             let outline = Outline::new(
                 format!("{} deformed into the bound", tgt.name),

@@ -5,13 +5,20 @@
 //! The outline is triangulated ([`trimesh`]); one control holds every vertex
 //! of the handle and everything beyond its far end (so the handle, and e.g. a
 //! guitar's head, stay exactly where they are); [`DEFAULT_CAGE_POINTS`] cage
-//! controls sit on the outline beyond the handle, spread by arc length. Cage
-//! points move by the anisotropic scale about the handle's top edge that
-//! brings the outline into Ω, every vertex follows by its weights
-//! (`v' = v + Σ_j w_j(v) t_j`), and where the result still overshoots Ω the
-//! scale shrinks and the pass repeats. The deformed outline must lie in Ω,
-//! keep the handle, have no flipped triangle and no self-intersection; it is
-//! made exactly mirror-symmetric from its `x ≥ 0` half.
+//! controls sit on the rest of the outline in mirror pairs, spread by arc
+//! length. Each control carries an affine transform and every vertex follows
+//! by linear blend skinning with the normalized weights,
+//! `v' = Σ_j ŵ_j(v) T_j v` ([`skinning`]; Jacobson et al. 2011, Eq. 1). The
+//! handle's transform is the identity; the cage's are fitted by least squares
+//! so that the skinned shape follows the [`squeeze`] map, a ramped
+//! anisotropic scale that is the identity on the handle, brings the outline
+//! into Ω, and never folds. Affine controls, not bare translations, are what
+//! keep the outline's curvature: translations blended by weights without
+//! linear precision dent an edge between cage points. Where the result still
+//! overshoots Ω, the map aims that much further inside and the pass repeats.
+//! The deformed outline must lie in Ω, keep the handle, have no flipped
+//! triangle and no self-intersection; it is made exactly mirror-symmetric
+//! from its `x ≥ 0` half.
 //!
 //! `--deform scale` applies the same scale to the outline directly (an affine
 //! fit, for comparison); `--deform none` leaves the controller's outline to
@@ -22,6 +29,8 @@
 
 pub mod bbw;
 pub mod laplacian;
+pub mod skinning;
+pub mod squeeze;
 pub mod trimesh;
 
 use crate::error::{Error, Result};
@@ -30,6 +39,8 @@ use crate::geometry::{Point, Ring};
 use crate::target::Outline;
 use clipper2::{FillRule, Milli, Paths};
 use serde::Serialize;
+use skinning::{fit_transforms, skin, Affine, IDENTITY};
+use squeeze::Squeeze;
 use trimesh::TriMesh;
 
 /// Default cage controls on the outline.
@@ -38,6 +49,14 @@ pub const DEFAULT_CAGE_POINTS: usize = 24;
 pub const DEFAULT_MAX_PASSES: usize = 25;
 /// Overshoot of Ω accepted, mm.
 pub const BOUND_TOLERANCE_MM: f64 = 0.01;
+/// Cage points keep this far from the fixed region, mm.
+const CAGE_CLEARANCE_MM: f64 = 1.0;
+/// Cage points are this many times denser by arc length where the squeeze
+/// map bends (below [`bend_zone_top`]) than where it is affine: there one
+/// affine transform per point must follow a curved map. Measured on the
+/// templates: 1 leaves the skinned outline 0.64 mm and 0.19 rad from the map,
+/// 4 leaves 0.23 mm and 0.07 rad.
+const CAGE_DENSITY_WHERE_MAP_BENDS: f64 = 4.0;
 
 /// The user's bound Ω in the handle frame, mm.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -84,6 +103,11 @@ pub struct Deformed {
     pub min_triangle_area_mm2: f64,
     /// Largest displacement of a handle vertex, mm (0).
     pub handle_displacement_mm: f64,
+    /// Largest distance on the outline between the skinned result and the
+    /// squeeze map that moved the cage, mm (BBW only).
+    pub map_deviation_mm: f64,
+    /// The squeeze map the cage's transforms were fitted to (BBW only).
+    pub map: Option<Squeeze>,
     /// The mesh, controls and weights (BBW only), for inspection.
     #[serde(skip)]
     pub rig: Option<Rig>,
@@ -100,6 +124,33 @@ pub struct Rig {
     pub controls: Vec<Vec<usize>>,
     /// Unnormalized weights, #vertices × #controls.
     pub weights: Vec<Vec<f64>>,
+    /// Each control's affine transform `[[a, b, tx], [c, d, ty]]`: the
+    /// handle's is the identity, a cage point's the squeeze map's
+    /// linearization there. A vertex moves to `Σ_j ŵ_j T_j v` with the
+    /// normalized weights `ŵ`.
+    pub transforms: Vec<Affine>,
+}
+
+/// Options of the cage deformation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DeformOptions {
+    /// Cage controls on the outline. Default [`DEFAULT_CAGE_POINTS`].
+    pub cage_points: usize,
+    /// Length of the squeeze map's ramps from the fixed region, mm. Default
+    /// [`squeeze::DEFAULT_RAMP_MM`].
+    pub ramp_mm: f64,
+    /// Passes to bring the outline into Ω. Default [`DEFAULT_MAX_PASSES`].
+    pub max_passes: usize,
+}
+
+impl Default for DeformOptions {
+    fn default() -> Self {
+        DeformOptions {
+            cage_points: DEFAULT_CAGE_POINTS,
+            ramp_mm: squeeze::DEFAULT_RAMP_MM,
+            max_passes: DEFAULT_MAX_PASSES,
+        }
+    }
 }
 
 /// Checks Ω and returns the symmetric bound it allows around the axis.
@@ -226,13 +277,23 @@ fn insert_on_edges(ring: &[Point], points: &[Point]) -> Ring {
     out
 }
 
-/// Deforms `outline` into `bound`.
+/// Deforms `outline` into `bound` with the default options.
 pub fn deform(outline: &Outline, bound: Bound, method: Method) -> Result<Deformed> {
+    deform_with(outline, bound, method, &DeformOptions::default())
+}
+
+/// Deforms `outline` into `bound`.
+pub fn deform_with(
+    outline: &Outline,
+    bound: Bound,
+    method: Method,
+    options: &DeformOptions,
+) -> Result<Deformed> {
     let b = usable(outline, bound)?;
     let h = outline.handle.rect();
     let y_top = h[3];
-    let mut s = scale_for(&outline.ring, b, y_top);
     if method == Method::Scale {
+        let mut s = scale_for(&outline.ring, b, y_top);
         let mut passes = 0;
         let ring = loop {
             passes += 1;
@@ -242,7 +303,7 @@ pub fn deform(outline: &Outline, bound: Bound, method: Method) -> Result<Deforme
                 .map(|&p| scale_point(p, s, y_top))
                 .collect();
             let o = overshoot(&r, b);
-            if o.iter().all(|&v| v <= BOUND_TOLERANCE_MM) || passes >= DEFAULT_MAX_PASSES {
+            if o.iter().all(|&v| v <= BOUND_TOLERANCE_MM) || passes >= options.max_passes {
                 break r;
             }
             let f = scale_for(&r, b, y_top);
@@ -259,6 +320,8 @@ pub fn deform(outline: &Outline, bound: Bound, method: Method) -> Result<Deforme
             cage_points: 0,
             min_triangle_area_mm2: f64::NAN,
             handle_displacement_mm: 0.0,
+            map_deviation_mm: 0.0,
+            map: None,
             rig: None,
         });
     }
@@ -267,6 +330,10 @@ pub fn deform(outline: &Outline, bound: Bound, method: Method) -> Result<Deforme
     let corners = [[h[0], h[1]], [h[2], h[1]], [h[2], h[3]], [h[0], h[3]]];
     let mesh = TriMesh::of_outline(&insert_on_edges(&outline.ring, &corners))?;
     let eps = 1e-6;
+    let near_fixed = |p: Point, d: f64| {
+        (p[0] >= h[0] - d && p[0] <= h[2] + d && p[1] >= h[1] - d && p[1] <= h[3] + d)
+            || p[1] < h[1] + d
+    };
     let fixed: Vec<usize> = (0..mesh.vertices.len())
         .filter(|&i| {
             let p = mesh.vertices[i];
@@ -278,69 +345,50 @@ pub fn deform(outline: &Outline, bound: Bound, method: Method) -> Result<Deforme
     let eligible: Vec<usize> = boundary
         .iter()
         .copied()
-        .filter(|&i| mesh.vertices[i][1] > y_top + 1.0)
+        .filter(|&i| !near_fixed(mesh.vertices[i], CAGE_CLEARANCE_MM))
         .collect();
     if eligible.len() < 2 {
         return Err(Error::invalid(
             "target",
-            "the outline has nothing beyond the handle to deform",
+            "the outline has nothing beside or beyond the handle to deform",
         ));
     }
-    // Cage points spread evenly by arc length along the eligible boundary.
-    let mut arc = vec![0.0; eligible.len()];
-    for k in 1..eligible.len() {
-        let (a, c) = (mesh.vertices[eligible[k - 1]], mesh.vertices[eligible[k]]);
-        arc[k] = arc[k - 1] + ((a[0] - c[0]).powi(2) + (a[1] - c[1]).powi(2)).sqrt();
-    }
-    let total = arc[eligible.len() - 1].max(1e-9);
-    let count = DEFAULT_CAGE_POINTS.min(eligible.len());
-    let mut cage: Vec<usize> = (0..count)
-        .map(|k| {
-            let t = total * (k as f64 + 0.5) / count as f64;
-            eligible[arc
-                .iter()
-                .position(|&a| a >= t)
-                .unwrap_or(eligible.len() - 1)]
-        })
-        .collect();
-    cage.sort_unstable();
-    cage.dedup();
+    let zone = bend_zone_top(h, options.ramp_mm);
+    let cage = cage_points(&mesh.vertices, &eligible, options.cage_points, |a, c| {
+        if 0.5 * (a[1] + c[1]) < zone {
+            CAGE_DENSITY_WHERE_MAP_BENDS
+        } else {
+            1.0
+        }
+    });
     let mut controls = vec![fixed.clone()];
     controls.extend(cage.iter().map(|&v| vec![v]));
     let w = bbw::bbw(&mesh, &controls)?;
+    let original: Ring = boundary.iter().map(|&i| mesh.vertices[i]).collect();
+    let mut on_outline = vec![false; mesh.vertices.len()];
+    for &v in &boundary {
+        on_outline[v] = true;
+    }
     let mut passes = 0;
-    let (deformed, ring) = loop {
+    let (mut x_lim, mut y_max) = (b.x_max, b.y_max);
+    let (map, transforms, deformed, ring) = loop {
         passes += 1;
-        let t: Vec<[f64; 2]> = cage
-            .iter()
-            .map(|&v| {
-                let p = mesh.vertices[v];
-                let q = scale_point(p, s, y_top);
-                [q[0] - p[0], q[1] - p[1]]
-            })
-            .collect();
-        let moved: Vec<Point> = (0..mesh.vertices.len())
-            .map(|v| {
-                let p = mesh.vertices[v];
-                let (dx, dy) = t.iter().enumerate().fold((0.0, 0.0), |(x, y), (j, tj)| {
-                    (
-                        x + w.normalized[v][j + 1] * tj[0],
-                        y + w.normalized[v][j + 1] * tj[1],
-                    )
-                });
-                [p[0] + dx, p[1] + dy]
-            })
-            .collect();
+        let map = Squeeze::fit(h, options.ramp_mm, &original, x_lim, y_max)?;
+        let mut guess = vec![IDENTITY];
+        guess.extend(cage.iter().map(|&v| map.linearization(mesh.vertices[v])));
+        let targets: Vec<Point> = mesh.vertices.iter().map(|&p| map.apply(p)).collect();
+        let transforms =
+            fit_transforms(&mesh.vertices, &w.normalized, &targets, &on_outline, &guess)?;
+        let moved = skin(&mesh.vertices, &w.normalized, &transforms);
         let ring: Ring = boundary.iter().map(|&i| moved[i]).collect();
         let o = overshoot(&ring, b);
-        if o.iter().all(|&v| v <= BOUND_TOLERANCE_MM) || passes >= DEFAULT_MAX_PASSES {
-            break (moved, ring);
+        if o.iter().all(|&v| v <= BOUND_TOLERANCE_MM) || passes >= options.max_passes {
+            break (map, transforms, moved, ring);
         }
-        let f = scale_for(&ring, b, y_top);
-        s = [
-            s[0] * f[0].min(1.0) * if o[0] > 0.0 { 0.999 } else { 1.0 },
-            s[1] * f[1].min(1.0) * if o[1] > 0.0 { 0.999 } else { 1.0 },
-        ];
+        // The blend of the cage's transforms reaches a little beyond what
+        // the map alone does: aim the map that much inside Ω.
+        x_lim -= o[0] + 0.25 * BOUND_TOLERANCE_MM;
+        y_max -= o[1] + 0.25 * BOUND_TOLERANCE_MM;
     };
     let o = overshoot(&ring, b);
     if o.iter().any(|&v| v > BOUND_TOLERANCE_MM) {
@@ -370,38 +418,100 @@ pub fn deform(outline: &Outline, bound: Bound, method: Method) -> Result<Deforme
             reason: format!("the deformed outline intersects itself (edges {i}, {j})"),
         });
     }
+    let distance = |p: Point, q: Point| ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt();
     let handle_displacement_mm = fixed
         .iter()
-        .map(|&v| {
-            ((deformed[v][0] - mesh.vertices[v][0]).powi(2)
-                + (deformed[v][1] - mesh.vertices[v][1]).powi(2))
-            .sqrt()
-        })
+        .map(|&v| distance(deformed[v], mesh.vertices[v]))
+        .fold(0.0, f64::max);
+    let map_deviation_mm = boundary
+        .iter()
+        .map(|&v| distance(deformed[v], map.apply(mesh.vertices[v])))
         .fold(0.0, f64::max);
     let sym = symmetrize(&ring)?;
     Ok(Deformed {
         ring: sym,
         method,
-        scale: s,
+        scale: map.far_scale(),
         passes,
         vertices: mesh.vertices.len(),
         triangles: mesh.triangles.len(),
         cage_points: cage.len(),
         min_triangle_area_mm2: min_area,
         handle_displacement_mm,
+        map_deviation_mm,
+        map: Some(map),
         rig: Some(Rig {
             vertices: mesh.vertices.clone(),
             triangles: mesh.triangles.clone(),
             controls,
             weights: w.raw,
+            transforms,
         }),
     })
+}
+
+/// Where the squeeze map stops bending: above `y_t + l + r` it is affine.
+fn bend_zone_top(handle: [f64; 4], ramp_mm: f64) -> f64 {
+    handle[3] + (handle[3] - handle[1]) + ramp_mm
+}
+
+/// About `count` cage vertices among `eligible` (boundary order), in mirror
+/// pairs: half spread evenly along the side `x > 0` by arc length times
+/// `density(a, c)` of each edge `a`–`c`, each mirrored to the eligible vertex
+/// nearest its mirror image.
+fn cage_points(
+    vertices: &[Point],
+    eligible: &[usize],
+    count: usize,
+    density: impl Fn(Point, Point) -> f64,
+) -> Vec<usize> {
+    // Start the walk where a run of right-side vertices begins, so no run is
+    // cut by the ring's start.
+    let n = eligible.len();
+    let right = |k: usize| vertices[eligible[k % n]][0] > 1e-9;
+    let start = (0..n).find(|&k| right(k) && !right(k + n - 1)).unwrap_or(0);
+    let side: Vec<usize> = (0..n)
+        .map(|k| (start + k) % n)
+        .filter(|&k| right(k))
+        .map(|k| eligible[k])
+        .collect();
+    if side.is_empty() {
+        return Vec::new();
+    }
+    let mut arc = vec![0.0; side.len()];
+    for k in 1..side.len() {
+        let (a, c) = (vertices[side[k - 1]], vertices[side[k]]);
+        arc[k] =
+            arc[k - 1] + density(a, c) * ((a[0] - c[0]).powi(2) + (a[1] - c[1]).powi(2)).sqrt();
+    }
+    let total = arc[side.len() - 1].max(1e-9);
+    let half = count.div_ceil(2).min(side.len()).max(1);
+    let mut cage = Vec::with_capacity(2 * half);
+    for k in 0..half {
+        let t = total * (k as f64 + 0.5) / half as f64;
+        let v = side[arc.iter().position(|&a| a >= t).unwrap_or(side.len() - 1)];
+        let m = [-vertices[v][0], vertices[v][1]];
+        let mirror = eligible
+            .iter()
+            .copied()
+            .filter(|&u| vertices[u][0] < -1e-9)
+            .min_by(|&i, &j| {
+                let d =
+                    |u: usize| (vertices[u][0] - m[0]).powi(2) + (vertices[u][1] - m[1]).powi(2);
+                d(i).total_cmp(&d(j))
+            });
+        cage.push(v);
+        cage.extend(mirror);
+    }
+    cage.sort_unstable();
+    cage.dedup();
+    cage
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::polygon::{point_in_ring, rect_inside_region};
+    use crate::geometry::polygon::{point_in_ring, point_segment_distance, rect_inside_region};
     use crate::target::templates;
 
     fn inside(ring: &[Point], b: Bound) -> bool {
@@ -443,25 +553,25 @@ mod tests {
         ),
     ];
 
-    /// The deformed positions of the rig's vertices, from its weights and
-    /// the final scale of the cage targets.
-    fn moved(d: &Deformed, y_top: f64) -> Vec<Point> {
+    /// The deformed positions of the rig's vertices, replayed from its
+    /// weights and transforms.
+    fn moved(d: &Deformed) -> Vec<Point> {
         let rig = d.rig.as_ref().unwrap();
-        (0..rig.vertices.len())
-            .map(|v| {
-                let sum: f64 = rig.weights[v].iter().sum();
-                let (mut dx, mut dy) = (0.0, 0.0);
-                for (j, c) in rig.controls.iter().enumerate().skip(1) {
-                    let (p, q) = (
-                        rig.vertices[c[0]],
-                        scale_point(rig.vertices[c[0]], d.scale, y_top),
-                    );
-                    dx += rig.weights[v][j] / sum * (q[0] - p[0]);
-                    dy += rig.weights[v][j] / sum * (q[1] - p[1]);
-                }
-                [rig.vertices[v][0] + dx, rig.vertices[v][1] + dy]
+        let normalized: Vec<Vec<f64>> = rig
+            .weights
+            .iter()
+            .map(|w| {
+                let sum: f64 = w.iter().sum();
+                w.iter().map(|v| v / sum).collect()
             })
-            .collect()
+            .collect();
+        skin(&rig.vertices, &normalized, &rig.transforms)
+    }
+
+    /// Turning angle at `b` of the polyline `a, b, c`, rad (left turns > 0).
+    fn turn(a: Point, b: Point, c: Point) -> f64 {
+        let (u, v) = ([b[0] - a[0], b[1] - a[1]], [c[0] - b[0], c[1] - b[1]]);
+        (u[0] * v[1] - u[1] * v[0]).atan2(u[0] * v[0] + u[1] * v[1])
     }
 
     #[test]
@@ -493,65 +603,89 @@ mod tests {
             )
             .unwrap();
 
-            // Away from the squeeze the deformed outline follows the original's
-            // curvature: clearly curved turns (> 0.2 rad) keep their direction
-            // and no turning angle changes by more than 0.6 rad. Not for the
-            // sword squeezed to 40 % of its length: the corner where its blade
-            // tapers turns the other way (0.24 -> -0.71 rad; a known limit of
-            // point cage handles, see the README).
-            if name == "sword" {
-                continue;
-            }
-            let y_top = t.handle.rect()[3];
+            // The outline follows the original's curvature: every turn of
+            // more than TURN keeps its direction; the skinned outline turns
+            // where the squeeze map turns it (the map bends straight edges
+            // only near the handle, where it grows from the identity); past
+            // that zone no straight or gently curved stretch gains a dent;
+            // and the outline still turns once.
+            const TURN: f64 = 0.02;
             let rig = d.rig.as_ref().unwrap();
-            let after = moved(&d, y_top);
+            let map = d.map.unwrap();
+            let zone = bend_zone_top(t.handle.rect(), squeeze::DEFAULT_RAMP_MM);
+            let after = moved(&d);
             let mesh = TriMesh {
                 vertices: rig.vertices.clone(),
                 triangles: rig.triangles.clone(),
             };
             let ring = mesh.boundary().unwrap();
-            let angle = |a: Point, b: Point, c: Point| {
-                let (u, v) = ([b[0] - a[0], b[1] - a[1]], [c[0] - b[0], c[1] - b[1]]);
-                (u[0] * v[1] - u[1] * v[0]).atan2(u[0] * v[0] + u[1] * v[1])
-            };
             let n = ring.len();
-            let (mut worst, mut before_total, mut after_total): (f64, f64, f64) = (0.0, 0.0, 0.0);
+            let (mut before_total, mut after_total) = (0.0, 0.0);
+            let (mut worst, mut worst_map): (f64, f64) = (0.0, 0.0);
             for k in 0..n {
                 let (a, b, c) = (ring[(k + n - 1) % n], ring[k], ring[(k + 1) % n]);
-                let (t0, t1) = (
-                    angle(rig.vertices[a], rig.vertices[b], rig.vertices[c]),
-                    angle(after[a], after[b], after[c]),
+                let at = rig.vertices[b];
+                let t0 = turn(rig.vertices[a], at, rig.vertices[c]);
+                let t1 = turn(after[a], after[b], after[c]);
+                let tm = turn(
+                    map.apply(rig.vertices[a]),
+                    map.apply(at),
+                    map.apply(rig.vertices[c]),
                 );
                 before_total += t0;
                 after_total += t1;
-                // The squeeze between the fixed handle and the scaled part
-                // bends the outline there by construction; judge the rest.
-                if rig.vertices[b][1] < y_top + 20.0 {
-                    continue;
-                }
                 worst = worst.max((t1 - t0).abs());
-                if t0.abs() > 0.2 {
+                worst_map = worst_map.max((t1 - tm).abs());
+                if t0.abs() > TURN {
                     assert_eq!(
                         t0.signum(),
                         t1.signum(),
-                        "{name}: the turn at {:?} changed direction ({t0:.3} -> {t1:.3} rad)",
-                        rig.vertices[b]
+                        "{name}: the turn at {at:?} changed direction ({t0:.3} -> {t1:.3} rad)"
+                    );
+                } else if at[1] > zone {
+                    assert!(
+                        t1.abs() < 2.0 * TURN,
+                        "{name}: a dent at {at:?} ({t0:.3} -> {t1:.3} rad)"
                     );
                 }
             }
-            eprintln!(
-                "{name}: largest change of a turning angle away from the handle {worst:.3} rad"
-            );
-            // Measured: guitar 0.59 rad (its waist), racket 0.40 rad (point
-            // handles dent a gently curved head between cage points).
-            assert!(
-                worst < 0.6,
-                "{name}: a turning angle changed by {worst:.3} rad"
-            );
             assert!(
                 (before_total - after_total).abs() < 1e-6
                     && (after_total - std::f64::consts::TAU).abs() < 1e-6
             );
+            eprintln!(
+                "{name}: largest change of a turning angle {worst:.3} rad; {:.3} mm and {worst_map:.3} rad from the squeeze map",
+                d.map_deviation_mm
+            );
+            // Measured: the turns change by at most 0.34 rad (sword), what
+            // the anisotropic squeeze does to a corner's angle; the skinned
+            // outline is within 0.23 mm and 0.074 rad of the map.
+            assert!(
+                worst < 0.5,
+                "{name}: a turning angle changed by {worst:.3} rad"
+            );
+            assert!(
+                worst_map < 0.1,
+                "{name}: {worst_map:.3} rad from the squeeze map"
+            );
+            assert!(
+                d.map_deviation_mm < 0.5,
+                "{name}: {} mm from the squeeze map",
+                d.map_deviation_mm
+            );
+            // The skinned outline is mirror-symmetric before it is made so
+            // exactly: its cage is.
+            let raw: Ring = ring.iter().map(|&v| after[v]).collect();
+            let asymmetry = raw
+                .iter()
+                .map(|p| {
+                    let m = [-p[0], p[1]];
+                    (0..raw.len())
+                        .map(|i| point_segment_distance(m, raw[i], raw[(i + 1) % raw.len()]))
+                        .fold(f64::INFINITY, f64::min)
+                })
+                .fold(0.0, f64::max);
+            assert!(asymmetry < 0.3, "{name}: asymmetric by {asymmetry:.3} mm");
 
             if name == "guitar" {
                 // The guitar's head, beyond the handle, stays where it was.

@@ -214,7 +214,7 @@ fn cells_at(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::polygon::point_in_ring;
+    use crate::geometry::polygon::{point_in_ring, point_segment_distance};
 
     #[test]
     fn paper_frame_grid_is_symmetric_and_inside_margin() {
@@ -248,12 +248,6 @@ mod tests {
                 assert_eq!(g.centers[a][1], g.centers[b][1]);
             }
         }
-    }
-
-    fn point_segment_distance(p: Point, a: Point, b: Point) -> f64 {
-        let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-        let t = (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / (dx * dx + dy * dy)).clamp(0.0, 1.0);
-        ((a[0] + t * dx - p[0]).powi(2) + (a[1] + t * dy - p[1]).powi(2)).sqrt()
     }
 
     fn point_rect_distance(p: Point, r: Bbox) -> f64 {

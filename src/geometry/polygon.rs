@@ -209,6 +209,18 @@ pub fn first_self_intersection(ring: &[Point]) -> Option<(usize, usize)> {
     None
 }
 
+/// Distance from `p` to the segment `a`–`b`, mm.
+pub fn point_segment_distance(p: Point, a: Point, b: Point) -> f64 {
+    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+    let len2 = dx * dx + dy * dy;
+    let t = if len2 > 0.0 {
+        (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    ((a[0] + t * dx - p[0]).powi(2) + (a[1] + t * dy - p[1]).powi(2)).sqrt()
+}
+
 /// The ring mirrored about the `y` axis (`x → -x`), kept counter-clockwise.
 pub fn mirror_x(ring: &[Point]) -> Ring {
     ring.iter().rev().map(|p| [-p[0], p[1]]).collect()

@@ -16,6 +16,7 @@ pub mod symmetry;
 pub mod web;
 
 use crate::design::Design;
+use crate::geometry::polygon::point_segment_distance;
 use heft_formats::{Part, Point};
 use serde::Serialize;
 use std::fmt::Write as _;
@@ -443,18 +444,6 @@ impl Cut {
         };
         [c[0] - h, c[1] - h, c[0] + h, c[1] + h]
     }
-}
-
-/// Distance from `p` to the segment `a`–`b`.
-pub fn point_segment_distance(p: Point, a: Point, b: Point) -> f64 {
-    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-    let len2 = dx * dx + dy * dy;
-    let t = if len2 > 0.0 {
-        (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / len2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    ((a[0] + t * dx - p[0]).powi(2) + (a[1] + t * dy - p[1]).powi(2)).sqrt()
 }
 
 /// The grid cell of a design whose centre is `p`, if any.

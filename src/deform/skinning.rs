@@ -1,0 +1,178 @@
+//! Linear blend skinning with affine controls (Jacobson et al. 2011, Eq. 1):
+//! `v' = Σ_j w_j(v) T_j v`, and the control transforms that make it
+//! reproduce a target map best in the least-squares sense, given the
+//! weights (the transform update of skinning decomposition, James & Twigg
+//! 2005; Le & Deng 2012; here unconstrained affine and regularized).
+//!
+//! The `x` and `y` rows of the transforms decouple: for each, with
+//! `θ_j = (a_j, b_j, t_j)` and `φ_v = (w_j x_v, w_j y_v, w_j)_j`,
+//!
+//! ```text
+//! min_θ  Σ_v ρ_v (φ_vᵀ θ − (m_v − w_0 p_v))²  +  λ Σ_i d_i (θ_i − θ⁰_i)²
+//! ```
+//!
+//! where control 0 (the fixed region) keeps the identity, `m_v` is the target
+//! of vertex `v`, `ρ_v` its weight ([`DEFAULT_INTERIOR_WEIGHT`] inside, 1
+//! on the outline), `θ⁰` the first guess and `d_i` the diagonal of the
+//! normal matrix (a scale-free Tikhonov term of [`DEFAULT_REGULARIZATION`]).
+//!
+//! # Shapes
+//! `weights`: #vertices × #controls, rows sum to 1; `transforms`: one per
+//! control, `[[a, b, tx], [c, d, ty]]`.
+//!
+//! # Units
+//! mm.
+
+use crate::error::{Error, Result};
+use crate::geometry::Point;
+use nalgebra::{DMatrix, DVector};
+
+/// An affine transform `[[a, b, tx], [c, d, ty]]`: `p' = [a b; c d] p + t`.
+pub type Affine = [[f64; 3]; 2];
+
+/// The identity transform.
+pub const IDENTITY: Affine = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
+/// Weight of an interior vertex in the fit (outline vertices weigh 1).
+pub const DEFAULT_INTERIOR_WEIGHT: f64 = 0.01;
+/// Tikhonov weight pulling the transforms toward their first guess,
+/// relative to the normal matrix's diagonal.
+pub const DEFAULT_REGULARIZATION: f64 = 1e-5;
+
+/// `v' = Σ_j w_j(v) T_j v` for every vertex.
+pub fn skin(vertices: &[Point], weights: &[Vec<f64>], transforms: &[Affine]) -> Vec<Point> {
+    vertices
+        .iter()
+        .zip(weights)
+        .map(|(p, w)| {
+            w.iter().zip(transforms).fold([0.0, 0.0], |acc, (wj, t)| {
+                [
+                    acc[0] + wj * (t[0][0] * p[0] + t[0][1] * p[1] + t[0][2]),
+                    acc[1] + wj * (t[1][0] * p[0] + t[1][1] * p[1] + t[1][2]),
+                ]
+            })
+        })
+        .collect()
+}
+
+/// The transforms of controls `1..` that bring the skinned vertices closest
+/// to `targets`; control 0 keeps the identity.
+///
+/// `on_outline[v]` marks outline vertices; `guess` holds a first guess for
+/// every control (its entry 0 is ignored).
+pub fn fit_transforms(
+    vertices: &[Point],
+    weights: &[Vec<f64>],
+    targets: &[Point],
+    on_outline: &[bool],
+    guess: &[Affine],
+) -> Result<Vec<Affine>> {
+    let m = guess.len();
+    if m < 2 {
+        return Ok(guess.to_vec());
+    }
+    let k = 3 * (m - 1);
+    let mut out = guess.to_vec();
+    out[0] = IDENTITY;
+    for row in 0..2 {
+        let mut a = DMatrix::<f64>::zeros(k, k);
+        let mut rhs = DVector::<f64>::zeros(k);
+        let mut phi = vec![0.0; k];
+        for (v, p) in vertices.iter().enumerate() {
+            let w = &weights[v];
+            if w[0] >= 1.0 - 1e-12 {
+                continue;
+            }
+            let rho = if on_outline[v] {
+                1.0
+            } else {
+                DEFAULT_INTERIOR_WEIGHT
+            };
+            for j in 1..m {
+                phi[3 * (j - 1)] = w[j] * p[0];
+                phi[3 * (j - 1) + 1] = w[j] * p[1];
+                phi[3 * (j - 1) + 2] = w[j];
+            }
+            let r = targets[v][row] - w[0] * p[row];
+            let nz: Vec<usize> = (0..k).filter(|&i| phi[i] != 0.0).collect();
+            for &i in &nz {
+                rhs[i] += rho * phi[i] * r;
+                for &l in &nz {
+                    a[(i, l)] += rho * phi[i] * phi[l];
+                }
+            }
+        }
+        let theta0: Vec<f64> = (1..m).flat_map(|j| guess[j][row]).collect();
+        for i in 0..k {
+            let d = DEFAULT_REGULARIZATION * a[(i, i)].max(1e-12);
+            a[(i, i)] += d;
+            rhs[i] += d * theta0[i];
+        }
+        let chol = a.cholesky().ok_or_else(|| {
+            Error::Internal(
+                "skinning transforms: the normal matrix is not positive definite".into(),
+            )
+        })?;
+        let theta = chol.solve(&rhs);
+        for j in 1..m {
+            for c in 0..3 {
+                out[j][row][c] = theta[3 * (j - 1) + c];
+            }
+        }
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn identity_transforms_leave_the_mesh_and_a_reachable_target_is_found() {
+        let vertices: Vec<Point> = (0..30)
+            .map(|i| [(i % 6) as f64 * 10.0, (i / 6) as f64 * 10.0])
+            .collect();
+        // Three controls with smooth weights summing to 1; control 0 owns x = 0.
+        let weights: Vec<Vec<f64>> = vertices
+            .iter()
+            .map(|p| {
+                let u = p[0] / 50.0;
+                let w0 = if p[0] == 0.0 {
+                    1.0
+                } else {
+                    (1.0 - u).powi(2) * 0.5
+                };
+                let w1 = (1.0 - w0) * (0.3 + 0.4 * p[1] / 40.0);
+                vec![w0, w1, 1.0 - w0 - w1]
+            })
+            .collect();
+        let same = skin(&vertices, &weights, &[IDENTITY; 3]);
+        for (p, q) in same.iter().zip(&vertices) {
+            assert!((p[0] - q[0]).abs() < 1e-12 && (p[1] - q[1]).abs() < 1e-12);
+        }
+        // A target the skinning space reproduces exactly: control 0 fixed,
+        // controls 1 and 2 each a known affine map.
+        let truth = [
+            IDENTITY,
+            [[0.8, 0.1, 2.0], [0.0, 0.5, -3.0]],
+            [[0.6, -0.2, 1.0], [0.1, 0.7, 4.0]],
+        ];
+        let targets = skin(&vertices, &weights, &truth);
+        let outline = vec![true; vertices.len()];
+        let fitted =
+            fit_transforms(&vertices, &weights, &targets, &outline, &[IDENTITY; 3]).unwrap();
+        let again = skin(&vertices, &weights, &fitted);
+        for (p, q) in again.iter().zip(&targets) {
+            assert!(
+                (p[0] - q[0]).abs() < 1e-3 && (p[1] - q[1]).abs() < 1e-3,
+                "{p:?} {q:?}"
+            );
+        }
+        for (v, p) in vertices
+            .iter()
+            .enumerate()
+            .filter(|(v, _)| weights[*v][0] == 1.0)
+        {
+            assert_eq!(again[v], *p, "the fixed control moved");
+        }
+    }
+}
