@@ -280,3 +280,43 @@ fn bad_model_files_are_clear_errors() {
         "{stderr}"
     );
 }
+
+#[test]
+fn dense_model_script_and_the_deformation_bench() {
+    // scripts/dense-model.py writes the model the closing note's import +
+    // deformation timing uses; here a small one, through `heft bench-deform`.
+    let dir = temp_dir("dense");
+    let p = dir.join("dense.obj");
+    let root = env!("CARGO_MANIFEST_DIR");
+    let o = std::process::Command::new("python3")
+        .arg(format!("{root}/scripts/dense-model.py"))
+        .arg(&p)
+        .arg("3000")
+        .output()
+        .expect("python3 runs");
+    assert!(o.status.success(), "{:?}", text(&o));
+    let m = Model3::load(&p, None).unwrap();
+    let triangles = m.triangles.len();
+    assert!((2500..=4500).contains(&triangles), "{triangles} triangles");
+    let t = target_from_model(&m, &HandleSpec::Named("Grip".into()), 1.0, None, "obj").unwrap();
+    check_sword(&t, "dense obj");
+    let o = heft(&[
+        "bench-deform",
+        "--target",
+        &p.display().to_string(),
+        "--handle-node",
+        "Grip",
+        "--bound",
+        "-60,60,-50,330",
+        "--runs",
+        "1",
+    ]);
+    let (stdout, stderr) = text(&o);
+    assert!(o.status.success(), "{stdout}{stderr}");
+    for stage in ["load target", "cage deformation", "import + deformation"] {
+        assert!(stdout.contains(stage), "{stdout}");
+    }
+    let o = heft(&["bench-deform", "--template", "sword", "--runs", "1"]);
+    assert_eq!(o.status.code(), Some(2), "{:?}", text(&o));
+    assert!(text(&o).1.contains("--bound"), "{:?}", text(&o));
+}

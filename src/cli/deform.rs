@@ -17,7 +17,8 @@ pub struct DeformArgs {
     /// Where to write the deformed outline (outline JSON).
     #[arg(long, value_name = "FILE")]
     pub out: PathBuf,
-    /// Also write the mesh, controls and unnormalized weights as JSON.
+    /// Also write the rig as JSON: mesh, controls, unnormalized weights and
+    /// each control's affine transform.
     #[arg(long, value_name = "FILE")]
     pub weights: Option<PathBuf>,
 }
@@ -27,13 +28,7 @@ pub fn run(args: &DeformArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()
     let (target, bound) = resolve_target(&args.inputs)?;
     let bound = bound
         .ok_or_else(|| Error::invalid("--bound", "heft deform needs --bound or --max-size"))?;
-    let method = match args.inputs.deform {
-        Some(super::design::DeformArg::Scale) => Method::Scale,
-        Some(super::design::DeformArg::None) => {
-            return Err(Error::invalid("--deform", "none does not deform; use bbw or scale").into())
-        }
-        _ => Method::Bbw,
-    };
+    let method = args.inputs.deform_method()?;
     let t = std::time::Instant::now();
     let d = deform_with(&target, bound, method, &args.inputs.deform_options()?)?;
     let elapsed = t.elapsed();

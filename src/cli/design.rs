@@ -155,6 +155,19 @@ pub struct DesignArgs {
 }
 
 impl DesignInputs {
+    /// The method `heft deform` and `heft bench-deform` use: `--deform`,
+    /// `bbw` by default; `none` is an error.
+    pub fn deform_method(&self) -> Result<Method> {
+        match self.deform {
+            Some(DeformArg::Scale) => Ok(Method::Scale),
+            Some(DeformArg::None) => Err(Error::invalid(
+                "--deform",
+                "none does not deform; use bbw or scale",
+            )),
+            _ => Ok(Method::Bbw),
+        }
+    }
+
     /// The deformation options the flags give.
     pub fn deform_options(&self) -> Result<DeformOptions> {
         if !(self.ramp.is_finite() && self.ramp > 0.0 && self.ramp <= 1000.0) {

@@ -1,6 +1,7 @@
 //! The command line: one file per subcommand.
 
 pub mod bench;
+pub mod bench_deform;
 pub mod bench_fit;
 pub mod check;
 pub mod deform;
@@ -46,6 +47,8 @@ pub enum Command {
     BenchFit(bench_fit::BenchFitArgs),
     /// Time `heft design` per stage over repeated runs.
     Bench(bench::BenchArgs),
+    /// Time loading a target and its cage deformation over repeated runs.
+    BenchDeform(bench_deform::BenchDeformArgs),
     /// Show perception models: the embedded default, the families.
     Model(model::ModelArgs),
 }
@@ -63,6 +66,7 @@ pub fn run(cli: Cli, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
         Command::Plot(a) => plot::run(&a, out),
         Command::Bench(a) => bench::run(&a, out),
         Command::BenchFit(a) => bench_fit::run(&a, out),
+        Command::BenchDeform(a) => bench_deform::run(&a, out),
         Command::Model(a) => model::run(&a, out),
     }
 }

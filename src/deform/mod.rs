@@ -49,6 +49,15 @@ pub const DEFAULT_CAGE_POINTS: usize = 24;
 pub const DEFAULT_MAX_PASSES: usize = 25;
 /// Overshoot of Ω accepted, mm.
 pub const BOUND_TOLERANCE_MM: f64 = 0.01;
+/// Fits made at most per pass to unfold flipped triangles.
+const MAX_UNFOLD_ROUNDS: usize = 12;
+/// How much more a flipped triangle's vertices weigh in the next fit.
+const UNFOLD_FACTOR: f64 = 10.0;
+/// The most a vertex weighs in the fit (outline vertices start at 1).
+const MAX_UNFOLD_WEIGHT: f64 = 1e3;
+/// The squeeze map aims at most this fraction of Ω's room beyond the handle
+/// inside Ω.
+const MAX_AIM_INSIDE: f64 = 0.25;
 /// Cage points keep this far from the fixed region, mm.
 const CAGE_CLEARANCE_MM: f64 = 1.0;
 /// Cage points are this many times denser by arc length where the squeeze
@@ -365,30 +374,57 @@ pub fn deform_with(
     controls.extend(cage.iter().map(|&v| vec![v]));
     let w = bbw::bbw(&mesh, &controls)?;
     let original: Ring = boundary.iter().map(|&i| mesh.vertices[i]).collect();
-    let mut on_outline = vec![false; mesh.vertices.len()];
+    let mut rho = vec![skinning::DEFAULT_INTERIOR_WEIGHT; mesh.vertices.len()];
     for &v in &boundary {
-        on_outline[v] = true;
+        rho[v] = 1.0;
     }
     let mut passes = 0;
     let (mut x_lim, mut y_max) = (b.x_max, b.y_max);
+    let mut last_overshoot = 0.0;
     let (map, transforms, deformed, ring) = loop {
         passes += 1;
-        let map = Squeeze::fit(h, options.ramp_mm, &original, x_lim, y_max)?;
+        let map = match Squeeze::fit(h, options.ramp_mm, &original, x_lim, y_max) {
+            Ok(m) => m,
+            // The bound itself is the user's to fix; an aim moved inside it
+            // that no map reaches is this solver's failure.
+            Err(e) if passes == 1 => return Err(e),
+            Err(e) => {
+                return Err(Error::Solver {
+                    stage: "cage deformation".into(),
+                    iterations: passes,
+                    cost: last_overshoot,
+                    reason: format!(
+                        "aiming {:.2} mm inside the bound: {e}",
+                        (b.x_max - x_lim).max(b.y_max - y_max)
+                    ),
+                })
+            }
+        };
         let mut guess = vec![IDENTITY];
         guess.extend(cage.iter().map(|&v| map.linearization(mesh.vertices[v])));
         let targets: Vec<Point> = mesh.vertices.iter().map(|&p| map.apply(p)).collect();
-        let transforms =
-            fit_transforms(&mesh.vertices, &w.normalized, &targets, &on_outline, &guess)?;
-        let moved = skin(&mesh.vertices, &w.normalized, &transforms);
+        let (transforms, moved) = fit_unfolded(&mesh, &w.normalized, &targets, &mut rho, &guess)?;
         let ring: Ring = boundary.iter().map(|&i| moved[i]).collect();
         let o = overshoot(&ring, b);
         if o.iter().all(|&v| v <= BOUND_TOLERANCE_MM) || passes >= options.max_passes {
             break (map, transforms, moved, ring);
         }
+        last_overshoot = o[0].max(o[1]);
         // The blend of the cage's transforms reaches a little beyond what
-        // the map alone does: aim the map that much inside Ω.
+        // the map alone does: aim the map that much inside Ω, but never by
+        // more than MAX_AIM_INSIDE of the room Ω leaves beyond the handle.
         x_lim -= o[0] + 0.25 * BOUND_TOLERANCE_MM;
         y_max -= o[1] + 0.25 * BOUND_TOLERANCE_MM;
+        if b.x_max - x_lim > MAX_AIM_INSIDE * (b.x_max - h[2]).max(0.0)
+            || b.y_max - y_max > MAX_AIM_INSIDE * (b.y_max - h[3]).max(0.0)
+        {
+            return Err(Error::Solver {
+                stage: "cage deformation".into(),
+                iterations: passes,
+                cost: o[0].max(o[1]),
+                reason: format!("the skinned outline overshoots the bound by {o:?} mm however far inside the squeeze map aims; the bound is too tight for this shape"),
+            });
+        }
     };
     let o = overshoot(&ring, b);
     if o.iter().any(|&v| v > BOUND_TOLERANCE_MM) {
@@ -448,6 +484,37 @@ pub fn deform_with(
             transforms,
         }),
     })
+}
+
+/// The cage transforms fitted to `targets` ([`fit_transforms`]) and the
+/// skinned vertices; where a triangle flips, its vertices weigh
+/// [`UNFOLD_FACTOR`] times more (up to [`MAX_UNFOLD_WEIGHT`]) and the fit
+/// repeats, at most [`MAX_UNFOLD_ROUNDS`] times. `rho` keeps the raised
+/// weights for the next pass.
+fn fit_unfolded(
+    mesh: &TriMesh,
+    weights: &[Vec<f64>],
+    targets: &[Point],
+    rho: &mut [f64],
+    guess: &[Affine],
+) -> Result<(Vec<Affine>, Vec<Point>)> {
+    let mut round = 0;
+    loop {
+        round += 1;
+        let transforms = fit_transforms(&mesh.vertices, weights, targets, rho, guess)?;
+        let moved = skin(&mesh.vertices, weights, &transforms);
+        let flipped: Vec<usize> = (0..mesh.triangles.len())
+            .filter(|&t| mesh.area(t, &moved) <= 0.0)
+            .collect();
+        if flipped.is_empty() || round >= MAX_UNFOLD_ROUNDS {
+            return Ok((transforms, moved));
+        }
+        for &t in &flipped {
+            for &v in &mesh.triangles[t] {
+                rho[v] = (rho[v] * UNFOLD_FACTOR).clamp(1.0, MAX_UNFOLD_WEIGHT);
+            }
+        }
+    }
 }
 
 /// Where the squeeze map stops bending: above `y_t + l + r` it is affine.
@@ -574,99 +641,145 @@ mod tests {
         (u[0] * v[1] - u[1] * v[0]).atan2(u[0] * v[0] + u[1] * v[1])
     }
 
+    /// The guarantees of every deformation: inside Ω, the handle exactly
+    /// kept, nothing flipped, a simple, valid symmetric outline.
+    fn assert_valid(name: &str, t: &Outline, d: &Deformed, b: Bound) {
+        assert!(
+            inside(&d.ring, b),
+            "{name} outside {b:?}: {:?}",
+            bbox(&d.ring)
+        );
+        assert_eq!(d.handle_displacement_mm, 0.0, "{name}: handle moved");
+        assert!(d.min_triangle_area_mm2 > 0.0, "{name}: a triangle flipped");
+        assert!(first_self_intersection(&d.ring).is_none());
+        assert!(
+            rect_inside_region(
+                t.handle.rect().map(|v| v * 0.999),
+                std::slice::from_ref(&d.ring)
+            ),
+            "{name}: handle no longer inside"
+        );
+        Outline::new(
+            name.into(),
+            d.ring.clone(),
+            t.handle,
+            std::path::Path::new(name),
+        )
+        .unwrap();
+    }
+
+    /// How the skinned outline's turning angles compare.
+    struct Turning {
+        /// Largest change from the original's, rad.
+        worst: f64,
+        /// Largest difference from the squeeze map's image, rad.
+        worst_map: f64,
+        /// Largest turn past the map's bend zone where the original is
+        /// straight (a dent), rad.
+        worst_dent: f64,
+        /// Largest distance from its mirror image, mm.
+        asymmetry_mm: f64,
+    }
+
+    /// Turning angles of the skinned outline against the original's and the
+    /// squeeze map's; asserts that every turn of more than [`TURN`] keeps its
+    /// direction and that the outline still turns once.
+    fn turning(name: &str, t: &Outline, d: &Deformed) -> Turning {
+        let rig = d.rig.as_ref().unwrap();
+        let map = d.map.unwrap();
+        let zone = bend_zone_top(t.handle.rect(), map.ramp_x_mm);
+        let after = moved(d);
+        let mesh = TriMesh {
+            vertices: rig.vertices.clone(),
+            triangles: rig.triangles.clone(),
+        };
+        let ring = mesh.boundary().unwrap();
+        let n = ring.len();
+        let (mut before_total, mut after_total) = (0.0, 0.0);
+        let mut out = Turning {
+            worst: 0.0,
+            worst_map: 0.0,
+            worst_dent: 0.0,
+            asymmetry_mm: 0.0,
+        };
+        for k in 0..n {
+            let (a, b, c) = (ring[(k + n - 1) % n], ring[k], ring[(k + 1) % n]);
+            let at = rig.vertices[b];
+            let t0 = turn(rig.vertices[a], at, rig.vertices[c]);
+            let t1 = turn(after[a], after[b], after[c]);
+            let tm = turn(
+                map.apply(rig.vertices[a]),
+                map.apply(at),
+                map.apply(rig.vertices[c]),
+            );
+            before_total += t0;
+            after_total += t1;
+            out.worst = out.worst.max((t1 - t0).abs());
+            out.worst_map = out.worst_map.max((t1 - tm).abs());
+            if t0.abs() > TURN {
+                assert_eq!(
+                    t0.signum(),
+                    t1.signum(),
+                    "{name}: the turn at {at:?} changed direction ({t0:.3} -> {t1:.3} rad)"
+                );
+            } else if at[1] > zone {
+                out.worst_dent = out.worst_dent.max(t1.abs());
+            }
+        }
+        assert!(
+            (before_total - after_total).abs() < 1e-6
+                && (after_total - std::f64::consts::TAU).abs() < 1e-6,
+            "{name}: the outline turns {after_total} rad"
+        );
+        let raw: Ring = ring.iter().map(|&v| after[v]).collect();
+        out.asymmetry_mm = raw
+            .iter()
+            .map(|p| {
+                let m = [-p[0], p[1]];
+                (0..raw.len())
+                    .map(|i| point_segment_distance(m, raw[i], raw[(i + 1) % raw.len()]))
+                    .fold(f64::INFINITY, f64::min)
+            })
+            .fold(0.0, f64::max);
+        out
+    }
+
+    /// Turns smaller than this are "straight", rad.
+    const TURN: f64 = 0.02;
+
     #[test]
     fn templates_deform_into_their_bounds_keeping_the_handle() {
         for (name, b) in CASES {
             let t = templates::target(name).unwrap();
             let d = deform(&t, b, Method::Bbw).unwrap();
-            assert!(
-                inside(&d.ring, b),
-                "{name} outside {b:?}: {:?}",
-                bbox(&d.ring)
-            );
-            assert_eq!(d.handle_displacement_mm, 0.0, "{name}: handle moved");
-            assert!(d.min_triangle_area_mm2 > 0.0, "{name}: a triangle flipped");
-            assert!(first_self_intersection(&d.ring).is_none());
-            assert!(
-                rect_inside_region(
-                    t.handle.rect().map(|v| v * 0.999),
-                    std::slice::from_ref(&d.ring)
-                ),
-                "{name}: handle no longer inside"
-            );
-            // The result is a valid symmetric outline with the same handle.
-            crate::target::Outline::new(
-                name.into(),
-                d.ring.clone(),
-                t.handle,
-                std::path::Path::new(name),
-            )
-            .unwrap();
-
+            assert_valid(name, &t, &d, b);
             // The outline follows the original's curvature: every turn of
             // more than TURN keeps its direction; the skinned outline turns
             // where the squeeze map turns it (the map bends straight edges
             // only near the handle, where it grows from the identity); past
-            // that zone no straight or gently curved stretch gains a dent;
-            // and the outline still turns once.
-            const TURN: f64 = 0.02;
-            let rig = d.rig.as_ref().unwrap();
-            let map = d.map.unwrap();
-            let zone = bend_zone_top(t.handle.rect(), squeeze::DEFAULT_RAMP_MM);
-            let after = moved(&d);
-            let mesh = TriMesh {
-                vertices: rig.vertices.clone(),
-                triangles: rig.triangles.clone(),
-            };
-            let ring = mesh.boundary().unwrap();
-            let n = ring.len();
-            let (mut before_total, mut after_total) = (0.0, 0.0);
-            let (mut worst, mut worst_map): (f64, f64) = (0.0, 0.0);
-            for k in 0..n {
-                let (a, b, c) = (ring[(k + n - 1) % n], ring[k], ring[(k + 1) % n]);
-                let at = rig.vertices[b];
-                let t0 = turn(rig.vertices[a], at, rig.vertices[c]);
-                let t1 = turn(after[a], after[b], after[c]);
-                let tm = turn(
-                    map.apply(rig.vertices[a]),
-                    map.apply(at),
-                    map.apply(rig.vertices[c]),
-                );
-                before_total += t0;
-                after_total += t1;
-                worst = worst.max((t1 - t0).abs());
-                worst_map = worst_map.max((t1 - tm).abs());
-                if t0.abs() > TURN {
-                    assert_eq!(
-                        t0.signum(),
-                        t1.signum(),
-                        "{name}: the turn at {at:?} changed direction ({t0:.3} -> {t1:.3} rad)"
-                    );
-                } else if at[1] > zone {
-                    assert!(
-                        t1.abs() < 2.0 * TURN,
-                        "{name}: a dent at {at:?} ({t0:.3} -> {t1:.3} rad)"
-                    );
-                }
-            }
-            assert!(
-                (before_total - after_total).abs() < 1e-6
-                    && (after_total - std::f64::consts::TAU).abs() < 1e-6
-            );
+            // that zone no straight or gently curved stretch gains a dent.
+            let r = turning(name, &t, &d);
             eprintln!(
-                "{name}: largest change of a turning angle {worst:.3} rad; {:.3} mm and {worst_map:.3} rad from the squeeze map",
-                d.map_deviation_mm
+                "{name}: largest change of a turning angle {:.3} rad; {:.3} mm and {:.3} rad from the squeeze map; dents {:.3} rad; asymmetry {:.3} mm",
+                r.worst, d.map_deviation_mm, r.worst_map, r.worst_dent, r.asymmetry_mm
             );
             // Measured: the turns change by at most 0.34 rad (sword), what
             // the anisotropic squeeze does to a corner's angle; the skinned
             // outline is within 0.23 mm and 0.074 rad of the map.
             assert!(
-                worst < 0.5,
-                "{name}: a turning angle changed by {worst:.3} rad"
+                r.worst < 0.5,
+                "{name}: a turning angle changed by {:.3} rad",
+                r.worst
             );
             assert!(
-                worst_map < 0.1,
-                "{name}: {worst_map:.3} rad from the squeeze map"
+                r.worst_map < 0.1,
+                "{name}: {:.3} rad from the squeeze map",
+                r.worst_map
+            );
+            assert!(
+                r.worst_dent < 2.0 * TURN,
+                "{name}: a dent of {:.3} rad",
+                r.worst_dent
             );
             assert!(
                 d.map_deviation_mm < 0.5,
@@ -675,17 +788,11 @@ mod tests {
             );
             // The skinned outline is mirror-symmetric before it is made so
             // exactly: its cage is.
-            let raw: Ring = ring.iter().map(|&v| after[v]).collect();
-            let asymmetry = raw
-                .iter()
-                .map(|p| {
-                    let m = [-p[0], p[1]];
-                    (0..raw.len())
-                        .map(|i| point_segment_distance(m, raw[i], raw[(i + 1) % raw.len()]))
-                        .fold(f64::INFINITY, f64::min)
-                })
-                .fold(0.0, f64::max);
-            assert!(asymmetry < 0.3, "{name}: asymmetric by {asymmetry:.3} mm");
+            assert!(
+                r.asymmetry_mm < 0.3,
+                "{name}: asymmetric by {:.3} mm",
+                r.asymmetry_mm
+            );
 
             if name == "guitar" {
                 // The guitar's head, beyond the handle, stays where it was.
@@ -698,6 +805,44 @@ mod tests {
                     );
                 }
             }
+        }
+    }
+
+    /// Regression: squeezes to a tenth of the length flipped triangles (the
+    /// sword) or never reached the bound (a 640 x 180 plate into 80 mm)
+    /// with translation-only cage points; affine cage controls, with flipped
+    /// triangles weighed up in the fit, keep every guarantee.
+    #[test]
+    fn strong_squeezes_keep_every_guarantee() {
+        for (name, b) in [
+            (
+                "sword",
+                Bound {
+                    x_min: -60.0,
+                    x_max: 60.0,
+                    y_min: -70.0,
+                    y_max: 150.0,
+                },
+            ),
+            (
+                "test-640x180",
+                Bound {
+                    x_min: -40.0,
+                    x_max: 40.0,
+                    y_min: -70.0,
+                    y_max: 250.0,
+                },
+            ),
+        ] {
+            let t = templates::target(name).unwrap();
+            let d = deform(&t, b, Method::Bbw).unwrap();
+            assert_valid(name, &t, &d, b);
+            let r = turning(name, &t, &d);
+            assert!(d.scale[1] < 0.35, "{name}: {:?}", d.scale);
+            eprintln!(
+                "{name} into {b:?}: scale {:?}, smallest triangle {:.2} mm², {:.3} mm and {:.3} rad from the squeeze map",
+                d.scale, d.min_triangle_area_mm2, d.map_deviation_mm, r.worst_map
+            );
         }
     }
 
@@ -755,6 +900,23 @@ mod tests {
         )
         .unwrap_err();
         assert!(e.to_string().contains("kept as it is"), "{e}");
+        assert!(e.is_user_error());
+        // The guitar's head, beyond the handle, is wider than this bound.
+        let e = deform(
+            &g,
+            Bound {
+                x_min: -40.0,
+                x_max: 40.0,
+                y_min: -400.0,
+                y_max: 420.0,
+            },
+            Method::Bbw,
+        )
+        .unwrap_err();
+        assert!(
+            e.to_string().contains("90.0 mm wide at y = -200.0 mm"),
+            "{e}"
+        );
         assert!(e.is_user_error());
     }
 }

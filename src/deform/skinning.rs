@@ -57,13 +57,13 @@ pub fn skin(vertices: &[Point], weights: &[Vec<f64>], transforms: &[Affine]) -> 
 /// The transforms of controls `1..` that bring the skinned vertices closest
 /// to `targets`; control 0 keeps the identity.
 ///
-/// `on_outline[v]` marks outline vertices; `guess` holds a first guess for
+/// `rho[v]` weighs vertex `v`'s residual; `guess` holds a first guess for
 /// every control (its entry 0 is ignored).
 pub fn fit_transforms(
     vertices: &[Point],
     weights: &[Vec<f64>],
     targets: &[Point],
-    on_outline: &[bool],
+    rho: &[f64],
     guess: &[Affine],
 ) -> Result<Vec<Affine>> {
     let m = guess.len();
@@ -82,11 +82,7 @@ pub fn fit_transforms(
             if w[0] >= 1.0 - 1e-12 {
                 continue;
             }
-            let rho = if on_outline[v] {
-                1.0
-            } else {
-                DEFAULT_INTERIOR_WEIGHT
-            };
+            let rho = rho[v];
             for j in 1..m {
                 phi[3 * (j - 1)] = w[j] * p[0];
                 phi[3 * (j - 1) + 1] = w[j] * p[1];
@@ -157,9 +153,8 @@ mod tests {
             [[0.6, -0.2, 1.0], [0.1, 0.7, 4.0]],
         ];
         let targets = skin(&vertices, &weights, &truth);
-        let outline = vec![true; vertices.len()];
-        let fitted =
-            fit_transforms(&vertices, &weights, &targets, &outline, &[IDENTITY; 3]).unwrap();
+        let rho = vec![1.0; vertices.len()];
+        let fitted = fit_transforms(&vertices, &weights, &targets, &rho, &[IDENTITY; 3]).unwrap();
         let again = skin(&vertices, &weights, &fitted);
         for (p, q) in again.iter().zip(&targets) {
             assert!(
