@@ -337,7 +337,7 @@ fn target_and_outline(
     inputs: &DesignInputs,
     handle: Option<Handle>,
 ) -> Result<(ShapeSize, Outline, Option<TargetSource>)> {
-    let (kind, name, tgt, asym, warnings) =
+    let (kind, name, tgt, asym, mut warnings) =
         match (&inputs.target_size, &inputs.target, &inputs.template) {
             (Some(size), None, None) => {
                 if inputs.deform.is_some_and(|d| d != DeformArg::None) {
@@ -406,6 +406,10 @@ fn target_and_outline(
                 },
                 &inputs.deform_options()?,
             )?;
+            if let Some(w) = d.far_end_warning(&tgt, b) {
+                eprintln!("heft: warning: {w}");
+                warnings.push(w);
+            }
             let outline = Outline::new(
                 format!("{} deformed into the bound", tgt.name),
                 d.ring.clone(),

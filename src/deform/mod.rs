@@ -61,7 +61,7 @@ const MAX_AIM_INSIDE: f64 = 0.25;
 /// Cage points keep this far from the fixed region, mm.
 const CAGE_CLEARANCE_MM: f64 = 1.0;
 /// Cage points are this many times denser by arc length where the squeeze
-/// map bends (below [`bend_zone_top`]) than where it is affine: there one
+/// map bends (within [`bend_zone`]) than where it is affine: there one
 /// affine transform per point must follow a curved map. Measured on the
 /// templates: 1 leaves the skinned outline 0.64 mm and 0.19 rad from the map,
 /// 4 leaves 0.23 mm and 0.07 rad.
@@ -98,8 +98,13 @@ pub struct Deformed {
     pub ring: Ring,
     /// Method.
     pub method: Method,
-    /// Final scale factors `[s_x, s_y]` of the cage targets.
+    /// Far-field scale factors `[s_x, s_y]`, across and beyond the handle's
+    /// top edge.
     pub scale: [f64; 2],
+    /// Whether everything beyond the handle's far end (a guitar's head) was
+    /// kept as it is; otherwise the bound cut into it and it was squeezed
+    /// toward the handle too.
+    pub kept_beyond_far_end: bool,
     /// Passes made.
     pub passes: usize,
     /// Mesh size.
@@ -162,6 +167,20 @@ impl Default for DeformOptions {
     }
 }
 
+impl Deformed {
+    /// A warning when the bound cut into the part beyond the handle's far
+    /// end, so that it was squeezed rather than kept.
+    pub fn far_end_warning(&self, target: &Outline, bound: Bound) -> Option<String> {
+        let bottom = target.bbox()[1];
+        (!self.kept_beyond_far_end && bottom < target.handle.rect()[1]).then(|| {
+            format!(
+                "the part beyond the handle's far end (down to y = {bottom:.1} mm) does not fit the bound (x {}..{}, y_min {}) and is squeezed toward the handle too; a bound holding it keeps it as it is",
+                bound.x_min, bound.x_max, bound.y_min
+            )
+        })
+    }
+}
+
 /// Checks Ω and returns the symmetric bound it allows around the axis.
 fn usable(outline: &Outline, b: Bound) -> Result<Bound> {
     let h = outline.handle.rect();
@@ -185,10 +204,6 @@ fn usable(outline: &Outline, b: Bound) -> Result<Bound> {
             ),
         ));
     }
-    let bb = outline.bbox();
-    if bb[1] < b.y_min - BOUND_TOLERANCE_MM {
-        return Err(Error::invalid("--bound", format!("y_min {} cuts into the part beyond the handle's far end (down to y = {:.1} mm), which is kept as it is", b.y_min, bb[1])));
-    }
     let half = b.x_max.min(-b.x_min);
     Ok(Bound {
         x_min: -half,
@@ -197,33 +212,51 @@ fn usable(outline: &Outline, b: Bound) -> Result<Bound> {
     })
 }
 
-fn scale_point(p: Point, s: [f64; 2], y_top: f64) -> Point {
-    if p[1] <= y_top {
-        p
+/// `--deform scale`: `s = [s_x, s_y, s_b]` scales across and along about
+/// the handle's top edge beyond it, and (when `below`) about its far end
+/// beyond that; the handle's band is left as it is.
+fn scale_point(p: Point, s: [f64; 3], h: [f64; 4], below: bool) -> Point {
+    if p[1] > h[3] {
+        [s[0] * p[0], h[3] + s[1] * (p[1] - h[3])]
+    } else if below && p[1] < h[1] {
+        [s[0] * p[0], h[1] - s[2] * (h[1] - p[1])]
     } else {
-        [s[0] * p[0], y_top + s[1] * (p[1] - y_top)]
+        p
     }
 }
 
 /// The scale that brings the extents beyond the handle into Ω.
-fn scale_for(ring: &[Point], b: Bound, y_top: f64) -> [f64; 2] {
-    let beyond: Vec<Point> = ring.iter().copied().filter(|p| p[1] > y_top).collect();
-    let xmax = beyond.iter().map(|p| p[0].abs()).fold(0.0, f64::max);
-    let ymax = beyond.iter().map(|p| p[1]).fold(y_top, f64::max);
+fn scale_for(ring: &[Point], b: Bound, h: [f64; 4], below: bool) -> [f64; 3] {
+    let beyond = |p: &&Point| p[1] > h[3] || (below && p[1] < h[1]);
+    let xmax = ring
+        .iter()
+        .filter(beyond)
+        .map(|p| p[0].abs())
+        .fold(0.0, f64::max);
+    let (ymin, ymax) = ring
+        .iter()
+        .fold((h[1], h[3]), |(lo, hi), p| (lo.min(p[1]), hi.max(p[1])));
     let sx = if xmax > b.x_max { b.x_max / xmax } else { 1.0 };
     let sy = if ymax > b.y_max {
-        (b.y_max - y_top) / (ymax - y_top)
+        (b.y_max - h[3]) / (ymax - h[3])
     } else {
         1.0
     };
-    [sx, sy]
+    let sb = if below && ymin < b.y_min {
+        (h[1] - b.y_min) / (h[1] - ymin)
+    } else {
+        1.0
+    };
+    [sx, sy, sb]
 }
 
-fn overshoot(ring: &[Point], b: Bound) -> [f64; 2] {
+/// How far `ring` overshoots Ω: across, beyond `y_max`, beyond `y_min`, mm.
+fn overshoot(ring: &[Point], b: Bound) -> [f64; 3] {
     let bb = bbox(ring).expect("non-empty");
     [
         (bb[2] - b.x_max).max(b.x_min - bb[0]).max(0.0),
         (bb[3] - b.y_max).max(0.0),
+        (b.y_min - bb[1]).max(0.0),
     ]
 }
 
@@ -300,29 +333,39 @@ pub fn deform_with(
 ) -> Result<Deformed> {
     let b = usable(outline, bound)?;
     let h = outline.handle.rect();
-    let y_top = h[3];
+    // The squeeze map for the bound itself: the user's errors come out here,
+    // and it decides whether the part beyond the handle's far end is kept.
+    let first = Squeeze::fit(
+        h,
+        options.ramp_mm,
+        &outline.ring,
+        [b.x_max, b.y_min, b.y_max],
+    )?;
+    let kept = first.kept_below;
     if method == Method::Scale {
-        let mut s = scale_for(&outline.ring, b, y_top);
+        let below = !kept;
+        let mut s = scale_for(&outline.ring, b, h, below);
         let mut passes = 0;
         let ring = loop {
             passes += 1;
             let r: Ring = outline
                 .ring
                 .iter()
-                .map(|&p| scale_point(p, s, y_top))
+                .map(|&p| scale_point(p, s, h, below))
                 .collect();
             let o = overshoot(&r, b);
             if o.iter().all(|&v| v <= BOUND_TOLERANCE_MM) || passes >= options.max_passes {
                 break r;
             }
-            let f = scale_for(&r, b, y_top);
-            s = [s[0] * f[0], s[1] * f[1]];
+            let f = scale_for(&r, b, h, below);
+            s = [s[0] * f[0], s[1] * f[1], s[2] * f[2]];
         };
         let ring = symmetrize(&ring)?;
         return Ok(Deformed {
             ring,
             method,
-            scale: s,
+            scale: [s[0], s[1]],
+            kept_beyond_far_end: kept,
             passes,
             vertices: 0,
             triangles: 0,
@@ -339,15 +382,17 @@ pub fn deform_with(
     let corners = [[h[0], h[1]], [h[2], h[1]], [h[2], h[3]], [h[0], h[3]]];
     let mesh = TriMesh::of_outline(&insert_on_edges(&outline.ring, &corners))?;
     let eps = 1e-6;
+    // The fixed region: the handle, and what lies beyond its far end when
+    // that is kept; `near_fixed(p, d)`: within `d` of it.
     let near_fixed = |p: Point, d: f64| {
         (p[0] >= h[0] - d && p[0] <= h[2] + d && p[1] >= h[1] - d && p[1] <= h[3] + d)
-            || p[1] < h[1] + d
+            || (kept && p[1] < h[1] + d)
     };
     let fixed: Vec<usize> = (0..mesh.vertices.len())
         .filter(|&i| {
             let p = mesh.vertices[i];
             (p[0] >= h[0] - eps && p[0] <= h[2] + eps && p[1] >= h[1] - eps && p[1] <= h[3] + eps)
-                || p[1] < h[1]
+                || (kept && p[1] < h[1])
         })
         .collect();
     let boundary = mesh.boundary()?;
@@ -362,9 +407,10 @@ pub fn deform_with(
             "the outline has nothing beside or beyond the handle to deform",
         ));
     }
-    let zone = bend_zone_top(h, options.ramp_mm);
+    let zone = bend_zone(h, options.ramp_mm);
     let cage = cage_points(&mesh.vertices, &eligible, options.cage_points, |a, c| {
-        if 0.5 * (a[1] + c[1]) < zone {
+        let y = 0.5 * (a[1] + c[1]);
+        if y > zone[0] && y < zone[1] {
             CAGE_DENSITY_WHERE_MAP_BENDS
         } else {
             1.0
@@ -379,11 +425,13 @@ pub fn deform_with(
         rho[v] = 1.0;
     }
     let mut passes = 0;
-    let (mut x_lim, mut y_max) = (b.x_max, b.y_max);
+    let (mut x_lim, mut y_min, mut y_max) = (b.x_max, b.y_min, b.y_max);
     let mut last_overshoot = 0.0;
     let (map, transforms, deformed, ring) = loop {
         passes += 1;
-        let map = match Squeeze::fit(h, options.ramp_mm, &original, x_lim, y_max) {
+        let fitted =
+            Squeeze::fit_in_mode(h, options.ramp_mm, &original, [x_lim, y_min, y_max], kept);
+        let map = match fitted {
             Ok(m) => m,
             // The bound itself is the user's to fix; an aim moved inside it
             // that no map reaches is this solver's failure.
@@ -395,7 +443,7 @@ pub fn deform_with(
                     cost: last_overshoot,
                     reason: format!(
                         "aiming {:.2} mm inside the bound: {e}",
-                        (b.x_max - x_lim).max(b.y_max - y_max)
+                        (b.x_max - x_lim).max(b.y_max - y_max).max(y_min - b.y_min)
                     ),
                 })
             }
@@ -409,19 +457,21 @@ pub fn deform_with(
         if o.iter().all(|&v| v <= BOUND_TOLERANCE_MM) || passes >= options.max_passes {
             break (map, transforms, moved, ring);
         }
-        last_overshoot = o[0].max(o[1]);
+        last_overshoot = o[0].max(o[1]).max(o[2]);
         // The blend of the cage's transforms reaches a little beyond what
         // the map alone does: aim the map that much inside Ω, but never by
         // more than MAX_AIM_INSIDE of the room Ω leaves beyond the handle.
         x_lim -= o[0] + 0.25 * BOUND_TOLERANCE_MM;
         y_max -= o[1] + 0.25 * BOUND_TOLERANCE_MM;
+        y_min += o[2] + 0.25 * BOUND_TOLERANCE_MM;
         if b.x_max - x_lim > MAX_AIM_INSIDE * (b.x_max - h[2]).max(0.0)
             || b.y_max - y_max > MAX_AIM_INSIDE * (b.y_max - h[3]).max(0.0)
+            || y_min - b.y_min > MAX_AIM_INSIDE * (h[1] - b.y_min).max(0.0)
         {
             return Err(Error::Solver {
                 stage: "cage deformation".into(),
                 iterations: passes,
-                cost: o[0].max(o[1]),
+                cost: last_overshoot,
                 reason: format!("the skinned outline overshoots the bound by {o:?} mm however far inside the squeeze map aims; the bound is too tight for this shape"),
             });
         }
@@ -431,8 +481,8 @@ pub fn deform_with(
         return Err(Error::Solver {
             stage: "cage deformation".into(),
             iterations: passes,
-            cost: o[0].max(o[1]),
-            reason: format!("the outline still overshoots the bound by {o:?} mm"),
+            cost: o[0].max(o[1]).max(o[2]),
+            reason: format!("the outline still overshoots the bound by {o:?} mm (across, beyond y_max, beyond y_min)"),
         });
     }
     let min_area = (0..mesh.triangles.len())
@@ -475,6 +525,7 @@ pub fn deform_with(
         min_triangle_area_mm2: min_area,
         handle_displacement_mm,
         map_deviation_mm,
+        kept_beyond_far_end: kept,
         map: Some(map),
         rig: Some(Rig {
             vertices: mesh.vertices.clone(),
@@ -517,9 +568,11 @@ fn fit_unfolded(
     }
 }
 
-/// Where the squeeze map stops bending: above `y_t + l + r` it is affine.
-fn bend_zone_top(handle: [f64; 4], ramp_mm: f64) -> f64 {
-    handle[3] + (handle[3] - handle[1]) + ramp_mm
+/// Where the squeeze map bends, `[y_b − l − r, y_t + l + r]`: beyond it the
+/// map is affine.
+fn bend_zone(handle: [f64; 4], ramp_mm: f64) -> [f64; 2] {
+    let l = handle[3] - handle[1];
+    [handle[1] - l - ramp_mm, handle[3] + l + ramp_mm]
 }
 
 /// About `count` cage vertices among `eligible` (boundary order), in mirror
@@ -687,7 +740,7 @@ mod tests {
     fn turning(name: &str, t: &Outline, d: &Deformed) -> Turning {
         let rig = d.rig.as_ref().unwrap();
         let map = d.map.unwrap();
-        let zone = bend_zone_top(t.handle.rect(), map.ramp_x_mm);
+        let zone = bend_zone(t.handle.rect(), map.ramp_x_mm);
         let after = moved(d);
         let mesh = TriMesh {
             vertices: rig.vertices.clone(),
@@ -722,7 +775,7 @@ mod tests {
                     t1.signum(),
                     "{name}: the turn at {at:?} changed direction ({t0:.3} -> {t1:.3} rad)"
                 );
-            } else if at[1] > zone {
+            } else if at[1] > zone[1] || at[1] < zone[0] {
                 out.worst_dent = out.worst_dent.max(t1.abs());
             }
         }
@@ -887,36 +940,55 @@ mod tests {
         )
         .unwrap_err();
         assert!(e.to_string().contains("does not contain the handle"), "{e}");
+        // A bound that leaves the guitar's head (down to y = -380) 10 mm
+        // beyond the handle's far end.
         let g = templates::target("guitar").unwrap();
         let e = deform(
             &g,
             Bound {
                 x_min: -110.0,
                 x_max: 110.0,
-                y_min: -100.0,
+                y_min: -60.0,
                 y_max: 420.0,
             },
             Method::Bbw,
         )
         .unwrap_err();
-        assert!(e.to_string().contains("kept as it is"), "{e}");
+        assert!(e.to_string().contains("a y_min of -380.0 keeps it"), "{e}");
         assert!(e.is_user_error());
-        // The guitar's head, beyond the handle, is wider than this bound.
-        let e = deform(
-            &g,
-            Bound {
-                x_min: -40.0,
-                x_max: 40.0,
-                y_min: -400.0,
-                y_max: 420.0,
-            },
-            Method::Bbw,
-        )
-        .unwrap_err();
+    }
+
+    #[test]
+    fn a_far_end_the_bound_cuts_into_is_squeezed_too() {
+        // The guitar's head reaches y = -380; this bound stops at -300.
+        let g = templates::target("guitar").unwrap();
+        let b = Bound {
+            x_min: -110.0,
+            x_max: 110.0,
+            y_min: -300.0,
+            y_max: 420.0,
+        };
+        let d = deform(&g, b, Method::Bbw).unwrap();
+        assert!(!d.kept_beyond_far_end);
+        let w = d.far_end_warning(&g, b).unwrap();
+        assert!(w.contains("down to y = -380.0 mm"), "{w}");
+        assert_valid("guitar", &g, &d, b);
+        let bb = bbox(&d.ring).unwrap();
+        assert!((bb[1] + 300.0).abs() < 0.05, "{bb:?}");
+        let r = turning("guitar", &g, &d);
         assert!(
-            e.to_string().contains("90.0 mm wide at y = -200.0 mm"),
-            "{e}"
+            r.worst_map < 0.1 && r.worst_dent < 2.0 * TURN,
+            "{:?}",
+            (r.worst_map, r.worst_dent)
         );
-        assert!(e.is_user_error());
+        // With room for the head it is kept, vertex for vertex.
+        let d = deform(&g, Bound { y_min: -400.0, ..b }, Method::Bbw).unwrap();
+        assert!(d.kept_beyond_far_end);
+        assert!(d.far_end_warning(&g, b).is_none());
+        // The plain scale squeezes it the same way.
+        let d = deform(&g, b, Method::Scale).unwrap();
+        assert!(!d.kept_beyond_far_end);
+        assert!(inside(&d.ring, b), "{:?}", bbox(&d.ring));
+        assert!(first_self_intersection(&d.ring).is_none());
     }
 }

@@ -8,25 +8,30 @@
 //!
 //! ```text
 //! a(x) = S((|x| − h) / r)            A(x) = sgn(x) r Φ((|x| − h) / r)
-//! b(y) = S((y − y_t) / r)            B(y) = r Φ((y − y_t) / r)
-//! c(y) = S((y − y_b) / l)            e(y) = S((y − y_t) / l)
+//! B(y) = r Φ((y − y_t) / r)          B'(y) = r' Φ((y_b − y) / r')
+//! c(y) = S((y − y_b) / l)
+//! e(y) = S((y − y_t) / l)            e'(y) = S((y_b − y) / l)
 //!
 //! X(x, y) = x − k_x c(y) [(1 − e(y)) A(x) + e(y) x]
-//! Y(y)    = y − k_y B(y)
+//!             − k_x' (1 − c(y)) [(1 − e'(y)) A(x) + e'(y) x]
+//! Y(y)    = y − k_y B(y) + k_b B'(y)
 //! ```
 //!
-//! `M = (X, Y)` is the identity on the fixed region (the handle and
-//! everything beyond its far end, `y < y_b`), where its Jacobian is `I` too.
-//! Beside the handle and just above it, the squeeze across spares the band
-//! `|x| ≤ h` (so nothing shears next to the hand); over one handle length
-//! above it, it spreads to the whole width, and from there on `M` is the
-//! anisotropic scale `(1 − k_x, 1 − k_y)` about the axis (plus a shift
-//! along it). Its Jacobian is upper triangular with
-//! `det J = ∂X/∂x · dY/dy ≥ (1 − k_x)(1 − k_y) > 0`: `M` never folds, so
-//! the image of a simple outline is simple and every corner keeps the
-//! direction it turns. `k_y` is fitted in closed form (`Y` depends on `y`
-//! alone), `k_x` as the least that brings every outline vertex within Ω
-//! (`X` is linear in `k_x`).
+//! `M = (X, Y)` is the identity on the handle, where its Jacobian is `I`
+//! too, and on everything beyond the handle's far end (`y < y_b`) when that
+//! part fits Ω as it is (a guitar's head): it is kept. Otherwise it is
+//! squeezed toward the handle like the part beyond the top edge. Beside the
+//! handle and just past its ends, the squeeze across spares the band
+//! `|x| ≤ h` (so nothing shears next to the hand); over one handle length it
+//! spreads to the whole width, and from there on `M` is the anisotropic
+//! scale `(1 − k_x, 1 − k_y)` (`(1 − k_x', 1 − k_b)` past the far end) about
+//! the axis plus a shift along it; a kept far end has `k_x' = k_b = 0`.
+//! Since `c + (1 − c) = 1`, its Jacobian is upper triangular with
+//! `det J = ∂X/∂x · dY/dy ≥ (1 − max(k_x, k_x'))(1 − max(k_y, k_b)) > 0`:
+//! `M` never folds, so the image of a simple outline is simple and every
+//! corner keeps the direction it turns. `k_y` and `k_b` are fitted in closed
+//! form (`Y` depends on `y` alone), `k_x` and `k_x'` as the least that bring
+//! every outline vertex within Ω (`X` is linear in them).
 //!
 //! # Units
 //! mm, handle frame.
@@ -76,12 +81,22 @@ pub struct Squeeze {
     pub y_top_mm: f64,
     /// Ramp across `x`, mm.
     pub ramp_x_mm: f64,
-    /// Ramp along `y`, mm.
+    /// Ramp along `y` beyond the top edge, `r`, mm.
     pub ramp_y_mm: f64,
-    /// Squeeze across, `1 −` the far-field `x` scale.
+    /// Ramp along `y` beyond the far end, `r'`, mm.
+    pub ramp_below_mm: f64,
+    /// Squeeze across beside and beyond the top edge, `1 −` the far-field
+    /// `x` scale there.
     pub k_x: f64,
-    /// Squeeze along, `1 −` the far-field `y` scale.
+    /// Squeeze across beyond the far end, `k_x'`: `1 −` the far-field `x`
+    /// scale there (0 when kept).
+    pub k_xb: f64,
+    /// Squeeze along beyond the top edge, `1 −` the far-field `y` scale.
     pub k_y: f64,
+    /// Squeeze along beyond the far end, `1 −` its far-field `y` scale.
+    pub k_b: f64,
+    /// Whether everything beyond the handle's far end is kept as it is.
+    pub kept_below: bool,
 }
 
 /// The parts of `X` before `k_x`: `X = x − k_x g(x, y)`.
@@ -100,12 +115,17 @@ impl Squeeze {
             y_top_mm: handle[3],
             ramp_x_mm: ramp_mm,
             ramp_y_mm: ramp_mm,
+            ramp_below_mm: ramp_mm,
             k_x: 0.0,
+            k_xb: 0.0,
             k_y: 0.0,
+            k_b: 0.0,
+            kept_below: true,
         }
     }
 
-    fn parts(&self, p: Point) -> Parts {
+    /// The parts of `X` per squeeze: `X = x − k_x g_top − k_x' g_below`.
+    fn parts(&self, p: Point) -> [Parts; 2] {
         let (x, y) = (p[0], p[1]);
         let rx = self.ramp_x_mm;
         let hl = (self.y_top_mm - self.y_bottom_mm).max(1e-9);
@@ -113,32 +133,44 @@ impl Squeeze {
         let (a, big_a) = (s(ux), x.signum() * rx * phi(ux));
         let uc = (y - self.y_bottom_mm) / hl;
         let (c, dc) = (s(uc), ds(uc) / hl);
-        let ue = (y - self.y_top_mm) / hl;
-        let (e, de) = (s(ue), ds(ue) / hl);
-        let inner = (1.0 - e) * big_a + e * x;
-        Parts {
-            g: c * inner,
-            dg_dx: c * ((1.0 - e) * a + e),
-            dg_dy: dc * inner + c * de * (x - big_a),
-        }
+        let ut = (y - self.y_top_mm) / hl;
+        let ub = (self.y_bottom_mm - y) / hl;
+        let part = |c: f64, dc: f64, e: f64, de: f64| {
+            let inner = (1.0 - e) * big_a + e * x;
+            Parts {
+                g: c * inner,
+                dg_dx: c * ((1.0 - e) * a + e),
+                dg_dy: dc * inner + c * de * (x - big_a),
+            }
+        };
+        [
+            part(c, dc, s(ut), ds(ut) / hl),
+            part(1.0 - c, -dc, s(ub), -ds(ub) / hl),
+        ]
     }
 
     /// `M(p)`.
     pub fn apply(&self, p: Point) -> Point {
-        let uy = (p[1] - self.y_top_mm) / self.ramp_y_mm;
+        let up = (p[1] - self.y_top_mm) / self.ramp_y_mm;
+        let down = (self.y_bottom_mm - p[1]) / self.ramp_below_mm;
+        let [t, b] = self.parts(p);
         [
-            p[0] - self.k_x * self.parts(p).g,
-            p[1] - self.k_y * self.ramp_y_mm * phi(uy),
+            p[0] - self.k_x * t.g - self.k_xb * b.g,
+            p[1] - self.k_y * self.ramp_y_mm * phi(up) + self.k_b * self.ramp_below_mm * phi(down),
         ]
     }
 
     /// The Jacobian `[[∂X/∂x, ∂X/∂y], [0, dY/dy]]` at `p`.
     pub fn jacobian(&self, p: Point) -> [[f64; 2]; 2] {
-        let q = self.parts(p);
+        let [t, q] = self.parts(p);
         let b = s((p[1] - self.y_top_mm) / self.ramp_y_mm);
+        let b_below = s((self.y_bottom_mm - p[1]) / self.ramp_below_mm);
         [
-            [1.0 - self.k_x * q.dg_dx, -self.k_x * q.dg_dy],
-            [0.0, 1.0 - self.k_y * b],
+            [
+                1.0 - self.k_x * t.dg_dx - self.k_xb * q.dg_dx,
+                -self.k_x * t.dg_dy - self.k_xb * q.dg_dy,
+            ],
+            [0.0, 1.0 - self.k_y * b - self.k_b * b_below],
         ]
     }
 
@@ -158,25 +190,48 @@ impl Squeeze {
         [1.0 - self.k_x, 1.0 - self.k_y]
     }
 
-    /// Fits `k_x` and `k_y` so that `M` brings every point of `outline`
-    /// within `|x| ≤ x_lim`, `y ≤ y_max` (the bound's symmetric part).
-    ///
-    /// The `y` ramp is shortened to the room the bound leaves above the
-    /// handle, so that `k_y < 1`.
-    pub fn fit(
+    /// Fits the map that brings every point of `outline` within
+    /// `|x| ≤ x_lim`, `y_min ≤ y ≤ y_max` (the bound's symmetric part),
+    /// keeping everything beyond the handle's far end as it is when that
+    /// part lies within the bound already.
+    pub fn fit(handle: [f64; 4], ramp_mm: f64, outline: &[Point], bound: [f64; 3]) -> Result<Self> {
+        let [x_lim, y_min, _] = bound;
+        let keep = outline
+            .iter()
+            .filter(|p| p[1] < handle[1])
+            .all(|p| p[0].abs() <= x_lim && p[1] >= y_min);
+        if keep {
+            match Self::fit_in_mode(handle, ramp_mm, outline, bound, true) {
+                Ok(m) => return Ok(m),
+                // Too wide beside the handle for the band the kept part
+                // leaves: squeeze the far end too.
+                Err(_) if outline.iter().any(|p| p[1] < handle[1]) => {}
+                Err(e) => return Err(e),
+            }
+        }
+        Self::fit_in_mode(handle, ramp_mm, outline, bound, false)
+    }
+
+    /// [`Squeeze::fit`] with the far end kept or squeezed as asked.
+    pub fn fit_in_mode(
         handle: [f64; 4],
         ramp_mm: f64,
         outline: &[Point],
-        x_lim: f64,
-        y_max: f64,
+        bound: [f64; 3],
+        kept_below: bool,
     ) -> Result<Self> {
-        let mut m = Squeeze::identity(handle, ramp_mm);
-        let room = y_max - m.y_top_mm;
-        let top = outline
+        let [x_lim, y_min, y_max] = bound;
+        let mut m = Squeeze {
+            kept_below,
+            ..Squeeze::identity(handle, ramp_mm)
+        };
+        let (bottom, top) = outline
             .iter()
-            .map(|p| p[1])
-            .fold(f64::NEG_INFINITY, f64::max);
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                (lo.min(p[1]), hi.max(p[1]))
+            });
         if top > y_max {
+            let room = y_max - m.y_top_mm;
             if room <= 0.0 {
                 return Err(Error::invalid(
                     "--bound",
@@ -187,30 +242,74 @@ impl Squeeze {
             let big_b = m.ramp_y_mm * phi((top - m.y_top_mm) / m.ramp_y_mm);
             m.k_y = (top - y_max) / big_b;
         }
-        for p in outline {
-            let over = p[0].abs() - x_lim;
-            if over <= 0.0 {
+        if !kept_below && bottom < y_min {
+            let room = m.y_bottom_mm - y_min;
+            if room <= 0.0 {
+                return Err(Error::invalid(
+                    "--bound",
+                    format!("y_min {y_min} leaves no room beyond the handle's far end (y = {} mm) for the target, which reaches y = {bottom:.1} mm", m.y_bottom_mm),
+                ));
+            }
+            m.ramp_below_mm = ramp_mm.min(room);
+            let big_b = m.ramp_below_mm * phi((m.y_bottom_mm - bottom) / m.ramp_below_mm);
+            m.k_b = (y_min - bottom) / big_b;
+        }
+        // Across: beyond the top edge only k_x acts, beyond the far end only
+        // k_x'; beside the handle both, weighted c and 1 − c; X falls with
+        // each, so raising them together keeps what is already within.
+        let over = |p: &Point| p[0].abs() - x_lim;
+        let geometry = m;
+        let parts = |p: &Point| geometry.parts([p[0].abs(), p[1]]);
+        for p in outline.iter().filter(|p| over(p) > 0.0) {
+            let [t, b] = parts(p);
+            if p[1] >= m.y_top_mm {
+                m.k_x = m.k_x.max(over(p) / t.g);
+            } else if p[1] <= m.y_bottom_mm && !kept_below && b.g > 1e-12 {
+                m.k_xb = m.k_xb.max(over(p) / b.g);
+            }
+        }
+        for p in outline.iter().filter(|p| over(p) > 0.0) {
+            let [t, b] = parts(p);
+            let b_g = if kept_below { 0.0 } else { b.g };
+            let have = m.k_x * t.g + m.k_xb * b_g;
+            if have >= over(p) {
                 continue;
             }
-            let g = m.parts([p[0].abs(), p[1]]).g;
-            if g <= 1e-12 {
+            if t.g + b_g <= 1e-12 {
                 return Err(Error::invalid(
                     "--bound",
                     format!(
-                        "the target is {:.1} mm wide at y = {:.1} mm, beside the handle or beyond its far end, which is kept as it is; the bound allows {:.1} mm",
+                        "the target is {:.1} mm wide at y = {:.1} mm, within the handle's width band; the bound allows {:.1} mm",
                         2.0 * p[0].abs(),
                         p[1],
                         2.0 * x_lim
                     ),
                 ));
             }
-            m.k_x = m.k_x.max(over / g);
+            if have > 0.0 {
+                let f = over(p) / have;
+                m.k_x *= f;
+                m.k_xb *= f;
+            } else {
+                m.k_x = over(p) / (t.g + b_g);
+                if !kept_below {
+                    m.k_xb = m.k_x;
+                }
+            }
         }
-        for (k, axis) in [(m.k_x, "x"), (m.k_y, "y")] {
+        let hint = format!(
+            "; the target reaches y = {bottom:.1} mm beyond the handle's far end, and a y_min of {bottom:.1} keeps it as it is"
+        );
+        for (k, what, hint) in [
+            (m.k_x, "across", ""),
+            (m.k_xb, "across, beyond the handle's far end", hint.as_str()),
+            (m.k_y, "along, beyond the handle's top edge", ""),
+            (m.k_b, "along, beyond the handle's far end", hint.as_str()),
+        ] {
             if k > 1.0 - MIN_SCALE {
                 return Err(Error::invalid(
                     "--bound",
-                    format!("is too tight for this target: it would be scaled by {:.3} in {axis} (at least {MIN_SCALE} is needed)", 1.0 - k),
+                    format!("is too tight for this target: it would be scaled by {:.3} {what} (at least {MIN_SCALE} is needed){hint}", 1.0 - k),
                 ));
             }
         }
@@ -274,11 +373,24 @@ mod tests {
 
     #[test]
     fn jacobian_matches_finite_differences_and_never_folds() {
-        let m = map();
+        for m in [
+            map(),
+            Squeeze {
+                kept_below: false,
+                k_b: 0.8,
+                k_xb: 0.5,
+                ..map()
+            },
+        ] {
+            jacobian_checks(&m);
+        }
+    }
+
+    fn jacobian_checks(m: &Squeeze) {
         let h = 1e-6;
         for i in 0..40 {
             for j in 0..60 {
-                let p = [-100.0 + 5.0 * i as f64, -80.0 + 3.0 * j as f64];
+                let p = [-100.0 + 5.0 * i as f64, -200.0 + 7.0 * j as f64];
                 let jac = m.jacobian(p);
                 let dx = [
                     (m.apply([p[0] + h, p[1]])[0] - m.apply([p[0] - h, p[1]])[0]) / (2.0 * h),
@@ -288,7 +400,7 @@ mod tests {
                 assert!((dx[0] - jac[0][0]).abs() < 1e-5, "{p:?}");
                 assert!((dx[1] - jac[0][1]).abs() < 1e-5, "{p:?}");
                 assert!((dy - jac[1][1]).abs() < 1e-5, "{p:?}");
-                assert!(jac[0][0] * jac[1][1] >= 0.4 * 0.3 - 1e-12, "{p:?}");
+                assert!(jac[0][0] * jac[1][1] >= 0.4 * 0.2 - 1e-12, "{p:?}");
             }
         }
     }
@@ -302,15 +414,54 @@ mod tests {
             [20.0, 760.0],
             [0.0, 840.0],
         ];
-        let m = Squeeze::fit(HANDLE, DEFAULT_RAMP_MM, &outline, 60.0, 330.0).unwrap();
+        let m = Squeeze::fit(HANDLE, DEFAULT_RAMP_MM, &outline, [60.0, -70.0, 330.0]).unwrap();
         let moved: Vec<Point> = outline.iter().map(|&p| m.apply(p)).collect();
         let xmax = moved.iter().map(|p| p[0].abs()).fold(0.0, f64::max);
         let ymax = moved.iter().map(|p| p[1]).fold(0.0, f64::max);
         assert!((xmax - 60.0).abs() < 1e-9, "{xmax}");
         assert!((ymax - 330.0).abs() < 1e-9, "{ymax}");
-        let e = Squeeze::fit(HANDLE, DEFAULT_RAMP_MM, &[[90.0, -60.0]], 60.0, 330.0).unwrap_err();
-        assert!(e.to_string().contains("kept as it is"), "{e}");
-        let e = Squeeze::fit(HANDLE, DEFAULT_RAMP_MM, &outline, 16.0, 330.0).unwrap_err();
+        assert!(m.kept_below && m.k_b == 0.0);
+        let e = Squeeze::fit(HANDLE, DEFAULT_RAMP_MM, &outline, [16.0, -70.0, 330.0]).unwrap_err();
         assert!(e.to_string().contains("too tight"), "{e}");
+    }
+
+    #[test]
+    fn the_far_end_is_kept_when_it_fits_and_squeezed_when_not() {
+        // A guitar-like head beyond the far end: kept in a bound that holds it.
+        let head = [
+            [-45.0, -380.0],
+            [45.0, -380.0],
+            [45.0, -200.0],
+            [22.0, -60.0],
+            [110.0, 300.0],
+        ];
+        let m = Squeeze::fit(HANDLE, DEFAULT_RAMP_MM, &head, [110.0, -400.0, 420.0]).unwrap();
+        assert!(m.kept_below);
+        assert_eq!(m.apply([45.0, -380.0]), [45.0, -380.0]);
+        // A bound that cuts into it: the head is squeezed into it, exactly.
+        let m = Squeeze::fit(HANDLE, DEFAULT_RAMP_MM, &head, [110.0, -300.0, 420.0]).unwrap();
+        assert!(!m.kept_below && m.k_b > 0.2, "{m:?}");
+        assert!((m.apply([45.0, -380.0])[1] + 300.0).abs() < 1e-9);
+        for p in [[0.0, 0.0], [15.0, 50.0], [-15.0, -50.0]] {
+            assert_eq!(m.apply(p), p);
+        }
+        // A far end wider than the bound is squeezed across too.
+        let wide = [[90.0, -60.0], [20.0, 200.0]];
+        let m = Squeeze::fit(HANDLE, DEFAULT_RAMP_MM, &wide, [60.0, -70.0, 330.0]).unwrap();
+        assert!(!m.kept_below);
+        assert!((m.apply([90.0, -60.0])[0] - 60.0).abs() < 1e-9);
+        // No room below the handle at all, or too little for the head.
+        let e = Squeeze::fit(HANDLE, DEFAULT_RAMP_MM, &head, [110.0, -50.0, 420.0]).unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("no room beyond the handle's far end"),
+            "{e}"
+        );
+        let e = Squeeze::fit(HANDLE, DEFAULT_RAMP_MM, &head, [110.0, -60.0, 420.0]).unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("a y_min of -380.0 keeps it as it is"),
+            "{e}"
+        );
     }
 }
