@@ -437,15 +437,19 @@ pub fn deform_with(
             // that no map reaches is this solver's failure.
             Err(e) if passes == 1 => return Err(e),
             Err(e) => {
+                let why = match e {
+                    Error::InvalidInput { message, .. } => message,
+                    other => other.to_string(),
+                };
                 return Err(Error::Solver {
                     stage: "cage deformation".into(),
                     iterations: passes,
                     cost: last_overshoot,
                     reason: format!(
-                        "aiming {:.2} mm inside the bound: {e}",
+                        "the skinned outline overshot the bound by {last_overshoot:.2} mm, and aimed {:.2} mm inside it the bound {why}",
                         (b.x_max - x_lim).max(b.y_max - y_max).max(y_min - b.y_min)
                     ),
-                })
+                });
             }
         };
         let mut guess = vec![IDENTITY];
