@@ -995,4 +995,34 @@ mod tests {
         assert!(inside(&d.ring, b), "{:?}", bbox(&d.ring));
         assert!(first_self_intersection(&d.ring).is_none());
     }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(6))]
+        /// Any bound that asks for a squeeze to at least a third keeps every
+        /// guarantee and every corner's direction, with the far end kept
+        /// or squeezed.
+        #[test]
+        fn any_moderate_bound_keeps_every_guarantee(
+            template in proptest::sample::select(vec!["sword", "racket", "test-480x180"]),
+            x in 0.0f64..1.0,
+            y in 0.0f64..1.0,
+            below in 0.0f64..1.0,
+        ) {
+            let t = templates::target(template).unwrap();
+            let bb = t.bbox();
+            let h = t.handle.rect();
+            // Between a third and all of the extents beyond the handle.
+            let half = h[2] + (bb[2] - h[2]) * (0.34 + 0.66 * x);
+            let b = Bound {
+                x_min: -half,
+                x_max: half,
+                y_min: h[1] - 20.0 * below,
+                y_max: h[3] + (bb[3] - h[3]) * (0.34 + 0.66 * y),
+            };
+            let d = deform(&t, b, Method::Bbw).unwrap();
+            assert_valid(template, &t, &d, b);
+            let r = turning(template, &t, &d);
+            proptest::prop_assert!(r.worst_map < 0.2, "{template} {b:?}: {} rad from the map", r.worst_map);
+        }
+    }
 }
