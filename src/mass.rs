@@ -63,6 +63,32 @@ impl MassProperties {
         }
     }
 
+    /// A plate cut from `outline` with square holes `(centre, side_mm)` and
+    /// round sockets `(centre, diameter_mm)`, `t_mm` thick of
+    /// `rho_g_per_mm3`, plus a ball of `weight` at each of `balls`: the part
+    /// as cut and assembled.
+    pub fn cut_plate(
+        outline: &[Point],
+        holes: impl IntoIterator<Item = (Point, f64)>,
+        sockets: impl IntoIterator<Item = (Point, f64)>,
+        t_mm: f64,
+        rho_g_per_mm3: f64,
+        balls: impl IntoIterator<Item = Point>,
+        weight: &Weight,
+    ) -> Self {
+        let mut area = AreaMoments::of_ring(outline);
+        for (c, side) in holes {
+            area = area - AreaMoments::square(c, side);
+        }
+        for (c, d) in sockets {
+            area = area - AreaMoments::disc(c, d / 2.0);
+        }
+        balls
+            .into_iter()
+            .map(|c| Self::ball(c, weight))
+            .fold(Self::prism(&area, t_mm, rho_g_per_mm3), |a, b| a + b)
+    }
+
     /// The three features of the shape perception model, `(I_x, I_y, M_y)`.
     pub fn features(&self) -> [f64; 3] {
         [self.ix_g_mm2, self.iy_g_mm2, self.my_g_mm]
@@ -201,6 +227,22 @@ mod tests {
             - MassProperties::plate(&AreaMoments::square([-20.0, 100.0], 9.0), &mat)
             - MassProperties::plate(&AreaMoments::disc([30.0, 150.0], 4.55), &mat);
         assert!(whole.max_rel_diff(&parts) < 1e-7, "{whole:?} vs {parts:?}");
+        // The cut and assembled part: the same plate plus a ball in the socket.
+        let lead = Catalog::builtin().weight("lead-9").unwrap().clone();
+        let cut = MassProperties::cut_plate(
+            &outer,
+            [([-20.0, 100.0], 9.0)],
+            [([30.0, 150.0], 9.1)],
+            mat.thickness_mm,
+            mat.density_g_per_mm3(),
+            [[30.0, 150.0]],
+            &lead,
+        );
+        let assembled = parts + MassProperties::ball([30.0, 150.0], &lead);
+        assert!(
+            cut.max_rel_diff(&assembled) < 1e-12,
+            "{cut:?} vs {assembled:?}"
+        );
     }
 
     proptest! {

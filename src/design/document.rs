@@ -62,6 +62,18 @@ pub struct WeightRecord {
     pub mass_g: f64,
 }
 
+impl WeightRecord {
+    /// The ball this record describes.
+    pub fn ball(&self) -> crate::material::Weight {
+        crate::material::Weight {
+            name: self.name.clone(),
+            diameter_mm: self.diameter_mm,
+            density_g_per_cm3: self.density_g_per_cm3,
+            description: String::new(),
+        }
+    }
+}
+
 /// State of a grid cell.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -325,25 +337,14 @@ impl Design {
     /// Mass properties recomputed from the cut geometry (outline, holes,
     /// sockets, balls), independently of the optimizer's bookkeeping.
     pub fn geometry_mass_properties(&self) -> MassProperties {
-        use crate::geometry::AreaMoments;
-        let weight = crate::material::Weight {
-            name: self.weight.name.clone(),
-            diameter_mm: self.weight.diameter_mm,
-            density_g_per_cm3: self.weight.density_g_per_cm3,
-            description: String::new(),
-        };
-        let mut area = AreaMoments::of_ring(&self.outline);
-        for h in &self.holes {
-            area = area - AreaMoments::square(h.center_mm, h.side_mm);
-        }
-        for s in &self.sockets {
-            area = area - AreaMoments::disc(s.center_mm, s.diameter_mm / 2.0);
-        }
-        let balls: MassProperties = self
-            .balls
-            .iter()
-            .map(|b| MassProperties::ball(b.center_mm, &weight))
-            .sum();
-        MassProperties::plate(&area, &self.material) + balls
+        MassProperties::cut_plate(
+            &self.outline,
+            self.holes.iter().map(|h| (h.center_mm, h.side_mm)),
+            self.sockets.iter().map(|s| (s.center_mm, s.diameter_mm)),
+            self.material.thickness_mm,
+            self.material.density_g_per_mm3(),
+            self.balls.iter().map(|b| b.center_mm),
+            &self.weight.ball(),
+        )
     }
 }

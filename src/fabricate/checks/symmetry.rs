@@ -3,7 +3,6 @@
 //! sockets and balls), against a tolerance (default 0.05 mm).
 
 use super::{Check, CheckInput, CheckReport, Finding, Requirement};
-use crate::geometry::AreaMoments;
 use crate::mass::MassProperties;
 
 /// The symmetry check.
@@ -12,25 +11,15 @@ pub struct Symmetry;
 /// Mass properties of a part, from its geometry.
 pub fn part_mass_properties(input: &CheckInput) -> MassProperties {
     let (d, part) = (input.design, input.part);
-    let mut area = AreaMoments::of_ring(&part.outline);
-    for h in &part.holes {
-        area = area - AreaMoments::square(h.center_mm, h.side_mm);
-    }
-    for s in &part.sockets {
-        area = area - AreaMoments::disc(s.center_mm, s.diameter_mm / 2.0);
-    }
-    let weight = crate::material::Weight {
-        name: d.weight.name.clone(),
-        diameter_mm: d.weight.diameter_mm,
-        density_g_per_cm3: d.weight.density_g_per_cm3,
-        description: String::new(),
-    };
-    let balls: MassProperties = part
-        .balls
-        .iter()
-        .map(|b| MassProperties::ball(b.center_mm, &weight))
-        .sum();
-    MassProperties::prism(&area, part.thickness_mm, part.density_g_per_cm3 * 1e-3) + balls
+    MassProperties::cut_plate(
+        &part.outline,
+        part.holes.iter().map(|h| (h.center_mm, h.side_mm)),
+        part.sockets.iter().map(|s| (s.center_mm, s.diameter_mm)),
+        part.thickness_mm,
+        part.density_g_per_cm3 * 1e-3,
+        part.balls.iter().map(|b| b.center_mm),
+        &d.weight.ball(),
+    )
 }
 
 impl Check for Symmetry {
