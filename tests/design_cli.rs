@@ -338,3 +338,70 @@ fn model_command_prints_the_prior() {
     let (derived, _) = text(&o);
     assert_eq!(derived, stdout);
 }
+
+#[test]
+fn deformation_flags_and_bounds_are_checked() {
+    let g = ["--template", "guitar", "--bound", "-110,110,-400,420"];
+    let with = |extra: &[&'static str]| -> Vec<&str> {
+        let mut v: Vec<&str> = g.to_vec();
+        v.extend_from_slice(extra);
+        v
+    };
+    fails(&with(&["--cage-points", "1"]), "--cage-points", "cage-1");
+    fails(
+        &with(&["--cage-points", "100000"]),
+        "--cage-points",
+        "cage-big",
+    );
+    fails(&with(&["--ramp", "0"]), "--ramp", "ramp-0");
+    fails(&with(&["--ramp", "nan"]), "--ramp", "ramp-nan");
+    // The guitar's head reaches y = -380 mm: 10 mm beyond the handle's far
+    // end cannot hold it, and the error says what would.
+    fails(
+        &["--template", "guitar", "--bound", "-110,110,-60,420"],
+        "a y_min of -380.0 keeps it as it is",
+        "head-cut",
+    );
+}
+
+#[test]
+fn a_bound_that_cuts_into_the_far_end_squeezes_it_with_a_warning() {
+    let dir = temp_dir("far-end");
+    let out = dir.join("out");
+    let o = heft(&[
+        "design",
+        "--template",
+        "guitar",
+        "--bound",
+        "-110,110,-300,420",
+        "--cage-points",
+        "16",
+        "--out",
+        &out.display().to_string(),
+    ]);
+    let (stdout, stderr) = text(&o);
+    assert!(o.status.success(), "{stdout}{stderr}");
+    assert!(
+        stderr.contains("warning: the part beyond the handle's far end (down to y = -380.0 mm)"),
+        "{stderr}"
+    );
+    let d = Design::load(&out.join("design.json")).unwrap();
+    let src = d.target_source.as_ref().unwrap();
+    assert!(
+        src.warnings
+            .iter()
+            .any(|w| w.contains("squeezed toward the handle")),
+        "{:?}",
+        src.warnings
+    );
+    let def = src.deformation.as_ref().unwrap();
+    assert_eq!(def["kept_beyond_far_end"], false);
+    // About as many as asked: mirror pairs, two picks on one vertex merged.
+    let n = def["cage_points"].as_u64().unwrap();
+    assert!((10..=16).contains(&n), "{n} cage points");
+    let b = heft::geometry::polygon::bbox(&d.outline).unwrap();
+    assert!(
+        b[1] >= -300.01 && b[3] <= 420.01 && b[0] >= -110.01,
+        "{b:?}"
+    );
+}
