@@ -3,8 +3,10 @@
 //! weights (Jacobson et al. 2011).
 //!
 //! The outline is triangulated ([`trimesh`]); one control holds every vertex
-//! of the handle and everything beyond its far end (so the handle, and e.g. a
-//! guitar's head, stay exactly where they are); [`DEFAULT_CAGE_POINTS`] cage
+//! of the handle and, when the bound holds it, everything beyond its far end
+//! (so the handle, and e.g. a guitar's head, stay exactly where they are;
+//! a far end the bound cuts into is squeezed like the rest, with a
+//! warning); [`DEFAULT_CAGE_POINTS`] cage
 //! controls sit on the rest of the outline in mirror pairs, spread by arc
 //! length. Each control carries an affine transform and every vertex follows
 //! by linear blend skinning with the normalized weights,
@@ -14,15 +16,17 @@
 //! anisotropic scale that is the identity on the handle, brings the outline
 //! into Ω, and never folds. Affine controls, not bare translations, are what
 //! keep the outline's curvature: translations blended by weights without
-//! linear precision dent an edge between cage points. Where the result still
-//! overshoots Ω, the map aims that much further inside and the pass repeats.
+//! linear precision dent an edge between cage points. Where a fit flips a
+//! triangle, its vertices weigh more and the fit repeats; where the result
+//! still overshoots Ω, the map aims that much further inside and the pass
+//! repeats.
 //! The deformed outline must lie in Ω, keep the handle, have no flipped
 //! triangle and no self-intersection; it is made exactly mirror-symmetric
 //! from its `x ≥ 0` half.
 //!
-//! `--deform scale` applies the same scale to the outline directly (an affine
-//! fit, for comparison); `--deform none` leaves the controller's outline to
-//! the user.
+//! `--deform scale` applies a plain anisotropic scale beyond the handle's ends
+//! to the outline directly (an affine fit, for comparison); `--deform none`
+//! leaves the controller's outline to the user.
 //!
 //! # Units
 //! mm, handle frame.
