@@ -143,9 +143,10 @@ pub struct Rig {
     /// Unnormalized weights, #vertices × #controls.
     pub weights: Vec<Vec<f64>>,
     /// Each control's affine transform `[[a, b, tx], [c, d, ty]]`: the
-    /// handle's is the identity, a cage point's the squeeze map's
-    /// linearization there. A vertex moves to `Σ_j ŵ_j T_j v` with the
-    /// normalized weights `ŵ`.
+    /// handle's is the identity, the cage points' are fitted by least
+    /// squares to the squeeze map (pulled toward its linearization at each
+    /// point). A vertex moves to `Σ_j ŵ_j T_j v` with the normalized
+    /// weights `ŵ`.
     pub transforms: Vec<Affine>,
 }
 
@@ -393,11 +394,7 @@ pub fn deform_with(
             || (kept && p[1] < h[1] + d)
     };
     let fixed: Vec<usize> = (0..mesh.vertices.len())
-        .filter(|&i| {
-            let p = mesh.vertices[i];
-            (p[0] >= h[0] - eps && p[0] <= h[2] + eps && p[1] >= h[1] - eps && p[1] <= h[3] + eps)
-                || (kept && p[1] < h[1])
-        })
+        .filter(|&i| near_fixed(mesh.vertices[i], eps))
         .collect();
     let boundary = mesh.boundary()?;
     let eligible: Vec<usize> = boundary
