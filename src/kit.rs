@@ -16,18 +16,28 @@
 //! # Units
 //! mm, g, g·mm², g·mm.
 
+// Casts here are of counts and coordinates bounded by the importers' and
+// writers' limits (far below u32, i64 and f32 range); `expect`s state
+// invariants the code above them establishes.
+#![allow(
+    clippy::cast_possible_truncation,
+    clippy::unwrap_used,
+    clippy::expect_used
+)]
+
 use crate::design::cells::CellStates;
 use crate::design::grid::{Grid, GridOptions};
-use crate::design::pipeline::{layout, DesignOptions, DesignRequest};
+use crate::design::pipeline::DesignOptions;
 use crate::design::webs::{WebRules, DEFAULT_MIN_WEB_MM};
-use crate::design::Design;
+use crate::document::assemble::{bare, Makeup};
+use crate::document::Design;
 use crate::error::{Error, Result};
 use crate::geometry::{AreaMoments, Ring};
 use crate::mass::MassProperties;
 use crate::material::{Material, Weight};
+use crate::outline::{Handle, Outline};
 use crate::perception::Model;
 use crate::rng::Rng;
-use crate::target::{Handle, Outline, ShapeSize};
 use std::path::Path;
 
 /// Default number of controllers (the paper's 16).
@@ -86,7 +96,10 @@ impl Default for KitOptions {
 pub struct KitController {
     /// Id, `C01`…
     pub id: String,
-    /// Its design (not optimized; `target` is its own size).
+    /// The plate's size `[length, width]`: from the handle's centre to the
+    /// tip, and across, mm.
+    pub plate_mm: [f64; 2],
+    /// Its design: a bare controller, not optimized and with no target.
     pub design: Design,
 }
 
@@ -240,20 +253,17 @@ pub fn make_kit(
     );
     let mut kit = Vec::with_capacity(o.count);
     for (k, &i) in chosen.iter().enumerate() {
-        let (c, outline, grid, states) = &cands[i];
+        let (c, outline, grid, _) = &cands[i];
         let id = format!("C{:02}", k + 1);
         let mut outline = outline.clone();
         outline.name = format!("kit {id}: {:.0} x {:.0} mm plate", c.size[0], c.size[1]);
-        let req = DesignRequest {
-            target: ShapeSize {
-                length_mm: c.size[0],
-                width_mm: c.size[1],
-            },
+        let makeup = Makeup {
             outline: &outline,
             material,
             weight,
             model,
             model_source: "kit".into(),
+            target: None,
             target_source: None,
             options: DesignOptions {
                 max_mass_g: o.max_mass_g,
@@ -262,7 +272,8 @@ pub fn make_kit(
         };
         kit.push(KitController {
             id,
-            design: layout(&req, grid, states, &c.balls, &c.beta)?,
+            plate_mm: c.size,
+            design: bare(&makeup, grid, &c.balls, &c.beta)?,
         });
     }
     Ok(kit)
@@ -343,7 +354,7 @@ mod tests {
                 "{} g",
                 d.mass_properties.mass_g
             );
-            let bb = crate::geometry::polygon::bbox(&d.outline).unwrap();
+            let bb = crate::geometry::polygon::bbox(&d.controller.outline).unwrap();
             assert!(bb[3] - bb[1] <= 360.0 + 1e-9 && bb[2] - bb[0] <= 290.0 + 1e-9);
             // Kit controllers pass every manufacturability check.
             let part = crate::fabricate::build_part(d);

@@ -7,20 +7,24 @@
 
 #![warn(missing_docs)]
 
-pub mod cli;
+pub mod app;
 pub mod deform;
 pub mod design;
+pub mod document;
 pub mod error;
 pub mod fabricate;
 pub mod geometry;
+pub mod import;
 pub mod io;
 pub mod kit;
 pub mod mass;
 pub mod material;
+pub mod outline;
+pub mod parse;
 pub mod perception;
 pub mod preview;
 pub mod report;
 pub mod rng;
-pub mod target;
+pub mod sparse;
 
 pub use error::{Error, Result};

@@ -1,13 +1,15 @@
 //! The `heft` binary: parse, run, map errors to exit codes (2 for a user's
 //! mistake, 1 for a failure inside heft).
 
+mod cli;
+
 use clap::Parser;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
-    let cli = heft::cli::Cli::parse();
+    let cli = cli::Cli::parse();
     let stdout = std::io::stdout();
-    match heft::cli::run(cli, &mut stdout.lock()) {
+    match cli::run(cli, &mut stdout.lock()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("heft: error: {e:#}");

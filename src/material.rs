@@ -5,6 +5,15 @@
 //! `thickness_mm`, `diameter_mm`, `socket_clearance_mm` in mm;
 //! `density_g_per_cm3` in g/cm³ (1 g/cm³ = 10⁻³ g/mm³).
 
+// Casts here are of counts and coordinates bounded by the importers' and
+// writers' limits (far below u32, i64 and f32 range); `expect`s state
+// invariants the code above them establishes.
+#![allow(
+    clippy::cast_possible_truncation,
+    clippy::unwrap_used,
+    clippy::expect_used
+)]
+
 use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -47,6 +56,17 @@ impl Material {
     /// Density in g/mm³.
     pub fn density_g_per_mm3(&self) -> f64 {
         self.density_g_per_cm3 * 1e-3
+    }
+
+    /// Diameter of the socket a ball of `ball_diameter_mm` sits in: the ball
+    /// plus this material's fit clearance, mm.
+    pub fn socket_diameter_mm(&self, ball_diameter_mm: f64) -> f64 {
+        ball_diameter_mm + self.socket_clearance_mm
+    }
+
+    /// Checks every field's range; the message names the field.
+    pub fn validate(&self) -> std::result::Result<(), String> {
+        validate_material(self)
     }
 }
 
@@ -184,7 +204,7 @@ fn in_range(field: &str, v: f64, lo: f64, hi: f64, unit: &str) -> std::result::R
     }
 }
 
-fn validate_material(m: &Material) -> std::result::Result<(), String> {
+pub(crate) fn validate_material(m: &Material) -> std::result::Result<(), String> {
     if m.name.trim().is_empty() {
         return Err("name is empty".into());
     }
@@ -199,7 +219,7 @@ fn validate_material(m: &Material) -> std::result::Result<(), String> {
     Ok(())
 }
 
-fn validate_weight(w: &Weight) -> std::result::Result<(), String> {
+pub(crate) fn validate_weight(w: &Weight) -> std::result::Result<(), String> {
     if w.name.trim().is_empty() {
         return Err("name is empty".into());
     }

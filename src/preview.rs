@@ -5,7 +5,7 @@
 //!
 //! SVG's `y` points down; the handle frame's `y` is drawn as `-y`.
 
-use crate::design::Design;
+use crate::document::Design;
 use svg::node::element::path::Data;
 use svg::node::element::{Circle, Group, Path, Rectangle, Text};
 use svg::Document;
@@ -25,12 +25,12 @@ fn rect(x0: f64, y0: f64, x1: f64, y1: f64) -> Rectangle {
 
 /// Renders the preview of a design as an SVG document.
 pub fn render(d: &Design) -> String {
-    let hl = d.handle.length_mm / 2.0;
-    let xs = d.outline.iter().map(|p| p[0]);
-    let ys = d.outline.iter().map(|p| p[1]);
+    let hl = d.controller.handle.length_mm / 2.0;
+    let xs = d.controller.outline.iter().map(|p| p[0]);
+    let ys = d.controller.outline.iter().map(|p| p[1]);
     let (mut x0, mut x1) = xs.fold((f64::MAX, f64::MIN), |(a, b), v| (a.min(v), b.max(v)));
     let (mut y0, mut y1) = ys.fold((f64::MAX, f64::MIN), |(a, b), v| (a.min(v), b.max(v)));
-    for s in [d.target, d.predicted] {
+    for s in d.target().into_iter().chain([d.result.predicted]) {
         x0 = x0.min(-s.width_mm / 2.0);
         x1 = x1.max(s.width_mm / 2.0);
         y0 = y0.min(-hl);
@@ -40,7 +40,7 @@ pub fn render(d: &Design) -> String {
     let (w, h) = (x1 - x0 + 2.0 * PAD_MM, y1 - y0 + 2.0 * PAD_MM + LEGEND_MM);
 
     let mut outline = Data::new();
-    for (i, p) in d.outline.iter().enumerate() {
+    for (i, p) in d.controller.outline.iter().enumerate() {
         outline = if i == 0 {
             outline.move_to((p[0], -p[1]))
         } else {
@@ -52,21 +52,26 @@ pub fn render(d: &Design) -> String {
         .set("fill", "#f3e3c3")
         .set("stroke", "#000")
         .set("stroke-width", 0.5);
-    let handle = rect(-d.handle.width_mm / 2.0, -hl, d.handle.width_mm / 2.0, hl)
-        .set("fill", "#9a9a9a")
-        .set("fill-opacity", 0.6)
-        .set("stroke", "none");
+    let handle = rect(
+        -d.controller.handle.width_mm / 2.0,
+        -hl,
+        d.controller.handle.width_mm / 2.0,
+        hl,
+    )
+    .set("fill", "#9a9a9a")
+    .set("fill-opacity", 0.6)
+    .set("stroke", "none");
     let mut holes = Group::new()
         .set("id", "holes")
         .set("fill", "#ffffff")
         .set("stroke", "#1f4e9c")
         .set("stroke-width", 0.3);
-    for hole in &d.holes {
+    for hole in &d.cut.holes {
         let (c, s) = (hole.center_mm, hole.side_mm / 2.0);
         holes = holes.add(rect(c[0] - s, c[1] - s, c[0] + s, c[1] + s));
     }
     let mut balls = Group::new().set("id", "balls");
-    for b in &d.balls {
+    for b in &d.cut.balls {
         balls = balls.add(
             Circle::new()
                 .set("cx", b.center_mm[0])
@@ -75,7 +80,7 @@ pub fn render(d: &Design) -> String {
                 .set("fill", "#444"),
         );
     }
-    let overlay = |s: crate::target::ShapeSize, colour: &str, dash: &str| {
+    let overlay = |s: crate::outline::ShapeSize, colour: &str, dash: &str| {
         rect(-s.width_mm / 2.0, -hl, s.width_mm / 2.0, s.length_mm)
             .set("fill", "none")
             .set("stroke", colour.to_string())
@@ -94,43 +99,60 @@ pub fn render(d: &Design) -> String {
     } else {
         "NOT reachable"
     };
-    let prior = if d.model.is_prior {
+    let prior = if d.request.model.is_prior {
         " (a prior, not measured on people)"
     } else {
         ""
     };
-    let doc = Document::new()
+    let predicted = d.result.predicted;
+    let (target_box, caption) = match d.target() {
+        Some(t) => (
+            Some(overlay(t, "#1a9c3a", "4 2").set("id", "target")),
+            format!(
+                "target {:.0} x {:.0} mm (green), predicted {:.1} x {:.1} mm (orange): {reach}",
+                t.length_mm, t.width_mm, predicted.length_mm, predicted.width_mm
+            ),
+        ),
+        None => (
+            None,
+            format!(
+                "no target; predicted {:.1} x {:.1} mm (orange)",
+                predicted.length_mm, predicted.width_mm
+            ),
+        ),
+    };
+    let mut doc = Document::new()
         .set("width", format!("{w:.1}mm"))
         .set("height", format!("{h:.1}mm"))
         .set("viewBox", (vx, vy, w, h))
         .add(plate)
         .add(handle)
         .add(holes)
-        .add(balls)
-        .add(overlay(d.target, "#1a9c3a", "4 2").set("id", "target"))
-        .add(overlay(d.predicted, "#e07000", "1.5 1.5").set("id", "predicted"))
-        .add(text(
-            0,
-            format!(
-                "target {:.0} x {:.0} mm (green), predicted {:.1} x {:.1} mm (orange): {reach}",
-                d.target.length_mm, d.target.width_mm, d.predicted.length_mm, d.predicted.width_mm
-            ),
-        ))
+        .add(balls);
+    if let Some(t) = target_box {
+        doc = doc.add(t);
+    }
+    let doc = doc
+        .add(overlay(predicted, "#e07000", "1.5 1.5").set("id", "predicted"))
+        .add(text(0, caption))
         .add(text(
             1,
             format!(
                 "{:.1} g, {} balls ({}), {} carvings, {} {:.1} mm",
                 d.mass_properties.mass_g,
-                d.balls.len(),
-                d.weight.name,
-                d.holes.len(),
-                d.material.name,
-                d.material.thickness_mm
+                d.cut.balls.len(),
+                d.controller.weight.name,
+                d.cut.holes.len(),
+                d.controller.material.name,
+                d.controller.material.thickness_mm
             ),
         ))
         .add(text(
             2,
-            format!("model {} [{}]{prior}", d.model.name, d.model.family),
+            format!(
+                "model {} [{}]{prior}",
+                d.request.model.name, d.request.model.family
+            ),
         ));
     let mut s = doc.to_string();
     s.push('\n');

@@ -1,18 +1,21 @@
 //! The short text report `heft design` prints.
 
-use crate::design::{Design, StageTimings};
+use crate::design::StageTimings;
+use crate::document::Design;
 use std::fmt::Write;
 
 /// Renders the report of a design.
 pub fn render(d: &Design, timings: Option<&StageTimings>) -> String {
     let mut s = String::new();
-    let (Some(c), Some(r)) = (&d.costs, &d.reachable) else {
+    let (Some(c), Some(r), Some(target)) = (&d.result.costs, &d.result.reachable, d.target())
+    else {
         return format!(
             "heft controller — {} in {}, {} balls; mass {:.1} g; perceived {:.1} x {:.1} mm (not optimized)\n",
-            d.outline_name, d.material.name, d.balls.len(), d.mass_properties.mass_g, d.predicted.length_mm, d.predicted.width_mm
+            d.controller.name, d.controller.material.name, d.cut.balls.len(), d.mass_properties.mass_g, d.result.predicted.length_mm, d.result.predicted.width_mm
         );
     };
     let carved_area: f64 = d
+        .cut
         .holes
         .iter()
         .map(|h| h.side_mm * h.side_mm)
@@ -21,27 +24,27 @@ pub fn render(d: &Design, timings: Option<&StageTimings>) -> String {
     let _ = writeln!(
         s,
         "heft design — outline {} in {}, {} balls",
-        d.outline_name, d.material.name, d.weight.name
+        d.controller.name, d.controller.material.name, d.controller.weight.name
     );
     let _ = writeln!(
         s,
         "  target     length {:8.1} mm   width {:8.1} mm",
-        d.target.length_mm, d.target.width_mm
+        target.length_mm, target.width_mm
     );
     let _ = writeln!(
         s,
         "  predicted  length {:8.1} mm   width {:8.1} mm   (off by {:+.2} / {:+.2} mm)",
-        d.predicted.length_mm,
-        d.predicted.width_mm,
-        d.predicted.length_mm - d.target.length_mm,
-        d.predicted.width_mm - d.target.width_mm
+        d.result.predicted.length_mm,
+        d.result.predicted.width_mm,
+        d.result.predicted.length_mm - target.length_mm,
+        d.result.predicted.width_mm - target.width_mm
     );
     let _ = writeln!(
         s,
         "  model      {} [{}]{}",
-        d.model.name,
-        d.model.family,
-        if d.model.is_prior {
+        d.request.model.name,
+        d.request.model.family,
+        if d.request.model.is_prior {
             " — a PRIOR from the dynamic-touch literature, not measured on people"
         } else {
             ""
@@ -51,7 +54,7 @@ pub fn render(d: &Design, timings: Option<&StageTimings>) -> String {
         s,
         "  mass       {:.1} g (limit {} g)   Ix {:.4e} g·mm²   Iy {:.4e} g·mm²   My {:.4e} g·mm",
         d.mass_properties.mass_g,
-        d.options.max_mass_g,
+        d.request.options.max_mass_g,
         d.mass_properties.ix_g_mm2,
         d.mass_properties.iy_g_mm2,
         d.mass_properties.my_g_mm
@@ -59,21 +62,21 @@ pub fn render(d: &Design, timings: Option<&StageTimings>) -> String {
     let _ = writeln!(
         s,
         "  balls      {} × {} ({:.2} g each)",
-        d.balls.len(),
-        d.weight.name,
-        d.weight.mass_g
+        d.cut.balls.len(),
+        d.controller.weight.name,
+        d.controller.weight.mass_g
     );
     let _ = writeln!(
         s,
         "  carvings   {} squares, {:.0} mm² in all; {} cells in the grid",
-        d.holes.len(),
+        d.cut.holes.len(),
         carved_area,
-        d.cells.len()
+        d.controller.cells.len()
     );
     let _ = writeln!(
         s,
         "  cost E = w_S (E_L + E_W) + w_m m   (w_S {} /mm², w_m {} /g)",
-        d.options.w_shape, d.options.w_mass
+        d.request.options.w_shape, d.request.options.w_mass
     );
     for (name, t) in [
         ("placement, continuous", &c.placement_continuous),
@@ -92,7 +95,7 @@ pub fn render(d: &Design, timings: Option<&StageTimings>) -> String {
         s,
         "  reachable  {}   this outline within {} g feels {:.0}–{:.0} mm long, {:.0}–{:.0} mm wide",
         if r.reachable { "yes" } else { "NO" },
-        d.options.max_mass_g,
+        d.request.options.max_mass_g,
         r.length_mm[0],
         r.length_mm[1],
         r.width_mm[0],

@@ -1,6 +1,12 @@
 //! End-to-end calibration: `heft kit --simulate`, `heft fit`, a fitted
 //! model in `heft design`, `heft plot`, and the errors of bad data.
 
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::cast_possible_truncation
+)] // tests fail loudly
+
 mod common;
 use common::*;
 
@@ -41,8 +47,8 @@ fn kit_writes_controllers_responses_and_protocol() {
             dir.join(id).join("design.json").exists()
                 && dir.join(id).join("controller.dxf").exists()
         );
-        let d = heft::design::Design::load(&dir.join(id).join("design.json")).unwrap();
-        assert!(d.costs.is_none() && d.mass_properties.mass_g <= 124.0);
+        let d = heft::document::Design::load(&dir.join(id).join("design.json")).unwrap();
+        assert!(d.result.costs.is_none() && d.mass_properties.mass_g <= 124.0);
     }
     // Without --simulate, the sheet is empty but for its header.
     let empty = temp_dir("kit-empty").join("kit");
@@ -105,16 +111,17 @@ fn fitted_model_loads_into_design_and_changes_it() {
         args.extend_from_slice(extra);
         let o = heft(&args);
         assert!(o.status.success(), "{:?}", text(&o));
-        heft::design::Design::load(&out.join("design.json")).unwrap()
+        heft::document::Design::load(&out.join("design.json")).unwrap()
     };
     let m_s = model.display().to_string();
     let fitted = run(&["--model", &m_s], "fitted");
     let prior = run(&[], "prior");
-    assert_eq!(fitted.model.family, "linear");
-    assert_eq!(fitted.model.source, m_s);
-    assert!(!fitted.model.is_prior && prior.model.is_prior);
-    let states = |d: &heft::design::Design| {
-        d.cells
+    assert_eq!(fitted.request.model.family, "linear");
+    assert_eq!(fitted.request.model.source, m_s);
+    assert!(!fitted.request.model.is_prior && prior.request.model.is_prior);
+    let states = |d: &heft::document::Design| {
+        d.controller
+            .cells
             .iter()
             .map(|c| (c.state, c.carve_ratio.to_bits()))
             .collect::<Vec<_>>()

@@ -1,8 +1,14 @@
 //! End-to-end tests of `heft design`: outputs, reachability, error paths.
 
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::cast_possible_truncation
+)] // tests fail loudly
+
 mod common;
 use common::*;
-use heft::design::Design;
+use heft::document::Design;
 
 fn design(args: &[&str], name: &str) -> (Design, String, std::path::PathBuf) {
     let dir = temp_dir(name);
@@ -25,8 +31,8 @@ fn readme_example_is_reachable_and_writes_both_files() {
         "readme",
     );
     assert!(d.is_reachable(), "{stdout}");
-    assert!((d.predicted.length_mm - 300.0).abs() <= 1.0);
-    assert!((d.predicted.width_mm - 160.0).abs() <= 1.0);
+    assert!((d.result.predicted.length_mm - 300.0).abs() <= 1.0);
+    assert!((d.result.predicted.width_mm - 160.0).abs() <= 1.0);
     assert!(d.mass_properties.mass_g <= 150.0);
     for word in [
         "target",
@@ -48,7 +54,7 @@ fn readme_example_is_reachable_and_writes_both_files() {
         .descendants()
         .filter(|n| n.has_tag_name("circle"))
         .count();
-    assert_eq!(circles, d.balls.len());
+    assert_eq!(circles, d.cut.balls.len());
     assert!(doc
         .descendants()
         .any(|n| n.attribute("id") == Some("target")));
@@ -69,13 +75,52 @@ fn design_geometry_is_consistent_and_symmetric() {
         &["--target-size", "330x200", "--outline", "paper-sample"],
         "consistent",
     );
-    // Mass properties recomputed from the cut geometry equal the recorded ones.
-    let g = d.geometry_mass_properties();
-    assert!(g.max_rel_diff(&d.mass_properties) < 1e-12);
+    // Mass and static moment recomputed here, independently of heft's
+    // Green's-theorem code, from the written cut lists: shoelace sums over the
+    // outline, minus each square and disc, plus each ball.
+    let ring = &d.controller.outline;
+    let (mut area, mut first_y) = (0.0, 0.0);
+    for k in 0..ring.len() {
+        let (p, q) = (ring[k], ring[(k + 1) % ring.len()]);
+        let cross = p[0] * q[1] - q[0] * p[1];
+        area += cross / 2.0;
+        first_y += (p[1] + q[1]) * cross / 6.0;
+    }
+    for h in &d.cut.holes {
+        area -= h.side_mm * h.side_mm;
+        first_y -= h.side_mm * h.side_mm * h.center_mm[1];
+    }
+    for s in &d.cut.sockets {
+        let a = std::f64::consts::PI * s.diameter_mm * s.diameter_mm / 4.0;
+        area -= a;
+        first_y -= a * s.center_mm[1];
+    }
+    let m = &d.controller.material;
+    let rho_t = m.density_g_per_cm3 * 1e-3 * m.thickness_mm;
+    let ball_g = d.controller.weight.mass_g;
+    let mass = rho_t * area + ball_g * d.cut.balls.len() as f64;
+    let my = rho_t * first_y
+        + d.cut
+            .balls
+            .iter()
+            .map(|b| ball_g * b.center_mm[1])
+            .sum::<f64>();
+    let p = d.mass_properties;
+    assert!(
+        (mass - p.mass_g).abs() < 1e-9 * p.mass_g,
+        "{mass} vs {}",
+        p.mass_g
+    );
+    assert!(
+        (my - p.my_g_mm).abs() < 1e-9 * p.my_g_mm.abs(),
+        "{my} vs {}",
+        p.my_g_mm
+    );
     assert!(d.mass_properties.mx_g_mm.abs() < 1e-6 * d.mass_properties.my_g_mm.abs());
     // Mirrored cells share their state.
-    for c in &d.cells {
+    for c in &d.controller.cells {
         let mirror = d
+            .controller
             .cells
             .iter()
             .find(|o| o.center_mm == [-c.center_mm[0], c.center_mm[1]])
@@ -83,25 +128,27 @@ fn design_geometry_is_consistent_and_symmetric() {
         assert_eq!(mirror.state, c.state);
         assert_eq!(mirror.carve_ratio, c.carve_ratio);
         assert!(c.carve_ratio <= 0.81 + 1e-12);
-        if c.state == heft::design::document::CellState::Carved {
+        if c.state == heft::document::CellState::Carved {
             assert!(
                 10.0 * c.carve_ratio.sqrt() >= 2.0 - 1e-9,
                 "carving below the minimum feature"
             );
         }
     }
-    assert_eq!(d.sockets.len(), d.balls.len());
+    assert_eq!(d.cut.sockets.len(), d.cut.balls.len());
     assert!(d
+        .cut
         .sockets
         .iter()
         .all(|s| (s.diameter_mm - 9.1).abs() < 1e-12));
     // The cost terms after each stage are reported.
     assert!(
-        d.costs.as_ref().unwrap().placement_continuous.total
-            <= d.costs.as_ref().unwrap().placement_threshold.total + 1e-9
+        d.result.costs.as_ref().unwrap().placement_continuous.total
+            <= d.result.costs.as_ref().unwrap().placement_threshold.total + 1e-9
     );
     assert!(
-        d.costs.as_ref().unwrap().refined.total <= d.costs.as_ref().unwrap().carving.total + 1e-9
+        d.result.costs.as_ref().unwrap().refined.total
+            <= d.result.costs.as_ref().unwrap().carving.total + 1e-9
     );
 }
 
@@ -112,16 +159,16 @@ fn unreachable_target_still_designs_with_ranges_and_hint() {
         "unreachable",
     );
     assert!(!d.is_reachable());
-    assert!(d.reachable.as_ref().unwrap().length_mm[1] < 900.0);
-    let hint = d.reachable.as_ref().unwrap().hint.clone().unwrap();
+    assert!(d.result.reachable.as_ref().unwrap().length_mm[1] < 900.0);
+    let hint = d.result.reachable.as_ref().unwrap().hint.clone().unwrap();
     assert!(hint.contains("larger outline"), "{hint}");
     assert!(stdout.contains("NO") && stdout.contains("hint"), "{stdout}");
     // The best design pushes the perceived length toward the target.
     assert!(
-        d.predicted.length_mm > 0.95 * d.reachable.as_ref().unwrap().length_mm[1],
+        d.result.predicted.length_mm > 0.95 * d.result.reachable.as_ref().unwrap().length_mm[1],
         "{} vs {:?}",
-        d.predicted.length_mm,
-        d.reachable.as_ref().unwrap().length_mm
+        d.result.predicted.length_mm,
+        d.result.reachable.as_ref().unwrap().length_mm
     );
 }
 
@@ -137,7 +184,7 @@ fn mass_limit_is_a_constraint() {
         d.mass_properties.mass_g
     );
     assert!(
-        d.reachable.as_ref().unwrap().length_mm[1] < 357.0,
+        d.result.reachable.as_ref().unwrap().length_mm[1] < 357.0,
         "a lower limit shrinks the range"
     );
 }
@@ -160,7 +207,7 @@ fn svg_outline_file_gives_the_same_design_as_the_template() {
         &["--target-size", "280x180", "--outline", "paper-frame"],
         "svg-template",
     );
-    assert_eq!(a.cells.len(), b.cells.len());
+    assert_eq!(a.controller.cells.len(), b.controller.cells.len());
     assert!(a.mass_properties.max_rel_diff(&b.mass_properties) < 1e-9);
 }
 
@@ -171,12 +218,17 @@ fn threshold_rounding_is_selectable_and_reported() {
         "threshold",
     );
     assert_eq!(
-        d.costs.as_ref().unwrap().placement_rounding,
+        d.result.costs.as_ref().unwrap().placement_rounding,
         heft::design::Rounding::Threshold
     );
     assert!(
-        d.costs.as_ref().unwrap().placement_local_search.total
-            <= d.costs.as_ref().unwrap().placement_threshold.total + 1e-9
+        d.result
+            .costs
+            .as_ref()
+            .unwrap()
+            .placement_local_search
+            .total
+            <= d.result.costs.as_ref().unwrap().placement_threshold.total + 1e-9
     );
 }
 
@@ -386,7 +438,7 @@ fn a_bound_that_cuts_into_the_far_end_squeezes_it_with_a_warning() {
         "{stderr}"
     );
     let d = Design::load(&out.join("design.json")).unwrap();
-    let src = d.target_source.as_ref().unwrap();
+    let src = d.request.target_source.as_ref().unwrap();
     assert!(
         src.warnings
             .iter()
@@ -399,7 +451,7 @@ fn a_bound_that_cuts_into_the_far_end_squeezes_it_with_a_warning() {
     // About as many as asked: mirror pairs, two picks on one vertex merged.
     let n = def["cage_points"].as_u64().unwrap();
     assert!((10..=16).contains(&n), "{n} cage points");
-    let b = heft::geometry::polygon::bbox(&d.outline).unwrap();
+    let b = heft::geometry::polygon::bbox(&d.controller.outline).unwrap();
     assert!(
         b[1] >= -300.01 && b[3] <= 420.01 && b[0] >= -110.01,
         "{b:?}"

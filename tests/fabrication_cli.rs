@@ -1,6 +1,12 @@
 //! End-to-end tests of `heft check` and `heft export`: the table, JSON,
 //! refusal on failed checks, `--force`, and bad flags.
 
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::cast_possible_truncation
+)] // tests fail loudly
+
 mod common;
 use common::*;
 

@@ -2,7 +2,13 @@
 //! change to a writer shows up as a diff. Regenerate with
 //! `UPDATE_GOLDEN=1 cargo test --test golden` and review the diff.
 
-use heft::design::Design;
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::cast_possible_truncation
+)] // tests fail loudly
+
+use heft::document::Design;
 use heft::fabricate::{build_part, render};
 use heft_formats::{ExportOptions, EXPORTERS};
 use std::path::Path;

@@ -1,11 +1,17 @@
 //! Targets from 3D models in every supported format, the handle frame, the
 //! projected outline, the whole pipeline from a .glb, and bad files.
 
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::cast_possible_truncation
+)] // tests fail loudly
+
 mod common;
 use common::meshes::*;
 use common::*;
-use heft::target::from_model::{target_from_model, HandleSpec};
-use heft::target::mesh::{Model3, Units};
+use heft::import::from_model::{target_from_model, HandleSpec};
+use heft::import::mesh::{Model3, ModelUnits};
 
 fn write(dir: &std::path::Path, name: &str, bytes: &[u8]) -> std::path::PathBuf {
     let p = dir.join(name);
@@ -16,7 +22,7 @@ fn write(dir: &std::path::Path, name: &str, bytes: &[u8]) -> std::path::PathBuf 
 /// Expected projected outline of the symmetric sword.
 const AREA: f64 = 30.0 * 100.0 + 160.0 * 16.0 + 50.0 * 600.0;
 
-fn check_sword(t: &heft::target::from_model::ModelTarget, what: &str) {
+fn check_sword(t: &heft::import::from_model::ModelTarget, what: &str) {
     let b = t.outline.bbox();
     assert!((b[3] - 666.0).abs() < 0.01, "{what}: length {b:?}");
     assert!(
@@ -36,7 +42,7 @@ fn handle_frame_and_outline_from_every_format() {
     let named = HandleSpec::Named("Grip".into());
     // OBJ in cm, named handle.
     let p = write(&dir, "sword.obj", obj(&s, 10.0).as_bytes());
-    let m = Model3::load(&p, Some(Units::Cm)).unwrap();
+    let m = Model3::load(&p, Some(ModelUnits::Cm)).unwrap();
     let t = target_from_model(&m, &named, 10.0, None, "obj").unwrap();
     check_sword(&t, "obj");
     assert!(
@@ -71,7 +77,7 @@ fn handle_frame_and_outline_from_every_format() {
             &m,
             &explicit,
             1.0,
-            Some(heft::target::Handle {
+            Some(heft::outline::Handle {
                 width_mm: 30.0,
                 length_mm: 100.0,
             }),
@@ -129,22 +135,26 @@ fn whole_pipeline_from_a_glb() {
     ]);
     let (stdout, stderr) = text(&o);
     assert!(o.status.success(), "{stdout}{stderr}");
-    let d = heft::design::Design::load(&out.join("design.json")).unwrap();
-    assert!((d.target.length_mm - 666.0).abs() < 0.01 && (d.target.width_mm - 160.0).abs() < 0.01);
-    let src = d.target_source.as_ref().unwrap();
+    let d = heft::document::Design::load(&out.join("design.json")).unwrap();
+    assert!(
+        (d.target().unwrap().length_mm - 666.0).abs() < 0.01
+            && (d.target().unwrap().width_mm - 160.0).abs() < 0.01
+    );
+    let src = d.request.target_source.as_ref().unwrap();
     assert_eq!(src.kind, "model");
     assert_eq!(src.bound_mm, Some([-60.0, 60.0, -50.0, 330.0]));
     assert_eq!(src.deformation.as_ref().unwrap()["method"], "bbw");
-    let b = heft::geometry::polygon::bbox(&d.outline).unwrap();
+    let b = heft::geometry::polygon::bbox(&d.controller.outline).unwrap();
     assert!(
         b[0] >= -60.01 && b[2] <= 60.01 && b[1] >= -50.01 && b[3] <= 330.01,
         "outline {b:?} outside the bound"
     );
     // The handle from the grip's geometry (f32 in the file).
     assert!(
-        (d.handle.width_mm - 30.0).abs() < 1e-4 && (d.handle.length_mm - 100.0).abs() < 1e-4,
+        (d.controller.handle.width_mm - 30.0).abs() < 1e-4
+            && (d.controller.handle.length_mm - 100.0).abs() < 1e-4,
         "{:?}",
-        d.handle
+        d.controller.handle
     );
     // The bound is checked at export.
     let o = heft(&["check", &out.join("design.json").display().to_string()]);
@@ -172,8 +182,8 @@ fn racket_obj_with_explicit_handle_and_max_size() {
         &out.display().to_string(),
     ]);
     assert!(o.status.success(), "{:?}", text(&o));
-    let d = heft::design::Design::load(&out.join("design.json")).unwrap();
-    let b = heft::geometry::polygon::bbox(&d.outline).unwrap();
+    let d = heft::document::Design::load(&out.join("design.json")).unwrap();
+    let b = heft::geometry::polygon::bbox(&d.controller.outline).unwrap();
     assert!(b[3] - b[1] <= 260.01 && b[2] - b[0] <= 200.01, "{b:?}");
 }
 

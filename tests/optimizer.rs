@@ -2,6 +2,12 @@
 //! a random fabricable design of the outline. The pipeline must land within
 //! 1 mm of it in both length and width, with either model family.
 
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::cast_possible_truncation
+)] // tests fail loudly
+
 use heft::design::cells::CellStates;
 use heft::design::grid::{Grid, GridOptions};
 use heft::design::space::{CarvingSpace, DesignSpace};
@@ -9,9 +15,9 @@ use heft::design::{run, DesignOptions, DesignRequest};
 use heft::geometry::AreaMoments;
 use heft::mass::MassProperties;
 use heft::material::Catalog;
+use heft::outline::{Outline, ShapeSize};
 use heft::perception::linear::{Linear, LinearOutput};
 use heft::perception::{prior, FeatureUnits, Model, ModelFile, PerceptionModel, MODEL_FORMAT};
-use heft::target::{Outline, ShapeSize};
 use nalgebra::{DMatrix, DVector};
 use std::path::Path;
 
@@ -77,7 +83,7 @@ fn random_design(
     p
 }
 
-fn design_for(outline: &Outline, model: &Model, target: ShapeSize) -> heft::design::Design {
+fn design_for(outline: &Outline, model: &Model, target: ShapeSize) -> heft::document::Design {
     let cat = Catalog::builtin();
     let req = DesignRequest {
         target,
@@ -85,11 +91,9 @@ fn design_for(outline: &Outline, model: &Model, target: ShapeSize) -> heft::desi
         material: cat.material("mdf-5.5").unwrap(),
         weight: cat.weight("lead-9").unwrap(),
         model,
-        model_source: "test".into(),
-        target_source: None,
         options: DesignOptions::default(),
     };
-    run(&req).unwrap().design
+    heft::document::assemble::assemble(&req, "test".into(), None, &run(&req).unwrap()).unwrap()
 }
 
 fn assert_reaches(outline: &Outline, model: &Model, truth: MassProperties) {
@@ -100,13 +104,13 @@ fn assert_reaches(outline: &Outline, model: &Model, truth: MassProperties) {
     };
     let d = design_for(outline, model, target);
     let (dl, dw) = (
-        d.predicted.length_mm - target.length_mm,
-        d.predicted.width_mm - target.width_mm,
+        d.result.predicted.length_mm - target.length_mm,
+        d.result.predicted.width_mm - target.width_mm,
     );
     assert!(
         dl.abs() <= 1.0 && dw.abs() <= 1.0,
         "target {target:?}: predicted {:?} (off {dl:+.3}, {dw:+.3} mm)",
-        d.predicted
+        d.result.predicted
     );
     assert!(d.is_reachable());
     assert!(d.mass_properties.mass_g <= 150.0 + 1e-6);
@@ -120,12 +124,12 @@ fn assert_reaches(outline: &Outline, model: &Model, truth: MassProperties) {
     );
     // The target lies within the reported ranges.
     assert!(
-        d.reachable.as_ref().unwrap().length_mm[0] - 1.0 <= target.length_mm
-            && target.length_mm <= d.reachable.as_ref().unwrap().length_mm[1] + 1.0
+        d.result.reachable.as_ref().unwrap().length_mm[0] - 1.0 <= target.length_mm
+            && target.length_mm <= d.result.reachable.as_ref().unwrap().length_mm[1] + 1.0
     );
     assert!(
-        d.reachable.as_ref().unwrap().width_mm[0] - 1.0 <= target.width_mm
-            && target.width_mm <= d.reachable.as_ref().unwrap().width_mm[1] + 1.0
+        d.result.reachable.as_ref().unwrap().width_mm[0] - 1.0 <= target.width_mm
+            && target.width_mm <= d.result.reachable.as_ref().unwrap().width_mm[1] + 1.0
     );
 }
 
@@ -246,11 +250,13 @@ fn design_file_round_trips() {
             width_mm: 190.0,
         },
     );
-    let back = heft::design::Design::from_json(&d.to_json(), Path::new("design.json")).unwrap();
+    let back =
+        heft::document::Design::from_json(&d.to_json().unwrap(), Path::new("design.json")).unwrap();
     assert!(back == d, "design.json does not round-trip");
-    assert_eq!(back.to_json(), d.to_json());
-    let mut v: serde_json::Value = serde_json::from_str(&d.to_json()).unwrap();
+    assert_eq!(back.to_json().unwrap(), d.to_json().unwrap());
+    let mut v: serde_json::Value = serde_json::from_str(&d.to_json().unwrap()).unwrap();
     v["version"] = 99.into();
-    let e = heft::design::Design::from_json(&v.to_string(), Path::new("design.json")).unwrap_err();
+    let e =
+        heft::document::Design::from_json(&v.to_string(), Path::new("design.json")).unwrap_err();
     assert!(e.to_string().contains("version"), "{e}");
 }

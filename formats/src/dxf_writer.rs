@@ -12,6 +12,15 @@
 //! past them), and R12 files carry R2000 subclass markers (group 100), which
 //! R12 readers do not expect (removed).
 
+// Casts here are of counts and coordinates bounded by the importers' and
+// writers' limits (far below u32, i64 and f32 range); `expect`s state
+// invariants the code above them establishes.
+#![allow(
+    clippy::cast_possible_truncation,
+    clippy::unwrap_used,
+    clippy::expect_used
+)]
+
 use crate::kerf::compensate;
 use crate::{DxfVersion, ExportOptions, Exporter, FormatError, Part, Point};
 use dxf::entities::{Circle, Entity, EntityType, Line, LwPolyline, Polyline, Text, Vertex};

@@ -14,6 +14,15 @@
 //! # Units
 //! mm, handle frame; the plate spans `z ∈ [−t/2, t/2]`.
 
+// Casts here are of counts and coordinates bounded by the importers' and
+// writers' limits (far below u32, i64 and f32 range); `expect`s state
+// invariants the code above them establishes.
+#![allow(
+    clippy::cast_possible_truncation,
+    clippy::unwrap_used,
+    clippy::expect_used
+)]
+
 use crate::{FormatError, Part, Point};
 use spade::{ConstrainedDelaunayTriangulation, Point2, Triangulation};
 

@@ -9,6 +9,15 @@
 //! # Units
 //! mm on paper and in the part; printpdf converts to points.
 
+// Casts here are of counts and coordinates bounded by the importers' and
+// writers' limits (far below u32, i64 and f32 range); `expect`s state
+// invariants the code above them establishes.
+#![allow(
+    clippy::cast_possible_truncation,
+    clippy::unwrap_used,
+    clippy::expect_used
+)]
+
 use crate::{ExportOptions, Exporter, FormatError, Part, Point};
 use printpdf::{
     BuiltinFont, Color, Line, LineDashPattern, LinePoint, Mm, Op, PaintMode, PdfDocument,

@@ -2,6 +2,15 @@
 //! is in millimetres). 80-byte header, triangle count, then per triangle the
 //! unit normal, three vertices (little-endian `f32`) and a zero attribute.
 
+// Casts here are of counts and coordinates bounded by the importers' and
+// writers' limits (far below u32, i64 and f32 range); `expect`s state
+// invariants the code above them establishes.
+#![allow(
+    clippy::cast_possible_truncation,
+    clippy::unwrap_used,
+    clippy::expect_used
+)]
+
 use crate::mesh::plate_mesh;
 use crate::{ExportOptions, Exporter, FormatError, Part};
 use std::io::Write;

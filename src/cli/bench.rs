@@ -114,16 +114,16 @@ pub fn run(args: &BenchArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
         writeln!(out, "{name:<34} {med:>10.2} {lo:>10.2} {hi:>10.2}")?;
     }
     if args.formats != "none" {
-        let formats = crate::fabricate::parse_formats(&args.formats)?;
+        let formats = heft::fabricate::parse_formats(&args.formats)?;
         let design = design_from(&args.inputs, None)?.design;
         let options = heft_formats::ExportOptions::default();
         let mut times: Vec<Vec<Duration>> = vec![Vec::new(); formats.len() + 1];
         for _ in 0..args.runs {
             let all = std::time::Instant::now();
-            let part = crate::fabricate::build_part(&design);
+            let part = heft::fabricate::build_part(&design);
             for (k, f) in formats.iter().enumerate() {
                 let t = std::time::Instant::now();
-                let files = crate::fabricate::render(&part, &[f], &options)?;
+                let files = heft::fabricate::render(&part, &[f], &options)?;
                 std::hint::black_box(files);
                 times[k].push(t.elapsed());
             }

@@ -4,9 +4,9 @@
 
 use super::bench::summary;
 use super::design::{resolve_target, DesignInputs};
-use crate::deform::deform_with;
-use crate::error::Error;
 use clap::Args;
+use heft::deform::deform_with;
+use heft::error::Error;
 use std::time::{Duration, Instant};
 
 /// Arguments of `heft bench-deform`.
@@ -30,7 +30,7 @@ pub fn run(args: &BenchDeformArgs, out: &mut dyn std::io::Write) -> anyhow::Resu
     );
     let method = args.inputs.deform_method()?;
     let options = args.inputs.deform_options()?;
-    let once = || -> anyhow::Result<(Duration, Duration, crate::deform::Deformed, usize)> {
+    let once = || -> anyhow::Result<(Duration, Duration, heft::deform::Deformed, usize)> {
         let t = Instant::now();
         let (target, bound) = resolve_target(&args.inputs)?;
         let load = t.elapsed();
@@ -52,7 +52,7 @@ pub fn run(args: &BenchDeformArgs, out: &mut dyn std::io::Write) -> anyhow::Resu
     }
     writeln!(
         out,
-        "heft bench-deform: {:?}, {} runs; target outline {} vertices, mesh {} triangles, {} cage points, {} passes",
+        "heft bench-deform: {}, {} runs; target outline {} vertices, mesh {} triangles, {} cage points, {} passes",
         method, args.runs, outline_vertices, d.triangles, d.cage_points, d.passes
     )?;
     writeln!(

@@ -1,10 +1,19 @@
 //! `heft bench-fit`: times fitting every family to a data set, and its
 //! leave-one-controller-out cross-validation, over repeated runs.
 
+// Casts here are of counts and coordinates bounded by the importers' and
+// writers' limits (far below u32, i64 and f32 range); `expect`s state
+// invariants the code above them establishes.
+#![allow(
+    clippy::cast_possible_truncation,
+    clippy::unwrap_used,
+    clippy::expect_used
+)]
+
 use super::bench::summary;
-use crate::perception::data::load_responses;
-use crate::perception::fit::{cross_validate, FITTERS};
 use clap::Args;
+use heft::perception::data::load_responses;
+use heft::perception::fit::{cross_validate, FITTERS};
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 

@@ -1,11 +1,13 @@
 //! `heft check`: the manufacturability report of a design.
 
-use crate::design::Design;
-use crate::error::{Error, Result};
-use crate::fabricate::build_part;
-use crate::fabricate::checks::{self, CheckOptions, CheckReport};
-use crate::target::parse_pair;
 use clap::Args;
+use heft::app::export::CheckSpec;
+use heft::app::Checked;
+use heft::document::Design;
+use heft::error::Result;
+use heft::fabricate::checks;
+use heft::outline::Bound;
+use heft::parse::pair;
 use std::path::PathBuf;
 
 /// Flags of the checks (shared by `check`, `export` and `design --formats`).
@@ -55,96 +57,55 @@ pub struct ChecksFailed {
     pub total: usize,
 }
 
-fn positive(flag: &str, v: f64, hi: f64) -> Result<f64> {
-    if v.is_finite() && v >= 0.0 && v <= hi {
-        Ok(v)
-    } else {
-        Err(Error::invalid(flag, format!("{v}: expected 0 to {hi}")))
+impl CheckFlags {
+    /// The check request of these flags.
+    pub fn spec(
+        &self,
+        margin: Option<f64>,
+        max_mass: Option<f64>,
+        bound: Option<&str>,
+    ) -> Result<CheckSpec> {
+        let (bw, bh) = pair(&self.bed, "--bed", "WxH in mm, e.g. 600x400")?;
+        Ok(CheckSpec {
+            margin_mm: margin,
+            max_mass_g: max_mass,
+            min_web_mm: self.min_web,
+            kerf_mm: self.kerf,
+            bed_mm: [bw, bh],
+            bound: bound.map(|b| Bound::parse(b, "--bound")).transpose()?,
+        })
     }
 }
 
-/// The check options for a design with these flags.
-pub fn options(
-    d: &Design,
-    flags: &CheckFlags,
-    margin: Option<f64>,
-    max_mass: Option<f64>,
-    bound: Option<&str>,
-) -> Result<CheckOptions> {
-    let mut o = CheckOptions::for_design(d);
-    o.margin_mm = positive(
-        "--margin",
-        margin.unwrap_or(d.options.grid.margin_mm),
-        100.0,
-    )?;
-    o.max_mass_g = positive("--max-mass", max_mass.unwrap_or(d.options.max_mass_g), 1e6)?;
-    o.min_web_mm = positive(
-        "--min-web",
-        flags.min_web.unwrap_or(d.options.min_web_mm),
-        10.0,
-    )?;
-    o.kerf_mm = positive("--kerf", flags.kerf, heft_formats::kerf::MAX_KERF_MM)?;
-    let (bw, bh) = parse_pair(&flags.bed, "--bed", "WxH in mm, e.g. 600x400")?;
-    o.bed_mm = [positive("--bed", bw, 1e5)?, positive("--bed", bh, 1e5)?];
-    o.bound_mm = d.target_source.as_ref().and_then(|s| s.bound_mm);
-    if let Some(b) = bound {
-        let v: Vec<f64> = b
-            .split(',')
-            .map(|s| s.trim().parse::<f64>())
-            .collect::<std::result::Result<_, _>>()
-            .map_err(|_| {
-                Error::invalid(
-                    "--bound",
-                    format!("'{b}': expected XMIN,XMAX,YMIN,YMAX in mm"),
-                )
-            })?;
-        if v.len() != 4 || v.iter().any(|x| !x.is_finite()) || v[0] >= v[1] || v[2] >= v[3] {
-            return Err(Error::invalid("--bound", format!("'{b}': expected four numbers XMIN,XMAX,YMIN,YMAX with XMIN < XMAX and YMIN < YMAX")));
-        }
-        o.bound_mm = Some([v[0], v[1], v[2], v[3]]);
-    }
-    Ok(o)
-}
-
-/// Runs the checks and prints them; returns the reports.
-pub fn report(
-    d: &Design,
-    o: CheckOptions,
-    json: bool,
-    out: &mut dyn std::io::Write,
-) -> anyhow::Result<Vec<CheckReport>> {
-    let part = build_part(d);
-    let reports = checks::run_all(d, &part, o);
+/// Prints the checks, as a table or as JSON.
+pub fn print(checked: &Checked, json: bool, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
     if json {
-        let v = serde_json::json!({"passed": checks::all_passed(&reports), "options": o, "checks": reports});
+        let v = serde_json::json!({"passed": checked.passed(), "options": checked.options, "checks": checked.reports});
         writeln!(out, "{}", serde_json::to_string_pretty(&v)?)?;
     } else {
-        write!(out, "{}", checks::table(&reports))?;
+        write!(out, "{}", checks::table(&checked.reports))?;
     }
-    Ok(reports)
+    Ok(())
 }
 
 /// The error for failed checks, if any.
-pub fn failures(reports: &[CheckReport]) -> Option<ChecksFailed> {
-    let failed = reports.iter().filter(|r| !r.passed).count();
+pub fn failures(checked: &Checked) -> Option<ChecksFailed> {
+    let failed = checked.failed();
     (failed > 0).then_some(ChecksFailed {
         failed,
-        total: reports.len(),
+        total: checked.reports.len(),
     })
 }
 
 /// Runs `heft check`.
 pub fn run(args: &CheckArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
     let d = Design::load(&args.design)?;
-    let o = options(
-        &d,
-        &args.flags,
-        args.margin,
-        args.max_mass,
-        args.bound.as_deref(),
-    )?;
-    let reports = report(&d, o, args.json, out)?;
-    match failures(&reports) {
+    let spec = args
+        .flags
+        .spec(args.margin, args.max_mass, args.bound.as_deref())?;
+    let checked = heft::app::check(&d, &spec)?;
+    print(&checked, args.json, out)?;
+    match failures(&checked) {
         Some(f) => Err(f.into()),
         None => Ok(()),
     }

@@ -3,9 +3,9 @@
 //! controls and bounded biharmonic weights for inspection.
 
 use super::design::{resolve_target, DesignInputs};
-use crate::deform::{deform_with, Method};
-use crate::error::Error;
 use clap::Args;
+use heft::deform::{deform_with, Method};
+use heft::error::Error;
 use std::path::PathBuf;
 
 /// Arguments of `heft deform`.
@@ -37,18 +37,18 @@ pub fn run(args: &DeformArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()
     }
     let json = serde_json::json!({
         "name": format!("{} deformed", target.name),
-        "description": format!("{} deformed into {:?} by {:?}", target.name, bound, method),
+        "description": format!("{} deformed into {bound} by {method}", target.name),
         "handle": target.handle,
         "outline": d.ring,
     });
-    crate::io::write_atomic(&args.out, |w| {
+    heft::io::write_atomic(&args.out, |w| {
         w.write_all((serde_json::to_string_pretty(&json)? + "\n").as_bytes())
     })?;
     if let (Some(p), Some(rig)) = (&args.weights, &d.rig) {
         let text = serde_json::to_string(rig)? + "\n";
-        crate::io::write_atomic(p, |w| w.write_all(text.as_bytes()))?;
+        heft::io::write_atomic(p, |w| w.write_all(text.as_bytes()))?;
     }
-    writeln!(out, "heft deform: {} into x {}..{}, y {}..{} mm by {:?}: scale {:.3} x {:.3}, {} passes, {} triangles, {} cage points, {:.1} ms", target.name, bound.x_min, bound.x_max, bound.y_min, bound.y_max, method, d.scale[0], d.scale[1], d.passes, d.triangles, d.cage_points, elapsed.as_secs_f64() * 1e3)?;
+    writeln!(out, "heft deform: {} into {bound} by {method}: scale {:.3} x {:.3}, {} passes, {} triangles, {} cage points, {:.1} ms", target.name, d.scale[0], d.scale[1], d.passes, d.triangles, d.cage_points, elapsed.as_secs_f64() * 1e3)?;
     if method == Method::Bbw {
         writeln!(
             out,

@@ -1,20 +1,21 @@
-//! `heft design`.
+//! `heft design`: the flags of a design request, turned into the
+//! application API's [`DesignSpec`].
 
-use crate::deform::{deform_with, Bound, DeformOptions, Method};
+use heft::app::{BoundSpec, DeformKind, DesignSpec, Designed, TargetSpec};
+use heft::deform::{DeformOptions, Method};
+use heft::outline::Bound;
 
 /// Most cage points `--cage-points` accepts.
 const MAX_CAGE_POINTS: usize = 400;
-use crate::design::document::TargetSource;
-use crate::design::grid::GridOptions;
-use crate::design::{self, DesignOptions, DesignRequest, DesignRun, Rounding};
-use crate::error::{Error, Result};
-use crate::material::{Catalog, DEFAULT_MATERIAL, DEFAULT_WEIGHT};
-use crate::perception::Model;
-use crate::target::from_model::{target_from_model, HandleSpec};
-use crate::target::mesh::{Model3, Units};
-use crate::target::templates;
-use crate::target::{parse_pair, Handle, Outline, ShapeSize};
 use clap::{Args, ValueEnum};
+use heft::design::grid::GridOptions;
+use heft::design::{DesignOptions, Rounding};
+use heft::error::{Error, Result};
+use heft::import::from_model::HandleSpec;
+use heft::import::mesh::ModelUnits;
+use heft::material::{DEFAULT_MATERIAL, DEFAULT_WEIGHT};
+use heft::outline::{Handle, ShapeSize};
+use heft::parse::{numbers, pair};
 use std::path::PathBuf;
 
 /// Rounding of weight placement on the command line.
@@ -92,11 +93,11 @@ pub struct DesignInputs {
     #[arg(long, value_enum)]
     pub deform: Option<DeformArg>,
     /// Cage points of the bbw deformation (each costs one QP).
-    #[arg(long, value_name = "N", default_value_t = crate::deform::DEFAULT_CAGE_POINTS)]
+    #[arg(long, value_name = "N", default_value_t = heft::deform::DEFAULT_CAGE_POINTS)]
     pub cage_points: usize,
     /// Length of the ramps over which the cage's squeeze map grows from the
     /// fixed handle, mm.
-    #[arg(long, value_name = "MM", default_value_t = crate::deform::squeeze::DEFAULT_RAMP_MM)]
+    #[arg(long, value_name = "MM", default_value_t = heft::deform::squeeze::DEFAULT_RAMP_MM)]
     pub ramp: f64,
     /// Controller outline: a built-in name (paper-frame, paper-sample) or a .json/.svg file
     /// (default paper-frame with --target-size).
@@ -118,19 +119,19 @@ pub struct DesignInputs {
     #[arg(long, value_name = "FILE")]
     pub model: Option<PathBuf>,
     /// Shape weight w_S of the cost, 1/mm².
-    #[arg(long, allow_negative_numbers = true, default_value_t = crate::design::cost::DEFAULT_W_SHAPE)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = heft::design::cost::DEFAULT_W_SHAPE)]
     pub w_shape: f64,
     /// Mass weight w_m of the cost, 1/g.
-    #[arg(long, allow_negative_numbers = true, default_value_t = crate::design::cost::DEFAULT_W_MASS)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = heft::design::cost::DEFAULT_W_MASS)]
     pub w_mass: f64,
     /// Mass limit in g (a constraint of the optimization).
-    #[arg(long, allow_negative_numbers = true, default_value_t = crate::design::pipeline::DEFAULT_MAX_MASS_G)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = heft::design::pipeline::DEFAULT_MAX_MASS_G)]
     pub max_mass: f64,
     /// Smallest carved square that is cut, mm.
-    #[arg(long, allow_negative_numbers = true, default_value_t = crate::design::pipeline::DEFAULT_MIN_FEATURE_MM)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = heft::design::pipeline::DEFAULT_MIN_FEATURE_MM)]
     pub min_feature: f64,
     /// Margin from the outline and the handle to every cell, mm.
-    #[arg(long, allow_negative_numbers = true, default_value_t = crate::design::grid::DEFAULT_MARGIN_MM)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = heft::design::grid::DEFAULT_MARGIN_MM)]
     pub margin: f64,
     /// How the continuous weight placement becomes balls.
     #[arg(long, value_enum, default_value = "local-search")]
@@ -191,294 +192,148 @@ impl DesignInputs {
             ..DeformOptions::default()
         })
     }
-}
 
-/// Resolves the inputs and runs the design pipeline.
-fn numbers<const N: usize>(text: &str, flag: &str, expected: &str) -> Result<[f64; N]> {
-    let v: Vec<f64> = text
-        .split(',')
-        .map(|s| s.trim().parse::<f64>())
-        .collect::<std::result::Result<_, _>>()
-        .map_err(|_| Error::invalid(flag, format!("'{text}': expected {expected}")))?;
-    let arr: [f64; N] = v
-        .try_into()
-        .map_err(|_| Error::invalid(flag, format!("'{text}': expected {expected}")))?;
-    if arr.iter().any(|x| !x.is_finite()) {
-        return Err(Error::invalid(
-            flag,
-            format!("'{text}': expected finite numbers"),
-        ));
+    /// The handle size of `--handle-size`, if given.
+    pub fn handle(&self) -> Result<Option<Handle>> {
+        self.handle_size
+            .as_deref()
+            .map(|s| Handle::parse(s, "--handle-size"))
+            .transpose()
     }
-    Ok(arr)
-}
 
-/// The bound Ω from `--bound` or `--max-size` (relative to the target outline).
-pub fn bound_of(inputs: &DesignInputs, target: Option<&Outline>) -> Result<Option<Bound>> {
-    if let Some(b) = &inputs.bound {
-        let [x_min, x_max, y_min, y_max] = numbers::<4>(b, "--bound", "XMIN,XMAX,YMIN,YMAX in mm")?;
-        if x_min >= x_max || y_min >= y_max {
-            return Err(Error::invalid(
-                "--bound",
-                format!("'{b}': expected XMIN < XMAX and YMIN < YMAX"),
-            ));
+    /// The bound of `--bound` or `--max-size`, if given.
+    pub fn bound(&self) -> Result<Option<BoundSpec>> {
+        if let Some(b) = &self.bound {
+            return Ok(Some(BoundSpec::Box(Bound::parse(b, "--bound")?)));
         }
-        return Ok(Some(Bound {
-            x_min,
-            x_max,
-            y_min,
-            y_max,
-        }));
-    }
-    if let Some(s) = &inputs.max_size {
-        let (w, l) = parse_pair(s, "--max-size", "WxL in mm, e.g. 200x260")?;
-        if !(w > 0.0 && l > 0.0 && w.is_finite() && l.is_finite()) {
-            return Err(Error::invalid(
-                "--max-size",
-                format!("'{s}': expected positive sizes"),
-            ));
-        }
-        let y0 = target.map(|t| t.bbox()[1]).unwrap_or(0.0);
-        return Ok(Some(Bound {
-            x_min: -w / 2.0,
-            x_max: w / 2.0,
-            y_min: y0,
-            y_max: y0 + l,
-        }));
-    }
-    Ok(None)
-}
-
-fn units_of(u: UnitsArg) -> Units {
-    match u {
-        UnitsArg::Mm => Units::Mm,
-        UnitsArg::Cm => Units::Cm,
-        UnitsArg::M => Units::M,
-    }
-}
-
-/// Resolves a target outline (template or model, with warnings printed) and the bound.
-pub fn resolve_target(inputs: &DesignInputs) -> Result<(Outline, Option<Bound>)> {
-    let handle = match &inputs.handle_size {
-        Some(s) => {
-            let (w, l) = parse_pair(s, "--handle-size", "WxL in mm, e.g. 30x100")?;
-            Some(Handle {
+        if let Some(s) = &self.max_size {
+            let (w, l) = pair(s, "--max-size", "WxL in mm, e.g. 200x260")?;
+            if !(w > 0.0 && l > 0.0 && w.is_finite() && l.is_finite()) {
+                return Err(Error::invalid(
+                    "--max-size",
+                    format!("'{s}': expected positive sizes"),
+                ));
+            }
+            return Ok(Some(BoundSpec::Size {
                 width_mm: w,
                 length_mm: l,
-            })
+            }));
         }
-        None => None,
-    };
-    if inputs.target_size.is_some() {
-        return Err(Error::invalid(
-            "--target-size",
-            "has no outline to deform: give --target FILE or --template NAME",
-        ));
+        Ok(None)
     }
-    let (_, _, t, _, _) = model_or_template(inputs, handle)?;
-    let b = bound_of(inputs, Some(&t))?;
-    Ok((t, b))
-}
 
-type Resolved = (&'static str, String, Outline, Option<f64>, Vec<String>);
-
-fn model_or_template(inputs: &DesignInputs, handle: Option<Handle>) -> Result<Resolved> {
-    let r: Resolved = match (&inputs.target, &inputs.template) {
-        (Some(path), None) => {
-            let model = Model3::load(path, inputs.units.map(units_of))?;
-            let mm = model.mm_per_unit;
-            let spec = match (&inputs.handle_node, &inputs.handle, &inputs.normal) {
-                (Some(n), None, _) => HandleSpec::Named(n.clone()),
-                (None, Some(h), Some(n)) => {
-                    let (p, a) = h.split_once(':').ok_or_else(|| Error::invalid("--handle", format!("'{h}': expected POINT:AXIS, e.g. 0,0,0:0,1,0")))?;
-                    HandleSpec::Explicit {
-                        point: numbers::<3>(p, "--handle", "POINT:AXIS with three numbers each")?,
-                        axis: numbers::<3>(a, "--handle", "POINT:AXIS with three numbers each")?,
-                        normal: numbers::<3>(n, "--normal", "three numbers, e.g. 0,0,1")?,
-                    }
-                }
-                _ => return Err(Error::invalid("--target", "needs the handle: --handle-node NAME, or --handle POINT:AXIS with --normal X,Y,Z")),
-            };
-            let t = target_from_model(&model, &spec, mm, handle, &path.display().to_string())?;
-            (
-                "model",
-                path.display().to_string(),
-                t.outline,
-                Some(t.asymmetry_mm),
-                t.warnings,
-            )
-        }
-        (None, Some(name)) => {
-            let mut t = templates::target(name)?;
-            if let Some(h) = handle {
-                t = Outline::new(
-                    t.name.clone(),
-                    t.ring.clone(),
-                    h,
-                    std::path::Path::new(name),
-                )?;
+    /// The target of `--target-size`, `--target` (with its handle) or `--template`.
+    pub fn target_spec(&self) -> Result<TargetSpec> {
+        match (&self.target_size, &self.target, &self.template) {
+            (Some(size), None, None) => {
+                Ok(TargetSpec::Size(ShapeSize::parse(size, "--target-size")?))
             }
-            ("template", name.clone(), t, None, vec![])
-        }
-        _ => {
-            return Err(Error::invalid(
+            (None, Some(path), None) => {
+                let handle = match (&self.handle_node, &self.handle, &self.normal) {
+                    (Some(n), None, _) => HandleSpec::Named(n.clone()),
+                    (None, Some(h), Some(n)) => {
+                        let (p, a) = h.split_once(':').ok_or_else(|| {
+                            Error::invalid(
+                                "--handle",
+                                format!("'{h}': expected POINT:AXIS, e.g. 0,0,0:0,1,0"),
+                            )
+                        })?;
+                        let each = "POINT:AXIS with three numbers each";
+                        HandleSpec::Explicit {
+                            point: numbers::<3>(p, "--handle", each)?,
+                            axis: numbers::<3>(a, "--handle", each)?,
+                            normal: numbers::<3>(n, "--normal", "three numbers, e.g. 0,0,1")?,
+                        }
+                    }
+                    _ => {
+                        return Err(Error::invalid(
+                            "--target",
+                            "needs the handle: --handle-node NAME, or --handle POINT:AXIS with --normal X,Y,Z",
+                        ))
+                    }
+                };
+                Ok(TargetSpec::Model {
+                    path: path.clone(),
+                    units: self.units.map(units_of),
+                    handle,
+                })
+            }
+            (None, None, Some(name)) => Ok(TargetSpec::Template(name.clone())),
+            _ => Err(Error::invalid(
                 "target",
                 "give exactly one of --target-size LxW, --target FILE, --template NAME",
-            ))
+            )),
         }
-    };
-    for w in &r.4 {
+    }
+
+    /// The whole request, every flag validated.
+    pub fn spec(&self, min_web_mm: Option<f64>) -> Result<DesignSpec> {
+        let options = DesignOptions {
+            w_shape: self.w_shape,
+            w_mass: self.w_mass,
+            max_mass_g: self.max_mass,
+            min_feature_mm: self.min_feature,
+            grid: GridOptions {
+                margin_mm: self.margin,
+                ..GridOptions::default()
+            },
+            rounding: match self.rounding {
+                RoundingArg::Threshold => Rounding::Threshold,
+                RoundingArg::LocalSearch => Rounding::LocalSearch,
+            },
+            min_web_mm: min_web_mm.unwrap_or(heft::design::webs::DEFAULT_MIN_WEB_MM),
+            ..DesignOptions::default()
+        };
+        options.validate()?;
+        let target = self.target_spec()?;
+        let deform = match self.deform {
+            None => None,
+            Some(DeformArg::None) => Some(DeformKind::None),
+            Some(DeformArg::Bbw) => Some(DeformKind::Deform(Method::Bbw)),
+            Some(DeformArg::Scale) => Some(DeformKind::Deform(Method::Scale)),
+        };
+        Ok(DesignSpec {
+            target,
+            bound: self.bound()?,
+            deform,
+            deform_options: self.deform_options()?,
+            outline: self.outline.clone(),
+            handle: self.handle()?,
+            material: self.material.clone(),
+            weight: self.weight.clone(),
+            materials_file: self.materials.clone(),
+            model: self.model.clone(),
+            options,
+        })
+    }
+}
+
+fn units_of(u: UnitsArg) -> ModelUnits {
+    match u {
+        UnitsArg::Mm => ModelUnits::Mm,
+        UnitsArg::Cm => ModelUnits::Cm,
+        UnitsArg::M => ModelUnits::M,
+    }
+}
+
+/// Resolves the target's outline (printing its warnings) and the bound, for
+/// `heft deform` and `heft bench-deform`.
+pub fn resolve_target(inputs: &DesignInputs) -> Result<(heft::outline::Outline, Option<Bound>)> {
+    let t = heft::app::resolve_target(&inputs.target_spec()?, inputs.handle()?)?;
+    for w in &t.warnings {
         eprintln!("heft: warning: {w}");
     }
-    Ok(r)
+    let bound = inputs.bound()?.map(|b| b.resolve(t.outline.bbox()[1]));
+    Ok((t.outline, bound))
 }
 
-/// Resolves the target and the controller's outline.
-fn target_and_outline(
-    inputs: &DesignInputs,
-    handle: Option<Handle>,
-) -> Result<(ShapeSize, Outline, Option<TargetSource>)> {
-    let (kind, name, tgt, asym, mut warnings) =
-        match (&inputs.target_size, &inputs.target, &inputs.template) {
-            (Some(size), None, None) => {
-                if inputs.deform.is_some_and(|d| d != DeformArg::None) {
-                    return Err(Error::invalid(
-                        "--deform",
-                        "needs a target outline: give --target FILE or --template NAME",
-                    ));
-                }
-                let target = ShapeSize::parse(size, "--target-size")?;
-                let outline =
-                    Outline::resolve(inputs.outline.as_deref().unwrap_or("paper-frame"), handle)?;
-                let bound = bound_of(inputs, None)?;
-                let src = bound.map(|b| TargetSource {
-                    kind: "size".into(),
-                    name: size.clone(),
-                    bound_mm: Some([b.x_min, b.x_max, b.y_min, b.y_max]),
-                    deformation: None,
-                    asymmetry_mm: None,
-                    warnings: vec![],
-                });
-                return Ok((target, outline, src));
-            }
-            (None, _, _) => model_or_template(inputs, handle)?,
-            _ => {
-                return Err(Error::invalid(
-                    "target",
-                    "give exactly one of --target-size LxW, --target FILE, --template NAME",
-                ))
-            }
-        };
-    let tb = tgt.bbox();
-    let size = ShapeSize {
-        length_mm: tb[3],
-        width_mm: tb[2] - tb[0],
-    };
-    let bound = bound_of(inputs, Some(&tgt))?;
-    let method = inputs.deform.unwrap_or(if bound.is_some() {
-        DeformArg::Bbw
-    } else {
-        DeformArg::None
-    });
-    let (outline, deformation) = match method {
-        DeformArg::None => {
-            let name = inputs.outline.as_deref().ok_or_else(|| {
-                Error::invalid("--outline", "a target needs --bound or --max-size to deform it into, or the controller's --outline with --deform none")
-            })?;
-            (
-                Outline::resolve(name, handle)?,
-                serde_json::json!({"method": "none"}),
-            )
-        }
-        m => {
-            let b = bound.ok_or_else(|| {
-                Error::invalid(
-                    "--deform",
-                    "needs --bound XMIN,XMAX,YMIN,YMAX or --max-size WxL",
-                )
-            })?;
-            let d = deform_with(
-                &tgt,
-                b,
-                if m == DeformArg::Bbw {
-                    Method::Bbw
-                } else {
-                    Method::Scale
-                },
-                &inputs.deform_options()?,
-            )?;
-            if let Some(w) = d.far_end_warning(&tgt, b) {
-                eprintln!("heft: warning: {w}");
-                warnings.push(w);
-            }
-            let outline = Outline::new(
-                format!("{} deformed into the bound", tgt.name),
-                d.ring.clone(),
-                tgt.handle,
-                std::path::Path::new(&tgt.name),
-            )?;
-            (outline, serde_json::to_value(&d).expect("serializable"))
-        }
-    };
-    let src = TargetSource {
-        kind: kind.into(),
-        name,
-        bound_mm: bound.map(|b| [b.x_min, b.x_max, b.y_min, b.y_max]),
-        deformation: Some(deformation),
-        asymmetry_mm: asym,
-        warnings,
-    };
-    Ok((size, outline, Some(src)))
-}
-
-/// Resolves the inputs and runs the design pipeline.
-pub fn design_from(inputs: &DesignInputs, min_web_mm: Option<f64>) -> Result<DesignRun> {
-    let handle = match &inputs.handle_size {
-        Some(s) => {
-            let (w, l) = parse_pair(s, "--handle-size", "WxL in mm, e.g. 30x100")?;
-            Some(Handle {
-                width_mm: w,
-                length_mm: l,
-            })
-        }
-        None => None,
-    };
-    let (target, outline, target_source) = target_and_outline(inputs, handle)?;
-    let catalog = match &inputs.materials {
-        Some(p) => Catalog::with_user_file(p)?,
-        None => Catalog::builtin(),
-    };
-    let material = catalog.material(&inputs.material)?;
-    let weight = catalog.weight(&inputs.weight)?;
-    let (model, model_source) = match &inputs.model {
-        Some(p) => (Model::load(p)?, p.display().to_string()),
-        None => (Model::default_prior(), "embedded".to_string()),
-    };
-    let options = DesignOptions {
-        w_shape: inputs.w_shape,
-        w_mass: inputs.w_mass,
-        max_mass_g: inputs.max_mass,
-        min_feature_mm: inputs.min_feature,
-        grid: GridOptions {
-            margin_mm: inputs.margin,
-            ..GridOptions::default()
-        },
-        rounding: match inputs.rounding {
-            RoundingArg::Threshold => Rounding::Threshold,
-            RoundingArg::LocalSearch => Rounding::LocalSearch,
-        },
-        min_web_mm: min_web_mm.unwrap_or(crate::design::webs::DEFAULT_MIN_WEB_MM),
-        ..DesignOptions::default()
-    };
-    design::run(&DesignRequest {
-        target_source,
-        target,
-        outline: &outline,
-        material,
-        weight,
-        model: &model,
-        model_source,
-        options,
-    })
+/// Runs the design of the flags, printing its warnings.
+pub fn design_from(inputs: &DesignInputs, min_web_mm: Option<f64>) -> Result<Designed> {
+    let run = heft::app::design(&inputs.spec(min_web_mm)?)?;
+    for w in &run.warnings {
+        eprintln!("heft: warning: {w}");
+    }
+    Ok(run)
 }
 
 /// Runs `heft design`.
@@ -486,12 +341,12 @@ pub fn run(args: &DesignArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()
     let formats = args
         .formats
         .as_deref()
-        .map(super::export::formats)
+        .map(heft::fabricate::parse_formats)
         .transpose()?;
     let run = design_from(&args.inputs, args.export.check.min_web)?;
-    let json = run.design.to_json();
-    let preview = crate::preview::render(&run.design);
-    let written = crate::io::write_all(
+    let json = run.design.to_json()?;
+    let preview = heft::preview::render(&run.design);
+    let written = heft::io::write_all(
         &args.out,
         &[
             ("design.json", json.into_bytes()),
@@ -501,7 +356,7 @@ pub fn run(args: &DesignArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()
     write!(
         out,
         "{}",
-        crate::report::render(&run.design, Some(&run.timings))
+        heft::report::render(&run.design, Some(&run.timings))
     )?;
     for p in written {
         writeln!(out, "  wrote      {}", p.display())?;

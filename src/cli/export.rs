@@ -1,11 +1,11 @@
 //! `heft export`: writes the fabrication files of a design, after the
 //! checks (refused, with the report, when one fails, unless `--force`).
 
-use super::check::{failures, options, report, CheckFlags};
-use crate::design::Design;
-use crate::error::Result;
-use crate::fabricate::{build_part, parse_formats, render};
+use super::check::{failures, print, CheckFlags};
 use clap::{Args, ValueEnum};
+use heft::app::render_checked;
+use heft::document::Design;
+use heft::fabricate::parse_formats;
 use heft_formats::{DxfVersion, ExportOptions, Paper};
 use std::path::{Path, PathBuf};
 
@@ -94,34 +94,23 @@ pub fn check_and_write(
     bound: Option<&str>,
     out: &mut dyn std::io::Write,
 ) -> anyhow::Result<Vec<PathBuf>> {
-    let o = options(d, &flags.check, None, None, bound)?;
-    let reports = report(d, o, false, out)?;
-    if let Some(f) = failures(&reports) {
+    let checked = heft::app::check(d, &flags.check.spec(None, None, bound)?)?;
+    print(&checked, false, out)?;
+    if let Some(f) = failures(&checked) {
         if !flags.force {
             writeln!(out, "export refused: fix the design or pass --force")?;
             return Err(f.into());
         }
         writeln!(out, "checks failed; writing anyway (--force)")?;
     }
-    let files = render(&build_part(d), formats, &export_options(flags))?;
-    Ok(crate::io::write_all(
-        dir,
-        &files
-            .iter()
-            .map(|(n, b)| (*n, b.clone()))
-            .collect::<Vec<_>>(),
-    )?)
-}
-
-/// Parses the formats flag.
-pub fn formats(list: &str) -> Result<Vec<&'static str>> {
-    parse_formats(list)
+    let files = render_checked(d, formats, &export_options(flags))?;
+    Ok(heft::io::write_all(dir, &files)?)
 }
 
 /// Runs `heft export`.
 pub fn run(args: &ExportArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
     let d = Design::load(&args.design)?;
-    let formats = formats(&args.formats)?;
+    let formats = parse_formats(&args.formats)?;
     for p in check_and_write(
         &d,
         &formats,

@@ -2,9 +2,9 @@
 //! compares every family by leave-one-controller-out cross-validation (the
 //! paper's Table 1).
 
-use crate::perception::data::load_responses;
-use crate::perception::fit::{cross_validate, fit_model_file, fitter, FITTERS};
 use clap::Args;
+use heft::perception::data::load_responses;
+use heft::perception::fit::{cross_validate, fit_model_file, fitter, FITTERS};
 use std::path::PathBuf;
 
 /// Arguments of `heft fit`.
@@ -65,8 +65,8 @@ pub fn run(args: &FitArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
         for (name, get) in [
             (
                 "RMSE in L [mm]",
-                (|r: &crate::perception::fit::CvErrors| r.loo_rmse_length_mm)
-                    as fn(&crate::perception::fit::CvErrors) -> f64,
+                (|r: &heft::perception::fit::CvErrors| r.loo_rmse_length_mm)
+                    as fn(&heft::perception::fit::CvErrors) -> f64,
             ),
             ("RMSE in W [mm]", |r| r.loo_rmse_width_mm),
             ("MAE in L [mm]", |r| r.loo_mae_length_mm),
@@ -93,7 +93,7 @@ pub fn run(args: &FitArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
     let cv = &model.provenance["cross_validation"];
     match &args.out {
         Some(p) => {
-            crate::io::write_atomic(p, |w| w.write_all(text.as_bytes()))?;
+            heft::io::write_atomic(p, |w| w.write_all(text.as_bytes()))?;
             writeln!(
                 out,
                 "heft fit: {} on {} trials{label}; leave-one-controller-out RMSE L {:.1} mm, W {:.1} mm\n  wrote      {}",

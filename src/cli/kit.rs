@@ -2,15 +2,16 @@
 //! properties, an empty responses sheet and the protocol; `--simulate N`
 //! fills the sheet with synthetic responses for demos and tests.
 
-use crate::error::Error;
-use crate::fabricate::checks::{self, CheckOptions};
-use crate::fabricate::{build_part, parse_formats, render};
-use crate::kit::{make_kit, KitOptions};
-use crate::material::{Catalog, DEFAULT_MATERIAL, DEFAULT_WEIGHT};
-use crate::perception::synthetic::{simulate, write_csv, SyntheticOptions};
-use crate::perception::Model;
-use crate::target::{parse_pair, Handle};
 use clap::Args;
+use heft::error::Error;
+use heft::fabricate::checks::{self, CheckOptions};
+use heft::fabricate::{build_part, parse_formats, render};
+use heft::kit::{make_kit, KitOptions};
+use heft::material::{Catalog, DEFAULT_MATERIAL, DEFAULT_WEIGHT};
+use heft::outline::Handle;
+use heft::parse::pair as parse_pair;
+use heft::perception::synthetic::{simulate, write_csv, SyntheticOptions};
+use heft::perception::Model;
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
@@ -21,13 +22,13 @@ pub struct KitArgs {
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
     /// Number of sample controllers.
-    #[arg(long, default_value_t = crate::kit::DEFAULT_COUNT)]
+    #[arg(long, default_value_t = heft::kit::DEFAULT_COUNT)]
     pub count: usize,
     /// Largest controller LxW in mm (overall length with the handle, width).
     #[arg(long, value_name = "LxW", default_value = "360x290")]
     pub max_size: String,
     /// Mass limit in g.
-    #[arg(long, default_value_t = crate::kit::DEFAULT_MAX_MASS_G, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = heft::kit::DEFAULT_MAX_MASS_G, allow_negative_numbers = true)]
     pub max_mass: f64,
     /// Handle WxL in mm.
     #[arg(long, value_name = "WxL", default_value = "30x100")]
@@ -42,7 +43,7 @@ pub struct KitArgs {
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// Candidate layouts to choose from.
-    #[arg(long, default_value_t = crate::kit::DEFAULT_CANDIDATES)]
+    #[arg(long, default_value_t = heft::kit::DEFAULT_CANDIDATES)]
     pub candidates: usize,
     /// Formats per controller (comma separated, or `none`).
     #[arg(long, default_value = "dxf,svg,pdf")]
@@ -98,9 +99,9 @@ pub fn run(args: &KitArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
             csv,
             "{},{:.1},{:.1},{},{:.4},{:.6e},{:.6e},{:.6e}",
             c.id,
-            d.target.length_mm,
-            d.target.width_mm,
-            d.balls.len(),
+            c.plate_mm[0],
+            c.plate_mm[1],
+            d.cut.balls.len(),
             p.mass_g,
             p.ix_g_mm2,
             p.iy_g_mm2,
@@ -118,7 +119,7 @@ pub fn run(args: &KitArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
             ))
             .into());
         }
-        files.push((format!("{}/design.json", c.id), d.to_json().into_bytes()));
+        files.push((format!("{}/design.json", c.id), d.to_json()?.into_bytes()));
         for (name, bytes) in render(&part, &formats, &heft_formats::ExportOptions::default())? {
             files.push((format!("{}/{name}", c.id), bytes));
         }
@@ -155,12 +156,12 @@ pub fn run(args: &KitArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
         })?;
     }
     let refs: Vec<(&str, Vec<u8>)> = files.iter().map(|(n, b)| (n.as_str(), b.clone())).collect();
-    let written = crate::io::write_all(&args.out, &refs)?;
+    let written = heft::io::write_all(&args.out, &refs)?;
     writeln!(
         out,
         "heft kit: {} controllers (min spacing {:.2} in standardized log features)",
         kit.len(),
-        crate::kit::min_spacing(
+        heft::kit::min_spacing(
             &kit.iter()
                 .map(|c| c.design.mass_properties)
                 .collect::<Vec<_>>()
@@ -178,9 +179,9 @@ pub fn run(args: &KitArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
             out,
             "{:<4} {:>7.0} {:>7.0} {:>5} {:>8.1} {:>12.4e} {:>12.4e} {:>10.4e}",
             c.id,
-            d.target.length_mm,
-            d.target.width_mm,
-            d.balls.len(),
+            c.plate_mm[0],
+            c.plate_mm[1],
+            d.cut.balls.len(),
             p.mass_g,
             p.ix_g_mm2,
             p.iy_g_mm2,
@@ -202,7 +203,7 @@ pub fn run(args: &KitArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
     Ok(())
 }
 
-fn readme(kit: &[crate::kit::KitController], o: &KitOptions, simulate: Option<usize>) -> String {
+fn readme(kit: &[heft::kit::KitController], o: &KitOptions, simulate: Option<usize>) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "# heft calibration kit\n");
     let _ = writeln!(

@@ -1,7 +1,7 @@
 //! `heft model`: prints the embedded default model or lists the families.
 
-use crate::perception::{prior, FAMILIES};
 use clap::{Args, Subcommand};
+use heft::perception::{prior, FAMILIES};
 
 /// Arguments of `heft model`.
 #[derive(Debug, Args)]
@@ -26,7 +26,7 @@ pub enum ModelCommand {
 pub fn run(args: &ModelArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
     match args.what {
         ModelCommand::Default => write!(out, "{}", prior::EMBEDDED_PRIOR_JSON)?,
-        ModelCommand::DerivePrior => write!(out, "{}", prior::derive_json())?,
+        ModelCommand::DerivePrior => write!(out, "{}", prior::derive_json()?)?,
         ModelCommand::Families => {
             for f in FAMILIES {
                 writeln!(out, "{:<10} {}", f.name, f.summary)?;

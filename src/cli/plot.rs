@@ -2,10 +2,19 @@
 //! features with the third held fixed (the paper's Figure 7), as an SVG of
 //! two heat maps, with the kit's controllers as points.
 
-use crate::error::{Error, Result};
-use crate::perception::data::load_controllers;
-use crate::perception::Model;
+// Casts here are of counts and coordinates bounded by the importers' and
+// writers' limits (far below u32, i64 and f32 range); `expect`s state
+// invariants the code above them establishes.
+#![allow(
+    clippy::cast_possible_truncation,
+    clippy::unwrap_used,
+    clippy::expect_used
+)]
+
 use clap::{Args, ValueEnum};
+use heft::error::{Error, Result};
+use heft::perception::data::load_controllers;
+use heft::perception::Model;
 use plotters::prelude::*;
 use std::path::PathBuf;
 
@@ -92,7 +101,7 @@ pub fn render(
     let third = 3 - x.index() - y.index();
     // Ranges: the controllers padded by 10 %, else the prior's reference plates.
     let source: Vec<[f64; 3]> = if points.is_empty() {
-        crate::perception::prior::samples()
+        heft::perception::prior::samples()
             .iter()
             .map(|s| s.mass.features())
             .collect()
@@ -196,7 +205,7 @@ pub fn run(args: &PlotArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> 
         None => vec![],
     };
     let svg = render(&model, &points, args.x, args.y, args.fixed)?;
-    crate::io::write_atomic(&args.out, |w| w.write_all(svg.as_bytes()))?;
+    heft::io::write_atomic(&args.out, |w| w.write_all(svg.as_bytes()))?;
     writeln!(
         out,
         "heft plot: {} [{}]\n  wrote      {}",

@@ -1,6 +1,6 @@
 //! `heft templates`: the built-in targets and outlines with their sizes.
 
-use crate::target::templates::listing;
+use heft::import::templates::listing;
 
 /// Runs `heft templates`.
 pub fn run(out: &mut dyn std::io::Write) -> anyhow::Result<()> {

@@ -11,7 +11,6 @@
 use super::laplacian::{bilaplacian, cotmatrix, voronoi_mass};
 use super::trimesh::TriMesh;
 use crate::error::{Error, Result};
-use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
     DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
 };
@@ -36,18 +35,17 @@ pub fn bbw(mesh: &TriMesh, controls: &[Vec<usize>]) -> Result<Weights> {
         .flat_map(|r| r.iter().map(|e| e.1.abs()))
         .fold(0.0, f64::max)
         .max(1e-300);
-    // Upper triangle of Q, column-major.
-    let mut colptr = vec![0usize; n + 1];
-    let (mut rowval, mut nzval) = (Vec::new(), Vec::new());
-    for (j, row) in q.iter().enumerate() {
-        // Q is symmetric: row j holds column j.
-        for &(i, v) in row.iter().filter(|e| e.0 <= j) {
-            rowval.push(i);
-            nzval.push(v / scale);
-        }
-        colptr[j + 1] = rowval.len();
-    }
-    let p = CscMatrix::new(n, n, colptr, rowval, nzval);
+    // Upper triangle of Q (symmetric: row j holds column j).
+    let upper = q
+        .iter()
+        .enumerate()
+        .flat_map(|(j, row)| {
+            row.iter()
+                .filter(move |e| e.0 <= j)
+                .map(move |&(i, v)| (i, j, v / scale))
+        })
+        .collect();
+    let p = crate::sparse::csc(n, n, upper);
     let mut owner = vec![usize::MAX; n];
     for (j, c) in controls.iter().enumerate() {
         for &v in c {
@@ -69,33 +67,15 @@ pub fn bbw(mesh: &TriMesh, controls: &[Vec<usize>]) -> Result<Weights> {
     let free: Vec<usize> = (0..n).filter(|&v| owner[v] == usize::MAX).collect();
     // Rows: w_fixed = bc (zero cone), then -w ≤ 0 and w ≤ 1 for the free ones.
     let rows = fixed.len() + 2 * free.len();
-    let mut trip: Vec<(usize, usize)> = Vec::with_capacity(rows);
+    let mut trip: Vec<(usize, usize, f64)> = Vec::with_capacity(rows);
     for (r, &v) in fixed.iter().enumerate() {
-        trip.push((r, v));
+        trip.push((r, v, 1.0));
     }
-    let mut signs = vec![1.0; fixed.len()];
     for (k, &v) in free.iter().enumerate() {
-        trip.push((fixed.len() + 2 * k, v));
-        signs.push(-1.0);
-        trip.push((fixed.len() + 2 * k + 1, v));
-        signs.push(1.0);
+        trip.push((fixed.len() + 2 * k, v, -1.0));
+        trip.push((fixed.len() + 2 * k + 1, v, 1.0));
     }
-    let mut order: Vec<usize> = (0..trip.len()).collect();
-    order.sort_by_key(|&k| (trip[k].1, trip[k].0));
-    let mut colptr = vec![0usize; n + 1];
-    for &k in &order {
-        colptr[trip[k].1 + 1] += 1;
-    }
-    for c in 0..n {
-        colptr[c + 1] += colptr[c];
-    }
-    let a = CscMatrix::new(
-        rows,
-        n,
-        colptr,
-        order.iter().map(|&k| trip[k].0).collect(),
-        order.iter().map(|&k| signs[k]).collect(),
-    );
+    let a = crate::sparse::csc(rows, n, trip);
     let cones = [
         SupportedConeT::ZeroConeT(fixed.len()),
         SupportedConeT::NonnegativeConeT(2 * free.len()),

@@ -31,6 +31,15 @@
 //! # Units
 //! mm, handle frame.
 
+// Casts here are of counts and coordinates bounded by the importers' and
+// writers' limits (far below u32, i64 and f32 range); `expect`s state
+// invariants the code above them establishes.
+#![allow(
+    clippy::cast_possible_truncation,
+    clippy::unwrap_used,
+    clippy::expect_used
+)]
+
 pub mod bbw;
 pub mod laplacian;
 pub mod skinning;
@@ -40,7 +49,8 @@ pub mod trimesh;
 use crate::error::{Error, Result};
 use crate::geometry::polygon::{bbox, first_self_intersection};
 use crate::geometry::{Point, Ring};
-use crate::target::Outline;
+use crate::outline::Bound;
+use crate::outline::Outline;
 use clipper2::{FillRule, Milli, Paths};
 use serde::Serialize;
 use skinning::{fit_transforms, skin, Affine, IDENTITY};
@@ -71,19 +81,6 @@ const CAGE_CLEARANCE_MM: f64 = 1.0;
 /// 4 leaves 0.23 mm and 0.07 rad.
 const CAGE_DENSITY_WHERE_MAP_BENDS: f64 = 4.0;
 
-/// The user's bound Ω in the handle frame, mm.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct Bound {
-    /// `x_min`.
-    pub x_min: f64,
-    /// `x_max`.
-    pub x_max: f64,
-    /// `y_min`.
-    pub y_min: f64,
-    /// `y_max`.
-    pub y_max: f64,
-}
-
 /// How the target outline becomes the controller's.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
@@ -92,6 +89,15 @@ pub enum Method {
     Bbw,
     /// Plain anisotropic scale about the handle's top edge.
     Scale,
+}
+
+impl std::fmt::Display for Method {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Method::Bbw => "bbw",
+            Method::Scale => "scale",
+        })
+    }
 }
 
 /// The deformed outline and how it was found.
@@ -204,8 +210,8 @@ fn usable(outline: &Outline, b: Bound) -> Result<Bound> {
         return Err(Error::invalid(
             "--bound",
             format!(
-                "{b:?} does not contain the handle {:?} (handle frame, mm)",
-                h
+                "{b} does not contain the handle x {}..{}, y {}..{} mm (handle frame)",
+                h[0], h[2], h[1], h[3]
             ),
         ));
     }
@@ -477,7 +483,7 @@ pub fn deform_with(
                 stage: "cage deformation".into(),
                 iterations: passes,
                 cost: last_overshoot,
-                reason: format!("the skinned outline overshoots the bound by {o:?} mm however far inside the squeeze map aims; the bound is too tight for this shape"),
+                reason: format!("the skinned outline overshoots the bound by {:.4} mm across, {:.4} mm beyond y_max and {:.4} mm beyond y_min however far inside the squeeze map aims; the bound is too tight for this shape", o[0], o[1], o[2]),
             });
         }
     };
@@ -487,7 +493,7 @@ pub fn deform_with(
             stage: "cage deformation".into(),
             iterations: passes,
             cost: o[0].max(o[1]).max(o[2]),
-            reason: format!("the outline still overshoots the bound by {o:?} mm (across, beyond y_max, beyond y_min)"),
+            reason: format!("the outline still overshoots the bound by {:.4} mm across, {:.4} mm beyond y_max and {:.4} mm beyond y_min", o[0], o[1], o[2]),
         });
     }
     let min_area = (0..mesh.triangles.len())
@@ -637,7 +643,7 @@ fn cage_points(
 mod tests {
     use super::*;
     use crate::geometry::polygon::{point_in_ring, point_segment_distance, rect_inside_region};
-    use crate::target::templates;
+    use crate::import::templates;
 
     fn inside(ring: &[Point], b: Bound) -> bool {
         let bb = bbox(ring).unwrap();

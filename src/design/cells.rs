@@ -10,6 +10,12 @@ use crate::geometry::{AreaMoments, Point};
 use crate::mass::MassProperties;
 use crate::material::{Material, Weight};
 
+/// Side of the centred square that carves a ratio `beta` of a cell of side
+/// `cell_size_mm` (`β` = carved area / cell area), mm.
+pub fn square_side_mm(cell_size_mm: f64, beta: f64) -> f64 {
+    cell_size_mm * beta.sqrt()
+}
+
 /// Per-cell mass properties of the states of a grid.
 #[derive(Debug, Clone)]
 pub struct CellStates {
@@ -26,8 +32,8 @@ pub struct CellStates {
 impl CellStates {
     /// Computes the states of every cell of `grid`.
     pub fn new(grid: &Grid, material: &Material, weight: &Weight, max_carve_ratio: f64) -> Self {
-        let socket_diameter_mm = weight.diameter_mm + material.socket_clearance_mm;
-        let max_side_mm = grid.options.cell_size_mm * max_carve_ratio.sqrt();
+        let socket_diameter_mm = material.socket_diameter_mm(weight.diameter_mm);
+        let max_side_mm = square_side_mm(grid.options.cell_size_mm, max_carve_ratio);
         let carved =
             |c: Point| MassProperties::plate(&AreaMoments::square(c, max_side_mm), material);
         let ball = |c: Point| {
@@ -57,7 +63,7 @@ impl CellStates {
             if balls[p] {
                 acc + Self::sum(&self.ball_in_socket, &grid.pairs[p])
             } else if beta[p] > 0.0 {
-                let side = c * beta[p].sqrt();
+                let side = square_side_mm(c, beta[p]);
                 acc - grid.pairs[p]
                     .iter()
                     .map(|&i| {

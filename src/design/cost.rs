@@ -11,8 +11,8 @@
 
 use crate::error::Result;
 use crate::mass::MassProperties;
+use crate::outline::ShapeSize;
 use crate::perception::{Model, Perceived};
-use crate::target::ShapeSize;
 use serde::{Deserialize, Serialize};
 
 /// Default shape weight `w_S`, 1/mm².

@@ -12,11 +12,20 @@
 //! # Units
 //! Millimetres in the handle frame.
 
+// Casts here are of counts and coordinates bounded by the importers' and
+// writers' limits (far below u32, i64 and f32 range); `expect`s state
+// invariants the code above them establishes.
+#![allow(
+    clippy::cast_possible_truncation,
+    clippy::unwrap_used,
+    clippy::expect_used
+)]
+
 use crate::error::{Error, Result};
 use crate::geometry::offset::inset;
 use crate::geometry::polygon::{bbox, rect_inside_region, rects_overlap, Bbox};
 use crate::geometry::Point;
-use crate::target::Outline;
+use crate::outline::Outline;
 use serde::{Deserialize, Serialize};
 
 /// Default cell side, mm (the paper's).
@@ -43,6 +52,16 @@ impl Default for GridOptions {
             margin_mm: DEFAULT_MARGIN_MM,
         }
     }
+}
+
+/// A cell centre `p` as integer half-cells on a grid of `cell_size_mm`: the
+/// key that finds a cell (or its mirror image) by position.
+#[allow(clippy::cast_possible_truncation)] // centres lie within ±3 m: far below i64's range
+pub fn cell_key(p: Point, cell_size_mm: f64) -> (i64, i64) {
+    (
+        (p[0] / cell_size_mm * 2.0).round() as i64,
+        (p[1] / cell_size_mm * 2.0).round() as i64,
+    )
 }
 
 /// The grid: cells and their mirrored pairs.
@@ -138,18 +157,8 @@ impl Grid {
     /// Groups cells into mirrored pairs and drops any without a mirror image.
     fn pair_up(&mut self) {
         let s = self.options.cell_size_mm;
-        let key = |p: Point| {
-            (
-                (p[0] / s * 2.0).round() as i64,
-                (p[1] / s * 2.0).round() as i64,
-            )
-        };
-        let index: std::collections::HashMap<(i64, i64), usize> = self
-            .centers
-            .iter()
-            .enumerate()
-            .map(|(i, &p)| (key(p), i))
-            .collect();
+        let key = |p: Point| cell_key(p, s);
+        let index = self.index();
         let mut keep = Vec::new();
         let mut pairs = Vec::new();
         for (i, &p) in self.centers.iter().enumerate() {
@@ -175,6 +184,27 @@ impl Grid {
             .into_iter()
             .map(|p| p.into_iter().map(|i| renum[&i]).collect())
             .collect();
+    }
+
+    /// The mirrored pair of each cell: #cells, indices into `pairs`.
+    pub fn pair_of(&self) -> Vec<usize> {
+        let mut pair_of = vec![0; self.centers.len()];
+        for (p, cells) in self.pairs.iter().enumerate() {
+            for &i in cells {
+                pair_of[i] = p;
+            }
+        }
+        pair_of
+    }
+
+    /// The cells by their [`cell_key`].
+    pub fn index(&self) -> std::collections::HashMap<(i64, i64), usize> {
+        let s = self.options.cell_size_mm;
+        self.centers
+            .iter()
+            .enumerate()
+            .map(|(i, &p)| (cell_key(p, s), i))
+            .collect()
     }
 
     /// The square of cell `i` shrunk to side `side_mm`, `[x0, y0, x1, y1]`.
@@ -271,7 +301,7 @@ mod tests {
                 [-80.0, 100.0],
                 [-15.0, 100.0],
             ],
-            crate::target::outline::DEFAULT_HANDLE,
+            crate::outline::DEFAULT_HANDLE,
             std::path::Path::new("t"),
         )
         .unwrap();

@@ -4,18 +4,18 @@
 
 use super::cells::CellStates;
 use super::cost::{CostTerms, DEFAULT_W_MASS, DEFAULT_W_SHAPE};
-use super::document::*;
 use super::grid::{Grid, GridOptions};
-use super::placement::{place, StageInput};
+use super::problem::StageInput;
 use super::solver::SolverOptions;
+use super::stages::placement::{place, Placement};
+use super::stages::{carving, reach, refine};
 use super::webs::WebRules;
-use super::{carving, reach, refine};
 use crate::error::{Error, Result};
 use crate::geometry::AreaMoments;
 use crate::mass::MassProperties;
 use crate::material::{Material, Weight};
+use crate::outline::{Outline, ShapeSize};
 use crate::perception::Model;
-use crate::target::{Outline, ShapeSize};
 use serde::{Deserialize, Serialize};
 use std::time::{Duration, Instant};
 
@@ -124,10 +124,6 @@ pub struct DesignRequest<'a> {
     pub weight: &'a Weight,
     /// Perception model.
     pub model: &'a Model,
-    /// Where the model came from (`embedded` or a path).
-    pub model_source: String,
-    /// Where the target came from.
-    pub target_source: Option<TargetSource>,
     /// Options.
     pub options: DesignOptions,
 }
@@ -156,17 +152,28 @@ impl StageTimings {
     }
 }
 
-/// A finished run.
+/// What the optimizer found: the ball set and carving of the refined
+/// design, the cost of each stage, the reachable ranges and the diagnostics.
+/// [`crate::document::assemble`] makes the design file of it.
 #[derive(Debug, Clone)]
-pub struct DesignRun {
-    /// The design.
-    pub design: Design,
-    /// Stage timings.
+pub struct Optimized {
+    /// The grid the per-pair variables refer to.
+    pub grid: Grid,
+    /// Weight placement: continuous, threshold and local-search results.
+    pub placement: Placement,
+    /// Cost after the first inner carving.
+    pub first_carving_cost: CostTerms,
+    /// The refined design: balls per pair, carving ratios per pair.
+    pub refined: refine::Refined,
+    /// The reachable ranges of the outline.
+    pub ranges: reach::Ranges,
+    /// Wall-clock time of each stage (`assemble` is left 0).
     pub timings: StageTimings,
 }
 
-/// Designs a controller.
-pub fn run(req: &DesignRequest) -> Result<DesignRun> {
+/// Optimizes a controller: grid, weight placement, inner carving, flip
+/// refinement and the reachable ranges.
+pub fn run(req: &DesignRequest) -> Result<Optimized> {
     let opt = req.options;
     opt.validate()?;
     req.target.validate("target")?;
@@ -227,7 +234,7 @@ pub fn run(req: &DesignRequest) -> Result<DesignRun> {
         opt.max_carve_ratio,
         opt.min_feature_mm,
     )?;
-    let first_carving_cost = input.cost(&refine::properties(
+    let first_carving_cost = input.cost(&super::problem::properties(
         &input,
         req.material,
         &balls,
@@ -261,217 +268,12 @@ pub fn run(req: &DesignRequest) -> Result<DesignRun> {
     let ranges = reach::ranges(&input)?;
     timings.reach = t.elapsed();
 
-    let t = Instant::now();
-    let design = assemble(
-        req,
-        &grid,
-        &states,
+    Ok(Optimized {
+        grid,
         placement,
         first_carving_cost,
         refined,
         ranges,
-    )?;
-    timings.assemble = t.elapsed();
-    Ok(DesignRun { design, timings })
-}
-
-/// A design of the given balls and carvings (per pair), not optimized: its
-/// cells and cut geometry, exact mass properties and the model's prediction;
-/// `costs`, `reachable` and `solver` are left empty. The calibration kit
-/// makes its controllers with it; [`run`] fills in the rest.
-pub fn layout(
-    req: &DesignRequest,
-    grid: &Grid,
-    states: &CellStates,
-    balls: &[bool],
-    beta: &[f64],
-) -> Result<Design> {
-    if balls.len() != grid.pairs.len() || beta.len() != grid.pairs.len() {
-        return Err(Error::Internal(format!(
-            "layout of {} pairs given {} balls and {} ratios",
-            grid.pairs.len(),
-            balls.len(),
-            beta.len()
-        )));
-    }
-    let c = grid.options.cell_size_mm;
-    let mut pair_of = vec![0; grid.centers.len()];
-    for (p, cells) in grid.pairs.iter().enumerate() {
-        for &i in cells {
-            pair_of[i] = p;
-        }
-    }
-    let mut cells = Vec::with_capacity(grid.centers.len());
-    let (mut holes, mut sockets, mut ball_list) = (vec![], vec![], vec![]);
-    for (i, &center) in grid.centers.iter().enumerate() {
-        let p = pair_of[i];
-        let (state, ratio) = if balls[p] {
-            (CellState::Ball, 0.0)
-        } else if beta[p] > 0.0 {
-            (CellState::Carved, beta[p])
-        } else {
-            (CellState::Solid, 0.0)
-        };
-        match state {
-            CellState::Ball => {
-                sockets.push(Socket {
-                    cell: i,
-                    center_mm: center,
-                    diameter_mm: states.socket_diameter_mm,
-                });
-                ball_list.push(Ball {
-                    number: ball_list.len() + 1,
-                    cell: i,
-                    center_mm: center,
-                    diameter_mm: req.weight.diameter_mm,
-                });
-            }
-            CellState::Carved => holes.push(Hole {
-                cell: i,
-                center_mm: center,
-                side_mm: c * ratio.sqrt(),
-            }),
-            CellState::Solid => {}
-        }
-        cells.push(Cell {
-            id: i,
-            pair: p,
-            center_mm: center,
-            size_mm: c,
-            state,
-            carve_ratio: ratio,
-        });
-    }
-    let mut design = Design {
-        format: DESIGN_FORMAT.into(),
-        version: DESIGN_VERSION,
-        generator: format!("heft {}", env!("CARGO_PKG_VERSION")),
-        units: Units::default(),
-        target: req.target,
-        target_source: req.target_source.clone(),
-        material: req.material.clone(),
-        weight: WeightRecord {
-            name: req.weight.name.clone(),
-            diameter_mm: req.weight.diameter_mm,
-            density_g_per_cm3: req.weight.density_g_per_cm3,
-            mass_g: req.weight.mass_g(),
-        },
-        outline_name: req.outline.name.clone(),
-        outline: req.outline.ring.clone(),
-        handle: req.outline.handle,
-        cells,
-        holes,
-        sockets,
-        balls: ball_list,
-        mass_properties: MassProperties::default(),
-        predicted: ShapeSize {
-            length_mm: 0.0,
-            width_mm: 0.0,
-        },
-        model: ModelRecord {
-            name: req.model.file.name.clone(),
-            family: req.model.file.family.clone(),
-            is_prior: req.model.file.is_prior,
-            source: req.model_source.clone(),
-            provenance: req.model.file.provenance.clone(),
-        },
-        options: req.options,
-        costs: None,
-        reachable: None,
-        solver: None,
-    };
-    let props = design.geometry_mass_properties();
-    let f = req.model.predict(props.features())?;
-    design.mass_properties = props;
-    design.predicted = ShapeSize {
-        length_mm: f.length_mm,
-        width_mm: f.width_mm,
-    };
-    Ok(design)
-}
-
-fn assemble(
-    req: &DesignRequest,
-    grid: &Grid,
-    states: &CellStates,
-    placement: super::placement::Placement,
-    first_carving_cost: CostTerms,
-    refined: refine::Refined,
-    ranges: reach::Ranges,
-) -> Result<Design> {
-    let opt = req.options;
-    let mut design = layout(req, grid, states, &refined.balls, &refined.carving.beta)?;
-    let props = design.mass_properties;
-    if props.mass_g > opt.max_mass_g * (1.0 + 1e-6) {
-        return Err(Error::Internal(format!(
-            "design weighs {:.3} g, over the {} g limit the solver kept",
-            props.mass_g, opt.max_mass_g
-        )));
-    }
-    let (terms, _) = CostTerms::evaluate(req.model, &props, req.target, opt.w_shape, opt.w_mass)?;
-    design.costs = Some(StageCosts {
-        placement_continuous: placement.cost_continuous,
-        placement_threshold: placement.cost_threshold,
-        placement_local_search: placement.cost_local_search,
-        placement_rounding: opt.rounding,
-        local_search_flips: placement.flips,
-        carving: first_carving_cost,
-        refined: terms,
-        refine_flips: refined.flips,
-        refine_candidates: refined.evaluated,
-    });
-    let dl = terms.length_mm - req.target.length_mm;
-    let dw = terms.width_mm - req.target.width_mm;
-    let mut reach = Reachability {
-        reachable: dl.abs() <= REACH_TOLERANCE_MM && dw.abs() <= REACH_TOLERANCE_MM,
-        tolerance_mm: REACH_TOLERANCE_MM,
-        length_mm: ranges.length_mm,
-        width_mm: ranges.width_mm,
-        method: "extremes of the predicted length and width over the convex relaxation of the design space \
-                 (per mirrored pair a mixture of fully carved, ball and solid) within the mass limit, \
-                 by the constrained SQP solver"
-            .into(),
-        hint: None,
-    };
-    if !reach.reachable {
-        reach.hint = Some(hint(design.target, &reach, opt.max_mass_g));
-    }
-    design.reachable = Some(reach);
-    design.solver = Some(SolverRecord {
-        placement: placement.report.diagnostics,
-        carving: refined.carving.report.diagnostics.clone(),
-        carving_rounds: refined.carving.rounds,
-        reach: ranges.solves,
-    });
-    Ok(design)
-}
-
-fn hint(target: ShapeSize, r: &Reachability, max_mass_g: f64) -> String {
-    let d_target = target;
-    let mut parts = Vec::new();
-    for (name, t, [lo, hi]) in [
-        ("length", d_target.length_mm, r.length_mm),
-        ("width", d_target.width_mm, r.width_mm),
-    ] {
-        if t > hi {
-            parts.push(format!(
-                "the target {name} {t:.0} mm is above the {hi:.0} mm this outline reaches"
-            ));
-        } else if t < lo {
-            parts.push(format!(
-                "the target {name} {t:.0} mm is below the {lo:.0} mm this outline reaches"
-            ));
-        }
-    }
-    if parts.is_empty() {
-        parts.push("the target length and width are each within range but not together".into());
-    }
-    let grow = if d_target.length_mm > r.length_mm[1] || d_target.width_mm > r.width_mm[1] {
-        format!("; use a larger outline (or raise --max-mass above {max_mass_g} g)")
-    } else if d_target.length_mm < r.length_mm[0] || d_target.width_mm < r.width_mm[0] {
-        "; use a smaller outline".to_string()
-    } else {
-        "; try another outline shape".to_string()
-    };
-    format!("{}{}", parts.join(" and "), grow)
+        timings,
+    })
 }

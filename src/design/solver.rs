@@ -17,14 +17,14 @@
 //! `λ` grows and the step is retried. With the linear perception model and no
 //! curvature in the space the first subproblem is the exact QP of the stage.
 //!
-//! argmin's L-BFGS has no bounds, which these problems need; this is the
-//! sound constrained method the issue asks for, not a penalty.
+//! argmin's L-BFGS has no bounds, which these problems need; the bounds and
+//! the mass limit are hard constraints here, not a penalty.
 
 use super::cost::Objective;
 use super::space::DesignSpace;
 use crate::error::{Error, Result};
 use crate::perception::Model;
-use clarabel::algebra::CscMatrix;
+use crate::sparse::csc;
 use clarabel::solver::{
     DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
 };
@@ -350,21 +350,6 @@ fn subproblem(
         predicted_cost: obj.value(f_lin, m_lin),
         x,
     })
-}
-
-/// A CSC matrix from `(row, col, value)` triplets (no duplicates).
-fn csc(m: usize, n: usize, mut trips: Vec<(usize, usize, f64)>) -> CscMatrix<f64> {
-    trips.sort_by_key(|&(r, c, _)| (c, r));
-    let mut colptr = vec![0usize; n + 1];
-    for &(_, c, _) in &trips {
-        colptr[c + 1] += 1;
-    }
-    for c in 0..n {
-        colptr[c + 1] += colptr[c];
-    }
-    let rowval = trips.iter().map(|t| t.0).collect();
-    let nzval = trips.iter().map(|t| t.2).collect();
-    CscMatrix::new(m, n, colptr, rowval, nzval)
 }
 
 #[cfg(test)]

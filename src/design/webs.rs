@@ -68,24 +68,9 @@ impl WebRules {
     ) -> Self {
         let c = grid.options.cell_size_mm;
         let n = grid.pairs.len();
-        let mut pair_of = vec![0; grid.centers.len()];
-        for (p, cells) in grid.pairs.iter().enumerate() {
-            for &i in cells {
-                pair_of[i] = p;
-            }
-        }
-        let key = |p: &[f64; 2]| {
-            (
-                (p[0] / c * 2.0).round() as i64,
-                (p[1] / c * 2.0).round() as i64,
-            )
-        };
-        let index: std::collections::HashMap<(i64, i64), usize> = grid
-            .centers
-            .iter()
-            .enumerate()
-            .map(|(i, p)| (key(p), i))
-            .collect();
+        let pair_of = grid.pair_of();
+        let key = |p: &[f64; 2]| super::grid::cell_key(*p, c);
+        let index = grid.index();
         let r = socket_diameter_mm / 2.0;
         let mut conflicts = std::collections::BTreeSet::new();
         let mut neighbours = vec![std::collections::BTreeSet::new(); n];
@@ -162,7 +147,7 @@ impl WebRules {
 mod tests {
     use super::*;
     use crate::design::grid::GridOptions;
-    use crate::target::Outline;
+    use crate::outline::Outline;
 
     #[test]
     fn paper_grid_rules() {

@@ -4,10 +4,9 @@
 
 pub mod checks;
 
-use crate::design::document::CellState;
-use crate::design::Design;
+use crate::document::Design;
 use crate::error::{Error, Result};
-use heft_formats::{Ball, ExportOptions, Part, Socket, SquareHole, EXPORTERS};
+use heft_formats::{ExportOptions, Part, EXPORTERS};
 
 /// Names of every format, in the order they are written.
 pub fn format_names() -> Vec<&'static str> {
@@ -39,82 +38,9 @@ pub fn parse_formats(list: &str) -> Result<Vec<&'static str>> {
     Ok(out)
 }
 
-/// Builds the part of a design: a ball cell becomes a socket of the ball's
-/// diameter plus the material's fit clearance and a ball; a carved cell a
-/// centred square of side `size · √β`.
+/// Builds the part of a design ([`Design::part`]: derived from its cells).
 pub fn build_part(d: &Design) -> Part {
-    let clearance = d.material.socket_clearance_mm;
-    let mut part = Part {
-        outline: d.outline.clone(),
-        holes: vec![],
-        sockets: vec![],
-        balls: vec![],
-        thickness_mm: d.material.thickness_mm,
-        material: d.material.name.clone(),
-        weight: d.weight.name.clone(),
-        labels: labels(d),
-        density_g_per_cm3: d.material.density_g_per_cm3,
-        handle_rect_mm: [
-            -d.handle.width_mm / 2.0,
-            -d.handle.length_mm / 2.0,
-            d.handle.width_mm / 2.0,
-            d.handle.length_mm / 2.0,
-        ],
-    };
-    for c in &d.cells {
-        match c.state {
-            CellState::Ball => {
-                part.sockets.push(Socket {
-                    center_mm: c.center_mm,
-                    diameter_mm: d.weight.diameter_mm + clearance,
-                });
-                part.balls.push(Ball {
-                    number: part.balls.len() + 1,
-                    center_mm: c.center_mm,
-                    diameter_mm: d.weight.diameter_mm,
-                });
-            }
-            CellState::Carved => part.holes.push(SquareHole {
-                center_mm: c.center_mm,
-                side_mm: c.size_mm * c.carve_ratio.sqrt(),
-            }),
-            CellState::Solid => {}
-        }
-    }
-    part
-}
-
-fn labels(d: &Design) -> Vec<String> {
-    vec![
-        format!(
-            "target: {:.0} x {:.0} mm (length x width)",
-            d.target.length_mm, d.target.width_mm
-        ),
-        format!(
-            "predicted perceived: {:.1} x {:.1} mm ({})",
-            d.predicted.length_mm,
-            d.predicted.width_mm,
-            match &d.reachable {
-                None => "a calibration controller, not optimized",
-                Some(r) if r.reachable => "reachable",
-                Some(_) => "NOT reachable with this outline",
-            }
-        ),
-        format!(
-            "mass: {:.1} g (limit {:.0} g)",
-            d.mass_properties.mass_g, d.options.max_mass_g
-        ),
-        format!(
-            "model: {} [{}]{}",
-            d.model.name,
-            d.model.family,
-            if d.model.is_prior {
-                ", a PRIOR from the literature, not measured on people"
-            } else {
-                ", fitted to measurements"
-            }
-        ),
-    ]
+    d.part()
 }
 
 /// Renders the part in each format: `(file name, bytes)`. Nothing is written.

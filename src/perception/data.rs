@@ -11,6 +11,15 @@
 //! # Units
 //! mm, g·mm², g·mm.
 
+// Casts here are of counts and coordinates bounded by the importers' and
+// writers' limits (far below u32, i64 and f32 range); `expect`s state
+// invariants the code above them establishes.
+#![allow(
+    clippy::cast_possible_truncation,
+    clippy::unwrap_used,
+    clippy::expect_used
+)]
+
 use crate::error::{Error, Result};
 use sha2::{Digest, Sha256};
 use std::collections::{BTreeMap, BTreeSet};

@@ -2,13 +2,22 @@
 //! leave-one-controller-out cross-validation (Fujinawa et al. 2017, Sec. 4.2,
 //! Table 1): every trial of the held-out controller is left out together.
 //!
-//! Linear, quadratic and power fits are ordinary least squares (SVD) on
-//! standardized columns — raw `I_x` is ~10⁶ g·mm² and `M_y` ~10⁴ g·mm — and
+//! Linear, quadratic and power fits are ordinary least squares (Cholesky on
+//! the normal equations, [`lstsq`]) on standardized columns — raw `I_x` is ~10⁶ g·mm² and `M_y` ~10⁴ g·mm — and
 //! the linear and power coefficients are mapped back to raw features; GPR is
 //! [`super::gpr::fit_output`].
 //!
 //! # Units
 //! Errors in mm.
+
+// Casts here are of counts and coordinates bounded by the importers' and
+// writers' limits (far below u32, i64 and f32 range); `expect`s state
+// invariants the code above them establishes.
+#![allow(
+    clippy::cast_possible_truncation,
+    clippy::unwrap_used,
+    clippy::expect_used
+)]
 
 use super::data::Dataset;
 use super::gpr::{self, Gpr};
@@ -77,7 +86,7 @@ pub fn fitter(name: &str) -> Result<&'static Fitter> {
 /// Least squares through the normal equations of the (standardized, so
 /// well-conditioned) columns, solved by Cholesky; a rank-deficient design is
 /// a user error (too few distinct controllers for the family).
-fn lstsq(x: &DMatrix<f64>, y: &DVector<f64>) -> Result<DVector<f64>> {
+pub(crate) fn lstsq(x: &DMatrix<f64>, y: &DVector<f64>) -> Result<DVector<f64>> {
     let xt = x.transpose();
     let chol = (&xt * x).cholesky().ok_or_else(|| {
         Error::invalid("data", "the controllers' features do not determine the model (too few distinct controllers, or collinear features)")

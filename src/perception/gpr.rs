@@ -18,6 +18,15 @@
 //! "log_noise_variance", "inputs": [[z, z, z], …], "alpha": […],
 //! "log_marginal_likelihood"}, "width": {…}}`; `alpha = K⁻¹ ȳ` on the inputs.
 
+// Casts here are of counts and coordinates bounded by the importers' and
+// writers' limits (far below u32, i64 and f32 range); `expect`s state
+// invariants the code above them establishes.
+#![allow(
+    clippy::cast_possible_truncation,
+    clippy::unwrap_used,
+    clippy::expect_used
+)]
+
 use super::standardize::Standardizer;
 use super::{check_finite, Family, Perceived, PerceptionModel};
 use crate::error::{Error, Result};

@@ -20,8 +20,18 @@
 //! # Units
 //! Lengths in mm, features in g·mm² and g·mm.
 
+// Casts here are of counts and coordinates bounded by the importers' and
+// writers' limits (far below u32, i64 and f32 range); `expect`s state
+// invariants the code above them establishes.
+#![allow(
+    clippy::cast_possible_truncation,
+    clippy::unwrap_used,
+    clippy::expect_used
+)]
+
 use super::power::{Power, PowerOutput};
 use super::{FeatureUnits, ModelFile, PerceptionModel, MODEL_FORMAT, MODEL_VERSION};
+use crate::error::Result;
 use crate::geometry::{AreaMoments, Point, Ring};
 use crate::mass::MassProperties;
 use crate::material::{Catalog, DEFAULT_MATERIAL};
@@ -85,16 +95,8 @@ pub fn samples() -> Vec<Sample> {
     out
 }
 
-/// Least squares of `y ≈ X β` (SVD).
-fn lstsq(x: &DMatrix<f64>, y: &DVector<f64>) -> DVector<f64> {
-    x.clone()
-        .svd(true, true)
-        .solve(y, 1e-14)
-        .expect("SVD with U and V")
-}
-
 /// Fits one output: `ln v − ⅓ ln f_fixed = c0 + e1 ln f_a + e2 ln f_b`.
-fn fit_output(samples: &[Sample], output: usize, fixed: usize) -> PowerOutput {
+fn fit_output(samples: &[Sample], output: usize, fixed: usize) -> Result<PowerOutput> {
     let free: Vec<usize> = (0..3).filter(|&k| k != fixed).collect();
     let n = samples.len();
     let x = DMatrix::from_fn(n, 3, |i, j| {
@@ -108,23 +110,23 @@ fn fit_output(samples: &[Sample], output: usize, fixed: usize) -> PowerOutput {
         samples[i].size_mm[output].ln()
             - CUBE_ROOT_EXPONENT * samples[i].mass.features()[fixed].ln()
     });
-    let beta = lstsq(&x, &y);
+    let beta = super::fit::lstsq(&x, &y)?;
     let mut exponents = [0.0; 3];
     exponents[fixed] = CUBE_ROOT_EXPONENT;
     exponents[free[0]] = beta[1];
     exponents[free[1]] = beta[2];
-    PowerOutput {
+    Ok(PowerOutput {
         ln_intercept: beta[0],
         exponents,
-    }
+    })
 }
 
 /// Derives the prior model from scratch.
-pub fn derive() -> ModelFile {
+pub fn derive() -> Result<ModelFile> {
     let s = samples();
     let model = Power {
-        length: fit_output(&s, 0, 0),
-        width: fit_output(&s, 1, 1),
+        length: fit_output(&s, 0, 0)?,
+        width: fit_output(&s, 1, 1)?,
     };
     let (mut worst, mut sq) = ([0.0f64; 2], [0.0f64; 2]);
     for sample in &s {
@@ -138,7 +140,7 @@ pub fn derive() -> ModelFile {
         }
     }
     let rms = sq.map(|v| (v / s.len() as f64).sqrt());
-    ModelFile {
+    Ok(ModelFile {
         format: MODEL_FORMAT.into(),
         version: MODEL_VERSION,
         name: "dynamic-touch-prior".into(),
@@ -161,14 +163,15 @@ pub fn derive() -> ModelFile {
             "fit_rms_relative_error": {"length": rms[0], "width": rms[1]},
             "fit_max_relative_error": {"length": worst[0], "width": worst[1]},
         }),
-    }
+    })
 }
 
 /// The derived prior as pretty JSON, the content of the embedded file.
-pub fn derive_json() -> String {
-    let mut s = serde_json::to_string_pretty(&derive()).expect("serializable");
+pub fn derive_json() -> Result<String> {
+    let mut s = serde_json::to_string_pretty(&derive()?)
+        .map_err(|e| crate::Error::Internal(format!("prior does not serialize: {e}")))?;
     s.push('\n');
-    s
+    Ok(s)
 }
 
 #[cfg(test)]
@@ -178,7 +181,7 @@ mod tests {
 
     #[test]
     fn embedded_prior_is_reproduced_by_its_derivation() {
-        let derived = derive_json();
+        let derived = derive_json().unwrap();
         if std::env::var_os("UPDATE_GOLDEN").is_some() {
             let path = concat!(
                 env!("CARGO_MANIFEST_DIR"),
@@ -209,7 +212,7 @@ mod tests {
     #[test]
     fn prior_is_close_to_literature_cross_check() {
         // With these assumptions the fit lands near L ∝ Ix^(1/3) Iy^(-0.14) My^(0.08).
-        let m = Power::from_json(&derive().parameters).unwrap();
+        let m = Power::from_json(&derive().unwrap().parameters).unwrap();
         assert_eq!(m.length.exponents[0], CUBE_ROOT_EXPONENT);
         assert_eq!(m.width.exponents[1], CUBE_ROOT_EXPONENT);
         assert!(
@@ -226,7 +229,7 @@ mod tests {
 
     #[test]
     fn prior_perceives_reference_plates_near_true_size() {
-        let m = Power::from_json(&derive().parameters).unwrap();
+        let m = Power::from_json(&derive().unwrap().parameters).unwrap();
         for s in samples() {
             let p = m.predict(s.mass.features()).unwrap();
             assert!(

@@ -39,15 +39,15 @@ def heft(binary, *args):
 
 
 def net_area(d):
-    pts = d["outline"]
+    pts = d["controller"]["outline"]
     a = 0.0
     for i in range(len(pts)):
         x0, y0 = pts[i]
         x1, y1 = pts[(i + 1) % len(pts)]
         a += x0 * y1 - x1 * y0
     a = abs(a) / 2
-    a -= sum(h["side_mm"] ** 2 for h in d["holes"])
-    a -= sum(math.pi * s["diameter_mm"] ** 2 / 4 for s in d["sockets"])
+    a -= sum(h["side_mm"] ** 2 for h in d["cut"]["holes"])
+    a -= sum(math.pi * s["diameter_mm"] ** 2 / 4 for s in d["cut"]["sockets"])
     return a
 
 
@@ -68,18 +68,18 @@ def check_dxf(path, d, version="AC1015", kerf=0.0):
     squares = msp.query(f'{poly}[layer=="CUT_INNER"]')
     circles = msp.query('CIRCLE[layer=="CUT_INNER"]')
     outer = msp.query(f'{poly}[layer=="CUT_OUTER"]')
-    check(f"{path.name}: {len(d['holes'])} squares on CUT_INNER", len(squares) == len(d["holes"]), str(len(squares)))
-    check(f"{path.name}: {len(d['sockets'])} circles on CUT_INNER", len(circles) == len(d["sockets"]), str(len(circles)))
+    check(f"{path.name}: {len(d['cut']['holes'])} squares on CUT_INNER", len(squares) == len(d["cut"]["holes"]), str(len(squares)))
+    check(f"{path.name}: {len(d['cut']['sockets'])} circles on CUT_INNER", len(circles) == len(d["cut"]["sockets"]), str(len(circles)))
     check(f"{path.name}: one closed outline on CUT_OUTER", len(outer) == 1 and outer[0].is_closed, str(len(outer)))
     texts = msp.query('TEXT[layer=="MARK"]')
-    check(f"{path.name}: ball numbers and scale label on MARK", len(texts) == len(d["balls"]) + 1, str(len(texts)))
+    check(f"{path.name}: ball numbers and scale label on MARK", len(texts) == len(d["cut"]["balls"]) + 1, str(len(texts)))
     if version != "AC1009":
         xs = [p[0] for p in outer[0].get_points("xy")]
-        want_x = max(p[0] for p in d["outline"]) + kerf / 2
+        want_x = max(p[0] for p in d["controller"]["outline"]) + kerf / 2
         check(f"{path.name}: outline x_max {want_x:.3f} (kerf {kerf})", abs(max(xs) - want_x) < 1e-3, f"{max(xs):.4f}")
         if circles:
             r = circles[0].dxf.radius
-            want_r = d["sockets"][0]["diameter_mm"] / 2 - kerf / 2
+            want_r = d["cut"]["sockets"][0]["diameter_mm"] / 2 - kerf / 2
             check(f"{path.name}: socket radius {want_r:.3f}", abs(r - want_r) < 1e-9, f"{r}")
 
 
@@ -93,14 +93,14 @@ def check_stl(path, d):
     mesh = trimesh.load(path)
     check(f"{path.name}: watertight", mesh.is_watertight)
     check(f"{path.name}: winding consistent", mesh.is_winding_consistent)
-    t = d["material"]["thickness_mm"]
+    t = d["controller"]["material"]["thickness_mm"]
     exact = net_area(d) * t
     check(f"{path.name}: volume = area x thickness within 0.1 %", abs(mesh.volume / exact - 1) < 1e-3, f"{mesh.volume:.1f} vs {exact:.1f} mm3")
-    mesh.density = d["material"]["density_g_per_cm3"] * 1e-3
+    mesh.density = d["controller"]["material"]["density_g_per_cm3"] * 1e-3
     I = about_origin(mesh)
-    rho_b = d["weight"]["density_g_per_cm3"] * 1e-3
+    rho_b = d["controller"]["weight"]["density_g_per_cm3"] * 1e-3
     mass, ix, iy, my = mesh.mass, I[0, 0], I[1, 1], mesh.mass * mesh.center_mass[1]
-    for b in d["balls"]:
+    for b in d["cut"]["balls"]:
         r = b["diameter_mm"] / 2
         m = rho_b * 4 / 3 * math.pi * r ** 3
         x, y = b["center_mm"]
@@ -123,7 +123,7 @@ def check_3mf(path, d):
     names = []
     while it.MoveNext():
         names.append(it.GetCurrentMeshObject().GetName())
-    check(f"{path.name}: plate + {len(d['balls'])} ball objects", len(names) == 1 + len(d["balls"]) and names[0] == "plate", f"{len(names)} objects")
+    check(f"{path.name}: plate + {len(d['cut']['balls'])} ball objects", len(names) == 1 + len(d["cut"]["balls"]) and names[0] == "plate", f"{len(names)} objects")
     items = model.GetBuildItems()
     n = 0
     while items.MoveNext():
@@ -142,18 +142,18 @@ def check_pdf(path, d, paper="A4"):
     check(f"{path.name}: page size {paper}", ok, size.group(0) if size else info)
     text = subprocess.run(["pdftotext", "-layout", str(path), "-"], capture_output=True, text=True).stdout
     check(f"{path.name}: text is extractable", "heft assembly sheet" in text and "PRIOR" in text)
-    x0 = min(p[0] for p in d["outline"])
-    y0 = min(p[1] for p in d["outline"])
+    x0 = min(p[0] for p in d["controller"]["outline"])
+    y0 = min(p[1] for p in d["controller"]["outline"])
     rows = {}
     for m in re.finditer(r"ball\s+(\d+)\s+x\s+(-?[\d.]+)\s+y\s+(-?[\d.]+)\s+\|\s+x\s+(-?[\d.]+)\s+y\s+(-?[\d.]+)", text):
         rows[int(m.group(1))] = [float(v) for v in m.groups()[1:]]
     bad = []
-    for b in d["balls"]:
+    for b in d["cut"]["balls"]:
         x, y = b["center_mm"]
         got = rows.get(b["number"])
         if got is None or max(abs(g - w) for g, w in zip(got, [x, y, x - x0, y - y0])) > 0.051:
             bad.append(b["number"])
-    check(f"{path.name}: lists all {len(d['balls'])} balls with coordinates", not bad and len(rows) == len(d["balls"]), f"missing or wrong: {bad}")
+    check(f"{path.name}: lists all {len(d['cut']['balls'])} balls with coordinates", not bad and len(rows) == len(d["cut"]["balls"]), f"missing or wrong: {bad}")
     pages = int(re.search(r"Pages:\s+(\d+)", info).group(1))
     missing = [k for k in range(1, pages + 1)
                if "it must measure 50 mm" not in subprocess.run(["pdftotext", "-f", str(k), "-l", str(k), str(path), "-"],
@@ -171,8 +171,8 @@ def check_svg(path, d):
     groups = {g.get("id"): g for g in root.findall("s:g", ns)}
     check(f"{path.name}: layer groups", set(groups) >= {"CUT_INNER", "CUT_OUTER", "MARK"}, str(sorted(groups)))
     inner = groups["CUT_INNER"]
-    check(f"{path.name}: {len(d['holes'])} squares, {len(d['sockets'])} circles",
-          len(inner.findall("s:rect", ns)) == len(d["holes"]) and len(inner.findall("s:circle", ns)) == len(d["sockets"]))
+    check(f"{path.name}: {len(d['cut']['holes'])} squares, {len(d['cut']['sockets'])} circles",
+          len(inner.findall("s:rect", ns)) == len(d["cut"]["holes"]) and len(inner.findall("s:circle", ns)) == len(d["cut"]["sockets"]))
     check(f"{path.name}: red cuts, blue marks, no fills",
           inner.get("stroke") == "#ff0000" and groups["CUT_OUTER"].get("stroke") == "#ff0000" and groups["MARK"].get("stroke") == "#0000ff"
           and all(g.get("fill") == "none" for g in groups.values()))

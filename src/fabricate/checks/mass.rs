@@ -2,8 +2,8 @@
 //! limit (default 150 g; the paper kept its controllers at or below 124 g
 //! for safety when swinging).
 
-use super::symmetry::part_mass_properties;
 use super::{Check, CheckInput, CheckReport, Finding, Requirement};
+use crate::document::part_mass_properties;
 
 /// The mass check.
 pub struct Mass;
@@ -16,7 +16,7 @@ impl Check for Mass {
         "mass of plate and balls within the limit"
     }
     fn run(&self, input: &CheckInput) -> CheckReport {
-        let p = part_mass_properties(input);
+        let p = part_mass_properties(input.part, &input.design.controller.weight.ball());
         let f = Finding {
             cell: None,
             at_mm: None,

@@ -15,20 +15,17 @@ pub mod sockets;
 pub mod symmetry;
 pub mod web;
 
-use crate::design::Design;
+use crate::document::Design;
 use crate::geometry::polygon::point_segment_distance;
 use heft_formats::{Part, Point};
 use serde::Serialize;
 use std::fmt::Write as _;
 
-/// Default smallest distance from a cut to the outline, mm.
-pub const DEFAULT_MARGIN_MM: f64 = 5.0;
-/// Default smallest web between neighbouring cuts, mm.
-pub const DEFAULT_MIN_WEB_MM: f64 = 1.0;
+pub use crate::design::grid::DEFAULT_MARGIN_MM;
+pub use crate::design::pipeline::DEFAULT_MAX_MASS_G;
+pub use crate::design::webs::DEFAULT_MIN_WEB_MM;
 /// Default machine bed, mm.
 pub const DEFAULT_BED_MM: [f64; 2] = [600.0, 400.0];
-/// Default mass limit, g.
-pub const DEFAULT_MAX_MASS_G: f64 = 150.0;
 /// Default largest offset of the centre of mass from the axis, mm.
 pub const DEFAULT_SYMMETRY_TOLERANCE_MM: f64 = 0.05;
 /// Slack for rounding in comparisons, mm.
@@ -68,8 +65,9 @@ impl CheckOptions {
             max_mass_g: DEFAULT_MAX_MASS_G,
             symmetry_tolerance_mm: DEFAULT_SYMMETRY_TOLERANCE_MM,
             bound_mm: None,
-            min_feature_mm: d.options.min_feature_mm,
-            max_square_mm: d.options.grid.cell_size_mm * d.options.max_carve_ratio.sqrt(),
+            min_feature_mm: d.request.options.min_feature_mm,
+            max_square_mm: d.request.options.grid.cell_size_mm
+                * d.request.options.max_carve_ratio.sqrt(),
         }
     }
 }
@@ -449,6 +447,7 @@ impl Cut {
 /// The grid cell of a design whose centre is `p`, if any.
 pub fn cell_at(design: &Design, p: Point) -> Option<usize> {
     design
+        .controller
         .cells
         .iter()
         .find(|c| (c.center_mm[0] - p[0]).abs() < 1e-9 && (c.center_mm[1] - p[1]).abs() < 1e-9)
@@ -460,8 +459,8 @@ pub(crate) mod tests {
     use super::*;
     use crate::design::{run, DesignOptions, DesignRequest};
     use crate::material::Catalog;
+    use crate::outline::{Outline, ShapeSize};
     use crate::perception::Model;
-    use crate::target::{Outline, ShapeSize};
     use std::sync::OnceLock;
 
     /// One paper-frame design shared by the check tests.
@@ -480,11 +479,10 @@ pub(crate) mod tests {
                 material: cat.material("mdf-5.5").unwrap(),
                 weight: cat.weight("lead-9").unwrap(),
                 model: &model,
-                model_source: "embedded".into(),
-                target_source: None,
                 options: DesignOptions::default(),
             };
-            run(&req).unwrap().design
+            crate::document::assemble::assemble(&req, "embedded".into(), None, &run(&req).unwrap())
+                .unwrap()
         })
     }
 

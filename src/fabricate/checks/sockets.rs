@@ -19,7 +19,7 @@ impl Check for Sockets {
     }
     fn run(&self, input: &CheckInput) -> CheckReport {
         let d = input.design;
-        let want = d.weight.diameter_mm + d.material.socket_clearance_mm;
+        let want = d.controller.socket_diameter_mm();
         let mut findings = Vec::new();
         for s in &input.part.sockets {
             let cell = super::cell_at(d, s.center_mm);
@@ -33,7 +33,7 @@ impl Check for Sockets {
                 what: format!("|diameter − {want:.2} mm (ball + clearance)|"),
             });
             // Room left between the socket and its cell's edge (negative: it pokes out).
-            let room = match cell.map(|i| &d.cells[i]) {
+            let room = match cell.map(|i| &d.controller.cells[i]) {
                 Some(c) => {
                     let off = (s.center_mm[0] - c.center_mm[0])
                         .abs()

@@ -3,24 +3,10 @@
 //! sockets and balls), against a tolerance (default 0.05 mm).
 
 use super::{Check, CheckInput, CheckReport, Finding, Requirement};
-use crate::mass::MassProperties;
+use crate::document::part_mass_properties;
 
 /// The symmetry check.
 pub struct Symmetry;
-
-/// Mass properties of a part, from its geometry.
-pub fn part_mass_properties(input: &CheckInput) -> MassProperties {
-    let (d, part) = (input.design, input.part);
-    MassProperties::cut_plate(
-        &part.outline,
-        part.holes.iter().map(|h| (h.center_mm, h.side_mm)),
-        part.sockets.iter().map(|s| (s.center_mm, s.diameter_mm)),
-        part.thickness_mm,
-        part.density_g_per_cm3 * 1e-3,
-        part.balls.iter().map(|b| b.center_mm),
-        &d.weight.ball(),
-    )
-}
 
 impl Check for Symmetry {
     fn name(&self) -> &'static str {
@@ -30,7 +16,7 @@ impl Check for Symmetry {
         "centre of mass on the handle axis (mirror symmetry)"
     }
     fn run(&self, input: &CheckInput) -> CheckReport {
-        let p = part_mass_properties(input);
+        let p = part_mass_properties(input.part, &input.design.controller.weight.ball());
         let offset = p.mx_g_mm / p.mass_g.max(1e-12);
         let f = Finding {
             cell: None,

@@ -1,6 +1,15 @@
 //! Web: the material between neighbouring holes and sockets is at least the
 //! minimum web (default 1 mm), reduced by the kerf when one is given.
 
+// Casts here are of counts and coordinates bounded by the importers' and
+// writers' limits (far below u32, i64 and f32 range); `expect`s state
+// invariants the code above them establishes.
+#![allow(
+    clippy::cast_possible_truncation,
+    clippy::unwrap_used,
+    clippy::expect_used
+)]
+
 use super::{Check, CheckInput, CheckReport, Cut, Finding, Requirement};
 
 /// The web check.

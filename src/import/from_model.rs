@@ -19,12 +19,21 @@
 //! # Units
 //! mm, handle frame.
 
+// Casts here are of counts and coordinates bounded by the importers' and
+// writers' limits (far below u32, i64 and f32 range); `expect`s state
+// invariants the code above them establishes.
+#![allow(
+    clippy::cast_possible_truncation,
+    clippy::unwrap_used,
+    clippy::expect_used
+)]
+
 use super::mesh::Model3;
-use super::outline::{Handle, Outline, DEFAULT_HANDLE};
-use super::ShapeSize;
 use crate::error::{Error, Result};
 use crate::geometry::polygon::bbox;
 use crate::geometry::{AreaMoments, Point, Ring};
+use crate::outline::ShapeSize;
+use crate::outline::{Handle, Outline, DEFAULT_HANDLE};
 use clipper2::{FillRule, Milli, Paths};
 use nalgebra::{Matrix3, Vector3};
 use std::path::Path;

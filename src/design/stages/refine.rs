@@ -10,8 +10,8 @@
 //! the best if it lowers the cost; it stops when none does.
 
 use super::carving::{carve, Carving};
-use super::cells::CellStates;
-use super::placement::StageInput;
+use crate::design::cells::CellStates;
+use crate::design::problem::{properties, ranked_moves, StageInput};
 use crate::error::Result;
 use crate::geometry::AreaMoments;
 use crate::mass::MassProperties;
@@ -35,81 +35,6 @@ pub struct Refined {
     pub flips: usize,
     /// Candidate carvings solved.
     pub evaluated: usize,
-}
-
-/// Mass properties of a design with balls `balls` and carving ratios `beta`.
-pub fn properties(
-    input: &StageInput,
-    material: &Material,
-    balls: &[bool],
-    beta: &[f64],
-) -> MassProperties {
-    input
-        .states
-        .layout_properties(input.plate, input.grid, material, balls, beta)
-}
-
-/// A change of the ball set.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Move {
-    /// Add or remove the ball of one pair.
-    Flip(usize),
-    /// Move a ball from the first pair to the second.
-    Swap(usize, usize),
-}
-
-impl Move {
-    /// Applies the move to ball flags.
-    pub fn apply(self, balls: &mut [bool]) {
-        match self {
-            Move::Flip(p) => balls[p] = !balls[p],
-            Move::Swap(a, b) => {
-                balls[a] = false;
-                balls[b] = true;
-            }
-        }
-    }
-}
-
-/// Every flip and swap, ranked by the cost of `current + delta`, where
-/// `flip_delta[p]` is what flipping pair `p` changes; moves over the mass
-/// limit, against the web rules or outside the model's domain are left out.
-/// Returns at most `keep`.
-pub fn ranked_moves(
-    input: &StageInput,
-    current: MassProperties,
-    flip_delta: &[MassProperties],
-    balls: &[bool],
-    keep: usize,
-) -> Vec<(f64, Move)> {
-    let n = balls.len();
-    let mut out: Vec<(f64, Move)> = Vec::new();
-    let mut consider = |props: MassProperties, m: Move| {
-        if props.mass_g <= input.max_mass_g {
-            if let Ok(c) = input.cost(&props) {
-                out.push((c.total, m));
-            }
-        }
-    };
-    let webs = input.webs;
-    for p in 0..n {
-        if balls[p] || webs.ball_allowed(p, balls) {
-            consider(current + flip_delta[p], Move::Flip(p));
-        }
-    }
-    let mut without = balls.to_vec();
-    for a in (0..n).filter(|&a| balls[a]) {
-        without[a] = false;
-        for b in (0..n).filter(|&b| !balls[b] && b != a) {
-            if webs.ball_allowed(b, &without) {
-                consider(current + flip_delta[a] + flip_delta[b], Move::Swap(a, b));
-            }
-        }
-        without[a] = true;
-    }
-    out.sort_by(|x, y| x.0.total_cmp(&y.0));
-    out.truncate(keep);
-    out
 }
 
 /// Refines `balls` with carving in the loop, starting from its carving `first`.

@@ -1,15 +1,4 @@
-//! What to design for and within: the target shape and the controller's
-//! outline with its handle.
-//!
-//! This sources are a size given on the command line and an outline
-//! from a template or a file; targets from 3D models plug in beside them.
-
-pub mod from_model;
-pub mod mesh;
-pub mod outline;
-pub mod templates;
-
-pub use outline::{Handle, Outline};
+//! A target or perceived shape, `(length_mm, width_mm)` (ARCHITECTURE.md).
 
 use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};
@@ -31,7 +20,7 @@ pub struct ShapeSize {
 impl ShapeSize {
     /// Parses `LxW` in mm (e.g. `300x160`), naming `field` in errors.
     pub fn parse(text: &str, field: &str) -> Result<Self> {
-        let (l, w) = parse_pair(text, field, "LxW in mm, e.g. 300x160")?;
+        let (l, w) = crate::parse::pair(text, field, "LxW in mm, e.g. 300x160")?;
         let size = ShapeSize {
             length_mm: l,
             width_mm: w,
@@ -54,15 +43,6 @@ impl ShapeSize {
         }
         Ok(())
     }
-}
-
-/// Parses `AxB` into two numbers.
-pub fn parse_pair(text: &str, field: &str, expected: &str) -> Result<(f64, f64)> {
-    let bad = || Error::invalid(field, format!("'{text}': expected {expected}"));
-    let (a, b) = text.split_once(['x', 'X']).ok_or_else(bad)?;
-    let a: f64 = a.trim().parse().map_err(|_| bad())?;
-    let b: f64 = b.trim().parse().map_err(|_| bad())?;
-    Ok((a, b))
 }
 
 #[cfg(test)]

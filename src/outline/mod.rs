@@ -12,6 +12,21 @@
 //!   centre and, SVG's `y` pointing down, the handle frame's `y` is `-y_svg`.
 //!   The handle size comes from `--handle-size` (default 30 × 100 mm).
 
+// Casts here are of counts and coordinates bounded by the importers' and
+// writers' limits (far below u32, i64 and f32 range); `expect`s state
+// invariants the code above them establishes.
+#![allow(
+    clippy::cast_possible_truncation,
+    clippy::unwrap_used,
+    clippy::expect_used
+)]
+
+pub mod bound;
+pub mod size;
+
+pub use bound::Bound;
+pub use size::{ShapeSize, MAX_TARGET_MM};
+
 use crate::error::{Error, Result};
 use crate::geometry::offset::xor_area;
 use crate::geometry::polygon::{
@@ -75,6 +90,16 @@ impl Handle {
             self.width_mm / 2.0,
             self.length_mm / 2.0,
         ]
+    }
+
+    /// Parses a handle size `WxL` in mm (e.g. `30x100`), naming `field` in
+    /// errors; the outline it is used with checks that it fits.
+    pub fn parse(text: &str, field: &str) -> Result<Self> {
+        let (w, l) = crate::parse::pair(text, field, "WxL in mm, e.g. 30x100")?;
+        Ok(Handle {
+            width_mm: w,
+            length_mm: l,
+        })
     }
 }
 

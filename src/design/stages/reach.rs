@@ -20,11 +20,11 @@
 //! # Units
 //! mm.
 
-use super::cells::CellStates;
-use super::cost::Objective;
-use super::placement::StageInput;
-use super::solver::{solve, SolveDiagnostics, SolverOptions};
-use super::space::AffineSpace;
+use crate::design::cells::CellStates;
+use crate::design::cost::Objective;
+use crate::design::problem::StageInput;
+use crate::design::solver::{solve, SolveDiagnostics, SolverOptions};
+use crate::design::space::AffineSpace;
 use crate::error::Result;
 use serde::{Deserialize, Serialize};
 

@@ -5,11 +5,11 @@
 //! pairs that end between 0 and the ratio of the minimum feature are fixed to
 //! the nearer of the two and the rest solved again, until none is left there.
 
-use super::cells::CellStates;
-use super::cost::Objective;
-use super::placement::StageInput;
-use super::solver::{solve, SolveReport};
-use super::space::{CarvingSpace, DesignSpace};
+use crate::design::cells::CellStates;
+use crate::design::cost::Objective;
+use crate::design::problem::StageInput;
+use crate::design::solver::{solve, SolveReport};
+use crate::design::space::{CarvingSpace, DesignSpace};
 use crate::error::Result;
 use crate::material::Material;
 

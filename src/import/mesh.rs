@@ -2,13 +2,22 @@
 //! glTF 2.0 `.gltf` and `.glb` (gltf) — into one triangle soup with named
 //! parts, scaled to millimetres.
 //!
-//! Units: glTF is in metres by its specification; OBJ and STL carry no unit
+//! ModelUnits: glTF is in metres by its specification; OBJ and STL carry no unit
 //! and default to millimetres; `--units mm|cm|m` overrides either.
 //!
 //! Safety: files over [`MAX_FILE_BYTES`] or with more than [`MAX_TRIANGLES`]
 //! triangles are refused before anything large is allocated, a binary STL's
 //! claimed triangle count must match its size, and every index is bounds
 //! checked.
+
+// Casts here are of counts and coordinates bounded by the importers' and
+// writers' limits (far below u32, i64 and f32 range); `expect`s state
+// invariants the code above them establishes.
+#![allow(
+    clippy::cast_possible_truncation,
+    clippy::unwrap_used,
+    clippy::expect_used
+)]
 
 use crate::error::{Error, Result};
 use std::collections::HashMap;
@@ -21,7 +30,7 @@ pub const MAX_TRIANGLES: usize = 10_000_000;
 
 /// A named part of a model: an OBJ object or group, a glTF node or mesh.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Part {
+pub struct MeshPart {
     /// Its name (glTF: the node's name and, after a `/`, the mesh's).
     pub names: Vec<String>,
     /// Its triangles, indices into [`Model3::triangles`].
@@ -36,14 +45,14 @@ pub struct Model3 {
     /// Triangles as vertex indices.
     pub triangles: Vec<[u32; 3]>,
     /// Named parts.
-    pub parts: Vec<Part>,
+    pub parts: Vec<MeshPart>,
     /// Millimetres per unit of the file the positions were scaled from.
     pub mm_per_unit: f64,
 }
 
 /// Length units of a model file.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Units {
+pub enum ModelUnits {
     /// Millimetres.
     Mm,
     /// Centimetres.
@@ -52,20 +61,20 @@ pub enum Units {
     M,
 }
 
-impl Units {
+impl ModelUnits {
     /// Millimetres per unit.
     pub fn mm(self) -> f64 {
         match self {
-            Units::Mm => 1.0,
-            Units::Cm => 10.0,
-            Units::M => 1000.0,
+            ModelUnits::Mm => 1.0,
+            ModelUnits::Cm => 10.0,
+            ModelUnits::M => 1000.0,
         }
     }
 }
 
 impl Model3 {
     /// Reads a model by its extension (`.obj`, `.stl`, `.gltf`, `.glb`).
-    pub fn load(path: &Path, units: Option<Units>) -> Result<Self> {
+    pub fn load(path: &Path, units: Option<ModelUnits>) -> Result<Self> {
         let meta = std::fs::metadata(path)
             .map_err(|e| Error::bad_file(path, format!("cannot read: {e}")))?;
         if meta.len() > MAX_FILE_BYTES {
@@ -85,9 +94,9 @@ impl Model3 {
             .map(str::to_ascii_lowercase)
             .unwrap_or_default();
         let (mut model, native) = match ext.as_str() {
-            "obj" => (read_obj(&bytes, path)?, Units::Mm),
-            "stl" => (read_stl(&bytes, path)?, Units::Mm),
-            "gltf" | "glb" => (read_gltf(&bytes, path)?, Units::M),
+            "obj" => (read_obj(&bytes, path)?, ModelUnits::Mm),
+            "stl" => (read_stl(&bytes, path)?, ModelUnits::Mm),
+            "gltf" | "glb" => (read_gltf(&bytes, path)?, ModelUnits::M),
             other => {
                 return Err(Error::bad_file(
                     path,
@@ -248,7 +257,7 @@ fn read_obj(bytes: &[u8], path: &Path) -> Result<Model3> {
             out.triangles.push([t[0] + base, t[1] + base, t[2] + base]);
         }
         check_count(out.triangles.len(), path)?;
-        out.parts.push(Part {
+        out.parts.push(MeshPart {
             names: vec![m.name.clone()],
             triangles: (first..out.triangles.len()).collect(),
         });
@@ -297,7 +306,7 @@ fn read_stl(bytes: &[u8], path: &Path) -> Result<Model3> {
         }
         out.triangles.push(f.vertices.map(|i| i as u32));
     }
-    out.parts.push(Part {
+    out.parts.push(MeshPart {
         names: vec!["stl".into()],
         triangles: (0..out.triangles.len()).collect(),
     });
@@ -399,7 +408,7 @@ fn read_gltf(bytes: &[u8], path: &Path) -> Result<Model3> {
                 }
                 check_count(out.triangles.len(), path)?;
             }
-            out.parts.push(Part {
+            out.parts.push(MeshPart {
                 names,
                 triangles: (first..out.triangles.len()).collect(),
             });

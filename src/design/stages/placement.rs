@@ -7,63 +7,12 @@
 //! and then by a best-improvement local search over flips and swaps (a ball
 //! moved to another pair) that keeps the mass limit. Both costs are reported.
 
-use super::cells::CellStates;
-use super::cost::{CostTerms, Objective};
-use super::grid::Grid;
-use super::refine::ranked_moves;
-use super::solver::{solve, SolveReport, SolverOptions};
-use super::space::AffineSpace;
-use super::webs::WebRules;
+use crate::design::cost::{CostTerms, Objective};
+use crate::design::problem::{ranked_moves, StageInput};
+use crate::design::solver::{solve, SolveReport};
+use crate::design::space::AffineSpace;
 use crate::error::Result;
 use crate::mass::MassProperties;
-use crate::perception::Model;
-use crate::target::ShapeSize;
-
-/// Inputs shared by the stages.
-pub struct StageInput<'a> {
-    /// The grid.
-    pub grid: &'a Grid,
-    /// Per-cell state properties.
-    pub states: &'a CellStates,
-    /// The solid plate of the outline.
-    pub plate: MassProperties,
-    /// Perception model.
-    pub model: &'a Model,
-    /// Target.
-    pub target: ShapeSize,
-    /// `w_S`, 1/mm².
-    pub w_shape: f64,
-    /// `w_m`, 1/g.
-    pub w_mass: f64,
-    /// Mass limit, g.
-    pub max_mass_g: f64,
-    /// Solver options.
-    pub solver: SolverOptions,
-    /// Web rules between neighbouring cuts.
-    pub webs: &'a WebRules,
-}
-
-impl StageInput<'_> {
-    /// Every cell carved to its largest square, no balls: the lightest design.
-    pub fn all_carved(&self) -> MassProperties {
-        self.states
-            .carved_max
-            .iter()
-            .fold(self.plate, |acc, c| acc - *c)
-    }
-
-    /// What placing a ball in pair `p` adds to the all-carved design.
-    pub fn ball_column(&self, p: usize) -> MassProperties {
-        let pair = &self.grid.pairs[p];
-        CellStates::sum(&self.states.ball_in_socket, pair)
-            + CellStates::sum(&self.states.carved_max, pair)
-    }
-
-    /// Design cost of mass properties `p`.
-    pub fn cost(&self, p: &MassProperties) -> Result<CostTerms> {
-        Ok(CostTerms::evaluate(self.model, p, self.target, self.w_shape, self.w_mass)?.0)
-    }
-}
 
 /// The result of weight placement.
 #[derive(Debug, Clone)]

@@ -2,8 +2,8 @@
 //! a guitar held by its neck) and its five user-study shapes (Table 2), each
 //! an outline with its handle in the handle frame (`templates/targets/`).
 
-use super::outline::{Outline, BUILTIN_OUTLINES};
 use crate::error::{Error, Result};
+use crate::outline::{Outline, BUILTIN_OUTLINES};
 use std::path::Path;
 
 /// Built-in targets: `(name, JSON)`.

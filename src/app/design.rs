@@ -1,0 +1,113 @@
+//! Designing a controller: resolve the request (target, outline, material,
+//! weight, model), run the optimizer and assemble `design.json`.
+
+use super::target::{target_and_outline, BoundSpec, DeformKind, TargetSpec};
+use crate::deform::DeformOptions;
+use crate::design::{self, DesignOptions, DesignRequest, StageTimings};
+use crate::document::{assemble::assemble, Design};
+use crate::error::Result;
+use crate::material::{Catalog, DEFAULT_MATERIAL, DEFAULT_WEIGHT};
+use crate::outline::Handle;
+use crate::perception::Model;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Everything a design run needs, typed and in mm.
+#[derive(Debug, Clone)]
+pub struct DesignSpec {
+    /// What the controller should feel like.
+    pub target: TargetSpec,
+    /// The user's bound Ω; default none.
+    pub bound: Option<BoundSpec>,
+    /// How a target's outline becomes the controller's; default `bbw` with a
+    /// bound, none without.
+    pub deform: Option<DeformKind>,
+    /// Options of the cage deformation; default [`DeformOptions::default`].
+    pub deform_options: DeformOptions,
+    /// The controller outline, a built-in name or a file; default
+    /// `paper-frame` for a target size.
+    pub outline: Option<String>,
+    /// Handle size overriding the outline's; default none.
+    pub handle: Option<Handle>,
+    /// Plate material; default [`DEFAULT_MATERIAL`].
+    pub material: String,
+    /// Ball weight; default [`DEFAULT_WEIGHT`].
+    pub weight: String,
+    /// A TOML file of extra materials and weights; default none.
+    pub materials_file: Option<PathBuf>,
+    /// A perception model file; default none (the embedded prior).
+    pub model: Option<PathBuf>,
+    /// Options of the optimization; default [`DesignOptions::default`].
+    pub options: DesignOptions,
+}
+
+impl DesignSpec {
+    /// A request for `target` with every other field at its default.
+    pub fn new(target: TargetSpec) -> Self {
+        DesignSpec {
+            target,
+            bound: None,
+            deform: None,
+            deform_options: DeformOptions::default(),
+            outline: None,
+            handle: None,
+            material: DEFAULT_MATERIAL.into(),
+            weight: DEFAULT_WEIGHT.into(),
+            materials_file: None,
+            model: None,
+            options: DesignOptions::default(),
+        }
+    }
+}
+
+/// A finished design run.
+#[derive(Debug, Clone)]
+pub struct Designed {
+    /// The design.
+    pub design: Design,
+    /// Wall-clock time of each stage.
+    pub timings: StageTimings,
+    /// Warnings to show the user (also recorded in the design's target source).
+    pub warnings: Vec<String>,
+}
+
+/// Designs a controller.
+pub fn design(spec: &DesignSpec) -> Result<Designed> {
+    spec.options.validate()?;
+    let catalog = match &spec.materials_file {
+        Some(p) => Catalog::with_user_file(p)?,
+        None => Catalog::builtin(),
+    };
+    let material = catalog.material(&spec.material)?;
+    let weight = catalog.weight(&spec.weight)?;
+    let (model, model_source) = match &spec.model {
+        Some(p) => (Model::load(p)?, p.display().to_string()),
+        None => (Model::default_prior(), "embedded".to_string()),
+    };
+    let resolved = target_and_outline(
+        &spec.target,
+        spec.bound,
+        spec.deform,
+        &spec.deform_options,
+        spec.outline.as_deref(),
+        spec.handle,
+    )?;
+    let req = DesignRequest {
+        target: resolved.target,
+        outline: &resolved.outline,
+        material,
+        weight,
+        model: &model,
+        options: spec.options,
+    };
+    let run = design::run(&req)?;
+    let t = Instant::now();
+    let design = assemble(&req, model_source, resolved.source, &run)?;
+    let mut timings = run.timings;
+    timings.assemble = t.elapsed();
+    Ok(Designed {
+        design,
+        timings,
+        warnings: resolved.warnings,
+    })
+}

@@ -1,0 +1,124 @@
+//! Checking a design for manufacturability and rendering its fabrication
+//! files: the options of the checks from the user's values and the design's
+//! own, the reports, and the files in memory (the caller writes them).
+//!
+//! # Units
+//! mm, g, handle frame.
+
+use crate::document::Design;
+use crate::error::Result;
+use crate::fabricate::checks::{self, CheckOptions, CheckReport};
+use crate::fabricate::render;
+use crate::outline::Bound;
+use crate::parse::in_range;
+use heft_formats::ExportOptions;
+
+/// Default machine bed, mm.
+pub const DEFAULT_BED_MM: [f64; 2] = checks::DEFAULT_BED_MM;
+
+/// What the user set for the checks; `None` takes the design's value.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CheckSpec {
+    /// Smallest distance from a cut to the outline, mm; default the design's margin.
+    pub margin_mm: Option<f64>,
+    /// Mass limit, g; default the design's.
+    pub max_mass_g: Option<f64>,
+    /// Smallest web between neighbouring cuts, mm; default the design's.
+    pub min_web_mm: Option<f64>,
+    /// Laser kerf, mm; default 0.
+    pub kerf_mm: f64,
+    /// Machine bed `[width, height]`, mm; default [`DEFAULT_BED_MM`].
+    pub bed_mm: [f64; 2],
+    /// The user's bound; default the design's, if any.
+    pub bound: Option<Bound>,
+}
+
+impl Default for CheckSpec {
+    fn default() -> Self {
+        CheckSpec {
+            margin_mm: None,
+            max_mass_g: None,
+            min_web_mm: None,
+            kerf_mm: 0.0,
+            bed_mm: DEFAULT_BED_MM,
+            bound: None,
+        }
+    }
+}
+
+impl CheckSpec {
+    /// The check options for design `d`, every value range-checked and
+    /// named by its flag.
+    pub fn options(&self, d: &Design) -> Result<CheckOptions> {
+        let o = &d.request.options;
+        let mut c = CheckOptions::for_design(d);
+        c.margin_mm = in_range(
+            "--margin",
+            self.margin_mm.unwrap_or(o.grid.margin_mm),
+            0.0,
+            100.0,
+        )?;
+        c.max_mass_g = in_range(
+            "--max-mass",
+            self.max_mass_g.unwrap_or(o.max_mass_g),
+            0.0,
+            1e6,
+        )?;
+        c.min_web_mm = in_range(
+            "--min-web",
+            self.min_web_mm.unwrap_or(o.min_web_mm),
+            0.0,
+            10.0,
+        )?;
+        c.kerf_mm = in_range("--kerf", self.kerf_mm, 0.0, heft_formats::kerf::MAX_KERF_MM)?;
+        c.bed_mm = [
+            in_range("--bed", self.bed_mm[0], 0.0, 1e5)?,
+            in_range("--bed", self.bed_mm[1], 0.0, 1e5)?,
+        ];
+        c.bound_mm = match self.bound {
+            Some(b) => Some([b.x_min, b.x_max, b.y_min, b.y_max]),
+            None => d.request.target_source.as_ref().and_then(|s| s.bound_mm),
+        };
+        Ok(c)
+    }
+}
+
+/// The checks of a design.
+#[derive(Debug, Clone)]
+pub struct Checked {
+    /// The options they ran with.
+    pub options: CheckOptions,
+    /// One report per check, in registry order.
+    pub reports: Vec<CheckReport>,
+}
+
+impl Checked {
+    /// Whether every check passed.
+    pub fn passed(&self) -> bool {
+        checks::all_passed(&self.reports)
+    }
+
+    /// How many checks failed.
+    pub fn failed(&self) -> usize {
+        self.reports.iter().filter(|r| !r.passed).count()
+    }
+}
+
+/// Runs every manufacturability check on a design.
+pub fn check(d: &Design, spec: &CheckSpec) -> Result<Checked> {
+    let options = spec.options(d)?;
+    let part = d.part();
+    Ok(Checked {
+        options,
+        reports: checks::run_all(d, &part, options),
+    })
+}
+
+/// Renders `formats` of a design: `(file name, bytes)`. Nothing is written.
+pub fn render_checked(
+    d: &Design,
+    formats: &[&str],
+    options: &ExportOptions,
+) -> Result<Vec<(&'static str, Vec<u8>)>> {
+    render(&d.part(), formats, options)
+}

@@ -1,0 +1,12 @@
+//! The application API: what the command line (and any other front end)
+//! calls. Each function takes a typed request, validates all of it before
+//! computing anything, and returns typed results with the warnings to show;
+//! nothing here prints or parses command-line text.
+
+pub mod design;
+pub mod export;
+pub mod target;
+
+pub use design::{design, DesignSpec, Designed};
+pub use export::{check, render_checked, Checked};
+pub use target::{resolve_target, BoundSpec, DeformKind, ResolvedTarget, TargetSpec};

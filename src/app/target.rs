@@ -1,0 +1,245 @@
+//! Resolving what to design for: a target size, a built-in template or a 3D
+//! model with its handle; the user's bound Ω; and the controller outline
+//! (given, or the target's own outline deformed into Ω).
+//!
+//! # Units
+//! mm in the handle frame; a model's own coordinates in its units.
+
+use crate::deform::{deform_with, DeformOptions, Method};
+use crate::document::TargetSource;
+use crate::error::{Error, Result};
+use crate::import::from_model::{target_from_model, HandleSpec};
+use crate::import::mesh::{Model3, ModelUnits};
+use crate::import::templates;
+use crate::outline::{Bound, Handle, Outline, ShapeSize};
+use std::path::{Path, PathBuf};
+
+/// The default controller outline for a target size.
+pub const DEFAULT_OUTLINE: &str = "paper-frame";
+
+/// What the controller should feel like.
+#[derive(Debug, Clone, PartialEq)]
+pub enum TargetSpec {
+    /// A perceived size (`--target-size`); the controller's outline is given.
+    Size(ShapeSize),
+    /// A built-in target by name (`heft templates`).
+    Template(String),
+    /// A 3D model (OBJ, STL, glTF, GLB) with its handle.
+    Model {
+        /// The model file.
+        path: PathBuf,
+        /// Units of an OBJ or STL (glTF is metres); `None`: the format's default.
+        units: Option<ModelUnits>,
+        /// Which part is the handle, or where it is.
+        handle: HandleSpec,
+    },
+}
+
+/// The user's bound Ω.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum BoundSpec {
+    /// A rectangle of the handle frame.
+    Box(Bound),
+    /// `width_mm` centred on the axis, `length_mm` from the target's lowest point.
+    Size {
+        /// Full width, mm.
+        width_mm: f64,
+        /// Length from the target's lowest point, mm.
+        length_mm: f64,
+    },
+}
+
+impl BoundSpec {
+    /// The rectangle, for a target whose lowest point is at `y_low_mm`.
+    pub fn resolve(self, y_low_mm: f64) -> Bound {
+        match self {
+            BoundSpec::Box(b) => b,
+            BoundSpec::Size {
+                width_mm,
+                length_mm,
+            } => Bound {
+                x_min: -width_mm / 2.0,
+                x_max: width_mm / 2.0,
+                y_min: y_low_mm,
+                y_max: y_low_mm + length_mm,
+            },
+        }
+    }
+}
+
+/// How a target's outline becomes the controller's.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DeformKind {
+    /// A cage deformation (bounded biharmonic weights) or a plain scale.
+    Deform(Method),
+    /// None: the controller's outline is given.
+    None,
+}
+
+/// A resolved target: its outline and where it came from.
+#[derive(Debug, Clone)]
+pub struct ResolvedTarget {
+    /// `template` or `model`.
+    pub kind: &'static str,
+    /// The template's name or the model's path.
+    pub name: String,
+    /// The target's own outline with its handle.
+    pub outline: Outline,
+    /// Offset of a model's centre of area from the handle axis, mm.
+    pub asymmetry_mm: Option<f64>,
+    /// Warnings to show the user.
+    pub warnings: Vec<String>,
+}
+
+/// Resolves a template or model target (not a size, which has no outline).
+pub fn resolve_target(target: &TargetSpec, handle: Option<Handle>) -> Result<ResolvedTarget> {
+    match target {
+        TargetSpec::Size(_) => Err(Error::invalid(
+            "--target-size",
+            "has no outline to deform: give --target FILE or --template NAME",
+        )),
+        TargetSpec::Model {
+            path,
+            units,
+            handle: spec,
+        } => {
+            let model = Model3::load(path, *units)?;
+            let origin = path.display().to_string();
+            let t = target_from_model(&model, spec, model.mm_per_unit, handle, &origin)?;
+            Ok(ResolvedTarget {
+                kind: "model",
+                name: origin,
+                outline: t.outline,
+                asymmetry_mm: Some(t.asymmetry_mm),
+                warnings: t.warnings,
+            })
+        }
+        TargetSpec::Template(name) => {
+            let mut t = templates::target(name)?;
+            if let Some(h) = handle {
+                t = Outline::new(t.name.clone(), t.ring.clone(), h, Path::new(name))?;
+            }
+            Ok(ResolvedTarget {
+                kind: "template",
+                name: name.clone(),
+                outline: t,
+                asymmetry_mm: None,
+                warnings: vec![],
+            })
+        }
+    }
+}
+
+/// The target size, the controller outline and the target record of a
+/// request, with the warnings to show.
+pub(crate) struct Resolved {
+    pub target: ShapeSize,
+    pub outline: Outline,
+    pub source: Option<TargetSource>,
+    pub warnings: Vec<String>,
+}
+
+/// Resolves the target and the controller's outline: a size with a given
+/// outline, or a target outline deformed into the bound (`bbw` by default
+/// when a bound is given), or given with [`DeformKind::None`].
+pub(crate) fn target_and_outline(
+    target: &TargetSpec,
+    bound: Option<BoundSpec>,
+    deform: Option<DeformKind>,
+    deform_options: &DeformOptions,
+    outline: Option<&str>,
+    handle: Option<Handle>,
+) -> Result<Resolved> {
+    if let TargetSpec::Size(size) = target {
+        if matches!(deform, Some(DeformKind::Deform(_))) {
+            return Err(Error::invalid(
+                "--deform",
+                "needs a target outline: give --target FILE or --template NAME",
+            ));
+        }
+        let outline = Outline::resolve(outline.unwrap_or(DEFAULT_OUTLINE), handle)?;
+        let source = bound.map(|b| {
+            let b = b.resolve(0.0);
+            TargetSource {
+                kind: "size".into(),
+                name: format!("{}x{}", size.length_mm, size.width_mm),
+                bound_mm: Some([b.x_min, b.x_max, b.y_min, b.y_max]),
+                deformation: None,
+                asymmetry_mm: None,
+                warnings: vec![],
+            }
+        });
+        return Ok(Resolved {
+            target: *size,
+            outline,
+            source,
+            warnings: vec![],
+        });
+    }
+    let t = resolve_target(target, handle)?;
+    let mut warnings = t.warnings;
+    let tgt = t.outline;
+    let tb = tgt.bbox();
+    let size = ShapeSize {
+        length_mm: tb[3],
+        width_mm: tb[2] - tb[0],
+    };
+    let bound = bound.map(|b| b.resolve(tb[1]));
+    let kind = deform.unwrap_or(if bound.is_some() {
+        DeformKind::Deform(Method::Bbw)
+    } else {
+        DeformKind::None
+    });
+    let (outline, deformation) = match kind {
+        DeformKind::None => {
+            let name = outline.ok_or_else(|| {
+                Error::invalid(
+                    "--outline",
+                    "a target needs --bound or --max-size to deform it into, or the controller's \
+                     --outline with --deform none",
+                )
+            })?;
+            (
+                Outline::resolve(name, handle)?,
+                serde_json::json!({"method": "none"}),
+            )
+        }
+        DeformKind::Deform(method) => {
+            let b = bound.ok_or_else(|| {
+                Error::invalid(
+                    "--deform",
+                    "needs --bound XMIN,XMAX,YMIN,YMAX or --max-size WxL",
+                )
+            })?;
+            let d = deform_with(&tgt, b, method, deform_options)?;
+            if let Some(w) = d.far_end_warning(&tgt, b) {
+                warnings.push(w);
+            }
+            let outline = Outline::new(
+                format!("{} deformed into the bound", tgt.name),
+                d.ring.clone(),
+                tgt.handle,
+                Path::new(&tgt.name),
+            )?;
+            let record = serde_json::to_value(&d)
+                .map_err(|e| Error::Internal(format!("deformation record: {e}")))?;
+            (outline, record)
+        }
+    };
+    // The warnings of the model are shown once; the record keeps the
+    // deformation's own.
+    let source = TargetSource {
+        kind: t.kind.into(),
+        name: t.name,
+        bound_mm: bound.map(|b| [b.x_min, b.x_max, b.y_min, b.y_max]),
+        deformation: Some(deformation),
+        asymmetry_mm: t.asymmetry_mm,
+        warnings: warnings.clone(),
+    };
+    Ok(Resolved {
+        target: size,
+        outline,
+        source: Some(source),
+        warnings,
+    })
+}

@@ -1,0 +1,139 @@
+//! What every stage of the design shares: the grid, the cells' state
+//! properties, the target and the cost ([`StageInput`]); the mass properties
+//! of a layout; and the ball-set moves ranked by their cost, used by the
+//! local search of weight placement and by the flip refinement.
+//!
+//! # Units
+//! mm, g, g·mm², g·mm (handle frame).
+
+use super::cells::CellStates;
+use super::cost::CostTerms;
+use super::grid::Grid;
+use super::solver::SolverOptions;
+use super::webs::WebRules;
+use crate::error::Result;
+use crate::mass::MassProperties;
+use crate::material::Material;
+use crate::outline::ShapeSize;
+use crate::perception::Model;
+
+/// Inputs shared by the stages.
+pub struct StageInput<'a> {
+    /// The grid.
+    pub grid: &'a Grid,
+    /// Per-cell state properties.
+    pub states: &'a CellStates,
+    /// The solid plate of the outline.
+    pub plate: MassProperties,
+    /// Perception model.
+    pub model: &'a Model,
+    /// Target.
+    pub target: ShapeSize,
+    /// `w_S`, 1/mm².
+    pub w_shape: f64,
+    /// `w_m`, 1/g.
+    pub w_mass: f64,
+    /// Mass limit, g.
+    pub max_mass_g: f64,
+    /// Solver options.
+    pub solver: SolverOptions,
+    /// Web rules between neighbouring cuts.
+    pub webs: &'a WebRules,
+}
+
+impl StageInput<'_> {
+    /// Every cell carved to its largest square, no balls: the lightest design.
+    pub fn all_carved(&self) -> MassProperties {
+        self.states
+            .carved_max
+            .iter()
+            .fold(self.plate, |acc, c| acc - *c)
+    }
+
+    /// What placing a ball in pair `p` adds to the all-carved design.
+    pub fn ball_column(&self, p: usize) -> MassProperties {
+        let pair = &self.grid.pairs[p];
+        CellStates::sum(&self.states.ball_in_socket, pair)
+            + CellStates::sum(&self.states.carved_max, pair)
+    }
+
+    /// Design cost of mass properties `p`.
+    pub fn cost(&self, p: &MassProperties) -> Result<CostTerms> {
+        Ok(CostTerms::evaluate(self.model, p, self.target, self.w_shape, self.w_mass)?.0)
+    }
+}
+
+/// Mass properties of a design with balls `balls` and carving ratios `beta`.
+pub fn properties(
+    input: &StageInput,
+    material: &Material,
+    balls: &[bool],
+    beta: &[f64],
+) -> MassProperties {
+    input
+        .states
+        .layout_properties(input.plate, input.grid, material, balls, beta)
+}
+
+/// A change of the ball set.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Move {
+    /// Add or remove the ball of one pair.
+    Flip(usize),
+    /// Move a ball from the first pair to the second.
+    Swap(usize, usize),
+}
+
+impl Move {
+    /// Applies the move to ball flags.
+    pub fn apply(self, balls: &mut [bool]) {
+        match self {
+            Move::Flip(p) => balls[p] = !balls[p],
+            Move::Swap(a, b) => {
+                balls[a] = false;
+                balls[b] = true;
+            }
+        }
+    }
+}
+
+/// Every flip and swap, ranked by the cost of `current + delta`, where
+/// `flip_delta[p]` is what flipping pair `p` changes; moves over the mass
+/// limit, against the web rules or outside the model's domain are left out.
+/// Returns at most `keep`.
+pub fn ranked_moves(
+    input: &StageInput,
+    current: MassProperties,
+    flip_delta: &[MassProperties],
+    balls: &[bool],
+    keep: usize,
+) -> Vec<(f64, Move)> {
+    let n = balls.len();
+    let mut out: Vec<(f64, Move)> = Vec::new();
+    let mut consider = |props: MassProperties, m: Move| {
+        if props.mass_g <= input.max_mass_g {
+            if let Ok(c) = input.cost(&props) {
+                out.push((c.total, m));
+            }
+        }
+    };
+    let webs = input.webs;
+    for p in 0..n {
+        if balls[p] || webs.ball_allowed(p, balls) {
+            consider(current + flip_delta[p], Move::Flip(p));
+        }
+    }
+    let mut without = balls.to_vec();
+    for a in (0..n).filter(|&a| balls[a]) {
+        without[a] = false;
+        for b in (0..n).filter(|&b| !balls[b] && b != a) {
+            if webs.ball_allowed(b, &without) {
+                consider(current + flip_delta[a] + flip_delta[b], Move::Swap(a, b));
+            }
+        }
+        without[a] = true;
+    }
+    out.sort_by(|x, y| x.0.total_cmp(&y.0));
+    out.truncate(keep);
+    out
+}

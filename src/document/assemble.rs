@@ -1,0 +1,225 @@
+//! Making a design file: the controller from a grid and per-pair ball flags
+//! and carving ratios, the model's prediction, and for an optimized design
+//! the cost terms, reachability (with the hint) and solver diagnostics.
+//!
+//! # Units
+//! mm, g (handle frame).
+
+use super::{
+    Cell, CellState, Controller, Design, ModelRecord, Reachability, Request, RunResult,
+    SolverRecord, StageCosts, TargetSource, WeightRecord,
+};
+use crate::design::cost::CostTerms;
+use crate::design::grid::Grid;
+use crate::design::pipeline::{DesignOptions, DesignRequest, Optimized, REACH_TOLERANCE_MM};
+use crate::error::{Error, Result};
+use crate::material::{Material, Weight};
+use crate::outline::{Outline, ShapeSize};
+use crate::perception::Model;
+
+/// What a controller is made of and judged by, besides its cells.
+#[derive(Debug, Clone)]
+pub struct Makeup<'a> {
+    /// The controller outline.
+    pub outline: &'a Outline,
+    /// Plate material.
+    pub material: &'a Material,
+    /// Ball weight.
+    pub weight: &'a Weight,
+    /// Perception model.
+    pub model: &'a Model,
+    /// Where the model came from (`embedded`, `kit` or a path).
+    pub model_source: String,
+    /// The target, if the controller was made for one.
+    pub target: Option<ShapeSize>,
+    /// Where the target came from.
+    pub target_source: Option<TargetSource>,
+    /// Options the controller was made with.
+    pub options: DesignOptions,
+}
+
+impl<'a> Makeup<'a> {
+    /// The makeup of a design request.
+    pub fn of(
+        req: &DesignRequest<'a>,
+        model_source: String,
+        target_source: Option<TargetSource>,
+    ) -> Self {
+        Makeup {
+            outline: req.outline,
+            material: req.material,
+            weight: req.weight,
+            model: req.model,
+            model_source,
+            target: Some(req.target),
+            target_source,
+            options: req.options,
+        }
+    }
+}
+
+/// A design of the given balls and carving ratios (one per mirrored pair of
+/// `grid`), not optimized: its controller, exact mass properties and the
+/// model's prediction; the result's costs, reachability and solver records
+/// are left empty. The calibration kit makes its controllers with it.
+pub fn bare(m: &Makeup, grid: &Grid, balls: &[bool], beta: &[f64]) -> Result<Design> {
+    if balls.len() != grid.pairs.len() || beta.len() != grid.pairs.len() {
+        return Err(Error::Internal(format!(
+            "layout of {} pairs given {} balls and {} ratios",
+            grid.pairs.len(),
+            balls.len(),
+            beta.len()
+        )));
+    }
+    let pair_of = grid.pair_of();
+    let cells = grid
+        .centers
+        .iter()
+        .enumerate()
+        .map(|(i, &center)| {
+            let p = pair_of[i];
+            let (state, ratio) = if balls[p] {
+                (CellState::Ball, 0.0)
+            } else if beta[p] > 0.0 {
+                (CellState::Carved, beta[p])
+            } else {
+                (CellState::Solid, 0.0)
+            };
+            Cell {
+                id: i,
+                pair: p,
+                center_mm: center,
+                size_mm: grid.options.cell_size_mm,
+                state,
+                carve_ratio: ratio,
+            }
+        })
+        .collect();
+    let controller = Controller {
+        name: m.outline.name.clone(),
+        outline: m.outline.ring.clone(),
+        handle: m.outline.handle,
+        material: m.material.clone(),
+        weight: WeightRecord {
+            name: m.weight.name.clone(),
+            diameter_mm: m.weight.diameter_mm,
+            density_g_per_cm3: m.weight.density_g_per_cm3,
+            mass_g: m.weight.mass_g(),
+        },
+        cells,
+    };
+    let f = m.model.predict(controller.mass_properties().features())?;
+    let request = Request {
+        target: m.target,
+        target_source: m.target_source.clone(),
+        options: m.options,
+        model: ModelRecord {
+            name: m.model.file.name.clone(),
+            family: m.model.file.family.clone(),
+            is_prior: m.model.file.is_prior,
+            source: m.model_source.clone(),
+            provenance: m.model.file.provenance.clone(),
+        },
+    };
+    let result = RunResult {
+        predicted: ShapeSize {
+            length_mm: f.length_mm,
+            width_mm: f.width_mm,
+        },
+        costs: None,
+        reachable: None,
+        solver: None,
+    };
+    Ok(Design::new(controller, request, result))
+}
+
+/// The design file of an optimized run of `req`.
+pub fn assemble(
+    req: &DesignRequest,
+    model_source: String,
+    target_source: Option<TargetSource>,
+    run: &Optimized,
+) -> Result<Design> {
+    let opt = req.options;
+    let refined = &run.refined;
+    let mut design = bare(
+        &Makeup::of(req, model_source, target_source),
+        &run.grid,
+        &refined.balls,
+        &refined.carving.beta,
+    )?;
+    let props = design.mass_properties;
+    if props.mass_g > opt.max_mass_g * (1.0 + 1e-6) {
+        return Err(Error::Internal(format!(
+            "design weighs {:.3} g, over the {} g limit the solver kept",
+            props.mass_g, opt.max_mass_g
+        )));
+    }
+    let (terms, _) = CostTerms::evaluate(req.model, &props, req.target, opt.w_shape, opt.w_mass)?;
+    let placement = &run.placement;
+    design.result.costs = Some(StageCosts {
+        placement_continuous: placement.cost_continuous,
+        placement_threshold: placement.cost_threshold,
+        placement_local_search: placement.cost_local_search,
+        placement_rounding: opt.rounding,
+        local_search_flips: placement.flips,
+        carving: run.first_carving_cost,
+        refined: terms,
+        refine_flips: refined.flips,
+        refine_candidates: refined.evaluated,
+    });
+    let dl = terms.length_mm - req.target.length_mm;
+    let dw = terms.width_mm - req.target.width_mm;
+    let mut reach = Reachability {
+        reachable: dl.abs() <= REACH_TOLERANCE_MM && dw.abs() <= REACH_TOLERANCE_MM,
+        tolerance_mm: REACH_TOLERANCE_MM,
+        length_mm: run.ranges.length_mm,
+        width_mm: run.ranges.width_mm,
+        method: "extremes of the predicted length and width over the convex relaxation of the design space \
+                 (per mirrored pair a mixture of fully carved, ball and solid) within the mass limit, \
+                 by the constrained SQP solver"
+            .into(),
+        hint: None,
+    };
+    if !reach.reachable {
+        reach.hint = Some(hint(req.target, &reach, opt.max_mass_g));
+    }
+    design.result.reachable = Some(reach);
+    design.result.solver = Some(SolverRecord {
+        placement: placement.report.diagnostics.clone(),
+        carving: refined.carving.report.diagnostics.clone(),
+        carving_rounds: refined.carving.rounds,
+        reach: run.ranges.solves.clone(),
+    });
+    Ok(design)
+}
+
+fn hint(target: ShapeSize, r: &Reachability, max_mass_g: f64) -> String {
+    let d_target = target;
+    let mut parts = Vec::new();
+    for (name, t, [lo, hi]) in [
+        ("length", d_target.length_mm, r.length_mm),
+        ("width", d_target.width_mm, r.width_mm),
+    ] {
+        if t > hi {
+            parts.push(format!(
+                "the target {name} {t:.0} mm is above the {hi:.0} mm this outline reaches"
+            ));
+        } else if t < lo {
+            parts.push(format!(
+                "the target {name} {t:.0} mm is below the {lo:.0} mm this outline reaches"
+            ));
+        }
+    }
+    if parts.is_empty() {
+        parts.push("the target length and width are each within range but not together".into());
+    }
+    let grow = if d_target.length_mm > r.length_mm[1] || d_target.width_mm > r.width_mm[1] {
+        format!("; use a larger outline (or raise --max-mass above {max_mass_g} g)")
+    } else if d_target.length_mm < r.length_mm[0] || d_target.width_mm < r.width_mm[0] {
+        "; use a smaller outline".to_string()
+    } else {
+        "; try another outline shape".to_string()
+    };
+    format!("{}{}", parts.join(" and "), grow)
+}

@@ -1,0 +1,192 @@
+//! The records of `design.json` besides the controller: units, the ball
+//! weight, what was asked for (the request) and what the optimizer found
+//! (the outcome: cost terms per stage, reachability, solver diagnostics).
+//!
+//! # Units
+//! Lengths mm, mass g, moments of inertia g·mm², static moments g·mm,
+//! densities g/cm³.
+
+use crate::design::cost::CostTerms;
+use crate::design::pipeline::{DesignOptions, Rounding};
+use crate::design::solver::SolveDiagnostics;
+use crate::outline::ShapeSize;
+use serde::{Deserialize, Serialize};
+
+/// Units of every quantity in the file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct UnitsRecord {
+    /// `mm`.
+    pub length: String,
+    /// `g`.
+    pub mass: String,
+    /// `g_mm2`.
+    pub moment_of_inertia: String,
+    /// `g_mm`.
+    pub static_moment: String,
+    /// `g_per_cm3`.
+    pub density: String,
+}
+
+impl Default for UnitsRecord {
+    fn default() -> Self {
+        UnitsRecord {
+            length: "mm".into(),
+            mass: "g".into(),
+            moment_of_inertia: "g_mm2".into(),
+            static_moment: "g_mm".into(),
+            density: "g_per_cm3".into(),
+        }
+    }
+}
+
+/// The weight record: the ball and the mass of one.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct WeightRecord {
+    /// Name, e.g. `lead-9`.
+    pub name: String,
+    /// Ball diameter, mm.
+    pub diameter_mm: f64,
+    /// Density, g/cm³.
+    pub density_g_per_cm3: f64,
+    /// Mass of one ball, g.
+    pub mass_g: f64,
+}
+
+impl WeightRecord {
+    /// The ball this record describes.
+    pub fn ball(&self) -> crate::material::Weight {
+        crate::material::Weight {
+            name: self.name.clone(),
+            diameter_mm: self.diameter_mm,
+            density_g_per_cm3: self.density_g_per_cm3,
+            description: String::new(),
+        }
+    }
+}
+
+/// The model used.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ModelRecord {
+    /// Its name.
+    pub name: String,
+    /// Its family.
+    pub family: String,
+    /// True when it is a prior, not fitted to people.
+    pub is_prior: bool,
+    /// The file it was loaded from, or `embedded`.
+    pub source: String,
+    /// Its provenance, as in the model file.
+    pub provenance: serde_json::Value,
+}
+
+/// Cost terms after each stage.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StageCosts {
+    /// Weight placement, continuous optimum (before rounding).
+    pub placement_continuous: CostTerms,
+    /// Weight placement rounded by the paper's threshold at 0.5.
+    pub placement_threshold: CostTerms,
+    /// Weight placement rounded by threshold plus local search over flips.
+    pub placement_local_search: CostTerms,
+    /// Which rounding the design kept.
+    pub placement_rounding: Rounding,
+    /// Flips the local search made.
+    pub local_search_flips: usize,
+    /// After inner carving.
+    pub carving: CostTerms,
+    /// After flip refinement with carving in the loop: the final design.
+    pub refined: CostTerms,
+    /// Flips the refinement accepted.
+    pub refine_flips: usize,
+    /// Candidate carvings the refinement solved.
+    pub refine_candidates: usize,
+}
+
+/// Solver diagnostics of each stage.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SolverRecord {
+    /// Weight placement.
+    pub placement: SolveDiagnostics,
+    /// Inner carving (its last solve).
+    pub carving: SolveDiagnostics,
+    /// Inner carving solves (minimum-feature re-solves included).
+    pub carving_rounds: usize,
+    /// Reachable-range solves: min L, max L, min W, max W.
+    pub reach: Vec<SolveDiagnostics>,
+}
+
+/// Whether the target is reachable and the outline's ranges.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Reachability {
+    /// True when the design is predicted within `tolerance_mm` of the target
+    /// in both length and width.
+    pub reachable: bool,
+    /// The tolerance, mm (1).
+    pub tolerance_mm: f64,
+    /// `[min, max]` perceived length this outline can be made to feel like
+    /// within the mass limit, mm.
+    pub length_mm: [f64; 2],
+    /// `[min, max]` perceived width, mm.
+    pub width_mm: [f64; 2],
+    /// How the ranges were found.
+    pub method: String,
+    /// What to do when unreachable.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hint: Option<String>,
+}
+
+/// Where the target and the controller's outline came from.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TargetSource {
+    /// `size` (`--target-size`), `template` or `model` (a 3D file).
+    pub kind: String,
+    /// The template's name or the model's path.
+    pub name: String,
+    /// The user's bound Ω `[x_min, x_max, y_min, y_max]`, mm, if any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bound_mm: Option<[f64; 4]>,
+    /// How the target outline became the controller's (`bbw`, `scale`, `none`) and its diagnostics.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub deformation: Option<serde_json::Value>,
+    /// Offset of the target's centre of area from the handle axis, mm.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub asymmetry_mm: Option<f64>,
+    /// Warnings given to the user.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub warnings: Vec<String>,
+}
+
+/// What the design was asked for.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Request {
+    /// The target perceived shape (absent for a controller made without
+    /// one, such as the calibration kit's).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub target: Option<ShapeSize>,
+    /// Where the target came from (absent for `--target-size` alone).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub target_source: Option<TargetSource>,
+    /// The options of the run: the cost, the mass limit, the grid and the
+    /// feature sizes the controller was made with.
+    pub options: DesignOptions,
+    /// The perception model used.
+    pub model: ModelRecord,
+}
+
+/// What the run found: the prediction, and for an optimized design its costs, reachability and solver diagnostics.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunResult {
+    /// The perceived shape the model predicts for the controller.
+    pub predicted: ShapeSize,
+    /// Cost terms after each stage (absent when not optimized).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub costs: Option<StageCosts>,
+    /// Reachability (absent when not optimized).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reachable: Option<Reachability>,
+    /// Solver diagnostics (absent when not optimized).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub solver: Option<SolverRecord>,
+}

@@ -1,0 +1,65 @@
+//! The user's bound Ω: the axis-aligned rectangle of the handle frame the
+//! controller must lie in (`--bound`, `--max-size`).
+//!
+//! # Units
+//! mm, handle frame.
+
+use serde::{Deserialize, Serialize};
+
+/// The user's bound Ω in the handle frame, mm.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Bound {
+    /// `x_min`.
+    pub x_min: f64,
+    /// `x_max`.
+    pub x_max: f64,
+    /// `y_min`.
+    pub y_min: f64,
+    /// `y_max`.
+    pub y_max: f64,
+}
+
+impl Bound {
+    /// Parses `XMIN,XMAX,YMIN,YMAX` in mm, naming `field` in errors.
+    pub fn parse(text: &str, field: &str) -> crate::Result<Self> {
+        let [x_min, x_max, y_min, y_max] =
+            crate::parse::numbers::<4>(text, field, "XMIN,XMAX,YMIN,YMAX in mm")?;
+        if x_min >= x_max || y_min >= y_max {
+            return Err(crate::Error::invalid(
+                field,
+                format!("'{text}': expected XMIN < XMAX and YMIN < YMAX"),
+            ));
+        }
+        Ok(Bound {
+            x_min,
+            x_max,
+            y_min,
+            y_max,
+        })
+    }
+}
+
+impl std::fmt::Display for Bound {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "x {}..{}, y {}..{} mm",
+            self.x_min, self.x_max, self.y_min, self.y_max
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parses_and_refuses_bounds() {
+        let b = Bound::parse("-60,60,-50,330", "--bound").unwrap();
+        assert_eq!(b.to_string(), "x -60..60, y -50..330 mm");
+        for bad in ["1,2,3", "1,0,0,1", "0,1,1,0", "a,b,c,d", "0,1,0,inf"] {
+            let e = Bound::parse(bad, "--bound").unwrap_err();
+            assert!(e.to_string().contains("--bound"), "{e}");
+        }
+    }
+}

@@ -1,0 +1,159 @@
+//! The layering rule of ARCHITECTURE.md, checked on the source: every module
+//! of the library uses only itself and the layers below it (`crate::X` paths
+//! outside comments), the library never names the binary's command line,
+//! and no stage of the design core imports another stage except the
+//! refinement, which re-solves the carving.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests fail loudly
+
+use std::path::{Path, PathBuf};
+
+/// The library's top-level modules, bottom layer first; modules in one row
+/// do not use each other.
+const LAYERS: &[&[&str]] = &[
+    &["error", "Error", "Result"],
+    &["io", "parse", "rng", "sparse"],
+    &["geometry"],
+    &["material"],
+    &["mass"],
+    &["outline"],
+    &["perception"],
+    &["import"],
+    &["deform"],
+    &["design"],
+    &["document"],
+    &["fabricate"],
+    &["preview", "report", "kit"],
+    &["app"],
+];
+
+fn layer_of(module: &str) -> Option<usize> {
+    LAYERS.iter().position(|row| row.contains(&module))
+}
+
+fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
+    for e in std::fs::read_dir(dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.is_dir() {
+            rust_files(&p, out);
+        } else if p.extension().is_some_and(|x| x == "rs") {
+            out.push(p);
+        }
+    }
+}
+
+/// The source without comments (line comments and doc comments).
+fn code(text: &str) -> String {
+    text.lines()
+        .map(|l| match l.find("//") {
+            Some(i) => &l[..i],
+            None => l,
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+/// Every `prefix::name` in `code`.
+fn paths<'a>(code: &'a str, prefix: &str) -> Vec<&'a str> {
+    let mut out = Vec::new();
+    let mut rest = code;
+    while let Some(i) = rest.find(prefix) {
+        let before = rest[..i].chars().last();
+        rest = &rest[i + prefix.len()..];
+        if before.is_some_and(|c| c.is_alphanumeric() || c == '_') {
+            continue;
+        }
+        let end = rest
+            .find(|c: char| !(c.is_alphanumeric() || c == '_'))
+            .unwrap_or(rest.len());
+        out.push(&rest[..end]);
+    }
+    out
+}
+
+fn library_files() -> Vec<(String, PathBuf)> {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut files = Vec::new();
+    rust_files(&src, &mut files);
+    files
+        .into_iter()
+        .filter_map(|p| {
+            let rel = p.strip_prefix(&src).unwrap().to_string_lossy().into_owned();
+            if rel == "main.rs" || rel == "lib.rs" || rel.starts_with("cli/") {
+                return None;
+            }
+            let top = rel.split('/').next().unwrap().trim_end_matches(".rs").to_string();
+            Some((top, p))
+        })
+        .collect()
+}
+
+/// The violations of the rule in the library's files.
+fn violations(files: &[(String, PathBuf)]) -> Vec<String> {
+    let mut bad = Vec::new();
+    for (top, path) in files {
+        let own = layer_of(top).unwrap_or_else(|| panic!("module {top} has no layer in LAYERS"));
+        let text = code(&std::fs::read_to_string(path).unwrap());
+        for used in paths(&text, "crate::") {
+            if used == top {
+                continue;
+            }
+            match layer_of(used) {
+                Some(l) if l < own => {}
+                _ => bad.push(format!(
+                    "{}: {top} (layer {own}) uses crate::{used}",
+                    path.display()
+                )),
+            }
+        }
+        if !paths(&text, "crate::").is_empty() && text.contains("crate::cli") {
+            bad.push(format!("{}: the library names the binary's cli", path.display()));
+        }
+    }
+    bad
+}
+
+#[test]
+fn every_layer_uses_only_the_layers_below_it() {
+    let files = library_files();
+    assert!(files.len() > 50, "found only {} files", files.len());
+    let bad = violations(&files);
+    assert!(bad.is_empty(), "layering violations:\n{}", bad.join("\n"));
+}
+
+#[test]
+fn the_checker_finds_an_upward_use() {
+    let dir = std::env::temp_dir().join(format!("heft-layers-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let upward = dir.join("mass.rs");
+    std::fs::write(&upward, "use crate::design::grid::Grid; // an upward use\n").unwrap();
+    let commented = dir.join("geometry.rs");
+    std::fs::write(&commented, "// crate::app is only named in a comment\n").unwrap();
+    let bad = violations(&[
+        ("mass".into(), upward.clone()),
+        ("geometry".into(), commented),
+    ]);
+    assert_eq!(bad.len(), 1, "{bad:?}");
+    assert!(bad[0].contains("uses crate::design"), "{bad:?}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn stages_import_no_other_stage_but_refine_the_carving() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("src/design/stages");
+    let stages = ["placement", "carving", "refine", "reach"];
+    for s in stages {
+        let text = code(&std::fs::read_to_string(dir.join(format!("{s}.rs"))).unwrap());
+        for other in stages.iter().filter(|&&o| o != s) {
+            let uses = text.contains(&format!("super::{other}"))
+                || text.contains(&format!("stages::{other}"));
+            let allowed = s == "refine" && *other == "carving";
+            assert!(!uses || allowed, "stage {s} imports stage {other}");
+        }
+    }
+    // The problem every stage shares imports no stage.
+    let problem = code(
+        &std::fs::read_to_string(dir.parent().unwrap().join("problem.rs")).unwrap(),
+    );
+    assert!(!problem.contains("stages::"), "problem.rs imports a stage");
+}
