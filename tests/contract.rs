@@ -11,10 +11,8 @@ use serde_json::{json, Value};
 use std::path::Path;
 
 fn fixture() -> Design {
-    Design::load(
-        &Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/golden/small-design.json"),
-    )
-    .unwrap()
+    Design::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/golden/small-design.json"))
+        .unwrap()
 }
 
 fn value() -> Value {
@@ -60,15 +58,20 @@ fn regression_a_hole_moved_onto_the_edge_is_refused() {
 
 #[test]
 fn regression_out_of_range_fields_are_refused_naming_them() {
-    let cases: [(&str, fn(&mut Value)); 8] = [
-        ("controller.weight", |v| v["controller"]["weight"]["diameter_mm"] = json!(-9.0)),
+    type Edit = fn(&mut Value);
+    let cases: [(&str, Edit); 8] = [
+        ("controller.weight", |v| {
+            v["controller"]["weight"]["diameter_mm"] = json!(-9.0)
+        }),
         ("controller.material", |v| {
             v["controller"]["material"]["socket_clearance_mm"] = json!(-5.0)
         }),
         ("controller.material", |v| {
             v["controller"]["material"]["density_g_per_cm3"] = json!(0.0)
         }),
-        ("controller.cells[0].id", |v| v["controller"]["cells"][0]["id"] = json!(99999)),
+        ("controller.cells[0].id", |v| {
+            v["controller"]["cells"][0]["id"] = json!(99999)
+        }),
         ("controller.cells[0].pair", |v| {
             v["controller"]["cells"][0]["pair"] = json!(99999)
         }),
@@ -76,7 +79,9 @@ fn regression_out_of_range_fields_are_refused_naming_them() {
             v["controller"]["cells"][0]["carve_ratio"] = json!(0.99)
         }),
         ("units", |v| v["units"]["length"] = json!("cm")),
-        ("request.options", |v| v["request"]["options"]["max_mass_g"] = json!(-1.0)),
+        ("request.options", |v| {
+            v["request"]["options"]["max_mass_g"] = json!(-1.0)
+        }),
     ];
     for (field, edit) in cases {
         let mut v = value();

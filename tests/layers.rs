@@ -82,7 +82,12 @@ fn library_files() -> Vec<(String, PathBuf)> {
             if rel == "main.rs" || rel == "lib.rs" || rel.starts_with("cli/") {
                 return None;
             }
-            let top = rel.split('/').next().unwrap().trim_end_matches(".rs").to_string();
+            let top = rel
+                .split('/')
+                .next()
+                .unwrap()
+                .trim_end_matches(".rs")
+                .to_string();
             Some((top, p))
         })
         .collect()
@@ -107,7 +112,10 @@ fn violations(files: &[(String, PathBuf)]) -> Vec<String> {
             }
         }
         if !paths(&text, "crate::").is_empty() && text.contains("crate::cli") {
-            bad.push(format!("{}: the library names the binary's cli", path.display()));
+            bad.push(format!(
+                "{}: the library names the binary's cli",
+                path.display()
+            ));
         }
     }
     bad
@@ -152,8 +160,6 @@ fn stages_import_no_other_stage_but_refine_the_carving() {
         }
     }
     // The problem every stage shares imports no stage.
-    let problem = code(
-        &std::fs::read_to_string(dir.parent().unwrap().join("problem.rs")).unwrap(),
-    );
+    let problem = code(&std::fs::read_to_string(dir.parent().unwrap().join("problem.rs")).unwrap());
     assert!(!problem.contains("stages::"), "problem.rs imports a stage");
 }

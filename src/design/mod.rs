@@ -1,4 +1,5 @@
-//! The design core: from a target shape and an outline to a [`Design`],
+//! The design core: from a target shape and an outline to an optimized layout (turned into a
+//! [`crate::document::Design`] by the document layer),
 //! Fujinawa et al. 2017, Sec. 5.3–5.5 — the grid, the cost (Eq. 3–7),
 //! weight placement (5.5.2), inner carving (5.5.3) and the reachable ranges.
 

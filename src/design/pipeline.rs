@@ -62,7 +62,7 @@ pub struct DesignOptions {
     /// Rounding of weight placement; default local search.
     pub rounding: Rounding,
     /// Flip refinement with carving in the loop after inner carving
-    /// ([`super::refine`]); default true.
+    /// ([`super::stages::refine`]); default true.
     pub refine: bool,
     /// Solver options; default 200 iterations, tolerance 1e-10.
     pub solver: SolverOptions,

@@ -3,7 +3,7 @@
 //! Table 1): every trial of the held-out controller is left out together.
 //!
 //! Linear, quadratic and power fits are ordinary least squares (Cholesky on
-//! the normal equations, [`lstsq`]) on standardized columns — raw `I_x` is ~10⁶ g·mm² and `M_y` ~10⁴ g·mm — and
+//! the normal equations, `lstsq`) on standardized columns — raw `I_x` is ~10⁶ g·mm² and `M_y` ~10⁴ g·mm — and
 //! the linear and power coefficients are mapped back to raw features; GPR is
 //! [`super::gpr::fit_output`].
 //!

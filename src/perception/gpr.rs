@@ -347,7 +347,7 @@ const STARTS: [(f64, f64, f64); 4] = [
     (-1.0, 1.5, -1.6),
 ];
 
-/// Fits one output: hyperparameters by L-BFGS from [`STARTS`], then `α`.
+/// Fits one output: hyperparameters by L-BFGS from `STARTS`, then `α`.
 pub fn fit_output(z: &[[f64; 3]], y_mm: &[f64], max_iters: u64) -> Result<GprOutput> {
     let n = y_mm.len() as f64;
     let y_mean_mm = y_mm.iter().sum::<f64>() / n;

@@ -1,5 +1,7 @@
 //! Fixture models made by code: a sword of boxes in a rotated frame, written
 //! as OBJ, binary and ASCII STL, glTF (data URI) and GLB.
+
+#![allow(clippy::cast_possible_truncation)] // small test meshes
 #![allow(dead_code)]
 
 /// A named part: its vertices and triangles.

@@ -1,6 +1,6 @@
 //! Inner carving, Fujinawa et al. 2017, Sec. 5.5.3: with the balls placed, a
 //! carving ratio `β_p ∈ [0, β_max]` (default 0.81, a 9 × 9 mm square; less
-//! next to a ball, by the web rules of [`super::webs`]) per remaining pair; a cell loses a centred square of side `c √β`, so its mass is
+//! next to a ball, by the web rules of [`crate::design::webs`]) per remaining pair; a cell loses a centred square of side `c √β`, so its mass is
 //! proportional to `β`. A square smaller than the minimum feature is not cut:
 //! pairs that end between 0 and the ratio of the minimum feature are fixed to
 //! the nearer of the two and the rest solved again, until none is left there.

@@ -3,7 +3,7 @@
 //! mirrored pair scales the change a ball makes (the ball, minus the socket it
 //! sits in, plus the carving it replaces), so the mass properties are affine
 //! in `α`. The continuous problem is solved with the constrained solver of
-//! [`super::solver`], then rounded to balls: by the paper's threshold at 0.5,
+//! [`crate::design::solver`], then rounded to balls: by the paper's threshold at 0.5,
 //! and then by a best-improvement local search over flips and swaps (a ball
 //! moved to another pair) that keeps the mass limit. Both costs are reported.
 

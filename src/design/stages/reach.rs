@@ -15,7 +15,7 @@
 //! up to the square's own `s⁴/12` term, the mixture of solid and fully carved),
 //! and its vertices are fabricable designs, so the bounds are tight up to the
 //! one pair the mass limit may leave fractional. Each bound is one solve of
-//! [`super::solver`] with the linear objective `±f_L` or `±f_W`.
+//! [`crate::design::solver`] with the linear objective `±f_L` or `±f_W`.
 //!
 //! # Units
 //! mm.
