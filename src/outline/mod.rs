@@ -30,7 +30,7 @@ pub use size::{ShapeSize, MAX_TARGET_MM};
 use crate::error::{Error, Result};
 use crate::geometry::offset::xor_area;
 use crate::geometry::polygon::{
-    bbox, ccw, first_self_intersection, mirror_x, rect_inside_region, rectangle_ring, Bbox,
+    bbox, ccw, first_self_intersection, mirror_x, rect_inside_region, Bbox,
 };
 use crate::geometry::{AreaMoments, Point, Ring};
 use serde::{Deserialize, Serialize};
@@ -303,12 +303,6 @@ impl Outline {
     pub fn bbox(&self) -> Bbox {
         bbox(&self.ring).expect("validated outline is non-empty")
     }
-
-    /// The handle's rectangle as a ring.
-    pub fn handle_ring(&self) -> Ring {
-        let r = self.handle.rect();
-        rectangle_ring(r[0], r[1], r[2], r[3])
-    }
 }
 
 /// Flattens an SVG path's `d` into points (absolute; curves by 16 segments).
@@ -377,6 +371,7 @@ fn path_points(d: &str) -> std::result::Result<Vec<Point>, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geometry::polygon::rectangle_ring;
 
     #[test]
     fn builtins_load() {

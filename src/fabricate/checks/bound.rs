@@ -4,9 +4,9 @@
 use super::{Check, CheckInput, CheckReport, Finding, Requirement};
 
 /// The bound check.
-pub struct Bound;
+pub struct InsideBound;
 
-impl Check for Bound {
+impl Check for InsideBound {
     fn name(&self) -> &'static str {
         "bound"
     }
