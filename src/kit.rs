@@ -16,15 +16,6 @@
 //! # Units
 //! mm, g, g·mm², g·mm.
 
-// Casts here are of counts and coordinates bounded by the importers' and
-// writers' limits (far below u32, i64 and f32 range); `expect`s state
-// invariants the code above them establishes.
-#![allow(
-    clippy::cast_possible_truncation,
-    clippy::unwrap_used,
-    clippy::expect_used
-)]
-
 use crate::design::cells::CellStates;
 use crate::design::grid::{Grid, GridOptions};
 use crate::design::pipeline::DesignOptions;
@@ -300,9 +291,9 @@ pub fn maximin(props: &[MassProperties], count: usize) -> Vec<usize> {
     let mut chosen = vec![first];
     let mut nearest: Vec<f64> = z.iter().map(|p| d2(p, &z[first])).collect();
     while chosen.len() < count.min(z.len()) {
-        let next = (0..z.len())
-            .max_by(|&a, &b| nearest[a].total_cmp(&nearest[b]))
-            .expect("candidates");
+        let Some(next) = (0..z.len()).max_by(|&a, &b| nearest[a].total_cmp(&nearest[b])) else {
+            break;
+        };
         chosen.push(next);
         for (i, p) in z.iter().enumerate() {
             nearest[i] = nearest[i].min(d2(p, &z[next]));

@@ -18,6 +18,7 @@ pub mod import;
 pub mod io;
 pub mod kit;
 pub mod mass;
+pub(crate) mod num;
 pub mod material;
 pub mod outline;
 pub mod parse;

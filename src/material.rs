@@ -5,15 +5,6 @@
 //! `thickness_mm`, `diameter_mm`, `socket_clearance_mm` in mm;
 //! `density_g_per_cm3` in g/cm³ (1 g/cm³ = 10⁻³ g/mm³).
 
-// Casts here are of counts and coordinates bounded by the importers' and
-// writers' limits (far below u32, i64 and f32 range); `expect`s state
-// invariants the code above them establishes.
-#![allow(
-    clippy::cast_possible_truncation,
-    clippy::unwrap_used,
-    clippy::expect_used
-)]
-
 use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -118,6 +109,10 @@ pub struct Catalog {
 
 impl Catalog {
     /// The built-in catalogue.
+    #[expect(
+        clippy::expect_used,
+        reason = "the embedded catalogue is parsed by a unit test"
+    )]
     pub fn builtin() -> Self {
         let file: CatalogFile = toml::from_str(BUILTIN_MATERIALS_TOML)
             .expect("templates/materials.toml is valid (tested)");

@@ -2,15 +2,6 @@
 //! and the synthetic data: xorshift64* (Vigna 2016) seeded by SplitMix64,
 //! normals by Box–Muller. Deterministic across platforms for a given seed.
 
-// Casts here are of counts and coordinates bounded by the importers' and
-// writers' limits (far below u32, i64 and f32 range); `expect`s state
-// invariants the code above them establishes.
-#![allow(
-    clippy::cast_possible_truncation,
-    clippy::unwrap_used,
-    clippy::expect_used
-)]
-
 /// The generator.
 #[derive(Debug, Clone)]
 pub struct Rng(u64);
@@ -39,7 +30,7 @@ impl Rng {
 
     /// Uniform integer in `0..n` (`n > 0`).
     pub fn below(&mut self, n: usize) -> usize {
-        ((self.uniform() * n as f64) as usize).min(n.saturating_sub(1))
+        crate::num::to_usize(self.uniform() * n as f64).min(n.saturating_sub(1))
     }
 
     /// Standard normal.

@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 /// do not use each other.
 const LAYERS: &[&[&str]] = &[
     &["error", "Error", "Result"],
-    &["io", "parse", "rng", "sparse"],
+    &["io", "num", "parse", "rng", "sparse"],
     &["geometry"],
     &["material"],
     &["mass"],

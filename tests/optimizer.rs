@@ -146,7 +146,7 @@ fn prior_model_reaches_known_reachable_targets_within_1_mm() {
 
 /// A linear model fitted by least squares to the prior's reference plates.
 fn linear_model() -> Model {
-    let s = prior::samples();
+    let s = prior::samples().unwrap();
     let x = DMatrix::from_fn(s.len(), 4, |i, j| {
         if j == 0 {
             1.0

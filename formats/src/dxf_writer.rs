@@ -12,15 +12,6 @@
 //! past them), and R12 files carry R2000 subclass markers (group 100), which
 //! R12 readers do not expect (removed).
 
-// Casts here are of counts and coordinates bounded by the importers' and
-// writers' limits (far below u32, i64 and f32 range); `expect`s state
-// invariants the code above them establishes.
-#![allow(
-    clippy::cast_possible_truncation,
-    clippy::unwrap_used,
-    clippy::expect_used
-)]
-
 use crate::kerf::compensate;
 use crate::{DxfVersion, ExportOptions, Exporter, FormatError, Part, Point};
 use dxf::entities::{Circle, Entity, EntityType, Line, LwPolyline, Polyline, Text, Vertex};
@@ -104,7 +95,7 @@ pub fn drawing(part: &Part, options: &ExportOptions) -> Result<Drawing, FormatEr
         DxfVersion::R2007 => AcadVersion::R2007,
     };
     d.header.default_drawing_units = Units::Millimeters;
-    let epoch = chrono::DateTime::<chrono::Utc>::from_timestamp(0, 0).expect("epoch");
+    let epoch = chrono::DateTime::<chrono::Utc>::UNIX_EPOCH;
     d.header.creation_date = epoch.with_timezone(&chrono::Local);
     d.header.creation_date_universal = epoch;
     d.header.update_date = epoch.with_timezone(&chrono::Local);

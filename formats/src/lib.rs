@@ -23,6 +23,16 @@ pub mod threemf_writer;
 use serde::{Deserialize, Serialize};
 use std::io::Write;
 
+/// A coordinate as the `f32` that STL and PDF store: the nearest `f32`
+/// (relative error ≤ 6e-8, far below a laser's or printer's resolution).
+#[expect(
+    clippy::cast_possible_truncation,
+    reason = "the formats store f32; rounding to the nearest is the intent"
+)]
+pub(crate) fn single(x: f64) -> f32 {
+    x as f32
+}
+
 /// Errors of the writers.
 #[derive(Debug, thiserror::Error)]
 pub enum FormatError {

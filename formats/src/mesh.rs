@@ -14,15 +14,6 @@
 //! # Units
 //! mm, handle frame; the plate spans `z ∈ [−t/2, t/2]`.
 
-// Casts here are of counts and coordinates bounded by the importers' and
-// writers' limits (far below u32, i64 and f32 range); `expect`s state
-// invariants the code above them establishes.
-#![allow(
-    clippy::cast_possible_truncation,
-    clippy::unwrap_used,
-    clippy::expect_used
-)]
-
 use crate::{FormatError, Part, Point};
 use spade::{ConstrainedDelaunayTriangulation, Point2, Triangulation};
 
@@ -63,13 +54,6 @@ impl Mesh {
             .all(|(&(a, b), &n)| n == 1 && edges.get(&(b, a)) == Some(&1))
     }
 
-    /// Appends another mesh.
-    pub fn append(&mut self, other: &Mesh) {
-        let base = self.vertices.len() as u32;
-        self.vertices.extend_from_slice(&other.vertices);
-        self.triangles
-            .extend(other.triangles.iter().map(|t| t.map(|i| i + base)));
-    }
 }
 
 /// The regular `n`-gon with the area of the circle of radius `r` (CCW).
@@ -149,16 +133,27 @@ pub fn triangulate_face(
     let triangles = cdt
         .inner_faces()
         .filter(|f| depth[f.fix().index()] % 2 == 1)
-        .map(|f| f.vertices().map(|v| v.fix().index() as u32))
-        .collect();
+        .map(|f| {
+            let [a, b, c] = f.vertices().map(|v| v.fix().index());
+            Ok([vertex_index(a)?, vertex_index(b)?, vertex_index(c)?])
+        })
+        .collect::<Result<_, FormatError>>()?;
     Ok((vertices, triangles))
+}
+
+/// A vertex index as a triangle's `u32`, refused past `u32::MAX`.
+fn vertex_index(i: usize) -> Result<u32, FormatError> {
+    u32::try_from(i).map_err(|_| {
+        FormatError::InvalidPart(format!("the mesh has more than {} vertices", u32::MAX))
+    })
 }
 
 /// The closed mesh of the plate, `thickness_mm` thick, centred on `z = 0`.
 pub fn plate_mesh(part: &Part, circle_segments: usize) -> Result<Mesh, FormatError> {
     let (v2, tris) = triangulate_face(part, circle_segments)?;
     let h = part.thickness_mm / 2.0;
-    let n = v2.len() as u32;
+    // The bottom face's indices run up to 2n.
+    let n = vertex_index(2 * v2.len())? / 2;
     let mut vertices: Vec<[f64; 3]> = v2.iter().map(|p| [p[0], p[1], h]).collect();
     vertices.extend(v2.iter().map(|p| [p[0], p[1], -h]));
     let mut triangles: Vec<[u32; 3]> = Vec::with_capacity(tris.len() * 2 + 4 * v2.len());
@@ -186,8 +181,9 @@ pub fn plate_mesh(part: &Part, circle_segments: usize) -> Result<Mesh, FormatErr
     })
 }
 
-/// A closed UV sphere mesh.
-pub fn sphere_mesh(center: [f64; 3], r: f64, rings: usize, segments: usize) -> Mesh {
+/// A closed UV sphere mesh: `rings ≥ 2` latitude bands of `segments ≥ 3`
+/// quads each.
+pub fn sphere_mesh(center: [f64; 3], r: f64, rings: u32, segments: u32) -> Mesh {
     let mut vertices = vec![[center[0], center[1], center[2] + r]];
     for i in 1..rings {
         let phi = std::f64::consts::PI * i as f64 / rings as f64;
@@ -201,20 +197,20 @@ pub fn sphere_mesh(center: [f64; 3], r: f64, rings: usize, segments: usize) -> M
         }
     }
     vertices.push([center[0], center[1], center[2] - r]);
-    let bottom = (vertices.len() - 1) as u32;
-    let s = segments as u32;
+    let bottom = 1 + (rings - 1) * segments;
+    let s = segments;
     let ring = |i: u32, j: u32| 1 + i * s + (j % s);
     let mut triangles = Vec::new();
     for j in 0..s {
         triangles.push([0, ring(0, j), ring(0, j + 1)]);
     }
-    for i in 0..(rings as u32 - 2) {
+    for i in 0..(rings - 2) {
         for j in 0..s {
             triangles.push([ring(i, j), ring(i + 1, j), ring(i + 1, j + 1)]);
             triangles.push([ring(i, j), ring(i + 1, j + 1), ring(i, j + 1)]);
         }
     }
-    let last = rings as u32 - 2;
+    let last = rings - 2;
     for j in 0..s {
         triangles.push([bottom, ring(last, j + 1), ring(last, j)]);
     }

@@ -9,15 +9,6 @@
 //! # Units
 //! mm on paper and in the part; printpdf converts to points.
 
-// Casts here are of counts and coordinates bounded by the importers' and
-// writers' limits (far below u32, i64 and f32 range); `expect`s state
-// invariants the code above them establishes.
-#![allow(
-    clippy::cast_possible_truncation,
-    clippy::unwrap_used,
-    clippy::expect_used
-)]
-
 use crate::{ExportOptions, Exporter, FormatError, Part, Point};
 use printpdf::{
     BuiltinFont, Color, Line, LineDashPattern, LinePoint, Mm, Op, PaintMode, PdfDocument,
@@ -66,7 +57,7 @@ fn rgb(r: f32, g: f32, b: f32) -> Color {
 
 fn pt(x: f64, y: f64) -> LinePoint {
     LinePoint {
-        p: PdfPoint::new(Mm(x as f32), Mm(y as f32)),
+        p: PdfPoint::new(Mm(crate::single(x)), Mm(crate::single(y))),
         bezier: false,
     }
 }
@@ -90,7 +81,7 @@ impl Page {
             Op::SetFillColor { col: black() },
             Op::StartTextSection,
             Op::SetTextCursor {
-                pos: PdfPoint::new(Mm(x as f32), Mm(y as f32)),
+                pos: PdfPoint::new(Mm(crate::single(x)), Mm(crate::single(y))),
             },
             Op::SetFont {
                 font: PdfFontHandle::Builtin(font),
@@ -261,7 +252,7 @@ fn pages(part: &Part, options: &ExportOptions) -> Result<Vec<Page>, FormatError>
         if len <= avail {
             1
         } else {
-            ((len - OVERLAP_MM) / (avail - OVERLAP_MM)).ceil() as usize
+            tile_count((len - OVERLAP_MM) / (avail - OVERLAP_MM))
         }
     };
     let (nx, ny) = (tiles(w, aw), tiles(h, ah));
@@ -416,7 +407,7 @@ impl Exporter for Pdf {
         let (pw, ph) = options.paper.size_mm();
         let pages: Vec<PdfPage> = pages(part, options)?
             .into_iter()
-            .map(|p| PdfPage::new(Mm(pw as f32), Mm(ph as f32), p.ops))
+            .map(|p| PdfPage::new(Mm(crate::single(pw)), Mm(crate::single(ph)), p.ops))
             .collect();
         let mut doc = PdfDocument::new("heft assembly sheet");
         let mut warnings = Vec::new();
@@ -427,6 +418,16 @@ impl Exporter for Pdf {
         w.write_all(&bytes)?;
         Ok(())
     }
+}
+
+/// The number of tiles that cover `ratio` tile widths: its ceiling, saturated
+/// past [`MAX_PAGES`] (the caller refuses that many).
+#[expect(
+    clippy::cast_possible_truncation,
+    reason = "the value is clamped to MAX_PAGES + 1 first"
+)]
+fn tile_count(ratio: f64) -> usize {
+    ratio.ceil().clamp(1.0, MAX_PAGES as f64 + 1.0) as usize
 }
 
 /// printpdf draws the trailer's two 32-character `/ID` strings at random;
@@ -452,8 +453,8 @@ fn fix_document_id(bytes: &mut [u8]) {
         }
         h = (h ^ byte as u64).wrapping_mul(0x0100_0000_01b3);
     }
-    for k in 0..ID_LEN {
-        let digit = b'A' + ((h.rotate_left((k as u32 * 4) % 64) & 0xF) as u8);
+    for (k, shift) in (0..ID_LEN).zip((0u32..).step_by(4)) {
+        let digit = b'A' + ((h.rotate_left(shift % 64) & 0xF) as u8);
         bytes[a + k] = digit;
         bytes[b + k] = digit;
     }

@@ -2,15 +2,6 @@
 //! is in millimetres). 80-byte header, triangle count, then per triangle the
 //! unit normal, three vertices (little-endian `f32`) and a zero attribute.
 
-// Casts here are of counts and coordinates bounded by the importers' and
-// writers' limits (far below u32, i64 and f32 range); `expect`s state
-// invariants the code above them establishes.
-#![allow(
-    clippy::cast_possible_truncation,
-    clippy::unwrap_used,
-    clippy::expect_used
-)]
-
 use crate::mesh::plate_mesh;
 use crate::{ExportOptions, Exporter, FormatError, Part};
 use std::io::Write;
@@ -40,7 +31,10 @@ impl Exporter for Stl {
         let n = text.len().min(80);
         header[..n].copy_from_slice(&text.as_bytes()[..n]);
         w.write_all(&header)?;
-        w.write_all(&(mesh.triangles.len() as u32).to_le_bytes())?;
+        let count = u32::try_from(mesh.triangles.len()).map_err(|_| {
+            FormatError::InvalidPart(format!("binary STL holds at most {} triangles", u32::MAX))
+        })?;
+        w.write_all(&count.to_le_bytes())?;
         let mut buf = Vec::with_capacity(50 * mesh.triangles.len());
         for t in &mesh.triangles {
             let [a, b, c] = t.map(|i| mesh.vertices[i as usize]);
@@ -55,7 +49,7 @@ impl Exporter for Stl {
                 .sqrt()
                 .max(1e-300);
             for x in nrm.iter().map(|x| x / len).chain(a).chain(b).chain(c) {
-                buf.extend_from_slice(&(x as f32).to_le_bytes());
+                buf.extend_from_slice(&crate::single(x).to_le_bytes());
             }
             buf.extend_from_slice(&0u16.to_le_bytes());
         }

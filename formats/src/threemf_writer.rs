@@ -13,9 +13,9 @@ use zip::write::SimpleFileOptions;
 pub struct ThreeMf;
 
 /// Latitude rings of a ball mesh.
-const BALL_RINGS: usize = 12;
+const BALL_RINGS: u32 = 12;
 /// Longitude segments of a ball mesh.
-const BALL_SEGMENTS: usize = 24;
+const BALL_SEGMENTS: u32 = 24;
 
 const CONTENT_TYPES: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
 <Types xmlns="http://schemas.openxmlformats.org/package/2006/content-types">

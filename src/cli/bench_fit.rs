@@ -1,15 +1,6 @@
 //! `heft bench-fit`: times fitting every family to a data set, and its
 //! leave-one-controller-out cross-validation, over repeated runs.
 
-// Casts here are of counts and coordinates bounded by the importers' and
-// writers' limits (far below u32, i64 and f32 range); `expect`s state
-// invariants the code above them establishes.
-#![allow(
-    clippy::cast_possible_truncation,
-    clippy::unwrap_used,
-    clippy::expect_used
-)]
-
 use super::bench::summary;
 use clap::Args;
 use heft::perception::data::load_responses;
@@ -58,10 +49,11 @@ pub fn run(args: &BenchFitArgs, out: &mut dyn std::io::Write) -> anyhow::Result<
         for _ in 0..args.runs {
             let t = Instant::now();
             std::hint::black_box((f.fit)(&x, &y)?);
-            fit.push(t.elapsed());
+            let fitted = t.elapsed();
+            fit.push(fitted);
             let t = Instant::now();
             std::hint::black_box(cross_validate(f, &data)?);
-            cv.push(t.elapsed() + *fit.last().expect("one run"));
+            cv.push(t.elapsed() + fitted);
         }
         let (fm, _, fx) = summary(fit);
         let (cm, _, _) = summary(cv.clone());

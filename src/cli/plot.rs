@@ -2,15 +2,6 @@
 //! features with the third held fixed (the paper's Figure 7), as an SVG of
 //! two heat maps, with the kit's controllers as points.
 
-// Casts here are of counts and coordinates bounded by the importers' and
-// writers' limits (far below u32, i64 and f32 range); `expect`s state
-// invariants the code above them establishes.
-#![allow(
-    clippy::cast_possible_truncation,
-    clippy::unwrap_used,
-    clippy::expect_used
-)]
-
 use clap::{Args, ValueEnum};
 use heft::error::{Error, Result};
 use heft::perception::data::load_controllers;
@@ -79,7 +70,15 @@ fn colour(t: f64) -> RGBColor {
         .min(stops.len() - 2);
     let (a, b) = (stops[k], stops[k + 1]);
     let u = (t - a.0) / (b.0 - a.0);
-    let mix = |x: u8, y: u8| (x as f64 + u * (y as f64 - x as f64)).round() as u8;
+    #[expect(
+        clippy::cast_possible_truncation,
+        reason = "a value between two u8 channels, clamped to 0..=255"
+    )]
+    let mix = |x: u8, y: u8| {
+        (f64::from(x) + u * (f64::from(y) - f64::from(x)))
+            .round()
+            .clamp(0.0, 255.0) as u8
+    };
     RGBColor(
         mix(a.1 .0, b.1 .0),
         mix(a.1 .1, b.1 .1),
@@ -101,7 +100,7 @@ pub fn render(
     let third = 3 - x.index() - y.index();
     // Ranges: the controllers padded by 10 %, else the prior's reference plates.
     let source: Vec<[f64; 3]> = if points.is_empty() {
-        heft::perception::prior::samples()
+        heft::perception::prior::samples()?
             .iter()
             .map(|s| s.mass.features())
             .collect()

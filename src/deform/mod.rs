@@ -31,15 +31,6 @@
 //! # Units
 //! mm, handle frame.
 
-// Casts here are of counts and coordinates bounded by the importers' and
-// writers' limits (far below u32, i64 and f32 range); `expect`s state
-// invariants the code above them establishes.
-#![allow(
-    clippy::cast_possible_truncation,
-    clippy::unwrap_used,
-    clippy::expect_used
-)]
-
 pub mod bbw;
 pub mod laplacian;
 pub mod skinning;
@@ -263,7 +254,9 @@ fn scale_for(ring: &[Point], b: Bound, h: [f64; 4], below: bool) -> [f64; 3] {
 
 /// How far `ring` overshoots Ω: across, beyond `y_max`, beyond `y_min`, mm.
 fn overshoot(ring: &[Point], b: Bound) -> [f64; 3] {
-    let bb = bbox(ring).expect("non-empty");
+    let Some(bb) = bbox(ring) else {
+        return [0.0; 3];
+    };
     [
         (bb[2] - b.x_max).max(b.x_min - bb[0]).max(0.0),
         (bb[3] - b.y_max).max(0.0),

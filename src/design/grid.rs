@@ -12,16 +12,8 @@
 //! # Units
 //! Millimetres in the handle frame.
 
-// Casts here are of counts and coordinates bounded by the importers' and
-// writers' limits (far below u32, i64 and f32 range); `expect`s state
-// invariants the code above them establishes.
-#![allow(
-    clippy::cast_possible_truncation,
-    clippy::unwrap_used,
-    clippy::expect_used
-)]
-
 use crate::error::{Error, Result};
+use crate::num::{to_i64, to_usize};
 use crate::geometry::offset::inset;
 use crate::geometry::polygon::{bbox, rect_inside_region, rects_overlap, Bbox};
 use crate::geometry::Point;
@@ -119,37 +111,39 @@ impl Grid {
                 phase_y_mm: 0.0,
             });
         };
-        let columns = ((b[2] - b[0]) / s).ceil() as usize + 2;
-        let rows = ((b[3] - b[1]) / s).ceil() as usize + 2;
+        let columns = to_usize(((b[2] - b[0]) / s).ceil()).saturating_add(2);
+        let rows = to_usize(((b[3] - b[1]) / s).ceil()).saturating_add(2);
         if columns.saturating_mul(rows) > 4 * MAX_CELLS {
             return Err(Error::invalid(
                 "outline",
                 format!("a {columns} × {rows} grid of {s} mm cells is larger than heft handles ({MAX_CELLS} cells)"),
             ));
         }
-        let mut best: Option<Grid> = None;
+        let mut grid = Grid {
+            options,
+            pairs: vec![],
+            centers: cells_at(&region, keep_out, b, s, s / 2.0, 0.0),
+            phase_x_mm: s / 2.0,
+            phase_y_mm: 0.0,
+        };
         for phase_x in [s / 2.0, 0.0] {
-            for k in 0..s.ceil() as usize {
+            for k in 0..to_usize(s.ceil()) {
                 let phase_y = k as f64;
                 if phase_y >= s {
                     break;
                 }
                 let centers = cells_at(&region, keep_out, b, s, phase_x, phase_y);
-                if best
-                    .as_ref()
-                    .is_none_or(|g| centers.len() > g.centers.len())
-                {
-                    best = Some(Grid {
+                if centers.len() > grid.centers.len() {
+                    grid = Grid {
                         options,
                         pairs: vec![],
                         centers,
                         phase_x_mm: phase_x,
                         phase_y_mm: phase_y,
-                    });
+                    };
                 }
             }
         }
-        let mut grid = best.expect("at least one phase tried");
         grid.pair_up();
         Ok(grid)
     }
@@ -225,9 +219,9 @@ fn cells_at(
 ) -> Vec<Point> {
     let mut out = Vec::new();
     // Centres at x = phase_x + k s (symmetric set), y = phase_y + s/2 + k s.
-    let kx_max = ((b[2].abs().max(b[0].abs()) - phase_x) / s).ceil() as i64 + 1;
-    let ky0 = ((b[1] - phase_y) / s).floor() as i64 - 1;
-    let ky1 = ((b[3] - phase_y) / s).ceil() as i64 + 1;
+    let kx_max = to_i64(((b[2].abs().max(b[0].abs()) - phase_x) / s).ceil()) + 1;
+    let ky0 = to_i64(((b[1] - phase_y) / s).floor()) - 1;
+    let ky1 = to_i64(((b[3] - phase_y) / s).ceil()) + 1;
     for ky in ky0..=ky1 {
         let cy = phase_y + s / 2.0 + ky as f64 * s;
         for kx in -kx_max..=kx_max {

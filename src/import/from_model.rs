@@ -19,15 +19,6 @@
 //! # Units
 //! mm, handle frame.
 
-// Casts here are of counts and coordinates bounded by the importers' and
-// writers' limits (far below u32, i64 and f32 range); `expect`s state
-// invariants the code above them establishes.
-#![allow(
-    clippy::cast_possible_truncation,
-    clippy::unwrap_used,
-    clippy::expect_used
-)]
-
 use super::mesh::Model3;
 use crate::error::{Error, Result};
 use crate::geometry::polygon::bbox;
@@ -172,9 +163,7 @@ pub fn handle_frame(
             let all: Vec<[Vector3<f64>; 3]> = model.triangles.iter().map(tri).collect();
             let (obj_c, obj_m) = surface_covariance(&all);
             let eig = obj_m.symmetric_eigen();
-            let zi = (0..3)
-                .min_by(|&a, &b| eig.eigenvalues[a].total_cmp(&eig.eigenvalues[b]))
-                .expect("3");
+            let zi = eig.eigenvalues.imin();
             let z = unit(eig.eigenvectors.column(zi).into(), "object normal")?;
             let htris: Vec<[Vector3<f64>; 3]> = handle_tris
                 .iter()
@@ -185,9 +174,7 @@ pub fn handle_frame(
                 htris.iter().map(|t| t.map(|p| p - z * z.dot(&p))).collect();
             let (_, hm) = surface_covariance(&flat);
             let he = hm.symmetric_eigen();
-            let yi = (0..3)
-                .max_by(|&a, &b| he.eigenvalues[a].total_cmp(&he.eigenvalues[b]))
-                .expect("3");
+            let yi = he.eigenvalues.imax();
             let mut y = unit(he.eigenvectors.column(yi).into(), "handle axis")?;
             y = unit(y - z * z.dot(&y), "handle axis")?;
             if (obj_c - h_c).dot(&y) < 0.0 {
@@ -282,11 +269,11 @@ pub fn target_from_model(
     let union = Paths::<Milli>::from(all)
         .union_all()
         .map_err(|e| Error::Internal(format!("clipper union: {e:?}")))?;
-    let ring = largest(&union)
+    let (ring, b) = largest(&union)
+        .and_then(|ring| bbox(&ring).map(|b| (ring, b)))
         .ok_or_else(|| Error::invalid("target", "the projected outline is empty"))?;
     let m = AreaMoments::of_ring(&ring);
     let asymmetry_mm = m.sx_mm3 / m.area_mm2;
-    let b = bbox(&ring).expect("non-empty");
     let mut warnings = Vec::new();
     if asymmetry_mm.abs() > ASYMMETRY_MM.max(ASYMMETRY_FRACTION * (b[2] - b[0])) {
         warnings.push(format!(

@@ -10,16 +10,8 @@
 //! claimed triangle count must match its size, and every index is bounds
 //! checked.
 
-// Casts here are of counts and coordinates bounded by the importers' and
-// writers' limits (far below u32, i64 and f32 range); `expect`s state
-// invariants the code above them establishes.
-#![allow(
-    clippy::cast_possible_truncation,
-    clippy::unwrap_used,
-    clippy::expect_used
-)]
-
 use crate::error::{Error, Result};
+use crate::num::{to_i64, to_u32};
 use std::collections::HashMap;
 use std::path::Path;
 
@@ -168,13 +160,13 @@ impl Model3 {
     /// Refuses parts with an edge shared by more than two of their triangles
     /// (positions merged to 1 µm first); separate parts may touch.
     fn check_manifold(&self, path: &Path) -> Result<()> {
-        let key = |p: [f64; 3]| p.map(|v| (v * 1000.0).round() as i64);
+        let key = |p: [f64; 3]| p.map(|v| to_i64((v * 1000.0).round()));
         let mut ids: HashMap<[i64; 3], u32> = HashMap::new();
         let canon: Vec<u32> = self
             .positions
             .iter()
             .map(|&p| {
-                let n = ids.len() as u32;
+                let n = to_u32(ids.len());
                 *ids.entry(key(p)).or_insert(n)
             })
             .collect();
@@ -182,7 +174,7 @@ impl Model3 {
         let mut part_of = vec![0u32; self.triangles.len()];
         for (k, p) in self.parts.iter().enumerate() {
             for &t in &p.triangles {
-                part_of[t] = k as u32;
+                part_of[t] = to_u32(k);
             }
         }
         let mut edges: HashMap<(u32, u32, u32), u32> =
@@ -230,7 +222,7 @@ fn read_obj(bytes: &[u8], path: &Path) -> Result<Model3> {
     .map_err(|e| Error::bad_file(path, format!("not a valid OBJ: {e}")))?;
     let mut out = Model3::default();
     for m in models {
-        let base = out.positions.len() as u32;
+        let base = to_u32(out.positions.len());
         let pos = &m.mesh.positions;
         if pos.len() % 3 != 0 {
             return Err(Error::bad_file(
@@ -238,7 +230,7 @@ fn read_obj(bytes: &[u8], path: &Path) -> Result<Model3> {
                 format!("object '{}' has a truncated vertex list", m.name),
             ));
         }
-        let nv = (pos.len() / 3) as u32;
+        let nv = to_u32(pos.len() / 3);
         out.positions.extend(
             pos.chunks(3)
                 .map(|c| [c[0] as f64, c[1] as f64, c[2] as f64]),
@@ -278,12 +270,12 @@ fn read_stl(bytes: &[u8], path: &Path) -> Result<Model3> {
                 ),
             ));
         }
-        let n = u32::from_le_bytes(bytes[80..84].try_into().expect("4 bytes")) as usize;
-        let want = 84 + 50 * n as u64;
+        let n = u64::from(u32::from_le_bytes([bytes[80], bytes[81], bytes[82], bytes[83]]));
+        let want = 84 + 50 * n;
         if want != bytes.len() as u64 {
             return Err(Error::bad_file(path, format!("binary STL header claims {n} triangles ({want} bytes) but the file has {} bytes", bytes.len())));
         }
-        check_count(n, path)?;
+        check_count(usize::try_from(n).unwrap_or(usize::MAX), path)?;
     }
     let mesh = stl_io::read_stl(&mut std::io::Cursor::new(bytes))
         .map_err(|e| Error::bad_file(path, format!("not a valid STL: {e}")))?;
@@ -304,7 +296,7 @@ fn read_stl(bytes: &[u8], path: &Path) -> Result<Model3> {
                 "a facet refers to a vertex that does not exist",
             ));
         }
-        out.triangles.push(f.vertices.map(|i| i as u32));
+        out.triangles.push(f.vertices.map(to_u32));
     }
     out.parts.push(MeshPart {
         names: vec!["stl".into()],
@@ -378,7 +370,7 @@ fn read_gltf(bytes: &[u8], path: &Path) -> Result<Model3> {
                     continue;
                 }
                 let reader = prim.reader(|b| buffers.get(b.index()).map(|v| v.as_slice()));
-                let base = out.positions.len() as u32;
+                let base = to_u32(out.positions.len());
                 let pos: Vec<[f32; 3]> = reader
                     .read_positions()
                     .ok_or_else(|| {
@@ -388,7 +380,7 @@ fn read_gltf(bytes: &[u8], path: &Path) -> Result<Model3> {
                         ))
                     })?
                     .collect();
-                let nv = pos.len() as u32;
+                let nv = to_u32(pos.len());
                 out.positions.extend(
                     pos.iter()
                         .map(|p| apply(world, [p[0] as f64, p[1] as f64, p[2] as f64])),

@@ -12,15 +12,6 @@
 //!   centre and, SVG's `y` pointing down, the handle frame's `y` is `-y_svg`.
 //!   The handle size comes from `--handle-size` (default 30 × 100 mm).
 
-// Casts here are of counts and coordinates bounded by the importers' and
-// writers' limits (far below u32, i64 and f32 range); `expect`s state
-// invariants the code above them establishes.
-#![allow(
-    clippy::cast_possible_truncation,
-    clippy::unwrap_used,
-    clippy::expect_used
-)]
-
 pub mod bound;
 pub mod size;
 
@@ -243,7 +234,9 @@ impl Outline {
             )));
         }
         let ring = ccw(points);
-        let b = bbox(&ring).expect("non-empty");
+        let Some(b) = bbox(&ring) else {
+            return Err(bad("outline has no points".to_string()));
+        };
         if (b[2] - b[0]).max(b[3] - b[1]) > MAX_EXTENT_MM
             || b.iter().any(|v| v.abs() > MAX_EXTENT_MM)
         {
@@ -299,9 +292,10 @@ impl Outline {
         Ok(Outline { name, ring, handle })
     }
 
-    /// Bounding box `[x0, y0, x1, y1]`, mm.
+    /// Bounding box `[x0, y0, x1, y1]`, mm; all zero for an empty ring (which
+    /// no constructor makes).
     pub fn bbox(&self) -> Bbox {
-        bbox(&self.ring).expect("validated outline is non-empty")
+        bbox(&self.ring).unwrap_or_default()
     }
 }
 

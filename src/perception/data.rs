@@ -11,15 +11,6 @@
 //! # Units
 //! mm, g·mm², g·mm.
 
-// Casts here are of counts and coordinates bounded by the importers' and
-// writers' limits (far below u32, i64 and f32 range); `expect`s state
-// invariants the code above them establishes.
-#![allow(
-    clippy::cast_possible_truncation,
-    clippy::unwrap_used,
-    clippy::expect_used
-)]
-
 use crate::error::{Error, Result};
 use sha2::{Digest, Sha256};
 use std::collections::{BTreeMap, BTreeSet};
@@ -185,6 +176,14 @@ pub fn load_controllers(path: &Path) -> Result<BTreeMap<String, [f64; 3]>> {
     Ok(out)
 }
 
+/// Where a response's mass properties come from.
+enum FeatureSource {
+    /// The columns of `ix_g_mm2`, `iy_g_mm2`, `my_g_mm` in the responses.
+    Inline([usize; 3]),
+    /// The controllers table and the file it was read from.
+    Joined(BTreeMap<String, [f64; 3]>, std::path::PathBuf),
+}
+
 /// Reads `responses.csv`; features inline or joined from `controllers`
 /// (default: `controllers.csv` beside it).
 pub fn load_responses(path: &Path, controllers: Option<&Path>) -> Result<Dataset> {
@@ -197,8 +196,8 @@ pub fn load_responses(path: &Path, controllers: Option<&Path>) -> Result<Dataset
         need(&cols, "width_mm", path)?,
     );
     let inline = ["ix_g_mm2", "iy_g_mm2", "my_g_mm"].map(|c| cols.get(c).copied());
-    let table = if inline.iter().all(Option::is_some) {
-        None
+    let table = if let [Some(ix), Some(iy), Some(my)] = inline {
+        FeatureSource::Inline([ix, iy, my])
     } else {
         let p = controllers
             .map(Path::to_path_buf)
@@ -209,7 +208,7 @@ pub fn load_responses(path: &Path, controllers: Option<&Path>) -> Result<Dataset
                 format!("no ix_g_mm2, iy_g_mm2, my_g_mm columns and no controllers file at {} to join them from (give --controllers FILE)", p.display()),
             ));
         }
-        Some((load_controllers(&p)?, p))
+        FeatureSource::Joined(load_controllers(&p)?, p)
     };
     let source = cols.get("source").copied();
     let mut trials = Vec::new();
@@ -242,11 +241,12 @@ pub fn load_responses(path: &Path, controllers: Option<&Path>) -> Result<Dataset
             ));
         }
         let features = match &table {
-            None => {
-                let c = inline.map(|c| c.expect("inline"));
-                [number(&rec, c[0], "ix_g_mm2", line, path)?, number(&rec, c[1], "iy_g_mm2", line, path)?, number(&rec, c[2], "my_g_mm", line, path)?]
-            }
-            Some((t, tp)) => *t.get(&controller).ok_or_else(|| {
+            FeatureSource::Inline([ix, iy, my]) => [
+                number(&rec, *ix, "ix_g_mm2", line, path)?,
+                number(&rec, *iy, "iy_g_mm2", line, path)?,
+                number(&rec, *my, "my_g_mm", line, path)?,
+            ],
+            FeatureSource::Joined(t, tp) => *t.get(&controller).ok_or_else(|| {
                 Error::bad_file(path, format!("line {line}: controller '{controller}' has no mass properties in {} (known: {})", tp.display(), t.keys().cloned().collect::<Vec<_>>().join(", ")))
             })?,
         };

@@ -10,15 +10,6 @@
 //! # Units
 //! Errors in mm.
 
-// Casts here are of counts and coordinates bounded by the importers' and
-// writers' limits (far below u32, i64 and f32 range); `expect`s state
-// invariants the code above them establishes.
-#![allow(
-    clippy::cast_possible_truncation,
-    clippy::unwrap_used,
-    clippy::expect_used
-)]
-
 use super::data::Dataset;
 use super::gpr::{self, Gpr};
 use super::linear::{Linear, LinearOutput};
@@ -131,11 +122,15 @@ pub fn fit_quadratic(x: &[[f64; 3]], y: &[[f64; 2]]) -> Result<Quadratic> {
     let s = Standardizer::fit(x);
     let rows: Vec<[f64; 10]> = x.iter().map(|r| quadratic::terms(s.apply(*r))).collect();
     let [bl, bw] = fit_rows(&rows, y)?;
-    let arr = |b: Vec<f64>| -> [f64; 10] { b.try_into().expect("10 coefficients") };
+    let arr = |b: Vec<f64>| {
+        <[f64; 10]>::try_from(b).map_err(|b| {
+            Error::Internal(format!("quadratic fit: {} coefficients, not 10", b.len()))
+        })
+    };
     Ok(Quadratic {
         standardization: s,
-        length: arr(bl),
-        width: arr(bw),
+        length: arr(bl)?,
+        width: arr(bw)?,
     })
 }
 

@@ -18,15 +18,6 @@
 //! "log_noise_variance", "inputs": [[z, z, z], …], "alpha": […],
 //! "log_marginal_likelihood"}, "width": {…}}`; `alpha = K⁻¹ ȳ` on the inputs.
 
-// Casts here are of counts and coordinates bounded by the importers' and
-// writers' limits (far below u32, i64 and f32 range); `expect`s state
-// invariants the code above them establishes.
-#![allow(
-    clippy::cast_possible_truncation,
-    clippy::unwrap_used,
-    clippy::expect_used
-)]
-
 use super::standardize::Standardizer;
 use super::{check_finite, Family, Perceived, PerceptionModel};
 use crate::error::{Error, Result};
@@ -238,22 +229,30 @@ pub struct Grouped {
 }
 
 impl Grouped {
-    /// Groups standardized `(z, y)` pairs by identical `z`.
+    /// Groups standardized `(z, y)` pairs by identical `z` (groups in order
+    /// of first appearance; linear in the number of pairs).
     pub fn new(z: &[[f64; 3]], y: &[f64]) -> Self {
         let mut keys: Vec<[f64; 3]> = Vec::new();
         let mut sums: Vec<(f64, f64, usize)> = Vec::new();
-        for (zi, &yi) in z.iter().zip(y) {
-            let at = keys.iter().position(|k| k == zi).unwrap_or_else(|| {
-                keys.push(*zi);
-                sums.push((0.0, 0.0, 0));
-                keys.len() - 1
-            });
+        let mut index: std::collections::HashMap<[u64; 3], usize> =
+            std::collections::HashMap::new();
+        // `+ 0.0` makes −0 and +0 one key, as `==` would.
+        let group: Vec<usize> = z
+            .iter()
+            .map(|zi| {
+                *index.entry(zi.map(|v| (v + 0.0).to_bits())).or_insert_with(|| {
+                    keys.push(*zi);
+                    sums.push((0.0, 0.0, 0));
+                    keys.len() - 1
+                })
+            })
+            .collect();
+        for (&at, &yi) in group.iter().zip(y) {
             sums[at].0 += yi;
             sums[at].2 += 1;
         }
         let ybar: Vec<f64> = sums.iter().map(|s| s.0 / s.2 as f64).collect();
-        for (zi, &yi) in z.iter().zip(y) {
-            let at = keys.iter().position(|k| k == zi).expect("grouped");
+        for (&at, &yi) in group.iter().zip(y) {
             sums[at].1 += (yi - ybar[at]).powi(2);
         }
         Grouped {
@@ -367,8 +366,10 @@ pub fn fit_output(z: &[[f64; 3]], y_mm: &[f64], max_iters: u64) -> Result<GprOut
             Ok(res) => {
                 let st = res.state();
                 if let Some(p) = st.best_param.as_ref() {
-                    let t: [f64; 5] = p.as_slice().try_into().expect("5 hyperparameters");
-                    if let Some((l, _)) = log_marginal_likelihood(&g, &t) {
+                    if let Some((t, (l, _))) = <[f64; 5]>::try_from(p.as_slice())
+                        .ok()
+                        .and_then(|t| Some((t, log_marginal_likelihood(&g, &t)?)))
+                    {
                         if best.is_none_or(|b| l > b.1) {
                             best = Some((t, l));
                         }
@@ -380,7 +381,7 @@ pub fn fit_output(z: &[[f64; 3]], y_mm: &[f64], max_iters: u64) -> Result<GprOut
     }
     let (theta, lml) = best.ok_or_else(|| Error::Solver {
         stage: "GPR hyperparameters".into(),
-        iterations: max_iters as usize,
+        iterations: usize::try_from(max_iters).unwrap_or(usize::MAX),
         cost: f64::NAN,
         reason: format!("no start converged: {}", failures.join("; ")),
     })?;

@@ -9,15 +9,6 @@
 //! Features: `ix_g_mm2`, `iy_g_mm2` in g·mm², `my_g_mm` in g·mm.
 //! Outputs: `length_mm`, `width_mm` in mm; gradients in mm per feature unit.
 
-// Casts here are of counts and coordinates bounded by the importers' and
-// writers' limits (far below u32, i64 and f32 range); `expect`s state
-// invariants the code above them establishes.
-#![allow(
-    clippy::cast_possible_truncation,
-    clippy::unwrap_used,
-    clippy::expect_used
-)]
-
 pub mod data;
 pub mod fit;
 pub mod gpr;
@@ -196,6 +187,10 @@ impl Model {
     }
 
     /// The embedded default: the dynamic-touch prior (see [`prior`]).
+    #[expect(
+        clippy::expect_used,
+        reason = "the embedded prior is parsed and loaded by a unit test"
+    )]
     pub fn default_prior() -> Self {
         let file: ModelFile = serde_json::from_str(prior::EMBEDDED_PRIOR_JSON)
             .expect("embedded prior parses (tested)");

@@ -20,15 +20,6 @@
 //! # Units
 //! Lengths in mm, features in g·mm² and g·mm.
 
-// Casts here are of counts and coordinates bounded by the importers' and
-// writers' limits (far below u32, i64 and f32 range); `expect`s state
-// invariants the code above them establishes.
-#![allow(
-    clippy::cast_possible_truncation,
-    clippy::unwrap_used,
-    clippy::expect_used
-)]
-
 use super::power::{Power, PowerOutput};
 use super::{FeatureUnits, ModelFile, PerceptionModel, MODEL_FORMAT, MODEL_VERSION};
 use crate::error::Result;
@@ -63,7 +54,7 @@ pub fn reference_plate(length_mm: f64, width_mm: f64) -> Ring {
 }
 
 fn steps((lo, hi, step): (f64, f64, f64)) -> Vec<f64> {
-    let n = ((hi - lo) / step).round() as usize;
+    let n = crate::num::to_usize(((hi - lo) / step).round());
     (0..=n).map(|i| lo + step * i as f64).collect()
 }
 
@@ -77,11 +68,8 @@ pub struct Sample {
 }
 
 /// The reference samples of the derivation.
-pub fn samples() -> Vec<Sample> {
-    let mat = Catalog::builtin()
-        .material(DEFAULT_MATERIAL)
-        .expect("built-in")
-        .clone();
+pub fn samples() -> Result<Vec<Sample>> {
+    let mat = Catalog::builtin().material(DEFAULT_MATERIAL)?.clone();
     let mut out = Vec::new();
     for &l in &steps(LENGTHS_MM) {
         for &w in &steps(WIDTHS_MM) {
@@ -92,7 +80,7 @@ pub fn samples() -> Vec<Sample> {
             });
         }
     }
-    out
+    Ok(out)
 }
 
 /// Fits one output: `ln v − ⅓ ln f_fixed = c0 + e1 ln f_a + e2 ln f_b`.
@@ -123,16 +111,14 @@ fn fit_output(samples: &[Sample], output: usize, fixed: usize) -> Result<PowerOu
 
 /// Derives the prior model from scratch.
 pub fn derive() -> Result<ModelFile> {
-    let s = samples();
+    let s = samples()?;
     let model = Power {
         length: fit_output(&s, 0, 0)?,
         width: fit_output(&s, 1, 1)?,
     };
     let (mut worst, mut sq) = ([0.0f64; 2], [0.0f64; 2]);
     for sample in &s {
-        let p = model
-            .predict(sample.mass.features())
-            .expect("positive features");
+        let p = model.predict(sample.mass.features())?;
         for (k, v) in [p.length_mm, p.width_mm].into_iter().enumerate() {
             let rel = (v - sample.size_mm[k]) / sample.size_mm[k];
             worst[k] = worst[k].max(rel.abs());
@@ -230,7 +216,7 @@ mod tests {
     #[test]
     fn prior_perceives_reference_plates_near_true_size() {
         let m = Power::from_json(&derive().unwrap().parameters).unwrap();
-        for s in samples() {
+        for s in samples().unwrap() {
             let p = m.predict(s.mass.features()).unwrap();
             assert!(
                 (p.length_mm / s.size_mm[0] - 1.0).abs() < 0.1,

@@ -1,16 +1,8 @@
 //! Web: the material between neighbouring holes and sockets is at least the
 //! minimum web (default 1 mm), reduced by the kerf when one is given.
 
-// Casts here are of counts and coordinates bounded by the importers' and
-// writers' limits (far below u32, i64 and f32 range); `expect`s state
-// invariants the code above them establishes.
-#![allow(
-    clippy::cast_possible_truncation,
-    clippy::unwrap_used,
-    clippy::expect_used
-)]
-
 use super::{Check, CheckInput, CheckReport, Cut, Finding, Requirement};
+use crate::num::to_i64;
 
 /// The web check.
 pub struct Web;
@@ -29,8 +21,8 @@ impl Check for Web {
         let bucket = 20.0;
         let key = |p: [f64; 2]| {
             (
-                (p[0] / bucket).floor() as i64,
-                (p[1] / bucket).floor() as i64,
+                to_i64((p[0] / bucket).floor()),
+                to_i64((p[1] / bucket).floor()),
             )
         };
         let mut buckets: std::collections::HashMap<(i64, i64), Vec<usize>> =
