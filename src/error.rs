@@ -99,7 +99,7 @@ impl Error {
     }
 
     /// Shorthand for [`Error::BadFile`].
-    pub fn bad_file(path: impl Into<PathBuf>, message: impl Into<String>) -> Self {
+    pub(crate) fn bad_file(path: impl Into<PathBuf>, message: impl Into<String>) -> Self {
         Error::BadFile {
             path: path.into(),
             message: message.into(),

@@ -59,7 +59,7 @@ fn temp_path(path: &Path) -> PathBuf {
 }
 
 /// Reads a user file to a string, naming the file in the error.
-pub fn read_user_file(path: &Path, max_bytes: u64) -> Result<String> {
+pub(crate) fn read_user_file(path: &Path, max_bytes: u64) -> Result<String> {
     let meta =
         std::fs::metadata(path).map_err(|e| Error::bad_file(path, format!("cannot read: {e}")))?;
     if meta.len() > max_bytes {

@@ -102,7 +102,7 @@ struct Candidate {
 }
 
 /// A handle under a rectangular plate reaching `length_mm` from the handle centre.
-pub fn plate_outline(handle: Handle, length_mm: f64, width_mm: f64) -> Ring {
+pub(crate) fn plate_outline(handle: Handle, length_mm: f64, width_mm: f64) -> Ring {
     crate::geometry::polygon::handle_plate_ring(
         handle.width_mm,
         handle.length_mm,

@@ -38,7 +38,7 @@ impl MassProperties {
 
     /// A prism of plane region with moments `m`, thickness `t_mm`, density
     /// `rho_g_per_mm3`, centred on `z = 0`.
-    pub fn prism(m: &AreaMoments, t_mm: f64, rho_g_per_mm3: f64) -> Self {
+    pub(crate) fn prism(m: &AreaMoments, t_mm: f64, rho_g_per_mm3: f64) -> Self {
         let z2 = m.area_mm2 * t_mm.powi(3) / 12.0;
         MassProperties {
             mass_g: rho_g_per_mm3 * t_mm * m.area_mm2,
@@ -67,7 +67,7 @@ impl MassProperties {
     /// round sockets `(centre, diameter_mm)`, `t_mm` thick of
     /// `rho_g_per_mm3`, plus a ball of `weight` at each of `balls`: the part
     /// as cut and assembled.
-    pub fn cut_plate(
+    pub(crate) fn cut_plate(
         outline: &[Point],
         holes: impl IntoIterator<Item = (Point, f64)>,
         sockets: impl IntoIterator<Item = (Point, f64)>,

@@ -45,13 +45,13 @@ fn default_clearance() -> f64 {
 
 impl Material {
     /// Density in g/mm³.
-    pub fn density_g_per_mm3(&self) -> f64 {
+    pub(crate) fn density_g_per_mm3(&self) -> f64 {
         self.density_g_per_cm3 * 1e-3
     }
 
     /// Diameter of the socket a ball of `ball_diameter_mm` sits in: the ball
     /// plus this material's fit clearance, mm.
-    pub fn socket_diameter_mm(&self, ball_diameter_mm: f64) -> f64 {
+    pub(crate) fn socket_diameter_mm(&self, ball_diameter_mm: f64) -> f64 {
         ball_diameter_mm + self.socket_clearance_mm
     }
 
@@ -78,7 +78,7 @@ pub struct Weight {
 
 impl Weight {
     /// Density in g/mm³.
-    pub fn density_g_per_mm3(&self) -> f64 {
+    pub(crate) fn density_g_per_mm3(&self) -> f64 {
         self.density_g_per_cm3 * 1e-3
     }
 
@@ -124,7 +124,7 @@ impl Catalog {
 
     /// The built-ins plus the entries of a user TOML file, which replace
     /// built-ins of the same name.
-    pub fn with_user_file(path: &Path) -> Result<Self> {
+    pub(crate) fn with_user_file(path: &Path) -> Result<Self> {
         let text = crate::io::read_user_file(path, MAX_FILE_BYTES)?;
         let mut cat = Self::builtin();
         cat.merge_toml(&text, path)?;

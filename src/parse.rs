@@ -34,7 +34,7 @@ pub fn numbers<const N: usize>(text: &str, field: &str, expected: &str) -> Resul
 }
 
 /// Checks that `v` lies in `[lo, hi]` and is finite.
-pub fn in_range(field: &str, v: f64, lo: f64, hi: f64) -> Result<f64> {
+pub(crate) fn in_range(field: &str, v: f64, lo: f64, hi: f64) -> Result<f64> {
     if v.is_finite() && v >= lo && v <= hi {
         Ok(v)
     } else {

@@ -4,7 +4,7 @@ use clarabel::algebra::CscMatrix;
 
 /// An `m × n` CSC matrix from `(row, col, value)` triplets (no duplicates),
 /// rows sorted within each column as clarabel requires.
-pub fn csc(m: usize, n: usize, mut trips: Vec<(usize, usize, f64)>) -> CscMatrix<f64> {
+pub(crate) fn csc(m: usize, n: usize, mut trips: Vec<(usize, usize, f64)>) -> CscMatrix<f64> {
     trips.sort_by_key(|&(r, c, _)| (c, r));
     let mut colptr = vec![0usize; n + 1];
     for &(_, c, _) in &trips {

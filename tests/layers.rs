@@ -11,8 +11,8 @@ use std::path::{Path, PathBuf};
 /// The library's top-level modules, bottom layer first; modules in one row
 /// do not use each other.
 const LAYERS: &[&[&str]] = &[
-    &["error", "Error", "Result"],
-    &["io", "num", "parse", "rng", "sparse"],
+    &["error", "Error", "Result", "num"],
+    &["io", "parse", "rng", "sparse"],
     &["geometry"],
     &["material"],
     &["mass"],

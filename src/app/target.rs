@@ -133,10 +133,14 @@ pub fn resolve_target(target: &TargetSpec, handle: Option<Handle>) -> Result<Res
 /// The target size, the controller outline and the target record of a
 /// request, with the warnings to show.
 pub(crate) struct Resolved {
-    pub target: ShapeSize,
-    pub outline: Outline,
-    pub source: Option<TargetSource>,
-    pub warnings: Vec<String>,
+    /// The perceived size to design for.
+    pub(crate) target: ShapeSize,
+    /// The controller's outline.
+    pub(crate) outline: Outline,
+    /// Where the target came from, for `design.json`.
+    pub(crate) source: Option<TargetSource>,
+    /// Warnings to show the user.
+    pub(crate) warnings: Vec<String>,
 }
 
 /// Resolves the target and the controller's outline: a size with a given

@@ -23,7 +23,7 @@ fn finish(rows: Vec<std::collections::BTreeMap<usize, f64>>) -> SparseRows {
 }
 
 /// The cotangent Laplacian.
-pub fn cotmatrix(m: &TriMesh) -> SparseRows {
+pub(crate) fn cotmatrix(m: &TriMesh) -> SparseRows {
     let n = m.vertices.len();
     let mut rows = vec![std::collections::BTreeMap::new(); n];
     for t in &m.triangles {
@@ -43,7 +43,7 @@ pub fn cotmatrix(m: &TriMesh) -> SparseRows {
 }
 
 /// The lumped Voronoi mass matrix's diagonal, mm².
-pub fn voronoi_mass(m: &TriMesh) -> Vec<f64> {
+pub(crate) fn voronoi_mass(m: &TriMesh) -> Vec<f64> {
     let mut mass = vec![0.0; m.vertices.len()];
     for t in &m.triangles {
         let p = t.map(|i| m.vertices[i]);
@@ -77,7 +77,7 @@ pub fn voronoi_mass(m: &TriMesh) -> Vec<f64> {
 }
 
 /// `Q = L M⁻¹ L`.
-pub fn bilaplacian(l: &SparseRows, mass: &[f64]) -> SparseRows {
+pub(crate) fn bilaplacian(l: &SparseRows, mass: &[f64]) -> SparseRows {
     let n = l.len();
     let mut rows = vec![std::collections::BTreeMap::new(); n];
     for k in 0..n {

@@ -39,7 +39,7 @@ pub const DEFAULT_INTERIOR_WEIGHT: f64 = 0.01;
 pub const DEFAULT_REGULARIZATION: f64 = 1e-5;
 
 /// `v' = Σ_j w_j(v) T_j v` for every vertex.
-pub fn skin(vertices: &[Point], weights: &[Vec<f64>], transforms: &[Affine]) -> Vec<Point> {
+pub(crate) fn skin(vertices: &[Point], weights: &[Vec<f64>], transforms: &[Affine]) -> Vec<Point> {
     vertices
         .iter()
         .zip(weights)
@@ -59,7 +59,7 @@ pub fn skin(vertices: &[Point], weights: &[Vec<f64>], transforms: &[Affine]) -> 
 ///
 /// `rho[v]` weighs vertex `v`'s residual; `guess` holds a first guess for
 /// every control (its entry 0 is ignored).
-pub fn fit_transforms(
+pub(crate) fn fit_transforms(
     vertices: &[Point],
     weights: &[Vec<f64>],
     targets: &[Point],

@@ -108,7 +108,7 @@ struct Parts {
 
 impl Squeeze {
     /// The identity map for a handle rectangle `[x0, y0, x1, y1]`.
-    pub fn identity(handle: [f64; 4], ramp_mm: f64) -> Self {
+    pub(crate) fn identity(handle: [f64; 4], ramp_mm: f64) -> Self {
         Squeeze {
             half_width_mm: 0.5 * (handle[2] - handle[0]),
             y_bottom_mm: handle[1],
@@ -161,7 +161,7 @@ impl Squeeze {
     }
 
     /// The Jacobian `[[∂X/∂x, ∂X/∂y], [0, dY/dy]]` at `p`.
-    pub fn jacobian(&self, p: Point) -> [[f64; 2]; 2] {
+    pub(crate) fn jacobian(&self, p: Point) -> [[f64; 2]; 2] {
         let [t, q] = self.parts(p);
         let b = s((p[1] - self.y_top_mm) / self.ramp_y_mm);
         let b_below = s((self.y_bottom_mm - p[1]) / self.ramp_below_mm);
@@ -176,7 +176,7 @@ impl Squeeze {
 
     /// The affine map that agrees with `M` to first order at `p`, as
     /// `[[a, b, tx], [c, d, ty]]` (`p' = [a b; c d] p + t`).
-    pub fn linearization(&self, p: Point) -> [[f64; 3]; 2] {
+    pub(crate) fn linearization(&self, p: Point) -> [[f64; 3]; 2] {
         let m = self.apply(p);
         let j = self.jacobian(p);
         [
@@ -186,7 +186,7 @@ impl Squeeze {
     }
 
     /// Far-field scale `[1 − k_x, 1 − k_y]`.
-    pub fn far_scale(&self) -> [f64; 2] {
+    pub(crate) fn far_scale(&self) -> [f64; 2] {
         [1.0 - self.k_x, 1.0 - self.k_y]
     }
 
@@ -213,7 +213,7 @@ impl Squeeze {
     }
 
     /// [`Squeeze::fit`] with the far end kept or squeezed as asked.
-    pub fn fit_in_mode(
+    pub(crate) fn fit_in_mode(
         handle: [f64; 4],
         ramp_mm: f64,
         outline: &[Point],

@@ -31,7 +31,7 @@ pub struct TriMesh {
 
 impl TriMesh {
     /// Triangulates the region bounded by `ring`.
-    pub fn of_outline(ring: &[Point]) -> Result<Self> {
+    pub(crate) fn of_outline(ring: &[Point]) -> Result<Self> {
         let n = ring.len();
         let points: Vec<Point2<f64>> = ring.iter().map(|p| Point2::new(p[0], p[1])).collect();
         let edges: Vec<[usize; 2]> = (0..n).map(|i| [i, (i + 1) % n]).collect();
@@ -86,7 +86,7 @@ impl TriMesh {
     }
 
     /// The boundary as one closed counter-clockwise ring of vertex indices.
-    pub fn boundary(&self) -> Result<Vec<usize>> {
+    pub(crate) fn boundary(&self) -> Result<Vec<usize>> {
         let mut directed = std::collections::HashSet::new();
         for t in &self.triangles {
             for k in 0..3 {

@@ -12,7 +12,7 @@ use crate::material::{Material, Weight};
 
 /// Side of the centred square that carves a ratio `beta` of a cell of side
 /// `cell_size_mm` (`β` = carved area / cell area), mm.
-pub fn square_side_mm(cell_size_mm: f64, beta: f64) -> f64 {
+pub(crate) fn square_side_mm(cell_size_mm: f64, beta: f64) -> f64 {
     cell_size_mm * beta.sqrt()
 }
 
@@ -50,7 +50,7 @@ impl CellStates {
 
     /// Mass properties of a layout: `plate` (the solid outline) with balls
     /// in the pairs flagged in `balls` and the others carved by `beta`.
-    pub fn layout_properties(
+    pub(crate) fn layout_properties(
         &self,
         plate: MassProperties,
         grid: &Grid,

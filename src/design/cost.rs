@@ -47,7 +47,7 @@ impl Objective {
     }
 
     /// Minimize `sign · f_output` (0 = length, 1 = width), nothing else.
-    pub fn extreme(output: usize, sign: f64) -> Self {
+    pub(crate) fn extreme(output: usize, sign: f64) -> Self {
         let mut linear = [0.0; 2];
         linear[output] = sign;
         Objective {
@@ -86,7 +86,7 @@ pub struct CostTerms {
 
 impl CostTerms {
     /// Evaluates the design cost of mass properties `p`.
-    pub fn evaluate(
+    pub(crate) fn evaluate(
         model: &Model,
         p: &MassProperties,
         target: ShapeSize,

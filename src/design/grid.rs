@@ -49,7 +49,7 @@ impl Default for GridOptions {
 /// A cell centre `p` as integer half-cells on a grid of `cell_size_mm`: the
 /// key that finds a cell (or its mirror image) by position.
 #[allow(clippy::cast_possible_truncation)] // centres lie within ±3 m: far below i64's range
-pub fn cell_key(p: Point, cell_size_mm: f64) -> (i64, i64) {
+pub(crate) fn cell_key(p: Point, cell_size_mm: f64) -> (i64, i64) {
     (
         (p[0] / cell_size_mm * 2.0).round() as i64,
         (p[1] / cell_size_mm * 2.0).round() as i64,
@@ -181,7 +181,7 @@ impl Grid {
     }
 
     /// The mirrored pair of each cell: #cells, indices into `pairs`.
-    pub fn pair_of(&self) -> Vec<usize> {
+    pub(crate) fn pair_of(&self) -> Vec<usize> {
         let mut pair_of = vec![0; self.centers.len()];
         for (p, cells) in self.pairs.iter().enumerate() {
             for &i in cells {
@@ -191,7 +191,7 @@ impl Grid {
         pair_of
     }
 
-    /// The cells by their [`cell_key`].
+    /// The cells by their `cell_key`.
     pub fn index(&self) -> std::collections::HashMap<(i64, i64), usize> {
         let s = self.options.cell_size_mm;
         self.centers

@@ -43,7 +43,7 @@ pub struct StageInput<'a> {
 
 impl StageInput<'_> {
     /// Every cell carved to its largest square, no balls: the lightest design.
-    pub fn all_carved(&self) -> MassProperties {
+    pub(crate) fn all_carved(&self) -> MassProperties {
         self.states
             .carved_max
             .iter()
@@ -51,7 +51,7 @@ impl StageInput<'_> {
     }
 
     /// What placing a ball in pair `p` adds to the all-carved design.
-    pub fn ball_column(&self, p: usize) -> MassProperties {
+    pub(crate) fn ball_column(&self, p: usize) -> MassProperties {
         let pair = &self.grid.pairs[p];
         CellStates::sum(&self.states.ball_in_socket, pair)
             + CellStates::sum(&self.states.carved_max, pair)
@@ -101,7 +101,7 @@ impl Move {
 /// `flip_delta[p]` is what flipping pair `p` changes; moves over the mass
 /// limit, against the web rules or outside the model's domain are left out.
 /// Returns at most `keep`.
-pub fn ranked_moves(
+pub(crate) fn ranked_moves(
     input: &StageInput,
     current: MassProperties,
     flip_delta: &[MassProperties],

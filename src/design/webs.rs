@@ -115,22 +115,23 @@ impl WebRules {
         }
     }
 
+    #[cfg(test)]
     /// Whether the ball flags break a ball conflict.
-    pub fn violated(&self, balls: &[bool]) -> bool {
+    pub(crate) fn violated(&self, balls: &[bool]) -> bool {
         self.ball_conflicts
             .iter()
             .any(|&(p, q)| balls[p] && balls[q])
     }
 
     /// Whether pair `p` may hold a ball given the other flags.
-    pub fn ball_allowed(&self, p: usize, balls: &[bool]) -> bool {
+    pub(crate) fn ball_allowed(&self, p: usize, balls: &[bool]) -> bool {
         self.ball_conflicts
             .iter()
             .all(|&(a, b)| !((a == p && (b == p || balls[b])) || (b == p && balls[a])))
     }
 
     /// Upper bound of each pair's carving ratio given the balls.
-    pub fn carve_caps(&self, balls: &[bool]) -> Vec<f64> {
+    pub(crate) fn carve_caps(&self, balls: &[bool]) -> Vec<f64> {
         (0..balls.len())
             .map(|p| {
                 if self.neighbours[p].iter().any(|&q| balls[q]) {

@@ -62,7 +62,7 @@ impl<'a> Makeup<'a> {
 /// `grid`), not optimized: its controller, exact mass properties and the
 /// model's prediction; the result's costs, reachability and solver records
 /// are left empty. The calibration kit makes its controllers with it.
-pub fn bare(m: &Makeup, grid: &Grid, balls: &[bool], beta: &[f64]) -> Result<Design> {
+pub(crate) fn bare(m: &Makeup, grid: &Grid, balls: &[bool], beta: &[f64]) -> Result<Design> {
     if balls.len() != grid.pairs.len() || beta.len() != grid.pairs.len() {
         return Err(Error::Internal(format!(
             "layout of {} pairs given {} balls and {} ratios",

@@ -65,7 +65,7 @@ pub struct Controller {
 
 impl Controller {
     /// Diameter of every socket: the ball plus the material's clearance, mm.
-    pub fn socket_diameter_mm(&self) -> f64 {
+    pub(crate) fn socket_diameter_mm(&self) -> f64 {
         self.material.socket_diameter_mm(self.weight.diameter_mm)
     }
 
@@ -155,7 +155,7 @@ impl Controller {
 
 /// Exact mass properties of a fabrication part whose balls are `ball`: the
 /// plate minus its squares and sockets, plus the balls at mid-thickness.
-pub fn part_mass_properties(part: &heft_formats::Part, ball: &Weight) -> MassProperties {
+pub(crate) fn part_mass_properties(part: &heft_formats::Part, ball: &Weight) -> MassProperties {
     MassProperties::cut_plate(
         &part.outline,
         part.holes.iter().map(|h| (h.center_mm, h.side_mm)),

@@ -20,7 +20,8 @@ pub mod cut;
 pub mod records;
 pub mod validate;
 
-pub use controller::{part_mass_properties, Cell, CellState, Controller};
+pub(crate) use controller::part_mass_properties;
+pub use controller::{Cell, CellState, Controller};
 pub use cut::{Ball, CutGeometry, Hole, Socket};
 pub use records::{
     ModelRecord, Reachability, Request, RunResult, SolverRecord, StageCosts, TargetSource,

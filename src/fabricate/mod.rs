@@ -9,7 +9,7 @@ use crate::error::{Error, Result};
 use heft_formats::{ExportOptions, Part, EXPORTERS};
 
 /// Names of every format, in the order they are written.
-pub fn format_names() -> Vec<&'static str> {
+pub(crate) fn format_names() -> Vec<&'static str> {
     EXPORTERS.iter().map(|e| e.name()).collect()
 }
 

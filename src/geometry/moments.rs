@@ -11,7 +11,7 @@
 //! `area_mm2` in mm², `sx_mm3 = ∫x dA`, `sy_mm3 = ∫y dA` in mm³,
 //! `jxx_mm4 = ∫x² dA`, `jyy_mm4 = ∫y² dA` in mm⁴.
 
-use super::polygon::{Point, Polygon};
+use super::polygon::Point;
 use std::ops::{Add, Mul, Neg, Sub};
 
 /// Zeroth, first and second area moments of a plane region about the origin.
@@ -31,7 +31,7 @@ pub struct AreaMoments {
 
 impl AreaMoments {
     /// Signed moments of a closed ring (positive when counter-clockwise).
-    pub fn of_ring_signed(ring: &[Point]) -> Self {
+    pub(crate) fn of_ring_signed(ring: &[Point]) -> Self {
         let n = ring.len();
         let mut m = AreaMoments::default();
         if n < 3 {
@@ -66,8 +66,9 @@ impl AreaMoments {
         }
     }
 
+    #[cfg(test)]
     /// Moments of a polygon with holes: outer region minus the holes.
-    pub fn of_polygon(polygon: &Polygon) -> Self {
+    pub(crate) fn of_polygon(polygon: &super::polygon::Polygon) -> Self {
         polygon
             .holes
             .iter()
@@ -146,7 +147,7 @@ impl Mul<f64> for AreaMoments {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::polygon::{circle_ring, rectangle_ring};
+    use crate::geometry::polygon::{circle_ring, rectangle_ring, Polygon};
 
     fn close(a: f64, b: f64, rel: f64) -> bool {
         (a - b).abs() <= rel * (1.0 + a.abs().max(b.abs()))

@@ -27,14 +27,14 @@ fn from_paths(paths: &Paths<Milli>) -> Vec<Ring> {
 /// The region `ring` inset by `margin_mm` (the Minkowski erosion by a disc:
 /// round joins), as outer rings and holes (even–odd). Empty when the margin
 /// consumes the region.
-pub fn inset(ring: &[Point], margin_mm: f64) -> Vec<Ring> {
+pub(crate) fn inset(ring: &[Point], margin_mm: f64) -> Vec<Ring> {
     let paths = to_paths(&[ring.to_vec()]);
     let out = paths.inflate(-margin_mm, JoinType::Round, EndType::Polygon, 2.0);
     from_paths(&out)
 }
 
 /// Area of `a` minus `b` (each a set of rings, non-zero fill), mm².
-pub fn difference_area(a: &[Ring], b: &[Ring]) -> f64 {
+pub(crate) fn difference_area(a: &[Ring], b: &[Ring]) -> f64 {
     if b.is_empty() {
         return a
             .iter()
@@ -52,7 +52,7 @@ pub fn difference_area(a: &[Ring], b: &[Ring]) -> f64 {
 }
 
 /// Area of the symmetric difference of two rings, mm².
-pub fn xor_area(a: &[Point], b: &[Point]) -> f64 {
+pub(crate) fn xor_area(a: &[Point], b: &[Point]) -> f64 {
     let result = to_paths(&[a.to_vec()])
         .to_clipper_subject()
         .add_clip(to_paths(&[b.to_vec()]))

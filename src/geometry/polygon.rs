@@ -23,15 +23,16 @@ pub struct Polygon {
 /// Axis-aligned bounding box `[x_min, y_min, x_max, y_max]` in mm.
 pub type Bbox = [f64; 4];
 
+#[cfg(test)]
 /// The CCW ring of the rectangle `[x0, x1] × [y0, y1]`.
-pub fn rectangle_ring(x0: f64, y0: f64, x1: f64, y1: f64) -> Ring {
+pub(crate) fn rectangle_ring(x0: f64, y0: f64, x1: f64, y1: f64) -> Ring {
     vec![[x0, y0], [x1, y0], [x1, y1], [x0, y1]]
 }
 
 /// The CCW ring of a handle `handle_w × handle_l` centred on the origin
 /// under a plate `width_mm` wide reaching `length_mm` along `+y` (the
 /// reference plates of the prior and the kit's blanks).
-pub fn handle_plate_ring(handle_w: f64, handle_l: f64, length_mm: f64, width_mm: f64) -> Ring {
+pub(crate) fn handle_plate_ring(handle_w: f64, handle_l: f64, length_mm: f64, width_mm: f64) -> Ring {
     let (hw, hl, w) = (handle_w / 2.0, handle_l / 2.0, width_mm / 2.0);
     vec![
         [-hw, -hl],
@@ -45,8 +46,9 @@ pub fn handle_plate_ring(handle_w: f64, handle_l: f64, length_mm: f64, width_mm:
     ]
 }
 
+#[cfg(test)]
 /// A CCW regular polygon with `n` vertices on the circle (for tests and drawings).
-pub fn circle_ring(center: Point, radius_mm: f64, n: usize) -> Ring {
+pub(crate) fn circle_ring(center: Point, radius_mm: f64, n: usize) -> Ring {
     (0..n)
         .map(|i| {
             let t = std::f64::consts::TAU * i as f64 / n as f64;
@@ -59,7 +61,7 @@ pub fn circle_ring(center: Point, radius_mm: f64, n: usize) -> Ring {
 }
 
 /// Twice the signed area (positive when counter-clockwise).
-pub fn signed_area2(ring: &[Point]) -> f64 {
+pub(crate) fn signed_area2(ring: &[Point]) -> f64 {
     let n = ring.len();
     (0..n)
         .map(|i| {
@@ -71,7 +73,7 @@ pub fn signed_area2(ring: &[Point]) -> f64 {
 }
 
 /// The ring in counter-clockwise order.
-pub fn ccw(mut ring: Ring) -> Ring {
+pub(crate) fn ccw(mut ring: Ring) -> Ring {
     if signed_area2(&ring) < 0.0 {
         ring.reverse();
     }
@@ -89,7 +91,7 @@ pub fn bbox(ring: &[Point]) -> Option<Bbox> {
 
 /// Whether `p` is strictly inside the ring (crossing number; points on an
 /// edge may fall either way, which the callers allow for).
-pub fn point_in_ring(p: Point, ring: &[Point]) -> bool {
+pub(crate) fn point_in_ring(p: Point, ring: &[Point]) -> bool {
     let n = ring.len();
     let mut inside = false;
     let mut j = n.wrapping_sub(1);
@@ -108,7 +110,7 @@ pub fn point_in_ring(p: Point, ring: &[Point]) -> bool {
 
 /// Whether the segment `a`–`b` passes through the open rectangle `r`
 /// (Liang–Barsky clipping against the box shrunk by `eps`).
-pub fn segment_crosses_open_rect(a: Point, b: Point, r: Bbox, eps: f64) -> bool {
+pub(crate) fn segment_crosses_open_rect(a: Point, b: Point, r: Bbox, eps: f64) -> bool {
     let (x0, y0, x1, y1) = (r[0] + eps, r[1] + eps, r[2] - eps, r[3] - eps);
     if x0 >= x1 || y0 >= y1 {
         return false;
@@ -144,7 +146,7 @@ pub fn segment_crosses_open_rect(a: Point, b: Point, r: Bbox, eps: f64) -> bool 
 /// Whether the closed rectangle `r` lies inside the region bounded by
 /// `rings` (even–odd rule: an outer ring and the holes of the region), with
 /// no boundary passing through its interior.
-pub fn rect_inside_region(r: Bbox, rings: &[Ring]) -> bool {
+pub(crate) fn rect_inside_region(r: Bbox, rings: &[Ring]) -> bool {
     let center = [(r[0] + r[2]) / 2.0, (r[1] + r[3]) / 2.0];
     let inside = rings
         .iter()
@@ -160,7 +162,7 @@ pub fn rect_inside_region(r: Bbox, rings: &[Ring]) -> bool {
 }
 
 /// Whether two closed rectangles overlap with positive area.
-pub fn rects_overlap(a: Bbox, b: Bbox) -> bool {
+pub(crate) fn rects_overlap(a: Bbox, b: Bbox) -> bool {
     a[0] < b[2] && b[0] < a[2] && a[1] < b[3] && b[1] < a[3]
 }
 
@@ -169,7 +171,7 @@ fn orient(a: Point, b: Point, c: Point) -> f64 {
 }
 
 /// Whether segments `a`–`b` and `c`–`d` intersect (touching counts).
-pub fn segments_intersect(a: Point, b: Point, c: Point, d: Point) -> bool {
+pub(crate) fn segments_intersect(a: Point, b: Point, c: Point, d: Point) -> bool {
     let (o1, o2, o3, o4) = (
         orient(a, b, c),
         orient(a, b, d),
@@ -193,7 +195,7 @@ pub fn segments_intersect(a: Point, b: Point, c: Point, d: Point) -> bool {
 
 /// The first pair of non-adjacent edges `(i, j)` of the ring that intersect,
 /// or `None` when the ring is simple. Edge `i` joins vertex `i` to `i + 1`.
-pub fn first_self_intersection(ring: &[Point]) -> Option<(usize, usize)> {
+pub(crate) fn first_self_intersection(ring: &[Point]) -> Option<(usize, usize)> {
     let n = ring.len();
     for i in 0..n {
         let (a, b) = (ring[i], ring[(i + 1) % n]);
@@ -210,7 +212,7 @@ pub fn first_self_intersection(ring: &[Point]) -> Option<(usize, usize)> {
 }
 
 /// Distance from `p` to the segment `a`–`b`, mm.
-pub fn point_segment_distance(p: Point, a: Point, b: Point) -> f64 {
+pub(crate) fn point_segment_distance(p: Point, a: Point, b: Point) -> f64 {
     let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
     let len2 = dx * dx + dy * dy;
     let t = if len2 > 0.0 {
@@ -222,7 +224,7 @@ pub fn point_segment_distance(p: Point, a: Point, b: Point) -> f64 {
 }
 
 /// The ring mirrored about the `y` axis (`x → -x`), kept counter-clockwise.
-pub fn mirror_x(ring: &[Point]) -> Ring {
+pub(crate) fn mirror_x(ring: &[Point]) -> Ring {
     ring.iter().rev().map(|p| [-p[0], p[1]]).collect()
 }
 

@@ -64,7 +64,7 @@ pub struct Frame {
 
 impl Frame {
     /// Model coordinates to the handle frame.
-    pub fn to_local(&self, p: [f64; 3]) -> [f64; 3] {
+    pub(crate) fn to_local(self, p: [f64; 3]) -> [f64; 3] {
         let d = [
             p[0] - self.origin[0],
             p[1] - self.origin[1],
@@ -120,7 +120,7 @@ fn surface_covariance(tris: &[[Vector3<f64>; 3]]) -> (Vector3<f64>, Matrix3<f64>
 }
 
 /// The handle frame and size.
-pub fn handle_frame(
+pub(crate) fn handle_frame(
     model: &Model3,
     spec: &HandleSpec,
     mm_per_unit: f64,

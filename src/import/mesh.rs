@@ -128,7 +128,7 @@ impl Model3 {
     }
 
     /// The triangles of the parts named `name`.
-    pub fn part_triangles(&self, name: &str) -> Vec<usize> {
+    pub(crate) fn part_triangles(&self, name: &str) -> Vec<usize> {
         self.parts
             .iter()
             .filter(|p| p.names.iter().any(|n| n == name))
@@ -137,7 +137,7 @@ impl Model3 {
     }
 
     /// The vertices of the part named `name`.
-    pub fn part_vertices(&self, name: &str) -> Option<Vec<[f64; 3]>> {
+    pub(crate) fn part_vertices(&self, name: &str) -> Option<Vec<[f64; 3]>> {
         let tris: Vec<usize> = self
             .parts
             .iter()

@@ -74,7 +74,7 @@ pub struct Handle {
 
 impl Handle {
     /// The handle rectangle `[x0, y0, x1, y1]`.
-    pub fn rect(&self) -> Bbox {
+    pub(crate) fn rect(&self) -> Bbox {
         [
             -self.width_mm / 2.0,
             -self.length_mm / 2.0,
@@ -118,7 +118,7 @@ struct OutlineFile {
 
 impl Outline {
     /// Names of the built-in outlines.
-    pub fn builtin_names() -> Vec<&'static str> {
+    pub(crate) fn builtin_names() -> Vec<&'static str> {
         BUILTIN_OUTLINES.iter().map(|(n, _)| *n).collect()
     }
 
@@ -168,7 +168,7 @@ impl Outline {
     }
 
     /// Parses an outline from the first polygon, polyline or path of an SVG.
-    pub fn from_svg(text: &str, origin: &Path, handle: Option<Handle>) -> Result<Self> {
+    pub(crate) fn from_svg(text: &str, origin: &Path, handle: Option<Handle>) -> Result<Self> {
         let doc = roxmltree::Document::parse(text)
             .map_err(|e| Error::bad_file(origin, format!("not valid SVG/XML: {e}")))?;
         let node = doc

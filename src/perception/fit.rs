@@ -5,7 +5,7 @@
 //! Linear, quadratic and power fits are ordinary least squares (Cholesky on
 //! the normal equations, `lstsq`) on standardized columns — raw `I_x` is ~10⁶ g·mm² and `M_y` ~10⁴ g·mm — and
 //! the linear and power coefficients are mapped back to raw features; GPR is
-//! [`super::gpr::fit_output`].
+//! `gpr::fit_output`.
 //!
 //! # Units
 //! Errors in mm.
@@ -97,7 +97,7 @@ fn fit_rows<const P: usize>(rows: &[[f64; P]], y: &[[f64; 2]]) -> Result<[Vec<f6
 }
 
 /// Linear least squares, coefficients on raw features.
-pub fn fit_linear(x: &[[f64; 3]], y: &[[f64; 2]]) -> Result<Linear> {
+pub(crate) fn fit_linear(x: &[[f64; 3]], y: &[[f64; 2]]) -> Result<Linear> {
     let s = Standardizer::fit(x);
     let rows: Vec<[f64; 4]> = x
         .iter()
@@ -118,7 +118,7 @@ pub fn fit_linear(x: &[[f64; 3]], y: &[[f64; 2]]) -> Result<Linear> {
 }
 
 /// Quadratic least squares on standardized features.
-pub fn fit_quadratic(x: &[[f64; 3]], y: &[[f64; 2]]) -> Result<Quadratic> {
+pub(crate) fn fit_quadratic(x: &[[f64; 3]], y: &[[f64; 2]]) -> Result<Quadratic> {
     let s = Standardizer::fit(x);
     let rows: Vec<[f64; 10]> = x.iter().map(|r| quadratic::terms(s.apply(*r))).collect();
     let [bl, bw] = fit_rows(&rows, y)?;
@@ -135,7 +135,7 @@ pub fn fit_quadratic(x: &[[f64; 3]], y: &[[f64; 2]]) -> Result<Quadratic> {
 }
 
 /// Log-linear least squares: `ln y = c0 + Σ a_k ln x_k`.
-pub fn fit_power(x: &[[f64; 3]], y: &[[f64; 2]]) -> Result<Power> {
+pub(crate) fn fit_power(x: &[[f64; 3]], y: &[[f64; 2]]) -> Result<Power> {
     if let Some(r) = x.iter().find(|r| r.iter().any(|&v| v <= 0.0)) {
         return Err(Error::invalid(
             "--family power",
@@ -164,7 +164,7 @@ pub fn fit_power(x: &[[f64; 3]], y: &[[f64; 2]]) -> Result<Power> {
 }
 
 /// GPR with hyperparameters by maximum marginal likelihood.
-pub fn fit_gpr(x: &[[f64; 3]], y: &[[f64; 2]]) -> Result<Gpr> {
+pub(crate) fn fit_gpr(x: &[[f64; 3]], y: &[[f64; 2]]) -> Result<Gpr> {
     let s = Standardizer::fit(x);
     let z: Vec<[f64; 3]> = x.iter().map(|r| s.apply(*r)).collect();
     let out = |k: usize| {
@@ -212,7 +212,7 @@ fn check_enough(f: &Fitter, controllers: usize) -> Result<()> {
 }
 
 /// The folds: for each controller, the indices of its trials.
-pub fn folds(d: &Dataset) -> Vec<(String, Vec<usize>)> {
+pub(crate) fn folds(d: &Dataset) -> Vec<(String, Vec<usize>)> {
     d.controllers()
         .into_iter()
         .map(|c| {

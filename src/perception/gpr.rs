@@ -25,6 +25,7 @@ use argmin::core::{CostFunction, Executor, Gradient};
 use argmin::solver::linesearch::MoreThuenteLineSearch;
 use argmin::solver::quasinewton::LBFGS;
 use nalgebra::{DMatrix, DVector};
+use serde::{Deserialize, Serialize};
 
 /// Registry entry.
 pub const FAMILY: Family = Family {
@@ -58,90 +59,73 @@ pub struct GprOutput {
     pub log_marginal_likelihood: f64,
 }
 
+/// One output's record in the parameters JSON, as written and read.
+#[derive(Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct OutputRecord {
+    y_mean_mm: f64,
+    y_std_mm: f64,
+    log_signal_variance: f64,
+    log_length_scales: [f64; 3],
+    log_noise_variance: f64,
+    inputs: Vec<[f64; 3]>,
+    alpha: Vec<f64>,
+    /// `null` when it was not computed.
+    #[serde(default)]
+    log_marginal_likelihood: Option<f64>,
+}
+
 impl GprOutput {
     fn from_json(v: &serde_json::Value, out: &str) -> std::result::Result<Self, String> {
         let o = v.get(out).ok_or(format!("{out} is missing"))?;
-        let num = |k: &str| super::number(o, out, k);
-        let arr = |k: &str| -> std::result::Result<Vec<f64>, String> {
-            o.get(k)
-                .and_then(|a| a.as_array())
-                .ok_or(format!("{out}.{k} is missing"))?
-                .iter()
-                .map(|x| {
-                    x.as_f64()
-                        .filter(|v| v.is_finite())
-                        .ok_or(format!("{out}.{k} holds a non-number"))
-                })
-                .collect()
-        };
-        let ls = arr("log_length_scales")?;
-        if ls.len() != 3 {
-            return Err(format!(
-                "{out}.log_length_scales has {} numbers, 3 expected",
-                ls.len()
-            ));
-        }
-        let inputs_v = o
-            .get("inputs")
-            .and_then(|a| a.as_array())
-            .ok_or(format!("{out}.inputs is missing"))?;
-        let mut inputs = Vec::with_capacity(inputs_v.len());
-        for (i, row) in inputs_v.iter().enumerate() {
-            let r = row
-                .as_array()
-                .filter(|r| r.len() == 3)
-                .ok_or(format!("{out}.inputs[{i}] is not 3 numbers"))?;
-            let mut z = [0.0; 3];
-            for k in 0..3 {
-                z[k] = r[k]
-                    .as_f64()
-                    .filter(|v| v.is_finite())
-                    .ok_or(format!("{out}.inputs[{i}][{k}] is not a number"))?;
+        let r = OutputRecord::deserialize(o).map_err(|e| format!("{out}: {e}"))?;
+        let finite = |k: &str, x: &[f64]| {
+            if x.iter().all(|v| v.is_finite()) {
+                Ok(())
+            } else {
+                Err(format!("{out}.{k} holds a non-finite number"))
             }
-            inputs.push(z);
-        }
-        let alpha = arr("alpha")?;
-        if alpha.len() != inputs.len() {
-            return Err(format!(
-                "{out}.alpha has {} numbers for {} inputs",
-                alpha.len(),
-                inputs.len()
-            ));
-        }
-        let y_std_mm = num("y_std_mm")?;
-        if y_std_mm <= 0.0 {
+        };
+        finite("y_mean_mm", &[r.y_mean_mm])?;
+        finite("log_signal_variance", &[r.log_signal_variance])?;
+        finite("log_length_scales", &r.log_length_scales)?;
+        finite("log_noise_variance", &[r.log_noise_variance])?;
+        finite("inputs", r.inputs.as_flattened())?;
+        finite("alpha", &r.alpha)?;
+        if !(r.y_std_mm.is_finite() && r.y_std_mm > 0.0) {
             return Err(format!("{out}.y_std_mm must be positive"));
         }
+        if r.alpha.len() != r.inputs.len() {
+            return Err(format!(
+                "{out}.alpha has {} numbers for {} inputs",
+                r.alpha.len(),
+                r.inputs.len()
+            ));
+        }
+        let [l1, l2, l3] = r.log_length_scales;
         Ok(GprOutput {
-            y_mean_mm: num("y_mean_mm")?,
-            y_std_mm,
-            theta: [
-                num("log_signal_variance")?,
-                ls[0],
-                ls[1],
-                ls[2],
-                num("log_noise_variance")?,
-            ],
-            inputs,
-            alpha,
-            log_marginal_likelihood: o
-                .get("log_marginal_likelihood")
-                .and_then(|x| x.as_f64())
-                .unwrap_or(f64::NAN),
+            y_mean_mm: r.y_mean_mm,
+            y_std_mm: r.y_std_mm,
+            theta: [r.log_signal_variance, l1, l2, l3, r.log_noise_variance],
+            inputs: r.inputs,
+            alpha: r.alpha,
+            log_marginal_likelihood: r.log_marginal_likelihood.unwrap_or(f64::NAN),
         })
     }
 
     fn to_json(&self) -> serde_json::Value {
-        serde_json::json!({
-            "y_mean_mm": self.y_mean_mm,
-            "y_std_mm": self.y_std_mm,
-            "log_signal_variance": self.theta[0],
-            "log_length_scales": [self.theta[1], self.theta[2], self.theta[3]],
-            "log_noise_variance": self.theta[4],
-            "inputs": self.inputs,
-            "alpha": self.alpha,
-            "log_marginal_likelihood": self.log_marginal_likelihood,
-        })
+        let record = OutputRecord {
+            y_mean_mm: self.y_mean_mm,
+            y_std_mm: self.y_std_mm,
+            log_signal_variance: self.theta[0],
+            log_length_scales: [self.theta[1], self.theta[2], self.theta[3]],
+            log_noise_variance: self.theta[4],
+            inputs: self.inputs.clone(),
+            alpha: self.alpha.clone(),
+            log_marginal_likelihood: Some(self.log_marginal_likelihood)
+                .filter(|v| v.is_finite()),
+        };
+        serde_json::to_value(record).unwrap_or(serde_json::Value::Null)
     }
 
     /// Prediction and gradient with respect to the standardized features.
@@ -266,7 +250,7 @@ impl Grouped {
 }
 
 /// Log marginal likelihood of `g` at `θ` and its gradient.
-pub fn log_marginal_likelihood(g: &Grouped, theta: &[f64; 5]) -> Option<(f64, [f64; 5])> {
+pub(crate) fn log_marginal_likelihood(g: &Grouped, theta: &[f64; 5]) -> Option<(f64, [f64; 5])> {
     let m = g.z.len();
     let sf2 = theta[0].exp();
     let ell2 = [1, 2, 3].map(|k| (2.0 * theta[k]).exp());
@@ -347,7 +331,7 @@ const STARTS: [(f64, f64, f64); 4] = [
 ];
 
 /// Fits one output: hyperparameters by L-BFGS from `STARTS`, then `α`.
-pub fn fit_output(z: &[[f64; 3]], y_mm: &[f64], max_iters: u64) -> Result<GprOutput> {
+pub(crate) fn fit_output(z: &[[f64; 3]], y_mm: &[f64], max_iters: u64) -> Result<GprOutput> {
     let n = y_mm.len() as f64;
     let y_mean_mm = y_mm.iter().sum::<f64>() / n;
     let var = y_mm.iter().map(|v| (v - y_mean_mm).powi(2)).sum::<f64>() / n;

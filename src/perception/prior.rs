@@ -44,7 +44,7 @@ pub const LENGTHS_MM: (f64, f64, f64) = (150.0, 700.0, 25.0);
 pub const WIDTHS_MM: (f64, f64, f64) = (60.0, 450.0, 15.0);
 
 /// The outline of the reference plate of length `length_mm` and width `width_mm`.
-pub fn reference_plate(length_mm: f64, width_mm: f64) -> Ring {
+pub(crate) fn reference_plate(length_mm: f64, width_mm: f64) -> Ring {
     crate::geometry::polygon::handle_plate_ring(
         HANDLE_WIDTH_MM,
         HANDLE_LENGTH_MM,

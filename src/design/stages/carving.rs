@@ -30,7 +30,7 @@ pub struct Carving {
 }
 
 /// Runs inner carving for the pairs without balls.
-pub fn carve(
+pub(crate) fn carve(
     input: &StageInput,
     material: &Material,
     balls: &[bool],

@@ -43,7 +43,7 @@ impl Cut {
     }
 
     /// Centre, mm.
-    pub fn center(&self) -> Point {
+    pub(crate) fn center(&self) -> Point {
         match *self {
             Cut::Square { center, .. } | Cut::Circle { center, .. } => center,
         }
@@ -75,7 +75,7 @@ impl Cut {
     }
 
     /// Distance from a point to the cut (0 inside).
-    pub fn distance_to_point(&self, p: Point) -> f64 {
+    pub(crate) fn distance_to_point(&self, p: Point) -> f64 {
         match *self {
             Cut::Square { center: c, side } => {
                 let dx = ((p[0] - c[0]).abs() - side / 2.0).max(0.0);
@@ -89,7 +89,7 @@ impl Cut {
     }
 
     /// Distance between two cuts (0 when they touch or overlap).
-    pub fn distance_to(&self, other: &Cut) -> f64 {
+    pub(crate) fn distance_to(&self, other: &Cut) -> f64 {
         match (*self, *other) {
             (
                 Cut::Square {
@@ -116,7 +116,7 @@ impl Cut {
     }
 
     /// Distance from the cut to the segment `a`–`b`.
-    pub fn distance_to_segment(&self, a: Point, b: Point) -> f64 {
+    pub(crate) fn distance_to_segment(&self, a: Point, b: Point) -> f64 {
         match *self {
             Cut::Circle { center, r } => (point_segment_distance(center, a, b) - r).max(0.0),
             Cut::Square { .. } => {

@@ -152,7 +152,7 @@ pub struct CheckReport {
 
 impl CheckReport {
     /// A report from measurements.
-    pub fn from_findings(
+    pub(crate) fn from_findings(
         check: &'static str,
         description: &'static str,
         findings: Vec<Finding>,
@@ -312,7 +312,7 @@ pub fn table(reports: &[CheckReport]) -> String {
 }
 
 /// The grid cell of a design whose centre is `p`, if any.
-pub fn cell_at(design: &Design, p: Point) -> Option<usize> {
+pub(crate) fn cell_at(design: &Design, p: Point) -> Option<usize> {
     design
         .controller
         .cells
