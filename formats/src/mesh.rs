@@ -53,7 +53,6 @@ impl Mesh {
             .iter()
             .all(|(&(a, b), &n)| n == 1 && edges.get(&(b, a)) == Some(&1))
     }
-
 }
 
 /// The regular `n`-gon with the area of the circle of radius `r` (CCW).

@@ -157,14 +157,32 @@ pub fn ball_row(number: usize, from_handle: Point, from_corner: Point) -> String
     )
 }
 
-/// The pages of the sheet.
+/// The pages of the sheet: the summary with the steps and the ball table,
+/// then the 1:1 template in tiles.
 fn pages(part: &Part, options: &ExportOptions) -> Result<Vec<Page>, FormatError> {
-    let (pw, ph) = options.paper.size_mm();
+    let mut out = summary_pages(part, options);
+    let tiles = Tiles::new(part, options);
+    if out.len() + tiles.nx * tiles.ny > MAX_PAGES {
+        return Err(FormatError::InvalidPart(format!(
+            "the template would need {} pages (at most {MAX_PAGES})",
+            tiles.nx * tiles.ny
+        )));
+    }
+    for row in 0..tiles.ny {
+        for col in 0..tiles.nx {
+            out.push(tile_page(part, options, &tiles, row, col));
+        }
+    }
+    Ok(out)
+}
+
+/// The summary, the steps and the ball table (continued on more pages when
+/// long), each page with the scale bar.
+fn summary_pages(part: &Part, options: &ExportOptions) -> Vec<Page> {
+    let (_, ph) = options.paper.size_mm();
     let bb = part.bbox();
     let corner = [bb[0], bb[1]];
     let mut out = Vec::new();
-
-    // Summary, steps and the ball table.
     let mut p = Page::new();
     let mut y = ph - MARGIN_MM - 6.0;
     p.text(MARGIN_MM, y, 16.0, true, "heft assembly sheet");
@@ -238,157 +256,186 @@ fn pages(part: &Part, options: &ExportOptions) -> Result<Vec<Page>, FormatError>
     }
     p.scale_bar(MARGIN_MM, MARGIN_MM);
     out.push(p);
+    out
+}
 
-    // The 1:1 template, tiled.
-    let area = [
-        MARGIN_MM,
-        MARGIN_MM + FOOTER_MM,
-        pw - MARGIN_MM,
-        ph - MARGIN_MM - HEADER_MM,
-    ];
+/// How the template is tiled over pages: the drawing area of a page and the
+/// tile counts across and along.
+struct Tiles {
+    /// Drawing area on the page `[x0, y0, x1, y1]`, mm.
+    area: [f64; 4],
+    /// Tiles across.
+    nx: usize,
+    /// Tiles along.
+    ny: usize,
+}
+
+impl Tiles {
+    fn new(part: &Part, options: &ExportOptions) -> Self {
+        let (pw, ph) = options.paper.size_mm();
+        let bb = part.bbox();
+        let area = [
+            MARGIN_MM,
+            MARGIN_MM + FOOTER_MM,
+            pw - MARGIN_MM,
+            ph - MARGIN_MM - HEADER_MM,
+        ];
+        let (aw, ah) = (area[2] - area[0], area[3] - area[1]);
+        let (w, h) = (bb[2] - bb[0], bb[3] - bb[1]);
+        let tiles = |len: f64, avail: f64| {
+            if len <= avail {
+                1
+            } else {
+                tile_count((len - OVERLAP_MM) / (avail - OVERLAP_MM))
+            }
+        };
+        Tiles {
+            area,
+            nx: tiles(w, aw),
+            ny: tiles(h, ah),
+        }
+    }
+}
+
+/// The template tile at `row`, `col`: header, the cuts clipped to the area,
+/// the overlap marks and the scale bar.
+fn tile_page(part: &Part, options: &ExportOptions, tiles: &Tiles, row: usize, col: usize) -> Page {
+    let (_, ph) = options.paper.size_mm();
+    let bb = part.bbox();
+    let Tiles { area, nx, ny } = *tiles;
     let (aw, ah) = (area[2] - area[0], area[3] - area[1]);
-    let (w, h) = (bb[2] - bb[0], bb[3] - bb[1]);
-    let tiles = |len: f64, avail: f64| {
-        if len <= avail {
-            1
+    // Part coordinates of this tile's lower-left corner.
+    let tx = bb[0] + col as f64 * (aw - OVERLAP_MM);
+    let ty = bb[1] + row as f64 * (ah - OVERLAP_MM);
+    let map = |q: Point| [area[0] + (q[0] - tx), area[1] + (q[1] - ty)];
+    let mut p = Page::new();
+    p.text(
+        MARGIN_MM,
+        ph - MARGIN_MM - 5.0,
+        11.0,
+        true,
+        format!(
+            "Template 1:1, tile row {} of {ny}, column {} of {nx}",
+            row + 1,
+            col + 1
+        ),
+    );
+    p.text(MARGIN_MM, ph - MARGIN_MM - 10.0, 8.0, false, format!("tile covers x {:.0}..{:.0} mm, y {:.0}..{:.0} mm from the handle centre; neighbouring tiles overlap by {OVERLAP_MM:.0} mm", tx, tx + aw, ty, ty + ah));
+    draw_cuts(&mut p, part, area, map);
+    overlap_marks(&mut p, area, [row, col], [nx, ny]);
+    p.scale_bar(MARGIN_MM, MARGIN_MM + 4.0);
+    p
+}
+
+/// The outline, holes, sockets, ball numbers and the handle, mapped to the
+/// page by `map` and clipped to `area`.
+fn draw_cuts(p: &mut Page, part: &Part, area: [f64; 4], map: impl Fn(Point) -> Point + Copy) {
+    p.ops.push(Op::SaveGraphicsState);
+    p.clip(area);
+    p.dashed(false);
+    let outline: Vec<Point> = part.outline.iter().map(|&q| map(q)).collect();
+    p.stroke(&outline, true, 0.8, black());
+    for hole in &part.holes {
+        let (c, s) = (hole.center_mm, hole.side_mm / 2.0);
+        let sq = [
+            [c[0] - s, c[1] - s],
+            [c[0] + s, c[1] - s],
+            [c[0] + s, c[1] + s],
+            [c[0] - s, c[1] + s],
+        ]
+        .map(map);
+        p.stroke(&sq, true, 0.3, rgb(0.45, 0.45, 0.45));
+    }
+    for s in &part.sockets {
+        let ring: Vec<Point> = circle(s.center_mm, s.diameter_mm / 2.0)
+            .into_iter()
+            .map(map)
+            .collect();
+        p.stroke(&ring, true, 0.6, rgb(0.8, 0.0, 0.0));
+    }
+    for b in &part.balls {
+        let c = map(b.center_mm);
+        let dx = if b.number >= 100 {
+            2.6
+        } else if b.number >= 10 {
+            1.8
         } else {
-            tile_count((len - OVERLAP_MM) / (avail - OVERLAP_MM))
-        }
-    };
-    let (nx, ny) = (tiles(w, aw), tiles(h, ah));
-    if out.len() + nx * ny > MAX_PAGES {
-        return Err(FormatError::InvalidPart(format!(
-            "the template would need {} pages (at most {MAX_PAGES})",
-            nx * ny
-        )));
+            0.9
+        };
+        p.text(c[0] - dx, c[1] - 1.1, 7.0, true, b.number.to_string());
     }
-    for row in 0..ny {
-        for col in 0..nx {
-            // Part coordinates of this tile's lower-left corner.
-            let tx = bb[0] + col as f64 * (aw - OVERLAP_MM);
-            let ty = bb[1] + row as f64 * (ah - OVERLAP_MM);
-            let map = |q: Point| [area[0] + (q[0] - tx), area[1] + (q[1] - ty)];
-            let mut p = Page::new();
-            p.text(
-                MARGIN_MM,
-                ph - MARGIN_MM - 5.0,
-                11.0,
-                true,
-                format!(
-                    "Template 1:1, tile row {} of {ny}, column {} of {nx}",
-                    row + 1,
-                    col + 1
-                ),
-            );
-            p.text(MARGIN_MM, ph - MARGIN_MM - 10.0, 8.0, false, format!("tile covers x {:.0}..{:.0} mm, y {:.0}..{:.0} mm from the handle centre; neighbouring tiles overlap by {OVERLAP_MM:.0} mm", tx, tx + aw, ty, ty + ah));
-            p.ops.push(Op::SaveGraphicsState);
-            p.clip(area);
-            p.dashed(false);
-            let outline: Vec<Point> = part.outline.iter().map(|&q| map(q)).collect();
-            p.stroke(&outline, true, 0.8, black());
-            for hole in &part.holes {
-                let (c, s) = (hole.center_mm, hole.side_mm / 2.0);
-                let sq = [
-                    [c[0] - s, c[1] - s],
-                    [c[0] + s, c[1] - s],
-                    [c[0] + s, c[1] + s],
-                    [c[0] - s, c[1] + s],
-                ]
-                .map(map);
-                p.stroke(&sq, true, 0.3, rgb(0.45, 0.45, 0.45));
-            }
-            for s in &part.sockets {
-                let ring: Vec<Point> = circle(s.center_mm, s.diameter_mm / 2.0)
-                    .into_iter()
-                    .map(map)
-                    .collect();
-                p.stroke(&ring, true, 0.6, rgb(0.8, 0.0, 0.0));
-            }
-            for b in &part.balls {
-                let c = map(b.center_mm);
-                let dx = if b.number >= 100 {
-                    2.6
-                } else if b.number >= 10 {
-                    1.8
-                } else {
-                    0.9
-                };
-                p.text(c[0] - dx, c[1] - 1.1, 7.0, true, b.number.to_string());
-            }
-            let hr = part.handle_rect_mm;
-            p.dashed(true);
-            p.stroke(
-                &[
-                    [hr[0], hr[1]],
-                    [hr[2], hr[1]],
-                    [hr[2], hr[3]],
-                    [hr[0], hr[3]],
-                ]
-                .map(map),
-                true,
-                0.6,
-                rgb(0.0, 0.3, 0.8),
-            );
-            p.ops.push(Op::RestoreGraphicsState);
-            // Overlap marks: the band shared with the next tile, and corner crosses.
-            p.dashed(true);
-            if col + 1 < nx {
-                let x = area[2] - OVERLAP_MM;
-                p.stroke(
-                    &[[x, area[1]], [x, area[3]]],
-                    false,
-                    0.4,
-                    rgb(0.0, 0.6, 0.0),
-                );
-                p.text(
-                    x - 42.0,
-                    area[3] + 1.0,
-                    6.0,
-                    false,
-                    format!("overlap: align with tile {},{}", row + 1, col + 2),
-                );
-            }
-            if row + 1 < ny {
-                let yy = area[3] - OVERLAP_MM;
-                p.stroke(
-                    &[[area[0], yy], [area[2], yy]],
-                    false,
-                    0.4,
-                    rgb(0.0, 0.6, 0.0),
-                );
-                p.text(
-                    area[0] + 0.5,
-                    yy + 1.0,
-                    6.0,
-                    false,
-                    format!("overlap: align with tile {},{}", row + 2, col + 1),
-                );
-            }
-            p.dashed(false);
-            for c in [
-                [area[0], area[1]],
-                [area[2], area[1]],
-                [area[2], area[3]],
-                [area[0], area[3]],
-            ] {
-                p.stroke(
-                    &[[c[0] - 3.0, c[1]], [c[0] + 3.0, c[1]]],
-                    false,
-                    0.4,
-                    black(),
-                );
-                p.stroke(
-                    &[[c[0], c[1] - 3.0], [c[0], c[1] + 3.0]],
-                    false,
-                    0.4,
-                    black(),
-                );
-            }
-            p.scale_bar(MARGIN_MM, MARGIN_MM + 4.0);
-            out.push(p);
-        }
+    let hr = part.handle_rect_mm;
+    p.dashed(true);
+    p.stroke(
+        &[
+            [hr[0], hr[1]],
+            [hr[2], hr[1]],
+            [hr[2], hr[3]],
+            [hr[0], hr[3]],
+        ]
+        .map(map),
+        true,
+        0.6,
+        rgb(0.0, 0.3, 0.8),
+    );
+    p.ops.push(Op::RestoreGraphicsState);
+}
+
+/// The band shared with the next tile across and along, and corner crosses.
+fn overlap_marks(p: &mut Page, area: [f64; 4], [row, col]: [usize; 2], [nx, ny]: [usize; 2]) {
+    p.dashed(true);
+    if col + 1 < nx {
+        let x = area[2] - OVERLAP_MM;
+        p.stroke(
+            &[[x, area[1]], [x, area[3]]],
+            false,
+            0.4,
+            rgb(0.0, 0.6, 0.0),
+        );
+        p.text(
+            x - 42.0,
+            area[3] + 1.0,
+            6.0,
+            false,
+            format!("overlap: align with tile {},{}", row + 1, col + 2),
+        );
     }
-    Ok(out)
+    if row + 1 < ny {
+        let yy = area[3] - OVERLAP_MM;
+        p.stroke(
+            &[[area[0], yy], [area[2], yy]],
+            false,
+            0.4,
+            rgb(0.0, 0.6, 0.0),
+        );
+        p.text(
+            area[0] + 0.5,
+            yy + 1.0,
+            6.0,
+            false,
+            format!("overlap: align with tile {},{}", row + 2, col + 1),
+        );
+    }
+    p.dashed(false);
+    for c in [
+        [area[0], area[1]],
+        [area[2], area[1]],
+        [area[2], area[3]],
+        [area[0], area[3]],
+    ] {
+        p.stroke(
+            &[[c[0] - 3.0, c[1]], [c[0] + 3.0, c[1]]],
+            false,
+            0.4,
+            black(),
+        );
+        p.stroke(
+            &[[c[0], c[1] - 3.0], [c[0], c[1] + 3.0]],
+            false,
+            0.4,
+            black(),
+        );
+    }
 }
 
 impl Exporter for Pdf {

@@ -14,8 +14,8 @@
 use super::skinning::{self, fit_transforms, skin, Affine, IDENTITY};
 use super::squeeze::Squeeze;
 use super::trimesh::TriMesh;
-use super::{bbw, insert_on_edges, overshoot, DeformOptions, Deformed, Method, Rig};
 use super::BOUND_TOLERANCE_MM;
+use super::{bbw, insert_on_edges, overshoot, DeformOptions, Deformed, Method, Rig};
 use crate::error::{Error, Result};
 use crate::geometry::{Point, Ring};
 use crate::outline::{Bound, Outline};
@@ -37,7 +37,6 @@ const CAGE_CLEARANCE_MM: f64 = 1.0;
 /// templates: 1 leaves the skinned outline 0.64 mm and 0.19 rad from the map,
 /// 4 leaves 0.23 mm and 0.07 rad.
 const CAGE_DENSITY_WHERE_MAP_BENDS: f64 = 4.0;
-
 
 /// Deforms `outline` into the symmetric bound `b` by the cage; `kept`: the
 /// part beyond the handle's far end stays as it is. The ring is not yet
@@ -192,7 +191,6 @@ pub(super) fn deform(
     })
 }
 
-
 /// The cage transforms fitted to `targets` ([`fit_transforms`]) and the
 /// skinned vertices; where a triangle flips, its vertices weigh
 /// [`UNFOLD_FACTOR`] times more (up to [`MAX_UNFOLD_WEIGHT`]) and the fit
@@ -283,4 +281,3 @@ fn cage_points(
     cage.dedup();
     cage
 }
-

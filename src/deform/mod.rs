@@ -351,12 +351,12 @@ fn into_bound(ring: &[Point], b: Bound, method: Method, passes: usize) -> Result
 
 #[cfg(test)]
 mod tests {
-    use super::*;
-    use crate::geometry::polygon::{point_in_ring, point_segment_distance, rect_inside_region};
-    use crate::import::templates;
     use super::cage::bend_zone;
     use super::skinning::skin;
     use super::trimesh::TriMesh;
+    use super::*;
+    use crate::geometry::polygon::{point_in_ring, point_segment_distance, rect_inside_region};
+    use crate::import::templates;
 
     fn inside(ring: &[Point], b: Bound) -> bool {
         let bb = bbox(ring).unwrap();

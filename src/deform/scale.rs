@@ -97,4 +97,3 @@ fn scale_for(ring: &[Point], b: Bound, h: [f64; 4], below: bool) -> [f64; 3] {
     };
     [sx, sy, sb]
 }
-

@@ -13,10 +13,10 @@
 //! Millimetres in the handle frame.
 
 use crate::error::{Error, Result};
-use crate::num::{to_i64, to_usize};
 use crate::geometry::offset::inset;
 use crate::geometry::polygon::{bbox, rect_inside_region, rects_overlap, Bbox};
 use crate::geometry::Point;
+use crate::num::{to_i64, to_usize};
 use crate::outline::Outline;
 use serde::{Deserialize, Serialize};
 

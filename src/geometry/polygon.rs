@@ -32,7 +32,12 @@ pub(crate) fn rectangle_ring(x0: f64, y0: f64, x1: f64, y1: f64) -> Ring {
 /// The CCW ring of a handle `handle_w × handle_l` centred on the origin
 /// under a plate `width_mm` wide reaching `length_mm` along `+y` (the
 /// reference plates of the prior and the kit's blanks).
-pub(crate) fn handle_plate_ring(handle_w: f64, handle_l: f64, length_mm: f64, width_mm: f64) -> Ring {
+pub(crate) fn handle_plate_ring(
+    handle_w: f64,
+    handle_l: f64,
+    length_mm: f64,
+    width_mm: f64,
+) -> Ring {
     let (hw, hl, w) = (handle_w / 2.0, handle_l / 2.0, width_mm / 2.0);
     vec![
         [-hw, -hl],

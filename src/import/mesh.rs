@@ -270,7 +270,9 @@ fn read_stl(bytes: &[u8], path: &Path) -> Result<Model3> {
                 ),
             ));
         }
-        let n = u64::from(u32::from_le_bytes([bytes[80], bytes[81], bytes[82], bytes[83]]));
+        let n = u64::from(u32::from_le_bytes([
+            bytes[80], bytes[81], bytes[82], bytes[83],
+        ]));
         let want = 84 + 50 * n;
         if want != bytes.len() as u64 {
             return Err(Error::bad_file(path, format!("binary STL header claims {n} triangles ({want} bytes) but the file has {} bytes", bytes.len())));

@@ -122,8 +122,7 @@ impl GprOutput {
             log_noise_variance: self.theta[4],
             inputs: self.inputs.clone(),
             alpha: self.alpha.clone(),
-            log_marginal_likelihood: Some(self.log_marginal_likelihood)
-                .filter(|v| v.is_finite()),
+            log_marginal_likelihood: Some(self.log_marginal_likelihood).filter(|v| v.is_finite()),
         };
         serde_json::to_value(record).unwrap_or(serde_json::Value::Null)
     }
@@ -224,11 +223,13 @@ impl Grouped {
         let group: Vec<usize> = z
             .iter()
             .map(|zi| {
-                *index.entry(zi.map(|v| (v + 0.0).to_bits())).or_insert_with(|| {
-                    keys.push(*zi);
-                    sums.push((0.0, 0.0, 0));
-                    keys.len() - 1
-                })
+                *index
+                    .entry(zi.map(|v| (v + 0.0).to_bits()))
+                    .or_insert_with(|| {
+                        keys.push(*zi);
+                        sums.push((0.0, 0.0, 0));
+                        keys.len() - 1
+                    })
             })
             .collect();
         for (&at, &yi) in group.iter().zip(y) {
