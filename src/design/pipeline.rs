@@ -5,7 +5,7 @@
 use super::cells::CellStates;
 use super::cost::{CostTerms, DEFAULT_W_MASS, DEFAULT_W_SHAPE};
 use super::grid::{Grid, GridOptions};
-use super::problem::StageInput;
+use super::problem::{StageInput, MASS_MARGIN_G};
 use super::solver::SolverOptions;
 use super::stages::placement::{place, Placement};
 use super::stages::{carving, reach, refine};
@@ -204,7 +204,7 @@ pub fn run(req: &DesignRequest) -> Result<Optimized> {
         target: req.target,
         w_shape: opt.w_shape,
         w_mass: opt.w_mass,
-        max_mass_g: opt.max_mass_g,
+        max_mass_g: opt.max_mass_g - MASS_MARGIN_G,
         solver: opt.solver,
         webs: &webs,
     };

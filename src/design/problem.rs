@@ -33,13 +33,20 @@ pub struct StageInput<'a> {
     pub w_shape: f64,
     /// `w_m`, 1/g.
     pub w_mass: f64,
-    /// Mass limit, g.
+    /// The mass every stage keeps to, g: the user's limit less
+    /// [`MASS_MARGIN_G`].
     pub max_mass_g: f64,
     /// Solver options.
     pub solver: SolverOptions,
     /// Web rules between neighbouring cuts.
     pub webs: &'a WebRules,
 }
+
+/// The optimizer keeps its designs this far under the user's mass limit, g:
+/// a million times the float noise between its sums and the mass the checks
+/// compute from the cut part (~1e-12 g), and far below what a scale reads, so
+/// the mass check passes by construction.
+pub const MASS_MARGIN_G: f64 = 1e-6;
 
 impl StageInput<'_> {
     /// Every cell carved to its largest square, no balls: the lightest design.

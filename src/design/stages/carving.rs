@@ -10,7 +10,7 @@ use crate::design::cost::Objective;
 use crate::design::problem::StageInput;
 use crate::design::solver::{solve, SolveReport};
 use crate::design::space::{CarvingSpace, DesignSpace};
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::material::Material;
 
 /// Most re-solves for the minimum-feature rule.
@@ -27,6 +27,56 @@ pub struct Carving {
     pub report: SolveReport,
     /// Solves made (1 + re-solves for the minimum feature).
     pub rounds: usize,
+}
+
+/// Carves more where it can until `x` is within `max_mass_g`: the solver
+/// meets the mass row only to its tolerance (~1e-8 relative) and snapping may
+/// add a small square's worth. A pair's mass is linear in `β`, so each step
+/// is exact: carved pairs are carved further toward their cap, the most room
+/// first, and only then an uncarved pair is opened at the minimum feature.
+fn within_mass_limit(
+    space: &CarvingSpace,
+    x: &mut [f64],
+    beta_min: f64,
+    max_mass_g: f64,
+) -> Result<()> {
+    let mass = |x: &[f64]| space.eval(x).0.mass_g;
+    // Mass removed per unit of β, per pair, g.
+    let rate: Vec<f64> = space
+        .pairs
+        .iter()
+        .map(|p| {
+            p.len() as f64
+                * space.cell_size_mm.powi(2)
+                * space.material.thickness_mm
+                * space.material.density_g_per_mm3()
+        })
+        .collect();
+    let mut order: Vec<usize> = (0..x.len()).collect();
+    order.sort_by(|&a, &b| (space.upper[b] - x[b]).total_cmp(&(space.upper[a] - x[a])));
+    let opened = order.iter().copied().filter(|&j| x[j] >= beta_min);
+    let closed = order.iter().copied().filter(|&j| x[j] < beta_min);
+    let candidates: Vec<usize> = opened.chain(closed).collect();
+    for j in candidates {
+        let excess = mass(x) - max_mass_g;
+        if excess <= 0.0 {
+            return Ok(());
+        }
+        if space.upper[j] - space.lower[j] <= 1e-12 || space.upper[j] < beta_min {
+            continue;
+        }
+        let from = x[j].max(beta_min);
+        // 1 % more than the linear step, so rounding cannot leave it over.
+        let want = x[j] + 1.01 * excess / rate[j];
+        x[j] = want.max(from).min(space.upper[j]);
+    }
+    let m = mass(x);
+    if m > max_mass_g {
+        return Err(Error::Infeasible(format!(
+            "inner carving: {m:.6} g with every free pair carved as far as it may, over the {max_mass_g} g limit"
+        )));
+    }
+    Ok(())
 }
 
 /// Runs inner carving for the pairs without balls.
@@ -103,6 +153,7 @@ pub(crate) fn carve(
                     *v = if *v < beta_min / 2.0 { 0.0 } else { beta_min };
                 }
             }
+            within_mass_limit(&space, &mut x, beta_min, input.max_mass_g)?;
             break report;
         }
         if space.eval(&x).0.mass_g > input.max_mass_g {

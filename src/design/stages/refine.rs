@@ -91,7 +91,7 @@ pub fn refine(
             };
             best.evaluated += 1;
             let props = properties(input, material, &b, &carving.beta);
-            if props.mass_g > input.max_mass_g * (1.0 + 1e-9) {
+            if props.mass_g > input.max_mass_g {
                 continue;
             }
             let c = cost_of(&b, &carving.beta)?;
