@@ -216,9 +216,7 @@ pub(crate) fn target_and_outline(
                 )
             })?;
             let d = deform_with(&tgt, b, method, deform_options)?;
-            if let Some(w) = d.far_end_warning(&tgt, b) {
-                warnings.push(w);
-            }
+            warnings.extend(d.warnings(&tgt, b));
             let outline = Outline::new(
                 format!("{} deformed into the bound", tgt.name),
                 d.ring.clone(),

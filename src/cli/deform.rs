@@ -32,7 +32,7 @@ pub fn run(args: &DeformArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()
     let t = std::time::Instant::now();
     let d = deform_with(&target, bound, method, &args.inputs.deform_options()?)?;
     let elapsed = t.elapsed();
-    if let Some(w) = d.far_end_warning(&target, bound) {
+    for w in d.warnings(&target, bound) {
         eprintln!("heft: warning: {w}");
     }
     let json = serde_json::json!({

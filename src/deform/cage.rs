@@ -14,8 +14,8 @@
 use super::skinning::{self, fit_transforms, skin, Affine, IDENTITY};
 use super::squeeze::Squeeze;
 use super::trimesh::TriMesh;
-use super::BOUND_TOLERANCE_MM;
-use super::{bbw, insert_on_edges, overshoot, DeformOptions, Deformed, Method, Rig};
+use super::{bbw, overshoot, DeformOptions, Deformed, Method, Rig};
+use super::{BOUND_TOLERANCE_MM, MAX_PROJECTION_MM};
 use crate::error::{Error, Result};
 use crate::geometry::{Point, Ring};
 use crate::outline::{Bound, Outline};
@@ -29,6 +29,14 @@ const MAX_UNFOLD_WEIGHT: f64 = 1e3;
 /// The squeeze map aims at most this fraction of Ω's room beyond the handle
 /// inside Ω.
 const MAX_AIM_INSIDE: f64 = 0.25;
+/// The fixed region holds every vertex within this distance of it, and a
+/// handle corner this close to an outline vertex is that vertex, mm: the
+/// resolution of outlines (a model's is simplified to 0.05 mm), so an outline
+/// that runs a hair outside the handle makes no sliver triangles.
+const FIXED_SNAP_MM: f64 = 0.05;
+/// Edges of the outline are split to at most this length before the squeeze
+/// map's image is taken, mm.
+const MAP_IMAGE_EDGE_MM: f64 = 1.0;
 /// Cage points keep this far from the fixed region, mm.
 const CAGE_CLEARANCE_MM: f64 = 1.0;
 /// Cage points are this many times denser by arc length where the squeeze
@@ -37,6 +45,10 @@ const CAGE_CLEARANCE_MM: f64 = 1.0;
 /// templates: 1 leaves the skinned outline 0.64 mm and 0.19 rad from the map,
 /// 4 leaves 0.23 mm and 0.07 rad.
 const CAGE_DENSITY_WHERE_MAP_BENDS: f64 = 4.0;
+
+/// One pass of the cage: its worst overshoot of Ω (mm), the squeeze map, the
+/// cage's transforms, the skinned vertices and the outline ring.
+type Pass = (f64, Squeeze, Vec<Affine>, Vec<Point>, Ring);
 
 /// Deforms `outline` into the symmetric bound `b` by the cage; `kept`: the
 /// part beyond the handle's far end stays as it is. The ring is not yet
@@ -52,7 +64,7 @@ pub(super) fn deform(
     // vertices, so the fixed handle region reaches the outline exactly there.
     let corners = [[h[0], h[1]], [h[2], h[1]], [h[2], h[3]], [h[0], h[3]]];
     let mesh = TriMesh::of_outline(&insert_on_edges(&outline.ring, &corners))?;
-    let eps = 1e-6;
+    let eps = FIXED_SNAP_MM;
     // The fixed region: the handle, and what lies beyond its far end when
     // that is kept; `near_fixed(p, d)`: within `d` of it.
     let near_fixed = |p: Point, d: f64| {
@@ -93,31 +105,19 @@ pub(super) fn deform(
     }
     let mut passes = 0;
     let (mut x_lim, mut y_min, mut y_max) = (b.x_max, b.y_min, b.y_max);
-    let mut last_overshoot = 0.0;
-    let (map, transforms, deformed, ring) = loop {
+    // The pass that overshot least.
+    let mut best: Option<Pass> = None;
+    loop {
         passes += 1;
         let fitted =
             Squeeze::fit_in_mode(h, options.ramp_mm, &original, [x_lim, y_min, y_max], kept);
         let map = match fitted {
             Ok(m) => m,
-            // The bound itself is the user's to fix; an aim moved inside it
-            // that no map reaches is this solver's failure.
+            // The bound itself is the user's to fix.
             Err(e) if passes == 1 => return Err(e),
-            Err(e) => {
-                let why = match e {
-                    Error::InvalidInput { message, .. } => message,
-                    other => other.to_string(),
-                };
-                return Err(Error::Solver {
-                    stage: "cage deformation".into(),
-                    iterations: passes,
-                    cost: last_overshoot,
-                    reason: format!(
-                        "the skinned outline overshot the bound by {last_overshoot:.2} mm, and aimed {:.2} mm inside it the bound {why}",
-                        (b.x_max - x_lim).max(b.y_max - y_max).max(y_min - b.y_min)
-                    ),
-                });
-            }
+            // An aim moved inside the bound that no map reaches: keep the
+            // best pass so far.
+            Err(_) => break,
         };
         let mut guess = vec![IDENTITY];
         guess.extend(cage.iter().map(|&v| map.linearization(mesh.vertices[v])));
@@ -125,38 +125,48 @@ pub(super) fn deform(
         let (transforms, moved) = fit_unfolded(&mesh, &w.normalized, &targets, &mut rho, &guess)?;
         let ring: Ring = boundary.iter().map(|&i| moved[i]).collect();
         let o = overshoot(&ring, b);
-        if o.iter().all(|&v| v <= BOUND_TOLERANCE_MM) || passes >= options.max_passes {
-            break (map, transforms, moved, ring);
+        let worst = o[0].max(o[1]).max(o[2]);
+        if best.as_ref().is_none_or(|x| worst < x.0) {
+            best = Some((worst, map, transforms, moved, ring));
         }
-        last_overshoot = o[0].max(o[1]).max(o[2]);
+        if worst <= BOUND_TOLERANCE_MM || passes >= options.max_passes {
+            break;
+        }
         // The blend of the cage's transforms reaches a little beyond what
-        // the map alone does: aim the map that much inside Ω, but never by
-        // more than MAX_AIM_INSIDE of the room Ω leaves beyond the handle.
-        x_lim -= o[0] + 0.25 * BOUND_TOLERANCE_MM;
-        y_max -= o[1] + 0.25 * BOUND_TOLERANCE_MM;
-        y_min += o[2] + 0.25 * BOUND_TOLERANCE_MM;
+        // the map alone does: aim the map that much inside Ω where the
+        // outline overshoots, but never by more than MAX_AIM_INSIDE of the
+        // room Ω leaves beyond the handle; what remains is projected onto Ω
+        // by the caller.
+        let step = |o: f64| {
+            if o > BOUND_TOLERANCE_MM {
+                o + 0.25 * BOUND_TOLERANCE_MM
+            } else {
+                0.0
+            }
+        };
+        x_lim -= step(o[0]);
+        y_max -= step(o[1]);
+        y_min += step(o[2]);
         if b.x_max - x_lim > MAX_AIM_INSIDE * (b.x_max - h[2]).max(0.0)
             || b.y_max - y_max > MAX_AIM_INSIDE * (b.y_max - h[3]).max(0.0)
             || y_min - b.y_min > MAX_AIM_INSIDE * (h[1] - b.y_min).max(0.0)
         {
-            return Err(Error::Solver {
-                stage: "cage deformation".into(),
-                iterations: passes,
-                cost: last_overshoot,
-                reason: format!("the skinned outline overshoots the bound by {:.4} mm across, {:.4} mm beyond y_max and {:.4} mm beyond y_min however far inside the squeeze map aims; the bound is too tight for this shape", o[0], o[1], o[2]),
-            });
+            break;
         }
+    }
+    let Some((worst, map, transforms, deformed, ring)) = best else {
+        return Err(Error::Internal("cage deformation made no pass".into()));
     };
     let min_area = (0..mesh.triangles.len())
         .map(|t| mesh.area(t, &deformed))
         .fold(f64::INFINITY, f64::min);
-    if min_area <= 0.0 {
-        return Err(Error::Solver {
-            stage: "cage deformation".into(),
-            iterations: passes,
-            cost: min_area,
-            reason: "a triangle flipped; the bound is too tight for this shape".into(),
-        });
+    if min_area <= 0.0 || worst > MAX_PROJECTION_MM {
+        let why = if min_area <= 0.0 {
+            "a triangle of the cage's mesh flipped".to_string()
+        } else {
+            format!("the skinned outline overshot the bound by {worst:.3} mm")
+        };
+        return map_image(outline, b, kept, options, passes, why);
     }
     let distance = |p: Point, q: Point| ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt();
     let handle_displacement_mm = fixed
@@ -179,6 +189,7 @@ pub(super) fn deform(
         handle_displacement_mm,
         map_deviation_mm,
         projection_mm: 0.0,
+        map_image: None,
         kept_beyond_far_end: kept,
         map: Some(map),
         rig: Some(Rig {
@@ -189,6 +200,89 @@ pub(super) fn deform(
             transforms,
         }),
     })
+}
+
+/// The fallback when the cage cannot follow the squeeze map into `b`: the
+/// outline's image under the map fitted to `b` itself, which is inside Ω at
+/// every vertex, the identity on the handle and never folds (see
+/// [`Squeeze`]); edges are first split to at most [`MAP_IMAGE_EDGE_MM`] so
+/// the straight edges of the image follow the map's curves.
+fn map_image(
+    outline: &Outline,
+    b: Bound,
+    kept: bool,
+    options: &DeformOptions,
+    passes: usize,
+    why: String,
+) -> Result<Deformed> {
+    let ring = &outline.ring;
+    let mut dense: Ring = Vec::with_capacity(ring.len());
+    for k in 0..ring.len() {
+        let (a, c) = (ring[k], ring[(k + 1) % ring.len()]);
+        let len = ((c[0] - a[0]).powi(2) + (c[1] - a[1]).powi(2)).sqrt();
+        let pieces = crate::num::to_usize((len / MAP_IMAGE_EDGE_MM).ceil()).clamp(1, 10_000);
+        for i in 0..pieces {
+            let t = i as f64 / pieces as f64;
+            dense.push([a[0] + t * (c[0] - a[0]), a[1] + t * (c[1] - a[1])]);
+        }
+    }
+    let map = Squeeze::fit_in_mode(
+        outline.handle.rect(),
+        options.ramp_mm,
+        &dense,
+        [b.x_max, b.y_min, b.y_max],
+        kept,
+    )?;
+    Ok(Deformed {
+        ring: dense.iter().map(|&p| map.apply(p)).collect(),
+        method: Method::Bbw,
+        scale: map.far_scale(),
+        kept_beyond_far_end: kept,
+        passes,
+        vertices: 0,
+        triangles: 0,
+        cage_points: 0,
+        min_triangle_area_mm2: f64::NAN,
+        handle_displacement_mm: 0.0,
+        map_deviation_mm: 0.0,
+        projection_mm: 0.0,
+        map_image: Some(why),
+        map: Some(map),
+        rig: None,
+    })
+}
+
+/// The ring with each of `points` that lies within [`FIXED_SNAP_MM`] of one
+/// of its edges, and farther than that from both of the edge's ends,
+/// inserted there (projected onto the edge, so the ring keeps its shape).
+fn insert_on_edges(ring: &[Point], points: &[Point]) -> Ring {
+    let mut out = Vec::with_capacity(ring.len() + points.len());
+    for k in 0..ring.len() {
+        let (a, b) = (ring[k], ring[(k + 1) % ring.len()]);
+        out.push(a);
+        let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+        let len = (dx * dx + dy * dy).sqrt();
+        if len <= 2.0 * FIXED_SNAP_MM {
+            continue;
+        }
+        let mut on: Vec<(f64, Point)> = points
+            .iter()
+            .filter_map(|&p| {
+                // Distance along the edge from `a`, and from the edge's line.
+                let along = ((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / len;
+                let off = ((p[0] - a[0]) * dy - (p[1] - a[1]) * dx).abs() / len;
+                (along > FIXED_SNAP_MM && along < len - FIXED_SNAP_MM && off <= FIXED_SNAP_MM).then(
+                    || {
+                        let t = along / len;
+                        (t, [a[0] + t * dx, a[1] + t * dy])
+                    },
+                )
+            })
+            .collect();
+        on.sort_by(|x, y| x.0.total_cmp(&y.0));
+        out.extend(on.into_iter().map(|(_, p)| p));
+    }
+    out
 }
 
 /// The cage transforms fitted to `targets` ([`fit_transforms`]) and the

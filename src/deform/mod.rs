@@ -111,6 +111,10 @@ pub struct Deformed {
     /// Largest move of a vertex by the final projection onto Ω, mm (at most
     /// [`MAX_PROJECTION_MM`]).
     pub projection_mm: f64,
+    /// Why the outline is the squeeze map's image rather than the cage's
+    /// (the cage could not follow the map into Ω); `None` when it is the
+    /// cage's (BBW only).
+    pub map_image: Option<String>,
     /// The squeeze map the cage's transforms were fitted to (BBW only).
     pub map: Option<Squeeze>,
     /// The mesh, controls and weights (BBW only), for inspection.
@@ -160,6 +164,18 @@ impl Default for DeformOptions {
 }
 
 impl Deformed {
+    /// The warnings to show: the far end squeezed ([`Self::far_end_warning`])
+    /// and the squeeze map's image used instead of the cage's.
+    pub fn warnings(&self, target: &Outline, bound: Bound) -> Vec<String> {
+        let mut out: Vec<String> = self.far_end_warning(target, bound).into_iter().collect();
+        if let Some(why) = &self.map_image {
+            out.push(format!(
+                "the cage deformation could not follow the squeeze map into the bound ({why}); the outline is the map's image instead (the handle kept, nothing folded, sharper bends where the map ramps)"
+            ));
+        }
+        out
+    }
+
     /// A warning when the bound cut into the part beyond the handle's far
     /// end, so that it was squeezed rather than kept.
     pub fn far_end_warning(&self, target: &Outline, bound: Bound) -> Option<String> {
@@ -251,28 +267,6 @@ fn symmetrize(ring: &[Point]) -> Result<Ring> {
         r.reverse();
     }
     Ok(r)
-}
-
-/// The ring with each of `points` that lies on one of its edges inserted there.
-fn insert_on_edges(ring: &[Point], points: &[Point]) -> Ring {
-    let mut out = Vec::with_capacity(ring.len() + points.len());
-    for k in 0..ring.len() {
-        let (a, b) = (ring[k], ring[(k + 1) % ring.len()]);
-        out.push(a);
-        let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-        let len2 = dx * dx + dy * dy;
-        let mut on: Vec<(f64, Point)> = points
-            .iter()
-            .filter_map(|&p| {
-                let t = ((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / len2;
-                let (qx, qy) = (a[0] + t * dx - p[0], a[1] + t * dy - p[1]);
-                (t > 1e-9 && t < 1.0 - 1e-9 && (qx * qx + qy * qy).sqrt() < 1e-6).then_some((t, p))
-            })
-            .collect();
-        on.sort_by(|x, y| x.0.total_cmp(&y.0));
-        out.extend(on.into_iter().map(|(_, p)| p));
-    }
-    out
 }
 
 /// Deforms `outline` into `bound` with the default options.

@@ -55,6 +55,7 @@ pub(super) fn deform(
         handle_displacement_mm: 0.0,
         map_deviation_mm: 0.0,
         projection_mm: 0.0,
+        map_image: None,
         map: None,
         rig: None,
     })

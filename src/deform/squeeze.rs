@@ -41,6 +41,9 @@ use crate::geometry::Point;
 
 /// Default length `r` of the ramps from the handle, mm.
 pub const DEFAULT_RAMP_MM: f64 = 30.0;
+/// What the map leaves overshooting Ω, mm: the final projection onto Ω
+/// takes it ([`super::BOUND_TOLERANCE_MM`]).
+const TOLERANCE_MM: f64 = super::BOUND_TOLERANCE_MM;
 /// The smallest far-field scale accepted.
 pub const MIN_SCALE: f64 = 0.05;
 
@@ -199,7 +202,7 @@ impl Squeeze {
         let keep = outline
             .iter()
             .filter(|p| p[1] < handle[1])
-            .all(|p| p[0].abs() <= x_lim && p[1] >= y_min);
+            .all(|p| p[0].abs() <= x_lim + TOLERANCE_MM && p[1] >= y_min - TOLERANCE_MM);
         if keep {
             match Self::fit_in_mode(handle, ramp_mm, outline, bound, true) {
                 Ok(m) => return Ok(m),
@@ -230,7 +233,7 @@ impl Squeeze {
             .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
                 (lo.min(p[1]), hi.max(p[1]))
             });
-        if top > y_max {
+        if top > y_max + TOLERANCE_MM {
             let room = y_max - m.y_top_mm;
             if room <= 0.0 {
                 return Err(Error::invalid(
@@ -242,7 +245,7 @@ impl Squeeze {
             let big_b = m.ramp_y_mm * phi((top - m.y_top_mm) / m.ramp_y_mm);
             m.k_y = (top - y_max) / big_b;
         }
-        if !kept_below && bottom < y_min {
+        if !kept_below && bottom < y_min - TOLERANCE_MM {
             let room = m.y_bottom_mm - y_min;
             if room <= 0.0 {
                 return Err(Error::invalid(
@@ -258,9 +261,10 @@ impl Squeeze {
         // k_x'; beside the handle both, weighted c and 1 − c; X falls with
         // each, so raising them together keeps what is already within.
         let over = |p: &Point| p[0].abs() - x_lim;
+        let beyond = |p: &&Point| over(p) > TOLERANCE_MM;
         let geometry = m;
         let parts = |p: &Point| geometry.parts([p[0].abs(), p[1]]);
-        for p in outline.iter().filter(|p| over(p) > 0.0) {
+        for p in outline.iter().filter(beyond) {
             let [t, b] = parts(p);
             if p[1] >= m.y_top_mm {
                 m.k_x = m.k_x.max(over(p) / t.g);
@@ -268,7 +272,7 @@ impl Squeeze {
                 m.k_xb = m.k_xb.max(over(p) / b.g);
             }
         }
-        for p in outline.iter().filter(|p| over(p) > 0.0) {
+        for p in outline.iter().filter(beyond) {
             let [t, b] = parts(p);
             let b_g = if kept_below { 0.0 } else { b.g };
             let have = m.k_x * t.g + m.k_xb * b_g;

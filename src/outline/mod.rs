@@ -74,7 +74,7 @@ pub struct Handle {
 
 impl Handle {
     /// The handle rectangle `[x0, y0, x1, y1]`.
-    pub(crate) fn rect(&self) -> Bbox {
+    pub fn rect(&self) -> Bbox {
         [
             -self.width_mm / 2.0,
             -self.length_mm / 2.0,

@@ -195,3 +195,58 @@ pub fn glb(s: &Soup) -> Vec<u8> {
     out.extend(bin);
     out
 }
+
+/// A prism of the polygon `ring` (handle frame, mm), `half_mm` either side of
+/// the mid-plane, its caps triangulated by `caps` (indices into `ring`).
+fn prism(ring: &[[f64; 2]], half_mm: f64, caps: &[[u32; 3]]) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
+    let n = ring.len() as u32;
+    let mut v: Vec<[f64; 3]> = ring.iter().map(|p| [p[0], p[1], half_mm]).collect();
+    v.extend(ring.iter().map(|p| [p[0], p[1], -half_mm]));
+    let mut t = Vec::new();
+    for c in caps {
+        t.push(*c);
+        t.push([c[0] + n, c[2] + n, c[1] + n]);
+    }
+    for i in 0..n {
+        let j = (i + 1) % n;
+        t.push([i, i + n, j + n]);
+        t.push([i, j + n, j]);
+    }
+    (v, t)
+}
+
+/// The built-in `sword` target as a model (handle frame = model frame, mm):
+/// a 30 × 100 × 25 mm grip and the crossguard and blade as one 6 mm slab
+/// touching it along the grip's top face.
+pub fn template_sword() -> Soup {
+    let grip = [[-15.0, -50.0], [15.0, -50.0], [15.0, 50.0], [-15.0, 50.0]];
+    let blade = [
+        [-15.0, 50.0],
+        [15.0, 50.0],
+        [90.0, 50.0],
+        [90.0, 66.0],
+        [25.0, 66.0],
+        [20.0, 760.0],
+        [0.0, 840.0],
+        [-20.0, 760.0],
+        [-25.0, 66.0],
+        [-90.0, 66.0],
+        [-90.0, 50.0],
+    ];
+    let blade_caps = [
+        [0, 1, 8],
+        [1, 4, 8],
+        [1, 2, 3],
+        [1, 3, 4],
+        [0, 8, 9],
+        [0, 9, 10],
+        [4, 5, 7],
+        [4, 7, 8],
+        [5, 6, 7],
+    ];
+    let (gv, gt) = prism(&grip, 12.5, &[[0, 1, 2], [0, 2, 3]]);
+    let (bv, bt) = prism(&blade, 3.0, &blade_caps);
+    Soup {
+        parts: vec![("Grip".into(), gv, gt), ("Blade".into(), bv, bt)],
+    }
+}
