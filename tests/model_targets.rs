@@ -194,7 +194,7 @@ fn bad_model_files_are_clear_errors() {
     truncated.truncate(300);
     let mut huge = vec![0u8; 84];
     huge[80..84].copy_from_slice(&u32::MAX.to_le_bytes());
-    let nonmanifold = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 -1 0\nv 0 0 1\nf 1 2 3\nf 2 1 4\nf 1 2 5\n";
+    let flat = "o Grip\nv 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\nf 1 1 2\n";
     let cases: Vec<(&str, Vec<u8>, &[&str], &str)> = vec![
         (
             "t.stl",
@@ -222,9 +222,9 @@ fn bad_model_files_are_clear_errors() {
         ),
         (
             "n.obj",
-            nonmanifold.as_bytes().to_vec(),
+            flat.as_bytes().to_vec(),
             &["--handle", "0,0,0:1,0,0", "--normal", "0,0,1"],
-            "non-manifold",
+            "no usable triangles (2 degenerate",
         ),
         (
             "m.obj",

@@ -160,3 +160,203 @@ fn a_bound_too_tight_for_the_shape_is_a_user_answer_naming_the_dimension() {
         "nothing is written for a refused bound"
     );
 }
+
+/// The template sword with a second box glued to the grip's side (its face
+/// at x = 15 shared, so each of that face's edges joins four triangles), as
+/// one binary STL: one part holding two touching bodies.
+fn sword_with_a_touching_body() -> Vec<u8> {
+    let mut s = template_sword();
+    let (v, t) = cuboid([15.0, -50.0, -12.5], [45.0, 50.0, 12.5]);
+    s.parts.push(("Side".into(), v, t));
+    stl_binary(&s)
+}
+
+/// The template sword's OBJ with the grip's first face line written twice.
+fn sword_with_a_duplicate_face() -> String {
+    let text = obj(&template_sword(), 1.0);
+    let first = text
+        .lines()
+        .find(|l| l.starts_with("f "))
+        .unwrap()
+        .to_string();
+    text.replacen(&format!("{first}\n"), &format!("{first}\n{first}\n"), 1)
+}
+
+#[test]
+fn regression_touching_bodies_and_a_duplicate_face_are_accepted_with_a_warning() {
+    let dir = temp_dir("soup");
+    std::fs::write(dir.join("touching.stl"), sword_with_a_touching_body()).unwrap();
+    std::fs::write(dir.join("duplicate.obj"), sword_with_a_duplicate_face()).unwrap();
+    for (name, handle) in [
+        (
+            "touching.stl",
+            &[
+                "--handle",
+                "0,0,0:0,1,0",
+                "--normal",
+                "0,0,1",
+                "--handle-size",
+                "30x100",
+            ][..],
+        ),
+        ("duplicate.obj", &["--handle-node", "Grip"][..]),
+    ] {
+        let out = dir.join(format!("out-{name}"));
+        let model = dir.join(name);
+        let mut args = vec![
+            "design",
+            "--target",
+            model.to_str().unwrap(),
+            "--bound",
+            "-60,60,-50,330",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(handle);
+        let o = heft(&args);
+        let (stdout, stderr) = text(&o);
+        assert_eq!(o.status.code(), Some(0), "{name}: {stdout}{stderr}");
+        if name == "duplicate.obj" {
+            assert!(
+                stderr.contains("ignored 0 degenerate and 1 duplicate"),
+                "{name}: {stderr}"
+            );
+        }
+        assert_inside(outline_bbox(&out), [-60.0, 60.0, -50.0, 330.0], name);
+    }
+}
+
+/// A glTF of the template sword with its buffer in `sword.bin` beside it,
+/// edited by `edit`, designed; returns the exit code and stderr.
+fn hostile_gltf(name: &str, edit: impl Fn(&mut serde_json::Value, &Path)) -> (i32, String) {
+    let dir = temp_dir(&format!("gltf-{name}"));
+    let (mut json, bin) = gltf_parts(&template_sword());
+    std::fs::write(dir.join("sword.bin"), &bin).unwrap();
+    json["buffers"][0]["uri"] = "sword.bin".into();
+    edit(&mut json, &dir);
+    let model = dir.join("m.gltf");
+    std::fs::write(&model, json.to_string()).unwrap();
+    let o = heft(&[
+        "design",
+        "--target",
+        model.to_str().unwrap(),
+        "--handle-node",
+        "Grip",
+        "--bound",
+        "-60,60,-50,330",
+        "--out",
+        dir.join("o").to_str().unwrap(),
+    ]);
+    let (_, stderr) = text(&o);
+    (o.status.code().unwrap_or(-1), stderr)
+}
+
+#[test]
+fn regression_gltf_buffers_are_read_only_inside_the_models_folder() {
+    // The untouched file designs.
+    assert_eq!(hostile_gltf("ok", |_, _| {}).0, 0);
+    let cases: Vec<(&str, Box<dyn Fn(&mut serde_json::Value, &Path)>, &str)> = vec![
+        (
+            "dotdot",
+            Box::new(|j, _| j["buffers"][0]["uri"] = "../../etc/shadow".into()),
+            "leaves the model's folder",
+        ),
+        (
+            "encoded",
+            Box::new(|j, _| j["buffers"][0]["uri"] = "%2e%2e/%2e%2e/etc/passwd".into()),
+            "leaves the model's folder",
+        ),
+        (
+            "absolute",
+            Box::new(|j, _| j["buffers"][0]["uri"] = "/etc/passwd".into()),
+            "absolute path",
+        ),
+        (
+            "device",
+            Box::new(|j, _| j["buffers"][0]["uri"] = "/dev/zero".into()),
+            "absolute path",
+        ),
+        (
+            "scheme",
+            Box::new(|j, _| j["buffers"][0]["uri"] = "file:///etc/passwd".into()),
+            "scheme",
+        ),
+        (
+            "link",
+            Box::new(|j, dir| {
+                std::os::unix::fs::symlink("/dev/zero", dir.join("zero.bin")).unwrap();
+                j["buffers"][0]["uri"] = "zero.bin".into();
+            }),
+            "outside the model's folder",
+        ),
+        (
+            "short",
+            Box::new(|j, _| {
+                let n = j["buffers"][0]["byteLength"].as_u64().unwrap();
+                j["buffers"][0]["byteLength"] = (n + 1000).into();
+            }),
+            "declared",
+        ),
+    ];
+    for (name, edit, needle) in cases {
+        let (code, stderr) = hostile_gltf(name, edit);
+        assert_eq!(code, 2, "{name}: {stderr}");
+        assert!(stderr.contains(needle), "{name}: {stderr}");
+        assert!(!stderr.contains("panicked"), "{name}: {stderr}");
+    }
+}
+
+#[test]
+fn regression_gltf_node_cycles_and_bad_accessors_are_refused_without_panic() {
+    let cases: Vec<(&str, Box<dyn Fn(&mut serde_json::Value, &Path)>, &str)> = vec![
+        (
+            "self",
+            Box::new(|j, _| j["nodes"][0]["children"] = serde_json::json!([0])),
+            "cycle",
+        ),
+        (
+            "doubling",
+            Box::new(|j, _| {
+                // 40 mesh-less nodes, each holding the next twice: 2^40 instances.
+                let first = j["nodes"].as_array().unwrap().len();
+                for k in 0..40 {
+                    let children = if k < 39 {
+                        serde_json::json!([first + k + 1, first + k + 1])
+                    } else {
+                        serde_json::json!([])
+                    };
+                    j["nodes"]
+                        .as_array_mut()
+                        .unwrap()
+                        .push(serde_json::json!({"children": children}));
+                }
+                j["scenes"][0]["nodes"]
+                    .as_array_mut()
+                    .unwrap()
+                    .push(first.into());
+            }),
+            "more than 100000 nodes",
+        ),
+        (
+            "float indices",
+            Box::new(|j, _| j["accessors"][1]["componentType"] = 5126.into()),
+            "not unsigned integers",
+        ),
+        (
+            "stride 4",
+            Box::new(|j, _| j["bufferViews"][0]["byteStride"] = 4.into()),
+            "byteStride 4",
+        ),
+        (
+            "past the view",
+            Box::new(|j, _| j["accessors"][0]["count"] = 100000.into()),
+            "run past",
+        ),
+    ];
+    for (name, edit, needle) in cases {
+        let (code, stderr) = hostile_gltf(name, edit);
+        assert_eq!(code, 2, "{name}: {stderr}");
+        assert!(stderr.contains(needle), "{name}: {stderr}");
+        assert!(!stderr.contains("panicked"), "{name}: {stderr}");
+    }
+}

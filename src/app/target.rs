@@ -111,7 +111,7 @@ pub fn resolve_target(target: &TargetSpec, handle: Option<Handle>) -> Result<Res
                 name: origin,
                 outline: t.outline,
                 asymmetry_mm: Some(t.asymmetry_mm),
-                warnings: t.warnings,
+                warnings: model.warnings.into_iter().chain(t.warnings).collect(),
             })
         }
         TargetSpec::Template(name) => {

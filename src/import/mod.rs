@@ -3,5 +3,9 @@
 //! projected, symmetrized outline ([`from_model`]).
 
 pub mod from_model;
+mod gltf_file;
 pub mod mesh;
+mod obj;
+mod soup;
+mod stl;
 pub mod templates;

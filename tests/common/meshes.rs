@@ -120,7 +120,7 @@ pub fn stl_ascii(s: &Soup) -> String {
 }
 
 /// glTF JSON and its binary buffer (metres), one node and mesh per part.
-fn gltf_parts(s: &Soup) -> (serde_json::Value, Vec<u8>) {
+pub fn gltf_parts(s: &Soup) -> (serde_json::Value, Vec<u8>) {
     let mut bin = Vec::new();
     let (mut nodes, mut meshes, mut accessors, mut views) = (vec![], vec![], vec![], vec![]);
     for (k, (name, v, t)) in s.parts.iter().enumerate() {
