@@ -226,6 +226,9 @@ fn regression_touching_bodies_and_a_duplicate_face_are_accepted_with_a_warning()
     }
 }
 
+/// An edit of a glTF's JSON, given the model's folder.
+type Edit = Box<dyn Fn(&mut serde_json::Value, &Path)>;
+
 /// A glTF of the template sword with its buffer in `sword.bin` beside it,
 /// edited by `edit`, designed; returns the exit code and stderr.
 fn hostile_gltf(name: &str, edit: impl Fn(&mut serde_json::Value, &Path)) -> (i32, String) {
@@ -255,7 +258,7 @@ fn hostile_gltf(name: &str, edit: impl Fn(&mut serde_json::Value, &Path)) -> (i3
 fn regression_gltf_buffers_are_read_only_inside_the_models_folder() {
     // The untouched file designs.
     assert_eq!(hostile_gltf("ok", |_, _| {}).0, 0);
-    let cases: Vec<(&str, Box<dyn Fn(&mut serde_json::Value, &Path)>, &str)> = vec![
+    let cases: Vec<(&str, Edit, &str)> = vec![
         (
             "dotdot",
             Box::new(|j, _| j["buffers"][0]["uri"] = "../../etc/shadow".into()),
@@ -308,7 +311,7 @@ fn regression_gltf_buffers_are_read_only_inside_the_models_folder() {
 
 #[test]
 fn regression_gltf_node_cycles_and_bad_accessors_are_refused_without_panic() {
-    let cases: Vec<(&str, Box<dyn Fn(&mut serde_json::Value, &Path)>, &str)> = vec![
+    let cases: Vec<(&str, Edit, &str)> = vec![
         (
             "self",
             Box::new(|j, _| j["nodes"][0]["children"] = serde_json::json!([0])),
