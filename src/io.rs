@@ -1,61 +1,178 @@
-//! Atomic output: every file heft writes goes to a temporary file in the same
-//! folder first and is renamed into place, so a reader never sees half a file
-//! and a failed run leaves no output behind.
+//! Atomic output: every file heft writes goes to a temporary file of its
+//! own in the same folder first (a unique name, created exclusively so that
+//! nothing planted there, a symbolic link included, is followed), is written
+//! and synced whole, and only then renamed into place. A set of files (a
+//! run's `design.json`, preview and exports) is one [`OutputSet`]: every file
+//! of it is complete before the first is renamed, the folder is locked for
+//! the set (so two runs into one folder take turns and never mix their
+//! files), and a failed set removes its temporary files and renames nothing.
 
 use crate::error::{Error, Result};
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
 
-/// Writes `path` atomically with the bytes that `fill` writes.
-///
-/// The temporary file `.<name>.tmp` lives beside `path`; on any error it is
-/// removed and `path` is left as it was.
+/// The lock file of an output folder, held while a set is written.
+pub const LOCK_FILE: &str = ".heft.lock";
+
+/// Temporary names made by this process so far.
+static TEMPS: AtomicU64 = AtomicU64::new(0);
+
+/// Files written as one: added one by one into temporary files, renamed into
+/// place together by [`OutputSet::commit`]; dropped uncommitted, it removes
+/// its temporary files.
+#[derive(Debug)]
+pub struct OutputSet {
+    dir: PathBuf,
+    /// Held until the set is committed or dropped.
+    _lock: Option<std::fs::File>,
+    /// `(temporary, final)` paths of the files added.
+    files: Vec<(PathBuf, PathBuf)>,
+}
+
+impl OutputSet {
+    /// Starts a set in `dir` (created if missing); `lock`: take the folder's
+    /// lock ([`LOCK_FILE`]), waiting for another run that holds it.
+    pub fn begin(dir: &Path, lock: bool) -> Result<Self> {
+        let io_err = |path: &Path| {
+            let path = path.to_path_buf();
+            move |source| Error::Write { path, source }
+        };
+        std::fs::create_dir_all(dir).map_err(io_err(dir))?;
+        let lock = if lock {
+            let path = dir.join(LOCK_FILE);
+            if std::fs::symlink_metadata(&path).is_ok_and(|m| !m.is_file()) {
+                return Err(Error::Write {
+                    path,
+                    source: std::io::Error::other("the lock file is not a regular file"),
+                });
+            }
+            let f = std::fs::OpenOptions::new()
+                .create(true)
+                .truncate(false)
+                .write(true)
+                .open(&path)
+                .map_err(io_err(&path))?;
+            f.lock().map_err(io_err(&path))?;
+            Some(f)
+        } else {
+            None
+        };
+        Ok(OutputSet {
+            dir: dir.to_path_buf(),
+            _lock: lock,
+            files: Vec::new(),
+        })
+    }
+
+    /// Writes `name` (a file name in the set's folder) into a fresh
+    /// temporary file with the bytes `fill` writes, and syncs it.
+    pub fn add(
+        &mut self,
+        name: &str,
+        fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+    ) -> Result<PathBuf> {
+        let path = self.dir.join(name);
+        let mut tmp = PathBuf::new();
+        let result = (|| {
+            // create_new: O_CREAT | O_EXCL, which refuses an existing path
+            // and does not follow a link planted at it; a taken name is
+            // skipped for the next.
+            let mut tries = 0;
+            let file = loop {
+                tmp = self.dir.join(format!(
+                    ".{name}.{}-{}.tmp",
+                    std::process::id(),
+                    TEMPS.fetch_add(1, Ordering::Relaxed)
+                ));
+                match std::fs::OpenOptions::new()
+                    .write(true)
+                    .create_new(true)
+                    .open(&tmp)
+                {
+                    Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists && tries < 1000 => {
+                        tries += 1;
+                    }
+                    other => break other?,
+                }
+            };
+            let mut writer = std::io::BufWriter::new(file);
+            fill(&mut writer)?;
+            let file = writer.into_inner().map_err(|e| e.into_error())?;
+            file.sync_all()
+        })();
+        if let Err(source) = result {
+            let _ = std::fs::remove_file(&tmp);
+            return Err(Error::Write { path, source });
+        }
+        self.files.push((tmp, path.clone()));
+        Ok(path)
+    }
+
+    /// Renames every file into place, in the order added, and syncs the
+    /// folder. Returns the final paths.
+    pub fn commit(mut self) -> Result<Vec<PathBuf>> {
+        let files = std::mem::take(&mut self.files);
+        let mut done = Vec::with_capacity(files.len());
+        for (k, (tmp, path)) in files.iter().enumerate() {
+            if let Err(source) = std::fs::rename(tmp, path) {
+                for (t, _) in &files[k..] {
+                    let _ = std::fs::remove_file(t);
+                }
+                return Err(Error::Write {
+                    path: path.clone(),
+                    source,
+                });
+            }
+            done.push(path.clone());
+        }
+        if let Ok(d) = std::fs::File::open(&self.dir) {
+            let _ = d.sync_all();
+        }
+        Ok(done)
+    }
+}
+
+impl Drop for OutputSet {
+    fn drop(&mut self) {
+        for (tmp, _) in &self.files {
+            let _ = std::fs::remove_file(tmp);
+        }
+    }
+}
+
+/// Writes `path` atomically with the bytes that `fill` writes: on any error
+/// `path` is left as it was and no temporary file remains.
 pub fn write_atomic(
     path: &Path,
     fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
 ) -> Result<()> {
-    let tmp = temp_path(path);
-    let result = (|| {
-        let file = std::fs::File::create(&tmp)?;
-        let mut writer = std::io::BufWriter::new(file);
-        fill(&mut writer)?;
-        let file = writer.into_inner().map_err(|e| e.into_error())?;
-        file.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    result.map_err(|source| {
-        let _ = std::fs::remove_file(&tmp);
-        Error::Write {
-            path: path.to_path_buf(),
-            source,
-        }
-    })
-}
-
-/// Writes a set of files atomically one by one, after creating `dir`.
-///
-/// All contents are rendered by the caller before this is called, so an error
-/// in the design never leaves a partial set behind.
-pub fn write_all(dir: &Path, files: &[(&str, Vec<u8>)]) -> Result<Vec<PathBuf>> {
-    std::fs::create_dir_all(dir).map_err(|source| Error::Write {
-        path: dir.to_path_buf(),
-        source,
-    })?;
-    let mut written = Vec::with_capacity(files.len());
-    for (name, bytes) in files {
-        let path = dir.join(name);
-        write_atomic(&path, |w| w.write_all(bytes))?;
-        written.push(path);
-    }
-    Ok(written)
-}
-
-fn temp_path(path: &Path) -> PathBuf {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
     let name = path
         .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "out".to_owned());
-    path.with_file_name(format!(".{name}.tmp"))
+        .ok_or_else(|| Error::Write {
+            path: path.to_path_buf(),
+            source: std::io::Error::other("not a file name"),
+        })?
+        .to_string_lossy()
+        .into_owned();
+    let mut set = OutputSet::begin(dir, false)?;
+    set.add(&name, fill)?;
+    set.commit()?;
+    Ok(())
+}
+
+/// Writes a set of files into `dir` as one [`OutputSet`] (locked, every
+/// file complete before any is renamed). Returns their paths.
+pub fn write_all(dir: &Path, files: &[(&str, Vec<u8>)]) -> Result<Vec<PathBuf>> {
+    let mut set = OutputSet::begin(dir, true)?;
+    for (name, bytes) in files {
+        set.add(name, |w| w.write_all(bytes))?;
+    }
+    set.commit()
 }
 
 /// Reads a user file to a string, naming the file in the error.
@@ -79,20 +196,73 @@ pub(crate) fn read_user_file(path: &Path, max_bytes: u64) -> Result<String> {
 mod tests {
     use super::*;
 
+    fn temp_dir(name: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("heft-io-{}-{name}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        dir
+    }
+
+    /// Files in `dir` other than the lock.
+    fn listing(dir: &Path) -> Vec<String> {
+        let mut v: Vec<String> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .filter(|n| n != LOCK_FILE)
+            .collect();
+        v.sort();
+        v
+    }
+
     #[test]
     fn failed_fill_leaves_nothing_behind() {
-        let dir = std::env::temp_dir().join(format!("heft-io-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
+        let dir = temp_dir("fill");
         let path = dir.join("a.txt");
         let err = write_atomic(&path, |w| {
             w.write_all(b"half")?;
             Err(std::io::Error::other("boom"))
         });
         assert!(err.is_err());
-        assert!(!path.exists());
-        assert!(!temp_path(&path).exists());
+        assert!(listing(&dir).is_empty(), "{:?}", listing(&dir));
         write_atomic(&path, |w| w.write_all(b"whole")).unwrap();
         assert_eq!(std::fs::read_to_string(&path).unwrap(), "whole");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn a_failed_set_renames_nothing() {
+        let dir = temp_dir("set");
+        std::fs::write(dir.join("a.txt"), "old").unwrap();
+        let mut set = OutputSet::begin(&dir, true).unwrap();
+        set.add("a.txt", |w| w.write_all(b"new")).unwrap();
+        assert!(set
+            .add("b.txt", |_| Err(std::io::Error::other("disk full")))
+            .is_err());
+        drop(set);
+        assert_eq!(listing(&dir), vec!["a.txt"]);
+        assert_eq!(std::fs::read_to_string(dir.join("a.txt")).unwrap(), "old");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn a_link_planted_at_a_temporary_name_is_not_followed() {
+        let dir = temp_dir("link");
+        let victim = dir.join("victim.txt");
+        std::fs::write(&victim, "keep").unwrap();
+        // Plant links at every name the next few temporaries could take.
+        let next = TEMPS.load(Ordering::Relaxed);
+        for k in next..next + 64 {
+            let _ = std::os::unix::fs::symlink(
+                &victim,
+                dir.join(format!(".out.txt.{}-{k}.tmp", std::process::id())),
+            );
+        }
+        write_atomic(&dir.join("out.txt"), |w| w.write_all(b"data")).unwrap();
+        assert_eq!(std::fs::read_to_string(&victim).unwrap(), "keep");
+        assert_eq!(
+            std::fs::read_to_string(dir.join("out.txt")).unwrap(),
+            "data"
+        );
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

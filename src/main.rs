@@ -1,10 +1,18 @@
-//! The `heft` binary: parse, run, map errors to exit codes (2 for a user's
-//! mistake, 1 for a failure inside heft).
+//! The `heft` binary: parse, run, map errors to exit codes: 0 success, 1 a
+//! failure inside heft, 2 a user's mistake, 3 failed manufacturability
+//! checks.
 
 mod cli;
 
 use clap::Parser;
 use std::process::ExitCode;
+
+/// A failure inside heft (a bug, or a solver that did not converge).
+const EXIT_INTERNAL: u8 = 1;
+/// A mistake in the input: a flag, a file, a field or a line, named.
+const EXIT_USER_ERROR: u8 = 2;
+/// The design was made but failed a manufacturability check.
+const EXIT_CHECKS_FAILED: u8 = 3;
 
 fn main() -> ExitCode {
     let cli = cli::Cli::parse();
@@ -16,7 +24,12 @@ fn main() -> ExitCode {
             let user = e
                 .downcast_ref::<heft::Error>()
                 .is_some_and(|h| h.is_user_error());
-            ExitCode::from(if user { 2 } else { 1 })
+            let checks = e.downcast_ref::<cli::check::ChecksFailed>().is_some();
+            ExitCode::from(match (checks, user) {
+                (true, _) => EXIT_CHECKS_FAILED,
+                (false, true) => EXIT_USER_ERROR,
+                (false, false) => EXIT_INTERNAL,
+            })
         }
     }
 }

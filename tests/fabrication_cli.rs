@@ -38,7 +38,7 @@ fn check_prints_the_table_and_passes() {
 #[test]
 fn check_json_is_machine_readable() {
     let o = heft(&["check", &golden_design(), "--json", "--bed", "100x100"]);
-    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(o.status.code(), Some(3));
     let (stdout, _) = text(&o);
     let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
     assert_eq!(v["passed"], false);
@@ -71,7 +71,7 @@ fn export_is_refused_when_a_check_fails_unless_forced() {
         &out_s,
     ]);
     let (stdout, stderr) = text(&o);
-    assert_eq!(o.status.code(), Some(1), "{stdout}{stderr}");
+    assert_eq!(o.status.code(), Some(3), "{stdout}{stderr}");
     assert!(
         stdout.contains("FAIL") && stdout.contains("export refused"),
         "{stdout}"

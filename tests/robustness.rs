@@ -363,3 +363,157 @@ fn regression_gltf_node_cycles_and_bad_accessors_are_refused_without_panic() {
         assert!(!stderr.contains("panicked"), "{name}: {stderr}");
     }
 }
+
+#[test]
+fn regression_bad_export_flags_are_refused_before_anything_is_written() {
+    let dir = temp_dir("flags-first");
+    for (name, flag, value, needle) in [
+        ("kerf", "--kerf", "NaN", "--kerf"),
+        ("bed", "--bed", "ax1", "--bed"),
+        ("negative-kerf", "--kerf", "-1", "--kerf"),
+        ("negative-bed", "--bed", "-1x400", "--bed"),
+    ] {
+        let out = dir.join(name);
+        let o = heft(&[
+            "design",
+            "--template",
+            "sword",
+            "--bound",
+            "-60,60,-50,330",
+            "--formats",
+            "dxf",
+            flag,
+            value,
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        let (stdout, stderr) = text(&o);
+        assert_eq!(o.status.code(), Some(2), "{name}: {stdout}{stderr}");
+        assert!(stderr.contains(needle), "{name}: {stderr}");
+        assert!(!out.exists(), "{name}: something was written");
+    }
+}
+
+#[test]
+fn regression_negative_values_name_their_flag() {
+    for (args, needle) in [
+        (
+            &[
+                "design",
+                "--template",
+                "sword",
+                "--bound",
+                "-60,60,-50,330",
+                "--ramp",
+                "-1",
+                "--out",
+                "x",
+            ][..],
+            "--ramp",
+        ),
+        (
+            &[
+                "design",
+                "--target-size",
+                "300x160",
+                "--outline",
+                "paper-frame",
+                "--max-mass",
+                "-5",
+                "--out",
+                "x",
+            ][..],
+            "--max-mass",
+        ),
+        (&["kit", "--count", "-3", "--out", "x"][..], "--count"),
+    ] {
+        let o = heft(args);
+        let (_, stderr) = text(&o);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {stderr}");
+        assert!(stderr.contains(needle), "{args:?}: {stderr}");
+        assert!(
+            !stderr.contains("unexpected argument"),
+            "{args:?}: {stderr}"
+        );
+    }
+}
+
+#[test]
+fn regression_failed_checks_write_nothing_and_have_their_own_exit_code() {
+    let dir = temp_dir("checks-fail");
+    let out = dir.join("o");
+    let o = heft(&[
+        "design",
+        "--template",
+        "sword",
+        "--bound",
+        "-60,60,-50,330",
+        "--formats",
+        "all",
+        "--bed",
+        "100x100",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let (stdout, stderr) = text(&o);
+    assert_eq!(o.status.code(), Some(3), "{stdout}{stderr}");
+    assert!(stdout.contains("export refused"), "{stdout}");
+    assert!(
+        !out.exists(),
+        "a partial set was left: {:?}",
+        std::fs::read_dir(&out).map(|d| d.count())
+    );
+}
+
+#[test]
+fn regression_two_runs_into_one_folder_leave_one_runs_files() {
+    let dir = temp_dir("two-runs");
+    let out = dir.join("o");
+    let spawn = |template: &str, bound: &str| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_heft"))
+            .args([
+                "design",
+                "--template",
+                template,
+                "--bound",
+                bound,
+                "--formats",
+                "dxf,svg",
+                "--out",
+                out.to_str().unwrap(),
+            ])
+            .output()
+            .unwrap()
+    };
+    for _ in 0..3 {
+        let (a, b) = std::thread::scope(|s| {
+            let a = s.spawn(|| spawn("sword", "-60,60,-50,330"));
+            let b = s.spawn(|| spawn("racket", "-100,100,-70,300"));
+            (a.join().unwrap(), b.join().unwrap())
+        });
+        assert_eq!(a.status.code(), Some(0), "{:?}", text(&a));
+        assert_eq!(b.status.code(), Some(0), "{:?}", text(&b));
+        // The folder's DXF is the one its design.json exports to.
+        let again = dir.join("again");
+        let o = heft(&[
+            "export",
+            out.join("design.json").to_str().unwrap(),
+            "--formats",
+            "dxf",
+            "--out",
+            again.to_str().unwrap(),
+        ]);
+        assert_eq!(o.status.code(), Some(0), "{:?}", text(&o));
+        assert_eq!(
+            std::fs::read(out.join("controller.dxf")).unwrap(),
+            std::fs::read(again.join("controller.dxf")).unwrap(),
+            "the folder mixes two runs"
+        );
+        let stray: Vec<_> = std::fs::read_dir(&out)
+            .unwrap()
+            .filter_map(|e| e.ok())
+            .filter(|e| e.file_name().to_string_lossy().ends_with(".tmp"))
+            .collect();
+        assert!(stray.is_empty(), "temporary files left: {stray:?}");
+    }
+}

@@ -187,7 +187,7 @@ impl Exporter for Dxf {
 /// Mends the crate's ASCII output (see the module doc).
 fn mend(text: &str, version: DxfVersion) -> Result<String, FormatError> {
     let lines: Vec<&str> = text.lines().collect();
-    if lines.len() % 2 != 0 {
+    if !lines.len().is_multiple_of(2) {
         return Err(FormatError::Encode {
             format: "dxf",
             message: "odd number of lines in the DXF writer's output".into(),

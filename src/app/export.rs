@@ -47,6 +47,25 @@ impl Default for CheckSpec {
 }
 
 impl CheckSpec {
+    /// Range-checks the values given, before any design exists (so that a
+    /// bad flag is refused before anything is computed or written).
+    pub fn validate(&self) -> Result<()> {
+        if let Some(v) = self.margin_mm {
+            in_range("--margin", v, 0.0, 100.0)?;
+        }
+        if let Some(v) = self.max_mass_g {
+            in_range("--max-mass", v, 0.0, 1e6)?;
+        }
+        if let Some(v) = self.min_web_mm {
+            in_range("--min-web", v, 0.0, 10.0)?;
+        }
+        in_range("--kerf", self.kerf_mm, 0.0, heft_formats::kerf::MAX_KERF_MM)?;
+        for v in self.bed_mm {
+            in_range("--bed", v, 0.0, 1e5)?;
+        }
+        Ok(())
+    }
+
     /// The check options for design `d`, every value range-checked and
     /// named by its flag.
     pub fn options(&self, d: &Design) -> Result<CheckOptions> {

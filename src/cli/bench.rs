@@ -13,7 +13,7 @@ pub struct BenchArgs {
     #[command(flatten)]
     pub inputs: DesignInputs,
     /// Timed runs (after one warm-up run).
-    #[arg(long, default_value_t = 15)]
+    #[arg(long, default_value_t = 15, allow_negative_numbers = true)]
     pub runs: usize,
     /// Also time writing these formats of the design (comma separated, `all`, or `none`).
     #[arg(long, default_value = "all")]

@@ -17,7 +17,7 @@ pub struct BenchDeformArgs {
     #[command(flatten)]
     pub inputs: DesignInputs,
     /// Timed runs (after one warm-up run).
-    #[arg(long, default_value_t = 5)]
+    #[arg(long, default_value_t = 5, allow_negative_numbers = true)]
     pub runs: usize,
 }
 

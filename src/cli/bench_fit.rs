@@ -17,7 +17,7 @@ pub struct BenchFitArgs {
     #[arg(long, value_name = "FILE")]
     pub controllers: Option<PathBuf>,
     /// Timed runs.
-    #[arg(long, default_value_t = 5)]
+    #[arg(long, default_value_t = 5, allow_negative_numbers = true)]
     pub runs: usize,
 }
 

@@ -15,10 +15,15 @@ use std::path::PathBuf;
 pub struct CheckFlags {
     /// Laser kerf in mm: cut paths are compensated by half of it and the
     /// required web is reduced by it.
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub kerf: f64,
     /// Machine bed WxH in mm.
-    #[arg(long, value_name = "WxH", default_value = "600x400")]
+    #[arg(
+        long,
+        value_name = "WxH",
+        default_value = "600x400",
+        allow_hyphen_values = true
+    )]
     pub bed: String,
     /// Smallest web between neighbouring cuts, mm (default: the design's, 1).
     #[arg(long, allow_negative_numbers = true)]

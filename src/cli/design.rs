@@ -87,24 +87,24 @@ pub struct DesignInputs {
     )]
     pub bound: Option<String>,
     /// The bound as a size WxL in mm: W centred on the axis, L from the target's lowest point.
-    #[arg(long, value_name = "WxL")]
+    #[arg(long, value_name = "WxL", allow_hyphen_values = true)]
     pub max_size: Option<String>,
     /// How a target's outline becomes the controller's: bbw (cage deformation), scale, or none (give --outline).
     #[arg(long, value_enum)]
     pub deform: Option<DeformArg>,
     /// Cage points of the bbw deformation (each costs one QP).
-    #[arg(long, value_name = "N", default_value_t = heft::deform::DEFAULT_CAGE_POINTS)]
+    #[arg(long, value_name = "N", default_value_t = heft::deform::DEFAULT_CAGE_POINTS, allow_negative_numbers = true)]
     pub cage_points: usize,
     /// Length of the ramps over which the cage's squeeze map grows from the
     /// fixed handle, mm.
-    #[arg(long, value_name = "MM", default_value_t = heft::deform::squeeze::DEFAULT_RAMP_MM)]
+    #[arg(long, value_name = "MM", default_value_t = heft::deform::squeeze::DEFAULT_RAMP_MM, allow_negative_numbers = true)]
     pub ramp: f64,
     /// Controller outline: a built-in name (paper-frame, paper-sample) or a .json/.svg file
     /// (default paper-frame with --target-size).
     #[arg(long, value_name = "NAME|FILE")]
     pub outline: Option<String>,
     /// Handle size WxL in mm, overriding the outline's.
-    #[arg(long, value_name = "WxL")]
+    #[arg(long, value_name = "WxL", allow_hyphen_values = true)]
     pub handle_size: Option<String>,
     /// Plate material.
     #[arg(long, default_value = DEFAULT_MATERIAL)]
@@ -343,35 +343,33 @@ pub fn run(args: &DesignArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()
         .as_deref()
         .map(heft::fabricate::parse_formats)
         .transpose()?;
+    // Every flag is checked before anything is computed or written.
+    args.export.check.spec(None, None, None)?.validate()?;
     let run = design_from(&args.inputs, args.export.check.min_web)?;
-    let json = run.design.to_json()?;
-    let preview = heft::preview::render(&run.design);
-    let written = heft::io::write_all(
-        &args.out,
-        &[
-            ("design.json", json.into_bytes()),
-            ("preview.svg", preview.into_bytes()),
-        ],
-    )?;
+    let mut files = vec![
+        ("design.json", run.design.to_json()?.into_bytes()),
+        (
+            "preview.svg",
+            heft::preview::render(&run.design).into_bytes(),
+        ),
+    ];
     write!(
         out,
         "{}",
         heft::report::render(&run.design, Some(&run.timings))
     )?;
-    for p in written {
-        writeln!(out, "  wrote      {}", p.display())?;
-    }
     if let Some(formats) = formats {
-        for p in super::export::check_and_write(
+        // Failed checks refuse the whole set: nothing is written.
+        files.extend(super::export::check_and_render(
             &run.design,
             &formats,
-            &args.out,
             &args.export,
             None,
             out,
-        )? {
-            writeln!(out, "  wrote      {}", p.display())?;
-        }
+        )?);
+    }
+    for p in heft::io::write_all(&args.out, &files)? {
+        writeln!(out, "  wrote      {}", p.display())?;
     }
     Ok(())
 }

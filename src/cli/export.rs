@@ -7,7 +7,7 @@ use heft::app::render_checked;
 use heft::document::Design;
 use heft::fabricate::parse_formats;
 use heft_formats::{DxfVersion, ExportOptions, Paper};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// DXF version on the command line.
 #[derive(Debug, Clone, Copy, ValueEnum, Default)]
@@ -84,16 +84,15 @@ pub fn export_options(flags: &ExportFlags) -> ExportOptions {
     }
 }
 
-/// Checks and writes `formats` of `d` into `dir`; the check table is printed.
-/// Returns the files written.
-pub fn check_and_write(
+/// Checks `d` and renders `formats` of it; the check table is printed, and
+/// failed checks refuse the export unless `--force`. Nothing is written.
+pub fn check_and_render(
     d: &Design,
     formats: &[&str],
-    dir: &Path,
     flags: &ExportFlags,
     bound: Option<&str>,
     out: &mut dyn std::io::Write,
-) -> anyhow::Result<Vec<PathBuf>> {
+) -> anyhow::Result<Vec<(&'static str, Vec<u8>)>> {
     let checked = heft::app::check(d, &flags.check.spec(None, None, bound)?)?;
     print(&checked, false, out)?;
     if let Some(f) = failures(&checked) {
@@ -103,22 +102,19 @@ pub fn check_and_write(
         }
         writeln!(out, "checks failed; writing anyway (--force)")?;
     }
-    let files = render_checked(d, formats, &export_options(flags))?;
-    Ok(heft::io::write_all(dir, &files)?)
+    Ok(render_checked(d, formats, &export_options(flags))?)
 }
 
 /// Runs `heft export`.
 pub fn run(args: &ExportArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
-    let d = Design::load(&args.design)?;
     let formats = parse_formats(&args.formats)?;
-    for p in check_and_write(
-        &d,
-        &formats,
-        &args.out,
-        &args.flags,
-        args.bound.as_deref(),
-        out,
-    )? {
+    args.flags
+        .check
+        .spec(None, None, args.bound.as_deref())?
+        .validate()?;
+    let d = Design::load(&args.design)?;
+    let files = check_and_render(&d, &formats, &args.flags, args.bound.as_deref(), out)?;
+    for p in heft::io::write_all(&args.out, &files)? {
         writeln!(out, "  wrote      {}", p.display())?;
     }
     Ok(())

@@ -22,16 +22,26 @@ pub struct KitArgs {
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
     /// Number of sample controllers.
-    #[arg(long, default_value_t = heft::kit::DEFAULT_COUNT)]
+    #[arg(long, default_value_t = heft::kit::DEFAULT_COUNT, allow_negative_numbers = true)]
     pub count: usize,
     /// Largest controller LxW in mm (overall length with the handle, width).
-    #[arg(long, value_name = "LxW", default_value = "360x290")]
+    #[arg(
+        long,
+        value_name = "LxW",
+        default_value = "360x290",
+        allow_hyphen_values = true
+    )]
     pub max_size: String,
     /// Mass limit in g.
     #[arg(long, default_value_t = heft::kit::DEFAULT_MAX_MASS_G, allow_negative_numbers = true)]
     pub max_mass: f64,
     /// Handle WxL in mm.
-    #[arg(long, value_name = "WxL", default_value = "30x100")]
+    #[arg(
+        long,
+        value_name = "WxL",
+        default_value = "30x100",
+        allow_hyphen_values = true
+    )]
     pub handle_size: String,
     /// Plate material.
     #[arg(long, default_value = DEFAULT_MATERIAL)]
@@ -40,17 +50,17 @@ pub struct KitArgs {
     #[arg(long, default_value = DEFAULT_WEIGHT)]
     pub weight: String,
     /// Seed of the space-filling design (and of --simulate).
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, allow_negative_numbers = true)]
     pub seed: u64,
     /// Candidate layouts to choose from.
-    #[arg(long, default_value_t = heft::kit::DEFAULT_CANDIDATES)]
+    #[arg(long, default_value_t = heft::kit::DEFAULT_CANDIDATES, allow_negative_numbers = true)]
     pub candidates: usize,
     /// Formats per controller (comma separated, or `none`).
     #[arg(long, default_value = "dxf,svg,pdf")]
     pub formats: String,
     /// Fill responses.csv with synthetic data from N simulated participants
     /// (labelled synthetic; the truth is the embedded prior).
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_negative_numbers = true)]
     pub simulate: Option<usize>,
 }
 

@@ -31,7 +31,7 @@ pub enum Command {
     Design(design::DesignArgs),
     /// Deform a target's outline into the bound (BBW) and write it.
     Deform(deform::DeformArgs),
-    /// Check a design.json for manufacturability (exit 1 when a check fails).
+    /// Check a design.json for manufacturability (exit 3 when a check fails).
     Check(check::CheckArgs),
     /// Write the fabrication files of a design.json: DXF, SVG, STL, 3MF, PDF.
     Export(export::ExportArgs),

@@ -44,7 +44,7 @@ pub struct PlotArgs {
     #[arg(long, value_enum, default_value = "iy")]
     pub y: FeatureArg,
     /// Value of the third feature (default: the median of the controllers, or of the model's data).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub fixed: Option<f64>,
     /// controllers.csv whose controllers are drawn as points and set the ranges.
     #[arg(long, value_name = "FILE")]

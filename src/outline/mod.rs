@@ -189,7 +189,7 @@ impl Outline {
             let nums: Vec<f64> = svgtypes::NumberListParser::from(pts)
                 .collect::<std::result::Result<_, _>>()
                 .map_err(|e| at(format!("points: {e}")))?;
-            if nums.len() % 2 != 0 {
+            if !nums.len().is_multiple_of(2) {
                 return Err(at("points has an odd count of numbers".into()));
             }
             nums.chunks(2).map(|c| [c[0], c[1]]).collect()
