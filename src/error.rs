@@ -64,7 +64,7 @@ pub enum Error {
         reason: String,
     },
     /// Writing an output failed.
-    #[error("cannot write {}: {source}", path.display())]
+    #[error("cannot write {}", path.display())]
     Write {
         /// The output file.
         path: PathBuf,

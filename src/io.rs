@@ -4,16 +4,13 @@
 //! and synced whole, and only then renamed into place. A set of files (a
 //! run's `design.json`, preview and exports) is one [`OutputSet`]: every file
 //! of it is complete before the first is renamed, the folder is locked for
-//! the set (so two runs into one folder take turns and never mix their
-//! files), and a failed set removes its temporary files and renames nothing.
+//! the set (an advisory lock on the folder itself: two runs into one folder
+//! take turns and never mix their files), and a failed set removes its temporary files and renames nothing.
 
 use crate::error::{Error, Result};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
-
-/// The lock file of an output folder, held while a set is written.
-pub const LOCK_FILE: &str = ".heft.lock";
 
 /// Temporary names made by this process so far.
 static TEMPS: AtomicU64 = AtomicU64::new(0);
@@ -32,7 +29,7 @@ pub struct OutputSet {
 
 impl OutputSet {
     /// Starts a set in `dir` (created if missing); `lock`: take the folder's
-    /// lock ([`LOCK_FILE`]), waiting for another run that holds it.
+    /// advisory lock, waiting for another run that holds it.
     pub fn begin(dir: &Path, lock: bool) -> Result<Self> {
         let io_err = |path: &Path| {
             let path = path.to_path_buf();
@@ -40,20 +37,10 @@ impl OutputSet {
         };
         std::fs::create_dir_all(dir).map_err(io_err(dir))?;
         let lock = if lock {
-            let path = dir.join(LOCK_FILE);
-            if std::fs::symlink_metadata(&path).is_ok_and(|m| !m.is_file()) {
-                return Err(Error::Write {
-                    path,
-                    source: std::io::Error::other("the lock file is not a regular file"),
-                });
-            }
-            let f = std::fs::OpenOptions::new()
-                .create(true)
-                .truncate(false)
-                .write(true)
-                .open(&path)
-                .map_err(io_err(&path))?;
-            f.lock().map_err(io_err(&path))?;
+            // The folder itself is locked (flock on its descriptor), so no
+            // lock file is left in it.
+            let f = std::fs::File::open(dir).map_err(io_err(dir))?;
+            f.lock().map_err(io_err(dir))?;
             Some(f)
         } else {
             None
@@ -65,23 +52,35 @@ impl OutputSet {
         })
     }
 
-    /// Writes `name` (a file name in the set's folder) into a fresh
-    /// temporary file with the bytes `fill` writes, and syncs it.
+    /// Writes `name` (a file name in the set's folder, or a relative path
+    /// below it whose folders are created) into a fresh temporary file beside
+    /// it with the bytes `fill` writes, and syncs it.
     pub fn add(
         &mut self,
         name: &str,
         fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
     ) -> Result<PathBuf> {
         let path = self.dir.join(name);
+        let (Some(folder), Some(file_name)) = (path.parent(), path.file_name()) else {
+            return Err(Error::Write {
+                path,
+                source: std::io::Error::other("not a file name"),
+            });
+        };
+        let (folder, file_name) = (
+            folder.to_path_buf(),
+            file_name.to_string_lossy().into_owned(),
+        );
         let mut tmp = PathBuf::new();
         let result = (|| {
+            std::fs::create_dir_all(&folder)?;
             // create_new: O_CREAT | O_EXCL, which refuses an existing path
             // and does not follow a link planted at it; a taken name is
             // skipped for the next.
             let mut tries = 0;
             let file = loop {
-                tmp = self.dir.join(format!(
-                    ".{name}.{}-{}.tmp",
+                tmp = folder.join(format!(
+                    ".{file_name}.{}-{}.tmp",
                     std::process::id(),
                     TEMPS.fetch_add(1, Ordering::Relaxed)
                 ));
@@ -203,12 +202,11 @@ mod tests {
         dir
     }
 
-    /// Files in `dir` other than the lock.
+    /// Files in `dir`.
     fn listing(dir: &Path) -> Vec<String> {
         let mut v: Vec<String> = std::fs::read_dir(dir)
             .unwrap()
             .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-            .filter(|n| n != LOCK_FILE)
             .collect();
         v.sort();
         v
