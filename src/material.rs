@@ -189,12 +189,24 @@ impl Catalog {
     }
 }
 
+/// Thinnest plate accepted, mm.
+pub const MIN_THICKNESS_MM: f64 = 0.5;
+/// Thickest plate accepted, mm.
+pub const MAX_THICKNESS_MM: f64 = 100.0;
+/// Lightest material accepted (rigid foams are about 0.03), g/cm³.
+pub const MIN_DENSITY_G_PER_CM3: f64 = 0.01;
+/// Densest material accepted (above tungsten's 19.3), g/cm³.
+pub const MAX_DENSITY_G_PER_CM3: f64 = 25.0;
+/// Smallest ball accepted, mm.
+pub const MIN_BALL_DIAMETER_MM: f64 = 1.0;
+
 fn in_range(field: &str, v: f64, lo: f64, hi: f64, unit: &str) -> std::result::Result<(), String> {
-    if v.is_finite() && v > lo && v <= hi {
+    if v.is_finite() && v >= lo && v <= hi {
         Ok(())
     } else {
         Err(format!(
-            "{field} = {v} {unit}, expected more than {lo} and at most {hi}"
+            "{field} = {} {unit}, expected {lo} to {hi}",
+            crate::parse::show(v)
         ))
     }
 }
@@ -203,8 +215,20 @@ pub(crate) fn validate_material(m: &Material) -> std::result::Result<(), String>
     if m.name.trim().is_empty() {
         return Err("name is empty".into());
     }
-    in_range("thickness_mm", m.thickness_mm, 0.0, 100.0, "mm")?;
-    in_range("density_g_per_cm3", m.density_g_per_cm3, 0.0, 25.0, "g/cm³")?;
+    in_range(
+        "thickness_mm",
+        m.thickness_mm,
+        MIN_THICKNESS_MM,
+        MAX_THICKNESS_MM,
+        "mm",
+    )?;
+    in_range(
+        "density_g_per_cm3",
+        m.density_g_per_cm3,
+        MIN_DENSITY_G_PER_CM3,
+        MAX_DENSITY_G_PER_CM3,
+        "g/cm³",
+    )?;
     if !(m.socket_clearance_mm.is_finite() && (0.0..=2.0).contains(&m.socket_clearance_mm)) {
         return Err(format!(
             "socket_clearance_mm = {}, expected 0 to 2 mm",
@@ -221,11 +245,17 @@ pub(crate) fn validate_weight(w: &Weight) -> std::result::Result<(), String> {
     in_range(
         "diameter_mm",
         w.diameter_mm,
-        0.0,
+        MIN_BALL_DIAMETER_MM,
         9.5,
         "mm (a ball must fit a 10 mm cell with a web)",
     )?;
-    in_range("density_g_per_cm3", w.density_g_per_cm3, 0.0, 25.0, "g/cm³")
+    in_range(
+        "density_g_per_cm3",
+        w.density_g_per_cm3,
+        MIN_DENSITY_G_PER_CM3,
+        MAX_DENSITY_G_PER_CM3,
+        "g/cm³",
+    )
 }
 
 #[cfg(test)]

@@ -33,6 +33,16 @@ pub fn numbers<const N: usize>(text: &str, field: &str, expected: &str) -> Resul
     Ok(arr)
 }
 
+/// A number as a user reads it: plain for ordinary magnitudes, in scientific
+/// notation for the very small and the very large.
+pub(crate) fn show(v: f64) -> String {
+    if v != 0.0 && v.is_finite() && !(1e-4..1e9).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
 /// Checks that `v` lies in `[lo, hi]` and is finite.
 pub(crate) fn in_range(field: &str, v: f64, lo: f64, hi: f64) -> Result<f64> {
     if v.is_finite() && v >= lo && v <= hi {
@@ -40,7 +50,7 @@ pub(crate) fn in_range(field: &str, v: f64, lo: f64, hi: f64) -> Result<f64> {
     } else {
         Err(Error::invalid(
             field,
-            format!("{v}: expected a number from {lo} to {hi}"),
+            format!("{}: expected a number from {lo} to {hi}", show(v)),
         ))
     }
 }

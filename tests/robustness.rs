@@ -517,3 +517,121 @@ fn regression_two_runs_into_one_folder_leave_one_runs_files() {
         assert!(stray.is_empty(), "temporary files left: {stray:?}");
     }
 }
+
+#[test]
+fn regression_a_solve_with_nothing_to_move_round_trips() {
+    let dir = temp_dir("null-decrease");
+    let out = dir.join("o");
+    let o = heft(&[
+        "design",
+        "--target-size",
+        "300x160",
+        "--outline",
+        "paper-frame",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{:?}", text(&o));
+    let p = out.join("design.json");
+    let mut d: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&p).unwrap()).unwrap();
+    // What heft writes when a stage has no free variable.
+    d["result"]["solver"]["carving"]["last_predicted_decrease"] = serde_json::Value::Null;
+    std::fs::write(&p, serde_json::to_string_pretty(&d).unwrap()).unwrap();
+    let o = heft(&["check", p.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{:?}", text(&o));
+}
+
+#[test]
+fn regression_unphysical_inputs_are_user_errors_naming_file_and_field() {
+    let dir = temp_dir("unphysical");
+    // A model whose intercept overflows every prediction.
+    let mut m: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/templates/models/default-prior.json"
+        ))
+        .unwrap(),
+    )
+    .unwrap();
+    m["parameters"]["length"]["ln_intercept"] = 1e300.into();
+    let model = dir.join("model.json");
+    std::fs::write(&model, m.to_string()).unwrap();
+    let materials = dir.join("m.toml");
+    std::fs::write(
+        &materials,
+        "[[material]]\nname = \"thin\"\nthickness_mm = 1e-300\ndensity_g_per_cm3 = 0.75\n",
+    )
+    .unwrap();
+    let out = dir.join("o");
+    let base = [
+        "design",
+        "--target-size",
+        "300x160",
+        "--outline",
+        "paper-frame",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    for (extra, needles) in [
+        (
+            vec!["--model", model.to_str().unwrap()],
+            ["model.json", "parameters"],
+        ),
+        (
+            vec![
+                "--materials",
+                materials.to_str().unwrap(),
+                "--material",
+                "thin",
+            ],
+            ["m.toml", "thickness_mm = 1e-300"],
+        ),
+    ] {
+        let mut args = base.to_vec();
+        args.extend(extra);
+        let o = heft(&args);
+        let (_, stderr) = text(&o);
+        assert_eq!(o.status.code(), Some(2), "{stderr}");
+        for n in needles {
+            assert!(stderr.contains(n), "{n}: {stderr}");
+        }
+        assert!(
+            !stderr.contains("solver failed") && !stderr.contains("internal"),
+            "{stderr}"
+        );
+    }
+    // Responses with an absurd length, a negative static moment for the power family.
+    let csv = dir.join("responses.csv");
+    std::fs::write(&csv, "participant,controller,length_mm,width_mm,ix_g_mm2,iy_g_mm2,my_g_mm\nP1,A,1e308,150,3e6,4e5,1e4\n").unwrap();
+    let o = heft(&[
+        "fit",
+        csv.to_str().unwrap(),
+        "--family",
+        "power",
+        "--out",
+        dir.join("f.json").to_str().unwrap(),
+    ]);
+    let (_, stderr) = text(&o);
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("responses.csv: line 2"), "{stderr}");
+}
+
+#[test]
+fn regression_compare_on_one_controller_is_an_error() {
+    let dir = temp_dir("compare-one");
+    let csv = dir.join("responses.csv");
+    let mut text_csv =
+        String::from("participant,controller,length_mm,width_mm,ix_g_mm2,iy_g_mm2,my_g_mm\n");
+    for p in 1..=5 {
+        text_csv += &format!("P{p},A,{},150,3e6,4e5,1e4\n", 290 + p);
+    }
+    std::fs::write(&csv, text_csv).unwrap();
+    let o = heft(&["fit", csv.to_str().unwrap(), "--compare"]);
+    let (stdout, stderr) = text(&o);
+    assert_eq!(o.status.code(), Some(2), "{stdout}{stderr}");
+    assert!(
+        stderr.contains("--compare") && stderr.contains("1 controller"),
+        "{stderr}"
+    );
+}

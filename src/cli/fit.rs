@@ -50,6 +50,17 @@ pub fn run(args: &FitArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
                 Err(e) => return Err(e.into()),
             }
         }
+        if rows.is_empty() {
+            return Err(heft::Error::invalid(
+                "--compare",
+                format!(
+                    "no family can be cross-validated on {} controller(s), leaving one out at a time: {}",
+                    data.controllers().len(),
+                    notes.join("; ")
+                ),
+            )
+            .into());
+        }
         if args.json {
             let v = serde_json::json!({"families": rows, "skipped": notes, "synthetic": data.synthetic, "trials": data.trials.len(),
                 "participants": data.participants(), "controllers": data.controllers().len()});

@@ -86,8 +86,10 @@ pub struct SolveDiagnostics {
     pub qp_solves: usize,
     /// How it stopped.
     pub status: SolveStatus,
-    /// Cost decrease the last subproblem predicted.
-    pub last_predicted_decrease: f64,
+    /// Cost decrease the last subproblem predicted; `None` (`null`) when no
+    /// subproblem was solved (nothing free to move).
+    #[serde(default)]
+    pub last_predicted_decrease: Option<f64>,
     /// Mass at `x`, g.
     pub mass_g: f64,
 }
@@ -165,7 +167,7 @@ pub fn solve(
         iterations: 0,
         qp_solves: 0,
         status: SolveStatus::MaxIterations,
-        last_predicted_decrease: f64::NAN,
+        last_predicted_decrease: None,
         mass_g: at.mass,
     };
     let mut failures = 0;
@@ -197,7 +199,7 @@ pub fn solve(
             }
         };
         let predicted = at.cost - sub.predicted_cost;
-        report.last_predicted_decrease = predicted;
+        report.last_predicted_decrease = Some(predicted);
         let tol = options.tolerance * (1.0 + at.cost.abs());
         if predicted <= tol {
             report.status = SolveStatus::Converged;

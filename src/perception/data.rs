@@ -160,6 +160,7 @@ pub fn load_controllers(path: &Path) -> Result<BTreeMap<String, [f64; 3]>> {
             number(&rec, iy, "iy_g_mm2", line, path)?,
             number(&rec, my, "my_g_mm", line, path)?,
         ];
+        check_features(f).map_err(|m| Error::bad_file(path, format!("line {line}: {m}")))?;
         if out.insert(name.clone(), f).is_some() {
             return Err(Error::bad_file(
                 path,
@@ -174,6 +175,37 @@ pub fn load_controllers(path: &Path) -> Result<BTreeMap<String, [f64; 3]>> {
         }
     }
     Ok(out)
+}
+
+/// Largest perceived size accepted in responses, mm (100 m).
+pub const MAX_SIZE_MM: f64 = 1e5;
+/// Largest moment of inertia accepted, g·mm² (a 10 kg object at 10 m).
+pub const MAX_INERTIA_G_MM2: f64 = 1e12;
+/// Largest static moment accepted in magnitude, g·mm.
+pub const MAX_STATIC_MOMENT_G_MM: f64 = 1e11;
+
+/// Checks a controller's `[ix, iy, my]`: moments of inertia positive and at
+/// most [`MAX_INERTIA_G_MM2`], the static moment at most
+/// [`MAX_STATIC_MOMENT_G_MM`] either way.
+fn check_features(f: [f64; 3]) -> std::result::Result<(), String> {
+    let show = crate::parse::show;
+    for (v, name) in [(f[0], "ix_g_mm2"), (f[1], "iy_g_mm2")] {
+        if !(v > 0.0 && v <= MAX_INERTIA_G_MM2) {
+            return Err(format!(
+                "{name} = {}: a moment of inertia must be more than 0 and at most {} g·mm²",
+                show(v),
+                show(MAX_INERTIA_G_MM2)
+            ));
+        }
+    }
+    if f[2].abs() > MAX_STATIC_MOMENT_G_MM {
+        return Err(format!(
+            "my_g_mm = {}: a static moment must be at most {} g·mm either way",
+            show(f[2]),
+            show(MAX_STATIC_MOMENT_G_MM)
+        ));
+    }
+    Ok(())
 }
 
 /// Where a response's mass properties come from.
@@ -234,10 +266,14 @@ pub fn load_responses(path: &Path, controllers: Option<&Path>) -> Result<Dataset
             number(&rec, l, "length_mm", line, path)?,
             number(&rec, w, "width_mm", line, path)?,
         ];
-        if size_mm.iter().any(|&v| v <= 0.0) {
+        if size_mm.iter().any(|&v| v <= 0.0 || v > MAX_SIZE_MM) {
             return Err(Error::bad_file(
                 path,
-                format!("line {line}: perceived sizes must be positive, got {size_mm:?} mm"),
+                format!(
+                    "line {line}: perceived sizes must be more than 0 and at most {MAX_SIZE_MM} mm, got {} × {} mm",
+                    crate::parse::show(size_mm[0]),
+                    crate::parse::show(size_mm[1])
+                ),
             ));
         }
         let features = match &table {
@@ -250,12 +286,7 @@ pub fn load_responses(path: &Path, controllers: Option<&Path>) -> Result<Dataset
                 Error::bad_file(path, format!("line {line}: controller '{controller}' has no mass properties in {} (known: {})", tp.display(), t.keys().cloned().collect::<Vec<_>>().join(", ")))
             })?,
         };
-        if features[0] <= 0.0 || features[1] <= 0.0 {
-            return Err(Error::bad_file(
-                path,
-                format!("line {line}: moments of inertia must be positive, got {features:?}"),
-            ));
-        }
+        check_features(features).map_err(|m| Error::bad_file(path, format!("line {line}: {m}")))?;
         if let Some(s) = source {
             synthetic |= rec.get(s).unwrap_or("").starts_with("synthetic");
         }

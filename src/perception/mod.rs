@@ -171,6 +171,7 @@ impl Model {
                 ))
             })?;
         let eval = (family.load)(&file.parameters).map_err(|m| bad(format!("parameters.{m}")))?;
+        check_predictions(eval.as_ref()).map_err(|m| bad(format!("parameters: {m}")))?;
         Ok(Model { file, eval })
     }
 
@@ -217,6 +218,35 @@ pub(crate) fn number(
             .ok_or_else(|| format!("{path}.{key} is {v}, expected a finite number")),
         None => Err(format!("{path}.{key} is missing")),
     }
+}
+
+/// The largest perceived size a model may predict for a reference plate, mm.
+pub const MAX_PREDICTED_MM: f64 = 1e5;
+
+/// Refuses a model whose predictions for the prior's reference plates
+/// ([`prior::samples`], 150–700 mm long, 60–450 mm wide) are not finite, are
+/// larger than [`MAX_PREDICTED_MM`] in magnitude, or have non-finite
+/// gradients: coefficients no fit of real responses gives, which would only
+/// make the optimizer fail. A model may decline a plate outside its domain
+/// (an error from `predict`).
+fn check_predictions(eval: &dyn PerceptionModel) -> std::result::Result<(), String> {
+    let samples = prior::samples().map_err(|e| e.to_string())?;
+    for s in &samples {
+        let Ok(p) = eval.predict(s.mass.features()) else {
+            continue;
+        };
+        let sane = |v: f64| v.is_finite() && v.abs() <= MAX_PREDICTED_MM;
+        if !(sane(p.length_mm)
+            && sane(p.width_mm)
+            && p.d_length.iter().chain(&p.d_width).all(|g| g.is_finite()))
+        {
+            return Err(format!(
+                "the model predicts {:.4e} × {:.4e} mm (gradients {:?}, {:?}) for a {} × {} mm reference plate; a shape perception model must predict finite sizes of at most {MAX_PREDICTED_MM} mm with finite gradients",
+                p.length_mm, p.width_mm, p.d_length, p.d_width, s.size_mm[0], s.size_mm[1]
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// Checks that every feature is finite.
