@@ -384,7 +384,12 @@ mod tests {
             parameters: eval.parameters(),
             provenance: serde_json::json!({"source": "test", "description": "L = Ix, W = Iy"}),
         };
-        Model::from_file(file, Path::new("test")).unwrap()
+        // Built directly: its predictions (g·mm² as mm) are far outside what
+        // `from_file` accepts from a user.
+        Model {
+            file,
+            eval: Box::new(eval),
+        }
     }
 
     fn mp(mass: f64, ix: f64, iy: f64) -> MassProperties {

@@ -350,7 +350,7 @@ mod tests {
             ("participant,controller,length_mm,width_mm\n", "no trials"),
             (
                 "participant,controller,length_mm,width_mm\nP1,C1,-3,150\n",
-                "positive",
+                "more than 0",
             ),
         ];
         for (text, want) in cases {
