@@ -361,7 +361,6 @@ mod tests {
     use crate::mass::MassProperties;
     use crate::perception::linear::{Linear, LinearOutput};
     use crate::perception::{FeatureUnits, ModelFile, PerceptionModel};
-    use std::path::Path;
 
     fn linear_model() -> Model {
         let eval = Linear {
