@@ -124,7 +124,7 @@ impl Catalog {
 
     /// The built-ins plus the entries of a user TOML file, which replace
     /// built-ins of the same name.
-    pub(crate) fn with_user_file(path: &Path) -> Result<Self> {
+    pub fn with_user_file(path: &Path) -> Result<Self> {
         let text = crate::io::read_user_file(path, MAX_FILE_BYTES)?;
         let mut cat = Self::builtin();
         cat.merge_toml(&text, path)?;
