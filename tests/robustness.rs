@@ -635,3 +635,32 @@ fn regression_compare_on_one_controller_is_an_error() {
         "{stderr}"
     );
 }
+
+#[test]
+fn regression_balls_whose_web_rules_keep_too_much_material_are_dropped() {
+    // A 140 × 180 mm frame over a 30 × 80 mm handle: the placement's balls,
+    // with the material the web rules keep beside them, were 150.163 g at
+    // best, and inner carving failed as "a bug in heft".
+    let dir = temp_dir("web-mass");
+    let outline = dir.join("frame.json");
+    std::fs::write(
+        &outline,
+        r#"{"name":"frame140x180","handle":{"width_mm":30,"length_mm":80},"outline":[[-15,-40],[15,-40],[15,40],[70,40],[70,220],[-70,220],[-70,40],[-15,40]]}"#,
+    )
+    .unwrap();
+    let out = dir.join("o");
+    let o = heft(&[
+        "design",
+        "--target-size",
+        "300x160",
+        "--outline",
+        outline.to_str().unwrap(),
+        "--formats",
+        "dxf",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let (stdout, stderr) = text(&o);
+    assert_eq!(o.status.code(), Some(0), "{stdout}{stderr}");
+    assert!(stdout.contains("0 failed"), "{stdout}");
+}

@@ -220,10 +220,26 @@ pub fn run(req: &DesignRequest) -> Result<Optimized> {
 
     let t = Instant::now();
     let placement = place(&input)?;
-    let balls = match opt.rounding {
+    let mut balls = match opt.rounding {
         Rounding::Threshold => placement.threshold.clone(),
         Rounding::LocalSearch => placement.local_search.clone(),
     };
+    // Placement counts a ball's neighbours carved to the full square; the web
+    // rules keep more material there. While even the lightest carving of the
+    // balls is over the limit, the least wanted ball pair (lowest continuous
+    // density) goes: each removal makes the design lighter, and with no balls
+    // it is the all-carved design checked above.
+    while carving::lightest_mass_g(&input, req.material, &balls, opt.max_carve_ratio)
+        > input.max_mass_g
+    {
+        let Some(p) = (0..balls.len())
+            .filter(|&p| balls[p])
+            .min_by(|&a, &b| placement.alpha[a].total_cmp(&placement.alpha[b]))
+        else {
+            break;
+        };
+        balls[p] = false;
+    }
     timings.placement = t.elapsed();
 
     let t = Instant::now();

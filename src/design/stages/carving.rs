@@ -79,6 +79,25 @@ fn within_mass_limit(
     Ok(())
 }
 
+/// The mass of the lightest design with `balls`: every other pair carved as
+/// far as the web rules beside the balls allow (at most `max_carve_ratio`), g.
+/// Inner carving can keep the mass limit exactly when this is within it.
+pub(crate) fn lightest_mass_g(
+    input: &StageInput,
+    material: &Material,
+    balls: &[bool],
+    max_carve_ratio: f64,
+) -> f64 {
+    let caps: Vec<f64> = input
+        .webs
+        .carve_caps(balls)
+        .into_iter()
+        .zip(balls)
+        .map(|(v, &b)| if b { 0.0 } else { v.min(max_carve_ratio) })
+        .collect();
+    crate::design::problem::properties(input, material, balls, &caps).mass_g
+}
+
 /// Runs inner carving for the pairs without balls.
 pub(crate) fn carve(
     input: &StageInput,
