@@ -166,12 +166,47 @@ pub fn make_kit(
     let mut rng = Rng::new(o.seed);
     let top_max = o.max_length_mm - o.handle.length_mm / 2.0;
     let top_min = o.handle.length_mm / 2.0 + MIN_PLATE_MM.0;
+    // The lightest plate there can be: the smallest, every cell carved, no
+    // balls. Over the limit, no candidate can be within it.
+    let lightest = |length: f64, width: f64| -> Result<f64> {
+        let outline = Outline::new(
+            "kit".into(),
+            plate_outline(o.handle, length, width),
+            o.handle,
+            Path::new("kit"),
+        )?;
+        let grid = Grid::build(&outline, GridOptions::default())?;
+        let states = CellStates::new(
+            &grid,
+            material,
+            weight,
+            crate::design::pipeline::DEFAULT_MAX_CARVE_RATIO,
+        );
+        Ok(states
+            .carved_max
+            .iter()
+            .fold(
+                MassProperties::plate(&AreaMoments::of_ring(&outline.ring), material),
+                |acc, c| acc - *c,
+            )
+            .mass_g)
+    };
+    let min_width = MIN_PLATE_MM.1.max(o.handle.width_mm + 20.0);
+    let floor_g = lightest(top_min, min_width)?;
+    if floor_g > o.max_mass_g {
+        return Err(Error::Infeasible(format!(
+            "the lightest kit plate ({:.0} x {min_width:.0} mm in {}, every cell carved, no balls) weighs {floor_g:.1} g, over the {} g limit; raise --max-mass",
+            top_min + o.handle.length_mm / 2.0,
+            material.name,
+            o.max_mass_g
+        )));
+    }
     let mut cands: Vec<(Candidate, Outline, Grid, CellStates)> = Vec::new();
     let mut tries = 0;
     while cands.len() < o.candidates && tries < 20 * o.candidates {
         tries += 1;
         let length = rng.range(top_min, top_max);
-        let width = rng.range(MIN_PLATE_MM.1.max(o.handle.width_mm + 20.0), o.max_width_mm);
+        let width = rng.range(min_width, o.max_width_mm);
         let outline = Outline::new(
             "kit".into(),
             plate_outline(o.handle, length, width),

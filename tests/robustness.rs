@@ -664,3 +664,50 @@ fn regression_balls_whose_web_rules_keep_too_much_material_are_dropped() {
     assert_eq!(o.status.code(), Some(0), "{stdout}{stderr}");
     assert!(stdout.contains("0 failed"), "{stdout}");
 }
+
+#[test]
+fn regression_overlapping_cells_are_refused_on_load() {
+    let dir = temp_dir("overlap");
+    let out = dir.join("o");
+    let o = heft(&[
+        "design",
+        "--target-size",
+        "300x160",
+        "--outline",
+        "paper-frame",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{:?}", text(&o));
+    let p = out.join("design.json");
+    let mut d: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&p).unwrap()).unwrap();
+    let c0 = d["controller"]["cells"][0]["center_mm"].clone();
+    d["controller"]["cells"][1]["center_mm"] = c0;
+    std::fs::write(&p, d.to_string()).unwrap();
+    let o = heft(&["check", p.to_str().unwrap()]);
+    let (_, stderr) = text(&o);
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("controller.cells[1].center_mm") && stderr.contains("overlaps cell 0"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn regression_an_impossible_kit_mass_is_refused_at_once() {
+    let dir = temp_dir("kit-mass");
+    let o = heft(&[
+        "kit",
+        "--max-mass",
+        "0.001",
+        "--out",
+        dir.join("k").to_str().unwrap(),
+    ]);
+    let (_, stderr) = text(&o);
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("lightest kit plate") && stderr.contains("--max-mass"),
+        "{stderr}"
+    );
+}

@@ -17,7 +17,7 @@ impl Check for CarvingSize {
         let o = input.options;
         let mut findings = Vec::new();
         for h in &input.part.holes {
-            let cell = super::cell_at(input.design, h.center_mm);
+            let cell = super::cell_at(input, h.center_mm);
             for (required, requirement, what) in [
                 (
                     o.max_square_mm,

@@ -35,7 +35,7 @@ impl Check for HandleFree {
                 let overlaps =
                     gap == 0.0 && b[0] < h[2] && h[0] < b[2] && b[1] < h[3] && h[1] < b[3];
                 Finding {
-                    cell: super::cell_at(input.design, cut.center()),
+                    cell: super::cell_at(input, cut.center()),
                     at_mm: Some(cut.center()),
                     measured: if overlaps { -1.0 } else { gap },
                     required: 0.0,

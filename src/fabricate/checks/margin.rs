@@ -37,7 +37,7 @@ impl Check for Margin {
                     exact
                 };
                 Finding {
-                    cell: super::cell_at(input.design, cut.center()),
+                    cell: super::cell_at(input, cut.center()),
                     at_mm: Some(cut.center()),
                     measured,
                     required: m,

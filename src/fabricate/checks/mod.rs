@@ -82,6 +82,31 @@ pub struct CheckInput<'a> {
     pub part: &'a Part,
     /// Options.
     pub options: CheckOptions,
+    /// The design's cells by centre, for [`cell_at`].
+    pub cells: CellIndex,
+}
+
+/// The cells of a design by their centre rounded to 1 µm, so that a cut
+/// finds its cell in constant time.
+#[derive(Debug, Clone, Default)]
+pub struct CellIndex(std::collections::HashMap<[i64; 2], usize>);
+
+impl CellIndex {
+    /// Indexes the cells of `design`.
+    pub fn new(design: &Design) -> Self {
+        CellIndex(
+            design
+                .controller
+                .cells
+                .iter()
+                .map(|c| (Self::key(c.center_mm), c.id))
+                .collect(),
+        )
+    }
+
+    fn key(p: Point) -> [i64; 2] {
+        p.map(|v| crate::num::to_i64((v * 1e3).round()))
+    }
 }
 
 /// How the measured value must compare with the required one.
@@ -216,6 +241,7 @@ pub fn run_all(design: &Design, part: &Part, options: CheckOptions) -> Vec<Check
         design,
         part,
         options,
+        cells: CellIndex::new(design),
     };
     CHECKS.iter().map(|c| c.run(&input)).collect()
 }
@@ -312,13 +338,8 @@ pub fn table(reports: &[CheckReport]) -> String {
 }
 
 /// The grid cell of a design whose centre is `p`, if any.
-pub(crate) fn cell_at(design: &Design, p: Point) -> Option<usize> {
-    design
-        .controller
-        .cells
-        .iter()
-        .find(|c| (c.center_mm[0] - p[0]).abs() < 1e-9 && (c.center_mm[1] - p[1]).abs() < 1e-9)
-        .map(|c| c.id)
+pub(crate) fn cell_at(input: &CheckInput, p: Point) -> Option<usize> {
+    input.cells.0.get(&CellIndex::key(p)).copied()
 }
 
 #[cfg(test)]
@@ -365,6 +386,7 @@ pub(crate) mod tests {
             design: d,
             part,
             options,
+            cells: CellIndex::new(d),
         })
     }
 

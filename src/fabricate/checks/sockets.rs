@@ -22,7 +22,7 @@ impl Check for Sockets {
         let want = d.controller.socket_diameter_mm();
         let mut findings = Vec::new();
         for s in &input.part.sockets {
-            let cell = super::cell_at(d, s.center_mm);
+            let cell = super::cell_at(input, s.center_mm);
             findings.push(Finding {
                 cell,
                 at_mm: Some(s.center_mm),

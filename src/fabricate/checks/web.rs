@@ -51,7 +51,7 @@ impl Check for Web {
                         let (ca, cb) = (a.center(), b.center());
                         let mid = [(ca[0] + cb[0]) / 2.0, (ca[1] + cb[1]) / 2.0];
                         findings.push(Finding {
-                            cell: super::cell_at(input.design, ca),
+                            cell: super::cell_at(input, ca),
                             at_mm: Some(mid),
                             measured: web,
                             required,
