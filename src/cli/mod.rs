@@ -1,6 +1,7 @@
 //! The command line: one file per subcommand.
 
 pub mod bench;
+pub mod bench_check;
 pub mod bench_deform;
 pub mod bench_fit;
 pub mod check;
@@ -49,6 +50,8 @@ pub enum Command {
     Bench(bench::BenchArgs),
     /// Time loading a target and its cage deformation over repeated runs.
     BenchDeform(bench_deform::BenchDeformArgs),
+    /// Time the manufacturability checks on synthetic plates of growing cell counts.
+    BenchCheck(bench_check::BenchCheckArgs),
     /// Show perception models: the embedded default, the families.
     Model(model::ModelArgs),
 }
@@ -67,6 +70,7 @@ pub fn run(cli: Cli, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
         Command::Bench(a) => bench::run(&a, out),
         Command::BenchFit(a) => bench_fit::run(&a, out),
         Command::BenchDeform(a) => bench_deform::run(&a, out),
+        Command::BenchCheck(a) => bench_check::run(&a, out),
         Command::Model(a) => model::run(&a, out),
     }
 }
