@@ -234,7 +234,12 @@ pub fn cross_validate(f: &Fitter, d: &Dataset) -> Result<CvErrors> {
     check_enough(f, folds.len().saturating_sub(1))?;
     let (mut se, mut ae, mut n) = ([0.0; 2], [0.0; 2], 0usize);
     for (_, held) in &folds {
-        let keep: Vec<usize> = (0..d.trials.len()).filter(|i| !held.contains(i)).collect();
+        // Linear in the trials: `held` marked once, not searched per trial.
+        let mut out = vec![false; d.trials.len()];
+        for &i in held {
+            out[i] = true;
+        }
+        let keep: Vec<usize> = (0..d.trials.len()).filter(|&i| !out[i]).collect();
         let x: Vec<[f64; 3]> = keep.iter().map(|&i| d.trials[i].features).collect();
         let y: Vec<[f64; 2]> = keep.iter().map(|&i| d.trials[i].size_mm).collect();
         let model = (f.fit)(&x, &y)?;
