@@ -95,6 +95,19 @@ mod tests {
     use super::*;
 
     #[test]
+    fn regression_an_obj_over_the_triangle_limit_is_refused_before_parsing() {
+        // One polygon fanning into MAX_TRIANGLES + 1 triangles (20 MB of
+        // text; parsed, it would take gigabytes).
+        let mut text = b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf".to_vec();
+        for _ in 0..MAX_TRIANGLES + 3 {
+            text.extend_from_slice(b" 1");
+        }
+        text.push(b'\n');
+        let e = read(&text, Path::new("big.obj")).unwrap_err().to_string();
+        assert!(e.contains("big.obj") && e.contains("more than the"), "{e}");
+    }
+
+    #[test]
     fn counting_sees_vertices_and_fanned_polygons() {
         let text = b"# c\nv 0 0 0\n  v 1 0 0\nvn 0 0 1\nv 0 1 0\nv 1 1 0\nf 1 2 3 4\nf 1 2 3\n";
         assert_eq!(count(text), (4, 3));
