@@ -275,7 +275,7 @@ pub fn deform(outline: &Outline, bound: Bound, method: Method) -> Result<Deforme
 }
 
 /// Deforms `outline` into `bound`: the method's ring, made mirror-symmetric
-/// and projected onto Ω (see [`into_bound`]), so that it lies inside Ω
+/// and projected onto Ω (see `into_bound`), so that it lies inside Ω
 /// exactly.
 pub fn deform_with(
     outline: &Outline,

@@ -9,11 +9,11 @@
 //! triangles are refused before anything large is allocated (the readers
 //! count first), a binary STL's claimed triangle count must match its size,
 //! every index is bounds checked, and a glTF reads only its own folder
-//! ([`super::gltf_file`]).
+//! (`gltf_file`).
 //!
 //! What is read is a triangle soup: parts may touch, overlap or be open,
 //! triangles may be duplicated, degenerate or wound either way
-//! ([`super::soup`] says what it ignored); only a model with no usable
+//! (`soup` says what it ignored); only a model with no usable
 //! triangle is refused.
 
 use crate::error::{Error, Result};

@@ -82,7 +82,7 @@ pub struct CheckInput<'a> {
     pub part: &'a Part,
     /// Options.
     pub options: CheckOptions,
-    /// The design's cells by centre, for [`cell_at`].
+    /// The design's cells by centre, for `cell_at`.
     pub cells: CellIndex,
 }
 
