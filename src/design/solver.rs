@@ -34,6 +34,10 @@ use serde::{Deserialize, Serialize};
 pub const DEFAULT_MAX_ITERATIONS: usize = 200;
 /// Default relative cost decrease below which the solver has converged.
 pub const DEFAULT_TOLERANCE: f64 = 1e-10;
+/// Gap and feasibility tolerance of each QP subproblem (clarabel's default is
+/// 1e-8): the outer iteration corrects what a subproblem leaves, and the
+/// designs of the paper-frame targets are the same to the digits reported.
+pub const QP_TOLERANCE: f64 = 1e-6;
 
 /// Options of the solver.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -333,6 +337,10 @@ fn subproblem(
     let settings = DefaultSettingsBuilder::default()
         .verbose(false)
         .max_iter(200)
+        .iterative_refinement_enable(false)
+        .tol_gap_abs(QP_TOLERANCE)
+        .tol_gap_rel(QP_TOLERANCE)
+        .tol_feas(QP_TOLERANCE)
         .build()
         .map_err(|e| e.to_string())?;
     let mut solver =
