@@ -238,6 +238,153 @@ pub fn solve(
     })
 }
 
+/// Minimizes an objective that is linear in the perceived size (no squared
+/// terms, as [`Objective::extreme`]) over `space` by the conditional-gradient
+/// method (Frank & Wolfe 1956): each step solves the linear program of the
+/// objective linearized at `x` over the feasible set (the mass row is exact
+/// for an affine space), then moves toward its vertex `s` by an exact line
+/// search of the true objective on `[x, s]` (golden section). It stops when
+/// the linearized decrease to `s` (the Frank–Wolfe gap) is within
+/// `options.tolerance` of the cost. A bound at a vertex of the feasible set
+/// takes a few LPs; the damped [`solve`] creeps there.
+pub fn solve_linear(
+    stage: &str,
+    space: &dyn DesignSpace,
+    model: &Model,
+    objective: &Objective,
+    max_mass_g: f64,
+    x0: &[f64],
+    options: &SolverOptions,
+) -> Result<SolveReport> {
+    let n = space.len();
+    let evaluate = |x: &[f64]| linearize(space, model, objective, x);
+    let mut x: Vec<f64> = x0
+        .iter()
+        .zip(space.lower().iter().zip(space.upper()))
+        .map(|(&v, (&l, &u))| v.clamp(l, u))
+        .collect();
+    let mut at = evaluate(&x)?;
+    let mut report = SolveDiagnostics {
+        cost: at.cost,
+        iterations: 0,
+        qp_solves: 0,
+        status: SolveStatus::MaxIterations,
+        last_predicted_decrease: None,
+        mass_g: at.mass,
+    };
+    while report.iterations < options.max_iterations {
+        report.iterations += 1;
+        if n == 0 {
+            report.status = SolveStatus::Converged;
+            break;
+        }
+        report.qp_solves += 1;
+        // λ ≈ 0: the QP is the LP of the linearized objective.
+        let sub = subproblem(space, objective, max_mass_g, &x, &at, LP_REGULARIZATION).map_err(
+            |status| Error::Solver {
+                stage: stage.into(),
+                iterations: report.iterations,
+                cost: at.cost,
+                reason: format!("LP subproblem failed: {status}"),
+            },
+        )?;
+        let gap = at.cost - sub.predicted_cost;
+        report.last_predicted_decrease = Some(gap);
+        if gap <= options.tolerance * (1.0 + at.cost.abs()) {
+            report.status = SolveStatus::Converged;
+            break;
+        }
+        let d: Vec<f64> = sub.x.iter().zip(&x).map(|(s, v)| s - v).collect();
+        // The LP meets the mass row to its tolerance: the step stops where
+        // the mass (affine along d) reaches the limit.
+        let dm: f64 = at.jm.iter().zip(&d).map(|(g, dv)| g * dv).sum();
+        let t_max = if dm > 0.0 {
+            ((max_mass_g - at.mass) / dm).clamp(0.0, 1.0)
+        } else {
+            1.0
+        };
+        let point = |t: f64| -> Vec<f64> {
+            x.iter()
+                .zip(&d)
+                .zip(space.lower().iter().zip(space.upper()))
+                .map(|((v, dv), (&l, &u))| (v + t * dv).clamp(l, u))
+                .collect()
+        };
+        let cost_at = |t: f64| evaluate(&point(t)).map(|l| l.cost).unwrap_or(f64::INFINITY);
+        // Golden-section search on [0, t_max], then its end.
+        let phi = (5f64.sqrt() - 1.0) / 2.0;
+        let (mut a, mut b) = (0.0, t_max);
+        let (mut c, mut e) = (b - phi * (b - a), a + phi * (b - a));
+        let (mut fc, mut fe) = (cost_at(c), cost_at(e));
+        for _ in 0..LINE_SEARCH_STEPS {
+            if fc < fe {
+                b = e;
+                e = c;
+                fe = fc;
+                c = b - phi * (b - a);
+                fc = cost_at(c);
+            } else {
+                a = c;
+                c = e;
+                fc = fe;
+                e = a + phi * (b - a);
+                fe = cost_at(e);
+            }
+        }
+        let mut t = if fc < fe { c } else { e };
+        let mut best = fc.min(fe);
+        let f1 = cost_at(t_max);
+        if f1 <= best {
+            (t, best) = (t_max, f1);
+        }
+        if best.partial_cmp(&at.cost) != Some(std::cmp::Ordering::Less) {
+            report.status = SolveStatus::Stalled;
+            break;
+        }
+        x = point(t);
+        at = evaluate(&x)?;
+    }
+    report.cost = at.cost;
+    report.mass_g = at.mass;
+    Ok(SolveReport {
+        x,
+        diagnostics: report,
+    })
+}
+
+/// Diagonal regularization that keeps the conditional gradient's
+/// subproblem a strictly convex QP; small enough that its solution is the
+/// LP's vertex.
+const LP_REGULARIZATION: f64 = 1e-12;
+/// Golden-section steps of the conditional gradient's line search
+/// (0.618^40 ≈ 4e-9 of the step).
+const LINE_SEARCH_STEPS: usize = 40;
+
+/// The objective, prediction and Jacobians at `x`.
+fn linearize(
+    space: &dyn DesignSpace,
+    model: &Model,
+    objective: &Objective,
+    x: &[f64],
+) -> Result<Linearization> {
+    let n = space.len();
+    let (p, jac) = space.eval(x);
+    let f = model.predict(p.features())?;
+    let jf = [f.d_length, f.d_width].map(|g| {
+        (0..n)
+            .map(|j| g[0] * jac[1][j] + g[1] * jac[2][j] + g[2] * jac[3][j])
+            .collect()
+    });
+    let [jm, ..] = jac;
+    Ok(Linearization {
+        cost: objective.value([f.length_mm, f.width_mm], p.mass_g),
+        f: [f.length_mm, f.width_mm],
+        jf,
+        jm,
+        mass: p.mass_g,
+    })
+}
+
 /// The objective, prediction and their Jacobians at an iterate.
 struct Linearization {
     cost: f64,
@@ -494,6 +641,38 @@ mod tests {
         )
         .unwrap();
         assert!((r.diagnostics.cost + 3.0).abs() < 1e-5, "{r:?}");
+    }
+
+    #[test]
+    fn conditional_gradient_reaches_the_vertex_in_few_lps_within_the_mass_limit() {
+        let mut s = space();
+        s.rows.push((vec![(0, 1.0), (1, 1.0)], 1.0));
+        let r = solve_linear(
+            "t",
+            &s,
+            &linear_model(),
+            &Objective::extreme(0, -1.0),
+            10.0,
+            &[0.0, 0.0],
+            &SolverOptions::default(),
+        )
+        .unwrap();
+        assert!((r.diagnostics.cost + 3.0).abs() < 1e-5, "{r:?}");
+        assert_eq!(r.diagnostics.status, SolveStatus::Converged);
+        assert!(r.diagnostics.qp_solves <= 3, "{r:?}");
+        // With the mass binding, the step stops on the mass row.
+        let tight = solve_linear(
+            "t",
+            &s,
+            &linear_model(),
+            &Objective::extreme(0, -1.0),
+            s.eval(&[0.5, 0.0]).0.mass_g,
+            &[0.0, 0.0],
+            &SolverOptions::default(),
+        )
+        .unwrap();
+        let limit = s.eval(&[0.5, 0.0]).0.mass_g;
+        assert!(tight.diagnostics.mass_g <= limit + 1e-9, "{tight:?}");
     }
 
     #[test]

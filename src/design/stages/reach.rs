@@ -14,8 +14,11 @@
 //! 237 to 996 ms; not worth it.) Every fabricable design lies in it (a carving of ratio `β` is,
 //! up to the square's own `s⁴/12` term, the mixture of solid and fully carved),
 //! and its vertices are fabricable designs, so the bounds are tight up to the
-//! one pair the mass limit may leave fractional. Each bound is one solve of
-//! [`crate::design::solver`] with the linear objective `±f_L` or `±f_W`.
+//! one pair the mass limit may leave fractional. Each bound minimizes the
+//! objective `±f_L` or `±f_W`, linear in the perceived size, by the
+//! conditional gradient ([`crate::design::solver::solve_linear`]: a few LPs
+//! when the bound is at a vertex, as under the power prior), finished by the
+//! damped SQP when it stops short (an optimum inside a face).
 //!
 //! # Units
 //! mm.
@@ -23,7 +26,7 @@
 use crate::design::cells::CellStates;
 use crate::design::cost::Objective;
 use crate::design::problem::StageInput;
-use crate::design::solver::{solve, SolveDiagnostics, SolverOptions};
+use crate::design::solver::{solve, solve_linear, SolveDiagnostics, SolveStatus, SolverOptions};
 use crate::design::space::AffineSpace;
 use crate::error::Result;
 use serde::{Deserialize, Serialize};
@@ -86,15 +89,31 @@ pub fn ranges(input: &StageInput) -> Result<Ranges> {
         .into_iter()
         .enumerate()
     {
-        let r = solve(
+        let objective = Objective::extreme(output, sign);
+        let mut r = solve_linear(
             "reachable range",
             &space,
             input.model,
-            &Objective::extreme(output, sign),
+            &objective,
             input.max_mass_g,
             &vec![0.0; 2 * n],
             &range_solver,
         )?;
+        if r.diagnostics.status != SolveStatus::Converged {
+            // An optimum inside a face (a nonlinear model): the damped SQP
+            // finishes from where the conditional gradient stopped.
+            let lps = r.diagnostics.qp_solves;
+            r = solve(
+                "reachable range",
+                &space,
+                input.model,
+                &objective,
+                input.max_mass_g,
+                &r.x,
+                &range_solver,
+            )?;
+            r.diagnostics.qp_solves += lps;
+        }
         bounds[k] = sign * r.diagnostics.cost;
         solves.push(r.diagnostics);
     }
