@@ -110,23 +110,7 @@ pub fn solve(
     options: &SolverOptions,
 ) -> Result<SolveReport> {
     let n = space.len();
-    let evaluate = |x: &[f64]| -> Result<Linearization> {
-        let (p, jac) = space.eval(x);
-        let f = model.predict(p.features())?;
-        let jf = [f.d_length, f.d_width].map(|g| {
-            (0..n)
-                .map(|j| g[0] * jac[1][j] + g[1] * jac[2][j] + g[2] * jac[3][j])
-                .collect()
-        });
-        let [jm, ..] = jac;
-        Ok(Linearization {
-            cost: objective.value([f.length_mm, f.width_mm], p.mass_g),
-            f: [f.length_mm, f.width_mm],
-            jf,
-            jm,
-            mass: p.mass_g,
-        })
-    };
+    let evaluate = |x: &[f64]| linearize(space, model, objective, x);
     let mut x: Vec<f64> = x0
         .iter()
         .zip(space.lower().iter().zip(space.upper()))
