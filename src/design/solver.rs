@@ -223,7 +223,7 @@ pub fn solve(
 }
 
 /// Minimizes an objective that is linear in the perceived size (no squared
-/// terms, as [`Objective::extreme`]) over `space` by the conditional-gradient
+/// terms, as `Objective::extreme`) over `space` by the conditional-gradient
 /// method (Frank & Wolfe 1956): each step solves the linear program of the
 /// objective linearized at `x` over the feasible set (the mass row is exact
 /// for an affine space), then moves toward its vertex `s` by an exact line
