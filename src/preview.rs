@@ -99,10 +99,10 @@ pub fn render(d: &Design) -> String {
     } else {
         "NOT reachable"
     };
-    let prior = if d.request.model.is_prior {
-        " (a prior, not measured on people)"
-    } else {
-        ""
+    let prior = match d.request.model.basis() {
+        crate::document::ModelBasis::Prior => " (a prior, not measured on people)",
+        crate::document::ModelBasis::Synthetic => " (fitted to SYNTHETIC data, not people)",
+        crate::document::ModelBasis::Measured => "",
     };
     let predicted = d.result.predicted;
     let (target_box, caption) = match d.target() {

@@ -44,10 +44,12 @@ pub fn render(d: &Design, timings: Option<&StageTimings>) -> String {
         "  model      {} [{}]{}",
         d.request.model.name,
         d.request.model.family,
-        if d.request.model.is_prior {
-            " — a PRIOR from the dynamic-touch literature, not measured on people"
-        } else {
-            ""
+        match d.request.model.basis() {
+            crate::document::ModelBasis::Prior =>
+                " — a PRIOR from the dynamic-touch literature, not measured on people",
+            crate::document::ModelBasis::Synthetic =>
+                " — fitted to SYNTHETIC data (simulated participants), not to people",
+            crate::document::ModelBasis::Measured => "",
         }
     );
     let _ = writeln!(

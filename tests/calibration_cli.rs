@@ -250,3 +250,47 @@ fn bad_data_is_a_user_error() {
     assert_eq!(o.status.code(), Some(2));
     assert!(text(&o).1.contains("unknown family 'cubic'"));
 }
+
+#[test]
+fn regression_a_model_fitted_to_synthetic_data_says_so_everywhere() {
+    let dir = kit("synthetic-basis");
+    let model = dir.join("model.json");
+    let o = heft(&[
+        "fit",
+        dir.join("responses.csv").to_str().unwrap(),
+        "--family",
+        "linear",
+        "--out",
+        model.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{:?}", text(&o));
+    let out = dir.join("design");
+    let o = heft(&[
+        "design",
+        "--target-size",
+        "300x160",
+        "--outline",
+        "paper-frame",
+        "--model",
+        model.to_str().unwrap(),
+        "--formats",
+        "pdf",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let (stdout, stderr) = text(&o);
+    assert!(o.status.success(), "{stdout}{stderr}");
+    assert!(
+        stdout.contains("fitted to SYNTHETIC data"),
+        "report: {stdout}"
+    );
+    let preview = std::fs::read_to_string(out.join("preview.svg")).unwrap();
+    assert!(preview.contains("SYNTHETIC"), "preview");
+    // The sheet's labels come from the design's.
+    let d = heft::document::Design::load(&out.join("design.json")).unwrap();
+    let labels = d.labels().join("\n");
+    assert!(
+        labels.contains("fitted to SYNTHETIC data") && !labels.contains("fitted to measurements"),
+        "{labels}"
+    );
+}

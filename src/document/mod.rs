@@ -24,8 +24,8 @@ pub(crate) use controller::part_mass_properties;
 pub use controller::{Cell, CellState, Controller};
 pub use cut::{Ball, CutGeometry, Hole, Socket};
 pub use records::{
-    ModelRecord, Reachability, Request, RunResult, SolverRecord, StageCosts, TargetSource,
-    UnitsRecord, WeightRecord,
+    ModelBasis, ModelRecord, Reachability, Request, RunResult, SolverRecord, StageCosts,
+    TargetSource, UnitsRecord, WeightRecord,
 };
 
 use crate::error::{Error, Result};
@@ -129,10 +129,11 @@ impl Design {
             "model: {} [{}]{}",
             m.name,
             m.family,
-            if m.is_prior {
-                ", a PRIOR from the literature, not measured on people"
-            } else {
-                ", fitted to measurements"
+            match m.basis() {
+                ModelBasis::Prior => ", a PRIOR from the literature, not measured on people",
+                ModelBasis::Synthetic =>
+                    ", fitted to SYNTHETIC data (simulated participants), not to people",
+                ModelBasis::Measured => ", fitted to measurements",
             }
         ));
         out

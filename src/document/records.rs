@@ -79,6 +79,37 @@ pub struct ModelRecord {
     pub provenance: serde_json::Value,
 }
 
+impl ModelRecord {
+    /// What the model was made from, for every place a user reads it: a
+    /// prior from the literature, a fit to synthetic (simulated) responses,
+    /// or a fit to measurements of people.
+    pub fn basis(&self) -> ModelBasis {
+        if self.is_prior {
+            ModelBasis::Prior
+        } else if self
+            .provenance
+            .get("synthetic")
+            .and_then(serde_json::Value::as_bool)
+            == Some(true)
+        {
+            ModelBasis::Synthetic
+        } else {
+            ModelBasis::Measured
+        }
+    }
+}
+
+/// What a perception model was made from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ModelBasis {
+    /// A prior from the dynamic-touch literature, not measured on people.
+    Prior,
+    /// Fitted to synthetic responses (simulated participants).
+    Synthetic,
+    /// Fitted to responses of people.
+    Measured,
+}
+
 /// Cost terms after each stage.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct StageCosts {
