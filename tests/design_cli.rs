@@ -457,3 +457,40 @@ fn a_bound_that_cuts_into_the_far_end_squeezes_it_with_a_warning() {
         "{b:?}"
     );
 }
+
+/// The README's example output, every line but the `...` elisions, as the
+/// binary prints it today (in order).
+#[test]
+fn readme_example_output_is_what_heft_prints() {
+    let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+    let start = readme
+        .find("The first prints a report")
+        .expect("the README shows the example's output");
+    let block = &readme[start..];
+    let open = block.find("```\n").unwrap() + 4;
+    let close = open + block[open..].find("```").unwrap();
+    let shown: Vec<&str> = block[open..close]
+        .lines()
+        .filter(|l| l.trim() != "...")
+        .collect();
+    let dir = temp_dir("readme-output");
+    let o = heft(&[
+        "design",
+        "--target-size",
+        "300x160",
+        "--outline",
+        "paper-frame",
+        "--out",
+        dir.join("out").to_str().unwrap(),
+    ]);
+    let (stdout, stderr) = text(&o);
+    assert!(o.status.success(), "{stderr}");
+    let printed = stdout.replace(&format!("{}/", dir.display()), "");
+    let mut lines = printed.lines();
+    for want in shown {
+        assert!(
+            lines.any(|l| l == want),
+            "the README shows\n  {want}\nwhich heft no longer prints (in this order):\n{printed}"
+        );
+    }
+}
