@@ -462,7 +462,8 @@ fn a_bound_that_cuts_into_the_far_end_squeezes_it_with_a_warning() {
 /// binary prints it today (in order).
 #[test]
 fn readme_example_output_is_what_heft_prints() {
-    let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+    let readme =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
     let start = readme
         .find("The first prints a report")
         .expect("the README shows the example's output");
