@@ -111,24 +111,7 @@ pub fn solve(
 ) -> Result<SolveReport> {
     let n = space.len();
     let evaluate = |x: &[f64]| linearize(space, model, objective, x);
-    let mut x: Vec<f64> = x0
-        .iter()
-        .zip(space.lower().iter().zip(space.upper()))
-        .map(|(&v, (&l, &u))| v.clamp(l, u))
-        .collect();
-    let mut at = evaluate(&x).map_err(|e| match e {
-        Error::ModelDomain { model, message } => Error::ModelDomain {
-            model,
-            message: format!("{message} (at the start of {stage})"),
-        },
-        other => other,
-    })?;
-    if at.mass > max_mass_g * (1.0 + 1e-9) + 1e-9 {
-        return Err(Error::Internal(format!(
-            "{stage}: start is {:.3} g, over the {max_mass_g} g limit",
-            at.mass
-        )));
-    }
+    let (mut x, mut at, mut report) = start(stage, space, model, objective, max_mass_g, x0)?;
     let (jf, jm) = (&at.jf, &at.jm);
     let curvature = (0..n)
         .map(|j| {
@@ -150,14 +133,6 @@ pub fn solve(
         10.0 * scale
     };
     let (lambda_min, lambda_max) = (1e-12 * scale, 1e10 * scale);
-    let mut report = SolveDiagnostics {
-        cost: at.cost,
-        iterations: 0,
-        qp_solves: 0,
-        status: SolveStatus::MaxIterations,
-        last_predicted_decrease: None,
-        mass_g: at.mass,
-    };
     let mut failures = 0;
     while report.iterations < options.max_iterations {
         report.iterations += 1;
@@ -242,20 +217,7 @@ pub fn solve_linear(
 ) -> Result<SolveReport> {
     let n = space.len();
     let evaluate = |x: &[f64]| linearize(space, model, objective, x);
-    let mut x: Vec<f64> = x0
-        .iter()
-        .zip(space.lower().iter().zip(space.upper()))
-        .map(|(&v, (&l, &u))| v.clamp(l, u))
-        .collect();
-    let mut at = evaluate(&x)?;
-    let mut report = SolveDiagnostics {
-        cost: at.cost,
-        iterations: 0,
-        qp_solves: 0,
-        status: SolveStatus::MaxIterations,
-        last_predicted_decrease: None,
-        mass_g: at.mass,
-    };
+    let (mut x, mut at, mut report) = start(stage, space, model, objective, max_mass_g, x0)?;
     while report.iterations < options.max_iterations {
         report.iterations += 1;
         if n == 0 {
@@ -343,6 +305,47 @@ const LP_REGULARIZATION: f64 = 1e-12;
 /// Golden-section steps of the conditional gradient's line search
 /// (0.618^40 ≈ 4e-9 of the step).
 const LINE_SEARCH_STEPS: usize = 40;
+
+/// The start of both methods: `x0` clamped to the bounds, its linearization
+/// (a model-domain error says it was the start of `stage`), and the empty
+/// diagnostics. A start over the mass limit is heft's bug: the callers start
+/// from feasible designs.
+fn start(
+    stage: &str,
+    space: &dyn DesignSpace,
+    model: &Model,
+    objective: &Objective,
+    max_mass_g: f64,
+    x0: &[f64],
+) -> Result<(Vec<f64>, Linearization, SolveDiagnostics)> {
+    let x: Vec<f64> = x0
+        .iter()
+        .zip(space.lower().iter().zip(space.upper()))
+        .map(|(&v, (&l, &u))| v.clamp(l, u))
+        .collect();
+    let at = linearize(space, model, objective, &x).map_err(|e| match e {
+        Error::ModelDomain { model, message } => Error::ModelDomain {
+            model,
+            message: format!("{message} (at the start of {stage})"),
+        },
+        other => other,
+    })?;
+    if at.mass > max_mass_g * (1.0 + 1e-9) + 1e-9 {
+        return Err(Error::Internal(format!(
+            "{stage}: start is {:.3} g, over the {max_mass_g} g limit",
+            at.mass
+        )));
+    }
+    let report = SolveDiagnostics {
+        cost: at.cost,
+        iterations: 0,
+        qp_solves: 0,
+        status: SolveStatus::MaxIterations,
+        last_predicted_decrease: None,
+        mass_g: at.mass,
+    };
+    Ok((x, at, report))
+}
 
 /// The objective, prediction and Jacobians at `x`.
 fn linearize(
