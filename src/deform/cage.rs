@@ -234,21 +234,15 @@ fn map_image(
         kept,
     )?;
     Ok(Deformed {
-        ring: dense.iter().map(|&p| map.apply(p)).collect(),
-        method: Method::Bbw,
-        scale: map.far_scale(),
-        kept_beyond_far_end: kept,
-        passes,
-        vertices: 0,
-        triangles: 0,
-        cage_points: 0,
-        min_triangle_area_mm2: f64::NAN,
-        handle_displacement_mm: 0.0,
-        map_deviation_mm: 0.0,
-        projection_mm: 0.0,
         map_image: Some(why),
-        map: Some(map),
-        rig: None,
+        ..Deformed::unrigged(
+            dense.iter().map(|&p| map.apply(p)).collect(),
+            Method::Bbw,
+            map.far_scale(),
+            kept,
+            passes,
+            Some(map),
+        )
     })
 }
 

@@ -164,6 +164,36 @@ impl Default for DeformOptions {
 }
 
 impl Deformed {
+    /// A result without a mesh or cage (the scale method, the squeeze map's
+    /// image): the ring, the far-field scale and how it was found; the mesh
+    /// diagnostics are zero and the minimum triangle area is NaN.
+    pub(crate) fn unrigged(
+        ring: Ring,
+        method: Method,
+        scale: [f64; 2],
+        kept_beyond_far_end: bool,
+        passes: usize,
+        map: Option<Squeeze>,
+    ) -> Self {
+        Deformed {
+            ring,
+            method,
+            scale,
+            kept_beyond_far_end,
+            passes,
+            vertices: 0,
+            triangles: 0,
+            cage_points: 0,
+            min_triangle_area_mm2: f64::NAN,
+            handle_displacement_mm: 0.0,
+            map_deviation_mm: 0.0,
+            projection_mm: 0.0,
+            map_image: None,
+            map,
+            rig: None,
+        }
+    }
+
     /// The warnings to show: the far end squeezed ([`Self::far_end_warning`])
     /// and the squeeze map's image used instead of the cage's.
     pub fn warnings(&self, target: &Outline, bound: Bound) -> Vec<String> {

@@ -42,23 +42,14 @@ pub(super) fn deform(
         let f = scale_for(&r, b, h, below);
         s = [s[0] * f[0], s[1] * f[1], s[2] * f[2]];
     };
-    Ok(Deformed {
+    Ok(Deformed::unrigged(
         ring,
-        method: Method::Scale,
-        scale: [s[0], s[1]],
-        kept_beyond_far_end: kept,
+        Method::Scale,
+        [s[0], s[1]],
+        kept,
         passes,
-        vertices: 0,
-        triangles: 0,
-        cage_points: 0,
-        min_triangle_area_mm2: f64::NAN,
-        handle_displacement_mm: 0.0,
-        map_deviation_mm: 0.0,
-        projection_mm: 0.0,
-        map_image: None,
-        map: None,
-        rig: None,
-    })
+        None,
+    ))
 }
 
 /// `s = [s_x, s_y, s_b]` scales across and along about
