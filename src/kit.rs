@@ -166,9 +166,8 @@ pub fn make_kit(
     let mut rng = Rng::new(o.seed);
     let top_max = o.max_length_mm - o.handle.length_mm / 2.0;
     let top_min = o.handle.length_mm / 2.0 + MIN_PLATE_MM.0;
-    // The lightest plate there can be: the smallest, every cell carved, no
-    // balls. Over the limit, no candidate can be within it.
-    let lightest = |length: f64, width: f64| -> Result<f64> {
+    // The plate of a candidate: its outline, grid and cell states.
+    let plate = |length: f64, width: f64| -> Result<(Outline, Grid, CellStates)> {
         let outline = Outline::new(
             "kit".into(),
             plate_outline(o.handle, length, width),
@@ -182,17 +181,20 @@ pub fn make_kit(
             weight,
             crate::design::pipeline::DEFAULT_MAX_CARVE_RATIO,
         );
-        Ok(states
-            .carved_max
-            .iter()
-            .fold(
-                MassProperties::plate(&AreaMoments::of_ring(&outline.ring), material),
-                |acc, c| acc - *c,
-            )
-            .mass_g)
+        Ok((outline, grid, states))
     };
+    // The lightest plate there can be: the smallest, every cell carved, no
+    // balls. Over the limit, no candidate can be within it.
     let min_width = MIN_PLATE_MM.1.max(o.handle.width_mm + 20.0);
-    let floor_g = lightest(top_min, min_width)?;
+    let (outline, _, states) = plate(top_min, min_width)?;
+    let floor_g = states
+        .carved_max
+        .iter()
+        .fold(
+            MassProperties::plate(&AreaMoments::of_ring(&outline.ring), material),
+            |acc, c| acc - *c,
+        )
+        .mass_g;
     if floor_g > o.max_mass_g {
         return Err(Error::Infeasible(format!(
             "the lightest kit plate ({:.0} x {min_width:.0} mm in {}, every cell carved, no balls) weighs {floor_g:.1} g, over the {} g limit; raise --max-mass",
@@ -207,22 +209,10 @@ pub fn make_kit(
         tries += 1;
         let length = rng.range(top_min, top_max);
         let width = rng.range(min_width, o.max_width_mm);
-        let outline = Outline::new(
-            "kit".into(),
-            plate_outline(o.handle, length, width),
-            o.handle,
-            Path::new("kit"),
-        )?;
-        let grid = Grid::build(&outline, GridOptions::default())?;
+        let (outline, grid, states) = plate(length, width)?;
         if grid.pairs.is_empty() {
             continue;
         }
-        let states = CellStates::new(
-            &grid,
-            material,
-            weight,
-            crate::design::pipeline::DEFAULT_MAX_CARVE_RATIO,
-        );
         let webs = WebRules::new(
             &grid,
             states.socket_diameter_mm,
