@@ -12,6 +12,7 @@
 
 use super::{CellState, CutGeometry, Design, UnitsRecord};
 use crate::error::{Error, Result};
+use crate::geometry::buckets::Buckets;
 use crate::outline::Outline;
 use std::path::Path;
 
@@ -153,41 +154,29 @@ fn validate_cells(d: &Design, bad: &dyn Fn(&str, String) -> Error) -> Result<()>
 }
 
 /// No two cells overlap: their centres are at least a cell size apart
-/// across or along (1 µm of slack). Linear: cells are bucketed by the cell
-/// size and each is compared with the 3 × 3 buckets around it.
+/// across or along (1 µm of slack). Linear: each cell is compared with the
+/// earlier cells of the 3 × 3 buckets of the cell size around it.
 fn validate_overlaps(
     cells: &[super::Cell],
     size_mm: f64,
     bad: &dyn Fn(&str, String) -> Error,
 ) -> Result<()> {
-    let key = |p: [f64; 2]| p.map(|v| crate::num::to_i64((v / size_mm).floor()));
-    let mut buckets: std::collections::HashMap<[i64; 2], Vec<usize>> =
-        std::collections::HashMap::with_capacity(cells.len());
+    let buckets = Buckets::new(cells.iter().map(|c| c.center_mm), size_mm);
     for (i, c) in cells.iter().enumerate() {
-        let [kx, ky] = key(c.center_mm);
-        for dx in -1..=1 {
-            for dy in -1..=1 {
-                for &j in buckets
-                    .get(&[kx + dx, ky + dy])
-                    .map(Vec::as_slice)
-                    .unwrap_or(&[])
-                {
-                    let o = &cells[j];
-                    if (c.center_mm[0] - o.center_mm[0]).abs() < size_mm - 1e-3
-                        && (c.center_mm[1] - o.center_mm[1]).abs() < size_mm - 1e-3
-                    {
-                        return Err(bad(
-                            &format!("controller.cells[{i}].center_mm"),
-                            format!(
-                                "({}, {}) overlaps cell {j} at ({}, {}): cells of {size_mm} mm must not overlap",
-                                c.center_mm[0], c.center_mm[1], o.center_mm[0], o.center_mm[1]
-                            ),
-                        ));
-                    }
-                }
+        for j in buckets.near(c.center_mm).filter(|&j| j < i) {
+            let o = &cells[j];
+            if (c.center_mm[0] - o.center_mm[0]).abs() < size_mm - 1e-3
+                && (c.center_mm[1] - o.center_mm[1]).abs() < size_mm - 1e-3
+            {
+                return Err(bad(
+                    &format!("controller.cells[{i}].center_mm"),
+                    format!(
+                        "({}, {}) overlaps cell {j} at ({}, {}): cells of {size_mm} mm must not overlap",
+                        c.center_mm[0], c.center_mm[1], o.center_mm[0], o.center_mm[1]
+                    ),
+                ));
             }
         }
-        buckets.entry([kx, ky]).or_default().push(i);
     }
     Ok(())
 }

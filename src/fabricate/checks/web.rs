@@ -2,7 +2,7 @@
 //! minimum web (default 1 mm), reduced by the kerf when one is given.
 
 use super::{Check, CheckInput, CheckReport, Cut, Finding, Requirement};
-use crate::num::to_i64;
+use crate::geometry::buckets::Buckets;
 
 /// The web check.
 pub struct Web;
@@ -18,52 +18,32 @@ impl Check for Web {
         let cuts = Cut::all(input.part);
         let required = (input.options.min_web_mm - input.options.kerf_mm).max(0.0);
         // Neighbours by a uniform bucket grid of 20 mm, so this stays linear.
-        let bucket = 20.0;
-        let key = |p: [f64; 2]| {
-            (
-                to_i64((p[0] / bucket).floor()),
-                to_i64((p[1] / bucket).floor()),
-            )
-        };
-        let mut buckets: std::collections::HashMap<(i64, i64), Vec<usize>> =
-            std::collections::HashMap::new();
-        for (i, c) in cuts.iter().enumerate() {
-            buckets.entry(key(c.center())).or_default().push(i);
-        }
+        let buckets = Buckets::new(cuts.iter().map(Cut::center), 20.0);
         let mut findings = Vec::new();
         for (i, a) in cuts.iter().enumerate() {
-            let (kx, ky) = key(a.center());
-            for dx in -1..=1 {
-                for dy in -1..=1 {
-                    for &j in buckets
-                        .get(&(kx + dx, ky + dy))
-                        .map(Vec::as_slice)
-                        .unwrap_or(&[])
-                    {
-                        if j <= i {
-                            continue;
-                        }
-                        let b = &cuts[j];
-                        let web = a.distance_to(b);
-                        if web > 5.0 * required.max(1.0) {
-                            continue;
-                        }
-                        let (ca, cb) = (a.center(), b.center());
-                        let mid = [(ca[0] + cb[0]) / 2.0, (ca[1] + cb[1]) / 2.0];
-                        findings.push(Finding {
-                            cell: super::cell_at(input, ca),
-                            at_mm: Some(mid),
-                            measured: web,
-                            required,
-                            requirement: Requirement::AtLeast,
-                            unit: "mm",
-                            what: format!(
-                                "web between cuts at ({:.0}, {:.0}) and ({:.0}, {:.0})",
-                                ca[0], ca[1], cb[0], cb[1]
-                            ),
-                        });
-                    }
+            for j in buckets.near(a.center()) {
+                if j <= i {
+                    continue;
                 }
+                let b = &cuts[j];
+                let web = a.distance_to(b);
+                if web > 5.0 * required.max(1.0) {
+                    continue;
+                }
+                let (ca, cb) = (a.center(), b.center());
+                let mid = [(ca[0] + cb[0]) / 2.0, (ca[1] + cb[1]) / 2.0];
+                findings.push(Finding {
+                    cell: super::cell_at(input, ca),
+                    at_mm: Some(mid),
+                    measured: web,
+                    required,
+                    requirement: Requirement::AtLeast,
+                    unit: "mm",
+                    what: format!(
+                        "web between cuts at ({:.0}, {:.0}) and ({:.0}, {:.0})",
+                        ca[0], ca[1], cb[0], cb[1]
+                    ),
+                });
             }
         }
         CheckReport::from_findings(self.name(), self.description(), findings)
