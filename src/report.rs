@@ -93,6 +93,28 @@ pub fn render(d: &Design, timings: Option<&StageTimings>) -> String {
             t.total, t.e_length_mm2, t.e_width_mm2, t.e_mass_g
         );
     }
+    if c.starts.len() > 1 {
+        let kept = c
+            .starts
+            .iter()
+            .min_by(|a, b| a.cost.total_cmp(&b.cost))
+            .map_or("", |o| o.start.as_str());
+        let each: Vec<String> = c
+            .starts
+            .iter()
+            .map(|o| {
+                format!(
+                    "{}: E {:.4}, {} balls, {:.1} g",
+                    o.start, o.cost, o.balls, o.mass_g
+                )
+            })
+            .collect();
+        let _ = writeln!(
+            s,
+            "  rounding   starts refined: {}; kept {kept}",
+            each.join(", ")
+        );
+    }
     let _ = writeln!(
         s,
         "  reachable  {}   this outline within {} g feels {:.0}–{:.0} mm long, {:.0}–{:.0} mm wide",

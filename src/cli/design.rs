@@ -23,8 +23,10 @@ use std::path::PathBuf;
 pub enum RoundingArg {
     /// The paper's threshold at 0.5.
     Threshold,
-    /// Threshold, then local search over flips.
+    /// Threshold, then local search over flips and swaps of the placement.
     LocalSearch,
+    /// Threshold and local search as starts, each carved and refined; the best kept.
+    MultiStart,
 }
 
 /// Model units on the command line.
@@ -134,7 +136,7 @@ pub struct DesignInputs {
     #[arg(long, allow_negative_numbers = true, default_value_t = heft::design::grid::DEFAULT_MARGIN_MM)]
     pub margin: f64,
     /// How the continuous weight placement becomes balls.
-    #[arg(long, value_enum, default_value = "local-search")]
+    #[arg(long, value_enum, default_value = "multi-start")]
     pub rounding: RoundingArg,
 }
 
@@ -280,6 +282,7 @@ impl DesignInputs {
             rounding: match self.rounding {
                 RoundingArg::Threshold => Rounding::Threshold,
                 RoundingArg::LocalSearch => Rounding::LocalSearch,
+                RoundingArg::MultiStart => Rounding::MultiStart,
             },
             min_web_mm: min_web_mm.unwrap_or(heft::design::webs::DEFAULT_MIN_WEB_MM),
             ..DesignOptions::default()

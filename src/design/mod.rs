@@ -5,6 +5,7 @@
 
 pub mod cells;
 pub mod cost;
+pub mod dual_qp;
 pub mod grid;
 pub mod pipeline;
 pub mod problem;
@@ -13,4 +14,6 @@ pub mod space;
 pub mod stages;
 pub mod webs;
 
-pub use pipeline::{run, DesignOptions, DesignRequest, Optimized, Rounding, StageTimings};
+pub use pipeline::{
+    run, DesignOptions, DesignRequest, Optimized, Rounding, StageTimings, StartOutcome,
+};

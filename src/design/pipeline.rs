@@ -36,9 +36,73 @@ pub const REACH_TOLERANCE_MM: f64 = 1.0;
 pub enum Rounding {
     /// The paper's: a ball where `α ≥ 0.5`.
     Threshold,
-    /// Threshold, then best single flips while the cost falls.
-    #[default]
+    /// Threshold, then best single flips and swaps while the placement cost
+    /// falls (against the fully carved plate).
     LocalSearch,
+    /// Three starts — the threshold, the local search and the threshold of
+    /// the optimum of the convex relaxation (per pair a mixture of ball,
+    /// solid and fully carved) — each
+    /// carved and refined with carving in the loop; the design of lowest
+    /// cost is kept.
+    #[default]
+    MultiStart,
+}
+
+/// The balls of the convex relaxation's optimum ([`StageInput::relaxation`]):
+/// unlike weight placement, which weighs a ball against a fully carved cell,
+/// it lets the cells without balls be solid too, so it spends balls only
+/// where a ball is worth more than uncarving; thresholded at 0.5. Starts from
+/// the placement's densities `alpha`.
+fn relaxed_start(input: &StageInput, alpha: &[f64]) -> Result<Vec<bool>> {
+    use super::space::DesignSpace;
+    let space = input.relaxation();
+    let mut x0: Vec<f64> = alpha.iter().flat_map(|&a| [a, 0.0]).collect();
+    // The placement meets the mass limit only to its solver's tolerance;
+    // mass is affine in x, so a scaling toward the all-carved base (the
+    // lightest design, within the limit) brings the start within it.
+    let base_g = space.base.mass_g;
+    let start_g = space.eval(&x0).0.mass_g;
+    if start_g > input.max_mass_g && start_g > base_g {
+        let k = ((input.max_mass_g - base_g) / (start_g - base_g)).clamp(0.0, 1.0) * (1.0 - 1e-12);
+        x0.iter_mut().for_each(|v| *v *= k);
+    }
+    let objective = super::cost::Objective::design(input.target, input.w_shape, input.w_mass);
+    let report = super::solver::solve(
+        "rounding start",
+        &space,
+        input.model,
+        &objective,
+        input.max_mass_g,
+        &x0,
+        &input.solver,
+    )?;
+    let a: Vec<f64> = report.x.iter().step_by(2).copied().collect();
+    Ok(input.threshold(&a))
+}
+
+/// Drops ball pairs from `balls`, the least wanted (lowest continuous density
+/// `alpha`) first, while even the lightest carving around the balls is over
+/// the mass limit. Placement counts a ball's neighbours carved to the full
+/// square; the web rules keep more material there. Each removal makes the
+/// design lighter, and with no balls it is the all-carved design, which is
+/// within the limit.
+fn within_limit(
+    input: &StageInput,
+    material: &Material,
+    alpha: &[f64],
+    mut balls: Vec<bool>,
+    max_carve_ratio: f64,
+) -> Vec<bool> {
+    while carving::lightest_mass_g(input, material, &balls, max_carve_ratio) > input.max_mass_g {
+        let Some(p) = (0..balls.len())
+            .filter(|&p| balls[p])
+            .min_by(|&a, &b| alpha[a].total_cmp(&alpha[b]))
+        else {
+            break;
+        };
+        balls[p] = false;
+    }
+    balls
 }
 
 /// Options of a design run.
@@ -165,10 +229,88 @@ pub struct Optimized {
     pub first_carving_cost: CostTerms,
     /// The refined design: balls per pair, carving ratios per pair.
     pub refined: refine::Refined,
+    /// Every rounding start, carved and refined, in the order tried; the
+    /// design kept is the one of lowest cost.
+    pub starts: Vec<StartOutcome>,
     /// The reachable ranges of the outline.
     pub ranges: reach::Ranges,
     /// Wall-clock time of each stage (`assemble` is left 0).
     pub timings: StageTimings,
+}
+
+/// Where one rounding start ended after inner carving and flip refinement.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StartOutcome {
+    /// The start: `threshold`, `local search` or `relaxation`, joined by
+    /// ` = ` when they gave the same balls.
+    pub start: String,
+    /// Cost `E` after refinement.
+    pub cost: f64,
+    /// Mass after refinement, g.
+    pub mass_g: f64,
+    /// Balls after refinement.
+    pub balls: usize,
+}
+
+/// What the stages share that depends on the outline, material, weight and
+/// options but not on the target: the grid, its cells' states, the solid
+/// plate and the web rules.
+pub(crate) struct Prepared {
+    /// The grid.
+    pub grid: Grid,
+    /// Per-cell state properties.
+    pub states: CellStates,
+    /// The solid plate of the outline.
+    pub plate: MassProperties,
+    /// Web rules between neighbouring cuts.
+    pub webs: WebRules,
+}
+
+impl Prepared {
+    /// Builds the grid of the request's outline and what follows from it;
+    /// an outline with no room for a cell is refused.
+    pub(crate) fn new(req: &DesignRequest) -> Result<Self> {
+        let opt = req.options;
+        let grid = Grid::build(req.outline, opt.grid)?;
+        if grid.centers.is_empty() {
+            return Err(Error::Infeasible(format!(
+                "the outline '{}' has no room for a {} mm cell {} mm inside its edge and away from the handle; \
+                 use a larger outline or a smaller --margin",
+                req.outline.name, opt.grid.cell_size_mm, opt.grid.margin_mm
+            )));
+        }
+        let states = CellStates::new(&grid, req.material, req.weight, opt.max_carve_ratio);
+        let plate = MassProperties::plate(&AreaMoments::of_ring(&req.outline.ring), req.material);
+        let webs = WebRules::new(
+            &grid,
+            states.socket_diameter_mm,
+            opt.min_web_mm,
+            opt.max_carve_ratio,
+        );
+        Ok(Prepared {
+            grid,
+            states,
+            plate,
+            webs,
+        })
+    }
+
+    /// The stages' input for the request's target, model and weights.
+    pub(crate) fn input<'a>(&'a self, req: &'a DesignRequest) -> StageInput<'a> {
+        let opt = req.options;
+        StageInput {
+            grid: &self.grid,
+            states: &self.states,
+            plate: self.plate,
+            model: req.model,
+            target: req.target,
+            w_shape: opt.w_shape,
+            w_mass: opt.w_mass,
+            max_mass_g: opt.max_mass_g - MASS_MARGIN_G,
+            solver: opt.solver,
+            webs: &self.webs,
+        }
+    }
 }
 
 /// Optimizes a controller: grid, weight placement, inner carving, flip
@@ -180,34 +322,9 @@ pub fn run(req: &DesignRequest) -> Result<Optimized> {
     let mut timings = StageTimings::default();
 
     let t = Instant::now();
-    let grid = Grid::build(req.outline, opt.grid)?;
-    if grid.centers.is_empty() {
-        return Err(Error::Infeasible(format!(
-            "the outline '{}' has no room for a {} mm cell {} mm inside its edge and away from the handle; \
-             use a larger outline or a smaller --margin",
-            req.outline.name, opt.grid.cell_size_mm, opt.grid.margin_mm
-        )));
-    }
-    let states = CellStates::new(&grid, req.material, req.weight, opt.max_carve_ratio);
-    let plate = MassProperties::plate(&AreaMoments::of_ring(&req.outline.ring), req.material);
-    let webs = WebRules::new(
-        &grid,
-        states.socket_diameter_mm,
-        opt.min_web_mm,
-        opt.max_carve_ratio,
-    );
-    let input = StageInput {
-        grid: &grid,
-        states: &states,
-        plate,
-        model: req.model,
-        target: req.target,
-        w_shape: opt.w_shape,
-        w_mass: opt.w_mass,
-        max_mass_g: opt.max_mass_g - MASS_MARGIN_G,
-        solver: opt.solver,
-        webs: &webs,
-    };
+    let prepared = Prepared::new(req)?;
+    let input = prepared.input(req);
+    let grid = &prepared.grid;
     let lightest = input.all_carved();
     if lightest.mass_g > opt.max_mass_g {
         return Err(Error::Infeasible(format!(
@@ -220,76 +337,250 @@ pub fn run(req: &DesignRequest) -> Result<Optimized> {
 
     let t = Instant::now();
     let placement = place(&input)?;
-    let mut balls = match opt.rounding {
-        Rounding::Threshold => placement.threshold.clone(),
-        Rounding::LocalSearch => placement.local_search.clone(),
+    let mut starts: Vec<(String, Vec<bool>)> = match opt.rounding {
+        Rounding::Threshold => vec![("threshold".into(), placement.threshold.clone())],
+        Rounding::LocalSearch => vec![("local search".into(), placement.local_search.clone())],
+        Rounding::MultiStart => vec![
+            ("threshold".into(), placement.threshold.clone()),
+            ("local search".into(), placement.local_search.clone()),
+            (
+                "relaxation".into(),
+                relaxed_start(&input, &placement.alpha)?,
+            ),
+        ],
     };
-    // Placement counts a ball's neighbours carved to the full square; the web
-    // rules keep more material there. While even the lightest carving of the
-    // balls is over the limit, the least wanted ball pair (lowest continuous
-    // density) goes: each removal makes the design lighter, and with no balls
-    // it is the all-carved design checked above.
-    while carving::lightest_mass_g(&input, req.material, &balls, opt.max_carve_ratio)
-        > input.max_mass_g
-    {
-        let Some(p) = (0..balls.len())
-            .filter(|&p| balls[p])
-            .min_by(|&a, &b| placement.alpha[a].total_cmp(&placement.alpha[b]))
-        else {
-            break;
-        };
-        balls[p] = false;
+    for (_, balls) in &mut starts {
+        *balls = within_limit(
+            &input,
+            req.material,
+            &placement.alpha,
+            std::mem::take(balls),
+            opt.max_carve_ratio,
+        );
+    }
+    // Starts with the same balls are carved once, under the names of all.
+    let mut unique: Vec<(String, Vec<bool>)> = Vec::new();
+    for (name, balls) in starts {
+        match unique.iter_mut().find(|(_, b)| *b == balls) {
+            Some((n, _)) => {
+                n.push_str(" = ");
+                n.push_str(&name);
+            }
+            None => unique.push((name, balls)),
+        }
     }
     timings.placement = t.elapsed();
 
-    let t = Instant::now();
-    let carving = carving::carve(
-        &input,
-        req.material,
-        &balls,
-        opt.max_carve_ratio,
-        opt.min_feature_mm,
-    )?;
-    let first_carving_cost = input.cost(&super::problem::properties(
-        &input,
-        req.material,
-        &balls,
-        &carving.beta,
-    ))?;
-    timings.carving = t.elapsed();
-
-    let t = Instant::now();
-    let refined = if opt.refine {
-        refine::refine(
+    let mut best: Option<(CostTerms, refine::Refined)> = None;
+    let mut outcomes = Vec::with_capacity(unique.len());
+    for (name, balls) in unique {
+        let t = Instant::now();
+        let carving = carving::carve(
             &input,
             req.material,
-            balls,
-            carving,
+            &balls,
             opt.max_carve_ratio,
             opt.min_feature_mm,
-        )?
-    } else {
-        let cost = first_carving_cost.total;
-        refine::Refined {
-            balls,
-            carving,
-            cost,
-            flips: 0,
-            evaluated: 0,
+        )?;
+        let first = input.cost(&super::problem::properties(
+            &input,
+            req.material,
+            &balls,
+            &carving.beta,
+        ))?;
+        timings.carving += t.elapsed();
+
+        let t = Instant::now();
+        let refined = if opt.refine {
+            refine::refine(
+                &input,
+                req.material,
+                balls,
+                carving,
+                opt.max_carve_ratio,
+                opt.min_feature_mm,
+            )?
+        } else {
+            refine::Refined {
+                balls,
+                carving,
+                cost: first.total,
+                flips: 0,
+                evaluated: 0,
+            }
+        };
+        timings.refine += t.elapsed();
+        let mass_g =
+            super::problem::properties(&input, req.material, &refined.balls, &refined.carving.beta)
+                .mass_g;
+        outcomes.push(StartOutcome {
+            start: name,
+            cost: refined.cost,
+            mass_g,
+            balls: refined
+                .balls
+                .iter()
+                .zip(&grid.pairs)
+                .filter(|(b, _)| **b)
+                .map(|(_, p)| p.len())
+                .sum(),
+        });
+        if best.as_ref().is_none_or(|(_, b)| refined.cost < b.cost) {
+            best = Some((first, refined));
         }
+    }
+    let Some((first_carving_cost, refined)) = best else {
+        return Err(Error::Internal("design: no rounding start".into()));
     };
-    timings.refine = t.elapsed();
 
     let t = Instant::now();
     let ranges = reach::ranges(&input)?;
     timings.reach = t.elapsed();
 
     Ok(Optimized {
-        grid,
+        grid: prepared.grid,
         placement,
         first_carving_cost,
         refined,
+        starts: outcomes,
         ranges,
         timings,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::design::stages::carving::carve;
+    use crate::material::Catalog;
+
+    /// A small plate over the default handle: few enough ball pairs that
+    /// every ball set can be carved and costed.
+    fn small_outline() -> Outline {
+        Outline::new(
+            "small".into(),
+            vec![
+                [-15.0, -50.0],
+                [15.0, -50.0],
+                [15.0, 50.0],
+                [35.0, 50.0],
+                [35.0, 150.0],
+                [-35.0, 150.0],
+                [-35.0, 50.0],
+                [-15.0, 50.0],
+            ],
+            crate::outline::DEFAULT_HANDLE,
+            std::path::Path::new("small"),
+        )
+        .unwrap()
+    }
+
+    /// Every ball set the web rules allow, each carved by inner carving:
+    /// the lowest cost and its mass, and how many sets were searched.
+    fn exhaustive(req: &DesignRequest) -> (f64, f64, usize) {
+        let prepared = Prepared::new(req).unwrap();
+        let input = prepared.input(req);
+        let grid = &prepared.grid;
+        let n = grid.pairs.len();
+        let mut best = (f64::INFINITY, 0.0, 0);
+        let mut balls = vec![false; n];
+        fn visit(
+            p: usize,
+            balls: &mut Vec<bool>,
+            input: &StageInput,
+            req: &DesignRequest,
+            best: &mut (f64, f64, usize),
+        ) {
+            if p == balls.len() {
+                best.2 += 1;
+                let opt = req.options;
+                if let Ok(c) = carve(
+                    input,
+                    req.material,
+                    balls,
+                    opt.max_carve_ratio,
+                    opt.min_feature_mm,
+                ) {
+                    let props =
+                        super::super::problem::properties(input, req.material, balls, &c.beta);
+                    if let Ok(cost) = input.cost(&props) {
+                        if cost.total < best.0 {
+                            *best = (cost.total, props.mass_g, best.2);
+                        }
+                    }
+                }
+                return;
+            }
+            visit(p + 1, balls, input, req, best);
+            if input.webs.ball_allowed(p, balls) {
+                balls[p] = true;
+                visit(p + 1, balls, input, req, best);
+                balls[p] = false;
+            }
+        }
+        visit(0, &mut balls, &input, req, &mut best);
+        best
+    }
+
+    #[test]
+    fn default_rounding_matches_exhaustive_search_on_a_small_plate() {
+        let outline = small_outline();
+        let catalog = Catalog::builtin();
+        let material = catalog.material("mdf-5.5").unwrap();
+        let weight = catalog.weight("lead-9").unwrap();
+        let model = Model::default_prior();
+        let probe = run(&DesignRequest {
+            target: ShapeSize {
+                length_mm: 160.0,
+                width_mm: 70.0,
+            },
+            outline: &outline,
+            material,
+            weight,
+            model: &model,
+            options: DesignOptions::default(),
+        })
+        .unwrap();
+        let grid_pairs = probe.grid.pairs.len();
+        assert!((6..=40).contains(&grid_pairs), "{grid_pairs} pairs");
+        let (l, w) = (probe.ranges.length_mm, probe.ranges.width_mm);
+        let mut searched = 0;
+        for fl in [0.2, 0.5, 0.8] {
+            for fw in [0.2, 0.5, 0.8] {
+                let target = ShapeSize {
+                    length_mm: l[0] + fl * (l[1] - l[0]),
+                    width_mm: w[0] + fw * (w[1] - w[0]),
+                };
+                let req = DesignRequest {
+                    target,
+                    outline: &outline,
+                    material,
+                    weight,
+                    model: &model,
+                    options: DesignOptions::default(),
+                };
+                let got = run(&req).unwrap();
+                let prepared = Prepared::new(&req).unwrap();
+                let props = super::super::problem::properties(
+                    &prepared.input(&req),
+                    material,
+                    &got.refined.balls,
+                    &got.refined.carving.beta,
+                );
+                let (e_best, m_best, sets) = exhaustive(&req);
+                searched += sets;
+                assert!(
+                    got.refined.cost <= e_best * 1.005,
+                    "{target:?}: E {} against the exhaustive {e_best} over {sets} ball sets",
+                    got.refined.cost
+                );
+                assert!(
+                    props.mass_g <= m_best + 0.5,
+                    "{target:?}: {} g against the exhaustive {m_best} g",
+                    props.mass_g
+                );
+            }
+        }
+        assert!(searched > 9 * 16, "{searched} ball sets in all");
+    }
 }

@@ -10,6 +10,7 @@ use super::cells::CellStates;
 use super::cost::CostTerms;
 use super::grid::Grid;
 use super::solver::SolverOptions;
+use super::space::AffineSpace;
 use super::webs::WebRules;
 use crate::error::Result;
 use crate::mass::MassProperties;
@@ -62,6 +63,58 @@ impl StageInput<'_> {
         let pair = &self.grid.pairs[p];
         CellStates::sum(&self.states.ball_in_socket, pair)
             + CellStates::sum(&self.states.carved_max, pair)
+    }
+
+    /// The convex relaxation of the design space: per mirrored pair `p` a
+    /// mixture of its three extreme states — carved to the largest square
+    /// (the base), a ball (variable `2p`, `a_p`), solid (variable `2p + 1`,
+    /// `s_p`) — with `a_p, s_p ≥ 0`, `a_p + s_p ≤ 1` and `a_p + a_q ≤ 1` for
+    /// the pairs the web rules keep from both holding balls. The mass
+    /// properties are affine in it; every fabricable design lies in it up to
+    /// a square's own `s⁴/12` term and the smaller carvings next to balls.
+    ///
+    /// # Shapes
+    /// 2 × #pairs variables, ball and solid alternating.
+    pub(crate) fn relaxation(&self) -> AffineSpace {
+        let grid = self.grid;
+        let n = grid.pairs.len();
+        let mut columns = Vec::with_capacity(2 * n);
+        for p in 0..n {
+            columns.push(self.ball_column(p));
+            columns.push(CellStates::sum(&self.states.carved_max, &grid.pairs[p]));
+        }
+        let mut rows: Vec<(Vec<(usize, f64)>, f64)> = (0..n)
+            .map(|p| (vec![(2 * p, 1.0), (2 * p + 1, 1.0)], 1.0))
+            .collect();
+        let mut upper = vec![1.0; 2 * n];
+        for &(p, q) in &self.webs.ball_conflicts {
+            if p == q {
+                upper[2 * p] = 0.0;
+            } else {
+                rows.push((vec![(2 * p, 1.0), (2 * q, 1.0)], 1.0));
+            }
+        }
+        AffineSpace {
+            base: self.all_carved(),
+            columns,
+            lower: vec![0.0; 2 * n],
+            upper,
+            rows,
+        }
+    }
+
+    /// Balls where `alpha ≥ 0.5`, the most certain first, each only where
+    /// the web rules allow it beside those already placed.
+    pub(crate) fn threshold(&self, alpha: &[f64]) -> Vec<bool> {
+        let mut by_alpha: Vec<usize> = (0..alpha.len()).filter(|&p| alpha[p] >= 0.5).collect();
+        by_alpha.sort_by(|&a, &b| alpha[b].total_cmp(&alpha[a]));
+        let mut balls = vec![false; alpha.len()];
+        for p in by_alpha {
+            if self.webs.ball_allowed(p, &balls) {
+                balls[p] = true;
+            }
+        }
+        balls
     }
 
     /// Design cost of mass properties `p`.

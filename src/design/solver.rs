@@ -17,10 +17,15 @@
 //! `λ` grows and the step is retried. With the linear perception model and no
 //! curvature in the space the first subproblem is the exact QP of the stage.
 //!
+//! A space without coupling rows (inner carving) has its subproblem solved
+//! through the dual in its two or three multipliers instead
+//! ([`crate::design::dual_qp`]), with the interior point as the fallback.
+//!
 //! argmin's L-BFGS has no bounds, which these problems need; the bounds and
 //! the mass limit are hard constraints here, not a penalty.
 
 use super::cost::Objective;
+use super::dual_qp::BoxQp;
 use super::space::DesignSpace;
 use crate::error::{Error, Result};
 use crate::perception::Model;
@@ -409,6 +414,34 @@ fn subproblem(
                 - lambda * x0[j]
         })
         .collect();
+    let predicted = |x: Vec<f64>| {
+        // Cost of the linearized model at x (without the damping term).
+        let f_lin: [f64; 2] =
+            std::array::from_fn(|i| f0[i] + (0..n).map(|j| jf[i][j] * (x[j] - x0[j])).sum::<f64>());
+        let m_lin = m0 + (0..n).map(|j| jm[j] * (x[j] - x0[j])).sum::<f64>();
+        Subproblem {
+            predicted_cost: obj.value(f_lin, m_lin),
+            x,
+        }
+    };
+    let mass_bound = max_mass_g - m0 + jm.iter().zip(x0).map(|(g, x)| g * x).sum::<f64>();
+    let offset = |i: usize| f0[i] - obj.target[i] - (0..n).map(|j| jf[i][j] * x0[j]).sum::<f64>();
+    if space.rows().is_empty() && lambda > 0.0 {
+        let qp = BoxQp {
+            lambda,
+            q: &q,
+            residuals: (0..2)
+                .filter(|&i| obj.squared[i] > 0.0)
+                .map(|i| (obj.squared[i], offset(i), jf[i].as_slice()))
+                .collect(),
+            row: (jm, mass_bound),
+            lo,
+            hi,
+        };
+        if let Some(x) = qp.solve() {
+            return Ok(predicted(x));
+        }
+    }
     q.extend([0.0, 0.0]);
     // Constraint rows: A z + s = b, s in cones (zero cone first).
     let mut trips: Vec<(usize, usize, f64)> = Vec::new();
@@ -422,7 +455,7 @@ fn subproblem(
                 trips.push((row, j, -jf[i][j]));
             }
         }
-        b.push(f0[i] - obj.target[i] - (0..n).map(|j| jf[i][j] * x0[j]).sum::<f64>());
+        b.push(offset(i));
         row += 1;
     }
     let fixed: Vec<usize> = (0..n).filter(|&j| hi[j] - lo[j] <= 1e-12).collect();
@@ -444,7 +477,7 @@ fn subproblem(
             trips.push((row, j, g));
         }
     }
-    b.push(max_mass_g - m0 + jm.iter().zip(x0).map(|(g, x)| g * x).sum::<f64>());
+    b.push(mass_bound);
     row += 1;
     for (coefs, rhs) in space.rows() {
         for &(j, a) in coefs {
@@ -485,15 +518,9 @@ fn subproblem(
         s => return Err(format!("{s:?}")),
     }
     let z = &solver.solution.x;
-    let x: Vec<f64> = (0..n).map(|j| z[j].clamp(lo[j], hi[j])).collect();
-    // Cost of the linearized model at x (without the damping term).
-    let f_lin: [f64; 2] =
-        std::array::from_fn(|i| f0[i] + (0..n).map(|j| jf[i][j] * (x[j] - x0[j])).sum::<f64>());
-    let m_lin = m0 + (0..n).map(|j| jm[j] * (x[j] - x0[j])).sum::<f64>();
-    Ok(Subproblem {
-        predicted_cost: obj.value(f_lin, m_lin),
-        x,
-    })
+    Ok(predicted(
+        (0..n).map(|j| z[j].clamp(lo[j], hi[j])).collect(),
+    ))
 }
 
 #[cfg(test)]

@@ -167,6 +167,7 @@ pub fn assemble(
         refined: terms,
         refine_flips: refined.flips,
         refine_candidates: refined.evaluated,
+        starts: run.starts.clone(),
     });
     let dl = terms.length_mm - req.target.length_mm;
     let dw = terms.width_mm - req.target.width_mm;

@@ -7,7 +7,7 @@
 //! densities g/cm³.
 
 use crate::design::cost::CostTerms;
-use crate::design::pipeline::{DesignOptions, Rounding};
+use crate::design::pipeline::{DesignOptions, Rounding, StartOutcome};
 use crate::design::solver::SolveDiagnostics;
 use crate::outline::ShapeSize;
 use serde::{Deserialize, Serialize};
@@ -131,6 +131,10 @@ pub struct StageCosts {
     pub refine_flips: usize,
     /// Candidate carvings the refinement solved.
     pub refine_candidates: usize,
+    /// Every rounding start, carved and refined (the kept design is the one
+    /// of lowest cost); empty in files written before there were several.
+    #[serde(default)]
+    pub starts: Vec<StartOutcome>,
 }
 
 /// Solver diagnostics of each stage.

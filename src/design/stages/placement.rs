@@ -83,14 +83,7 @@ pub fn place(input: &StageInput) -> Result<Placement> {
 
     // The paper's rounding: threshold at 0.5 (most certain first, keeping the
     // web rules), then drop the least certain balls while over the mass limit.
-    let mut by_alpha: Vec<usize> = (0..n).filter(|&p| alpha[p] >= 0.5).collect();
-    by_alpha.sort_by(|&a, &b| alpha[b].total_cmp(&alpha[a]));
-    let mut threshold = vec![false; n];
-    for p in by_alpha {
-        if input.webs.ball_allowed(p, &threshold) {
-            threshold[p] = true;
-        }
-    }
+    let mut threshold = input.threshold(&alpha);
     let mut order: Vec<usize> = (0..n).filter(|&p| threshold[p]).collect();
     order.sort_by(|&a, &b| alpha[a].total_cmp(&alpha[b]));
     for p in order {

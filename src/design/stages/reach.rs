@@ -23,11 +23,9 @@
 //! # Units
 //! mm.
 
-use crate::design::cells::CellStates;
 use crate::design::cost::Objective;
 use crate::design::problem::StageInput;
 use crate::design::solver::{solve, solve_linear, SolveDiagnostics, SolveStatus, SolverOptions};
-use crate::design::space::AffineSpace;
 use crate::error::Result;
 use serde::{Deserialize, Serialize};
 
@@ -50,32 +48,8 @@ pub struct Ranges {
 
 /// Computes the reachable ranges.
 pub fn ranges(input: &StageInput) -> Result<Ranges> {
-    let grid = input.grid;
-    let n = grid.pairs.len();
-    let base = input.all_carved();
-    let mut columns = Vec::with_capacity(2 * n);
-    for p in 0..n {
-        columns.push(input.ball_column(p));
-        columns.push(CellStates::sum(&input.states.carved_max, &grid.pairs[p]));
-    }
-    let mut rows: Vec<(Vec<(usize, f64)>, f64)> = (0..n)
-        .map(|p| (vec![(2 * p, 1.0), (2 * p + 1, 1.0)], 1.0))
-        .collect();
-    let mut upper = vec![1.0; 2 * n];
-    for &(p, q) in &input.webs.ball_conflicts {
-        if p == q {
-            upper[2 * p] = 0.0;
-        } else {
-            rows.push((vec![(2 * p, 1.0), (2 * q, 1.0)], 1.0));
-        }
-    }
-    let space = AffineSpace {
-        base,
-        columns,
-        lower: vec![0.0; 2 * n],
-        upper,
-        rows,
-    };
+    let space = input.relaxation();
+    let n = input.grid.pairs.len();
     // A range is reported to a fraction of a millimetre: a looser tolerance
     // and fewer iterations than the design stages (nonlinear models such as
     // GPR otherwise take hundreds of damped steps for digits nobody reads).

@@ -11,7 +11,7 @@
 
 use super::carving::{carve, Carving};
 use crate::design::cells::CellStates;
-use crate::design::problem::{properties, ranked_moves, StageInput};
+use crate::design::problem::{properties, ranked_moves, Move, StageInput};
 use crate::error::Result;
 use crate::geometry::AreaMoments;
 use crate::mass::MassProperties;
@@ -83,7 +83,20 @@ pub fn refine(
             })
             .collect();
         let mut improved: Option<(f64, Vec<bool>, Carving)> = None;
-        for (_, m) in ranked_moves(input, current, &flip_delta, &best.balls, DEFAULT_CANDIDATES) {
+        let mut moves: Vec<Move> =
+            ranked_moves(input, current, &flip_delta, &best.balls, DEFAULT_CANDIDATES)
+                .into_iter()
+                .map(|(_, m)| m)
+                .collect();
+        // Taking a ball out is ranked far too low with the carving kept (the
+        // mass properties it loses are won back only by uncarving around it),
+        // so every removal is judged after carving.
+        for p in (0..grid.pairs.len()).filter(|&p| best.balls[p]) {
+            if !moves.contains(&Move::Flip(p)) {
+                moves.push(Move::Flip(p));
+            }
+        }
+        for m in moves {
             let mut b = best.balls.clone();
             m.apply(&mut b);
             let Ok(carving) = carve(input, material, &b, max_carve_ratio, min_feature_mm) else {

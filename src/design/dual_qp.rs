@@ -1,0 +1,497 @@
+//! The SQP subproblem of a design space without coupling rows (inner
+//! carving), solved through its dual in at most three multipliers: the two
+//! perception residuals and the mass row (Lagrangian duality for a strictly
+//! convex QP, Boyd & Vandenberghe 2004, Sec. 5.2; semismooth Newton on the
+//! piecewise-quadratic dual, Qi & Sun 1993).
+//!
+//! The problem is
+//!
+//! `min ½ λ ‖x‖² + qᵀx + Σ_i s_i r_i²`, `r_i = b_i + J_i x`,
+//! `s.t. lo ≤ x ≤ hi`, `gᵀx ≤ c`
+//!
+//! with `λ > 0`, `s_i > 0`. For multipliers `ν` (one per residual) and
+//! `μ ≥ 0` (mass) the minimizer over the box is separable,
+//! `x_j = clip(−(q_j + Σ_i ν_i J_ij + μ g_j) / λ, lo_j, hi_j)`, and the dual
+//!
+//! `D(ν, μ) = Σ_i (ν_i b_i − ν_i² / (4 s_i)) − μ c + Σ_j (½ λ x_j² + u_j x_j)`
+//!
+//! is concave and piecewise quadratic, with gradient
+//! `∂D/∂ν_i = b_i + J_i x − ν_i / (2 s_i)`, `∂D/∂μ = gᵀx − c` and a
+//! generalized Hessian from the variables strictly inside their bounds. Newton
+//! steps, each with an exact line search (the root of the directional
+//! derivative, piecewise linear: a sweep over the sorted breakpoints), find
+//! its maximum in a few passes of `O(#variables log #variables)`, where the
+//! interior-point QP factorizes a KKT system per iteration. The mass row is
+//! then met exactly by a bisection on `μ` (`gᵀx` is monotone in it).
+//!
+//! It reports failure (no convergence within [`MAX_NEWTON_STEPS`]) rather
+//! than a poor answer; the caller then solves the QP by interior point.
+//!
+//! # Shapes
+//! `residuals`: ≤ 2 rows `J_i` of #variables each; `q`, `g`, `lo`, `hi`, `x`:
+//! #variables.
+
+/// Most Newton steps on the dual.
+pub const MAX_NEWTON_STEPS: usize = 100;
+/// Relative size of the dual gradient at which the dual is solved.
+pub const DUAL_TOLERANCE: f64 = 1e-11;
+/// Bisection steps that bring the mass row within its bound.
+const MASS_BISECTION_STEPS: usize = 100;
+
+/// A box QP with up to two squared residuals and one linear row.
+pub(crate) struct BoxQp<'a> {
+    /// Damping `λ > 0`.
+    pub lambda: f64,
+    /// Linear cost `q`.
+    pub q: &'a [f64],
+    /// Residual weights `s_i > 0`, with their offsets `b_i` and rows `J_i`.
+    pub residuals: Vec<(f64, f64, &'a [f64])>,
+    /// The linear row `g` and its bound `c`: `gᵀx ≤ c`.
+    pub row: (&'a [f64], f64),
+    /// Lower bounds.
+    pub lo: &'a [f64],
+    /// Upper bounds.
+    pub hi: &'a [f64],
+}
+
+impl BoxQp<'_> {
+    fn primal(&self, nu: &[f64], mu: f64, x: &mut [f64]) {
+        let (g, _) = self.row;
+        for (j, xj) in x.iter_mut().enumerate() {
+            let u = self.q[j]
+                + self
+                    .residuals
+                    .iter()
+                    .zip(nu)
+                    .map(|((_, _, r), v)| v * r[j])
+                    .sum::<f64>()
+                + mu * g[j];
+            *xj = (-u / self.lambda).clamp(self.lo[j], self.hi[j]);
+        }
+    }
+
+    /// The dual's gradient at `(nu, mu)`, with `x` set to the box minimizer:
+    /// `b_i + J_i x − ν_i / (2 s_i)` per residual, then `gᵀx − c`.
+    fn gradient(&self, nu: &[f64], mu: f64, x: &mut [f64]) -> Vec<f64> {
+        self.primal(nu, mu, x);
+        let (g, c) = self.row;
+        let mut grad = Vec::with_capacity(nu.len() + 1);
+        for (&(s, b, r), &v) in self.residuals.iter().zip(nu) {
+            let jx: f64 = r.iter().zip(x.iter()).map(|(a, xj)| a * xj).sum();
+            grad.push(b + jx - v / (2.0 * s));
+        }
+        let gx: f64 = g.iter().zip(x.iter()).map(|(a, xj)| a * xj).sum();
+        grad.push(gx - c);
+        grad
+    }
+
+    /// Solves the QP; `None` when the dual does not converge.
+    pub(crate) fn solve(&self) -> Option<Vec<f64>> {
+        let n = self.q.len();
+        let k = self.residuals.len();
+        let mut x = vec![0.0; n];
+        let mut nu = vec![0.0; k];
+        // First without the row (μ = 0); with it only when it is violated.
+        let mut mu = 0.0;
+        let free_mu = {
+            self.maximize(&mut nu, &mut mu, false, &mut x)?;
+            let (g, c) = self.row;
+            let gx: f64 = g.iter().zip(&x).map(|(a, xj)| a * xj).sum();
+            gx > c
+        };
+        if free_mu {
+            self.maximize(&mut nu, &mut mu, true, &mut x)?;
+            self.meet_row(&nu, &mut mu, &mut x)?;
+        }
+        Some(x)
+    }
+
+    /// Newton ascent on the dual over `nu` (and `mu ≥ 0` when `with_mu`).
+    fn maximize(&self, nu: &mut [f64], mu: &mut f64, with_mu: bool, x: &mut [f64]) -> Option<()> {
+        let k = nu.len();
+        let m = k + usize::from(with_mu);
+        let (g, c) = self.row;
+        let scale: Vec<f64> = self
+            .residuals
+            .iter()
+            .map(|(_, b, _)| 1.0 + b.abs())
+            .chain([1.0 + c.abs()])
+            .collect();
+        let mut grad = self.gradient(nu, *mu, x);
+        for _ in 0..MAX_NEWTON_STEPS {
+            let done = (0..m).all(|i| grad[i].abs() <= DUAL_TOLERANCE * scale[i]);
+            if done {
+                return Some(());
+            }
+            // Generalized Hessian (negated, so positive definite) on the free set.
+            let mut h = [[0.0f64; 3]; 3];
+            for (i, &(s, _, _)) in self.residuals.iter().enumerate() {
+                h[i][i] = 1.0 / (2.0 * s);
+            }
+            for j in 0..x.len() {
+                if x[j] <= self.lo[j] || x[j] >= self.hi[j] {
+                    continue;
+                }
+                let col: [f64; 3] = std::array::from_fn(|i| {
+                    if i < k {
+                        self.residuals[i].2[j]
+                    } else if i == k && with_mu {
+                        g[j]
+                    } else {
+                        0.0
+                    }
+                });
+                for a in 0..m {
+                    for b in 0..m {
+                        h[a][b] += col[a] * col[b] / self.lambda;
+                    }
+                }
+            }
+            if with_mu && h[k][k] <= 1e-300 {
+                // No free variable moves the row: a small curvature keeps
+                // the step finite; the line search keeps it an ascent.
+                h[k][k] = 1e-12 * (1.0 + h[0][0]);
+            }
+            let step = solve_spd(&h, &grad, m)?;
+            let t = self.line_search(nu, *mu, &step, with_mu)?;
+            if t.is_nan() || t <= 0.0 {
+                self.primal(nu, *mu, x);
+                let close = (0..m).all(|i| grad[i].abs() <= 1e-7 * scale[i]);
+                return close.then_some(());
+            }
+            for i in 0..k {
+                nu[i] += t * step[i];
+            }
+            if with_mu {
+                *mu = (*mu + t * step[k]).max(0.0);
+            }
+            grad = self.gradient(nu, *mu, x);
+        }
+        None
+    }
+
+    /// The exact maximizer `t ≥ 0` of the dual along `step` from `(nu, mu)`:
+    /// the root of its derivative, piecewise linear and non-increasing in
+    /// `t`, by a sweep over the breakpoints where a variable reaches or
+    /// leaves a bound (sorted, `O(n log n)`); `mu` stays non-negative.
+    fn line_search(&self, nu: &[f64], mu: f64, step: &[f64], with_mu: bool) -> Option<f64> {
+        let k = nu.len();
+        let (g, c) = self.row;
+        let d_mu = if with_mu { step[k] } else { 0.0 };
+        let lam = self.lambda;
+        // dD/dt = a0 − t b + Σ_j w_j x_j(t).
+        let mut a0 = -d_mu * c;
+        let mut b = 0.0;
+        for (i, &(s, off, _)) in self.residuals.iter().enumerate() {
+            a0 += step[i] * (off - nu[i] / (2.0 * s));
+            b += step[i] * step[i] / (2.0 * s);
+        }
+        let t_cap = if d_mu < 0.0 {
+            mu / -d_mu
+        } else {
+            f64::INFINITY
+        };
+        let mut phi = a0;
+        let mut slope = -b;
+        // Events: (t, j, entering the free set?).
+        let mut events: Vec<(f64, usize, bool)> = Vec::new();
+        let mut w = vec![0.0; self.q.len()];
+        let mut u0 = vec![0.0; self.q.len()];
+        for j in 0..self.q.len() {
+            let (r_nu, r_w) = self
+                .residuals
+                .iter()
+                .enumerate()
+                .fold((0.0, 0.0), |(a, bb), (i, (_, _, r))| {
+                    (a + nu[i] * r[j], bb + step[i] * r[j])
+                });
+            let u = self.q[j] + r_nu + mu * g[j];
+            let wj = r_w + d_mu * g[j];
+            u0[j] = u;
+            w[j] = wj;
+            let x0 = (-u / lam).clamp(self.lo[j], self.hi[j]);
+            phi += wj * x0;
+            if wj == 0.0 || self.hi[j] <= self.lo[j] {
+                continue;
+            }
+            // x_j = −(u + t w)/λ moves toward lo when w > 0, toward hi when
+            // w < 0; it is free for t in (t_start, t_end).
+            let (start, end) = if wj > 0.0 {
+                (self.hi[j], self.lo[j])
+            } else {
+                (self.lo[j], self.hi[j])
+            };
+            let t_start = (-lam * start - u) / wj;
+            let t_end = (-lam * end - u) / wj;
+            if t_end <= 0.0 {
+                continue;
+            }
+            if t_start <= 0.0 {
+                slope -= wj * wj / lam;
+            } else {
+                events.push((t_start, j, true));
+            }
+            events.push((t_end, j, false));
+        }
+        if phi.is_nan() || phi <= 0.0 {
+            return Some(0.0);
+        }
+        events.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let mut t = 0.0;
+        for (te, j, entering) in events {
+            let te = te.min(t_cap);
+            let at_event = phi + slope * (te - t);
+            if at_event <= 0.0 {
+                return Some(if slope < 0.0 { t - phi / slope } else { t }.min(t_cap));
+            }
+            if te >= t_cap {
+                return Some(t_cap);
+            }
+            phi = at_event;
+            t = te;
+            let d = w[j] * w[j] / lam;
+            if entering {
+                slope -= d;
+            } else {
+                slope += d;
+            }
+        }
+        if slope < 0.0 {
+            Some((t - phi / slope).min(t_cap))
+        } else if t_cap.is_finite() {
+            Some(t_cap)
+        } else {
+            None
+        }
+    }
+
+    /// Raises `mu` (holding `nu`) until `gᵀx ≤ c`: `gᵀx` falls as `mu` grows.
+    fn meet_row(&self, nu: &[f64], mu: &mut f64, x: &mut [f64]) -> Option<()> {
+        let (g, c) = self.row;
+        let row = |mu: f64, x: &mut [f64]| {
+            self.primal(nu, mu, x);
+            g.iter().zip(x.iter()).map(|(a, xj)| a * xj).sum::<f64>()
+        };
+        if row(*mu, x) <= c {
+            return Some(());
+        }
+        let mut hi = (*mu).max(1e-12) * 2.0;
+        let mut steps = 0;
+        while row(hi, x) > c {
+            hi *= 2.0;
+            steps += 1;
+            if steps > 200 {
+                return None;
+            }
+        }
+        let mut lo = *mu;
+        for _ in 0..MASS_BISECTION_STEPS {
+            let mid = 0.5 * (lo + hi);
+            if row(mid, x) > c {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        *mu = hi;
+        (row(hi, x) <= c).then_some(())
+    }
+}
+
+/// Solves `H d = grad` for the symmetric positive definite leading `m × m`
+/// block of `h` (Cholesky); `None` when it is not positive definite.
+fn solve_spd(h: &[[f64; 3]; 3], grad: &[f64], m: usize) -> Option<Vec<f64>> {
+    let mut l = [[0.0f64; 3]; 3];
+    for i in 0..m {
+        for j in 0..=i {
+            let s: f64 = (0..j).map(|k| l[i][k] * l[j][k]).sum();
+            if i == j {
+                let d = h[i][i] - s;
+                if !d.is_finite() || d <= 0.0 {
+                    return None;
+                }
+                l[i][i] = d.sqrt();
+            } else {
+                l[i][j] = (h[i][j] - s) / l[j][j];
+            }
+        }
+    }
+    let mut y = vec![0.0; m];
+    for i in 0..m {
+        let s: f64 = (0..i).map(|k| l[i][k] * y[k]).sum();
+        y[i] = (grad[i] - s) / l[i][i];
+    }
+    let mut d = vec![0.0; m];
+    for i in (0..m).rev() {
+        let s: f64 = (i + 1..m).map(|k| l[k][i] * d[k]).sum();
+        d[i] = (y[i] - s) / l[i][i];
+    }
+    Some(d)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The projection onto the box and the row: `clip(z − θ g)` with the
+    /// least `θ ≥ 0` that meets the row (bisection).
+    fn project(qp: &BoxQp, z: &[f64]) -> Vec<f64> {
+        let (g, c) = qp.row;
+        let at = |theta: f64| -> Vec<f64> {
+            (0..z.len())
+                .map(|j| (z[j] - theta * g[j]).clamp(qp.lo[j], qp.hi[j]))
+                .collect()
+        };
+        let row = |x: &[f64]| g.iter().zip(x).map(|(a, v)| a * v).sum::<f64>();
+        if row(&at(0.0)) <= c {
+            return at(0.0);
+        }
+        let (mut lo, mut hi) = (0.0, 1.0);
+        while row(&at(hi)) > c {
+            hi *= 2.0;
+        }
+        for _ in 0..100 {
+            let mid = 0.5 * (lo + hi);
+            if row(&at(mid)) > c {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        at(hi)
+    }
+
+    /// Brute force: projected gradient on the primal, many steps.
+    fn projected_gradient(qp: &BoxQp) -> Vec<f64> {
+        let n = qp.q.len();
+        let mut x: Vec<f64> = (0..n).map(|j| qp.lo[j].max(0.0).min(qp.hi[j])).collect();
+        let lip = qp.lambda
+            + qp.residuals
+                .iter()
+                .map(|(s, _, r)| 2.0 * s * r.iter().map(|a| a * a).sum::<f64>())
+                .sum::<f64>();
+        for _ in 0..20_000 {
+            let mut grad: Vec<f64> = (0..n).map(|j| qp.lambda * x[j] + qp.q[j]).collect();
+            for &(s, b, r) in &qp.residuals {
+                let res = b + r.iter().zip(&x).map(|(a, v)| a * v).sum::<f64>();
+                for j in 0..n {
+                    grad[j] += 2.0 * s * res * r[j];
+                }
+            }
+            let z: Vec<f64> = (0..n).map(|j| x[j] - grad[j] / lip).collect();
+            x = project(qp, &z);
+        }
+        x
+    }
+
+    fn objective(qp: &BoxQp, x: &[f64]) -> f64 {
+        0.5 * qp.lambda * x.iter().map(|v| v * v).sum::<f64>()
+            + qp.q.iter().zip(x).map(|(a, v)| a * v).sum::<f64>()
+            + qp.residuals
+                .iter()
+                .map(|(s, b, r)| s * (b + r.iter().zip(x).map(|(a, v)| a * v).sum::<f64>()).powi(2))
+                .sum::<f64>()
+    }
+
+    #[test]
+    fn matches_projected_gradient_without_the_row() {
+        let j0 = [1.0, 0.5, -0.3, 0.8, 0.2];
+        let j1 = [0.1, -0.7, 0.9, 0.4, -0.2];
+        let q = [0.05, -0.02, 0.03, 0.01, -0.04];
+        let g = [1.0; 5];
+        let qp = BoxQp {
+            lambda: 0.01,
+            q: &q,
+            residuals: vec![(1.0, -1.0, &j0), (2.0, 0.5, &j1)],
+            row: (&g, 100.0),
+            lo: &[0.0; 5],
+            hi: &[1.0; 5],
+        };
+        let x = qp.solve().unwrap();
+        let reference = projected_gradient(&qp);
+        assert!(
+            (objective(&qp, &x) - objective(&qp, &reference)).abs() < 1e-9,
+            "{x:?} {reference:?}"
+        );
+    }
+
+    #[test]
+    fn meets_an_active_row_exactly() {
+        let j0 = [1.0, 0.5, -0.3, 0.8, 0.2];
+        let q = [0.0; 5];
+        let g = [1.0, 1.0, 1.0, 1.0, 1.0];
+        let qp = BoxQp {
+            lambda: 1e-3,
+            q: &q,
+            residuals: vec![(1.0, -2.0, &j0)],
+            row: (&g, 1.2),
+            lo: &[0.0; 5],
+            hi: &[1.0; 5],
+        };
+        let x = qp.solve().unwrap();
+        let gx: f64 = x.iter().sum();
+        assert!(gx <= 1.2, "{gx}");
+        assert!(gx > 1.2 - 1e-6, "{gx}");
+        // Against the penalized brute force (the row as a steep quadratic
+        // would be approximate; compare with x's optimality instead): no
+        // feasible coordinate pair move improves the objective.
+        let f = objective(&qp, &x);
+        for a in 0..5 {
+            for b in 0..5 {
+                let mut y = x.clone();
+                let d = 1e-4;
+                if y[a] + d <= 1.0 && y[b] - d >= 0.0 && a != b {
+                    y[a] += d;
+                    y[b] -= d;
+                    assert!(objective(&qp, &y) >= f - 1e-9, "{a} {b}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn matches_projected_gradient_on_random_problems() {
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for case in 0..40 {
+            let n = 3 + case % 6;
+            let j0: Vec<f64> = (0..n).map(|_| next() - 0.3).collect();
+            let j1: Vec<f64> = (0..n).map(|_| next() - 0.6).collect();
+            let q: Vec<f64> = (0..n).map(|_| 0.1 * (next() - 0.5)).collect();
+            let g: Vec<f64> = (0..n).map(|_| next() - 0.8).collect();
+            let lo: Vec<f64> = (0..n).map(|_| -next()).collect();
+            let hi: Vec<f64> = lo.iter().map(|l| l + 0.2 + next()).collect();
+            let lambda = [1e-1, 1e-2, 1e-3][case % 3];
+            let c = g
+                .iter()
+                .zip(lo.iter().zip(&hi))
+                .map(|(a, (l, h))| a * 0.5 * (l + h))
+                .sum::<f64>()
+                + 0.2 * (next() - 0.5);
+            let qp = BoxQp {
+                lambda,
+                q: &q,
+                residuals: vec![(1.0, next() - 0.5, &j0), (0.5, next() - 0.5, &j1)],
+                row: (&g, c),
+                lo: &lo,
+                hi: &hi,
+            };
+            let x = qp
+                .solve()
+                .unwrap_or_else(|| panic!("case {case}: no solution"));
+            let gx: f64 = g.iter().zip(&x).map(|(a, v)| a * v).sum();
+            assert!(gx <= c + 1e-12, "case {case}: row {gx} > {c}");
+            let reference = projected_gradient(&qp);
+            let (a, b) = (objective(&qp, &x), objective(&qp, &reference));
+            assert!(
+                a <= b + 1e-7 * (1.0 + b.abs()),
+                "case {case}: {a} against {b}"
+            );
+        }
+    }
+}
