@@ -3,6 +3,10 @@
 //! and the predicted perceived rectangles overlaid (each from the handle's
 //! bottom edge to its length, as wide as its width, centred on the axis).
 //!
+//! Beside the plate, when the design records its reachable region, an inset
+//! chart in (width, length) space: the region shaded, the target as a green
+//! cross and the prediction as an orange dot.
+//!
 //! SVG's `y` points down; the handle frame's `y` is drawn as `-y`.
 
 use crate::document::Design;
@@ -14,6 +18,118 @@ use svg::Document;
 const PAD_MM: f64 = 15.0;
 /// Height of the legend below the drawing, mm.
 const LEGEND_MM: f64 = 34.0;
+/// Side of the reachable-region chart, mm.
+const INSET_MM: f64 = 90.0;
+
+/// The chart of the reachable region with its top-left corner at
+/// `(left, top)` (SVG coordinates): `region` as `(length, width)` points,
+/// mm, the target and the prediction.
+fn region_chart(
+    left: f64,
+    top: f64,
+    region: &[[f64; 2]],
+    target: Option<crate::outline::ShapeSize>,
+    predicted: crate::outline::ShapeSize,
+) -> Group {
+    let mut pts: Vec<[f64; 2]> = region.to_vec();
+    pts.extend(target.map(|t| [t.length_mm, t.width_mm]));
+    pts.push([predicted.length_mm, predicted.width_mm]);
+    let (mut l0, mut l1, mut w0, mut w1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+    for p in &pts {
+        (l0, l1, w0, w1) = (l0.min(p[0]), l1.max(p[0]), w0.min(p[1]), w1.max(p[1]));
+    }
+    let pad = 0.08 * (l1 - l0).max(w1 - w0).max(1.0);
+    let span = (l1 - l0).max(w1 - w0) + 2.0 * pad;
+    let (l0, w0) = (0.5 * (l0 + l1) - span / 2.0, 0.5 * (w0 + w1) - span / 2.0);
+    let inner = INSET_MM - 16.0;
+    let (ox, oy) = (left + 12.0, top + 8.0);
+    // Width across, length up.
+    let at = |length_mm: f64, width_mm: f64| {
+        (
+            ox + (width_mm - w0) / span * inner,
+            oy + inner - (length_mm - l0) / span * inner,
+        )
+    };
+    let mut shape = Data::new();
+    for (i, p) in region.iter().enumerate() {
+        shape = if i == 0 {
+            shape.move_to(at(p[0], p[1]))
+        } else {
+            shape.line_to(at(p[0], p[1]))
+        };
+    }
+    let label = |x: f64, y: f64, s: String, anchor: &str| {
+        Text::new(s)
+            .set("x", x)
+            .set("y", y)
+            .set("text-anchor", anchor.to_string())
+            .set("font-family", "sans-serif")
+            .set("font-size", 3.5)
+    };
+    let mut g = Group::new()
+        .set("id", "reachable-region")
+        .add(
+            Rectangle::new()
+                .set("x", ox)
+                .set("y", oy)
+                .set("width", inner)
+                .set("height", inner)
+                .set("fill", "#ffffff")
+                .set("stroke", "#777")
+                .set("stroke-width", 0.3),
+        )
+        .add(
+            Path::new()
+                .set("d", shape.close())
+                .set("fill", "#cfe3f7")
+                .set("stroke", "#3a78c2")
+                .set("stroke-width", 0.5),
+        )
+        .add(label(
+            left,
+            top + 4.0,
+            "reachable region (shaded): length up, width across".into(),
+            "start",
+        ))
+        .add(label(ox, oy + inner + 4.5, format!("{w0:.0}"), "middle"))
+        .add(label(
+            ox + inner,
+            oy + inner + 4.5,
+            format!("{:.0} mm wide", w0 + span),
+            "end",
+        ))
+        .add(label(ox - 1.0, oy + inner, format!("{l0:.0}"), "end"))
+        .add(label(
+            ox - 1.0,
+            oy + 3.0,
+            format!("{:.0}", l0 + span),
+            "end",
+        ));
+    if let Some(t) = target {
+        let (x, y) = at(t.length_mm, t.width_mm);
+        let cross = Data::new()
+            .move_to((x - 2.0, y - 2.0))
+            .line_to((x + 2.0, y + 2.0))
+            .move_to((x - 2.0, y + 2.0))
+            .line_to((x + 2.0, y - 2.0));
+        g = g.add(
+            Path::new()
+                .set("id", "region-target")
+                .set("d", cross)
+                .set("stroke", "#1a9c3a")
+                .set("stroke-width", 0.8),
+        );
+    }
+    let (x, y) = at(predicted.length_mm, predicted.width_mm);
+    g.add(
+        Circle::new()
+            .set("id", "region-predicted")
+            .set("cx", x)
+            .set("cy", y)
+            .set("r", 1.2)
+            .set("fill", "#e07000"),
+    )
+}
 
 fn rect(x0: f64, y0: f64, x1: f64, y1: f64) -> Rectangle {
     Rectangle::new()
@@ -36,8 +152,22 @@ pub fn render(d: &Design) -> String {
         y0 = y0.min(-hl);
         y1 = y1.max(s.length_mm);
     }
+    let region = d
+        .result
+        .reachable
+        .as_ref()
+        .map(|r| r.region_mm.clone())
+        .filter(|r| r.len() >= 3);
+    let inset = if region.is_some() {
+        INSET_MM + PAD_MM
+    } else {
+        0.0
+    };
     let (vx, vy) = (x0 - PAD_MM, -y1 - PAD_MM);
-    let (w, h) = (x1 - x0 + 2.0 * PAD_MM, y1 - y0 + 2.0 * PAD_MM + LEGEND_MM);
+    let (w, h) = (
+        x1 - x0 + 2.0 * PAD_MM + inset,
+        (y1 - y0 + 2.0 * PAD_MM + LEGEND_MM).max(INSET_MM + 2.0 * PAD_MM),
+    );
 
     let mut outline = Data::new();
     for (i, p) in d.controller.outline.iter().enumerate() {
@@ -121,6 +251,9 @@ pub fn render(d: &Design) -> String {
             ),
         ),
     };
+    let chart = region
+        .as_ref()
+        .map(|r| region_chart(x1 + PAD_MM, -y1, r, d.target(), predicted));
     let mut doc = Document::new()
         .set("width", format!("{w:.1}mm"))
         .set("height", format!("{h:.1}mm"))
@@ -131,6 +264,9 @@ pub fn render(d: &Design) -> String {
         .add(balls);
     if let Some(t) = target_box {
         doc = doc.add(t);
+    }
+    if let Some(c) = chart {
+        doc = doc.add(c);
     }
     let doc = doc
         .add(overlay(predicted, "#e07000", "1.5 1.5").set("id", "predicted"))

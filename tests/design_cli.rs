@@ -24,6 +24,12 @@ fn design(args: &[&str], name: &str) -> (Design, String, std::path::PathBuf) {
     (d, stdout, out)
 }
 
+/// The design's answer to what it would take to reach its target.
+fn what_it_would_take(d: &Design) -> heft::design::what_it_takes::WhatItTakes {
+    let r = d.result.reachable.as_ref().expect("a reachability record");
+    r.what_it_would_take.clone().expect("an unreachable target's answer")
+}
+
 #[test]
 fn readme_example_is_reachable_and_writes_both_files() {
     let (d, stdout, out) = design(
@@ -52,7 +58,10 @@ fn readme_example_is_reachable_and_writes_both_files() {
     assert!(root.attribute("width").unwrap().ends_with("mm"));
     let circles = doc
         .descendants()
-        .filter(|n| n.has_tag_name("circle"))
+        .filter(|n| {
+            n.has_tag_name("circle")
+                && n.parent_element().and_then(|g| g.attribute("id")) == Some("balls")
+        })
         .count();
     assert_eq!(circles, d.cut.balls.len());
     assert!(doc
@@ -161,7 +170,12 @@ fn unreachable_target_still_designs_with_ranges_and_hint() {
     assert!(!d.is_reachable());
     assert!(d.result.reachable.as_ref().unwrap().length_mm[1] < 900.0);
     let hint = d.result.reachable.as_ref().unwrap().hint.clone().unwrap();
-    assert!(hint.contains("larger outline"), "{hint}");
+    assert!(
+        hint.contains("neither an outline scaled by 0.5 to 2 nor a mass limit up to 300 g"),
+        "{hint}"
+    );
+    let takes = what_it_would_take(&d);
+    assert_eq!((takes.outline_scale, takes.max_mass_g), (None, None));
     assert!(stdout.contains("NO") && stdout.contains("hint"), "{stdout}");
     // The best design pushes the perceived length toward the target.
     assert!(
@@ -170,6 +184,83 @@ fn unreachable_target_still_designs_with_ranges_and_hint() {
         d.result.predicted.length_mm,
         d.result.reachable.as_ref().unwrap().length_mm
     );
+}
+
+/// The reachable region is a convex polygon whose axis extremes are the
+/// ranges, around the design of a reachable target; the preview draws it.
+#[test]
+fn reachable_region_is_a_convex_polygon_around_the_design() {
+    let (d, _, out) = design(
+        &["--target-size", "300x160", "--outline", "paper-frame"],
+        "region",
+    );
+    let r = d.result.reachable.as_ref().unwrap();
+    let g = &r.region_mm;
+    assert_eq!(g.len(), heft::design::stages::reach::REGION_DIRECTIONS);
+    let n = g.len();
+    let cross = |o: [f64; 2], a: [f64; 2], b: [f64; 2]| {
+        (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+    };
+    // Counter-clockwise in (length, width) and convex: every turn left.
+    for i in 0..n {
+        let c = cross(g[i], g[(i + 1) % n], g[(i + 2) % n]);
+        assert!(c >= -1e-6, "turn {i}: {c} in {g:?}");
+    }
+    let lmax = g.iter().map(|p| p[0]).fold(f64::MIN, f64::max);
+    let wmin = g.iter().map(|p| p[1]).fold(f64::MAX, f64::min);
+    assert!((lmax - r.length_mm[1]).abs() < 1e-9 && (wmin - r.width_mm[0]).abs() < 1e-9);
+    let p = [d.result.predicted.length_mm, d.result.predicted.width_mm];
+    for i in 0..n {
+        assert!(
+            cross(g[i], g[(i + 1) % n], p) > 0.0,
+            "the design lies outside edge {i}"
+        );
+    }
+    let svg = std::fs::read_to_string(out.join("preview.svg")).unwrap();
+    for id in ["reachable-region", "region-target", "region-predicted"] {
+        assert!(svg.contains(&format!("id=\"{id}\"")), "{id}");
+    }
+}
+
+/// What it would take: the mass limit the report gives for an unreachable
+/// target reaches it when it is used.
+#[test]
+fn the_mass_limit_it_would_take_reaches_the_target() {
+    let (d, stdout, _) = design(
+        &["--target-size", "330x200", "--outline", "paper-frame"],
+        "takes",
+    );
+    assert!(!d.is_reachable(), "{stdout}");
+    let takes = what_it_would_take(&d);
+    let m = takes.max_mass_g.expect("a mass limit reaches 330 x 200");
+    assert!(m > 150.0 && m < 300.0, "{m}");
+    assert!(stdout.contains("it would take"), "{stdout}");
+    let limit = format!("{m}");
+    let (e, stdout, _) = design(
+        &[
+            "--target-size",
+            "330x200",
+            "--outline",
+            "paper-frame",
+            "--max-mass",
+            &limit,
+        ],
+        "takes-followed",
+    );
+    assert!(e.is_reachable(), "{stdout}");
+}
+
+/// heft once called 255 x 220 on the paper frame unreachable ("each within
+/// range but not together") while a design within 1 mm exists (found by the
+/// exact reference, 148.85 g; heft's own threshold rounding found one).
+#[test]
+fn regression_255x220_is_reachable() {
+    let (d, stdout, _) = design(
+        &["--target-size", "255x220", "--outline", "paper-frame"],
+        "255x220",
+    );
+    assert!(d.is_reachable(), "{stdout}");
+    assert!(d.mass_properties.mass_g <= 150.0);
 }
 
 #[test]

@@ -100,7 +100,10 @@ pub fn design(spec: &DesignSpec) -> Result<Designed> {
         model: &model,
         options: spec.options,
     };
-    let run = design::run(&req)?;
+    let mut run = design::run(&req)?;
+    if !run.reaches(req.target) {
+        run.takes = Some(design::what_it_takes::what_it_takes(&req)?);
+    }
     let t = Instant::now();
     let design = assemble(&req, model_source, resolved.source, &run)?;
     let mut timings = run.timings;

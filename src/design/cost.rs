@@ -47,13 +47,19 @@ impl Objective {
     }
 
     /// Minimize `sign · f_output` (0 = length, 1 = width), nothing else.
+    #[cfg(test)]
     pub(crate) fn extreme(output: usize, sign: f64) -> Self {
-        let mut linear = [0.0; 2];
-        linear[output] = sign;
+        let mut d = [0.0; 2];
+        d[output] = -sign;
+        Self::toward(d)
+    }
+
+    /// Maximize `d · f` (minimize `−d · f`), nothing else.
+    pub(crate) fn toward(d: [f64; 2]) -> Self {
         Objective {
             target: [0.0; 2],
             squared: [0.0; 2],
-            linear,
+            linear: [-d[0], -d[1]],
             w_mass: 0.0,
         }
     }

@@ -13,6 +13,7 @@ pub mod solver;
 pub mod space;
 pub mod stages;
 pub mod webs;
+pub mod what_it_takes;
 
 pub use pipeline::{
     run, DesignOptions, DesignRequest, Optimized, Rounding, StageTimings, StartOutcome,

@@ -54,18 +54,12 @@ pub enum Rounding {
 /// where a ball is worth more than uncarving; thresholded at 0.5. Starts from
 /// the placement's densities `alpha`.
 fn relaxed_start(input: &StageInput, alpha: &[f64]) -> Result<Vec<bool>> {
-    use super::space::DesignSpace;
     let space = input.relaxation();
-    let mut x0: Vec<f64> = alpha.iter().flat_map(|&a| [a, 0.0]).collect();
-    // The placement meets the mass limit only to its solver's tolerance;
-    // mass is affine in x, so a scaling toward the all-carved base (the
-    // lightest design, within the limit) brings the start within it.
-    let base_g = space.base.mass_g;
-    let start_g = space.eval(&x0).0.mass_g;
-    if start_g > input.max_mass_g && start_g > base_g {
-        let k = ((input.max_mass_g - base_g) / (start_g - base_g)).clamp(0.0, 1.0) * (1.0 - 1e-12);
-        x0.iter_mut().for_each(|v| *v *= k);
-    }
+    // The placement meets the mass limit only to its solver's tolerance.
+    let x0 = space.toward_base_within(
+        alpha.iter().flat_map(|&a| [a, 0.0]).collect(),
+        input.max_mass_g,
+    );
     let objective = super::cost::Objective::design(input.target, input.w_shape, input.w_mass);
     let report = super::solver::solve(
         "rounding start",
@@ -229,6 +223,11 @@ pub struct Optimized {
     pub first_carving_cost: CostTerms,
     /// The refined design: balls per pair, carving ratios per pair.
     pub refined: refine::Refined,
+    /// Its cost terms and prediction.
+    pub refined_terms: CostTerms,
+    /// What it would take to reach an unreachable target; filled by the
+    /// caller ([`super::what_it_takes`]), `None` from [`run`].
+    pub takes: Option<super::what_it_takes::WhatItTakes>,
     /// Every rounding start, carved and refined, in the order tried; the
     /// design kept is the one of lowest cost.
     pub starts: Vec<StartOutcome>,
@@ -236,6 +235,15 @@ pub struct Optimized {
     pub ranges: reach::Ranges,
     /// Wall-clock time of each stage (`assemble` is left 0).
     pub timings: StageTimings,
+}
+
+impl Optimized {
+    /// Whether the design is predicted within [`REACH_TOLERANCE_MM`] of
+    /// `target` in both length and width.
+    pub fn reaches(&self, target: ShapeSize) -> bool {
+        (self.refined_terms.length_mm - target.length_mm).abs() <= REACH_TOLERANCE_MM
+            && (self.refined_terms.width_mm - target.width_mm).abs() <= REACH_TOLERANCE_MM
+    }
 }
 
 /// Where one rounding start ended after inner carving and flip refinement.
@@ -437,7 +445,15 @@ pub fn run(req: &DesignRequest) -> Result<Optimized> {
     let ranges = reach::ranges(&input)?;
     timings.reach = t.elapsed();
 
+    let refined_terms = input.cost(&super::problem::properties(
+        &input,
+        req.material,
+        &refined.balls,
+        &refined.carving.beta,
+    ))?;
     Ok(Optimized {
+        refined_terms,
+        takes: None,
         grid: prepared.grid,
         placement,
         first_carving_cost,

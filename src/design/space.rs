@@ -49,6 +49,22 @@ pub struct AffineSpace {
     pub rows: Vec<(Vec<(usize, f64)>, f64)>,
 }
 
+impl AffineSpace {
+    /// `x` scaled toward 0 (the base) just enough that the mass is within
+    /// `max_mass_g`, when the base is within it: a start for a solver from a
+    /// point that met the limit only to a solver's tolerance. Mass is affine
+    /// in `x`, so the scale is exact.
+    pub(crate) fn toward_base_within(&self, mut x: Vec<f64>, max_mass_g: f64) -> Vec<f64> {
+        let base_g = self.base.mass_g;
+        let mass_g = self.eval(&x).0.mass_g;
+        if mass_g > max_mass_g && mass_g > base_g && base_g <= max_mass_g {
+            let k = ((max_mass_g - base_g) / (mass_g - base_g)).clamp(0.0, 1.0) * (1.0 - 1e-12);
+            x.iter_mut().for_each(|v| *v *= k);
+        }
+        x
+    }
+}
+
 impl DesignSpace for AffineSpace {
     fn len(&self) -> usize {
         self.columns.len()

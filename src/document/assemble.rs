@@ -176,11 +176,16 @@ pub fn assemble(
         tolerance_mm: REACH_TOLERANCE_MM,
         length_mm: run.ranges.length_mm,
         width_mm: run.ranges.width_mm,
-        method: "extremes of the predicted length and width over the convex relaxation of the design space \
-                 (per mirrored pair a mixture of fully carved, ball and solid) within the mass limit, \
-                 by the constrained SQP solver"
-            .into(),
+        region_mm: run.ranges.region_mm.clone(),
+        method: format!(
+            "support points of the predicted (length, width) along {} directions over the convex \
+             relaxation of the design space (per mirrored pair a mixture of fully carved, ball and \
+             solid) within the mass limit, by the conditional gradient and the constrained SQP \
+             solver; the ranges are the four axis directions",
+            crate::design::stages::reach::REGION_DIRECTIONS
+        ),
         hint: None,
+        what_it_would_take: run.takes.clone(),
     };
     if !reach.reachable {
         reach.hint = Some(hint(req.target, &reach, opt.max_mass_g));
@@ -196,31 +201,71 @@ pub fn assemble(
 }
 
 fn hint(target: ShapeSize, r: &Reachability, max_mass_g: f64) -> String {
-    let d_target = target;
+    let t = [target.length_mm, target.width_mm];
     let mut parts = Vec::new();
-    for (name, t, [lo, hi]) in [
-        ("length", d_target.length_mm, r.length_mm),
-        ("width", d_target.width_mm, r.width_mm),
-    ] {
-        if t > hi {
+    for (name, v, [lo, hi]) in [("length", t[0], r.length_mm), ("width", t[1], r.width_mm)] {
+        if v > hi {
             parts.push(format!(
-                "the target {name} {t:.0} mm is above the {hi:.0} mm this outline reaches"
+                "the target {name} {v:.0} mm is above the {hi:.0} mm this outline reaches"
             ));
-        } else if t < lo {
+        } else if v < lo {
             parts.push(format!(
-                "the target {name} {t:.0} mm is below the {lo:.0} mm this outline reaches"
+                "the target {name} {v:.0} mm is below the {lo:.0} mm this outline reaches"
             ));
         }
     }
+    let nearest = (r.region_mm.len() >= 3)
+        .then(|| crate::geometry::polygon::nearest_on_ring(t, &r.region_mm))
+        .flatten();
     if parts.is_empty() {
-        parts.push("the target length and width are each within range but not together".into());
+        parts.push(
+            "the target length and width are each within range but not together \
+             (outside the reachable region)"
+                .into(),
+        );
     }
-    let grow = if d_target.length_mm > r.length_mm[1] || d_target.width_mm > r.width_mm[1] {
-        format!("; use a larger outline (or raise --max-mass above {max_mass_g} g)")
-    } else if d_target.length_mm < r.length_mm[0] || d_target.width_mm < r.width_mm[0] {
-        "; use a smaller outline".to_string()
-    } else {
-        "; try another outline shape".to_string()
-    };
-    format!("{}{}", parts.join(" and "), grow)
+    let mut text = parts.join(" and ");
+    if let Some((p, d)) = nearest {
+        if !crate::geometry::polygon::point_in_ring(t, &r.region_mm) {
+            text.push_str(&format!(
+                "; the nearest this outline feels like is {:.0} x {:.0} mm, {d:.0} mm away",
+                p[0], p[1]
+            ));
+        }
+    }
+    match &r.what_it_would_take {
+        Some(w) => {
+            let mut ways = Vec::new();
+            if let Some(k) = w.outline_scale {
+                ways.push(format!(
+                    "the outline scaled by {k:.2} beyond the handle (within {max_mass_g} g)"
+                ));
+            }
+            if let Some(m) = w.max_mass_g {
+                ways.push(format!(
+                    "a mass limit of {m:.0} g (--max-mass) with this outline"
+                ));
+            }
+            if ways.is_empty() {
+                text.push_str(&format!(
+                    "; neither an outline scaled by 0.5 to 2 nor a mass limit up to {:.0} g reaches it",
+                    2.0 * max_mass_g
+                ));
+            } else {
+                text.push_str("; it would take ");
+                text.push_str(&ways.join(", or "));
+            }
+        }
+        None => {
+            let grow = t[0] > r.length_mm[1] || t[1] > r.width_mm[1];
+            text.push_str(if grow {
+                "; use a larger outline (or raise --max-mass)"
+            } else if t[0] < r.length_mm[0] || t[1] < r.width_mm[0] {
+                "; use a smaller outline"
+            } else {
+                "; try another outline shape"
+            });
+        }
+    }
+    text
 }

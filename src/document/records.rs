@@ -9,6 +9,7 @@
 use crate::design::cost::CostTerms;
 use crate::design::pipeline::{DesignOptions, Rounding, StartOutcome};
 use crate::design::solver::SolveDiagnostics;
+use crate::design::what_it_takes::WhatItTakes;
 use crate::outline::ShapeSize;
 use serde::{Deserialize, Serialize};
 
@@ -163,11 +164,20 @@ pub struct Reachability {
     pub length_mm: [f64; 2],
     /// `[min, max]` perceived width, mm.
     pub width_mm: [f64; 2],
-    /// How the ranges were found.
+    /// The reachable region: a convex polygon of `(length, width)` points,
+    /// mm, counter-clockwise from the longest; empty in files written
+    /// before it was computed.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub region_mm: Vec<[f64; 2]>,
+    /// How the ranges and the region were found.
     pub method: String,
     /// What to do when unreachable.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub hint: Option<String>,
+    /// When unreachable: the outline scale and the mass limit that would
+    /// reach the target.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub what_it_would_take: Option<WhatItTakes>,
 }
 
 /// Where the target and the controller's outline came from.

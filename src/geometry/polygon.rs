@@ -216,8 +216,8 @@ pub(crate) fn first_self_intersection(ring: &[Point]) -> Option<(usize, usize)> 
     None
 }
 
-/// Distance from `p` to the segment `a`–`b`, mm.
-pub(crate) fn point_segment_distance(p: Point, a: Point, b: Point) -> f64 {
+/// The point of the segment `a`–`b` nearest to `p`.
+fn nearest_on_segment(p: Point, a: Point, b: Point) -> Point {
     let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
     let len2 = dx * dx + dy * dy;
     let t = if len2 > 0.0 {
@@ -225,7 +225,24 @@ pub(crate) fn point_segment_distance(p: Point, a: Point, b: Point) -> f64 {
     } else {
         0.0
     };
-    ((a[0] + t * dx - p[0]).powi(2) + (a[1] + t * dy - p[1]).powi(2)).sqrt()
+    [a[0] + t * dx, a[1] + t * dy]
+}
+
+/// Distance from `p` to the segment `a`–`b`, mm.
+pub(crate) fn point_segment_distance(p: Point, a: Point, b: Point) -> f64 {
+    let q = nearest_on_segment(p, a, b);
+    ((q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2)).sqrt()
+}
+
+/// The point of the closed ring's boundary nearest to `p` and its distance;
+/// `None` for an empty ring.
+pub(crate) fn nearest_on_ring(p: Point, ring: &[Point]) -> Option<(Point, f64)> {
+    (0..ring.len())
+        .map(|i| {
+            let q = nearest_on_segment(p, ring[i], ring[(i + 1) % ring.len()]);
+            (q, ((q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2)).sqrt())
+        })
+        .min_by(|a, b| a.1.total_cmp(&b.1))
 }
 
 /// The ring mirrored about the `y` axis (`x → -x`), kept counter-clockwise.

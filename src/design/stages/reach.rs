@@ -26,6 +26,7 @@
 use crate::design::cost::Objective;
 use crate::design::problem::StageInput;
 use crate::design::solver::{solve, solve_linear, SolveDiagnostics, SolveStatus, SolverOptions};
+use crate::design::space::DesignSpace;
 use crate::error::Result;
 use serde::{Deserialize, Serialize};
 
@@ -35,18 +36,29 @@ pub const RANGE_MAX_ITERATIONS: usize = 60;
 /// 300 mm range is 0.03 µm).
 pub const RANGE_TOLERANCE: f64 = 1e-7;
 
-/// The reachable ranges and how they were found.
+/// Directions in (length, width) space along which the region is solved:
+/// every 45°, the four axes among them.
+pub const REGION_DIRECTIONS: usize = 8;
+
+/// The reachable ranges and region and how they were found.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Ranges {
     /// `[min, max]` perceived length, mm.
     pub length_mm: [f64; 2],
     /// `[min, max]` perceived width, mm.
     pub width_mm: [f64; 2],
-    /// Diagnostics of the four solves: min L, max L, min W, max W.
+    /// The reachable region: the support points `(length, width)`, mm, of
+    /// the [`REGION_DIRECTIONS`] directions in counter-clockwise order from
+    /// +length, a convex polygon (the hull of what the relaxation reaches).
+    pub region_mm: Vec<[f64; 2]>,
+    /// Diagnostics of the solves, one per direction, in the same order.
     pub solves: Vec<SolveDiagnostics>,
 }
 
-/// Computes the reachable ranges.
+/// Computes the reachable region and ranges: along each direction `d` of
+/// [`REGION_DIRECTIONS`] the design of the relaxation that maximizes
+/// `d · (L, W)` within the mass limit, each solve started from the last
+/// (neighbouring directions have neighbouring optima).
 pub fn ranges(input: &StageInput) -> Result<Ranges> {
     let space = input.relaxation();
     let n = input.grid.pairs.len();
@@ -57,43 +69,62 @@ pub fn ranges(input: &StageInput) -> Result<Ranges> {
         max_iterations: RANGE_MAX_ITERATIONS.min(input.solver.max_iterations),
         tolerance: RANGE_TOLERANCE.max(input.solver.tolerance),
     };
-    let mut bounds = [0.0; 4];
-    let mut solves = Vec::with_capacity(4);
-    for (k, (output, sign)) in [(0, 1.0), (0, -1.0), (1, 1.0), (1, -1.0)]
-        .into_iter()
-        .enumerate()
-    {
-        let objective = Objective::extreme(output, sign);
-        let mut r = solve_linear(
-            "reachable range",
-            &space,
-            input.model,
-            &objective,
-            input.max_mass_g,
-            &vec![0.0; 2 * n],
-            &range_solver,
-        )?;
-        if r.diagnostics.status != SolveStatus::Converged {
-            // An optimum inside a face (a nonlinear model): the damped SQP
-            // finishes from where the conditional gradient stopped.
-            let lps = r.diagnostics.qp_solves;
-            r = solve(
-                "reachable range",
+    // Two sweeps of half the directions each, in parallel, each solve
+    // started from the last of its sweep.
+    let sweep = |ks: std::ops::Range<usize>| -> Result<Vec<([f64; 2], SolveDiagnostics)>> {
+        let mut out = Vec::with_capacity(ks.len());
+        let mut x = vec![0.0; 2 * n];
+        for k in ks {
+            let angle = std::f64::consts::TAU * k as f64 / REGION_DIRECTIONS as f64;
+            // Exact zeros on the axes, so each axis bound is one output alone.
+            let d = [angle.cos(), angle.sin()].map(|v| if v.abs() < 1e-12 { 0.0 } else { v });
+            let objective = Objective::toward(d);
+            let mut r = solve_linear(
+                "reachable region",
                 &space,
                 input.model,
                 &objective,
                 input.max_mass_g,
-                &r.x,
+                &x,
                 &range_solver,
             )?;
-            r.diagnostics.qp_solves += lps;
+            if r.diagnostics.status != SolveStatus::Converged {
+                // An optimum inside a face (a nonlinear model): the damped
+                // SQP finishes from where the conditional gradient stopped.
+                let lps = r.diagnostics.qp_solves;
+                r = solve(
+                    "reachable region",
+                    &space,
+                    input.model,
+                    &objective,
+                    input.max_mass_g,
+                    &r.x,
+                    &range_solver,
+                )?;
+                r.diagnostics.qp_solves += lps;
+            }
+            let f = input.model.predict(space.eval(&r.x).0.features())?;
+            out.push(([f.length_mm, f.width_mm], r.diagnostics));
+            x = space.toward_base_within(r.x, input.max_mass_g);
         }
-        bounds[k] = sign * r.diagnostics.cost;
-        solves.push(r.diagnostics);
-    }
+        Ok(out)
+    };
+    let half = REGION_DIRECTIONS / 2;
+    let (first, second) = std::thread::scope(|scope| {
+        let other = scope.spawn(|| sweep(half..REGION_DIRECTIONS));
+        let first = sweep(0..half);
+        (first, other.join())
+    });
+    let second = second.map_err(|_| {
+        crate::error::Error::Internal("reachable region: a sweep panicked".into())
+    })??;
+    let (region, solves): (Vec<[f64; 2]>, Vec<SolveDiagnostics>) =
+        first?.into_iter().chain(second).unzip();
+    let axis = |k: usize, i: usize| region[k * REGION_DIRECTIONS / 4][i];
     Ok(Ranges {
-        length_mm: [bounds[0], bounds[1]],
-        width_mm: [bounds[2], bounds[3]],
+        length_mm: [axis(2, 0), axis(0, 0)],
+        width_mm: [axis(3, 1), axis(1, 1)],
+        region_mm: region,
         solves,
     })
 }

@@ -1,0 +1,208 @@
+//! What it would take to reach a target the outline cannot: the scale
+//! nearest 1 of the outline beyond the handle's ends (the handle itself
+//! kept) at the same mass limit, and the smallest mass limit for the same outline,
+//! at which a design lands within [`REACH_TOLERANCE_MM`] of the target.
+//!
+//! Each is found on the convex relaxation of the design space
+//! (per pair a mixture of ball, solid and fully carved; the space of the
+//! reachable ranges): at a scale or limit, the relaxed design nearest to the
+//! target (the design cost without its mass term, by the constrained
+//! solver) decides. The mass limit is found by bisection (a higher limit
+//! reaches more); the scale by a scan of [`SCALE_PROBES`] (a larger plate
+//! reaches further but weighs more, so the largest scale need not reach),
+//! then bisection in the first bracket that reaches. The answer is then confirmed by a whole
+//! design run, and raised by [`CONFIRM_STEP`] until a run reaches the target
+//! (at most [`CONFIRM_TRIES`] times); what no run confirms is reported as not
+//! found. The search stops at [`MAX_FACTOR`] times the user's value.
+//!
+//! # Units
+//! mm, g; scales are pure numbers.
+
+use super::cost::Objective;
+use super::pipeline::{run, DesignRequest, Prepared, REACH_TOLERANCE_MM};
+use super::solver::solve;
+use super::space::DesignSpace;
+use crate::error::Result;
+use crate::outline::Outline;
+use serde::{Deserialize, Serialize};
+
+/// The search goes up to this many times the user's mass limit, and the
+/// outline's scale from 1 / this to this.
+pub const MAX_FACTOR: f64 = 2.0;
+/// Bisection steps within a bracket of the scan (2^-6 of it).
+pub const BISECTION_STEPS: usize = 6;
+/// The scales scanned for the first that reaches (and their reciprocals).
+pub const SCALE_PROBES: [f64; 8] = [1.02, 1.05, 1.1, 1.2, 1.35, 1.5, 1.75, MAX_FACTOR];
+/// Relative step by which an answer the design run does not confirm is raised.
+pub const CONFIRM_STEP: f64 = 0.02;
+/// Most confirmation runs per answer.
+pub const CONFIRM_TRIES: usize = 4;
+
+/// What would reach the target.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct WhatItTakes {
+    /// The outline scaled by this factor beyond the handle's ends (the
+    /// handle kept) reaches the target within the same mass limit; `None`: no scale from
+    /// 1 / [`MAX_FACTOR`] to [`MAX_FACTOR`] does.
+    pub outline_scale: Option<f64>,
+    /// This mass limit reaches the target with the same outline, g; `None`:
+    /// no limit up to [`MAX_FACTOR`] times the user's does.
+    pub max_mass_g: Option<f64>,
+    /// How it was found.
+    pub method: String,
+}
+
+/// The outline scaled by `k` beyond the handle's ends, the handle kept: a
+/// point above the handle's far end `h` (half its length) moves to
+/// `(k x, h + k (y − h))`, one below its near end likewise, the others stay.
+fn scaled(outline: &Outline, k: f64) -> Result<Outline> {
+    let h = outline.handle.length_mm / 2.0;
+    let map = |p: &[f64; 2]| {
+        if p[1] > h {
+            [k * p[0], h + k * (p[1] - h)]
+        } else if p[1] < -h {
+            [k * p[0], -h + k * (p[1] + h)]
+        } else {
+            *p
+        }
+    };
+    Outline::new(
+        outline.name.clone(),
+        outline.ring.iter().map(map).collect(),
+        outline.handle,
+        std::path::Path::new(&outline.name),
+    )
+}
+
+/// Whether the relaxation of `req`'s design space reaches its target.
+fn relaxed_reaches(req: &DesignRequest) -> bool {
+    let Ok(prepared) = Prepared::new(req) else {
+        return false;
+    };
+    let input = prepared.input(req);
+    let space = input.relaxation();
+    if space.base.mass_g > input.max_mass_g {
+        return false;
+    }
+    let objective = Objective::design(req.target, 1.0, 0.0);
+    let Ok(r) = solve(
+        "what it would take",
+        &space,
+        req.model,
+        &objective,
+        input.max_mass_g,
+        &vec![0.0; space.len()],
+        &input.solver,
+    ) else {
+        return false;
+    };
+    let Ok(f) = req.model.predict(space.eval(&r.x).0.features()) else {
+        return false;
+    };
+    (f.length_mm - req.target.length_mm).abs() <= REACH_TOLERANCE_MM
+        && (f.width_mm - req.target.width_mm).abs() <= REACH_TOLERANCE_MM
+}
+
+/// Whether a whole design run of `req` reaches its target.
+fn design_reaches(req: &DesignRequest) -> bool {
+    run(req).is_ok_and(|o| o.reaches(req.target))
+}
+
+/// The least value in `[lo, hi]` at which `reaches` holds, by bisection,
+/// when it holds at `hi` (and not at `lo`).
+fn bisect(lo: f64, hi: f64, reaches: impl Fn(f64) -> bool) -> Option<f64> {
+    if !reaches(hi) {
+        return None;
+    }
+    let (mut a, mut b) = (lo, hi);
+    for _ in 0..BISECTION_STEPS {
+        let mid = 0.5 * (a + b);
+        if reaches(mid) {
+            b = mid;
+        } else {
+            a = mid;
+        }
+    }
+    Some(b)
+}
+
+/// The first of `probes` (rising from 1) at which `reaches` holds, refined
+/// by bisection from the probe before it.
+fn search(probes: &[f64], reaches: impl Fn(f64) -> bool) -> Option<f64> {
+    let mut before = 1.0;
+    for &p in probes {
+        if reaches(p) {
+            return bisect(before, p, &reaches);
+        }
+        before = p;
+    }
+    None
+}
+
+/// Raises `value` by [`CONFIRM_STEP`] until a design run at it reaches the
+/// target, within `limit`.
+fn confirm(value: f64, limit: f64, reaches: impl Fn(f64) -> bool) -> Option<f64> {
+    let mut v = value;
+    for _ in 0..CONFIRM_TRIES {
+        if v > limit * (1.0 + 1e-9) {
+            return None;
+        }
+        if reaches(v) {
+            return Some(v);
+        }
+        v *= 1.0 + CONFIRM_STEP;
+    }
+    None
+}
+
+/// What it would take for `req`'s outline to reach its target.
+pub fn what_it_takes(req: &DesignRequest) -> Result<WhatItTakes> {
+    let scale_reaches = |k: f64, full: bool| {
+        let Ok(outline) = scaled(req.outline, k) else {
+            return false;
+        };
+        let r = DesignRequest {
+            outline: &outline,
+            ..*req
+        };
+        if full {
+            design_reaches(&r)
+        } else {
+            relaxed_reaches(&r)
+        }
+    };
+    // A larger outline feels larger, a smaller one smaller; neither is
+    // monotone to the end (a larger plate is heavier), so the first scale
+    // that reaches is found on a scan, then refined by bisection.
+    let grow = search(&SCALE_PROBES, |k| scale_reaches(k, false))
+        .and_then(|k| confirm(k, MAX_FACTOR, |k| scale_reaches(k, true)));
+    let outline_scale = grow.or_else(|| {
+        search(&SCALE_PROBES, |inv| scale_reaches(1.0 / inv, false))
+            .and_then(|inv| confirm(inv, MAX_FACTOR, |inv| scale_reaches(1.0 / inv, true)))
+            .map(|inv| 1.0 / inv)
+    });
+    let m0 = req.options.max_mass_g;
+    let mass_reaches = |m: f64, full: bool| {
+        let mut options = req.options;
+        options.max_mass_g = m;
+        let r = DesignRequest { options, ..*req };
+        if full {
+            design_reaches(&r)
+        } else {
+            relaxed_reaches(&r)
+        }
+    };
+    let max_mass_g = bisect(m0, MAX_FACTOR * m0, |m| mass_reaches(m, false))
+        .and_then(|m| confirm(m, MAX_FACTOR * m0, |m| mass_reaches(m, true)));
+    Ok(WhatItTakes {
+        outline_scale,
+        max_mass_g,
+        method: format!(
+            "scan and bisection on the convex relaxation of the design space (the design nearest the target \
+             within {REACH_TOLERANCE_MM} mm), each answer confirmed by a design run and raised by \
+             {}% until one reaches; searched up to {MAX_FACTOR}x the mass limit and scales from \
+             1/{MAX_FACTOR} to {MAX_FACTOR}",
+            CONFIRM_STEP * 100.0
+        ),
+    })
+}
