@@ -93,6 +93,16 @@ pub fn render(d: &Design, timings: Option<&StageTimings>) -> String {
             t.total, t.e_length_mm2, t.e_width_mm2, t.e_mass_g
         );
     }
+    if let crate::design::DesignObjective::Lightest { tolerance_mm } = d.request.options.objective {
+        let aim = c.aim.map_or_else(
+            || "the target".to_string(),
+            |a| format!("{:.1} x {:.1} mm", a.length_mm, a.width_mm),
+        );
+        let _ = writeln!(
+            s,
+            "  objective  the lightest within {tolerance_mm} mm in length and width: aimed at {aim}"
+        );
+    }
     if c.starts.len() > 1 {
         let kept = c
             .starts

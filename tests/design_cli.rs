@@ -27,7 +27,9 @@ fn design(args: &[&str], name: &str) -> (Design, String, std::path::PathBuf) {
 /// The design's answer to what it would take to reach its target.
 fn what_it_would_take(d: &Design) -> heft::design::what_it_takes::WhatItTakes {
     let r = d.result.reachable.as_ref().expect("a reachability record");
-    r.what_it_would_take.clone().expect("an unreachable target's answer")
+    r.what_it_would_take
+        .clone()
+        .expect("an unreachable target's answer")
 }
 
 #[test]
@@ -261,6 +263,45 @@ fn regression_255x220_is_reachable() {
     );
     assert!(d.is_reachable(), "{stdout}");
     assert!(d.mass_properties.mass_g <= 150.0);
+}
+
+/// `--objective lightest` keeps within the tolerance in both length and
+/// width and is at most as heavy as the cost's design; the report says so.
+#[test]
+fn lightest_objective_is_lighter_and_within_the_tolerance() {
+    let args = ["--target-size", "300x160", "--outline", "paper-frame"];
+    let (cost, _, _) = design(&args, "objective-cost");
+    let mut lightest_args = args.to_vec();
+    lightest_args.extend_from_slice(&["--objective", "lightest", "--tolerance-mm", "1.5"]);
+    let (light, stdout, _) = design(&lightest_args, "objective-lightest");
+    let p = light.result.predicted;
+    assert!(
+        (p.length_mm - 300.0).abs() <= 1.5 && (p.width_mm - 160.0).abs() <= 1.5,
+        "{p:?}"
+    );
+    assert!(
+        light.mass_properties.mass_g < cost.mass_properties.mass_g - 0.5,
+        "{} g against the cost's {} g",
+        light.mass_properties.mass_g,
+        cost.mass_properties.mass_g
+    );
+    assert!(stdout.contains("the lightest within 1.5 mm"), "{stdout}");
+    assert_eq!(
+        light.request.options.objective,
+        heft::design::DesignObjective::Lightest { tolerance_mm: 1.5 }
+    );
+    fails(
+        &[
+            "--target-size",
+            "300x160",
+            "--objective",
+            "lightest",
+            "--tolerance-mm",
+            "0",
+        ],
+        "--tolerance-mm",
+        "objective-bad-tolerance",
+    );
 }
 
 #[test]

@@ -9,7 +9,7 @@ use heft::outline::Bound;
 const MAX_CAGE_POINTS: usize = 400;
 use clap::{Args, ValueEnum};
 use heft::design::grid::GridOptions;
-use heft::design::{DesignOptions, Rounding};
+use heft::design::{DesignObjective, DesignOptions, Rounding};
 use heft::error::{Error, Result};
 use heft::import::from_model::HandleSpec;
 use heft::import::mesh::ModelUnits;
@@ -27,6 +27,15 @@ pub enum RoundingArg {
     LocalSearch,
     /// Threshold and local search as starts, each carved and refined; the best kept.
     MultiStart,
+}
+
+/// The objective on the command line.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum ObjectiveArg {
+    /// The paper's cost E = w_S (E_L + E_W) + w_m m.
+    Cost,
+    /// The lightest design predicted within --tolerance-mm of the target.
+    Lightest,
 }
 
 /// Model units on the command line.
@@ -138,6 +147,12 @@ pub struct DesignInputs {
     /// How the continuous weight placement becomes balls.
     #[arg(long, value_enum, default_value = "multi-start")]
     pub rounding: RoundingArg,
+    /// What is optimized: the paper's cost, or the lightest design within --tolerance-mm.
+    #[arg(long, value_enum, default_value = "cost")]
+    pub objective: ObjectiveArg,
+    /// With --objective lightest: the tolerance in length and in width, mm.
+    #[arg(long, allow_negative_numbers = true, default_value_t = heft::design::pipeline::REACH_TOLERANCE_MM)]
+    pub tolerance_mm: f64,
 }
 
 /// Arguments of `heft design`.
@@ -285,6 +300,12 @@ impl DesignInputs {
                 RoundingArg::MultiStart => Rounding::MultiStart,
             },
             min_web_mm: min_web_mm.unwrap_or(heft::design::webs::DEFAULT_MIN_WEB_MM),
+            objective: match self.objective {
+                ObjectiveArg::Cost => DesignObjective::Cost,
+                ObjectiveArg::Lightest => DesignObjective::Lightest {
+                    tolerance_mm: self.tolerance_mm,
+                },
+            },
             ..DesignOptions::default()
         };
         options.validate()?;

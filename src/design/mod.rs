@@ -7,6 +7,7 @@ pub mod cells;
 pub mod cost;
 pub mod dual_qp;
 pub mod grid;
+pub mod lightest;
 pub mod pipeline;
 pub mod problem;
 pub mod solver;
@@ -16,5 +17,6 @@ pub mod webs;
 pub mod what_it_takes;
 
 pub use pipeline::{
-    run, DesignOptions, DesignRequest, Optimized, Rounding, StageTimings, StartOutcome,
+    run, DesignObjective, DesignOptions, DesignRequest, Optimized, Rounding, StageTimings,
+    StartOutcome,
 };

@@ -124,6 +124,24 @@ pub struct DesignOptions {
     pub refine: bool,
     /// Solver options; default 200 iterations, tolerance 1e-10.
     pub solver: SolverOptions,
+    /// What is optimized; default the cost `E`.
+    #[serde(default)]
+    pub objective: DesignObjective,
+}
+
+/// What a design run optimizes.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case", tag = "kind")]
+pub enum DesignObjective {
+    /// The paper's cost `E = w_S (E_L + E_W) + w_m m` (Eq. 7).
+    #[default]
+    Cost,
+    /// The lightest design predicted within `tolerance_mm` of the target in
+    /// both length and width (the cost's design when none is).
+    Lightest {
+        /// Tolerance in length and in width, mm.
+        tolerance_mm: f64,
+    },
 }
 
 impl Default for DesignOptions {
@@ -139,6 +157,7 @@ impl Default for DesignOptions {
             rounding: Rounding::default(),
             refine: true,
             solver: SolverOptions::default(),
+            objective: DesignObjective::Cost,
         }
     }
 }
@@ -162,6 +181,9 @@ impl DesignOptions {
         check("--min-feature", self.min_feature_mm, 0.0, 9.0)?;
         check("max_carve_ratio", self.max_carve_ratio, 0.0, 1.0)?;
         check("--min-web", self.min_web_mm, 0.0, 5.0)?;
+        if let DesignObjective::Lightest { tolerance_mm } = self.objective {
+            check("--tolerance-mm", tolerance_mm, 0.01, 50.0)?;
+        }
         if self.solver.max_iterations == 0 || self.solver.max_iterations > 100_000 {
             return Err(Error::invalid("max_iterations", "expected 1 to 100000"));
         }
@@ -228,6 +250,9 @@ pub struct Optimized {
     /// What it would take to reach an unreachable target; filled by the
     /// caller ([`super::what_it_takes`]), `None` from [`run`].
     pub takes: Option<super::what_it_takes::WhatItTakes>,
+    /// With [`DesignObjective::Lightest`]: the point the kept design was
+    /// optimized toward (its stage costs are relative to it).
+    pub aim: Option<ShapeSize>,
     /// Every rounding start, carved and refined, in the order tried; the
     /// design kept is the one of lowest cost.
     pub starts: Vec<StartOutcome>,
@@ -295,12 +320,21 @@ impl Prepared {
             opt.min_web_mm,
             opt.max_carve_ratio,
         );
-        Ok(Prepared {
+        let prepared = Prepared {
             grid,
             states,
             plate,
             webs,
-        })
+        };
+        let lightest = prepared.input(req).all_carved();
+        if lightest.mass_g > opt.max_mass_g {
+            return Err(Error::Infeasible(format!(
+                "the lightest design of outline '{}' in {} (every cell carved, no balls) weighs {:.1} g, \
+                 over the --max-mass limit of {} g",
+                req.outline.name, req.material.name, lightest.mass_g, opt.max_mass_g
+            )));
+        }
+        Ok(prepared)
     }
 
     /// The stages' input for the request's target, model and weights.
@@ -322,27 +356,70 @@ impl Prepared {
 }
 
 /// Optimizes a controller: grid, weight placement, inner carving, flip
-/// refinement and the reachable ranges.
+/// refinement and the reachable ranges; with
+/// [`DesignObjective::Lightest`], the lightest of the designs aimed within
+/// the tolerance ([`super::lightest`]).
 pub fn run(req: &DesignRequest) -> Result<Optimized> {
     let opt = req.options;
     opt.validate()?;
     req.target.validate("target")?;
+    if let DesignObjective::Lightest { tolerance_mm } = opt.objective {
+        return super::lightest::run(req, tolerance_mm);
+    }
     let mut timings = StageTimings::default();
-
     let t = Instant::now();
     let prepared = Prepared::new(req)?;
+    timings.grid = t.elapsed();
+    let layout = lay_out(req, &prepared, &mut timings)?;
+    let t = Instant::now();
+    let ranges = reach::ranges(&prepared.input(req))?;
+    timings.reach = t.elapsed();
+    Ok(layout.into_optimized(prepared.grid, ranges, timings))
+}
+
+/// The stages that depend on the target: weight placement, inner carving
+/// and flip refinement from every rounding start, the best kept.
+#[derive(Debug, Clone)]
+pub(crate) struct Layout {
+    pub placement: Placement,
+    pub first_carving_cost: CostTerms,
+    pub refined: refine::Refined,
+    pub refined_terms: CostTerms,
+    pub starts: Vec<StartOutcome>,
+}
+
+impl Layout {
+    pub(crate) fn into_optimized(
+        self,
+        grid: Grid,
+        ranges: reach::Ranges,
+        timings: StageTimings,
+    ) -> Optimized {
+        Optimized {
+            refined_terms: self.refined_terms,
+            takes: None,
+            aim: None,
+            grid,
+            placement: self.placement,
+            first_carving_cost: self.first_carving_cost,
+            refined: self.refined,
+            starts: self.starts,
+            ranges,
+            timings,
+        }
+    }
+}
+
+/// Lays out the balls and carvings of `req` on `prepared`, adding each
+/// stage's time to `timings`.
+pub(crate) fn lay_out(
+    req: &DesignRequest,
+    prepared: &Prepared,
+    timings: &mut StageTimings,
+) -> Result<Layout> {
+    let opt = req.options;
     let input = prepared.input(req);
     let grid = &prepared.grid;
-    let lightest = input.all_carved();
-    if lightest.mass_g > opt.max_mass_g {
-        return Err(Error::Infeasible(format!(
-            "the lightest design of outline '{}' in {} (every cell carved, no balls) weighs {:.1} g, \
-             over the --max-mass limit of {} g",
-            req.outline.name, req.material.name, lightest.mass_g, opt.max_mass_g
-        )));
-    }
-    timings.grid = t.elapsed();
-
     let t = Instant::now();
     let placement = place(&input)?;
     let mut starts: Vec<(String, Vec<bool>)> = match opt.rounding {
@@ -377,7 +454,7 @@ pub fn run(req: &DesignRequest) -> Result<Optimized> {
             None => unique.push((name, balls)),
         }
     }
-    timings.placement = t.elapsed();
+    timings.placement += t.elapsed();
 
     let mut best: Option<(CostTerms, refine::Refined)> = None;
     let mut outcomes = Vec::with_capacity(unique.len());
@@ -441,26 +518,18 @@ pub fn run(req: &DesignRequest) -> Result<Optimized> {
         return Err(Error::Internal("design: no rounding start".into()));
     };
 
-    let t = Instant::now();
-    let ranges = reach::ranges(&input)?;
-    timings.reach = t.elapsed();
-
     let refined_terms = input.cost(&super::problem::properties(
         &input,
         req.material,
         &refined.balls,
         &refined.carving.beta,
     ))?;
-    Ok(Optimized {
-        refined_terms,
-        takes: None,
-        grid: prepared.grid,
+    Ok(Layout {
         placement,
         first_carving_cost,
         refined,
+        refined_terms,
         starts: outcomes,
-        ranges,
-        timings,
     })
 }
 

@@ -206,3 +206,43 @@ pub fn what_it_takes(req: &DesignRequest) -> Result<WhatItTakes> {
         ),
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn scaling_keeps_the_handle_and_moves_the_rest() {
+        let o = Outline::resolve("paper-frame", None).unwrap();
+        let s = scaled(&o, 1.5).unwrap();
+        let h = o.handle.length_mm / 2.0;
+        for (a, b) in o.ring.iter().zip(&s.ring) {
+            if a[1] <= h && a[1] >= -h {
+                assert_eq!(a, b);
+            } else {
+                assert!((b[0] - 1.5 * a[0]).abs() < 1e-9 && b[1].abs() > a[1].abs());
+            }
+        }
+    }
+
+    /// The outline scale the search answers reaches the target when used.
+    #[test]
+    fn the_outline_scale_it_answers_reaches_the_target() {
+        let paper = crate::testing::PaperFrame::new();
+        let req = paper.request(330.0, 200.0);
+        let outline = &paper.outline;
+        assert!(!run(&req).unwrap().reaches(req.target));
+        let takes = what_it_takes(&req).unwrap();
+        let k = takes
+            .outline_scale
+            .expect("a larger outline reaches 330 x 200");
+        assert!(k > 1.0 && k <= MAX_FACTOR, "{k}");
+        let bigger = scaled(outline, k).unwrap();
+        let followed = run(&DesignRequest {
+            outline: &bigger,
+            ..req
+        })
+        .unwrap();
+        assert!(followed.reaches(req.target));
+    }
+}

@@ -168,6 +168,7 @@ pub fn assemble(
         refine_flips: refined.flips,
         refine_candidates: refined.evaluated,
         starts: run.starts.clone(),
+        aim: run.aim,
     });
     let dl = terms.length_mm - req.target.length_mm;
     let dw = terms.width_mm - req.target.width_mm;

@@ -136,6 +136,11 @@ pub struct StageCosts {
     /// of lowest cost); empty in files written before there were several.
     #[serde(default)]
     pub starts: Vec<StartOutcome>,
+    /// With the `lightest` objective: the aim point of the kept design (the
+    /// stage costs above are relative to it; `refined` is relative to the
+    /// target).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub aim: Option<ShapeSize>,
 }
 
 /// Solver diagnostics of each stage.

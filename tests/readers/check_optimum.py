@@ -377,6 +377,12 @@ def run_heft(binary, work, target, outline, extra):
     return json.loads((out / "design.json").read_text()), elapsed, r.stdout
 
 
+def table_row(outline, target, ref, d, th, t_ref, reach):
+    r = f"{ref['mass_g']:.2f} | {ref['E']:.4f} | {ref['balls']}" if ref else "none | - | -"
+    return (f"| {outline} | {target} | {r} | {d[0]:.2f} | {d[1]:.4f} | {d[2]} | {d[3] * 1e3:.0f} | "
+            f"{th[0]:.2f} | {th[1]:.4f} | {th[2]} | {th[3] * 1e3:.0f} | {t_ref:.1f} |")
+
+
 def load_model(binary, work):
     path = Path(__file__).resolve().parents[2] / "templates" / "models" / "default-prior.json"
     m = json.loads(path.read_text())
@@ -427,6 +433,8 @@ def main():
         reach = default["result"]["reachable"]["reachable"]
         rows.append((outline, target, ref, (f[0], e_default, len(default["cut"]["balls"]), t_default),
                      (threshold["mass_properties"]["mass_g"], e_threshold, len(threshold["cut"]["balls"]), t_threshold), t_ref, reach))
+        if table:
+            print("row " + table_row(*rows[-1]), flush=True)
         if ref is None or max(abs(p - t) for p, t in zip(ref["predicted"], space.target)) > REACH_TOLERANCE_MM:
             check(f"{outline} {target}: no design within {REACH_TOLERANCE_MM} mm found, heft says unreachable", not reach,
                   "the reference found none" if ref is None else f"reference off by {max(abs(p - t) for p, t in zip(ref['predicted'], space.target)):.2f} mm")
@@ -441,10 +449,8 @@ def main():
         print()
         print("| outline | target | reference m (g) | E | balls | default m (g) | E | balls | ms | threshold m (g) | E | balls | ms | reference s |")
         print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
-        for outline, target, ref, d, th, t_ref, reach in rows:
-            r = f"{ref['mass_g']:.2f} | {ref['E']:.4f} | {ref['balls']}" if ref else "none | - | -"
-            print(f"| {outline} | {target} | {r} | {d[0]:.2f} | {d[1]:.4f} | {d[2]} | {d[3] * 1e3:.0f} | "
-                  f"{th[0]:.2f} | {th[1]:.4f} | {th[2]} | {th[3] * 1e3:.0f} | {t_ref:.1f} |")
+        for row in rows:
+            print(table_row(*row))
     passed = sum(RESULTS)
     print(f"{passed} passed, {len(RESULTS) - passed} failed")
     sys.exit(0 if passed == len(RESULTS) else 1)

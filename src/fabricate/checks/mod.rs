@@ -345,30 +345,15 @@ pub(crate) fn cell_at(input: &CheckInput, p: Point) -> Option<usize> {
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
-    use crate::design::{run, DesignOptions, DesignRequest};
-    use crate::material::Catalog;
-    use crate::outline::{Outline, ShapeSize};
-    use crate::perception::Model;
+    use crate::design::run;
     use std::sync::OnceLock;
 
     /// One paper-frame design shared by the check tests.
     pub(crate) fn design() -> &'static Design {
         static D: OnceLock<Design> = OnceLock::new();
         D.get_or_init(|| {
-            let cat = Catalog::builtin();
-            let outline = Outline::resolve("paper-frame", None).unwrap();
-            let model = Model::default_prior();
-            let req = DesignRequest {
-                target: ShapeSize {
-                    length_mm: 300.0,
-                    width_mm: 160.0,
-                },
-                outline: &outline,
-                material: cat.material("mdf-5.5").unwrap(),
-                weight: cat.weight("lead-9").unwrap(),
-                model: &model,
-                options: DesignOptions::default(),
-            };
+            let paper = crate::testing::PaperFrame::new();
+            let req = paper.request(300.0, 160.0);
             crate::document::assemble::assemble(&req, "embedded".into(), None, &run(&req).unwrap())
                 .unwrap()
         })
