@@ -27,7 +27,5 @@ pub mod preview;
 pub mod report;
 pub mod rng;
 pub mod sparse;
-#[cfg(test)]
-pub(crate) mod testing;
 
 pub use error::{Error, Result};

@@ -13,6 +13,8 @@ pub mod problem;
 pub mod solver;
 pub mod space;
 pub mod stages;
+#[cfg(test)]
+pub(crate) mod testing;
 pub mod webs;
 pub mod what_it_takes;
 

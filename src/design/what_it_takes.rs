@@ -228,7 +228,7 @@ mod tests {
     /// The outline scale the search answers reaches the target when used.
     #[test]
     fn the_outline_scale_it_answers_reaches_the_target() {
-        let paper = crate::testing::PaperFrame::new();
+        let paper = crate::design::testing::PaperFrame::new();
         let req = paper.request(330.0, 200.0);
         let outline = &paper.outline;
         assert!(!run(&req).unwrap().reaches(req.target));

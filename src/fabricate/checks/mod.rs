@@ -352,7 +352,7 @@ pub(crate) mod tests {
     pub(crate) fn design() -> &'static Design {
         static D: OnceLock<Design> = OnceLock::new();
         D.get_or_init(|| {
-            let paper = crate::testing::PaperFrame::new();
+            let paper = crate::design::testing::PaperFrame::new();
             let req = paper.request(300.0, 160.0);
             crate::document::assemble::assemble(&req, "embedded".into(), None, &run(&req).unwrap())
                 .unwrap()
