@@ -4,6 +4,7 @@ pub mod bench;
 pub mod bench_check;
 pub mod bench_deform;
 pub mod bench_fit;
+pub mod bench_session;
 pub mod check;
 pub mod deform;
 pub mod design;
@@ -52,6 +53,8 @@ pub enum Command {
     BenchDeform(bench_deform::BenchDeformArgs),
     /// Time the manufacturability checks on synthetic plates of growing cell counts.
     BenchCheck(bench_check::BenchCheckArgs),
+    /// Time re-designs in a session (cached grid and region, warm start) over target changes
+    BenchSession(bench_session::BenchSessionArgs),
     /// Show perception models: the embedded default, the families.
     Model(model::ModelArgs),
 }
@@ -71,6 +74,7 @@ pub fn run(cli: Cli, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
         Command::BenchFit(a) => bench_fit::run(&a, out),
         Command::BenchDeform(a) => bench_deform::run(&a, out),
         Command::BenchCheck(a) => bench_check::run(&a, out),
+        Command::BenchSession(a) => bench_session::run_bench(&a, out),
         Command::Model(a) => model::run(&a, out),
     }
 }

@@ -17,39 +17,45 @@
 //! # Units
 //! mm, g.
 
-use super::pipeline::{lay_out, DesignObjective, DesignRequest, Optimized, Prepared, StageTimings};
-use super::stages::reach;
+use super::pipeline::{
+    DesignObjective, DesignOptions, DesignRequest, Layout, Prepared, StageTimings,
+};
 use crate::error::Result;
 use crate::outline::ShapeSize;
-use std::time::Instant;
 
 /// Aim points: the corners, the edge midpoints and the centre of the box.
 pub const AIM_POINTS: usize = 9;
 /// How far inside the tolerance box the aim points lie, mm.
 pub const AIM_MARGIN_MM: f64 = 0.05;
 
-/// The lightest design of `req` predicted within `tolerance_mm` of its target.
-pub(crate) fn run(req: &DesignRequest, tolerance_mm: f64) -> Result<Optimized> {
-    let mut timings = StageTimings::default();
-    let t = Instant::now();
-    let prepared = Prepared::new(req)?;
-    timings.grid = t.elapsed();
+/// The lightest design of `req` predicted within `tolerance_mm` of its
+/// target, laid out on `prepared` (placement started from `warm`), and the
+/// aim point it was made for.
+pub(crate) fn lay_out(
+    req: &DesignRequest,
+    prepared: &Prepared,
+    tolerance_mm: f64,
+    warm: Option<&[f64]>,
+    timings: &mut StageTimings,
+) -> Result<(Layout, ShapeSize)> {
     let cost_req = DesignRequest {
-        options: super::pipeline::DesignOptions {
+        options: DesignOptions {
             objective: DesignObjective::Cost,
             ..req.options
         },
         ..*req
     };
-    let at_target = lay_out(&cost_req, &prepared, &mut timings)?;
-    let within = |l: &super::pipeline::Layout| {
+    let at_target = super::pipeline::lay_out(&cost_req, prepared, warm, timings)?;
+    let within = |l: &Layout| {
         (l.refined_terms.length_mm - req.target.length_mm).abs() <= tolerance_mm
             && (l.refined_terms.width_mm - req.target.width_mm).abs() <= tolerance_mm
     };
-    let mass = |l: &super::pipeline::Layout| l.refined_terms.e_mass_g;
+    let mass = |l: &Layout| l.refined_terms.e_mass_g;
     let reach_t = (tolerance_mm - AIM_MARGIN_MM).max(0.0);
-    let mut best: Option<(super::pipeline::Layout, ShapeSize)> =
+    let warm_alpha = at_target.placement.alpha.clone();
+    let mut best: Option<(Layout, ShapeSize)> =
         within(&at_target).then(|| (at_target.clone(), req.target));
+    let input = prepared.input(&cost_req);
     for dl in [-1.0, 0.0, 1.0] {
         for dw in [-1.0, 0.0, 1.0] {
             if dl == 0.0 && dw == 0.0 {
@@ -63,12 +69,13 @@ pub(crate) fn run(req: &DesignRequest, tolerance_mm: f64) -> Result<Optimized> {
                 target: aim,
                 ..cost_req
             };
-            let Ok(mut l) = lay_out(&aimed, &prepared, &mut timings) else {
+            let Ok(mut l) = super::pipeline::lay_out(&aimed, prepared, Some(&warm_alpha), timings)
+            else {
                 continue;
             };
             // Costs against the user's target, not the aim point.
-            l.refined_terms = prepared.input(&cost_req).cost(&super::problem::properties(
-                &prepared.input(&cost_req),
+            l.refined_terms = input.cost(&super::problem::properties(
+                &input,
                 req.material,
                 &l.refined.balls,
                 &l.refined.carving.beta,
@@ -78,11 +85,5 @@ pub(crate) fn run(req: &DesignRequest, tolerance_mm: f64) -> Result<Optimized> {
             }
         }
     }
-    let t = Instant::now();
-    let ranges = reach::ranges(&prepared.input(&cost_req))?;
-    timings.reach = t.elapsed();
-    let (layout, aim) = best.unwrap_or((at_target, req.target));
-    let mut o = layout.into_optimized(prepared.grid, ranges, timings);
-    o.aim = Some(aim);
-    Ok(o)
+    Ok(best.unwrap_or((at_target, req.target)))
 }

@@ -10,6 +10,7 @@ pub mod grid;
 pub mod lightest;
 pub mod pipeline;
 pub mod problem;
+pub mod session;
 pub mod solver;
 pub mod space;
 pub mod stages;

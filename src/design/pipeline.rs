@@ -39,9 +39,9 @@ pub enum Rounding {
     /// Threshold, then best single flips and swaps while the placement cost
     /// falls (against the fully carved plate).
     LocalSearch,
-    /// Three starts — the threshold, the local search and the threshold of
-    /// the optimum of the convex relaxation (per pair a mixture of ball,
-    /// solid and fully carved) — each
+    /// Up to three starts — the threshold, the local search and, when
+    /// neither reaches the target, the threshold of the optimum of the convex
+    /// relaxation (per pair a mixture of ball, solid and fully carved) — each
     /// carved and refined with carving in the loop; the design of lowest
     /// cost is kept.
     #[default]
@@ -288,6 +288,7 @@ pub struct StartOutcome {
 /// What the stages share that depends on the outline, material, weight and
 /// options but not on the target: the grid, its cells' states, the solid
 /// plate and the web rules.
+#[derive(Debug)]
 pub(crate) struct Prepared {
     /// The grid.
     pub grid: Grid,
@@ -363,18 +364,24 @@ pub fn run(req: &DesignRequest) -> Result<Optimized> {
     let opt = req.options;
     opt.validate()?;
     req.target.validate("target")?;
-    if let DesignObjective::Lightest { tolerance_mm } = opt.objective {
-        return super::lightest::run(req, tolerance_mm);
-    }
     let mut timings = StageTimings::default();
     let t = Instant::now();
     let prepared = Prepared::new(req)?;
     timings.grid = t.elapsed();
-    let layout = lay_out(req, &prepared, &mut timings)?;
+    let (layout, aim) = match opt.objective {
+        DesignObjective::Cost => (lay_out(req, &prepared, None, &mut timings)?, None),
+        DesignObjective::Lightest { tolerance_mm } => {
+            let (l, aim) =
+                super::lightest::lay_out(req, &prepared, tolerance_mm, None, &mut timings)?;
+            (l, Some(aim))
+        }
+    };
     let t = Instant::now();
     let ranges = reach::ranges(&prepared.input(req))?;
     timings.reach = t.elapsed();
-    Ok(layout.into_optimized(prepared.grid, ranges, timings))
+    let mut o = layout.into_optimized(prepared.grid, ranges, timings);
+    o.aim = aim;
+    Ok(o)
 }
 
 /// The stages that depend on the target: weight placement, inner carving
@@ -410,28 +417,26 @@ impl Layout {
     }
 }
 
-/// Lays out the balls and carvings of `req` on `prepared`, adding each
-/// stage's time to `timings`.
+/// Lays out the balls and carvings of `req` on `prepared`, weight placement
+/// started from `warm` (see [`place`]), adding each stage's time to
+/// `timings`.
 pub(crate) fn lay_out(
     req: &DesignRequest,
     prepared: &Prepared,
+    warm: Option<&[f64]>,
     timings: &mut StageTimings,
 ) -> Result<Layout> {
     let opt = req.options;
     let input = prepared.input(req);
     let grid = &prepared.grid;
     let t = Instant::now();
-    let placement = place(&input)?;
+    let placement = place(&input, warm)?;
     let mut starts: Vec<(String, Vec<bool>)> = match opt.rounding {
         Rounding::Threshold => vec![("threshold".into(), placement.threshold.clone())],
         Rounding::LocalSearch => vec![("local search".into(), placement.local_search.clone())],
         Rounding::MultiStart => vec![
             ("threshold".into(), placement.threshold.clone()),
             ("local search".into(), placement.local_search.clone()),
-            (
-                "relaxation".into(),
-                relaxed_start(&input, &placement.alpha)?,
-            ),
         ],
     };
     for (_, balls) in &mut starts {
@@ -457,8 +462,12 @@ pub(crate) fn lay_out(
     timings.placement += t.elapsed();
 
     let mut best: Option<(CostTerms, refine::Refined)> = None;
-    let mut outcomes = Vec::with_capacity(unique.len());
-    for (name, balls) in unique {
+    let mut outcomes = Vec::with_capacity(unique.len() + 1);
+    let mut relaxation_tried = opt.rounding != Rounding::MultiStart;
+    let mut next = 0;
+    while next < unique.len() {
+        let (name, balls) = unique[next].clone();
+        next += 1;
         let t = Instant::now();
         let carving = carving::carve(
             &input,
@@ -512,6 +521,43 @@ pub(crate) fn lay_out(
         });
         if best.as_ref().is_none_or(|(_, b)| refined.cost < b.cost) {
             best = Some((first, refined));
+        }
+        if next == unique.len() && !relaxation_tried {
+            // The relaxation's start costs a solve over twice the variables;
+            // it is tried when the others leave the target unreached.
+            relaxation_tried = true;
+            let reached = best.as_ref().is_some_and(|(_, b)| {
+                input
+                    .cost(&super::problem::properties(
+                        &input,
+                        req.material,
+                        &b.balls,
+                        &b.carving.beta,
+                    ))
+                    .is_ok_and(|c| {
+                        (c.length_mm - req.target.length_mm).abs() <= REACH_TOLERANCE_MM
+                            && (c.width_mm - req.target.width_mm).abs() <= REACH_TOLERANCE_MM
+                    })
+            });
+            if !reached {
+                let t = Instant::now();
+                let balls = within_limit(
+                    &input,
+                    req.material,
+                    &placement.alpha,
+                    relaxed_start(&input, &placement.alpha)?,
+                    opt.max_carve_ratio,
+                );
+                timings.placement += t.elapsed();
+                match unique.iter().position(|(_, b)| *b == balls) {
+                    Some(k) => {
+                        if let Some(o) = outcomes.get_mut(k) {
+                            o.start.push_str(" = relaxation");
+                        }
+                    }
+                    None => unique.push(("relaxation".into(), balls)),
+                }
+            }
         }
     }
     let Some((first_carving_cost, refined)) = best else {

@@ -35,8 +35,10 @@ pub struct Placement {
     pub flips: usize,
 }
 
-/// Runs weight placement.
-pub fn place(input: &StageInput) -> Result<Placement> {
+/// Runs weight placement, its solver started from `warm` (densities of an
+/// earlier placement on the same grid, scaled within the mass limit) or
+/// from no balls.
+pub fn place(input: &StageInput, warm: Option<&[f64]>) -> Result<Placement> {
     let n = input.grid.pairs.len();
     let base = input.all_carved();
     let columns: Vec<MassProperties> = (0..n).map(|p| input.ball_column(p)).collect();
@@ -58,13 +60,17 @@ pub fn place(input: &StageInput) -> Result<Placement> {
         rows,
     };
     let objective = Objective::design(input.target, input.w_shape, input.w_mass);
+    let x0 = match warm {
+        Some(a) if a.len() == n => space.toward_base_within(a.to_vec(), input.max_mass_g),
+        _ => vec![0.0; n],
+    };
     let report = solve(
         "weight placement",
         &space,
         input.model,
         &objective,
         input.max_mass_g,
-        &vec![0.0; n],
+        &x0,
         &input.solver,
     )?;
     let alpha = report.x.clone();

@@ -1,0 +1,189 @@
+//! A design session, for a designer who changes the target again and again
+//! (the browser designer follows a drag): the outline, material, weight,
+//! model and options are held, what does not depend on the target — the
+//! grid, the cells' states, the web rules and the reachable region — is
+//! computed once, and each re-design starts weight placement from the last
+//! continuous optimum (its densities, scaled within the mass limit). The
+//! stages after placement run as in [`super::run`], so a re-design is the
+//! same design as a cold run up to where the placement's solver stops.
+//!
+//! # Units
+//! mm, g.
+
+use super::pipeline::{
+    lay_out, DesignObjective, DesignOptions, DesignRequest, Optimized, Prepared, StageTimings,
+};
+use super::stages::reach::{self, Ranges};
+use crate::error::Result;
+use crate::material::{Material, Weight};
+use crate::outline::{Outline, ShapeSize};
+use crate::perception::Model;
+use std::time::Instant;
+
+/// A design session over one outline, material, weight, model and options.
+#[derive(Debug)]
+pub struct Session {
+    outline: Outline,
+    material: Material,
+    weight: Weight,
+    model: Model,
+    options: DesignOptions,
+    prepared: Prepared,
+    ranges: Ranges,
+    /// What the session's set-up took: the grid and the reachable region.
+    setup: StageTimings,
+    /// The last continuous weight placement, the next one's start.
+    last_alpha: Option<Vec<f64>>,
+}
+
+impl Session {
+    /// Opens a session: checks the options, builds the grid and computes
+    /// the reachable region.
+    pub fn new(
+        outline: Outline,
+        material: Material,
+        weight: Weight,
+        model: Model,
+        options: DesignOptions,
+    ) -> Result<Self> {
+        options.validate()?;
+        let probe = ShapeSize {
+            length_mm: 1.0,
+            width_mm: 1.0,
+        };
+        let mut setup = StageTimings::default();
+        let (prepared, ranges) = {
+            let req = DesignRequest {
+                target: probe,
+                outline: &outline,
+                material: &material,
+                weight: &weight,
+                model: &model,
+                options,
+            };
+            let t = Instant::now();
+            let prepared = Prepared::new(&req)?;
+            setup.grid = t.elapsed();
+            let t = Instant::now();
+            let ranges = reach::ranges(&prepared.input(&req))?;
+            setup.reach = t.elapsed();
+            (prepared, ranges)
+        };
+        Ok(Session {
+            outline,
+            material,
+            weight,
+            model,
+            options,
+            prepared,
+            ranges,
+            setup,
+            last_alpha: None,
+        })
+    }
+
+    /// The reachable region and ranges of the session's outline.
+    pub fn ranges(&self) -> &Ranges {
+        &self.ranges
+    }
+
+    /// What opening the session took (grid and reachable region).
+    pub fn setup_timings(&self) -> StageTimings {
+        self.setup
+    }
+
+    /// The request for `target` over the session's inputs.
+    pub fn request(&self, target: ShapeSize) -> DesignRequest<'_> {
+        DesignRequest {
+            target,
+            outline: &self.outline,
+            material: &self.material,
+            weight: &self.weight,
+            model: &self.model,
+            options: self.options,
+        }
+    }
+
+    /// Designs for `target`, warm-started from the last design; the timings
+    /// are those of this design alone (grid and region 0: they are cached).
+    pub fn design(&mut self, target: ShapeSize) -> Result<Optimized> {
+        target.validate("target")?;
+        let mut timings = StageTimings::default();
+        let layout = {
+            let req = self.request(target);
+            let warm = self.last_alpha.as_deref();
+            match self.options.objective {
+                DesignObjective::Cost => (lay_out(&req, &self.prepared, warm, &mut timings)?, None),
+                DesignObjective::Lightest { tolerance_mm } => {
+                    let (l, aim) = super::lightest::lay_out(
+                        &req,
+                        &self.prepared,
+                        tolerance_mm,
+                        warm,
+                        &mut timings,
+                    )?;
+                    (l, Some(aim))
+                }
+            }
+        };
+        let (layout, aim) = layout;
+        self.last_alpha = Some(layout.placement.alpha.clone());
+        let mut o = layout.into_optimized(self.prepared.grid.clone(), self.ranges.clone(), timings);
+        o.aim = aim;
+        Ok(o)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::design::testing::PaperFrame;
+
+    /// Re-designs in a session over target changes, small and large, are
+    /// the designs of cold runs: the same mass within 0.5 g, the same error
+    /// within 0.1 mm.
+    #[test]
+    fn re_designs_match_cold_runs() {
+        let paper = PaperFrame::new();
+        let mut session = Session::new(
+            paper.outline.clone(),
+            paper.request(1.0, 1.0).material.clone(),
+            paper.request(1.0, 1.0).weight.clone(),
+            Model::default_prior(),
+            DesignOptions::default(),
+        )
+        .unwrap();
+        let cold_ranges = super::super::run(&paper.request(300.0, 160.0))
+            .unwrap()
+            .ranges;
+        assert_eq!(session.ranges(), &cold_ranges);
+        for (l, w) in [
+            (300.0, 160.0),
+            (302.0, 160.0),
+            (304.0, 162.0),
+            (220.0, 150.0),
+            (330.0, 200.0),
+            (260.0, 190.0),
+        ] {
+            let target = ShapeSize {
+                length_mm: l,
+                width_mm: w,
+            };
+            let warm = session.design(target).unwrap();
+            let cold = super::super::run(&paper.request(l, w)).unwrap();
+            let err = |o: &Optimized| {
+                (o.refined_terms.length_mm - l)
+                    .abs()
+                    .max((o.refined_terms.width_mm - w).abs())
+            };
+            assert!(
+                (warm.refined_terms.e_mass_g - cold.refined_terms.e_mass_g).abs() <= 0.5,
+                "{l}x{w}: {} g in the session, {} g cold",
+                warm.refined_terms.e_mass_g,
+                cold.refined_terms.e_mass_g
+            );
+            assert!((err(&warm) - err(&cold)).abs() <= 0.1, "{l}x{w}");
+            assert_eq!(warm.timings.reach, std::time::Duration::ZERO);
+        }
+    }
+}
