@@ -18,7 +18,7 @@
 //! mm, g.
 
 use super::pipeline::{
-    DesignObjective, DesignOptions, DesignRequest, Layout, Prepared, StageTimings,
+    DesignObjective, DesignOptions, DesignRequest, Layout, Prepared, StageTimings, Warm,
 };
 use crate::error::Result;
 use crate::outline::ShapeSize;
@@ -29,13 +29,13 @@ pub const AIM_POINTS: usize = 9;
 pub const AIM_MARGIN_MM: f64 = 0.05;
 
 /// The lightest design of `req` predicted within `tolerance_mm` of its
-/// target, laid out on `prepared` (placement started from `warm`), and the
+/// target, laid out on `prepared` (the solves started from `warm`), and the
 /// aim point it was made for.
 pub(crate) fn lay_out(
     req: &DesignRequest,
     prepared: &Prepared,
     tolerance_mm: f64,
-    warm: Option<&[f64]>,
+    warm: Option<&Warm>,
     timings: &mut StageTimings,
 ) -> Result<(Layout, ShapeSize)> {
     let cost_req = DesignRequest {
@@ -52,7 +52,7 @@ pub(crate) fn lay_out(
     };
     let mass = |l: &Layout| l.refined_terms.e_mass_g;
     let reach_t = (tolerance_mm - AIM_MARGIN_MM).max(0.0);
-    let warm_alpha = at_target.placement.alpha.clone();
+    let from_target = at_target.warm.clone();
     let mut best: Option<(Layout, ShapeSize)> =
         within(&at_target).then(|| (at_target.clone(), req.target));
     let input = prepared.input(&cost_req);
@@ -69,7 +69,7 @@ pub(crate) fn lay_out(
                 target: aim,
                 ..cost_req
             };
-            let Ok(mut l) = super::pipeline::lay_out(&aimed, prepared, Some(&warm_alpha), timings)
+            let Ok(mut l) = super::pipeline::lay_out(&aimed, prepared, Some(&from_target), timings)
             else {
                 continue;
             };

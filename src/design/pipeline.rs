@@ -39,9 +39,9 @@ pub enum Rounding {
     /// Threshold, then best single flips and swaps while the placement cost
     /// falls (against the fully carved plate).
     LocalSearch,
-    /// Up to three starts — the threshold, the local search and, when
-    /// neither reaches the target, the threshold of the optimum of the convex
-    /// relaxation (per pair a mixture of ball, solid and fully carved) — each
+    /// Three starts — the threshold, the local search and the threshold of
+    /// the optimum of the convex relaxation (per pair a mixture of ball,
+    /// solid and fully carved) — each
     /// carved and refined with carving in the loop; the design of lowest
     /// cost is kept.
     #[default]
@@ -53,13 +53,20 @@ pub enum Rounding {
 /// it lets the cells without balls be solid too, so it spends balls only
 /// where a ball is worth more than uncarving; thresholded at 0.5. Starts from
 /// the placement's densities `alpha`.
-fn relaxed_start(input: &StageInput, alpha: &[f64]) -> Result<Vec<bool>> {
+/// Starts from `warm` (an earlier relaxed optimum on the same grid) when
+/// given; returns the balls and the relaxed optimum.
+fn relaxed_start(
+    input: &StageInput,
+    alpha: &[f64],
+    warm: Option<&[f64]>,
+) -> Result<(Vec<bool>, Vec<f64>)> {
     let space = input.relaxation();
     // The placement meets the mass limit only to its solver's tolerance.
-    let x0 = space.toward_base_within(
-        alpha.iter().flat_map(|&a| [a, 0.0]).collect(),
-        input.max_mass_g,
-    );
+    let start = match warm {
+        Some(w) if w.len() == 2 * alpha.len() => w.to_vec(),
+        _ => alpha.iter().flat_map(|&a| [a, 0.0]).collect(),
+    };
+    let x0 = space.toward_base_within(start, input.max_mass_g);
     let objective = super::cost::Objective::design(input.target, input.w_shape, input.w_mass);
     let report = super::solver::solve(
         "rounding start",
@@ -71,7 +78,7 @@ fn relaxed_start(input: &StageInput, alpha: &[f64]) -> Result<Vec<bool>> {
         &input.solver,
     )?;
     let a: Vec<f64> = report.x.iter().step_by(2).copied().collect();
-    Ok(input.threshold(&a))
+    Ok((input.threshold(&a), report.x))
 }
 
 /// Drops ball pairs from `balls`, the least wanted (lowest continuous density
@@ -388,6 +395,7 @@ pub fn run(req: &DesignRequest) -> Result<Optimized> {
 /// and flip refinement from every rounding start, the best kept.
 #[derive(Debug, Clone)]
 pub(crate) struct Layout {
+    pub warm: Warm,
     pub placement: Placement,
     pub first_carving_cost: CostTerms,
     pub refined: refine::Refined,
@@ -417,26 +425,43 @@ impl Layout {
     }
 }
 
-/// Lays out the balls and carvings of `req` on `prepared`, weight placement
-/// started from `warm` (see [`place`]), adding each stage's time to
+/// Where a re-design starts its continuous solves: the optima of an earlier
+/// layout on the same grid.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Warm {
+    /// Weight placement's densities, one per pair.
+    pub alpha: Vec<f64>,
+    /// The convex relaxation's optimum, two per pair (empty when not solved).
+    pub relaxed: Vec<f64>,
+}
+
+/// Lays out the balls and carvings of `req` on `prepared`, the continuous
+/// solves started from `warm` (see [`place`]), adding each stage's time to
 /// `timings`.
 pub(crate) fn lay_out(
     req: &DesignRequest,
     prepared: &Prepared,
-    warm: Option<&[f64]>,
+    warm: Option<&Warm>,
     timings: &mut StageTimings,
 ) -> Result<Layout> {
     let opt = req.options;
     let input = prepared.input(req);
     let grid = &prepared.grid;
     let t = Instant::now();
-    let placement = place(&input, warm)?;
+    let placement = place(&input, warm.map(|w| w.alpha.as_slice()))?;
+    let mut relaxed = Vec::new();
     let mut starts: Vec<(String, Vec<bool>)> = match opt.rounding {
         Rounding::Threshold => vec![("threshold".into(), placement.threshold.clone())],
         Rounding::LocalSearch => vec![("local search".into(), placement.local_search.clone())],
         Rounding::MultiStart => vec![
             ("threshold".into(), placement.threshold.clone()),
             ("local search".into(), placement.local_search.clone()),
+            ("relaxation".into(), {
+                let (balls, x) =
+                    relaxed_start(&input, &placement.alpha, warm.map(|w| w.relaxed.as_slice()))?;
+                relaxed = x;
+                balls
+            }),
         ],
     };
     for (_, balls) in &mut starts {
@@ -462,12 +487,8 @@ pub(crate) fn lay_out(
     timings.placement += t.elapsed();
 
     let mut best: Option<(CostTerms, refine::Refined)> = None;
-    let mut outcomes = Vec::with_capacity(unique.len() + 1);
-    let mut relaxation_tried = opt.rounding != Rounding::MultiStart;
-    let mut next = 0;
-    while next < unique.len() {
-        let (name, balls) = unique[next].clone();
-        next += 1;
+    let mut outcomes = Vec::with_capacity(unique.len());
+    for (name, balls) in unique {
         let t = Instant::now();
         let carving = carving::carve(
             &input,
@@ -522,43 +543,6 @@ pub(crate) fn lay_out(
         if best.as_ref().is_none_or(|(_, b)| refined.cost < b.cost) {
             best = Some((first, refined));
         }
-        if next == unique.len() && !relaxation_tried {
-            // The relaxation's start costs a solve over twice the variables;
-            // it is tried when the others leave the target unreached.
-            relaxation_tried = true;
-            let reached = best.as_ref().is_some_and(|(_, b)| {
-                input
-                    .cost(&super::problem::properties(
-                        &input,
-                        req.material,
-                        &b.balls,
-                        &b.carving.beta,
-                    ))
-                    .is_ok_and(|c| {
-                        (c.length_mm - req.target.length_mm).abs() <= REACH_TOLERANCE_MM
-                            && (c.width_mm - req.target.width_mm).abs() <= REACH_TOLERANCE_MM
-                    })
-            });
-            if !reached {
-                let t = Instant::now();
-                let balls = within_limit(
-                    &input,
-                    req.material,
-                    &placement.alpha,
-                    relaxed_start(&input, &placement.alpha)?,
-                    opt.max_carve_ratio,
-                );
-                timings.placement += t.elapsed();
-                match unique.iter().position(|(_, b)| *b == balls) {
-                    Some(k) => {
-                        if let Some(o) = outcomes.get_mut(k) {
-                            o.start.push_str(" = relaxation");
-                        }
-                    }
-                    None => unique.push(("relaxation".into(), balls)),
-                }
-            }
-        }
     }
     let Some((first_carving_cost, refined)) = best else {
         return Err(Error::Internal("design: no rounding start".into()));
@@ -571,6 +555,10 @@ pub(crate) fn lay_out(
         &refined.carving.beta,
     ))?;
     Ok(Layout {
+        warm: Warm {
+            alpha: placement.alpha.clone(),
+            relaxed,
+        },
         placement,
         first_carving_cost,
         refined,

@@ -2,8 +2,8 @@
 //! (the browser designer follows a drag): the outline, material, weight,
 //! model and options are held, what does not depend on the target — the
 //! grid, the cells' states, the web rules and the reachable region — is
-//! computed once, and each re-design starts weight placement from the last
-//! continuous optimum (its densities, scaled within the mass limit). The
+//! computed once, and each re-design starts weight placement and the convex
+//! relaxation from the last layout's optima (scaled within the mass limit). The
 //! stages after placement run as in [`super::run`], so a re-design is the
 //! same design as a cold run up to where the placement's solver stops.
 //!
@@ -11,7 +11,7 @@
 //! mm, g.
 
 use super::pipeline::{
-    lay_out, DesignObjective, DesignOptions, DesignRequest, Optimized, Prepared, StageTimings,
+    lay_out, DesignObjective, DesignOptions, DesignRequest, Optimized, Prepared, StageTimings, Warm,
 };
 use super::stages::reach::{self, Ranges};
 use crate::error::Result;
@@ -32,8 +32,8 @@ pub struct Session {
     ranges: Ranges,
     /// What the session's set-up took: the grid and the reachable region.
     setup: StageTimings,
-    /// The last continuous weight placement, the next one's start.
-    last_alpha: Option<Vec<f64>>,
+    /// The last layout's continuous optima, the next one's start.
+    warm: Option<Warm>,
 }
 
 impl Session {
@@ -78,7 +78,7 @@ impl Session {
             prepared,
             ranges,
             setup,
-            last_alpha: None,
+            warm: None,
         })
     }
 
@@ -111,7 +111,7 @@ impl Session {
         let mut timings = StageTimings::default();
         let layout = {
             let req = self.request(target);
-            let warm = self.last_alpha.as_deref();
+            let warm = self.warm.as_ref();
             match self.options.objective {
                 DesignObjective::Cost => (lay_out(&req, &self.prepared, warm, &mut timings)?, None),
                 DesignObjective::Lightest { tolerance_mm } => {
@@ -127,7 +127,7 @@ impl Session {
             }
         };
         let (layout, aim) = layout;
-        self.last_alpha = Some(layout.placement.alpha.clone());
+        self.warm = Some(layout.warm.clone());
         let mut o = layout.into_optimized(self.prepared.grid.clone(), self.ranges.clone(), timings);
         o.aim = aim;
         Ok(o)
