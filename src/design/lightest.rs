@@ -47,8 +47,8 @@ pub(crate) fn lay_out(
     };
     let at_target = super::pipeline::lay_out(&cost_req, prepared, warm, timings)?;
     let within = |l: &Layout| {
-        (l.refined_terms.length_mm - req.target.length_mm).abs() <= tolerance_mm
-            && (l.refined_terms.width_mm - req.target.width_mm).abs() <= tolerance_mm
+        let t = &l.refined_terms;
+        req.target.within_mm(t.length_mm, t.width_mm, tolerance_mm)
     };
     let mass = |l: &Layout| l.refined_terms.e_mass_g;
     let reach_t = (tolerance_mm - AIM_MARGIN_MM).max(0.0);

@@ -273,8 +273,8 @@ impl Optimized {
     /// Whether the design is predicted within [`REACH_TOLERANCE_MM`] of
     /// `target` in both length and width.
     pub fn reaches(&self, target: ShapeSize) -> bool {
-        (self.refined_terms.length_mm - target.length_mm).abs() <= REACH_TOLERANCE_MM
-            && (self.refined_terms.width_mm - target.width_mm).abs() <= REACH_TOLERANCE_MM
+        let t = &self.refined_terms;
+        target.within_mm(t.length_mm, t.width_mm, REACH_TOLERANCE_MM)
     }
 }
 

@@ -99,8 +99,8 @@ fn relaxed_reaches(req: &DesignRequest) -> bool {
     let Ok(f) = req.model.predict(space.eval(&r.x).0.features()) else {
         return false;
     };
-    (f.length_mm - req.target.length_mm).abs() <= REACH_TOLERANCE_MM
-        && (f.width_mm - req.target.width_mm).abs() <= REACH_TOLERANCE_MM
+    req.target
+        .within_mm(f.length_mm, f.width_mm, REACH_TOLERANCE_MM)
 }
 
 /// Whether a whole design run of `req` reaches its target.

@@ -170,10 +170,10 @@ pub fn assemble(
         starts: run.starts.clone(),
         aim: run.aim,
     });
-    let dl = terms.length_mm - req.target.length_mm;
-    let dw = terms.width_mm - req.target.width_mm;
     let mut reach = Reachability {
-        reachable: dl.abs() <= REACH_TOLERANCE_MM && dw.abs() <= REACH_TOLERANCE_MM,
+        reachable: req
+            .target
+            .within_mm(terms.length_mm, terms.width_mm, REACH_TOLERANCE_MM),
         tolerance_mm: REACH_TOLERANCE_MM,
         length_mm: run.ranges.length_mm,
         width_mm: run.ranges.width_mm,

@@ -18,6 +18,13 @@ pub struct ShapeSize {
 }
 
 impl ShapeSize {
+    /// Whether `length_mm × width_mm` is within `tolerance_mm` of this size
+    /// in both length and width.
+    pub fn within_mm(&self, length_mm: f64, width_mm: f64, tolerance_mm: f64) -> bool {
+        (length_mm - self.length_mm).abs() <= tolerance_mm
+            && (width_mm - self.width_mm).abs() <= tolerance_mm
+    }
+
     /// Parses `LxW` in mm (e.g. `300x160`), naming `field` in errors.
     pub fn parse(text: &str, field: &str) -> Result<Self> {
         let (l, w) = crate::parse::pair(text, field, "LxW in mm, e.g. 300x160")?;

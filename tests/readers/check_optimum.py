@@ -26,7 +26,7 @@ reports. heft's default rounding must come within MASS_TOLERANCE_G of the
 reference's mass and within E_TOLERANCE of its cost; a target heft calls
 unreachable must have no reference design within 1 mm.
 
-Closes with "N passed, N failed"; exits 1 on any failure. With --table it
+Closes with "optimum: N passed, N failed"; exits 1 on any failure. With --table it
 prints the benchmark table (target, reference, default, threshold, times)
 instead of the short check.
 
@@ -452,7 +452,7 @@ def main():
         for row in rows:
             print(table_row(*row))
     passed = sum(RESULTS)
-    print(f"{passed} passed, {len(RESULTS) - passed} failed")
+    print(f"optimum: {passed} passed, {len(RESULTS) - passed} failed")
     sys.exit(0 if passed == len(RESULTS) else 1)
 
 
