@@ -96,6 +96,12 @@ pub fn model_xml(part: &Part, options: &ExportOptions) -> Result<String, FormatE
     Ok(s)
 }
 
+/// Deflate level of the package's parts. Measured on the paper frame at
+/// 300 × 160 mm (`heft bench`, 15 runs): level 6 (zip's default) 26.6 ms and
+/// 152,737 bytes, level 4 23.5 ms and 160,127 bytes (+4.8 %), level 1
+/// 15.9 ms but 264,883 bytes (+73 %).
+pub const DEFLATE_LEVEL: i64 = 4;
+
 impl Exporter for ThreeMf {
     fn name(&self) -> &'static str {
         "3mf"
@@ -114,6 +120,7 @@ impl Exporter for ThreeMf {
         // A fixed timestamp keeps the file reproducible.
         let opts = SimpleFileOptions::default()
             .compression_method(zip::CompressionMethod::Deflated)
+            .compression_level(Some(DEFLATE_LEVEL))
             .last_modified_time(zip::DateTime::default());
         let enc = |e: zip::result::ZipError| FormatError::Encode {
             format: "3mf",
