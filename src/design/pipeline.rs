@@ -67,16 +67,7 @@ fn relaxed_start(
         _ => alpha.iter().flat_map(|&a| [a, 0.0]).collect(),
     };
     let x0 = space.toward_base_within(start, input.max_mass_g);
-    let objective = super::cost::Objective::design(input.target, input.w_shape, input.w_mass);
-    let report = super::solver::solve(
-        "rounding start",
-        &space,
-        input.model,
-        &objective,
-        input.max_mass_g,
-        &x0,
-        &input.solver,
-    )?;
+    let report = input.minimize_cost("rounding start", &space, &x0)?;
     let a: Vec<f64> = report.x.iter().step_by(2).copied().collect();
     Ok((input.threshold(&a), report.x))
 }

@@ -8,9 +8,11 @@
 
 use super::cells::CellStates;
 use super::cost::CostTerms;
+use super::cost::Objective;
 use super::grid::Grid;
 use super::solver::SolverOptions;
-use super::space::AffineSpace;
+use super::solver::{solve, SolveReport};
+use super::space::{AffineSpace, DesignSpace};
 use super::webs::WebRules;
 use crate::error::Result;
 use crate::mass::MassProperties;
@@ -115,6 +117,26 @@ impl StageInput<'_> {
             }
         }
         balls
+    }
+
+    /// Minimizes the design cost (Eq. 7 for the target) over `space` from
+    /// `x0` within the mass limit; `stage` names the caller in errors.
+    pub(crate) fn minimize_cost(
+        &self,
+        stage: &str,
+        space: &dyn DesignSpace,
+        x0: &[f64],
+    ) -> Result<SolveReport> {
+        let objective = Objective::design(self.target, self.w_shape, self.w_mass);
+        solve(
+            stage,
+            space,
+            self.model,
+            &objective,
+            self.max_mass_g,
+            x0,
+            &self.solver,
+        )
     }
 
     /// Design cost of mass properties `p`.

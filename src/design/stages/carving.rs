@@ -6,9 +6,8 @@
 //! the nearer of the two and the rest solved again, until none is left there.
 
 use crate::design::cells::CellStates;
-use crate::design::cost::Objective;
 use crate::design::problem::StageInput;
-use crate::design::solver::{solve, SolveReport};
+use crate::design::solver::SolveReport;
 use crate::design::space::{CarvingSpace, DesignSpace};
 use crate::error::{Error, Result};
 use crate::material::Material;
@@ -133,20 +132,11 @@ pub(crate) fn carve(
         upper: free.iter().map(|&p| caps[p]).collect(),
         rows: vec![],
     };
-    let objective = Objective::design(input.target, input.w_shape, input.w_mass);
     let mut x = space.upper.clone();
     let mut rounds = 0;
     let report = loop {
         rounds += 1;
-        let report = solve(
-            "inner carving",
-            &space,
-            input.model,
-            &objective,
-            input.max_mass_g,
-            &x,
-            &input.solver,
-        )?;
+        let report = input.minimize_cost("inner carving", &space, &x)?;
         x = report.x.clone();
         let mut snapped = false;
         for j in 0..x.len() {

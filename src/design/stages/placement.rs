@@ -7,9 +7,9 @@
 //! and then by a best-improvement local search over flips and swaps (a ball
 //! moved to another pair) that keeps the mass limit. Both costs are reported.
 
-use crate::design::cost::{CostTerms, Objective};
+use crate::design::cost::CostTerms;
 use crate::design::problem::{ranked_moves, StageInput};
-use crate::design::solver::{solve, SolveReport};
+use crate::design::solver::SolveReport;
 use crate::design::space::AffineSpace;
 use crate::error::Result;
 use crate::mass::MassProperties;
@@ -59,20 +59,11 @@ pub fn place(input: &StageInput, warm: Option<&[f64]>) -> Result<Placement> {
         upper,
         rows,
     };
-    let objective = Objective::design(input.target, input.w_shape, input.w_mass);
     let x0 = match warm {
         Some(a) if a.len() == n => space.toward_base_within(a.to_vec(), input.max_mass_g),
         _ => vec![0.0; n],
     };
-    let report = solve(
-        "weight placement",
-        &space,
-        input.model,
-        &objective,
-        input.max_mass_g,
-        &x0,
-        &input.solver,
-    )?;
+    let report = input.minimize_cost("weight placement", &space, &x0)?;
     let alpha = report.x.clone();
     let props = |balls: &[bool]| {
         balls
