@@ -3,7 +3,8 @@
 //! Koyama, Narumi, Tanikawa, Hirose, VRST 2017).
 //!
 //! Layers, each using only those below it: `geometry`, `material`, `mass`;
-//! `perception`, `target`; `design`; `preview`, `report`; the `cli`.
+//! `perception`, `target`; `design`; `preview`, `report`; `app`; `serve`;
+//! the `cli`.
 
 #![warn(missing_docs)]
 
@@ -26,6 +27,7 @@ pub mod perception;
 pub mod preview;
 pub mod report;
 pub mod rng;
+pub mod serve;
 pub mod sparse;
 
 pub use error::{Error, Result};

@@ -139,13 +139,44 @@ fn rect(x0: f64, y0: f64, x1: f64, y1: f64) -> Rectangle {
         .set("height", y1 - y0)
 }
 
+/// What a preview may draw beyond the design itself: the target's own
+/// outline (a template's or a model's, before deformation) and the user's
+/// bound Ω, for a front end that lets the bound be dragged over the target.
+///
+/// # Units
+/// mm, handle frame.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Overlay {
+    /// The target's outline, `#vertices × 2`; default none.
+    pub target_outline_mm: Option<Vec<[f64; 2]>>,
+    /// The bound `[x_min, x_max, y_min, y_max]`; default none.
+    pub bound_mm: Option<[f64; 4]>,
+}
+
 /// Renders the preview of a design as an SVG document.
 pub fn render(d: &Design) -> String {
+    render_with(d, &Overlay::default())
+}
+
+/// Renders the preview of a design with an overlay: the target's outline
+/// (`id="target-outline"`, grey, dashed) under the plate and the bound
+/// (`id="bound"`, purple) over it; the view grows to hold both.
+pub fn render_with(d: &Design, overlay_of: &Overlay) -> String {
     let hl = d.controller.handle.length_mm / 2.0;
-    let xs = d.controller.outline.iter().map(|p| p[0]);
-    let ys = d.controller.outline.iter().map(|p| p[1]);
-    let (mut x0, mut x1) = xs.fold((f64::MAX, f64::MIN), |(a, b), v| (a.min(v), b.max(v)));
-    let (mut y0, mut y1) = ys.fold((f64::MAX, f64::MIN), |(a, b), v| (a.min(v), b.max(v)));
+    let target_ring = overlay_of.target_outline_mm.as_deref().unwrap_or(&[]);
+    let bound_pts = overlay_of
+        .bound_mm
+        .map(|b| vec![[b[0], b[2]], [b[1], b[3]]])
+        .unwrap_or_default();
+    let all = || {
+        d.controller
+            .outline
+            .iter()
+            .chain(target_ring)
+            .chain(bound_pts.iter())
+    };
+    let (mut x0, mut x1) = all().fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p[0]), b.max(p[0])));
+    let (mut y0, mut y1) = all().fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p[1]), b.max(p[1])));
     for s in d.target().into_iter().chain([d.result.predicted]) {
         x0 = x0.min(-s.width_mm / 2.0);
         x1 = x1.max(s.width_mm / 2.0);
@@ -257,19 +288,44 @@ pub fn render(d: &Design) -> String {
     let mut doc = Document::new()
         .set("width", format!("{w:.1}mm"))
         .set("height", format!("{h:.1}mm"))
-        .set("viewBox", (vx, vy, w, h))
-        .add(plate)
-        .add(handle)
-        .add(holes)
-        .add(balls);
+        .set("viewBox", (vx, vy, w, h));
+    if target_ring.len() >= 3 {
+        let mut ring = Data::new();
+        for (i, p) in target_ring.iter().enumerate() {
+            ring = if i == 0 {
+                ring.move_to((p[0], -p[1]))
+            } else {
+                ring.line_to((p[0], -p[1]))
+            };
+        }
+        doc = doc.add(
+            Path::new()
+                .set("id", "target-outline")
+                .set("d", ring.close())
+                .set("fill", "#eeeeee")
+                .set("stroke", "#888")
+                .set("stroke-width", 0.4)
+                .set("stroke-dasharray", "2 1"),
+        );
+    }
+    doc = doc.add(plate).add(handle).add(holes).add(balls);
     if let Some(t) = target_box {
         doc = doc.add(t);
     }
     if let Some(c) = chart {
         doc = doc.add(c);
     }
+    let mut doc = doc.add(overlay(predicted, "#e07000", "1.5 1.5").set("id", "predicted"));
+    if let Some(b) = overlay_of.bound_mm {
+        doc = doc.add(
+            rect(b[0], b[2], b[1], b[3])
+                .set("id", "bound")
+                .set("fill", "none")
+                .set("stroke", "#7b2fbf")
+                .set("stroke-width", 0.8),
+        );
+    }
     let doc = doc
-        .add(overlay(predicted, "#e07000", "1.5 1.5").set("id", "predicted"))
         .add(text(0, caption))
         .add(text(
             1,

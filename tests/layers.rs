@@ -25,6 +25,7 @@ const LAYERS: &[&[&str]] = &[
     &["fabricate"],
     &["preview", "report", "kit"],
     &["app"],
+    &["serve"],
 ];
 
 fn layer_of(module: &str) -> Option<usize> {

@@ -8,7 +8,7 @@
 use crate::deform::{deform_with, DeformOptions, Method};
 use crate::document::TargetSource;
 use crate::error::{Error, Result};
-use crate::import::from_model::{target_from_model, HandleSpec};
+use crate::import::from_model::{target_from_model, Frame, HandleSpec};
 use crate::import::mesh::{Model3, ModelUnits};
 use crate::import::templates;
 use crate::outline::{Bound, Handle, Outline, ShapeSize};
@@ -30,6 +30,15 @@ pub enum TargetSpec {
         path: PathBuf,
         /// Units of an OBJ or STL (glTF is metres); `None`: the format's default.
         units: Option<ModelUnits>,
+        /// Which part is the handle, or where it is.
+        handle: HandleSpec,
+    },
+    /// A model already read (an upload to `heft serve`), with its handle.
+    Loaded {
+        /// The model, in mm.
+        model: std::sync::Arc<Model3>,
+        /// Its name, for messages and `design.json`.
+        name: String,
         /// Which part is the handle, or where it is.
         handle: HandleSpec,
     },
@@ -87,6 +96,8 @@ pub struct ResolvedTarget {
     pub outline: Outline,
     /// Offset of a model's centre of area from the handle axis, mm.
     pub asymmetry_mm: Option<f64>,
+    /// A model's handle frame (origin and axes in model coordinates, mm).
+    pub frame: Option<Frame>,
     /// Warnings to show the user.
     pub warnings: Vec<String>,
 }
@@ -104,16 +115,13 @@ pub fn resolve_target(target: &TargetSpec, handle: Option<Handle>) -> Result<Res
             handle: spec,
         } => {
             let model = Model3::load(path, *units)?;
-            let origin = path.display().to_string();
-            let t = target_from_model(&model, spec, model.mm_per_unit, handle, &origin)?;
-            Ok(ResolvedTarget {
-                kind: "model",
-                name: origin,
-                outline: t.outline,
-                asymmetry_mm: Some(t.asymmetry_mm),
-                warnings: model.warnings.into_iter().chain(t.warnings).collect(),
-            })
+            model_target(&model, spec, path.display().to_string(), handle)
         }
+        TargetSpec::Loaded {
+            model,
+            name,
+            handle: spec,
+        } => model_target(model, spec, name.clone(), handle),
         TargetSpec::Template(name) => {
             let mut t = templates::target(name)?;
             if let Some(h) = handle {
@@ -124,14 +132,34 @@ pub fn resolve_target(target: &TargetSpec, handle: Option<Handle>) -> Result<Res
                 name: name.clone(),
                 outline: t,
                 asymmetry_mm: None,
+                frame: None,
                 warnings: vec![],
             })
         }
     }
 }
 
+/// The target outline of a model read, named `origin`.
+fn model_target(
+    model: &Model3,
+    spec: &HandleSpec,
+    origin: String,
+    handle: Option<Handle>,
+) -> Result<ResolvedTarget> {
+    let t = target_from_model(model, spec, model.mm_per_unit, handle, &origin)?;
+    Ok(ResolvedTarget {
+        kind: "model",
+        name: origin,
+        outline: t.outline,
+        asymmetry_mm: Some(t.asymmetry_mm),
+        frame: Some(t.frame),
+        warnings: model.warnings.iter().cloned().chain(t.warnings).collect(),
+    })
+}
+
 /// The target size, the controller outline and the target record of a
 /// request, with the warnings to show.
+#[derive(Debug, Clone)]
 pub(crate) struct Resolved {
     /// The perceived size to design for.
     pub(crate) target: ShapeSize,
@@ -141,6 +169,10 @@ pub(crate) struct Resolved {
     pub(crate) source: Option<TargetSource>,
     /// Warnings to show the user.
     pub(crate) warnings: Vec<String>,
+    /// The target's own outline (a template's or a model's), if it has one.
+    pub(crate) target_outline: Option<Outline>,
+    /// A model's handle frame.
+    pub(crate) frame: Option<Frame>,
 }
 
 /// Resolves the target and the controller's outline: a size with a given
@@ -178,6 +210,8 @@ pub(crate) fn target_and_outline(
             outline,
             source,
             warnings: vec![],
+            target_outline: None,
+            frame: None,
         });
     }
     let t = resolve_target(target, handle)?;
@@ -243,5 +277,7 @@ pub(crate) fn target_and_outline(
         outline,
         source: Some(source),
         warnings,
+        target_outline: Some(tgt),
+        frame: t.frame,
     })
 }

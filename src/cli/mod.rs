@@ -13,6 +13,7 @@ pub mod fit;
 pub mod kit;
 pub mod model;
 pub mod plot;
+pub mod serve;
 pub mod templates;
 
 use clap::{Parser, Subcommand};
@@ -57,6 +58,8 @@ pub enum Command {
     BenchSession(bench_session::BenchSessionArgs),
     /// Show perception models: the embedded default, the families.
     Model(model::ModelArgs),
+    /// The designer in the browser: pick a target, drag the bound, download the files.
+    Serve(serve::ServeArgs),
 }
 
 /// Runs a parsed command line, writing to `out`.
@@ -76,5 +79,6 @@ pub fn run(cli: Cli, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
         Command::BenchCheck(a) => bench_check::run(&a, out),
         Command::BenchSession(a) => bench_session::run_bench(&a, out),
         Command::Model(a) => model::run(&a, out),
+        Command::Serve(a) => serve::run(&a, out),
     }
 }

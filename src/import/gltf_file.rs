@@ -33,20 +33,21 @@ pub const MAX_VERTICES: usize = 3 * MAX_TRIANGLES;
 
 /// Reads a glTF or GLB; a panic inside the gltf crate on a file its
 /// validation let through is caught here and reported as a bad file.
-pub(super) fn read(bytes: &[u8], path: &Path) -> Result<Model3> {
-    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| read_checked(bytes, path)))
-        .unwrap_or_else(|_| {
-            Err(Error::bad_file(
-                path,
-                "the glTF could not be read (the gltf library failed on it)",
-            ))
-        })
+pub(super) fn read(bytes: &[u8], path: &Path, folder: Option<&Path>) -> Result<Model3> {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        read_checked(bytes, path, folder)
+    }))
+    .unwrap_or_else(|_| {
+        Err(Error::bad_file(
+            path,
+            "the glTF could not be read (the gltf library failed on it)",
+        ))
+    })
 }
 
-fn read_checked(bytes: &[u8], path: &Path) -> Result<Model3> {
+fn read_checked(bytes: &[u8], path: &Path, folder: Option<&Path>) -> Result<Model3> {
     let bad = |m: String| Error::bad_file(path, m);
     let g = gltf::Gltf::from_slice(bytes).map_err(|e| bad(format!("not a valid glTF: {e}")))?;
-    let folder = path.parent().unwrap_or(Path::new("."));
     let buffers: Vec<Vec<u8>> = g
         .buffers()
         .map(|b| buffer_data(&g, &b, folder).map_err(|m| bad(format!("buffer {}: {m}", b.index()))))
@@ -142,7 +143,7 @@ fn read_checked(bytes: &[u8], path: &Path) -> Result<Model3> {
 fn buffer_data(
     g: &gltf::Gltf,
     b: &gltf::Buffer,
-    folder: &Path,
+    folder: Option<&Path>,
 ) -> std::result::Result<Vec<u8>, String> {
     let declared = b.length();
     if declared as u64 > MAX_FILE_BYTES {
@@ -168,6 +169,12 @@ fn buffer_data(
                     .decode(b64)
                     .map_err(|e| format!("data URI: {e}"))?
             } else {
+                let folder = folder.ok_or_else(|| {
+                    format!(
+                        "uri '{uri}' names a file, and an uploaded glTF is read alone: \
+                         upload a .glb or a .gltf with data: URIs"
+                    )
+                })?;
                 let file = resolve_uri(folder, uri)?;
                 let f =
                     std::fs::File::open(&file).map_err(|e| format!("{}: {e}", file.display()))?;

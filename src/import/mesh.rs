@@ -71,7 +71,8 @@ impl ModelUnits {
 }
 
 impl Model3 {
-    /// Reads a model by its extension (`.obj`, `.stl`, `.gltf`, `.glb`).
+    /// Reads a model file by its extension (`.obj`, `.stl`, `.gltf`,
+    /// `.glb`); a glTF may read buffers from the file's own folder.
     pub fn load(path: &Path, units: Option<ModelUnits>) -> Result<Self> {
         let meta = std::fs::metadata(path)
             .map_err(|e| Error::bad_file(path, format!("cannot read: {e}")))?;
@@ -86,15 +87,44 @@ impl Model3 {
         }
         let bytes =
             std::fs::read(path).map_err(|e| Error::bad_file(path, format!("cannot read: {e}")))?;
+        let folder = path.parent().unwrap_or(Path::new("."));
+        Self::parse(&bytes, path, units, Some(folder))
+    }
+
+    /// Reads a model from memory (an upload), by the extension of `name`;
+    /// nothing is read from the file system, so a glTF must carry its
+    /// buffers (a `.glb`, or `data:` URIs). `name` only names the model in
+    /// messages.
+    pub fn from_bytes(bytes: &[u8], name: &Path, units: Option<ModelUnits>) -> Result<Self> {
+        if bytes.len() as u64 > MAX_FILE_BYTES {
+            return Err(Error::bad_file(
+                name,
+                format!(
+                    "file is {} bytes, more than the {MAX_FILE_BYTES} heft reads",
+                    bytes.len()
+                ),
+            ));
+        }
+        Self::parse(bytes, name, units, None)
+    }
+
+    /// Reads `bytes` by the extension of `path`; a glTF's buffer files are
+    /// looked up in `folder`, and refused when it is `None`.
+    fn parse(
+        bytes: &[u8],
+        path: &Path,
+        units: Option<ModelUnits>,
+        folder: Option<&Path>,
+    ) -> Result<Self> {
         let ext = path
             .extension()
             .and_then(|e| e.to_str())
             .map(str::to_ascii_lowercase)
             .unwrap_or_default();
         let (mut model, native) = match ext.as_str() {
-            "obj" => (super::obj::read(&bytes, path)?, ModelUnits::Mm),
-            "stl" => (super::stl::read(&bytes, path)?, ModelUnits::Mm),
-            "gltf" | "glb" => (super::gltf_file::read(&bytes, path)?, ModelUnits::M),
+            "obj" => (super::obj::read(bytes, path)?, ModelUnits::Mm),
+            "stl" => (super::stl::read(bytes, path)?, ModelUnits::Mm),
+            "gltf" | "glb" => (super::gltf_file::read(bytes, path, folder)?, ModelUnits::M),
             other => {
                 return Err(Error::bad_file(
                     path,

@@ -22,12 +22,24 @@ pub struct Bound {
 impl Bound {
     /// Parses `XMIN,XMAX,YMIN,YMAX` in mm, naming `field` in errors.
     pub fn parse(text: &str, field: &str) -> crate::Result<Self> {
-        let [x_min, x_max, y_min, y_max] =
-            crate::parse::numbers::<4>(text, field, "XMIN,XMAX,YMIN,YMAX in mm")?;
-        if x_min >= x_max || y_min >= y_max {
-            return Err(crate::Error::invalid(
+        let v = crate::parse::numbers::<4>(text, field, "XMIN,XMAX,YMIN,YMAX in mm")?;
+        Self::from_array(v, field).map_err(|_| {
+            crate::Error::invalid(
                 field,
                 format!("'{text}': expected XMIN < XMAX and YMIN < YMAX"),
+            )
+        })
+    }
+
+    /// The bound `[x_min, x_max, y_min, y_max]`, refused unless every value
+    /// is finite, `x_min < x_max` and `y_min < y_max`; `field` is named in
+    /// errors.
+    pub fn from_array(v: [f64; 4], field: &str) -> crate::Result<Self> {
+        let [x_min, x_max, y_min, y_max] = v;
+        if v.iter().any(|x| !x.is_finite()) || x_min >= x_max || y_min >= y_max {
+            return Err(crate::Error::invalid(
+                field,
+                format!("{v:?}: expected finite x_min < x_max and y_min < y_max, mm"),
             ));
         }
         Ok(Bound {

@@ -178,13 +178,27 @@ impl Model {
     /// Reads a model JSON file.
     pub fn load(path: &Path) -> Result<Self> {
         let text = crate::io::read_user_file(path, MAX_MODEL_BYTES)?;
-        let file: ModelFile = serde_json::from_str(&text).map_err(|e| {
+        Self::from_json(&text, path)
+    }
+
+    /// Reads a model JSON text; `origin` names it in messages.
+    pub fn from_json(text: &str, origin: &Path) -> Result<Self> {
+        if text.len() as u64 > MAX_MODEL_BYTES {
+            return Err(Error::bad_file(
+                origin,
+                format!(
+                    "{} bytes, more than the {MAX_MODEL_BYTES} of a model",
+                    text.len()
+                ),
+            ));
+        }
+        let file: ModelFile = serde_json::from_str(text).map_err(|e| {
             Error::bad_file(
-                path,
+                origin,
                 format!("line {} column {}: {e}", e.line(), e.column()),
             )
         })?;
-        Self::from_file(file, path)
+        Self::from_file(file, origin)
     }
 
     /// The embedded default: the dynamic-touch prior (see [`prior`]).

@@ -1,0 +1,72 @@
+//! `heft serve`: the designer in the browser.
+
+use clap::Args;
+use heft::serve::{ServeOptions, Server, DEFAULT_ADDR};
+use std::net::SocketAddr;
+use std::path::PathBuf;
+
+/// Arguments of `heft serve`.
+#[derive(Debug, Args)]
+pub struct ServeArgs {
+    /// Address to listen on (another than 127.0.0.1 exposes the designer to the network).
+    #[arg(long, default_value = DEFAULT_ADDR)]
+    pub addr: String,
+    /// Folder of perception model JSON files the page may choose by name.
+    #[arg(long, value_name = "DIR")]
+    pub models: Option<PathBuf>,
+    /// Largest upload (request body), MB.
+    #[arg(long, default_value_t = 64)]
+    pub max_upload_mb: u64,
+    /// Open the page in the system's browser.
+    #[arg(long)]
+    pub open: bool,
+}
+
+/// Runs `heft serve` until the process is stopped.
+pub fn run(args: &ServeArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
+    let addr: SocketAddr = args.addr.parse().map_err(|_| {
+        heft::Error::invalid(
+            "--addr",
+            format!("'{}': expected IP:PORT, e.g. {DEFAULT_ADDR}", args.addr),
+        )
+    })?;
+    if let Some(dir) = &args.models {
+        if !dir.is_dir() {
+            return Err(heft::Error::invalid(
+                "--models",
+                format!("{} is not a folder of model JSON files", dir.display()),
+            )
+            .into());
+        }
+    }
+    if !(1..=4096).contains(&args.max_upload_mb) {
+        return Err(heft::Error::invalid("--max-upload-mb", "expected 1 to 4096").into());
+    }
+    let server = Server::bind(ServeOptions {
+        addr,
+        models_dir: args.models.clone(),
+        max_body_bytes: args.max_upload_mb << 20,
+        ..ServeOptions::default()
+    })?;
+    let url = format!("http://{}", server.addr());
+    if !server.addr().ip().is_loopback() {
+        eprintln!(
+            "warning: heft serve listens on {}: anyone who reaches this address can use the designer",
+            server.addr()
+        );
+    }
+    writeln!(out, "heft designer at {url}  (Ctrl-C to stop)")?;
+    out.flush()?;
+    if args.open {
+        let opener = if cfg!(target_os = "macos") {
+            "open"
+        } else {
+            "xdg-open"
+        };
+        if let Err(e) = std::process::Command::new(opener).arg(&url).spawn() {
+            eprintln!("warning: could not open a browser ({opener}: {e}); open {url} yourself");
+        }
+    }
+    server.run();
+    Ok(())
+}

@@ -1,0 +1,319 @@
+//! The JSON API of `heft serve`: routes a request to the state and answers
+//! a reply; every failure is a JSON error with a status (400 a malformed
+//! request, 404 an unknown route, session or asset, 409 a superseded
+//! design request, 413 a body over the limit, 422 a request heft
+//! understood but cannot meet — a bad file, an unknown name, an
+//! unreachable mass limit — and 500 a bug in heft).
+//!
+//! | method | path | body | answer |
+//! |---|---|---|---|
+//! | GET | `/api/catalog` | | templates, outlines, materials, weights, roundings, formats, model files |
+//! | POST | `/api/sessions` | | `{"session": id}` (201) |
+//! | DELETE | `/api/sessions/{id}` | | 204 |
+//! | POST | `/api/sessions/{id}/uploads?name=F[&kind=target\|model][&units=mm\|cm\|m]` | the file's bytes | the upload's id, parts, mesh (target) or family (model) |
+//! | POST | `/api/sessions/{id}/design` | [`super::body::DesignBody`] | the design, its preview, report and summary |
+//! | POST | `/api/sessions/{id}/design.json` | a `design.json` | the same, for that design |
+//! | POST | `/api/sessions/{id}/check` | [`super::body::CheckBody`] | the check reports and table |
+//! | GET | `/api/sessions/{id}/files/{what}[?kerf_mm=K]` | | `dxf`, `svg`, `stl`, `3mf`, `pdf`, `design.json`, `preview.svg` or `zip` |
+
+use super::body::{self, CheckBody, DesignBody};
+use super::state::State;
+use crate::error::Error;
+use serde_json::{json, Value};
+
+/// The method of a request.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Method {
+    /// GET (and HEAD).
+    Get,
+    /// POST.
+    Post,
+    /// DELETE.
+    Delete,
+    /// Any other.
+    Other,
+}
+
+/// A request as the router sees it.
+#[derive(Debug, Clone, Copy)]
+pub struct Request<'a> {
+    /// The method.
+    pub method: Method,
+    /// The path, without the query.
+    pub path: &'a str,
+    /// The query, without `?`.
+    pub query: &'a str,
+    /// The body.
+    pub body: &'a [u8],
+}
+
+/// An answer.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Reply {
+    /// HTTP status.
+    pub status: u16,
+    /// MIME type of the body.
+    pub content_type: &'static str,
+    /// The body.
+    pub body: Vec<u8>,
+    /// For a download: the file name to save it as.
+    pub file_name: Option<String>,
+}
+
+impl Reply {
+    /// A JSON answer.
+    pub fn json(status: u16, v: &Value) -> Self {
+        Reply {
+            status,
+            content_type: "application/json",
+            body: v.to_string().into_bytes(),
+            file_name: None,
+        }
+    }
+
+    /// A JSON error `{"error": message}`.
+    pub fn error(status: u16, message: impl Into<String>) -> Self {
+        Self::json(status, &json!({"error": message.into()}))
+    }
+
+    /// The error answer of a heft error: 422 for the user's mistakes, 500
+    /// for heft's.
+    pub fn of_error(e: &Error) -> Self {
+        let status = match e {
+            Error::InvalidInput { .. } => 400,
+            _ if e.is_user_error() => 422,
+            _ => 500,
+        };
+        Self::error(status, e.to_string())
+    }
+}
+
+/// The value of `key` in a query string (percent-decoded), if given.
+pub fn query_value(query: &str, key: &str) -> Option<String> {
+    query.split('&').find_map(|kv| {
+        let (k, v) = kv.split_once('=').unwrap_or((kv, ""));
+        (k == key).then(|| percent_decode(v))
+    })
+}
+
+/// Decodes `%XX` and `+` of a query value; a malformed escape is kept as it is.
+fn percent_decode(s: &str) -> String {
+    let b = s.as_bytes();
+    let mut out = Vec::with_capacity(b.len());
+    let mut i = 0;
+    while i < b.len() {
+        match b[i] {
+            b'+' => out.push(b' '),
+            b'%' if i + 2 < b.len() => {
+                let hex = |c: u8| (c as char).to_digit(16);
+                match (hex(b[i + 1]), hex(b[i + 2])) {
+                    (Some(h), Some(l)) => {
+                        out.push(u8::try_from(h * 16 + l).unwrap_or(b'?'));
+                        i += 2;
+                    }
+                    _ => out.push(b'%'),
+                }
+            }
+            c => out.push(c),
+        }
+        i += 1;
+    }
+    String::from_utf8_lossy(&out).into_owned()
+}
+
+/// Routes a request.
+pub fn handle(state: &State, req: &Request) -> Reply {
+    if !req.path.starts_with("/api/") {
+        return match (req.method, super::assets::find(req.path)) {
+            (Method::Get, Some(a)) => Reply {
+                status: 200,
+                content_type: a.content_type,
+                body: a.bytes.to_vec(),
+                file_name: None,
+            },
+            (Method::Get, None) => Reply::error(404, format!("no page or asset at {}", req.path)),
+            _ => Reply::error(405, "pages are read with GET"),
+        };
+    }
+    let parts: Vec<&str> = req.path.trim_end_matches('/').split('/').skip(2).collect();
+    match (req.method, parts.as_slice()) {
+        (Method::Get, ["catalog"]) => catalog(state),
+        (Method::Post, ["sessions"]) => Reply::json(201, &json!({"session": state.open()})),
+        (Method::Delete, ["sessions", id]) => {
+            if state.close(id) {
+                Reply {
+                    status: 204,
+                    content_type: "application/json",
+                    body: vec![],
+                    file_name: None,
+                }
+            } else {
+                unknown_session(id)
+            }
+        }
+        (method, ["sessions", id, rest @ ..]) => {
+            let Some(slot) = state.slot(id) else {
+                return unknown_session(id);
+            };
+            match (method, rest) {
+                (Method::Post, ["design"]) => {
+                    let b: DesignBody = match body::parse(req.body, "design") {
+                        Ok(b) => b,
+                        Err(e) => return Reply::of_error(&e),
+                    };
+                    if let Some(seq) = b.seq {
+                        slot.arrived(seq);
+                    }
+                    let mut work = slot.work();
+                    if let Some(seq) = b.seq.filter(|&s| s < slot.latest()) {
+                        return Reply::json(
+                            409,
+                            &json!({
+                                "error": format!("request {seq} was superseded by request {}", slot.latest()),
+                                "stale": true,
+                            }),
+                        );
+                    }
+                    answer(work.design(state, &b))
+                }
+                (Method::Post, ["design.json"]) => answer(slot.work().load_design(req.body)),
+                (Method::Post, ["check"]) => {
+                    let b: CheckBody = if req.body.iter().all(u8::is_ascii_whitespace) {
+                        CheckBody::default()
+                    } else {
+                        match body::parse(req.body, "check") {
+                            Ok(b) => b,
+                            Err(e) => return Reply::of_error(&e),
+                        }
+                    };
+                    answer(slot.work().check(&b))
+                }
+                (Method::Post, ["uploads"]) => {
+                    let Some(name) = query_value(req.query, "name") else {
+                        return Reply::error(
+                            400,
+                            "invalid upload: give ?name=FILE (e.g. sword.obj)",
+                        );
+                    };
+                    let units = query_value(req.query, "units");
+                    match query_value(req.query, "kind").as_deref() {
+                        None | Some("target") => answer(slot.work().upload_target(
+                            state,
+                            &name,
+                            units.as_deref(),
+                            req.body.to_vec(),
+                        )),
+                        Some("model") => answer(slot.work().upload_model(&name, req.body)),
+                        Some(other) => Reply::error(
+                            400,
+                            format!("invalid kind '{other}': expected target or model"),
+                        ),
+                    }
+                }
+                (Method::Get, ["files", what]) => {
+                    let kerf = match query_value(req.query, "kerf_mm") {
+                        None => 0.0,
+                        Some(k) => match k.parse::<f64>() {
+                            Ok(v) => v,
+                            Err(_) => {
+                                return Reply::error(
+                                    400,
+                                    format!("invalid kerf_mm '{k}': expected a number of mm"),
+                                )
+                            }
+                        },
+                    };
+                    match slot.work().file(what, kerf) {
+                        Ok((name, content_type, bytes)) => Reply {
+                            status: 200,
+                            content_type,
+                            body: bytes,
+                            file_name: Some(name),
+                        },
+                        Err(e) => Reply::of_error(&e),
+                    }
+                }
+                _ => not_found(req),
+            }
+        }
+        _ => not_found(req),
+    }
+}
+
+fn answer(r: crate::error::Result<Value>) -> Reply {
+    match r {
+        Ok(v) => Reply::json(200, &v),
+        Err(e) => Reply::of_error(&e),
+    }
+}
+
+fn unknown_session(id: &str) -> Reply {
+    Reply::error(
+        404,
+        format!("no session '{id}' (it was closed or dropped): POST /api/sessions opens one"),
+    )
+}
+
+fn not_found(req: &Request) -> Reply {
+    Reply::error(
+        404,
+        format!(
+            "no endpoint {} {} (see the API table in the README)",
+            match req.method {
+                Method::Get => "GET",
+                Method::Post => "POST",
+                Method::Delete => "DELETE",
+                Method::Other => "(method)",
+            },
+            req.path
+        ),
+    )
+}
+
+/// What the page offers: templates and outlines with their sizes,
+/// materials, weights, roundings, formats and the model files.
+fn catalog(state: &State) -> Reply {
+    let listing = match crate::import::templates::listing() {
+        Ok(l) => l,
+        Err(e) => return Reply::of_error(&e),
+    };
+    let entry = |t: &crate::import::templates::TemplateInfo| {
+        json!({"name": t.name, "length_mm": t.length_mm, "width_mm": t.width_mm,
+               "handle": t.handle, "description": t.description})
+    };
+    let catalog = crate::material::Catalog::builtin();
+    Reply::json(
+        200,
+        &json!({
+            "templates": listing.iter().filter(|t| t.kind == "target").map(entry).collect::<Vec<_>>(),
+            "outlines": listing.iter().filter(|t| t.kind == "outline").map(entry).collect::<Vec<_>>(),
+            "materials": catalog.materials,
+            "weights": catalog.weights,
+            "roundings": ["multi-start", "local-search", "threshold"],
+            "formats": heft_formats::EXPORTERS.iter().map(|e| json!({"name": e.name(), "file": e.file_name()})).collect::<Vec<_>>(),
+            "model_files": state.model_files(),
+            "defaults": {
+                "outline": crate::app::target::DEFAULT_OUTLINE,
+                "material": crate::material::DEFAULT_MATERIAL,
+                "weight": crate::material::DEFAULT_WEIGHT,
+                "max_mass_g": crate::design::DesignOptions::default().max_mass_g,
+            },
+        }),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn query_values_are_decoded() {
+        assert_eq!(
+            query_value("name=my%20sword.obj&units=cm", "name").as_deref(),
+            Some("my sword.obj")
+        );
+        assert_eq!(query_value("name=a+b", "name").as_deref(), Some("a b"));
+        assert_eq!(query_value("name=%zz%", "name").as_deref(), Some("%zz%"));
+        assert_eq!(query_value("units=cm", "name"), None);
+    }
+}

@@ -1,0 +1,763 @@
+//! The server's sessions. A session is one page: its uploads (target models
+//! and perception models), the design session it re-designs in (cached
+//! while the outline, material, weight, model and options stay the same:
+//! a target change re-uses the grid, web rules and reachable region and
+//! warm-starts), and its current design, which the checks and the downloads
+//! read.
+//!
+//! Requests of one session are served one at a time; a design request
+//! whose `seq` is below one the session has already received is answered
+//! 409 when its turn comes, so a drag's stale requests are dropped.
+//!
+//! # Units
+//! mm, g, handle frame.
+
+use super::body::{CheckBody, DesignBody, ModelChoice, TargetBody};
+use super::ServeOptions;
+use crate::app::export::CheckSpec;
+use crate::app::target::{target_and_outline, BoundSpec, Resolved, TargetSpec};
+use crate::deform::DeformOptions;
+use crate::design::session::Session;
+use crate::design::{DesignOptions, DesignRequest};
+use crate::document::assemble::assemble;
+use crate::document::Design;
+use crate::error::{Error, Result};
+use crate::import::from_model::HandleSpec;
+use crate::import::mesh::{Model3, ModelUnits};
+use crate::material::{Catalog, Material, Weight, DEFAULT_MATERIAL, DEFAULT_WEIGHT};
+use crate::outline::{Bound, Outline, ShapeSize};
+use crate::perception::{Model, ModelFile};
+use crate::preview::Overlay;
+use serde_json::{json, Value};
+use std::collections::HashMap;
+use std::hash::{BuildHasher, Hasher};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Arc, Mutex, MutexGuard};
+use std::time::Instant;
+
+/// Most target models a session keeps; an older one is dropped.
+pub const MAX_UPLOADS_PER_SESSION: usize = 4;
+/// Most triangles of a model sent to the page's 3D view (every k-th
+/// triangle beyond it).
+pub const MAX_VIEW_TRIANGLES: usize = 100_000;
+
+/// Locks a mutex; a lock poisoned by a panicking handler is taken over
+/// (the handler's answer was a 500; the data it guards stays consistent
+/// because each handler replaces whole values).
+fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(|p| p.into_inner())
+}
+
+/// Bytes of uploads held, counted against the server's budget while held.
+#[derive(Debug)]
+struct Held {
+    bytes: u64,
+    budget: Arc<AtomicU64>,
+}
+
+impl Drop for Held {
+    fn drop(&mut self) {
+        self.budget.fetch_sub(self.bytes, Ordering::SeqCst);
+    }
+}
+
+/// An uploaded target model.
+#[derive(Debug)]
+struct Upload {
+    id: String,
+    name: String,
+    bytes: Vec<u8>,
+    _held: Held,
+    /// The model read with these units.
+    parsed: Option<(Option<ModelUnits>, Arc<Model3>)>,
+}
+
+/// An uploaded perception model.
+#[derive(Debug)]
+struct PerceptionUpload {
+    id: String,
+    name: String,
+    file: ModelFile,
+}
+
+/// The design session and what it was opened for.
+#[derive(Debug)]
+struct Cached {
+    outline: Outline,
+    material: String,
+    weight: String,
+    model_key: String,
+    options: DesignOptions,
+    session: Session,
+}
+
+/// The current design of a session and how it is drawn.
+#[derive(Debug, Clone)]
+struct Current {
+    design: Design,
+    preview_svg: String,
+}
+
+/// One page's state.
+#[derive(Debug, Default)]
+pub struct Workspace {
+    uploads: Vec<Upload>,
+    perception: Vec<PerceptionUpload>,
+    next_upload: u64,
+    resolved: Option<(String, Resolved)>,
+    cached: Option<Cached>,
+    current: Option<Current>,
+}
+
+/// A session: its latest request number and its workspace.
+#[derive(Debug)]
+pub struct Slot {
+    latest_seq: AtomicU64,
+    last_used: Mutex<Instant>,
+    work: Mutex<Workspace>,
+}
+
+/// The server's state: every session, the upload budget and the options.
+#[derive(Debug)]
+pub struct State {
+    /// The server's options.
+    pub options: ServeOptions,
+    sessions: Mutex<HashMap<String, Arc<Slot>>>,
+    upload_bytes: Arc<AtomicU64>,
+    ids: std::collections::hash_map::RandomState,
+    counter: AtomicU64,
+}
+
+impl State {
+    /// A server state with no sessions.
+    pub fn new(options: ServeOptions) -> Self {
+        State {
+            options,
+            sessions: Mutex::new(HashMap::new()),
+            upload_bytes: Arc::new(AtomicU64::new(0)),
+            ids: std::collections::hash_map::RandomState::new(),
+            counter: AtomicU64::new(0),
+        }
+    }
+
+    /// A new random session id (128 bits, hex).
+    fn new_id(&self) -> String {
+        let mut out = String::new();
+        for _ in 0..2 {
+            let mut h = self.ids.build_hasher();
+            h.write_u64(self.counter.fetch_add(1, Ordering::SeqCst));
+            h.write_u128(
+                std::time::SystemTime::now()
+                    .duration_since(std::time::UNIX_EPOCH)
+                    .map(|d| d.as_nanos())
+                    .unwrap_or(0),
+            );
+            out.push_str(&format!("{:016x}", h.finish()));
+        }
+        out
+    }
+
+    /// Opens a session; beyond the limit the least recently used one is
+    /// dropped.
+    pub fn open(&self) -> String {
+        let id = self.new_id();
+        let mut sessions = lock(&self.sessions);
+        while sessions.len() >= self.options.max_sessions.max(1) {
+            let oldest = sessions
+                .iter()
+                .min_by_key(|(_, s)| *lock(&s.last_used))
+                .map(|(k, _)| k.clone());
+            match oldest {
+                Some(k) => sessions.remove(&k),
+                None => break,
+            };
+        }
+        sessions.insert(
+            id.clone(),
+            Arc::new(Slot {
+                latest_seq: AtomicU64::new(0),
+                last_used: Mutex::new(Instant::now()),
+                work: Mutex::new(Workspace::default()),
+            }),
+        );
+        id
+    }
+
+    /// Closes a session; false when there was none.
+    pub fn close(&self, id: &str) -> bool {
+        lock(&self.sessions).remove(id).is_some()
+    }
+
+    /// How many sessions are open.
+    pub fn session_count(&self) -> usize {
+        lock(&self.sessions).len()
+    }
+
+    /// The session `id`.
+    pub fn slot(&self, id: &str) -> Option<Arc<Slot>> {
+        let s = lock(&self.sessions).get(id).cloned();
+        if let Some(s) = &s {
+            *lock(&s.last_used) = Instant::now();
+        }
+        s
+    }
+
+    /// Reserves `bytes` of the upload budget.
+    fn hold(&self, bytes: u64) -> Result<Held> {
+        let before = self.upload_bytes.fetch_add(bytes, Ordering::SeqCst);
+        let held = Held {
+            bytes,
+            budget: self.upload_bytes.clone(),
+        };
+        if before + bytes > self.options.upload_budget_bytes {
+            return Err(Error::invalid(
+                "upload",
+                format!(
+                    "the server holds {before} bytes of uploads; {bytes} more would pass its {} \
+                     (close other sessions or restart heft serve)",
+                    self.options.upload_budget_bytes
+                ),
+            ));
+        }
+        Ok(held)
+    }
+
+    /// The file names of the perception models in `--models DIR`, sorted.
+    pub fn model_files(&self) -> Vec<String> {
+        let Some(dir) = &self.options.models_dir else {
+            return vec![];
+        };
+        let Ok(entries) = std::fs::read_dir(dir) else {
+            return vec![];
+        };
+        let mut names: Vec<String> = entries
+            .flatten()
+            .filter(|e| e.file_type().is_ok_and(|t| t.is_file()))
+            .filter_map(|e| e.file_name().into_string().ok())
+            .filter(|n| n.ends_with(".json"))
+            .collect();
+        names.sort();
+        names
+    }
+
+    /// The path of the model file `name`: only a name of the folder's
+    /// listing is taken, so no request names a path.
+    fn model_file(&self, name: &str) -> Result<PathBuf> {
+        let known = self.model_files();
+        match (&self.options.models_dir, known.iter().any(|n| n == name)) {
+            (Some(dir), true) => Ok(dir.join(name)),
+            _ => Err(Error::UnknownName {
+                kind: "perception model file",
+                name: name.into(),
+                known: if known.is_empty() {
+                    "none: start heft serve with --models DIR".into()
+                } else {
+                    known.join(", ")
+                },
+            }),
+        }
+    }
+}
+
+impl Slot {
+    /// Notes that request `seq` arrived (before waiting for the session).
+    pub fn arrived(&self, seq: u64) {
+        self.latest_seq.fetch_max(seq, Ordering::SeqCst);
+    }
+
+    /// The newest request number received.
+    pub fn latest(&self) -> u64 {
+        self.latest_seq.load(Ordering::SeqCst)
+    }
+
+    /// The workspace, locked.
+    pub fn work(&self) -> MutexGuard<'_, Workspace> {
+        lock(&self.work)
+    }
+}
+
+fn units_of(text: Option<&str>) -> Result<Option<ModelUnits>> {
+    match text {
+        None => Ok(None),
+        Some("mm") => Ok(Some(ModelUnits::Mm)),
+        Some("cm") => Ok(Some(ModelUnits::Cm)),
+        Some("m") => Ok(Some(ModelUnits::M)),
+        Some(other) => Err(Error::invalid(
+            "units",
+            format!("'{other}': expected mm, cm or m"),
+        )),
+    }
+}
+
+/// A file name of an upload: its last component, printable, for messages
+/// and the format (by extension) only.
+fn upload_name(name: &str) -> Result<String> {
+    let base = name.rsplit(['/', '\\']).next().unwrap_or("");
+    if base.is_empty() || base.len() > 255 || base.chars().any(char::is_control) {
+        return Err(Error::invalid(
+            "name",
+            "expected the uploaded file's name, e.g. sword.obj",
+        ));
+    }
+    Ok(base.to_string())
+}
+
+/// A model's triangles for the 3D view: positions flattened (mm, model
+/// coordinates, 0.01 mm), triangles flattened, at most
+/// [`MAX_VIEW_TRIANGLES`] (every k-th beyond it).
+fn view_mesh(m: &Model3) -> Value {
+    let step = m.triangles.len().div_ceil(MAX_VIEW_TRIANGLES).max(1);
+    let mut index = HashMap::new();
+    let mut positions: Vec<f64> = Vec::new();
+    let mut triangles: Vec<u32> = Vec::new();
+    for t in m.triangles.iter().step_by(step) {
+        for &v in t {
+            let next = u32::try_from(index.len()).unwrap_or(u32::MAX);
+            let i = *index.entry(v).or_insert_with(|| {
+                let p = m.positions[v as usize];
+                positions.extend(p.map(|x| (x * 100.0).round() / 100.0));
+                next
+            });
+            triangles.push(i);
+        }
+    }
+    json!({
+        "positions_mm": positions,
+        "triangles": triangles,
+        "shown_triangles": triangles.len() / 3,
+        "triangles_in_model": m.triangles.len(),
+    })
+}
+
+impl Workspace {
+    /// Reads an uploaded target model and keeps it; answers its id, parts
+    /// and the mesh to show.
+    pub fn upload_target(
+        &mut self,
+        state: &State,
+        name: &str,
+        units: Option<&str>,
+        bytes: Vec<u8>,
+    ) -> Result<Value> {
+        let name = upload_name(name)?;
+        let units = units_of(units)?;
+        let model = Model3::from_bytes(&bytes, Path::new(&name), units)?;
+        let held = state.hold(bytes.len() as u64)?;
+        self.next_upload += 1;
+        let id = format!("u{}", self.next_upload);
+        let reply = json!({
+            "id": id,
+            "name": name,
+            "parts": model.part_names(),
+            "triangles": model.triangles.len(),
+            "warnings": model.warnings,
+            "mesh": view_mesh(&model),
+        });
+        if self.uploads.len() >= MAX_UPLOADS_PER_SESSION {
+            self.uploads.remove(0);
+        }
+        self.uploads.push(Upload {
+            id,
+            name,
+            bytes,
+            _held: held,
+            parsed: Some((units, Arc::new(model))),
+        });
+        Ok(reply)
+    }
+
+    /// Reads an uploaded perception model JSON and keeps it.
+    pub fn upload_model(&mut self, name: &str, bytes: &[u8]) -> Result<Value> {
+        let name = upload_name(name)?;
+        let text = std::str::from_utf8(bytes)
+            .map_err(|_| Error::invalid(name.clone(), "a perception model is UTF-8 JSON"))?;
+        let model = Model::from_json(text, Path::new(&name))?;
+        self.next_upload += 1;
+        let id = format!("m{}", self.next_upload);
+        let reply = json!({"id": id, "name": name, "family": model.file.family});
+        if self.perception.len() >= MAX_UPLOADS_PER_SESSION {
+            self.perception.remove(0);
+        }
+        self.perception.push(PerceptionUpload {
+            id,
+            name,
+            file: model.file,
+        });
+        Ok(reply)
+    }
+
+    /// The uploaded model `id`, read with `units`.
+    fn target_model(
+        &mut self,
+        id: &str,
+        units: Option<ModelUnits>,
+    ) -> Result<(Arc<Model3>, String)> {
+        let up = self
+            .uploads
+            .iter_mut()
+            .find(|u| u.id == id)
+            .ok_or_else(|| Error::UnknownName {
+                kind: "upload",
+                name: id.into(),
+                known: "the ids answered by POST /api/sessions/{id}/uploads".into(),
+            })?;
+        if let Some((u, m)) = &up.parsed {
+            if *u == units {
+                return Ok((m.clone(), up.name.clone()));
+            }
+        }
+        let m = Arc::new(Model3::from_bytes(&up.bytes, Path::new(&up.name), units)?);
+        up.parsed = Some((units, m.clone()));
+        Ok((m, up.name.clone()))
+    }
+
+    /// The perception model chosen, a key naming it and its source for
+    /// `design.json`.
+    fn perception_model(
+        &self,
+        state: &State,
+        choice: &ModelChoice,
+    ) -> Result<(Model, String, String)> {
+        match choice {
+            ModelChoice::Prior => Ok((Model::default_prior(), "prior".into(), "embedded".into())),
+            ModelChoice::File(name) => {
+                let path = state.model_file(name)?;
+                Ok((Model::load(&path)?, format!("file:{name}"), name.clone()))
+            }
+            ModelChoice::Upload(id) => {
+                let up = self
+                    .perception
+                    .iter()
+                    .find(|u| &u.id == id)
+                    .ok_or_else(|| Error::UnknownName {
+                        kind: "perception model upload",
+                        name: id.clone(),
+                        known: self
+                            .perception
+                            .iter()
+                            .map(|u| u.id.clone())
+                            .collect::<Vec<_>>()
+                            .join(", "),
+                    })?;
+                let model = Model::from_file(up.file.clone(), Path::new(&up.name))?;
+                Ok((model, format!("upload:{id}"), up.name.clone()))
+            }
+        }
+    }
+
+    /// Designs for a request: resolves the target (re-used while the
+    /// target, bound and outline stay), re-designs in the cached session
+    /// (opened anew when its inputs change), assembles `design.json` and
+    /// draws the preview.
+    pub fn design(&mut self, state: &State, b: &DesignBody) -> Result<Value> {
+        let t0 = Instant::now();
+        let catalog = Catalog::builtin();
+        let material: Material = catalog
+            .material(b.material.as_deref().unwrap_or(DEFAULT_MATERIAL))?
+            .clone();
+        let weight: Weight = catalog
+            .weight(b.weight.as_deref().unwrap_or(DEFAULT_WEIGHT))?
+            .clone();
+        let mut options = DesignOptions::default();
+        if let Some(m) = b.max_mass_g {
+            options.max_mass_g = m;
+        }
+        if let Some(r) = b.rounding {
+            options.rounding = r;
+        }
+        if let Some(o) = b.objective {
+            options.objective = o;
+        }
+        options.validate()?;
+        let units = units_of(b.units.as_deref())?;
+        let bound = b
+            .bound_mm
+            .map(|v| Bound::from_array(v, "bound_mm"))
+            .transpose()?;
+
+        let resolve_key = format!("{:?}", (&b.target, bound, &b.outline, units));
+        let resolved = match &self.resolved {
+            Some((k, r)) if *k == resolve_key => r.clone(),
+            _ => {
+                let target = match &b.target {
+                    TargetBody::Size {
+                        length_mm,
+                        width_mm,
+                    } => {
+                        let s = ShapeSize {
+                            length_mm: *length_mm,
+                            width_mm: *width_mm,
+                        };
+                        s.validate("target.size")?;
+                        TargetSpec::Size(s)
+                    }
+                    TargetBody::Template(name) => TargetSpec::Template(name.clone()),
+                    TargetBody::Upload {
+                        id,
+                        handle_node,
+                        handle,
+                    } => {
+                        let handle =
+                            match (handle_node, handle) {
+                                (Some(n), None) => HandleSpec::Named(n.clone()),
+                                (None, Some(h)) => HandleSpec::Explicit {
+                                    point: h.point,
+                                    axis: h.axis,
+                                    normal: h.normal,
+                                },
+                                _ => return Err(Error::invalid(
+                                    "target.upload",
+                                    "give the handle: handle_node, or handle {point, axis, normal}",
+                                )),
+                            };
+                        let (model, name) = self.target_model(id, units)?;
+                        TargetSpec::Loaded {
+                            model,
+                            name,
+                            handle,
+                        }
+                    }
+                };
+                let r = target_and_outline(
+                    &target,
+                    bound.map(BoundSpec::Box),
+                    None,
+                    &DeformOptions::default(),
+                    b.outline.as_deref(),
+                    None,
+                )?;
+                self.resolved = Some((resolve_key, r.clone()));
+                r
+            }
+        };
+
+        let (model, model_key, model_source) = self.perception_model(state, &b.model)?;
+        let fresh = match &self.cached {
+            Some(c) => {
+                c.outline != resolved.outline
+                    || c.material != material.name
+                    || c.weight != weight.name
+                    || c.model_key != model_key
+                    || c.options != options
+            }
+            None => true,
+        };
+        let t_open = Instant::now();
+        if fresh {
+            self.cached = None;
+            let session = Session::new(
+                resolved.outline.clone(),
+                material.clone(),
+                weight.clone(),
+                model,
+                options,
+            )?;
+            self.cached = Some(Cached {
+                outline: resolved.outline.clone(),
+                material: material.name.clone(),
+                weight: weight.name.clone(),
+                model_key,
+                options,
+                session,
+            });
+        }
+        let open_ms = t_open.elapsed().as_secs_f64() * 1e3;
+        let cached = self
+            .cached
+            .as_mut()
+            .ok_or_else(|| Error::Internal("the design session vanished".into()))?;
+        let t_design = Instant::now();
+        let mut run = cached.session.design(resolved.target)?;
+        let req: DesignRequest = cached.session.request(resolved.target);
+        if b.explain && !run.reaches(resolved.target) {
+            run.takes = Some(crate::design::what_it_takes::what_it_takes(&req)?);
+        }
+        let design_ms = t_design.elapsed().as_secs_f64() * 1e3;
+        let design = assemble(&req, model_source, resolved.source.clone(), &run)?;
+        let overlay = Overlay {
+            target_outline_mm: resolved.target_outline.as_ref().map(|o| o.ring.clone()),
+            bound_mm: design
+                .request
+                .target_source
+                .as_ref()
+                .and_then(|s| s.bound_mm)
+                .filter(|_| resolved.target_outline.is_some()),
+        };
+        let preview_svg = crate::preview::render_with(&design, &overlay);
+        let report = crate::report::render(&design, None);
+        let reply = json!({
+            "seq": b.seq,
+            "summary": summary(&design),
+            "report": report,
+            "warnings": resolved.warnings,
+            "frame": resolved.frame.map(|f| json!({"origin_mm": f.origin, "axes": f.axes})),
+            "preview_svg": preview_svg,
+            "design": design,
+            "session_reused": !fresh,
+            "timings_ms": {
+                "open_session": open_ms,
+                "design": design_ms,
+                "total": t0.elapsed().as_secs_f64() * 1e3,
+            },
+        });
+        self.current = Some(Current {
+            design,
+            preview_svg,
+        });
+        Ok(reply)
+    }
+
+    /// Makes an uploaded `design.json` (read and validated as `heft check`
+    /// reads one) the session's current design.
+    pub fn load_design(&mut self, bytes: &[u8]) -> Result<Value> {
+        let text = std::str::from_utf8(bytes)
+            .map_err(|_| Error::invalid("design.json", "expected UTF-8 JSON"))?;
+        let design = Design::from_json(text, Path::new("design.json"))?;
+        let overlay = Overlay {
+            target_outline_mm: None,
+            bound_mm: design
+                .request
+                .target_source
+                .as_ref()
+                .and_then(|s| s.bound_mm),
+        };
+        let preview_svg = crate::preview::render_with(&design, &overlay);
+        let reply = json!({
+            "summary": summary(&design),
+            "report": crate::report::render(&design, None),
+            "preview_svg": preview_svg,
+            "design": design,
+        });
+        self.current = Some(Current {
+            design,
+            preview_svg,
+        });
+        Ok(reply)
+    }
+
+    fn current(&self) -> Result<&Current> {
+        self.current.as_ref().ok_or_else(|| {
+            Error::invalid(
+                "session",
+                "has no design yet: POST /api/sessions/{id}/design first",
+            )
+        })
+    }
+
+    /// Runs the manufacturability checks on the current design.
+    pub fn check(&self, b: &CheckBody) -> Result<Value> {
+        let cur = self.current()?;
+        let spec = CheckSpec {
+            margin_mm: b.margin_mm,
+            max_mass_g: b.max_mass_g,
+            min_web_mm: b.min_web_mm,
+            kerf_mm: b.kerf_mm,
+            bed_mm: b.bed_mm.unwrap_or(crate::app::export::DEFAULT_BED_MM),
+            bound: None,
+        };
+        spec.validate()?;
+        let checked = crate::app::check(&cur.design, &spec)?;
+        Ok(json!({
+            "passed": checked.passed(),
+            "failed": checked.failed(),
+            "options": checked.options,
+            "checks": checked.reports,
+            "table": crate::fabricate::checks::table(&checked.reports),
+        }))
+    }
+
+    /// A file of the current design: `design.json`, `preview.svg`, a
+    /// format's file (`dxf`, `svg`, `stl`, `3mf`, `pdf`) or `zip` (every
+    /// format with `design.json` and `preview.svg`): its name, MIME type and
+    /// bytes.
+    pub fn file(&self, what: &str, kerf_mm: f64) -> Result<(String, &'static str, Vec<u8>)> {
+        let cur = self.current()?;
+        let options = heft_formats::ExportOptions {
+            kerf_mm: crate::parse::in_range(
+                "kerf_mm",
+                kerf_mm,
+                0.0,
+                heft_formats::kerf::MAX_KERF_MM,
+            )?,
+            ..heft_formats::ExportOptions::default()
+        };
+        match what {
+            "design.json" => Ok((
+                "design.json".into(),
+                "application/json",
+                cur.design.to_json()?.into_bytes(),
+            )),
+            "preview.svg" => Ok((
+                "preview.svg".into(),
+                "image/svg+xml",
+                cur.preview_svg.clone().into_bytes(),
+            )),
+            "zip" => {
+                let formats = crate::fabricate::parse_formats("all")?;
+                let mut files = crate::app::render_checked(&cur.design, &formats, &options)?
+                    .into_iter()
+                    .map(|(n, b)| (n.to_string(), b))
+                    .collect::<Vec<_>>();
+                files.push(("design.json".into(), cur.design.to_json()?.into_bytes()));
+                files.push(("preview.svg".into(), cur.preview_svg.clone().into_bytes()));
+                let bytes = zip_of(&files)?;
+                Ok(("heft-design.zip".into(), "application/zip", bytes))
+            }
+            format => {
+                let formats = crate::fabricate::parse_formats(format)?;
+                let mut files = crate::app::render_checked(&cur.design, &formats, &options)?;
+                let (name, bytes) = files
+                    .pop()
+                    .ok_or_else(|| Error::Internal(format!("{format} rendered no file")))?;
+                Ok((name.to_string(), mime_of(name), bytes))
+            }
+        }
+    }
+}
+
+/// The MIME type of a file heft writes, by its extension.
+fn mime_of(name: &str) -> &'static str {
+    match name.rsplit('.').next() {
+        Some("svg") => "image/svg+xml",
+        Some("pdf") => "application/pdf",
+        Some("dxf") => "application/dxf",
+        Some("stl") => "model/stl",
+        Some("3mf") => "model/3mf",
+        Some("json") => "application/json",
+        _ => "application/octet-stream",
+    }
+}
+
+/// A zip archive of `files` (deflated, fixed time stamps: the same design
+/// gives the same bytes).
+fn zip_of(files: &[(String, Vec<u8>)]) -> Result<Vec<u8>> {
+    use std::io::Write as _;
+    let fail = |e: String| Error::Internal(format!("zip: {e}"));
+    let mut zip = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
+    let opts = zip::write::SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated)
+        .last_modified_time(zip::DateTime::default());
+    for (name, bytes) in files {
+        zip.start_file(name.as_str(), opts)
+            .map_err(|e| fail(e.to_string()))?;
+        zip.write_all(bytes).map_err(|e| fail(e.to_string()))?;
+    }
+    Ok(zip.finish().map_err(|e| fail(e.to_string()))?.into_inner())
+}
+
+/// The numbers the page shows: target, prediction, mass, cost, counts,
+/// whether the target is reached.
+fn summary(d: &Design) -> Value {
+    let size = |s: ShapeSize| json!({"length_mm": s.length_mm, "width_mm": s.width_mm});
+    json!({
+        "target_mm": d.target().map(size),
+        "predicted_mm": size(d.result.predicted),
+        "mass_g": d.mass_properties.mass_g,
+        "balls": d.cut.balls.len(),
+        "carvings": d.cut.holes.len(),
+        "reachable": d.is_reachable(),
+        "material": d.controller.material.name,
+        "weight": d.controller.weight.name,
+    })
+}

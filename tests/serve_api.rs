@@ -1,0 +1,555 @@
+//! `heft serve`'s API against a running server (in-process, on a free
+//! port, spoken to over TCP): every endpoint, every error path answering a
+//! 4xx with a message, and 50 sessions designing at once, each getting the
+//! design a cold run gives for its own target.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests fail loudly
+
+mod common;
+
+use heft::serve::{ServeOptions, Server};
+use serde_json::{json, Value};
+use std::io::{Read, Write};
+use std::net::{SocketAddr, TcpStream};
+
+/// A reply: status, headers (lower-case names) and body.
+struct Answer {
+    status: u16,
+    headers: Vec<(String, String)>,
+    body: Vec<u8>,
+}
+
+impl Answer {
+    fn json(&self) -> Value {
+        serde_json::from_slice(&self.body)
+            .unwrap_or_else(|e| panic!("{e}: {}", String::from_utf8_lossy(&self.body)))
+    }
+    fn header(&self, name: &str) -> Option<&str> {
+        self.headers
+            .iter()
+            .find(|(k, _)| k == name)
+            .map(|(_, v)| v.as_str())
+    }
+    fn error(&self) -> String {
+        self.json()["error"].as_str().unwrap_or("").to_string()
+    }
+}
+
+/// One HTTP/1.0 request (identity encoding, connection closed after it).
+fn call(addr: SocketAddr, method: &str, path: &str, body: &[u8], extra: &str) -> Answer {
+    let mut s = TcpStream::connect(addr).unwrap();
+    write!(
+        s,
+        "{method} {path} HTTP/1.0\r\nHost: {addr}\r\nContent-Length: {}\r\n{extra}\r\n",
+        body.len()
+    )
+    .unwrap();
+    s.write_all(body).unwrap();
+    let mut raw = Vec::new();
+    s.read_to_end(&mut raw).unwrap();
+    let split = raw
+        .windows(4)
+        .position(|w| w == b"\r\n\r\n")
+        .expect("a header");
+    let head = String::from_utf8_lossy(&raw[..split]).to_string();
+    let mut lines = head.lines();
+    let status = lines
+        .next()
+        .unwrap()
+        .split(' ')
+        .nth(1)
+        .unwrap()
+        .parse()
+        .unwrap();
+    let headers = lines
+        .filter_map(|l| l.split_once(':'))
+        .map(|(k, v)| (k.trim().to_ascii_lowercase(), v.trim().to_string()))
+        .collect();
+    Answer {
+        status,
+        headers,
+        body: raw[split + 4..].to_vec(),
+    }
+}
+
+fn get(addr: SocketAddr, path: &str) -> Answer {
+    call(addr, "GET", path, b"", "")
+}
+
+fn post(addr: SocketAddr, path: &str, body: &Value) -> Answer {
+    call(addr, "POST", path, body.to_string().as_bytes(), "")
+}
+
+fn start(options: ServeOptions) -> SocketAddr {
+    let server = Server::bind(ServeOptions {
+        addr: "127.0.0.1:0".parse().unwrap(),
+        ..options
+    })
+    .unwrap();
+    let addr = server.addr();
+    std::thread::spawn(move || server.run());
+    addr
+}
+
+fn session(addr: SocketAddr) -> String {
+    let a = call(addr, "POST", "/api/sessions", b"", "");
+    assert_eq!(a.status, 201);
+    a.json()["session"].as_str().unwrap().to_string()
+}
+
+fn size(l: f64, w: f64) -> Value {
+    json!({"size": {"length_mm": l, "width_mm": w}})
+}
+
+#[test]
+fn every_endpoint_answers() {
+    let addr = start(ServeOptions::default());
+    let page = get(addr, "/");
+    assert_eq!(page.status, 200);
+    assert!(String::from_utf8_lossy(&page.body).contains("heft designer"));
+    assert!(
+        get(addr, "/vendor/three-0.170.0/three.module.min.js")
+            .body
+            .len()
+            > 100_000
+    );
+
+    let cat = get(addr, "/api/catalog").json();
+    assert!(cat["templates"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|t| t["name"] == "sword"));
+    assert!(cat["outlines"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|t| t["name"] == "paper-frame"));
+
+    let id = session(addr);
+    let base = format!("/api/sessions/{id}");
+    // A size target, then a change of target: the session is re-used.
+    let first = post(
+        addr,
+        &format!("{base}/design"),
+        &json!({"seq": 1, "target": size(300.0, 160.0)}),
+    );
+    assert_eq!(first.status, 200, "{}", first.error());
+    let first = first.json();
+    assert_eq!(first["session_reused"], false);
+    let p = &first["summary"]["predicted_mm"];
+    assert!(
+        (p["length_mm"].as_f64().unwrap() - 300.0).abs() < 1.0,
+        "{p}"
+    );
+    assert!(first["preview_svg"]
+        .as_str()
+        .unwrap()
+        .contains("id=\"predicted\""));
+    let second = post(
+        addr,
+        &format!("{base}/design"),
+        &json!({"seq": 2, "target": size(310.0, 165.0)}),
+    )
+    .json();
+    assert_eq!(second["session_reused"], true);
+    // A superseded request.
+    let stale = post(
+        addr,
+        &format!("{base}/design"),
+        &json!({"seq": 1, "target": size(300.0, 160.0)}),
+    );
+    assert_eq!(stale.status, 409);
+    assert_eq!(stale.json()["stale"], true);
+
+    // A template in a bound: the bound and the target's outline are drawn.
+    let t = post(
+        addr,
+        &format!("{base}/design"),
+        &json!({"target": {"template": "sword"}, "bound_mm": [-60, 60, -60, 300]}),
+    );
+    assert_eq!(t.status, 200, "{}", t.error());
+    let svg = t.json()["preview_svg"].as_str().unwrap().to_string();
+    assert!(svg.contains("id=\"bound\"") && svg.contains("id=\"target-outline\""));
+
+    // An uploaded model with its handle part.
+    let obj = std::fs::read(common::fixture("models/sword.obj")).unwrap();
+    let up = call(
+        addr,
+        "POST",
+        &format!("{base}/uploads?name=sword.obj"),
+        &obj,
+        "",
+    );
+    assert_eq!(up.status, 200, "{}", up.error());
+    let up = up.json();
+    assert_eq!(up["parts"], json!(["Blade", "Grip", "Guard"]));
+    assert!(up["mesh"]["triangles"].as_array().unwrap().len() >= 3);
+    let m = post(
+        addr,
+        &format!("{base}/design"),
+        &json!({"target": {"upload": {"id": up["id"], "handle_node": "Grip"}}, "bound_mm": [-100, 100, -60, 200]}),
+    );
+    assert_eq!(m.status, 200, "{}", m.error());
+    assert!(m.json()["frame"]["axes"].is_array());
+
+    // The checks and every file of the current design.
+    let c = call(addr, "POST", &format!("{base}/check"), b"", "").json();
+    assert!(c["checks"].as_array().unwrap().len() >= 5, "{c}");
+    assert!(c["table"].as_str().unwrap().contains("margin"));
+    for (what, name, magic) in [
+        ("dxf", "controller.dxf", &b""[..]),
+        ("svg", "controller.svg", b"<"),
+        ("stl", "controller.stl", b""),
+        ("3mf", "controller.3mf", b"PK"),
+        ("pdf", "assembly.pdf", b"%PDF"),
+        ("zip", "heft-design.zip", b"PK"),
+        ("preview.svg", "preview.svg", b"<"),
+    ] {
+        let f = get(addr, &format!("{base}/files/{what}"));
+        assert_eq!(
+            f.status,
+            200,
+            "{what}: {}",
+            String::from_utf8_lossy(&f.body)
+        );
+        assert!(
+            f.header("content-disposition").unwrap().contains(name),
+            "{what}"
+        );
+        assert!(f.body.starts_with(magic), "{what}");
+    }
+    // design.json round trip: what is downloaded is read back as the design.
+    let dj = get(addr, &format!("{base}/files/design.json"));
+    assert_eq!(dj.status, 200);
+    let back = call(addr, "POST", &format!("{base}/design.json"), &dj.body, "");
+    assert_eq!(back.status, 200, "{}", back.error());
+    assert_eq!(back.json()["summary"], m.json()["summary"]);
+
+    // A perception model upload, then a design predicted by it.
+    let prior = std::fs::read(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/templates/models/default-prior.json"
+    ))
+    .unwrap();
+    let mu = call(
+        addr,
+        "POST",
+        &format!("{base}/uploads?kind=model&name=mine.json"),
+        &prior,
+        "",
+    );
+    assert_eq!(mu.status, 200, "{}", mu.error());
+    let mid = mu.json()["id"].as_str().unwrap().to_string();
+    let d = post(
+        addr,
+        &format!("{base}/design"),
+        &json!({"target": size(300.0, 160.0), "model": {"upload": mid}}),
+    );
+    assert_eq!(d.status, 200, "{}", d.error());
+    assert_eq!(d.json()["design"]["request"]["model"]["name"], "mine.json");
+
+    let del = call(addr, "DELETE", &base, b"", "");
+    assert_eq!(del.status, 204);
+    assert_eq!(
+        post(
+            addr,
+            &format!("{base}/design"),
+            &json!({"target": size(300.0, 160.0)})
+        )
+        .status,
+        404
+    );
+}
+
+#[test]
+fn every_error_is_a_4xx_with_a_message() {
+    let addr = start(ServeOptions {
+        max_body_bytes: 1 << 20,
+        ..ServeOptions::default()
+    });
+    let id = session(addr);
+    let base = format!("/api/sessions/{id}");
+    let expect = |a: Answer, status: u16, words: &[&str]| {
+        assert_eq!(a.status, status, "{}", String::from_utf8_lossy(&a.body));
+        let e = a.error();
+        for w in words {
+            assert!(e.contains(w), "'{w}' not in: {e}");
+        }
+    };
+    let design = format!("{base}/design");
+    expect(
+        call(addr, "POST", &design, b"{not json", ""),
+        400,
+        &["design body", "line 1"],
+    );
+    expect(
+        post(addr, &design, &json!({"target": {"template": "swrd"}})),
+        422,
+        &["unknown", "swrd", "sword"],
+    );
+    expect(
+        post(
+            addr,
+            &design,
+            &json!({"target": size(300.0, 160.0), "colour": 1}),
+        ),
+        400,
+        &["colour"],
+    );
+    expect(
+        post(addr, &design, &json!({"target": size(-3.0, 160.0)})),
+        400,
+        &["target.size"],
+    );
+    expect(
+        post(
+            addr,
+            &design,
+            &json!({"target": {"template": "sword"}, "bound_mm": [60, -60, 0, 300]}),
+        ),
+        400,
+        &["bound_mm"],
+    );
+    expect(
+        post(
+            addr,
+            &design,
+            &json!({"target": size(300.0, 160.0), "material": "gold"}),
+        ),
+        422,
+        &["material", "gold"],
+    );
+    expect(
+        post(
+            addr,
+            &design,
+            &json!({"target": size(300.0, 160.0), "model": {"file": "../../etc/passwd"}}),
+        ),
+        422,
+        &["--models DIR"],
+    );
+    expect(
+        post(
+            addr,
+            &design,
+            &json!({"target": {"upload": {"id": "u9", "handle_node": "Grip"}}}),
+        ),
+        422,
+        &["upload", "u9"],
+    );
+    expect(
+        post(
+            addr,
+            &design,
+            &json!({"target": size(300.0, 160.0), "max_mass_g": 1}),
+        ),
+        422,
+        &["infeasible"],
+    );
+    // Before any design: nothing to check or download.
+    expect(
+        call(addr, "POST", &format!("{base}/check"), b"", ""),
+        400,
+        &["no design yet"],
+    );
+    expect(
+        get(addr, &format!("{base}/files/dxf")),
+        400,
+        &["no design yet"],
+    );
+    // Uploads: too large, malformed, a glTF naming a file, no name, bad units.
+    let big = vec![b'v'; (1 << 20) + 10];
+    expect(
+        call(
+            addr,
+            "POST",
+            &format!("{base}/uploads?name=big.obj"),
+            &big,
+            "",
+        ),
+        413,
+        &["1048576"],
+    );
+    expect(
+        call(
+            addr,
+            "POST",
+            &format!("{base}/uploads?name=bad.obj"),
+            b"v 0 0 0\nf 1 2 99\n",
+            "",
+        ),
+        422,
+        &["bad.obj"],
+    );
+    expect(
+        call(
+            addr,
+            "POST",
+            &format!("{base}/uploads?name=x.stl"),
+            b"solid x\nfacet normal",
+            "",
+        ),
+        422,
+        &["x.stl"],
+    );
+    let gltf = json!({"asset": {"version": "2.0"}, "buffers": [{"uri": "/etc/passwd", "byteLength": 10}], "scenes": [{"nodes": []}]});
+    expect(
+        call(
+            addr,
+            "POST",
+            &format!("{base}/uploads?name=a.gltf"),
+            gltf.to_string().as_bytes(),
+            "",
+        ),
+        422,
+        &["a.gltf", "uploaded glTF"],
+    );
+    expect(
+        call(addr, "POST", &format!("{base}/uploads"), b"v 0 0 0", ""),
+        400,
+        &["name"],
+    );
+    expect(
+        call(
+            addr,
+            "POST",
+            &format!("{base}/uploads?name=a.obj&units=inch"),
+            b"v 0 0 0",
+            "",
+        ),
+        400,
+        &["units", "inch"],
+    );
+    expect(
+        call(
+            addr,
+            "POST",
+            &format!("{base}/uploads?name=a.step"),
+            b"ISO-10303-21;",
+            "",
+        ),
+        422,
+        &["unknown model format"],
+    );
+    expect(
+        call(
+            addr,
+            "POST",
+            &format!("{base}/uploads?kind=model&name=m.json"),
+            b"{\"format\": 3}",
+            "",
+        ),
+        422,
+        &["m.json"],
+    );
+    // A path in an upload's name names the file only.
+    let obj = std::fs::read(common::fixture("models/sword.obj")).unwrap();
+    let up = call(
+        addr,
+        "POST",
+        &format!("{base}/uploads?name=..%2F..%2Fsword.obj"),
+        &obj,
+        "",
+    );
+    assert_eq!(up.status, 200);
+    assert_eq!(up.json()["name"], "sword.obj");
+    expect(
+        post(
+            addr,
+            &design,
+            &json!({"target": {"upload": {"id": up.json()["id"]}}}),
+        ),
+        400,
+        &["handle"],
+    );
+    expect(
+        post(
+            addr,
+            &design,
+            &json!({"target": {"upload": {"id": up.json()["id"], "handle_node": "Hilt"}}, "bound_mm": [-99, 99, -60, 200]}),
+        ),
+        400,
+        &["Hilt", "Grip"],
+    );
+    // Unknown sessions, routes and assets; another site's page.
+    expect(
+        post(addr, "/api/sessions/nope/design", &json!({})),
+        404,
+        &["nope"],
+    );
+    expect(get(addr, "/api/teapot"), 404, &["/api/teapot"]);
+    expect(get(addr, "/../../etc/passwd"), 404, &["no page"]);
+    expect(
+        call(
+            addr,
+            "POST",
+            "/api/sessions",
+            b"",
+            "Origin: http://evil.example\r\n",
+        ),
+        403,
+        &["evil.example"],
+    );
+    expect(
+        get(addr, &format!("{base}/files/dxf?kerf_mm=abc")),
+        400,
+        &["kerf_mm"],
+    );
+}
+
+#[test]
+fn fifty_sessions_at_once_get_their_own_designs() {
+    let addr = start(ServeOptions::default());
+    let targets: Vec<(f64, f64)> = (0..50)
+        .map(|i| (240.0 + 2.0 * f64::from(i), 150.0 + f64::from(i % 7) * 5.0))
+        .collect();
+    let answers: Vec<Value> = std::thread::scope(|s| {
+        let handles: Vec<_> = targets
+            .iter()
+            .map(|&(l, w)| {
+                s.spawn(move || {
+                    let id = session(addr);
+                    let a = post(
+                        addr,
+                        &format!("/api/sessions/{id}/design"),
+                        &json!({"target": size(l, w)}),
+                    );
+                    assert_eq!(a.status, 200, "{}", a.error());
+                    a.json()
+                })
+            })
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    for (&(l, w), a) in targets.iter().zip(&answers) {
+        let t = &a["summary"]["target_mm"];
+        assert_eq!(
+            (t["length_mm"].as_f64(), t["width_mm"].as_f64()),
+            (Some(l), Some(w))
+        );
+        let cold = heft::app::design(&heft::app::DesignSpec::new(heft::app::TargetSpec::Size(
+            heft::outline::ShapeSize {
+                length_mm: l,
+                width_mm: w,
+            },
+        )))
+        .unwrap()
+        .design;
+        let mass = a["summary"]["mass_g"].as_f64().unwrap();
+        assert!(
+            (mass - cold.mass_properties.mass_g).abs() <= 0.5,
+            "{l}x{w}: {mass} g served, {} cold",
+            cold.mass_properties.mass_g
+        );
+        let p = &a["summary"]["predicted_mm"];
+        assert!(
+            (p["length_mm"].as_f64().unwrap() - cold.result.predicted.length_mm).abs() <= 0.1,
+            "{l}x{w}"
+        );
+        assert!(
+            (p["width_mm"].as_f64().unwrap() - cold.result.predicted.width_mm).abs() <= 0.1,
+            "{l}x{w}"
+        );
+    }
+}

@@ -1,0 +1,363 @@
+// The heft designer page: builds design requests from the controls, keeps
+// one request in flight (a newer one waits and replaces any older waiting
+// one), shows the server's drawing (preview.svg, rendered by heft) and
+// lets the bound (or, for a size target, the target rectangle) be dragged.
+// Drawing coordinates: SVG x = handle-frame x, SVG y = -(handle-frame y), mm.
+
+const $ = (id) => document.getElementById(id);
+const state = { session: null, seq: 0, inFlight: false, pending: null, upload: null,
+                modelUploads: [], drag: null, lastDesign: null, view3d: null };
+
+function setStatus(text) { $("status").textContent = text; }
+function showError(text) {
+  const e = $("error");
+  if (text) { e.textContent = text; e.hidden = false; } else { e.textContent = ""; e.hidden = true; }
+}
+
+async function api(method, path, body, raw) {
+  const init = { method, headers: {} };
+  if (body !== undefined) {
+    if (raw) { init.body = body; init.headers["Content-Type"] = "application/octet-stream"; }
+    else { init.body = JSON.stringify(body); init.headers["Content-Type"] = "application/json"; }
+  }
+  const r = await fetch(path, init);
+  let j = null;
+  try { j = await r.json(); } catch (_) { j = { error: `HTTP ${r.status}` }; }
+  return { status: r.status, ok: r.ok, body: j };
+}
+
+function mode() { return document.querySelector("input[name=mode]:checked").value; }
+function num(id) { const v = parseFloat($(id).value); return Number.isFinite(v) ? v : null; }
+
+function option(select, value, text) {
+  const o = document.createElement("option"); o.value = value; o.textContent = text || value;
+  select.appendChild(o); return o;
+}
+
+function bound() {
+  const b = ["bx0", "bx1", "by0", "by1"].map(num);
+  return b.every((v) => v !== null) ? b : null;
+}
+
+function setBound(b) { ["bx0", "bx1", "by0", "by1"].forEach((id, i) => { $(id).value = Math.round(b[i]); }); }
+
+function modelChoice() {
+  const v = $("model").value;
+  if (v === "prior") return "prior";
+  if (v.startsWith("file:")) return { file: v.slice(5) };
+  return { upload: v.slice(7) };
+}
+
+function designBody(explain) {
+  const m = mode();
+  const body = { material: $("material").value, weight: $("weight").value,
+                 rounding: $("rounding").value, model: modelChoice(), explain };
+  const mass = num("max-mass"); if (mass !== null) body.max_mass_g = mass;
+  if (m === "size") {
+    body.target = { size: { length_mm: num("length"), width_mm: num("width") } };
+    body.outline = $("outline").value;
+  } else if (m === "template") {
+    body.target = { template: $("template").value };
+    body.bound_mm = bound();
+  } else {
+    if (!state.upload) return null;
+    body.target = { upload: { id: state.upload.id, handle_node: $("handle-node").value } };
+    body.bound_mm = bound();
+    if ($("units").value) body.units = $("units").value;
+  }
+  return body;
+}
+
+// One request in flight; the newest waiting one replaces older waiting ones.
+function requestDesign(explain) {
+  const body = designBody(!!explain);
+  if (!body) return;
+  state.pending = body;
+  pump();
+}
+
+async function pump() {
+  if (state.inFlight || !state.pending || !state.session) return;
+  const body = state.pending; state.pending = null; state.inFlight = true;
+  body.seq = ++state.seq;
+  setStatus("designing…");
+  const t0 = performance.now();
+  try {
+    const r = await api("POST", `/api/sessions/${state.session}/design`, body);
+    if (r.status === 409) { /* superseded by a newer request */ }
+    else if (!r.ok) { showError(r.body.error); setStatus("the last request failed"); }
+    else { showError(null); showDesign(r.body); setStatus(`designed in ${(performance.now() - t0).toFixed(0)} ms (server ${r.body.timings_ms.total.toFixed(0)} ms${r.body.session_reused ? ", warm" : ""})`); }
+  } catch (e) { showError(`no answer from heft serve: ${e}`); setStatus("offline"); }
+  state.inFlight = false;
+  pump();
+}
+
+function fmtSize(s) { return s ? `${s.length_mm.toFixed(1)} × ${s.width_mm.toFixed(1)} mm` : "–"; }
+
+function showDesign(r) {
+  state.lastDesign = r;
+  $("drawing").innerHTML = r.preview_svg;
+  const s = r.summary;
+  $("predicted").textContent = fmtSize(s.predicted_mm);
+  $("target-size").textContent = fmtSize(s.target_mm);
+  $("mass").textContent = `${s.mass_g.toFixed(1)} g`;
+  $("balls").textContent = s.balls; $("carvings").textContent = s.carvings;
+  const reach = $("reach");
+  reach.textContent = s.reachable ? "reachable" : "NOT reachable (see the report)";
+  reach.className = s.reachable ? "yes" : "no";
+  $("report").textContent = r.report + (r.warnings && r.warnings.length ? "\nwarnings:\n" + r.warnings.join("\n") : "");
+  if (r.design && r.design.request && r.design.request.target_source && r.design.request.target_source.bound_mm
+      && mode() !== "size" && !state.drag) {
+    setBound(r.design.request.target_source.bound_mm);
+  }
+  if (r.frame && state.view3d) state.view3d.showFrame(r.frame);
+  $("checks").hidden = true;
+  showDownloads();
+}
+
+function showDownloads() {
+  const d = $("downloads"); d.innerHTML = "";
+  if (!state.session || !state.lastDesign) return;
+  const kerf = num("kerf") || 0;
+  for (const f of ["dxf", "svg", "stl", "3mf", "pdf", "design.json", "zip"]) {
+    const a = document.createElement("a");
+    a.id = `download-${f.replace(".", "-")}`;
+    a.href = `/api/sessions/${state.session}/files/${f}?kerf_mm=${kerf}`;
+    a.textContent = f === "zip" ? "all (zip)" : f;
+    a.setAttribute("download", "");
+    d.appendChild(a);
+  }
+}
+
+// ---- dragging the bound (template, model) or the target (size) ----
+
+function svgPoint(svg, ev) {
+  const p = svg.createSVGPoint(); p.x = ev.clientX; p.y = ev.clientY;
+  return p.matrixTransform(svg.getScreenCTM().inverse());
+}
+
+function rectOf(el) {
+  const x = +el.getAttribute("x"), y = +el.getAttribute("y");
+  const w = +el.getAttribute("width"), h = +el.getAttribute("height");
+  return { x0: x, x1: x + w, y0: y, y1: y + h }; // SVG coordinates
+}
+
+$("drawing").addEventListener("pointerdown", (ev) => {
+  const svg = $("drawing").querySelector("svg");
+  if (!svg) return;
+  const el = svg.querySelector(mode() === "size" ? "#target" : "#bound");
+  if (!el) return;
+  const p = svgPoint(svg, ev), r = rectOf(el);
+  const tol = 10 / svg.getScreenCTM().a; // 10 px in mm
+  const inY = p.y > r.y0 - tol && p.y < r.y1 + tol, inX = p.x > r.x0 - tol && p.x < r.x1 + tol;
+  let edge = null;
+  if (inY && Math.abs(p.x - r.x0) < tol) edge = "left";
+  else if (inY && Math.abs(p.x - r.x1) < tol) edge = "right";
+  else if (inX && Math.abs(p.y - r.y0) < tol) edge = "top";
+  else if (inX && Math.abs(p.y - r.y1) < tol) edge = "bottom";
+  if (!edge) return;
+  state.drag = { edge };
+  $("drawing").setPointerCapture(ev.pointerId);
+  ev.preventDefault();
+});
+
+$("drawing").addEventListener("pointermove", (ev) => {
+  if (!state.drag) return;
+  const svg = $("drawing").querySelector("svg");
+  if (!svg) return;
+  const p = svgPoint(svg, ev);
+  const x = p.x, y = -p.y; // handle frame
+  const e = state.drag.edge;
+  if (mode() === "size") {
+    if (e === "left" || e === "right") { const w = Math.max(2, 2 * Math.abs(x)); $("width").value = w.toFixed(0); $("width-range").value = w; }
+    else if (e === "top") { const l = Math.max(1, y); $("length").value = l.toFixed(0); $("length-range").value = l; }
+    else return;
+  } else {
+    const b = bound(); if (!b) return;
+    if (e === "left") b[0] = Math.min(x, b[1] - 5);
+    if (e === "right") b[1] = Math.max(x, b[0] + 5);
+    if (e === "bottom") b[2] = Math.min(y, b[3] - 5);
+    if (e === "top") b[3] = Math.max(y, b[2] + 5);
+    setBound(b);
+    const el = svg.querySelector("#bound");
+    if (el) { el.setAttribute("x", b[0]); el.setAttribute("width", b[1] - b[0]); el.setAttribute("y", -b[3]); el.setAttribute("height", b[3] - b[2]); }
+  }
+  requestDesign(false);
+});
+
+function endDrag(ev) {
+  if (!state.drag) return;
+  state.drag = null;
+  try { $("drawing").releasePointerCapture(ev.pointerId); } catch (_) { /* released */ }
+  requestDesign(true);
+}
+$("drawing").addEventListener("pointerup", endDrag);
+$("drawing").addEventListener("pointercancel", endDrag);
+
+// ---- uploads ----
+
+async function uploadModel(file) {
+  if (!file) return;
+  setStatus(`reading ${file.name}…`);
+  const units = $("units").value;
+  const q = `name=${encodeURIComponent(file.name)}&kind=target${units ? "&units=" + units : ""}`;
+  const r = await api("POST", `/api/sessions/${state.session}/uploads?${q}`, await file.arrayBuffer(), true);
+  if (!r.ok) { showError(r.body.error); setStatus(`${file.name} was not read`); return; }
+  showError(null);
+  state.upload = r.body;
+  const sel = $("handle-node"); sel.innerHTML = "";
+  for (const p of r.body.parts) option(sel, p);
+  const guess = r.body.parts.find((p) => /handle|grip|hilt/i.test(p));
+  if (guess) sel.value = guess;
+  $("model-info").textContent = `${r.body.name}: ${r.body.triangles} triangles, parts: ${r.body.parts.join(", ") || "none"}`
+    + (r.body.warnings.length ? `; ${r.body.warnings.join("; ")}` : "");
+  document.querySelector("input[name=mode][value=model]").checked = true;
+  modeChanged(false);
+  show3d(r.body.mesh);
+  clearBound();
+  setStatus(`${file.name} read`);
+  requestDesign(true);
+}
+
+function clearBound() { ["bx0", "bx1", "by0", "by1"].forEach((id) => { $(id).value = ""; }); }
+
+const drop = $("drop");
+drop.addEventListener("dragover", (e) => { e.preventDefault(); drop.classList.add("over"); });
+drop.addEventListener("dragleave", () => drop.classList.remove("over"));
+drop.addEventListener("drop", (e) => {
+  e.preventDefault(); drop.classList.remove("over");
+  if (e.dataTransfer.files.length) uploadModel(e.dataTransfer.files[0]);
+});
+document.body.addEventListener("dragover", (e) => e.preventDefault());
+document.body.addEventListener("drop", (e) => {
+  e.preventDefault();
+  if (e.dataTransfer && e.dataTransfer.files.length) uploadModel(e.dataTransfer.files[0]);
+});
+$("model-file").addEventListener("change", (e) => uploadModel(e.target.files[0]));
+
+$("model-json").addEventListener("change", async (e) => {
+  const f = e.target.files[0]; if (!f) return;
+  const r = await api("POST", `/api/sessions/${state.session}/uploads?kind=model&name=${encodeURIComponent(f.name)}`, await f.arrayBuffer(), true);
+  if (!r.ok) { showError(r.body.error); return; }
+  showError(null);
+  option($("model"), `upload:${r.body.id}`, `${r.body.name} (${r.body.family}, uploaded)`).selected = true;
+  requestDesign(true);
+});
+
+$("design-json").addEventListener("change", async (e) => {
+  const f = e.target.files[0]; if (!f) return;
+  const r = await api("POST", `/api/sessions/${state.session}/design.json`, await f.text(), true);
+  if (!r.ok) { showError(r.body.error); return; }
+  showError(null); showDesign(r.body); setStatus(`${f.name} opened`);
+});
+
+$("check").addEventListener("click", async () => {
+  const body = { kerf_mm: num("kerf") || 0 };
+  const r = await api("POST", `/api/sessions/${state.session}/check`, body);
+  const pre = $("checks");
+  if (!r.ok) { showError(r.body.error); return; }
+  showError(null);
+  pre.textContent = (r.body.passed ? "every check passed\n" : `${r.body.failed} check(s) FAILED\n`) + r.body.table;
+  pre.hidden = false;
+});
+$("kerf").addEventListener("change", showDownloads);
+
+// ---- 3D view (three.js, vendored) ----
+
+async function show3d(mesh) {
+  const box = $("view3d"); box.hidden = false;
+  try {
+    if (!state.view3d) state.view3d = await makeView(box);
+    state.view3d.setMesh(mesh);
+  } catch (e) {
+    $("view3d-note").textContent = `the 3D view needs WebGL (${e.message || e}); the drawing above is the design`;
+  }
+}
+
+async function makeView(box) {
+  const THREE = await import("three");
+  const { OrbitControls } = await import("three/addons/controls/OrbitControls.js");
+  const renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+  const w = box.clientWidth || 600, h = box.clientHeight || 320;
+  renderer.setSize(w, h);
+  box.appendChild(renderer.domElement);
+  const scene = new THREE.Scene(); scene.background = new THREE.Color(0xeeeeff);
+  const camera = new THREE.PerspectiveCamera(40, w / h, 0.1, 1e6);
+  scene.add(new THREE.HemisphereLight(0xffffff, 0x444466, 1.2));
+  const sun = new THREE.DirectionalLight(0xffffff, 1.5); sun.position.set(1, 2, 3); scene.add(sun);
+  const controls = new OrbitControls(camera, renderer.domElement);
+  let object = null, axes = null, size = 100;
+  const render = () => renderer.render(scene, camera);
+  controls.addEventListener("change", render);
+  return {
+    setMesh(m) {
+      if (object) scene.remove(object);
+      const g = new THREE.BufferGeometry();
+      g.setAttribute("position", new THREE.Float32BufferAttribute(m.positions_mm, 3));
+      g.setIndex(m.triangles); g.computeVertexNormals(); g.computeBoundingSphere();
+      object = new THREE.Mesh(g, new THREE.MeshStandardMaterial({ color: 0xb0b8c8, side: THREE.DoubleSide }));
+      scene.add(object);
+      const s = g.boundingSphere; size = s.radius;
+      controls.target.copy(s.center);
+      camera.position.set(s.center.x + 2.2 * s.radius, s.center.y + 1.2 * s.radius, s.center.z + 2.2 * s.radius);
+      camera.near = s.radius / 100; camera.far = s.radius * 100; camera.updateProjectionMatrix();
+      controls.update(); render();
+    },
+    showFrame(f) {
+      if (axes) scene.remove(axes);
+      axes = new THREE.Group();
+      const o = new THREE.Vector3(...f.origin_mm);
+      [0xd03030, 0x20a040, 0x3050d0].forEach((c, i) => {
+        const d = new THREE.Vector3(...f.axes[i]);
+        axes.add(new THREE.ArrowHelper(d, o, size * 0.5, c, size * 0.08, size * 0.04));
+      });
+      scene.add(axes); render();
+    },
+  };
+}
+
+// ---- controls ----
+
+function modeChanged(send) {
+  const m = mode();
+  document.querySelectorAll("[data-mode]").forEach((d) => { d.hidden = d.dataset.mode !== m; });
+  $("bound-set").disabled = m === "size";
+  $("view3d").hidden = m !== "model";
+  if (send !== false) { clearBound(); requestDesign(true); }
+}
+document.querySelectorAll("input[name=mode]").forEach((r) => r.addEventListener("change", () => modeChanged(true)));
+
+function linked(numberId, rangeId) {
+  $(rangeId).addEventListener("input", () => { $(numberId).value = $(rangeId).value; requestDesign(false); });
+  $(rangeId).addEventListener("change", () => requestDesign(true));
+  $(numberId).addEventListener("change", () => { $(rangeId).value = $(numberId).value; requestDesign(true); });
+}
+linked("length", "length-range");
+linked("width", "width-range");
+for (const id of ["outline", "template", "material", "weight", "max-mass", "rounding", "model", "handle-node", "units",
+                  "bx0", "bx1", "by0", "by1"]) {
+  $(id).addEventListener("change", () => { if (id === "template") clearBound(); requestDesign(true); });
+}
+
+async function start() {
+  const cat = await api("GET", "/api/catalog");
+  if (!cat.ok) { showError(cat.body.error); return; }
+  const c = cat.body;
+  for (const o of c.outlines) option($("outline"), o.name, `${o.name} (${o.length_mm.toFixed(0)} × ${o.width_mm.toFixed(0)} mm)`);
+  $("outline").value = c.defaults.outline;
+  for (const t of c.templates) option($("template"), t.name, `${t.name} (${t.length_mm.toFixed(0)} × ${t.width_mm.toFixed(0)} mm)`);
+  for (const m of c.materials) option($("material"), m.name);
+  $("material").value = c.defaults.material;
+  for (const w of c.weights) option($("weight"), w.name);
+  $("weight").value = c.defaults.weight;
+  for (const r of c.roundings) option($("rounding"), r);
+  option($("model"), "prior", "embedded prior (not measured on people)");
+  for (const f of c.model_files) option($("model"), `file:${f}`, `${f} (server)`);
+  $("max-mass").value = c.defaults.max_mass_g;
+  const s = await api("POST", "/api/sessions");
+  if (!s.ok) { showError(s.body.error); return; }
+  state.session = s.body.session;
+  modeChanged(false);
+  requestDesign(true);
+}
+start();
