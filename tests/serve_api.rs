@@ -7,69 +7,28 @@
 
 mod common;
 
+use heft::serve::client::{self, Answer};
 use heft::serve::{ServeOptions, Server};
 use serde_json::{json, Value};
-use std::io::{Read, Write};
-use std::net::{SocketAddr, TcpStream};
+use std::net::SocketAddr;
 
-/// A reply: status, headers (lower-case names) and body.
-struct Answer {
-    status: u16,
-    headers: Vec<(String, String)>,
-    body: Vec<u8>,
+trait Json {
+    fn json(&self) -> Value;
+    fn error(&self) -> String;
 }
 
-impl Answer {
+impl Json for Answer {
     fn json(&self) -> Value {
         serde_json::from_slice(&self.body)
             .unwrap_or_else(|e| panic!("{e}: {}", String::from_utf8_lossy(&self.body)))
-    }
-    fn header(&self, name: &str) -> Option<&str> {
-        self.headers
-            .iter()
-            .find(|(k, _)| k == name)
-            .map(|(_, v)| v.as_str())
     }
     fn error(&self) -> String {
         self.json()["error"].as_str().unwrap_or("").to_string()
     }
 }
 
-/// One HTTP/1.0 request (identity encoding, connection closed after it).
 fn call(addr: SocketAddr, method: &str, path: &str, body: &[u8], extra: &str) -> Answer {
-    let mut s = TcpStream::connect(addr).unwrap();
-    write!(
-        s,
-        "{method} {path} HTTP/1.0\r\nHost: {addr}\r\nContent-Length: {}\r\n{extra}\r\n",
-        body.len()
-    )
-    .unwrap();
-    s.write_all(body).unwrap();
-    let mut raw = Vec::new();
-    s.read_to_end(&mut raw).unwrap();
-    let split = raw
-        .windows(4)
-        .position(|w| w == b"\r\n\r\n")
-        .expect("a header");
-    let head = String::from_utf8_lossy(&raw[..split]).to_string();
-    let mut lines = head.lines();
-    let status = lines
-        .next()
-        .unwrap()
-        .split(' ')
-        .nth(1)
-        .unwrap()
-        .parse()
-        .unwrap();
-    let headers = lines
-        .filter_map(|l| l.split_once(':'))
-        .map(|(k, v)| (k.trim().to_ascii_lowercase(), v.trim().to_string()))
-        .collect();
-    Answer {
-        status,
-        headers,
-        body: raw[split + 4..].to_vec(),
-    }
+    client::call(addr, method, path, body, extra).unwrap()
 }
 
 fn get(addr: SocketAddr, path: &str) -> Answer {
@@ -247,7 +206,10 @@ fn every_endpoint_answers() {
         &json!({"target": size(300.0, 160.0), "model": {"upload": mid}}),
     );
     assert_eq!(d.status, 200, "{}", d.error());
-    assert_eq!(d.json()["design"]["request"]["model"]["name"], "mine.json");
+    assert_eq!(
+        d.json()["design"]["request"]["model"]["source"],
+        "mine.json"
+    );
 
     let del = call(addr, "DELETE", &base, b"", "");
     assert_eq!(del.status, 204);

@@ -6,7 +6,8 @@
 
 const $ = (id) => document.getElementById(id);
 const state = { session: null, seq: 0, inFlight: false, pending: null, upload: null,
-                modelUploads: [], drag: null, lastDesign: null, view3d: null };
+                drag: null, last: null, shown: 0, view3d: null };
+window.heftState = state; // read by the browser test
 
 function setStatus(text) { $("status").textContent = text; }
 function showError(text) {
@@ -95,7 +96,8 @@ async function pump() {
 function fmtSize(s) { return s ? `${s.length_mm.toFixed(1)} × ${s.width_mm.toFixed(1)} mm` : "–"; }
 
 function showDesign(r) {
-  state.lastDesign = r;
+  state.last = r;
+  state.shown += 1;
   $("drawing").innerHTML = r.preview_svg;
   const s = r.summary;
   $("predicted").textContent = fmtSize(s.predicted_mm);
@@ -117,7 +119,7 @@ function showDesign(r) {
 
 function showDownloads() {
   const d = $("downloads"); d.innerHTML = "";
-  if (!state.session || !state.lastDesign) return;
+  if (!state.session || !state.last) return;
   const kerf = num("kerf") || 0;
   for (const f of ["dxf", "svg", "stl", "3mf", "pdf", "design.json", "zip"]) {
     const a = document.createElement("a");
@@ -225,7 +227,7 @@ const drop = $("drop");
 drop.addEventListener("dragover", (e) => { e.preventDefault(); drop.classList.add("over"); });
 drop.addEventListener("dragleave", () => drop.classList.remove("over"));
 drop.addEventListener("drop", (e) => {
-  e.preventDefault(); drop.classList.remove("over");
+  e.preventDefault(); e.stopPropagation(); drop.classList.remove("over");
   if (e.dataTransfer.files.length) uploadModel(e.dataTransfer.files[0]);
 });
 document.body.addEventListener("dragover", (e) => e.preventDefault());

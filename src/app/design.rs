@@ -91,6 +91,7 @@ pub fn design(spec: &DesignSpec) -> Result<Designed> {
         &spec.deform_options,
         spec.outline.as_deref(),
         spec.handle,
+        &mut crate::deform::RigCache::default(),
     )?;
     let req = DesignRequest {
         target: resolved.target,

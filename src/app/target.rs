@@ -5,7 +5,7 @@
 //! # Units
 //! mm in the handle frame; a model's own coordinates in its units.
 
-use crate::deform::{deform_with, DeformOptions, Method};
+use crate::deform::{deform_cached, DeformOptions, Method, RigCache};
 use crate::document::TargetSource;
 use crate::error::{Error, Result};
 use crate::import::from_model::{target_from_model, Frame, HandleSpec};
@@ -177,7 +177,8 @@ pub(crate) struct Resolved {
 
 /// Resolves the target and the controller's outline: a size with a given
 /// outline, or a target outline deformed into the bound (`bbw` by default
-/// when a bound is given), or given with [`DeformKind::None`].
+/// when a bound is given), or given with [`DeformKind::None`]; a cage's rig
+/// is taken from (and kept in) `rigs`.
 pub(crate) fn target_and_outline(
     target: &TargetSpec,
     bound: Option<BoundSpec>,
@@ -185,6 +186,7 @@ pub(crate) fn target_and_outline(
     deform_options: &DeformOptions,
     outline: Option<&str>,
     handle: Option<Handle>,
+    rigs: &mut RigCache,
 ) -> Result<Resolved> {
     if let TargetSpec::Size(size) = target {
         if matches!(deform, Some(DeformKind::Deform(_))) {
@@ -249,7 +251,7 @@ pub(crate) fn target_and_outline(
                     "needs --bound XMIN,XMAX,YMIN,YMAX or --max-size WxL",
                 )
             })?;
-            let d = deform_with(&tgt, b, method, deform_options)?;
+            let d = deform_cached(&tgt, b, method, deform_options, rigs)?;
             warnings.extend(d.warnings(&tgt, b));
             let outline = Outline::new(
                 format!("{} deformed into the bound", tgt.name),

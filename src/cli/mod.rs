@@ -4,6 +4,7 @@ pub mod bench;
 pub mod bench_check;
 pub mod bench_deform;
 pub mod bench_fit;
+pub mod bench_serve;
 pub mod bench_session;
 pub mod check;
 pub mod deform;
@@ -56,6 +57,8 @@ pub enum Command {
     BenchCheck(bench_check::BenchCheckArgs),
     /// Time re-designs in a session (cached grid and region, warm start) over target changes
     BenchSession(bench_session::BenchSessionArgs),
+    /// Time the designer's re-designs through the real server (target and bound changes).
+    BenchServe(bench_serve::BenchServeArgs),
     /// Show perception models: the embedded default, the families.
     Model(model::ModelArgs),
     /// The designer in the browser: pick a target, drag the bound, download the files.
@@ -78,6 +81,7 @@ pub fn run(cli: Cli, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
         Command::BenchDeform(a) => bench_deform::run(&a, out),
         Command::BenchCheck(a) => bench_check::run(&a, out),
         Command::BenchSession(a) => bench_session::run_bench(&a, out),
+        Command::BenchServe(a) => bench_serve::run(&a, out),
         Command::Model(a) => model::run(&a, out),
         Command::Serve(a) => serve::run(&a, out),
     }

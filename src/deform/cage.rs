@@ -50,15 +50,24 @@ const CAGE_DENSITY_WHERE_MAP_BENDS: f64 = 4.0;
 /// cage's transforms, the skinned vertices and the outline ring.
 type Pass = (f64, Squeeze, Vec<Affine>, Vec<Point>, Ring);
 
-/// Deforms `outline` into the symmetric bound `b` by the cage; `kept`: the
-/// part beyond the handle's far end stays as it is. The ring is not yet
-/// symmetrized or projected onto Ω (see [`super::deform_with`]).
-pub(super) fn deform(
-    outline: &Outline,
-    b: Bound,
-    kept: bool,
-    options: &DeformOptions,
-) -> Result<Deformed> {
+/// A target outline rigged for the cage: its mesh, fixed region, boundary,
+/// cage points and bounded biharmonic weights. It depends on the outline,
+/// on whether the part beyond the handle's far end is kept and on the
+/// options, not on the bound, so one rig serves every bound.
+#[derive(Debug, Clone)]
+pub struct CageRig {
+    mesh: TriMesh,
+    fixed: Vec<usize>,
+    boundary: Vec<usize>,
+    cage: Vec<usize>,
+    controls: Vec<Vec<usize>>,
+    w: bbw::Weights,
+}
+
+/// Rigs `outline`: triangulates it, fixes the handle (and, with `kept`,
+/// what lies beyond its far end), places the cage points and solves their
+/// weights.
+pub(super) fn rig(outline: &Outline, kept: bool, options: &DeformOptions) -> Result<CageRig> {
     let h = outline.handle.rect();
     // Where the outline runs along the handle's sides, its corners become
     // vertices, so the fixed handle region reaches the outline exactly there.
@@ -98,9 +107,39 @@ pub(super) fn deform(
     let mut controls = vec![fixed.clone()];
     controls.extend(cage.iter().map(|&v| vec![v]));
     let w = bbw::bbw(&mesh, &controls)?;
+    Ok(CageRig {
+        mesh,
+        fixed,
+        boundary,
+        cage,
+        controls,
+        w,
+    })
+}
+
+/// Deforms `outline` into the symmetric bound `b` by the cage of `rig`
+/// (made by [`rig`] for this outline, `kept` and options); `kept`: the
+/// part beyond the handle's far end stays as it is. The ring is not yet
+/// symmetrized or projected onto Ω (see [`super::deform_with`]).
+pub(super) fn deform(
+    outline: &Outline,
+    b: Bound,
+    kept: bool,
+    options: &DeformOptions,
+    rig: &CageRig,
+) -> Result<Deformed> {
+    let h = outline.handle.rect();
+    let CageRig {
+        mesh,
+        fixed,
+        boundary,
+        cage,
+        controls,
+        w,
+    } = rig;
     let original: Ring = boundary.iter().map(|&i| mesh.vertices[i]).collect();
     let mut rho = vec![skinning::DEFAULT_INTERIOR_WEIGHT; mesh.vertices.len()];
-    for &v in &boundary {
+    for &v in boundary {
         rho[v] = 1.0;
     }
     let mut passes = 0;
@@ -122,7 +161,7 @@ pub(super) fn deform(
         let mut guess = vec![IDENTITY];
         guess.extend(cage.iter().map(|&v| map.linearization(mesh.vertices[v])));
         let targets: Vec<Point> = mesh.vertices.iter().map(|&p| map.apply(p)).collect();
-        let (transforms, moved) = fit_unfolded(&mesh, &w.normalized, &targets, &mut rho, &guess)?;
+        let (transforms, moved) = fit_unfolded(mesh, &w.normalized, &targets, &mut rho, &guess)?;
         let ring: Ring = boundary.iter().map(|&i| moved[i]).collect();
         let o = overshoot(&ring, b);
         let worst = o[0].max(o[1]).max(o[2]);
@@ -195,8 +234,8 @@ pub(super) fn deform(
         rig: Some(Rig {
             vertices: mesh.vertices.clone(),
             triangles: mesh.triangles.clone(),
-            controls,
-            weights: w.raw,
+            controls: controls.clone(),
+            weights: w.raw.clone(),
             transforms,
         }),
     })

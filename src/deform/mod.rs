@@ -299,6 +299,50 @@ fn symmetrize(ring: &[Point]) -> Result<Ring> {
     Ok(r)
 }
 
+/// Most rigs a [`RigCache`] keeps.
+pub const RIG_CACHE_ENTRIES: usize = 4;
+
+/// The cage rigs (mesh, cage and bounded biharmonic weights) of outlines
+/// already deformed, for a caller that deforms one outline into many bounds
+/// — the designer following a drag of the bound: the weights, which are
+/// most of a deformation's time, depend on the outline, on whether its part
+/// beyond the handle's far end is kept and on the options, not on the bound.
+/// Keeps the last [`RIG_CACHE_ENTRIES`].
+#[derive(Debug, Default)]
+pub struct RigCache {
+    entries: Vec<(String, std::sync::Arc<cage::CageRig>)>,
+}
+
+impl RigCache {
+    /// The rig of `outline`, built when it is not kept.
+    fn rig(
+        &mut self,
+        outline: &Outline,
+        kept: bool,
+        options: &DeformOptions,
+    ) -> Result<std::sync::Arc<cage::CageRig>> {
+        let key = format!(
+            "{:?}",
+            (
+                &outline.ring,
+                outline.handle,
+                kept,
+                options.cage_points,
+                options.ramp_mm
+            )
+        );
+        if let Some((_, r)) = self.entries.iter().find(|(k, _)| *k == key) {
+            return Ok(r.clone());
+        }
+        let r = std::sync::Arc::new(cage::rig(outline, kept, options)?);
+        if self.entries.len() >= RIG_CACHE_ENTRIES {
+            self.entries.remove(0);
+        }
+        self.entries.push((key, r.clone()));
+        Ok(r)
+    }
+}
+
 /// Deforms `outline` into `bound` with the default options.
 pub fn deform(outline: &Outline, bound: Bound, method: Method) -> Result<Deformed> {
     deform_with(outline, bound, method, &DeformOptions::default())
@@ -313,6 +357,19 @@ pub fn deform_with(
     method: Method,
     options: &DeformOptions,
 ) -> Result<Deformed> {
+    deform_cached(outline, bound, method, options, &mut RigCache::default())
+}
+
+/// [`deform_with`], taking the cage's rig from `rigs` when it holds the
+/// outline's (and keeping it there): the same deformation, without solving
+/// the weights again.
+pub fn deform_cached(
+    outline: &Outline,
+    bound: Bound,
+    method: Method,
+    options: &DeformOptions,
+    rigs: &mut RigCache,
+) -> Result<Deformed> {
     let b = usable(outline, bound)?;
     // The squeeze map for the bound itself: the user's errors come out here,
     // and it decides whether the part beyond the handle's far end is kept.
@@ -325,7 +382,10 @@ pub fn deform_with(
     let kept = first.kept_below;
     let mut d = match method {
         Method::Scale => scale::deform(outline, b, kept, options)?,
-        Method::Bbw => cage::deform(outline, b, kept, options)?,
+        Method::Bbw => {
+            let rig = rigs.rig(outline, kept, options)?;
+            cage::deform(outline, b, kept, options, &rig)?
+        }
     };
     let (ring, projection_mm) = into_bound(&d.ring, b, method, d.passes)?;
     d.ring = ring;
@@ -547,6 +607,27 @@ mod tests {
 
     /// Turns smaller than this are "straight", rad.
     const TURN: f64 = 0.02;
+
+    /// A rig taken from the cache deforms as a fresh one does, for every
+    /// bound of a drag.
+    #[test]
+    fn cached_rigs_deform_as_fresh_ones() {
+        let guitar = templates::target("guitar").unwrap();
+        let mut rigs = RigCache::default();
+        for x_max in [110.0, 106.0, 100.0] {
+            let b = Bound {
+                x_min: -110.0,
+                x_max,
+                y_min: -400.0,
+                y_max: 420.0,
+            };
+            let options = DeformOptions::default();
+            let fresh = deform_with(&guitar, b, Method::Bbw, &options).unwrap();
+            let cached = deform_cached(&guitar, b, Method::Bbw, &options, &mut rigs).unwrap();
+            assert_eq!(fresh.ring, cached.ring, "x_max {x_max}");
+        }
+        assert_eq!(rigs.entries.len(), 1);
+    }
 
     #[test]
     fn templates_deform_into_their_bounds_keeping_the_handle() {

@@ -12,6 +12,7 @@
 //! - [`body`]: the request bodies, deserialized strictly.
 //! - [`assets`]: the page and its vendored libraries, embedded in the binary.
 //! - [`http`]: the HTTP server (tiny_http): bounded bodies, worker threads.
+//! - [`client`]: a minimal client, for the benchmark and the tests.
 //!
 //! Safety: the server binds to 127.0.0.1 unless told otherwise; request
 //! bodies are capped before they are read; uploads are parsed in memory by
@@ -24,6 +25,7 @@
 pub mod api;
 pub mod assets;
 pub mod body;
+pub mod client;
 pub mod http;
 pub mod state;
 

@@ -16,7 +16,7 @@ use super::body::{CheckBody, DesignBody, ModelChoice, TargetBody};
 use super::ServeOptions;
 use crate::app::export::CheckSpec;
 use crate::app::target::{target_and_outline, BoundSpec, Resolved, TargetSpec};
-use crate::deform::DeformOptions;
+use crate::deform::{DeformOptions, RigCache};
 use crate::design::session::Session;
 use crate::design::{DesignOptions, DesignRequest};
 use crate::document::assemble::assemble;
@@ -35,6 +35,14 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::Instant;
+
+/// The bound of a template or model target when the request gives none:
+/// 120 mm wide on the axis, 300 mm from the target's lowest point (as
+/// `--max-size 120x300`).
+pub const DEFAULT_BOUND: BoundSpec = BoundSpec::Size {
+    width_mm: 120.0,
+    length_mm: 300.0,
+};
 
 /// Most target models a session keeps; an older one is dropped.
 pub const MAX_UPLOADS_PER_SESSION: usize = 4;
@@ -106,6 +114,7 @@ pub struct Workspace {
     perception: Vec<PerceptionUpload>,
     next_upload: u64,
     resolved: Option<(String, Resolved)>,
+    rigs: RigCache,
     cached: Option<Cached>,
     current: Option<Current>,
 }
@@ -519,13 +528,19 @@ impl Workspace {
                         }
                     }
                 };
+                let bound = match (bound, &b.target) {
+                    (Some(b), _) => Some(BoundSpec::Box(b)),
+                    (None, TargetBody::Size { .. }) => None,
+                    (None, _) => Some(DEFAULT_BOUND),
+                };
                 let r = target_and_outline(
                     &target,
-                    bound.map(BoundSpec::Box),
+                    bound,
                     None,
                     &DeformOptions::default(),
                     b.outline.as_deref(),
                     None,
+                    &mut self.rigs,
                 )?;
                 self.resolved = Some((resolve_key, r.clone()));
                 r

@@ -1,0 +1,164 @@
+//! `heft bench-serve`: the designer's live re-design timed through the real
+//! server — a `heft serve` started in-process on a free port and spoken to
+//! over TCP — from request to response: target-size changes on an outline
+//! (the sweep of `heft bench-session`) and bound changes of a template
+//! target (a drag of each edge in 2 mm steps, then jumps).
+
+use super::bench::summary;
+use super::bench_session::sweep;
+use clap::Args;
+use heft::serve::client::call;
+use heft::serve::{ServeOptions, Server};
+use serde_json::{json, Value};
+use std::net::SocketAddr;
+use std::time::{Duration, Instant};
+
+/// Arguments of `heft bench-serve`.
+#[derive(Debug, Args)]
+pub struct BenchServeArgs {
+    /// The outline of the target-size sweep.
+    #[arg(long, default_value = "paper-frame")]
+    pub outline: String,
+    /// The template of the bound sweep.
+    #[arg(long, default_value = "guitar")]
+    pub template: String,
+    /// Times each sweep is repeated (after one warm-up sweep).
+    #[arg(long, default_value_t = 3, allow_negative_numbers = true)]
+    pub rounds: usize,
+}
+
+/// The bound sweep around `[-110, 110, -400, 420]` (the README's guitar):
+/// three edges dragged in by ten 2 mm steps each, then jumps.
+fn bounds() -> Vec<[f64; 4]> {
+    let base = [-110.0, 110.0, -400.0, 420.0];
+    let mut v = vec![base];
+    for (edge, sign) in [(1, -1.0), (0, 1.0), (3, -1.0)] {
+        let mut b = *v.last().unwrap_or(&base);
+        for _ in 0..10 {
+            b[edge] += sign * 2.0;
+            v.push(b);
+        }
+    }
+    for b in [
+        [-90.0, 90.0, -400.0, 300.0],
+        [-100.0, 100.0, -400.0, 360.0],
+        [-100.0, 140.0, -400.0, 380.0],
+        [-110.0, 110.0, -400.0, 420.0],
+    ] {
+        v.push(b);
+    }
+    v
+}
+
+/// One design request; its time and the server's answer.
+fn design(addr: SocketAddr, session: &str, body: &Value) -> anyhow::Result<(Duration, Value)> {
+    let t = Instant::now();
+    let a = call(
+        addr,
+        "POST",
+        &format!("/api/sessions/{session}/design"),
+        body.to_string().as_bytes(),
+        "",
+    )?;
+    let took = t.elapsed();
+    let v: Value = serde_json::from_slice(&a.body)?;
+    anyhow::ensure!(
+        a.status == 200,
+        "the server answered {}: {}",
+        a.status,
+        v["error"]
+    );
+    Ok((took, v))
+}
+
+fn p95(mut v: Vec<Duration>) -> f64 {
+    v.sort();
+    let i = (v.len() * 95).div_ceil(100).saturating_sub(1);
+    v.get(i).map_or(0.0, |d| d.as_secs_f64() * 1e3)
+}
+
+/// Runs `heft bench-serve`.
+pub fn run(a: &BenchServeArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
+    anyhow::ensure!(
+        (1..=100).contains(&a.rounds),
+        heft::error::Error::invalid("--rounds", "expected 1 to 100")
+    );
+    let server = Server::bind(ServeOptions {
+        addr: SocketAddr::from(([127, 0, 0, 1], 0)),
+        ..ServeOptions::default()
+    })?;
+    let addr = server.addr();
+    std::thread::spawn(move || server.run());
+    let open = || -> anyhow::Result<String> {
+        let s = call(addr, "POST", "/api/sessions", b"", "")?;
+        let v: Value = serde_json::from_slice(&s.body)?;
+        v["session"]
+            .as_str()
+            .map(str::to_string)
+            .ok_or_else(|| anyhow::anyhow!("no session id in {v}"))
+    };
+    writeln!(
+        out,
+        "heft bench-serve — through the HTTP server at {addr}, request to response, {} rounds after a warm-up",
+        a.rounds
+    )?;
+
+    let session = open()?;
+    let (mut times, mut server_ms, mut seq) = (Vec::new(), Vec::new(), 0u64);
+    let mut first = Duration::ZERO;
+    for round in 0..=a.rounds {
+        for t in sweep() {
+            seq += 1;
+            let body = json!({"seq": seq, "outline": a.outline,
+                "target": {"size": {"length_mm": t.length_mm, "width_mm": t.width_mm}}});
+            let (took, v) = design(addr, &session, &body)?;
+            if seq == 1 {
+                first = took;
+            }
+            if round > 0 {
+                times.push(took);
+                server_ms.push(Duration::from_secs_f64(
+                    v["timings_ms"]["total"].as_f64().unwrap_or(0.0) / 1e3,
+                ));
+            }
+        }
+    }
+    let n = times.len();
+    let (m, lo, hi) = summary(times.clone());
+    writeln!(
+        out,
+        "  target change, {}: {n} requests, median {m:.1} ms, 95th percentile {:.1} ms, min {lo:.1}, max {hi:.1} \
+         (server side median {:.1} ms; the first request, opening the session, {:.1} ms)",
+        a.outline,
+        p95(times),
+        summary(server_ms).0,
+        first.as_secs_f64() * 1e3
+    )?;
+
+    let session = open()?;
+    let (mut times, mut server_ms) = (Vec::new(), Vec::new());
+    for round in 0..=a.rounds {
+        for b in bounds() {
+            seq += 1;
+            let body = json!({"seq": seq, "target": {"template": a.template}, "bound_mm": b});
+            let (took, v) = design(addr, &session, &body)?;
+            if round > 0 {
+                times.push(took);
+                server_ms.push(Duration::from_secs_f64(
+                    v["timings_ms"]["total"].as_f64().unwrap_or(0.0) / 1e3,
+                ));
+            }
+        }
+    }
+    let n = times.len();
+    let (m, lo, hi) = summary(times.clone());
+    writeln!(
+        out,
+        "  bound change, {}: {n} requests, median {m:.1} ms, 95th percentile {:.1} ms, min {lo:.1}, max {hi:.1} \
+         (server side median {:.1} ms: deformation, grid, reachable region and design)",
+        a.template,
+        p95(times),
+        summary(server_ms).0
+    )?;
+    Ok(())
+}

@@ -1,0 +1,208 @@
+"""heft serve in real Chromium (Debian's, driven headless by Playwright):
+start the server on a free port, load the page, design paper-frame for
+300 x 160 and read the predicted size from the page, drag the bound's edge
+with the mouse and see the drawing change, drop an OBJ and pick its handle,
+download the DXF and the zip and read them back with ezdxf and lib3mf, and
+see a bad upload's message on the page. Screenshots of every step go to
+OUT_DIR for a person to look at.
+
+Usage: check_serve.py HEFT_BINARY OUT_DIR
+"""
+
+import io
+import json
+import pathlib
+import re
+import subprocess
+import sys
+import zipfile
+
+import ezdxf
+import lib3mf
+from playwright.sync_api import sync_playwright
+
+CHROMIUM = "/usr/bin/chromium"
+# Chromium as root on a closed network: no sandbox, no background traffic.
+ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+        "--disable-background-networking", "--disable-component-update", "--disable-sync"]
+
+passed = 0
+failed = 0
+
+
+def check(ok, what):
+    global passed, failed
+    if ok:
+        passed += 1
+        print(f"ok   {what}")
+    else:
+        failed += 1
+        print(f"FAIL {what}")
+
+
+def size_of(text):
+    """'300.1 × 160.0 mm' -> (300.1, 160.0)."""
+    m = re.match(r"\s*([\d.]+) × ([\d.]+) mm", text)
+    return (float(m.group(1)), float(m.group(2))) if m else None
+
+
+def wait_designed(page, before_seq):
+    """Waits until a design newer than `before_seq` is shown and no request waits."""
+    page.wait_for_function(
+        "(s) => window.heftState && window.heftState.shown > s && !window.heftState.inFlight "
+        "&& !window.heftState.pending", arg=before_seq, timeout=60_000)
+
+
+def shown(page):
+    return page.evaluate("window.heftState.shown")
+
+
+def main():
+    heft, out = sys.argv[1], pathlib.Path(sys.argv[2])
+    out.mkdir(parents=True, exist_ok=True)
+    root = pathlib.Path(__file__).resolve().parents[2]
+    server = subprocess.Popen([heft, "serve", "--addr", "127.0.0.1:0"], stdout=subprocess.PIPE, text=True)
+    try:
+        line = server.stdout.readline()
+        url = re.search(r"http://\S+", line).group(0)
+        print(f"server: {line.strip()}")
+        with sync_playwright() as p:
+            browser = p.chromium.launch(executable_path=CHROMIUM, args=ARGS)
+            page = browser.new_page(viewport={"width": 1400, "height": 1000}, accept_downloads=True)
+            errors = []
+            page.on("pageerror", lambda e: errors.append(str(e)))
+            page.goto(url)
+
+            # 1. paper-frame with target 300 x 160.
+            wait_designed(page, 0)
+            s = shown(page)
+            page.select_option("#outline", "paper-frame")
+            wait_designed(page, s)
+            s = shown(page)
+            page.fill("#length", "300")
+            page.fill("#width", "160")
+            page.dispatch_event("#width", "change")
+            wait_designed(page, s)
+            predicted = size_of(page.text_content("#predicted"))
+            target = size_of(page.text_content("#target-size"))
+            check(target == (300.0, 160.0), f"the page designs for 300 x 160 (shows {target})")
+            check(predicted is not None and abs(predicted[0] - 300) < 1 and abs(predicted[1] - 160) < 1,
+                  f"the predicted size on the page is {predicted}")
+            page.screenshot(path=str(out / "1-paper-frame-300x160.png"), full_page=True)
+
+            # 2. A template in a bound; drag the bound's right edge inwards.
+            s = shown(page)
+            page.check("input[name=mode][value=template]")
+            page.select_option("#template", "sword")
+            wait_designed(page, s)
+            before_svg = page.inner_html("#drawing")
+            before_x1 = float(page.input_value("#bx1"))
+            box = page.locator("#bound").bounding_box()
+            x, y = box["x"] + box["width"], box["y"] + box["height"] / 2
+            s = shown(page)
+            page.mouse.move(x, y)
+            page.mouse.down()
+            for i in range(1, 9):
+                page.mouse.move(x - 2 * i, y)
+                page.wait_for_timeout(30)
+            page.mouse.up()
+            wait_designed(page, s)
+            after_x1 = float(page.input_value("#bx1"))
+            after_svg = page.inner_html("#drawing")
+            check(after_x1 < before_x1 - 5, f"the drag moved the bound's x max from {before_x1} to {after_x1}")
+            check(after_svg != before_svg, "the drawing changed after the drag")
+            check(page.locator("#error").is_hidden(), "no error after the drag")
+            bound = json.loads(page.evaluate("JSON.stringify(window.heftState.last.design.request.target_source.bound_mm)"))
+            check(abs(bound[1] - after_x1) < 0.51, f"the design was made for the dragged bound {bound}")
+            page.screenshot(path=str(out / "2-bound-dragged.png"), full_page=True)
+
+            # 3. Drop an OBJ onto the page and pick its handle.
+            obj = (root / "fixtures/models/sword.obj").read_text()
+            s = shown(page)
+            page.evaluate("""([name, text]) => {
+                const dt = new DataTransfer();
+                dt.items.add(new File([text], name, {type: "model/obj"}));
+                document.getElementById("drop").dispatchEvent(
+                    new DragEvent("drop", {dataTransfer: dt, bubbles: true, cancelable: true}));
+            }""", ["sword.obj", obj])
+            page.wait_for_function("document.querySelectorAll('#handle-node option').length >= 3")
+            parts = page.eval_on_selector_all("#handle-node option", "os => os.map(o => o.value)")
+            check(sorted(parts) == ["Blade", "Grip", "Guard"], f"the page lists the model's parts {parts}")
+            wait_designed(page, s)
+            s = shown(page)
+            page.select_option("#handle-node", "Grip")
+            wait_designed(page, s)
+            for field, value in [("#bx0", "-100"), ("#bx1", "100"), ("#by0", "-60"), ("#by1", "220")]:
+                s = shown(page)
+                page.fill(field, value)
+                page.dispatch_event(field, "change")
+                wait_designed(page, s)
+            last = page.evaluate("window.heftState.last.design")
+            check(last["request"]["target_source"]["bound_mm"] == [-100, 100, -60, 220],
+                  f"the typed bound is the design's {last['request']['target_source']['bound_mm']}")
+            report = page.text_content("#report")
+            check("sword.obj" in report, "the report names the dropped model")
+            check(page.locator("#error").is_hidden(), "no error after the model's design")
+            page.screenshot(path=str(out / "3-model-dropped.png"), full_page=True)
+
+            # 4. Downloads, read back by the independent readers.
+            with page.expect_download() as d:
+                page.click("#download-dxf")
+            dxf_path = out / "controller.dxf"
+            d.value.save_as(dxf_path)
+            doc = ezdxf.readfile(dxf_path)
+            inner = sum(1 for e in doc.modelspace() if e.dxf.layer == "CUT_INNER")
+            outer = sum(1 for e in doc.modelspace() if e.dxf.layer == "CUT_OUTER")
+            cuts = len(last["cut"]["holes"]) + len(last["cut"]["balls"])
+            check(outer == 1 and inner == cuts and cuts > 0,
+                  f"the DXF reads in ezdxf: {outer} outer cut, {inner} inner cuts for {cuts} holes and sockets")
+            with page.expect_download() as d:
+                page.click("#download-zip")
+            zip_path = out / "heft-design.zip"
+            d.value.save_as(zip_path)
+            z = zipfile.ZipFile(zip_path)
+            names = set(z.namelist())
+            check({"controller.dxf", "controller.svg", "controller.stl", "controller.3mf", "assembly.pdf",
+                   "design.json", "preview.svg"} <= names, f"the zip holds every file {sorted(names)}")
+            design = json.loads(z.read("design.json"))
+            check(design["request"]["target_source"]["name"] == "sword.obj", "the zip's design.json is the model's design")
+            tmf = out / "controller.3mf"
+            tmf.write_bytes(z.read("controller.3mf"))
+            wrapper = lib3mf.get_wrapper()
+            model = wrapper.CreateModel()
+            model.QueryReader("3mf").ReadFromFile(str(tmf))
+            objects = model.GetObjects()
+            count = 0
+            while objects.MoveNext():
+                count += 1
+            check(count >= 1, f"the zip's 3MF reads in lib3mf ({count} objects)")
+            ezdxf.read(io.StringIO(z.read("controller.dxf").decode()))
+
+            # 5. The checks on the page.
+            page.click("#check")
+            page.wait_for_selector("#checks:not([hidden])")
+            check("margin" in page.text_content("#checks"), "the check table is shown")
+
+            # 6. A bad upload: a clear message on the page.
+            page.evaluate("""() => {
+                const dt = new DataTransfer();
+                dt.items.add(new File(["v 0 0 0\\nf 1 2 99\\n"], "broken.obj"));
+                document.getElementById("drop").dispatchEvent(
+                    new DragEvent("drop", {dataTransfer: dt, bubbles: true, cancelable: true}));
+            }""")
+            page.wait_for_selector("#error:not([hidden])")
+            message = page.text_content("#error")
+            check("broken.obj" in message, f"a bad upload shows its message: {message!r}")
+            page.screenshot(path=str(out / "4-bad-upload.png"), full_page=True)
+
+            check(not errors, f"no script errors on the page {errors}")
+            browser.close()
+    finally:
+        server.terminate()
+        server.wait()
+    print(f"serve: {passed} passed, {failed} failed; screenshots in {out}")
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
