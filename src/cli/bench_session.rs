@@ -21,6 +21,9 @@ pub struct BenchSessionArgs {
     /// Times the sweep is repeated (after one warm-up sweep).
     #[arg(long, default_value_t = 3, allow_negative_numbers = true)]
     pub rounds: usize,
+    /// Time the re-designs only, without the cold runs to compare with (for a profiler).
+    #[arg(long)]
+    pub no_cold: bool,
 }
 
 /// The sweep: from 300 × 160 mm, ten 2 mm steps in length, ten in width,
@@ -83,6 +86,15 @@ pub fn run_bench(a: &BenchSessionArgs, out: &mut dyn std::io::Write) -> anyhow::
             let t = Instant::now();
             let s = session.design(target)?;
             let took = t.elapsed();
+            if a.no_cold {
+                if round > 0 {
+                    warm.push(took);
+                    stages[0].push(s.timings.placement);
+                    stages[1].push(s.timings.carving);
+                    stages[2].push(s.timings.refine);
+                }
+                continue;
+            }
             let t = Instant::now();
             let c = run(&DesignRequest {
                 target,
@@ -115,7 +127,11 @@ pub fn run_bench(a: &BenchSessionArgs, out: &mut dyn std::io::Write) -> anyhow::
     sorted.sort();
     let p95 = sorted[(n * 95).div_ceil(100).saturating_sub(1)];
     let (wm, wlo, whi) = summary(warm);
-    let (cm, _, _) = summary(cold);
+    let (cm, _, _) = if cold.is_empty() {
+        (f64::NAN, 0.0, 0.0)
+    } else {
+        summary(cold)
+    };
     let setup = session.setup_timings();
     writeln!(
         out,

@@ -38,6 +38,35 @@ pub const DUAL_TOLERANCE: f64 = 1e-11;
 /// Bisection steps that bring the mass row within its bound.
 const MASS_BISECTION_STEPS: usize = 100;
 
+/// A breakpoint of the line search, ordered so that a max-heap yields the
+/// smallest `t` first.
+#[derive(Debug, Clone, Copy)]
+struct Event {
+    t: f64,
+    j: usize,
+    entering: bool,
+}
+
+impl PartialEq for Event {
+    fn eq(&self, other: &Self) -> bool {
+        self.cmp(other) == std::cmp::Ordering::Equal
+    }
+}
+
+impl Eq for Event {}
+
+impl PartialOrd for Event {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl Ord for Event {
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        other.t.total_cmp(&self.t).then(other.j.cmp(&self.j))
+    }
+}
+
 /// A box QP with up to two squared residuals and one linear row.
 pub(crate) struct BoxQp<'a> {
     /// Damping `λ > 0`.
@@ -173,7 +202,8 @@ impl BoxQp<'_> {
     /// The exact maximizer `t ≥ 0` of the dual along `step` from `(nu, mu)`:
     /// the root of its derivative, piecewise linear and non-increasing in
     /// `t`, by a sweep over the breakpoints where a variable reaches or
-    /// leaves a bound (sorted, `O(n log n)`); `mu` stays non-negative.
+    /// leaves a bound (in order from a heap, `O(n + k log n)` for the `k`
+    /// breakpoints passed); `mu` stays non-negative.
     fn line_search(&self, nu: &[f64], mu: f64, step: &[f64], with_mu: bool) -> Option<f64> {
         let k = nu.len();
         let (g, c) = self.row;
@@ -236,9 +266,16 @@ impl BoxQp<'_> {
         if phi.is_nan() || phi <= 0.0 {
             return Some(0.0);
         }
-        events.sort_by(|a, b| a.0.total_cmp(&b.0));
+        // The breakpoints in order of t, taken lazily from a heap built in
+        // O(n): the root is usually found after a few of them.
+        let mut heap = std::collections::BinaryHeap::from(
+            events
+                .into_iter()
+                .map(|(t, j, entering)| Event { t, j, entering })
+                .collect::<Vec<_>>(),
+        );
         let mut t = 0.0;
-        for (te, j, entering) in events {
+        while let Some(Event { t: te, j, entering }) = heap.pop() {
             let te = te.min(t_cap);
             let at_event = phi + slope * (te - t);
             if at_event <= 0.0 {

@@ -139,6 +139,7 @@ pub fn solve(
     };
     let (lambda_min, lambda_max) = (1e-12 * scale, 1e10 * scale);
     let mut failures = 0;
+    let mut cache = QpCache::default();
     while report.iterations < options.max_iterations {
         report.iterations += 1;
         if n == 0 {
@@ -146,7 +147,7 @@ pub fn solve(
             break;
         }
         report.qp_solves += 1;
-        let sub = match subproblem(space, objective, max_mass_g, &x, &at, lambda) {
+        let sub = match subproblem(space, objective, max_mass_g, &x, &at, lambda, &mut cache) {
             Ok(s) => s,
             Err(status) => {
                 failures += 1;
@@ -223,6 +224,7 @@ pub fn solve_linear(
     let n = space.len();
     let evaluate = |x: &[f64]| linearize(space, model, objective, x);
     let (mut x, mut at, mut report) = start(stage, space, model, objective, max_mass_g, x0)?;
+    let mut cache = QpCache::default();
     while report.iterations < options.max_iterations {
         report.iterations += 1;
         if n == 0 {
@@ -231,14 +233,21 @@ pub fn solve_linear(
         }
         report.qp_solves += 1;
         // λ ≈ 0: the QP is the LP of the linearized objective.
-        let sub = subproblem(space, objective, max_mass_g, &x, &at, LP_REGULARIZATION).map_err(
-            |status| Error::Solver {
-                stage: stage.into(),
-                iterations: report.iterations,
-                cost: at.cost,
-                reason: format!("LP subproblem failed: {status}"),
-            },
-        )?;
+        let sub = subproblem(
+            space,
+            objective,
+            max_mass_g,
+            &x,
+            &at,
+            LP_REGULARIZATION,
+            &mut cache,
+        )
+        .map_err(|status| Error::Solver {
+            stage: stage.into(),
+            iterations: report.iterations,
+            cost: at.cost,
+            reason: format!("LP subproblem failed: {status}"),
+        })?;
         let gap = at.cost - sub.predicted_cost;
         report.last_predicted_decrease = Some(gap);
         if gap <= options.tolerance * (1.0 + at.cost.abs()) {
@@ -393,6 +402,24 @@ struct Subproblem {
     predicted_cost: f64,
 }
 
+/// The interior-point solver of the last subproblem of one solve, with
+/// the sparsity pattern and cones it was set up for.
+struct HeldQp {
+    cones: [usize; 2],
+    p_pattern: (Vec<usize>, Vec<usize>),
+    a_pattern: (Vec<usize>, Vec<usize>),
+    solver: DefaultSolver<f64>,
+}
+
+/// The subproblems of one solve share their sparsity pattern while the
+/// Jacobians keep their zeros: the solver is kept and its data overwritten
+/// (`update_data`), which keeps its ordering, symbolic factorization and
+/// allocations; a subproblem of another pattern sets up a new one.
+#[derive(Default)]
+struct QpCache {
+    held: Option<HeldQp>,
+}
+
 fn subproblem(
     space: &dyn DesignSpace,
     obj: &Objective,
@@ -400,6 +427,7 @@ fn subproblem(
     x0: &[f64],
     at: &Linearization,
     lambda: f64,
+    cache: &mut QpCache,
 ) -> std::result::Result<Subproblem, String> {
     let (f0, jf, jm, m0) = (at.f, &at.jf, &at.jm, at.mass);
     let n = space.len();
@@ -497,21 +525,48 @@ fn subproblem(
             .map(|(j, &v)| (j, j, v))
             .collect(),
     );
-    let cones = [
-        SupportedConeT::ZeroConeT(zero_rows),
-        SupportedConeT::NonnegativeConeT(row - zero_rows),
-    ];
-    let settings = DefaultSettingsBuilder::default()
-        .verbose(false)
-        .max_iter(200)
-        .iterative_refinement_enable(false)
-        .tol_gap_abs(QP_TOLERANCE)
-        .tol_gap_rel(QP_TOLERANCE)
-        .tol_feas(QP_TOLERANCE)
-        .build()
-        .map_err(|e| e.to_string())?;
-    let mut solver =
-        DefaultSolver::new(&p, &q, &a, &b, &cones, settings).map_err(|e| format!("{e:?}"))?;
+    let cones_of = [zero_rows, row - zero_rows];
+    let reuse = cache.held.as_ref().is_some_and(|h| {
+        h.cones == cones_of
+            && h.p_pattern.0 == p.colptr
+            && h.p_pattern.1 == p.rowval
+            && h.a_pattern.0 == a.colptr
+            && h.a_pattern.1 == a.rowval
+    });
+    let held = match (reuse, cache.held.as_mut()) {
+        (true, Some(h)) => {
+            h.solver
+                .update_data(&p, &q, &a, &b)
+                .map_err(|e| e.to_string())?;
+            h
+        }
+        _ => {
+            let cones = [
+                SupportedConeT::ZeroConeT(zero_rows),
+                SupportedConeT::NonnegativeConeT(row - zero_rows),
+            ];
+            let settings = DefaultSettingsBuilder::default()
+                .verbose(false)
+                .max_iter(200)
+                .iterative_refinement_enable(false)
+                .presolve_enable(false)
+                .input_sparse_dropzeros(false)
+                .tol_gap_abs(QP_TOLERANCE)
+                .tol_gap_rel(QP_TOLERANCE)
+                .tol_feas(QP_TOLERANCE)
+                .build()
+                .map_err(|e| e.to_string())?;
+            let solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings)
+                .map_err(|e| format!("{e:?}"))?;
+            cache.held.insert(HeldQp {
+                cones: cones_of,
+                p_pattern: (p.colptr.clone(), p.rowval.clone()),
+                a_pattern: (a.colptr.clone(), a.rowval.clone()),
+                solver,
+            })
+        }
+    };
+    let solver = &mut held.solver;
     solver.solve();
     match solver.solution.status {
         SolverStatus::Solved | SolverStatus::AlmostSolved => {}
