@@ -50,6 +50,59 @@ fn load_model(p: &Path, _: &Path) -> Result<(), String> {
     err(heft::import::mesh::Model3::load(p, None))
 }
 
+/// A request to `heft serve`'s API: the input's first line is
+/// `METHOD PATH[?QUERY]`, the rest its body. Design requests are parsed
+/// (their bodies) but not run: the optimizer is not the target here.
+fn serve_request(p: &Path, _: &Path) -> Result<(), String> {
+    use heft::serve::api::{handle, Method, Request};
+    let bytes = std::fs::read(p).map_err(|e| e.to_string())?;
+    let split = bytes
+        .iter()
+        .position(|&b| b == b'\n')
+        .unwrap_or(bytes.len());
+    let head = String::from_utf8_lossy(&bytes[..split]).to_string();
+    let body = bytes.get(split + 1..).unwrap_or(&[]);
+    let (method, url) = head.split_once(' ').unwrap_or(("GET", &head));
+    let (path, query) = url.split_once('?').unwrap_or((url, ""));
+    let method = match method {
+        "GET" => Method::Get,
+        "POST" => Method::Post,
+        "DELETE" => Method::Delete,
+        _ => Method::Other,
+    };
+    if let Err(e) = heft::serve::body::parse::<heft::serve::body::DesignBody>(body, "design") {
+        if path.ends_with("/design") {
+            return Err(e.to_string());
+        }
+    }
+    let state = heft::serve::State::new(heft::serve::ServeOptions::default());
+    let id = state.open();
+    let path = path.replace("{id}", &id);
+    if path.ends_with("/design") {
+        return Ok(());
+    }
+    let reply = handle(
+        &state,
+        &Request {
+            method,
+            path: &path,
+            query,
+            body,
+        },
+    );
+    // A 500 is a bug; the fuzzer reports panics, so it is made one here.
+    assert!(
+        reply.status < 500,
+        "status {}: {}",
+        reply.status,
+        String::from_utf8_lossy(&reply.body)
+    );
+    if reply.status >= 400 {
+        return Err(String::from_utf8_lossy(&reply.body).into_owned());
+    }
+    Ok(())
+}
+
 /// The registry of targets.
 const TARGETS: &[Target] = &[
     Target {
@@ -117,6 +170,11 @@ const TARGETS: &[Target] = &[
                 Some(&dir.join("controllers.csv")),
             ))
         },
+    },
+    Target {
+        name: "serve-request",
+        file: "request.txt",
+        load: serve_request,
     },
     Target {
         name: "controllers-csv",

@@ -568,9 +568,20 @@ fn subproblem(
     };
     let solver = &mut held.solver;
     solver.solve();
-    match solver.solution.status {
-        SolverStatus::Solved | SolverStatus::AlmostSolved => {}
-        s => return Err(format!("{s:?}")),
+    let solved = |s: &DefaultSolver<f64>| {
+        matches!(
+            s.solution.status,
+            SolverStatus::Solved | SolverStatus::AlmostSolved
+        )
+    };
+    if !solved(solver) && reuse {
+        // The kept solver's equilibration is that of the first subproblem;
+        // one set up for this subproblem may succeed where it failed.
+        cache.held = None;
+        return subproblem(space, obj, max_mass_g, x0, at, lambda, cache);
+    }
+    if !solved(solver) {
+        return Err(format!("{:?}", solver.solution.status));
     }
     let z = &solver.solution.x;
     Ok(predicted(
