@@ -302,15 +302,78 @@ impl BoxQp<'_> {
         }
     }
 
-    /// Raises `mu` (holding `nu`) until `gᵀx ≤ c`: `gᵀx` falls as `mu` grows.
+    /// The `mu ≥ mu0` where `gᵀx(mu) = c`, from `gᵀx(mu0) = value > c`:
+    /// each `g_j x_j` is linear in `mu` while `x_j` is free (slope
+    /// `−g_j² / λ`) and constant at a bound.
+    fn row_root(&self, nu: &[f64], mu0: f64, value: f64) -> Option<f64> {
+        let (g, c) = self.row;
+        let lam = self.lambda;
+        let mut slope = 0.0;
+        let mut events: Vec<(f64, f64)> = Vec::new();
+        for j in 0..self.q.len() {
+            let gj = g[j];
+            if gj == 0.0 || self.hi[j] <= self.lo[j] {
+                continue;
+            }
+            let u = self.q[j]
+                + self
+                    .residuals
+                    .iter()
+                    .enumerate()
+                    .map(|(i, (_, _, r))| nu[i] * r[j])
+                    .sum::<f64>();
+            // x_j = −(u + mu g_j)/λ is free for mu between these two.
+            let (a, b) = ((-lam * self.hi[j] - u) / gj, (-lam * self.lo[j] - u) / gj);
+            let (start, end) = (a.min(b), a.max(b));
+            let d = gj * gj / lam;
+            if end <= mu0 {
+                continue;
+            }
+            if start <= mu0 {
+                slope -= d;
+            } else {
+                events.push((start, -d));
+            }
+            events.push((end, d));
+        }
+        events.sort_by(|p, q| p.0.total_cmp(&q.0));
+        let (mut t, mut v) = (mu0, value);
+        for (te, dslope) in events {
+            let next = v + slope * (te - t);
+            if next <= c && slope < 0.0 {
+                return Some(t + (c - v) / slope);
+            }
+            v = next;
+            t = te;
+            slope += dslope;
+        }
+        (slope < 0.0).then(|| t + (c - v) / slope)
+    }
+
+    /// Raises `mu` (holding `nu`) until `gᵀx ≤ c`: `gᵀx` falls as `mu`
+    /// grows, piecewise linearly, so the root is found exactly by a sweep
+    /// over the breakpoints where a variable reaches or leaves a bound; a
+    /// bisection finishes when rounding leaves the row a hair over.
     fn meet_row(&self, nu: &[f64], mu: &mut f64, x: &mut [f64]) -> Option<()> {
         let (g, c) = self.row;
         let row = |mu: f64, x: &mut [f64]| {
             self.primal(nu, mu, x);
             g.iter().zip(x.iter()).map(|(a, xj)| a * xj).sum::<f64>()
         };
-        if row(*mu, x) <= c {
+        let at_start = row(*mu, x);
+        if at_start <= c {
             return Some(());
+        }
+        if let Some(root) = self.row_root(nu, *mu, at_start) {
+            // The root, nudged up until the row holds (rounding).
+            let mut t = root;
+            for _ in 0..8 {
+                if row(t, x) <= c {
+                    *mu = t;
+                    return Some(());
+                }
+                t = t * (1.0 + 1e-12) + 1e-300;
+            }
         }
         let mut hi = (*mu).max(1e-12) * 2.0;
         let mut steps = 0;

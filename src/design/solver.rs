@@ -232,16 +232,20 @@ pub fn solve_linear(
             break;
         }
         report.qp_solves += 1;
-        // λ ≈ 0: the QP is the LP of the linearized objective.
-        let sub = subproblem(
-            space,
-            objective,
-            max_mass_g,
-            &x,
-            &at,
-            LP_REGULARIZATION,
-            &mut cache,
-        )
+        // The LP of the linearized objective: by the simplex method, or
+        // (λ ≈ 0) as a QP by interior point when the simplex fails.
+        let sub = match lp_vertex(space, objective, max_mass_g, &x, &at) {
+            Some(sub) => Ok(sub),
+            None => subproblem(
+                space,
+                objective,
+                max_mass_g,
+                &x,
+                &at,
+                LP_REGULARIZATION,
+                &mut cache,
+            ),
+        }
         .map_err(|status| Error::Solver {
             stage: stage.into(),
             iterations: report.iterations,
@@ -400,6 +404,83 @@ struct Linearization {
 struct Subproblem {
     x: Vec<f64>,
     predicted_cost: f64,
+}
+
+/// Cost of the linearized model at `x` (without the damping term).
+fn model_cost(obj: &Objective, at: &Linearization, x0: &[f64], x: &[f64]) -> f64 {
+    let f_lin: [f64; 2] = std::array::from_fn(|i| {
+        at.f[i]
+            + at.jf[i]
+                .iter()
+                .zip(x.iter().zip(x0))
+                .map(|(j, (a, b))| j * (a - b))
+                .sum::<f64>()
+    });
+    let m_lin = at.mass
+        + at.jm
+            .iter()
+            .zip(x.iter().zip(x0))
+            .map(|(j, (a, b))| j * (a - b))
+            .sum::<f64>();
+    obj.value(f_lin, m_lin)
+}
+
+/// The vertex of the feasible set that minimizes the objective linearized
+/// at `x0` (for an objective with no squared terms) within the mass limit,
+/// by the simplex method (microlp); `None` when the simplex fails or
+/// panics, for the caller to solve the LP by interior point instead.
+fn lp_vertex(
+    space: &dyn DesignSpace,
+    obj: &Objective,
+    max_mass_g: f64,
+    x0: &[f64],
+    at: &Linearization,
+) -> Option<Subproblem> {
+    if obj.squared.iter().any(|&s| s != 0.0) {
+        return None;
+    }
+    let n = space.len();
+    let (lo, hi) = (space.lower(), space.upper());
+    let solved = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        let mut lp = microlp::Problem::new(microlp::OptimizationDirection::Minimize);
+        let vars: Vec<microlp::Variable> = (0..n)
+            .map(|j| {
+                let c = (0..2).map(|i| obj.linear[i] * at.jf[i][j]).sum::<f64>()
+                    + obj.w_mass * at.jm[j];
+                lp.add_var(c, (lo[j], hi[j].max(lo[j])))
+            })
+            .collect();
+        let mass_bound =
+            max_mass_g - at.mass + at.jm.iter().zip(x0).map(|(g, x)| g * x).sum::<f64>();
+        let mass_row: Vec<(microlp::Variable, f64)> = at
+            .jm
+            .iter()
+            .enumerate()
+            .filter(|(_, &g)| g != 0.0)
+            .map(|(j, &g)| (vars[j], g))
+            .collect();
+        lp.add_constraint(mass_row, microlp::ComparisonOp::Le, mass_bound);
+        for (coefs, rhs) in space.rows() {
+            let row: Vec<(microlp::Variable, f64)> =
+                coefs.iter().map(|&(j, a)| (vars[j], a)).collect();
+            lp.add_constraint(row, microlp::ComparisonOp::Le, *rhs);
+        }
+        match lp.solve() {
+            Ok(microlp::SolveOutcome::Solution(s)) => Some(
+                vars.iter()
+                    .enumerate()
+                    .map(|(j, &v)| s.var_value(v).clamp(lo[j], hi[j]))
+                    .collect::<Vec<f64>>(),
+            ),
+            _ => None,
+        }
+    }))
+    .ok()
+    .flatten()?;
+    Some(Subproblem {
+        predicted_cost: model_cost(obj, at, x0, &solved),
+        x: solved,
+    })
 }
 
 /// The interior-point solver of the last subproblem of one solve, with
@@ -753,6 +834,70 @@ mod tests {
         .unwrap();
         let limit = s.eval(&[0.5, 0.0]).0.mass_g;
         assert!(tight.diagnostics.mass_g <= limit + 1e-9, "{tight:?}");
+    }
+
+    /// The simplex vertex and the interior-point LP (λ ≈ 0) agree on the
+    /// optimum of linear objectives over random relaxation-like spaces: box
+    /// bounds, pair rows `x_a + x_b ≤ 1` and a binding mass row.
+    #[test]
+    fn simplex_and_interior_point_lps_agree() {
+        let mut rng = crate::rng::Rng::new(7);
+        for case in 0..20 {
+            let n = 30;
+            let columns: Vec<MassProperties> = (0..n)
+                .map(|_| {
+                    mp(
+                        0.5 + rng.range(0.0, 1.0),
+                        5.0 * rng.range(0.0, 1.0) - 1.0,
+                        3.0 * rng.range(0.0, 1.0),
+                    )
+                })
+                .collect();
+            let mut rows = Vec::new();
+            for _ in 0..25 {
+                let (a, b) = (rng.below(n), rng.below(n));
+                if a != b {
+                    rows.push((vec![(a, 1.0), (b, 1.0)], 1.0));
+                }
+            }
+            let s = AffineSpace {
+                base: mp(1.0, 1.0, 1.0),
+                columns,
+                lower: vec![0.0; n],
+                upper: (0..n).map(|j| if j % 7 == 0 { 0.0 } else { 1.0 }).collect(),
+                rows,
+            };
+            let model = linear_model();
+            let x0 = vec![0.0; n];
+            for (output, sign) in [(0, -1.0), (1, 1.0)] {
+                let obj = Objective::extreme(output, sign);
+                let at = linearize(&s, &model, &obj, &x0).unwrap();
+                let max_mass = 1.0 + 4.0 * rng.range(0.0, 1.0);
+                let simplex = lp_vertex(&s, &obj, max_mass, &x0, &at).unwrap();
+                let ip = subproblem(
+                    &s,
+                    &obj,
+                    max_mass,
+                    &x0,
+                    &at,
+                    LP_REGULARIZATION,
+                    &mut QpCache::default(),
+                )
+                .unwrap();
+                let scale = 1.0 + ip.predicted_cost.abs();
+                assert!(
+                    (simplex.predicted_cost - ip.predicted_cost).abs() <= 1e-6 * scale,
+                    "case {case}: simplex {} interior point {}",
+                    simplex.predicted_cost,
+                    ip.predicted_cost
+                );
+                assert!(s.eval(&simplex.x).0.mass_g <= max_mass + 1e-9);
+                for (coefs, rhs) in s.rows() {
+                    let v: f64 = coefs.iter().map(|&(j, a)| a * simplex.x[j]).sum();
+                    assert!(v <= rhs + 1e-9);
+                }
+            }
+        }
     }
 
     #[test]
