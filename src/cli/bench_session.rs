@@ -127,10 +127,10 @@ pub fn run_bench(a: &BenchSessionArgs, out: &mut dyn std::io::Write) -> anyhow::
     sorted.sort();
     let p95 = sorted[(n * 95).div_ceil(100).saturating_sub(1)];
     let (wm, wlo, whi) = summary(warm);
-    let (cm, _, _) = if cold.is_empty() {
-        (f64::NAN, 0.0, 0.0)
+    let cm = if cold.is_empty() {
+        f64::NAN
     } else {
-        summary(cold)
+        summary(cold).0
     };
     let setup = session.setup_timings();
     writeln!(
@@ -155,14 +155,16 @@ pub fn run_bench(a: &BenchSessionArgs, out: &mut dyn std::io::Write) -> anyhow::
          (medians: placement {sp:.1}, carving {sc:.1}, refinement {sr:.1})",
         ms(p95)
     )?;
-    writeln!(
-        out,
-        "  cold run        median {cm:.1} ms (grid and stages, without the region); ratio {:.2}",
-        cm / wm
-    )?;
-    writeln!(
-        out,
-        "  quality         session against cold: mass differs by at most {dm:.3} g, error by at most {df:.3} mm"
-    )?;
+    if !a.no_cold {
+        writeln!(
+            out,
+            "  cold run        median {cm:.1} ms (grid and stages, without the region); ratio {:.2}",
+            cm / wm
+        )?;
+        writeln!(
+            out,
+            "  quality         session against cold: mass differs by at most {dm:.3} g, error by at most {df:.3} mm"
+        )?;
+    }
     Ok(())
 }

@@ -439,7 +439,23 @@ pub(crate) fn lay_out(
     let input = prepared.input(req);
     let grid = &prepared.grid;
     let t = Instant::now();
-    let placement = place(&input, warm.map(|w| w.alpha.as_slice()))?;
+    // Warm, the relaxation starts from its own last optimum and does not
+    // wait for the placement: the two solve side by side.
+    let (placement, early) = match (opt.rounding, warm) {
+        (Rounding::MultiStart, Some(w)) if w.relaxed.len() == 2 * w.alpha.len() => {
+            std::thread::scope(|s| {
+                let relaxation =
+                    s.spawn(|| relaxed_start(&input, &w.alpha, Some(w.relaxed.as_slice())));
+                let placement = place(&input, Some(w.alpha.as_slice()));
+                let relaxation = relaxation.join().unwrap_or_else(|_| {
+                    Err(Error::Internal("the relaxation's thread panicked".into()))
+                });
+                (placement, Some(relaxation))
+            })
+        }
+        _ => (place(&input, warm.map(|w| w.alpha.as_slice())), None),
+    };
+    let placement = placement?;
     let mut relaxed = Vec::new();
     let mut starts: Vec<(String, Vec<bool>)> = match opt.rounding {
         Rounding::Threshold => vec![("threshold".into(), placement.threshold.clone())],
@@ -448,8 +464,12 @@ pub(crate) fn lay_out(
             ("threshold".into(), placement.threshold.clone()),
             ("local search".into(), placement.local_search.clone()),
             ("relaxation".into(), {
-                let (balls, x) =
-                    relaxed_start(&input, &placement.alpha, warm.map(|w| w.relaxed.as_slice()))?;
+                let (balls, x) = match early {
+                    Some(r) => r?,
+                    None => {
+                        relaxed_start(&input, &placement.alpha, warm.map(|w| w.relaxed.as_slice()))?
+                    }
+                };
                 relaxed = x;
                 balls
             }),
@@ -477,8 +497,7 @@ pub(crate) fn lay_out(
     }
     timings.placement += t.elapsed();
 
-    let mut best: Option<(CostTerms, refine::Refined)> = None;
-    let mut outcomes = Vec::with_capacity(unique.len());
+    let mut carved = Vec::with_capacity(unique.len());
     for (name, balls) in unique {
         let t = Instant::now();
         let carving = carving::carve(
@@ -495,27 +514,56 @@ pub(crate) fn lay_out(
             &carving.beta,
         ))?;
         timings.carving += t.elapsed();
-
-        let t = Instant::now();
-        let refined = if opt.refine {
+        carved.push((name, balls, carving, first));
+    }
+    // Each start is refined on its own (side by side: they share nothing).
+    let t = Instant::now();
+    let refine_one = |balls: &Vec<bool>, carving: &carving::Carving, first: &CostTerms| {
+        if opt.refine {
             refine::refine(
                 &input,
                 req.material,
-                balls,
-                carving,
+                balls.clone(),
+                carving.clone(),
                 opt.max_carve_ratio,
                 opt.min_feature_mm,
-            )?
+            )
         } else {
-            refine::Refined {
-                balls,
-                carving,
+            Ok(refine::Refined {
+                balls: balls.clone(),
+                carving: carving.clone(),
                 cost: first.total,
                 flips: 0,
                 evaluated: 0,
-            }
-        };
-        timings.refine += t.elapsed();
+            })
+        }
+    };
+    let refined_all: Vec<Result<refine::Refined>> = if opt.refine && carved.len() > 1 {
+        std::thread::scope(|s| {
+            let handles: Vec<_> = carved
+                .iter()
+                .map(|(_, balls, carving, first)| s.spawn(|| refine_one(balls, carving, first)))
+                .collect();
+            handles
+                .into_iter()
+                .map(|h| {
+                    h.join().unwrap_or_else(|_| {
+                        Err(Error::Internal("a refinement's thread panicked".into()))
+                    })
+                })
+                .collect()
+        })
+    } else {
+        carved
+            .iter()
+            .map(|(_, balls, carving, first)| refine_one(balls, carving, first))
+            .collect()
+    };
+    timings.refine += t.elapsed();
+    let mut best: Option<(CostTerms, refine::Refined)> = None;
+    let mut outcomes = Vec::with_capacity(carved.len());
+    for ((name, _, _, first), refined) in carved.into_iter().zip(refined_all) {
+        let refined = refined?;
         let mass_g =
             super::problem::properties(&input, req.material, &refined.balls, &refined.carving.beta)
                 .mass_g;

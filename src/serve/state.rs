@@ -589,7 +589,10 @@ impl Workspace {
             run.takes = Some(crate::design::what_it_takes::what_it_takes(&req)?);
         }
         let design_ms = t_design.elapsed().as_secs_f64() * 1e3;
+        let t_assemble = Instant::now();
         let design = assemble(&req, model_source, resolved.source.clone(), &run)?;
+        let assemble_ms = t_assemble.elapsed().as_secs_f64() * 1e3;
+        let t_render = Instant::now();
         let overlay = Overlay {
             target_outline_mm: resolved.target_outline.as_ref().map(|o| o.ring.clone()),
             bound_mm: design
@@ -601,6 +604,7 @@ impl Workspace {
         };
         let preview_svg = crate::preview::render_with(&design, &overlay);
         let report = crate::report::render(&design, None);
+        let render_ms = t_render.elapsed().as_secs_f64() * 1e3;
         let reply = json!({
             "seq": b.seq,
             "summary": summary(&design),
@@ -613,6 +617,8 @@ impl Workspace {
             "timings_ms": {
                 "open_session": open_ms,
                 "design": design_ms,
+                "assemble": assemble_ms,
+                "render": render_ms,
                 "total": t0.elapsed().as_secs_f64() * 1e3,
             },
         });
