@@ -5,6 +5,7 @@
 // Drawing coordinates: SVG x = handle-frame x, SVG y = -(handle-frame y), mm.
 
 const $ = (id) => document.getElementById(id);
+const EXPLICIT = "\u0000explicit"; // the handle-part choice "given by a point and axes"
 const state = { session: null, seq: 0, inFlight: false, pending: null, upload: null,
                 drag: null, last: null, shown: 0, view3d: null };
 window.heftState = state; // read by the browser test
@@ -62,7 +63,13 @@ function designBody(explain) {
     body.bound_mm = bound();
   } else {
     if (!state.upload) return null;
-    body.target = { upload: { id: state.upload.id, handle_node: $("handle-node").value } };
+    if ($("handle-node").value === EXPLICIT) {
+      const three = (id) => $(id).value.split(",").map(Number);
+      body.target = { upload: { id: state.upload.id,
+        handle: { point: three("h-point"), axis: three("h-axis"), normal: three("h-normal") } } };
+    } else {
+      body.target = { upload: { id: state.upload.id, handle_node: $("handle-node").value } };
+    }
     body.bound_mm = bound();
     if ($("units").value) body.units = $("units").value;
   }
@@ -103,6 +110,7 @@ function showDesign(r) {
   $("predicted").textContent = fmtSize(s.predicted_mm);
   $("target-size").textContent = fmtSize(s.target_mm);
   $("mass").textContent = `${s.mass_g.toFixed(1)} g`;
+  $("cost").textContent = s.cost === null || s.cost === undefined ? "–" : s.cost.toFixed(3);
   $("balls").textContent = s.balls; $("carvings").textContent = s.carvings;
   const reach = $("reach");
   reach.textContent = s.reachable ? "reachable" : "NOT reachable (see the report)";
@@ -209,6 +217,7 @@ async function uploadModel(file) {
   state.upload = r.body;
   const sel = $("handle-node"); sel.innerHTML = "";
   for (const p of r.body.parts) option(sel, p);
+  option(sel, EXPLICIT, "(a point and axes, below)");
   const guess = r.body.parts.find((p) => /handle|grip|hilt/i.test(p));
   if (guess) sel.value = guess;
   $("model-info").textContent = `${r.body.name}: ${r.body.triangles} triangles, parts: ${r.body.parts.join(", ") || "none"}`
@@ -336,8 +345,11 @@ function linked(numberId, rangeId) {
 }
 linked("length", "length-range");
 linked("width", "width-range");
+$("handle-node").addEventListener("change", () => {
+  $("explicit-handle").hidden = $("handle-node").value !== EXPLICIT;
+});
 for (const id of ["outline", "template", "material", "weight", "max-mass", "rounding", "model", "handle-node", "units",
-                  "bx0", "bx1", "by0", "by1"]) {
+                  "bx0", "bx1", "by0", "by1", "h-point", "h-axis", "h-normal"]) {
   $(id).addEventListener("change", () => { if (id === "template") clearBound(); requestDesign(true); });
 }
 

@@ -767,7 +767,8 @@ fn zip_of(files: &[(String, Vec<u8>)]) -> Result<Vec<u8>> {
     Ok(zip.finish().map_err(|e| fail(e.to_string()))?.into_inner())
 }
 
-/// The numbers the page shows: target, prediction, mass, cost, counts,
+/// The numbers the page shows: target, prediction, mass, cost `E` (absent
+/// for a design without costs), counts,
 /// whether the target is reached.
 fn summary(d: &Design) -> Value {
     let size = |s: ShapeSize| json!({"length_mm": s.length_mm, "width_mm": s.width_mm});
@@ -775,6 +776,7 @@ fn summary(d: &Design) -> Value {
         "target_mm": d.target().map(size),
         "predicted_mm": size(d.result.predicted),
         "mass_g": d.mass_properties.mass_g,
+        "cost": d.result.costs.as_ref().map(|c| c.refined.total),
         "balls": d.cut.balls.len(),
         "carvings": d.cut.holes.len(),
         "reachable": d.is_reachable(),

@@ -126,7 +126,8 @@ def main():
                     new DragEvent("drop", {dataTransfer: dt, bubbles: true, cancelable: true}));
             }""", ["sword.obj", obj])
             page.wait_for_function("document.querySelectorAll('#handle-node option').length >= 3")
-            parts = page.eval_on_selector_all("#handle-node option", "os => os.map(o => o.value)")
+            parts = page.eval_on_selector_all(
+                "#handle-node option", "os => os.map(o => o.value).filter(v => !v.startsWith('\\u0000'))")
             check(sorted(parts) == ["Blade", "Grip", "Guard"], f"the page lists the model's parts {parts}")
             wait_designed(page, s)
             s = shown(page)
@@ -194,6 +195,25 @@ def main():
             message = page.text_content("#error")
             check("broken.obj" in message, f"a bad upload shows its message: {message!r}")
             page.screenshot(path=str(out / "4-bad-upload.png"), full_page=True)
+
+            # 7. The handle given by a point and axes instead of a part (the
+            # README's sword.obj example: --handle 100,-20,5:1,0,0 --normal 0,1,0).
+            s = shown(page)
+            page.evaluate("""() => {
+                document.getElementById("h-point").value = "100,-20,5";
+                document.getElementById("h-axis").value = "1,0,0";
+                document.getElementById("h-normal").value = "0,1,0";
+                const sel = document.getElementById("handle-node");
+                sel.value = sel.options[sel.options.length - 1].value;
+                sel.dispatchEvent(new Event("change"));
+            }""")
+            wait_designed(page, s)
+            frame = page.evaluate("window.heftState.last.frame")
+            check(frame is not None and [round(v) for v in frame["origin_mm"]] == [100, -20, 5]
+                  and page.locator("#error").is_hidden(),
+                  f"a handle given by a point and axes designs (frame origin {frame and frame['origin_mm']})")
+            check(page.text_content("#cost") not in ("", "–"), f"the cost is shown: {page.text_content('#cost')}")
+            page.screenshot(path=str(out / "5-explicit-handle.png"), full_page=True)
 
             check(not errors, f"no script errors on the page {errors}")
             browser.close()
