@@ -1,0 +1,100 @@
+//! A golden table of designs over targets (`fixtures/golden/designs.json`):
+//! the optimizer's faster paths must give the designs the table holds —
+//! the same mass within 0.5 g, the same error of the prediction within
+//! 0.1 mm and the same verdict of reachability. `UPDATE_GOLDEN=1` writes the
+//! table from the present code.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests fail loudly
+
+use heft::app::{design, BoundSpec, DesignSpec, TargetSpec};
+use heft::outline::{Bound, ShapeSize};
+use serde_json::{json, Value};
+use std::path::Path;
+
+/// The cases: target sizes across the paper frame's region (inside it and
+/// beyond it), and the paper's three templates in their Figure 10 bounds.
+fn cases() -> Vec<(String, DesignSpec)> {
+    let mut v = Vec::new();
+    for (l, w) in [
+        (200.0, 150.0),
+        (220.0, 170.0),
+        (240.0, 190.0),
+        (255.0, 220.0),
+        (260.0, 200.0),
+        (280.0, 160.0),
+        (300.0, 160.0),
+        (320.0, 180.0),
+        (340.0, 200.0),
+        (300.0, 230.0),
+        (380.0, 160.0),
+        (180.0, 120.0),
+    ] {
+        let spec = DesignSpec::new(TargetSpec::Size(ShapeSize {
+            length_mm: l,
+            width_mm: w,
+        }));
+        v.push((format!("paper-frame {l}x{w}"), spec));
+    }
+    for (name, b) in [
+        ("sword", [-60.0, 60.0, -70.0, 330.0]),
+        ("racket", [-100.0, 100.0, -70.0, 300.0]),
+        ("guitar", [-110.0, 110.0, -400.0, 420.0]),
+    ] {
+        let mut spec = DesignSpec::new(TargetSpec::Template(name.into()));
+        spec.bound = Some(BoundSpec::Box(Bound::from_array(b, "bound").unwrap()));
+        v.push((format!("{name} in {b:?}"), spec));
+    }
+    v
+}
+
+fn row(d: &heft::document::Design) -> Value {
+    let t = d.target().unwrap();
+    let p = d.result.predicted;
+    json!({
+        "target_mm": [t.length_mm, t.width_mm],
+        "predicted_mm": [p.length_mm, p.width_mm],
+        "error_mm": (p.length_mm - t.length_mm).abs().max((p.width_mm - t.width_mm).abs()),
+        "mass_g": d.mass_properties.mass_g,
+        "balls": d.cut.balls.len(),
+        "holes": d.cut.holes.len(),
+        "reachable": d.is_reachable(),
+    })
+}
+
+#[test]
+fn designs_match_the_golden_table() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/golden/designs.json");
+    let rows: Vec<(String, Value)> = cases()
+        .into_iter()
+        .map(|(name, spec)| (name, row(&design(&spec).unwrap().design)))
+        .collect();
+    if std::env::var_os("UPDATE_GOLDEN").is_some() {
+        let table: serde_json::Map<String, Value> = rows.into_iter().collect();
+        std::fs::write(&path, serde_json::to_string_pretty(&table).unwrap() + "\n").unwrap();
+        return;
+    }
+    let golden: Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    let mut failures = Vec::new();
+    for (name, got) in &rows {
+        let want = &golden[name.as_str()];
+        assert!(
+            want.is_object(),
+            "{name} is not in the table: UPDATE_GOLDEN=1 adds it"
+        );
+        let f = |v: &Value, k: &str| v[k].as_f64().unwrap();
+        let dm = (f(got, "mass_g") - f(want, "mass_g")).abs();
+        let de = (f(got, "error_mm") - f(want, "error_mm")).abs();
+        if dm > 0.5 || de > 0.1 || got["reachable"] != want["reachable"] {
+            failures.push(format!(
+                "{name}: {:.3} g, error {:.3} mm, reachable {}; the table: {:.3} g, {:.3} mm, {}",
+                f(got, "mass_g"),
+                f(got, "error_mm"),
+                got["reachable"],
+                f(want, "mass_g"),
+                f(want, "error_mm"),
+                want["reachable"]
+            ));
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
