@@ -71,6 +71,63 @@ fn design(addr: SocketAddr, session: &str, body: &Value) -> anyhow::Result<(Dura
     Ok((took, v))
 }
 
+/// Times of one sweep's requests after its warm-up round.
+struct Sweep {
+    /// Request to response.
+    times: Vec<Duration>,
+    /// The server's own `timings_ms.total`.
+    server: Vec<Duration>,
+    /// The very first request's time, ms.
+    first_ms: f64,
+}
+
+impl Sweep {
+    /// `N requests, median …, 95th percentile …, min …, max … (server side median …)`.
+    fn line(&self) -> String {
+        let (m, lo, hi) = summary(self.times.clone());
+        format!(
+            "{} requests, median {m:.1} ms, 95th percentile {:.1} ms, min {lo:.1}, max {hi:.1} \
+             (server side median {:.1} ms)",
+            self.times.len(),
+            p95(self.times.clone()),
+            summary(self.server.clone()).0
+        )
+    }
+}
+
+/// Sends `bodies` (each given the next `seq`) `rounds + 1` times to
+/// `session`, timing all but the first round.
+fn timed_sweep(
+    addr: SocketAddr,
+    session: &str,
+    bodies: &[Value],
+    rounds: usize,
+    seq: &mut u64,
+) -> anyhow::Result<Sweep> {
+    let mut s = Sweep {
+        times: Vec::new(),
+        server: Vec::new(),
+        first_ms: 0.0,
+    };
+    for round in 0..=rounds {
+        for (i, b) in bodies.iter().enumerate() {
+            *seq += 1;
+            let mut body = b.clone();
+            body["seq"] = json!(*seq);
+            let (took, v) = design(addr, session, &body)?;
+            if round == 0 && i == 0 {
+                s.first_ms = took.as_secs_f64() * 1e3;
+            }
+            if round > 0 {
+                s.times.push(took);
+                let server_ms = v["timings_ms"]["total"].as_f64().unwrap_or(0.0);
+                s.server.push(Duration::from_secs_f64(server_ms / 1e3));
+            }
+        }
+    }
+    Ok(s)
+}
+
 fn p95(mut v: Vec<Duration>) -> f64 {
     v.sort();
     let i = (v.len() * 95).div_ceil(100).saturating_sub(1);
@@ -103,62 +160,32 @@ pub fn run(a: &BenchServeArgs, out: &mut dyn std::io::Write) -> anyhow::Result<(
         a.rounds
     )?;
 
-    let session = open()?;
-    let (mut times, mut server_ms, mut seq) = (Vec::new(), Vec::new(), 0u64);
-    let mut first = Duration::ZERO;
-    for round in 0..=a.rounds {
-        for t in sweep() {
-            seq += 1;
-            let body = json!({"seq": seq, "outline": a.outline,
-                "target": {"size": {"length_mm": t.length_mm, "width_mm": t.width_mm}}});
-            let (took, v) = design(addr, &session, &body)?;
-            if seq == 1 {
-                first = took;
-            }
-            if round > 0 {
-                times.push(took);
-                server_ms.push(Duration::from_secs_f64(
-                    v["timings_ms"]["total"].as_f64().unwrap_or(0.0) / 1e3,
-                ));
-            }
-        }
-    }
-    let n = times.len();
-    let (m, lo, hi) = summary(times.clone());
+    let mut seq = 0u64;
+    let sizes: Vec<Value> = sweep()
+        .into_iter()
+        .map(|t| {
+            json!({"outline": a.outline,
+                   "target": {"size": {"length_mm": t.length_mm, "width_mm": t.width_mm}}})
+        })
+        .collect();
+    let s = timed_sweep(addr, &open()?, &sizes, a.rounds, &mut seq)?;
     writeln!(
         out,
-        "  target change, {}: {n} requests, median {m:.1} ms, 95th percentile {:.1} ms, min {lo:.1}, max {hi:.1} \
-         (server side median {:.1} ms; the first request, opening the session, {:.1} ms)",
+        "  target change, {}: {} (the first request, opening the session, {:.1} ms)",
         a.outline,
-        p95(times),
-        summary(server_ms).0,
-        first.as_secs_f64() * 1e3
+        s.line(),
+        s.first_ms
     )?;
-
-    let session = open()?;
-    let (mut times, mut server_ms) = (Vec::new(), Vec::new());
-    for round in 0..=a.rounds {
-        for b in bounds() {
-            seq += 1;
-            let body = json!({"seq": seq, "target": {"template": a.template}, "bound_mm": b});
-            let (took, v) = design(addr, &session, &body)?;
-            if round > 0 {
-                times.push(took);
-                server_ms.push(Duration::from_secs_f64(
-                    v["timings_ms"]["total"].as_f64().unwrap_or(0.0) / 1e3,
-                ));
-            }
-        }
-    }
-    let n = times.len();
-    let (m, lo, hi) = summary(times.clone());
+    let bounds: Vec<Value> = bounds()
+        .into_iter()
+        .map(|b| json!({"target": {"template": a.template}, "bound_mm": b}))
+        .collect();
+    let s = timed_sweep(addr, &open()?, &bounds, a.rounds, &mut seq)?;
     writeln!(
         out,
-        "  bound change, {}: {n} requests, median {m:.1} ms, 95th percentile {:.1} ms, min {lo:.1}, max {hi:.1} \
-         (server side median {:.1} ms: deformation, grid, reachable region and design)",
+        "  bound change, {}: {} (each a new outline: deformation, grid, reachable region and design)",
         a.template,
-        p95(times),
-        summary(server_ms).0
+        s.line()
     )?;
     Ok(())
 }
