@@ -421,36 +421,47 @@ impl Workspace {
         Ok((m, up.name.clone()))
     }
 
-    /// The perception model chosen, a key naming it and its source for
-    /// `design.json`.
-    fn perception_model(
-        &self,
-        state: &State,
-        choice: &ModelChoice,
-    ) -> Result<(Model, String, String)> {
+    /// A key naming the perception model chosen and its source for
+    /// `design.json`; an unknown file or upload is refused here.
+    fn model_key(&self, state: &State, choice: &ModelChoice) -> Result<(String, String)> {
         match choice {
-            ModelChoice::Prior => Ok((Model::default_prior(), "prior".into(), "embedded".into())),
+            ModelChoice::Prior => Ok(("prior".into(), "embedded".into())),
             ModelChoice::File(name) => {
-                let path = state.model_file(name)?;
-                Ok((Model::load(&path)?, format!("file:{name}"), name.clone()))
+                state.model_file(name)?;
+                Ok((format!("file:{name}"), name.clone()))
             }
             ModelChoice::Upload(id) => {
-                let up = self
+                let up = self.perception_upload(id)?;
+                Ok((format!("upload:{id}"), up.name.clone()))
+            }
+        }
+    }
+
+    /// The uploaded perception model `id`.
+    fn perception_upload(&self, id: &str) -> Result<&PerceptionUpload> {
+        self.perception
+            .iter()
+            .find(|u| u.id == id)
+            .ok_or_else(|| Error::UnknownName {
+                kind: "perception model upload",
+                name: id.into(),
+                known: self
                     .perception
                     .iter()
-                    .find(|u| &u.id == id)
-                    .ok_or_else(|| Error::UnknownName {
-                        kind: "perception model upload",
-                        name: id.clone(),
-                        known: self
-                            .perception
-                            .iter()
-                            .map(|u| u.id.clone())
-                            .collect::<Vec<_>>()
-                            .join(", "),
-                    })?;
-                let model = Model::from_file(up.file.clone(), Path::new(&up.name))?;
-                Ok((model, format!("upload:{id}"), up.name.clone()))
+                    .map(|u| u.id.clone())
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            })
+    }
+
+    /// The perception model chosen, loaded (for a new design session).
+    fn perception_model(&self, state: &State, choice: &ModelChoice) -> Result<Model> {
+        match choice {
+            ModelChoice::Prior => Ok(Model::default_prior()),
+            ModelChoice::File(name) => Model::load(&state.model_file(name)?),
+            ModelChoice::Upload(id) => {
+                let up = self.perception_upload(id)?;
+                Model::from_file(up.file.clone(), Path::new(&up.name))
             }
         }
     }
@@ -547,7 +558,7 @@ impl Workspace {
             }
         };
 
-        let (model, model_key, model_source) = self.perception_model(state, &b.model)?;
+        let (model_key, model_source) = self.model_key(state, &b.model)?;
         let fresh = match &self.cached {
             Some(c) => {
                 c.outline != resolved.outline
@@ -565,7 +576,7 @@ impl Workspace {
                 resolved.outline.clone(),
                 material.clone(),
                 weight.clone(),
-                model,
+                self.perception_model(state, &b.model)?,
                 options,
             )?;
             self.cached = Some(Cached {
