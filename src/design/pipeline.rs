@@ -366,20 +366,30 @@ pub fn run(req: &DesignRequest) -> Result<Optimized> {
     let t = Instant::now();
     let prepared = Prepared::new(req)?;
     timings.grid = t.elapsed();
-    let (layout, aim) = match opt.objective {
-        DesignObjective::Cost => (lay_out(req, &prepared, None, &mut timings)?, None),
-        DesignObjective::Lightest { tolerance_mm } => {
-            let (l, aim) =
-                super::lightest::lay_out(req, &prepared, tolerance_mm, None, &mut timings)?;
-            (l, Some(aim))
-        }
-    };
+    let (layout, aim) = lay_out_for_objective(req, &prepared, None, &mut timings)?;
     let t = Instant::now();
     let ranges = reach::ranges(&prepared.input(req))?;
     timings.reach = t.elapsed();
     let mut o = layout.into_optimized(prepared.grid, ranges, timings);
     o.aim = aim;
     Ok(o)
+}
+
+/// The layout of the request's objective: of the design cost, or of the
+/// lightest design within the tolerance (with the size it aimed at).
+pub(crate) fn lay_out_for_objective(
+    req: &DesignRequest,
+    prepared: &Prepared,
+    warm: Option<&Warm>,
+    timings: &mut StageTimings,
+) -> Result<(Layout, Option<ShapeSize>)> {
+    match req.options.objective {
+        DesignObjective::Cost => Ok((lay_out(req, prepared, warm, timings)?, None)),
+        DesignObjective::Lightest { tolerance_mm } => {
+            let (l, aim) = super::lightest::lay_out(req, prepared, tolerance_mm, warm, timings)?;
+            Ok((l, Some(aim)))
+        }
+    }
 }
 
 /// The stages that depend on the target: weight placement, inner carving

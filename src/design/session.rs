@@ -11,7 +11,7 @@
 //! mm, g.
 
 use super::pipeline::{
-    lay_out, DesignObjective, DesignOptions, DesignRequest, Optimized, Prepared, StageTimings, Warm,
+    lay_out_for_objective, DesignOptions, DesignRequest, Optimized, Prepared, StageTimings, Warm,
 };
 use super::stages::reach::{self, Ranges};
 use crate::error::Result;
@@ -109,24 +109,10 @@ impl Session {
     pub fn design(&mut self, target: ShapeSize) -> Result<Optimized> {
         target.validate("target")?;
         let mut timings = StageTimings::default();
-        let layout = {
+        let (layout, aim) = {
             let req = self.request(target);
-            let warm = self.warm.as_ref();
-            match self.options.objective {
-                DesignObjective::Cost => (lay_out(&req, &self.prepared, warm, &mut timings)?, None),
-                DesignObjective::Lightest { tolerance_mm } => {
-                    let (l, aim) = super::lightest::lay_out(
-                        &req,
-                        &self.prepared,
-                        tolerance_mm,
-                        warm,
-                        &mut timings,
-                    )?;
-                    (l, Some(aim))
-                }
-            }
+            lay_out_for_objective(&req, &self.prepared, self.warm.as_ref(), &mut timings)?
         };
-        let (layout, aim) = layout;
         self.warm = Some(layout.warm.clone());
         let mut o = layout.into_optimized(self.prepared.grid.clone(), self.ranges.clone(), timings);
         o.aim = aim;

@@ -19,7 +19,9 @@
 //! mm, g; scales are pure numbers.
 
 use super::cost::Objective;
-use super::pipeline::{run, DesignRequest, Prepared, REACH_TOLERANCE_MM};
+use super::pipeline::{
+    lay_out_for_objective, DesignRequest, Prepared, StageTimings, REACH_TOLERANCE_MM,
+};
 use super::solver::solve;
 use super::space::DesignSpace;
 use crate::error::Result;
@@ -103,9 +105,19 @@ fn relaxed_reaches(req: &DesignRequest) -> bool {
         .within_mm(f.length_mm, f.width_mm, REACH_TOLERANCE_MM)
 }
 
-/// Whether a whole design run of `req` reaches its target.
+/// Whether a design of `req` reaches its target: its layout, as a whole
+/// run makes it; the reachable region, which does not decide, is not
+/// computed.
 fn design_reaches(req: &DesignRequest) -> bool {
-    run(req).is_ok_and(|o| o.reaches(req.target))
+    let Ok(prepared) = Prepared::new(req) else {
+        return false;
+    };
+    let mut timings = StageTimings::default();
+    lay_out_for_objective(req, &prepared, None, &mut timings).is_ok_and(|(l, _)| {
+        let t = &l.refined_terms;
+        req.target
+            .within_mm(t.length_mm, t.width_mm, REACH_TOLERANCE_MM)
+    })
 }
 
 /// The least value in `[lo, hi]` at which `reaches` holds, by bisection,
@@ -171,16 +183,6 @@ pub fn what_it_takes(req: &DesignRequest) -> Result<WhatItTakes> {
             relaxed_reaches(&r)
         }
     };
-    // A larger outline feels larger, a smaller one smaller; neither is
-    // monotone to the end (a larger plate is heavier), so the first scale
-    // that reaches is found on a scan, then refined by bisection.
-    let grow = search(&SCALE_PROBES, |k| scale_reaches(k, false))
-        .and_then(|k| confirm(k, MAX_FACTOR, |k| scale_reaches(k, true)));
-    let outline_scale = grow.or_else(|| {
-        search(&SCALE_PROBES, |inv| scale_reaches(1.0 / inv, false))
-            .and_then(|inv| confirm(inv, MAX_FACTOR, |inv| scale_reaches(1.0 / inv, true)))
-            .map(|inv| 1.0 / inv)
-    });
     let m0 = req.options.max_mass_g;
     let mass_reaches = |m: f64, full: bool| {
         let mut options = req.options;
@@ -192,8 +194,25 @@ pub fn what_it_takes(req: &DesignRequest) -> Result<WhatItTakes> {
             relaxed_reaches(&r)
         }
     };
-    let max_mass_g = bisect(m0, MAX_FACTOR * m0, |m| mass_reaches(m, false))
-        .and_then(|m| confirm(m, MAX_FACTOR * m0, |m| mass_reaches(m, true)));
+    // The two searches share nothing: they run side by side.
+    let (outline_scale, max_mass_g) = std::thread::scope(|s| {
+        let mass = s.spawn(|| {
+            bisect(m0, MAX_FACTOR * m0, |m| mass_reaches(m, false))
+                .and_then(|m| confirm(m, MAX_FACTOR * m0, |m| mass_reaches(m, true)))
+        });
+        // A larger outline feels larger, a smaller one smaller; neither is
+        // monotone to the end (a larger plate is heavier), so the first scale
+        // that reaches is found on a scan, then refined by bisection.
+        let grow = search(&SCALE_PROBES, |k| scale_reaches(k, false))
+            .and_then(|k| confirm(k, MAX_FACTOR, |k| scale_reaches(k, true)));
+        let outline_scale = grow.or_else(|| {
+            search(&SCALE_PROBES, |inv| scale_reaches(1.0 / inv, false))
+                .and_then(|inv| confirm(inv, MAX_FACTOR, |inv| scale_reaches(1.0 / inv, true)))
+                .map(|inv| 1.0 / inv)
+        });
+        // A search thread that panicked found nothing.
+        (outline_scale, mass.join().ok().flatten())
+    });
     Ok(WhatItTakes {
         outline_scale,
         max_mass_g,
@@ -210,6 +229,7 @@ pub fn what_it_takes(req: &DesignRequest) -> Result<WhatItTakes> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::design::pipeline::run;
 
     #[test]
     fn scaling_keeps_the_handle_and_moves_the_rest() {
