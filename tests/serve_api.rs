@@ -432,7 +432,17 @@ fn every_error_is_a_4xx_with_a_message() {
             &json!({"target": {"upload": {"id": up.json()["id"], "handle_node": "Hilt"}}, "bound_mm": [-99, 99, -60, 200]}),
         ),
         400,
-        &["Hilt", "Grip"],
+        &["target.upload.handle_node", "Hilt", "Grip"],
+    );
+    // A bound that misses the handle is named by its field, not by a flag.
+    expect(
+        post(
+            addr,
+            &design,
+            &json!({"target": {"upload": {"id": up.json()["id"], "handle_node": "Grip"}}, "bound_mm": [-99, 99, -40, 200]}),
+        ),
+        400,
+        &["invalid bound_mm", "handle"],
     );
     // Unknown sessions, routes and assets; another site's page.
     expect(

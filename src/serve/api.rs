@@ -21,6 +21,24 @@ use super::state::State;
 use crate::error::Error;
 use serde_json::{json, Value};
 
+/// Command-line flags that the shared checks name, with the API's field of
+/// the same value.
+const FIELDS: &[(&str, &str)] = &[
+    ("--bound", "bound_mm"),
+    ("--deform", "bound_mm"),
+    ("--target-size", "target.size"),
+    ("--handle-node", "target.upload.handle_node"),
+    ("--handle", "target.upload.handle"),
+    ("--normal", "target.upload.handle.normal"),
+    ("--max-mass", "max_mass_g"),
+    ("--tolerance-mm", "objective.tolerance_mm"),
+    ("--outline", "outline"),
+    ("--kerf", "kerf_mm"),
+    ("--bed", "bed_mm"),
+    ("--min-web", "min_web_mm"),
+    ("--margin", "margin_mm"),
+];
+
 /// The method of a request.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Method {
@@ -76,15 +94,21 @@ impl Reply {
         Self::json(status, &json!({"error": message.into()}))
     }
 
-    /// The error answer of a heft error: 422 for the user's mistakes, 500
-    /// for heft's.
+    /// The error answer of a heft error: 400 for a malformed value, 422 for
+    /// the user's other mistakes, 500 for heft's. A value the shared checks
+    /// name by its command-line flag is named by its field of the API.
     pub fn of_error(e: &Error) -> Self {
-        let status = match e {
-            Error::InvalidInput { .. } => 400,
-            _ if e.is_user_error() => 422,
-            _ => 500,
-        };
-        Self::error(status, e.to_string())
+        match e {
+            Error::InvalidInput { field, message } => {
+                let field = FIELDS
+                    .iter()
+                    .find(|(flag, _)| flag == field)
+                    .map_or(field.as_str(), |(_, f)| f);
+                Self::error(400, format!("invalid {field}: {message}"))
+            }
+            _ if e.is_user_error() => Self::error(422, e.to_string()),
+            _ => Self::error(500, e.to_string()),
+        }
     }
 }
 
