@@ -528,51 +528,63 @@ pub(crate) fn lay_out(
     }
     // Each start is refined on its own (side by side: they share nothing).
     let t = Instant::now();
-    let refine_one = |balls: &Vec<bool>, carving: &carving::Carving, first: &CostTerms| {
+    let refine_one = |balls: Vec<bool>, carving: carving::Carving, first: &CostTerms| {
         if opt.refine {
             refine::refine(
                 &input,
                 req.material,
-                balls.clone(),
-                carving.clone(),
+                balls,
+                carving,
                 opt.max_carve_ratio,
                 opt.min_feature_mm,
             )
         } else {
             Ok(refine::Refined {
-                balls: balls.clone(),
-                carving: carving.clone(),
+                balls,
+                carving,
                 cost: first.total,
                 flips: 0,
                 evaluated: 0,
             })
         }
     };
-    let refined_all: Vec<Result<refine::Refined>> = if opt.refine && carved.len() > 1 {
-        std::thread::scope(|s| {
-            let handles: Vec<_> = carved
-                .iter()
-                .map(|(_, balls, carving, first)| s.spawn(|| refine_one(balls, carving, first)))
-                .collect();
-            handles
-                .into_iter()
-                .map(|h| {
-                    h.join().unwrap_or_else(|_| {
-                        Err(Error::Internal("a refinement's thread panicked".into()))
+    let refined_all: Vec<(String, CostTerms, Result<refine::Refined>)> =
+        if opt.refine && carved.len() > 1 {
+            let refine_one = &refine_one;
+            std::thread::scope(|s| {
+                let handles: Vec<_> = carved
+                    .into_iter()
+                    .map(|(name, balls, carving, first)| {
+                        (
+                            name,
+                            first,
+                            s.spawn(move || refine_one(balls, carving, &first)),
+                        )
                     })
+                    .collect();
+                handles
+                    .into_iter()
+                    .map(|(name, first, h)| {
+                        let r = h.join().unwrap_or_else(|_| {
+                            Err(Error::Internal("a refinement's thread panicked".into()))
+                        });
+                        (name, first, r)
+                    })
+                    .collect()
+            })
+        } else {
+            carved
+                .into_iter()
+                .map(|(name, balls, carving, first)| {
+                    let r = refine_one(balls, carving, &first);
+                    (name, first, r)
                 })
                 .collect()
-        })
-    } else {
-        carved
-            .iter()
-            .map(|(_, balls, carving, first)| refine_one(balls, carving, first))
-            .collect()
-    };
+        };
     timings.refine += t.elapsed();
     let mut best: Option<(CostTerms, refine::Refined)> = None;
-    let mut outcomes = Vec::with_capacity(carved.len());
-    for ((name, _, _, first), refined) in carved.into_iter().zip(refined_all) {
+    let mut outcomes = Vec::with_capacity(refined_all.len());
+    for (name, first, refined) in refined_all {
         let refined = refined?;
         let mass_g =
             super::problem::properties(&input, req.material, &refined.balls, &refined.carving.beta)

@@ -24,6 +24,17 @@ pub const MAX_FILE_BYTES: u64 = 1 << 30;
 /// Most triangles heft takes.
 pub const MAX_TRIANGLES: usize = 10_000_000;
 
+/// Refuses a model file of `bytes` over [`MAX_FILE_BYTES`].
+fn too_large(path: &Path, bytes: u64) -> Result<()> {
+    if bytes > MAX_FILE_BYTES {
+        return Err(Error::bad_file(
+            path,
+            format!("file is {bytes} bytes, more than the {MAX_FILE_BYTES} heft reads"),
+        ));
+    }
+    Ok(())
+}
+
 /// A named part of a model: an OBJ object or group, a glTF node or mesh.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MeshPart {
@@ -76,15 +87,7 @@ impl Model3 {
     pub fn load(path: &Path, units: Option<ModelUnits>) -> Result<Self> {
         let meta = std::fs::metadata(path)
             .map_err(|e| Error::bad_file(path, format!("cannot read: {e}")))?;
-        if meta.len() > MAX_FILE_BYTES {
-            return Err(Error::bad_file(
-                path,
-                format!(
-                    "file is {} bytes, more than the {MAX_FILE_BYTES} heft reads",
-                    meta.len()
-                ),
-            ));
-        }
+        too_large(path, meta.len())?;
         let bytes =
             std::fs::read(path).map_err(|e| Error::bad_file(path, format!("cannot read: {e}")))?;
         let folder = path.parent().unwrap_or(Path::new("."));
@@ -96,15 +99,7 @@ impl Model3 {
     /// buffers (a `.glb`, or `data:` URIs). `name` only names the model in
     /// messages.
     pub fn from_bytes(bytes: &[u8], name: &Path, units: Option<ModelUnits>) -> Result<Self> {
-        if bytes.len() as u64 > MAX_FILE_BYTES {
-            return Err(Error::bad_file(
-                name,
-                format!(
-                    "file is {} bytes, more than the {MAX_FILE_BYTES} heft reads",
-                    bytes.len()
-                ),
-            ));
-        }
+        too_large(name, bytes.len() as u64)?;
         Self::parse(bytes, name, units, None)
     }
 
