@@ -1,10 +1,12 @@
 //! DXF for laser cutters (the `dxf` crate). R2000 by default — R12 has no
 //! LWPOLYLINE and would silently drop it, so R12 writes POLYLINEs — with
-//! `$INSUNITS` = millimetres, three layers of distinct colours:
-//! `CUT_INNER` (square holes as closed LWPOLYLINEs, sockets as CIRCLEs; cut
-//! first), `CUT_OUTER` (the outline), `MARK` (ball numbers and a 50 mm scale
-//! bar, engraved). Entities take their lineweight from their layer (-1).
-//! Dates and GUIDs in the header are fixed so the file is reproducible.
+//! `$INSUNITS` = millimetres, `$EXTMIN`/`$EXTMAX` the part's extents and the
+//! layers of [`crate::layers`] with their colours: `MARK` (ball numbers),
+//! `MARK_SCALE` (the scale bar on the handle), `CUT_INNER` (square holes as
+//! closed polylines, sockets as CIRCLEs), `CUT_OUTER` (the outline).
+//! Entities take their lineweight from their layer (-1); every coordinate is
+//! rounded to 0.001 mm. Dates and GUIDs in the header are fixed so the file
+//! is reproducible.
 //!
 //! Two defects of the `dxf` crate's writer (0.6) are mended on its ASCII
 //! output, as ezdxf's audit showed them: table heads are written without a
@@ -13,23 +15,23 @@
 //! R12 readers do not expect (removed).
 
 use crate::kerf::compensate;
-use crate::{DxfVersion, ExportOptions, Exporter, FormatError, Part, Point};
-use dxf::entities::{Circle, Entity, EntityType, Line, LwPolyline, Polyline, Text, Vertex};
+use crate::layers::{micrometre as um, CUT_INNER, CUT_OUTER, LASER_LAYERS, MARK, MARK_SCALE};
+use crate::marks::{self, Label};
+use crate::{DxfVersion, ExportOptions, Exporter, FormatError, LabelStyle, Part, Point};
+use dxf::entities::{Circle, Entity, EntityType, LwPolyline, Polyline, Text, Vertex};
 use dxf::enums::{AcadVersion, Units};
 use dxf::tables::Layer;
 use dxf::{Color, Drawing, LwPolylineVertex};
 use std::io::Write;
 
 /// Layer of the holes and sockets.
-pub const LAYER_CUT_INNER: &str = "CUT_INNER";
+pub const LAYER_CUT_INNER: &str = CUT_INNER.name;
 /// Layer of the outline.
-pub const LAYER_CUT_OUTER: &str = "CUT_OUTER";
-/// Layer of the engraved marks.
-pub const LAYER_MARK: &str = "MARK";
-/// Length of the scale bar, mm.
-pub const SCALE_BAR_MM: f64 = 50.0;
-/// Height of mark text, mm.
-const TEXT_HEIGHT_MM: f64 = 2.0;
+pub const LAYER_CUT_OUTER: &str = CUT_OUTER.name;
+/// Layer of the ball numbers.
+pub const LAYER_MARK: &str = MARK.name;
+/// Layer of the scale bar.
+pub const LAYER_MARK_SCALE: &str = MARK_SCALE.name;
 /// DXF lineweight code for "by layer".
 const LINEWEIGHT_BY_LAYER: i16 = -1;
 
@@ -44,22 +46,27 @@ fn entity(layer: &str, specific: EntityType) -> Entity {
     e
 }
 
-fn closed_ring(drawing: &mut Drawing, version: DxfVersion, layer: &str, ring: &[Point]) {
+fn point(p: Point) -> dxf::Point {
+    dxf::Point::new(um(p[0]), um(p[1]), 0.0)
+}
+
+/// A polyline on `layer`, closed or open.
+fn polyline(drawing: &mut Drawing, version: DxfVersion, layer: &str, ring: &[Point], closed: bool) {
     if version == DxfVersion::R12 {
         let mut poly = Polyline::default();
-        poly.set_is_closed(true);
+        poly.set_is_closed(closed);
         for p in ring {
-            poly.add_vertex(drawing, Vertex::new(dxf::Point::new(p[0], p[1], 0.0)));
+            poly.add_vertex(drawing, Vertex::new(point(*p)));
         }
         drawing.add_entity(entity(layer, EntityType::Polyline(poly)));
     } else {
         let mut poly = LwPolyline::default();
-        poly.set_is_closed(true);
+        poly.set_is_closed(closed);
         poly.vertices = ring
             .iter()
             .map(|p| LwPolylineVertex {
-                x: p[0],
-                y: p[1],
+                x: um(p[0]),
+                y: um(p[1]),
                 ..Default::default()
             })
             .collect();
@@ -67,34 +74,42 @@ fn closed_ring(drawing: &mut Drawing, version: DxfVersion, layer: &str, ring: &[
     }
 }
 
-fn text(drawing: &mut Drawing, at: Point, value: String) {
-    let t = Text {
-        location: dxf::Point::new(at[0], at[1], 0.0),
-        text_height: TEXT_HEIGHT_MM,
-        value,
-        ..Default::default()
-    };
-    drawing.add_entity(entity(LAYER_MARK, EntityType::Text(t)));
-}
-
-fn line(drawing: &mut Drawing, a: Point, b: Point) {
-    let l = Line::new(
-        dxf::Point::new(a[0], a[1], 0.0),
-        dxf::Point::new(b[0], b[1], 0.0),
-    );
-    drawing.add_entity(entity(LAYER_MARK, EntityType::Line(l)));
+/// A label on `layer` as polylines or a TEXT entity.
+fn label(drawing: &mut Drawing, version: DxfVersion, style: LabelStyle, layer: &str, l: &Label) {
+    match style {
+        LabelStyle::Paths => {
+            for stroke in l.strokes() {
+                polyline(drawing, version, layer, &stroke, false);
+            }
+        }
+        LabelStyle::Text => {
+            let t = Text {
+                location: point(l.origin_mm),
+                text_height: um(l.height_mm),
+                value: l.text.clone(),
+                ..Default::default()
+            };
+            drawing.add_entity(entity(layer, EntityType::Text(t)));
+        }
+        LabelStyle::Off => {}
+    }
 }
 
 /// The drawing of a part (after kerf compensation).
 pub fn drawing(part: &Part, options: &ExportOptions) -> Result<Drawing, FormatError> {
+    let marks = marks::place(part, options.labels != LabelStyle::Off, options.scale_bar);
     let part = compensate(part, options.kerf_mm)?;
+    let version = options.dxf_version;
     let mut d = Drawing::new();
-    d.header.version = match options.dxf_version {
+    d.header.version = match version {
         DxfVersion::R12 => AcadVersion::R12,
         DxfVersion::R2000 => AcadVersion::R2000,
         DxfVersion::R2007 => AcadVersion::R2007,
     };
     d.header.default_drawing_units = Units::Millimeters;
+    let bb = part.bbox();
+    d.header.minimum_drawing_extents = point([bb[0], bb[1]]);
+    d.header.maximum_drawing_extents = point([bb[2], bb[3]]);
     let epoch = chrono::DateTime::<chrono::Utc>::UNIX_EPOCH;
     d.header.creation_date = epoch.with_timezone(&chrono::Local);
     d.header.creation_date_universal = epoch;
@@ -102,22 +117,33 @@ pub fn drawing(part: &Part, options: &ExportOptions) -> Result<Drawing, FormatEr
     d.header.update_date_universal = epoch;
     d.header.fingerprint_guid = uuid::Uuid::from_u128(0x6865_6674_0000_0000_0000_0000_0000_0001);
     d.header.version_guid = uuid::Uuid::from_u128(0x6865_6674_0000_0000_0000_0000_0000_0002);
-    for (name, colour) in [
-        (LAYER_CUT_INNER, 1u8),
-        (LAYER_CUT_OUTER, 5),
-        (LAYER_MARK, 3),
-    ] {
+    for layer in LASER_LAYERS {
         d.add_layer(Layer {
-            name: name.into(),
-            color: Color::from_index(colour),
+            name: layer.name.into(),
+            color: Color::from_index(layer.aci),
             ..Default::default()
         });
     }
+    for l in &marks.labels {
+        label(&mut d, version, options.labels, LAYER_MARK, l);
+    }
+    if let Some(bar) = &marks.scale_bar {
+        for line in bar.lines() {
+            polyline(&mut d, version, LAYER_MARK_SCALE, &line, false);
+        }
+        label(
+            &mut d,
+            version,
+            options.labels.written(),
+            LAYER_MARK_SCALE,
+            &bar.text,
+        );
+    }
     for h in &part.holes {
         let (c, s) = (h.center_mm, h.side_mm / 2.0);
-        closed_ring(
+        polyline(
             &mut d,
-            options.dxf_version,
+            version,
             LAYER_CUT_INNER,
             &[
                 [c[0] - s, c[1] - s],
@@ -125,34 +151,14 @@ pub fn drawing(part: &Part, options: &ExportOptions) -> Result<Drawing, FormatEr
                 [c[0] + s, c[1] + s],
                 [c[0] - s, c[1] + s],
             ],
+            true,
         );
     }
     for s in &part.sockets {
-        let c = Circle::new(
-            dxf::Point::new(s.center_mm[0], s.center_mm[1], 0.0),
-            s.diameter_mm / 2.0,
-        );
+        let c = Circle::new(point(s.center_mm), um(s.diameter_mm / 2.0));
         d.add_entity(entity(LAYER_CUT_INNER, EntityType::Circle(c)));
     }
-    closed_ring(&mut d, options.dxf_version, LAYER_CUT_OUTER, &part.outline);
-    for b in &part.balls {
-        text(
-            &mut d,
-            [b.center_mm[0] - 4.6, b.center_mm[1] + 2.9],
-            b.number.to_string(),
-        );
-    }
-    let bb = part.bbox();
-    let (x0, y) = (bb[0], bb[1] - 10.0);
-    line(&mut d, [x0, y], [x0 + SCALE_BAR_MM, y]);
-    for x in [x0, x0 + SCALE_BAR_MM / 2.0, x0 + SCALE_BAR_MM] {
-        line(&mut d, [x, y - 2.0], [x, y + 2.0]);
-    }
-    text(
-        &mut d,
-        [x0 + SCALE_BAR_MM + 3.0, y - 1.0],
-        format!("{SCALE_BAR_MM:.0} mm"),
-    );
+    polyline(&mut d, version, LAYER_CUT_OUTER, &part.outline, true);
     Ok(d)
 }
 
@@ -262,7 +268,12 @@ mod tests {
         let on = |layer: &str| d.entities().filter(|e| e.common.layer == layer).count();
         assert_eq!(on(LAYER_CUT_INNER), part.holes.len() + part.sockets.len());
         assert_eq!(on(LAYER_CUT_OUTER), 1);
-        assert!(on(LAYER_MARK) >= part.balls.len() + 4);
+        // Every ball's number as strokes, a scale bar with four lines.
+        assert!(on(LAYER_MARK) >= part.balls.len());
+        assert!(on(LAYER_MARK_SCALE) >= 4);
+        let bb = part.bbox();
+        assert_eq!(d.header.minimum_drawing_extents.x, bb[0]);
+        assert_eq!(d.header.maximum_drawing_extents.y, bb[3]);
     }
 
     #[test]

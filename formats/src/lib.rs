@@ -14,9 +14,12 @@
 
 pub mod dxf_writer;
 pub mod kerf;
+pub mod layers;
+pub mod marks;
 pub mod mesh;
 pub mod pdf_sheet;
 pub mod stl_writer;
+pub mod stroke_font;
 pub mod svg_writer;
 pub mod threemf_writer;
 
@@ -86,6 +89,30 @@ impl Paper {
     }
 }
 
+/// How the laser files write the ball numbers.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum LabelStyle {
+    /// Single-stroke polylines (no font needed); the default.
+    #[default]
+    Paths,
+    /// Text entities (DXF `TEXT`, SVG `<text>`).
+    Text,
+    /// No numbers on the plate.
+    Off,
+}
+
+impl LabelStyle {
+    /// The style of a text that is always written (the scale bar's length):
+    /// paths when the ball numbers are off.
+    pub fn written(self) -> Self {
+        match self {
+            LabelStyle::Off => LabelStyle::Paths,
+            style => style,
+        }
+    }
+}
+
 /// Default segments of a socket circle in meshes.
 pub const DEFAULT_CIRCLE_SEGMENTS: usize = 48;
 
@@ -101,6 +128,10 @@ pub struct ExportOptions {
     pub paper: Paper,
     /// Segments of a socket circle in STL and 3MF meshes; default 48.
     pub circle_segments: usize,
+    /// How the laser files write the ball numbers; default paths.
+    pub labels: LabelStyle,
+    /// Whether the laser files score a scale bar on the handle; default true.
+    pub scale_bar: bool,
 }
 
 impl Default for ExportOptions {
@@ -110,6 +141,8 @@ impl Default for ExportOptions {
             dxf_version: DxfVersion::default(),
             paper: Paper::default(),
             circle_segments: DEFAULT_CIRCLE_SEGMENTS,
+            labels: LabelStyle::default(),
+            scale_bar: true,
         }
     }
 }

@@ -1,15 +1,17 @@
 //! SVG for laser software (LightBurn, xTool, Glowforge, Inkscape): sized in
 //! millimetres (`width="…mm"`, viewBox in mm, so it imports at true scale),
-//! the DXF's layers as groups, red hairline strokes for cuts and blue for
-//! marks, no fills. SVG's `y` points down: the handle frame's `y` is drawn as
-//! `-y`. Kerf compensation as in the DXF.
+//! the layers of [`crate::layers`] as groups with their colours, hairline
+//! strokes, no fills, every number rounded to 0.001 mm. SVG's `y` points
+//! down: the handle frame's `y` is drawn as `-y`. Kerf compensation as in
+//! the DXF; the marks are placed by [`crate::marks`].
 
-use crate::dxf_writer::{LAYER_CUT_INNER, LAYER_CUT_OUTER, LAYER_MARK, SCALE_BAR_MM};
 use crate::kerf::compensate;
-use crate::{ExportOptions, Exporter, FormatError, Part};
+use crate::layers::{micrometre as um, LaserLayer, CUT_INNER, CUT_OUTER, MARK, MARK_SCALE};
+use crate::marks::{self, Label};
+use crate::{ExportOptions, Exporter, FormatError, LabelStyle, Part, Point};
 use std::io::Write;
 use svg::node::element::path::Data;
-use svg::node::element::{Circle, Group, Line, Path, Rectangle, Text};
+use svg::node::element::{Circle, Group, Path, Rectangle, Text};
 use svg::Document;
 
 /// Stroke width of a hairline, mm.
@@ -20,95 +22,102 @@ const MARGIN_MM: f64 = 5.0;
 /// The SVG exporter.
 pub struct Svg;
 
-fn group(id: &str, colour: &str) -> Group {
+fn group(layer: LaserLayer) -> Group {
     Group::new()
-        .set("id", id)
+        .set("id", layer.name)
         .set("fill", "none")
-        .set("stroke", colour)
+        .set("stroke", layer.rgb)
         .set("stroke-width", HAIRLINE_MM)
+}
+
+/// Polylines as one path, `y` flipped; `closed` closes each.
+fn polylines(lines: &[Vec<Point>], closed: bool) -> Path {
+    let mut data = Data::new();
+    for line in lines {
+        for (i, p) in line.iter().enumerate() {
+            let q = (um(p[0]), um(-p[1]));
+            data = if i == 0 {
+                data.move_to(q)
+            } else {
+                data.line_to(q)
+            };
+        }
+        if closed {
+            data = data.close();
+        }
+    }
+    Path::new().set("d", data)
+}
+
+/// A label as paths or as text.
+fn label(style: LabelStyle, l: &Label) -> Option<Box<dyn svg::Node>> {
+    match style {
+        LabelStyle::Paths => Some(Box::new(polylines(&l.strokes(), false))),
+        LabelStyle::Text => Some(Box::new(
+            Text::new(l.text.clone())
+                .set("x", um(l.origin_mm[0]))
+                .set("y", um(-l.origin_mm[1]))
+                .set("font-family", "sans-serif")
+                .set("font-size", um(l.height_mm / 0.72))
+                .set("stroke", "none")
+                .set("fill", MARK.rgb),
+        )),
+        LabelStyle::Off => None,
+    }
 }
 
 /// The SVG document of a part.
 pub fn document(part: &Part, options: &ExportOptions) -> Result<Document, FormatError> {
+    let marks = marks::place(part, options.labels != LabelStyle::Off, options.scale_bar);
     let part = compensate(part, options.kerf_mm)?;
     let bb = part.bbox();
-    let bar_y = bb[1] - 10.0;
     let (x0, y0, x1, y1) = (
-        bb[0] - MARGIN_MM,
-        bar_y - 4.0 - MARGIN_MM,
-        bb[2] + MARGIN_MM,
-        bb[3] + MARGIN_MM,
+        um(bb[0] - MARGIN_MM),
+        um(bb[1] - MARGIN_MM),
+        um(bb[2] + MARGIN_MM),
+        um(bb[3] + MARGIN_MM),
     );
-    let (w, h) = (x1 - x0, y1 - y0);
-    let mut inner = group(LAYER_CUT_INNER, "#ff0000");
+    let (w, h) = (um(x1 - x0), um(y1 - y0));
+    let mut inner = group(CUT_INNER);
     for hole in &part.holes {
         let (c, s) = (hole.center_mm, hole.side_mm);
         inner = inner.add(
             Rectangle::new()
-                .set("x", c[0] - s / 2.0)
-                .set("y", -c[1] - s / 2.0)
-                .set("width", s)
-                .set("height", s),
+                .set("x", um(c[0] - s / 2.0))
+                .set("y", um(-c[1] - s / 2.0))
+                .set("width", um(s))
+                .set("height", um(s)),
         );
     }
     for s in &part.sockets {
         inner = inner.add(
             Circle::new()
-                .set("cx", s.center_mm[0])
-                .set("cy", -s.center_mm[1])
-                .set("r", s.diameter_mm / 2.0),
+                .set("cx", um(s.center_mm[0]))
+                .set("cy", um(-s.center_mm[1]))
+                .set("r", um(s.diameter_mm / 2.0)),
         );
     }
-    let mut data = Data::new();
-    for (i, p) in part.outline.iter().enumerate() {
-        data = if i == 0 {
-            data.move_to((p[0], -p[1]))
-        } else {
-            data.line_to((p[0], -p[1]))
-        };
+    let outer = group(CUT_OUTER).add(polylines(std::slice::from_ref(&part.outline), true));
+    let mut mark = group(MARK);
+    for l in &marks.labels {
+        if let Some(node) = label(options.labels, l) {
+            mark = mark.add(node);
+        }
     }
-    let outer = group(LAYER_CUT_OUTER, "#ff0000").add(Path::new().set("d", data.close()));
-    let mut mark = group(LAYER_MARK, "#0000ff");
-    for b in &part.balls {
-        mark = mark.add(
-            Text::new(b.number.to_string())
-                .set("x", b.center_mm[0] - 4.6)
-                .set("y", -(b.center_mm[1] + 2.9))
-                .set("font-family", "sans-serif")
-                .set("font-size", 2.0),
-        );
-    }
-    let bx = bb[0];
-    mark = mark.add(
-        Line::new()
-            .set("x1", bx)
-            .set("y1", -bar_y)
-            .set("x2", bx + SCALE_BAR_MM)
-            .set("y2", -bar_y),
-    );
-    for x in [bx, bx + SCALE_BAR_MM / 2.0, bx + SCALE_BAR_MM] {
-        mark = mark.add(
-            Line::new()
-                .set("x1", x)
-                .set("y1", -bar_y - 2.0)
-                .set("x2", x)
-                .set("y2", -bar_y + 2.0),
-        );
-    }
-    mark = mark.add(
-        Text::new(format!("{SCALE_BAR_MM:.0} mm"))
-            .set("x", bx + SCALE_BAR_MM + 3.0)
-            .set("y", -bar_y + 1.0)
-            .set("font-family", "sans-serif")
-            .set("font-size", 3.0),
-    );
-    Ok(Document::new()
-        .set("width", format!("{w:.3}mm"))
-        .set("height", format!("{h:.3}mm"))
+    let mut doc = Document::new()
+        .set("width", format!("{w}mm"))
+        .set("height", format!("{h}mm"))
         .set("viewBox", (x0, -y1, w, h))
-        .add(inner)
-        .add(outer)
-        .add(mark))
+        .add(mark);
+    if let Some(bar) = &marks.scale_bar {
+        let lines: Vec<Vec<Point>> = bar.lines().iter().map(|l| l.to_vec()).collect();
+        let mut scale = group(MARK_SCALE).add(polylines(&lines, false));
+        if let Some(node) = label(options.labels.written(), &bar.text) {
+            scale = scale.add(node);
+        }
+        doc = doc.add(scale);
+    }
+    Ok(doc.add(inner).add(outer))
 }
 
 impl Exporter for Svg {

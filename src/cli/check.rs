@@ -13,8 +13,8 @@ use std::path::PathBuf;
 /// Flags of the checks (shared by `check`, `export` and `design --formats`).
 #[derive(Debug, Clone, Default, Args)]
 pub struct CheckFlags {
-    /// Laser kerf in mm: cut paths are compensated by half of it and the
-    /// required web is reduced by it.
+    /// Laser kerf in mm: cut paths are compensated by half of it, so the
+    /// finished part has the designed webs.
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub kerf: f64,
     /// Machine bed WxH in mm.

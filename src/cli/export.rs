@@ -6,7 +6,7 @@ use clap::{Args, ValueEnum};
 use heft::app::render_checked;
 use heft::document::Design;
 use heft::fabricate::parse_formats;
-use heft_formats::{DxfVersion, ExportOptions, Paper};
+use heft_formats::{DxfVersion, ExportOptions, LabelStyle, Paper};
 use std::path::PathBuf;
 
 /// DXF version on the command line.
@@ -31,6 +31,18 @@ pub enum PaperArg {
     Letter,
 }
 
+/// How the laser files write ball numbers, on the command line.
+#[derive(Debug, Clone, Copy, ValueEnum, Default)]
+pub enum LabelsArg {
+    /// Single-stroke polylines, no font needed.
+    #[default]
+    Paths,
+    /// Text entities (DXF TEXT, SVG text).
+    Text,
+    /// No numbers on the plate.
+    Off,
+}
+
 /// Export flags (shared by `export` and `design --formats`).
 #[derive(Debug, Clone, Args)]
 pub struct ExportFlags {
@@ -43,6 +55,12 @@ pub struct ExportFlags {
     /// Paper of the assembly sheet.
     #[arg(long, value_enum, default_value = "a4")]
     pub paper: PaperArg,
+    /// Ball numbers in the laser files, scored beside each socket clear of every cut.
+    #[arg(long, value_enum, default_value = "paths")]
+    pub labels: LabelsArg,
+    /// Leave out the scale bar the laser files score on the handle.
+    #[arg(long)]
+    pub no_scale_bar: bool,
     /// Write the files even when a check fails.
     #[arg(long)]
     pub force: bool,
@@ -80,6 +98,12 @@ pub fn export_options(flags: &ExportFlags) -> ExportOptions {
             PaperArg::A4 => Paper::A4,
             PaperArg::Letter => Paper::Letter,
         },
+        labels: match flags.labels {
+            LabelsArg::Paths => LabelStyle::Paths,
+            LabelsArg::Text => LabelStyle::Text,
+            LabelsArg::Off => LabelStyle::Off,
+        },
+        scale_bar: !flags.no_scale_bar,
         ..ExportOptions::default()
     }
 }

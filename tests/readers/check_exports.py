@@ -21,7 +21,18 @@ from pathlib import Path
 import ezdxf
 import lib3mf
 import numpy as np
+import shapely
 import trimesh
+from ezdxf import bbox as dxf_bbox
+from ezdxf.addons.drawing import Frontend, RenderContext, layout as dxf_layout, svg as dxf_svg
+from ezdxf.addons.drawing.config import BackgroundPolicy, Configuration
+from PIL import Image
+
+# The laser layers, their colours and DXF colour indices, in job order.
+LASER_LAYERS = {"MARK": ("#000000", 7), "MARK_SCALE": ("#000000", 7),
+                "CUT_INNER": ("#0000ff", 5), "CUT_OUTER": ("#ff0000", 1)}
+# Least distance from a ball number to a cut, mm (heft's rule, less 1 µm of rounding).
+LABEL_CLEARANCE_MM = 0.5 - 1e-3
 
 RESULTS = []
 
@@ -60,9 +71,8 @@ def check_dxf(path, d, version="AC1015", kerf=0.0):
     if version != "AC1009":  # R12 has no $INSUNITS; its numbers are mm all the same
         check(f"{path.name}: $INSUNITS = mm", doc.header.get("$INSUNITS") == 4, str(doc.header.get("$INSUNITS")))
     names = {l.dxf.name: l.dxf.color for l in doc.layers}
-    want = ["CUT_INNER", "CUT_OUTER", "MARK"]
-    check(f"{path.name}: layers {want}", all(n in names for n in want), str(sorted(names)))
-    check(f"{path.name}: layer colours distinct", len({names.get(n) for n in want}) == 3, str(names))
+    check(f"{path.name}: layers {list(LASER_LAYERS)} with colours {[v[1] for v in LASER_LAYERS.values()]}",
+          all(names.get(n) == v[1] for n, v in LASER_LAYERS.items()), str(names))
     msp = doc.modelspace()
     poly = "LWPOLYLINE" if version != "AC1009" else "POLYLINE"
     squares = msp.query(f'{poly}[layer=="CUT_INNER"]')
@@ -71,8 +81,10 @@ def check_dxf(path, d, version="AC1015", kerf=0.0):
     check(f"{path.name}: {len(d['cut']['holes'])} squares on CUT_INNER", len(squares) == len(d["cut"]["holes"]), str(len(squares)))
     check(f"{path.name}: {len(d['cut']['sockets'])} circles on CUT_INNER", len(circles) == len(d["cut"]["sockets"]), str(len(circles)))
     check(f"{path.name}: one closed outline on CUT_OUTER", len(outer) == 1 and outer[0].is_closed, str(len(outer)))
-    texts = msp.query('TEXT[layer=="MARK"]')
-    check(f"{path.name}: ball numbers and scale label on MARK", len(texts) == len(d["cut"]["balls"]) + 1, str(len(texts)))
+    strokes = msp.query(f'{poly}[layer=="MARK"]')
+    check(f"{path.name}: ball numbers as strokes on MARK", len(strokes) >= len(d["cut"]["balls"]), str(len(strokes)))
+    bar = msp.query(f'{poly}[layer=="MARK_SCALE"]')
+    check(f"{path.name}: scale bar on MARK_SCALE", len(bar) >= 4, str(len(bar)))
     if version != "AC1009":
         xs = [p[0] for p in outer[0].get_points("xy")]
         want_x = max(p[0] for p in d["controller"]["outline"]) + kerf / 2
@@ -161,6 +173,116 @@ def check_pdf(path, d, paper="A4"):
     check(f"{path.name}: a 50 mm scale bar on every page", pages >= 2 and not missing, f"{pages} pages, missing on {missing}")
 
 
+def cuts_of(d):
+    """The squares, sockets and outline of design.json as shapely geometry."""
+    squares = [shapely.box(h["center_mm"][0] - h["side_mm"] / 2, h["center_mm"][1] - h["side_mm"] / 2,
+                           h["center_mm"][0] + h["side_mm"] / 2, h["center_mm"][1] + h["side_mm"] / 2)
+               for h in d["cut"]["holes"]]
+    sockets = [shapely.Point(s["center_mm"]).buffer(s["diameter_mm"] / 2, 256) for s in d["cut"]["sockets"]]
+    return squares + sockets, shapely.Polygon(d["controller"]["outline"])
+
+
+def check_labels_clear(name, strokes, d):
+    """Every stroke of a ball number keeps the clearance from every cut and lies inside the outline."""
+    cuts, outline = cuts_of(d)
+    tree = shapely.STRtree(cuts)
+    bad = []
+    for line in strokes:
+        g = shapely.LineString(line)
+        near = tree.query(g.buffer(LABEL_CLEARANCE_MM), predicate="intersects")
+        if len(near) or not outline.buffer(-LABEL_CLEARANCE_MM).contains(g):
+            bad.append(line[0])
+    check(f"{name}: {len(strokes)} label strokes clear of every cut by 0.5 mm, inside the outline", strokes and not bad,
+          f"{len(bad)} too close, first at {bad[:1]}")
+
+
+def svg_polylines(d_attr):
+    """The polylines of an SVG path of M/L/Z commands, as (x, y) lists."""
+    out = []
+    for cmd, x, y in re.findall(r"([ML])\s*(-?[\d.]+)[ ,](-?[\d.]+)", d_attr):
+        if cmd == "M":
+            out.append([])
+        out[-1].append((float(x), float(y)))
+    return out
+
+
+def dominant(pixels):
+    """The colour class of the darkest pixel among `pixels` (RGB rows)."""
+    p = pixels[np.argmin(pixels.sum(axis=1))].astype(int)
+    r, g, b = p
+    if r > 245 and g > 245 and b > 245:
+        return "white"
+    if r - max(g, b) > 12:
+        return "#ff0000"
+    if b - max(r, g) > 12:
+        return "#0000ff"
+    if max(r, g, b) - min(r, g, b) <= 12:
+        return "#000000"
+    return f"other {r},{g},{b}"
+
+
+def check_laser_render(svg_path, dxf_path, d, work):
+    """The laser files rendered by independent renderers: the colour at each cut and mark is its operation's."""
+    png = work / (svg_path.stem + "-render.png")
+    px_per_mm = 10
+    r = subprocess.run(["rsvg-convert", "--zoom", str(px_per_mm * 25.4 / 96), "--background-color", "white",
+                        str(svg_path), "-o", str(png)], capture_output=True, text=True)
+    check(f"{svg_path.name}: rsvg-convert renders it", r.returncode == 0, r.stderr[-200:])
+    if r.returncode != 0:
+        return
+    img = np.asarray(Image.open(png).convert("RGB"))
+    root = ET.parse(svg_path).getroot()
+    vb = [float(v) for v in root.get("viewBox").split()]
+    sx, sy = img.shape[1] / vb[2], img.shape[0] / vb[3]
+
+    def colour_at(x, y):
+        """Colour class near the handle-frame point (x, y)."""
+        i, j = int(round((-y - vb[1]) * sy)), int(round((x - vb[0]) * sx))
+        win = img[max(i - 2, 0):i + 3, max(j - 2, 0):j + 3].reshape(-1, 3)
+        return dominant(win)
+
+    outline = d["controller"]["outline"]
+    a, b = outline[0], outline[1]
+    samples = [("CUT_OUTER", ((a[0] + b[0]) / 2, (a[1] + b[1]) / 2))]
+    samples += [("CUT_INNER", (s["center_mm"][0] + s["diameter_mm"] / 2, s["center_mm"][1])) for s in d["cut"]["sockets"][:5]]
+    samples += [("CUT_INNER", (h["center_mm"][0] - h["side_mm"] / 2, h["center_mm"][1])) for h in d["cut"]["holes"][:5]]
+    ns = {"s": "http://www.w3.org/2000/svg"}
+    for gid in ["MARK", "MARK_SCALE"]:
+        for path in root.findall(f"s:g[@id='{gid}']/s:path", ns)[:5]:
+            x, y = svg_polylines(path.get("d"))[0][0]
+            samples.append((gid, (x, -y)))
+    wrong = [(layer, at, got) for layer, at in samples if (got := colour_at(*at)) != LASER_LAYERS[layer][0]]
+    check(f"{svg_path.name}: rendered, {len(samples)} cuts and marks drawn in their operation's colour", not wrong, str(wrong[:3]))
+
+    doc = ezdxf.readfile(dxf_path)
+    msp = doc.modelspace()
+    ctx = RenderContext(doc)
+    ctx.set_current_layout(msp)
+    ctx.current_layout_properties.set_colors("#ffffff")
+    drawn = {}
+    for e in msp:
+        drawn.setdefault(e.dxf.layer, set()).add(ctx.resolve_all(e).color)
+    want = {k: {v[0]} for k, v in LASER_LAYERS.items()}
+    check(f"{dxf_path.name}: ezdxf's drawing add-on draws each layer in its operation's colour (as the SVG)", drawn == want, str(drawn))
+    backend = dxf_svg.SVGBackend()
+    Frontend(ctx, backend, config=Configuration(background_policy=BackgroundPolicy.WHITE)).draw_layout(msp)
+    page = backend.get_string(dxf_layout.Page(0, 0, dxf_layout.Units.mm))
+    colours = set(re.findall(r"#[0-9a-f]{6}", page.lower()))
+    check(f"{dxf_path.name}: rendered by ezdxf's SVG backend in red, blue and black",
+          {"#ff0000", "#0000ff", "#000000"} <= colours, str(sorted(colours)))
+    ext = dxf_bbox.extents(msp)
+    lo, hi = doc.header["$EXTMIN"], doc.header["$EXTMAX"]
+    check(f"{dxf_path.name}: $EXTMIN/$EXTMAX are the drawing's extents",
+          max(abs(lo[0] - ext.extmin[0]), abs(lo[1] - ext.extmin[1]), abs(hi[0] - ext.extmax[0]), abs(hi[1] - ext.extmax[1])) < 1e-3,
+          f"{lo} {hi} vs {ext.extmin} {ext.extmax}")
+    poly = "LWPOLYLINE"
+    strokes = [[tuple(p) for p in e.get_points("xy")] for e in msp.query(f'{poly}[layer=="MARK"]')]
+    check_labels_clear(dxf_path.name, strokes, d)
+    svg_strokes = [[(x, -y) for x, y in line] for p in root.findall("s:g[@id='MARK']/s:path", ns)
+                   for line in svg_polylines(p.get("d"))]
+    check_labels_clear(svg_path.name, svg_strokes, d)
+
+
 def check_svg(path, d):
     root = ET.parse(path).getroot()
     ns = {"s": "http://www.w3.org/2000/svg"}
@@ -173,9 +295,16 @@ def check_svg(path, d):
     inner = groups["CUT_INNER"]
     check(f"{path.name}: {len(d['cut']['holes'])} squares, {len(d['cut']['sockets'])} circles",
           len(inner.findall("s:rect", ns)) == len(d["cut"]["holes"]) and len(inner.findall("s:circle", ns)) == len(d["cut"]["sockets"]))
-    check(f"{path.name}: red cuts, blue marks, no fills",
-          inner.get("stroke") == "#ff0000" and groups["CUT_OUTER"].get("stroke") == "#ff0000" and groups["MARK"].get("stroke") == "#0000ff"
-          and all(g.get("fill") == "none" for g in groups.values()))
+    order = [g.get("id") for g in root.findall("s:g", ns)]
+    check(f"{path.name}: one colour per operation, in job order, no fills",
+          order == list(LASER_LAYERS) and all(groups[k].get("stroke") == v[0] for k, v in LASER_LAYERS.items())
+          and all(g.get("fill") == "none" for g in groups.values()), str([(k, groups[k].get("stroke")) for k in order]))
+    text = path.read_text()
+    noisy = [n for n in re.findall(r"-?\d+\.\d+", text) if len(n.split(".")[1]) > 3]
+    check(f"{path.name}: numbers rounded to 0.001 mm", not noisy, str(noisy[:3]))
+    bb = shapely.Polygon(d["controller"]["outline"]).bounds
+    check(f"{path.name}: sized to the part plus 5 mm margins (no scrap for a scale bar)",
+          abs(float(w[:-2]) - (bb[2] - bb[0] + 10)) < 2e-3 and abs(float(h[:-2]) - (bb[3] - bb[1] + 10)) < 2e-3, f"{w} x {h}")
 
 
 def main():
@@ -188,6 +317,7 @@ def main():
     d = json.loads((out / "design.json").read_text())
     check_dxf(out / "controller.dxf", d)
     check_svg(out / "controller.svg", d)
+    check_laser_render(out / "controller.svg", out / "controller.dxf", d, work)
     check_stl(out / "controller.stl", d)
     check_3mf(out / "controller.3mf", d)
     check_pdf(out / "assembly.pdf", d)

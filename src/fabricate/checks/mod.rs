@@ -38,9 +38,10 @@ pub const EPS_MM: f64 = 1e-6;
 pub struct CheckOptions {
     /// Smallest distance from a hole or socket to the outline, mm; default 5.
     pub margin_mm: f64,
-    /// Smallest web between neighbouring cuts before kerf, mm; default 1.
+    /// Smallest web between neighbouring cuts of the finished part, mm; default 1.
     pub min_web_mm: f64,
-    /// Laser kerf, mm; the required web is reduced by it; default 0.
+    /// Laser kerf, mm, compensated in the cut paths (the webs stay as
+    /// designed); default 0.
     pub kerf_mm: f64,
     /// Machine bed `[width, height]`, mm; default 600 × 400.
     pub bed_mm: [f64; 2],

@@ -1,5 +1,8 @@
 //! Web: the material between neighbouring holes and sockets is at least the
-//! minimum web (default 1 mm), reduced by the kerf when one is given.
+//! minimum web (default 1 mm). The web measured is the one of the finished
+//! part: a kerf is compensated in the cut paths (each hole's path is inset
+//! by half of it, so the beam's edge falls on the hole's edge), so the kerf
+//! neither thins nor excuses a web.
 
 use super::{Check, CheckInput, CheckReport, Cut, Finding, Requirement};
 use crate::geometry::buckets::Buckets;
@@ -16,7 +19,7 @@ impl Check for Web {
     }
     fn run(&self, input: &CheckInput) -> CheckReport {
         let cuts = Cut::all(input.part);
-        let required = (input.options.min_web_mm - input.options.kerf_mm).max(0.0);
+        let required = input.options.min_web_mm;
         // Neighbours by a uniform bucket grid of 20 mm, so this stays linear.
         let buckets = Buckets::new(cuts.iter().map(Cut::center), 20.0);
         let mut findings = Vec::new();
@@ -57,7 +60,7 @@ mod tests {
     use crate::fabricate::build_part;
 
     #[test]
-    fn adjacent_sockets_fail_and_kerf_relaxes() {
+    fn adjacent_sockets_fail_and_kerf_does_not_relax() {
         let d = design();
         let mut part = build_part(d);
         assert!(run_check("web", d, &part, CheckOptions::for_design(d)).passed);
@@ -87,6 +90,11 @@ mod tests {
             ..CheckOptions::for_design(d)
         };
         let r = run_check("web", d, &part, kerf);
-        assert!(r.failures.iter().all(|f| f.required == 0.85));
+        assert!(!r.passed);
+        assert!(
+            r.failures.iter().all(|f| f.required == 1.0),
+            "{:?}",
+            r.failures
+        );
     }
 }
