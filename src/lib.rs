@@ -25,6 +25,7 @@ pub mod outline;
 pub mod parse;
 pub mod perception;
 pub mod preview;
+pub mod printer;
 pub mod report;
 pub mod rng;
 pub mod serve;

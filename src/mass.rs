@@ -4,8 +4,10 @@
 //! A prism of plane region `R`, thickness `t`, density `ρ`, mid-plane `z = 0`:
 //! `m = ρ t A`, `M_y = ρ t ∫y dA`, `I_x = ρ (t ∫y² dA + A t³/12)`,
 //! `I_y = ρ (t ∫x² dA + A t³/12)` — the `t³/12` term is `∫z² dV`.
-//! A solid ball of radius `r` at `(cx, cy, 0)`: `m = ρ 4/3 π r³`,
-//! `I_x = m (cy² + 2r²/5)`, `I_y = m (cx² + 2r²/5)`, `M_y = m cy`.
+//! A solid ball of radius `r` at `(cx, cy, cz)`: `m = ρ 4/3 π r³`,
+//! `I_x = m (cy² + cz² + 2r²/5)`, `I_y = m (cx² + cz² + 2r²/5)`, `M_y = m cy`.
+//! A prism of height `h` centred at `z = zc` (a printed plate's sealed
+//! cavity) adds `A h zc²` to `∫z² dV`.
 //!
 //! # Units
 //! `mass_g` in g, `mx_g_mm`, `my_g_mm` in g·mm, `ix_g_mm2`, `iy_g_mm2` in g·mm².
@@ -14,6 +16,22 @@ use crate::geometry::{AreaMoments, Point};
 use crate::material::{Material, Weight};
 use serde::{Deserialize, Serialize};
 use std::ops::{Add, Mul, Neg, Sub};
+
+/// How deep a part's sockets go.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum SocketDepth {
+    /// Through the plate; the balls on the mid-plane.
+    Through,
+    /// Sealed cavities of a printed plate.
+    Sealed {
+        /// Cavity height, mm.
+        height_mm: f64,
+        /// Cavity centre above the mid-plane, mm.
+        center_z_mm: f64,
+        /// Ball centre above the mid-plane, mm.
+        ball_z_mm: f64,
+    },
+}
 
 /// Mass, static moments and moments of inertia about the handle frame's origin.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
@@ -39,7 +57,12 @@ impl MassProperties {
     /// A prism of plane region with moments `m`, thickness `t_mm`, density
     /// `rho_g_per_mm3`, centred on `z = 0`.
     pub(crate) fn prism(m: &AreaMoments, t_mm: f64, rho_g_per_mm3: f64) -> Self {
-        let z2 = m.area_mm2 * t_mm.powi(3) / 12.0;
+        Self::prism_at(m, t_mm, 0.0, rho_g_per_mm3)
+    }
+
+    /// A prism as [`MassProperties::prism`], centred on `z = zc_mm`.
+    pub(crate) fn prism_at(m: &AreaMoments, t_mm: f64, zc_mm: f64, rho_g_per_mm3: f64) -> Self {
+        let z2 = m.area_mm2 * (t_mm.powi(3) / 12.0 + t_mm * zc_mm * zc_mm);
         MassProperties {
             mass_g: rho_g_per_mm3 * t_mm * m.area_mm2,
             ix_g_mm2: rho_g_per_mm3 * (t_mm * m.jyy_mm4 + z2),
@@ -51,9 +74,14 @@ impl MassProperties {
 
     /// A solid ball of `weight` centred at `center` on the mid-plane.
     pub fn ball(center: Point, weight: &Weight) -> Self {
+        Self::ball_at(center, 0.0, weight)
+    }
+
+    /// A solid ball of `weight` centred at `center`, `z_mm` above the mid-plane.
+    pub fn ball_at(center: Point, z_mm: f64, weight: &Weight) -> Self {
         let r = weight.diameter_mm / 2.0;
         let m = weight.mass_g();
-        let k = 0.4 * r * r;
+        let k = 0.4 * r * r + z_mm * z_mm;
         MassProperties {
             mass_g: m,
             ix_g_mm2: m * (center[1] * center[1] + k),
@@ -63,14 +91,39 @@ impl MassProperties {
         }
     }
 
+    /// A ball of `weight` in its socket at `center`, less the plate material
+    /// the socket removes: a through hole in a laser-cut plate (the ball on
+    /// the mid-plane), a sealed cavity in a printed one (the ball resting on
+    /// the cavity's floor). `material` is the plate as it holds the balls
+    /// ([`Material::for_weight`]).
+    pub fn ball_in_socket(center: Point, material: &Material, weight: &Weight) -> Self {
+        let disc = AreaMoments::disc(
+            center,
+            material.socket_diameter_mm(weight.diameter_mm) / 2.0,
+        );
+        let rho = material.density_g_per_mm3();
+        match material.cavity(weight) {
+            Some(c) => {
+                Self::ball_at(center, c.ball_z_mm(), weight)
+                    - Self::prism_at(&disc, c.height_mm(), c.center_z_mm(), rho)
+            }
+            None => Self::ball(center, weight) - Self::prism(&disc, material.thickness_mm, rho),
+        }
+    }
+
     /// A plate cut from `outline` with square holes `(centre, side_mm)` and
-    /// round sockets `(centre, diameter_mm)`, `t_mm` thick of
-    /// `rho_g_per_mm3`, plus a ball of `weight` at each of `balls`: the part
-    /// as cut and assembled.
+    /// round sockets `(centre, diameter_mm)` of `depth`, `t_mm` thick of
+    /// `rho_g_per_mm3`, plus a ball of `weight` in each of `balls`: the part
+    /// as made and assembled.
+    #[expect(
+        clippy::too_many_arguments,
+        reason = "the part's geometry, material and weight, each a plain value"
+    )]
     pub(crate) fn cut_plate(
         outline: &[Point],
         holes: impl IntoIterator<Item = (Point, f64)>,
         sockets: impl IntoIterator<Item = (Point, f64)>,
+        depth: SocketDepth,
         t_mm: f64,
         rho_g_per_mm3: f64,
         balls: impl IntoIterator<Item = Point>,
@@ -80,13 +133,28 @@ impl MassProperties {
         for (c, side) in holes {
             area = area - AreaMoments::square(c, side);
         }
+        let mut voids = Self::default();
         for (c, d) in sockets {
-            area = area - AreaMoments::disc(c, d / 2.0);
+            let disc = AreaMoments::disc(c, d / 2.0);
+            match depth {
+                SocketDepth::Through => area = area - disc,
+                SocketDepth::Sealed {
+                    height_mm,
+                    center_z_mm,
+                    ..
+                } => voids = voids + Self::prism_at(&disc, height_mm, center_z_mm, rho_g_per_mm3),
+            }
         }
+        let ball_z = match depth {
+            SocketDepth::Through => 0.0,
+            SocketDepth::Sealed { ball_z_mm, .. } => ball_z_mm,
+        };
         balls
             .into_iter()
-            .map(|c| Self::ball(c, weight))
-            .fold(Self::prism(&area, t_mm, rho_g_per_mm3), |a, b| a + b)
+            .map(|c| Self::ball_at(c, ball_z, weight))
+            .fold(Self::prism(&area, t_mm, rho_g_per_mm3) - voids, |a, b| {
+                a + b
+            })
     }
 
     /// The three features of the shape perception model, `(I_x, I_y, M_y)`.
@@ -233,6 +301,7 @@ mod tests {
             &outer,
             [([-20.0, 100.0], 9.0)],
             [([30.0, 150.0], 9.1)],
+            SocketDepth::Through,
             mat.thickness_mm,
             mat.density_g_per_mm3(),
             [[30.0, 150.0]],
@@ -243,6 +312,54 @@ mod tests {
             cut.max_rel_diff(&assembled) < 1e-12,
             "{cut:?} vs {assembled:?}"
         );
+    }
+
+    #[test]
+    fn a_sealed_cavity_is_the_plate_less_its_void_plus_a_ball_on_the_floor() {
+        let cat = Catalog::builtin();
+        let (pla, lead) = cat.plate("pla-100", "lead-9").unwrap();
+        let c = pla.cavity(&lead).unwrap();
+        let at = [20.0, 150.0];
+        let outer = rectangle_ring(-60.0, 0.0, 60.0, 200.0);
+        let (t, rho) = (pla.thickness_mm, pla.density_g_per_mm3());
+        let depth = SocketDepth::Sealed {
+            height_mm: c.height_mm(),
+            center_z_mm: c.center_z_mm(),
+            ball_z_mm: c.ball_z_mm(),
+        };
+        let sealed = MassProperties::cut_plate(
+            &outer,
+            [],
+            [(at, c.diameter_mm)],
+            depth,
+            t,
+            rho,
+            [at],
+            &lead,
+        );
+        let parts = MassProperties::plate(&AreaMoments::of_ring(&outer), &pla)
+            + MassProperties::ball_in_socket(at, &pla, &lead);
+        assert!(
+            sealed.max_rel_diff(&parts) < 1e-12,
+            "{sealed:?} vs {parts:?}"
+        );
+        // The void is 9.4 of the 11.8 mm: less material goes than a through hole's.
+        let through = MassProperties::cut_plate(
+            &outer,
+            [],
+            [(at, c.diameter_mm)],
+            SocketDepth::Through,
+            t,
+            rho,
+            [at],
+            &lead,
+        );
+        let disc = std::f64::consts::PI * c.diameter_mm.powi(2) / 4.0;
+        assert!((sealed.mass_g - through.mass_g - rho * disc * (t - c.height_mm())).abs() < 1e-9);
+        // The ball 0.2 mm below the mid-plane adds m z² to both inertias.
+        let ball =
+            MassProperties::ball_at(at, c.ball_z_mm(), &lead) - MassProperties::ball(at, &lead);
+        assert!((ball.ix_g_mm2 - lead.mass_g() * c.ball_z_mm().powi(2)).abs() < 1e-9);
     }
 
     proptest! {

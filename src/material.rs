@@ -1,9 +1,22 @@
 //! Plate materials and ball weights as data: the built-ins of
 //! `templates/materials.toml` plus any from a user's TOML file.
 //!
+//! A material is laser cut (its sockets are through holes the balls are
+//! glued or pressed into) or, with a `[material.print]` profile, printed:
+//! each ball is sealed in a closed cavity, dropped in when the print pauses.
+//! The printed plate's thickness follows from the ball ([`Material::for_weight`]):
+//! layer boundaries sit at `z_k = first_layer_height + k · layer_height`
+//! from the bed; the cavity's floor is the first boundary at or above
+//! `shell_mm`, its top the first boundary at or above the floor plus the
+//! ball's diameter and the socket clearance, and the plate's top the first
+//! boundary at or above the cavity's top plus `shell_mm` (and at or above
+//! `thickness_mm`). The cavity is
+//! open to the top and at full depth when the layer ending at its top is
+//! done: the print pauses before the next layer, the first to bridge it.
+//!
 //! # Units
-//! `thickness_mm`, `diameter_mm`, `socket_clearance_mm` in mm;
-//! `density_g_per_cm3` in g/cm³ (1 g/cm³ = 10⁻³ g/mm³).
+//! `thickness_mm`, `diameter_mm`, `socket_clearance_mm`, `shell_mm`, layer
+//! heights in mm; `density_g_per_cm3` in g/cm³ (1 g/cm³ = 10⁻³ g/mm³).
 
 use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};
@@ -37,12 +50,108 @@ pub struct Material {
     /// Free text.
     #[serde(default, skip_serializing_if = "String::is_empty")]
     pub description: String,
+    /// The print profile of a printed material; `None` for a laser-cut one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub print: Option<PrintProfile>,
 }
 
 fn default_clearance() -> f64 {
     DEFAULT_SOCKET_CLEARANCE_MM
 }
 
+/// Default shell of material above and below a ball's cavity, mm.
+pub const DEFAULT_SHELL_MM: f64 = 1.2;
+/// Default layer height of a printed plate, mm.
+pub const DEFAULT_LAYER_HEIGHT_MM: f64 = 0.2;
+/// Slack when a height is compared with a layer boundary, mm.
+const LAYER_EPS_MM: f64 = 1e-6;
+
+/// How a printed plate is sliced: the settings heft's geometry and mass
+/// assume. The density of the material is that of a print at 100 % infill.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PrintProfile {
+    /// Solid material below and above each ball's cavity, mm; default 1.2.
+    #[serde(default = "default_shell")]
+    pub shell_mm: f64,
+    /// Layer height, mm; default 0.2.
+    #[serde(default = "default_layer")]
+    pub layer_height_mm: f64,
+    /// First layer height, mm; default 0.2.
+    #[serde(default = "default_layer")]
+    pub first_layer_height_mm: f64,
+}
+
+fn default_shell() -> f64 {
+    DEFAULT_SHELL_MM
+}
+
+fn default_layer() -> f64 {
+    DEFAULT_LAYER_HEIGHT_MM
+}
+
+impl PrintProfile {
+    /// The first layer boundary at or above `z_mm` (from the bed), mm.
+    pub fn boundary_at_or_above(&self, z_mm: f64) -> f64 {
+        let first = self.first_layer_height_mm;
+        if z_mm <= first + LAYER_EPS_MM {
+            return first;
+        }
+        let k = ((z_mm - first - LAYER_EPS_MM) / self.layer_height_mm).ceil();
+        first + k * self.layer_height_mm
+    }
+
+    /// The 1-based number of the layer whose top is at `top_mm`.
+    pub fn layer_number(&self, top_mm: f64) -> u32 {
+        let k = ((top_mm - self.first_layer_height_mm) / self.layer_height_mm).round();
+        crate::num::to_u32(crate::num::to_usize(k.max(0.0))).saturating_add(1)
+    }
+}
+
+/// The cavity of a printed plate that seals a ball, heights from the bed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Cavity {
+    /// Floor of the cavity (the ball rests on it), mm from the bed.
+    pub floor_mm: f64,
+    /// Top of the cavity (the last layer before the pause ends here), mm.
+    pub top_mm: f64,
+    /// Plate thickness, mm.
+    pub plate_mm: f64,
+    /// Cavity diameter (the socket's), mm.
+    pub diameter_mm: f64,
+    /// Ball diameter, mm.
+    pub ball_diameter_mm: f64,
+    /// The print profile the heights come from.
+    pub profile: PrintProfile,
+}
+
+impl Cavity {
+    /// Height of the cavity, mm.
+    pub fn height_mm(&self) -> f64 {
+        self.top_mm - self.floor_mm
+    }
+
+    /// Centre of the cavity above the plate's mid-plane (handle frame `z`), mm.
+    pub fn center_z_mm(&self) -> f64 {
+        (self.floor_mm + self.top_mm - self.plate_mm) / 2.0
+    }
+
+    /// Centre of a ball resting on the floor, handle frame `z`, mm.
+    pub fn ball_z_mm(&self) -> f64 {
+        self.floor_mm + self.ball_diameter_mm / 2.0 - self.plate_mm / 2.0
+    }
+
+    /// Height of the pause, mm from the bed: the top of the first layer
+    /// that bridges the cavity (slicers key a pause by this `print_z`).
+    pub fn pause_z_mm(&self) -> f64 {
+        self.top_mm + self.profile.layer_height_mm
+    }
+
+    /// The 1-based number of the layer the print pauses before.
+    pub fn pause_layer(&self) -> u32 {
+        self.profile.layer_number(self.pause_z_mm())
+    }
+}
 impl Material {
     /// Density in g/mm³.
     pub(crate) fn density_g_per_mm3(&self) -> f64 {
@@ -58,6 +167,41 @@ impl Material {
     /// Checks every field's range; the message names the field.
     pub fn validate(&self) -> std::result::Result<(), String> {
         validate_material(self)
+    }
+
+    /// Whether the plate is printed (else laser cut).
+    pub fn is_printed(&self) -> bool {
+        self.print.is_some()
+    }
+
+    /// The cavity that seals a ball of `weight` in a printed plate (see the
+    /// module doc); `None` for a laser-cut material.
+    pub fn cavity(&self, weight: &Weight) -> Option<Cavity> {
+        let profile = self.print?;
+        let diameter_mm = self.socket_diameter_mm(weight.diameter_mm);
+        let floor_mm = profile.boundary_at_or_above(profile.shell_mm);
+        let top_mm =
+            profile.boundary_at_or_above(floor_mm + weight.diameter_mm + self.socket_clearance_mm);
+        let plate_mm =
+            profile.boundary_at_or_above((top_mm + profile.shell_mm).max(self.thickness_mm));
+        Some(Cavity {
+            floor_mm,
+            top_mm,
+            plate_mm,
+            diameter_mm,
+            ball_diameter_mm: weight.diameter_mm,
+            profile,
+        })
+    }
+
+    /// The material as a plate holding balls of `weight`: a printed plate
+    /// takes the thickness that seals the balls; a cut one is unchanged.
+    pub fn for_weight(&self, weight: &Weight) -> Material {
+        let mut m = self.clone();
+        if let Some(c) = self.cavity(weight) {
+            m.thickness_mm = c.plate_mm;
+        }
+        m
     }
 }
 
@@ -171,6 +315,13 @@ impl Catalog {
             })
     }
 
+    /// The material called `material` as a plate holding balls of the
+    /// weight called `weight` ([`Material::for_weight`]), and that weight.
+    pub fn plate(&self, material: &str, weight: &str) -> Result<(Material, Weight)> {
+        let w = self.weight(weight)?.clone();
+        Ok((self.material(material)?.for_weight(&w), w))
+    }
+
     /// The weight called `name`.
     pub fn weight(&self, name: &str) -> Result<&Weight> {
         self.weights
@@ -234,6 +385,17 @@ pub(crate) fn validate_material(m: &Material) -> std::result::Result<(), String>
             "socket_clearance_mm = {}, expected 0 to 2 mm",
             m.socket_clearance_mm
         ));
+    }
+    if let Some(p) = &m.print {
+        in_range("print.shell_mm", p.shell_mm, 0.4, 10.0, "mm")?;
+        in_range("print.layer_height_mm", p.layer_height_mm, 0.04, 1.0, "mm")?;
+        in_range(
+            "print.first_layer_height_mm",
+            p.first_layer_height_mm,
+            0.04,
+            1.0,
+            "mm",
+        )?;
     }
     Ok(())
 }
@@ -310,5 +472,49 @@ mod tests {
             cat.material("nope"),
             Err(Error::UnknownName { .. })
         ));
+    }
+
+    #[test]
+    fn printed_plate_seals_lead_balls_on_layer_boundaries() {
+        let cat = Catalog::builtin();
+        let (pla, lead) = cat.plate("pla-100", "lead-9").unwrap();
+        let c = pla.cavity(&lead).unwrap();
+        let near = |a: f64, b: f64| (a - b).abs() < 1e-9;
+        // Floor on the boundary at the 1.2 mm shell, top at 1.2 + 9 + 0.4,
+        // plate at top + 1.2: all on 0.2 mm layers.
+        assert!(
+            near(c.floor_mm, 1.2) && near(c.top_mm, 10.6) && near(c.plate_mm, 11.8),
+            "{c:?}"
+        );
+        assert!(near(pla.thickness_mm, 11.8));
+        assert!(near(c.pause_z_mm(), 10.8));
+        assert_eq!(c.pause_layer(), 54);
+        assert!(near(c.ball_z_mm(), 1.2 + 4.5 - 5.9));
+        // Raising the plate again changes nothing.
+        assert_eq!(pla.for_weight(&lead), pla);
+        let (mdf, _) = cat.plate("mdf-5.5", "lead-9").unwrap();
+        assert!(mdf.cavity(&lead).is_none() && mdf.thickness_mm == 5.5);
+    }
+
+    #[test]
+    fn layer_boundaries_round_up() {
+        let p = PrintProfile {
+            shell_mm: 1.0,
+            layer_height_mm: 0.15,
+            first_layer_height_mm: 0.3,
+        };
+        let near = |a: f64, b: f64| (a - b).abs() < 1e-9;
+        assert!(near(p.boundary_at_or_above(0.1), 0.3));
+        assert!(near(p.boundary_at_or_above(1.0), 1.05));
+        assert!(near(p.boundary_at_or_above(1.05), 1.05));
+        assert_eq!(p.layer_number(1.05), 6);
+        let m = Material {
+            print: Some(PrintProfile {
+                layer_height_mm: 0.0,
+                ..p
+            }),
+            ..Catalog::builtin().material("pla-100").unwrap().clone()
+        };
+        assert!(m.validate().unwrap_err().contains("print.layer_height_mm"));
     }
 }

@@ -14,7 +14,7 @@ const LAYERS: &[&[&str]] = &[
     &["error", "Error", "Result", "num"],
     &["io", "parse", "rng", "sparse"],
     &["geometry"],
-    &["material"],
+    &["material", "printer"],
     &["mass"],
     &["outline"],
     &["perception"],

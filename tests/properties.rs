@@ -72,7 +72,7 @@ proptest! {
         let back = Design::from_json(&json, Path::new("design.json")).unwrap();
         prop_assert_eq!(back.to_json().unwrap(), json, "design.json does not round-trip");
         // A bed no part of these sizes outgrows: the other checks must pass.
-        let spec_checks = CheckSpec { bed_mm: [2000.0, 2000.0], ..CheckSpec::default() };
+        let spec_checks = CheckSpec { bed: heft::app::export::BedChoice::Size([2000.0, 2000.0]), ..CheckSpec::default() };
         let checked = app::check(&back, &spec_checks).unwrap();
         let failed: Vec<_> = checked.reports.iter().filter(|r| !r.passed).map(|r| format!("{r:?}")).collect();
         prop_assert!(failed.is_empty(), "{:?}: failed checks {:?}", spec.target, failed);

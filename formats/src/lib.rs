@@ -208,6 +208,26 @@ pub struct Ball {
     pub diameter_mm: f64,
 }
 
+/// A printed plate's sealed ball cavities and the pause that fills them.
+/// Heights are from the bed (the plate's bottom face); the plate spans
+/// `z ∈ [−t/2, t/2]` in the handle frame, so a height `h` is `z = h − t/2`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Printed {
+    /// Floor of every cavity, mm from the bed.
+    pub cavity_floor_mm: f64,
+    /// Top of every cavity, mm from the bed.
+    pub cavity_top_mm: f64,
+    /// Top of the first layer that bridges the cavities, mm from the bed:
+    /// the print pauses before it (the slicers' `print_z`).
+    pub pause_z_mm: f64,
+    /// The 1-based number of that layer.
+    pub pause_layer: u32,
+    /// Layer height, mm.
+    pub layer_height_mm: f64,
+    /// First layer height, mm.
+    pub first_layer_height_mm: f64,
+}
+
 /// A flat part to cut or print.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Part {
@@ -231,6 +251,10 @@ pub struct Part {
     pub density_g_per_cm3: f64,
     /// The handle, `[x0, y0, x1, y1]` mm: nothing is cut there; it is taped.
     pub handle_rect_mm: [f64; 4],
+    /// For a printed plate, its sealed cavities: the sockets are closed
+    /// cylinders between these heights instead of through holes.
+    #[serde(default)]
+    pub printed: Option<Printed>,
 }
 
 impl Part {
@@ -267,6 +291,24 @@ impl Part {
             .map(|s| std::f64::consts::PI * s.diameter_mm * s.diameter_mm / 4.0)
             .sum();
         outer - holes - sockets
+    }
+
+    /// Volume of the plate's material, mm³: the net area through the
+    /// thickness, less (for a printed plate) the sealed cavities instead of
+    /// through sockets.
+    pub fn volume_mm3(&self) -> f64 {
+        let net = self.net_area_mm2() * self.thickness_mm;
+        match &self.printed {
+            None => net,
+            Some(p) => {
+                let sockets: f64 = self
+                    .sockets
+                    .iter()
+                    .map(|s| std::f64::consts::PI * s.diameter_mm * s.diameter_mm / 4.0)
+                    .sum();
+                net + sockets * (self.thickness_mm - (p.cavity_top_mm - p.cavity_floor_mm))
+            }
+        }
     }
 }
 
@@ -325,6 +367,7 @@ pub(crate) mod tests {
             labels: vec!["target 200 x 100 mm".into()],
             density_g_per_cm3: 0.75,
             handle_rect_mm: [-15.0, -40.0, 15.0, 40.0],
+            printed: None,
         }
     }
 

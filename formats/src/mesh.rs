@@ -1,4 +1,4 @@
-//! Closed triangle meshes of the plate and the balls.
+//! Closed triangle meshes of the plate.
 //!
 //! The plate's face (outline minus square holes and sockets) is triangulated
 //! by constrained Delaunay triangulation (spade), the triangles inside the
@@ -10,6 +10,13 @@
 //! Sockets become regular polygons whose area equals the circle's (radius
 //! scaled by `√(2π / (n sin(2π/n)))`), so the mesh volume matches the exact
 //! volume of the part.
+//!
+//! A printed plate ([`Part::printed`]) has no through sockets: its face is
+//! the outline minus the squares, and each socket is a sealed cavity, a
+//! closed prism of the socket's polygon between the cavity's floor and top
+//! whose triangles face into the void (outward from the material). The mesh
+//! is then several closed shells, the plate's and one per cavity; its
+//! volume is the plate's less the cavities'.
 //!
 //! # Units
 //! mm, handle frame; the plate spans `z ∈ [−t/2, t/2]`.
@@ -67,7 +74,8 @@ pub fn equal_area_polygon(center: Point, r: f64, n: usize) -> Vec<Point> {
         .collect()
 }
 
-/// The rings of the part's face: outline first, then squares and sockets.
+/// The rings of the part's face: outline first, then squares and (for a
+/// laser-cut part, whose sockets go through) sockets.
 pub fn face_rings(part: &Part, circle_segments: usize) -> Vec<Vec<Point>> {
     let mut rings = vec![part.outline.clone()];
     for h in &part.holes {
@@ -79,12 +87,14 @@ pub fn face_rings(part: &Part, circle_segments: usize) -> Vec<Vec<Point>> {
             [c[0] - s, c[1] + s],
         ]);
     }
-    for s in &part.sockets {
-        rings.push(equal_area_polygon(
-            s.center_mm,
-            s.diameter_mm / 2.0,
-            circle_segments,
-        ));
+    if part.printed.is_none() {
+        for s in &part.sockets {
+            rings.push(equal_area_polygon(
+                s.center_mm,
+                s.diameter_mm / 2.0,
+                circle_segments,
+            ));
+        }
     }
     rings
 }
@@ -174,49 +184,43 @@ pub fn plate_mesh(part: &Part, circle_segments: usize) -> Result<Mesh, FormatErr
             }
         }
     }
-    Ok(Mesh {
+    let mut mesh = Mesh {
         vertices,
         triangles,
-    })
+    };
+    if let Some(p) = &part.printed {
+        let (z0, z1) = (p.cavity_floor_mm - h, p.cavity_top_mm - h);
+        for s in &part.sockets {
+            let ring = equal_area_polygon(s.center_mm, s.diameter_mm / 2.0, circle_segments);
+            add_void_prism(&mut mesh, &ring, z0, z1)?;
+        }
+    }
+    Ok(mesh)
 }
 
-/// A closed UV sphere mesh: `rings ≥ 2` latitude bands of `segments ≥ 3`
-/// quads each.
-pub fn sphere_mesh(center: [f64; 3], r: f64, rings: u32, segments: u32) -> Mesh {
-    let mut vertices = vec![[center[0], center[1], center[2] + r]];
-    for i in 1..rings {
-        let phi = std::f64::consts::PI * i as f64 / rings as f64;
-        for j in 0..segments {
-            let th = std::f64::consts::TAU * j as f64 / segments as f64;
-            vertices.push([
-                center[0] + r * phi.sin() * th.cos(),
-                center[1] + r * phi.sin() * th.sin(),
-                center[2] + r * phi.cos(),
-            ]);
-        }
+/// Adds the closed prism of the convex CCW `ring` between `z0 < z1`, its
+/// triangles facing inward (the boundary of a void in the material).
+fn add_void_prism(mesh: &mut Mesh, ring: &[Point], z0: f64, z1: f64) -> Result<(), FormatError> {
+    let n = ring.len();
+    let base = vertex_index(mesh.vertices.len())?;
+    vertex_index(mesh.vertices.len() + 2 * n)?;
+    mesh.vertices.extend(ring.iter().map(|p| [p[0], p[1], z0]));
+    mesh.vertices.extend(ring.iter().map(|p| [p[0], p[1], z1]));
+    // Every index below base + 2n fits a u32 (checked above).
+    let at = |k: usize| base + u32::try_from(k).unwrap_or(u32::MAX);
+    let (bottom, top) = (|k: usize| at(k), |k: usize| at(n + k));
+    // Seen from inside the void: the floor faces up, the ceiling down, the
+    // wall toward the axis.
+    for k in 1..n - 1 {
+        mesh.triangles.push([bottom(0), bottom(k), bottom(k + 1)]);
+        mesh.triangles.push([top(0), top(k + 1), top(k)]);
     }
-    vertices.push([center[0], center[1], center[2] - r]);
-    let bottom = 1 + (rings - 1) * segments;
-    let s = segments;
-    let ring = |i: u32, j: u32| 1 + i * s + (j % s);
-    let mut triangles = Vec::new();
-    for j in 0..s {
-        triangles.push([0, ring(0, j), ring(0, j + 1)]);
+    for k in 0..n {
+        let j = (k + 1) % n;
+        mesh.triangles.push([bottom(k), top(j), bottom(j)]);
+        mesh.triangles.push([bottom(k), top(k), top(j)]);
     }
-    for i in 0..(rings - 2) {
-        for j in 0..s {
-            triangles.push([ring(i, j), ring(i + 1, j), ring(i + 1, j + 1)]);
-            triangles.push([ring(i, j), ring(i + 1, j + 1), ring(i, j + 1)]);
-        }
-    }
-    let last = rings - 2;
-    for j in 0..s {
-        triangles.push([bottom, ring(last, j + 1), ring(last, j)]);
-    }
-    Mesh {
-        vertices,
-        triangles,
-    }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -238,11 +242,27 @@ mod tests {
     }
 
     #[test]
-    fn sphere_is_closed_and_near_its_volume() {
-        let s = sphere_mesh([1.0, 2.0, 0.0], 4.5, 12, 24);
-        assert!(s.is_closed_and_oriented());
-        let exact = 4.0 / 3.0 * std::f64::consts::PI * 4.5f64.powi(3);
-        assert!((s.volume_mm3() / exact - 1.0).abs() < 0.05);
-        assert!(s.volume_mm3() > 0.0);
+    fn printed_plate_seals_its_sockets_as_cavities() {
+        let mut part = sample_part();
+        part.thickness_mm = 11.8;
+        part.printed = Some(crate::Printed {
+            cavity_floor_mm: 1.2,
+            cavity_top_mm: 10.6,
+            pause_z_mm: 10.8,
+            pause_layer: 54,
+            layer_height_mm: 0.2,
+            first_layer_height_mm: 0.2,
+        });
+        let m = plate_mesh(&part, 48).unwrap();
+        assert!(m.is_closed_and_oriented());
+        let socket = |s: &crate::Socket| std::f64::consts::PI * s.diameter_mm.powi(2) / 4.0;
+        let sockets: f64 = part.sockets.iter().map(socket).sum();
+        let exact = (part.net_area_mm2() + sockets) * 11.8 - sockets * 9.4;
+        assert!((part.volume_mm3() - exact).abs() < 1e-9 * exact);
+        assert!(
+            (m.volume_mm3() - exact).abs() < 1e-6 * exact,
+            "{} vs {exact}",
+            m.volume_mm3()
+        );
     }
 }

@@ -176,6 +176,81 @@ fn pages(part: &Part, options: &ExportOptions) -> Result<Vec<Page>, FormatError>
     Ok(out)
 }
 
+/// The assembly steps of `part`, as lines: printing with the pause that
+/// seals the balls in, or cutting and gluing; no ball step without balls.
+pub fn steps(part: &Part) -> Vec<String> {
+    let n = part.balls.len();
+    let mut out: Vec<String> = Vec::new();
+    match &part.printed {
+        Some(p) => {
+            out.push(format!(
+                "Print controller.3mf (or controller.stl) in {}: 100 % infill, {} mm layers, first layer {} mm,",
+                part.material, p.layer_height_mm, p.first_layer_height_mm
+            ));
+            out.push("   the settings the design's mass assumes.".into());
+            if n > 0 {
+                out.push(format!(
+                    "The print must pause at {:.2} mm, before layer {}: PrusaSlicer reads the pause from the 3MF; in",
+                    p.pause_z_mm, p.pause_layer
+                ));
+                out.push(format!(
+                    "   Bambu Studio, OrcaSlicer or from the STL, add a pause at layer {} ({:.2} mm) on the layer slider.",
+                    p.pause_layer, p.pause_z_mm
+                ));
+                out.push(format!(
+                    "At the pause the {n} cavities are open and {:.1} mm deep: drop one {} ball into each, in the order",
+                    p.cavity_top_mm - p.cavity_floor_mm,
+                    part.weight
+                ));
+                out.push(
+                    "   of the table below (the template shows the numbers), check every cavity holds one, resume."
+                        .into(),
+                );
+            } else {
+                out.push("This design has no balls: the print needs no pause.".into());
+            }
+        }
+        None => {
+            out.push(
+                "Cut the plate from controller.dxf or controller.svg: MARK (black) scored first, CUT_INNER"
+                    .into(),
+            );
+            out.push("   (blue) next, CUT_OUTER (red) last.".into());
+            out.push(
+                "Print this sheet at 100 % and check the 50 mm scale bar on every page with a ruler.".into(),
+            );
+            if n > 0 {
+                let d = part.sockets.first().map_or(0.0, |s| s.diameter_mm);
+                let b = part.balls.first().map_or(0.0, |b| b.diameter_mm);
+                out.push(format!(
+                    "Lay the template over the plate (join tiles at the overlap lines) and glue each of the {n} balls"
+                ));
+                out.push(format!(
+                    "   into the socket with its number: the sockets are {d} mm for {b} mm balls, so a drop of"
+                ));
+                out.push("   cyanoacrylate (super glue) or hot glue holds each; let it set before handling.".into());
+            } else {
+                out.push("This design has no balls: nothing to glue.".into());
+            }
+        }
+    }
+    out.push(
+        "Wrap the handle (dashed rectangle on the template) in tape so the hand feels only the handle."
+            .into(),
+    );
+    let mut k = 0;
+    out.into_iter()
+        .map(|line| {
+            if line.starts_with("   ") {
+                line
+            } else {
+                k += 1;
+                format!("{k}. {line}")
+            }
+        })
+        .collect()
+}
+
 /// The summary, the steps and the ball table (continued on more pages when
 /// long), each page with the scale bar.
 fn summary_pages(part: &Part, options: &ExportOptions) -> Vec<Page> {
@@ -209,14 +284,7 @@ fn summary_pages(part: &Part, options: &ExportOptions) -> Vec<Page> {
     y -= 8.0;
     p.text(MARGIN_MM, y, 11.0, true, "Steps");
     y -= 6.0;
-    let steps = [
-        "1. Cut the plate: controller.dxf or controller.svg (inner cuts first, then the outline).",
-        "2. Print this sheet at 100 % and check the 50 mm scale bar on every page with a ruler.",
-        "3. Lay the template pages over the plate (join tiles at the overlap marks) and press each",
-        "   numbered ball into the socket with the same number; the table below gives the positions.",
-        "4. Wrap the handle (dashed rectangle on the template) in tape so the hand feels only the handle.",
-    ];
-    for s in steps {
+    for s in steps(part) {
         p.text(MARGIN_MM, y, 9.5, false, s);
         y -= 5.0;
     }

@@ -1,10 +1,24 @@
 //! 3MF (3D Manufacturing Format, core specification 1.3): an OPC zip with
 //! `[Content_Types].xml`, `_rels/.rels` and `3D/3dmodel.model`, unit
-//! millimetre. The plate is one object and every ball its own object, each
-//! with a build item, so a slicer or viewer shows where the balls go.
+//! millimetre, holding the plate as its one object and build item. The balls
+//! are not in the file: a slicer prints every object of a build, so a ball
+//! there would be printed in plastic. Where they go is the sheet's and (for
+//! a printed plate) the sealed cavities'.
+//!
+//! For a printed plate the package also carries the pause before the first
+//! layer over the cavities ([`crate::Printed`]), for the slicers that read
+//! one from a 3MF:
+//! - PrusaSlicer: `Metadata/Prusa_Slicer_custom_gcode_per_print_z.xml`, a
+//!   `code` of type 1 (pause print) at `print_z`; the G-code gets the
+//!   printer profile's pause G-code (M601 on Prusa printers) with the
+//!   message as M117.
+//! - Bambu Studio and OrcaSlicer: `Metadata/custom_gcode_per_layer.xml`, a
+//!   `layer` of type 1 (pause) at `top_z` on plate 1. Both read it only from
+//!   a project they wrote themselves, so the sheet names the layer to pause
+//!   at by hand.
 
-use crate::mesh::{plate_mesh, sphere_mesh, Mesh};
-use crate::{ExportOptions, Exporter, FormatError, Part};
+use crate::mesh::{plate_mesh, Mesh};
+use crate::{ExportOptions, Exporter, FormatError, Part, Printed};
 use std::fmt::Write as _;
 use std::io::{Cursor, Write};
 use zip::write::SimpleFileOptions;
@@ -12,15 +26,16 @@ use zip::write::SimpleFileOptions;
 /// The 3MF exporter.
 pub struct ThreeMf;
 
-/// Latitude rings of a ball mesh.
-const BALL_RINGS: u32 = 12;
-/// Longitude segments of a ball mesh.
-const BALL_SEGMENTS: u32 = 24;
+/// PrusaSlicer's per-height custom G-code part.
+pub const PRUSA_PAUSE_PART: &str = "Metadata/Prusa_Slicer_custom_gcode_per_print_z.xml";
+/// Bambu Studio's and OrcaSlicer's per-layer custom G-code part.
+pub const BAMBU_PAUSE_PART: &str = "Metadata/custom_gcode_per_layer.xml";
 
 const CONTENT_TYPES: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
 <Types xmlns="http://schemas.openxmlformats.org/package/2006/content-types">
   <Default Extension="rels" ContentType="application/vnd.openxmlformats-package.relationships+xml"/>
   <Default Extension="model" ContentType="application/vnd.ms-package.3dmanufacturing-3dmodel+xml"/>
+  <Default Extension="xml" ContentType="application/xml"/>
 </Types>
 "#;
 
@@ -29,6 +44,38 @@ const RELS: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
   <Relationship Target="/3D/3dmodel.model" Id="rel0" Type="http://schemas.microsoft.com/3dmanufacturing/2013/01/3dmodel"/>
 </Relationships>
 "#;
+
+/// The message shown at the pause.
+pub fn pause_message(part: &Part) -> String {
+    format!(
+        "heft: drop {} {} balls into their cavities, then resume",
+        part.balls.len(),
+        part.weight
+    )
+}
+
+/// PrusaSlicer's pause part for a printed plate.
+pub fn prusa_pause_xml(part: &Part, p: &Printed) -> String {
+    format!(
+        "<?xml version=\"1.0\" encoding=\"utf-8\"?>\n<custom_gcodes_per_print_z>\n\
+         <code print_z=\"{:.3}\" type=\"1\" extruder=\"1\" color=\"\" extra=\"{}\" gcode=\"M601\"/>\n\
+         <mode value=\"SingleExtruder\"/>\n</custom_gcodes_per_print_z>\n",
+        p.pause_z_mm,
+        xml_escape(&pause_message(part))
+    )
+}
+
+/// Bambu Studio's and OrcaSlicer's pause part for a printed plate.
+pub fn bambu_pause_xml(part: &Part, p: &Printed) -> String {
+    format!(
+        "<?xml version=\"1.0\" encoding=\"utf-8\"?>\n<custom_gcodes_per_layer>\n<plate>\n\
+         <plate_info id=\"1\"/>\n\
+         <layer top_z=\"{:.3}\" type=\"1\" extruder=\"1\" color=\"\" extra=\"{}\" gcode=\"M400 U1\"/>\n\
+         <mode value=\"SingleExtruder\"/>\n</plate>\n</custom_gcodes_per_layer>\n",
+        p.pause_z_mm,
+        xml_escape(&pause_message(part))
+    )
+}
 
 fn xml_escape(s: &str) -> String {
     s.replace('&', "&amp;")
@@ -72,6 +119,25 @@ pub fn model_xml(part: &Part, options: &ExportOptions) -> Result<String, FormatE
         "  <metadata name=\"Title\">heft controller ({})</metadata>",
         xml_escape(&part.material)
     );
+    let what = match &part.printed {
+        Some(p) => format!(
+            "The plate; {} balls ({}) are dropped into its sealed cavities when the print pauses at {:.2} mm (before layer {}).",
+            part.balls.len(),
+            part.weight,
+            p.pause_z_mm,
+            p.pause_layer
+        ),
+        None => format!(
+            "The plate; its {} balls ({}) are not in this file (see the assembly sheet).",
+            part.balls.len(),
+            part.weight
+        ),
+    };
+    let _ = writeln!(
+        s,
+        "  <metadata name=\"Description\">{}</metadata>",
+        xml_escape(&what)
+    );
     s.push_str("  <metadata name=\"Application\">heft</metadata>\n  <resources>\n");
     object(
         &mut s,
@@ -79,20 +145,7 @@ pub fn model_xml(part: &Part, options: &ExportOptions) -> Result<String, FormatE
         "plate",
         &plate_mesh(part, options.circle_segments)?,
     );
-    for (k, b) in part.balls.iter().enumerate() {
-        let mesh = sphere_mesh(
-            [b.center_mm[0], b.center_mm[1], 0.0],
-            b.diameter_mm / 2.0,
-            BALL_RINGS,
-            BALL_SEGMENTS,
-        );
-        object(&mut s, k + 2, &format!("ball {}", b.number), &mesh);
-    }
-    s.push_str("  </resources>\n  <build>\n");
-    for id in 1..=part.balls.len() + 1 {
-        let _ = writeln!(s, "    <item objectid=\"{id}\"/>");
-    }
-    s.push_str("  </build>\n</model>\n");
+    s.push_str("  </resources>\n  <build>\n    <item objectid=\"1\"/>\n  </build>\n</model>\n");
     Ok(s)
 }
 
@@ -126,11 +179,16 @@ impl Exporter for ThreeMf {
             format: "3mf",
             message: e.to_string(),
         };
-        for (name, body) in [
-            ("[Content_Types].xml", CONTENT_TYPES),
-            ("_rels/.rels", RELS),
-            ("3D/3dmodel.model", model.as_str()),
-        ] {
+        let mut parts = vec![
+            ("[Content_Types].xml", CONTENT_TYPES.to_string()),
+            ("_rels/.rels", RELS.to_string()),
+            ("3D/3dmodel.model", model),
+        ];
+        if let Some(p) = &part.printed {
+            parts.push((PRUSA_PAUSE_PART, prusa_pause_xml(part, p)));
+            parts.push((BAMBU_PAUSE_PART, bambu_pause_xml(part, p)));
+        }
+        for (name, body) in parts {
             zip.start_file(name, opts).map_err(enc)?;
             zip.write_all(body.as_bytes())?;
         }

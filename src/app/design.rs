@@ -78,8 +78,7 @@ pub fn design(spec: &DesignSpec) -> Result<Designed> {
         Some(p) => Catalog::with_user_file(p)?,
         None => Catalog::builtin(),
     };
-    let material = catalog.material(&spec.material)?;
-    let weight = catalog.weight(&spec.weight)?;
+    let (material, weight) = catalog.plate(&spec.material, &spec.weight)?;
     let (model, model_source) = match &spec.model {
         Some(p) => (Model::load(p)?, p.display().to_string()),
         None => (Model::default_prior(), "embedded".to_string()),
@@ -96,8 +95,8 @@ pub fn design(spec: &DesignSpec) -> Result<Designed> {
     let req = DesignRequest {
         target: resolved.target,
         outline: &resolved.outline,
-        material,
-        weight,
+        material: &material,
+        weight: &weight,
         model: &model,
         options: spec.options,
     };

@@ -13,11 +13,24 @@ use crate::outline::Bound;
 use crate::parse::in_range;
 use heft_formats::ExportOptions;
 
-/// Default machine bed, mm.
+/// Default machine bed of a laser-cut plate, mm.
 pub const DEFAULT_BED_MM: [f64; 2] = checks::DEFAULT_BED_MM;
 
+/// The bed the part must fit.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub enum BedChoice {
+    /// The material's default: a 600 × 400 mm laser bed for a cut plate,
+    /// [`crate::printer::DEFAULT_PRINTER`] for a printed one.
+    #[default]
+    Default,
+    /// A bed `[width, height]` in mm (`--bed`).
+    Size([f64; 2]),
+    /// A printer's bed (`--printer`).
+    Printer(crate::printer::Printer),
+}
+
 /// What the user set for the checks; `None` takes the design's value.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct CheckSpec {
     /// Smallest distance from a cut to the outline, mm; default the design's margin.
     pub margin_mm: Option<f64>,
@@ -27,8 +40,8 @@ pub struct CheckSpec {
     pub min_web_mm: Option<f64>,
     /// Laser kerf, mm; default 0.
     pub kerf_mm: f64,
-    /// Machine bed `[width, height]`, mm; default [`DEFAULT_BED_MM`].
-    pub bed_mm: [f64; 2],
+    /// The bed the part must fit; default the material's.
+    pub bed: BedChoice,
     /// The user's bound; default the design's, if any.
     pub bound: Option<Bound>,
 }
@@ -40,7 +53,7 @@ impl Default for CheckSpec {
             max_mass_g: None,
             min_web_mm: None,
             kerf_mm: 0.0,
-            bed_mm: DEFAULT_BED_MM,
+            bed: BedChoice::Default,
             bound: None,
         }
     }
@@ -60,8 +73,10 @@ impl CheckSpec {
             in_range("--min-web", v, 0.0, 10.0)?;
         }
         in_range("--kerf", self.kerf_mm, 0.0, heft_formats::kerf::MAX_KERF_MM)?;
-        for v in self.bed_mm {
-            in_range("--bed", v, 0.0, 1e5)?;
+        if let BedChoice::Size(bed) = self.bed {
+            for v in bed {
+                in_range("--bed", v, 0.0, crate::printer::MAX_BED_MM)?;
+            }
         }
         Ok(())
     }
@@ -90,10 +105,20 @@ impl CheckSpec {
             10.0,
         )?;
         c.kerf_mm = in_range("--kerf", self.kerf_mm, 0.0, heft_formats::kerf::MAX_KERF_MM)?;
-        c.bed_mm = [
-            in_range("--bed", self.bed_mm[0], 0.0, 1e5)?,
-            in_range("--bed", self.bed_mm[1], 0.0, 1e5)?,
-        ];
+        match &self.bed {
+            BedChoice::Default => {}
+            BedChoice::Size(bed) => {
+                c.bed_mm = [
+                    in_range("--bed", bed[0], 0.0, crate::printer::MAX_BED_MM)?,
+                    in_range("--bed", bed[1], 0.0, crate::printer::MAX_BED_MM)?,
+                ];
+                c.bed_name = format!("bed {} × {} mm", bed[0], bed[1]);
+            }
+            BedChoice::Printer(p) => {
+                c.bed_mm = p.bed_mm;
+                c.bed_name = checks::printer_bed_name(p);
+            }
+        }
         c.bound_mm = match self.bound {
             Some(b) => Some([b.x_min, b.x_max, b.y_min, b.y_max]),
             None => d.request.target_source.as_ref().and_then(|s| s.bound_mm),
@@ -127,10 +152,8 @@ impl Checked {
 pub fn check(d: &Design, spec: &CheckSpec) -> Result<Checked> {
     let options = spec.options(d)?;
     let part = d.part();
-    Ok(Checked {
-        options,
-        reports: checks::run_all(d, &part, options),
-    })
+    let reports = checks::run_all(d, &part, options.clone());
+    Ok(Checked { options, reports })
 }
 
 /// Renders `formats` of a design: `(file name, bytes)`. Nothing is written.

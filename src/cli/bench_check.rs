@@ -95,7 +95,7 @@ pub fn run(args: &BenchCheckArgs, out: &mut dyn std::io::Write) -> anyhow::Resul
     .design;
     // No bed or mass limit binds a synthetic plate; the cut checks are timed.
     let spec = CheckSpec {
-        bed_mm: [1e5, 1e5],
+        bed: heft::app::export::BedChoice::Size([1e5, 1e5]),
         max_mass_g: Some(1e6),
         ..CheckSpec::default()
     };

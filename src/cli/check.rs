@@ -1,13 +1,14 @@
 //! `heft check`: the manufacturability report of a design.
 
 use clap::Args;
-use heft::app::export::CheckSpec;
+use heft::app::export::{BedChoice, CheckSpec};
 use heft::app::Checked;
 use heft::document::Design;
 use heft::error::Result;
 use heft::fabricate::checks;
 use heft::outline::Bound;
 use heft::parse::pair;
+use heft::printer::Printers;
 use std::path::PathBuf;
 
 /// Flags of the checks (shared by `check`, `export` and `design --formats`).
@@ -17,14 +18,20 @@ pub struct CheckFlags {
     /// finished part has the designed webs.
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub kerf: f64,
-    /// Machine bed WxH in mm.
+    /// Machine bed WxH in mm (default: a 600x400 laser bed for a cut plate, --printer's for a printed one).
     #[arg(
         long,
         value_name = "WxH",
-        default_value = "600x400",
-        allow_hyphen_values = true
+        allow_hyphen_values = true,
+        conflicts_with = "printer"
     )]
-    pub bed: String,
+    pub bed: Option<String>,
+    /// Printer whose bed a printed plate must fit: prusa-mk4 (default), prusa-core-one, prusa-mini, prusa-xl, bambu-x1, bambu-a1, creality-ender-3, or one of --printers.
+    #[arg(long, value_name = "NAME")]
+    pub printer: Option<String>,
+    /// TOML file of extra printers ([[printer]] name, bed_mm = [x, y], height_mm).
+    #[arg(long, value_name = "FILE")]
+    pub printers: Option<PathBuf>,
     /// Smallest web between neighbouring cuts, mm (default: the design's, 1).
     #[arg(long, allow_negative_numbers = true)]
     pub min_web: Option<f64>,
@@ -70,13 +77,26 @@ impl CheckFlags {
         max_mass: Option<f64>,
         bound: Option<&str>,
     ) -> Result<CheckSpec> {
-        let (bw, bh) = pair(&self.bed, "--bed", "WxH in mm, e.g. 600x400")?;
+        let bed = match (&self.bed, &self.printer) {
+            (Some(b), _) => {
+                let (bw, bh) = pair(b, "--bed", "WxH in mm, e.g. 600x400")?;
+                BedChoice::Size([bw, bh])
+            }
+            (None, Some(name)) => {
+                let printers = match &self.printers {
+                    Some(f) => Printers::with_user_file(f)?,
+                    None => Printers::builtin(),
+                };
+                BedChoice::Printer(printers.get(name)?.clone())
+            }
+            (None, None) => BedChoice::Default,
+        };
         Ok(CheckSpec {
             margin_mm: margin,
             max_mass_g: max_mass,
             min_web_mm: self.min_web,
             kerf_mm: self.kerf,
-            bed_mm: [bw, bh],
+            bed,
             bound: bound.map(|b| Bound::parse(b, "--bound")).transpose()?,
         })
     }

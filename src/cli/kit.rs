@@ -95,9 +95,9 @@ pub fn run(args: &KitArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
         parse_formats(&args.formats)?
     };
     let cat = Catalog::builtin();
-    let (material, weight) = (cat.material(&args.material)?, cat.weight(&args.weight)?);
+    let (material, weight) = cat.plate(&args.material, &args.weight)?;
     let model = Model::default_prior();
-    let kit = make_kit(&opts, material, weight, &model)?;
+    let kit = make_kit(&opts, &material, &weight, &model)?;
 
     // Render everything first; nothing is written unless all of it succeeds.
     let mut files: Vec<(String, Vec<u8>)> = Vec::new();

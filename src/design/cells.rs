@@ -36,10 +36,7 @@ impl CellStates {
         let max_side_mm = square_side_mm(grid.options.cell_size_mm, max_carve_ratio);
         let carved =
             |c: Point| MassProperties::plate(&AreaMoments::square(c, max_side_mm), material);
-        let ball = |c: Point| {
-            MassProperties::ball(c, weight)
-                - MassProperties::plate(&AreaMoments::disc(c, socket_diameter_mm / 2.0), material)
-        };
+        let ball = |c: Point| MassProperties::ball_in_socket(c, material, weight);
         CellStates {
             carved_max: grid.centers.iter().map(|&c| carved(c)).collect(),
             ball_in_socket: grid.centers.iter().map(|&c| ball(c)).collect(),

@@ -10,7 +10,7 @@
 use super::cut::{Ball, CutGeometry, Hole, Socket};
 use super::records::WeightRecord;
 use crate::design::cells::square_side_mm;
-use crate::mass::MassProperties;
+use crate::mass::{MassProperties, SocketDepth};
 use crate::material::{Material, Weight};
 use crate::outline::Handle;
 use serde::{Deserialize, Serialize};
@@ -137,6 +137,17 @@ impl Controller {
             weight: self.weight.name.clone(),
             labels,
             density_g_per_cm3: self.material.density_g_per_cm3,
+            printed: self
+                .material
+                .cavity(&self.weight.ball())
+                .map(|c| heft_formats::Printed {
+                    cavity_floor_mm: c.floor_mm,
+                    cavity_top_mm: c.top_mm,
+                    pause_z_mm: c.pause_z_mm(),
+                    pause_layer: c.pause_layer(),
+                    layer_height_mm: c.profile.layer_height_mm,
+                    first_layer_height_mm: c.profile.first_layer_height_mm,
+                }),
             handle_rect_mm: [
                 -self.handle.width_mm / 2.0,
                 -self.handle.length_mm / 2.0,
@@ -156,10 +167,19 @@ impl Controller {
 /// Exact mass properties of a fabrication part whose balls are `ball`: the
 /// plate minus its squares and sockets, plus the balls at mid-thickness.
 pub(crate) fn part_mass_properties(part: &heft_formats::Part, ball: &Weight) -> MassProperties {
+    let depth = match &part.printed {
+        None => SocketDepth::Through,
+        Some(p) => SocketDepth::Sealed {
+            height_mm: p.cavity_top_mm - p.cavity_floor_mm,
+            center_z_mm: (p.cavity_floor_mm + p.cavity_top_mm - part.thickness_mm) / 2.0,
+            ball_z_mm: p.cavity_floor_mm + ball.diameter_mm / 2.0 - part.thickness_mm / 2.0,
+        },
+    };
     MassProperties::cut_plate(
         &part.outline,
         part.holes.iter().map(|h| (h.center_mm, h.side_mm)),
         part.sockets.iter().map(|s| (s.center_mm, s.diameter_mm)),
+        depth,
         part.thickness_mm,
         part.density_g_per_cm3 * 1e-3,
         part.balls.iter().map(|b| b.center_mm),

@@ -35,6 +35,7 @@ const FIELDS: &[(&str, &str)] = &[
     ("--outline", "outline"),
     ("--kerf", "kerf_mm"),
     ("--bed", "bed_mm"),
+    ("--printer", "printer"),
     ("--min-web", "min_web_mm"),
     ("--margin", "margin_mm"),
 ];

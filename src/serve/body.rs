@@ -116,9 +116,13 @@ pub struct CheckBody {
     /// Laser kerf, mm; default 0.
     #[serde(default)]
     pub kerf_mm: f64,
-    /// Machine bed `[width, height]`, mm; default 600 × 400.
+    /// Machine bed `[width, height]`, mm; default the material's (600 × 400
+    /// for a laser-cut plate, the default printer's for a printed one).
     #[serde(default)]
     pub bed_mm: Option<[f64; 2]>,
+    /// A built-in printer whose bed the part must fit (overrides `bed_mm`).
+    #[serde(default)]
+    pub printer: Option<String>,
     /// Smallest web, mm; default the design's.
     #[serde(default)]
     pub min_web_mm: Option<f64>,

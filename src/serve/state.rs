@@ -473,12 +473,10 @@ impl Workspace {
     pub fn design(&mut self, state: &State, b: &DesignBody) -> Result<Value> {
         let t0 = Instant::now();
         let catalog = Catalog::builtin();
-        let material: Material = catalog
-            .material(b.material.as_deref().unwrap_or(DEFAULT_MATERIAL))?
-            .clone();
-        let weight: Weight = catalog
-            .weight(b.weight.as_deref().unwrap_or(DEFAULT_WEIGHT))?
-            .clone();
+        let (material, weight): (Material, Weight) = catalog.plate(
+            b.material.as_deref().unwrap_or(DEFAULT_MATERIAL),
+            b.weight.as_deref().unwrap_or(DEFAULT_WEIGHT),
+        )?;
         let mut options = DesignOptions::default();
         if let Some(m) = b.max_mass_g {
             options.max_mass_g = m;
@@ -685,7 +683,13 @@ impl Workspace {
             max_mass_g: b.max_mass_g,
             min_web_mm: b.min_web_mm,
             kerf_mm: b.kerf_mm,
-            bed_mm: b.bed_mm.unwrap_or(crate::app::export::DEFAULT_BED_MM),
+            bed: match (&b.printer, b.bed_mm) {
+                (Some(name), _) => crate::app::export::BedChoice::Printer(
+                    crate::printer::Printers::builtin().get(name)?.clone(),
+                ),
+                (None, Some(bed)) => crate::app::export::BedChoice::Size(bed),
+                (None, None) => crate::app::export::BedChoice::Default,
+            },
             bound: None,
         };
         spec.validate()?;

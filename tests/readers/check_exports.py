@@ -135,12 +135,12 @@ def check_3mf(path, d):
     names = []
     while it.MoveNext():
         names.append(it.GetCurrentMeshObject().GetName())
-    check(f"{path.name}: plate + {len(d['cut']['balls'])} ball objects", len(names) == 1 + len(d["cut"]["balls"]) and names[0] == "plate", f"{len(names)} objects")
+    check(f"{path.name}: the plate is its one object (no printed balls)", names == ["plate"], str(names))
     items = model.GetBuildItems()
     n = 0
     while items.MoveNext():
         n += 1
-    check(f"{path.name}: a build item per object", n == len(names), str(n))
+    check(f"{path.name}: one build item", n == 1, str(n))
     scene = trimesh.load(path)
     plate = [g for k, g in scene.geometry.items() if "plate" in k]
     check(f"{path.name}: trimesh sees a watertight plate", len(plate) == 1 and plate[0].is_watertight)

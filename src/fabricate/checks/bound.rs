@@ -74,11 +74,11 @@ mod tests {
         let d = design();
         let part = build_part(d);
         let mut o = CheckOptions::for_design(d);
-        assert!(run_check("bound", d, &part, o).skipped.is_some());
+        assert!(run_check("bound", d, &part, o.clone()).skipped.is_some());
         o.bound_mm = Some([-100.0, 100.0, -40.0, 300.0]);
-        assert!(run_check("bound", d, &part, o).passed);
+        assert!(run_check("bound", d, &part, o.clone()).passed);
         o.bound_mm = Some([-100.0, 100.0, -40.0, 250.0]);
-        let r = run_check("bound", d, &part, o);
+        let r = run_check("bound", d, &part, o.clone());
         assert_eq!(r.failures.len(), 1);
         assert_eq!(
             (r.failures[0].measured, r.failures[0].required),

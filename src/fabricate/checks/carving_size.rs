@@ -14,7 +14,7 @@ impl Check for CarvingSize {
         "square holes between the minimum feature and the largest carving"
     }
     fn run(&self, input: &CheckInput) -> CheckReport {
-        let o = input.options;
+        let o = &input.options;
         let mut findings = Vec::new();
         for h in &input.part.holes {
             let cell = super::cell_at(input, h.center_mm);

@@ -41,7 +41,7 @@ mod tests {
         let d = design();
         let part = build_part(d);
         let o = CheckOptions::for_design(d);
-        let r = run_check("mass", d, &part, o);
+        let r = run_check("mass", d, &part, o.clone());
         assert!(r.passed);
         assert!((r.worst.as_ref().unwrap().measured - d.mass_properties.mass_g).abs() < 1e-9);
         let r = run_check(

@@ -26,15 +26,23 @@ use std::fmt::Write as _;
 pub use crate::design::grid::DEFAULT_MARGIN_MM;
 pub use crate::design::pipeline::DEFAULT_MAX_MASS_G;
 pub use crate::design::webs::DEFAULT_MIN_WEB_MM;
-/// Default machine bed, mm.
+/// Default machine bed of a laser-cut plate (a common laser's), mm.
 pub const DEFAULT_BED_MM: [f64; 2] = [600.0, 400.0];
 /// Default largest offset of the centre of mass from the axis, mm.
 pub const DEFAULT_SYMMETRY_TOLERANCE_MM: f64 = 0.05;
 /// Slack for rounding in comparisons, mm.
 pub const EPS_MM: f64 = 1e-6;
 
+/// How a printer's bed is named in findings.
+pub fn printer_bed_name(p: &crate::printer::Printer) -> String {
+    format!(
+        "{} bed ({}, {} × {} mm)",
+        p.name, p.description, p.bed_mm[0], p.bed_mm[1]
+    )
+}
+
 /// Options of the checks.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct CheckOptions {
     /// Smallest distance from a hole or socket to the outline, mm; default 5.
     pub margin_mm: f64,
@@ -43,8 +51,11 @@ pub struct CheckOptions {
     /// Laser kerf, mm, compensated in the cut paths (the webs stay as
     /// designed); default 0.
     pub kerf_mm: f64,
-    /// Machine bed `[width, height]`, mm; default 600 × 400.
+    /// Machine bed `[width, height]`, mm; default 600 × 400 for a laser-cut
+    /// plate, the default printer's (250 × 210) for a printed one.
     pub bed_mm: [f64; 2],
+    /// What the bed is, for the findings; default the material's default bed.
+    pub bed_name: String,
     /// Mass limit, g; default 150.
     pub max_mass_g: f64,
     /// Largest offset of the centre of mass from the `y` axis, mm; default 0.05.
@@ -60,11 +71,33 @@ pub struct CheckOptions {
 impl CheckOptions {
     /// The defaults, with the feature sizes the design was made with.
     pub fn for_design(d: &Design) -> Self {
+        let printers = crate::printer::Printers::builtin();
+        let printer = printers
+            .get(crate::printer::DEFAULT_PRINTER)
+            .ok()
+            .filter(|_| d.controller.material.is_printed());
+        let (bed_mm, bed_name) = match printer {
+            Some(p) => (
+                p.bed_mm,
+                format!(
+                    "{} (the default printer; --printer to choose)",
+                    printer_bed_name(p)
+                ),
+            ),
+            None => (
+                DEFAULT_BED_MM,
+                format!(
+                    "laser bed {} × {} mm (the default; --bed to set)",
+                    DEFAULT_BED_MM[0], DEFAULT_BED_MM[1]
+                ),
+            ),
+        };
         CheckOptions {
+            bed_mm,
+            bed_name,
             margin_mm: DEFAULT_MARGIN_MM,
             min_web_mm: DEFAULT_MIN_WEB_MM,
             kerf_mm: 0.0,
-            bed_mm: DEFAULT_BED_MM,
             max_mass_g: DEFAULT_MAX_MASS_G,
             symmetry_tolerance_mm: DEFAULT_SYMMETRY_TOLERANCE_MM,
             bound_mm: None,

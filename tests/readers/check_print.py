@@ -1,0 +1,211 @@
+"""PrusaSlicer's command line as the oracle of printed controllers.
+
+Designs controllers in printed and laser-cut materials with the heft binary,
+slices their 3MF and STL with Debian's prusa-slicer, and reads the G-code:
+the print pauses once, before the first layer over the cavities (the rule of
+heft's materials: cavity floor, top and plate top on the first layer boundary
+at or above shell, floor + ball + clearance, top + shell; the pause before the
+layer above the top), the filament volume is the plate's (no ball printed;
+within 1 %), and only the plate is printed. trimesh checks the printed
+plate's mass properties with the balls at their height in the cavities, and
+pdftotext that the sheet names the pause. The bed check is run against
+printer presets. Prints one line per check and "print: N passed, N failed";
+exits 1 on any failure.
+
+Usage: python check_print.py HEFT_BINARY WORK_DIR
+"""
+
+import json
+import math
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import trimesh
+
+RESULTS = []
+
+
+def check(name, ok, detail=""):
+    RESULTS.append(bool(ok))
+    print(f"{'ok  ' if ok else 'FAIL'} {name}" + (f": {detail}" if detail else ""))
+
+
+def heft(binary, *args):
+    return subprocess.run([binary, *args], capture_output=True, text=True)
+
+
+def boundary_at_or_above(z, first, lh):
+    """The first layer boundary first + k·lh at or above z."""
+    if z <= first + 1e-6:
+        return first
+    return first + math.ceil((z - first - 1e-6) / lh) * lh
+
+
+def cavity(material, ball_mm):
+    """(floor, top, plate, pause_z, pause_layer) by the documented rule."""
+    p = material["print"]
+    first, lh, shell = p["first_layer_height_mm"], p["layer_height_mm"], p["shell_mm"]
+    floor = boundary_at_or_above(shell, first, lh)
+    top = boundary_at_or_above(floor + ball_mm + material["socket_clearance_mm"], first, lh)
+    plate = boundary_at_or_above(max(top + shell, 0.0), first, lh)
+    pause = top + lh
+    return floor, top, plate, pause, round((pause - first) / lh) + 1
+
+
+def slice_file(path, out, d, bed=(250, 210)):
+    p = d["controller"]["material"].get("print", {"layer_height_mm": 0.2, "first_layer_height_mm": 0.2})
+    w, h = bed
+    r = subprocess.run(["prusa-slicer", "--export-gcode", "--gcode-label-objects",
+                        "--layer-height", str(p["layer_height_mm"]), "--first-layer-height", str(p["first_layer_height_mm"]),
+                        "--fill-density", "100%", "--fill-pattern", "rectilinear",
+                        "--bed-shape", f"0x0,{w}x0,{w}x{h},0x{h}", "--center", f"{w / 2},{h / 2}",
+                        "-o", str(out), str(path)], capture_output=True, text=True)
+    check(f"{path.name}: prusa-slicer slices it", r.returncode == 0 and out.exists(), "" if r.returncode == 0 else (r.stdout + r.stderr)[-300:])
+    return out.read_text() if out.exists() else ""
+
+
+def gcode_facts(text):
+    """Layer heights in order, the layers before each pause, filament cm³, objects printed."""
+    layers, pauses = [], []
+    lines = text.splitlines()
+    for i, line in enumerate(lines):
+        if line.startswith(";Z:"):
+            layers.append(float(line[3:]))
+        elif line.startswith(";PAUSE_PRINT"):
+            pauses.append(len(layers))
+    vol = re.search(r"^; filament used \[cm3\] = ([\d.]+)", text, re.M)
+    objects = set(re.findall(r"^; printing object (\S+)", text, re.M))
+    return layers, pauses, float(vol.group(1)) if vol else None, objects
+
+
+def plate_volume_cm3(d):
+    """The plate's material: design mass less the balls, over the density."""
+    w = d["controller"]["weight"]
+    ball = w["density_g_per_cm3"] * 4 / 3 * math.pi * (w["diameter_mm"] / 2) ** 3 / 1000
+    m = d["mass_properties"]["mass_g"] - ball * len(d["cut"]["balls"])
+    return m / d["controller"]["material"]["density_g_per_cm3"]
+
+
+def about_origin(mesh):
+    c = mesh.center_mass
+    return mesh.moment_inertia + mesh.mass * (np.dot(c, c) * np.eye(3) - np.outer(c, c))
+
+
+def check_printed(binary, work, name, args, bed=(250, 210)):
+    out = work / name
+    r = heft(binary, "design", *args, "--out", str(out), "--formats", "stl,3mf,pdf")
+    check(f"{name}: heft design {' '.join(args)}", r.returncode == 0, "" if r.returncode == 0 else (r.stdout + r.stderr)[-400:])
+    if r.returncode != 0:
+        return
+    d = json.loads((out / "design.json").read_text())
+    mat = d["controller"]["material"]
+    balls = d["cut"]["balls"]
+    ball_mm = d["controller"]["weight"]["diameter_mm"]
+    floor, top, plate, pause_z, pause_layer = cavity(mat, ball_mm)
+    check(f"{name}: plate {mat['thickness_mm']} mm by the rule (cavity {floor:.1f}-{top:.1f} mm)",
+          abs(mat["thickness_mm"] - plate) < 1e-6, f"{mat['thickness_mm']} vs {plate}")
+
+    mesh = trimesh.load(out / "controller.stl")
+    check(f"{name}: STL watertight with {len(balls)} sealed cavities", mesh.is_watertight and mesh.body_count == 1 + len(balls),
+          f"watertight {mesh.is_watertight}, {mesh.body_count} shells")
+    check(f"{name}: STL volume is the plate's within 0.1 %", abs(mesh.volume / 1000 / plate_volume_cm3(d) - 1) < 1e-3,
+          f"{mesh.volume / 1000:.3f} vs {plate_volume_cm3(d):.3f} cm3")
+    mesh.density = mat["density_g_per_cm3"] * 1e-3
+    inertia = about_origin(mesh)
+    w = d["controller"]["weight"]
+    rb = ball_mm / 2
+    mb = w["density_g_per_cm3"] * 1e-3 * 4 / 3 * math.pi * rb ** 3
+    zb = floor + rb - plate / 2
+    mass, ix, iy, my = mesh.mass, inertia[0, 0], inertia[1, 1], mesh.mass * mesh.center_mass[1]
+    for b in balls:
+        x, y = b["center_mm"]
+        mass += mb
+        ix += mb * (y * y + zb * zb + 0.4 * rb * rb)
+        iy += mb * (x * x + zb * zb + 0.4 * rb * rb)
+        my += mb * y
+    mp = d["mass_properties"]
+    for key, got in [("mass_g", mass), ("ix_g_mm2", ix), ("iy_g_mm2", iy), ("my_g_mm", my)]:
+        check(f"{name}: {key} of the mesh and balls at z {zb:+.2f} mm within 0.5 % of design.json",
+              abs(got / mp[key] - 1) < 5e-3, f"{got:.6g} vs {mp[key]:.6g}")
+
+    text = slice_file(out / "controller.3mf", out / "plate-3mf.gcode", d, bed)
+    layers, pauses, vol, objects = gcode_facts(text)
+    if balls:
+        at = layers[pauses[0] - 1] if pauses and pauses[0] >= 1 else None
+        check(f"{name}: 3MF G-code pauses once, before layer {pause_layer} at {pause_z:.2f} mm",
+              len(pauses) == 1 and pauses[0] == pause_layer and at is not None and abs(at - pause_z) < 1e-6,
+              f"pauses before layers {pauses}, at {at}")
+        below = layers[pauses[0] - 2] if pauses and pauses[0] >= 2 else None
+        check(f"{name}: the layer before the pause ends at the cavity top {top:.2f} mm (open, full depth)",
+              below is not None and abs(below - top) < 1e-6, str(below))
+        check(f"{name}: the pause G-code is M601 with the message", "\nM601\n" in text and "M117 heft: drop" in text)
+    else:
+        check(f"{name}: no balls, no pause", not pauses, str(pauses))
+    check(f"{name}: 3MF filament {vol} cm3 within 1 % of the plate's {plate_volume_cm3(d):.2f} cm3",
+          vol is not None and abs(vol / plate_volume_cm3(d) - 1) < 0.01)
+    check(f"{name}: one object printed, the plate", len(objects) == 1, str(objects))
+
+    text = slice_file(out / "controller.stl", out / "plate-stl.gcode", d, bed)
+    _, stl_pauses, stl_vol, _ = gcode_facts(text)
+    check(f"{name}: STL filament {stl_vol} cm3 within 1 % of the plate's (cavities kept empty)",
+          stl_vol is not None and abs(stl_vol / plate_volume_cm3(d) - 1) < 0.01)
+    check(f"{name}: the STL carries no pause (the sheet says where to add one)", not stl_pauses)
+
+    sheet = subprocess.run(["pdftotext", "-layout", str(out / "assembly.pdf"), "-"], capture_output=True, text=True).stdout
+    if balls:
+        check(f"{name}: the sheet names the pause height and layer",
+              f"pause at {pause_z:.2f} mm, before layer {pause_layer}" in sheet)
+        check(f"{name}: the sheet lists the balls in order", all(f"ball {b['number']} " in sheet for b in balls))
+    check(f"{name}: the sheet says print, not cut", "Print controller.3mf" in sheet and "Cut the plate" not in sheet)
+
+
+def check_cut_3mf(binary, work):
+    out = work / "mdf"
+    r = heft(binary, "design", "--template", "test-320x180", "--max-size", "150x240", "--out", str(out), "--formats", "3mf,pdf")
+    check("mdf: heft design", r.returncode == 0, "" if r.returncode == 0 else (r.stdout + r.stderr)[-300:])
+    if r.returncode != 0:
+        return
+    d = json.loads((out / "design.json").read_text())
+    text = slice_file(out / "controller.3mf", out / "plate.gcode", d)
+    layers, pauses, vol, objects = gcode_facts(text)
+    # A 5.5 mm sheet sliced in 0.2 mm layers prints to the last whole layer.
+    want = plate_volume_cm3(d) * layers[-1] / d["controller"]["material"]["thickness_mm"] if layers else 0
+    check(f"mdf: {len(d['cut']['balls'])} balls, none printed: filament {vol} cm3 within 1 % of the plate's {want:.2f} "
+          f"(at the sliced height {layers[-1] if layers else '?'} mm)",
+          d["cut"]["balls"] and vol is not None and abs(vol / want - 1) < 0.01)
+    check("mdf: one object printed, the plate", len(objects) == 1, str(objects))
+    check("mdf: a laser-cut design's 3MF has no pause", not pauses)
+    sheet = subprocess.run(["pdftotext", "-layout", str(out / "assembly.pdf"), "-"], capture_output=True, text=True).stdout
+    check("mdf: the sheet says cut and glue, not press", "Cut the plate" in sheet and "glue" in sheet and "press each" not in sheet)
+
+
+def check_beds(binary, work):
+    design = work / "pla" / "design.json"
+    for printer, ok in [("prusa-mk4", True), ("prusa-xl", True), ("prusa-mini", False)]:
+        r = heft(binary, "check", str(design), "--printer", printer)
+        row = next((l for l in r.stdout.splitlines() if l.startswith("bed")), "")
+        check(f"bed check on {printer}: {'fits' if ok else 'refused, naming the printer and the overshoot'}",
+              (r.returncode == 0) == ok and printer in r.stdout and (ok or "mm over" in r.stdout), row)
+    r = heft(binary, "check", str(design), "--printer", "prusa-mk9")
+    check("an unknown printer is refused with the known ones, exit 2", r.returncode == 2 and "prusa-xl" in r.stderr, r.stderr[-200:])
+
+
+def main():
+    binary, work = sys.argv[1], Path(sys.argv[2])
+    work.mkdir(parents=True, exist_ok=True)
+    base = ["--template", "test-320x180", "--max-size", "150x240", "--max-mass", "300"]
+    check_printed(binary, work, "pla", [*base, "--material", "pla-100"])
+    check_printed(binary, work, "petg", [*base, "--material", "petg-100", "--printer", "prusa-xl"], bed=(360, 360))
+    check_cut_3mf(binary, work)
+    check_beds(binary, work)
+    passed = sum(RESULTS)
+    failed = len(RESULTS) - passed
+    print(f"print: {passed} passed, {failed} failed")
+    sys.exit(1 if failed else 0)
+
+
+if __name__ == "__main__":
+    main()
