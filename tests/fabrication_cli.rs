@@ -127,7 +127,7 @@ fn bad_export_flags_are_user_errors() {
     let dir = temp_dir("bad-flags");
     let out = dir.join("cut").display().to_string();
     for (args, needle) in [
-        (vec!["--formats", "step"], "unknown format 'step'"),
+        (vec!["--formats", "iges"], "unknown format 'iges'"),
         (vec!["--kerf", "5"], "--kerf"),
         (vec!["--bed", "axb"], "--bed"),
         (vec!["--bound", "1,2,3"], "--bound"),

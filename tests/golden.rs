@@ -17,13 +17,21 @@ fn golden_dir() -> std::path::PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/golden")
 }
 
+/// The default options with a fixed time of writing (STEP stamps it).
+fn stamped() -> ExportOptions {
+    ExportOptions {
+        written_at_unix_s: Some(1_765_000_000),
+        ..ExportOptions::default()
+    }
+}
+
 #[test]
 fn every_format_matches_its_golden_file() {
     let d = Design::load(&golden_dir().join("small-design.json")).unwrap();
     let part = build_part(&d);
     let names: Vec<&str> = EXPORTERS.iter().map(|e| e.name()).collect();
-    let files = render(&part, &names, &ExportOptions::default()).unwrap();
-    assert_eq!(files.len(), 5);
+    let files = render(&part, &names, &stamped()).unwrap();
+    assert_eq!(files.len(), 6);
     let update = std::env::var_os("UPDATE_GOLDEN").is_some();
     let mut stale = Vec::new();
     for (name, bytes) in files {
@@ -63,8 +71,8 @@ fn outputs_are_reproducible() {
     let d = Design::load(&golden_dir().join("small-design.json")).unwrap();
     let part = build_part(&d);
     let names: Vec<&str> = EXPORTERS.iter().map(|e| e.name()).collect();
-    let a = render(&part, &names, &ExportOptions::default()).unwrap();
-    let b = render(&part, &names, &ExportOptions::default()).unwrap();
+    let a = render(&part, &names, &stamped()).unwrap();
+    let b = render(&part, &names, &stamped()).unwrap();
     for ((name, x), (_, y)) in a.iter().zip(&b) {
         assert!(x == y, "{name} differs between two writes");
     }

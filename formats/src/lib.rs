@@ -18,6 +18,7 @@ pub mod layers;
 pub mod marks;
 pub mod mesh;
 pub mod pdf_sheet;
+pub mod step_writer;
 pub mod stl_writer;
 pub mod stroke_font;
 pub mod svg_writer;
@@ -132,6 +133,20 @@ pub struct ExportOptions {
     pub labels: LabelStyle,
     /// Whether the laser files score a scale bar on the handle; default true.
     pub scale_bar: bool,
+    /// When the files say they were written, seconds since 1970 UTC (for
+    /// reproducible files, e.g. from `SOURCE_DATE_EPOCH`); default none:
+    /// the time of writing.
+    pub written_at_unix_s: Option<i64>,
+}
+
+impl ExportOptions {
+    /// The time the files say they were written: [`Self::written_at_unix_s`]
+    /// or now.
+    pub fn written_at(&self) -> chrono::DateTime<chrono::Utc> {
+        self.written_at_unix_s
+            .and_then(|s| chrono::DateTime::from_timestamp(s, 0))
+            .unwrap_or_else(chrono::Utc::now)
+    }
 }
 
 impl Default for ExportOptions {
@@ -143,6 +158,7 @@ impl Default for ExportOptions {
             circle_segments: DEFAULT_CIRCLE_SEGMENTS,
             labels: LabelStyle::default(),
             scale_bar: true,
+            written_at_unix_s: None,
         }
     }
 }
@@ -169,6 +185,7 @@ pub const EXPORTERS: &[&dyn Exporter] = &[
     &stl_writer::Stl,
     &threemf_writer::ThreeMf,
     &pdf_sheet::Pdf,
+    &step_writer::Step,
 ];
 
 /// The exporter called `name`.
@@ -384,6 +401,7 @@ pub(crate) mod tests {
         for e in EXPORTERS {
             assert_eq!(exporter(e.name()).unwrap().file_name(), e.file_name());
         }
-        assert!(exporter("step").is_none());
+        assert!(exporter("step").is_some());
+        assert!(exporter("iges").is_none());
     }
 }

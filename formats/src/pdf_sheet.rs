@@ -525,11 +525,25 @@ impl Exporter for Pdf {
             .map(|p| PdfPage::new(Mm(crate::single(pw)), Mm(crate::single(ph)), p.ops))
             .collect();
         let mut doc = PdfDocument::new("heft assembly sheet");
+        let written =
+            printpdf::date::OffsetDateTime::from_unix_timestamp(options.written_at().timestamp())
+                .map_err(|e| FormatError::Encode {
+                format: "pdf",
+                message: e.to_string(),
+            })?;
+        let info = &mut doc.metadata.info;
+        info.creation_date = written;
+        info.modification_date = written;
+        info.metadata_date = written;
+        info.creator = "heft".into();
+        info.producer = format!("heft {} (printpdf)", env!("CARGO_PKG_VERSION"));
+        info.subject = format!("assembly of a {} controller", part.material);
         let mut warnings = Vec::new();
         let mut bytes = doc
             .with_pages(pages)
             .save(&PdfSaveOptions::default(), &mut warnings);
         fix_document_id(&mut bytes);
+        drop_pdfx_claim(&mut bytes);
         w.write_all(&bytes)?;
         Ok(())
     }
@@ -543,6 +557,16 @@ impl Exporter for Pdf {
 )]
 fn tile_count(ratio: f64) -> usize {
     ratio.ceil().clamp(1.0, MAX_PAGES as f64 + 1.0) as usize
+}
+
+/// printpdf writes an empty `/GTS_PDFXVersion` into the document info,
+/// which readers take for a PDF/X claim the sheet does not meet; the key is
+/// blanked with spaces (same length, so the xref offsets stay valid).
+fn drop_pdfx_claim(bytes: &mut [u8]) {
+    const KEY: &[u8] = b"/GTS_PDFXVersion()";
+    if let Some(at) = bytes.windows(KEY.len()).position(|w| w == KEY) {
+        bytes[at..at + KEY.len()].fill(b' ');
+    }
 }
 
 /// printpdf draws the trailer's two 32-character `/ID` strings at random;

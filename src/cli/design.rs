@@ -164,7 +164,7 @@ pub struct DesignArgs {
     /// Output folder for design.json and preview.svg.
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
-    /// Also write fabrication files, comma separated: dxf, svg, stl, 3mf, pdf, or all.
+    /// Also write fabrication files, comma separated: dxf, svg, stl, 3mf, pdf, step, or all.
     #[arg(long)]
     pub formats: Option<String>,
     /// Export flags (with --formats).

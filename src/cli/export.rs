@@ -71,7 +71,7 @@ pub struct ExportFlags {
 pub struct ExportArgs {
     /// The design.json to export.
     pub design: PathBuf,
-    /// Formats, comma separated: dxf, svg, stl, 3mf, pdf, or all.
+    /// Formats, comma separated: dxf, svg, stl, 3mf, pdf, step, or all.
     #[arg(long, default_value = "all")]
     pub formats: String,
     /// Output folder.
@@ -104,6 +104,9 @@ pub fn export_options(flags: &ExportFlags) -> ExportOptions {
             LabelsArg::Off => LabelStyle::Off,
         },
         scale_bar: !flags.no_scale_bar,
+        written_at_unix_s: std::env::var("SOURCE_DATE_EPOCH")
+            .ok()
+            .and_then(|s| s.trim().parse().ok()),
         ..ExportOptions::default()
     }
 }

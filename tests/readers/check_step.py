@@ -1,0 +1,99 @@
+"""OpenCASCADE (PyPI's cadquery-ocp) as the oracle of heft's STEP files.
+
+Designs a laser-cut and a printed controller with the heft binary, writes
+their STEP, and reads each back with OpenCASCADE's STEP reader: the file
+transfers, holds one valid solid whose volume is the plate's within 0.1 %,
+its face with the most wires has one per square and socket plus the outline
+(laser cut), or its shell count is one plus a void per sealed cavity
+(printed). Prints one line per check and "step: N passed, N failed"; exits
+1 on any failure.
+
+Usage: python check_step.py HEFT_BINARY WORK_DIR
+"""
+
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+from OCP.BRepCheck import BRepCheck_Analyzer
+from OCP.BRepGProp import BRepGProp
+from OCP.GProp import GProp_GProps
+from OCP.IFSelect import IFSelect_RetDone
+from OCP.STEPControl import STEPControl_Reader
+from OCP.TopAbs import TopAbs_FACE, TopAbs_SHELL, TopAbs_SOLID, TopAbs_WIRE
+from OCP.TopExp import TopExp_Explorer
+
+RESULTS = []
+
+
+def check(name, ok, detail=""):
+    RESULTS.append(bool(ok))
+    print(f"{'ok  ' if ok else 'FAIL'} {name}" + (f": {detail}" if detail else ""))
+
+
+def count(shape, kind):
+    e, n = TopExp_Explorer(shape, kind), 0
+    while e.More():
+        n += 1
+        e.Next()
+    return n
+
+
+def plate_volume_mm3(d):
+    """The plate's material: design mass less the balls, over the density."""
+    w = d["controller"]["weight"]
+    ball = w["density_g_per_cm3"] * 1e-3 * 4 / 3 * math.pi * (w["diameter_mm"] / 2) ** 3
+    m = d["mass_properties"]["mass_g"] - ball * len(d["cut"]["balls"])
+    return m / (d["controller"]["material"]["density_g_per_cm3"] * 1e-3)
+
+
+def check_step(binary, work, name, args):
+    out = work / name
+    r = subprocess.run([binary, "design", *args, "--out", str(out), "--formats", "step"], capture_output=True, text=True)
+    check(f"{name}: heft design --formats step", r.returncode == 0 and (out / "controller.step").exists(),
+          "" if r.returncode == 0 else (r.stdout + r.stderr)[-300:])
+    if r.returncode != 0:
+        return
+    d = json.loads((out / "design.json").read_text())
+    reader = STEPControl_Reader()
+    status = reader.ReadFile(str(out / "controller.step"))
+    check(f"{name}: OpenCASCADE reads the STEP", status == IFSelect_RetDone, str(status))
+    if status != IFSelect_RetDone:
+        return
+    reader.TransferRoots()
+    shape = reader.OneShape()
+    check(f"{name}: one solid", count(shape, TopAbs_SOLID) == 1, str(count(shape, TopAbs_SOLID)))
+    check(f"{name}: the shape is valid (BRepCheck)", BRepCheck_Analyzer(shape).IsValid())
+    props = GProp_GProps()
+    BRepGProp.VolumeProperties_s(shape, props)
+    want = plate_volume_mm3(d)
+    check(f"{name}: volume {props.Mass():.1f} mm3 within 0.1 % of the plate's {want:.1f}", abs(props.Mass() / want - 1) < 1e-3)
+    holes, sockets = len(d["cut"]["holes"]), len(d["cut"]["sockets"])
+    most = 0
+    faces = TopExp_Explorer(shape, TopAbs_FACE)
+    while faces.More():
+        most = max(most, count(faces.Current(), TopAbs_WIRE))
+        faces.Next()
+    printed = "print" in d["controller"]["material"]
+    inner = holes + (0 if printed else sockets)
+    check(f"{name}: {inner} inner wires on the plate's face ({holes} squares{'' if printed else f', {sockets} sockets'})",
+          most == 1 + inner, str(most - 1))
+    if printed:
+        check(f"{name}: {sockets} sealed cavities as voids", count(shape, TopAbs_SHELL) == 1 + sockets, str(count(shape, TopAbs_SHELL)))
+
+
+def main():
+    binary, work = sys.argv[1], Path(sys.argv[2])
+    work.mkdir(parents=True, exist_ok=True)
+    check_step(binary, work, "mdf", ["--target-size", "300x160", "--outline", "paper-frame"])
+    check_step(binary, work, "pla", ["--template", "test-320x180", "--max-size", "150x240", "--max-mass", "300", "--material", "pla-100"])
+    passed = sum(RESULTS)
+    failed = len(RESULTS) - passed
+    print(f"step: {passed} passed, {failed} failed")
+    sys.exit(1 if failed else 0)
+
+
+if __name__ == "__main__":
+    main()
