@@ -1,7 +1,11 @@
 //! `preview.svg`: the plate drawn to scale (1 user unit = 1 mm, width and
 //! height in mm): outline, handle, carved squares and balls, with the target
 //! and the predicted perceived rectangles overlaid (each from the handle's
-//! bottom edge to its length, as wide as its width, centred on the axis).
+//! centre to its length, as wide as its width, centred on the axis: the
+//! length of ARCHITECTURE.md), each labelled with its size. The target is a
+//! broad translucent green band under the thin dashed orange prediction, so
+//! both show when they coincide. Below: the captions, a legend of every
+//! mark drawn and a 50 mm scale bar.
 //!
 //! Beside the plate, when the design records its reachable region, an inset
 //! chart in (width, length) space: the region shaded, the target as a green
@@ -16,8 +20,10 @@ use svg::Document;
 
 /// Margin around the drawing, mm.
 const PAD_MM: f64 = 15.0;
-/// Height of the legend below the drawing, mm.
-const LEGEND_MM: f64 = 34.0;
+/// Height of the captions, legend and scale bar below the drawing, mm.
+const LEGEND_MM: f64 = 50.0;
+/// Length of the preview's scale bar, mm.
+pub const SCALE_BAR_MM: f64 = 50.0;
 /// Side of the reachable-region chart, mm.
 const INSET_MM: f64 = 90.0;
 
@@ -241,12 +247,17 @@ pub fn render_with(d: &Design, overlay_of: &Overlay) -> String {
                 .set("fill", "#444"),
         );
     }
-    let overlay = |s: crate::outline::ShapeSize, colour: &str, dash: &str| {
-        rect(-s.width_mm / 2.0, -hl, s.width_mm / 2.0, s.length_mm)
-            .set("fill", "none")
-            .set("stroke", colour.to_string())
-            .set("stroke-width", 0.8)
-            .set("stroke-dasharray", dash.to_string())
+    let overlay = |s: crate::outline::ShapeSize| {
+        rect(-s.width_mm / 2.0, 0.0, s.width_mm / 2.0, s.length_mm).set("fill", "none")
+    };
+    let box_label = |s: String, x: f64, y: f64, anchor: &str, colour: &str| {
+        Text::new(s)
+            .set("x", x)
+            .set("y", -y)
+            .set("text-anchor", anchor.to_string())
+            .set("fill", colour.to_string())
+            .set("font-family", "sans-serif")
+            .set("font-size", 3.5)
     };
     let text = |line: usize, s: String| {
         Text::new(s)
@@ -268,7 +279,26 @@ pub fn render_with(d: &Design, overlay_of: &Overlay) -> String {
     let predicted = d.result.predicted;
     let (target_box, caption) = match d.target() {
         Some(t) => (
-            Some(overlay(t, "#1a9c3a", "4 2").set("id", "target")),
+            Some(
+                Group::new()
+                    .add(
+                        overlay(t)
+                            .set("id", "target")
+                            .set("stroke", TARGET_COLOUR)
+                            .set("stroke-opacity", 0.55)
+                            .set("stroke-width", 2.0),
+                    )
+                    .add(
+                        box_label(
+                            format!("target {:.0} x {:.0} mm", t.length_mm, t.width_mm),
+                            -t.width_mm / 2.0,
+                            t.length_mm + 2.0,
+                            "start",
+                            TARGET_COLOUR,
+                        )
+                        .set("id", "target-label"),
+                    ),
+            ),
             format!(
                 "target {:.0} x {:.0} mm (green), predicted {:.1} x {:.1} mm (orange): {reach}",
                 t.length_mm, t.width_mm, predicted.length_mm, predicted.width_mm
@@ -315,16 +345,60 @@ pub fn render_with(d: &Design, overlay_of: &Overlay) -> String {
     if let Some(c) = chart {
         doc = doc.add(c);
     }
-    let mut doc = doc.add(overlay(predicted, "#e07000", "1.5 1.5").set("id", "predicted"));
+    let mut doc = doc
+        .add(
+            overlay(predicted)
+                .set("id", "predicted")
+                .set("stroke", PREDICTED_COLOUR)
+                .set("stroke-width", 0.6)
+                .set("stroke-dasharray", "2 1"),
+        )
+        .add(
+            box_label(
+                format!(
+                    "predicted {:.1} x {:.1} mm",
+                    predicted.length_mm, predicted.width_mm
+                ),
+                predicted.width_mm / 2.0,
+                predicted.length_mm - 4.5,
+                "end",
+                PREDICTED_COLOUR,
+            )
+            .set("id", "predicted-label"),
+        )
+        .add(
+            Circle::new()
+                .set("cx", 0.0)
+                .set("cy", 0.0)
+                .set("r", 0.8)
+                .set("fill", "#000"),
+        );
     if let Some(b) = overlay_of.bound_mm {
         doc = doc.add(
             rect(b[0], b[2], b[1], b[3])
                 .set("id", "bound")
                 .set("fill", "none")
-                .set("stroke", "#7b2fbf")
+                .set("stroke", BOUND_COLOUR)
                 .set("stroke-width", 0.8),
         );
     }
+    let mut items: Vec<(&str, &str, &str)> = vec![
+        ("plate", "#f3e3c3", "fill"),
+        ("handle (taped)", "#9a9a9a", "fill"),
+        ("carved square", "#1f4e9c", "stroke"),
+        ("ball", "#444", "fill"),
+    ];
+    if d.target().is_some() {
+        items.push(("target size", TARGET_COLOUR, "band"));
+    }
+    items.push(("predicted size", PREDICTED_COLOUR, "dash"));
+    if overlay_of.bound_mm.is_some() {
+        items.push(("bound", BOUND_COLOUR, "stroke"));
+    }
+    if target_ring.len() >= 3 {
+        items.push(("target outline", "#888", "dash"));
+    }
+    doc = doc.add(legend(x0, -y0 + PAD_MM * 0.6 + 6.0 * 3.0, &items));
     let doc = doc
         .add(text(0, caption))
         .add(text(
@@ -349,4 +423,79 @@ pub fn render_with(d: &Design, overlay_of: &Overlay) -> String {
     let mut s = doc.to_string();
     s.push('\n');
     s
+}
+
+/// Colour of the target's box.
+const TARGET_COLOUR: &str = "#1a9c3a";
+/// Colour of the predicted box.
+const PREDICTED_COLOUR: &str = "#e07000";
+/// Colour of the bound.
+const BOUND_COLOUR: &str = "#7b2fbf";
+
+/// The legend row of `items` (label, colour, how it is drawn: `fill`,
+/// `stroke`, `band` or `dash`) from `(x, y)` (SVG coordinates), and the
+/// scale bar on the row below, with the handle centre's dot explained.
+fn legend(x: f64, y: f64, items: &[(&str, &str, &str)]) -> Group {
+    let mut g = Group::new()
+        .set("id", "legend")
+        .set("font-family", "sans-serif")
+        .set("font-size", 3.5);
+    let mut cx = x;
+    let (mut row_y, row_h) = (y, 6.0);
+    for (label, colour, how) in items {
+        let width = 8.0 + 1.9 * label.chars().count() as f64;
+        if cx + width > x + 190.0 {
+            cx = x;
+            row_y += row_h;
+        }
+        let swatch = rect(cx, -row_y, cx + 5.0, -row_y + 3.0);
+        let swatch = match *how {
+            "fill" => swatch
+                .set("fill", colour.to_string())
+                .set("stroke", "#000")
+                .set("stroke-width", 0.2),
+            "band" => swatch
+                .set("fill", "none")
+                .set("stroke", colour.to_string())
+                .set("stroke-opacity", 0.55)
+                .set("stroke-width", 1.2),
+            "dash" => swatch
+                .set("fill", "none")
+                .set("stroke", colour.to_string())
+                .set("stroke-width", 0.5)
+                .set("stroke-dasharray", "1.5 0.8"),
+            _ => swatch
+                .set("fill", "none")
+                .set("stroke", colour.to_string())
+                .set("stroke-width", 0.5),
+        };
+        g = g.add(swatch).add(
+            Text::new(label.to_string())
+                .set("x", cx + 6.5)
+                .set("y", row_y - 0.4),
+        );
+        cx += width;
+    }
+    // The scale bar: SCALE_BAR_MM with ticks at both ends and the middle.
+    let by = row_y + row_h + 2.0;
+    let mut bar = Data::new().move_to((x, by)).line_to((x + SCALE_BAR_MM, by));
+    for k in 0..3 {
+        let tx = x + SCALE_BAR_MM * f64::from(k) / 2.0;
+        bar = bar.move_to((tx, by - 1.5)).line_to((tx, by + 1.5));
+    }
+    g.add(
+        Path::new()
+            .set("id", "scale-bar")
+            .set("d", bar)
+            .set("stroke", "#000")
+            .set("stroke-width", 0.4)
+            .set("fill", "none"),
+    )
+    .add(
+        Text::new(format!(
+            "{SCALE_BAR_MM:.0} mm (1 unit = 1 mm); the dot is the handle centre, where sizes are measured from"
+        ))
+        .set("x", x + SCALE_BAR_MM + 3.0)
+        .set("y", by + 1.2),
+    )
 }

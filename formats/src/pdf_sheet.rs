@@ -1,10 +1,14 @@
 //! The PDF assembly sheet (printpdf, built-in Helvetica: real, extractable
-//! text). Page 1: the summary, the steps, and the table of every ball with
-//! its position from the handle's centre and from the plate's lower-left
-//! corner (continued on further pages when long). Then a 1:1 template of the
-//! plate with numbered sockets, tiled over as many pages as it needs with a
-//! 10 mm overlap and marks to align the tiles, and a 50 mm scale bar on every
-//! page to check that it printed at 100 %.
+//! text). Page 1: the summary, the steps for the material (cut and glue, or
+//! print with a pause), an overview of the whole plate with its numbered
+//! balls, and the table of every ball with its position from the handle's
+//! centre and from the plate's lower-left corner (continued on further
+//! pages when long). Then a 1:1 template of the plate with numbered
+//! sockets, tiled over as many pages as it needs — the tiles spread evenly
+//! over the part with at least 10 mm of overlap, a dashed line on every
+//! shared edge, and no page for a tile with no part on it — and a 50 mm
+//! scale bar on every page to check that it printed at 100 %. The document
+//! information states when and by what it was written.
 //!
 //! # Units
 //! mm on paper and in the part; printpdf converts to points.
@@ -29,9 +33,11 @@ pub const OVERLAP_MM: f64 = 10.0;
 pub const SCALE_BAR_MM: f64 = 50.0;
 /// Most pages a sheet may have (a part over a few square metres is refused).
 pub const MAX_PAGES: usize = 200;
-/// Ball rows on the first page / on continuation pages.
-const ROWS_FIRST: usize = 34;
+/// Ball rows on continuation pages (the first page takes what is left
+/// below its overview).
 const ROWS_MORE: usize = 58;
+/// Height of the overview picture on page 1, mm.
+pub const OVERVIEW_MM: f64 = 80.0;
 const ROW_MM: f64 = 4.2;
 
 /// The PDF exporter.
@@ -162,18 +168,94 @@ pub fn ball_row(number: usize, from_handle: Point, from_corner: Point) -> String
 fn pages(part: &Part, options: &ExportOptions) -> Result<Vec<Page>, FormatError> {
     let mut out = summary_pages(part, options);
     let tiles = Tiles::new(part, options);
-    if out.len() + tiles.nx * tiles.ny > MAX_PAGES {
+    if out.len() + tiles.count() > MAX_PAGES {
         return Err(FormatError::InvalidPart(format!(
             "the template would need {} pages (at most {MAX_PAGES})",
-            tiles.nx * tiles.ny
+            tiles.count()
         )));
     }
-    for row in 0..tiles.ny {
-        for col in 0..tiles.nx {
-            out.push(tile_page(part, options, &tiles, row, col));
+    for row in 0..tiles.ys.len() {
+        for col in 0..tiles.xs.len() {
+            if tiles.holds_part(part, row, col) {
+                out.push(tile_page(part, options, &tiles, row, col));
+            }
         }
     }
     Ok(out)
+}
+
+/// The overview of the whole plate on page 1, scaled into `frame`
+/// `[x0, y0, x1, y1]` (mm on the page) under its title: outline, squares,
+/// sockets with their ball numbers and the handle. Returns the page `y`
+/// below it.
+fn overview(p: &mut Page, part: &Part, frame: [f64; 4]) -> f64 {
+    let bb = part.bbox();
+    let (w, h) = (bb[2] - bb[0], bb[3] - bb[1]);
+    let top = frame[3] - 6.0;
+    let k = ((frame[2] - frame[0]) / w)
+        .min((top - frame[1]) / h)
+        .min(1.0);
+    p.text(
+        frame[0],
+        frame[3] - 3.0,
+        11.0,
+        true,
+        format!(
+            "Overview, scale 1:{:.1} (the template pages are 1:1)",
+            1.0 / k
+        ),
+    );
+    let x0 = frame[0] + ((frame[2] - frame[0]) - w * k) / 2.0;
+    let y0 = top - h * k;
+    let map = |q: Point| [x0 + (q[0] - bb[0]) * k, y0 + (q[1] - bb[1]) * k];
+    p.dashed(false);
+    let outline: Vec<Point> = part.outline.iter().map(|&q| map(q)).collect();
+    p.stroke(&outline, true, 0.5, black());
+    for hole in &part.holes {
+        let (c, s) = (hole.center_mm, hole.side_mm / 2.0);
+        let sq = [
+            [c[0] - s, c[1] - s],
+            [c[0] + s, c[1] - s],
+            [c[0] + s, c[1] + s],
+            [c[0] - s, c[1] + s],
+        ]
+        .map(map);
+        p.stroke(&sq, true, 0.15, rgb(0.6, 0.6, 0.6));
+    }
+    for s in &part.sockets {
+        let ring: Vec<Point> = circle(s.center_mm, s.diameter_mm / 2.0)
+            .into_iter()
+            .map(map)
+            .collect();
+        p.stroke(&ring, true, 0.4, rgb(0.8, 0.0, 0.0));
+    }
+    for b in &part.balls {
+        let c = map(b.center_mm);
+        let r = b.diameter_mm / 2.0 * k;
+        p.text(
+            c[0] + r + 0.2,
+            c[1] + r * 0.2,
+            5.0,
+            true,
+            b.number.to_string(),
+        );
+    }
+    let hr = part.handle_rect_mm;
+    p.dashed(true);
+    p.stroke(
+        &[
+            [hr[0], hr[1]],
+            [hr[2], hr[1]],
+            [hr[2], hr[3]],
+            [hr[0], hr[3]],
+        ]
+        .map(map),
+        true,
+        0.4,
+        rgb(0.0, 0.3, 0.8),
+    );
+    p.dashed(false);
+    y0
 }
 
 /// The assembly steps of `part`, as lines: printing with the pause that
@@ -289,6 +371,12 @@ fn summary_pages(part: &Part, options: &ExportOptions) -> Vec<Page> {
         y -= 5.0;
     }
     y -= 3.0;
+    let (pw, _) = options.paper.size_mm();
+    y = overview(
+        &mut p,
+        part,
+        [MARGIN_MM, y - OVERVIEW_MM, pw - MARGIN_MM, y],
+    ) - 5.0;
     p.text(
         MARGIN_MM,
         y,
@@ -297,7 +385,7 @@ fn summary_pages(part: &Part, options: &ExportOptions) -> Vec<Page> {
         "Ball positions, mm: from the handle centre  |  from the plate's lower-left corner",
     );
     y -= 6.0;
-    let mut rows_left = ROWS_FIRST;
+    let mut rows_left = rows_in(y - MARGIN_MM - FOOTER_MM, ROW_MM);
     for b in &part.balls {
         if rows_left == 0 {
             p.scale_bar(MARGIN_MM, MARGIN_MM);
@@ -327,15 +415,28 @@ fn summary_pages(part: &Part, options: &ExportOptions) -> Vec<Page> {
     out
 }
 
-/// How the template is tiled over pages: the drawing area of a page and the
-/// tile counts across and along.
+/// How the template is tiled over pages: the drawing area of a page, the
+/// tiles' lower-left corners in part coordinates across and along (spread
+/// evenly from the part's first edge to its last, so every neighbour
+/// overlaps by at least [`OVERLAP_MM`] and no tile reaches past the part),
+/// and which tiles hold some of the part.
 struct Tiles {
     /// Drawing area on the page `[x0, y0, x1, y1]`, mm.
     area: [f64; 4],
-    /// Tiles across.
-    nx: usize,
-    /// Tiles along.
-    ny: usize,
+    /// Part `x` of each column's left edge, mm.
+    xs: Vec<f64>,
+    /// Part `y` of each row's lower edge, mm.
+    ys: Vec<f64>,
+}
+
+/// Lower edges of `n` tiles of length `avail` spread over `[start, start + len]`
+/// (one tile: centred on it).
+fn spread(start: f64, len: f64, avail: f64, n: usize) -> Vec<f64> {
+    if n <= 1 {
+        return vec![start - (avail - len) / 2.0];
+    }
+    let step = (len - avail) / (n - 1) as f64;
+    (0..n).map(|k| start + step * k as f64).collect()
 }
 
 impl Tiles {
@@ -359,22 +460,40 @@ impl Tiles {
         };
         Tiles {
             area,
-            nx: tiles(w, aw),
-            ny: tiles(h, ah),
+            xs: spread(bb[0], w, aw, tiles(w, aw)),
+            ys: spread(bb[1], h, ah, tiles(h, ah)),
         }
+    }
+
+    /// Tiles across × along.
+    fn count(&self) -> usize {
+        self.xs.len() * self.ys.len()
+    }
+
+    /// The tile at `row`, `col` in part coordinates `[x0, y0, x1, y1]`.
+    fn rect(&self, row: usize, col: usize) -> [f64; 4] {
+        let (aw, ah) = (self.area[2] - self.area[0], self.area[3] - self.area[1]);
+        [
+            self.xs[col],
+            self.ys[row],
+            self.xs[col] + aw,
+            self.ys[row] + ah,
+        ]
+    }
+
+    /// Whether the tile at `row`, `col` shows some of the part.
+    fn holds_part(&self, part: &Part, row: usize, col: usize) -> bool {
+        crate::plane::ring_meets_box(&part.outline, self.rect(row, col))
     }
 }
 
 /// The template tile at `row`, `col`: header, the cuts clipped to the area,
-/// the overlap marks and the scale bar.
+/// the overlap lines and the scale bar.
 fn tile_page(part: &Part, options: &ExportOptions, tiles: &Tiles, row: usize, col: usize) -> Page {
     let (_, ph) = options.paper.size_mm();
-    let bb = part.bbox();
-    let Tiles { area, nx, ny } = *tiles;
-    let (aw, ah) = (area[2] - area[0], area[3] - area[1]);
-    // Part coordinates of this tile's lower-left corner.
-    let tx = bb[0] + col as f64 * (aw - OVERLAP_MM);
-    let ty = bb[1] + row as f64 * (ah - OVERLAP_MM);
+    let area = tiles.area;
+    let (nx, ny) = (tiles.xs.len(), tiles.ys.len());
+    let [tx, ty, tx1, ty1] = tiles.rect(row, col);
     let map = |q: Point| [area[0] + (q[0] - tx), area[1] + (q[1] - ty)];
     let mut p = Page::new();
     p.text(
@@ -388,9 +507,18 @@ fn tile_page(part: &Part, options: &ExportOptions, tiles: &Tiles, row: usize, co
             col + 1
         ),
     );
-    p.text(MARGIN_MM, ph - MARGIN_MM - 10.0, 8.0, false, format!("tile covers x {:.0}..{:.0} mm, y {:.0}..{:.0} mm from the handle centre; neighbouring tiles overlap by {OVERLAP_MM:.0} mm", tx, tx + aw, ty, ty + ah));
+    let skipped = (0..ny)
+        .flat_map(|r| (0..nx).map(move |c| (r, c)))
+        .filter(|&(r, c)| !tiles.holds_part(part, r, c))
+        .count();
+    let note = if skipped > 0 {
+        format!("; {skipped} tile(s) with no part are left out")
+    } else {
+        String::new()
+    };
+    p.text(MARGIN_MM, ph - MARGIN_MM - 10.0, 8.0, false, format!("tile covers x {tx:.0}..{tx1:.0} mm, y {ty:.0}..{ty1:.0} mm from the handle centre; green dashed lines: where the neighbouring tiles begin{note}"));
     draw_cuts(&mut p, part, area, map);
-    overlap_marks(&mut p, area, [row, col], [nx, ny]);
+    overlap_lines(&mut p, tiles, row, col);
     p.scale_bar(MARGIN_MM, MARGIN_MM + 4.0);
     p
 }
@@ -449,39 +577,50 @@ fn draw_cuts(p: &mut Page, part: &Part, area: [f64; 4], map: impl Fn(Point) -> P
     p.ops.push(Op::RestoreGraphicsState);
 }
 
-/// The band shared with the next tile across and along, and corner crosses.
-fn overlap_marks(p: &mut Page, area: [f64; 4], [row, col]: [usize; 2], [nx, ny]: [usize; 2]) {
+/// A dashed green line on every edge the tile shares with a neighbour,
+/// where that neighbour's edge falls, named by its tile in the margin
+/// outside the drawing; and corner crosses.
+fn overlap_lines(p: &mut Page, tiles: &Tiles, row: usize, col: usize) {
+    let area = tiles.area;
+    let [tx, ty, _, _] = tiles.rect(row, col);
+    let (nx, ny) = (tiles.xs.len(), tiles.ys.len());
+    let green = || rgb(0.0, 0.6, 0.0);
     p.dashed(true);
+    // Neighbours across: the next one's left edge, the previous one's right edge.
+    let mut across = Vec::new();
     if col + 1 < nx {
-        let x = area[2] - OVERLAP_MM;
-        p.stroke(
-            &[[x, area[1]], [x, area[3]]],
-            false,
-            0.4,
-            rgb(0.0, 0.6, 0.0),
-        );
+        across.push((tiles.rect(row, col + 1)[0], col + 2, "begins"));
+    }
+    if col > 0 {
+        across.push((tiles.rect(row, col - 1)[2], col, "ends"));
+    }
+    for (x_part, c, how) in across {
+        let x = area[0] + (x_part - tx);
+        p.stroke(&[[x, area[1]], [x, area[3]]], false, 0.4, green());
         p.text(
-            x - 42.0,
-            area[3] + 1.0,
+            x - 12.0,
+            area[1] - 4.0,
             6.0,
             false,
-            format!("overlap: align with tile {},{}", row + 1, col + 2),
+            format!("tile {},{c} {how}", row + 1),
         );
     }
+    let mut along = Vec::new();
     if row + 1 < ny {
-        let yy = area[3] - OVERLAP_MM;
-        p.stroke(
-            &[[area[0], yy], [area[2], yy]],
-            false,
-            0.4,
-            rgb(0.0, 0.6, 0.0),
-        );
+        along.push((tiles.rect(row + 1, col)[1], row + 2, "begins"));
+    }
+    if row > 0 {
+        along.push((tiles.rect(row - 1, col)[3], row, "ends"));
+    }
+    for (y_part, r, how) in along {
+        let y = area[1] + (y_part - ty);
+        p.stroke(&[[area[0], y], [area[2], y]], false, 0.4, green());
         p.text(
-            area[0] + 0.5,
-            yy + 1.0,
-            6.0,
+            area[2] + 0.5,
+            y - 0.8,
+            5.0,
             false,
-            format!("overlap: align with tile {},{}", row + 2, col + 1),
+            format!("{r},{} {how}", col + 1),
         );
     }
     p.dashed(false);
@@ -547,6 +686,15 @@ impl Exporter for Pdf {
         w.write_all(&bytes)?;
         Ok(())
     }
+}
+
+/// The whole rows of `row_mm` that fit in `space_mm` (none when negative).
+#[expect(
+    clippy::cast_possible_truncation,
+    reason = "the value is floored and clamped to 0..=1000 first"
+)]
+fn rows_in(space_mm: f64, row_mm: f64) -> usize {
+    (space_mm / row_mm).floor().clamp(0.0, 1000.0) as usize
 }
 
 /// The number of tiles that cover `ratio` tile widths: its ceiling, saturated
@@ -628,6 +776,40 @@ mod tests {
         assert_eq!(p.len(), 1 + 9);
         let small = pages(&sample_part(), &ExportOptions::default()).unwrap();
         assert_eq!(small.len(), 2);
+    }
+
+    #[test]
+    fn tiles_spread_over_the_part_overlap_and_skip_empty_ones() {
+        let mut part = sample_part();
+        // An L: a 400 mm bar along y and a 400 mm bar along x, 40 mm wide.
+        part.outline = vec![
+            [-20.0, -50.0],
+            [380.0, -50.0],
+            [380.0, -10.0],
+            [20.0, -10.0],
+            [20.0, 350.0],
+            [-20.0, 350.0],
+        ];
+        let o = ExportOptions::default();
+        let tiles = Tiles::new(&part, &o);
+        let bb = part.bbox();
+        let (aw, ah) = (tiles.area[2] - tiles.area[0], tiles.area[3] - tiles.area[1]);
+        // The first and last tiles end on the part's edges; neighbours overlap.
+        assert!((tiles.xs[0] - bb[0]).abs() < 1e-9);
+        assert!((tiles.xs[tiles.xs.len() - 1] + aw - bb[2]).abs() < 1e-9);
+        assert!((tiles.ys[tiles.ys.len() - 1] + ah - bb[3]).abs() < 1e-9);
+        for w in tiles.xs.windows(2) {
+            assert!(w[0] + aw - w[1] >= OVERLAP_MM - 1e-9);
+        }
+        let kept: usize = (0..tiles.ys.len())
+            .map(|r| {
+                (0..tiles.xs.len())
+                    .filter(|&c| tiles.holds_part(&part, r, c))
+                    .count()
+            })
+            .sum();
+        assert!(kept < tiles.count(), "{kept} of {}", tiles.count());
+        assert_eq!(pages(&part, &o).unwrap().len(), 1 + kept);
     }
 
     #[test]
