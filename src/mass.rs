@@ -317,7 +317,9 @@ mod tests {
     #[test]
     fn a_sealed_cavity_is_the_plate_less_its_void_plus_a_ball_on_the_floor() {
         let cat = Catalog::builtin();
-        let (pla, lead) = cat.plate("pla-100", "lead-9").unwrap();
+        let (pla, lead) = cat
+            .plate("pla-100", "lead-9", crate::material::Fit::Glue)
+            .unwrap();
         let c = pla.cavity(&lead).unwrap();
         let at = [20.0, 150.0];
         let outer = rectangle_ring(-60.0, 0.0, 60.0, 200.0);

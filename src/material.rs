@@ -53,6 +53,33 @@ pub struct Material {
     /// The print profile of a printed material; `None` for a laser-cut one.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub print: Option<PrintProfile>,
+    /// Diameter added to a ball's for a press-fit socket, mm (negative: the
+    /// socket is smaller than the ball); `None` when the material takes no
+    /// press fit (brittle, or printed); default none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub press_fit_clearance_mm: Option<f64>,
+    /// How the balls are held: glued into sockets with the glue clearance
+    /// (the default), or pressed into press-fit sockets.
+    #[serde(default, skip_serializing_if = "Fit::is_glue")]
+    pub fit: Fit,
+}
+
+/// How a laser-cut plate holds its balls.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Fit {
+    /// Sockets `socket_clearance_mm` wider than the ball; each ball glued.
+    #[default]
+    Glue,
+    /// Sockets of `press_fit_clearance_mm`; each ball pressed in.
+    Press,
+}
+
+impl Fit {
+    /// Whether this is the default, glue.
+    pub fn is_glue(&self) -> bool {
+        *self == Fit::Glue
+    }
 }
 
 fn default_clearance() -> f64 {
@@ -194,6 +221,35 @@ impl Material {
         })
     }
 
+    /// The material with its sockets sized for `fit`: a press fit takes the
+    /// material's `press_fit_clearance_mm`. The message says why a material
+    /// takes no press fit.
+    pub fn with_fit(&self, fit: Fit) -> std::result::Result<Material, String> {
+        let mut m = self.clone();
+        if fit == Fit::Press {
+            if self.is_printed() {
+                return Err(format!(
+                    "{} is printed: its balls are sealed in cavities, so there is no fit to choose (use --fit glue)",
+                    self.name
+                ));
+            }
+            let c = self.press_fit_clearance_mm.ok_or_else(|| {
+                format!(
+                    "{} takes no press fit (no press_fit_clearance_mm: {}); use --fit glue",
+                    self.name,
+                    if self.description.is_empty() {
+                        "see the materials file"
+                    } else {
+                        &self.description
+                    }
+                )
+            })?;
+            m.socket_clearance_mm = c;
+            m.fit = Fit::Press;
+        }
+        Ok(m)
+    }
+
     /// The material as a plate holding balls of `weight`: a printed plate
     /// takes the thickness that seals the balls; a cut one is unchanged.
     pub fn for_weight(&self, weight: &Weight) -> Material {
@@ -316,10 +372,15 @@ impl Catalog {
     }
 
     /// The material called `material` as a plate holding balls of the
-    /// weight called `weight` ([`Material::for_weight`]), and that weight.
-    pub fn plate(&self, material: &str, weight: &str) -> Result<(Material, Weight)> {
+    /// weight called `weight` by `fit` ([`Material::with_fit`],
+    /// [`Material::for_weight`]), and that weight.
+    pub fn plate(&self, material: &str, weight: &str, fit: Fit) -> Result<(Material, Weight)> {
         let w = self.weight(weight)?.clone();
-        Ok((self.material(material)?.for_weight(&w), w))
+        let m = self
+            .material(material)?
+            .with_fit(fit)
+            .map_err(|m| Error::invalid("--fit", m))?;
+        Ok((m.for_weight(&w), w))
     }
 
     /// The weight called `name`.
@@ -380,11 +441,14 @@ pub(crate) fn validate_material(m: &Material) -> std::result::Result<(), String>
         MAX_DENSITY_G_PER_CM3,
         "g/cm³",
     )?;
-    if !(m.socket_clearance_mm.is_finite() && (0.0..=2.0).contains(&m.socket_clearance_mm)) {
+    if !(m.socket_clearance_mm.is_finite() && (-0.5..=2.0).contains(&m.socket_clearance_mm)) {
         return Err(format!(
-            "socket_clearance_mm = {}, expected 0 to 2 mm",
+            "socket_clearance_mm = {}, expected -0.5 to 2 mm",
             m.socket_clearance_mm
         ));
+    }
+    if let Some(c) = m.press_fit_clearance_mm {
+        in_range("press_fit_clearance_mm", c, -0.5, 0.5, "mm")?;
     }
     if let Some(p) = &m.print {
         in_range("print.shell_mm", p.shell_mm, 0.4, 10.0, "mm")?;
@@ -477,7 +541,7 @@ mod tests {
     #[test]
     fn printed_plate_seals_lead_balls_on_layer_boundaries() {
         let cat = Catalog::builtin();
-        let (pla, lead) = cat.plate("pla-100", "lead-9").unwrap();
+        let (pla, lead) = cat.plate("pla-100", "lead-9", Fit::Glue).unwrap();
         let c = pla.cavity(&lead).unwrap();
         let near = |a: f64, b: f64| (a - b).abs() < 1e-9;
         // Floor on the boundary at the 1.2 mm shell, top at 1.2 + 9 + 0.4,
@@ -492,8 +556,23 @@ mod tests {
         assert!(near(c.ball_z_mm(), 1.2 + 4.5 - 5.9));
         // Raising the plate again changes nothing.
         assert_eq!(pla.for_weight(&lead), pla);
-        let (mdf, _) = cat.plate("mdf-5.5", "lead-9").unwrap();
+        let (mdf, _) = cat.plate("mdf-5.5", "lead-9", Fit::Glue).unwrap();
         assert!(mdf.cavity(&lead).is_none() && mdf.thickness_mm == 5.5);
+    }
+
+    #[test]
+    fn a_press_fit_narrows_the_sockets_where_the_material_takes_one() {
+        let cat = Catalog::builtin();
+        let (mdf, lead) = cat.plate("mdf-5.5", "lead-9", Fit::Press).unwrap();
+        assert_eq!(mdf.fit, Fit::Press);
+        assert!(mdf.socket_diameter_mm(lead.diameter_mm) < lead.diameter_mm);
+        for (name, why) in [("acrylic-5", "no press fit"), ("pla-100", "sealed")] {
+            let e = cat
+                .plate(name, "lead-9", Fit::Press)
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains("--fit") && e.contains(why), "{e}");
+        }
     }
 
     #[test]

@@ -72,6 +72,7 @@ fn readme_example_is_reachable_and_writes_both_files() {
     assert!(doc
         .descendants()
         .any(|n| n.attribute("id") == Some("predicted")));
+    preview_reads_at_a_glance(&doc, &d);
     // No temporary files left behind.
     let names: Vec<String> = std::fs::read_dir(&out)
         .unwrap()
@@ -626,4 +627,66 @@ fn readme_example_output_is_what_heft_prints() {
             "the README shows\n  {want}\nwhich heft no longer prints (in this order):\n{printed}"
         );
     }
+}
+
+/// The preview's size boxes run from the handle centre to the length they
+/// are labelled with, the target under the prediction and wider, with a
+/// legend and a 50 mm scale bar.
+fn preview_reads_at_a_glance(doc: &roxmltree::Document, d: &Design) {
+    let by_id = |id: &str| {
+        doc.descendants()
+            .find(|n| n.attribute("id") == Some(id))
+            .unwrap_or_else(|| panic!("preview lacks #{id}"))
+    };
+    let num = |n: roxmltree::Node, a: &str| n.attribute(a).unwrap().parse::<f64>().unwrap();
+    let t = d.target().unwrap();
+    for (id, length, width) in [
+        ("target", t.length_mm, t.width_mm),
+        (
+            "predicted",
+            d.result.predicted.length_mm,
+            d.result.predicted.width_mm,
+        ),
+    ] {
+        let r = by_id(id);
+        // SVG y is -y: the box's bottom edge sits at the handle centre, y = 0.
+        assert!((num(r, "height") - length).abs() < 1e-6, "{id} height");
+        assert!(
+            (num(r, "y") + length).abs() < 1e-6,
+            "{id} from the handle centre"
+        );
+        assert!((num(r, "width") - width).abs() < 1e-6, "{id} width");
+    }
+    let label = by_id("target-label").text().unwrap().to_string();
+    assert!(
+        label.contains(&format!("{:.0} x {:.0}", t.length_mm, t.width_mm)),
+        "{label}"
+    );
+    assert!(by_id("predicted-label")
+        .text()
+        .unwrap()
+        .trim()
+        .starts_with("predicted"));
+    assert!(num(by_id("target"), "stroke-width") > num(by_id("predicted"), "stroke-width"));
+    let legend: Vec<&str> = by_id("legend")
+        .descendants()
+        .filter_map(|n| n.text())
+        .collect();
+    for item in [
+        "plate",
+        "carved square",
+        "ball",
+        "target size",
+        "predicted size",
+    ] {
+        assert!(
+            legend.iter().any(|t| t.contains(item)),
+            "legend lacks {item}: {legend:?}"
+        );
+    }
+    assert!(
+        legend.iter().any(|t| t.trim().starts_with("50 mm")),
+        "{legend:?}"
+    );
+    by_id("scale-bar");
 }

@@ -273,6 +273,9 @@ pub struct Part {
     /// cylinders between these heights instead of through holes.
     #[serde(default)]
     pub printed: Option<Printed>,
+    /// Whether the balls are pressed into press-fit sockets (else glued).
+    #[serde(default)]
+    pub press_fit: bool,
 }
 
 impl Part {
@@ -386,6 +389,7 @@ pub(crate) mod tests {
             density_g_per_cm3: 0.75,
             handle_rect_mm: [-15.0, -40.0, 15.0, 40.0],
             printed: None,
+            press_fit: false,
         }
     }
 

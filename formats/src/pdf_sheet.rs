@@ -301,14 +301,27 @@ pub fn steps(part: &Part) -> Vec<String> {
             out.push(
                 "Print this sheet at 100 % and check the 50 mm scale bar on every page with a ruler.".into(),
             );
-            if n > 0 {
+            if n > 0 && part.press_fit {
+                let d = part.sockets.first().map_or(0.0, |s| s.diameter_mm);
+                let b = part.balls.first().map_or(0.0, |b| b.diameter_mm);
+                out.push(format!(
+                    "Lay the template over the plate (join tiles at the overlap lines) and press each of the {n} balls"
+                ));
+                out.push(format!(
+                    "   into the socket with its number: the sockets are {d:.2} mm for {b} mm balls (a press fit in"
+                ));
+                out.push(format!(
+                    "   {}); press with a flat vise jaw or a clamp, the plate flat on a board.",
+                    part.material
+                ));
+            } else if n > 0 {
                 let d = part.sockets.first().map_or(0.0, |s| s.diameter_mm);
                 let b = part.balls.first().map_or(0.0, |b| b.diameter_mm);
                 out.push(format!(
                     "Lay the template over the plate (join tiles at the overlap lines) and glue each of the {n} balls"
                 ));
                 out.push(format!(
-                    "   into the socket with its number: the sockets are {d} mm for {b} mm balls, so a drop of"
+                    "   into the socket with its number: the sockets are {d:.2} mm for {b} mm balls, so a drop of"
                 ));
                 out.push("   cyanoacrylate (super glue) or hot glue holds each; let it set before handling.".into());
             } else {

@@ -33,6 +33,8 @@ pub struct DesignSpec {
     pub material: String,
     /// Ball weight; default [`DEFAULT_WEIGHT`].
     pub weight: String,
+    /// How the balls are held in a laser-cut plate; default glue.
+    pub fit: crate::material::Fit,
     /// A TOML file of extra materials and weights; default none.
     pub materials_file: Option<PathBuf>,
     /// A perception model file; default none (the embedded prior).
@@ -53,6 +55,7 @@ impl DesignSpec {
             handle: None,
             material: DEFAULT_MATERIAL.into(),
             weight: DEFAULT_WEIGHT.into(),
+            fit: crate::material::Fit::Glue,
             materials_file: None,
             model: None,
             options: DesignOptions::default(),
@@ -78,7 +81,7 @@ pub fn design(spec: &DesignSpec) -> Result<Designed> {
         Some(p) => Catalog::with_user_file(p)?,
         None => Catalog::builtin(),
     };
-    let (material, weight) = catalog.plate(&spec.material, &spec.weight)?;
+    let (material, weight) = catalog.plate(&spec.material, &spec.weight, spec.fit)?;
     let (model, model_source) = match &spec.model {
         Some(p) => (Model::load(p)?, p.display().to_string()),
         None => (Model::default_prior(), "embedded".to_string()),

@@ -1,22 +1,32 @@
 //! `heft design`: the flags of a design request, turned into the
 //! application API's [`DesignSpec`].
 
+use clap::{Args, ValueEnum};
 use heft::app::{BoundSpec, DeformKind, DesignSpec, Designed, TargetSpec};
 use heft::deform::{DeformOptions, Method};
-use heft::outline::Bound;
-
-/// Most cage points `--cage-points` accepts.
-const MAX_CAGE_POINTS: usize = 400;
-use clap::{Args, ValueEnum};
 use heft::design::grid::GridOptions;
 use heft::design::{DesignObjective, DesignOptions, Rounding};
 use heft::error::{Error, Result};
 use heft::import::from_model::HandleSpec;
 use heft::import::mesh::ModelUnits;
 use heft::material::{DEFAULT_MATERIAL, DEFAULT_WEIGHT};
+use heft::outline::Bound;
 use heft::outline::{Handle, ShapeSize};
 use heft::parse::{numbers, pair};
 use std::path::PathBuf;
+
+/// Most cage points `--cage-points` accepts.
+const MAX_CAGE_POINTS: usize = 400;
+
+/// How a laser-cut plate holds its balls, on the command line.
+#[derive(Debug, Clone, Copy, ValueEnum, Default)]
+pub enum FitArg {
+    /// Glued into sockets a little wider than the balls.
+    #[default]
+    Glue,
+    /// Pressed into press-fit sockets.
+    Press,
+}
 
 /// Rounding of weight placement on the command line.
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -123,6 +133,9 @@ pub struct DesignInputs {
     /// Ball weight.
     #[arg(long, default_value = DEFAULT_WEIGHT)]
     pub weight: String,
+    /// How a laser-cut plate holds its balls: glue (sockets a little wider than the balls) or press (press-fit sockets, for materials that take one).
+    #[arg(long, value_enum, default_value = "glue")]
+    pub fit: FitArg,
     /// TOML file of extra materials and weights.
     #[arg(long, value_name = "FILE")]
     pub materials: Option<PathBuf>,
@@ -325,6 +338,10 @@ impl DesignInputs {
             handle: self.handle()?,
             material: self.material.clone(),
             weight: self.weight.clone(),
+            fit: match self.fit {
+                FitArg::Glue => heft::material::Fit::Glue,
+                FitArg::Press => heft::material::Fit::Press,
+            },
             materials_file: self.materials.clone(),
             model: self.model.clone(),
             options,

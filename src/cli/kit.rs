@@ -95,7 +95,7 @@ pub fn run(args: &KitArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
         parse_formats(&args.formats)?
     };
     let cat = Catalog::builtin();
-    let (material, weight) = cat.plate(&args.material, &args.weight)?;
+    let (material, weight) = cat.plate(&args.material, &args.weight, heft::material::Fit::Glue)?;
     let model = Model::default_prior();
     let kit = make_kit(&opts, &material, &weight, &model)?;
 

@@ -148,6 +148,7 @@ impl Controller {
                     layer_height_mm: c.profile.layer_height_mm,
                     first_layer_height_mm: c.profile.first_layer_height_mm,
                 }),
+            press_fit: self.material.fit == crate::material::Fit::Press,
             handle_rect_mm: [
                 -self.handle.width_mm / 2.0,
                 -self.handle.length_mm / 2.0,

@@ -36,6 +36,7 @@ const FIELDS: &[(&str, &str)] = &[
     ("--kerf", "kerf_mm"),
     ("--bed", "bed_mm"),
     ("--printer", "printer"),
+    ("--fit", "fit"),
     ("--min-web", "min_web_mm"),
     ("--margin", "margin_mm"),
 ];

@@ -33,6 +33,9 @@ pub struct DesignBody {
     /// Ball weight; default `lead-9`.
     #[serde(default)]
     pub weight: Option<String>,
+    /// How a laser-cut plate holds its balls, `glue` or `press`; default glue.
+    #[serde(default)]
+    pub fit: crate::material::Fit,
     /// Mass limit, g; default 150.
     #[serde(default)]
     pub max_mass_g: Option<f64>,

@@ -476,6 +476,7 @@ impl Workspace {
         let (material, weight): (Material, Weight) = catalog.plate(
             b.material.as_deref().unwrap_or(DEFAULT_MATERIAL),
             b.weight.as_deref().unwrap_or(DEFAULT_WEIGHT),
+            b.fit,
         )?;
         let mut options = DesignOptions::default();
         if let Some(m) = b.max_mass_g {

@@ -182,6 +182,24 @@ def check_cut_3mf(binary, work):
     check("mdf: the sheet says cut and glue, not press", "Cut the plate" in sheet and "glue" in sheet and "press each" not in sheet)
 
 
+def check_fit(binary, work):
+    out = work / "press"
+    r = heft(binary, "design", "--template", "test-320x180", "--max-size", "150x240", "--fit", "press",
+             "--out", str(out), "--formats", "pdf")
+    check("press: heft design --fit press", r.returncode == 0, "" if r.returncode == 0 else (r.stdout + r.stderr)[-300:])
+    if r.returncode == 0:
+        d = json.loads((out / "design.json").read_text())
+        ball = d["controller"]["weight"]["diameter_mm"]
+        sockets = {s["diameter_mm"] for s in d["cut"]["sockets"]}
+        check(f"press: sockets {sockets} mm are narrower than the {ball} mm balls", sockets and max(sockets) < ball)
+        sheet = subprocess.run(["pdftotext", "-layout", str(out / "assembly.pdf"), "-"], capture_output=True, text=True).stdout
+        check("press: the sheet says press, not glue", "press each" in sheet and "glue each" not in sheet)
+    for material in ["acrylic-5", "pla-100"]:
+        r = heft(binary, "design", "--template", "test-320x180", "--max-size", "150x240", "--fit", "press",
+                 "--material", material, "--out", str(work / f"press-{material}"))
+        check(f"--fit press on {material} is refused naming --fit, exit 2", r.returncode == 2 and "--fit" in r.stderr, r.stderr[-200:])
+
+
 def check_beds(binary, work):
     design = work / "pla" / "design.json"
     for printer, ok in [("prusa-mk4", True), ("prusa-xl", True), ("prusa-mini", False)]:
@@ -200,6 +218,7 @@ def main():
     check_printed(binary, work, "pla", [*base, "--material", "pla-100"])
     check_printed(binary, work, "petg", [*base, "--material", "petg-100", "--printer", "prusa-xl"], bed=(360, 360))
     check_cut_3mf(binary, work)
+    check_fit(binary, work)
     check_beds(binary, work)
     passed = sum(RESULTS)
     failed = len(RESULTS) - passed
