@@ -140,19 +140,7 @@ pub fn drawing(part: &Part, options: &ExportOptions) -> Result<Drawing, FormatEr
         );
     }
     for h in &part.holes {
-        let (c, s) = (h.center_mm, h.side_mm / 2.0);
-        polyline(
-            &mut d,
-            version,
-            LAYER_CUT_INNER,
-            &[
-                [c[0] - s, c[1] - s],
-                [c[0] + s, c[1] - s],
-                [c[0] + s, c[1] + s],
-                [c[0] - s, c[1] + s],
-            ],
-            true,
-        );
+        polyline(&mut d, version, LAYER_CUT_INNER, &h.corners(), true);
     }
     for s in &part.sockets {
         let c = Circle::new(point(s.center_mm), um(s.diameter_mm / 2.0));

@@ -206,6 +206,25 @@ pub struct SquareHole {
     pub side_mm: f64,
 }
 
+impl SquareHole {
+    /// The corners, counter-clockwise from the lower left, mm.
+    pub fn corners(&self) -> [Point; 4] {
+        let (c, s) = (self.center_mm, self.side_mm / 2.0);
+        [
+            [c[0] - s, c[1] - s],
+            [c[0] + s, c[1] - s],
+            [c[0] + s, c[1] + s],
+            [c[0] - s, c[1] + s],
+        ]
+    }
+
+    /// The box `[x0, y0, x1, y1]`, mm.
+    pub fn bbox(&self) -> [f64; 4] {
+        let (c, s) = (self.center_mm, self.side_mm / 2.0);
+        [c[0] - s, c[1] - s, c[0] + s, c[1] + s]
+    }
+}
+
 /// A circular through hole that holds a ball.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Socket {
@@ -390,6 +409,23 @@ pub(crate) mod tests {
             handle_rect_mm: [-15.0, -40.0, 15.0, 40.0],
             printed: None,
             press_fit: false,
+        }
+    }
+
+    /// [`sample_part`] printed: 11.8 mm thick, its sockets sealed cavities
+    /// from 1.2 to 10.6 mm, the pause before layer 54 at 10.8 mm.
+    pub(crate) fn printed_sample_part() -> Part {
+        Part {
+            thickness_mm: 11.8,
+            printed: Some(Printed {
+                cavity_floor_mm: 1.2,
+                cavity_top_mm: 10.6,
+                pause_z_mm: 10.8,
+                pause_layer: 54,
+                layer_height_mm: 0.2,
+                first_layer_height_mm: 0.2,
+            }),
+            ..sample_part()
         }
     }
 

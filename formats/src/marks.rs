@@ -179,10 +179,7 @@ impl<'a> Obstacles<'a> {
         Obstacles {
             outline: &part.outline,
             boxes: std::iter::once(part.handle_rect_mm)
-                .chain(part.holes.iter().map(|h| {
-                    let (c, s) = (h.center_mm, h.side_mm / 2.0);
-                    [c[0] - s, c[1] - s, c[0] + s, c[1] + s]
-                }))
+                .chain(part.holes.iter().map(crate::SquareHole::bbox))
                 .collect(),
             discs: part
                 .sockets

@@ -78,15 +78,7 @@ pub fn equal_area_polygon(center: Point, r: f64, n: usize) -> Vec<Point> {
 /// laser-cut part, whose sockets go through) sockets.
 pub fn face_rings(part: &Part, circle_segments: usize) -> Vec<Vec<Point>> {
     let mut rings = vec![part.outline.clone()];
-    for h in &part.holes {
-        let (c, s) = (h.center_mm, h.side_mm / 2.0);
-        rings.push(vec![
-            [c[0] - s, c[1] - s],
-            [c[0] + s, c[1] - s],
-            [c[0] + s, c[1] + s],
-            [c[0] - s, c[1] + s],
-        ]);
-    }
+    rings.extend(part.holes.iter().map(|h| h.corners().to_vec()));
     if part.printed.is_none() {
         for s in &part.sockets {
             rings.push(equal_area_polygon(
@@ -243,16 +235,7 @@ mod tests {
 
     #[test]
     fn printed_plate_seals_its_sockets_as_cavities() {
-        let mut part = sample_part();
-        part.thickness_mm = 11.8;
-        part.printed = Some(crate::Printed {
-            cavity_floor_mm: 1.2,
-            cavity_top_mm: 10.6,
-            pause_z_mm: 10.8,
-            pause_layer: 54,
-            layer_height_mm: 0.2,
-            first_layer_height_mm: 0.2,
-        });
+        let part = crate::tests::printed_sample_part();
         let m = plate_mesh(&part, 48).unwrap();
         assert!(m.is_closed_and_oriented());
         let socket = |s: &crate::Socket| std::f64::consts::PI * s.diameter_mm.powi(2) / 4.0;

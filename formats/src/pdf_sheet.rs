@@ -208,53 +208,7 @@ fn overview(p: &mut Page, part: &Part, frame: [f64; 4]) -> f64 {
     let x0 = frame[0] + ((frame[2] - frame[0]) - w * k) / 2.0;
     let y0 = top - h * k;
     let map = |q: Point| [x0 + (q[0] - bb[0]) * k, y0 + (q[1] - bb[1]) * k];
-    p.dashed(false);
-    let outline: Vec<Point> = part.outline.iter().map(|&q| map(q)).collect();
-    p.stroke(&outline, true, 0.5, black());
-    for hole in &part.holes {
-        let (c, s) = (hole.center_mm, hole.side_mm / 2.0);
-        let sq = [
-            [c[0] - s, c[1] - s],
-            [c[0] + s, c[1] - s],
-            [c[0] + s, c[1] + s],
-            [c[0] - s, c[1] + s],
-        ]
-        .map(map);
-        p.stroke(&sq, true, 0.15, rgb(0.6, 0.6, 0.6));
-    }
-    for s in &part.sockets {
-        let ring: Vec<Point> = circle(s.center_mm, s.diameter_mm / 2.0)
-            .into_iter()
-            .map(map)
-            .collect();
-        p.stroke(&ring, true, 0.4, rgb(0.8, 0.0, 0.0));
-    }
-    for b in &part.balls {
-        let c = map(b.center_mm);
-        let r = b.diameter_mm / 2.0 * k;
-        p.text(
-            c[0] + r + 0.2,
-            c[1] + r * 0.2,
-            5.0,
-            true,
-            b.number.to_string(),
-        );
-    }
-    let hr = part.handle_rect_mm;
-    p.dashed(true);
-    p.stroke(
-        &[
-            [hr[0], hr[1]],
-            [hr[2], hr[1]],
-            [hr[2], hr[3]],
-            [hr[0], hr[3]],
-        ]
-        .map(map),
-        true,
-        0.4,
-        rgb(0.0, 0.3, 0.8),
-    );
-    p.dashed(false);
+    draw_plate(p, part, map, k.min(0.999));
     y0
 }
 
@@ -541,37 +495,54 @@ fn tile_page(part: &Part, options: &ExportOptions, tiles: &Tiles, row: usize, co
 fn draw_cuts(p: &mut Page, part: &Part, area: [f64; 4], map: impl Fn(Point) -> Point + Copy) {
     p.ops.push(Op::SaveGraphicsState);
     p.clip(area);
+    draw_plate(p, part, map, 1.0);
+    p.ops.push(Op::RestoreGraphicsState);
+}
+
+/// The outline, holes, sockets, ball numbers and the handle mapped to the
+/// page by `map`, which scales by `scale`: at 1:1 each number sits inside
+/// its socket; smaller, beside it, and the lines are thinner.
+fn draw_plate(p: &mut Page, part: &Part, map: impl Fn(Point) -> Point + Copy, scale: f64) {
+    let w = |pt: f32| if scale < 1.0 { pt * 0.6 } else { pt };
     p.dashed(false);
     let outline: Vec<Point> = part.outline.iter().map(|&q| map(q)).collect();
-    p.stroke(&outline, true, 0.8, black());
+    p.stroke(&outline, true, w(0.8), black());
     for hole in &part.holes {
-        let (c, s) = (hole.center_mm, hole.side_mm / 2.0);
-        let sq = [
-            [c[0] - s, c[1] - s],
-            [c[0] + s, c[1] - s],
-            [c[0] + s, c[1] + s],
-            [c[0] - s, c[1] + s],
-        ]
-        .map(map);
-        p.stroke(&sq, true, 0.3, rgb(0.45, 0.45, 0.45));
+        p.stroke(
+            &hole.corners().map(map),
+            true,
+            w(0.3),
+            rgb(0.45, 0.45, 0.45),
+        );
     }
     for s in &part.sockets {
         let ring: Vec<Point> = circle(s.center_mm, s.diameter_mm / 2.0)
             .into_iter()
             .map(map)
             .collect();
-        p.stroke(&ring, true, 0.6, rgb(0.8, 0.0, 0.0));
+        p.stroke(&ring, true, w(0.6), rgb(0.8, 0.0, 0.0));
     }
     for b in &part.balls {
         let c = map(b.center_mm);
-        let dx = if b.number >= 100 {
-            2.6
-        } else if b.number >= 10 {
-            1.8
+        if scale < 1.0 {
+            let r = b.diameter_mm / 2.0 * scale;
+            p.text(
+                c[0] + r + 0.2,
+                c[1] + r * 0.2,
+                5.0,
+                true,
+                b.number.to_string(),
+            );
         } else {
-            0.9
-        };
-        p.text(c[0] - dx, c[1] - 1.1, 7.0, true, b.number.to_string());
+            let dx = if b.number >= 100 {
+                2.6
+            } else if b.number >= 10 {
+                1.8
+            } else {
+                0.9
+            };
+            p.text(c[0] - dx, c[1] - 1.1, 7.0, true, b.number.to_string());
+        }
     }
     let hr = part.handle_rect_mm;
     p.dashed(true);
@@ -584,10 +555,10 @@ fn draw_cuts(p: &mut Page, part: &Part, area: [f64; 4], map: impl Fn(Point) -> P
         ]
         .map(map),
         true,
-        0.6,
+        w(0.6),
         rgb(0.0, 0.3, 0.8),
     );
-    p.ops.push(Op::RestoreGraphicsState);
+    p.dashed(false);
 }
 
 /// A dashed green line on every edge the tile shares with a neighbour,

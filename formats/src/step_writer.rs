@@ -95,17 +95,10 @@ pub fn solid(part: &Part) -> Result<Solid, FormatError> {
     let z0 = -t / 2.0;
     let mut wires = vec![polygon(&ring, z0)];
     for h in &part.holes {
-        let (c, s) = (h.center_mm, h.side_mm / 2.0);
         // Clockwise: an inner boundary.
-        wires.push(polygon(
-            &[
-                [c[0] - s, c[1] - s],
-                [c[0] - s, c[1] + s],
-                [c[0] + s, c[1] + s],
-                [c[0] + s, c[1] - s],
-            ],
-            z0,
-        ));
+        let mut corners = h.corners();
+        corners.reverse();
+        wires.push(polygon(&corners, z0));
     }
     if part.printed.is_none() {
         for s in &part.sockets {
@@ -205,16 +198,7 @@ mod tests {
 
     #[test]
     fn a_printed_plate_seals_each_socket_as_a_void() {
-        let mut part = sample_part();
-        part.thickness_mm = 11.8;
-        part.printed = Some(crate::Printed {
-            cavity_floor_mm: 1.2,
-            cavity_top_mm: 10.6,
-            pause_z_mm: 10.8,
-            pause_layer: 54,
-            layer_height_mm: 0.2,
-            first_layer_height_mm: 0.2,
-        });
+        let part = crate::tests::printed_sample_part();
         let s = solid(&part).unwrap();
         assert_eq!(s.boundaries().len(), 1 + part.sockets.len());
         assert!(step_text(&part, &ExportOptions::default())

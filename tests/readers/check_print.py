@@ -25,17 +25,8 @@ from pathlib import Path
 import numpy as np
 import trimesh
 
-RESULTS = []
-
-
-def check(name, ok, detail=""):
-    RESULTS.append(bool(ok))
-    print(f"{'ok  ' if ok else 'FAIL'} {name}" + (f": {detail}" if detail else ""))
-
-
-def heft(binary, *args):
-    return subprocess.run([binary, *args], capture_output=True, text=True)
-
+sys.path.insert(0, str(Path(__file__).parent))
+from readers_common import check, finish, heft, plate_volume_mm3  # noqa: E402
 
 def boundary_at_or_above(z, first, lh):
     """The first layer boundary first + k·lh at or above z."""
@@ -81,12 +72,14 @@ def gcode_facts(text):
     return layers, pauses, float(vol.group(1)) if vol else None, objects
 
 
+def sheet_text(pdf):
+    """The sheet's text as pdftotext lays it out."""
+    return subprocess.run(["pdftotext", "-layout", str(pdf), "-"], capture_output=True, text=True).stdout
+
+
 def plate_volume_cm3(d):
-    """The plate's material: design mass less the balls, over the density."""
-    w = d["controller"]["weight"]
-    ball = w["density_g_per_cm3"] * 4 / 3 * math.pi * (w["diameter_mm"] / 2) ** 3 / 1000
-    m = d["mass_properties"]["mass_g"] - ball * len(d["cut"]["balls"])
-    return m / d["controller"]["material"]["density_g_per_cm3"]
+    """The plate's material, cm³."""
+    return plate_volume_mm3(d) / 1000
 
 
 def about_origin(mesh):
@@ -154,7 +147,7 @@ def check_printed(binary, work, name, args, bed=(250, 210)):
           stl_vol is not None and abs(stl_vol / plate_volume_cm3(d) - 1) < 0.01)
     check(f"{name}: the STL carries no pause (the sheet says where to add one)", not stl_pauses)
 
-    sheet = subprocess.run(["pdftotext", "-layout", str(out / "assembly.pdf"), "-"], capture_output=True, text=True).stdout
+    sheet = sheet_text(out / "assembly.pdf")
     if balls:
         check(f"{name}: the sheet names the pause height and layer",
               f"pause at {pause_z:.2f} mm, before layer {pause_layer}" in sheet)
@@ -178,7 +171,7 @@ def check_cut_3mf(binary, work):
           d["cut"]["balls"] and vol is not None and abs(vol / want - 1) < 0.01)
     check("mdf: one object printed, the plate", len(objects) == 1, str(objects))
     check("mdf: a laser-cut design's 3MF has no pause", not pauses)
-    sheet = subprocess.run(["pdftotext", "-layout", str(out / "assembly.pdf"), "-"], capture_output=True, text=True).stdout
+    sheet = sheet_text(out / "assembly.pdf")
     check("mdf: the sheet says cut and glue, not press", "Cut the plate" in sheet and "glue" in sheet and "press each" not in sheet)
 
 
@@ -192,7 +185,7 @@ def check_fit(binary, work):
         ball = d["controller"]["weight"]["diameter_mm"]
         sockets = {s["diameter_mm"] for s in d["cut"]["sockets"]}
         check(f"press: sockets {sockets} mm are narrower than the {ball} mm balls", sockets and max(sockets) < ball)
-        sheet = subprocess.run(["pdftotext", "-layout", str(out / "assembly.pdf"), "-"], capture_output=True, text=True).stdout
+        sheet = sheet_text(out / "assembly.pdf")
         check("press: the sheet says press, not glue", "press each" in sheet and "glue each" not in sheet)
     for material in ["acrylic-5", "pla-100"]:
         r = heft(binary, "design", "--template", "test-320x180", "--max-size", "150x240", "--fit", "press",
@@ -220,10 +213,7 @@ def main():
     check_cut_3mf(binary, work)
     check_fit(binary, work)
     check_beds(binary, work)
-    passed = sum(RESULTS)
-    failed = len(RESULTS) - passed
-    print(f"print: {passed} passed, {failed} failed")
-    sys.exit(1 if failed else 0)
+    finish("print")
 
 
 if __name__ == "__main__":

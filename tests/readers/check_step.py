@@ -12,8 +12,6 @@ Usage: python check_step.py HEFT_BINARY WORK_DIR
 """
 
 import json
-import math
-import subprocess
 import sys
 from pathlib import Path
 
@@ -25,13 +23,8 @@ from OCP.STEPControl import STEPControl_Reader
 from OCP.TopAbs import TopAbs_FACE, TopAbs_SHELL, TopAbs_SOLID, TopAbs_WIRE
 from OCP.TopExp import TopExp_Explorer
 
-RESULTS = []
-
-
-def check(name, ok, detail=""):
-    RESULTS.append(bool(ok))
-    print(f"{'ok  ' if ok else 'FAIL'} {name}" + (f": {detail}" if detail else ""))
-
+sys.path.insert(0, str(Path(__file__).parent))
+from readers_common import check, finish, heft, plate_volume_mm3  # noqa: E402
 
 def count(shape, kind):
     e, n = TopExp_Explorer(shape, kind), 0
@@ -41,17 +34,9 @@ def count(shape, kind):
     return n
 
 
-def plate_volume_mm3(d):
-    """The plate's material: design mass less the balls, over the density."""
-    w = d["controller"]["weight"]
-    ball = w["density_g_per_cm3"] * 1e-3 * 4 / 3 * math.pi * (w["diameter_mm"] / 2) ** 3
-    m = d["mass_properties"]["mass_g"] - ball * len(d["cut"]["balls"])
-    return m / (d["controller"]["material"]["density_g_per_cm3"] * 1e-3)
-
-
 def check_step(binary, work, name, args):
     out = work / name
-    r = subprocess.run([binary, "design", *args, "--out", str(out), "--formats", "step"], capture_output=True, text=True)
+    r = heft(binary, "design", *args, "--out", str(out), "--formats", "step")
     check(f"{name}: heft design --formats step", r.returncode == 0 and (out / "controller.step").exists(),
           "" if r.returncode == 0 else (r.stdout + r.stderr)[-300:])
     if r.returncode != 0:
@@ -89,10 +74,7 @@ def main():
     work.mkdir(parents=True, exist_ok=True)
     check_step(binary, work, "mdf", ["--target-size", "300x160", "--outline", "paper-frame"])
     check_step(binary, work, "pla", ["--template", "test-320x180", "--max-size", "150x240", "--max-mass", "300", "--material", "pla-100"])
-    passed = sum(RESULTS)
-    failed = len(RESULTS) - passed
-    print(f"step: {passed} passed, {failed} failed")
-    sys.exit(1 if failed else 0)
+    finish("step")
 
 
 if __name__ == "__main__":
