@@ -156,12 +156,34 @@ fn every_endpoint_answers() {
     let c = call(addr, "POST", &format!("{base}/check"), b"", "").json();
     assert!(c["checks"].as_array().unwrap().len() >= 5, "{c}");
     assert!(c["table"].as_str().unwrap().contains("margin"));
+    let mini = post(
+        addr,
+        &format!("{base}/check"),
+        &json!({"printer": "prusa-mini"}),
+    );
+    assert_eq!(mini.status, 200, "{}", mini.error());
+    assert!(mini.json()["table"]
+        .as_str()
+        .unwrap()
+        .contains("prusa-mini bed"));
+    let unknown = post(
+        addr,
+        &format!("{base}/check"),
+        &json!({"printer": "prusa-mk9"}),
+    );
+    assert!(
+        unknown.status == 400 || unknown.status == 422,
+        "{}",
+        unknown.status
+    );
+    assert!(unknown.error().contains("prusa-mk9"), "{}", unknown.error());
     for (what, name, magic) in [
         ("dxf", "controller.dxf", &b""[..]),
         ("svg", "controller.svg", b"<"),
         ("stl", "controller.stl", b""),
         ("3mf", "controller.3mf", b"PK"),
         ("pdf", "assembly.pdf", b"%PDF"),
+        ("step", "controller.step", b"ISO-10303-21;"),
         ("zip", "heft-design.zip", b"PK"),
         ("preview.svg", "preview.svg", b"<"),
     ] {
@@ -210,6 +232,35 @@ fn every_endpoint_answers() {
         d.json()["design"]["request"]["model"]["source"],
         "mine.json"
     );
+
+    // A press fit narrows the sockets; acrylic takes none.
+    let press = post(
+        addr,
+        &format!("{base}/design"),
+        &json!({"target": size(300.0, 160.0), "fit": "press"}),
+    );
+    assert_eq!(press.status, 200, "{}", press.error());
+    let sockets = press.json()["design"]["cut"]["sockets"].clone();
+    assert!(
+        sockets
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|s| s["diameter_mm"].as_f64().unwrap() < 9.0),
+        "{sockets}"
+    );
+    let acrylic = post(
+        addr,
+        &format!("{base}/design"),
+        &json!({"target": size(300.0, 160.0), "fit": "press", "material": "acrylic-5"}),
+    );
+    assert!(
+        acrylic.status == 400 || acrylic.status == 422,
+        "{}",
+        acrylic.status
+    );
+    assert!(acrylic.error().contains("fit"), "{}", acrylic.error());
+    assert!(cat["printers"].as_array().unwrap().len() >= 4);
 
     let del = call(addr, "DELETE", &base, b"", "");
     assert_eq!(del.status, 204);

@@ -52,7 +52,7 @@ function modelChoice() {
 
 function designBody(explain) {
   const m = mode();
-  const body = { material: $("material").value, weight: $("weight").value,
+  const body = { material: $("material").value, weight: $("weight").value, fit: $("fit").value,
                  rounding: $("rounding").value, model: modelChoice(), explain };
   const mass = num("max-mass"); if (mass !== null) body.max_mass_g = mass;
   if (m === "size") {
@@ -264,6 +264,7 @@ $("design-json").addEventListener("change", async (e) => {
 
 $("check").addEventListener("click", async () => {
   const body = { kerf_mm: num("kerf") || 0 };
+  if ($("printer").value) body.printer = $("printer").value;
   const r = await api("POST", `/api/sessions/${state.session}/check`, body);
   const pre = $("checks");
   if (!r.ok) { showError(r.body.error); return; }
@@ -348,7 +349,7 @@ linked("width", "width-range");
 $("handle-node").addEventListener("change", () => {
   $("explicit-handle").hidden = $("handle-node").value !== EXPLICIT;
 });
-for (const id of ["outline", "template", "material", "weight", "max-mass", "rounding", "model", "handle-node", "units",
+for (const id of ["outline", "template", "material", "weight", "fit", "max-mass", "rounding", "model", "handle-node", "units",
                   "bx0", "bx1", "by0", "by1", "h-point", "h-axis", "h-normal"]) {
   $(id).addEventListener("change", () => { if (id === "template") clearBound(); requestDesign(true); });
 }
@@ -363,6 +364,7 @@ async function start() {
   for (const m of c.materials) option($("material"), m.name);
   $("material").value = c.defaults.material;
   for (const w of c.weights) option($("weight"), w.name);
+  for (const p of c.printers) option($("printer"), p.name, `${p.name} (${p.bed_mm[0]} × ${p.bed_mm[1]} mm)`);
   $("weight").value = c.defaults.weight;
   for (const r of c.roundings) option($("rounding"), r);
   option($("model"), "prior", "embedded prior (not measured on people)");

@@ -297,7 +297,8 @@ fn not_found(req: &Request) -> Reply {
 }
 
 /// What the page offers: templates and outlines with their sizes,
-/// materials, weights, roundings, formats and the model files.
+/// materials, weights, fits, printers, roundings, formats and the model
+/// files.
 fn catalog(state: &State) -> Reply {
     let listing = match crate::import::templates::listing() {
         Ok(l) => l,
@@ -315,6 +316,8 @@ fn catalog(state: &State) -> Reply {
             "outlines": listing.iter().filter(|t| t.kind == "outline").map(entry).collect::<Vec<_>>(),
             "materials": catalog.materials,
             "weights": catalog.weights,
+            "fits": ["glue", "press"],
+            "printers": crate::printer::Printers::builtin().0,
             "roundings": ["multi-start", "local-search", "threshold"],
             "formats": heft_formats::EXPORTERS.iter().map(|e| json!({"name": e.name(), "file": e.file_name()})).collect::<Vec<_>>(),
             "model_files": state.model_files(),

@@ -761,6 +761,7 @@ fn mime_of(name: &str) -> &'static str {
         Some("dxf") => "application/dxf",
         Some("stl") => "model/stl",
         Some("3mf") => "model/3mf",
+        Some("step") => "model/step",
         Some("json") => "application/json",
         _ => "application/octet-stream",
     }
