@@ -255,9 +255,9 @@ pub fn steps(part: &Part) -> Vec<String> {
             out.push(
                 "Print this sheet at 100 % and check the 50 mm scale bar on every page with a ruler.".into(),
             );
+            let d = part.sockets.first().map_or(0.0, |s| s.diameter_mm);
+            let b = part.balls.first().map_or(0.0, |b| b.diameter_mm);
             if n > 0 && part.press_fit {
-                let d = part.sockets.first().map_or(0.0, |s| s.diameter_mm);
-                let b = part.balls.first().map_or(0.0, |b| b.diameter_mm);
                 out.push(format!(
                     "Lay the template over the plate (join tiles at the overlap lines) and press each of the {n} balls"
                 ));
@@ -269,8 +269,6 @@ pub fn steps(part: &Part) -> Vec<String> {
                     part.material
                 ));
             } else if n > 0 {
-                let d = part.sockets.first().map_or(0.0, |s| s.diameter_mm);
-                let b = part.balls.first().map_or(0.0, |b| b.diameter_mm);
                 out.push(format!(
                     "Lay the template over the plate (join tiles at the overlap lines) and glue each of the {n} balls"
                 ));

@@ -38,13 +38,11 @@ impl Check for Bed {
         let outline = &input.part.outline;
         // Overshoot of an orientation: ≤ 0 when it fits (−room).
         let over = |(w, h): (f64, f64)| (w - bw).max(h - bh);
-        let fitting = angles().find(|&a| over(extent(outline, a)) <= super::EPS_MM);
-        let deg = fitting.unwrap_or_else(|| {
-            angles()
-                .min_by(|&a, &b| over(extent(outline, a)).total_cmp(&over(extent(outline, b))))
-                .unwrap_or(0)
-        });
-        let (pw, ph) = extent(outline, deg);
+        let turns: Vec<(u32, (f64, f64))> = angles().map(|a| (a, extent(outline, a))).collect();
+        let fitting = turns.iter().find(|(_, e)| over(*e) <= super::EPS_MM);
+        let &(deg, (pw, ph)) = fitting
+            .or_else(|| turns.iter().min_by(|a, b| over(a.1).total_cmp(&over(b.1))))
+            .unwrap_or(&(0, (0.0, 0.0)));
         let how = match deg {
             0 => "as drawn".to_string(),
             90 => "turned 90°".to_string(),
