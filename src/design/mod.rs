@@ -11,6 +11,7 @@ pub mod lightest;
 pub mod pipeline;
 pub mod problem;
 pub mod session;
+pub mod simplicial;
 pub mod solver;
 pub mod space;
 pub mod stages;

@@ -203,132 +203,16 @@ pub fn solve(
     })
 }
 
-/// Minimizes an objective that is linear in the perceived size (no squared
-/// terms, as `Objective::extreme`) over `space` by the conditional-gradient
-/// method (Frank & Wolfe 1956): each step solves the linear program of the
-/// objective linearized at `x` over the feasible set (the mass row is exact
-/// for an affine space), then moves toward its vertex `s` by an exact line
-/// search of the true objective on `[x, s]` (golden section). It stops when
-/// the linearized decrease to `s` (the Frank–Wolfe gap) is within
-/// `options.tolerance` of the cost. A bound at a vertex of the feasible set
-/// takes a few LPs; the damped [`solve`] creeps there.
-pub fn solve_linear(
-    stage: &str,
-    space: &dyn DesignSpace,
-    model: &Model,
-    objective: &Objective,
-    max_mass_g: f64,
-    x0: &[f64],
-    options: &SolverOptions,
-) -> Result<SolveReport> {
-    let n = space.len();
-    let evaluate = |x: &[f64]| linearize(space, model, objective, x);
-    let (mut x, mut at, mut report) = start(stage, space, model, objective, max_mass_g, x0)?;
-    let mut cache = QpCache::default();
-    while report.iterations < options.max_iterations {
-        report.iterations += 1;
-        if n == 0 {
-            report.status = SolveStatus::Converged;
-            break;
-        }
-        report.qp_solves += 1;
-        // The LP of the linearized objective: by the simplex method, or
-        // (λ ≈ 0) as a QP by interior point when the simplex fails.
-        let sub = match lp_vertex(space, objective, max_mass_g, &x, &at) {
-            Some(sub) => Ok(sub),
-            None => subproblem(
-                space,
-                objective,
-                max_mass_g,
-                &x,
-                &at,
-                LP_REGULARIZATION,
-                &mut cache,
-            ),
-        }
-        .map_err(|status| Error::Solver {
-            stage: stage.into(),
-            iterations: report.iterations,
-            cost: at.cost,
-            reason: format!("LP subproblem failed: {status}"),
-        })?;
-        let gap = at.cost - sub.predicted_cost;
-        report.last_predicted_decrease = Some(gap);
-        if gap <= options.tolerance * (1.0 + at.cost.abs()) {
-            report.status = SolveStatus::Converged;
-            break;
-        }
-        let d: Vec<f64> = sub.x.iter().zip(&x).map(|(s, v)| s - v).collect();
-        // The LP meets the mass row to its tolerance: the step stops where
-        // the mass (affine along d) reaches the limit.
-        let dm: f64 = at.jm.iter().zip(&d).map(|(g, dv)| g * dv).sum();
-        let t_max = if dm > 0.0 {
-            ((max_mass_g - at.mass) / dm).clamp(0.0, 1.0)
-        } else {
-            1.0
-        };
-        let point = |t: f64| -> Vec<f64> {
-            x.iter()
-                .zip(&d)
-                .zip(space.lower().iter().zip(space.upper()))
-                .map(|((v, dv), (&l, &u))| (v + t * dv).clamp(l, u))
-                .collect()
-        };
-        let cost_at = |t: f64| evaluate(&point(t)).map(|l| l.cost).unwrap_or(f64::INFINITY);
-        // Golden-section search on [0, t_max], then its end.
-        let phi = (5f64.sqrt() - 1.0) / 2.0;
-        let (mut a, mut b) = (0.0, t_max);
-        let (mut c, mut e) = (b - phi * (b - a), a + phi * (b - a));
-        let (mut fc, mut fe) = (cost_at(c), cost_at(e));
-        for _ in 0..LINE_SEARCH_STEPS {
-            if fc < fe {
-                b = e;
-                e = c;
-                fe = fc;
-                c = b - phi * (b - a);
-                fc = cost_at(c);
-            } else {
-                a = c;
-                c = e;
-                fc = fe;
-                e = a + phi * (b - a);
-                fe = cost_at(e);
-            }
-        }
-        let mut t = if fc < fe { c } else { e };
-        let mut best = fc.min(fe);
-        let f1 = cost_at(t_max);
-        if f1 <= best {
-            (t, best) = (t_max, f1);
-        }
-        if best.partial_cmp(&at.cost) != Some(std::cmp::Ordering::Less) {
-            report.status = SolveStatus::Stalled;
-            break;
-        }
-        x = point(t);
-        at = evaluate(&x)?;
-    }
-    report.cost = at.cost;
-    report.mass_g = at.mass;
-    Ok(SolveReport {
-        x,
-        diagnostics: report,
-    })
-}
-
-/// Diagonal regularization that keeps the conditional gradient's
+/// Diagonal regularization that keeps the region solver's LP
 /// subproblem a strictly convex QP; small enough that its solution is the
 /// LP's vertex.
-const LP_REGULARIZATION: f64 = 1e-12;
-/// Golden-section steps of the conditional gradient's line search
-/// (0.618^40 ≈ 4e-9 of the step).
-const LINE_SEARCH_STEPS: usize = 40;
+pub(super) const LP_REGULARIZATION: f64 = 1e-12;
 
 /// The start of both methods: `x0` clamped to the bounds, its linearization
 /// (a model-domain error says it was the start of `stage`), and the empty
 /// diagnostics. A start over the mass limit is heft's bug: the callers start
 /// from feasible designs.
-fn start(
+pub(super) fn start(
     stage: &str,
     space: &dyn DesignSpace,
     model: &Model,
@@ -366,7 +250,7 @@ fn start(
 }
 
 /// The objective, prediction and Jacobians at `x`.
-fn linearize(
+pub(super) fn linearize(
     space: &dyn DesignSpace,
     model: &Model,
     objective: &Objective,
@@ -391,19 +275,19 @@ fn linearize(
 }
 
 /// The objective, prediction and their Jacobians at an iterate.
-struct Linearization {
-    cost: f64,
-    f: [f64; 2],
+pub(super) struct Linearization {
+    pub(super) cost: f64,
+    pub(super) f: [f64; 2],
     /// `∂f_i/∂x`: 2 × #variables.
-    jf: [Vec<f64>; 2],
+    pub(super) jf: [Vec<f64>; 2],
     /// `∂m/∂x`: #variables.
-    jm: Vec<f64>,
-    mass: f64,
+    pub(super) jm: Vec<f64>,
+    pub(super) mass: f64,
 }
 
-struct Subproblem {
-    x: Vec<f64>,
-    predicted_cost: f64,
+pub(super) struct Subproblem {
+    pub(super) x: Vec<f64>,
+    pub(super) predicted_cost: f64,
 }
 
 /// Cost of the linearized model at `x` (without the damping term).
@@ -429,7 +313,7 @@ fn model_cost(obj: &Objective, at: &Linearization, x0: &[f64], x: &[f64]) -> f64
 /// at `x0` (for an objective with no squared terms) within the mass limit,
 /// by the simplex method (microlp); `None` when the simplex fails or
 /// panics, for the caller to solve the LP by interior point instead.
-fn lp_vertex(
+pub(super) fn lp_vertex(
     space: &dyn DesignSpace,
     obj: &Objective,
     max_mass_g: f64,
@@ -497,11 +381,11 @@ struct HeldQp {
 /// (`update_data`), which keeps its ordering, symbolic factorization and
 /// allocations; a subproblem of another pattern sets up a new one.
 #[derive(Default)]
-struct QpCache {
+pub(super) struct QpCache {
     held: Option<HeldQp>,
 }
 
-fn subproblem(
+pub(super) fn subproblem(
     space: &dyn DesignSpace,
     obj: &Objective,
     max_mass_g: f64,
@@ -674,59 +558,8 @@ fn subproblem(
 mod tests {
     use super::*;
     use crate::design::space::AffineSpace;
+    use crate::design::testing::{linear_model, mp, space};
     use crate::mass::MassProperties;
-    use crate::perception::linear::{Linear, LinearOutput};
-    use crate::perception::{FeatureUnits, ModelFile, PerceptionModel};
-
-    fn linear_model() -> Model {
-        let eval = Linear {
-            length: LinearOutput {
-                intercept_mm: 0.0,
-                coef: [1.0, 0.0, 0.0],
-            },
-            width: LinearOutput {
-                intercept_mm: 0.0,
-                coef: [0.0, 1.0, 0.0],
-            },
-        };
-        let file = ModelFile {
-            format: crate::perception::MODEL_FORMAT.into(),
-            version: 1,
-            name: "identity".into(),
-            family: "linear".into(),
-            is_prior: false,
-            features: FeatureUnits::default(),
-            parameters: eval.parameters(),
-            provenance: serde_json::json!({"source": "test", "description": "L = Ix, W = Iy"}),
-        };
-        // Built directly: its predictions (g·mm² as mm) are far outside what
-        // `from_file` accepts from a user.
-        Model {
-            file,
-            eval: Box::new(eval),
-        }
-    }
-
-    fn mp(mass: f64, ix: f64, iy: f64) -> MassProperties {
-        MassProperties {
-            mass_g: mass,
-            ix_g_mm2: ix,
-            iy_g_mm2: iy,
-            my_g_mm: 1.0,
-            mx_g_mm: 0.0,
-        }
-    }
-
-    /// Two variables; L = 1 + 2 x0 + x1, W = 1 + x1, mass = x0 + x1.
-    fn space() -> AffineSpace {
-        AffineSpace {
-            base: mp(0.0, 1.0, 1.0),
-            columns: vec![mp(1.0, 2.0, 0.0), mp(1.0, 1.0, 1.0)],
-            lower: vec![0.0; 2],
-            upper: vec![1.0; 2],
-            rows: vec![],
-        }
-    }
 
     #[test]
     fn reaches_interior_target_exactly() {
@@ -802,38 +635,6 @@ mod tests {
         )
         .unwrap();
         assert!((r.diagnostics.cost + 3.0).abs() < 1e-5, "{r:?}");
-    }
-
-    #[test]
-    fn conditional_gradient_reaches_the_vertex_in_few_lps_within_the_mass_limit() {
-        let mut s = space();
-        s.rows.push((vec![(0, 1.0), (1, 1.0)], 1.0));
-        let r = solve_linear(
-            "t",
-            &s,
-            &linear_model(),
-            &Objective::extreme(0, -1.0),
-            10.0,
-            &[0.0, 0.0],
-            &SolverOptions::default(),
-        )
-        .unwrap();
-        assert!((r.diagnostics.cost + 3.0).abs() < 1e-5, "{r:?}");
-        assert_eq!(r.diagnostics.status, SolveStatus::Converged);
-        assert!(r.diagnostics.qp_solves <= 3, "{r:?}");
-        // With the mass binding, the step stops on the mass row.
-        let tight = solve_linear(
-            "t",
-            &s,
-            &linear_model(),
-            &Objective::extreme(0, -1.0),
-            s.eval(&[0.5, 0.0]).0.mass_g,
-            &[0.0, 0.0],
-            &SolverOptions::default(),
-        )
-        .unwrap();
-        let limit = s.eval(&[0.5, 0.0]).0.mass_g;
-        assert!(tight.diagnostics.mass_g <= limit + 1e-9, "{tight:?}");
     }
 
     /// The simplex vertex and the interior-point LP (λ ≈ 0) agree on the

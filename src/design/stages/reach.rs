@@ -15,17 +15,19 @@
 //! up to the square's own `s⁴/12` term, the mixture of solid and fully carved),
 //! and its vertices are fabricable designs, so the bounds are tight up to the
 //! one pair the mass limit may leave fractional. Each bound minimizes the
-//! objective `±f_L` or `±f_W`, linear in the perceived size, by the
-//! conditional gradient ([`crate::design::solver::solve_linear`]: a few LPs
-//! when the bound is at a vertex, as under the power prior), finished by the
-//! damped SQP when it stops short (an optimum inside a face).
+//! objective `±f_L` or `±f_W`, linear in the perceived size, by simplicial
+//! decomposition ([`crate::design::simplicial`]: LPs of the gradient and the
+//! best point of the hull of their vertices; a few LPs when the bound is at a
+//! vertex, as under the power prior, and no creeping through a face when it
+//! is inside one), finished by the damped SQP only when it stops short.
 //!
 //! # Units
 //! mm.
 
 use crate::design::cost::Objective;
 use crate::design::problem::StageInput;
-use crate::design::solver::{solve, solve_linear, SolveDiagnostics, SolveStatus, SolverOptions};
+use crate::design::simplicial::{self, Polytope, Vertices};
+use crate::design::solver::{solve, SolveDiagnostics, SolveStatus, SolverOptions};
 use crate::design::space::DesignSpace;
 use crate::error::Result;
 use serde::{Deserialize, Serialize};
@@ -58,7 +60,8 @@ pub struct Ranges {
 /// Computes the reachable region and ranges: along each direction `d` of
 /// [`REGION_DIRECTIONS`] the design of the relaxation that maximizes
 /// `d · (L, W)` within the mass limit, each solve started from the last
-/// (neighbouring directions have neighbouring optima).
+/// and from the vertices the earlier solves of its sweep found (neighbouring
+/// directions have neighbouring optima, often of the same vertices).
 pub fn ranges(input: &StageInput) -> Result<Ranges> {
     let space = input.relaxation();
     let n = input.grid.pairs.len();
@@ -71,26 +74,31 @@ pub fn ranges(input: &StageInput) -> Result<Ranges> {
     };
     // Two sweeps of half the directions each, in parallel, each solve
     // started from the last of its sweep.
+    let polytope = Polytope {
+        space: &space,
+        model: input.model,
+        max_mass_g: input.max_mass_g,
+    };
     let sweep = |ks: std::ops::Range<usize>| -> Result<Vec<([f64; 2], SolveDiagnostics)>> {
         let mut out = Vec::with_capacity(ks.len());
         let mut x = vec![0.0; 2 * n];
+        let mut known = Vertices::default();
         for k in ks {
             let angle = std::f64::consts::TAU * k as f64 / REGION_DIRECTIONS as f64;
             // Exact zeros on the axes, so each axis bound is one output alone.
             let d = [angle.cos(), angle.sin()].map(|v| if v.abs() < 1e-12 { 0.0 } else { v });
             let objective = Objective::toward(d);
-            let mut r = solve_linear(
+            let mut r = simplicial::solve(
                 "reachable region",
-                &space,
-                input.model,
+                &polytope,
                 &objective,
-                input.max_mass_g,
                 &x,
+                &mut known,
                 &range_solver,
             )?;
             if r.diagnostics.status != SolveStatus::Converged {
-                // An optimum inside a face (a nonlinear model): the damped
-                // SQP finishes from where the conditional gradient stopped.
+                // Out of LPs (or a gap lost in rounding): the damped SQP
+                // finishes from where the decomposition stopped.
                 let lps = r.diagnostics.qp_solves;
                 r = solve(
                     "reachable region",
