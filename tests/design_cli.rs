@@ -266,6 +266,47 @@ fn regression_255x220_is_reachable() {
     assert!(d.mass_properties.mass_g <= 150.0);
 }
 
+/// heft once exited 1 with "internal error (a bug in heft): inner carving:
+/// start is 150.163 g, over the 150 g limit" for 300 x 160 mm on a
+/// 140 x 180 mm frame over the 80 x 30 mm handle: the rounding checked the
+/// mass limit with every cell fully carved, but carvings beside balls are
+/// capped, so the carving's start was heavier. Both readings of the frame:
+/// 180 mm above the handle, and 180 mm from the handle's bottom.
+#[test]
+fn regression_a_small_frame_keeps_the_mass_limit_without_an_internal_error() {
+    for top_mm in [220.0, 140.0] {
+        let dir = temp_dir(&format!("frame-140-{top_mm}"));
+        let outline = dir.join("frame.json");
+        let ring = serde_json::json!([
+            [-15.0, -40.0],
+            [15.0, -40.0],
+            [15.0, 40.0],
+            [70.0, 40.0],
+            [70.0, top_mm],
+            [-70.0, top_mm],
+            [-70.0, 40.0],
+            [-15.0, 40.0]
+        ]);
+        std::fs::write(
+            &outline,
+            serde_json::json!({
+                "name": "frame-140",
+                "handle": {"width_mm": 30.0, "length_mm": 80.0},
+                "outline": ring,
+            })
+            .to_string(),
+        )
+        .unwrap();
+        let outline_s = outline.display().to_string();
+        let (d, stdout, _) = design(
+            &["--target-size", "300x160", "--outline", &outline_s],
+            &format!("frame-140-{top_mm}-run"),
+        );
+        assert!(d.mass_properties.mass_g <= 150.0, "{stdout}");
+        assert!(!d.cut.balls.is_empty(), "{stdout}");
+    }
+}
+
 /// `--objective lightest` keeps within the tolerance in both length and
 /// width and is at most as heavy as the cost's design; the report says so.
 #[test]

@@ -96,50 +96,91 @@ pub fn triangulate_face(
     part: &Part,
     circle_segments: usize,
 ) -> Result<(Vec<Point>, Vec<[u32; 3]>), FormatError> {
-    let rings = face_rings(part, circle_segments);
-    let mut points = Vec::new();
-    let mut edges = Vec::new();
-    for ring in &rings {
-        let start = points.len();
-        for (k, p) in ring.iter().enumerate() {
-            points.push(Point2::new(p[0], p[1]));
-            edges.push([start + k, start + (k + 1) % ring.len()]);
-        }
-    }
-    let cdt = ConstrainedDelaunayTriangulation::<Point2<f64>>::bulk_load_cdt(points, edges)
-        .map_err(|e| FormatError::InvalidPart(format!("triangulation failed: {e:?}")))?;
-    // Flood from the outer face: crossing a constraint edge flips inside/outside.
-    let n_faces = cdt.all_faces().count();
-    let mut neighbours: Vec<Vec<(usize, bool)>> = vec![Vec::new(); n_faces];
-    for e in cdt.directed_edges() {
-        let constraint = cdt.is_constraint_edge(e.as_undirected().fix());
-        neighbours[e.face().fix().index()].push((e.rev().face().fix().index(), constraint));
-    }
-    let mut depth: Vec<i64> = vec![-1; n_faces];
-    let outer = cdt.outer_face().fix().index();
-    depth[outer] = 0;
-    let mut queue = std::collections::VecDeque::from([outer]);
-    while let Some(f) = queue.pop_front() {
-        for &(g, constraint) in &neighbours[f] {
-            if depth[g] < 0 {
-                depth[g] = depth[f] + i64::from(constraint);
-                queue.push_back(g);
+    let face = Face::triangulate(part, circle_segments)?;
+    Ok((face.vertices, face.triangles))
+}
+
+/// The triangulated face with its boundary: vertices, CCW triangles, and
+/// the directed boundary edges `a → b` with the material on their left.
+struct Face {
+    vertices: Vec<Point>,
+    triangles: Vec<[u32; 3]>,
+    boundary: Vec<[u32; 2]>,
+}
+
+impl Face {
+    /// The constrained Delaunay triangulation of the face's rings (spade),
+    /// its material faces those inside an odd number of rings: a flood
+    /// from the convex hull inward, each constraint edge crossed flipping
+    /// inside and outside.
+    fn triangulate(part: &Part, circle_segments: usize) -> Result<Self, FormatError> {
+        let rings = face_rings(part, circle_segments);
+        let mut points = Vec::new();
+        let mut edges = Vec::new();
+        for ring in &rings {
+            let start = points.len();
+            for (k, p) in ring.iter().enumerate() {
+                points.push(Point2::new(p[0], p[1]));
+                edges.push([start + k, start + (k + 1) % ring.len()]);
             }
         }
-    }
-    let vertices: Vec<Point> = cdt
-        .vertices()
-        .map(|v| [v.position().x, v.position().y])
-        .collect();
-    let triangles = cdt
-        .inner_faces()
-        .filter(|f| depth[f.fix().index()] % 2 == 1)
-        .map(|f| {
+        let cdt = ConstrainedDelaunayTriangulation::<Point2<f64>>::bulk_load_cdt(points, edges)
+            .map_err(|e| FormatError::InvalidPart(format!("triangulation failed: {e:?}")))?;
+        // Depth of every face (−1: not reached); the outer face is 0.
+        let mut depth: Vec<i64> = vec![-1; cdt.num_all_faces()];
+        depth[cdt.outer_face().fix().index()] = 0;
+        let mut queue = std::collections::VecDeque::new();
+        for e in cdt.convex_hull() {
+            // A hull edge has the outer face on its left, an inner one right.
+            if let Some(inner) = e.rev().face().as_inner() {
+                let i = inner.fix().index();
+                if depth[i] < 0 {
+                    depth[i] = i64::from(cdt.is_constraint_edge(e.as_undirected().fix()));
+                    queue.push_back(inner);
+                }
+            }
+        }
+        while let Some(f) = queue.pop_front() {
+            let d = depth[f.fix().index()];
+            for e in f.adjacent_edges() {
+                if let Some(g) = e.rev().face().as_inner() {
+                    let i = g.fix().index();
+                    if depth[i] < 0 {
+                        depth[i] = d + i64::from(cdt.is_constraint_edge(e.as_undirected().fix()));
+                        queue.push_back(g);
+                    }
+                }
+            }
+        }
+        let material = |d: i64| d % 2 == 1;
+        let vertices: Vec<Point> = cdt
+            .vertices()
+            .map(|v| [v.position().x, v.position().y])
+            .collect();
+        let mut triangles = Vec::with_capacity(cdt.num_inner_faces());
+        let mut boundary = Vec::new();
+        for f in cdt.inner_faces() {
+            if !material(depth[f.fix().index()]) {
+                continue;
+            }
             let [a, b, c] = f.vertices().map(|v| v.fix().index());
-            Ok([vertex_index(a)?, vertex_index(b)?, vertex_index(c)?])
+            triangles.push([vertex_index(a)?, vertex_index(b)?, vertex_index(c)?]);
+            // An edge whose other side is not material is on the boundary.
+            for e in f.adjacent_edges() {
+                if !material(depth[e.rev().face().fix().index()]) {
+                    boundary.push([
+                        vertex_index(e.from().fix().index())?,
+                        vertex_index(e.to().fix().index())?,
+                    ]);
+                }
+            }
+        }
+        Ok(Face {
+            vertices,
+            triangles,
+            boundary,
         })
-        .collect::<Result<_, FormatError>>()?;
-    Ok((vertices, triangles))
+    }
 }
 
 /// A vertex index as a triangle's `u32`, refused past `u32::MAX`.
@@ -151,30 +192,23 @@ fn vertex_index(i: usize) -> Result<u32, FormatError> {
 
 /// The closed mesh of the plate, `thickness_mm` thick, centred on `z = 0`.
 pub fn plate_mesh(part: &Part, circle_segments: usize) -> Result<Mesh, FormatError> {
-    let (v2, tris) = triangulate_face(part, circle_segments)?;
+    let face = Face::triangulate(part, circle_segments)?;
+    let (v2, tris) = (&face.vertices, &face.triangles);
     let h = part.thickness_mm / 2.0;
     // The bottom face's indices run up to 2n.
     let n = vertex_index(2 * v2.len())? / 2;
-    let mut vertices: Vec<[f64; 3]> = v2.iter().map(|p| [p[0], p[1], h]).collect();
+    let mut vertices: Vec<[f64; 3]> = Vec::with_capacity(2 * v2.len());
+    vertices.extend(v2.iter().map(|p| [p[0], p[1], h]));
     vertices.extend(v2.iter().map(|p| [p[0], p[1], -h]));
-    let mut triangles: Vec<[u32; 3]> = Vec::with_capacity(tris.len() * 2 + 4 * v2.len());
-    let mut directed = std::collections::HashSet::with_capacity(tris.len() * 3);
-    for t in &tris {
+    let mut triangles: Vec<[u32; 3]> = Vec::with_capacity(tris.len() * 2 + 2 * face.boundary.len());
+    for t in tris {
         triangles.push(*t);
         triangles.push([t[0] + n, t[2] + n, t[1] + n]);
-        for k in 0..3 {
-            directed.insert((t[k], t[(k + 1) % 3]));
-        }
     }
-    // A boundary edge a→b has no triangle on its other side (b→a).
-    for t in &tris {
-        for k in 0..3 {
-            let (a, b) = (t[k], t[(k + 1) % 3]);
-            if !directed.contains(&(b, a)) {
-                triangles.push([a + n, b + n, b]);
-                triangles.push([a + n, b, a]);
-            }
-        }
+    // The side wall: two triangles down each boundary edge.
+    for &[a, b] in &face.boundary {
+        triangles.push([a + n, b + n, b]);
+        triangles.push([a + n, b, a]);
     }
     let mut mesh = Mesh {
         vertices,

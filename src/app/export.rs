@@ -156,11 +156,45 @@ pub fn check(d: &Design, spec: &CheckSpec) -> Result<Checked> {
     Ok(Checked { options, reports })
 }
 
+/// Rendered files: `(file name, bytes)`.
+pub type Files = Vec<(&'static str, Vec<u8>)>;
+
+/// Checks a design and renders `formats` of it side by side (two threads:
+/// the files are in memory only, so a caller that refuses a failed check
+/// writes nothing): the checks, and the files or why they could not be
+/// rendered.
+pub fn check_and_render(
+    d: &Design,
+    spec: &CheckSpec,
+    formats: &[&str],
+    options: &ExportOptions,
+) -> Result<(Checked, Result<Files>)> {
+    let check_options = spec.options(d)?;
+    let part = d.part();
+    let (reports, files) = std::thread::scope(|s| {
+        let files = s.spawn(|| render(&part, formats, options));
+        let reports = checks::run_all(d, &part, check_options.clone());
+        let files = files.join().unwrap_or_else(|_| {
+            Err(crate::error::Error::Internal(
+                "rendering the files panicked".into(),
+            ))
+        });
+        (reports, files)
+    });
+    Ok((
+        Checked {
+            options: check_options,
+            reports,
+        },
+        files,
+    ))
+}
+
 /// Renders `formats` of a design: `(file name, bytes)`. Nothing is written.
 pub fn render_checked(
     d: &Design,
     formats: &[&str],
     options: &ExportOptions,
-) -> Result<Vec<(&'static str, Vec<u8>)>> {
+) -> Result<Files> {
     render(&d.part(), formats, options)
 }

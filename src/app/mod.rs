@@ -8,5 +8,5 @@ pub mod export;
 pub mod target;
 
 pub use design::{design, DesignSpec, Designed};
-pub use export::{check, render_checked, CheckSpec, Checked};
+pub use export::{check, check_and_render, render_checked, CheckSpec, Checked};
 pub use target::{resolve_target, BoundSpec, DeformKind, ResolvedTarget, TargetSpec};

@@ -3,7 +3,6 @@
 
 use super::check::{failures, print, CheckFlags};
 use clap::{Args, ValueEnum};
-use heft::app::render_checked;
 use heft::document::Design;
 use heft::fabricate::parse_formats;
 use heft_formats::{DxfVersion, ExportOptions, LabelStyle, Paper};
@@ -120,7 +119,8 @@ pub fn check_and_render(
     bound: Option<&str>,
     out: &mut dyn std::io::Write,
 ) -> anyhow::Result<Vec<(&'static str, Vec<u8>)>> {
-    let checked = heft::app::check(d, &flags.check.spec(None, None, bound)?)?;
+    let spec = flags.check.spec(None, None, bound)?;
+    let (checked, files) = heft::app::check_and_render(d, &spec, formats, &export_options(flags))?;
     print(&checked, false, out)?;
     if let Some(f) = failures(&checked) {
         if !flags.force {
@@ -129,7 +129,7 @@ pub fn check_and_render(
         }
         writeln!(out, "checks failed; writing anyway (--force)")?;
     }
-    Ok(render_checked(d, formats, &export_options(flags))?)
+    Ok(files?)
 }
 
 /// Runs `heft export`.

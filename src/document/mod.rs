@@ -151,9 +151,17 @@ impl Design {
     /// errors. Version 1 files are converted first.
     pub fn from_json(text: &str, origin: &Path) -> Result<Self> {
         let bad = |m: String| Error::bad_file(origin, m);
-        let mut value: serde_json::Value = serde_json::from_str(text)
-            .map_err(|e| bad(format!("line {} column {}: {e}", e.line(), e.column())))?;
-        match value.get("format").and_then(|f| f.as_str()) {
+        let at = |e: serde_json::Error| format!("line {} column {}: {e}", e.line(), e.column());
+        // The format and version first (the rest skipped), then the design
+        // read straight from the text in its own layout; a version-1 file is
+        // brought up to date as a JSON value.
+        #[derive(serde::Deserialize)]
+        struct Header {
+            format: Option<serde_json::Value>,
+            version: Option<serde_json::Value>,
+        }
+        let header: Header = serde_json::from_str(text).map_err(|e| bad(at(e)))?;
+        match header.format.as_ref().and_then(|f| f.as_str()) {
             Some(DESIGN_FORMAT) => {}
             other => {
                 return Err(bad(format!(
@@ -161,16 +169,22 @@ impl Design {
                 )))
             }
         }
-        match value.get("version").and_then(|v| v.as_u64()) {
-            Some(1) => value = from_version_1(value).map_err(bad)?,
-            Some(v) if v == u64::from(DESIGN_VERSION) => {}
+        let design: Design = match header.version.as_ref().and_then(|v| v.as_u64()) {
+            Some(1) => {
+                let value: serde_json::Value =
+                    serde_json::from_str(text).map_err(|e| bad(at(e)))?;
+                let value = from_version_1(value).map_err(bad)?;
+                serde_json::from_value(value).map_err(|e| bad(e.to_string()))?
+            }
+            Some(v) if v == u64::from(DESIGN_VERSION) => {
+                serde_json::from_str(text).map_err(|e| bad(at(e)))?
+            }
             other => {
                 return Err(bad(format!(
                     "version is {other:?}, expected 1 or {DESIGN_VERSION}"
                 )))
             }
-        }
-        let design: Design = serde_json::from_value(value).map_err(|e| bad(e.to_string()))?;
+        };
         validate::validate(&design, origin)?;
         Ok(design)
     }

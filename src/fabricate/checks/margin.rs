@@ -6,6 +6,13 @@
 use super::{Check, CheckInput, CheckReport, Cut, Finding, Requirement};
 use crate::geometry::offset::{difference_area, inset};
 
+/// How far past the margin a cut still has its area clipped against the
+/// inset, mm: more than the inset's coordinate rounding (0.001 mm). The
+/// inset's round joins are polygons with their vertices on the arcs, so it
+/// holds every point at least the margin from the outline; a cut that far
+/// from every edge is inside it without clipping.
+const INSET_SLACK_MM: f64 = 0.01;
+
 /// The margin check.
 pub struct Margin;
 
@@ -26,7 +33,10 @@ impl Check for Margin {
                 let exact = (0..n)
                     .map(|k| cut.distance_to_segment(part.outline[k], part.outline[(k + 1) % n]))
                     .fold(f64::INFINITY, f64::min);
-                let outside = difference_area(&[cut.ring()], &region) > 1e-3;
+                // A cut at least the margin (and the inset's arc error) from
+                // every edge is inside the inset: only nearer cuts are clipped.
+                let outside =
+                    exact < m + INSET_SLACK_MM && difference_area(&[cut.ring()], &region) > 1e-3;
                 let inside_outline =
                     crate::geometry::polygon::point_in_ring(cut.center(), &part.outline);
                 let measured = if !inside_outline {

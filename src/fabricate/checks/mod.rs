@@ -232,6 +232,21 @@ impl CheckReport {
         }
     }
 
+    /// A report of `measured` measurements of which `findings` are the
+    /// failures and the one of least slack (the others passed and are not
+    /// kept, as [`Self::from_findings`] would not keep them either).
+    pub(crate) fn from_some_findings(
+        check: &'static str,
+        description: &'static str,
+        measured: usize,
+        findings: Vec<Finding>,
+    ) -> Self {
+        CheckReport {
+            measured,
+            ..Self::from_findings(check, description, findings)
+        }
+    }
+
     /// A check that did not apply.
     pub fn skipped(check: &'static str, description: &'static str, why: &str) -> Self {
         CheckReport {

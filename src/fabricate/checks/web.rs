@@ -22,34 +22,49 @@ impl Check for Web {
         let required = input.options.min_web_mm;
         // Neighbours by a uniform bucket grid of 20 mm, so this stays linear.
         let buckets = Buckets::new(cuts.iter().map(Cut::center), 20.0);
-        let mut findings = Vec::new();
+        // Every pair is measured; a finding (with its text) is made only of
+        // the failures and the least slack, which are all a report keeps.
+        let mut measured = 0;
+        let mut least: Option<(f64, usize, usize)> = None;
+        let mut failing = Vec::new();
         for (i, a) in cuts.iter().enumerate() {
             for j in buckets.near(a.center()) {
                 if j <= i {
                     continue;
                 }
-                let b = &cuts[j];
-                let web = a.distance_to(b);
+                let web = cuts[j].distance_to(a);
                 if web > 5.0 * required.max(1.0) {
                     continue;
                 }
-                let (ca, cb) = (a.center(), b.center());
-                let mid = [(ca[0] + cb[0]) / 2.0, (ca[1] + cb[1]) / 2.0];
-                findings.push(Finding {
-                    cell: super::cell_at(input, ca),
-                    at_mm: Some(mid),
-                    measured: web,
-                    required,
-                    requirement: Requirement::AtLeast,
-                    unit: "mm",
-                    what: format!(
-                        "web between cuts at ({:.0}, {:.0}) and ({:.0}, {:.0})",
-                        ca[0], ca[1], cb[0], cb[1]
-                    ),
-                });
+                measured += 1;
+                if least.is_none_or(|(w, ..)| web < w) {
+                    least = Some((web, i, j));
+                }
+                if web < required - super::EPS_MM {
+                    failing.push((web, i, j));
+                }
             }
         }
-        CheckReport::from_findings(self.name(), self.description(), findings)
+        let finding = |(web, i, j): (f64, usize, usize)| {
+            let (ca, cb) = (cuts[i].center(), cuts[j].center());
+            Finding {
+                cell: super::cell_at(input, ca),
+                at_mm: Some([(ca[0] + cb[0]) / 2.0, (ca[1] + cb[1]) / 2.0]),
+                measured: web,
+                required,
+                requirement: Requirement::AtLeast,
+                unit: "mm",
+                what: format!(
+                    "web between cuts at ({:.0}, {:.0}) and ({:.0}, {:.0})",
+                    ca[0], ca[1], cb[0], cb[1]
+                ),
+            }
+        };
+        let mut findings: Vec<Finding> = failing.into_iter().map(finding).collect();
+        if let Some(l) = least.filter(|&(web, ..)| web >= required - super::EPS_MM) {
+            findings.push(finding(l));
+        }
+        CheckReport::from_some_findings(self.name(), self.description(), measured, findings)
     }
 }
 
