@@ -208,7 +208,7 @@ fn overview(p: &mut Page, part: &Part, frame: [f64; 4]) -> f64 {
     let x0 = frame[0] + ((frame[2] - frame[0]) - w * k) / 2.0;
     let y0 = top - h * k;
     let map = |q: Point| [x0 + (q[0] - bb[0]) * k, y0 + (q[1] - bb[1]) * k];
-    draw_plate(p, part, map, k.min(0.999));
+    draw_plate(p, part, map, k.min(0.999), None);
     y0
 }
 
@@ -482,30 +482,50 @@ fn tile_page(part: &Part, options: &ExportOptions, tiles: &Tiles, row: usize, co
         String::new()
     };
     p.text(MARGIN_MM, ph - MARGIN_MM - 10.0, 8.0, false, format!("tile covers x {tx:.0}..{tx1:.0} mm, y {ty:.0}..{ty1:.0} mm from the handle centre; green dashed lines: where the neighbouring tiles begin{note}"));
-    draw_cuts(&mut p, part, area, map);
+    draw_cuts(&mut p, part, area, [tx, ty, tx1, ty1], map);
     overlap_lines(&mut p, tiles, row, col);
     p.scale_bar(MARGIN_MM, MARGIN_MM + 4.0);
     p
 }
 
-/// The outline, holes, sockets, ball numbers and the handle, mapped to the
-/// page by `map` and clipped to `area`.
-fn draw_cuts(p: &mut Page, part: &Part, area: [f64; 4], map: impl Fn(Point) -> Point + Copy) {
+/// The outline, holes, sockets, ball numbers and the handle of the part's
+/// rectangle `window` (mm), mapped to the page by `map` and clipped to
+/// `area`.
+fn draw_cuts(
+    p: &mut Page,
+    part: &Part,
+    area: [f64; 4],
+    window: [f64; 4],
+    map: impl Fn(Point) -> Point + Copy,
+) {
     p.ops.push(Op::SaveGraphicsState);
     p.clip(area);
-    draw_plate(p, part, map, 1.0);
+    draw_plate(p, part, map, 1.0, Some(window));
     p.ops.push(Op::RestoreGraphicsState);
 }
 
 /// The outline, holes, sockets, ball numbers and the handle mapped to the
 /// page by `map`, which scales by `scale`: at 1:1 each number sits inside
-/// its socket; smaller, beside it, and the lines are thinner.
-fn draw_plate(p: &mut Page, part: &Part, map: impl Fn(Point) -> Point + Copy, scale: f64) {
+/// its socket; smaller, beside it, and the lines are thinner. With a
+/// `window` (part mm), only the holes, sockets and numbers that reach into
+/// it (so a tile's page holds what it shows, not the whole plate).
+fn draw_plate(
+    p: &mut Page,
+    part: &Part,
+    map: impl Fn(Point) -> Point + Copy,
+    scale: f64,
+    window: Option<[f64; 4]>,
+) {
     let w = |pt: f32| if scale < 1.0 { pt * 0.6 } else { pt };
+    let shown = |c: Point, r: f64| {
+        window.is_none_or(|[x0, y0, x1, y1]| {
+            c[0] + r >= x0 && c[0] - r <= x1 && c[1] + r >= y0 && c[1] - r <= y1
+        })
+    };
     p.dashed(false);
     let outline: Vec<Point> = part.outline.iter().map(|&q| map(q)).collect();
     p.stroke(&outline, true, w(0.8), black());
-    for hole in &part.holes {
+    for hole in part.holes.iter().filter(|h| shown(h.center_mm, h.side_mm)) {
         p.stroke(
             &hole.corners().map(map),
             true,
@@ -513,14 +533,22 @@ fn draw_plate(p: &mut Page, part: &Part, map: impl Fn(Point) -> Point + Copy, sc
             rgb(0.45, 0.45, 0.45),
         );
     }
-    for s in &part.sockets {
+    for s in part
+        .sockets
+        .iter()
+        .filter(|s| shown(s.center_mm, s.diameter_mm))
+    {
         let ring: Vec<Point> = circle(s.center_mm, s.diameter_mm / 2.0)
             .into_iter()
             .map(map)
             .collect();
         p.stroke(&ring, true, w(0.6), rgb(0.8, 0.0, 0.0));
     }
-    for b in &part.balls {
+    for b in part
+        .balls
+        .iter()
+        .filter(|b| shown(b.center_mm, b.diameter_mm))
+    {
         let c = map(b.center_mm);
         if scale < 1.0 {
             let r = b.diameter_mm / 2.0 * scale;

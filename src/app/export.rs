@@ -191,10 +191,6 @@ pub fn check_and_render(
 }
 
 /// Renders `formats` of a design: `(file name, bytes)`. Nothing is written.
-pub fn render_checked(
-    d: &Design,
-    formats: &[&str],
-    options: &ExportOptions,
-) -> Result<Files> {
+pub fn render_checked(d: &Design, formats: &[&str], options: &ExportOptions) -> Result<Files> {
     render(&d.part(), formats, options)
 }

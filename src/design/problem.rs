@@ -183,6 +183,10 @@ impl Move {
 /// `flip_delta[p]` is what flipping pair `p` changes; moves over the mass
 /// limit, against the web rules or outside the model's domain are left out.
 /// Returns at most `keep`.
+/// Pairs a ball may be swapped to in one ranking: the best-ranked single
+/// additions.
+pub const SWAP_PARTNERS: usize = 48;
+
 pub(crate) fn ranked_moves(
     input: &StageInput,
     current: MassProperties,
@@ -205,10 +209,24 @@ pub(crate) fn ranked_moves(
             consider(current + flip_delta[p], Move::Flip(p));
         }
     }
+    // Swaps move a ball to one of the pairs whose own addition ranks best
+    // (a ball's move is worth about its removal plus the addition), so a
+    // round is linear in the pairs, not in pairs × balls.
+    let mut additions: Vec<(f64, usize)> = (0..n)
+        .filter(|&b| !balls[b])
+        .filter_map(|b| {
+            let props = current + flip_delta[b];
+            input.cost(&props).ok().map(|c| (c.total, b))
+        })
+        .collect();
+    if additions.len() > SWAP_PARTNERS {
+        additions.select_nth_unstable_by(SWAP_PARTNERS, |x, y| x.0.total_cmp(&y.0));
+        additions.truncate(SWAP_PARTNERS);
+    }
     let mut without = balls.to_vec();
     for a in (0..n).filter(|&a| balls[a]) {
         without[a] = false;
-        for b in (0..n).filter(|&b| !balls[b] && b != a) {
+        for b in additions.iter().map(|&(_, b)| b).filter(|&b| b != a) {
             if webs.ball_allowed(b, &without) {
                 consider(current + flip_delta[a] + flip_delta[b], Move::Swap(a, b));
             }

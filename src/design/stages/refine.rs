@@ -6,8 +6,9 @@
 //! can win it back, so the ball set is chosen with carving in the loop.
 //!
 //! Each round ranks all flips and swaps (a ball moved to another pair) by the cost the flip gives with the present
-//! carving kept, re-carves the best [`DEFAULT_CANDIDATES`] of them, and keeps
-//! the best if it lowers the cost; it stops when none does.
+//! carving kept, re-carves the best [`DEFAULT_CANDIDATES`] of them and up to
+//! [`DEFAULT_REMOVALS`] ball removals, and keeps the best if it lowers the
+//! cost; it stops when none does.
 
 use super::carving::{carve, Carving};
 use crate::design::cells::CellStates;
@@ -19,6 +20,8 @@ use crate::material::Material;
 
 /// Default flips re-carved per round.
 pub const DEFAULT_CANDIDATES: usize = 6;
+/// Default most ball removals re-carved per round besides the candidates.
+pub const DEFAULT_REMOVALS: usize = 16;
 /// Default most rounds.
 pub const DEFAULT_MAX_ROUNDS: usize = 40;
 
@@ -90,12 +93,25 @@ pub fn refine(
                 .collect();
         // Taking a ball out is ranked far too low with the carving kept (the
         // mass properties it loses are won back only by uncarving around it),
-        // so every removal is judged after carving.
-        for p in (0..grid.pairs.len()).filter(|&p| best.balls[p]) {
-            if !moves.contains(&Move::Flip(p)) {
-                moves.push(Move::Flip(p));
-            }
-        }
+        // so removals are judged after carving: every one on a small plate,
+        // the [`DEFAULT_REMOVALS`] the kept carving ranks best on a large
+        // one (so that a round is linear in the pairs).
+        let mut removals: Vec<(f64, usize)> = (0..grid.pairs.len())
+            .filter(|&p| best.balls[p] && !moves.contains(&Move::Flip(p)))
+            .map(|p| {
+                let c = input
+                    .cost(&(current + flip_delta[p]))
+                    .map_or(f64::INFINITY, |c| c.total);
+                (c, p)
+            })
+            .collect();
+        removals.sort_by(|x, y| x.0.total_cmp(&y.0));
+        moves.extend(
+            removals
+                .iter()
+                .take(DEFAULT_REMOVALS)
+                .map(|&(_, p)| Move::Flip(p)),
+        );
         for m in moves {
             let mut b = best.balls.clone();
             m.apply(&mut b);
