@@ -6,10 +6,11 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests fail loudly
 
+mod common;
+
 use heft::app::{design, BoundSpec, DesignSpec, TargetSpec};
 use heft::outline::{Bound, ShapeSize};
 use serde_json::{json, Value};
-use std::path::Path;
 
 /// The cases: target sizes across the paper frame's region (inside it and
 /// beyond it), and the paper's three templates in their Figure 10 bounds.
@@ -63,17 +64,13 @@ fn row(d: &heft::document::Design) -> Value {
 
 #[test]
 fn designs_match_the_golden_table() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/golden/designs.json");
     let rows: Vec<(String, Value)> = cases()
         .into_iter()
         .map(|(name, spec)| (name, row(&design(&spec).unwrap().design)))
         .collect();
-    if std::env::var_os("UPDATE_GOLDEN").is_some() {
-        let table: serde_json::Map<String, Value> = rows.into_iter().collect();
-        std::fs::write(&path, serde_json::to_string_pretty(&table).unwrap() + "\n").unwrap();
+    let Some(golden) = common::golden_table("designs.json", &rows) else {
         return;
-    }
-    let golden: Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    };
     let mut failures = Vec::new();
     for (name, got) in &rows {
         let want = &golden[name.as_str()];

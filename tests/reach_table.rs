@@ -8,6 +8,8 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests fail loudly
 
+mod common;
+
 use heft::app::{design, BoundSpec, DesignSpec, TargetSpec};
 use heft::outline::{Bound, ShapeSize};
 use serde_json::{json, Value};
@@ -73,17 +75,13 @@ fn region(spec: &DesignSpec) -> Value {
 
 #[test]
 fn regions_match_the_golden_table() {
-    let path = fixture("golden/regions.json");
     let rows: Vec<(String, Value)> = cases()
         .into_iter()
         .map(|(name, spec)| (name, region(&spec)))
         .collect();
-    if std::env::var_os("UPDATE_GOLDEN").is_some() {
-        let table: serde_json::Map<String, Value> = rows.into_iter().collect();
-        std::fs::write(&path, serde_json::to_string_pretty(&table).unwrap() + "\n").unwrap();
+    let Some(golden) = common::golden_table("regions.json", &rows) else {
         return;
-    }
-    let golden: Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    };
     let mut failures = Vec::new();
     for (name, got) in &rows {
         let want = golden[name.as_str()].as_array().unwrap_or_else(|| {

@@ -474,15 +474,18 @@ mod tests {
             model: &model,
             max_mass_g: 10.0,
         };
-        let r = solve(
-            "t",
-            &polytope,
-            &obj,
-            &[0.0, 0.0],
-            &mut known,
-            &SolverOptions::default(),
-        )
-        .unwrap();
+        let run = |known: &mut Vertices| {
+            solve(
+                "t",
+                &polytope,
+                &obj,
+                &[0.0, 0.0],
+                known,
+                &SolverOptions::default(),
+            )
+            .unwrap()
+        };
+        let r = run(&mut known);
         assert_eq!(r.diagnostics.status, SolveStatus::Converged, "{r:?}");
         let sqp = crate::design::solver::solve(
             "t",
@@ -499,15 +502,7 @@ mod tests {
             "{r:?} against the SQP's {sqp:?}"
         );
         assert!(!known.is_empty());
-        let again = solve(
-            "t",
-            &polytope,
-            &obj,
-            &[0.0, 0.0],
-            &mut known,
-            &SolverOptions::default(),
-        )
-        .unwrap();
+        let again = run(&mut known);
         assert_eq!(again.diagnostics.qp_solves, 1, "{again:?}");
         assert!((again.diagnostics.cost - r.diagnostics.cost).abs() < 1e-9);
     }

@@ -31,6 +31,21 @@ pub fn fixture(rel: &str) -> String {
 
 pub mod meshes;
 
+/// A golden table of named rows (`fixtures/golden/NAME`): with
+/// `UPDATE_GOLDEN` set, writes `rows` as the table and returns `None`;
+/// otherwise returns the table to compare against.
+pub fn golden_table(name: &str, rows: &[(String, serde_json::Value)]) -> Option<serde_json::Value> {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("fixtures/golden")
+        .join(name);
+    if std::env::var_os("UPDATE_GOLDEN").is_some() {
+        let table: serde_json::Map<String, serde_json::Value> = rows.iter().cloned().collect();
+        std::fs::write(&path, serde_json::to_string_pretty(&table).unwrap() + "\n").unwrap();
+        return None;
+    }
+    Some(serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap())
+}
+
 /// Stdout and stderr as text.
 pub fn text(o: &Output) -> (String, String) {
     (
