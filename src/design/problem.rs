@@ -179,14 +179,15 @@ impl Move {
     }
 }
 
-/// Every flip and swap, ranked by the cost of `current + delta`, where
-/// `flip_delta[p]` is what flipping pair `p` changes; moves over the mass
-/// limit, against the web rules or outside the model's domain are left out.
-/// Returns at most `keep`.
 /// Pairs a ball may be swapped to in one ranking: the best-ranked single
 /// additions.
 pub const SWAP_PARTNERS: usize = 48;
 
+/// Every flip, and every swap of a ball to one of the [`SWAP_PARTNERS`]
+/// best-ranked additions, ranked by the cost of `current + delta`, where
+/// `flip_delta[p]` is what flipping pair `p` changes; moves over the mass
+/// limit, against the web rules or outside the model's domain are left out.
+/// Returns at most `keep`.
 pub(crate) fn ranked_moves(
     input: &StageInput,
     current: MassProperties,

@@ -12,22 +12,26 @@
 //! `Σ_k w_k P(v_k)` (the *master* problem, a few dozen variables). Each outer
 //! iteration:
 //!
-//! 1. solves the master from the last weights by pairwise Frank–Wolfe steps
+//! 1. solves the master from the last weights — a step toward the newest
+//!    vertex searched over the whole segment, then pairwise Frank–Wolfe steps
 //!    (Lacoste-Julien & Jaggi 2015) with an exact line search (a root of the
-//!    directional derivative), to a pairwise gap below a tenth of the
-//!    tolerance;
+//!    directional derivative, or the segment's end when that is lower) — to
+//!    a pairwise gap below a tenth of the tolerance;
 //! 2. solves the linear program of the objective's gradient at the master's
-//!    point `x̄` over the whole polytope (the simplex method, as
-//!    [`crate::design::solver`]'s conditional gradient);
+//!    point `x̄` over the whole polytope (the simplex method, microlp; the
+//!    interior point of [`crate::design::solver`] when it fails);
 //! 3. stops when the Frank–Wolfe gap `∇E(x̄)·(x̄ − s)` to the LP's vertex `s`
 //!    is within the tolerance of the cost (`x̄` is then stationary over the
 //!    polytope), else adds `s` to the vertices.
 //!
-//! The conditional gradient keeps only the segment to the newest vertex and
-//! creeps through a face when the optimum is inside it (the nonlinear models,
-//! and the diagonal directions under the prior); the master moves within the
-//! face of all the vertices known, and the vertices of one support point are
-//! a start for the next direction's ([`Vertices`]).
+//! Frank and Wolfe's conditional gradient keeps only the segment to the
+//! newest vertex and creeps through a face when the optimum is inside it (the
+//! nonlinear models, and the diagonal directions under the prior); the
+//! master moves within the face of all the vertices known, and the vertices
+//! of one support point are a start for the next direction's ([`Vertices`]).
+//! The master starts from the lowest of the start and the known vertices:
+//! under a nonconvex model (a GPR) the answer is a local optimum, and which
+//! one depends on where it starts.
 //!
 //! # Units
 //! Costs are the objective's (mm for the region's `d · f`); masses g.
@@ -263,7 +267,7 @@ fn dot(g: &[f64; 4], p: &MassProperties) -> f64 {
 
 /// The master problem: the weights `w` (on the unit simplex, one per
 /// column) that minimize the cost of `Σ_k w_k props_k`, improved from the
-/// given `w` — first by the conditional gradient's step toward the column
+/// given `w` — first by a conditional-gradient step toward the column
 /// `newest` (the LP's new vertex), searched over the whole segment, then by
 /// pairwise Frank–Wolfe steps until the pairwise gap (the spread of the
 /// gradient between the best column and the worst column in use, a bound

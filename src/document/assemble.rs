@@ -181,8 +181,9 @@ pub fn assemble(
         method: format!(
             "support points of the predicted (length, width) along {} directions over the convex \
              relaxation of the design space (per mirrored pair a mixture of fully carved, ball and \
-             solid) within the mass limit, by the conditional gradient and the constrained SQP \
-             solver; the ranges are the four axis directions",
+             solid) within the mass limit, by simplicial decomposition (LPs by the simplex method), \
+             finished by the constrained SQP solver where it stops short; the ranges are the four \
+             axis directions",
             crate::design::stages::reach::REGION_DIRECTIONS
         ),
         hint: None,
