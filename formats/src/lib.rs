@@ -18,7 +18,7 @@ pub mod layers;
 pub mod marks;
 pub mod mesh;
 pub mod pdf_sheet;
-mod plane;
+pub mod plane;
 pub mod step_writer;
 pub mod stl_writer;
 pub mod stroke_font;

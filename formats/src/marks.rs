@@ -17,7 +17,7 @@
 //! # Units
 //! mm, handle frame (`y` up).
 
-use crate::plane::{apart, box_distance, inside, segment_box_distance};
+use crate::plane::{apart, box_distance, point_in_ring, segment_box_distance};
 use crate::stroke_font;
 use crate::{Part, Point};
 
@@ -236,7 +236,7 @@ impl<'a> Obstacles<'a> {
                 .edges
                 .iter()
                 .all(|&[a, b]| segment_box_distance(a, b, bb) >= gap)
-            && inside(self.outline, [bb[0], bb[1]])
+            && point_in_ring([bb[0], bb[1]], self.outline)
     }
 }
 

@@ -1,6 +1,8 @@
 //! Plane geometry of boxes, segments and rings for placing marks and tiles:
-//! box separation, point–box and segment–box distance (Liang–Barsky
-//! clipping for the crossing test), and the even–odd point-in-ring test.
+//! box separation, point–box, point–segment and segment–box distance
+//! (Liang–Barsky clipping for the crossing test), and the even–odd
+//! point-in-ring test. The point–segment distance and the point-in-ring test
+//! are heft's own too (`heft::geometry::polygon` re-exports them).
 //!
 //! # Units
 //! mm; a box is `[x0, y0, x1, y1]`.
@@ -19,8 +21,8 @@ pub(crate) fn box_distance(b: [f64; 4], p: Point) -> f64 {
     dx.hypot(dy)
 }
 
-/// Distance from `p` to the segment `a`–`b`.
-pub(crate) fn segment_distance(a: Point, b: Point, p: Point) -> f64 {
+/// The point of the segment `a`–`b` nearest to `p`.
+pub fn nearest_on_segment(p: Point, a: Point, b: Point) -> Point {
     let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
     let len2 = dx * dx + dy * dy;
     let t = if len2 > 0.0 {
@@ -28,7 +30,13 @@ pub(crate) fn segment_distance(a: Point, b: Point, p: Point) -> f64 {
     } else {
         0.0
     };
-    (p[0] - a[0] - t * dx).hypot(p[1] - a[1] - t * dy)
+    [a[0] + t * dx, a[1] + t * dy]
+}
+
+/// Distance from `p` to the segment `a`–`b`, mm.
+pub fn point_segment_distance(p: Point, a: Point, b: Point) -> f64 {
+    let q = nearest_on_segment(p, a, b);
+    ((q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2)).sqrt()
 }
 
 /// Whether the segment `a`–`b` meets the box `bb` (Liang–Barsky clipping
@@ -69,31 +77,35 @@ pub(crate) fn segment_box_distance(a: Point, b: Point, bb: [f64; 4]) -> f64 {
     ];
     corners
         .iter()
-        .map(|&c| segment_distance(a, b, c))
+        .map(|&c| point_segment_distance(c, a, b))
         .fold(box_distance(bb, a).min(box_distance(bb, b)), f64::min)
 }
 
-/// Whether `p` is inside the ring (even–odd).
-pub(crate) fn inside(ring: &[Point], p: Point) -> bool {
-    let mut odd = false;
+/// Whether `p` is strictly inside the ring (even–odd crossing number;
+/// points on an edge may fall either way, which the callers allow for).
+pub fn point_in_ring(p: Point, ring: &[Point]) -> bool {
     let n = ring.len();
+    let mut inside = false;
+    let mut j = n.wrapping_sub(1);
     for i in 0..n {
-        let (a, b) = (ring[i], ring[(i + 1) % n]);
+        let (a, b) = (ring[i], ring[j]);
         if (a[1] > p[1]) != (b[1] > p[1]) {
-            let x = a[0] + (p[1] - a[1]) / (b[1] - a[1]) * (b[0] - a[0]);
-            if x > p[0] {
-                odd = !odd;
+            let x = a[0] + (p[1] - a[1]) * (b[0] - a[0]) / (b[1] - a[1]);
+            if p[0] < x {
+                inside = !inside;
             }
         }
+        j = i;
     }
-    odd
+    inside
 }
 
 /// Whether the region inside `ring` meets the box `bb`: an edge crosses the
 /// box, or the box lies inside the ring.
 pub(crate) fn ring_meets_box(ring: &[Point], bb: [f64; 4]) -> bool {
     let n = ring.len();
-    (0..n).any(|i| crosses_box(ring[i], ring[(i + 1) % n], bb)) || inside(ring, [bb[0], bb[1]])
+    (0..n).any(|i| crosses_box(ring[i], ring[(i + 1) % n], bb))
+        || point_in_ring([bb[0], bb[1]], ring)
 }
 
 #[cfg(test)]
@@ -110,7 +122,7 @@ mod tests {
         assert!((segment_box_distance([-1.0, 2.0], [3.0, 2.0], bb) - 1.0).abs() < 1e-12);
         assert!(apart(bb, [3.0, 0.0, 4.0, 1.0], 1.0) && !apart(bb, [3.0, 0.0, 4.0, 1.0], 1.5));
         let tri = [[0.0, 0.0], [10.0, 0.0], [0.0, 10.0]];
-        assert!(inside(&tri, [1.0, 1.0]) && !inside(&tri, [6.0, 6.0]));
+        assert!(point_in_ring([1.0, 1.0], &tri) && !point_in_ring([6.0, 6.0], &tri));
         assert!(ring_meets_box(&tri, [1.0, 1.0, 2.0, 2.0]));
         assert!(ring_meets_box(&tri, [-5.0, -5.0, 20.0, 20.0]));
         assert!(!ring_meets_box(&tri, [8.0, 8.0, 9.0, 9.0]));

@@ -1,9 +1,14 @@
 //! Polygons with holes and the predicates the grid and the checks need:
 //! point in ring (crossing number), segment–rectangle intersection
-//! (Liang–Barsky clipping), simplicity (pairwise edge intersection).
+//! (Liang–Barsky clipping), simplicity (pairwise edge intersection). The
+//! point-in-ring test and the point–segment distance are the writers' own
+//! ([`heft_formats::plane`]), one copy for the part's marks and heft's checks.
 //!
 //! # Units
 //! Millimetres in the handle frame.
+
+use heft_formats::plane::nearest_on_segment;
+pub(crate) use heft_formats::plane::{point_in_ring, point_segment_distance};
 
 /// A point `[x_mm, y_mm]`.
 pub type Point = [f64; 2];
@@ -92,25 +97,6 @@ pub fn bbox(ring: &[Point]) -> Option<Bbox> {
         [first[0], first[1], first[0], first[1]],
         |[x0, y0, x1, y1], p| [x0.min(p[0]), y0.min(p[1]), x1.max(p[0]), y1.max(p[1])],
     ))
-}
-
-/// Whether `p` is strictly inside the ring (crossing number; points on an
-/// edge may fall either way, which the callers allow for).
-pub(crate) fn point_in_ring(p: Point, ring: &[Point]) -> bool {
-    let n = ring.len();
-    let mut inside = false;
-    let mut j = n.wrapping_sub(1);
-    for i in 0..n {
-        let (a, b) = (ring[i], ring[j]);
-        if (a[1] > p[1]) != (b[1] > p[1]) {
-            let x = a[0] + (p[1] - a[1]) * (b[0] - a[0]) / (b[1] - a[1]);
-            if p[0] < x {
-                inside = !inside;
-            }
-        }
-        j = i;
-    }
-    inside
 }
 
 /// Whether the segment `a`–`b` passes through the open rectangle `r`
@@ -214,24 +200,6 @@ pub(crate) fn first_self_intersection(ring: &[Point]) -> Option<(usize, usize)> 
         }
     }
     None
-}
-
-/// The point of the segment `a`–`b` nearest to `p`.
-fn nearest_on_segment(p: Point, a: Point, b: Point) -> Point {
-    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-    let len2 = dx * dx + dy * dy;
-    let t = if len2 > 0.0 {
-        (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / len2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    [a[0] + t * dx, a[1] + t * dy]
-}
-
-/// Distance from `p` to the segment `a`–`b`, mm.
-pub(crate) fn point_segment_distance(p: Point, a: Point, b: Point) -> f64 {
-    let q = nearest_on_segment(p, a, b);
-    ((q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2)).sqrt()
 }
 
 /// The point of the closed ring's boundary nearest to `p` and its distance;
