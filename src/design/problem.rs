@@ -196,30 +196,36 @@ pub(crate) fn ranked_moves(
     keep: usize,
 ) -> Vec<(f64, Move)> {
     let n = balls.len();
-    let mut out: Vec<(f64, Move)> = Vec::new();
-    let mut consider = |props: MassProperties, m: Move| {
+    // The cost of a move's mass properties, when within the mass limit and
+    // the model's domain.
+    let cost_within = |props: MassProperties| {
         if props.mass_g <= input.max_mass_g {
-            if let Ok(c) = input.cost(&props) {
-                out.push((c.total, m));
-            }
+            input.cost(&props).ok().map(|c| c.total)
+        } else {
+            None
         }
     };
+    let mut out: Vec<(f64, Move)> = Vec::new();
     let webs = input.webs;
-    for p in 0..n {
-        if balls[p] || webs.ball_allowed(p, balls) {
-            consider(current + flip_delta[p], Move::Flip(p));
-        }
-    }
     // Swaps move a ball to one of the pairs whose own addition ranks best
     // (a ball's move is worth about its removal plus the addition), so a
-    // round is linear in the pairs, not in pairs × balls.
-    let mut additions: Vec<(f64, usize)> = (0..n)
-        .filter(|&b| !balls[b])
-        .filter_map(|b| {
-            let props = current + flip_delta[b];
-            input.cost(&props).ok().map(|c| (c.total, b))
-        })
-        .collect();
+    // round is linear in the pairs, not in pairs × balls. Every addition is
+    // costed once, for its flip and for its rank as a partner.
+    let mut additions: Vec<(f64, usize)> = Vec::new();
+    for p in 0..n {
+        let props = current + flip_delta[p];
+        if balls[p] {
+            out.extend(cost_within(props).map(|c| (c, Move::Flip(p))));
+            continue;
+        }
+        let Ok(c) = input.cost(&props) else {
+            continue;
+        };
+        additions.push((c.total, p));
+        if props.mass_g <= input.max_mass_g && webs.ball_allowed(p, balls) {
+            out.push((c.total, Move::Flip(p)));
+        }
+    }
     if additions.len() > SWAP_PARTNERS {
         additions.select_nth_unstable_by(SWAP_PARTNERS, |x, y| x.0.total_cmp(&y.0));
         additions.truncate(SWAP_PARTNERS);
@@ -229,7 +235,8 @@ pub(crate) fn ranked_moves(
         without[a] = false;
         for b in additions.iter().map(|&(_, b)| b).filter(|&b| b != a) {
             if webs.ball_allowed(b, &without) {
-                consider(current + flip_delta[a] + flip_delta[b], Move::Swap(a, b));
+                let props = current + flip_delta[a] + flip_delta[b];
+                out.extend(cost_within(props).map(|c| (c, Move::Swap(a, b))));
             }
         }
         without[a] = true;
