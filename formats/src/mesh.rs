@@ -1,9 +1,10 @@
 //! Closed triangle meshes of the plate.
 //!
 //! The plate's face (outline minus square holes and sockets) is triangulated
-//! by constrained Delaunay triangulation (spade), the triangles inside the
-//! part kept by flooding from the outside across the constraint edges
-//! (even–odd), and extruded to the thickness: top and bottom faces plus a
+//! by constrained Delaunay triangulation (spade) under a shear that breaks
+//! the cocircular corners of the squares' lattice ([`DEFAULT_SHEAR`]), the
+//! triangles inside the part kept by flooding from the outside across the
+//! constraint edges (even–odd), and extruded to the thickness: top and bottom faces plus a
 //! wall on every boundary edge. Every edge is then shared by exactly two
 //! triangles with opposite orientations, outward normals.
 //!
@@ -100,6 +101,43 @@ pub fn triangulate_face(
     Ok((face.vertices, face.triangles))
 }
 
+/// The shear `x' = x + k·y` under which the face is triangulated, `k`.
+///
+/// The corners of the squares lie on a lattice, where every rectangle of
+/// four corners is cocircular: the Delaunay in-circle test is exactly zero
+/// there, and its adaptive predicate falls through to exact arithmetic
+/// (~2,300 instructions a call, over half the time of a mesh). Under a shear
+/// the rectangles become parallelograms, which are not cocircular. A shear
+/// is affine with determinant 1, so the constrained triangulation of the
+/// sheared rings, read with the original coordinates, is one of the
+/// original rings with the same orientations; only which diagonal a
+/// cocircular quadrilateral takes differs.
+pub const DEFAULT_SHEAR: f64 = 0.375;
+
+/// A vertex of the face: its coordinates, mm, and the sheared position the
+/// triangulation sees.
+#[derive(Debug, Clone, Copy)]
+struct ShearedVertex {
+    original: Point,
+    sheared: Point2<f64>,
+}
+
+impl ShearedVertex {
+    fn new(p: Point, shear: f64) -> Self {
+        Self {
+            original: p,
+            sheared: Point2::new(p[0] + shear * p[1], p[1]),
+        }
+    }
+}
+
+impl spade::HasPosition for ShearedVertex {
+    type Scalar = f64;
+    fn position(&self) -> Point2<f64> {
+        self.sheared
+    }
+}
+
 /// The triangulated face with its boundary: vertices, CCW triangles, and
 /// the directed boundary edges `a → b` with the material on their left.
 struct Face {
@@ -109,22 +147,42 @@ struct Face {
 }
 
 impl Face {
-    /// The constrained Delaunay triangulation of the face's rings (spade),
-    /// its material faces those inside an odd number of rings: a flood
-    /// from the convex hull inward, each constraint edge crossed flipping
-    /// inside and outside.
+    /// The face of the part triangulated under [`DEFAULT_SHEAR`], or
+    /// without a shear when a triangle of the sheared one is not positive
+    /// in the original coordinates (the rounding of the sheared
+    /// coordinates can bend three collinear points of an outline).
     fn triangulate(part: &Part, circle_segments: usize) -> Result<Self, FormatError> {
         let rings = face_rings(part, circle_segments);
+        let face = Self::from_rings(&rings, DEFAULT_SHEAR)?;
+        if face.all_positive() {
+            return Ok(face);
+        }
+        Self::from_rings(&rings, 0.0)
+    }
+
+    /// Whether every triangle is counter-clockwise with a positive area.
+    fn all_positive(&self) -> bool {
+        self.triangles.iter().all(|t| {
+            let [a, b, c] = t.map(|i| self.vertices[i as usize]);
+            (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]) > 0.0
+        })
+    }
+
+    /// The constrained Delaunay triangulation of `rings` (spade) under the
+    /// shear `x' = x + shear·y`, its material faces those inside an odd
+    /// number of rings: a flood from the convex hull inward, each
+    /// constraint edge crossed flipping inside and outside.
+    fn from_rings(rings: &[Vec<Point>], shear: f64) -> Result<Self, FormatError> {
         let mut points = Vec::new();
         let mut edges = Vec::new();
-        for ring in &rings {
+        for ring in rings {
             let start = points.len();
             for (k, p) in ring.iter().enumerate() {
-                points.push(Point2::new(p[0], p[1]));
+                points.push(ShearedVertex::new(*p, shear));
                 edges.push([start + k, start + (k + 1) % ring.len()]);
             }
         }
-        let cdt = ConstrainedDelaunayTriangulation::<Point2<f64>>::bulk_load_cdt(points, edges)
+        let cdt = ConstrainedDelaunayTriangulation::<ShearedVertex>::bulk_load_cdt(points, edges)
             .map_err(|e| FormatError::InvalidPart(format!("triangulation failed: {e:?}")))?;
         // Depth of every face (−1: not reached); the outer face is 0.
         let mut depth: Vec<i64> = vec![-1; cdt.num_all_faces()];
@@ -153,10 +211,7 @@ impl Face {
             }
         }
         let material = |d: i64| d % 2 == 1;
-        let vertices: Vec<Point> = cdt
-            .vertices()
-            .map(|v| [v.position().x, v.position().y])
-            .collect();
+        let vertices: Vec<Point> = cdt.vertices().map(|v| v.data().original).collect();
         let mut triangles = Vec::with_capacity(cdt.num_inner_faces());
         let mut boundary = Vec::new();
         for f in cdt.inner_faces() {
@@ -265,6 +320,83 @@ mod tests {
             "{} vs {exact}",
             m.volume_mm3()
         );
+    }
+
+    /// Twice the signed area of every triangle of `face`, mm².
+    fn doubled_areas(face: &Face) -> Vec<f64> {
+        face.triangles
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|i| face.vertices[i as usize]);
+                (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_sheared_triangulation_covers_the_same_face() {
+        let mut part = sample_part();
+        // A lattice of squares, as a design's holes lie.
+        part.holes = (0..5)
+            .flat_map(|i| (0..4).map(move |j| (i, j)))
+            .map(|(i, j)| crate::SquareHole {
+                center_mm: [-20.0 + 10.0 * f64::from(i), 50.0 + 10.0 * f64::from(j)],
+                side_mm: 8.0,
+            })
+            .collect();
+        part.sockets.clear();
+        let rings = face_rings(&part, 48);
+        let sheared = Face::from_rings(&rings, DEFAULT_SHEAR).unwrap();
+        let plain = Face::from_rings(&rings, 0.0).unwrap();
+        assert!(sheared.all_positive() && plain.all_positive());
+        let area = |f: &Face| doubled_areas(f).iter().sum::<f64>() / 2.0;
+        let exact = part.net_area_mm2();
+        assert!((area(&sheared) - exact).abs() < 1e-9 * exact);
+        assert!((area(&plain) - exact).abs() < 1e-9 * exact);
+        assert_eq!(sheared.vertices.len(), plain.vertices.len());
+        assert_eq!(sheared.triangles.len(), plain.triangles.len());
+        assert_eq!(sheared.boundary.len(), plain.boundary.len());
+    }
+
+    #[test]
+    fn collinear_outline_points_leave_no_flat_triangle() {
+        // An outline with 0.1 mm steps up its sides: each side is exactly
+        // vertical, but the sheared points `x + k·y` round apart and wander
+        // off their line.
+        let mut part = sample_part();
+        let side = |x: f64, up: bool| {
+            (0..1600).map(move |k| {
+                let y = if up {
+                    -40.0 + 0.1 * f64::from(k)
+                } else {
+                    120.0 - 0.1 * f64::from(k)
+                };
+                [x, y]
+            })
+        };
+        part.outline = side(30.7, true).chain(side(-30.1, false)).collect();
+        let face = Face::triangulate(&part, 48).unwrap();
+        for shear in [DEFAULT_SHEAR, 1.0 / 3.0, 3.3] {
+            let sheared = Face::from_rings(&face_rings(&part, 48), shear).unwrap();
+            assert!(sheared.all_positive(), "shear {shear}");
+        }
+        assert!(doubled_areas(&face).iter().all(|&a| a > 0.0));
+        let m = plate_mesh(&part, 48).unwrap();
+        assert!(m.is_closed_and_oriented());
+        let exact = part.net_area_mm2() * part.thickness_mm;
+        assert!((m.volume_mm3() - exact).abs() < 1e-6 * exact);
+    }
+
+    #[test]
+    fn a_flat_or_clockwise_triangle_is_not_positive() {
+        let face = |t: [u32; 3]| Face {
+            vertices: vec![[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [0.0, 1.0]],
+            triangles: vec![[0, 1, 3], t],
+            boundary: Vec::new(),
+        };
+        assert!(face([1, 2, 3]).all_positive());
+        assert!(!face([0, 1, 2]).all_positive());
+        assert!(!face([1, 3, 2]).all_positive());
     }
 
     #[test]
