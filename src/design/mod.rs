@@ -8,6 +8,7 @@ pub mod cost;
 pub mod dual_qp;
 pub mod grid;
 pub mod lightest;
+pub mod packing;
 pub mod pipeline;
 pub mod problem;
 pub mod session;

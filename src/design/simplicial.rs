@@ -18,8 +18,11 @@
 //!    directional derivative, or the segment's end when that is lower) — to
 //!    a pairwise gap below a tenth of the tolerance;
 //! 2. solves the linear program of the objective's gradient at the master's
-//!    point `x̄` over the whole polytope (the simplex method, microlp; the
-//!    interior point of [`crate::design::solver`] when it fails);
+//!    point `x̄` over the whole polytope (by minimum cuts when the polytope
+//!    is the design space's relaxation, [`crate::design::packing`], its
+//!    multiplier carried from one LP to the next; else the simplex method,
+//!    microlp; the interior point of [`crate::design::solver`] when both
+//!    fail);
 //! 3. stops when the Frank–Wolfe gap `∇E(x̄)·(x̄ − s)` to the LP's vertex `s`
 //!    is within the tolerance of the cost (`x̄` is then stationary over the
 //!    polytope), else adds `s` to the vertices.
@@ -37,6 +40,7 @@
 //! Costs are the objective's (mm for the region's `d · f`); masses g.
 
 use super::cost::Objective;
+use super::packing::PackingLp;
 use super::solver::{
     linearize, lp_vertex, start, subproblem, QpCache, SolveReport, SolveStatus, SolverOptions,
     LP_REGULARIZATION,
@@ -144,6 +148,7 @@ pub fn solve(
     w[best.0] = 1.0;
     let mut x = x_start;
     let mut cache = QpCache::default();
+    let mut packing = PackingLp::new(space.lower(), space.upper(), space.rows(), &at.jm);
     while report.iterations < options.max_iterations {
         report.iterations += 1;
         if n == 0 {
@@ -166,7 +171,7 @@ pub fn solve(
         // linearized (a linear objective is its own).
         let slope = gradient_objective(objective, at.f);
         report.qp_solves += 1;
-        let sub = match lp_vertex(space, &slope, max_mass_g, &x, &at) {
+        let sub = match lp_vertex(space, &slope, max_mass_g, &x, &at, packing.as_mut()) {
             Some(sub) => Ok(sub),
             None => subproblem(
                 space,

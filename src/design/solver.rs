@@ -26,6 +26,7 @@
 
 use super::cost::Objective;
 use super::dual_qp::BoxQp;
+use super::packing::PackingLp;
 use super::space::DesignSpace;
 use crate::error::{Error, Result};
 use crate::perception::Model;
@@ -309,33 +310,40 @@ fn model_cost(obj: &Objective, at: &Linearization, x0: &[f64], x: &[f64]) -> f64
     obj.value(f_lin, m_lin)
 }
 
-/// The vertex of the feasible set that minimizes the objective linearized
-/// at `x0` (for an objective with no squared terms) within the mass limit,
-/// by the simplex method (microlp); `None` when the simplex fails or
-/// panics, for the caller to solve the LP by interior point instead.
+/// A point of the feasible set that minimizes the objective linearized at
+/// `x0` (for an objective with no squared terms) within the mass limit: by
+/// minimum cuts when `packing` holds the set's structure ([`PackingLp`],
+/// the relaxation of the design space), else by the simplex method
+/// (microlp); `None` when both fail (or the simplex panics), for the caller
+/// to solve the LP by interior point instead.
 pub(super) fn lp_vertex(
     space: &dyn DesignSpace,
     obj: &Objective,
     max_mass_g: f64,
     x0: &[f64],
     at: &Linearization,
+    packing: Option<&mut PackingLp>,
 ) -> Option<Subproblem> {
     if obj.squared.iter().any(|&s| s != 0.0) {
         return None;
     }
     let n = space.len();
     let (lo, hi) = (space.lower(), space.upper());
+    let cost: Vec<f64> = (0..n)
+        .map(|j| (0..2).map(|i| obj.linear[i] * at.jf[i][j]).sum::<f64>() + obj.w_mass * at.jm[j])
+        .collect();
+    let mass_bound = max_mass_g - at.mass + at.jm.iter().zip(x0).map(|(g, x)| g * x).sum::<f64>();
+    if let Some(solved) = packing.and_then(|p| p.solve(&cost, mass_bound).ok()) {
+        return Some(Subproblem {
+            predicted_cost: model_cost(obj, at, x0, &solved.x),
+            x: solved.x,
+        });
+    }
     let solved = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
         let mut lp = microlp::Problem::new(microlp::OptimizationDirection::Minimize);
         let vars: Vec<microlp::Variable> = (0..n)
-            .map(|j| {
-                let c = (0..2).map(|i| obj.linear[i] * at.jf[i][j]).sum::<f64>()
-                    + obj.w_mass * at.jm[j];
-                lp.add_var(c, (lo[j], hi[j].max(lo[j])))
-            })
+            .map(|j| lp.add_var(cost[j], (lo[j], hi[j].max(lo[j]))))
             .collect();
-        let mass_bound =
-            max_mass_g - at.mass + at.jm.iter().zip(x0).map(|(g, x)| g * x).sum::<f64>();
         let mass_row: Vec<(microlp::Variable, f64)> = at
             .jm
             .iter()
@@ -637,11 +645,12 @@ mod tests {
         assert!((r.diagnostics.cost + 3.0).abs() < 1e-5, "{r:?}");
     }
 
-    /// The simplex vertex and the interior-point LP (λ ≈ 0) agree on the
-    /// optimum of linear objectives over random relaxation-like spaces: box
-    /// bounds, pair rows `x_a + x_b ≤ 1` and a binding mass row.
+    /// The simplex vertex, the minimum-cut LP and the interior-point LP
+    /// (λ ≈ 0) agree on the optimum of linear objectives over random
+    /// relaxation-like spaces: box bounds, pair rows `x_a + x_b ≤ 1` and a
+    /// binding mass row.
     #[test]
-    fn simplex_and_interior_point_lps_agree() {
+    fn simplex_cut_and_interior_point_lps_agree() {
         let mut rng = crate::rng::Rng::new(7);
         for case in 0..20 {
             let n = 30;
@@ -674,7 +683,9 @@ mod tests {
                 let obj = Objective::extreme(output, sign);
                 let at = linearize(&s, &model, &obj, &x0).unwrap();
                 let max_mass = 1.0 + 4.0 * rng.range(0.0, 1.0);
-                let simplex = lp_vertex(&s, &obj, max_mass, &x0, &at).unwrap();
+                let simplex = lp_vertex(&s, &obj, max_mass, &x0, &at, None).unwrap();
+                let mut packing = PackingLp::new(&s.lower, &s.upper, &s.rows, &at.jm).unwrap();
+                let cut = lp_vertex(&s, &obj, max_mass, &x0, &at, Some(&mut packing)).unwrap();
                 let ip = subproblem(
                     &s,
                     &obj,
@@ -692,10 +703,18 @@ mod tests {
                     simplex.predicted_cost,
                     ip.predicted_cost
                 );
-                assert!(s.eval(&simplex.x).0.mass_g <= max_mass + 1e-9);
-                for (coefs, rhs) in s.rows() {
-                    let v: f64 = coefs.iter().map(|&(j, a)| a * simplex.x[j]).sum();
-                    assert!(v <= rhs + 1e-9);
+                assert!(
+                    (cut.predicted_cost - ip.predicted_cost).abs() <= 1e-6 * scale,
+                    "case {case}: cut {} interior point {}",
+                    cut.predicted_cost,
+                    ip.predicted_cost
+                );
+                for x in [&simplex.x, &cut.x] {
+                    assert!(s.eval(x).0.mass_g <= max_mass + 1e-9);
+                    for (coefs, rhs) in s.rows() {
+                        let v: f64 = coefs.iter().map(|&(j, a)| a * x[j]).sum();
+                        assert!(v <= rhs + 1e-9);
+                    }
                 }
             }
         }

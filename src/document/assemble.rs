@@ -181,7 +181,8 @@ pub fn assemble(
         method: format!(
             "support points of the predicted (length, width) along {} directions over the convex \
              relaxation of the design space (per mirrored pair a mixture of fully carved, ball and \
-             solid) within the mass limit, by simplicial decomposition (LPs by the simplex method), \
+             solid) within the mass limit, by simplicial decomposition (its LPs by minimum cuts and \
+             a multiplier on the mass row), \
              finished by the constrained SQP solver where it stops short; the ranges are the four \
              axis directions",
             crate::design::stages::reach::REGION_DIRECTIONS
