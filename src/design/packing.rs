@@ -42,7 +42,7 @@
 /// Most minimum cuts of one solve (Newton's method on the dual function
 /// ends at a breakpoint in a handful on the design spaces).
 pub const MAX_CUTS: usize = 100;
-/// The factor by which the bracket around the last multiplier widens.
+/// The bracket's first step from the last multiplier: `λ·1.5` or `λ/1.5`.
 pub const BRACKET_FACTOR: f64 = 1.5;
 /// The largest integer capacity, `2⁴⁰`: the weights' rounding is 1e-12 of
 /// the largest, and a sum over 2¹⁴ variables stays far from `u64::MAX`.
@@ -334,34 +334,24 @@ impl PackingLp {
             cuts.set(cuts.get() + 1);
             (this.side(cost, lambda, limit), lambda)
         };
-        // The bracket: around the last multiplier, widened by
-        // BRACKET_FACTOR until the slopes' signs differ; else [0, top].
+        // The bracket: the last multiplier and a step of BRACKET_FACTOR
+        // from it toward the other sign, else the end of [0, top] there.
         let ((mut lo, mut lambda_lo), (mut hi, mut lambda_hi)) =
             match self.last_lambda.filter(|&h| h > 0.0 && h < top) {
                 Some(h) => {
-                    let (mut near, mut far) = (at(self, h), None);
+                    let mut near = at(self, h);
                     let up = near.0.slope > 0.0;
-                    while far.is_none() {
-                        let l = if up {
-                            (near.1 * BRACKET_FACTOR).min(top)
-                        } else if near.1 / BRACKET_FACTOR > h * 1e-3 {
-                            near.1 / BRACKET_FACTOR
-                        } else {
-                            0.0
-                        };
-                        let next = at(self, l);
-                        let crossed = if up {
-                            next.0.slope <= 0.0
-                        } else {
-                            next.0.slope > 0.0
-                        };
-                        if crossed || l == 0.0 || l >= top {
-                            far = Some(next);
-                        } else {
-                            near = next;
-                        }
+                    let step = if up {
+                        (h * BRACKET_FACTOR).min(top)
+                    } else {
+                        h / BRACKET_FACTOR
+                    };
+                    let mut far = at(self, step);
+                    let crossed = |s: &Side| if up { s.slope <= 0.0 } else { s.slope > 0.0 };
+                    if !crossed(&far.0) {
+                        near = far;
+                        far = at(self, if up { top } else { 0.0 });
                     }
-                    let far = far.unwrap_or_else(|| unreachable!());
                     if up {
                         (near, far)
                     } else {
