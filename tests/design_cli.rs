@@ -307,6 +307,25 @@ fn regression_a_small_frame_keeps_the_mass_limit_without_an_internal_error() {
     }
 }
 
+/// A guitar bound reaching 400 mm below the handle: the region's LPs found
+/// vertices whose static moment is negative (the mass below the handle),
+/// outside the domain of the prior's power law (`M_y > 0`), and the design
+/// exited with the model's domain error. The region now stays where the
+/// model predicts.
+#[test]
+fn regression_a_bound_far_below_the_handle_keeps_the_region_in_the_models_domain() {
+    let (d, stdout, _) = design(
+        &["--template", "guitar", "--bound=-90,90,-400,300"],
+        "guitar-below-handle",
+    );
+    let r = d.result.reachable.as_ref().expect("a reachability record");
+    assert!(r.region_mm.len() >= 3, "{stdout}");
+    for p in &r.region_mm {
+        assert!(p.iter().all(|v| v.is_finite() && *v >= 0.0), "{p:?}");
+    }
+    assert!(d.mass_properties.mass_g <= 150.0, "{stdout}");
+}
+
 /// `--objective lightest` keeps within the tolerance in both length and
 /// width and is at most as heavy as the cost's design; the report says so.
 #[test]

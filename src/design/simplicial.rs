@@ -197,8 +197,24 @@ pub fn solve(
         }
         // The LP meets the mass row to its tolerance; the point is moved
         // toward the base until it meets it exactly (mass is affine).
-        let vertex = space.toward_base_within(sub.x, max_mass_g);
-        let props = space.eval(&vertex).0;
+        let mut vertex = space.toward_base_within(sub.x, max_mass_g);
+        let mut props = space.eval(&vertex).0;
+        if model.predict(props.features()).is_err() {
+            // Outside the model's domain (the power law's I_x, I_y, M_y > 0):
+            // the furthest point toward the vertex where it predicts.
+            let here = space.eval(&x).0;
+            let t = domain_edge(model, &here, &props);
+            if t <= 0.0 {
+                report.status = SolveStatus::Stalled;
+                break;
+            }
+            vertex = x
+                .iter()
+                .zip(&vertex)
+                .map(|(a, b)| a + t * (b - a))
+                .collect();
+            props = space.eval(&vertex).0;
+        }
         if props.mass_g > max_mass_g * (1.0 + 1e-12) || !columns.add(vertex.clone(), props) {
             report.status = SolveStatus::Stalled;
             break;
@@ -212,6 +228,28 @@ pub fn solve(
         x,
         diagnostics: report,
     })
+}
+
+/// Bisection steps of [`domain_edge`] (2⁻⁴⁰ ≈ 1e-12 of the segment).
+const DOMAIN_STEPS: usize = 40;
+
+/// The largest `t ∈ [0, 1]` found where the model predicts at
+/// `from + t (to − from)`, `from` inside its domain and `to` outside, by
+/// bisection. The domains of heft's models are convex in the mass
+/// properties (positive moments, or none), so they meet the segment in an
+/// interval from `from`.
+fn domain_edge(model: &Model, from: &MassProperties, to: &MassProperties) -> f64 {
+    let (mut inside, mut outside) = (0.0, 1.0);
+    for _ in 0..DOMAIN_STEPS {
+        let t = 0.5 * (inside + outside);
+        let p = *from + (*to - *from) * t;
+        if model.predict(p.features()).is_ok() {
+            inside = t;
+        } else {
+            outside = t;
+        }
+    }
+    inside
 }
 
 /// `Σ_k w_k points_k`, each `n` long.
