@@ -19,7 +19,11 @@
 //! `i''` of every variable with `w_i = −c_i > 0`, arcs `s → i'` and
 //! `i'' → t` of capacity `w_i`, and `i' → j''`, `j' → i''` of infinite
 //! capacity for every edge; with `S` the source side of a minimum cut,
-//! `x_i = ([i' ∈ S] + [i'' ∉ S]) / 2`. The maximum flow is Dinic's (1970)
+//! `x_i = ([i' ∈ S] + [i'' ∉ S]) / 2`. A variable `v` whose only edge is to
+//! `u` (a pair's solid state, whose only row is with its ball) is left out:
+//! for any `x_u` its best value is `1 − x_u` when `w_v > 0`, worth
+//! `w_v⁺ (1 − x_u)`, so `u` takes the weight `w_u − w_v⁺` and the network
+//! holds the balls alone. The maximum flow is Dinic's (1970)
 //! with current arcs, on integer capacities (the weights scaled to 2⁴⁰ and
 //! rounded), over a network built once per LP whose terminal capacities
 //! change with the objective. (petgraph's `dinics` resets a vector the size
@@ -39,13 +43,15 @@
 //! # Units
 //! Those of the caller: `c` per unit of `x`, `m` and `M` in g.
 
-/// Most minimum cuts of one solve (Newton's method on the dual function
-/// ends at a breakpoint in a handful on the design spaces).
+/// Most minimum cuts of one solve (on the design spaces Newton's method on
+/// the dual function ends at a breakpoint within 20).
 pub const MAX_CUTS: usize = 100;
 /// The bracket's first step from the last multiplier: `λ·1.5` or `λ/1.5`.
 pub const BRACKET_FACTOR: f64 = 1.5;
 /// The largest integer capacity, `2⁴⁰`: the weights' rounding is 1e-12 of
-/// the largest, and a sum over 2¹⁴ variables stays far from `u64::MAX`.
+/// the largest, and a flow of up to 2²¹ variables (ten times a grid's
+/// [`crate::design::grid::MAX_CELLS`] in pairs' states) stays below
+/// [`INFINITE`].
 const CAPACITY_SCALE: f64 = (1u64 << 40) as f64;
 /// The capacity of an edge's arcs, unbounded for the cut.
 const INFINITE: u64 = u64::MAX / 4;
@@ -58,6 +64,10 @@ pub struct PackingLp {
     mass: Vec<f64>,
     /// Whether each variable is fixed at 0 (`u_i = 0`).
     fixed: Vec<bool>,
+    /// For a variable whose only edge is to `u` (a pair's solid state, whose
+    /// only row is with its ball), `Some(u)`: it is `1 − x_u` when its weight
+    /// is positive, else 0, and is not in the network.
+    leaf_of: Vec<Option<usize>>,
     /// The double cover: `i'` is node `i`, `i''` node `n + i`, then the
     /// source and the sink.
     network: Network,
@@ -273,12 +283,7 @@ impl PackingLp {
             return None;
         }
         let fixed: Vec<bool> = upper.iter().map(|&u| u == 0.0).collect();
-        let (source, sink) = (2 * n, 2 * n + 1);
-        let mut arcs = Vec::with_capacity(2 * n + 2 * rows.len());
-        for i in 0..n {
-            arcs.push((source, i, 0));
-            arcs.push((n + i, sink, 0));
-        }
+        let mut edges = Vec::with_capacity(rows.len());
         for (coefs, rhs) in rows {
             let &[(i, a), (j, b)] = coefs.as_slice() else {
                 return None;
@@ -287,6 +292,32 @@ impl PackingLp {
                 return None;
             }
             if !(fixed[i] || fixed[j]) {
+                edges.push((i, j));
+            }
+        }
+        // A variable with one edge leaves the network, its weight folded
+        // into its neighbour's; of an edge alone, the second end leaves.
+        let mut degree = vec![0usize; n];
+        for &(i, j) in &edges {
+            degree[i] += 1;
+            degree[j] += 1;
+        }
+        let mut leaf_of = vec![None; n];
+        for &(i, j) in &edges {
+            for (v, u) in [(i, j), (j, i)] {
+                if degree[v] == 1 && (degree[u] > 1 || v > u) {
+                    leaf_of[v] = Some(u);
+                }
+            }
+        }
+        let (source, sink) = (2 * n, 2 * n + 1);
+        let mut arcs = Vec::with_capacity(2 * n + 2 * edges.len());
+        for i in 0..n {
+            arcs.push((source, i, 0));
+            arcs.push((n + i, sink, 0));
+        }
+        for &(i, j) in &edges {
+            if leaf_of[i].is_none() && leaf_of[j].is_none() {
                 arcs.push((i, n + j, INFINITE));
                 arcs.push((j, n + i, INFINITE));
             }
@@ -295,6 +326,7 @@ impl PackingLp {
         Some(Self {
             mass: mass.to_vec(),
             fixed,
+            leaf_of,
             network,
             terminal_arcs: index[..2 * n].to_vec(),
             last_lambda: None,
@@ -453,31 +485,42 @@ impl PackingLp {
     /// the knapsack row: a minimum cut of the double cover.
     fn min_cut(&mut self, cost: &[f64], lambda: f64) -> Vec<u8> {
         let n = self.len();
-        let weight = |i: usize| {
-            if self.fixed[i] {
-                0.0
-            } else {
-                (-(cost[i] + lambda * self.mass[i])).max(0.0)
+        let own: Vec<f64> = (0..n)
+            .map(|i| {
+                if self.fixed[i] {
+                    0.0
+                } else {
+                    (-(cost[i] + lambda * self.mass[i])).max(0.0)
+                }
+            })
+            .collect();
+        // A leaf's weight w_v⁺ is won by x_v = 1 − x_u: its neighbour's
+        // weight is less by it.
+        let mut weight = own.clone();
+        for v in 0..n {
+            if let Some(u) = self.leaf_of[v] {
+                weight[u] -= own[v];
+                weight[v] = 0.0;
             }
-        };
-        let largest = (0..n).map(weight).fold(0.0, f64::max);
-        if largest <= 0.0 || !largest.is_finite() {
-            return vec![0; n];
         }
-        let k = CAPACITY_SCALE / largest;
+        let largest = weight.iter().copied().fold(0.0, f64::max);
         let mut free = vec![false; n];
-        for i in 0..n {
-            // Within [0, 2⁴⁰] by the scale.
-            let cap = crate::num::to_i64((weight(i) * k).round()).unsigned_abs();
-            free[i] = cap > 0;
-            self.network.capacity[self.terminal_arcs[2 * i]] = cap;
-            self.network.capacity[self.terminal_arcs[2 * i + 1]] = cap;
+        let mut reached = vec![false; 2 * n + 2];
+        if largest > 0.0 && largest.is_finite() {
+            let k = CAPACITY_SCALE / largest;
+            for i in 0..n {
+                // Within [0, 2⁴⁰] by the scale.
+                let cap = crate::num::to_i64((weight[i].max(0.0) * k).round()).unsigned_abs();
+                free[i] = cap > 0;
+                self.network.capacity[self.terminal_arcs[2 * i]] = cap;
+                self.network.capacity[self.terminal_arcs[2 * i + 1]] = cap;
+            }
+            self.network.max_flow(2 * n, 2 * n + 1);
+            reached = self.network.source_side(2 * n);
         }
-        self.network.max_flow(2 * n, 2 * n + 1);
-        let reached = self.network.source_side(2 * n);
         // A variable of no weight has both copies on the sink's side, and is
         // 0 at no cost; so is one of a weight rounded to 0.
-        (0..n)
+        let mut doubled: Vec<u8> = (0..n)
             .map(|i| {
                 if free[i] {
                     u8::from(reached[i]) + u8::from(!reached[n + i])
@@ -485,7 +528,13 @@ impl PackingLp {
                     0
                 }
             })
-            .collect()
+            .collect();
+        for v in 0..n {
+            if let Some(u) = self.leaf_of[v] {
+                doubled[v] = if own[v] > 0.0 { 2 - doubled[u] } else { 0 };
+            }
+        }
+        doubled
     }
 }
 
@@ -600,6 +649,28 @@ mod tests {
             for limit in [0.0, 3.0, 11.0, 40.0, 1e3] {
                 let s = check(&mut lp, &upper, &rows, &mass, &cost, limit);
                 assert!(s.cuts <= MAX_CUTS);
+            }
+        }
+    }
+
+    #[test]
+    fn leaves_and_a_lone_edge_take_their_neighbours_complement() {
+        // A star 0–1, 0–2, 0–3 (1, 2, 3 are leaves of 0), a lone edge 4–5,
+        // and a path 6–7–8 whose ends are leaves of 7.
+        let rows: Vec<_> = [(0, 1), (0, 2), (0, 3), (4, 5), (6, 7), (7, 8)]
+            .map(|(i, j)| (vec![(i, 1.0), (j, 1.0)], 1.0))
+            .to_vec();
+        let n = 9;
+        let mass: Vec<f64> = (0..n).map(|j| 1.0 + 0.3 * j as f64).collect();
+        let upper = vec![1.0; n];
+        let mut lp = PackingLp::new(&vec![0.0; n], &upper, &rows, &mass).unwrap();
+        assert_eq!(lp.leaf_of.iter().filter(|l| l.is_some()).count(), 6);
+        for seed in 0..20u32 {
+            let cost: Vec<f64> = (0..n)
+                .map(|j| (f64::from(seed) * 0.9 + j as f64 * 1.3).cos() * 2.0)
+                .collect();
+            for limit in [0.5, 2.0, 6.0, 100.0] {
+                check(&mut lp, &upper, &rows, &mass, &cost, limit);
             }
         }
     }
