@@ -5,7 +5,7 @@
 use super::cells::CellStates;
 use super::cost::{CostTerms, DEFAULT_W_MASS, DEFAULT_W_SHAPE};
 use super::grid::{Grid, GridOptions};
-use super::problem::{StageInput, MASS_MARGIN_G};
+use super::problem::{StageInput, MASS_MARGIN_G, ROUNDED_SOLVE_TOLERANCE};
 use super::solver::SolverOptions;
 use super::stages::placement::{place, Placement};
 use super::stages::{carving, reach, refine};
@@ -67,7 +67,7 @@ fn relaxed_start(
         _ => alpha.iter().flat_map(|&a| [a, 0.0]).collect(),
     };
     let x0 = space.toward_base_within(start, input.max_mass_g);
-    let report = input.minimize_cost("rounding start", &space, &x0)?;
+    let report = input.minimize_cost_to("rounding start", &space, &x0, ROUNDED_SOLVE_TOLERANCE)?;
     let a: Vec<f64> = report.x.iter().step_by(2).copied().collect();
     Ok((input.threshold(&a), report.x))
 }

@@ -51,6 +51,12 @@ pub struct StageInput<'a> {
 /// the mass check passes by construction.
 pub const MASS_MARGIN_G: f64 = 1e-6;
 
+/// Relative cost decrease at which a continuous solve that is rounded
+/// afterwards (the placement's densities, the relaxation's start) has
+/// converged: its densities are thresholded at ½, and the carving and
+/// refinement that follow are solved to the solver's own tolerance.
+pub const ROUNDED_SOLVE_TOLERANCE: f64 = 1e-6;
+
 impl StageInput<'_> {
     /// Every cell carved to its largest square, no balls: the lightest design.
     pub(crate) fn all_carved(&self) -> MassProperties {
@@ -127,7 +133,23 @@ impl StageInput<'_> {
         space: &dyn DesignSpace,
         x0: &[f64],
     ) -> Result<SolveReport> {
+        self.minimize_cost_to(stage, space, x0, self.solver.tolerance)
+    }
+
+    /// [`Self::minimize_cost`] to the looser of `tolerance` and the
+    /// solver's own.
+    pub(crate) fn minimize_cost_to(
+        &self,
+        stage: &str,
+        space: &dyn DesignSpace,
+        x0: &[f64],
+        tolerance: f64,
+    ) -> Result<SolveReport> {
         let objective = Objective::design(self.target, self.w_shape, self.w_mass);
+        let options = SolverOptions {
+            tolerance: tolerance.max(self.solver.tolerance),
+            ..self.solver
+        };
         solve(
             stage,
             space,
@@ -135,7 +157,7 @@ impl StageInput<'_> {
             &objective,
             self.max_mass_g,
             x0,
-            &self.solver,
+            &options,
         )
     }
 

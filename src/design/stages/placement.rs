@@ -8,7 +8,7 @@
 //! moved to another pair) that keeps the mass limit. Both costs are reported.
 
 use crate::design::cost::CostTerms;
-use crate::design::problem::{ranked_moves, StageInput};
+use crate::design::problem::{ranked_moves, StageInput, ROUNDED_SOLVE_TOLERANCE};
 use crate::design::solver::SolveReport;
 use crate::design::space::AffineSpace;
 use crate::error::Result;
@@ -63,7 +63,8 @@ pub fn place(input: &StageInput, warm: Option<&[f64]>) -> Result<Placement> {
         Some(a) if a.len() == n => space.toward_base_within(a.to_vec(), input.max_mass_g),
         _ => vec![0.0; n],
     };
-    let report = input.minimize_cost("weight placement", &space, &x0)?;
+    let report =
+        input.minimize_cost_to("weight placement", &space, &x0, ROUNDED_SOLVE_TOLERANCE)?;
     let alpha = report.x.clone();
     let props = |balls: &[bool]| {
         balls
