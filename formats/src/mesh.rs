@@ -4,9 +4,10 @@
 //! by constrained Delaunay triangulation (spade) under a shear that breaks
 //! the cocircular corners of the squares' lattice ([`DEFAULT_SHEAR`]), the
 //! triangles inside the part kept by flooding from the outside across the
-//! constraint edges (even–odd), and extruded to the thickness: top and bottom faces plus a
-//! wall on every boundary edge. Every edge is then shared by exactly two
-//! triangles with opposite orientations, outward normals.
+//! constraint edges (even–odd), and extruded to the thickness: top and
+//! bottom faces plus a wall on every boundary edge. Every edge is then
+//! shared by exactly two triangles with opposite orientations, outward
+//! normals.
 //!
 //! Sockets become regular polygons whose area equals the circle's (radius
 //! scaled by `√(2π / (n sin(2π/n)))`), so the mesh volume matches the exact
@@ -22,6 +23,7 @@
 //! # Units
 //! mm, handle frame; the plate spans `z ∈ [−t/2, t/2]`.
 
+use crate::plane::orient;
 use crate::{FormatError, Part, Point};
 use spade::{ConstrainedDelaunayTriangulation, Point2, Triangulation};
 
@@ -164,7 +166,7 @@ impl Face {
     fn all_positive(&self) -> bool {
         self.triangles.iter().all(|t| {
             let [a, b, c] = t.map(|i| self.vertices[i as usize]);
-            (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]) > 0.0
+            orient(a, b, c) > 0.0
         })
     }
 
@@ -328,7 +330,7 @@ mod tests {
             .iter()
             .map(|t| {
                 let [a, b, c] = t.map(|i| face.vertices[i as usize]);
-                (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+                orient(a, b, c)
             })
             .collect()
     }

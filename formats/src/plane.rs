@@ -1,8 +1,9 @@
 //! Plane geometry of boxes, segments and rings for placing marks and tiles:
 //! box separation, point–box, point–segment and segment–box distance
 //! (Liang–Barsky clipping for the crossing test), and the even–odd
-//! point-in-ring test. The point–segment distance and the point-in-ring test
-//! are heft's own too (`heft::geometry::polygon` re-exports them).
+//! point-in-ring test. The orientation, the point–segment distance and the
+//! point-in-ring test are heft's own too (`heft::geometry::polygon`
+//! re-exports them).
 //!
 //! # Units
 //! mm; a box is `[x0, y0, x1, y1]`.
@@ -19,6 +20,12 @@ pub(crate) fn box_distance(b: [f64; 4], p: Point) -> f64 {
     let dx = (b[0] - p[0]).max(p[0] - b[2]).max(0.0);
     let dy = (b[1] - p[1]).max(p[1] - b[3]).max(0.0);
     dx.hypot(dy)
+}
+
+/// Twice the signed area of the triangle `a b c`, mm²: positive when it is
+/// counter-clockwise.
+pub fn orient(a: Point, b: Point, c: Point) -> f64 {
+    (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
 }
 
 /// The point of the segment `a`–`b` nearest to `p`.

@@ -71,7 +71,8 @@ pub struct PackingLp {
     /// The double cover: `i'` is node `i`, `i''` node `n + i`, then the
     /// source and the sink.
     network: Network,
-    /// The arc `s → i'`, one per variable (`i'' → t` follows it).
+    /// The arcs `s → i'` (at `2i`) and `i'' → t` (at `2i + 1`) of every
+    /// variable `i`.
     terminal_arcs: Vec<usize>,
     /// The multiplier of the last solve whose row was binding.
     last_lambda: Option<f64>,

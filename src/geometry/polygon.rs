@@ -1,14 +1,15 @@
 //! Polygons with holes and the predicates the grid and the checks need:
 //! point in ring (crossing number), segment–rectangle intersection
 //! (Liang–Barsky clipping), simplicity (pairwise edge intersection). The
-//! point-in-ring test and the point–segment distance are the writers' own
-//! ([`heft_formats::plane`]), one copy for the part's marks and heft's checks.
+//! orientation, the point-in-ring test and the point–segment distance are
+//! the writers' own ([`heft_formats::plane`]), one copy for the part's
+//! marks, its mesh and heft's checks.
 //!
 //! # Units
 //! Millimetres in the handle frame.
 
 use heft_formats::plane::nearest_on_segment;
-pub(crate) use heft_formats::plane::{point_in_ring, point_segment_distance};
+pub(crate) use heft_formats::plane::{orient, point_in_ring, point_segment_distance};
 
 /// A point `[x_mm, y_mm]`.
 pub type Point = [f64; 2];
@@ -155,10 +156,6 @@ pub(crate) fn rect_inside_region(r: Bbox, rings: &[Ring]) -> bool {
 /// Whether two closed rectangles overlap with positive area.
 pub(crate) fn rects_overlap(a: Bbox, b: Bbox) -> bool {
     a[0] < b[2] && b[0] < a[2] && a[1] < b[3] && b[1] < a[3]
-}
-
-fn orient(a: Point, b: Point, c: Point) -> f64 {
-    (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
 }
 
 /// Whether segments `a`–`b` and `c`–`d` intersect (touching counts).

@@ -21,7 +21,7 @@
 
 use super::mesh::Model3;
 use crate::error::{Error, Result};
-use crate::geometry::polygon::bbox;
+use crate::geometry::polygon::{bbox, orient};
 use crate::geometry::{AreaMoments, Point, Ring};
 use crate::outline::ShapeSize;
 use crate::outline::{Handle, Outline, DEFAULT_HANDLE};
@@ -247,7 +247,7 @@ pub fn target_from_model(
         .iter()
         .filter_map(|t| {
             let [a, b, c] = t.map(|i| local[i as usize]);
-            let s = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+            let s = orient(a, b, c);
             if s.abs() < 1e-9 {
                 None
             } else if s > 0.0 {
