@@ -35,6 +35,15 @@
 pub const MAX_NEWTON_STEPS: usize = 100;
 /// Relative size of the dual gradient at which the dual is solved.
 pub const DUAL_TOLERANCE: f64 = 1e-11;
+/// Newton steps after which [`STALLED_DUAL_TOLERANCE`] is enough: with a
+/// tiny damping the dual is nearly piecewise linear and the steps circle the
+/// maximum at ~1e-10 instead of closing in (the paper-frame carvings take at
+/// most 15 steps when they converge).
+pub const STALL_STEPS: usize = 20;
+/// Relative size of the dual gradient accepted after [`STALL_STEPS`]; still
+/// a hundred times tighter than the interior point's tolerance
+/// ([`crate::design::solver::QP_TOLERANCE`]) that the fallback would meet.
+pub const STALLED_DUAL_TOLERANCE: f64 = 1e-8;
 /// Bisection steps that bring the mass row within its bound.
 const MASS_BISECTION_STEPS: usize = 100;
 
@@ -147,8 +156,13 @@ impl BoxQp<'_> {
             .chain([1.0 + c.abs()])
             .collect();
         let mut grad = self.gradient(nu, *mu, x);
-        for _ in 0..MAX_NEWTON_STEPS {
-            let done = (0..m).all(|i| grad[i].abs() <= DUAL_TOLERANCE * scale[i]);
+        for steps in 0..MAX_NEWTON_STEPS {
+            let tolerance = if steps < STALL_STEPS {
+                DUAL_TOLERANCE
+            } else {
+                STALLED_DUAL_TOLERANCE
+            };
+            let done = (0..m).all(|i| grad[i].abs() <= tolerance * scale[i]);
             if done {
                 return Some(());
             }
@@ -593,5 +607,126 @@ mod tests {
                 "case {case}: {a} against {b}"
             );
         }
+    }
+
+    /// The same QP by clarabel's interior point, its residuals and row dense.
+    fn interior_point(qp: &BoxQp) -> Vec<f64> {
+        use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SupportedConeT};
+        let n = qp.q.len();
+        let mut p = vec![(0, 0, 0.0); 0];
+        for a in 0..n {
+            for b in 0..=a {
+                let mut v = qp
+                    .residuals
+                    .iter()
+                    .map(|(s, _, r)| 2.0 * s * r[a] * r[b])
+                    .sum::<f64>();
+                if a == b {
+                    v += qp.lambda;
+                }
+                p.push((b, a, v));
+            }
+        }
+        let q: Vec<f64> = (0..n)
+            .map(|j| {
+                qp.q[j]
+                    + qp.residuals
+                        .iter()
+                        .map(|(s, b, r)| 2.0 * s * b * r[j])
+                        .sum::<f64>()
+            })
+            .collect();
+        let mut a = Vec::new();
+        let mut rhs = Vec::new();
+        for j in 0..n {
+            a.push((2 * j, j, 1.0));
+            rhs.push(qp.hi[j]);
+            a.push((2 * j + 1, j, -1.0));
+            rhs.push(-qp.lo[j]);
+        }
+        for (j, &g) in qp.row.0.iter().enumerate() {
+            a.push((2 * n, j, g));
+        }
+        rhs.push(qp.row.1);
+        let settings = DefaultSettingsBuilder::default()
+            .verbose(false)
+            .build()
+            .unwrap();
+        let mut solver = DefaultSolver::new(
+            &crate::sparse::csc(n, n, p),
+            &q,
+            &crate::sparse::csc(2 * n + 1, n, a),
+            &rhs,
+            &[SupportedConeT::NonnegativeConeT(2 * n + 1)],
+            settings,
+        )
+        .unwrap();
+        solver.solve();
+        solver.solution.x.clone()
+    }
+
+    /// A carving subproblem met on paper-frame (241 pairs, damping 3.4e-6,
+    /// the row active): its dual's gradient circled the maximum at ~3e-11
+    /// of its scale, never below the 1e-11 asked, so all 100 Newton steps
+    /// were spent and the interior point solved it again.
+    #[test]
+    fn regression_a_dual_with_tiny_damping_is_solved_without_the_interior_point() {
+        let text = std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/fixtures/solver/carving-dual-tiny-damping.json"
+        ))
+        .unwrap();
+        let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+        let floats = |v: &serde_json::Value| -> Vec<f64> {
+            v.as_array()
+                .unwrap()
+                .iter()
+                .map(|x| x.as_f64().unwrap())
+                .collect()
+        };
+        let residuals: Vec<(f64, f64, Vec<f64>)> = v["residuals"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|r| {
+                (
+                    r[0].as_f64().unwrap(),
+                    r[1].as_f64().unwrap(),
+                    floats(&r[2]),
+                )
+            })
+            .collect();
+        let (q, g, lo, hi) = (
+            floats(&v["q"]),
+            floats(&v["g"]),
+            floats(&v["lo"]),
+            floats(&v["hi"]),
+        );
+        let c = v["c"].as_f64().unwrap();
+        let qp = BoxQp {
+            lambda: v["lambda"].as_f64().unwrap(),
+            q: &q,
+            residuals: residuals
+                .iter()
+                .map(|(s, b, r)| (*s, *b, r.as_slice()))
+                .collect(),
+            row: (&g, c),
+            lo: &lo,
+            hi: &hi,
+        };
+        assert!(qp.lambda < 1e-5 && q.len() == 241);
+        let x = qp.solve().expect("the dual is solved");
+        let gx: f64 = g.iter().zip(&x).map(|(a, v)| a * v).sum();
+        assert!(gx <= c + 1e-9 * c.abs(), "row {gx} > {c}");
+        assert!(x
+            .iter()
+            .zip(lo.iter().zip(&hi))
+            .all(|(v, (l, h))| l <= v && v <= h));
+        let reference = interior_point(&qp);
+        let (a, b) = (objective(&qp, &x), objective(&qp, &reference));
+        assert!(
+            a <= b + 1e-6 * (1.0 + b.abs()),
+            "{a} against the interior point's {b}"
+        );
     }
 }

@@ -18,7 +18,7 @@
 //! mm, g.
 
 use super::pipeline::{
-    DesignObjective, DesignOptions, DesignRequest, Layout, Prepared, StageTimings, Warm,
+    DesignObjective, DesignOptions, DesignRequest, Layout, Prepared, QpCaches, StageTimings, Warm,
 };
 use crate::error::Result;
 use crate::outline::ShapeSize;
@@ -29,13 +29,14 @@ pub const AIM_POINTS: usize = 9;
 pub const AIM_MARGIN_MM: f64 = 0.05;
 
 /// The lightest design of `req` predicted within `tolerance_mm` of its
-/// target, laid out on `prepared` (the solves started from `warm`), and the
+/// target, laid out on `prepared` (the solves started from `warm`, with the solvers of `caches`), and the
 /// aim point it was made for.
 pub(crate) fn lay_out(
     req: &DesignRequest,
     prepared: &Prepared,
     tolerance_mm: f64,
     warm: Option<&Warm>,
+    caches: &mut QpCaches,
     timings: &mut StageTimings,
 ) -> Result<(Layout, ShapeSize)> {
     let cost_req = DesignRequest {
@@ -45,7 +46,7 @@ pub(crate) fn lay_out(
         },
         ..*req
     };
-    let at_target = super::pipeline::lay_out(&cost_req, prepared, warm, timings)?;
+    let at_target = super::pipeline::lay_out(&cost_req, prepared, warm, caches, timings)?;
     let within = |l: &Layout| {
         let t = &l.refined_terms;
         req.target.within_mm(t.length_mm, t.width_mm, tolerance_mm)
@@ -69,7 +70,8 @@ pub(crate) fn lay_out(
                 target: aim,
                 ..cost_req
             };
-            let Ok(mut l) = super::pipeline::lay_out(&aimed, prepared, Some(&from_target), timings)
+            let Ok(mut l) =
+                super::pipeline::lay_out(&aimed, prepared, Some(&from_target), caches, timings)
             else {
                 continue;
             };

@@ -6,7 +6,7 @@ use super::cells::CellStates;
 use super::cost::{CostTerms, DEFAULT_W_MASS, DEFAULT_W_SHAPE};
 use super::grid::{Grid, GridOptions};
 use super::problem::{StageInput, MASS_MARGIN_G, ROUNDED_SOLVE_TOLERANCE};
-use super::solver::SolverOptions;
+use super::solver::{QpCache, SolverOptions};
 use super::stages::placement::{place, Placement};
 use super::stages::{carving, reach, refine};
 use super::webs::WebRules;
@@ -54,11 +54,13 @@ pub enum Rounding {
 /// where a ball is worth more than uncarving; thresholded at 0.5. Starts from
 /// the placement's densities `alpha`.
 /// Starts from `warm` (an earlier relaxed optimum on the same grid) when
-/// given; returns the balls and the relaxed optimum.
+/// given, with the interior-point solver held in `cache`; returns the balls
+/// and the relaxed optimum.
 fn relaxed_start(
     input: &StageInput,
     alpha: &[f64],
     warm: Option<&[f64]>,
+    cache: &mut QpCache,
 ) -> Result<(Vec<bool>, Vec<f64>)> {
     let space = input.relaxation();
     // The placement meets the mass limit only to its solver's tolerance.
@@ -67,7 +69,13 @@ fn relaxed_start(
         _ => alpha.iter().flat_map(|&a| [a, 0.0]).collect(),
     };
     let x0 = space.toward_base_within(start, input.max_mass_g);
-    let report = input.minimize_cost_to("rounding start", &space, &x0, ROUNDED_SOLVE_TOLERANCE)?;
+    let report = input.minimize_cost_cached(
+        "rounding start",
+        &space,
+        &x0,
+        ROUNDED_SOLVE_TOLERANCE,
+        cache,
+    )?;
     let a: Vec<f64> = report.x.iter().step_by(2).copied().collect();
     Ok((input.threshold(&a), report.x))
 }
@@ -366,7 +374,8 @@ pub fn run(req: &DesignRequest) -> Result<Optimized> {
     let t = Instant::now();
     let prepared = Prepared::new(req)?;
     timings.grid = t.elapsed();
-    let (layout, aim) = lay_out_for_objective(req, &prepared, None, &mut timings)?;
+    let (layout, aim) =
+        lay_out_for_objective(req, &prepared, None, &mut QpCaches::default(), &mut timings)?;
     let t = Instant::now();
     let ranges = reach::ranges(&prepared.input(req))?;
     timings.reach = t.elapsed();
@@ -381,12 +390,14 @@ pub(crate) fn lay_out_for_objective(
     req: &DesignRequest,
     prepared: &Prepared,
     warm: Option<&Warm>,
+    caches: &mut QpCaches,
     timings: &mut StageTimings,
 ) -> Result<(Layout, Option<ShapeSize>)> {
     match req.options.objective {
-        DesignObjective::Cost => Ok((lay_out(req, prepared, warm, timings)?, None)),
+        DesignObjective::Cost => Ok((lay_out(req, prepared, warm, caches, timings)?, None)),
         DesignObjective::Lightest { tolerance_mm } => {
-            let (l, aim) = super::lightest::lay_out(req, prepared, tolerance_mm, warm, timings)?;
+            let (l, aim) =
+                super::lightest::lay_out(req, prepared, tolerance_mm, warm, caches, timings)?;
             Ok((l, Some(aim)))
         }
     }
@@ -436,156 +447,279 @@ pub(crate) struct Warm {
     pub relaxed: Vec<f64>,
 }
 
+/// The interior-point solvers of the two continuous solves of a layout,
+/// kept between the layouts of a session: a re-design's solves have the
+/// pattern of the last ones and skip the set-up (ordering, symbolic
+/// factorization).
+#[derive(Debug, Default)]
+pub(crate) struct QpCaches {
+    /// Weight placement's.
+    pub placement: QpCache,
+    /// The convex relaxation's.
+    pub relaxation: QpCache,
+}
+
+/// One rounding start after inner carving and flip refinement.
+struct Finished {
+    name: String,
+    /// Cost after the first inner carving.
+    first: CostTerms,
+    refined: refine::Refined,
+    /// Time of its inner carving.
+    carving: Duration,
+}
+
+/// Carves the start `balls` and refines it (when the options ask).
+fn finish(
+    req: &DesignRequest,
+    input: &StageInput,
+    name: String,
+    balls: Vec<bool>,
+) -> Result<Finished> {
+    let opt = req.options;
+    let t = Instant::now();
+    let carving = carving::carve(
+        input,
+        req.material,
+        &balls,
+        opt.max_carve_ratio,
+        opt.min_feature_mm,
+    )?;
+    let first = input.cost(&super::problem::properties(
+        input,
+        req.material,
+        &balls,
+        &carving.beta,
+    ))?;
+    let carving_time = t.elapsed();
+    let refined = if opt.refine {
+        refine::refine(
+            input,
+            req.material,
+            balls,
+            carving,
+            opt.max_carve_ratio,
+            opt.min_feature_mm,
+        )?
+    } else {
+        refine::Refined {
+            balls,
+            carving,
+            cost: first.total,
+            flips: 0,
+            evaluated: 0,
+        }
+    };
+    Ok(Finished {
+        name,
+        first,
+        refined,
+        carving: carving_time,
+    })
+}
+
+/// Adds `name` and `balls` to `unique`, or the name to the start there with
+/// the same balls (joined by ` = `): equal starts are carved once.
+fn add_start(unique: &mut Vec<(String, Vec<bool>)>, name: &str, balls: Vec<bool>) {
+    match unique.iter_mut().find(|(_, b)| *b == balls) {
+        Some((n, _)) => {
+            n.push_str(" = ");
+            n.push_str(name);
+        }
+        None => unique.push((name.to_string(), balls)),
+    }
+}
+
+/// Finishes every start, side by side (they share nothing): the first on
+/// this thread, the others on their own.
+fn finish_all(
+    req: &DesignRequest,
+    input: &StageInput,
+    starts: Vec<(String, Vec<bool>)>,
+) -> Result<Vec<Finished>> {
+    if !req.options.refine || starts.len() < 2 {
+        return starts
+            .into_iter()
+            .map(|(name, balls)| finish(req, input, name, balls))
+            .collect();
+    }
+    let mut starts = starts.into_iter();
+    let Some((name, balls)) = starts.next() else {
+        return Ok(Vec::new());
+    };
+    std::thread::scope(|s| {
+        let others: Vec<_> = starts
+            .map(|(name, balls)| s.spawn(move || finish(req, input, name, balls)))
+            .collect();
+        let mut done = vec![finish(req, input, name, balls)];
+        done.extend(others.into_iter().map(|h| {
+            h.join()
+                .unwrap_or_else(|_| Err(Error::Internal("a refinement's thread panicked".into())))
+        }));
+        done.into_iter().collect()
+    })
+}
+
+/// The starts of weight placement (by the options' rounding), each kept
+/// within the mass limit, equal ones joined.
+fn placement_starts(
+    req: &DesignRequest,
+    input: &StageInput,
+    placement: &Placement,
+) -> Vec<(String, Vec<bool>)> {
+    let opt = req.options;
+    let named: Vec<(&str, &Vec<bool>)> = match opt.rounding {
+        Rounding::Threshold => vec![("threshold", &placement.threshold)],
+        Rounding::LocalSearch => vec![("local search", &placement.local_search)],
+        Rounding::MultiStart => vec![
+            ("threshold", &placement.threshold),
+            ("local search", &placement.local_search),
+        ],
+    };
+    let mut unique = Vec::new();
+    for (name, balls) in named {
+        let balls = within_limit(
+            input,
+            req.material,
+            &placement.alpha,
+            balls.clone(),
+            opt.max_carve_ratio,
+        );
+        add_start(&mut unique, name, balls);
+    }
+    unique
+}
+
 /// Lays out the balls and carvings of `req` on `prepared`, the continuous
-/// solves started from `warm` (see [`place`]), adding each stage's time to
-/// `timings`.
+/// solves started from `warm` (see [`place`]) with the solvers of `caches`,
+/// adding each stage's time to `timings`.
+///
+/// Warm, the relaxation starts from its own last optimum and does not wait
+/// for the placement: it is solved on this thread while another places the
+/// weights and then carves and refines the placement's starts; the
+/// relaxation's start is carved and refined here once it is known. The
+/// stages then overlap: `placement` is the time until every start's balls
+/// are known, `refine` the time from there until every start is refined,
+/// `carving` the starts' carvings added up.
 pub(crate) fn lay_out(
     req: &DesignRequest,
     prepared: &Prepared,
     warm: Option<&Warm>,
+    caches: &mut QpCaches,
     timings: &mut StageTimings,
 ) -> Result<Layout> {
     let opt = req.options;
     let input = prepared.input(req);
-    let grid = &prepared.grid;
     let t = Instant::now();
-    // Warm, the relaxation starts from its own last optimum and does not
-    // wait for the placement: the two solve side by side.
-    let (placement, early) = match (opt.rounding, warm) {
+    let (placement, finished, relaxed, placed) = match (opt.rounding, warm) {
         (Rounding::MultiStart, Some(w)) if w.relaxed.len() == 2 * w.alpha.len() => {
-            std::thread::scope(|s| {
-                let relaxation =
-                    s.spawn(|| relaxed_start(&input, &w.alpha, Some(w.relaxed.as_slice())));
-                let placement = place(&input, Some(w.alpha.as_slice()));
-                let relaxation = relaxation.join().unwrap_or_else(|_| {
-                    Err(Error::Internal("the relaxation's thread panicked".into()))
+            let QpCaches {
+                placement: placement_cache,
+                relaxation: relaxation_cache,
+            } = caches;
+            let input = &input;
+            std::thread::scope(|s| -> Result<_> {
+                let (tx, rx) = std::sync::mpsc::channel();
+                let worker = s.spawn(move || -> Result<(Placement, Vec<Finished>)> {
+                    let placement = place(input, Some(w.alpha.as_slice()), placement_cache)?;
+                    let starts = placement_starts(req, input, &placement);
+                    let balls: Vec<Vec<bool>> = starts.iter().map(|(_, b)| b.clone()).collect();
+                    // The receiver hangs up only when the relaxation failed.
+                    let _ = tx.send((placement.alpha.clone(), balls));
+                    let finished = starts
+                        .into_iter()
+                        .map(|(name, balls)| finish(req, input, name, balls))
+                        .collect::<Result<Vec<_>>>()?;
+                    Ok((placement, finished))
                 });
-                (placement, Some(relaxation))
-            })
-        }
-        _ => (place(&input, warm.map(|w| w.alpha.as_slice())), None),
-    };
-    let placement = placement?;
-    let mut relaxed = Vec::new();
-    let mut starts: Vec<(String, Vec<bool>)> = match opt.rounding {
-        Rounding::Threshold => vec![("threshold".into(), placement.threshold.clone())],
-        Rounding::LocalSearch => vec![("local search".into(), placement.local_search.clone())],
-        Rounding::MultiStart => vec![
-            ("threshold".into(), placement.threshold.clone()),
-            ("local search".into(), placement.local_search.clone()),
-            ("relaxation".into(), {
-                let (balls, x) = match early {
-                    Some(r) => r?,
-                    None => {
-                        relaxed_start(&input, &placement.alpha, warm.map(|w| w.relaxed.as_slice()))?
+                let join = |worker: std::thread::ScopedJoinHandle<
+                    '_,
+                    Result<(Placement, Vec<Finished>)>,
+                >| {
+                    worker.join().unwrap_or_else(|_| {
+                        Err(Error::Internal("the placement's thread panicked".into()))
+                    })
+                };
+                let relaxation = relaxed_start(
+                    input,
+                    &w.alpha,
+                    Some(w.relaxed.as_slice()),
+                    relaxation_cache,
+                );
+                let (relaxation, (alpha, worker_balls)) = match (relaxation, rx.recv()) {
+                    (Ok(r), Ok(sent)) => (r, sent),
+                    (Err(e), _) => {
+                        drop(rx);
+                        join(worker)?;
+                        return Err(e);
+                    }
+                    (Ok(_), Err(_)) => {
+                        join(worker)?;
+                        return Err(Error::Internal(
+                            "weight placement ended without its starts".into(),
+                        ));
                     }
                 };
-                relaxed = x;
-                balls
-            }),
-        ],
-    };
-    for (_, balls) in &mut starts {
-        *balls = within_limit(
-            &input,
-            req.material,
-            &placement.alpha,
-            std::mem::take(balls),
-            opt.max_carve_ratio,
-        );
-    }
-    // Starts with the same balls are carved once, under the names of all.
-    let mut unique: Vec<(String, Vec<bool>)> = Vec::new();
-    for (name, balls) in starts {
-        match unique.iter_mut().find(|(_, b)| *b == balls) {
-            Some((n, _)) => {
-                n.push_str(" = ");
-                n.push_str(&name);
-            }
-            None => unique.push((name, balls)),
+                let (balls, relaxed) = relaxation;
+                let balls = within_limit(input, req.material, &alpha, balls, opt.max_carve_ratio);
+                let same = worker_balls.iter().position(|b| *b == balls);
+                let placed = t.elapsed();
+                let own = match same {
+                    Some(_) => None,
+                    None => Some(finish(req, input, "relaxation".into(), balls)?),
+                };
+                let (placement, mut finished) = join(worker)?;
+                if let Some(k) = same {
+                    finished[k].name.push_str(" = relaxation");
+                }
+                finished.extend(own);
+                Ok((placement, finished, relaxed, placed))
+            })?
         }
-    }
-    timings.placement += t.elapsed();
-
-    let mut carved = Vec::with_capacity(unique.len());
-    for (name, balls) in unique {
-        let t = Instant::now();
-        let carving = carving::carve(
-            &input,
-            req.material,
-            &balls,
-            opt.max_carve_ratio,
-            opt.min_feature_mm,
-        )?;
-        let first = input.cost(&super::problem::properties(
-            &input,
-            req.material,
-            &balls,
-            &carving.beta,
-        ))?;
-        timings.carving += t.elapsed();
-        carved.push((name, balls, carving, first));
-    }
-    // Each start is refined on its own (side by side: they share nothing).
-    let t = Instant::now();
-    let refine_one = |balls: Vec<bool>, carving: carving::Carving, first: &CostTerms| {
-        if opt.refine {
-            refine::refine(
+        _ => {
+            let placement = place(
                 &input,
-                req.material,
-                balls,
-                carving,
-                opt.max_carve_ratio,
-                opt.min_feature_mm,
-            )
-        } else {
-            Ok(refine::Refined {
-                balls,
-                carving,
-                cost: first.total,
-                flips: 0,
-                evaluated: 0,
-            })
+                warm.map(|w| w.alpha.as_slice()),
+                &mut caches.placement,
+            )?;
+            let mut starts = placement_starts(req, &input, &placement);
+            let mut relaxed = Vec::new();
+            if opt.rounding == Rounding::MultiStart {
+                let (balls, x) = relaxed_start(
+                    &input,
+                    &placement.alpha,
+                    warm.map(|w| w.relaxed.as_slice()),
+                    &mut caches.relaxation,
+                )?;
+                relaxed = x;
+                let balls = within_limit(
+                    &input,
+                    req.material,
+                    &placement.alpha,
+                    balls,
+                    opt.max_carve_ratio,
+                );
+                add_start(&mut starts, "relaxation", balls);
+            }
+            let placed = t.elapsed();
+            let finished = finish_all(req, &input, starts)?;
+            (placement, finished, relaxed, placed)
         }
     };
-    let refined_all: Vec<(String, CostTerms, Result<refine::Refined>)> =
-        if opt.refine && carved.len() > 1 {
-            let refine_one = &refine_one;
-            std::thread::scope(|s| {
-                let handles: Vec<_> = carved
-                    .into_iter()
-                    .map(|(name, balls, carving, first)| {
-                        (
-                            name,
-                            first,
-                            s.spawn(move || refine_one(balls, carving, &first)),
-                        )
-                    })
-                    .collect();
-                handles
-                    .into_iter()
-                    .map(|(name, first, h)| {
-                        let r = h.join().unwrap_or_else(|_| {
-                            Err(Error::Internal("a refinement's thread panicked".into()))
-                        });
-                        (name, first, r)
-                    })
-                    .collect()
-            })
-        } else {
-            carved
-                .into_iter()
-                .map(|(name, balls, carving, first)| {
-                    let r = refine_one(balls, carving, &first);
-                    (name, first, r)
-                })
-                .collect()
-        };
-    timings.refine += t.elapsed();
+    timings.placement += placed;
+    timings.carving += finished.iter().map(|f| f.carving).sum::<Duration>();
+    timings.refine += t.elapsed().saturating_sub(placed);
+
+    let grid = &prepared.grid;
     let mut best: Option<(CostTerms, refine::Refined)> = None;
-    let mut outcomes = Vec::with_capacity(refined_all.len());
-    for (name, first, refined) in refined_all {
-        let refined = refined?;
+    let mut outcomes = Vec::with_capacity(finished.len());
+    for Finished {
+        name,
+        first,
+        refined,
+        ..
+    } in finished
+    {
         let mass_g =
             super::problem::properties(&input, req.material, &refined.balls, &refined.carving.beta)
                 .mass_g;

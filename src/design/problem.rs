@@ -11,7 +11,7 @@ use super::cost::CostTerms;
 use super::cost::Objective;
 use super::grid::Grid;
 use super::solver::SolverOptions;
-use super::solver::{solve, SolveReport};
+use super::solver::{solve_cached, Problem, QpCache, SolveReport};
 use super::space::{AffineSpace, DesignSpace};
 use super::webs::WebRules;
 use crate::error::Result;
@@ -145,20 +145,32 @@ impl StageInput<'_> {
         x0: &[f64],
         tolerance: f64,
     ) -> Result<SolveReport> {
+        self.minimize_cost_cached(stage, space, x0, tolerance, &mut QpCache::default())
+    }
+
+    /// [`Self::minimize_cost_to`] with the interior-point solver held in
+    /// `cache` from earlier solves over a space of the same pattern.
+    pub(crate) fn minimize_cost_cached(
+        &self,
+        stage: &str,
+        space: &dyn DesignSpace,
+        x0: &[f64],
+        tolerance: f64,
+        cache: &mut QpCache,
+    ) -> Result<SolveReport> {
         let objective = Objective::design(self.target, self.w_shape, self.w_mass);
         let options = SolverOptions {
             tolerance: tolerance.max(self.solver.tolerance),
             ..self.solver
         };
-        solve(
+        let problem = Problem {
             stage,
             space,
-            self.model,
-            &objective,
-            self.max_mass_g,
-            x0,
-            &options,
-        )
+            model: self.model,
+            objective: &objective,
+            max_mass_g: self.max_mass_g,
+        };
+        solve_cached(&problem, x0, &options, cache)
     }
 
     /// Design cost of mass properties `p`.

@@ -11,7 +11,8 @@
 //! mm, g.
 
 use super::pipeline::{
-    lay_out_for_objective, DesignOptions, DesignRequest, Optimized, Prepared, StageTimings, Warm,
+    lay_out_for_objective, DesignOptions, DesignRequest, Optimized, Prepared, QpCaches,
+    StageTimings, Warm,
 };
 use super::stages::reach::{self, Ranges};
 use crate::error::Result;
@@ -34,6 +35,8 @@ pub struct Session {
     setup: StageTimings,
     /// The last layout's continuous optima, the next one's start.
     warm: Option<Warm>,
+    /// The continuous solves' interior-point solvers, set up once.
+    caches: QpCaches,
 }
 
 impl Session {
@@ -79,6 +82,7 @@ impl Session {
             ranges,
             setup,
             warm: None,
+            caches: QpCaches::default(),
         })
     }
 
@@ -109,10 +113,16 @@ impl Session {
     pub fn design(&mut self, target: ShapeSize) -> Result<Optimized> {
         target.validate("target")?;
         let mut timings = StageTimings::default();
-        let (layout, aim) = {
-            let req = self.request(target);
-            lay_out_for_objective(&req, &self.prepared, self.warm.as_ref(), &mut timings)?
-        };
+        let mut caches = std::mem::take(&mut self.caches);
+        let laid_out = lay_out_for_objective(
+            &self.request(target),
+            &self.prepared,
+            self.warm.as_ref(),
+            &mut caches,
+            &mut timings,
+        );
+        self.caches = caches;
+        let (layout, aim) = laid_out?;
         self.warm = Some(layout.warm.clone());
         let mut o = layout.into_optimized(self.prepared.grid.clone(), self.ranges.clone(), timings);
         o.aim = aim;

@@ -115,6 +115,43 @@ pub fn solve(
     x0: &[f64],
     options: &SolverOptions,
 ) -> Result<SolveReport> {
+    let problem = Problem {
+        stage,
+        space,
+        model,
+        objective,
+        max_mass_g,
+    };
+    solve_cached(&problem, x0, options, &mut QpCache::default())
+}
+
+/// What [`solve_cached`] minimizes: `objective` over `space` within the
+/// mass limit; `stage` names the caller in errors.
+pub(crate) struct Problem<'a> {
+    pub(crate) stage: &'a str,
+    pub(crate) space: &'a dyn DesignSpace,
+    pub(crate) model: &'a Model,
+    pub(crate) objective: &'a Objective,
+    /// Mass limit, g.
+    pub(crate) max_mass_g: f64,
+}
+
+/// [`solve`] with the interior-point solver of earlier solves in `cache`:
+/// a solve over a space of the same sparsity pattern (the same design space
+/// at another target) keeps its ordering and symbolic factorization.
+pub(crate) fn solve_cached(
+    problem: &Problem<'_>,
+    x0: &[f64],
+    options: &SolverOptions,
+    cache: &mut QpCache,
+) -> Result<SolveReport> {
+    let Problem {
+        stage,
+        space,
+        model,
+        objective,
+        max_mass_g,
+    } = *problem;
     let n = space.len();
     let evaluate = |x: &[f64]| linearize(space, model, objective, x);
     let (mut x, mut at, mut report) = start(stage, space, model, objective, max_mass_g, x0)?;
@@ -140,7 +177,6 @@ pub fn solve(
     };
     let (lambda_min, lambda_max) = (1e-12 * scale, 1e10 * scale);
     let mut failures = 0;
-    let mut cache = QpCache::default();
     while report.iterations < options.max_iterations {
         report.iterations += 1;
         if n == 0 {
@@ -148,7 +184,7 @@ pub fn solve(
             break;
         }
         report.qp_solves += 1;
-        let sub = match subproblem(space, objective, max_mass_g, &x, &at, lambda, &mut cache) {
+        let sub = match subproblem(space, objective, max_mass_g, &x, &at, lambda, cache) {
             Ok(s) => s,
             Err(status) => {
                 failures += 1;
@@ -389,8 +425,38 @@ struct HeldQp {
 /// (`update_data`), which keeps its ordering, symbolic factorization and
 /// allocations; a subproblem of another pattern sets up a new one.
 #[derive(Default)]
-pub(super) struct QpCache {
+pub struct QpCache {
     held: Option<HeldQp>,
+}
+
+impl std::fmt::Debug for QpCache {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("QpCache")
+            .field("held", &self.held.as_ref().map(|h| h.cones))
+            .finish()
+    }
+}
+
+/// Per variable, whether its upper bound follows from a row with
+/// nonnegative coefficients and the other variables' lower bounds
+/// (`a_j x_j ≤ b − Σ_k a_k lo_k ≤ a_j hi_j`): such a bound is left out of the
+/// interior-point QP, whose rows it would only lengthen. In the relaxation
+/// every pair's `a_p + s_p ≤ 1` bounds both of its variables.
+fn upper_implied(space: &dyn DesignSpace) -> Vec<bool> {
+    let (lo, hi) = (space.lower(), space.upper());
+    let mut implied = vec![false; space.len()];
+    for (coefs, rhs) in space.rows() {
+        if coefs.iter().any(|&(_, a)| a < 0.0) {
+            continue;
+        }
+        let floor: f64 = coefs.iter().map(|&(k, a)| a * lo[k]).sum();
+        for &(j, a) in coefs {
+            if a > 0.0 && rhs - (floor - a * lo[j]) <= a * hi[j] {
+                implied[j] = true;
+            }
+        }
+    }
+    implied
 }
 
 pub(super) fn subproblem(
@@ -466,12 +532,16 @@ pub(super) fn subproblem(
         row += 1;
     }
     let zero_rows = row;
+    let implied = upper_implied(space);
     for j in (0..n).filter(|&j| hi[j] - lo[j] > 1e-12) {
-        trips.push((row, j, 1.0));
-        b.push(hi[j]);
-        trips.push((row + 1, j, -1.0));
+        if !implied[j] {
+            trips.push((row, j, 1.0));
+            b.push(hi[j]);
+            row += 1;
+        }
+        trips.push((row, j, -1.0));
         b.push(-lo[j]);
-        row += 2;
+        row += 1;
     }
     for (j, &g) in jm.iter().enumerate() {
         if g != 0.0 {

@@ -20,7 +20,7 @@
 
 use super::cost::Objective;
 use super::pipeline::{
-    lay_out_for_objective, DesignRequest, Prepared, StageTimings, REACH_TOLERANCE_MM,
+    lay_out_for_objective, DesignRequest, Prepared, QpCaches, StageTimings, REACH_TOLERANCE_MM,
 };
 use super::solver::solve;
 use super::space::DesignSpace;
@@ -113,11 +113,13 @@ fn design_reaches(req: &DesignRequest) -> bool {
         return false;
     };
     let mut timings = StageTimings::default();
-    lay_out_for_objective(req, &prepared, None, &mut timings).is_ok_and(|(l, _)| {
-        let t = &l.refined_terms;
-        req.target
-            .within_mm(t.length_mm, t.width_mm, REACH_TOLERANCE_MM)
-    })
+    lay_out_for_objective(req, &prepared, None, &mut QpCaches::default(), &mut timings).is_ok_and(
+        |(l, _)| {
+            let t = &l.refined_terms;
+            req.target
+                .within_mm(t.length_mm, t.width_mm, REACH_TOLERANCE_MM)
+        },
+    )
 }
 
 /// The least value in `[lo, hi]` at which `reaches` holds, by bisection,

@@ -9,7 +9,7 @@
 
 use crate::design::cost::CostTerms;
 use crate::design::problem::{ranked_moves, StageInput, ROUNDED_SOLVE_TOLERANCE};
-use crate::design::solver::SolveReport;
+use crate::design::solver::{QpCache, SolveReport};
 use crate::design::space::AffineSpace;
 use crate::error::Result;
 use crate::mass::MassProperties;
@@ -37,8 +37,8 @@ pub struct Placement {
 
 /// Runs weight placement, its solver started from `warm` (densities of an
 /// earlier placement on the same grid, scaled within the mass limit) or
-/// from no balls.
-pub fn place(input: &StageInput, warm: Option<&[f64]>) -> Result<Placement> {
+/// from no balls, with the interior-point solver held in `cache`.
+pub fn place(input: &StageInput, warm: Option<&[f64]>, cache: &mut QpCache) -> Result<Placement> {
     let n = input.grid.pairs.len();
     let base = input.all_carved();
     let columns: Vec<MassProperties> = (0..n).map(|p| input.ball_column(p)).collect();
@@ -63,8 +63,13 @@ pub fn place(input: &StageInput, warm: Option<&[f64]>) -> Result<Placement> {
         Some(a) if a.len() == n => space.toward_base_within(a.to_vec(), input.max_mass_g),
         _ => vec![0.0; n],
     };
-    let report =
-        input.minimize_cost_to("weight placement", &space, &x0, ROUNDED_SOLVE_TOLERANCE)?;
+    let report = input.minimize_cost_cached(
+        "weight placement",
+        &space,
+        &x0,
+        ROUNDED_SOLVE_TOLERANCE,
+        cache,
+    )?;
     let alpha = report.x.clone();
     let props = |balls: &[bool]| {
         balls
