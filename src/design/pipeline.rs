@@ -7,8 +7,9 @@ use super::cost::{CostTerms, DEFAULT_W_MASS, DEFAULT_W_SHAPE};
 use super::grid::{Grid, GridOptions};
 use super::problem::{StageInput, MASS_MARGIN_G, ROUNDED_SOLVE_TOLERANCE};
 use super::solver::{QpCache, SolverOptions};
+use super::stages::carving::{self, CarvingMemo};
 use super::stages::placement::{place, Placement};
-use super::stages::{carving, reach, refine};
+use super::stages::{reach, refine};
 use super::webs::WebRules;
 use crate::error::{Error, Result};
 use crate::geometry::AreaMoments;
@@ -469,16 +470,18 @@ struct Finished {
     carving: Duration,
 }
 
-/// Carves the start `balls` and refines it (when the options ask).
+/// Carves the start `balls` and refines it (when the options ask), the
+/// carvings looked up in and added to `memo`.
 fn finish(
     req: &DesignRequest,
     input: &StageInput,
+    memo: &CarvingMemo,
     name: String,
     balls: Vec<bool>,
 ) -> Result<Finished> {
     let opt = req.options;
     let t = Instant::now();
-    let carving = carving::carve(
+    let carving = memo.carve(
         input,
         req.material,
         &balls,
@@ -500,6 +503,7 @@ fn finish(
             carving,
             opt.max_carve_ratio,
             opt.min_feature_mm,
+            memo,
         )?
     } else {
         refine::Refined {
@@ -535,12 +539,13 @@ fn add_start(unique: &mut Vec<(String, Vec<bool>)>, name: &str, balls: Vec<bool>
 fn finish_all(
     req: &DesignRequest,
     input: &StageInput,
+    memo: &CarvingMemo,
     starts: Vec<(String, Vec<bool>)>,
 ) -> Result<Vec<Finished>> {
     if !req.options.refine || starts.len() < 2 {
         return starts
             .into_iter()
-            .map(|(name, balls)| finish(req, input, name, balls))
+            .map(|(name, balls)| finish(req, input, memo, name, balls))
             .collect();
     }
     let mut starts = starts.into_iter();
@@ -549,9 +554,9 @@ fn finish_all(
     };
     std::thread::scope(|s| {
         let others: Vec<_> = starts
-            .map(|(name, balls)| s.spawn(move || finish(req, input, name, balls)))
+            .map(|(name, balls)| s.spawn(move || finish(req, input, memo, name, balls)))
             .collect();
-        let mut done = vec![finish(req, input, name, balls)];
+        let mut done = vec![finish(req, input, memo, name, balls)];
         done.extend(others.into_iter().map(|h| {
             h.join()
                 .unwrap_or_else(|_| Err(Error::Internal("a refinement's thread panicked".into())))
@@ -610,6 +615,7 @@ pub(crate) fn lay_out(
 ) -> Result<Layout> {
     let opt = req.options;
     let input = prepared.input(req);
+    let memo = CarvingMemo::default();
     let t = Instant::now();
     let (placement, finished, relaxed, placed) = match (opt.rounding, warm) {
         (Rounding::MultiStart, Some(w)) if w.relaxed.len() == 2 * w.alpha.len() => {
@@ -617,7 +623,7 @@ pub(crate) fn lay_out(
                 placement: placement_cache,
                 relaxation: relaxation_cache,
             } = caches;
-            let input = &input;
+            let (input, memo) = (&input, &memo);
             std::thread::scope(|s| -> Result<_> {
                 let (tx, rx) = std::sync::mpsc::channel();
                 let worker = s.spawn(move || -> Result<(Placement, Vec<Finished>)> {
@@ -628,7 +634,7 @@ pub(crate) fn lay_out(
                     let _ = tx.send((placement.alpha.clone(), balls));
                     let finished = starts
                         .into_iter()
-                        .map(|(name, balls)| finish(req, input, name, balls))
+                        .map(|(name, balls)| finish(req, input, memo, name, balls))
                         .collect::<Result<Vec<_>>>()?;
                     Ok((placement, finished))
                 });
@@ -666,7 +672,7 @@ pub(crate) fn lay_out(
                 let placed = t.elapsed();
                 let own = match same {
                     Some(_) => None,
-                    None => Some(finish(req, input, "relaxation".into(), balls)?),
+                    None => Some(finish(req, input, memo, "relaxation".into(), balls)?),
                 };
                 let (placement, mut finished) = join(worker)?;
                 if let Some(k) = same {
@@ -702,7 +708,7 @@ pub(crate) fn lay_out(
                 add_start(&mut starts, "relaxation", balls);
             }
             let placed = t.elapsed();
-            let finished = finish_all(req, &input, starts)?;
+            let finished = finish_all(req, &input, &memo, starts)?;
             (placement, finished, relaxed, placed)
         }
     };

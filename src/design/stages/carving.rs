@@ -11,6 +11,8 @@ use crate::design::solver::SolveReport;
 use crate::design::space::{CarvingSpace, DesignSpace};
 use crate::error::{Error, Result};
 use crate::material::Material;
+use std::collections::HashMap;
+use std::sync::Mutex;
 
 /// Most re-solves for the minimum-feature rule.
 pub const MAX_SNAP_ROUNDS: usize = 8;
@@ -95,6 +97,37 @@ pub(crate) fn lightest_mass_g(
         .map(|(v, &b)| if b { 0.0 } else { v.min(max_carve_ratio) })
         .collect();
     crate::design::problem::properties(input, material, balls, &caps).mass_g
+}
+
+/// Inner carvings already solved, by their ball sets. [`carve`] is
+/// deterministic in the balls, so a ball set met again (by another rounding
+/// start, or in a later round of the refinement) is looked up rather than
+/// solved again; the starts of a layout, refined side by side, share one.
+#[derive(Debug, Default)]
+pub(crate) struct CarvingMemo {
+    solved: Mutex<HashMap<Vec<bool>, Carving>>,
+}
+
+impl CarvingMemo {
+    /// [`carve`], or the carving solved before for the same `balls`.
+    pub(crate) fn carve(
+        &self,
+        input: &StageInput,
+        material: &Material,
+        balls: &[bool],
+        max_carve_ratio: f64,
+        min_feature_mm: f64,
+    ) -> Result<Carving> {
+        let known = self.solved.lock().ok().and_then(|m| m.get(balls).cloned());
+        if let Some(c) = known {
+            return Ok(c);
+        }
+        let c = carve(input, material, balls, max_carve_ratio, min_feature_mm)?;
+        if let Ok(mut m) = self.solved.lock() {
+            m.insert(balls.to_vec(), c.clone());
+        }
+        Ok(c)
+    }
 }
 
 /// Runs inner carving for the pairs without balls.
@@ -186,4 +219,37 @@ pub(crate) fn carve(
         report,
         rounds,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::design::pipeline::Prepared;
+    use crate::design::testing::PaperFrame;
+
+    /// The memo gives what carving gives, and solves a ball set once.
+    #[test]
+    fn the_memo_gives_the_carving_of_the_balls_and_solves_each_set_once() {
+        let paper = PaperFrame::new();
+        let req = paper.request(300.0, 160.0);
+        let prepared = Prepared::new(&req).unwrap();
+        let input = prepared.input(&req);
+        let n = prepared.grid.pairs.len();
+        let mut balls = vec![false; n];
+        for p in [n / 3, 2 * n / 3] {
+            if input.webs.ball_allowed(p, &balls) {
+                balls[p] = true;
+            }
+        }
+        let other = vec![false; n];
+        let memo = CarvingMemo::default();
+        let (beta, cap) = (0.81, 2.0);
+        for b in [&balls, &other, &balls] {
+            let looked_up = memo.carve(&input, req.material, b, beta, cap).unwrap();
+            let solved = carve(&input, req.material, b, beta, cap).unwrap();
+            assert_eq!(looked_up.beta, solved.beta);
+        }
+        assert_eq!(memo.solved.lock().unwrap().len(), 2);
+        assert!(balls.iter().any(|&b| b));
+    }
 }

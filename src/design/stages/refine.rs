@@ -10,7 +10,7 @@
 //! [`DEFAULT_REMOVALS`] ball removals, and keeps the best if it lowers the
 //! cost; it stops when none does.
 
-use super::carving::{carve, Carving};
+use super::carving::{Carving, CarvingMemo};
 use crate::design::cells::CellStates;
 use crate::design::problem::{properties, ranked_moves, Move, StageInput};
 use crate::error::Result;
@@ -36,18 +36,20 @@ pub struct Refined {
     pub cost: f64,
     /// Flips accepted.
     pub flips: usize,
-    /// Candidate carvings solved.
+    /// Candidate carvings evaluated (solved, or met before and looked up).
     pub evaluated: usize,
 }
 
-/// Refines `balls` with carving in the loop, starting from its carving `first`.
-pub fn refine(
+/// Refines `balls` with carving in the loop, starting from its carving
+/// `first`; the candidates' carvings are looked up in, and added to, `memo`.
+pub(crate) fn refine(
     input: &StageInput,
     material: &Material,
     balls: Vec<bool>,
     first: Carving,
     max_carve_ratio: f64,
     min_feature_mm: f64,
+    memo: &CarvingMemo,
 ) -> Result<Refined> {
     let grid = input.grid;
     let c = grid.options.cell_size_mm;
@@ -115,7 +117,8 @@ pub fn refine(
         for m in moves {
             let mut b = best.balls.clone();
             m.apply(&mut b);
-            let Ok(carving) = carve(input, material, &b, max_carve_ratio, min_feature_mm) else {
+            let Ok(carving) = memo.carve(input, material, &b, max_carve_ratio, min_feature_mm)
+            else {
                 continue;
             };
             best.evaluated += 1;
