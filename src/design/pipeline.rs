@@ -215,16 +215,20 @@ pub struct DesignRequest<'a> {
     pub options: DesignOptions,
 }
 
-/// Wall-clock time of each stage.
+/// Wall-clock time of each stage. The rounding starts are carved and
+/// refined side by side, so `carving` is their first carvings' time added up
+/// and `refine` the rest of the time after placement.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct StageTimings {
     /// Grid and per-cell properties.
     pub grid: Duration,
-    /// Weight placement (solve, threshold, local search).
+    /// Weight placement (solve, threshold, local search) and the convex
+    /// relaxation: until every rounding start's balls are known.
     pub placement: Duration,
-    /// Inner carving.
+    /// The first inner carving of every rounding start, added up.
     pub carving: Duration,
-    /// Flip refinement with carving in the loop.
+    /// Flip refinement with carving in the loop: the time after placement
+    /// less `carving`.
     pub refine: Duration,
     /// Reachable ranges.
     pub reach: Duration,
@@ -522,9 +526,50 @@ fn finish(
     })
 }
 
+/// A rounding start: its name and its balls, one flag per pair.
+type Start = (String, Vec<bool>);
+
+/// Weight placement and the starts a thread finished, with their places.
+type PlacedAndFinished = (Placement, Vec<(usize, Finished)>);
+
+/// Starts waiting to be carved and refined, in their order, each taken by
+/// whichever thread is free first.
+#[derive(Default)]
+struct Pending(std::sync::Mutex<Vec<Option<Start>>>);
+
+impl Pending {
+    fn set(&self, starts: Vec<Start>) {
+        if let Ok(mut q) = self.0.lock() {
+            *q = starts.into_iter().map(Some).collect();
+        }
+    }
+
+    /// The first start not taken yet, with its place in the order.
+    fn take(&self) -> Option<(usize, String, Vec<bool>)> {
+        let mut q = self.0.lock().ok()?;
+        let k = q.iter().position(Option::is_some)?;
+        let (name, balls) = q[k].take()?;
+        Some((k, name, balls))
+    }
+
+    /// Finishes starts until none is left to take, with their places.
+    fn finish(
+        &self,
+        req: &DesignRequest,
+        input: &StageInput,
+        memo: &CarvingMemo,
+    ) -> Result<Vec<(usize, Finished)>> {
+        let mut done = Vec::new();
+        while let Some((k, name, balls)) = self.take() {
+            done.push((k, finish(req, input, memo, name, balls)?));
+        }
+        Ok(done)
+    }
+}
+
 /// Adds `name` and `balls` to `unique`, or the name to the start there with
 /// the same balls (joined by ` = `): equal starts are carved once.
-fn add_start(unique: &mut Vec<(String, Vec<bool>)>, name: &str, balls: Vec<bool>) {
+fn add_start(unique: &mut Vec<Start>, name: &str, balls: Vec<bool>) {
     match unique.iter_mut().find(|(_, b)| *b == balls) {
         Some((n, _)) => {
             n.push_str(" = ");
@@ -534,44 +579,37 @@ fn add_start(unique: &mut Vec<(String, Vec<bool>)>, name: &str, balls: Vec<bool>
     }
 }
 
-/// Finishes every start, side by side (they share nothing): the first on
-/// this thread, the others on their own.
+/// Finishes every start, in their order: this thread and one other take
+/// them one at a time (the machine's two cores; the starts share only the
+/// memo).
 fn finish_all(
     req: &DesignRequest,
     input: &StageInput,
     memo: &CarvingMemo,
-    starts: Vec<(String, Vec<bool>)>,
+    starts: Vec<Start>,
 ) -> Result<Vec<Finished>> {
-    if !req.options.refine || starts.len() < 2 {
-        return starts
-            .into_iter()
-            .map(|(name, balls)| finish(req, input, memo, name, balls))
-            .collect();
-    }
-    let mut starts = starts.into_iter();
-    let Some((name, balls)) = starts.next() else {
-        return Ok(Vec::new());
-    };
-    std::thread::scope(|s| {
-        let others: Vec<_> = starts
-            .map(|(name, balls)| s.spawn(move || finish(req, input, memo, name, balls)))
-            .collect();
-        let mut done = vec![finish(req, input, memo, name, balls)];
-        done.extend(others.into_iter().map(|h| {
-            h.join()
-                .unwrap_or_else(|_| Err(Error::Internal("a refinement's thread panicked".into())))
-        }));
-        done.into_iter().collect()
-    })
+    let pending = Pending::default();
+    let many = req.options.refine && starts.len() > 1;
+    pending.set(starts);
+    let pending = &pending;
+    let mut done = std::thread::scope(|s| -> Result<Vec<(usize, Finished)>> {
+        let helper = many.then(|| s.spawn(move || pending.finish(req, input, memo)));
+        let mut done = pending.finish(req, input, memo)?;
+        if let Some(h) = helper {
+            let theirs = h.join().unwrap_or_else(|_| {
+                Err(Error::Internal("a refinement's thread panicked".into()))
+            })?;
+            done.extend(theirs);
+        }
+        Ok(done)
+    })?;
+    done.sort_by_key(|(k, _)| *k);
+    Ok(done.into_iter().map(|(_, f)| f).collect())
 }
 
 /// The starts of weight placement (by the options' rounding), each kept
 /// within the mass limit, equal ones joined.
-fn placement_starts(
-    req: &DesignRequest,
-    input: &StageInput,
-    placement: &Placement,
-) -> Vec<(String, Vec<bool>)> {
+fn placement_starts(req: &DesignRequest, input: &StageInput, placement: &Placement) -> Vec<Start> {
     let opt = req.options;
     let named: Vec<(&str, &Vec<bool>)> = match opt.rounding {
         Rounding::Threshold => vec![("threshold", &placement.threshold)],
@@ -602,10 +640,11 @@ fn placement_starts(
 /// Warm, the relaxation starts from its own last optimum and does not wait
 /// for the placement: it is solved on this thread while another places the
 /// weights and then carves and refines the placement's starts; the
-/// relaxation's start is carved and refined here once it is known. The
-/// stages then overlap: `placement` is the time until every start's balls
-/// are known, `refine` the time from there until every start is refined,
-/// `carving` the starts' carvings added up.
+/// relaxation's start is carved and refined here once it is known, and then
+/// any placement start the other thread has not taken yet. The stages of
+/// the starts overlap: `placement` is the time until every start's balls
+/// are known, `carving` the starts' first carvings added up, and `refine`
+/// the rest of the time until every start is refined.
 pub(crate) fn lay_out(
     req: &DesignRequest,
     prepared: &Prepared,
@@ -623,29 +662,25 @@ pub(crate) fn lay_out(
                 placement: placement_cache,
                 relaxation: relaxation_cache,
             } = caches;
-            let (input, memo) = (&input, &memo);
+            let pending = Pending::default();
+            let (input, memo, pending) = (&input, &memo, &pending);
             std::thread::scope(|s| -> Result<_> {
                 let (tx, rx) = std::sync::mpsc::channel();
-                let worker = s.spawn(move || -> Result<(Placement, Vec<Finished>)> {
+                let worker = s.spawn(move || -> Result<PlacedAndFinished> {
                     let placement = place(input, Some(w.alpha.as_slice()), placement_cache)?;
                     let starts = placement_starts(req, input, &placement);
                     let balls: Vec<Vec<bool>> = starts.iter().map(|(_, b)| b.clone()).collect();
+                    pending.set(starts);
                     // The receiver hangs up only when the relaxation failed.
                     let _ = tx.send((placement.alpha.clone(), balls));
-                    let finished = starts
-                        .into_iter()
-                        .map(|(name, balls)| finish(req, input, memo, name, balls))
-                        .collect::<Result<Vec<_>>>()?;
-                    Ok((placement, finished))
+                    Ok((placement, pending.finish(req, input, memo)?))
                 });
-                let join = |worker: std::thread::ScopedJoinHandle<
-                    '_,
-                    Result<(Placement, Vec<Finished>)>,
-                >| {
-                    worker.join().unwrap_or_else(|_| {
-                        Err(Error::Internal("the placement's thread panicked".into()))
-                    })
-                };
+                let join =
+                    |worker: std::thread::ScopedJoinHandle<'_, Result<PlacedAndFinished>>| {
+                        worker.join().unwrap_or_else(|_| {
+                            Err(Error::Internal("the placement's thread panicked".into()))
+                        })
+                    };
                 let relaxation = relaxed_start(
                     input,
                     &w.alpha,
@@ -674,7 +709,12 @@ pub(crate) fn lay_out(
                     Some(_) => None,
                     None => Some(finish(req, input, memo, "relaxation".into(), balls)?),
                 };
-                let (placement, mut finished) = join(worker)?;
+                // Then the placement's starts the worker has not taken yet.
+                let mine = pending.finish(req, input, memo)?;
+                let (placement, mut theirs) = join(worker)?;
+                theirs.extend(mine);
+                theirs.sort_by_key(|(k, _)| *k);
+                let mut finished: Vec<Finished> = theirs.into_iter().map(|(_, f)| f).collect();
                 if let Some(k) = same {
                     finished[k].name.push_str(" = relaxation");
                 }
@@ -713,8 +753,9 @@ pub(crate) fn lay_out(
         }
     };
     timings.placement += placed;
-    timings.carving += finished.iter().map(|f| f.carving).sum::<Duration>();
-    timings.refine += t.elapsed().saturating_sub(placed);
+    let carved = finished.iter().map(|f| f.carving).sum::<Duration>();
+    timings.carving += carved;
+    timings.refine += t.elapsed().saturating_sub(placed).saturating_sub(carved);
 
     let grid = &prepared.grid;
     let mut best: Option<(CostTerms, refine::Refined)> = None;
@@ -840,6 +881,36 @@ mod tests {
         }
         visit(0, &mut balls, &input, req, &mut best);
         best
+    }
+
+    /// Pending starts are taken once each, in their order, by any thread.
+    #[test]
+    fn pending_starts_are_taken_once_each_in_order() {
+        let pending = Pending::default();
+        let names = ["threshold", "local search", "relaxation"];
+        pending.set(
+            names
+                .iter()
+                .enumerate()
+                .map(|(k, n)| (n.to_string(), vec![k == 1]))
+                .collect(),
+        );
+        let taken: Vec<(usize, String, Vec<bool>)> = std::thread::scope(|s| {
+            let other = s.spawn(|| std::iter::from_fn(|| pending.take()).collect::<Vec<_>>());
+            let mut mine: Vec<_> = std::iter::from_fn(|| pending.take()).collect();
+            mine.extend(other.join().unwrap());
+            mine
+        });
+        let mut places: Vec<usize> = taken.iter().map(|t| t.0).collect();
+        places.sort_unstable();
+        assert_eq!(places, [0, 1, 2]);
+        for (k, name, balls) in &taken {
+            assert_eq!(
+                (name.as_str(), balls.as_slice()),
+                (names[*k], &[*k == 1][..])
+            );
+        }
+        assert!(pending.take().is_none());
     }
 
     #[test]
