@@ -516,6 +516,7 @@ fn finish(
             cost: first.total,
             flips: 0,
             evaluated: 0,
+            rounds: 0,
         }
     };
     Ok(Finished {

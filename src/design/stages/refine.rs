@@ -5,10 +5,14 @@
 //! rounding loses up to a ball's worth of mass properties, and only carving
 //! can win it back, so the ball set is chosen with carving in the loop.
 //!
-//! Each round ranks all flips and swaps (a ball moved to another pair) by the cost the flip gives with the present
-//! carving kept, re-carves the best [`DEFAULT_CANDIDATES`] of them and up to
-//! [`DEFAULT_REMOVALS`] ball removals, and keeps the best if it lowers the
-//! cost; it stops when none does.
+//! Each round ranks all flips and swaps (a ball moved to another pair) by the
+//! cost the flip gives with the present carving kept, re-carves the best
+//! [`DEFAULT_CANDIDATES`] of them and up to [`DEFAULT_REMOVALS`] ball
+//! removals, and keeps the best if it lowers the cost; it stops when none
+//! does. The round's other improving moves, best first (up to
+//! [`DEFAULT_MORE_MOVES`]), are then added one at a time, each kept when the
+//! design re-carved with it costs less again: on a large plate many moves
+//! improve at once, and each would otherwise cost a round of its own.
 
 use super::carving::{Carving, CarvingMemo};
 use crate::design::cells::CellStates;
@@ -22,6 +26,9 @@ use crate::material::Material;
 pub const DEFAULT_CANDIDATES: usize = 6;
 /// Default most ball removals re-carved per round besides the candidates.
 pub const DEFAULT_REMOVALS: usize = 16;
+/// Default most further improving moves of a round tried on top of its
+/// best one.
+pub const DEFAULT_MORE_MOVES: usize = 4;
 /// Default most rounds.
 pub const DEFAULT_MAX_ROUNDS: usize = 40;
 
@@ -38,6 +45,8 @@ pub struct Refined {
     pub flips: usize,
     /// Candidate carvings evaluated (solved, or met before and looked up).
     pub evaluated: usize,
+    /// Rounds of ranking and re-carving, the last one finding no better move.
+    pub rounds: usize,
 }
 
 /// Refines `balls` with carving in the loop, starting from its carving
@@ -62,8 +71,10 @@ pub(crate) fn refine(
         carving: first,
         flips: 0,
         evaluated: 0,
+        rounds: 0,
     };
     for _ in 0..DEFAULT_MAX_ROUNDS {
+        best.rounds += 1;
         let current = properties(input, material, &best.balls, &best.carving.beta);
         // What flipping each pair changes, the rest of the carving kept; a
         // pair that loses its ball starts fully carved, as carving does.
@@ -88,6 +99,7 @@ pub(crate) fn refine(
             })
             .collect();
         let mut improved: Option<(f64, Vec<bool>, Carving)> = None;
+        let mut improving: Vec<(f64, Move)> = Vec::new();
         let mut moves: Vec<Move> =
             ranked_moves(input, current, &flip_delta, &best.balls, DEFAULT_CANDIDATES)
                 .into_iter()
@@ -127,10 +139,11 @@ pub(crate) fn refine(
                 continue;
             }
             let c = cost_of(&b, &carving.beta)?;
-            if c < best.cost - 1e-9 * (1.0 + best.cost.abs())
-                && improved.as_ref().is_none_or(|i| c < i.0)
-            {
-                improved = Some((c, b, carving));
+            if c < best.cost - 1e-9 * (1.0 + best.cost.abs()) {
+                improving.push((c, m));
+                if improved.as_ref().is_none_or(|i| c < i.0) {
+                    improved = Some((c, b, carving));
+                }
             }
         }
         let Some((c, b, carving)) = improved else {
@@ -140,6 +153,130 @@ pub(crate) fn refine(
         best.balls = b;
         best.carving = carving;
         best.flips += 1;
+        // The round's other improving moves, best first, each added to the
+        // design when it still lowers the cost after carving.
+        improving.sort_by(|x, y| x.0.total_cmp(&y.0));
+        for &(_, m) in improving.iter().skip(1).take(DEFAULT_MORE_MOVES) {
+            let mut b = best.balls.clone();
+            let applies = match m {
+                Move::Flip(p) => best.balls[p] || input.webs.ball_allowed(p, &best.balls),
+                Move::Swap(a, q) => {
+                    best.balls[a] && !best.balls[q] && {
+                        let mut without = best.balls.clone();
+                        without[a] = false;
+                        input.webs.ball_allowed(q, &without)
+                    }
+                }
+            };
+            if !applies {
+                continue;
+            }
+            m.apply(&mut b);
+            let Ok(carving) = memo.carve(input, material, &b, max_carve_ratio, min_feature_mm)
+            else {
+                continue;
+            };
+            best.evaluated += 1;
+            if properties(input, material, &b, &carving.beta).mass_g > input.max_mass_g {
+                continue;
+            }
+            let c = cost_of(&b, &carving.beta)?;
+            if c < best.cost - 1e-9 * (1.0 + best.cost.abs()) {
+                best.cost = c;
+                best.balls = b;
+                best.carving = carving;
+                best.flips += 1;
+            }
+        }
     }
     Ok(best)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::design::pipeline::{DesignRequest, Prepared};
+    use crate::design::DesignOptions;
+    use crate::material::Catalog;
+    use crate::outline::{Outline, ShapeSize};
+    use crate::perception::Model;
+
+    /// On a 400 × 500 mm frame over the handle (1,911 cells) several moves
+    /// improve in one round; the refinement keeps more of them than it has
+    /// rounds, and every one it keeps lowers the cost.
+    #[test]
+    fn a_round_keeps_more_than_one_improving_move() {
+        let (w, l) = (400.0, 500.0);
+        let outline = Outline::new(
+            "frame-400x500".into(),
+            vec![
+                [-15.0, -40.0],
+                [15.0, -40.0],
+                [15.0, 40.0],
+                [w / 2.0, 40.0],
+                [w / 2.0, 40.0 + l],
+                [-w / 2.0, 40.0 + l],
+                [-w / 2.0, 40.0],
+                [-15.0, 40.0],
+            ],
+            crate::outline::Handle {
+                width_mm: 30.0,
+                length_mm: 80.0,
+            },
+            std::path::Path::new("frame-400x500"),
+        )
+        .unwrap();
+        let catalog = Catalog::builtin();
+        let model = Model::default_prior();
+        let req = DesignRequest {
+            target: ShapeSize {
+                length_mm: 588.0,
+                width_mm: 314.0,
+            },
+            outline: &outline,
+            material: catalog.material("mdf-5.5").unwrap(),
+            weight: catalog.weight("lead-9").unwrap(),
+            model: &model,
+            options: DesignOptions {
+                max_mass_g: 577.0,
+                ..DesignOptions::default()
+            },
+        };
+        let prepared = Prepared::new(&req).unwrap();
+        let input = prepared.input(&req);
+        // The threshold start of the whole run's weight placement.
+        let placement = crate::design::run(&req).unwrap().placement;
+        let memo = CarvingMemo::default();
+        let (beta, feature) = (req.options.max_carve_ratio, req.options.min_feature_mm);
+        let balls = placement.threshold.clone();
+        let first = memo
+            .carve(&input, req.material, &balls, beta, feature)
+            .unwrap();
+        let first_cost = input
+            .cost(&properties(&input, req.material, &balls, &first.beta))
+            .unwrap()
+            .total;
+        let refined = refine(&input, req.material, balls, first, beta, feature, &memo).unwrap();
+        assert!(
+            refined.flips >= refined.rounds,
+            "{} flips in {} rounds",
+            refined.flips,
+            refined.rounds
+        );
+        assert!(
+            refined.cost < first_cost,
+            "{} against {first_cost}",
+            refined.cost
+        );
+        let again = input
+            .cost(&properties(
+                &input,
+                req.material,
+                &refined.balls,
+                &refined.carving.beta,
+            ))
+            .unwrap()
+            .total;
+        assert!((again - refined.cost).abs() <= 1e-9 * again.abs());
+    }
 }
