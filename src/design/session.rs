@@ -3,9 +3,11 @@
 //! model and options are held, what does not depend on the target — the
 //! grid, the cells' states, the web rules and the reachable region — is
 //! computed once, and each re-design starts weight placement and the convex
-//! relaxation from the last layout's optima (scaled within the mass limit). The
-//! stages after placement run as in [`super::run`], so a re-design is the
-//! same design as a cold run up to where the placement's solver stops.
+//! relaxation from the last layout's optima (scaled within the mass limit),
+//! with the interior-point solvers of the last solves (their ordering and
+//! symbolic factorization kept). The stages after placement run as in
+//! [`super::run`], so a re-design is the same design as a cold run up to
+//! where the placement's solver stops.
 //!
 //! # Units
 //! mm, g.
