@@ -697,6 +697,26 @@ mod tests {
         );
     }
 
+    /// A bound is left out of the QP only where a row with nonnegative
+    /// coefficients implies it.
+    #[test]
+    fn upper_bounds_implied_by_a_row() {
+        let mut s = space();
+        assert_eq!(upper_implied(&s), [false, false]);
+        s.rows.push((vec![(0, 1.0), (1, 1.0)], 1.0));
+        assert_eq!(upper_implied(&s), [true, true]);
+        // x0 ≤ 1 − x1 ≤ 0.75: that implies a bound of 0.8, not one of 0.5.
+        s.lower[1] = 0.25;
+        s.upper = vec![0.8, 1.0];
+        assert_eq!(upper_implied(&s), [true, true]);
+        s.upper = vec![0.5, 1.0];
+        assert_eq!(upper_implied(&s), [false, true]);
+        // A negative coefficient bounds nothing from above.
+        s.rows[0].0[1].1 = -1.0;
+        s.upper = vec![1.0, 1.0];
+        assert_eq!(upper_implied(&s), [false, false]);
+    }
+
     #[test]
     fn extreme_objective_finds_vertex() {
         // max L = 1 + 2 x0 + x1 with x0 + x1 ≤ 1 (row) → x0 = 1, x1 = 0, L = 3.
