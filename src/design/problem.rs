@@ -133,23 +133,18 @@ impl StageInput<'_> {
         space: &dyn DesignSpace,
         x0: &[f64],
     ) -> Result<SolveReport> {
-        self.minimize_cost_to(stage, space, x0, self.solver.tolerance)
+        self.minimize_cost_cached(
+            stage,
+            space,
+            x0,
+            self.solver.tolerance,
+            &mut QpCache::default(),
+        )
     }
 
     /// [`Self::minimize_cost`] to the looser of `tolerance` and the
-    /// solver's own.
-    pub(crate) fn minimize_cost_to(
-        &self,
-        stage: &str,
-        space: &dyn DesignSpace,
-        x0: &[f64],
-        tolerance: f64,
-    ) -> Result<SolveReport> {
-        self.minimize_cost_cached(stage, space, x0, tolerance, &mut QpCache::default())
-    }
-
-    /// [`Self::minimize_cost_to`] with the interior-point solver held in
-    /// `cache` from earlier solves over a space of the same pattern.
+    /// solver's own, with the interior-point solver held in `cache` from
+    /// earlier solves over a space of the same pattern.
     pub(crate) fn minimize_cost_cached(
         &self,
         stage: &str,
