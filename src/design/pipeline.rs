@@ -485,13 +485,7 @@ fn finish(
 ) -> Result<Finished> {
     let opt = req.options;
     let t = Instant::now();
-    let carving = memo.carve(
-        input,
-        req.material,
-        &balls,
-        opt.max_carve_ratio,
-        opt.min_feature_mm,
-    )?;
+    let carving = memo.carve(&balls)?;
     let first = input.cost(&super::problem::properties(
         input,
         req.material,
@@ -500,15 +494,7 @@ fn finish(
     ))?;
     let carving_time = t.elapsed();
     let refined = if opt.refine {
-        refine::refine(
-            input,
-            req.material,
-            balls,
-            carving,
-            opt.max_carve_ratio,
-            opt.min_feature_mm,
-            memo,
-        )?
+        refine::refine(input, req.material, balls, carving, memo)?
     } else {
         refine::Refined {
             balls,
@@ -655,7 +641,12 @@ pub(crate) fn lay_out(
 ) -> Result<Layout> {
     let opt = req.options;
     let input = prepared.input(req);
-    let memo = CarvingMemo::default();
+    let memo = CarvingMemo::new(
+        &input,
+        req.material,
+        opt.max_carve_ratio,
+        opt.min_feature_mm,
+    );
     let t = Instant::now();
     let (placement, finished, relaxed, placed) = match (opt.rounding, warm) {
         (Rounding::MultiStart, Some(w)) if w.relaxed.len() == 2 * w.alpha.len() => {

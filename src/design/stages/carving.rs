@@ -99,30 +99,49 @@ pub(crate) fn lightest_mass_g(
     crate::design::problem::properties(input, material, balls, &caps).mass_g
 }
 
-/// Inner carvings already solved, by their ball sets. [`carve`] is
+/// Inner carvings already solved for one stage input, material, largest
+/// ratio and minimum feature, by their ball sets. [`carve`] is
 /// deterministic in the balls, so a ball set met again (by another rounding
 /// start, or in a later round of the refinement) is looked up rather than
 /// solved again; the starts of a layout, refined side by side, share one.
-#[derive(Debug, Default)]
-pub(crate) struct CarvingMemo {
+pub(crate) struct CarvingMemo<'a> {
+    input: &'a StageInput<'a>,
+    material: &'a Material,
+    max_carve_ratio: f64,
+    min_feature_mm: f64,
     solved: Mutex<HashMap<Vec<bool>, Carving>>,
 }
 
-impl CarvingMemo {
-    /// [`carve`], or the carving solved before for the same `balls`.
-    pub(crate) fn carve(
-        &self,
-        input: &StageInput,
-        material: &Material,
-        balls: &[bool],
+impl<'a> CarvingMemo<'a> {
+    /// An empty memo of the carvings of `input` in `material`.
+    pub(crate) fn new(
+        input: &'a StageInput<'a>,
+        material: &'a Material,
         max_carve_ratio: f64,
         min_feature_mm: f64,
-    ) -> Result<Carving> {
+    ) -> Self {
+        CarvingMemo {
+            input,
+            material,
+            max_carve_ratio,
+            min_feature_mm,
+            solved: Mutex::default(),
+        }
+    }
+
+    /// [`carve`] of `balls`, or the carving solved before for them.
+    pub(crate) fn carve(&self, balls: &[bool]) -> Result<Carving> {
         let known = self.solved.lock().ok().and_then(|m| m.get(balls).cloned());
         if let Some(c) = known {
             return Ok(c);
         }
-        let c = carve(input, material, balls, max_carve_ratio, min_feature_mm)?;
+        let c = carve(
+            self.input,
+            self.material,
+            balls,
+            self.max_carve_ratio,
+            self.min_feature_mm,
+        )?;
         if let Ok(mut m) = self.solved.lock() {
             m.insert(balls.to_vec(), c.clone());
         }
@@ -242,10 +261,10 @@ mod tests {
             }
         }
         let other = vec![false; n];
-        let memo = CarvingMemo::default();
         let (beta, cap) = (0.81, 2.0);
+        let memo = CarvingMemo::new(&input, req.material, beta, cap);
         for b in [&balls, &other, &balls] {
-            let looked_up = memo.carve(&input, req.material, b, beta, cap).unwrap();
+            let looked_up = memo.carve(b).unwrap();
             let solved = carve(&input, req.material, b, beta, cap).unwrap();
             assert_eq!(looked_up.beta, solved.beta);
         }

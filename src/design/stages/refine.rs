@@ -50,14 +50,13 @@ pub struct Refined {
 }
 
 /// Refines `balls` with carving in the loop, starting from its carving
-/// `first`; the candidates' carvings are looked up in, and added to, `memo`.
+/// `first`; the candidates are carved by `memo` (of the same input and
+/// material), which looks up ball sets met before.
 pub(crate) fn refine(
     input: &StageInput,
     material: &Material,
     balls: Vec<bool>,
     first: Carving,
-    max_carve_ratio: f64,
-    min_feature_mm: f64,
     memo: &CarvingMemo,
 ) -> Result<Refined> {
     let grid = input.grid;
@@ -65,6 +64,20 @@ pub(crate) fn refine(
     let cost_of = |balls: &[bool], beta: &[f64]| -> Result<f64> {
         Ok(input.cost(&properties(input, material, balls, beta))?.total)
     };
+    // A candidate's cost and carving, counted in `evaluated` once carved;
+    // `None` when carving fails or the design is over the mass limit.
+    let recarve = |balls: &[bool], evaluated: &mut usize| -> Result<Option<(f64, Carving)>> {
+        let Ok(carving) = memo.carve(balls) else {
+            return Ok(None);
+        };
+        *evaluated += 1;
+        let props = properties(input, material, balls, &carving.beta);
+        if props.mass_g > input.max_mass_g {
+            return Ok(None);
+        }
+        Ok(Some((input.cost(&props)?.total, carving)))
+    };
+    let lowers = |c: f64, cost: f64| c < cost - 1e-9 * (1.0 + cost.abs());
     let mut best = Refined {
         cost: cost_of(&balls, &first.beta)?,
         balls,
@@ -129,17 +142,10 @@ pub(crate) fn refine(
         for m in moves {
             let mut b = best.balls.clone();
             m.apply(&mut b);
-            let Ok(carving) = memo.carve(input, material, &b, max_carve_ratio, min_feature_mm)
-            else {
+            let Some((c, carving)) = recarve(&b, &mut best.evaluated)? else {
                 continue;
             };
-            best.evaluated += 1;
-            let props = properties(input, material, &b, &carving.beta);
-            if props.mass_g > input.max_mass_g {
-                continue;
-            }
-            let c = cost_of(&b, &carving.beta)?;
-            if c < best.cost - 1e-9 * (1.0 + best.cost.abs()) {
+            if lowers(c, best.cost) {
                 improving.push((c, m));
                 if improved.as_ref().is_none_or(|i| c < i.0) {
                     improved = Some((c, b, carving));
@@ -172,16 +178,10 @@ pub(crate) fn refine(
                 continue;
             }
             m.apply(&mut b);
-            let Ok(carving) = memo.carve(input, material, &b, max_carve_ratio, min_feature_mm)
-            else {
+            let Some((c, carving)) = recarve(&b, &mut best.evaluated)? else {
                 continue;
             };
-            best.evaluated += 1;
-            if properties(input, material, &b, &carving.beta).mass_g > input.max_mass_g {
-                continue;
-            }
-            let c = cost_of(&b, &carving.beta)?;
-            if c < best.cost - 1e-9 * (1.0 + best.cost.abs()) {
+            if lowers(c, best.cost) {
                 best.cost = c;
                 best.balls = b;
                 best.carving = carving;
@@ -246,17 +246,15 @@ mod tests {
         let input = prepared.input(&req);
         // The threshold start of the whole run's weight placement.
         let placement = crate::design::run(&req).unwrap().placement;
-        let memo = CarvingMemo::default();
         let (beta, feature) = (req.options.max_carve_ratio, req.options.min_feature_mm);
+        let memo = CarvingMemo::new(&input, req.material, beta, feature);
         let balls = placement.threshold.clone();
-        let first = memo
-            .carve(&input, req.material, &balls, beta, feature)
-            .unwrap();
+        let first = memo.carve(&balls).unwrap();
         let first_cost = input
             .cost(&properties(&input, req.material, &balls, &first.beta))
             .unwrap()
             .total;
-        let refined = refine(&input, req.material, balls, first, beta, feature, &memo).unwrap();
+        let refined = refine(&input, req.material, balls, first, &memo).unwrap();
         assert!(
             refined.flips >= refined.rounds,
             "{} flips in {} rounds",
