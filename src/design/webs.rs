@@ -34,28 +34,29 @@ pub struct WebRules {
     pub carve_ratio_next_to_ball: f64,
     /// Largest carving ratio anywhere (squares next to squares).
     pub carve_ratio_max: f64,
+    /// For every pair, the pairs of [`WebRules::ball_conflicts`] it is in
+    /// (itself when it cannot hold a ball at all), so that a ball is checked
+    /// in the time of its own conflicts.
+    conflicts_of: Vec<Vec<usize>>,
 }
 
 /// Largest square side next to a socket of radius `r` at centre offset `(dx, dy)`.
+///
+/// With `t` half the side, `a ≥ b` the offset's components: the distance is
+/// `a − t` once `t ≥ b`, so the side is `2 (a − r − web)` when that leaves
+/// `t ≥ b`; otherwise `t` is the smaller root of
+/// `(a − t)² + (b − t)² = (r + web)²`.
 fn square_cap(dx: f64, dy: f64, r: f64, web: f64) -> f64 {
     let need = r + web;
-    let (dx, dy) = (dx.abs(), dy.abs());
-    // Largest s with √(max(dx − s/2, 0)² + max(dy − s/2, 0)²) ≥ need, by bisection
-    // (the distance falls monotonically as s grows).
-    let dist = |s: f64| ((dx - s / 2.0).max(0.0).powi(2) + (dy - s / 2.0).max(0.0).powi(2)).sqrt();
-    if dist(0.0) < need {
+    let (a, b) = (dx.abs().max(dy.abs()), dx.abs().min(dy.abs()));
+    if a.hypot(b) < need {
         return 0.0;
     }
-    let (mut lo, mut hi) = (0.0, 2.0 * dx.max(dy));
-    for _ in 0..80 {
-        let mid = 0.5 * (lo + hi);
-        if dist(mid) >= need {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
+    if a - b >= need {
+        return 2.0 * (a - need);
     }
-    lo
+    let t = ((a + b) - (2.0 * need * need - (a - b).powi(2)).sqrt()) / 2.0;
+    2.0 * t
 }
 
 impl WebRules {
@@ -100,7 +101,15 @@ impl WebRules {
             }
         }
         let ratio = |side: f64| (side / c).powi(2).min(max_carve_ratio);
+        let mut conflicts_of = vec![Vec::new(); n];
+        for &(a, b) in &conflicts {
+            conflicts_of[a].push(b);
+            if a != b {
+                conflicts_of[b].push(a);
+            }
+        }
         WebRules {
+            conflicts_of,
             ball_conflicts: conflicts.into_iter().collect(),
             neighbours: neighbours
                 .into_iter()
@@ -125,9 +134,7 @@ impl WebRules {
 
     /// Whether pair `p` may hold a ball given the other flags.
     pub(crate) fn ball_allowed(&self, p: usize, balls: &[bool]) -> bool {
-        self.ball_conflicts
-            .iter()
-            .all(|&(a, b)| !((a == p && (b == p || balls[b])) || (b == p && balls[a])))
+        self.conflicts_of[p].iter().all(|&q| q != p && !balls[q])
     }
 
     /// Upper bound of each pair's carving ratio given the balls.
@@ -176,6 +183,81 @@ mod tests {
         assert!(!w.ball_allowed(q, &balls));
         balls[q] = true;
         assert!(w.violated(&balls));
+    }
+
+    /// `ball_allowed` by the per-pair lists says what a scan of every
+    /// conflict says, for every pair of a paper-frame grid under ball sets
+    /// of every density.
+    #[test]
+    fn ball_allowed_agrees_with_the_list_of_conflicts() {
+        let o = Outline::resolve("paper-frame", None).unwrap();
+        let g = Grid::build(&o, GridOptions::default()).unwrap();
+        let w = WebRules::new(&g, 9.1, 1.0, 0.81);
+        let n = g.pairs.len();
+        let scan = |p: usize, balls: &[bool]| {
+            w.ball_conflicts
+                .iter()
+                .all(|&(a, b)| !((a == p && (b == p || balls[b])) || (b == p && balls[a])))
+        };
+        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+        let (mut allowed, mut refused) = (0, 0);
+        for every in [2_u64, 3, 5, 9] {
+            let balls: Vec<bool> = (0..n)
+                .map(|_| {
+                    state ^= state << 13;
+                    state ^= state >> 7;
+                    state ^= state << 17;
+                    state % every == 0
+                })
+                .collect();
+            for p in 0..n {
+                let ok = w.ball_allowed(p, &balls);
+                assert_eq!(ok, scan(p, &balls), "pair {p}, one in {every}");
+                if ok {
+                    allowed += 1;
+                } else {
+                    refused += 1;
+                }
+            }
+        }
+        assert!(allowed > 0 && refused > 0, "{allowed} allowed, {refused} refused");
+    }
+
+    /// The closed form agrees with a bisection of the distance, which
+    /// falls monotonically as the square grows, over offsets in and around
+    /// the grid's neighbours.
+    #[test]
+    fn square_cap_agrees_with_bisection() {
+        let (r, web) = (4.55, 1.0);
+        let bisected = |dx: f64, dy: f64| {
+            let (dx, dy) = (dx.abs(), dy.abs());
+            let dist = |s: f64| {
+                ((dx - s / 2.0).max(0.0).powi(2) + (dy - s / 2.0).max(0.0).powi(2)).sqrt()
+            };
+            if dist(0.0) < r + web {
+                return 0.0;
+            }
+            let (mut lo, mut hi) = (0.0, 2.0 * dx.max(dy));
+            for _ in 0..80 {
+                let mid = 0.5 * (lo + hi);
+                if dist(mid) >= r + web {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            lo
+        };
+        let mut positive = 0;
+        for i in -30..=30 {
+            for j in -30..=30 {
+                let (dx, dy) = (f64::from(i) * 0.7, f64::from(j) * 0.7);
+                let s = square_cap(dx, dy, r, web);
+                assert!((s - bisected(dx, dy)).abs() < 1e-9, "({dx}, {dy}): {s}");
+                positive += usize::from(s > 0.0);
+            }
+        }
+        assert!(positive > 1000, "{positive}");
     }
 
     #[test]
