@@ -494,7 +494,14 @@ fn finish(
     ))?;
     let carving_time = t.elapsed();
     let refined = if opt.refine {
-        refine::refine(input, req.material, balls, carving, memo)?
+        refine::refine(
+            input,
+            req.material,
+            balls,
+            carving,
+            memo,
+            &refine::RefineOptions::default(),
+        )?
     } else {
         refine::Refined {
             balls,

@@ -220,7 +220,10 @@ mod tests {
                 }
             }
         }
-        assert!(allowed > 0 && refused > 0, "{allowed} allowed, {refused} refused");
+        assert!(
+            allowed > 0 && refused > 0,
+            "{allowed} allowed, {refused} refused"
+        );
     }
 
     /// The closed form agrees with a bisection of the distance, which
@@ -231,9 +234,8 @@ mod tests {
         let (r, web) = (4.55, 1.0);
         let bisected = |dx: f64, dy: f64| {
             let (dx, dy) = (dx.abs(), dy.abs());
-            let dist = |s: f64| {
-                ((dx - s / 2.0).max(0.0).powi(2) + (dy - s / 2.0).max(0.0).powi(2)).sqrt()
-            };
+            let dist =
+                |s: f64| ((dx - s / 2.0).max(0.0).powi(2) + (dy - s / 2.0).max(0.0).powi(2)).sqrt();
             if dist(0.0) < r + web {
                 return 0.0;
             }

@@ -5,7 +5,6 @@
 //! pairs that end between 0 and the ratio of the minimum feature are fixed to
 //! the nearer of the two and the rest solved again, until none is left there.
 
-use crate::design::cells::CellStates;
 use crate::design::problem::StageInput;
 use crate::design::solver::SolveReport;
 use crate::design::space::{CarvingSpace, DesignSpace};
@@ -149,6 +148,27 @@ impl<'a> CarvingMemo<'a> {
     }
 }
 
+impl CarvingMemo<'_> {
+    /// [`carve_region`] of `balls` in `region`, the other pairs at `beta`
+    /// (not memoized: it depends on `beta`).
+    pub(crate) fn carve_region(
+        &self,
+        balls: &[bool],
+        beta: &[f64],
+        region: &[usize],
+    ) -> Result<Carving> {
+        carve_region(
+            self.input,
+            self.material,
+            balls,
+            beta,
+            region,
+            self.max_carve_ratio,
+            self.min_feature_mm,
+        )
+    }
+}
+
 /// Runs inner carving for the pairs without balls.
 pub(crate) fn carve(
     input: &StageInput,
@@ -157,13 +177,70 @@ pub(crate) fn carve(
     max_carve_ratio: f64,
     min_feature_mm: f64,
 ) -> Result<Carving> {
+    let free: Vec<usize> = (0..input.grid.pairs.len()).filter(|&p| !balls[p]).collect();
+    let kept = vec![0.0; balls.len()];
+    carve_pairs(
+        input,
+        material,
+        balls,
+        (&free, &kept),
+        |_, cap| cap,
+        max_carve_ratio,
+        min_feature_mm,
+    )
+}
+
+/// Inner carving of the pairs of `region` only (pairs without balls, every
+/// pair whose cap the balls change among them), the others keeping their
+/// ratio in `beta`: the carving a local change of the balls needs near
+/// itself, solved in the time of the region rather than of the plate. The
+/// region starts from `beta` within its caps.
+///
+/// The result keeps every rule of [`carve`] (caps, minimum feature, mass
+/// limit), so it is a design, at most as good as carving every pair.
+pub(crate) fn carve_region(
+    input: &StageInput,
+    material: &Material,
+    balls: &[bool],
+    beta: &[f64],
+    region: &[usize],
+    max_carve_ratio: f64,
+    min_feature_mm: f64,
+) -> Result<Carving> {
+    let start = |p: usize, cap: f64| beta[p].min(cap);
+    carve_pairs(
+        input,
+        material,
+        balls,
+        (region, beta),
+        start,
+        max_carve_ratio,
+        min_feature_mm,
+    )
+}
+
+/// Inner carving of the pairs `free.0`, every other pair without a ball
+/// carved at `free.1`; `start(p, cap)` is pair `p`'s starting ratio.
+fn carve_pairs(
+    input: &StageInput,
+    material: &Material,
+    balls: &[bool],
+    (free, kept): (&[usize], &[f64]),
+    start: impl Fn(usize, f64) -> f64,
+    max_carve_ratio: f64,
+    min_feature_mm: f64,
+) -> Result<Carving> {
     let grid = input.grid;
-    let free: Vec<usize> = (0..grid.pairs.len()).filter(|&p| !balls[p]).collect();
-    let base = (0..grid.pairs.len())
-        .filter(|&p| balls[p])
-        .fold(input.plate, |acc, p| {
-            acc + CellStates::sum(&input.states.ball_in_socket, &grid.pairs[p])
-        });
+    let mut outside = kept.to_vec();
+    for (p, v) in outside.iter_mut().enumerate() {
+        if balls[p] {
+            *v = 0.0;
+        }
+    }
+    for &p in free {
+        outside[p] = 0.0;
+    }
+    let base = crate::design::problem::properties(input, material, balls, &outside);
     let c = grid.options.cell_size_mm;
     let caps: Vec<f64> = input
         .webs
@@ -184,7 +261,23 @@ pub(crate) fn carve(
         upper: free.iter().map(|&p| caps[p]).collect(),
         rows: vec![],
     };
-    let mut x = space.upper.clone();
+    let mut x: Vec<f64> = free
+        .iter()
+        .zip(&space.upper)
+        .map(|(&p, &cap)| start(p, cap))
+        .collect();
+    if space.eval(&x).0.mass_g > input.max_mass_g {
+        // The solver starts within the mass limit: from the region carved
+        // as far as it may, when it can be.
+        x.clone_from(&space.upper);
+        let m = space.eval(&x).0.mass_g;
+        if m > input.max_mass_g {
+            return Err(Error::Infeasible(format!(
+                "inner carving: {m:.6} g with every free pair carved as far as it may, over the {} g limit",
+                input.max_mass_g
+            )));
+        }
+    }
     let mut rounds = 0;
     let report = loop {
         rounds += 1;
@@ -229,7 +322,7 @@ pub(crate) fn carve(
             }
         }
     };
-    let mut beta = vec![0.0; grid.pairs.len()];
+    let mut beta = outside;
     for (j, &p) in free.iter().enumerate() {
         beta[p] = x[j];
     }
@@ -270,5 +363,80 @@ mod tests {
         }
         assert_eq!(memo.solved.lock().unwrap().len(), 2);
         assert!(balls.iter().any(|&b| b));
+    }
+
+    /// A ball set changed at one pair and carved near it is a design: its
+    /// ratios keep the caps of the new balls, the pairs outside the region
+    /// keep theirs, the mass keeps the limit, and no carving of every pair
+    /// costs more; for additions and removals across the plate.
+    #[test]
+    fn a_region_carved_again_is_a_design_no_better_than_carving_every_pair() {
+        let paper = PaperFrame::new();
+        let req = paper.request(300.0, 160.0);
+        let prepared = Prepared::new(&req).unwrap();
+        let input = prepared.input(&req);
+        let n = prepared.grid.pairs.len();
+        let (ratio, feature) = (req.options.max_carve_ratio, req.options.min_feature_mm);
+        let memo = CarvingMemo::new(&input, req.material, ratio, feature);
+        let mut balls = vec![false; n];
+        for p in (0..n).step_by(61) {
+            if input.webs.ball_allowed(p, &balls) {
+                balls[p] = true;
+            }
+        }
+        let whole = memo.carve(&balls).unwrap();
+        let cost = |b: &[bool], beta: &[f64]| {
+            let props = crate::design::problem::properties(&input, req.material, b, beta);
+            assert!(
+                props.mass_g <= input.max_mass_g + 1e-9,
+                "{} g",
+                props.mass_g
+            );
+            input.cost(&props).unwrap().total
+        };
+        let mut checked = 0;
+        for p in (0..n).step_by(5) {
+            let mut b = balls.clone();
+            b[p] = !b[p];
+            if b[p] && !input.webs.ball_allowed(p, &balls) {
+                continue;
+            }
+            let mut region = vec![p];
+            for _ in 0..3 {
+                let next: Vec<usize> = region
+                    .iter()
+                    .flat_map(|&q| input.webs.neighbours[q].iter().copied())
+                    .collect();
+                region.extend(next);
+                region.sort_unstable();
+                region.dedup();
+            }
+            region.retain(|&q| !b[q]);
+            let near = match memo.carve_region(&b, &whole.beta, &region) {
+                Ok(c) => c,
+                Err(Error::Infeasible(_)) => continue,
+                Err(e) => panic!("pair {p}: {e}"),
+            };
+            let caps = input.webs.carve_caps(&b);
+            for q in 0..n {
+                if b[q] {
+                    assert_eq!(near.beta[q], 0.0, "ball pair {q}");
+                } else if region.contains(&q) {
+                    assert!(near.beta[q] <= caps[q].min(ratio) + 1e-12, "pair {q}");
+                } else {
+                    assert_eq!(near.beta[q], whole.beta[q], "pair {q} outside");
+                }
+            }
+            let Ok(all) = memo.carve(&b) else {
+                continue;
+            };
+            let (c_near, c_all) = (cost(&b, &near.beta), cost(&b, &all.beta));
+            assert!(
+                c_near >= c_all - 1e-6 * c_all.abs(),
+                "pair {p}: {c_near} < {c_all}"
+            );
+            checked += 1;
+        }
+        assert!(checked >= 10, "{checked} of {}", n.div_ceil(5));
     }
 }

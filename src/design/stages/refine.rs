@@ -6,31 +6,84 @@
 //! can win it back, so the ball set is chosen with carving in the loop.
 //!
 //! Each round ranks all flips and swaps (a ball moved to another pair) by the
-//! cost the flip gives with the present carving kept, re-carves the best
-//! [`DEFAULT_CANDIDATES`] of them and up to [`DEFAULT_REMOVALS`] ball
-//! removals, and keeps the best if it lowers the cost; it stops when none
-//! does. The round's other improving moves, best first (up to
-//! [`DEFAULT_MORE_MOVES`]), are then added one at a time, each kept when the
-//! design re-carved with it costs less again: on a large plate many moves
-//! improve at once, and each would otherwise cost a round of its own.
+//! cost the flip gives with the present carving kept, and judges the best
+//! [`RefineOptions::candidates`] of them and up to
+//! [`RefineOptions::removals`] ball removals by carving them near
+//! themselves: the pairs within [`RefineOptions::rings`] steps of web
+//! neighbours around the move are carved again, the rest of the carving
+//! kept ([`super::carving::carve_region`]). That is a design in its own
+//! right, so a move that lowers the cost carved near itself lowers it; and
+//! it costs the region, not the plate, so a round is linear in the pairs
+//! rather than in pairs × candidates. The best improving move is kept, then
+//! the round's other improving moves, best first (up to
+//! [`RefineOptions::more_moves`]), each carved near itself on top and kept
+//! when it lowers the cost again: on a large plate many moves improve at
+//! once, and each would otherwise cost a round of its own. The round's
+//! design is then carved whole, where the whole plate rebalances.
+//!
+//! A move can lower the cost only through the whole plate's rebalance, so
+//! when no candidate lowers it carved near itself, the best
+//! [`RefineOptions::whole_checks`] of them are carved whole; the refinement
+//! stops when none of those lowers it either.
 
 use super::carving::{Carving, CarvingMemo};
 use crate::design::cells::CellStates;
 use crate::design::problem::{properties, ranked_moves, Move, StageInput};
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::geometry::AreaMoments;
 use crate::mass::MassProperties;
 use crate::material::Material;
 
-/// Default flips re-carved per round.
+/// Default flips judged per round.
 pub const DEFAULT_CANDIDATES: usize = 6;
-/// Default most ball removals re-carved per round besides the candidates.
+/// Default most ball removals judged per round besides the candidates.
 pub const DEFAULT_REMOVALS: usize = 16;
 /// Default most further improving moves of a round tried on top of its
 /// best one.
 pub const DEFAULT_MORE_MOVES: usize = 4;
+/// Default steps of web neighbours around a move's pairs carved again when
+/// the move is judged.
+pub const DEFAULT_RINGS: usize = 4;
+/// Default candidates carved whole in a round where none lowers the cost
+/// carved near itself.
+pub const DEFAULT_WHOLE_CHECKS: usize = 3;
 /// Default most rounds.
 pub const DEFAULT_MAX_ROUNDS: usize = 40;
+
+/// How far the refinement searches.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RefineOptions {
+    /// Best-ranked flips and swaps judged per round. Default
+    /// [`DEFAULT_CANDIDATES`] (6).
+    pub candidates: usize,
+    /// Most ball removals judged per round besides them. Default
+    /// [`DEFAULT_REMOVALS`] (16).
+    pub removals: usize,
+    /// Most further improving moves of a round tried on top of its best
+    /// one. Default [`DEFAULT_MORE_MOVES`] (4).
+    pub more_moves: usize,
+    /// Steps of web neighbours around a move's pairs carved again when the
+    /// move is judged. Default [`DEFAULT_RINGS`] (4).
+    pub rings: usize,
+    /// Candidates carved whole in a round where none lowers the cost carved
+    /// near itself. Default [`DEFAULT_WHOLE_CHECKS`] (3).
+    pub whole_checks: usize,
+    /// Most rounds. Default [`DEFAULT_MAX_ROUNDS`] (40).
+    pub max_rounds: usize,
+}
+
+impl Default for RefineOptions {
+    fn default() -> Self {
+        RefineOptions {
+            candidates: DEFAULT_CANDIDATES,
+            removals: DEFAULT_REMOVALS,
+            more_moves: DEFAULT_MORE_MOVES,
+            rings: DEFAULT_RINGS,
+            whole_checks: DEFAULT_WHOLE_CHECKS,
+            max_rounds: DEFAULT_MAX_ROUNDS,
+        }
+    }
+}
 
 /// The refined design.
 #[derive(Debug, Clone)]
@@ -43,21 +96,23 @@ pub struct Refined {
     pub cost: f64,
     /// Flips accepted.
     pub flips: usize,
-    /// Candidate carvings evaluated (solved, or met before and looked up).
+    /// Carvings evaluated: candidates carved near themselves, and designs
+    /// carved whole (solved, or met before and looked up).
     pub evaluated: usize,
-    /// Rounds of ranking and re-carving, the last one finding no better move.
+    /// Rounds of ranking and carving, the last one finding no better move.
     pub rounds: usize,
 }
 
 /// Refines `balls` with carving in the loop, starting from its carving
-/// `first`; the candidates are carved by `memo` (of the same input and
-/// material), which looks up ball sets met before.
+/// `first`; designs are carved by `memo` (of the same input and material),
+/// which looks up ball sets met before when it carves them whole.
 pub(crate) fn refine(
     input: &StageInput,
     material: &Material,
     balls: Vec<bool>,
     first: Carving,
     memo: &CarvingMemo,
+    options: &RefineOptions,
 ) -> Result<Refined> {
     let grid = input.grid;
     let c = grid.options.cell_size_mm;
@@ -66,8 +121,11 @@ pub(crate) fn refine(
     };
     // A candidate's cost and carving, counted in `evaluated` once carved;
     // `None` when carving fails or the design is over the mass limit.
-    let recarve = |balls: &[bool], evaluated: &mut usize| -> Result<Option<(f64, Carving)>> {
-        let Ok(carving) = memo.carve(balls) else {
+    let judge = |balls: &[bool],
+                 carving: Result<Carving>,
+                 evaluated: &mut usize|
+     -> Result<Option<(f64, Carving)>> {
+        let Ok(carving) = carving else {
             return Ok(None);
         };
         *evaluated += 1;
@@ -76,6 +134,18 @@ pub(crate) fn refine(
             return Ok(None);
         }
         Ok(Some((input.cost(&props)?.total, carving)))
+    };
+    // Carved whole, or near the pairs a move changed, the rest kept.
+    let recarve =
+        |balls: &[bool], evaluated: &mut usize| judge(balls, memo.carve(balls), evaluated);
+    // A region that cannot keep the mass limit alone (a ball added where
+    // the limit binds) leaves the candidate to the whole plate.
+    let carve_near = |balls: &[bool], beta: &[f64], m: Move, evaluated: &mut usize| {
+        let near = region(input, balls, m, options.rings);
+        match memo.carve_region(balls, beta, &near) {
+            Err(Error::Infeasible(_)) => judge(balls, memo.carve(balls), evaluated),
+            carving => judge(balls, carving, evaluated),
+        }
     };
     let lowers = |c: f64, cost: f64| c < cost - 1e-9 * (1.0 + cost.abs());
     let mut best = Refined {
@@ -86,7 +156,7 @@ pub(crate) fn refine(
         evaluated: 0,
         rounds: 0,
     };
-    for _ in 0..DEFAULT_MAX_ROUNDS {
+    for _ in 0..options.max_rounds {
         best.rounds += 1;
         let current = properties(input, material, &best.balls, &best.carving.beta);
         // What flipping each pair changes, the rest of the carving kept; a
@@ -111,18 +181,16 @@ pub(crate) fn refine(
                 }
             })
             .collect();
-        let mut improved: Option<(f64, Vec<bool>, Carving)> = None;
-        let mut improving: Vec<(f64, Move)> = Vec::new();
         let mut moves: Vec<Move> =
-            ranked_moves(input, current, &flip_delta, &best.balls, DEFAULT_CANDIDATES)
+            ranked_moves(input, current, &flip_delta, &best.balls, options.candidates)
                 .into_iter()
                 .map(|(_, m)| m)
                 .collect();
         // Taking a ball out is ranked far too low with the carving kept (the
         // mass properties it loses are won back only by uncarving around it),
         // so removals are judged after carving: every one on a small plate,
-        // the [`DEFAULT_REMOVALS`] the kept carving ranks best on a large
-        // one (so that a round is linear in the pairs).
+        // the `options.removals` the kept carving ranks best on a large one
+        // (so that a round is linear in the pairs).
         let mut removals: Vec<(f64, usize)> = (0..grid.pairs.len())
             .filter(|&p| best.balls[p] && !moves.contains(&Move::Flip(p)))
             .map(|p| {
@@ -136,34 +204,53 @@ pub(crate) fn refine(
         moves.extend(
             removals
                 .iter()
-                .take(DEFAULT_REMOVALS)
+                .take(options.removals)
                 .map(|&(_, p)| Move::Flip(p)),
         );
+        // Every candidate carved near itself, cheapest first.
+        let mut near: Vec<(f64, Move, Vec<bool>, Carving)> = Vec::new();
         for m in moves {
             let mut b = best.balls.clone();
             m.apply(&mut b);
-            let Some((c, carving)) = recarve(&b, &mut best.evaluated)? else {
-                continue;
-            };
-            if lowers(c, best.cost) {
-                improving.push((c, m));
-                if improved.as_ref().is_none_or(|i| c < i.0) {
-                    improved = Some((c, b, carving));
-                }
+            if let Some((c, carving)) = carve_near(&b, &best.carving.beta, m, &mut best.evaluated)?
+            {
+                near.push((c, m, b, carving));
             }
         }
-        let Some((c, b, carving)) = improved else {
-            break;
-        };
-        best.cost = c;
-        best.balls = b;
-        best.carving = carving;
-        best.flips += 1;
-        // The round's other improving moves, best first, each added to the
-        // design when it still lowers the cost after carving.
-        improving.sort_by(|x, y| x.0.total_cmp(&y.0));
-        for &(_, m) in improving.iter().skip(1).take(DEFAULT_MORE_MOVES) {
-            let mut b = best.balls.clone();
+        near.sort_by(|x, y| x.0.total_cmp(&y.0));
+        let improving = near.iter().take_while(|n| lowers(n.0, best.cost)).count();
+        if improving == 0 {
+            // No move lowers the cost carved near itself: the best few are
+            // carved whole, where the whole plate rebalances.
+            let mut kept: Option<(f64, Vec<bool>, Carving)> = None;
+            for (_, _, b, _) in near.iter().take(options.whole_checks) {
+                if let Some((c, carving)) = recarve(b, &mut best.evaluated)? {
+                    if lowers(c, kept.as_ref().map_or(best.cost, |k| k.0)) {
+                        kept = Some((c, b.clone(), carving));
+                    }
+                }
+            }
+            let Some((c, b, carving)) = kept else {
+                break;
+            };
+            best.cost = c;
+            best.balls = b;
+            best.carving = carving;
+            best.flips += 1;
+            continue;
+        }
+        // The best move, then the round's other improving moves, best first,
+        // each carved near itself on top of the ones kept and kept when it
+        // still lowers the cost.
+        near.truncate(improving.min(1 + options.more_moves));
+        let mut near = near.into_iter();
+        if let Some((c, _, b, carving)) = near.next() {
+            best.cost = c;
+            best.balls = b;
+            best.carving = carving;
+            best.flips += 1;
+        }
+        for (_, m, _, _) in near {
             let applies = match m {
                 Move::Flip(p) => best.balls[p] || input.webs.ball_allowed(p, &best.balls),
                 Move::Swap(a, q) => {
@@ -177,8 +264,10 @@ pub(crate) fn refine(
             if !applies {
                 continue;
             }
+            let mut b = best.balls.clone();
             m.apply(&mut b);
-            let Some((c, carving)) = recarve(&b, &mut best.evaluated)? else {
+            let Some((c, carving)) = carve_near(&b, &best.carving.beta, m, &mut best.evaluated)?
+            else {
                 continue;
             };
             if lowers(c, best.cost) {
@@ -188,8 +277,42 @@ pub(crate) fn refine(
                 best.flips += 1;
             }
         }
+        // The round's design carved whole: the whole plate rebalances.
+        let balls = best.balls.clone();
+        if let Some((c, carving)) = recarve(&balls, &mut best.evaluated)? {
+            if lowers(c, best.cost) {
+                best.cost = c;
+                best.carving = carving;
+            }
+        }
     }
     Ok(best)
+}
+
+/// The pairs within `rings` steps of web neighbours of the pairs `m`
+/// changes, without the balls of `balls`: the region whose carving a move
+/// changes first (the caps it changes are on its neighbours).
+fn region(input: &StageInput, balls: &[bool], m: Move, rings: usize) -> Vec<usize> {
+    let mut seen: Vec<usize> = match m {
+        Move::Flip(p) => vec![p],
+        Move::Swap(a, b) => vec![a, b],
+    };
+    let mut frontier = seen.clone();
+    for _ in 0..rings {
+        let mut next = Vec::new();
+        for &p in &frontier {
+            for &q in &input.webs.neighbours[p] {
+                if !seen.contains(&q) && !next.contains(&q) {
+                    next.push(q);
+                }
+            }
+        }
+        seen.extend_from_slice(&next);
+        frontier = next;
+    }
+    seen.retain(|&p| !balls[p]);
+    seen.sort_unstable();
+    seen
 }
 
 #[cfg(test)]
@@ -203,7 +326,8 @@ mod tests {
 
     /// On a 400 × 500 mm frame over the handle (1,911 cells) several moves
     /// improve in one round; the refinement keeps more of them than it has
-    /// rounds, and every one it keeps lowers the cost.
+    /// rounds, needs fewer rounds than it does keeping one move a round, and
+    /// its cost is the cost of its design.
     #[test]
     fn a_round_keeps_more_than_one_improving_move() {
         let (w, l) = (400.0, 500.0);
@@ -248,18 +372,38 @@ mod tests {
         let placement = crate::design::run(&req).unwrap().placement;
         let (beta, feature) = (req.options.max_carve_ratio, req.options.min_feature_mm);
         let memo = CarvingMemo::new(&input, req.material, beta, feature);
-        let balls = placement.threshold.clone();
+        let balls = placement.local_search.clone();
         let first = memo.carve(&balls).unwrap();
         let first_cost = input
             .cost(&properties(&input, req.material, &balls, &first.beta))
             .unwrap()
             .total;
-        let refined = refine(&input, req.material, balls, first, &memo).unwrap();
+        let options = RefineOptions::default();
+        let refined = refine(
+            &input,
+            req.material,
+            balls.clone(),
+            first.clone(),
+            &memo,
+            &options,
+        )
+        .unwrap();
+        let one_a_round = RefineOptions {
+            more_moves: 0,
+            ..options
+        };
+        let slower = refine(&input, req.material, balls, first, &memo, &one_a_round).unwrap();
         assert!(
             refined.flips >= refined.rounds,
             "{} flips in {} rounds",
             refined.flips,
             refined.rounds
+        );
+        assert!(
+            refined.rounds < slower.rounds,
+            "{} rounds, one move a round {}",
+            refined.rounds,
+            slower.rounds
         );
         assert!(
             refined.cost < first_cost,
