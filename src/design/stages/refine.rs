@@ -43,7 +43,7 @@ pub const DEFAULT_REMOVALS: usize = 16;
 pub const DEFAULT_MORE_MOVES: usize = 4;
 /// Default steps of web neighbours around a move's pairs carved again when
 /// the move is judged.
-pub const DEFAULT_RINGS: usize = 4;
+pub const DEFAULT_RINGS: usize = 5;
 /// Default candidates carved whole in a round where none lowers the cost
 /// carved near itself.
 pub const DEFAULT_WHOLE_CHECKS: usize = 3;
@@ -63,7 +63,7 @@ pub struct RefineOptions {
     /// one. Default [`DEFAULT_MORE_MOVES`] (4).
     pub more_moves: usize,
     /// Steps of web neighbours around a move's pairs carved again when the
-    /// move is judged. Default [`DEFAULT_RINGS`] (4).
+    /// move is judged. Default [`DEFAULT_RINGS`] (5).
     pub rings: usize,
     /// Candidates carved whole in a round where none lowers the cost carved
     /// near itself. Default [`DEFAULT_WHOLE_CHECKS`] (3).
@@ -420,5 +420,18 @@ mod tests {
             .unwrap()
             .total;
         assert!((again - refined.cost).abs() <= 1e-9 * again.abs());
+    }
+
+    /// Paper frame, 300 × 160 mm scaled to 320 × 160 mm: a move there
+    /// lowers the cost only when the carving five rings around it changes
+    /// too. With four rings the refinement stopped at 139.20 g, with the
+    /// whole plate carved for every candidate at 138.70 g.
+    #[test]
+    fn regression_paper_frame_320x160_finds_the_design_of_whole_carvings() {
+        let paper = crate::design::testing::PaperFrame::new();
+        let req = paper.request(320.0, 160.0);
+        let design = crate::design::run(&req).unwrap();
+        let mass_g = design.refined_terms.e_mass_g;
+        assert!(mass_g < 138.71, "{mass_g} g");
     }
 }
