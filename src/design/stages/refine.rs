@@ -11,7 +11,7 @@
 //! [`RefineOptions::removals`] ball removals by carving them near
 //! themselves: the pairs within [`RefineOptions::rings`] steps of web
 //! neighbours around the move are carved again, the rest of the carving
-//! kept ([`super::carving::carve_region`]). That is a design in its own
+//! kept (`carving::carve_region`). That is a design in its own
 //! right, so a move that lowers the cost carved near itself lowers it; and
 //! it costs the region, not the plate, so a round is linear in the pairs
 //! rather than in pairs × candidates. The best improving move is kept, then
