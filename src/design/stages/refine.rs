@@ -21,7 +21,7 @@
 //! once, and each would otherwise cost a round of its own. The round's
 //! design is then carved whole, where the whole plate rebalances.
 //!
-//! A move can lower the cost only through the whole plate's rebalance, so
+//! Some moves lower the cost only through the whole plate's rebalance, so
 //! when no candidate lowers it carved near itself, the best
 //! [`RefineOptions::whole_checks`] of them are carved whole; the refinement
 //! stops when none of those lowers it either.
@@ -63,7 +63,8 @@ pub struct RefineOptions {
     /// one. Default [`DEFAULT_MORE_MOVES`] (4).
     pub more_moves: usize,
     /// Steps of web neighbours around a move's pairs carved again when the
-    /// move is judged. Default [`DEFAULT_RINGS`] (5).
+    /// move is judged; at least 1 is taken, since a move changes the caps of
+    /// its neighbours. Default [`DEFAULT_RINGS`] (5).
     pub rings: usize,
     /// Candidates carved whole in a round where none lowers the cost carved
     /// near itself. Default [`DEFAULT_WHOLE_CHECKS`] (3).
@@ -90,7 +91,8 @@ impl Default for RefineOptions {
 pub struct Refined {
     /// Ball flags per pair.
     pub balls: Vec<bool>,
-    /// Its carving.
+    /// Its carving: of every pair, or of the last move's region when that
+    /// cost less than carving every pair again.
     pub carving: Carving,
     /// Total cost after carving.
     pub cost: f64,
@@ -289,30 +291,31 @@ pub(crate) fn refine(
     Ok(best)
 }
 
-/// The pairs within `rings` steps of web neighbours of the pairs `m`
-/// changes, without the balls of `balls`: the region whose carving a move
-/// changes first (the caps it changes are on its neighbours).
+/// The pairs within `rings` (at least 1) steps of web neighbours of the
+/// pairs `m` changes, without the balls of `balls`, in order: the region
+/// whose carving a move changes first (the caps it changes are on its
+/// neighbours).
 fn region(input: &StageInput, balls: &[bool], m: Move, rings: usize) -> Vec<usize> {
-    let mut seen: Vec<usize> = match m {
+    let mut frontier: Vec<usize> = match m {
         Move::Flip(p) => vec![p],
         Move::Swap(a, b) => vec![a, b],
     };
-    let mut frontier = seen.clone();
-    for _ in 0..rings {
+    let mut seen: std::collections::HashSet<usize> = frontier.iter().copied().collect();
+    for _ in 0..rings.max(1) {
         let mut next = Vec::new();
         for &p in &frontier {
-            for &q in &input.webs.neighbours[p] {
-                if !seen.contains(&q) && !next.contains(&q) {
-                    next.push(q);
-                }
-            }
+            next.extend(
+                input.webs.neighbours[p]
+                    .iter()
+                    .copied()
+                    .filter(|&q| seen.insert(q)),
+            );
         }
-        seen.extend_from_slice(&next);
         frontier = next;
     }
-    seen.retain(|&p| !balls[p]);
-    seen.sort_unstable();
-    seen
+    let mut region: Vec<usize> = seen.into_iter().filter(|&p| !balls[p]).collect();
+    region.sort_unstable();
+    region
 }
 
 #[cfg(test)]
@@ -422,10 +425,10 @@ mod tests {
         assert!((again - refined.cost).abs() <= 1e-9 * again.abs());
     }
 
-    /// Paper frame, 300 × 160 mm scaled to 320 × 160 mm: a move there
-    /// lowers the cost only when the carving five rings around it changes
-    /// too. With four rings the refinement stopped at 139.20 g, with the
-    /// whole plate carved for every candidate at 138.70 g.
+    /// Paper frame, target 320 × 160 mm: a move there lowers the cost only
+    /// when the carving five rings around it changes too. With four rings
+    /// the refinement stopped at 139.20 g; with the whole plate carved for
+    /// every candidate it reached 138.70 g, as it does now.
     #[test]
     fn regression_paper_frame_320x160_finds_the_design_of_whole_carvings() {
         let paper = crate::design::testing::PaperFrame::new();
