@@ -139,15 +139,16 @@ impl WebRules {
 
     /// Upper bound of each pair's carving ratio given the balls.
     pub(crate) fn carve_caps(&self, balls: &[bool]) -> Vec<f64> {
-        (0..balls.len())
-            .map(|p| {
-                if self.neighbours[p].iter().any(|&q| balls[q]) {
-                    self.carve_ratio_next_to_ball.min(self.carve_ratio_max)
-                } else {
-                    self.carve_ratio_max
-                }
-            })
-            .collect()
+        (0..balls.len()).map(|p| self.carve_cap(p, balls)).collect()
+    }
+
+    /// Upper bound of pair `p`'s carving ratio given the balls.
+    pub(crate) fn carve_cap(&self, p: usize, balls: &[bool]) -> f64 {
+        if self.neighbours[p].iter().any(|&q| balls[q]) {
+            self.carve_ratio_next_to_ball.min(self.carve_ratio_max)
+        } else {
+            self.carve_ratio_max
+        }
     }
 }
 

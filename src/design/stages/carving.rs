@@ -242,12 +242,6 @@ fn carve_pairs(
     }
     let base = crate::design::problem::properties(input, material, balls, &outside);
     let c = grid.options.cell_size_mm;
-    let caps: Vec<f64> = input
-        .webs
-        .carve_caps(balls)
-        .into_iter()
-        .map(|v| v.min(max_carve_ratio))
-        .collect();
     let beta_min = (min_feature_mm / c).powi(2).min(max_carve_ratio);
     let mut space = CarvingSpace {
         base,
@@ -258,7 +252,10 @@ fn carve_pairs(
         cell_size_mm: c,
         material: material.clone(),
         lower: vec![0.0; free.len()],
-        upper: free.iter().map(|&p| caps[p]).collect(),
+        upper: free
+            .iter()
+            .map(|&p| input.webs.carve_cap(p, balls).min(max_carve_ratio))
+            .collect(),
         rows: vec![],
     };
     let mut x: Vec<f64> = free
