@@ -146,9 +146,7 @@ impl<'a> CarvingMemo<'a> {
         }
         Ok(c)
     }
-}
 
-impl CarvingMemo<'_> {
     /// [`carve_region`] of `balls` in `region`, the other pairs at `beta`
     /// (not memoized: it depends on `beta`).
     pub(crate) fn carve_region(
@@ -270,7 +268,7 @@ fn carve_pairs(
         let m = space.eval(&x).0.mass_g;
         if m > input.max_mass_g {
             return Err(Error::Infeasible(format!(
-                "inner carving: {m:.6} g with every free pair carved as far as it may, over the {} g limit",
+                "inner carving: {m:.6} g with every pair it solves carved as far as it may, over the {} g limit",
                 input.max_mass_g
             )));
         }
