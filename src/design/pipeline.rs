@@ -586,7 +586,7 @@ fn finish_all(
     let many = req.options.refine && starts.len() > 1;
     pending.set(starts);
     let pending = &pending;
-    let mut done = std::thread::scope(|s| -> Result<Vec<(usize, Finished)>> {
+    let done = std::thread::scope(|s| -> Result<Vec<(usize, Finished)>> {
         let helper = many.then(|| s.spawn(move || pending.finish(req, input, memo)));
         let mut done = pending.finish(req, input, memo)?;
         if let Some(h) = helper {
@@ -597,8 +597,13 @@ fn finish_all(
         }
         Ok(done)
     })?;
+    Ok(in_order(done))
+}
+
+/// Finished starts by their places in the order of the starts.
+fn in_order(mut done: Vec<(usize, Finished)>) -> Vec<Finished> {
     done.sort_by_key(|(k, _)| *k);
-    Ok(done.into_iter().map(|(_, f)| f).collect())
+    done.into_iter().map(|(_, f)| f).collect()
 }
 
 /// The starts of weight placement (by the options' rounding), each kept
@@ -712,8 +717,7 @@ pub(crate) fn lay_out(
                 let mine = pending.finish(req, input, memo)?;
                 let (placement, mut theirs) = join(worker)?;
                 theirs.extend(mine);
-                theirs.sort_by_key(|(k, _)| *k);
-                let mut finished: Vec<Finished> = theirs.into_iter().map(|(_, f)| f).collect();
+                let mut finished = in_order(theirs);
                 if let Some(k) = same {
                     finished[k].name.push_str(" = relaxation");
                 }

@@ -130,8 +130,9 @@ pub struct StageCosts {
     pub refined: CostTerms,
     /// Flips the refinement accepted.
     pub refine_flips: usize,
-    /// Candidate carvings the refinement evaluated (solved, or looked up
-    /// when another start or round had met the same balls).
+    /// Carvings the refinement evaluated: candidates carved near their
+    /// move, and designs carved whole (solved, or looked up when another
+    /// start or round had met the same balls).
     pub refine_candidates: usize,
     /// Every rounding start, carved and refined (the kept design is the one
     /// of lowest cost); empty in files written before there were several.

@@ -105,6 +105,16 @@ pub struct Refined {
     pub rounds: usize,
 }
 
+impl Refined {
+    /// Takes the design `balls` carved by `carving` at `cost`, one flip more.
+    fn keep(&mut self, cost: f64, balls: Vec<bool>, carving: Carving) {
+        self.cost = cost;
+        self.balls = balls;
+        self.carving = carving;
+        self.flips += 1;
+    }
+}
+
 /// Refines `balls` with carving in the loop, starting from its carving
 /// `first`; designs are carved by `memo` (of the same input and material),
 /// which looks up ball sets met before when it carves them whole.
@@ -235,10 +245,7 @@ pub(crate) fn refine(
             let Some((c, b, carving)) = kept else {
                 break;
             };
-            best.cost = c;
-            best.balls = b;
-            best.carving = carving;
-            best.flips += 1;
+            best.keep(c, b, carving);
             continue;
         }
         // The best move, then the round's other improving moves, best first,
@@ -247,10 +254,7 @@ pub(crate) fn refine(
         near.truncate(improving.min(1 + options.more_moves));
         let mut near = near.into_iter();
         if let Some((c, _, b, carving)) = near.next() {
-            best.cost = c;
-            best.balls = b;
-            best.carving = carving;
-            best.flips += 1;
+            best.keep(c, b, carving);
         }
         for (_, m, _, _) in near {
             let applies = match m {
@@ -273,15 +277,11 @@ pub(crate) fn refine(
                 continue;
             };
             if lowers(c, best.cost) {
-                best.cost = c;
-                best.balls = b;
-                best.carving = carving;
-                best.flips += 1;
+                best.keep(c, b, carving);
             }
         }
         // The round's design carved whole: the whole plate rebalances.
-        let balls = best.balls.clone();
-        if let Some((c, carving)) = recarve(&balls, &mut best.evaluated)? {
+        if let Some((c, carving)) = recarve(&best.balls, &mut best.evaluated)? {
             if lowers(c, best.cost) {
                 best.cost = c;
                 best.carving = carving;
