@@ -27,7 +27,7 @@ al. 2017, Sec. 5.5; the method of ../shared/paper.md):
   extruded), the assembly sheet by reportlab (an overview and 1:1 tiles).
 
 Reads heft's own inputs (templates/outlines, templates/materials.toml,
-templates/models/default-prior.json), so both tools design the same part.
+templates/models/true-size-prior.json), so both tools design the same part.
 
     python3 scripts/peer.py --target-size 300x160 --outline paper-frame --out DIR [--json]
 
@@ -70,7 +70,7 @@ def load(outline_name, material_name="mdf-5.5", weight_name="lead-9"):
     cat = tomllib.loads((ROOT / "templates" / "materials.toml").read_text())
     mat = next(m for m in cat["material"] if m["name"] == material_name)
     wt = next(w for w in cat["weight"] if w["name"] == weight_name)
-    model = json.loads((ROOT / "templates" / "models" / "default-prior.json").read_text())
+    model = json.loads((ROOT / "templates" / "models" / "true-size-prior.json").read_text())
     return o, mat, wt, model["parameters"]
 
 

@@ -361,7 +361,7 @@ mod tests {
             candidates: 400,
             ..KitOptions::default()
         };
-        let kit = make_kit(&o, m, w, &Model::default_prior()).unwrap();
+        let kit = make_kit(&o, m, w, &Model::true_size_prior()).unwrap();
         assert_eq!(kit.len(), 16);
         for c in &kit {
             let d = &c.design;
@@ -392,7 +392,7 @@ mod tests {
         };
         assert!(spread(&props) > 1.0, "ln Ix spans only {}", spread(&props));
         // Deterministic for a seed.
-        let again = make_kit(&o, m, w, &Model::default_prior()).unwrap();
+        let again = make_kit(&o, m, w, &Model::true_size_prior()).unwrap();
         assert_eq!(
             again[5].design.mass_properties,
             kit[5].design.mass_properties

@@ -39,17 +39,25 @@ pub fn render(d: &Design, timings: Option<&StageTimings>) -> String {
         d.result.predicted.length_mm - target.length_mm,
         d.result.predicted.width_mm - target.width_mm
     );
+    if let Some([ul, uw]) = d.result.predicted_uncertainty_mm {
+        let _ = writeln!(
+            s,
+            "  error      ± {ul:.1} mm in length, ± {uw:.1} mm in width: the model's own error (a person may feel that much off)"
+        );
+    }
     let _ = writeln!(
         s,
         "  model      {} [{}]{}",
         d.request.model.name,
         d.request.model.family,
         match d.request.model.basis() {
-            crate::document::ModelBasis::Prior =>
-                " — a PRIOR from the dynamic-touch literature, not measured on people",
+            crate::document::ModelBasis::Prior => format!(
+                " — a PRIOR {}, not measured on people",
+                d.request.model.prior_origin()
+            ),
             crate::document::ModelBasis::Synthetic =>
-                " — fitted to SYNTHETIC data (simulated participants), not to people",
-            crate::document::ModelBasis::Measured => "",
+                " — fitted to SYNTHETIC data (simulated participants), not to people".into(),
+            crate::document::ModelBasis::Measured => String::new(),
         }
     );
     let _ = writeln!(

@@ -136,7 +136,7 @@ fn assert_reaches(outline: &Outline, model: &Model, truth: MassProperties) {
 #[test]
 fn prior_model_reaches_known_reachable_targets_within_1_mm() {
     let frame = Outline::resolve("paper-frame", None).unwrap();
-    let model = Model::default_prior();
+    let model = Model::true_size_prior();
     for (seed, balls) in [(1u64, 3usize), (7, 6), (42, 1)] {
         assert_reaches(&frame, &model, random_design(&frame, seed, balls, 150.0));
     }
@@ -211,7 +211,7 @@ fn chain_gradient_of_perceived_size_matches_finite_differences() {
         upper: vec![0.81; n],
         rows: vec![],
     };
-    let model = Model::default_prior();
+    let model = Model::true_size_prior();
     let mut rng = Rng(9);
     let x: Vec<f64> = (0..n).map(|_| 0.81 * rng.next()).collect();
     let (p, jac) = space.eval(&x);
@@ -244,7 +244,7 @@ fn design_file_round_trips() {
     let frame = Outline::resolve("paper-frame", None).unwrap();
     let d = design_for(
         &frame,
-        &Model::default_prior(),
+        &Model::true_size_prior(),
         ShapeSize {
             length_mm: 260.0,
             width_mm: 190.0,

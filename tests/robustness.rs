@@ -549,7 +549,7 @@ fn regression_unphysical_inputs_are_user_errors_naming_file_and_field() {
     let mut m: serde_json::Value = serde_json::from_str(
         &std::fs::read_to_string(concat!(
             env!("CARGO_MANIFEST_DIR"),
-            "/templates/models/default-prior.json"
+            "/templates/models/true-size-prior.json"
         ))
         .unwrap(),
     )

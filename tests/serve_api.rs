@@ -210,7 +210,7 @@ fn every_endpoint_answers() {
     // A perception model upload, then a design predicted by it.
     let prior = std::fs::read(concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/templates/models/default-prior.json"
+        "/templates/models/true-size-prior.json"
     ))
     .unwrap();
     let mu = call(

@@ -37,7 +37,9 @@ pub struct DesignSpec {
     pub fit: crate::material::Fit,
     /// A TOML file of extra materials and weights; default none.
     pub materials_file: Option<PathBuf>,
-    /// A perception model file; default none (the embedded prior).
+    /// A perception model: a built-in name (`paper-consistent`,
+    /// `true-size`) or a file; default none (the default model,
+    /// [`crate::perception::DEFAULT_MODEL`]).
     pub model: Option<PathBuf>,
     /// Options of the optimization; default [`DesignOptions::default`].
     pub options: DesignOptions,
@@ -83,8 +85,8 @@ pub fn design(spec: &DesignSpec) -> Result<Designed> {
     };
     let (material, weight) = catalog.plate(&spec.material, &spec.weight, spec.fit)?;
     let (model, model_source) = match &spec.model {
-        Some(p) => (Model::load(p)?, p.display().to_string()),
-        None => (Model::default_prior(), "embedded".to_string()),
+        Some(p) => Model::resolve(p)?,
+        None => (Model::default_model(), "embedded".to_string()),
     };
     let resolved = target_and_outline(
         &spec.target,

@@ -5,6 +5,7 @@
 
 pub mod design;
 pub mod export;
+pub mod paper_prior;
 pub mod target;
 
 pub use design::{design, DesignSpec, Designed};

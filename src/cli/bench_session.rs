@@ -71,11 +71,11 @@ pub fn run_bench(a: &BenchSessionArgs, out: &mut dyn std::io::Write) -> anyhow::
         outline.clone(),
         material.clone(),
         weight.clone(),
-        Model::default_prior(),
+        Model::true_size_prior(),
         options,
     )?;
     let opened = t.elapsed();
-    let model = Model::default_prior();
+    let model = Model::true_size_prior();
     let targets = sweep();
     let mut warm = Vec::new();
     let mut stages: [Vec<Duration>; 3] = Default::default();

@@ -139,8 +139,10 @@ pub struct DesignInputs {
     /// TOML file of extra materials and weights.
     #[arg(long, value_name = "FILE")]
     pub materials: Option<PathBuf>,
-    /// Perception model JSON file (default: the embedded dynamic-touch prior).
-    #[arg(long, value_name = "FILE")]
+    /// Perception model: a built-in name, paper-consistent (the default: the
+    /// prior inferred from the paper's results) or true-size (homogeneous
+    /// plates felt at their true size), or a model JSON file.
+    #[arg(long, value_name = "NAME|FILE")]
     pub model: Option<PathBuf>,
     /// Shape weight w_S of the cost, 1/mm².
     #[arg(long, allow_negative_numbers = true, default_value_t = heft::design::cost::DEFAULT_W_SHAPE)]

@@ -96,7 +96,7 @@ pub fn run(args: &KitArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
     };
     let cat = Catalog::builtin();
     let (material, weight) = cat.plate(&args.material, &args.weight, heft::material::Fit::Glue)?;
-    let model = Model::default_prior();
+    let model = Model::default_model();
     let kit = make_kit(&opts, &material, &weight, &model)?;
 
     // Render everything first; nothing is written unless all of it succeeds.

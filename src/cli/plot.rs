@@ -198,7 +198,7 @@ pub fn render(
 
 /// Runs `heft plot`.
 pub fn run(args: &PlotArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
-    let model = Model::load(&args.model)?;
+    let model = Model::resolve(&args.model)?.0;
     let points: Vec<(String, [f64; 3])> = match &args.controllers {
         Some(p) => load_controllers(p)?.into_iter().collect(),
         None => vec![],

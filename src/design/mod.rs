@@ -6,6 +6,7 @@
 pub mod cells;
 pub mod cost;
 pub mod dual_qp;
+pub mod feature_hull;
 pub mod grid;
 pub mod lightest;
 pub mod packing;

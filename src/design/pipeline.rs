@@ -922,7 +922,7 @@ mod tests {
         let catalog = Catalog::builtin();
         let material = catalog.material("mdf-5.5").unwrap();
         let weight = catalog.weight("lead-9").unwrap();
-        let model = Model::default_prior();
+        let model = Model::true_size_prior();
         let probe = run(&DesignRequest {
             target: ShapeSize {
                 length_mm: 160.0,

@@ -147,7 +147,7 @@ mod tests {
             paper.outline.clone(),
             paper.request(1.0, 1.0).material.clone(),
             paper.request(1.0, 1.0).weight.clone(),
-            Model::default_prior(),
+            Model::true_size_prior(),
             DesignOptions::default(),
         )
         .unwrap();

@@ -22,7 +22,7 @@ impl PaperFrame {
         PaperFrame {
             catalog: Catalog::builtin(),
             outline: Outline::resolve("paper-frame", None).unwrap(),
-            model: Model::default_prior(),
+            model: Model::true_size_prior(),
         }
     }
 

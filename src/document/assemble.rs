@@ -126,6 +126,7 @@ pub(crate) fn bare(m: &Makeup, grid: &Grid, balls: &[bool], beta: &[f64]) -> Res
             length_mm: f.length_mm,
             width_mm: f.width_mm,
         },
+        predicted_uncertainty_mm: m.model.uncertainty_mm(),
         costs: None,
         reachable: None,
         solver: None,

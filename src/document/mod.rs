@@ -130,12 +130,20 @@ impl Design {
             m.name,
             m.family,
             match m.basis() {
-                ModelBasis::Prior => ", a PRIOR from the literature, not measured on people",
+                ModelBasis::Prior if m.prior_origin().contains("paper") => String::from(
+                    ", a PRIOR inferred from the paper's results, not measured on people"
+                ),
+                ModelBasis::Prior => ", a PRIOR from the literature, not measured on people".into(),
                 ModelBasis::Synthetic =>
-                    ", fitted to SYNTHETIC data (simulated participants), not to people",
-                ModelBasis::Measured => ", fitted to measurements",
+                    ", fitted to SYNTHETIC data (simulated participants), not to people".into(),
+                ModelBasis::Measured => ", fitted to measurements".into(),
             }
         ));
+        if let Some([ul, uw]) = self.result.predicted_uncertainty_mm {
+            out.push(format!(
+                "model error: ± {ul:.0} mm in length, ± {uw:.0} mm in width"
+            ));
+        }
         out
     }
 

@@ -100,6 +100,21 @@ impl ModelRecord {
     }
 }
 
+impl ModelRecord {
+    /// Where a prior comes from, in words: inferred from the paper's
+    /// results (the paper-consistent prior) or from the dynamic-touch
+    /// literature (the true-size prior).
+    pub fn prior_origin(&self) -> &'static str {
+        if self.provenance.get("derivation").and_then(|v| v.as_str())
+            == Some("heft::app::paper_prior::derive")
+        {
+            "inferred from the paper's published results"
+        } else {
+            "from the dynamic-touch literature"
+        }
+    }
+}
+
 /// What a perception model was made from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ModelBasis {
@@ -232,6 +247,11 @@ pub struct Request {
 pub struct RunResult {
     /// The perceived shape the model predicts for the controller.
     pub predicted: ShapeSize,
+    /// The model's uncertainty of `predicted`, `[length, width]` mm: a
+    /// prior's stated error, or a fitted model's leave-one-out RMS errors
+    /// (absent when the model states none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub predicted_uncertainty_mm: Option<[f64; 2]>,
     /// Cost terms after each stage (absent when not optimized).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub costs: Option<StageCosts>,

@@ -381,7 +381,7 @@ mod tests {
 
     #[test]
     fn power_fit_recovers_the_prior_exponents() {
-        let truth = Model::default_prior();
+        let truth = Model::true_size_prior();
         let d = dataset(truth.eval.as_ref(), &quiet());
         let (x, y) = xy(&d);
         let fit = fit_power(&x, &y).unwrap();
@@ -433,7 +433,7 @@ mod tests {
 
     #[test]
     fn quadratic_fit_reproduces_a_quadratic_truth() {
-        let prior = Model::default_prior();
+        let prior = Model::true_size_prior();
         let d0 = dataset(prior.eval.as_ref(), &quiet());
         let (x, _) = xy(&d0);
         let s = Standardizer::fit(&x);
@@ -462,7 +462,7 @@ mod tests {
 
     #[test]
     fn gpr_cross_validated_error_is_near_the_noise() {
-        let truth = Model::default_prior();
+        let truth = Model::true_size_prior();
         let o = SyntheticOptions {
             trial_noise: 0.05,
             ..quiet()
@@ -486,7 +486,7 @@ mod tests {
     #[test]
     fn folds_hold_out_whole_controllers() {
         let d = dataset(
-            Model::default_prior().eval.as_ref(),
+            Model::true_size_prior().eval.as_ref(),
             &SyntheticOptions::default(),
         );
         let f = folds(&d);
@@ -521,7 +521,7 @@ mod tests {
     #[test]
     fn too_few_controllers_is_a_clear_error() {
         let mut d = dataset(
-            Model::default_prior().eval.as_ref(),
+            Model::true_size_prior().eval.as_ref(),
             &SyntheticOptions::default(),
         );
         d.trials.retain(|t| t.controller.as_str() < "C06");

@@ -27,6 +27,42 @@ use std::path::Path;
 pub const MODEL_FORMAT: &str = "heft-perception-model";
 /// The current model file version.
 pub const MODEL_VERSION: u32 = 1;
+/// A model embedded in heft, chosen by name (`--model NAME`).
+#[derive(Debug, Clone, Copy)]
+pub struct BuiltinModel {
+    /// The name on the command line and in `heft serve`.
+    pub name: &'static str,
+    /// One line on what it is.
+    pub summary: &'static str,
+    /// The embedded model file.
+    pub json: &'static str,
+    /// How errors name it.
+    pub origin: &'static str,
+}
+
+/// The name of the default model.
+pub const DEFAULT_MODEL: &str = "paper-consistent";
+/// The name of the true-size prior.
+pub const TRUE_SIZE_MODEL: &str = "true-size";
+
+/// The built-in models, the default first.
+pub const BUILTIN_MODELS: &[BuiltinModel] = &[
+    BuiltinModel {
+        name: DEFAULT_MODEL,
+        summary: "the linear model closest to the true-size prior that reproduces the paper's own \
+            controllers (Table 2, Fig. 10); a PRIOR inferred from the paper's results",
+        json: prior::PAPER_CONSISTENT_JSON,
+        origin: "<embedded paper-consistent-prior.json>",
+    },
+    BuiltinModel {
+        name: TRUE_SIZE_MODEL,
+        summary: "homogeneous plates perceived at their true size, with the cube-root law of the \
+            dynamic-touch literature; a PRIOR, the conservative choice",
+        json: prior::EMBEDDED_PRIOR_JSON,
+        origin: "<embedded true-size-prior.json>",
+    },
+];
+
 /// Largest model file heft reads, bytes (a GPR model with its training data
 /// stays far below this).
 const MAX_MODEL_BYTES: u64 = 64 << 20;
@@ -201,16 +237,61 @@ impl Model {
         Self::from_file(file, origin)
     }
 
-    /// The embedded default: the dynamic-touch prior (see [`prior`]).
+    /// A built-in model by its name in [`BUILTIN_MODELS`], `None` for
+    /// another name.
     #[expect(
         clippy::expect_used,
-        reason = "the embedded prior is parsed and loaded by a unit test"
+        reason = "every built-in model is parsed and loaded by a unit test"
     )]
-    pub fn default_prior() -> Self {
-        let file: ModelFile = serde_json::from_str(prior::EMBEDDED_PRIOR_JSON)
-            .expect("embedded prior parses (tested)");
-        Self::from_file(file, Path::new("<embedded default-prior.json>"))
-            .expect("embedded prior loads (tested)")
+    pub fn builtin(name: &str) -> Option<Self> {
+        let b = BUILTIN_MODELS.iter().find(|b| b.name == name)?;
+        let file: ModelFile =
+            serde_json::from_str(b.json).expect("a built-in model parses (tested)");
+        Some(
+            Self::from_file(file, Path::new(b.origin))
+                .expect("a built-in model loads (tested)"),
+        )
+    }
+
+    /// A built-in model by name (see [`Model::builtin`]) or a model file:
+    /// a name of [`BUILTIN_MODELS`] is the built-in model, anything else a
+    /// path. Returns the model and its source for `design.json`
+    /// (`embedded`, or the path).
+    pub fn resolve(name_or_path: &Path) -> Result<(Self, String)> {
+        if let Some(m) = name_or_path.to_str().and_then(Self::builtin) {
+            return Ok((m, "embedded".into()));
+        }
+        Ok((Self::load(name_or_path)?, name_or_path.display().to_string()))
+    }
+
+    /// The default model, [`DEFAULT_MODEL`]: the paper-consistent prior.
+    #[expect(clippy::expect_used, reason = "DEFAULT_MODEL is in BUILTIN_MODELS (tested)")]
+    pub fn default_model() -> Self {
+        Self::builtin(DEFAULT_MODEL).expect("the default model is built in (tested)")
+    }
+
+    /// The true-size prior of the dynamic-touch literature (see [`prior`]).
+    #[expect(clippy::expect_used, reason = "TRUE_SIZE_MODEL is in BUILTIN_MODELS (tested)")]
+    pub fn true_size_prior() -> Self {
+        Self::builtin(TRUE_SIZE_MODEL).expect("the true-size prior is built in (tested)")
+    }
+
+    /// The uncertainty of the model's predictions, `[length, width]` mm: a
+    /// prior's stated `provenance.uncertainty_mm`, or a fitted model's
+    /// leave-one-controller-out RMS errors (`provenance.cross_validation`);
+    /// `None` when the file states neither.
+    pub fn uncertainty_mm(&self) -> Option<[f64; 2]> {
+        let p = &self.file.provenance;
+        let pick = |o: &serde_json::Value, a: &str, b: &str| -> Option<[f64; 2]> {
+            let v = [o.get(a)?.as_f64()?, o.get(b)?.as_f64()?];
+            v.iter().all(|x| x.is_finite() && *x >= 0.0).then_some(v)
+        };
+        p.get("uncertainty_mm")
+            .and_then(|u| pick(u, "length", "width"))
+            .or_else(|| {
+                p.get("cross_validation")
+                    .and_then(|c| pick(c, "loo_rmse_length_mm", "loo_rmse_width_mm"))
+            })
     }
 
     /// Predicts, see [`PerceptionModel::predict`].
@@ -305,8 +386,20 @@ mod tests {
     }
 
     #[test]
-    fn default_prior_loads_and_is_marked_prior() {
-        let m = Model::default_prior();
+    fn every_builtin_model_loads_and_is_marked_prior() {
+        for b in BUILTIN_MODELS {
+            let m = Model::builtin(b.name).unwrap();
+            assert!(m.file.is_prior, "{}", b.name);
+        }
+        assert_eq!(BUILTIN_MODELS[0].name, DEFAULT_MODEL);
+        assert_eq!(Model::default_model().file.family, "linear");
+        assert!(Model::builtin("nope").is_none());
+        assert_eq!(
+            Model::default_model().uncertainty_mm(),
+            Some([117.5, 99.2])
+        );
+        assert_eq!(Model::true_size_prior().uncertainty_mm(), None);
+        let m = Model::true_size_prior();
         assert!(m.file.is_prior);
         assert_eq!(m.file.family, "power");
         let p = m.predict([3.0e6, 4.0e5, 1.2e4]).unwrap();

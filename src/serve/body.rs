@@ -103,9 +103,11 @@ pub struct HandleBody {
 #[derive(Debug, Clone, Default, Deserialize, PartialEq)]
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum ModelChoice {
-    /// `"prior"`: the embedded dynamic-touch prior.
+    /// `"prior"`: the default model, the paper-consistent prior.
     #[default]
     Prior,
+    /// `"true_size"`: the true-size prior.
+    TrueSize,
     /// `{"file": "name.json"}`: a file of the server's `--models DIR`, by name.
     File(String),
     /// `{"upload": "m1"}`: a model JSON uploaded to the session.
@@ -178,6 +180,7 @@ mod tests {
     fn every_model_choice_parses() {
         for (text, want) in [
             (r#""prior""#, ModelChoice::Prior),
+            (r#""true_size""#, ModelChoice::TrueSize),
             (r#"{"file": "a.json"}"#, ModelChoice::File("a.json".into())),
             (r#"{"upload": "m1"}"#, ModelChoice::Upload("m1".into())),
         ] {

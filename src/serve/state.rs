@@ -426,6 +426,7 @@ impl Workspace {
     fn model_key(&self, state: &State, choice: &ModelChoice) -> Result<(String, String)> {
         match choice {
             ModelChoice::Prior => Ok(("prior".into(), "embedded".into())),
+            ModelChoice::TrueSize => Ok(("true-size".into(), "embedded".into())),
             ModelChoice::File(name) => {
                 state.model_file(name)?;
                 Ok((format!("file:{name}"), name.clone()))
@@ -457,7 +458,8 @@ impl Workspace {
     /// The perception model chosen, loaded (for a new design session).
     fn perception_model(&self, state: &State, choice: &ModelChoice) -> Result<Model> {
         match choice {
-            ModelChoice::Prior => Ok(Model::default_prior()),
+            ModelChoice::Prior => Ok(Model::default_model()),
+            ModelChoice::TrueSize => Ok(Model::true_size_prior()),
             ModelChoice::File(name) => Model::load(&state.model_file(name)?),
             ModelChoice::Upload(id) => {
                 let up = self.perception_upload(id)?;

@@ -384,7 +384,7 @@ def table_row(outline, target, ref, d, th, t_ref, reach):
 
 
 def load_model(binary, work):
-    path = Path(__file__).resolve().parents[2] / "templates" / "models" / "default-prior.json"
+    path = Path(__file__).resolve().parents[2] / "templates" / "models" / "true-size-prior.json"
     m = json.loads(path.read_text())
     assert m["family"] == "power"
     return m["parameters"]

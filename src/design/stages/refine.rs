@@ -354,7 +354,7 @@ mod tests {
         )
         .unwrap();
         let catalog = Catalog::builtin();
-        let model = Model::default_prior();
+        let model = Model::true_size_prior();
         let req = DesignRequest {
             target: ShapeSize {
                 length_mm: 588.0,
