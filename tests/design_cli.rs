@@ -668,7 +668,7 @@ fn readme_example_output_is_what_heft_prints() {
         .filter(|l| l.trim() != "...")
         .collect();
     let dir = temp_dir("readme-output");
-    let o = heft(&[
+    let o = heft_default_model(&[
         "design",
         "--target-size",
         "300x160",

@@ -6,6 +6,7 @@
 pub mod design;
 pub mod export;
 pub mod paper_prior;
+pub mod table3;
 pub mod target;
 
 pub use design::{design, DesignSpec, Designed};

@@ -12,8 +12,21 @@ pub fn temp_dir(name: &str) -> PathBuf {
     dir
 }
 
-/// Runs the heft binary.
+/// Runs the heft binary. A `design` without `--model` runs under the
+/// true-size prior (`--model true-size`): the expectations of these tests
+/// are its numbers, kept since the default became the paper-consistent
+/// prior; the default model's own tests (`tests/paper_model.rs`) call
+/// [`heft_default_model`].
 pub fn heft(args: &[&str]) -> Output {
+    let mut all: Vec<&str> = args.to_vec();
+    if args.first() == Some(&"design") && !args.contains(&"--model") {
+        all.extend(["--model", "true-size"]);
+    }
+    heft_default_model(&all)
+}
+
+/// Runs the heft binary with exactly `args`.
+pub fn heft_default_model(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_heft"))
         .args(args)
         .output()

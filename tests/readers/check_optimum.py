@@ -96,8 +96,9 @@ def disc_moments(c, r):
 class Space:
     """heft's design space, rebuilt from a design.json."""
 
-    def __init__(self, design, model):
+    def __init__(self, design, model, family):
         ctl = design["controller"]
+        self.family = family
         opts = design["request"]["options"]
         mat, wt = ctl["material"], ctl["weight"]
         self.t = mat["thickness_mm"]
@@ -151,6 +152,10 @@ class Space:
 
     def predict(self, f):
         ix, iy, my = f[1], f[2], f[3]
+        if self.family == "linear":
+            return [self.model[o]["intercept_mm"] + self.model[o]["ix_mm_per_g_mm2"] * ix
+                    + self.model[o]["iy_mm_per_g_mm2"] * iy + self.model[o]["my_mm_per_g_mm"] * my
+                    for o in ("length", "width")]
         if min(ix, iy, my) <= 0:
             return None
         out = []
@@ -255,12 +260,24 @@ class Reference:
         """The lightest exact-target design with ln I_x = ln_ix: (mass, design) or None."""
         s = self.s
         m = s.model
+        if s.family == "linear":
+            # L and W are affine: for this I_x, (I_y, M_y) solve a 2 x 2 system.
+            ix = math.exp(ln_ix)
+            a = np.array([[m[o]["iy_mm_per_g_mm2"], m[o]["my_mm_per_g_mm"]] for o in ("length", "width")])
+            b = [s.target[k] - m[o]["intercept_mm"] - m[o]["ix_mm_per_g_mm2"] * ix
+                 for k, o in enumerate(("length", "width"))]
+            iy, my = np.linalg.solve(a, b)
+            return self.solve_at([ix, iy, my])
         bl = math.log(s.target[0]) - m["length"]["ln_intercept"] - m["length"]["ix_exponent"] * ln_ix
         bw = math.log(s.target[1]) - m["width"]["ln_intercept"] - m["width"]["ix_exponent"] * ln_ix
         a = np.array([[m["length"]["iy_exponent"], m["length"]["my_exponent"]],
                       [m["width"]["iy_exponent"], m["width"]["my_exponent"]]])
         ln_iy, ln_my = np.linalg.solve(a, [bl, bw])
-        want = [math.exp(ln_ix), math.exp(ln_iy), math.exp(ln_my)]
+        return self.solve_at([math.exp(ln_ix), math.exp(ln_iy), math.exp(ln_my)])
+
+    def solve_at(self, want):
+        """The lightest design with (I_x, I_y, M_y) = want: (mass, design) or None."""
+        s = self.s
         for row, k, v in zip(self.feature_rows, (1, 2, 3), want):
             rhs = v - self.plate[k]
             self.h.changeRowBounds(row, rhs, rhs)
@@ -383,11 +400,12 @@ def table_row(outline, target, ref, d, th, t_ref, reach):
             f"{th[0]:.2f} | {th[1]:.4f} | {th[2]} | {th[3] * 1e3:.0f} | {t_ref:.1f} |")
 
 
-def load_model(binary, work):
-    path = Path(__file__).resolve().parents[2] / "templates" / "models" / "true-size-prior.json"
+def load_model(name):
+    """A built-in model's family and parameters, read from its file in templates/models."""
+    path = Path(__file__).resolve().parents[2] / "templates" / "models" / f"{name}-prior.json"
     m = json.loads(path.read_text())
-    assert m["family"] == "power"
-    return m["parameters"]
+    assert m["family"] in ("power", "linear"), m["family"]
+    return m["family"], m["parameters"]
 
 
 def main():
@@ -399,26 +417,33 @@ def main():
         i = args.index("--grid")
         step = float(args[i + 1])
         args = args[:i] + args[i + 2:]
+    model_name = "true-size"
+    if "--model" in args:
+        i = args.index("--model")
+        model_name = args[i + 1]
+        args = args[:i] + args[i + 2:]
     binary, work = args[0], Path(args[1])
+    work = work / model_name
     work.mkdir(parents=True, exist_ok=True)
     targets = args[2:] or DEFAULT_TARGETS
     if step:
         targets = []
         for outline in ("paper-frame", "paper-sample"):
-            probe, _, _ = run_heft(binary, work, "300x160", outline, [])
+            probe, _, _ = run_heft(binary, work, "300x160", outline, ["--model", model_name])
             r = probe["result"]["reachable"]
             for length in np.arange(math.ceil(r["length_mm"][0] / step) * step, r["length_mm"][1], step):
                 for width in np.arange(math.ceil(r["width_mm"][0] / step) * step, r["width_mm"][1], step):
                     targets.append(f"{outline}:{length:g}x{width:g}")
-    model = load_model(binary, work)
+    family, model = load_model(model_name)
     rows = []
     for target in targets:
         outline = "paper-frame"
         if ":" in target:
             outline, target = target.split(":")
-        default, t_default, _ = run_heft(binary, work, target, outline, [])
-        threshold, t_threshold, _ = run_heft(binary, work, target, outline, ["--rounding", "threshold"])
-        space = Space(default, model)
+        m = ["--model", model_name]
+        default, t_default, _ = run_heft(binary, work, target, outline, m)
+        threshold, t_threshold, _ = run_heft(binary, work, target, outline, m + ["--rounding", "threshold"])
+        space = Space(default, model, family)
         f = space.of_design(default)
         mp = default["mass_properties"]
         heft_f = np.array([mp["mass_g"], mp["ix_g_mm2"], mp["iy_g_mm2"], mp["my_g_mm"]])

@@ -21,7 +21,7 @@ from readers_common import check, finish, heft
 binary, out = sys.argv[1], pathlib.Path(sys.argv[2])
 out.mkdir(parents=True, exist_ok=True)
 root = pathlib.Path(__file__).resolve().parents[2]
-r = heft(binary, "design", "--target-size", "300x160", "--outline", "paper-frame", "--out", str(out / "heft"))
+r = heft(binary, "design", "--target-size", "300x160", "--outline", "paper-frame", "--model", "true-size", "--out", str(out / "heft"))
 check("heft designs paper-frame for 300 x 160 mm", r.returncode == 0, r.stderr[-300:])
 p = subprocess.run([sys.executable, str(root / "scripts" / "peer.py"), "--target-size", "300x160",
                     "--outline", "paper-frame", "--out", str(out / "peer"), "--json"],
