@@ -579,9 +579,17 @@ fn model_command_prints_the_prior() {
     let (stdout, _) = text(&o);
     let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
     assert_eq!(v["is_prior"], true);
-    let o = heft(&["model", "derive-prior"]);
+    assert_eq!(v["name"], "dynamic-touch-paper-consistent");
+    let o = heft(&["model", "derive-paper-prior"]);
     let (derived, _) = text(&o);
     assert_eq!(derived, stdout);
+    let o = heft(&["model", "show", "true-size"]);
+    let (shown, _) = text(&o);
+    let o = heft(&["model", "derive-prior"]);
+    let (derived, _) = text(&o);
+    assert_eq!(derived, shown);
+    let o = heft(&["model", "show", "cubic"]);
+    assert_eq!(o.status.code(), Some(2));
 }
 
 #[test]
@@ -671,7 +679,7 @@ fn readme_example_output_is_what_heft_prints() {
     let o = heft_default_model(&[
         "design",
         "--target-size",
-        "300x160",
+        "640x180",
         "--outline",
         "paper-frame",
         "--out",

@@ -30,10 +30,11 @@ fn cases() -> Vec<(String, DesignSpec)> {
         (380.0, 160.0),
         (180.0, 120.0),
     ] {
-        let spec = DesignSpec::new(TargetSpec::Size(ShapeSize {
+        let mut spec = DesignSpec::new(TargetSpec::Size(ShapeSize {
             length_mm: l,
             width_mm: w,
         }));
+        spec.model = Some("true-size".into());
         v.push((format!("paper-frame {l}x{w}"), spec));
     }
     for (name, b) in [
@@ -43,7 +44,27 @@ fn cases() -> Vec<(String, DesignSpec)> {
     ] {
         let mut spec = DesignSpec::new(TargetSpec::Template(name.into()));
         spec.bound = Some(BoundSpec::Box(Bound::from_array(b, "bound").unwrap()));
+        spec.model = Some("true-size".into());
         v.push((format!("{name} in {b:?}"), spec));
+    }
+    // The default model, the paper-consistent prior, on the paper's own
+    // targets: Table 2's shapes and Figure 10's designs.
+    for (l, w) in heft::app::paper_prior::TABLE2_SHAPES_MM {
+        let spec = DesignSpec::new(TargetSpec::Size(ShapeSize {
+            length_mm: l,
+            width_mm: w,
+        }));
+        v.push((format!("paper-consistent paper-frame {l}x{w}"), spec));
+    }
+    for (name, ratio) in heft::app::paper_prior::FIGURE10_LENGTH_RATIOS {
+        let (_, b) = heft::app::paper_prior::figure10_bound(name, ratio).unwrap();
+        let mut spec = DesignSpec::new(TargetSpec::Template(name.into()));
+        spec.bound = Some(BoundSpec::Box(b));
+        spec.options.max_mass_g = heft::app::paper_prior::FIGURE10_MAX_MASS_G;
+        v.push((
+            format!("paper-consistent {name} at {ratio} of its length"),
+            spec,
+        ));
     }
     v
 }

@@ -7,7 +7,9 @@
 
 mod common;
 use common::{heft_default_model, temp_dir, text};
-use heft::app::paper_prior::{figure10_bound, FIGURE10_LENGTH_RATIOS, FIGURE10_MAX_MASS_G, TABLE2_SHAPES_MM};
+use heft::app::paper_prior::{
+    figure10_bound, FIGURE10_LENGTH_RATIOS, FIGURE10_MAX_MASS_G, TABLE2_SHAPES_MM,
+};
 use heft::document::Design;
 
 fn design(args: &[&str], name: &str) -> Design {
@@ -19,8 +21,14 @@ fn design(args: &[&str], name: &str) -> Design {
     let o = heft_default_model(&all);
     let (stdout, stderr) = text(&o);
     assert!(o.status.success(), "{args:?}: {stderr}");
-    assert!(stdout.contains("dynamic-touch-paper-consistent"), "{stdout}");
-    assert!(stdout.contains("± 117.5 mm in length, ± 99.2 mm in width"), "{stdout}");
+    assert!(
+        stdout.contains("dynamic-touch-paper-consistent"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("± 117.5 mm in length, ± 99.2 mm in width"),
+        "{stdout}"
+    );
     Design::load(&out.join("design.json")).unwrap()
 }
 
@@ -45,7 +53,11 @@ fn the_five_test_shapes_of_table_2_are_reachable_on_the_paper_frame() {
             &format!("table2-{size}"),
         );
         assert_reached(&d, &size);
-        assert!(d.mass_properties.mass_g <= 124.0 + 0.5, "{size}: {} g", d.mass_properties.mass_g);
+        assert!(
+            d.mass_properties.mass_g <= 124.0 + 0.5,
+            "{size}: {} g",
+            d.mass_properties.mass_g
+        );
     }
 }
 
@@ -56,7 +68,13 @@ fn figure_10s_designs_reach_their_targets_at_the_reported_lengths() {
         let bound = format!("{},{},{},{}", b.x_min, b.x_max, b.y_min, b.y_max);
         let mass = FIGURE10_MAX_MASS_G.to_string();
         let d = design(
-            &["--template", name, &format!("--bound={bound}"), "--max-mass", &mass],
+            &[
+                "--template",
+                name,
+                &format!("--bound={bound}"),
+                "--max-mass",
+                &mass,
+            ],
             &format!("figure10-{name}"),
         );
         assert_reached(&d, name);
@@ -66,7 +84,10 @@ fn figure_10s_designs_reach_their_targets_at_the_reported_lengths() {
             .iter()
             .map(|p| p[1])
             .fold(f64::NEG_INFINITY, f64::max);
-        assert!(top <= ratio * d.target().unwrap().length_mm + 1e-6, "{name}: {top}");
+        assert!(
+            top <= ratio * d.target().unwrap().length_mm + 1e-6,
+            "{name}: {top}"
+        );
     }
 }
 
@@ -74,8 +95,15 @@ fn figure_10s_designs_reach_their_targets_at_the_reported_lengths() {
 fn the_true_size_prior_is_a_name_away_and_unchanged() {
     let dir = temp_dir("true-size-name");
     let o = heft_default_model(&[
-        "design", "--target-size", "300x160", "--outline", "paper-frame", "--model", "true-size",
-        "--out", dir.to_str().unwrap(),
+        "design",
+        "--target-size",
+        "300x160",
+        "--outline",
+        "paper-frame",
+        "--model",
+        "true-size",
+        "--out",
+        dir.to_str().unwrap(),
     ]);
     let (stdout, stderr) = text(&o);
     assert!(o.status.success(), "{stderr}");
@@ -91,11 +119,18 @@ fn heft_model_table3_prints_the_simulated_table_beside_the_papers() {
     let o = heft_default_model(&["model", "table3", "--participants", "300"]);
     let (stdout, stderr) = text(&o);
     assert!(o.status.success(), "{stderr}");
-    assert!(stdout.contains("the designed controller is the most picked of every row: yes"), "{stdout}");
+    assert!(
+        stdout.contains("the designed controller is the most picked of every row: yes"),
+        "{stdout}"
+    );
     assert!(stdout.contains("S1 640x180"), "{stdout}");
     let bad = heft_default_model(&["model", "table3", "--participants", "0"]);
     assert_eq!(bad.status.code(), Some(2), "{}", text(&bad).1);
     assert!(text(&bad).1.contains("--participants"), "{}", text(&bad).1);
     let list = heft_default_model(&["model", "list"]);
-    assert!(text(&list).0.starts_with("paper-consistent"), "{}", text(&list).0);
+    assert!(
+        text(&list).0.starts_with("paper-consistent"),
+        "{}",
+        text(&list).0
+    );
 }

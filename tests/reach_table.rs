@@ -37,16 +37,17 @@ fn cases() -> Vec<(String, DesignSpec)> {
         })
     };
     let mut v = Vec::new();
-    v.push((
-        "paper-frame".to_string(),
-        DesignSpec::new(size(300.0, 160.0)),
-    ));
+    let mut s = DesignSpec::new(size(300.0, 160.0));
+    s.model = Some("true-size".into());
+    v.push(("paper-frame".to_string(), s));
     let mut s = DesignSpec::new(size(200.0, 120.0));
     s.outline = Some("paper-sample".into());
+    s.model = Some("true-size".into());
     v.push(("paper-sample".into(), s));
     let mut s = DesignSpec::new(size(300.0, 160.0));
     s.material = "pla-100".into();
     s.options.max_mass_g = 300.0;
+    s.model = Some("true-size".into());
     v.push(("paper-frame pla-100 within 300 g".into(), s));
     for (family, file) in [
         ("linear", "models/synthetic-linear.json"),
@@ -62,6 +63,7 @@ fn cases() -> Vec<(String, DesignSpec)> {
     ] {
         let mut spec = DesignSpec::new(TargetSpec::Template(name.into()));
         spec.bound = Some(BoundSpec::Box(Bound::from_array(b, "bound").unwrap()));
+        spec.model = Some("true-size".into());
         v.push((format!("{name} in {b:?}"), spec));
     }
     v

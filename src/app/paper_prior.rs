@@ -255,7 +255,9 @@ fn signed_lstsq(rows: &[[f64; 4]], y: &[f64], w: &[f64], signs: [i8; 3]) -> Resu
             .map(|b| constrained[b] + 1)
             .collect();
         let free: Vec<usize> = (0..4).filter(|j| !zero.contains(j)).collect();
-        let x = DMatrix::from_fn(rows.len(), free.len(), |i, j| w[i].sqrt() * rows[i][free[j]]);
+        let x = DMatrix::from_fn(rows.len(), free.len(), |i, j| {
+            w[i].sqrt() * rows[i][free[j]]
+        });
         let b = DVector::from_fn(rows.len(), |i, _| w[i].sqrt() * y[i]);
         let Ok(sol) = crate::perception::fit::lstsq(&x, &b) else {
             continue;
@@ -271,7 +273,9 @@ fn signed_lstsq(rows: &[[f64; 4]], y: &[f64], w: &[f64], signs: [i8; 3]) -> Resu
             .iter()
             .zip(y)
             .zip(w)
-            .map(|((row, &yi), &wi)| wi * (row.iter().zip(&c).map(|(a, b)| a * b).sum::<f64>() - yi).powi(2))
+            .map(|((row, &yi), &wi)| {
+                wi * (row.iter().zip(&c).map(|(a, b)| a * b).sum::<f64>() - yi).powi(2)
+            })
             .sum();
         if best.is_none_or(|(_, rb)| r < rb) {
             best = Some((c, r));
@@ -284,7 +288,12 @@ fn signed_lstsq(rows: &[[f64; 4]], y: &[f64], w: &[f64], signs: [i8; 3]) -> Resu
 /// The lightest point of the hull of `points` (scaled features) nearest the
 /// target under the model `c` (scaled coefficients per output), in L1; as the
 /// hull's weights.
-fn witness(points: &[[f64; 3]], mass_g: &[f64], c: &[[f64; 4]; 2], t: [f64; 2]) -> Result<Vec<f64>> {
+fn witness(
+    points: &[[f64; 3]],
+    mass_g: &[f64],
+    c: &[[f64; 4]; 2],
+    t: [f64; 2],
+) -> Result<Vec<f64>> {
     let k = points.len();
     let solved = std::panic::catch_unwind(|| {
         let mut lp = microlp::Problem::new(microlp::OptimizationDirection::Minimize);
@@ -297,23 +306,34 @@ fn witness(points: &[[f64; 3]], mass_g: &[f64], c: &[[f64; 4]; 2], t: [f64; 2]) 
             1.0,
         );
         for (o, co) in c.iter().enumerate() {
-            let (rp, rn) = (lp.add_var(1.0, (0.0, f64::INFINITY)), lp.add_var(1.0, (0.0, f64::INFINITY)));
+            let (rp, rn) = (
+                lp.add_var(1.0, (0.0, f64::INFINITY)),
+                lp.add_var(1.0, (0.0, f64::INFINITY)),
+            );
             let mut row: Vec<(microlp::Variable, f64)> = (0..k)
-                .map(|i| (lam[i], co[1] * points[i][0] + co[2] * points[i][1] + co[3] * points[i][2]))
+                .map(|i| {
+                    (
+                        lam[i],
+                        co[1] * points[i][0] + co[2] * points[i][1] + co[3] * points[i][2],
+                    )
+                })
                 .collect();
             row.push((rp, -1.0));
             row.push((rn, 1.0));
             lp.add_constraint(row, microlp::ComparisonOp::Eq, t[o] - co[0]);
         }
         match lp.solve() {
-            Ok(microlp::SolveOutcome::Solution(s)) => Some(lam.iter().map(|&v| s.var_value(v).max(0.0)).collect::<Vec<f64>>()),
+            Ok(microlp::SolveOutcome::Solution(s)) => Some(
+                lam.iter()
+                    .map(|&v| s.var_value(v).max(0.0))
+                    .collect::<Vec<f64>>(),
+            ),
             _ => None,
         }
     });
-    solved
-        .ok()
-        .flatten()
-        .ok_or_else(|| Error::Internal("the witness LP of the paper-consistent prior failed".into()))
+    solved.ok().flatten().ok_or_else(|| {
+        Error::Internal("the witness LP of the paper-consistent prior failed".into())
+    })
 }
 
 fn dot4(c: &[f64; 4], z: [f64; 3]) -> f64 {
@@ -404,7 +424,12 @@ pub fn derive_from(facts: &[Fact]) -> Result<Derived> {
             let y: Vec<f64> = reference_size
                 .iter()
                 .map(|s| s[o])
-                .chain(facts.iter().take(wit.len()).map(|f| [f.target.length_mm, f.target.width_mm][o]))
+                .chain(
+                    facts
+                        .iter()
+                        .take(wit.len())
+                        .map(|f| [f.target.length_mm, f.target.width_mm][o]),
+                )
                 .collect();
             out[o] = signed_lstsq(&rows, &y, &w, SIGNS[o])?;
         }
@@ -478,7 +503,10 @@ pub fn derive_from(facts: &[Fact]) -> Result<Derived> {
         .iter()
         .zip(&reference_size)
         .map(|(&f, s)| {
-            let p = model.predict(f).map(|p| [p.length_mm, p.width_mm]).unwrap_or([f64::NAN; 2]);
+            let p = model
+                .predict(f)
+                .map(|p| [p.length_mm, p.width_mm])
+                .unwrap_or([f64::NAN; 2]);
             (p[0] - s[0]).powi(2) + (p[1] - s[1]).powi(2)
         })
         .sum::<f64>()
@@ -488,7 +516,10 @@ pub fn derive_from(facts: &[Fact]) -> Result<Derived> {
         .zip(&wit_mass)
         .map(|(z, &m)| {
             let f: [f64; 3] = std::array::from_fn(|k| z[k] * scale.std[k] + scale.mean[k]);
-            let p = model.predict(f).map(|p| [p.length_mm, p.width_mm]).unwrap_or([f64::NAN; 2]);
+            let p = model
+                .predict(f)
+                .map(|p| [p.length_mm, p.width_mm])
+                .unwrap_or([f64::NAN; 2]);
             (
                 MassProperties {
                     mass_g: m,

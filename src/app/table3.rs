@@ -19,7 +19,9 @@
 //! mm, g.
 
 use super::design::{design, DesignSpec};
-use super::paper_prior::{TABLE1_LOO_ERROR_MM, TABLE2_SHAPES_MM, TEST_CONTROLLER_MAX_MASS_G, TEST_OUTLINE};
+use super::paper_prior::{
+    TABLE1_LOO_ERROR_MM, TABLE2_SHAPES_MM, TEST_CONTROLLER_MAX_MASS_G, TEST_OUTLINE,
+};
 use super::target::TargetSpec;
 use crate::error::{Error, Result};
 use crate::outline::ShapeSize;
@@ -99,7 +101,11 @@ impl Table3Options {
                 format!("{}: expected 1 to {MAX_REPETITIONS}", self.repetitions),
             ));
         }
-        if !self.noise_mm.iter().all(|s| s.is_finite() && *s >= 0.0 && *s <= 1e4) {
+        if !self
+            .noise_mm
+            .iter()
+            .all(|s| s.is_finite() && *s >= 0.0 && *s <= 1e4)
+        {
             return Err(Error::invalid(
                 "--noise",
                 format!("{:?}: expected two values of 0 to 10000 mm", self.noise_mm),
@@ -219,7 +225,11 @@ pub fn render(t: &Table3, o: &Table3Options) -> String {
         "Table 3 simulated: {} participants x {} repetitions of each shape (noise σ = {:.1} / {:.1} mm, {:.0} % of the variance a participant's bias), model {}",
         o.participants, o.repetitions, o.noise_mm[0], o.noise_mm[1], 100.0 * o.bias_share, t.model
     );
-    let _ = writeln!(s, "test controllers (paper-frame, at most {} g):", o.max_mass_g);
+    let _ = writeln!(
+        s,
+        "test controllers (paper-frame, at most {} g):",
+        o.max_mass_g
+    );
     for (i, c) in t.controllers.iter().enumerate() {
         let _ = writeln!(
             s,
@@ -240,8 +250,17 @@ pub fn render(t: &Table3, o: &Table3Options) -> String {
     for (i, row) in t.percent.iter().enumerate() {
         let (l, w) = TABLE2_SHAPES_MM[i];
         let sim: Vec<String> = row.iter().map(|v| format!("{v:5.1}")).collect();
-        let paper: Vec<String> = PAPER_TABLE3_PERCENT[i].iter().map(|v| format!("{v:3.0}")).collect();
-        let _ = writeln!(s, "  S{} {l:.0}x{w:.0}   {}     {}", i + 1, sim.join(" "), paper.join(" "));
+        let paper: Vec<String> = PAPER_TABLE3_PERCENT[i]
+            .iter()
+            .map(|v| format!("{v:3.0}"))
+            .collect();
+        let _ = writeln!(
+            s,
+            "  S{} {l:.0}x{w:.0}   {}     {}",
+            i + 1,
+            sim.join(" "),
+            paper.join(" ")
+        );
     }
     let _ = writeln!(
         s,

@@ -39,9 +39,10 @@ pub fn feature_vertices(req: &DesignRequest, directions: usize) -> Result<Vec<Ma
     let input = prepared.input(req);
     let space = input.relaxation();
     let mass: Vec<f64> = space.columns.iter().map(|c| c.mass_g).collect();
-    let mut lp = PackingLp::new(space.lower(), space.upper(), space.rows(), &mass).ok_or_else(
-        || Error::Internal("the relaxation of a design space is not a packing".into()),
-    )?;
+    let mut lp =
+        PackingLp::new(space.lower(), space.upper(), space.rows(), &mass).ok_or_else(|| {
+            Error::Internal("the relaxation of a design space is not a packing".into())
+        })?;
     let limit = input.max_mass_g - space.base.mass_g;
     let mut support = |c: [f64; 3]| -> Result<MassProperties> {
         let cost: Vec<f64> = space
@@ -105,7 +106,10 @@ mod tests {
         // holds its value.
         let base = Prepared::new(&req).unwrap().input(&req).all_carved();
         for k in 0..3 {
-            let lo = v.iter().map(|p| p.features()[k]).fold(f64::INFINITY, f64::min);
+            let lo = v
+                .iter()
+                .map(|p| p.features()[k])
+                .fold(f64::INFINITY, f64::min);
             let hi = v.iter().map(|p| p.features()[k]).fold(0.0, f64::max);
             assert!(lo <= base.features()[k] + 1e-6 && base.features()[k] <= hi + 1e-6);
             assert!(hi > 1.5 * lo, "feature {k}: {lo}..{hi}");

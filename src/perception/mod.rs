@@ -247,10 +247,7 @@ impl Model {
         let b = BUILTIN_MODELS.iter().find(|b| b.name == name)?;
         let file: ModelFile =
             serde_json::from_str(b.json).expect("a built-in model parses (tested)");
-        Some(
-            Self::from_file(file, Path::new(b.origin))
-                .expect("a built-in model loads (tested)"),
-        )
+        Some(Self::from_file(file, Path::new(b.origin)).expect("a built-in model loads (tested)"))
     }
 
     /// A built-in model by name (see [`Model::builtin`]) or a model file:
@@ -261,17 +258,26 @@ impl Model {
         if let Some(m) = name_or_path.to_str().and_then(Self::builtin) {
             return Ok((m, "embedded".into()));
         }
-        Ok((Self::load(name_or_path)?, name_or_path.display().to_string()))
+        Ok((
+            Self::load(name_or_path)?,
+            name_or_path.display().to_string(),
+        ))
     }
 
     /// The default model, [`DEFAULT_MODEL`]: the paper-consistent prior.
-    #[expect(clippy::expect_used, reason = "DEFAULT_MODEL is in BUILTIN_MODELS (tested)")]
+    #[expect(
+        clippy::expect_used,
+        reason = "DEFAULT_MODEL is in BUILTIN_MODELS (tested)"
+    )]
     pub fn default_model() -> Self {
         Self::builtin(DEFAULT_MODEL).expect("the default model is built in (tested)")
     }
 
     /// The true-size prior of the dynamic-touch literature (see [`prior`]).
-    #[expect(clippy::expect_used, reason = "TRUE_SIZE_MODEL is in BUILTIN_MODELS (tested)")]
+    #[expect(
+        clippy::expect_used,
+        reason = "TRUE_SIZE_MODEL is in BUILTIN_MODELS (tested)"
+    )]
     pub fn true_size_prior() -> Self {
         Self::builtin(TRUE_SIZE_MODEL).expect("the true-size prior is built in (tested)")
     }
@@ -394,10 +400,7 @@ mod tests {
         assert_eq!(BUILTIN_MODELS[0].name, DEFAULT_MODEL);
         assert_eq!(Model::default_model().file.family, "linear");
         assert!(Model::builtin("nope").is_none());
-        assert_eq!(
-            Model::default_model().uncertainty_mm(),
-            Some([117.5, 99.2])
-        );
+        assert_eq!(Model::default_model().uncertainty_mm(), Some([117.5, 99.2]));
         assert_eq!(Model::true_size_prior().uncertainty_mm(), None);
         let m = Model::true_size_prior();
         assert!(m.file.is_prior);
