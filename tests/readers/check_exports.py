@@ -311,7 +311,7 @@ def main():
     binary, work = sys.argv[1], Path(sys.argv[2])
     work.mkdir(parents=True, exist_ok=True)
     out = work / "paper-frame"
-    r = heft(binary, "design", "--target-size", "300x160", "--outline", "paper-frame", "--out", str(out), "--formats", "dxf,svg,stl,3mf,pdf")
+    r = heft(binary, "design", "--target-size", "300x160", "--outline", "paper-frame", "--model", "true-size", "--out", str(out), "--formats", "dxf,svg,stl,3mf,pdf")
     check("heft design --formats all writes five files", r.returncode == 0 and all((out / f).exists() for f in
           ["controller.dxf", "controller.svg", "controller.stl", "controller.3mf", "assembly.pdf", "design.json"]))
     d = json.loads((out / "design.json").read_text())
@@ -334,7 +334,7 @@ def main():
     check_pdf(old / "assembly.pdf", d, paper="Letter")
 
     wide = work / "paper-sample"
-    r = heft(binary, "design", "--target-size", "330x230", "--outline", "paper-sample", "--out", str(wide), "--formats", "stl,3mf,pdf")
+    r = heft(binary, "design", "--target-size", "330x230", "--outline", "paper-sample", "--model", "true-size", "--out", str(wide), "--formats", "stl,3mf,pdf")
     d2 = json.loads((wide / "design.json").read_text())
     check_stl(wide / "controller.stl", d2)
     check_3mf(wide / "controller.3mf", d2)

@@ -130,7 +130,7 @@ def prior_by_numpy():
 def main():
     warnings.filterwarnings("ignore", module="sklearn")
     binary, work = sys.argv[1], Path(sys.argv[2])
-    prior = json.loads(heft(binary, "model", "default"))["parameters"]
+    prior = json.loads(heft(binary, "model", "show", "true-size"))["parameters"]
     bl, bw = prior_by_numpy()
     got_l = [prior["length"]["ln_intercept"], prior["length"]["iy_exponent"], prior["length"]["my_exponent"]]
     got_w = [prior["width"]["ln_intercept"], prior["width"]["ix_exponent"], prior["width"]["my_exponent"]]

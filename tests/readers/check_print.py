@@ -89,7 +89,7 @@ def about_origin(mesh):
 
 def check_printed(binary, work, name, args, bed=(250, 210)):
     out = work / name
-    r = heft(binary, "design", *args, "--out", str(out), "--formats", "stl,3mf,pdf")
+    r = heft(binary, "design", *args, "--model", "true-size", "--out", str(out), "--formats", "stl,3mf,pdf")
     check(f"{name}: heft design {' '.join(args)}", r.returncode == 0, "" if r.returncode == 0 else (r.stdout + r.stderr)[-400:])
     if r.returncode != 0:
         return
@@ -157,7 +157,7 @@ def check_printed(binary, work, name, args, bed=(250, 210)):
 
 def check_cut_3mf(binary, work):
     out = work / "mdf"
-    r = heft(binary, "design", "--template", "test-320x180", "--max-size", "150x240", "--out", str(out), "--formats", "3mf,pdf")
+    r = heft(binary, "design", "--template", "test-320x180", "--max-size", "150x240", "--model", "true-size", "--out", str(out), "--formats", "3mf,pdf")
     check("mdf: heft design", r.returncode == 0, "" if r.returncode == 0 else (r.stdout + r.stderr)[-300:])
     if r.returncode != 0:
         return
@@ -177,7 +177,7 @@ def check_cut_3mf(binary, work):
 
 def check_fit(binary, work):
     out = work / "press"
-    r = heft(binary, "design", "--template", "test-320x180", "--max-size", "150x240", "--fit", "press",
+    r = heft(binary, "design", "--template", "test-320x180", "--max-size", "150x240", "--model", "true-size", "--fit", "press",
              "--out", str(out), "--formats", "pdf")
     check("press: heft design --fit press", r.returncode == 0, "" if r.returncode == 0 else (r.stdout + r.stderr)[-300:])
     if r.returncode == 0:
@@ -188,7 +188,7 @@ def check_fit(binary, work):
         sheet = sheet_text(out / "assembly.pdf")
         check("press: the sheet says press, not glue", "press each" in sheet and "glue each" not in sheet)
     for material in ["acrylic-5", "pla-100"]:
-        r = heft(binary, "design", "--template", "test-320x180", "--max-size", "150x240", "--fit", "press",
+        r = heft(binary, "design", "--template", "test-320x180", "--max-size", "150x240", "--model", "true-size", "--fit", "press",
                  "--material", material, "--out", str(work / f"press-{material}"))
         check(f"--fit press on {material} is refused naming --fit, exit 2", r.returncode == 2 and "--fit" in r.stderr, r.stderr[-200:])
 

@@ -36,7 +36,7 @@ def count(shape, kind):
 
 def check_step(binary, work, name, args):
     out = work / name
-    r = heft(binary, "design", *args, "--out", str(out), "--formats", "step")
+    r = heft(binary, "design", *args, "--model", "true-size", "--out", str(out), "--formats", "step")
     check(f"{name}: heft design --formats step", r.returncode == 0 and (out / "controller.step").exists(),
           "" if r.returncode == 0 else (r.stdout + r.stderr)[-300:])
     if r.returncode != 0:
