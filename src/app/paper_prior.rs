@@ -413,6 +413,19 @@ pub fn derive_from(facts: &[Fact]) -> Result<Derived> {
         })
         .collect();
     let n_ref = ref_rows.len() as f64;
+    // The norm at scaled coefficients `c`: mean squared difference to the
+    // true-size prior over the kit, mm².
+    let norm_of = |c: &[[f64; 4]; 2]| -> f64 {
+        ref_rows
+            .iter()
+            .zip(&reference_size)
+            .map(|(r, s)| {
+                let z = [r[1], r[2], r[3]];
+                (dot4(&c[0], z) - s[0]).powi(2) + (dot4(&c[1], z) - s[1]).powi(2)
+            })
+            .sum::<f64>()
+            / n_ref
+    };
     // The model of the norm alone: the start.
     let fit = |wit: &[[f64; 3]], mu: f64| -> Result<[[f64; 4]; 2]> {
         let mut rows = ref_rows.clone();
@@ -457,15 +470,6 @@ pub fn derive_from(facts: &[Fact]) -> Result<Derived> {
                 wit_mass[i] = lam.iter().zip(&masses[s]).map(|(l, m)| l * m).sum();
             }
             c = fit(&wit, mu)?;
-            let norm: f64 = ref_rows
-                .iter()
-                .zip(&reference_size)
-                .map(|(r, s)| {
-                    let z = [r[1], r[2], r[3]];
-                    (dot4(&c[0], z) - s[0]).powi(2) + (dot4(&c[1], z) - s[1]).powi(2)
-                })
-                .sum::<f64>()
-                / n_ref;
             let pen: f64 = facts
                 .iter()
                 .zip(&wit)
@@ -474,7 +478,7 @@ pub fn derive_from(facts: &[Fact]) -> Result<Derived> {
                         + (dot4(&c[1], z) - f.target.width_mm).powi(2)
                 })
                 .sum();
-            let j = norm + mu * pen;
+            let j = norm_of(&c) + mu * pen;
             if (last - j).abs() <= 1e-10 * j.max(1.0) {
                 break;
             }
@@ -499,18 +503,7 @@ pub fn derive_from(facts: &[Fact]) -> Result<Derived> {
         length: scale.unscale(&c[0]),
         width: scale.unscale(&c[1]),
     };
-    let norm_mm2 = reference
-        .iter()
-        .zip(&reference_size)
-        .map(|(&f, s)| {
-            let p = model
-                .predict(f)
-                .map(|p| [p.length_mm, p.width_mm])
-                .unwrap_or([f64::NAN; 2]);
-            (p[0] - s[0]).powi(2) + (p[1] - s[1]).powi(2)
-        })
-        .sum::<f64>()
-        / n_ref;
+    let norm_mm2 = norm_of(&c);
     let witnesses = wit
         .iter()
         .zip(&wit_mass)
@@ -543,8 +536,8 @@ pub fn derive_from(facts: &[Fact]) -> Result<Derived> {
 
 /// The derived model as a model file, with its derivation in the provenance.
 pub fn derive_file() -> Result<ModelFile> {
-    let d = derive()?;
     let facts = facts()?;
+    let d = derive_from(&facts)?;
     let fact_records: Vec<serde_json::Value> = facts
         .iter()
         .zip(&d.witnesses)

@@ -25,7 +25,6 @@ use super::paper_prior::{
 use super::target::TargetSpec;
 use crate::error::{Error, Result};
 use crate::outline::ShapeSize;
-use crate::perception::Model;
 use crate::rng::Rng;
 use std::path::PathBuf;
 
@@ -157,10 +156,7 @@ impl Table3 {
 /// Designs the test controllers and simulates the study.
 pub fn simulate(o: &Table3Options) -> Result<Table3> {
     o.validate()?;
-    let (model, _) = match &o.model {
-        Some(p) => Model::resolve(p)?,
-        None => (Model::default_model(), "embedded".into()),
-    };
+    let mut model = String::new();
     let mut controllers = Vec::with_capacity(5);
     let mut perceived = Vec::with_capacity(5);
     for &(l, w) in &TABLE2_SHAPES_MM {
@@ -173,14 +169,13 @@ pub fn simulate(o: &Table3Options) -> Result<Table3> {
         spec.model = o.model.clone();
         spec.options.max_mass_g = o.max_mass_g;
         let d = design(&spec)?.design;
-        let f = model.predict(d.mass_properties.features())?;
-        perceived.push([f.length_mm, f.width_mm]);
+        // The design's prediction is the model's at its mass properties.
+        let predicted = d.result.predicted;
+        perceived.push([predicted.length_mm, predicted.width_mm]);
+        model.clone_from(&d.request.model.name);
         controllers.push(TestController {
             shape,
-            predicted: ShapeSize {
-                length_mm: f.length_mm,
-                width_mm: f.width_mm,
-            },
+            predicted,
             mass_g: d.mass_properties.mass_g,
             balls: d.cut.balls.len(),
         });
@@ -212,7 +207,7 @@ pub fn simulate(o: &Table3Options) -> Result<Table3> {
         controllers,
         percent,
         trials_per_shape: trials,
-        model: model.file.name,
+        model,
     })
 }
 

@@ -130,7 +130,7 @@ impl Design {
             m.name,
             m.family,
             match m.basis() {
-                ModelBasis::Prior if m.prior_origin().contains("paper") => String::from(
+                ModelBasis::Prior if m.is_paper_consistent() => String::from(
                     ", a PRIOR inferred from the paper's results, not measured on people"
                 ),
                 ModelBasis::Prior => ", a PRIOR from the literature, not measured on people".into(),

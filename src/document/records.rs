@@ -101,13 +101,18 @@ impl ModelRecord {
 }
 
 impl ModelRecord {
+    /// Whether the model is the paper-consistent prior (its provenance
+    /// names that derivation).
+    pub fn is_paper_consistent(&self) -> bool {
+        self.provenance.get("derivation").and_then(|v| v.as_str())
+            == Some("heft::app::paper_prior::derive")
+    }
+
     /// Where a prior comes from, in words: inferred from the paper's
     /// results (the paper-consistent prior) or from the dynamic-touch
     /// literature (the true-size prior).
     pub fn prior_origin(&self) -> &'static str {
-        if self.provenance.get("derivation").and_then(|v| v.as_str())
-            == Some("heft::app::paper_prior::derive")
-        {
+        if self.is_paper_consistent() {
             "inferred from the paper's published results"
         } else {
             "from the dynamic-touch literature"
