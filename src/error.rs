@@ -13,11 +13,13 @@ pub type Result<T, E = Error> = std::result::Result<T, E>;
 /// Everything that can go wrong in heft.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
-    /// A command-line value or a request field is out of range or malformed.
-    #[error("invalid {field}: {message}")]
+    /// A value the user gave (a flag of the command line, a field of a
+    /// request) is out of range or malformed.
+    #[error("invalid {}: {message}", field.name())]
     InvalidInput {
-        /// The flag or field, e.g. `--target-size` or `target.length_mm`.
-        field: String,
+        /// Which value: each front end spells it in its own words (the
+        /// command line as its flag, the server as its JSON field).
+        field: Field,
         /// What was wrong and what was expected.
         message: String,
     },
@@ -91,7 +93,7 @@ impl Error {
     }
 
     /// Shorthand for [`Error::InvalidInput`].
-    pub fn invalid(field: impl Into<String>, message: impl Into<String>) -> Self {
+    pub fn invalid(field: impl Into<Field>, message: impl Into<String>) -> Self {
         Error::InvalidInput {
             field: field.into(),
             message: message.into(),
@@ -104,5 +106,133 @@ impl Error {
             path: path.into(),
             message: message.into(),
         }
+    }
+}
+
+/// A value the user gives to heft, whichever front end it comes through.
+///
+/// The library names the value; the command line spells it as its flag
+/// (`--max-mass`), the server as its JSON field (`max_mass_g`), each by an
+/// exhaustive match of its own, so a new value cannot reach a user unspelled.
+/// [`Field::name`] is the neutral spelling of errors no front end rewrote.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Field {
+    /// The target's perceived size, length × width.
+    TargetSize,
+    /// The target: a size, a template or a 3D model.
+    Target,
+    /// The controller's outline.
+    Outline,
+    /// The bound Ω the controller must fit in.
+    Bound,
+    /// The largest controller, width × length (a bound about the handle).
+    MaxSize,
+    /// How the target outline becomes the controller's.
+    Deform,
+    /// The handle of a 3D model: its centre, axis and extent.
+    Handle,
+    /// The node or part of a 3D model that is the handle.
+    HandleNode,
+    /// The normal of a 3D model's handle plane.
+    Normal,
+    /// The units of a 3D model.
+    Units,
+    /// The mass limit, g.
+    MaxMass,
+    /// The cost's shape weight.
+    WShape,
+    /// The cost's mass weight.
+    WMass,
+    /// The smallest square that is cut, mm.
+    MinFeature,
+    /// The largest carving ratio.
+    MaxCarveRatio,
+    /// The smallest web between cuts, mm.
+    MinWeb,
+    /// The margin of cells from the outline and the handle, mm.
+    Margin,
+    /// The grid's cell size, mm.
+    CellSize,
+    /// The `lightest` objective's tolerance, mm.
+    Tolerance,
+    /// The solver's iteration limit.
+    MaxIterations,
+    /// How the ball fit is made (glue or press).
+    Fit,
+    /// The laser's kerf, mm.
+    Kerf,
+    /// The laser bed, mm.
+    Bed,
+    /// The printer.
+    Printer,
+    /// The fabrication formats to write.
+    Formats,
+    /// The calibration kit's number of controllers.
+    Count,
+    /// Simulated participants.
+    Participants,
+    /// Simulated repetitions per controller.
+    Repetitions,
+    /// Simulated response noise.
+    Noise,
+    /// The share of simulated noise that is a participant's bias.
+    BiasShare,
+    /// The address a server listens on.
+    Address,
+    /// Anything else, named by whoever found it: a field of a file
+    /// (`controller.cells[3]`), an option of one front end only.
+    Other(String),
+}
+
+impl Field {
+    /// The neutral name: the field's name in `design.json` and the API
+    /// where it has one.
+    pub fn name(&self) -> &str {
+        match self {
+            Field::TargetSize => "target size",
+            Field::Target => "target",
+            Field::Outline => "outline",
+            Field::Bound => "bound_mm",
+            Field::MaxSize => "max_size_mm",
+            Field::Deform => "deformation",
+            Field::Handle => "handle",
+            Field::HandleNode => "handle_node",
+            Field::Normal => "handle normal",
+            Field::Units => "units",
+            Field::MaxMass => "max_mass_g",
+            Field::WShape => "w_shape",
+            Field::WMass => "w_mass",
+            Field::MinFeature => "min_feature_mm",
+            Field::MaxCarveRatio => "max_carve_ratio",
+            Field::MinWeb => "min_web_mm",
+            Field::Margin => "margin_mm",
+            Field::CellSize => "cell_size_mm",
+            Field::Tolerance => "tolerance_mm",
+            Field::MaxIterations => "max_iterations",
+            Field::Fit => "fit",
+            Field::Kerf => "kerf_mm",
+            Field::Bed => "bed_mm",
+            Field::Printer => "printer",
+            Field::Formats => "formats",
+            Field::Count => "count",
+            Field::Participants => "participants",
+            Field::Repetitions => "repetitions",
+            Field::Noise => "noise",
+            Field::BiasShare => "bias_share",
+            Field::Address => "address",
+            Field::Other(name) => name.as_str(),
+        }
+    }
+}
+
+impl From<&str> for Field {
+    fn from(name: &str) -> Self {
+        Field::Other(name.to_string())
+    }
+}
+
+impl From<String> for Field {
+    fn from(name: String) -> Self {
+        Field::Other(name)
     }
 }

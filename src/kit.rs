@@ -16,13 +16,13 @@
 //! # Units
 //! mm, g, g·mm², g·mm.
 
+use crate::assemble::{bare, Makeup};
 use crate::design::cells::CellStates;
 use crate::design::grid::{Grid, GridOptions};
 use crate::design::pipeline::DesignOptions;
 use crate::design::webs::{WebRules, DEFAULT_MIN_WEB_MM};
-use crate::document::assemble::{bare, Makeup};
 use crate::document::Design;
-use crate::error::{Error, Result};
+use crate::error::{Error, Field, Result};
 use crate::geometry::{AreaMoments, Ring};
 use crate::mass::MassProperties;
 use crate::material::{Material, Weight};
@@ -114,14 +114,14 @@ pub(crate) fn plate_outline(handle: Handle, length_mm: f64, width_mm: f64) -> Ri
 fn validate(o: &KitOptions) -> Result<()> {
     if !(1..=200).contains(&o.count) {
         return Err(Error::invalid(
-            "--count",
+            Field::Count,
             format!("{}: expected 1 to 200", o.count),
         ));
     }
     let min_len = o.handle.length_mm + MIN_PLATE_MM.0;
     if !(o.max_length_mm.is_finite() && o.max_length_mm >= min_len && o.max_length_mm <= 2000.0) {
         return Err(Error::invalid(
-            "--max-size",
+            Field::MaxSize,
             format!(
                 "length {} mm: expected {min_len} to 2000 mm",
                 o.max_length_mm
@@ -133,7 +133,7 @@ fn validate(o: &KitOptions) -> Result<()> {
         && o.max_width_mm <= 2000.0)
     {
         return Err(Error::invalid(
-            "--max-size",
+            Field::MaxSize,
             format!(
                 "width {} mm: expected {} to 2000 mm",
                 o.max_width_mm, MIN_PLATE_MM.1
@@ -142,7 +142,7 @@ fn validate(o: &KitOptions) -> Result<()> {
     }
     if !(o.max_mass_g.is_finite() && o.max_mass_g > 0.0) {
         return Err(Error::invalid(
-            "--max-mass",
+            Field::MaxMass,
             format!("{}: expected a positive mass in g", o.max_mass_g),
         ));
     }
@@ -197,7 +197,7 @@ pub fn make_kit(
         .mass_g;
     if floor_g > o.max_mass_g {
         return Err(Error::Infeasible(format!(
-            "the lightest kit plate ({:.0} x {min_width:.0} mm in {}, every cell carved, no balls) weighs {floor_g:.1} g, over the {} g limit; raise --max-mass",
+            "the lightest kit plate ({:.0} x {min_width:.0} mm in {}, every cell carved, no balls) weighs {floor_g:.1} g, over the {} g limit; raise the mass limit",
             top_min + o.handle.length_mm / 2.0,
             material.name,
             o.max_mass_g
@@ -256,7 +256,7 @@ pub fn make_kit(
     }
     if cands.len() < o.count {
         return Err(Error::Infeasible(format!(
-            "only {} feasible layouts within {} g and {} x {} mm; raise --max-mass or the size",
+            "only {} feasible layouts within {} g and {} x {} mm; raise the mass limit or the size",
             cands.len(),
             o.max_mass_g,
             o.max_length_mm,

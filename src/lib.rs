@@ -9,6 +9,7 @@
 #![warn(missing_docs)]
 
 pub mod app;
+pub mod assemble;
 pub mod deform;
 pub mod design;
 pub mod document;
@@ -18,6 +19,7 @@ pub mod geometry;
 pub mod import;
 pub mod io;
 pub mod kit;
+pub mod limits;
 pub mod mass;
 pub mod material;
 pub(crate) mod num;
@@ -31,4 +33,4 @@ pub mod rng;
 pub mod serve;
 pub mod sparse;
 
-pub use error::{Error, Result};
+pub use error::{Error, Field, Result};

@@ -223,6 +223,12 @@ impl std::iter::Sum for MassProperties {
     }
 }
 
+/// Side of the centred square that carves a ratio `beta` of a cell of side
+/// `cell_size_mm` (`β` = carved area / cell area), mm.
+pub fn square_side_mm(cell_size_mm: f64, beta: f64) -> f64 {
+    cell_size_mm * beta.sqrt()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

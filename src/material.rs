@@ -18,7 +18,7 @@
 //! `thickness_mm`, `diameter_mm`, `socket_clearance_mm`, `shell_mm`, layer
 //! heights in mm; `density_g_per_cm3` in g/cm³ (1 g/cm³ = 10⁻³ g/mm³).
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Field, Result};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -229,13 +229,13 @@ impl Material {
         if fit == Fit::Press {
             if self.is_printed() {
                 return Err(format!(
-                    "{} is printed: its balls are sealed in cavities, so there is no fit to choose (use --fit glue)",
+                    "{} is printed: its balls are sealed in cavities, so there is no fit to choose (use the glue fit)",
                     self.name
                 ));
             }
             let c = self.press_fit_clearance_mm.ok_or_else(|| {
                 format!(
-                    "{} takes no press fit (no press_fit_clearance_mm: {}); use --fit glue",
+                    "{} takes no press fit (no press_fit_clearance_mm: {}); use the glue fit",
                     self.name,
                     if self.description.is_empty() {
                         "see the materials file"
@@ -379,7 +379,7 @@ impl Catalog {
         let m = self
             .material(material)?
             .with_fit(fit)
-            .map_err(|m| Error::invalid("--fit", m))?;
+            .map_err(|m| Error::invalid(Field::Fit, m))?;
         Ok((m.for_weight(&w), w))
     }
 
@@ -571,7 +571,7 @@ mod tests {
                 .plate(name, "lead-9", Fit::Press)
                 .unwrap_err()
                 .to_string();
-            assert!(e.contains("--fit") && e.contains(why), "{e}");
+            assert!(e.contains("fit") && e.contains(why), "{e}");
         }
     }
 

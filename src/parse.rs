@@ -4,11 +4,12 @@
 //! # Units
 //! Every number is in mm unless the caller says otherwise.
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Field, Result};
 
 /// Parses `AxB` into two numbers (e.g. `300x160`), naming `field` in errors.
-pub fn pair(text: &str, field: &str, expected: &str) -> Result<(f64, f64)> {
-    let bad = || Error::invalid(field, format!("'{text}': expected {expected}"));
+pub fn pair(text: &str, field: impl Into<Field>, expected: &str) -> Result<(f64, f64)> {
+    let field = field.into();
+    let bad = || Error::invalid(field.clone(), format!("'{text}': expected {expected}"));
     let (a, b) = text.split_once(['x', 'X']).ok_or_else(bad)?;
     let a: f64 = a.trim().parse().map_err(|_| bad())?;
     let b: f64 = b.trim().parse().map_err(|_| bad())?;
@@ -16,8 +17,13 @@ pub fn pair(text: &str, field: &str, expected: &str) -> Result<(f64, f64)> {
 }
 
 /// Parses `N` finite numbers separated by commas (e.g. `0,1,0`).
-pub fn numbers<const N: usize>(text: &str, field: &str, expected: &str) -> Result<[f64; N]> {
-    let bad = || Error::invalid(field, format!("'{text}': expected {expected}"));
+pub fn numbers<const N: usize>(
+    text: &str,
+    field: impl Into<Field>,
+    expected: &str,
+) -> Result<[f64; N]> {
+    let field = field.into();
+    let bad = || Error::invalid(field.clone(), format!("'{text}': expected {expected}"));
     let v: Vec<f64> = text
         .split(',')
         .map(|s| s.trim().parse::<f64>())
@@ -44,7 +50,7 @@ pub(crate) fn show(v: f64) -> String {
 }
 
 /// Checks that `v` lies in `[lo, hi]` and is finite.
-pub(crate) fn in_range(field: &str, v: f64, lo: f64, hi: f64) -> Result<f64> {
+pub(crate) fn in_range(field: impl Into<Field>, v: f64, lo: f64, hi: f64) -> Result<f64> {
     if v.is_finite() && v >= lo && v <= hi {
         Ok(v)
     } else {

@@ -101,7 +101,9 @@ pub fn render(d: &Design, timings: Option<&StageTimings>) -> String {
             t.total, t.e_length_mm2, t.e_width_mm2, t.e_mass_g
         );
     }
-    if let crate::design::DesignObjective::Lightest { tolerance_mm } = d.request.options.objective {
+    if let crate::document::run::ObjectiveRecord::Lightest { tolerance_mm } =
+        d.request.options.objective
+    {
         let aim = c.aim.map_or_else(
             || "the target".to_string(),
             |a| format!("{:.1} x {:.1} mm", a.length_mm, a.width_mm),
@@ -146,6 +148,9 @@ pub fn render(d: &Design, timings: Option<&StageTimings>) -> String {
     if let Some(h) = &r.hint {
         let _ = writeln!(s, "  hint       {h}");
     }
+    if let Some(line) = d.result.solver.as_ref().and_then(unconverged) {
+        let _ = writeln!(s, "  solver     {line}");
+    }
     if let Some(t) = timings {
         let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
         let _ = writeln!(
@@ -161,4 +166,34 @@ pub fn render(d: &Design, timings: Option<&StageTimings>) -> String {
         );
     }
     s
+}
+
+/// The solves that did not converge, in words (`None` when all did): a
+/// stalled or stopped solve leaves a design that may not be the optimum.
+pub fn unconverged(r: &crate::document::SolverRecord) -> Option<String> {
+    use crate::document::run::SolveStatusRecord;
+    const REACH: [&str; 4] = ["min length", "max length", "min width", "max width"];
+    let mut solves = vec![
+        ("weight placement".to_string(), &r.placement),
+        ("inner carving".to_string(), &r.carving),
+    ];
+    for (i, d) in r.reach.iter().enumerate() {
+        let name = REACH.get(i).map_or_else(
+            || format!("reach direction {i}"),
+            |n| format!("range ({n})"),
+        );
+        solves.push((name, d));
+    }
+    let each: Vec<String> = solves
+        .into_iter()
+        .filter(|(_, d)| d.status != SolveStatusRecord::Converged)
+        .map(|(name, d)| {
+            format!(
+                "{name} {} after {} iterations",
+                d.status.describe(),
+                d.iterations
+            )
+        })
+        .collect();
+    (!each.is_empty()).then(|| format!("{}; the design may not be the optimum", each.join(", ")))
 }

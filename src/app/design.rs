@@ -2,9 +2,10 @@
 //! weight, model), run the optimizer and assemble `design.json`.
 
 use super::target::{target_and_outline, BoundSpec, DeformKind, TargetSpec};
+use crate::assemble::assemble;
 use crate::deform::DeformOptions;
 use crate::design::{self, DesignOptions, DesignRequest, StageTimings};
-use crate::document::{assemble::assemble, Design};
+use crate::document::Design;
 use crate::error::Result;
 use crate::material::{Catalog, DEFAULT_MATERIAL, DEFAULT_WEIGHT};
 use crate::outline::Handle;

@@ -6,7 +6,7 @@
 //! mm, g, handle frame.
 
 use crate::document::Design;
-use crate::error::Result;
+use crate::error::{Field, Result};
 use crate::fabricate::checks::{self, CheckOptions, CheckReport};
 use crate::fabricate::render;
 use crate::outline::Bound;
@@ -64,18 +64,23 @@ impl CheckSpec {
     /// bad flag is refused before anything is computed or written).
     pub fn validate(&self) -> Result<()> {
         if let Some(v) = self.margin_mm {
-            in_range("--margin", v, 0.0, 100.0)?;
+            in_range(Field::Margin, v, 0.0, 100.0)?;
         }
         if let Some(v) = self.max_mass_g {
-            in_range("--max-mass", v, 0.0, 1e6)?;
+            in_range(Field::MaxMass, v, 0.0, 1e6)?;
         }
         if let Some(v) = self.min_web_mm {
-            in_range("--min-web", v, 0.0, 10.0)?;
+            in_range(Field::MinWeb, v, 0.0, 10.0)?;
         }
-        in_range("--kerf", self.kerf_mm, 0.0, heft_formats::kerf::MAX_KERF_MM)?;
+        in_range(
+            Field::Kerf,
+            self.kerf_mm,
+            0.0,
+            heft_formats::kerf::MAX_KERF_MM,
+        )?;
         if let BedChoice::Size(bed) = self.bed {
             for v in bed {
-                in_range("--bed", v, 0.0, crate::printer::MAX_BED_MM)?;
+                in_range(Field::Bed, v, 0.0, crate::printer::MAX_BED_MM)?;
             }
         }
         Ok(())
@@ -87,30 +92,35 @@ impl CheckSpec {
         let o = &d.request.options;
         let mut c = CheckOptions::for_design(d);
         c.margin_mm = in_range(
-            "--margin",
+            Field::Margin,
             self.margin_mm.unwrap_or(o.grid.margin_mm),
             0.0,
             100.0,
         )?;
         c.max_mass_g = in_range(
-            "--max-mass",
+            Field::MaxMass,
             self.max_mass_g.unwrap_or(o.max_mass_g),
             0.0,
             1e6,
         )?;
         c.min_web_mm = in_range(
-            "--min-web",
+            Field::MinWeb,
             self.min_web_mm.unwrap_or(o.min_web_mm),
             0.0,
             10.0,
         )?;
-        c.kerf_mm = in_range("--kerf", self.kerf_mm, 0.0, heft_formats::kerf::MAX_KERF_MM)?;
+        c.kerf_mm = in_range(
+            Field::Kerf,
+            self.kerf_mm,
+            0.0,
+            heft_formats::kerf::MAX_KERF_MM,
+        )?;
         match &self.bed {
             BedChoice::Default => {}
             BedChoice::Size(bed) => {
                 c.bed_mm = [
-                    in_range("--bed", bed[0], 0.0, crate::printer::MAX_BED_MM)?,
-                    in_range("--bed", bed[1], 0.0, crate::printer::MAX_BED_MM)?,
+                    in_range(Field::Bed, bed[0], 0.0, crate::printer::MAX_BED_MM)?,
+                    in_range(Field::Bed, bed[1], 0.0, crate::printer::MAX_BED_MM)?,
                 ];
                 c.bed_name = format!("bed {} × {} mm", bed[0], bed[1]);
             }

@@ -23,7 +23,7 @@ use super::paper_prior::{
     TABLE1_LOO_ERROR_MM, TABLE2_SHAPES_MM, TEST_CONTROLLER_MAX_MASS_G, TEST_OUTLINE,
 };
 use super::target::TargetSpec;
-use crate::error::{Error, Result};
+use crate::error::{Error, Field, Result};
 use crate::outline::ShapeSize;
 use crate::rng::Rng;
 use std::path::PathBuf;
@@ -90,13 +90,13 @@ impl Table3Options {
     fn validate(&self) -> Result<()> {
         if !(1..=MAX_PARTICIPANTS).contains(&self.participants) {
             return Err(Error::invalid(
-                "--participants",
+                Field::Participants,
                 format!("{}: expected 1 to {MAX_PARTICIPANTS}", self.participants),
             ));
         }
         if !(1..=MAX_REPETITIONS).contains(&self.repetitions) {
             return Err(Error::invalid(
-                "--repetitions",
+                Field::Repetitions,
                 format!("{}: expected 1 to {MAX_REPETITIONS}", self.repetitions),
             ));
         }
@@ -106,13 +106,13 @@ impl Table3Options {
             .all(|s| s.is_finite() && *s >= 0.0 && *s <= 1e4)
         {
             return Err(Error::invalid(
-                "--noise",
+                Field::Noise,
                 format!("{:?}: expected two values of 0 to 10000 mm", self.noise_mm),
             ));
         }
         if !(0.0..=1.0).contains(&self.bias_share) {
             return Err(Error::invalid(
-                "--bias-share",
+                Field::BiasShare,
                 format!("{}: expected 0 to 1", self.bias_share),
             ));
         }

@@ -7,7 +7,7 @@
 
 use crate::deform::{deform_cached, DeformOptions, Method, RigCache};
 use crate::document::TargetSource;
-use crate::error::{Error, Result};
+use crate::error::{Error, Field, Result};
 use crate::import::from_model::{target_from_model, Frame, HandleSpec};
 use crate::import::mesh::{Model3, ModelUnits};
 use crate::import::templates;
@@ -106,8 +106,8 @@ pub struct ResolvedTarget {
 pub fn resolve_target(target: &TargetSpec, handle: Option<Handle>) -> Result<ResolvedTarget> {
     match target {
         TargetSpec::Size(_) => Err(Error::invalid(
-            "--target-size",
-            "has no outline to deform: give --target FILE or --template NAME",
+            Field::TargetSize,
+            "has no outline to deform: give a target model or a template",
         )),
         TargetSpec::Model {
             path,
@@ -191,8 +191,8 @@ pub(crate) fn target_and_outline(
     if let TargetSpec::Size(size) = target {
         if matches!(deform, Some(DeformKind::Deform(_))) {
             return Err(Error::invalid(
-                "--deform",
-                "needs a target outline: give --target FILE or --template NAME",
+                Field::Deform,
+                "needs a target outline: give a target model or a template",
             ));
         }
         let outline = Outline::resolve(outline.unwrap_or(DEFAULT_OUTLINE), handle)?;
@@ -234,9 +234,9 @@ pub(crate) fn target_and_outline(
         DeformKind::None => {
             let name = outline.ok_or_else(|| {
                 Error::invalid(
-                    "--outline",
-                    "a target needs --bound or --max-size to deform it into, or the controller's \
-                     --outline with --deform none",
+                    Field::Outline,
+                    "a target needs a bound or a largest size to deform it into, or the \
+                     controller's own outline with no deformation",
                 )
             })?;
             (
@@ -247,8 +247,8 @@ pub(crate) fn target_and_outline(
         DeformKind::Deform(method) => {
             let b = bound.ok_or_else(|| {
                 Error::invalid(
-                    "--deform",
-                    "needs --bound XMIN,XMAX,YMIN,YMAX or --max-size WxL",
+                    Field::Deform,
+                    "needs a bound (XMIN,XMAX,YMIN,YMAX) or a largest size (WxL)",
                 )
             })?;
             let d = deform_cached(&tgt, b, method, deform_options, rigs)?;

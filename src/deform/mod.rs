@@ -39,7 +39,7 @@ pub mod skinning;
 pub mod squeeze;
 pub mod trimesh;
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Field, Result};
 use crate::geometry::polygon::{bbox, first_self_intersection};
 use crate::geometry::{Point, Ring};
 use crate::outline::Bound;
@@ -228,14 +228,14 @@ fn usable(outline: &Outline, b: Bound) -> Result<Bound> {
             .any(|v| !v.is_finite())
     {
         return Err(Error::invalid(
-            "--bound",
+            Field::Bound,
             format!("{b}: expected XMIN < XMAX and YMIN < YMAX"),
         ));
     }
     let t = BOUND_TOLERANCE_MM;
     if b.x_min > h[0] + t || b.x_max < h[2] - t || b.y_min > h[1] + t || b.y_max < h[3] - t {
         return Err(Error::invalid(
-            "--bound",
+            Field::Bound,
             format!(
                 "{b} does not contain the handle x {}..{}, y {}..{} mm (handle frame)",
                 h[0], h[2], h[1], h[3]

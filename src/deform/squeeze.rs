@@ -36,7 +36,7 @@
 //! # Units
 //! mm, handle frame.
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Field, Result};
 use crate::geometry::Point;
 
 /// Default length `r` of the ramps from the handle, mm.
@@ -237,7 +237,7 @@ impl Squeeze {
             let room = y_max - m.y_top_mm;
             if room <= 0.0 {
                 return Err(Error::invalid(
-                    "--bound",
+                    Field::Bound,
                     format!("y_max {y_max} leaves no room beyond the handle's top edge (y = {} mm) for the target, which reaches y = {top:.1} mm", m.y_top_mm),
                 ));
             }
@@ -249,7 +249,7 @@ impl Squeeze {
             let room = m.y_bottom_mm - y_min;
             if room <= 0.0 {
                 return Err(Error::invalid(
-                    "--bound",
+                    Field::Bound,
                     format!("y_min {y_min} leaves no room beyond the handle's far end (y = {} mm) for the target, which reaches y = {bottom:.1} mm", m.y_bottom_mm),
                 ));
             }
@@ -281,7 +281,7 @@ impl Squeeze {
             }
             if t.g + b_g <= 1e-12 {
                 return Err(Error::invalid(
-                    "--bound",
+                    Field::Bound,
                     format!(
                         "the target is {:.1} mm wide at y = {:.1} mm, within the handle's width band; the bound allows {:.1} mm",
                         2.0 * p[0].abs(),
@@ -312,7 +312,7 @@ impl Squeeze {
         ] {
             if k > 1.0 - MIN_SCALE {
                 return Err(Error::invalid(
-                    "--bound",
+                    Field::Bound,
                     format!("is too tight for this target: it would be scaled by {:.3} {what} (at least {MIN_SCALE} is needed){hint}", 1.0 - k),
                 ));
             }

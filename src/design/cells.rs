@@ -10,11 +10,7 @@ use crate::geometry::{AreaMoments, Point};
 use crate::mass::MassProperties;
 use crate::material::{Material, Weight};
 
-/// Side of the centred square that carves a ratio `beta` of a cell of side
-/// `cell_size_mm` (`β` = carved area / cell area), mm.
-pub(crate) fn square_side_mm(cell_size_mm: f64, beta: f64) -> f64 {
-    cell_size_mm * beta.sqrt()
-}
+pub(crate) use crate::mass::square_side_mm;
 
 /// Per-cell mass properties of the states of a grid.
 #[derive(Debug, Clone)]

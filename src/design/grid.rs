@@ -12,7 +12,7 @@
 //! # Units
 //! Millimetres in the handle frame.
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Field, Result};
 use crate::geometry::offset::inset;
 use crate::geometry::polygon::{bbox, rect_inside_region, rects_overlap, Bbox};
 use crate::geometry::Point;
@@ -77,14 +77,14 @@ impl Grid {
         let s = options.cell_size_mm;
         if !(s.is_finite() && (1.0..=100.0).contains(&s)) {
             return Err(Error::invalid(
-                "cell_size_mm",
+                Field::CellSize,
                 format!("{s}: expected 1 to 100 mm"),
             ));
         }
         let m = options.margin_mm;
         if !(m.is_finite() && (0.0..=100.0).contains(&m)) {
             return Err(Error::invalid(
-                "--margin",
+                Field::Margin,
                 format!("{m} mm: expected 0 to 100 mm"),
             ));
         }

@@ -11,7 +11,7 @@ use super::stages::carving::{self, CarvingMemo};
 use super::stages::placement::{place, Placement};
 use super::stages::{reach, refine};
 use super::webs::WebRules;
-use crate::error::{Error, Result};
+use crate::error::{Error, Field, Result};
 use crate::geometry::AreaMoments;
 use crate::mass::MassProperties;
 use crate::material::{Material, Weight};
@@ -170,30 +170,27 @@ impl Default for DesignOptions {
 }
 
 impl DesignOptions {
-    /// Checks every option, naming its flag.
+    /// Checks every option's range ([`crate::limits`]), naming the option.
     pub fn validate(&self) -> Result<()> {
-        let check = |flag: &str, v: f64, lo: f64, hi: f64| {
-            if v.is_finite() && v >= lo && v <= hi {
-                Ok(())
-            } else {
-                Err(Error::invalid(
-                    flag,
-                    format!("{v}: expected a number from {lo} to {hi}"),
-                ))
-            }
-        };
-        check("--w-shape", self.w_shape, 1e-12, 1e12)?;
-        check("--w-mass", self.w_mass, 0.0, 1e12)?;
-        check("--max-mass", self.max_mass_g, 1e-3, 1e6)?;
-        check("--min-feature", self.min_feature_mm, 0.0, 9.0)?;
-        check("max_carve_ratio", self.max_carve_ratio, 0.0, 1.0)?;
-        check("--min-web", self.min_web_mm, 0.0, 5.0)?;
+        use crate::limits as l;
+        l::check(Field::WShape, self.w_shape, l::W_SHAPE)?;
+        l::check(Field::WMass, self.w_mass, l::W_MASS)?;
+        l::check(Field::MaxMass, self.max_mass_g, l::MAX_MASS_G)?;
+        l::check(Field::MinFeature, self.min_feature_mm, l::MIN_FEATURE_MM)?;
+        l::check(
+            Field::MaxCarveRatio,
+            self.max_carve_ratio,
+            l::MAX_CARVE_RATIO,
+        )?;
+        l::check(Field::MinWeb, self.min_web_mm, l::MIN_WEB_MM)?;
         if let DesignObjective::Lightest { tolerance_mm } = self.objective {
-            check("--tolerance-mm", tolerance_mm, 0.01, 50.0)?;
+            l::check(Field::Tolerance, tolerance_mm, l::TOLERANCE_MM)?;
         }
-        if self.solver.max_iterations == 0 || self.solver.max_iterations > 100_000 {
-            return Err(Error::invalid("max_iterations", "expected 1 to 100000"));
-        }
+        l::check_count(
+            Field::MaxIterations,
+            self.solver.max_iterations,
+            l::MAX_ITERATIONS,
+        )?;
         Ok(())
     }
 }
@@ -245,7 +242,7 @@ impl StageTimings {
 
 /// What the optimizer found: the ball set and carving of the refined
 /// design, the cost of each stage, the reachable ranges and the diagnostics.
-/// [`crate::document::assemble`] makes the design file of it.
+/// [`crate::assemble`] makes the design file of it.
 #[derive(Debug, Clone)]
 pub struct Optimized {
     /// The grid the per-pair variables refer to.
@@ -320,7 +317,7 @@ impl Prepared {
         if grid.centers.is_empty() {
             return Err(Error::Infeasible(format!(
                 "the outline '{}' has no room for a {} mm cell {} mm inside its edge and away from the handle; \
-                 use a larger outline or a smaller --margin",
+                 use a larger outline or a smaller margin",
                 req.outline.name, opt.grid.cell_size_mm, opt.grid.margin_mm
             )));
         }
@@ -342,7 +339,7 @@ impl Prepared {
         if lightest.mass_g > opt.max_mass_g {
             return Err(Error::Infeasible(format!(
                 "the lightest design of outline '{}' in {} (every cell carved, no balls) weighs {:.1} g, \
-                 over the --max-mass limit of {} g",
+                 over the mass limit of {} g",
                 req.outline.name, req.material.name, lightest.mass_g, opt.max_mass_g
             )));
         }

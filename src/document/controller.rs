@@ -9,7 +9,7 @@
 
 use super::cut::{Ball, CutGeometry, Hole, Socket};
 use super::records::WeightRecord;
-use crate::design::cells::square_side_mm;
+use crate::mass::square_side_mm;
 use crate::mass::{MassProperties, SocketDepth};
 use crate::material::{Material, Weight};
 use crate::outline::Handle;

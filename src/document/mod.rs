@@ -14,10 +14,10 @@
 //! Lengths mm, mass g, moments of inertia g·mm², static moments g·mm,
 //! densities g/cm³; the `units` object of the file says so.
 
-pub mod assemble;
 pub mod controller;
 pub mod cut;
 pub mod records;
+pub mod run;
 pub mod validate;
 
 pub(crate) use controller::part_mass_properties;

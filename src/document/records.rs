@@ -6,10 +6,9 @@
 //! Lengths mm, mass g, moments of inertia g·mm², static moments g·mm,
 //! densities g/cm³.
 
-use crate::design::cost::CostTerms;
-use crate::design::pipeline::{DesignOptions, Rounding, StartOutcome};
-use crate::design::solver::SolveDiagnostics;
-use crate::design::what_it_takes::WhatItTakes;
+use super::run::{
+    CostRecord, DiagnosticsRecord, OptionsRecord, RoundingRecord, StartRecord, WhatItTakesRecord,
+};
 use crate::outline::ShapeSize;
 use serde::{Deserialize, Serialize};
 
@@ -135,19 +134,19 @@ pub enum ModelBasis {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct StageCosts {
     /// Weight placement, continuous optimum (before rounding).
-    pub placement_continuous: CostTerms,
+    pub placement_continuous: CostRecord,
     /// Weight placement rounded by the paper's threshold at 0.5.
-    pub placement_threshold: CostTerms,
+    pub placement_threshold: CostRecord,
     /// Weight placement rounded by threshold plus local search over flips.
-    pub placement_local_search: CostTerms,
+    pub placement_local_search: CostRecord,
     /// Which rounding the design kept.
-    pub placement_rounding: Rounding,
+    pub placement_rounding: RoundingRecord,
     /// Flips the local search made.
     pub local_search_flips: usize,
     /// After inner carving.
-    pub carving: CostTerms,
+    pub carving: CostRecord,
     /// After flip refinement with carving in the loop: the final design.
-    pub refined: CostTerms,
+    pub refined: CostRecord,
     /// Flips the refinement accepted.
     pub refine_flips: usize,
     /// Carvings the refinement evaluated: candidates carved near their
@@ -157,7 +156,7 @@ pub struct StageCosts {
     /// Every rounding start, carved and refined (the kept design is the one
     /// of lowest cost); empty in files written before there were several.
     #[serde(default)]
-    pub starts: Vec<StartOutcome>,
+    pub starts: Vec<StartRecord>,
     /// With the `lightest` objective: the aim point of the kept design (the
     /// stage costs above are relative to it; `refined` is relative to the
     /// target).
@@ -169,13 +168,13 @@ pub struct StageCosts {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SolverRecord {
     /// Weight placement.
-    pub placement: SolveDiagnostics,
+    pub placement: DiagnosticsRecord,
     /// Inner carving (its last solve).
-    pub carving: SolveDiagnostics,
+    pub carving: DiagnosticsRecord,
     /// Inner carving solves (minimum-feature re-solves included).
     pub carving_rounds: usize,
     /// Reachable-range solves: min L, max L, min W, max W.
-    pub reach: Vec<SolveDiagnostics>,
+    pub reach: Vec<DiagnosticsRecord>,
 }
 
 /// Whether the target is reachable and the outline's ranges.
@@ -204,7 +203,7 @@ pub struct Reachability {
     /// When unreachable: the outline scale and the mass limit that would
     /// reach the target.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub what_it_would_take: Option<WhatItTakes>,
+    pub what_it_would_take: Option<WhatItTakesRecord>,
 }
 
 /// Where the target and the controller's outline came from.
@@ -241,7 +240,7 @@ pub struct Request {
     pub target_source: Option<TargetSource>,
     /// The options of the run: the cost, the mass limit, the grid and the
     /// feature sizes the controller was made with.
-    pub options: DesignOptions,
+    pub options: OptionsRecord,
     /// The perception model used.
     pub model: ModelRecord,
 }

@@ -5,7 +5,7 @@
 pub mod checks;
 
 use crate::document::Design;
-use crate::error::{Error, Result};
+use crate::error::{Error, Field, Result};
 use heft_formats::{ExportOptions, Part, EXPORTERS};
 
 /// Names of every format, in the order they are written.
@@ -31,7 +31,7 @@ pub fn parse_formats(list: &str) -> Result<Vec<&'static str>> {
     }
     if out.is_empty() {
         return Err(Error::invalid(
-            "--formats",
+            Field::Formats,
             "no format given; expected e.g. dxf,svg,stl,3mf,pdf",
         ));
     }
@@ -56,7 +56,7 @@ pub fn render(
                 .ok_or_else(|| Error::Internal(format!("format {name} vanished")))?;
             let mut buf = Vec::new();
             e.write(part, options, &mut buf).map_err(|err| match err {
-                heft_formats::FormatError::InvalidPart(m) => Error::invalid("--kerf", m),
+                heft_formats::FormatError::InvalidPart(m) => Error::invalid(Field::Kerf, m),
                 other => Error::Internal(format!("{name}: {other}")),
             })?;
             Ok((e.file_name(), buf))

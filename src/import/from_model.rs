@@ -20,7 +20,7 @@
 //! mm, handle frame.
 
 use super::mesh::Model3;
-use crate::error::{Error, Result};
+use crate::error::{Error, Field, Result};
 use crate::geometry::polygon::{bbox, orient};
 use crate::geometry::{AreaMoments, Point, Ring};
 use crate::outline::ShapeSize;
@@ -93,7 +93,7 @@ fn v3(a: [f64; 3]) -> Vector3<f64> {
     Vector3::new(a[0], a[1], a[2])
 }
 
-fn unit(v: Vector3<f64>, what: &str) -> Result<Vector3<f64>> {
+fn unit(v: Vector3<f64>, what: impl Into<Field>) -> Result<Vector3<f64>> {
     let n = v.norm();
     if !(n.is_finite() && n > 1e-12) {
         return Err(Error::invalid(what, "is the zero vector"));
@@ -132,12 +132,10 @@ pub(crate) fn handle_frame(
             axis,
             normal,
         } => {
-            let y = unit(v3(*axis), "--handle axis")?;
-            let z0 = unit(v3(*normal), "--normal")?;
-            let z = unit(
-                z0 - y * y.dot(&z0),
-                "--normal (it is parallel to the handle axis)",
-            )?;
+            let y = unit(v3(*axis), Field::Handle)?;
+            let z0 = unit(v3(*normal), Field::Normal)?;
+            let z = unit(z0 - y * y.dot(&z0), Field::Normal)
+                .map_err(|_| Error::invalid(Field::Normal, "is parallel to the handle axis"))?;
             let x = y.cross(&z);
             let origin = point.map(|v| v * mm_per_unit);
             Ok((
@@ -152,7 +150,7 @@ pub(crate) fn handle_frame(
             let handle_tris = model.part_triangles(name);
             let handle = model.part_vertices(name).ok_or_else(|| {
                 Error::invalid(
-                    "--handle-node",
+                    Field::HandleNode,
                     format!(
                         "no part named '{name}' in the model (it has: {})",
                         model.part_names().join(", ")
@@ -209,7 +207,7 @@ pub(crate) fn handle_frame(
             };
             if measured.width_mm <= 0.0 || measured.length_mm <= 0.0 {
                 return Err(Error::invalid(
-                    "--handle-node",
+                    Field::HandleNode,
                     format!("part '{name}' is flat in the plate's plane"),
                 ));
             }
@@ -260,7 +258,7 @@ pub fn target_from_model(
     if tris.is_empty() {
         return Err(Error::invalid(
             "target",
-            "the model projects to nothing on the handle plane (is --normal along the handle?)",
+            "the model projects to nothing on the handle plane (is the handle plane's normal along the handle?)",
         ));
     }
     let h = handle.rect();

@@ -4,6 +4,7 @@
 //! # Units
 //! mm, handle frame.
 
+use crate::error::Field;
 use serde::{Deserialize, Serialize};
 
 /// The user's bound Ω in the handle frame, mm.
@@ -21,9 +22,10 @@ pub struct Bound {
 
 impl Bound {
     /// Parses `XMIN,XMAX,YMIN,YMAX` in mm, naming `field` in errors.
-    pub fn parse(text: &str, field: &str) -> crate::Result<Self> {
-        let v = crate::parse::numbers::<4>(text, field, "XMIN,XMAX,YMIN,YMAX in mm")?;
-        Self::from_array(v, field).map_err(|_| {
+    pub fn parse(text: &str, field: impl Into<Field>) -> crate::Result<Self> {
+        let field = field.into();
+        let v = crate::parse::numbers::<4>(text, field.clone(), "XMIN,XMAX,YMIN,YMAX in mm")?;
+        Self::from_array(v, field.clone()).map_err(|_| {
             crate::Error::invalid(
                 field,
                 format!("'{text}': expected XMIN < XMAX and YMIN < YMAX"),
@@ -34,7 +36,7 @@ impl Bound {
     /// The bound `[x_min, x_max, y_min, y_max]`, refused unless every value
     /// is finite, `x_min < x_max` and `y_min < y_max`; `field` is named in
     /// errors.
-    pub fn from_array(v: [f64; 4], field: &str) -> crate::Result<Self> {
+    pub fn from_array(v: [f64; 4], field: impl Into<Field>) -> crate::Result<Self> {
         let [x_min, x_max, y_min, y_max] = v;
         if v.iter().any(|x| !x.is_finite()) || x_min >= x_max || y_min >= y_max {
             return Err(crate::Error::invalid(
@@ -67,11 +69,11 @@ mod tests {
 
     #[test]
     fn parses_and_refuses_bounds() {
-        let b = Bound::parse("-60,60,-50,330", "--bound").unwrap();
+        let b = Bound::parse("-60,60,-50,330", Field::Bound).unwrap();
         assert_eq!(b.to_string(), "x -60..60, y -50..330 mm");
         for bad in ["1,2,3", "1,0,0,1", "0,1,1,0", "a,b,c,d", "0,1,0,inf"] {
-            let e = Bound::parse(bad, "--bound").unwrap_err();
-            assert!(e.to_string().contains("--bound"), "{e}");
+            let e = Bound::parse(bad, Field::Bound).unwrap_err();
+            assert!(e.to_string().contains("bound_mm"), "{e}");
         }
     }
 }

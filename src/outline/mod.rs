@@ -18,7 +18,7 @@ pub mod size;
 pub use bound::Bound;
 pub use size::{ShapeSize, MAX_TARGET_MM};
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Field, Result};
 use crate::geometry::offset::xor_area;
 use crate::geometry::polygon::{
     bbox, ccw, first_self_intersection, mirror_x, rect_inside_region, Bbox,
@@ -85,7 +85,7 @@ impl Handle {
 
     /// Parses a handle size `WxL` in mm (e.g. `30x100`), naming `field` in
     /// errors; the outline it is used with checks that it fits.
-    pub fn parse(text: &str, field: &str) -> Result<Self> {
+    pub fn parse(text: &str, field: impl Into<Field>) -> Result<Self> {
         let (w, l) = crate::parse::pair(text, field, "WxL in mm, e.g. 30x100")?;
         Ok(Handle {
             width_mm: w,

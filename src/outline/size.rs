@@ -1,6 +1,6 @@
 //! A target or perceived shape, `(length_mm, width_mm)` (ARCHITECTURE.md).
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Field, Result};
 use serde::{Deserialize, Serialize};
 
 /// Largest target size heft accepts, mm (the paper's scope is objects up to
@@ -26,8 +26,9 @@ impl ShapeSize {
     }
 
     /// Parses `LxW` in mm (e.g. `300x160`), naming `field` in errors.
-    pub fn parse(text: &str, field: &str) -> Result<Self> {
-        let (l, w) = crate::parse::pair(text, field, "LxW in mm, e.g. 300x160")?;
+    pub fn parse(text: &str, field: impl Into<Field>) -> Result<Self> {
+        let field = field.into();
+        let (l, w) = crate::parse::pair(text, field.clone(), "LxW in mm, e.g. 300x160")?;
         let size = ShapeSize {
             length_mm: l,
             width_mm: w,
@@ -37,11 +38,12 @@ impl ShapeSize {
     }
 
     /// Checks that both sizes are positive, finite and within [`MAX_TARGET_MM`].
-    pub fn validate(&self, field: &str) -> Result<()> {
+    pub fn validate(&self, field: impl Into<Field>) -> Result<()> {
+        let field = field.into();
         for (name, v) in [("length", self.length_mm), ("width", self.width_mm)] {
             if !(v.is_finite() && v > 0.0 && v <= MAX_TARGET_MM) {
                 return Err(Error::invalid(
-                    field,
+                    field.clone(),
                     format!(
                         "{name} {v} mm: expected a positive size of at most {MAX_TARGET_MM} mm"
                     ),
@@ -66,8 +68,8 @@ mod tests {
             }
         );
         for bad in ["-300x160", "300", "axb", "0x10", "300x1e9", "NaNx3"] {
-            let e = ShapeSize::parse(bad, "--target-size").unwrap_err();
-            assert!(e.to_string().contains("--target-size"), "{e}");
+            let e = ShapeSize::parse(bad, Field::TargetSize).unwrap_err();
+            assert!(e.to_string().contains("target size"), "{e}");
             assert!(e.is_user_error());
         }
     }

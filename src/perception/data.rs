@@ -237,7 +237,7 @@ pub fn load_responses(path: &Path, controllers: Option<&Path>) -> Result<Dataset
         if !p.exists() {
             return Err(Error::bad_file(
                 path,
-                format!("no ix_g_mm2, iy_g_mm2, my_g_mm columns and no controllers file at {} to join them from (give --controllers FILE)", p.display()),
+                format!("no ix_g_mm2, iy_g_mm2, my_g_mm columns and no controllers file at {} to join them from (give the controllers file)", p.display()),
             ));
         }
         FeatureSource::Joined(load_controllers(&p)?, p)

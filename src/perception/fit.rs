@@ -138,7 +138,7 @@ pub(crate) fn fit_quadratic(x: &[[f64; 3]], y: &[[f64; 2]]) -> Result<Quadratic>
 pub(crate) fn fit_power(x: &[[f64; 3]], y: &[[f64; 2]]) -> Result<Power> {
     if let Some(r) = x.iter().find(|r| r.iter().any(|&v| v <= 0.0)) {
         return Err(Error::invalid(
-            "--family power",
+            "family",
             format!("needs positive I_x, I_y and M_y; a controller has {r:?}"),
         ));
     }

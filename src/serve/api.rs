@@ -18,28 +18,46 @@
 
 use super::body::{self, CheckBody, DesignBody};
 use super::state::State;
-use crate::error::Error;
+use crate::error::{Error, Field};
 use serde_json::{json, Value};
 
-/// Command-line flags that the shared checks name, with the API's field of
-/// the same value.
-const FIELDS: &[(&str, &str)] = &[
-    ("--bound", "bound_mm"),
-    ("--deform", "bound_mm"),
-    ("--target-size", "target.size"),
-    ("--handle-node", "target.upload.handle_node"),
-    ("--handle", "target.upload.handle"),
-    ("--normal", "target.upload.handle.normal"),
-    ("--max-mass", "max_mass_g"),
-    ("--tolerance-mm", "objective.tolerance_mm"),
-    ("--outline", "outline"),
-    ("--kerf", "kerf_mm"),
-    ("--bed", "bed_mm"),
-    ("--printer", "printer"),
-    ("--fit", "fit"),
-    ("--min-web", "min_web_mm"),
-    ("--margin", "margin_mm"),
-];
+/// A value of the library's errors, spelled as the API's field of the same
+/// value (the paths of [`super::body::DesignBody`] and
+/// [`super::body::CheckBody`]).
+pub fn field_name(field: &Field) -> &str {
+    match field {
+        Field::TargetSize => "target.size",
+        Field::Target => "target",
+        Field::Outline => "outline",
+        Field::Bound | Field::Deform | Field::MaxSize => "bound_mm",
+        Field::Handle => "target.upload.handle",
+        Field::HandleNode => "target.upload.handle_node",
+        Field::Normal => "target.upload.handle.normal",
+        Field::Units => "units",
+        Field::MaxMass => "max_mass_g",
+        Field::Tolerance => "objective.tolerance_mm",
+        Field::Fit => "fit",
+        Field::Kerf => "kerf_mm",
+        Field::Bed => "bed_mm",
+        Field::Printer => "printer",
+        Field::MinWeb => "min_web_mm",
+        Field::Margin => "margin_mm",
+        Field::Formats => "formats",
+        Field::WShape
+        | Field::WMass
+        | Field::MinFeature
+        | Field::MaxCarveRatio
+        | Field::CellSize
+        | Field::MaxIterations
+        | Field::Count
+        | Field::Participants
+        | Field::Repetitions
+        | Field::Noise
+        | Field::BiasShare
+        | Field::Address
+        | Field::Other(_) => field.name(),
+    }
+}
 
 /// The method of a request.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -97,16 +115,12 @@ impl Reply {
     }
 
     /// The error answer of a heft error: 400 for a malformed value, 422 for
-    /// the user's other mistakes, 500 for heft's. A value the shared checks
-    /// name by its command-line flag is named by its field of the API.
+    /// the user's other mistakes, 500 for heft's. A value is named by its
+    /// field of the API ([`field_name`]).
     pub fn of_error(e: &Error) -> Self {
         match e {
             Error::InvalidInput { field, message } => {
-                let field = FIELDS
-                    .iter()
-                    .find(|(flag, _)| flag == field)
-                    .map_or(field.as_str(), |(_, f)| f);
-                Self::error(400, format!("invalid {field}: {message}"))
+                Self::error(400, format!("invalid {}: {message}", field_name(field)))
             }
             _ if e.is_user_error() => Self::error(422, e.to_string()),
             _ => Self::error(500, e.to_string()),

@@ -6,7 +6,7 @@
 
 use super::api::{self, Method, Reply};
 use super::{ServeOptions, State};
-use crate::error::{Error, Result};
+use crate::error::{Error, Field, Result};
 use std::io::Read;
 use std::net::SocketAddr;
 use std::sync::Arc;
@@ -28,7 +28,10 @@ impl Server {
     /// Binds the address of `options` (port 0: any free port).
     pub fn bind(options: ServeOptions) -> Result<Self> {
         let http = tiny_http::Server::http(options.addr).map_err(|e| {
-            Error::invalid("--addr", format!("cannot listen on {}: {e}", options.addr))
+            Error::invalid(
+                Field::Address,
+                format!("cannot listen on {}: {e}", options.addr),
+            )
         })?;
         let addr = http
             .server_addr()
@@ -104,7 +107,7 @@ fn serve_one(state: &State, mut request: tiny_http::Request) {
     let limit = state.options.max_body_bytes;
     if request.body_length().is_some_and(|n| n as u64 > limit) {
         let msg = format!(
-            "the request body is {} bytes, more than the {limit} heft serve takes (--max-upload-mb)",
+            "the request body is {} bytes, more than the {limit} this server takes",
             request.body_length().unwrap_or(0)
         );
         return respond(request, Reply::error(413, msg));

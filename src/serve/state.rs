@@ -16,10 +16,10 @@ use super::body::{CheckBody, DesignBody, ModelChoice, TargetBody};
 use super::ServeOptions;
 use crate::app::export::CheckSpec;
 use crate::app::target::{target_and_outline, BoundSpec, Resolved, TargetSpec};
+use crate::assemble::assemble;
 use crate::deform::{DeformOptions, RigCache};
 use crate::design::session::Session;
 use crate::design::{DesignOptions, DesignRequest};
-use crate::document::assemble::assemble;
 use crate::document::Design;
 use crate::error::{Error, Result};
 use crate::import::from_model::HandleSpec;
@@ -260,7 +260,7 @@ impl State {
                 kind: "perception model file",
                 name: name.into(),
                 known: if known.is_empty() {
-                    "none: start heft serve with --models DIR".into()
+                    "none: this server was started without a folder of model files".into()
                 } else {
                     known.join(", ")
                 },

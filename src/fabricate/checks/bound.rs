@@ -15,7 +15,7 @@ impl Check for InsideBound {
     }
     fn run(&self, input: &CheckInput) -> CheckReport {
         let Some(b) = input.options.bound_mm else {
-            return CheckReport::skipped(self.name(), self.description(), "no --bound given");
+            return CheckReport::skipped(self.name(), self.description(), "no bound given");
         };
         let bb = input.part.bbox();
         let findings = [

@@ -79,15 +79,12 @@ impl CheckOptions {
         let (bed_mm, bed_name) = match printer {
             Some(p) => (
                 p.bed_mm,
-                format!(
-                    "{} (the default printer; --printer to choose)",
-                    printer_bed_name(p)
-                ),
+                format!("{} (the default printer)", printer_bed_name(p)),
             ),
             None => (
                 DEFAULT_BED_MM,
                 format!(
-                    "laser bed {} × {} mm (the default; --bed to set)",
+                    "laser bed {} × {} mm (the default)",
                     DEFAULT_BED_MM[0], DEFAULT_BED_MM[1]
                 ),
             ),
@@ -403,8 +400,7 @@ pub(crate) mod tests {
         D.get_or_init(|| {
             let paper = crate::design::testing::PaperFrame::new();
             let req = paper.request(300.0, 160.0);
-            crate::document::assemble::assemble(&req, "embedded".into(), None, &run(&req).unwrap())
-                .unwrap()
+            crate::assemble::assemble(&req, "embedded".into(), None, &run(&req).unwrap()).unwrap()
         })
     }
 

@@ -5,7 +5,7 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests fail loudly
 
-mod common;
+use crate::common;
 use common::meshes::*;
 use common::*;
 use std::path::Path;
@@ -707,7 +707,7 @@ fn regression_an_impossible_kit_mass_is_refused_at_once() {
     let (_, stderr) = text(&o);
     assert_eq!(o.status.code(), Some(2), "{stderr}");
     assert!(
-        stderr.contains("lightest kit plate") && stderr.contains("--max-mass"),
+        stderr.contains("lightest kit plate") && stderr.contains("raise the mass limit"),
         "{stderr}"
     );
 }

@@ -15,7 +15,7 @@ pub fn temp_dir(name: &str) -> PathBuf {
 /// Runs the heft binary. A `design` without `--model` runs under the
 /// true-size prior (`--model true-size`): the expectations of these tests
 /// are its numbers, kept since the default became the paper-consistent
-/// prior; the default model's own tests (`tests/paper_model.rs`) call
+/// prior; the default model's own tests (`tests/it/paper_model.rs`) call
 /// [`heft_default_model`].
 pub fn heft(args: &[&str]) -> Output {
     let mut all: Vec<&str> = args.to_vec();

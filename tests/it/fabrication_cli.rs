@@ -7,7 +7,7 @@
     clippy::cast_possible_truncation
 )] // tests fail loudly
 
-mod common;
+use crate::common;
 use common::*;
 
 fn golden_design() -> String {

@@ -5,7 +5,7 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests fail loudly
 
-mod common;
+use crate::common;
 
 use heft::serve::client::{self, Answer};
 use heft::serve::{ServeOptions, Server};
@@ -340,7 +340,7 @@ fn every_error_is_a_4xx_with_a_message() {
             &json!({"target": size(300.0, 160.0), "model": {"file": "../../etc/passwd"}}),
         ),
         422,
-        &["--models DIR"],
+        &["without a folder of model files"],
     );
     expect(
         post(

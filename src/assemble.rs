@@ -2,16 +2,31 @@
 //! and carving ratios, the model's prediction, and for an optimized design
 //! the cost terms, reachability (with the hint) and solver diagnostics.
 //!
+//! The one place where the optimizer's types (options, cost terms, rounding
+//! starts, solver diagnostics, what it would take) become the records of
+//! `design.json` ([`crate::document::run`]): the file depends on nothing of
+//! the optimizer.
+//!
 //! # Units
 //! mm, g (handle frame).
 
-use super::{
+use crate::design::cost::CostTerms;
+use crate::design::grid::Grid;
+use crate::design::grid::GridOptions;
+use crate::design::pipeline::{
+    DesignObjective, DesignOptions, DesignRequest, Optimized, Rounding, StartOutcome,
+    REACH_TOLERANCE_MM,
+};
+use crate::design::solver::{SolveDiagnostics, SolveStatus, SolverOptions};
+use crate::design::what_it_takes::WhatItTakes;
+use crate::document::run::{
+    CostRecord, DiagnosticsRecord, GridRecord, ObjectiveRecord, OptionsRecord, RoundingRecord,
+    SolveStatusRecord, SolverLimitsRecord, StartRecord, WhatItTakesRecord,
+};
+use crate::document::{
     Cell, CellState, Controller, Design, ModelRecord, Reachability, Request, RunResult,
     SolverRecord, StageCosts, TargetSource, WeightRecord,
 };
-use crate::design::cost::CostTerms;
-use crate::design::grid::Grid;
-use crate::design::pipeline::{DesignOptions, DesignRequest, Optimized, REACH_TOLERANCE_MM};
 use crate::error::{Error, Result};
 use crate::material::{Material, Weight};
 use crate::outline::{Outline, ShapeSize};
@@ -62,7 +77,7 @@ impl<'a> Makeup<'a> {
 /// `grid`), not optimized: its controller, exact mass properties and the
 /// model's prediction; the result's costs, reachability and solver records
 /// are left empty. The calibration kit makes its controllers with it.
-pub(crate) fn bare(m: &Makeup, grid: &Grid, balls: &[bool], beta: &[f64]) -> Result<Design> {
+pub fn bare(m: &Makeup, grid: &Grid, balls: &[bool], beta: &[f64]) -> Result<Design> {
     if balls.len() != grid.pairs.len() || beta.len() != grid.pairs.len() {
         return Err(Error::Internal(format!(
             "layout of {} pairs given {} balls and {} ratios",
@@ -112,7 +127,7 @@ pub(crate) fn bare(m: &Makeup, grid: &Grid, balls: &[bool], beta: &[f64]) -> Res
     let request = Request {
         target: m.target,
         target_source: m.target_source.clone(),
-        options: m.options,
+        options: options_record(&m.options),
         model: ModelRecord {
             name: m.model.file.name.clone(),
             family: m.model.file.family.clone(),
@@ -159,16 +174,16 @@ pub fn assemble(
     let (terms, _) = CostTerms::evaluate(req.model, &props, req.target, opt.w_shape, opt.w_mass)?;
     let placement = &run.placement;
     design.result.costs = Some(StageCosts {
-        placement_continuous: placement.cost_continuous,
-        placement_threshold: placement.cost_threshold,
-        placement_local_search: placement.cost_local_search,
-        placement_rounding: opt.rounding,
+        placement_continuous: cost_record(&placement.cost_continuous),
+        placement_threshold: cost_record(&placement.cost_threshold),
+        placement_local_search: cost_record(&placement.cost_local_search),
+        placement_rounding: rounding_record(opt.rounding),
         local_search_flips: placement.flips,
-        carving: run.first_carving_cost,
-        refined: terms,
+        carving: cost_record(&run.first_carving_cost),
+        refined: cost_record(&terms),
         refine_flips: refined.flips,
         refine_candidates: refined.evaluated,
-        starts: run.starts.clone(),
+        starts: run.starts.iter().map(start_record).collect(),
         aim: run.aim,
     });
     let mut reach = Reachability {
@@ -189,19 +204,107 @@ pub fn assemble(
             crate::design::stages::reach::REGION_DIRECTIONS
         ),
         hint: None,
-        what_it_would_take: run.takes.clone(),
+        what_it_would_take: run.takes.as_ref().map(takes_record),
     };
     if !reach.reachable {
         reach.hint = Some(hint(req.target, &reach, opt.max_mass_g));
     }
     design.result.reachable = Some(reach);
     design.result.solver = Some(SolverRecord {
-        placement: placement.report.diagnostics.clone(),
-        carving: refined.carving.report.diagnostics.clone(),
+        placement: diagnostics_record(&placement.report.diagnostics),
+        carving: diagnostics_record(&refined.carving.report.diagnostics),
         carving_rounds: refined.carving.rounds,
-        reach: run.ranges.solves.clone(),
+        reach: run.ranges.solves.iter().map(diagnostics_record).collect(),
     });
     Ok(design)
+}
+
+/// The record of the options a controller was made with.
+pub fn options_record(o: &DesignOptions) -> OptionsRecord {
+    let GridOptions {
+        cell_size_mm,
+        margin_mm,
+    } = o.grid;
+    let SolverOptions {
+        max_iterations,
+        tolerance,
+    } = o.solver;
+    OptionsRecord {
+        w_shape: o.w_shape,
+        w_mass: o.w_mass,
+        max_mass_g: o.max_mass_g,
+        min_feature_mm: o.min_feature_mm,
+        max_carve_ratio: o.max_carve_ratio,
+        min_web_mm: o.min_web_mm,
+        grid: GridRecord {
+            cell_size_mm,
+            margin_mm,
+        },
+        rounding: rounding_record(o.rounding),
+        refine: o.refine,
+        solver: SolverLimitsRecord {
+            max_iterations,
+            tolerance,
+        },
+        objective: match o.objective {
+            DesignObjective::Cost => ObjectiveRecord::Cost,
+            DesignObjective::Lightest { tolerance_mm } => {
+                ObjectiveRecord::Lightest { tolerance_mm }
+            }
+        },
+    }
+}
+
+fn rounding_record(r: Rounding) -> RoundingRecord {
+    match r {
+        Rounding::Threshold => RoundingRecord::Threshold,
+        Rounding::LocalSearch => RoundingRecord::LocalSearch,
+        Rounding::MultiStart => RoundingRecord::MultiStart,
+    }
+}
+
+fn cost_record(c: &CostTerms) -> CostRecord {
+    CostRecord {
+        e_length_mm2: c.e_length_mm2,
+        e_width_mm2: c.e_width_mm2,
+        e_mass_g: c.e_mass_g,
+        total: c.total,
+        length_mm: c.length_mm,
+        width_mm: c.width_mm,
+    }
+}
+
+fn start_record(s: &StartOutcome) -> StartRecord {
+    StartRecord {
+        start: s.start.clone(),
+        cost: s.cost,
+        mass_g: s.mass_g,
+        balls: s.balls,
+    }
+}
+
+/// The record of one solve's diagnostics.
+pub fn diagnostics_record(d: &SolveDiagnostics) -> DiagnosticsRecord {
+    DiagnosticsRecord {
+        cost: d.cost,
+        iterations: d.iterations,
+        qp_solves: d.qp_solves,
+        status: match d.status {
+            SolveStatus::Converged => SolveStatusRecord::Converged,
+            SolveStatus::Stalled => SolveStatusRecord::Stalled,
+            SolveStatus::MaxIterations => SolveStatusRecord::MaxIterations,
+        },
+        last_predicted_decrease: d.last_predicted_decrease,
+        mass_g: d.mass_g,
+    }
+}
+
+fn takes_record(w: &WhatItTakes) -> WhatItTakesRecord {
+    WhatItTakesRecord {
+        outline_scale: w.outline_scale,
+        max_mass_g: w.max_mass_g,
+        method: w.method.clone(),
+    }
 }
 
 fn hint(target: ShapeSize, r: &Reachability, max_mass_g: f64) -> String {
@@ -246,9 +349,7 @@ fn hint(target: ShapeSize, r: &Reachability, max_mass_g: f64) -> String {
                 ));
             }
             if let Some(m) = w.max_mass_g {
-                ways.push(format!(
-                    "a mass limit of {m:.0} g (--max-mass) with this outline"
-                ));
+                ways.push(format!("a mass limit of {m:.0} g with this outline"));
             }
             if ways.is_empty() {
                 text.push_str(&format!(
@@ -263,7 +364,7 @@ fn hint(target: ShapeSize, r: &Reachability, max_mass_g: f64) -> String {
         None => {
             let grow = t[0] > r.length_mm[1] || t[1] > r.width_mm[1];
             text.push_str(if grow {
-                "; use a larger outline (or raise --max-mass)"
+                "; use a larger outline (or raise the mass limit)"
             } else if t[0] < r.length_mm[0] || t[1] < r.width_mm[0] {
                 "; use a smaller outline"
             } else {

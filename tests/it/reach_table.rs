@@ -8,7 +8,7 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests fail loudly
 
-mod common;
+use crate::common;
 
 use heft::app::{design, BoundSpec, DesignSpec, TargetSpec};
 use heft::outline::{Bound, ShapeSize};

@@ -5,7 +5,7 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests fail loudly
 
-mod common;
+use crate::common;
 use common::{heft_default_model, temp_dir, text};
 use heft::app::paper_prior::{
     figure10_bound, FIGURE10_LENGTH_RATIOS, FIGURE10_MAX_MASS_G, TABLE2_SHAPES_MM,

@@ -11,17 +11,18 @@ use std::path::{Path, PathBuf};
 /// The library's top-level modules, bottom layer first; modules in one row
 /// do not use each other.
 const LAYERS: &[&[&str]] = &[
-    &["error", "Error", "Result", "num"],
-    &["io", "parse", "rng", "sparse"],
+    &["error", "Error", "Field", "Result", "num"],
+    &["io", "parse", "rng", "sparse", "limits"],
     &["geometry"],
     &["material", "printer"],
     &["mass"],
     &["outline"],
+    &["document"],
     &["perception"],
     &["import"],
     &["deform"],
     &["design"],
-    &["document"],
+    &["assemble"],
     &["fabricate"],
     &["preview", "report", "kit"],
     &["app"],
@@ -163,4 +164,54 @@ fn stages_import_no_other_stage_but_refine_the_carving() {
     // The problem every stage shares imports no stage.
     let problem = code(&std::fs::read_to_string(dir.parent().unwrap().join("problem.rs")).unwrap());
     assert!(!problem.contains("stages::"), "problem.rs imports a stage");
+}
+
+/// The string literals of `text`'s code before its tests that name a
+/// command-line flag (`--word`).
+fn flags_in_messages(text: &str) -> Vec<String> {
+    let code = code(text);
+    let code = code.split("#[cfg(test)]").next().unwrap_or("");
+    let mut found = Vec::new();
+    for (i, literal) in code.split('"').enumerate() {
+        // Odd pieces are inside quotes.
+        if i % 2 == 1 {
+            let b = literal.as_bytes();
+            let named = (0..b.len().saturating_sub(2)).any(|k| {
+                b[k] == b'-'
+                    && b[k + 1] == b'-'
+                    && b[k + 2].is_ascii_lowercase()
+                    && (k == 0 || !b[k - 1].is_ascii_alphanumeric())
+            });
+            if named {
+                found.push(literal.to_string());
+            }
+        }
+    }
+    found
+}
+
+/// The library names values by [`heft::Field`]; only the front ends spell
+/// them as flags, so no message the server sends names a flag.
+#[test]
+fn library_messages_name_no_flag() {
+    let mut bad = Vec::new();
+    for (_, path) in library_files() {
+        for literal in flags_in_messages(&std::fs::read_to_string(&path).unwrap()) {
+            bad.push(format!("{}: \"{literal}\"", path.display()));
+        }
+    }
+    assert!(
+        bad.is_empty(),
+        "flags in library messages:\n{}",
+        bad.join("\n")
+    );
+}
+
+#[test]
+fn the_flag_finder_finds_a_flag() {
+    let text = "fn f() { e(\"raise --max-mass\"); g(\"a - b\", \"x--y\"); }\n// \"--bound\"\n";
+    assert_eq!(
+        flags_in_messages(text),
+        vec!["raise --max-mass".to_string()]
+    );
 }

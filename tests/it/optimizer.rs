@@ -93,7 +93,7 @@ fn design_for(outline: &Outline, model: &Model, target: ShapeSize) -> heft::docu
         model,
         options: DesignOptions::default(),
     };
-    heft::document::assemble::assemble(&req, "test".into(), None, &run(&req).unwrap()).unwrap()
+    heft::assemble::assemble(&req, "test".into(), None, &run(&req).unwrap()).unwrap()
 }
 
 fn assert_reaches(outline: &Outline, model: &Model, truth: MassProperties) {

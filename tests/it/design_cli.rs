@@ -6,7 +6,7 @@
     clippy::cast_possible_truncation
 )] // tests fail loudly
 
-mod common;
+use crate::common;
 use common::*;
 use heft::document::Design;
 
@@ -25,7 +25,7 @@ fn design(args: &[&str], name: &str) -> (Design, String, std::path::PathBuf) {
 }
 
 /// The design's answer to what it would take to reach its target.
-fn what_it_would_take(d: &Design) -> heft::design::what_it_takes::WhatItTakes {
+fn what_it_would_take(d: &Design) -> heft::document::run::WhatItTakesRecord {
     let r = d.result.reachable.as_ref().expect("a reachability record");
     r.what_it_would_take
         .clone()
@@ -349,7 +349,7 @@ fn lightest_objective_is_lighter_and_within_the_tolerance() {
     assert!(stdout.contains("the lightest within 1.5 mm"), "{stdout}");
     assert_eq!(
         light.request.options.objective,
-        heft::design::DesignObjective::Lightest { tolerance_mm: 1.5 }
+        heft::document::run::ObjectiveRecord::Lightest { tolerance_mm: 1.5 }
     );
     fails(
         &[
@@ -412,7 +412,7 @@ fn threshold_rounding_is_selectable_and_reported() {
     );
     assert_eq!(
         d.result.costs.as_ref().unwrap().placement_rounding,
-        heft::design::Rounding::Threshold
+        heft::document::run::RoundingRecord::Threshold
     );
     assert!(
         d.result
@@ -557,7 +557,7 @@ fn unreadable_or_malformed_files_are_errors() {
 fn impossible_mass_limit_is_an_error() {
     fails(
         &["--target-size", "300x160", "--max-mass", "20"],
-        "--max-mass",
+        "over the mass limit of 20 g",
         "too-light",
     );
     fails(

@@ -4,7 +4,7 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests fail loudly
 
-mod common;
+use crate::common;
 use common::*;
 use heft::document::{Design, DESIGN_VERSION};
 use serde_json::{json, Value};

@@ -7,7 +7,7 @@
     clippy::cast_possible_truncation
 )] // tests fail loudly
 
-mod common;
+use crate::common;
 use common::meshes::*;
 use common::*;
 use heft::import::from_model::{target_from_model, HandleSpec};
