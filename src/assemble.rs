@@ -13,7 +13,7 @@
 use crate::design::cost::CostTerms;
 use crate::design::grid::Grid;
 use crate::design::grid::GridOptions;
-use crate::design::pipeline::{
+use crate::design::request::{
     DesignObjective, DesignOptions, DesignRequest, Optimized, Rounding, StartOutcome,
     REACH_TOLERANCE_MM,
 };

@@ -169,20 +169,17 @@ pub fn render(d: &Design, timings: Option<&StageTimings>) -> String {
 }
 
 /// The solves that did not converge, in words (`None` when all did): a
-/// stalled or stopped solve leaves a design that may not be the optimum.
+/// stalled or stopped solve may leave its result (the design, or a bound of
+/// the reachable region) short of its optimum.
 pub fn unconverged(r: &crate::document::SolverRecord) -> Option<String> {
-    use crate::document::run::SolveStatusRecord;
-    const REACH: [&str; 4] = ["min length", "max length", "min width", "max width"];
-    let mut solves = vec![
-        ("weight placement".to_string(), &r.placement),
-        ("inner carving".to_string(), &r.carving),
+    use crate::document::run::{DiagnosticsRecord, SolveStatusRecord};
+    let n = r.reach.len();
+    let mut solves: Vec<(String, &DiagnosticsRecord)> = vec![
+        ("weight placement".into(), &r.placement),
+        ("inner carving".into(), &r.carving),
     ];
     for (i, d) in r.reach.iter().enumerate() {
-        let name = REACH.get(i).map_or_else(
-            || format!("reach direction {i}"),
-            |n| format!("range ({n})"),
-        );
-        solves.push((name, d));
+        solves.push((format!("reachable region (direction {} of {n})", i + 1), d));
     }
     let each: Vec<String> = solves
         .into_iter()
@@ -195,5 +192,46 @@ pub fn unconverged(r: &crate::document::SolverRecord) -> Option<String> {
             )
         })
         .collect();
-    (!each.is_empty()).then(|| format!("{}; the design may not be the optimum", each.join(", ")))
+    (!each.is_empty()).then(|| format!("{}: short of its optimum", each.join(", ")))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::document::run::{DiagnosticsRecord, SolveStatusRecord};
+    use crate::document::SolverRecord;
+
+    fn solve(status: SolveStatusRecord, iterations: usize) -> DiagnosticsRecord {
+        DiagnosticsRecord {
+            cost: 1.0,
+            iterations,
+            qp_solves: iterations,
+            status,
+            last_predicted_decrease: None,
+            mass_g: 100.0,
+        }
+    }
+
+    #[test]
+    fn every_solve_short_of_converged_is_named() {
+        let ok = || solve(SolveStatusRecord::Converged, 5);
+        let mut r = SolverRecord {
+            placement: ok(),
+            carving: ok(),
+            carving_rounds: 1,
+            reach: vec![ok(), ok()],
+        };
+        assert_eq!(unconverged(&r), None);
+        r.carving = solve(SolveStatusRecord::Stalled, 7);
+        r.reach[1] = solve(SolveStatusRecord::MaxIterations, 200);
+        let line = unconverged(&r).unwrap_or_default();
+        assert!(line.contains("inner carving stalled"), "{line}");
+        assert!(
+            line.contains(
+                "reachable region (direction 2 of 2) stopped at its iteration limit after 200"
+            ),
+            "{line}"
+        );
+        assert!(!line.contains("placement"), "{line}");
+    }
 }

@@ -47,7 +47,7 @@ fn err<T, E: std::fmt::Display>(r: Result<T, E>) -> Result<(), String> {
 }
 
 fn load_model(p: &Path, _: &Path) -> Result<(), String> {
-    err(heft::import::mesh::Model3::load(p, None))
+    err(heft::import::model::Model3::load(p, None))
 }
 
 /// A request to `heft serve`'s API: the input's first line is

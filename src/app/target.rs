@@ -9,7 +9,7 @@ use crate::deform::{deform_cached, DeformOptions, Method, RigCache};
 use crate::document::TargetSource;
 use crate::error::{Error, Field, Result};
 use crate::import::from_model::{target_from_model, Frame, HandleSpec};
-use crate::import::mesh::{Model3, ModelUnits};
+use crate::import::model::{Model3, ModelUnits};
 use crate::import::templates;
 use crate::outline::{Bound, Handle, Outline, ShapeSize};
 use std::path::{Path, PathBuf};

@@ -8,7 +8,7 @@ use heft::design::grid::GridOptions;
 use heft::design::{DesignObjective, DesignOptions, Rounding};
 use heft::error::{Error, Result};
 use heft::import::from_model::HandleSpec;
-use heft::import::mesh::ModelUnits;
+use heft::import::model::ModelUnits;
 use heft::material::{DEFAULT_MATERIAL, DEFAULT_WEIGHT};
 use heft::outline::Bound;
 use heft::outline::{Handle, ShapeSize};

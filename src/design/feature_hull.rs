@@ -18,8 +18,9 @@
 //! # Units
 //! g, g·mm², g·mm.
 
+use super::layout::Prepared;
 use super::packing::PackingLp;
-use super::pipeline::{DesignRequest, Prepared};
+use super::request::DesignRequest;
 use super::space::DesignSpace;
 use crate::error::{Error, Result};
 use crate::mass::MassProperties;

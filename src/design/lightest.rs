@@ -17,9 +17,8 @@
 //! # Units
 //! mm, g.
 
-use super::pipeline::{
-    DesignObjective, DesignOptions, DesignRequest, Layout, Prepared, QpCaches, StageTimings, Warm,
-};
+use super::layout::{Layout, Prepared, QpCaches, Warm};
+use super::request::{DesignObjective, DesignOptions, DesignRequest, StageTimings};
 use crate::error::Result;
 use crate::outline::ShapeSize;
 
@@ -46,7 +45,7 @@ pub(crate) fn lay_out(
         },
         ..*req
     };
-    let at_target = super::pipeline::lay_out(&cost_req, prepared, warm, caches, timings)?;
+    let at_target = super::layout::lay_out(&cost_req, prepared, warm, caches, timings)?;
     let within = |l: &Layout| {
         let t = &l.refined_terms;
         req.target.within_mm(t.length_mm, t.width_mm, tolerance_mm)
@@ -71,7 +70,7 @@ pub(crate) fn lay_out(
                 ..cost_req
             };
             let Ok(mut l) =
-                super::pipeline::lay_out(&aimed, prepared, Some(&from_target), caches, timings)
+                super::layout::lay_out(&aimed, prepared, Some(&from_target), caches, timings)
             else {
                 continue;
             };

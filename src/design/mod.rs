@@ -8,10 +8,12 @@ pub mod cost;
 pub mod dual_qp;
 pub mod feature_hull;
 pub mod grid;
+pub mod layout;
 pub mod lightest;
 pub mod packing;
 pub mod pipeline;
 pub mod problem;
+pub mod request;
 pub mod session;
 pub mod simplicial;
 pub mod solver;
@@ -22,7 +24,7 @@ pub(crate) mod testing;
 pub mod webs;
 pub mod what_it_takes;
 
-pub use pipeline::{
-    run, DesignObjective, DesignOptions, DesignRequest, Optimized, Rounding, StageTimings,
-    StartOutcome,
+pub use pipeline::run;
+pub use request::{
+    DesignObjective, DesignOptions, DesignRequest, Optimized, Rounding, StageTimings, StartOutcome,
 };

@@ -12,10 +12,9 @@
 //! # Units
 //! mm, g.
 
-use super::pipeline::{
-    lay_out_for_objective, DesignOptions, DesignRequest, Optimized, Prepared, QpCaches,
-    StageTimings, Warm,
-};
+use super::layout::{Prepared, QpCaches, Warm};
+use super::pipeline::lay_out_for_objective;
+use super::request::{DesignOptions, DesignRequest, Optimized, StageTimings};
 use super::stages::reach::{self, Ranges};
 use crate::error::Result;
 use crate::material::{Material, Weight};

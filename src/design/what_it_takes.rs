@@ -19,14 +19,13 @@
 //! mm, g; scales are pure numbers.
 
 use super::cost::Objective;
-use super::pipeline::{
-    lay_out_for_objective, DesignRequest, Prepared, QpCaches, StageTimings, REACH_TOLERANCE_MM,
-};
+use super::layout::{Prepared, QpCaches};
+use super::pipeline::lay_out_for_objective;
+use super::request::{DesignRequest, StageTimings, REACH_TOLERANCE_MM};
 use super::solver::solve;
 use super::space::DesignSpace;
 use crate::error::Result;
 use crate::outline::Outline;
-use serde::{Deserialize, Serialize};
 
 /// The search goes up to this many times the user's mass limit, and the
 /// outline's scale from 1 / this to this.
@@ -40,19 +39,7 @@ pub const CONFIRM_STEP: f64 = 0.02;
 /// Most confirmation runs per answer.
 pub const CONFIRM_TRIES: usize = 4;
 
-/// What would reach the target.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct WhatItTakes {
-    /// The outline scaled by this factor beyond the handle's ends (the
-    /// handle kept) reaches the target within the same mass limit; `None`: no scale from
-    /// 1 / [`MAX_FACTOR`] to [`MAX_FACTOR`] does.
-    pub outline_scale: Option<f64>,
-    /// This mass limit reaches the target with the same outline, g; `None`:
-    /// no limit up to [`MAX_FACTOR`] times the user's does.
-    pub max_mass_g: Option<f64>,
-    /// How it was found.
-    pub method: String,
-}
+pub use super::request::WhatItTakes;
 
 /// The outline scaled by `k` beyond the handle's ends, the handle kept: a
 /// point above the handle's far end `h` (half its length) moves to

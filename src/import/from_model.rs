@@ -19,7 +19,7 @@
 //! # Units
 //! mm, handle frame.
 
-use super::mesh::Model3;
+use super::model::Model3;
 use crate::error::{Error, Field, Result};
 use crate::geometry::polygon::{bbox, orient};
 use crate::geometry::{AreaMoments, Point, Ring};

@@ -17,7 +17,7 @@
 //! # Units
 //! metres by the specification, unless `--units` says otherwise.
 
-use super::mesh::{check_count, MeshPart, Model3, MAX_FILE_BYTES, MAX_TRIANGLES};
+use super::model::{check_count, MeshPart, Model3, MAX_FILE_BYTES, MAX_TRIANGLES};
 use crate::error::{Error, Result};
 use crate::num::to_u32;
 use gltf::accessor::{DataType, Dimensions};

@@ -5,6 +5,7 @@
 pub mod from_model;
 mod gltf_file;
 pub mod mesh;
+pub mod model;
 mod obj;
 mod soup;
 mod stl;

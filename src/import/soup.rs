@@ -10,7 +10,7 @@
 //! # Units
 //! mm (the model is scaled before it is cleaned).
 
-use super::mesh::Model3;
+use super::model::Model3;
 use crate::num::{to_i64, to_u32};
 use std::collections::{HashMap, HashSet};
 
@@ -107,7 +107,7 @@ fn area_mm2(model: &Model3, t: [u32; 3]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::import::mesh::MeshPart;
+    use crate::import::model::MeshPart;
 
     fn model(positions: Vec<[f64; 3]>, triangles: Vec<[u32; 3]>) -> Model3 {
         let n = triangles.len();

@@ -3,7 +3,7 @@
 //! # Units
 //! none in the file; millimetres unless `--units` says otherwise.
 
-use super::mesh::{check_count, MeshPart, Model3};
+use super::model::{check_count, MeshPart, Model3};
 use crate::error::{Error, Result};
 use crate::num::to_u32;
 use std::path::Path;

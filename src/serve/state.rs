@@ -23,7 +23,7 @@ use crate::design::{DesignOptions, DesignRequest};
 use crate::document::Design;
 use crate::error::{Error, Result};
 use crate::import::from_model::HandleSpec;
-use crate::import::mesh::{Model3, ModelUnits};
+use crate::import::model::{Model3, ModelUnits};
 use crate::material::{Catalog, Material, Weight, DEFAULT_MATERIAL, DEFAULT_WEIGHT};
 use crate::outline::{Bound, Outline, ShapeSize};
 use crate::perception::{Model, ModelFile};

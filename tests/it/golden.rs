@@ -1,6 +1,6 @@
 //! Golden files: every exporter's output for a small, fixed design, so a
 //! change to a writer shows up as a diff. Regenerate with
-//! `UPDATE_GOLDEN=1 cargo test --test golden` and review the diff.
+//! `UPDATE_GOLDEN=1 cargo test --test it golden` and review the diff.
 
 #![allow(
     clippy::unwrap_used,
@@ -42,7 +42,7 @@ fn every_format_matches_its_golden_file() {
         }
         let want = std::fs::read(&path).unwrap_or_else(|_| {
             panic!(
-                "{} is missing: run UPDATE_GOLDEN=1 cargo test --test golden",
+                "{} is missing: run UPDATE_GOLDEN=1 cargo test --test it golden",
                 path.display()
             )
         });

@@ -331,7 +331,7 @@ fn carve_pairs(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::design::pipeline::Prepared;
+    use crate::design::layout::Prepared;
     use crate::design::testing::PaperFrame;
 
     /// The memo gives what carving gives, and solves a ball set once.

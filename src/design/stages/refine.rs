@@ -321,7 +321,8 @@ fn region(input: &StageInput, balls: &[bool], m: Move, rings: usize) -> Vec<usiz
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::design::pipeline::{DesignRequest, Prepared};
+    use crate::design::layout::Prepared;
+    use crate::design::request::DesignRequest;
     use crate::design::DesignOptions;
     use crate::material::Catalog;
     use crate::outline::{Outline, ShapeSize};
