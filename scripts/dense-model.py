@@ -1,11 +1,11 @@
 #!/usr/bin/env python3
-"""Writes a dense test model for `heft bench-deform`: a sword of three closed,
+"""Writes a dense test model for `heft-bench deform`: a sword of three closed,
 welded boxes (objects Grip, Guard, Blade; mm; the handle frame's y along
 the model's y, its thin direction along z), each face subdivided into a
 grid so the whole has about TRIANGLES triangles.
 
 Usage: python3 scripts/dense-model.py OUT.obj [TRIANGLES]   (default 100000)
-Then:  heft bench-deform --target OUT.obj --handle-node Grip --bound -60,60,-50,330
+Then:  heft-bench deform --target OUT.obj --handle-node Grip --bound -60,60,-50,330
 """
 
 import math

@@ -20,7 +20,7 @@ fn main() -> ExitCode {
     match cli::run(cli, &mut stdout.lock()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("heft: error: {}", cli::describe(&e));
+            eprintln!("heft: error: {}", cli::errors::describe(&e));
             let user = e
                 .downcast_ref::<heft::Error>()
                 .is_some_and(|h| h.is_user_error());

@@ -2,7 +2,7 @@
 //! controller outline (usable with `--outline`), optionally with the mesh,
 //! controls and bounded biharmonic weights for inspection.
 
-use super::design::{resolve_target, DesignInputs};
+use super::inputs::{resolve_target, DesignInputs};
 use clap::Args;
 use heft::deform::{deform_with, Method};
 use heft::error::Error;

@@ -1,7 +1,7 @@
 //! The layout of one target on a prepared grid: weight placement, then every
 //! rounding start carved and refined with carving in the loop, taken by two
 //! threads, the design of lowest cost kept (Fujinawa et al. 2017, Sec.
-//! 5.5.2-5.5.3, Fig. 8; the multi-start is heft's). [`Prepared`] holds what
+//! 5.5.2-5.5.3, Fig. 8; the multi-start is heft's). `Prepared` holds what
 //! does not depend on the target (grid, cell states, plate, web rules).
 //!
 //! # Units
@@ -16,6 +16,7 @@ use super::solver::QpCache;
 use super::stages::carving::{self, CarvingMemo};
 use super::stages::placement::{place, Placement};
 use super::stages::{reach, refine};
+use super::starts::{add_start, finish, finish_all, in_order, Finished, Pending, Start};
 use super::webs::WebRules;
 use crate::error::{Error, Result};
 use crate::geometry::AreaMoments;
@@ -207,147 +208,8 @@ pub(crate) struct QpCaches {
     pub relaxation: QpCache,
 }
 
-/// One rounding start after inner carving and flip refinement.
-struct Finished {
-    name: String,
-    /// Cost after the first inner carving.
-    first: CostTerms,
-    refined: refine::Refined,
-    /// Time of its inner carving.
-    carving: Duration,
-}
-
-/// Carves the start `balls` and refines it (when the options ask), the
-/// carvings looked up in and added to `memo`.
-fn finish(
-    req: &DesignRequest,
-    input: &StageInput,
-    memo: &CarvingMemo,
-    name: String,
-    balls: Vec<bool>,
-) -> Result<Finished> {
-    let opt = req.options;
-    let t = Instant::now();
-    let carving = memo.carve(&balls)?;
-    let first = input.cost(&super::problem::properties(
-        input,
-        req.material,
-        &balls,
-        &carving.beta,
-    ))?;
-    let carving_time = t.elapsed();
-    let refined = if opt.refine {
-        refine::refine(
-            input,
-            req.material,
-            balls,
-            carving,
-            memo,
-            &refine::RefineOptions::default(),
-        )?
-    } else {
-        refine::Refined {
-            balls,
-            carving,
-            cost: first.total,
-            flips: 0,
-            evaluated: 0,
-            rounds: 0,
-        }
-    };
-    Ok(Finished {
-        name,
-        first,
-        refined,
-        carving: carving_time,
-    })
-}
-
-/// A rounding start: its name and its balls, one flag per pair.
-type Start = (String, Vec<bool>);
-
 /// Weight placement and the starts a thread finished, with their places.
 type PlacedAndFinished = (Placement, Vec<(usize, Finished)>);
-
-/// Starts waiting to be carved and refined, in their order, each taken by
-/// whichever thread is free first.
-#[derive(Default)]
-struct Pending(std::sync::Mutex<Vec<Option<Start>>>);
-
-impl Pending {
-    fn set(&self, starts: Vec<Start>) {
-        if let Ok(mut q) = self.0.lock() {
-            *q = starts.into_iter().map(Some).collect();
-        }
-    }
-
-    /// The first start not taken yet, with its place in the order.
-    fn take(&self) -> Option<(usize, String, Vec<bool>)> {
-        let mut q = self.0.lock().ok()?;
-        let k = q.iter().position(Option::is_some)?;
-        let (name, balls) = q[k].take()?;
-        Some((k, name, balls))
-    }
-
-    /// Finishes starts until none is left to take, with their places.
-    fn finish(
-        &self,
-        req: &DesignRequest,
-        input: &StageInput,
-        memo: &CarvingMemo,
-    ) -> Result<Vec<(usize, Finished)>> {
-        let mut done = Vec::new();
-        while let Some((k, name, balls)) = self.take() {
-            done.push((k, finish(req, input, memo, name, balls)?));
-        }
-        Ok(done)
-    }
-}
-
-/// Adds `name` and `balls` to `unique`, or the name to the start there with
-/// the same balls (joined by ` = `): equal starts are carved once.
-fn add_start(unique: &mut Vec<Start>, name: &str, balls: Vec<bool>) {
-    match unique.iter_mut().find(|(_, b)| *b == balls) {
-        Some((n, _)) => {
-            n.push_str(" = ");
-            n.push_str(name);
-        }
-        None => unique.push((name.to_string(), balls)),
-    }
-}
-
-/// Finishes every start, in their order: this thread and one other take
-/// them one at a time (the machine's two cores; the starts share only the
-/// memo).
-fn finish_all(
-    req: &DesignRequest,
-    input: &StageInput,
-    memo: &CarvingMemo,
-    starts: Vec<Start>,
-) -> Result<Vec<Finished>> {
-    let pending = Pending::default();
-    let many = req.options.refine && starts.len() > 1;
-    pending.set(starts);
-    let pending = &pending;
-    let done = std::thread::scope(|s| -> Result<Vec<(usize, Finished)>> {
-        let helper = many.then(|| s.spawn(move || pending.finish(req, input, memo)));
-        let mut done = pending.finish(req, input, memo)?;
-        if let Some(h) = helper {
-            let theirs = h.join().unwrap_or_else(|_| {
-                Err(Error::Internal("a refinement's thread panicked".into()))
-            })?;
-            done.extend(theirs);
-        }
-        Ok(done)
-    })?;
-    Ok(in_order(done))
-}
-
-/// Finished starts by their places in the order of the starts.
-fn in_order(mut done: Vec<(usize, Finished)>) -> Vec<Finished> {
-    done.sort_by_key(|(k, _)| *k);
-    done.into_iter().map(|(_, f)| f).collect()
-}
 
 /// The starts of weight placement (by the options' rounding), each kept
 /// within the mass limit, equal ones joined.
@@ -417,7 +279,7 @@ pub(crate) fn lay_out(
                     let placement = place(input, Some(w.alpha.as_slice()), placement_cache)?;
                     let starts = placement_starts(req, input, &placement);
                     let balls: Vec<Vec<bool>> = starts.iter().map(|(_, b)| b.clone()).collect();
-                    pending.set(starts);
+                    pending.set(starts)?;
                     // The receiver hangs up only when the relaxation failed.
                     let _ = tx.send((placement.alpha.clone(), balls));
                     Ok((placement, pending.finish(req, input, memo)?))
@@ -634,35 +496,6 @@ mod tests {
     }
 
     /// Pending starts are taken once each, in their order, by any thread.
-    #[test]
-    fn pending_starts_are_taken_once_each_in_order() {
-        let pending = Pending::default();
-        let names = ["threshold", "local search", "relaxation"];
-        pending.set(
-            names
-                .iter()
-                .enumerate()
-                .map(|(k, n)| (n.to_string(), vec![k == 1]))
-                .collect(),
-        );
-        let taken: Vec<(usize, String, Vec<bool>)> = std::thread::scope(|s| {
-            let other = s.spawn(|| std::iter::from_fn(|| pending.take()).collect::<Vec<_>>());
-            let mut mine: Vec<_> = std::iter::from_fn(|| pending.take()).collect();
-            mine.extend(other.join().unwrap());
-            mine
-        });
-        let mut places: Vec<usize> = taken.iter().map(|t| t.0).collect();
-        places.sort_unstable();
-        assert_eq!(places, [0, 1, 2]);
-        for (k, name, balls) in &taken {
-            assert_eq!(
-                (name.as_str(), balls.as_slice()),
-                (names[*k], &[*k == 1][..])
-            );
-        }
-        assert!(pending.take().is_none());
-    }
-
     #[test]
     fn default_rounding_matches_exhaustive_search_on_a_small_plate() {
         let outline = small_outline();

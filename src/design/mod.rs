@@ -19,6 +19,7 @@ pub mod simplicial;
 pub mod solver;
 pub mod space;
 pub mod stages;
+pub mod starts;
 #[cfg(test)]
 pub(crate) mod testing;
 pub mod webs;

@@ -1,5 +1,5 @@
 //! A minimal HTTP/1.0 client for `heft serve` (one request per connection,
-//! identity encoding): what `heft bench-serve` and the API tests speak to a
+//! identity encoding): what `heft-bench serve` and the API tests speak to a
 //! running server with.
 
 use std::io::{Read, Write};

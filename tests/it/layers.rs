@@ -81,7 +81,11 @@ fn library_files() -> Vec<(String, PathBuf)> {
         .into_iter()
         .filter_map(|p| {
             let rel = p.strip_prefix(&src).unwrap().to_string_lossy().into_owned();
-            if rel == "main.rs" || rel == "lib.rs" || rel.starts_with("cli/") {
+            if rel == "main.rs"
+                || rel == "lib.rs"
+                || rel.starts_with("cli/")
+                || rel.starts_with("bin/")
+            {
                 return None;
             }
             let top = rel

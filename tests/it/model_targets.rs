@@ -362,8 +362,8 @@ fn dense_model_script_and_the_deformation_bench() {
     assert!((2500..=4500).contains(&triangles), "{triangles} triangles");
     let t = target_from_model(&m, &HandleSpec::Named("Grip".into()), 1.0, None, "obj").unwrap();
     check_sword(&t, "dense obj");
-    let o = heft(&[
-        "bench-deform",
+    let o = heft_bench(&[
+        "deform",
         "--target",
         &p.display().to_string(),
         "--handle-node",
@@ -378,7 +378,7 @@ fn dense_model_script_and_the_deformation_bench() {
     for stage in ["load target", "cage deformation", "import + deformation"] {
         assert!(stdout.contains(stage), "{stdout}");
     }
-    let o = heft(&["bench-deform", "--template", "sword", "--runs", "1"]);
+    let o = heft_bench(&["deform", "--template", "sword", "--runs", "1"]);
     assert_eq!(o.status.code(), Some(2), "{:?}", text(&o));
     assert!(text(&o).1.contains("--bound"), "{:?}", text(&o));
 }

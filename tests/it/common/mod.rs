@@ -29,6 +29,14 @@ pub fn heft(args: &[&str]) -> Output {
     heft_default_model(&all)
 }
 
+/// Runs the benchmarks' binary, `heft-bench`, with exactly `args`.
+pub fn heft_bench(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_heft-bench"))
+        .args(args)
+        .output()
+        .expect("heft-bench runs")
+}
+
 /// Runs the heft binary with exactly `args`.
 pub fn heft_default_model(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_heft"))

@@ -1,12 +1,12 @@
-//! `heft bench`: times the whole of `heft design` per stage over repeated
+//! `heft-bench design`: times the whole of `heft design` per stage over repeated
 //! runs, then writing each fabrication format of the result (in memory, no
 //! disk), and prints the median, minimum and maximum of each.
 
-use super::design::{design_from, DesignInputs};
+use crate::inputs::{design_from, DesignInputs};
 use clap::Args;
 use std::time::Duration;
 
-/// Arguments of `heft bench`.
+/// Arguments of `heft-bench design`.
 #[derive(Debug, Args)]
 pub struct BenchArgs {
     /// What to design.
@@ -60,7 +60,7 @@ pub fn summary(mut v: Vec<Duration>) -> (f64, f64, f64) {
     (median, ms(v[0]), ms(v[n - 1]))
 }
 
-/// Runs `heft bench`.
+/// Runs `heft-bench design`.
 pub fn run(args: &BenchArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
     anyhow::ensure!(
         (1..=10_000).contains(&args.runs),
@@ -91,7 +91,7 @@ pub fn run(args: &BenchArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
     }
     writeln!(
         out,
-        "heft bench: design {}, {} runs (the total includes loading the target and any cage deformation)",
+        "heft-bench design: {}, {} runs (the total includes loading the target and any cage deformation)",
         describe(&args.inputs),
         args.runs
     )?;

@@ -1,15 +1,15 @@
-//! `heft bench-deform`: times loading a target (model import, handle frame,
+//! `heft-bench deform`: times loading a target (model import, handle frame,
 //! projected outline; or a template) and its cage deformation into the
 //! bound, over repeated runs.
 
-use super::bench::summary;
-use super::design::{resolve_target, DesignInputs};
+use crate::design::summary;
+use crate::inputs::{resolve_target, DesignInputs};
 use clap::Args;
 use heft::deform::deform_with;
 use heft::error::Error;
 use std::time::{Duration, Instant};
 
-/// Arguments of `heft bench-deform`.
+/// Arguments of `heft-bench deform`.
 #[derive(Debug, Args)]
 pub struct BenchDeformArgs {
     /// The target and the bound (only the target, handle, bound and
@@ -21,7 +21,7 @@ pub struct BenchDeformArgs {
     pub runs: usize,
 }
 
-/// Runs `heft bench-deform`.
+/// Runs `heft-bench deform`.
 pub fn run(args: &BenchDeformArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
     anyhow::ensure!(
         (1..=1000).contains(&args.runs),
@@ -35,7 +35,7 @@ pub fn run(args: &BenchDeformArgs, out: &mut dyn std::io::Write) -> anyhow::Resu
         let (target, bound) = resolve_target(&args.inputs)?;
         let load = t.elapsed();
         let bound = bound.ok_or_else(|| {
-            Error::invalid("--bound", "heft bench-deform needs --bound or --max-size")
+            Error::invalid("--bound", "heft-bench deform needs --bound or --max-size")
         })?;
         let t = Instant::now();
         let d = deform_with(&target, bound, method, &options)?;
@@ -52,7 +52,7 @@ pub fn run(args: &BenchDeformArgs, out: &mut dyn std::io::Write) -> anyhow::Resu
     }
     writeln!(
         out,
-        "heft bench-deform: {}, {} runs; target outline {} vertices, mesh {} triangles, {} cage points, {} passes",
+        "heft-bench deform: {}, {} runs; target outline {} vertices, mesh {} triangles, {} cage points, {} passes",
         method, args.runs, outline_vertices, d.triangles, d.cage_points, d.passes
     )?;
     writeln!(

@@ -1,11 +1,11 @@
-//! `heft bench-serve`: the designer's live re-design timed through the real
+//! `heft-bench serve`: the designer's live re-design timed through the real
 //! server — a `heft serve` started in-process on a free port and spoken to
 //! over TCP — from request to response: target-size changes on an outline
-//! (the sweep of `heft bench-session`) and bound changes of a template
+//! (the sweep of `heft-bench session`) and bound changes of a template
 //! target (a drag of each edge in 2 mm steps, then jumps).
 
-use super::bench::summary;
-use super::bench_session::sweep;
+use crate::design::summary;
+use crate::session::sweep;
 use clap::Args;
 use heft::serve::client::call;
 use heft::serve::{ServeOptions, Server};
@@ -13,7 +13,7 @@ use serde_json::{json, Value};
 use std::net::SocketAddr;
 use std::time::{Duration, Instant};
 
-/// Arguments of `heft bench-serve`.
+/// Arguments of `heft-bench serve`.
 #[derive(Debug, Args)]
 pub struct BenchServeArgs {
     /// The outline of the target-size sweep.
@@ -134,7 +134,7 @@ fn p95(mut v: Vec<Duration>) -> f64 {
     v.get(i).map_or(0.0, |d| d.as_secs_f64() * 1e3)
 }
 
-/// Runs `heft bench-serve`.
+/// Runs `heft-bench serve`.
 pub fn run(a: &BenchServeArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
     anyhow::ensure!(
         (1..=100).contains(&a.rounds),
@@ -156,7 +156,7 @@ pub fn run(a: &BenchServeArgs, out: &mut dyn std::io::Write) -> anyhow::Result<(
     };
     writeln!(
         out,
-        "heft bench-serve — through the HTTP server at {addr}, request to response, {} rounds after a warm-up",
+        "heft-bench serve — through the HTTP server at {addr}, request to response, {} rounds after a warm-up",
         a.rounds
     )?;
 

@@ -1,14 +1,14 @@
-//! `heft bench-fit`: times fitting every family to a data set, and its
+//! `heft-bench fit`: times fitting every family to a data set, and its
 //! leave-one-controller-out cross-validation, over repeated runs.
 
-use super::bench::summary;
+use crate::design::summary;
 use clap::Args;
 use heft::perception::data::load_responses;
 use heft::perception::fit::{cross_validate, FITTERS};
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
-/// Arguments of `heft bench-fit`.
+/// Arguments of `heft-bench fit`.
 #[derive(Debug, Args)]
 pub struct BenchFitArgs {
     /// responses.csv.
@@ -21,7 +21,7 @@ pub struct BenchFitArgs {
     pub runs: usize,
 }
 
-/// Runs `heft bench-fit`.
+/// Runs `heft-bench fit`.
 pub fn run(args: &BenchFitArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
     anyhow::ensure!(
         (1..=1000).contains(&args.runs),
@@ -33,7 +33,7 @@ pub fn run(args: &BenchFitArgs, out: &mut dyn std::io::Write) -> anyhow::Result<
     let y: Vec<[f64; 2]> = data.trials.iter().map(|t| t.size_mm).collect();
     writeln!(
         out,
-        "heft bench-fit: {} trials, {} controllers, {} runs",
+        "heft-bench fit: {} trials, {} controllers, {} runs",
         data.trials.len(),
         data.controllers().len(),
         args.runs

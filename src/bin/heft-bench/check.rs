@@ -1,15 +1,15 @@
-//! `heft bench-check`: times the manufacturability checks on synthetic
+//! `heft-bench check`: times the manufacturability checks on synthetic
 //! square plates of growing cell counts (every cell carved to a 7.1 mm
 //! square, mirrored pairs), to show how the checks scale.
 
-use super::bench::summary;
+use crate::design::summary;
 use clap::Args;
 use heft::app::{self, CheckSpec, DesignSpec, TargetSpec};
 use heft::document::{Cell, CellState, Design};
 use heft::outline::ShapeSize;
 use std::time::Instant;
 
-/// Arguments of `heft bench-check`.
+/// Arguments of `heft-bench check`.
 #[derive(Debug, Args)]
 pub struct BenchCheckArgs {
     /// Cell counts to time, comma-separated (each about, the plate is square).
@@ -59,7 +59,7 @@ fn plate_of(base: &Design, n: usize) -> Design {
     Design::new(c, base.request.clone(), base.result.clone())
 }
 
-/// Runs `heft bench-check`.
+/// Runs `heft-bench check`.
 pub fn run(args: &BenchCheckArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
     anyhow::ensure!(
         (1..=100).contains(&args.runs),
@@ -99,7 +99,7 @@ pub fn run(args: &BenchCheckArgs, out: &mut dyn std::io::Write) -> anyhow::Resul
         max_mass_g: Some(1e6),
         ..CheckSpec::default()
     };
-    writeln!(out, "heft bench-check: {} runs per plate", args.runs)?;
+    writeln!(out, "heft-bench check: {} runs per plate", args.runs)?;
     writeln!(
         out,
         "{:>10} {:>10} {:>12} {:>12} {:>8}",

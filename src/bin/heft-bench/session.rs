@@ -1,9 +1,9 @@
-//! `heft bench-session`: a design session ([`heft::design::session`]) swept
+//! `heft-bench session`: a design session ([`heft::design::session`]) swept
 //! over target changes — small steps and big jumps — timing each
 //! re-design, against a cold run of the same target in the same process,
 //! with how far the two designs differ in mass and prediction.
 
-use super::bench::summary;
+use crate::design::summary;
 use clap::Args;
 use heft::design::session::Session;
 use heft::design::{run, DesignOptions, DesignRequest};
@@ -12,7 +12,7 @@ use heft::outline::{Outline, ShapeSize};
 use heft::perception::Model;
 use std::time::{Duration, Instant};
 
-/// Arguments of `heft bench-session`.
+/// Arguments of `heft-bench session`.
 #[derive(Debug, Args)]
 pub struct BenchSessionArgs {
     /// The controller outline, a built-in name or a file.
@@ -55,7 +55,7 @@ fn ms(d: Duration) -> f64 {
     d.as_secs_f64() * 1e3
 }
 
-/// Runs `heft bench-session`.
+/// Runs `heft-bench session`.
 pub fn run_bench(a: &BenchSessionArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
     anyhow::ensure!(
         (1..=100).contains(&a.rounds),
@@ -135,7 +135,7 @@ pub fn run_bench(a: &BenchSessionArgs, out: &mut dyn std::io::Write) -> anyhow::
     let setup = session.setup_timings();
     writeln!(
         out,
-        "heft bench-session — {}, {} re-designs ({} rounds of {} targets: 2 mm steps and jumps)",
+        "heft-bench session — {}, {} re-designs ({} rounds of {} targets: 2 mm steps and jumps)",
         a.outline,
         n,
         a.rounds,

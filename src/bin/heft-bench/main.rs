@@ -1,0 +1,75 @@
+//! `heft-bench`: the benchmarks of heft, apart from the product binary.
+//! Each times one part over repeated runs and prints the median, minimum
+//! and maximum: a whole design per stage and each format (`design`), fitting
+//! (`fit`), loading and deforming a target (`deform`), the checks on plates
+//! of growing cell counts (`check`), re-designs in a session (`session`) and
+//! through the real server (`serve`). It takes the design flags of `heft
+//! design` (the same source, `src/cli/inputs.rs`). Exit codes as `heft`'s:
+//! 0 success, 1 a failure inside heft, 2 a user's mistake.
+
+#[allow(dead_code)] // heft-bench uses a part of the design flags' helpers
+#[path = "../../cli/inputs.rs"]
+mod inputs;
+
+#[path = "../../cli/errors.rs"]
+mod errors;
+
+mod check;
+mod deform;
+mod design;
+mod fit;
+mod serve;
+mod session;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// heft-bench: time heft's design, fitting, deformation, checks and server.
+#[derive(Debug, Parser)]
+#[command(name = "heft-bench", version)]
+struct Cli {
+    /// The benchmark.
+    #[command(subcommand)]
+    command: Command,
+}
+
+/// Benchmarks.
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Time `heft design` per stage over repeated runs, then each format.
+    Design(design::BenchArgs),
+    /// Time fitting every family (and its cross-validation) to responses.csv.
+    Fit(fit::BenchFitArgs),
+    /// Time loading a target and its cage deformation over repeated runs.
+    Deform(deform::BenchDeformArgs),
+    /// Time the manufacturability checks on synthetic plates of growing cell counts.
+    Check(check::BenchCheckArgs),
+    /// Time re-designs in a session (cached grid and region, warm start) over target changes.
+    Session(session::BenchSessionArgs),
+    /// Time the designer's re-designs through the real server (target and bound changes).
+    Serve(serve::BenchServeArgs),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let stdout = std::io::stdout();
+    let out = &mut stdout.lock();
+    let done = match cli.command {
+        Command::Design(a) => design::run(&a, out),
+        Command::Fit(a) => fit::run(&a, out),
+        Command::Deform(a) => deform::run(&a, out),
+        Command::Check(a) => check::run(&a, out),
+        Command::Session(a) => session::run_bench(&a, out),
+        Command::Serve(a) => serve::run(&a, out),
+    };
+    match done {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("heft-bench: error: {}", errors::describe(&e));
+            let user = e
+                .downcast_ref::<heft::Error>()
+                .is_some_and(|h| h.is_user_error());
+            ExitCode::from(if user { 2 } else { 1 })
+        }
+    }
+}
