@@ -185,6 +185,7 @@ pub fn assemble(
         refine_candidates: refined.evaluated,
         starts: run.starts.iter().map(start_record).collect(),
         aim: run.aim,
+        skipped_aims: run.skipped_aims.clone(),
     });
     let mut reach = Reachability {
         reachable: req

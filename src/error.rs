@@ -177,6 +177,8 @@ pub enum Field {
     Noise,
     /// The share of simulated noise that is a participant's bias.
     BiasShare,
+    /// Simulated participants filling a kit's responses sheet.
+    Simulate,
     /// The address a server listens on.
     Address,
     /// Anything else, named by whoever found it: a field of a file
@@ -219,6 +221,7 @@ impl Field {
             Field::Repetitions => "repetitions",
             Field::Noise => "noise",
             Field::BiasShare => "bias_share",
+            Field::Simulate => "simulate",
             Field::Address => "address",
             Field::Other(name) => name.as_str(),
         }

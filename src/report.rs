@@ -112,6 +112,14 @@ pub fn render(d: &Design, timings: Option<&StageTimings>) -> String {
             s,
             "  objective  the lightest within {tolerance_mm} mm in length and width: aimed at {aim}"
         );
+        if !c.skipped_aims.is_empty() {
+            let _ = writeln!(
+                s,
+                "  skipped    {} aim points failed and were left out: {}",
+                c.skipped_aims.len(),
+                c.skipped_aims.join("; ")
+            );
+        }
     }
     if c.starts.len() > 1 {
         let kept = c

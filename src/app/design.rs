@@ -4,14 +4,14 @@
 use super::target::{target_and_outline, BoundSpec, DeformKind, TargetSpec};
 use crate::assemble::assemble;
 use crate::deform::DeformOptions;
-use crate::design::{self, DesignOptions, DesignRequest, StageTimings};
-use crate::document::Design;
+use crate::design::{self, DesignOptions, DesignRequest, Optimized, StageTimings};
+use crate::document::{Design, TargetSource};
 use crate::error::Result;
 use crate::material::{Catalog, DEFAULT_MATERIAL, DEFAULT_WEIGHT};
 use crate::outline::Handle;
 use crate::perception::Model;
 use std::path::PathBuf;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 /// Everything a design run needs, typed and in mm.
 #[derive(Debug, Clone)]
@@ -106,17 +106,42 @@ pub fn design(spec: &DesignSpec) -> Result<Designed> {
         model: &model,
         options: spec.options,
     };
-    let mut run = design::run(&req)?;
-    if !run.reaches(req.target) {
-        run.takes = Some(design::what_it_takes::what_it_takes(&req)?);
-    }
-    let t = Instant::now();
-    let design = assemble(&req, model_source, resolved.source, &run)?;
+    let run = design::run(&req)?;
     let mut timings = run.timings;
-    timings.assemble = t.elapsed();
+    let (design, assemble_time) = finish_timed(&req, run, model_source, resolved.source, true)?;
+    timings.assemble = assemble_time;
     Ok(Designed {
         design,
         timings,
         warnings: resolved.warnings,
     })
+}
+
+/// Finishes an optimized run of `req` as every front end does: what would
+/// reach an unreachable target (when `explain`; it re-runs the optimizer),
+/// then `design.json`.
+pub(crate) fn finish(
+    req: &DesignRequest,
+    run: Optimized,
+    model_source: String,
+    source: Option<TargetSource>,
+    explain: bool,
+) -> Result<Design> {
+    Ok(finish_timed(req, run, model_source, source, explain)?.0)
+}
+
+/// [`finish`], with the time of assembling `design.json`.
+fn finish_timed(
+    req: &DesignRequest,
+    mut run: Optimized,
+    model_source: String,
+    source: Option<TargetSource>,
+    explain: bool,
+) -> Result<(Design, Duration)> {
+    if explain && !run.reaches(req.target) {
+        run.takes = Some(design::what_it_takes::what_it_takes(req)?);
+    }
+    let t = Instant::now();
+    let design = assemble(req, model_source, source, &run)?;
+    Ok((design, t.elapsed()))
 }

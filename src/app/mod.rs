@@ -3,12 +3,16 @@
 //! computing anything, and returns typed results with the warnings to show;
 //! nothing here prints or parses command-line text.
 
+pub mod deform;
 pub mod design;
 pub mod export;
+pub mod kit;
 pub mod paper_prior;
+pub mod session;
 pub mod table3;
 pub mod target;
 
 pub use design::{design, DesignSpec, Designed};
 pub use export::{check, check_and_render, render_checked, CheckSpec, Checked};
+pub use session::{DesignSession, SessionDesigned, SessionRequest, DEFAULT_BOUND};
 pub use target::{resolve_target, BoundSpec, DeformKind, ResolvedTarget, TargetSpec};

@@ -1,11 +1,12 @@
-//! `heft deform`: deforms a target's outline into the bound and writes the
-//! controller outline (usable with `--outline`), optionally with the mesh,
-//! controls and bounded biharmonic weights for inspection.
+//! `heft deform`: the application's deformation ([`heft::app::deform`]) of a
+//! target's outline into the bound; writes the controller outline (usable
+//! with `--outline`), optionally with the mesh, controls and bounded
+//! biharmonic weights for inspection.
 
-use super::inputs::{resolve_target, DesignInputs};
+use super::inputs::DesignInputs;
 use clap::Args;
-use heft::deform::{deform_with, Method};
-use heft::error::Error;
+use heft::app::deform::{deform, DeformSpec};
+use heft::deform::Method;
 use std::path::PathBuf;
 
 /// Arguments of `heft deform`.
@@ -25,30 +26,28 @@ pub struct DeformArgs {
 
 /// Runs `heft deform`.
 pub fn run(args: &DeformArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
-    let (target, bound) = resolve_target(&args.inputs)?;
-    let bound = bound
-        .ok_or_else(|| Error::invalid("--bound", "heft deform needs --bound or --max-size"))?;
-    let method = args.inputs.deform_method()?;
-    let t = std::time::Instant::now();
-    let d = deform_with(&target, bound, method, &args.inputs.deform_options()?)?;
-    let elapsed = t.elapsed();
-    for w in d.warnings(&target, bound) {
+    let i = &args.inputs;
+    let done = deform(&DeformSpec {
+        target: i.target_spec()?,
+        handle: i.handle()?,
+        bound: i.bound()?,
+        method: i.deform_method()?,
+        options: i.deform_options()?,
+    })?;
+    for w in &done.warnings {
         eprintln!("heft: warning: {w}");
     }
-    let json = serde_json::json!({
-        "name": format!("{} deformed", target.name),
-        "description": format!("{} deformed into {bound} by {method}", target.name),
-        "handle": target.handle,
-        "outline": d.ring,
-    });
+    let json = &done.outline_json;
     heft::io::write_atomic(&args.out, |w| {
-        w.write_all((serde_json::to_string_pretty(&json)? + "\n").as_bytes())
+        w.write_all((serde_json::to_string_pretty(json)? + "\n").as_bytes())
     })?;
+    let d = &done.deformed;
     if let (Some(p), Some(rig)) = (&args.weights, &d.rig) {
         let text = serde_json::to_string(rig)? + "\n";
         heft::io::write_atomic(p, |w| w.write_all(text.as_bytes()))?;
     }
-    writeln!(out, "heft deform: {} into {bound} by {method}: scale {:.3} x {:.3}, {} passes, {} triangles, {} cage points, {:.1} ms", target.name, d.scale[0], d.scale[1], d.passes, d.triangles, d.cage_points, elapsed.as_secs_f64() * 1e3)?;
+    let (target, bound, method) = (&done.target, done.bound, d.method);
+    writeln!(out, "heft deform: {} into {bound} by {method}: scale {:.3} x {:.3}, {} passes, {} triangles, {} cage points, {:.1} ms", target.name, d.scale[0], d.scale[1], d.passes, d.triangles, d.cage_points, done.elapsed.as_secs_f64() * 1e3)?;
     if method == Method::Bbw {
         writeln!(
             out,

@@ -33,6 +33,7 @@ pub fn flag(field: &heft::Field) -> &str {
         F::Repetitions => "--repetitions",
         F::Noise => "--noise",
         F::BiasShare => "--bias-share",
+        F::Simulate => "--simulate",
         F::Address => "--addr",
         // Values no flag of the command line sets.
         F::MaxCarveRatio | F::CellSize | F::MaxIterations | F::Other(_) => field.name(),

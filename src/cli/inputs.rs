@@ -343,17 +343,6 @@ fn units_of(u: UnitsArg) -> ModelUnits {
     }
 }
 
-/// Resolves the target's outline (printing its warnings) and the bound, for
-/// `heft deform` and `heft-bench deform`.
-pub fn resolve_target(inputs: &DesignInputs) -> Result<(heft::outline::Outline, Option<Bound>)> {
-    let t = heft::app::resolve_target(&inputs.target_spec()?, inputs.handle()?)?;
-    for w in &t.warnings {
-        eprintln!("heft: warning: {w}");
-    }
-    let bound = inputs.bound()?.map(|b| b.resolve(t.outline.bbox()[1]));
-    Ok((t.outline, bound))
-}
-
 /// Runs the design of the flags, printing its warnings.
 pub fn design_from(inputs: &DesignInputs, min_web_mm: Option<f64>) -> Result<Designed> {
     let run = heft::app::design(&inputs.spec(min_web_mm)?)?;

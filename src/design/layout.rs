@@ -162,6 +162,9 @@ pub(crate) struct Layout {
     pub refined: refine::Refined,
     pub refined_terms: CostTerms,
     pub starts: Vec<StartOutcome>,
+    /// Aim points of the `lightest` objective whose layout failed, each
+    /// with its error; empty for the cost's layout.
+    pub skipped_aims: Vec<String>,
 }
 
 impl Layout {
@@ -180,6 +183,7 @@ impl Layout {
             first_carving_cost: self.first_carving_cost,
             refined: self.refined,
             starts: self.starts,
+            skipped_aims: self.skipped_aims,
             ranges,
             timings,
         }
@@ -414,6 +418,7 @@ pub(crate) fn lay_out(
         refined,
         refined_terms,
         starts: outcomes,
+        skipped_aims: Vec::new(),
     })
 }
 

@@ -19,7 +19,7 @@
 
 use super::layout::{Layout, Prepared, QpCaches, Warm};
 use super::request::{DesignObjective, DesignOptions, DesignRequest, StageTimings};
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::outline::ShapeSize;
 
 /// Aim points: the corners, the edge midpoints and the centre of the box.
@@ -56,6 +56,7 @@ pub(crate) fn lay_out(
     let mut best: Option<(Layout, ShapeSize)> =
         within(&at_target).then(|| (at_target.clone(), req.target));
     let input = prepared.input(&cost_req);
+    let mut skipped = Vec::new();
     for dl in [-1.0, 0.0, 1.0] {
         for dw in [-1.0, 0.0, 1.0] {
             if dl == 0.0 && dw == 0.0 {
@@ -69,11 +70,21 @@ pub(crate) fn lay_out(
                 target: aim,
                 ..cost_req
             };
-            let Ok(mut l) =
-                super::layout::lay_out(&aimed, prepared, Some(&from_target), caches, timings)
-            else {
-                continue;
-            };
+            let mut l =
+                match super::layout::lay_out(&aimed, prepared, Some(&from_target), caches, timings)
+                {
+                    Ok(l) => l,
+                    // A bug fails the design; a solver that fails at one
+                    // aim point leaves that point out, counted and shown.
+                    Err(e @ Error::Internal(_)) => return Err(e),
+                    Err(e) => {
+                        skipped.push(format!(
+                            "aim {:.1} x {:.1} mm: {e}",
+                            aim.length_mm, aim.width_mm
+                        ));
+                        continue;
+                    }
+                };
             // Costs against the user's target, not the aim point.
             l.refined_terms = input.cost(&super::problem::properties(
                 &input,
@@ -86,5 +97,7 @@ pub(crate) fn lay_out(
             }
         }
     }
-    Ok(best.unwrap_or((at_target, req.target)))
+    let (mut l, aim) = best.unwrap_or((at_target, req.target));
+    l.skipped_aims = skipped;
+    Ok((l, aim))
 }

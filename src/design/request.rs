@@ -206,6 +206,9 @@ pub struct Optimized {
     /// Every rounding start, carved and refined, in the order tried; the
     /// design kept is the one of lowest cost.
     pub starts: Vec<StartOutcome>,
+    /// With [`DesignObjective::Lightest`]: the aim points whose layout
+    /// failed, each with its error (the others were compared).
+    pub skipped_aims: Vec<String>,
     /// The reachable ranges of the outline.
     pub ranges: reach::Ranges,
     /// Wall-clock time of each stage (`assemble` is left 0).

@@ -162,6 +162,10 @@ pub struct StageCosts {
     /// target).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub aim: Option<ShapeSize>,
+    /// With the `lightest` objective: the aim points whose layout failed,
+    /// each with its error (the others were compared); absent when none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub skipped_aims: Vec<String>,
 }
 
 /// Solver diagnostics of each stage.

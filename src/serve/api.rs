@@ -54,6 +54,7 @@ pub fn field_name(field: &Field) -> &str {
         | Field::Repetitions
         | Field::Noise
         | Field::BiasShare
+        | Field::Simulate
         | Field::Address
         | Field::Other(_) => field.name(),
     }

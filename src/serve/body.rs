@@ -21,7 +21,7 @@ pub struct DesignBody {
     /// What the controller should feel like.
     pub target: TargetBody,
     /// The bound Ω `[x_min, x_max, y_min, y_max]`, mm; default none for a
-    /// size target, [`super::state::DEFAULT_BOUND`] for a template or model.
+    /// size target, [`crate::app::DEFAULT_BOUND`] for a template or model.
     #[serde(default)]
     pub bound_mm: Option<[f64; 4]>,
     /// The controller outline for a size target; default `paper-frame`.

@@ -15,17 +15,15 @@
 use super::body::{CheckBody, DesignBody, ModelChoice, TargetBody};
 use super::ServeOptions;
 use crate::app::export::CheckSpec;
-use crate::app::target::{target_and_outline, BoundSpec, Resolved, TargetSpec};
-use crate::assemble::assemble;
-use crate::deform::{DeformOptions, RigCache};
-use crate::design::session::Session;
-use crate::design::{DesignOptions, DesignRequest};
+use crate::app::session::{DesignSession, SessionRequest};
+use crate::app::target::TargetSpec;
+use crate::design::DesignOptions;
 use crate::document::Design;
-use crate::error::{Error, Result};
+use crate::error::{Error, Field, Result};
 use crate::import::from_model::HandleSpec;
 use crate::import::model::{Model3, ModelUnits};
-use crate::material::{Catalog, Material, Weight, DEFAULT_MATERIAL, DEFAULT_WEIGHT};
-use crate::outline::{Bound, Outline, ShapeSize};
+use crate::material::{DEFAULT_MATERIAL, DEFAULT_WEIGHT};
+use crate::outline::{Bound, ShapeSize};
 use crate::perception::{Model, ModelFile};
 use crate::preview::Overlay;
 use serde_json::{json, Value};
@@ -35,14 +33,6 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::Instant;
-
-/// The bound of a template or model target when the request gives none:
-/// 120 mm wide on the axis, 300 mm from the target's lowest point (as
-/// `--max-size 120x300`).
-pub const DEFAULT_BOUND: BoundSpec = BoundSpec::Size {
-    width_mm: 120.0,
-    length_mm: 300.0,
-};
 
 /// Most target models a session keeps; an older one is dropped.
 pub const MAX_UPLOADS_PER_SESSION: usize = 4;
@@ -89,17 +79,6 @@ struct PerceptionUpload {
     file: ModelFile,
 }
 
-/// The design session and what it was opened for.
-#[derive(Debug)]
-struct Cached {
-    outline: Outline,
-    material: String,
-    weight: String,
-    model_key: String,
-    options: DesignOptions,
-    session: Session,
-}
-
 /// The current design of a session and how it is drawn.
 #[derive(Debug, Clone)]
 struct Current {
@@ -113,9 +92,7 @@ pub struct Workspace {
     uploads: Vec<Upload>,
     perception: Vec<PerceptionUpload>,
     next_upload: u64,
-    resolved: Option<(String, Resolved)>,
-    rigs: RigCache,
-    cached: Option<Cached>,
+    session: DesignSession,
     current: Option<Current>,
 }
 
@@ -440,46 +417,14 @@ impl Workspace {
 
     /// The uploaded perception model `id`.
     fn perception_upload(&self, id: &str) -> Result<&PerceptionUpload> {
-        self.perception
-            .iter()
-            .find(|u| u.id == id)
-            .ok_or_else(|| Error::UnknownName {
-                kind: "perception model upload",
-                name: id.into(),
-                known: self
-                    .perception
-                    .iter()
-                    .map(|u| u.id.clone())
-                    .collect::<Vec<_>>()
-                    .join(", "),
-            })
+        perception_upload(&self.perception, id)
     }
 
-    /// The perception model chosen, loaded (for a new design session).
-    fn perception_model(&self, state: &State, choice: &ModelChoice) -> Result<Model> {
-        match choice {
-            ModelChoice::Prior => Ok(Model::default_model()),
-            ModelChoice::TrueSize => Ok(Model::true_size_prior()),
-            ModelChoice::File(name) => Model::load(&state.model_file(name)?),
-            ModelChoice::Upload(id) => {
-                let up = self.perception_upload(id)?;
-                Model::from_file(up.file.clone(), Path::new(&up.name))
-            }
-        }
-    }
-
-    /// Designs for a request: resolves the target (re-used while the
-    /// target, bound and outline stay), re-designs in the cached session
-    /// (opened anew when its inputs change), assembles `design.json` and
-    /// draws the preview.
+    /// Designs for a request: the body translated into the application's
+    /// [`SessionRequest`], designed in the page's [`DesignSession`], and the
+    /// answer translated into the reply (with the preview and the report).
     pub fn design(&mut self, state: &State, b: &DesignBody) -> Result<Value> {
         let t0 = Instant::now();
-        let catalog = Catalog::builtin();
-        let (material, weight): (Material, Weight) = catalog.plate(
-            b.material.as_deref().unwrap_or(DEFAULT_MATERIAL),
-            b.weight.as_deref().unwrap_or(DEFAULT_WEIGHT),
-            b.fit,
-        )?;
         let mut options = DesignOptions::default();
         if let Some(m) = b.max_mass_g {
             options.max_mass_g = m;
@@ -490,129 +435,43 @@ impl Workspace {
         if let Some(o) = b.objective {
             options.objective = o;
         }
-        options.validate()?;
         let units = units_of(b.units.as_deref())?;
         let bound = b
             .bound_mm
-            .map(|v| Bound::from_array(v, "bound_mm"))
+            .map(|v| Bound::from_array(v, Field::Bound))
             .transpose()?;
-
-        let resolve_key = format!("{:?}", (&b.target, bound, &b.outline, units));
-        let resolved = match &self.resolved {
-            Some((k, r)) if *k == resolve_key => r.clone(),
-            _ => {
-                let target = match &b.target {
-                    TargetBody::Size {
-                        length_mm,
-                        width_mm,
-                    } => {
-                        let s = ShapeSize {
-                            length_mm: *length_mm,
-                            width_mm: *width_mm,
-                        };
-                        s.validate("target.size")?;
-                        TargetSpec::Size(s)
-                    }
-                    TargetBody::Template(name) => TargetSpec::Template(name.clone()),
-                    TargetBody::Upload {
-                        id,
-                        handle_node,
-                        handle,
-                    } => {
-                        let handle =
-                            match (handle_node, handle) {
-                                (Some(n), None) => HandleSpec::Named(n.clone()),
-                                (None, Some(h)) => HandleSpec::Explicit {
-                                    point: h.point,
-                                    axis: h.axis,
-                                    normal: h.normal,
-                                },
-                                _ => return Err(Error::invalid(
-                                    "target.upload",
-                                    "give the handle: handle_node, or handle {point, axis, normal}",
-                                )),
-                            };
-                        let (model, name) = self.target_model(id, units)?;
-                        TargetSpec::Loaded {
-                            model,
-                            name,
-                            handle,
-                        }
-                    }
-                };
-                let bound = match (bound, &b.target) {
-                    (Some(b), _) => Some(BoundSpec::Box(b)),
-                    (None, TargetBody::Size { .. }) => None,
-                    (None, _) => Some(DEFAULT_BOUND),
-                };
-                let r = target_and_outline(
-                    &target,
-                    bound,
-                    None,
-                    &DeformOptions::default(),
-                    b.outline.as_deref(),
-                    None,
-                    &mut self.rigs,
-                )?;
-                self.resolved = Some((resolve_key, r.clone()));
-                r
-            }
-        };
-
+        let target = self.target_spec(&b.target, units)?;
         let (model_key, model_source) = self.model_key(state, &b.model)?;
-        let fresh = match &self.cached {
-            Some(c) => {
-                c.outline != resolved.outline
-                    || c.material != material.name
-                    || c.weight != weight.name
-                    || c.model_key != model_key
-                    || c.options != options
-            }
-            None => true,
+        let req = SessionRequest {
+            target,
+            target_key: format!("{:?}", (&b.target, units)),
+            bound,
+            outline: b.outline.clone(),
+            material: b
+                .material
+                .clone()
+                .unwrap_or_else(|| DEFAULT_MATERIAL.into()),
+            weight: b.weight.clone().unwrap_or_else(|| DEFAULT_WEIGHT.into()),
+            fit: b.fit,
+            options,
+            model_key,
+            model_source,
+            explain: b.explain,
         };
-        let t_open = Instant::now();
-        if fresh {
-            self.cached = None;
-            let session = Session::new(
-                resolved.outline.clone(),
-                material.clone(),
-                weight.clone(),
-                self.perception_model(state, &b.model)?,
-                options,
-            )?;
-            self.cached = Some(Cached {
-                outline: resolved.outline.clone(),
-                material: material.name.clone(),
-                weight: weight.name.clone(),
-                model_key,
-                options,
-                session,
-            });
-        }
-        let open_ms = t_open.elapsed().as_secs_f64() * 1e3;
-        let cached = self
-            .cached
-            .as_mut()
-            .ok_or_else(|| Error::Internal("the design session vanished".into()))?;
-        let t_design = Instant::now();
-        let mut run = cached.session.design(resolved.target)?;
-        let req: DesignRequest = cached.session.request(resolved.target);
-        if b.explain && !run.reaches(resolved.target) {
-            run.takes = Some(crate::design::what_it_takes::what_it_takes(&req)?);
-        }
-        let design_ms = t_design.elapsed().as_secs_f64() * 1e3;
-        let t_assemble = Instant::now();
-        let design = assemble(&req, model_source, resolved.source.clone(), &run)?;
-        let assemble_ms = t_assemble.elapsed().as_secs_f64() * 1e3;
+        let perception = &self.perception;
+        let done = self
+            .session
+            .design(&req, || perception_model(state, perception, &b.model))?;
         let t_render = Instant::now();
+        let design = done.design;
         let overlay = Overlay {
-            target_outline_mm: resolved.target_outline.as_ref().map(|o| o.ring.clone()),
             bound_mm: design
                 .request
                 .target_source
                 .as_ref()
                 .and_then(|s| s.bound_mm)
-                .filter(|_| resolved.target_outline.is_some()),
+                .filter(|_| done.target_outline_mm.is_some()),
+            target_outline_mm: done.target_outline_mm,
         };
         let preview_svg = crate::preview::render_with(&design, &overlay);
         let report = crate::report::render(&design, None);
@@ -621,15 +480,15 @@ impl Workspace {
             "seq": b.seq,
             "summary": summary(&design),
             "report": report,
-            "warnings": resolved.warnings,
-            "frame": resolved.frame.map(|f| json!({"origin_mm": f.origin, "axes": f.axes})),
+            "warnings": done.warnings,
+            "frame": done.frame.map(|f| json!({"origin_mm": f.origin, "axes": f.axes})),
             "preview_svg": preview_svg,
             "design": design,
-            "session_reused": !fresh,
+            "session_reused": done.session_reused,
             "timings_ms": {
-                "open_session": open_ms,
-                "design": design_ms,
-                "assemble": assemble_ms,
+                "open_session": done.open_ms,
+                "design": done.design_ms,
+                "assemble": done.assemble_ms,
                 "render": render_ms,
                 "total": t0.elapsed().as_secs_f64() * 1e3,
             },
@@ -639,6 +498,54 @@ impl Workspace {
             preview_svg,
         });
         Ok(reply)
+    }
+
+    /// The application's target of a request's target.
+    fn target_spec(
+        &mut self,
+        target: &TargetBody,
+        units: Option<ModelUnits>,
+    ) -> Result<TargetSpec> {
+        Ok(match target {
+            TargetBody::Size {
+                length_mm,
+                width_mm,
+            } => {
+                let s = ShapeSize {
+                    length_mm: *length_mm,
+                    width_mm: *width_mm,
+                };
+                s.validate(Field::TargetSize)?;
+                TargetSpec::Size(s)
+            }
+            TargetBody::Template(name) => TargetSpec::Template(name.clone()),
+            TargetBody::Upload {
+                id,
+                handle_node,
+                handle,
+            } => {
+                let handle = match (handle_node, handle) {
+                    (Some(n), None) => HandleSpec::Named(n.clone()),
+                    (None, Some(h)) => HandleSpec::Explicit {
+                        point: h.point,
+                        axis: h.axis,
+                        normal: h.normal,
+                    },
+                    _ => {
+                        return Err(Error::invalid(
+                            "target.upload",
+                            "give the handle: handle_node, or handle {point, axis, normal}",
+                        ))
+                    }
+                };
+                let (model, name) = self.target_model(id, units)?;
+                TargetSpec::Loaded {
+                    model,
+                    name,
+                    handle,
+                }
+            }
+        })
     }
 
     /// Makes an uploaded `design.json` (read and validated as `heft check`
@@ -751,6 +658,42 @@ impl Workspace {
                     .ok_or_else(|| Error::Internal(format!("{format} rendered no file")))?;
                 Ok((name.to_string(), mime_of(name), bytes))
             }
+        }
+    }
+}
+
+/// The uploaded perception model `id` among `uploads`.
+fn perception_upload<'a>(
+    uploads: &'a [PerceptionUpload],
+    id: &str,
+) -> Result<&'a PerceptionUpload> {
+    uploads
+        .iter()
+        .find(|u| u.id == id)
+        .ok_or_else(|| Error::UnknownName {
+            kind: "perception model upload",
+            name: id.into(),
+            known: uploads
+                .iter()
+                .map(|u| u.id.clone())
+                .collect::<Vec<_>>()
+                .join(", "),
+        })
+}
+
+/// The perception model chosen, loaded (for a new design session).
+fn perception_model(
+    state: &State,
+    uploads: &[PerceptionUpload],
+    choice: &ModelChoice,
+) -> Result<Model> {
+    match choice {
+        ModelChoice::Prior => Ok(Model::default_model()),
+        ModelChoice::TrueSize => Ok(Model::true_size_prior()),
+        ModelChoice::File(name) => Model::load(&state.model_file(name)?),
+        ModelChoice::Upload(id) => {
+            let up = perception_upload(uploads, id)?;
+            Model::from_file(up.file.clone(), Path::new(&up.name))
         }
     }
 }

@@ -186,7 +186,9 @@ fn flags_in_messages(text: &str) -> Vec<String> {
                     && b[k + 2].is_ascii_lowercase()
                     && (k == 0 || !b[k - 1].is_ascii_alphanumeric())
             });
-            if named {
+            // Instructions for the command line (`heft fit ... --compare`)
+            // name its flags on purpose; messages do not.
+            if named && !literal.contains("`heft ") {
                 found.push(literal.to_string());
             }
         }

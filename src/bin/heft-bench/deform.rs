@@ -3,10 +3,12 @@
 //! bound, over repeated runs.
 
 use crate::design::summary;
-use crate::inputs::{resolve_target, DesignInputs};
+use crate::inputs::DesignInputs;
 use clap::Args;
 use heft::deform::deform_with;
 use heft::error::Error;
+use heft::error::Result;
+use heft::outline::Bound;
 use std::time::{Duration, Instant};
 
 /// Arguments of `heft-bench deform`.
@@ -69,4 +71,14 @@ pub fn run(args: &BenchDeformArgs, out: &mut dyn std::io::Write) -> anyhow::Resu
         writeln!(out, "{name:<38} {med:>10.2} {lo:>10.2} {hi:>10.2}")?;
     }
     Ok(())
+}
+
+/// Resolves the target's outline (printing its warnings) and the bound.
+fn resolve_target(inputs: &DesignInputs) -> Result<(heft::outline::Outline, Option<Bound>)> {
+    let t = heft::app::resolve_target(&inputs.target_spec()?, inputs.handle()?)?;
+    for w in &t.warnings {
+        eprintln!("heft: warning: {w}");
+    }
+    let bound = inputs.bound()?.map(|b| b.resolve(t.outline.bbox()[1]));
+    Ok((t.outline, bound))
 }
