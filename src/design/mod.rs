@@ -13,6 +13,7 @@ pub mod lightest;
 pub mod packing;
 pub mod pipeline;
 pub mod problem;
+pub mod qp;
 pub mod request;
 pub mod session;
 pub mod simplicial;

@@ -39,6 +39,7 @@ Usage: python check_optimum.py HEFT_BINARY WORK_DIR [--table] [--grid STEP] [[OU
 
 import json
 import math
+import multiprocessing
 import subprocess
 import sys
 import time
@@ -408,6 +409,55 @@ def load_model(name):
     return m["family"], m["parameters"]
 
 
+def check_target(job):
+    """Designs one target with heft (default and threshold rounding) and
+    finds the reference optimum: the table's row and the checks, as
+    (name, ok, detail), in order."""
+    binary, work, target, model_name, family, model = job
+    try:
+        return target_checks(binary, work, target, model_name, family, model)
+    except SystemExit as e:
+        # A failed heft run: the pool passes an exception on, not an exit.
+        raise RuntimeError(str(e)) from None
+
+
+def target_checks(binary, work, target, model_name, family, model):
+    """The body of check_target."""
+    checks = []
+    outline = "paper-frame"
+    if ":" in target:
+        outline, target = target.split(":")
+    m = ["--model", model_name]
+    default, t_default, _ = run_heft(binary, work, target, outline, m)
+    threshold, t_threshold, _ = run_heft(binary, work, target, outline, m + ["--rounding", "threshold"])
+    space = Space(default, model, family)
+    f = space.of_design(default)
+    mp = default["mass_properties"]
+    heft_f = np.array([mp["mass_g"], mp["ix_g_mm2"], mp["iy_g_mm2"], mp["my_g_mm"]])
+    checks.append((f"{outline} {target}: the mass properties rebuilt here match heft's",
+                   np.max(np.abs(f - heft_f) / np.abs(heft_f)) < 1e-9, f"{np.max(np.abs(f - heft_f) / np.abs(heft_f)):.1e}"))
+    e_default, _ = space.cost(f)
+    e_threshold, _ = space.cost(space.of_design(threshold))
+    t = time.perf_counter()
+    centers = [math.log(f[1]), math.log(space.of_design(threshold)[1])]
+    ref = Reference(space).best_near(centers)
+    t_ref = time.perf_counter() - t
+    reach = default["result"]["reachable"]["reachable"]
+    row = (outline, target, ref, (f[0], e_default, len(default["cut"]["balls"]), t_default),
+           (threshold["mass_properties"]["mass_g"], e_threshold, len(threshold["cut"]["balls"]), t_threshold), t_ref, reach)
+    if ref is None or max(abs(p - t) for p, t in zip(ref["predicted"], space.target)) > REACH_TOLERANCE_MM:
+        checks.append((f"{outline} {target}: no design within {REACH_TOLERANCE_MM} mm found, heft says unreachable", not reach,
+                       "the reference found none" if ref is None else f"reference off by {max(abs(p - t) for p, t in zip(ref['predicted'], space.target)):.2f} mm"))
+        return row, checks
+    checks.append((f"{outline} {target}: heft says reachable, as the reference", reach,
+                   f"reference {ref['mass_g']:.2f} g off by {ref['predicted'][0] - space.target[0]:+.3f} / {ref['predicted'][1] - space.target[1]:+.3f} mm"))
+    checks.append((f"{outline} {target}: the default rounding is within {MASS_TOLERANCE_G} g of the optimum's mass",
+                   f[0] <= ref["mass_g"] + MASS_TOLERANCE_G, f"heft {f[0]:.2f} g, reference {ref['mass_g']:.2f} g"))
+    checks.append((f"{outline} {target}: the default rounding is within {E_TOLERANCE:.1%} of the optimum's E",
+                   e_default <= ref["E"] * (1 + E_TOLERANCE), f"heft {e_default:.4f}, reference {ref['E']:.4f}"))
+    return row, checks
+
+
 def main():
     args = sys.argv[1:]
     table = "--table" in args
@@ -435,41 +485,23 @@ def main():
                 for width in np.arange(math.ceil(r["width_mm"][0] / step) * step, r["width_mm"][1], step):
                     targets.append(f"{outline}:{length:g}x{width:g}")
     family, model = load_model(model_name)
+    jobs = [(binary, work, target, model_name, family, model) for target in targets]
+    if table:
+        # The benchmark table times each design: one target at a time.
+        done = []
+        for job in jobs:
+            done.append(check_target(job))
+            print("row " + table_row(*done[-1][0]), flush=True)
+    else:
+        # Each target's designs and MILPs are independent: two at a time
+        # (the machine's two cores), their checks printed in target order.
+        with multiprocessing.Pool(2) as pool:
+            done = pool.map(check_target, jobs)
     rows = []
-    for target in targets:
-        outline = "paper-frame"
-        if ":" in target:
-            outline, target = target.split(":")
-        m = ["--model", model_name]
-        default, t_default, _ = run_heft(binary, work, target, outline, m)
-        threshold, t_threshold, _ = run_heft(binary, work, target, outline, m + ["--rounding", "threshold"])
-        space = Space(default, model, family)
-        f = space.of_design(default)
-        mp = default["mass_properties"]
-        heft_f = np.array([mp["mass_g"], mp["ix_g_mm2"], mp["iy_g_mm2"], mp["my_g_mm"]])
-        check(f"{outline} {target}: the mass properties rebuilt here match heft's",
-              np.max(np.abs(f - heft_f) / np.abs(heft_f)) < 1e-9, f"{np.max(np.abs(f - heft_f) / np.abs(heft_f)):.1e}")
-        e_default, _ = space.cost(f)
-        e_threshold, _ = space.cost(space.of_design(threshold))
-        t = time.perf_counter()
-        centers = [math.log(f[1]), math.log(space.of_design(threshold)[1])]
-        ref = Reference(space).best_near(centers)
-        t_ref = time.perf_counter() - t
-        reach = default["result"]["reachable"]["reachable"]
-        rows.append((outline, target, ref, (f[0], e_default, len(default["cut"]["balls"]), t_default),
-                     (threshold["mass_properties"]["mass_g"], e_threshold, len(threshold["cut"]["balls"]), t_threshold), t_ref, reach))
-        if table:
-            print("row " + table_row(*rows[-1]), flush=True)
-        if ref is None or max(abs(p - t) for p, t in zip(ref["predicted"], space.target)) > REACH_TOLERANCE_MM:
-            check(f"{outline} {target}: no design within {REACH_TOLERANCE_MM} mm found, heft says unreachable", not reach,
-                  "the reference found none" if ref is None else f"reference off by {max(abs(p - t) for p, t in zip(ref['predicted'], space.target)):.2f} mm")
-            continue
-        check(f"{outline} {target}: heft says reachable, as the reference", reach,
-              f"reference {ref['mass_g']:.2f} g off by {ref['predicted'][0] - space.target[0]:+.3f} / {ref['predicted'][1] - space.target[1]:+.3f} mm")
-        check(f"{outline} {target}: the default rounding is within {MASS_TOLERANCE_G} g of the optimum's mass",
-              f[0] <= ref["mass_g"] + MASS_TOLERANCE_G, f"heft {f[0]:.2f} g, reference {ref['mass_g']:.2f} g")
-        check(f"{outline} {target}: the default rounding is within {E_TOLERANCE:.1%} of the optimum's E",
-              e_default <= ref["E"] * (1 + E_TOLERANCE), f"heft {e_default:.4f}, reference {ref['E']:.4f}")
+    for row, checks in done:
+        rows.append(row)
+        for c in checks:
+            check(*c)
     if table:
         print()
         print("| outline | target | reference m (g) | E | balls | default m (g) | E | balls | ms | threshold m (g) | E | balls | ms | reference s |")

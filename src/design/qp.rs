@@ -1,0 +1,348 @@
+//! The subproblem of the SQP solver ([`super::solver`]) at one iterate: the
+//! damped Gauss–Newton QP assembled sparse and solved by clarabel's
+//! interior point (Goulart & Chen 2024), its solver kept while the sparsity
+//! pattern holds; a space without coupling rows through its dual
+//! ([`super::dual_qp`]); a linear objective as an LP, by minimum cuts
+//! ([`super::packing`]) or the simplex (microlp).
+//!
+//! # Units
+//! As the design space's variables; masses g.
+
+use super::cost::Objective;
+use super::dual_qp::BoxQp;
+use super::packing::PackingLp;
+use super::solver::{Linearization, Subproblem, QP_TOLERANCE};
+use super::space::DesignSpace;
+use crate::sparse::csc;
+use clarabel::solver::{
+    DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
+};
+
+/// A point of the feasible set that minimizes the objective linearized at
+/// `x0` (for an objective with no squared terms) within the mass limit: by
+/// minimum cuts when `packing` holds the set's structure ([`PackingLp`],
+/// the relaxation of the design space), else by the simplex method
+/// (microlp); `None` when both fail (or the simplex panics), for the caller
+/// to solve the LP by interior point instead.
+pub(super) fn lp_vertex(
+    space: &dyn DesignSpace,
+    obj: &Objective,
+    max_mass_g: f64,
+    x0: &[f64],
+    at: &Linearization,
+    packing: Option<&mut PackingLp>,
+) -> Option<Subproblem> {
+    if obj.squared.iter().any(|&s| s != 0.0) {
+        return None;
+    }
+    let n = space.len();
+    let (lo, hi) = (space.lower(), space.upper());
+    let cost: Vec<f64> = (0..n)
+        .map(|j| (0..2).map(|i| obj.linear[i] * at.jf[i][j]).sum::<f64>() + obj.w_mass * at.jm[j])
+        .collect();
+    let mass_bound = max_mass_g - at.mass + at.jm.iter().zip(x0).map(|(g, x)| g * x).sum::<f64>();
+    if let Some(solved) = packing.and_then(|p| p.solve(&cost, mass_bound).ok()) {
+        return Some(Subproblem {
+            predicted_cost: model_cost(obj, at, x0, &solved.x),
+            x: solved.x,
+        });
+    }
+    let solved = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        let mut lp = microlp::Problem::new(microlp::OptimizationDirection::Minimize);
+        let vars: Vec<microlp::Variable> = (0..n)
+            .map(|j| lp.add_var(cost[j], (lo[j], hi[j].max(lo[j]))))
+            .collect();
+        let mass_row: Vec<(microlp::Variable, f64)> = at
+            .jm
+            .iter()
+            .enumerate()
+            .filter(|(_, &g)| g != 0.0)
+            .map(|(j, &g)| (vars[j], g))
+            .collect();
+        lp.add_constraint(mass_row, microlp::ComparisonOp::Le, mass_bound);
+        for (coefs, rhs) in space.rows() {
+            let row: Vec<(microlp::Variable, f64)> =
+                coefs.iter().map(|&(j, a)| (vars[j], a)).collect();
+            lp.add_constraint(row, microlp::ComparisonOp::Le, *rhs);
+        }
+        match lp.solve() {
+            Ok(microlp::SolveOutcome::Solution(s)) => Some(
+                vars.iter()
+                    .enumerate()
+                    .map(|(j, &v)| s.var_value(v).clamp(lo[j], hi[j]))
+                    .collect::<Vec<f64>>(),
+            ),
+            _ => None,
+        }
+    }))
+    .ok()
+    .flatten()?;
+    Some(Subproblem {
+        predicted_cost: model_cost(obj, at, x0, &solved),
+        x: solved,
+    })
+}
+
+/// The interior-point solver of the last subproblem of one solve, with
+/// the sparsity pattern and cones it was set up for.
+struct HeldQp {
+    cones: [usize; 2],
+    p_pattern: (Vec<usize>, Vec<usize>),
+    a_pattern: (Vec<usize>, Vec<usize>),
+    solver: DefaultSolver<f64>,
+}
+
+/// The subproblems of one solve share their sparsity pattern while the
+/// Jacobians keep their zeros: the solver is kept and its data overwritten
+/// (`update_data`), which keeps its ordering, symbolic factorization and
+/// allocations; a subproblem of another pattern sets up a new one.
+#[derive(Default)]
+pub struct QpCache {
+    held: Option<HeldQp>,
+}
+
+impl std::fmt::Debug for QpCache {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("QpCache")
+            .field("held", &self.held.as_ref().map(|h| h.cones))
+            .finish()
+    }
+}
+
+/// Per variable, whether its upper bound follows from a row with
+/// nonnegative coefficients and the other variables' lower bounds
+/// (`a_j x_j ≤ b − Σ_k a_k lo_k ≤ a_j hi_j`): such a bound is left out of the
+/// interior-point QP, whose rows it would only lengthen. In the relaxation
+/// every pair's `a_p + s_p ≤ 1` bounds both of its variables.
+fn upper_implied(space: &dyn DesignSpace) -> Vec<bool> {
+    let (lo, hi) = (space.lower(), space.upper());
+    let mut implied = vec![false; space.len()];
+    for (coefs, rhs) in space.rows() {
+        if coefs.iter().any(|&(_, a)| a < 0.0) {
+            continue;
+        }
+        let floor: f64 = coefs.iter().map(|&(k, a)| a * lo[k]).sum();
+        for &(j, a) in coefs {
+            if a > 0.0 && rhs - (floor - a * lo[j]) <= a * hi[j] {
+                implied[j] = true;
+            }
+        }
+    }
+    implied
+}
+
+pub(super) fn subproblem(
+    space: &dyn DesignSpace,
+    obj: &Objective,
+    max_mass_g: f64,
+    x0: &[f64],
+    at: &Linearization,
+    lambda: f64,
+    cache: &mut QpCache,
+) -> std::result::Result<Subproblem, String> {
+    let (f0, jf, jm, m0) = (at.f, &at.jf, &at.jm, at.mass);
+    let n = space.len();
+    let (lo, hi) = (space.lower(), space.upper());
+    let nz = n + 2;
+    // Objective ½ zᵀPz + qᵀz over z = [x, r].
+    let mut p_diag = vec![lambda; n];
+    p_diag.extend([2.0 * obj.squared[0], 2.0 * obj.squared[1]]);
+    let mut q: Vec<f64> = (0..n)
+        .map(|j| {
+            (0..2).map(|i| obj.linear[i] * jf[i][j]).sum::<f64>() + obj.w_mass * jm[j]
+                - lambda * x0[j]
+        })
+        .collect();
+    let predicted = |x: Vec<f64>| {
+        // Cost of the linearized model at x (without the damping term).
+        let f_lin: [f64; 2] =
+            std::array::from_fn(|i| f0[i] + (0..n).map(|j| jf[i][j] * (x[j] - x0[j])).sum::<f64>());
+        let m_lin = m0 + (0..n).map(|j| jm[j] * (x[j] - x0[j])).sum::<f64>();
+        Subproblem {
+            predicted_cost: obj.value(f_lin, m_lin),
+            x,
+        }
+    };
+    let mass_bound = max_mass_g - m0 + jm.iter().zip(x0).map(|(g, x)| g * x).sum::<f64>();
+    let offset = |i: usize| f0[i] - obj.target[i] - (0..n).map(|j| jf[i][j] * x0[j]).sum::<f64>();
+    if space.rows().is_empty() && lambda > 0.0 {
+        let qp = BoxQp {
+            lambda,
+            q: &q,
+            residuals: (0..2)
+                .filter(|&i| obj.squared[i] > 0.0)
+                .map(|i| (obj.squared[i], offset(i), jf[i].as_slice()))
+                .collect(),
+            row: (jm, mass_bound),
+            lo,
+            hi,
+        };
+        if let Some(x) = qp.solve() {
+            return Ok(predicted(x));
+        }
+    }
+    q.extend([0.0, 0.0]);
+    // Constraint rows: A z + s = b, s in cones (zero cone first).
+    let mut trips: Vec<(usize, usize, f64)> = Vec::new();
+    let mut b: Vec<f64> = Vec::new();
+    let mut row = 0;
+    for i in 0..2 {
+        // r_i − J_i x = f_i − t_i − J_i x0
+        trips.push((row, n + i, 1.0));
+        for j in 0..n {
+            if jf[i][j] != 0.0 {
+                trips.push((row, j, -jf[i][j]));
+            }
+        }
+        b.push(offset(i));
+        row += 1;
+    }
+    let fixed: Vec<usize> = (0..n).filter(|&j| hi[j] - lo[j] <= 1e-12).collect();
+    for &j in &fixed {
+        trips.push((row, j, 1.0));
+        b.push(lo[j]);
+        row += 1;
+    }
+    let zero_rows = row;
+    let implied = upper_implied(space);
+    for j in (0..n).filter(|&j| hi[j] - lo[j] > 1e-12) {
+        if !implied[j] {
+            trips.push((row, j, 1.0));
+            b.push(hi[j]);
+            row += 1;
+        }
+        trips.push((row, j, -1.0));
+        b.push(-lo[j]);
+        row += 1;
+    }
+    for (j, &g) in jm.iter().enumerate() {
+        if g != 0.0 {
+            trips.push((row, j, g));
+        }
+    }
+    b.push(mass_bound);
+    row += 1;
+    for (coefs, rhs) in space.rows() {
+        for &(j, a) in coefs {
+            trips.push((row, j, a));
+        }
+        b.push(*rhs);
+        row += 1;
+    }
+    let a = csc(row, nz, trips);
+    let p = csc(
+        nz,
+        nz,
+        p_diag
+            .iter()
+            .enumerate()
+            .filter(|(_, &v)| v != 0.0)
+            .map(|(j, &v)| (j, j, v))
+            .collect(),
+    );
+    let cones_of = [zero_rows, row - zero_rows];
+    let reuse = cache.held.as_ref().is_some_and(|h| {
+        h.cones == cones_of
+            && h.p_pattern.0 == p.colptr
+            && h.p_pattern.1 == p.rowval
+            && h.a_pattern.0 == a.colptr
+            && h.a_pattern.1 == a.rowval
+    });
+    let held = match (reuse, cache.held.as_mut()) {
+        (true, Some(h)) => {
+            h.solver
+                .update_data(&p, &q, &a, &b)
+                .map_err(|e| e.to_string())?;
+            h
+        }
+        _ => {
+            let cones = [
+                SupportedConeT::ZeroConeT(zero_rows),
+                SupportedConeT::NonnegativeConeT(row - zero_rows),
+            ];
+            let settings = DefaultSettingsBuilder::default()
+                .verbose(false)
+                .max_iter(200)
+                .iterative_refinement_enable(false)
+                .presolve_enable(false)
+                .input_sparse_dropzeros(false)
+                .tol_gap_abs(QP_TOLERANCE)
+                .tol_gap_rel(QP_TOLERANCE)
+                .tol_feas(QP_TOLERANCE)
+                .build()
+                .map_err(|e| e.to_string())?;
+            let solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings)
+                .map_err(|e| format!("{e:?}"))?;
+            cache.held.insert(HeldQp {
+                cones: cones_of,
+                p_pattern: (p.colptr.clone(), p.rowval.clone()),
+                a_pattern: (a.colptr.clone(), a.rowval.clone()),
+                solver,
+            })
+        }
+    };
+    let solver = &mut held.solver;
+    solver.solve();
+    let solved = |s: &DefaultSolver<f64>| {
+        matches!(
+            s.solution.status,
+            SolverStatus::Solved | SolverStatus::AlmostSolved
+        )
+    };
+    if !solved(solver) && reuse {
+        // The kept solver's equilibration is that of the first subproblem;
+        // one set up for this subproblem may succeed where it failed.
+        cache.held = None;
+        return subproblem(space, obj, max_mass_g, x0, at, lambda, cache);
+    }
+    if !solved(solver) {
+        return Err(format!("{:?}", solver.solution.status));
+    }
+    let z = &solver.solution.x;
+    Ok(predicted(
+        (0..n).map(|j| z[j].clamp(lo[j], hi[j])).collect(),
+    ))
+}
+
+/// Cost of the linearized model at `x` (without the damping term).
+fn model_cost(obj: &Objective, at: &Linearization, x0: &[f64], x: &[f64]) -> f64 {
+    let f_lin: [f64; 2] = std::array::from_fn(|i| {
+        at.f[i]
+            + at.jf[i]
+                .iter()
+                .zip(x.iter().zip(x0))
+                .map(|(j, (a, b))| j * (a - b))
+                .sum::<f64>()
+    });
+    let m_lin = at.mass
+        + at.jm
+            .iter()
+            .zip(x.iter().zip(x0))
+            .map(|(j, (a, b))| j * (a - b))
+            .sum::<f64>();
+    obj.value(f_lin, m_lin)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::design::testing::space;
+
+    #[test]
+    fn upper_bounds_implied_by_a_row() {
+        let mut s = space();
+        assert_eq!(upper_implied(&s), [false, false]);
+        s.rows.push((vec![(0, 1.0), (1, 1.0)], 1.0));
+        assert_eq!(upper_implied(&s), [true, true]);
+        // x0 ≤ 1 − x1 ≤ 0.75: that implies a bound of 0.8, not one of 0.5.
+        s.lower[1] = 0.25;
+        s.upper = vec![0.8, 1.0];
+        assert_eq!(upper_implied(&s), [true, true]);
+        s.upper = vec![0.5, 1.0];
+        assert_eq!(upper_implied(&s), [false, true]);
+        // A negative coefficient bounds nothing from above.
+        s.rows[0].0[1].1 = -1.0;
+        s.upper = vec![1.0, 1.0];
+        assert_eq!(upper_implied(&s), [false, false]);
+    }
+}
