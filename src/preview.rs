@@ -27,6 +27,35 @@ pub const SCALE_BAR_MM: f64 = 50.0;
 /// Side of the reachable-region chart, mm.
 const INSET_MM: f64 = 90.0;
 
+/// The square a reachable-region chart maps onto its frame: its low
+/// corner `(length_mm, width_mm)` and its side, mm.
+struct ChartSpan {
+    l0: f64,
+    w0: f64,
+    span: f64,
+}
+
+impl ChartSpan {
+    /// A square holding `pts` (`(length, width)`, mm) with a margin of 8 % of
+    /// its larger extent.
+    fn around(pts: &[[f64; 2]]) -> Self {
+        let (mut l0, mut l1, mut w0, mut w1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+        for p in pts {
+            (l0, l1, w0, w1) = (l0.min(p[0]), l1.max(p[0]), w0.min(p[1]), w1.max(p[1]));
+        }
+        let pad = 0.08 * (l1 - l0).max(w1 - w0).max(1.0);
+        let span = (l1 - l0).max(w1 - w0) + 2.0 * pad;
+        ChartSpan {
+            l0: 0.5 * (l0 + l1) - span / 2.0,
+            w0: 0.5 * (w0 + w1) - span / 2.0,
+            span,
+        }
+    }
+}
+
+/// Side of the chart's frame inside the inset, mm.
+const CHART_INNER_MM: f64 = INSET_MM - 16.0;
+
 /// The chart of the reachable region with its top-left corner at
 /// `(left, top)` (SVG coordinates): `region` as `(length, width)` points,
 /// mm, the target and the prediction.
@@ -40,14 +69,8 @@ fn region_chart(
     let mut pts: Vec<[f64; 2]> = region.to_vec();
     pts.extend(target.map(|t| [t.length_mm, t.width_mm]));
     pts.push([predicted.length_mm, predicted.width_mm]);
-    let (mut l0, mut l1, mut w0, mut w1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
-    for p in &pts {
-        (l0, l1, w0, w1) = (l0.min(p[0]), l1.max(p[0]), w0.min(p[1]), w1.max(p[1]));
-    }
-    let pad = 0.08 * (l1 - l0).max(w1 - w0).max(1.0);
-    let span = (l1 - l0).max(w1 - w0) + 2.0 * pad;
-    let (l0, w0) = (0.5 * (l0 + l1) - span / 2.0, 0.5 * (w0 + w1) - span / 2.0);
-    let inner = INSET_MM - 16.0;
+    let scale = ChartSpan::around(&pts);
+    let (l0, w0, span, inner) = (scale.l0, scale.w0, scale.span, CHART_INNER_MM);
     let (ox, oy) = (left + 12.0, top + 8.0);
     // Width across, length up.
     let at = |length_mm: f64, width_mm: f64| {
@@ -64,26 +87,7 @@ fn region_chart(
             shape.line_to(at(p[0], p[1]))
         };
     }
-    let label = |x: f64, y: f64, s: String, anchor: &str| {
-        Text::new(s)
-            .set("x", x)
-            .set("y", y)
-            .set("text-anchor", anchor.to_string())
-            .set("font-family", "sans-serif")
-            .set("font-size", 3.5)
-    };
-    let mut g = Group::new()
-        .set("id", "reachable-region")
-        .add(
-            Rectangle::new()
-                .set("x", ox)
-                .set("y", oy)
-                .set("width", inner)
-                .set("height", inner)
-                .set("fill", "#ffffff")
-                .set("stroke", "#777")
-                .set("stroke-width", 0.3),
-        )
+    let mut g = chart_frame(left, top)
         .add(
             Path::new()
                 .set("d", shape.close())
@@ -91,21 +95,26 @@ fn region_chart(
                 .set("stroke", "#3a78c2")
                 .set("stroke-width", 0.5),
         )
-        .add(label(
+        .add(chart_label(
             left,
             top + 4.0,
             "reachable region (shaded): length up, width across".into(),
             "start",
         ))
-        .add(label(ox, oy + inner + 4.5, format!("{w0:.0}"), "middle"))
-        .add(label(
+        .add(chart_label(
+            ox,
+            oy + inner + 4.5,
+            format!("{w0:.0}"),
+            "middle",
+        ))
+        .add(chart_label(
             ox + inner,
             oy + inner + 4.5,
             format!("{:.0} mm wide", w0 + span),
             "end",
         ))
-        .add(label(ox - 1.0, oy + inner, format!("{l0:.0}"), "end"))
-        .add(label(
+        .add(chart_label(ox - 1.0, oy + inner, format!("{l0:.0}"), "end"))
+        .add(chart_label(
             ox - 1.0,
             oy + 3.0,
             format!("{:.0}", l0 + span),
@@ -135,6 +144,31 @@ fn region_chart(
             .set("r", 1.2)
             .set("fill", "#e07000"),
     )
+}
+
+/// The chart's group with its white frame, the inset's top-left corner at
+/// `(left, top)`.
+fn chart_frame(left: f64, top: f64) -> Group {
+    Group::new().set("id", "reachable-region").add(
+        Rectangle::new()
+            .set("x", left + 12.0)
+            .set("y", top + 8.0)
+            .set("width", CHART_INNER_MM)
+            .set("height", CHART_INNER_MM)
+            .set("fill", "#ffffff")
+            .set("stroke", "#777")
+            .set("stroke-width", 0.3),
+    )
+}
+
+/// A label of the chart at `(x, y)` (SVG coordinates).
+fn chart_label(x: f64, y: f64, s: String, anchor: &str) -> Text {
+    Text::new(s)
+        .set("x", x)
+        .set("y", y)
+        .set("text-anchor", anchor.to_string())
+        .set("font-family", "sans-serif")
+        .set("font-size", 3.5)
 }
 
 fn rect(x0: f64, y0: f64, x1: f64, y1: f64) -> Rectangle {
@@ -168,211 +202,54 @@ pub fn render(d: &Design) -> String {
 /// (`id="target-outline"`, grey, dashed) under the plate and the bound
 /// (`id="bound"`, purple) over it; the view grows to hold both.
 pub fn render_with(d: &Design, overlay_of: &Overlay) -> String {
-    let hl = d.controller.handle.length_mm / 2.0;
     let target_ring = overlay_of.target_outline_mm.as_deref().unwrap_or(&[]);
-    let bound_pts = overlay_of
-        .bound_mm
-        .map(|b| vec![[b[0], b[2]], [b[1], b[3]]])
-        .unwrap_or_default();
-    let all = || {
-        d.controller
-            .outline
-            .iter()
-            .chain(target_ring)
-            .chain(bound_pts.iter())
-    };
-    let (mut x0, mut x1) = all().fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p[0]), b.max(p[0])));
-    let (mut y0, mut y1) = all().fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p[1]), b.max(p[1])));
-    for s in d.target().into_iter().chain([d.result.predicted]) {
-        x0 = x0.min(-s.width_mm / 2.0);
-        x1 = x1.max(s.width_mm / 2.0);
-        y0 = y0.min(-hl);
-        y1 = y1.max(s.length_mm);
-    }
     let region = d
         .result
         .reachable
         .as_ref()
         .map(|r| r.region_mm.clone())
         .filter(|r| r.len() >= 3);
-    let inset = if region.is_some() {
-        INSET_MM + PAD_MM
-    } else {
-        0.0
-    };
-    let (vx, vy) = (x0 - PAD_MM, -y1 - PAD_MM);
-    let (w, h) = (
-        x1 - x0 + 2.0 * PAD_MM + inset,
-        (y1 - y0 + 2.0 * PAD_MM + LEGEND_MM).max(INSET_MM + 2.0 * PAD_MM),
-    );
-
-    let mut outline = Data::new();
-    for (i, p) in d.controller.outline.iter().enumerate() {
-        outline = if i == 0 {
-            outline.move_to((p[0], -p[1]))
-        } else {
-            outline.line_to((p[0], -p[1]))
-        };
-    }
-    let plate = Path::new()
-        .set("d", outline.close())
-        .set("fill", "#f3e3c3")
-        .set("stroke", "#000")
-        .set("stroke-width", 0.5);
-    let handle = rect(
-        -d.controller.handle.width_mm / 2.0,
-        -hl,
-        d.controller.handle.width_mm / 2.0,
-        hl,
-    )
-    .set("fill", "#9a9a9a")
-    .set("fill-opacity", 0.6)
-    .set("stroke", "none");
-    let mut holes = Group::new()
-        .set("id", "holes")
-        .set("fill", "#ffffff")
-        .set("stroke", "#1f4e9c")
-        .set("stroke-width", 0.3);
-    for hole in &d.cut.holes {
-        let (c, s) = (hole.center_mm, hole.side_mm / 2.0);
-        holes = holes.add(rect(c[0] - s, c[1] - s, c[0] + s, c[1] + s));
-    }
-    let mut balls = Group::new().set("id", "balls");
-    for b in &d.cut.balls {
-        balls = balls.add(
-            Circle::new()
-                .set("cx", b.center_mm[0])
-                .set("cy", -b.center_mm[1])
-                .set("r", b.diameter_mm / 2.0)
-                .set("fill", "#444"),
-        );
-    }
-    let overlay = |s: crate::outline::ShapeSize| {
-        rect(-s.width_mm / 2.0, 0.0, s.width_mm / 2.0, s.length_mm).set("fill", "none")
-    };
-    let box_label = |s: String, x: f64, y: f64, anchor: &str, colour: &str| {
-        Text::new(s)
-            .set("x", x)
-            .set("y", -y)
-            .set("text-anchor", anchor.to_string())
-            .set("fill", colour.to_string())
-            .set("font-family", "sans-serif")
-            .set("font-size", 3.5)
-    };
-    let text = |line: usize, s: String| {
-        Text::new(s)
-            .set("x", x0)
-            .set("y", -y0 + PAD_MM * 0.6 + 6.0 * line as f64)
-            .set("font-family", "sans-serif")
-            .set("font-size", 4.5)
-    };
-    let reach = if d.is_reachable() {
-        "reachable"
-    } else {
-        "NOT reachable"
-    };
-    let prior = match d.request.model.basis() {
-        crate::document::ModelBasis::Prior => " (a prior, not measured on people)",
-        crate::document::ModelBasis::Synthetic => " (fitted to SYNTHETIC data, not people)",
-        crate::document::ModelBasis::Measured => "",
-    };
+    let view = View::of(d, overlay_of, region.is_some());
     let predicted = d.result.predicted;
-    let (target_box, caption) = match d.target() {
-        Some(t) => (
-            Some(
-                Group::new()
-                    .add(
-                        overlay(t)
-                            .set("id", "target")
-                            .set("stroke", TARGET_COLOUR)
-                            .set("stroke-opacity", 0.55)
-                            .set("stroke-width", 2.0),
-                    )
-                    .add(
-                        box_label(
-                            format!("target {:.0} x {:.0} mm", t.length_mm, t.width_mm),
-                            -t.width_mm / 2.0,
-                            t.length_mm + 2.0,
-                            "start",
-                            TARGET_COLOUR,
-                        )
-                        .set("id", "target-label"),
-                    ),
-            ),
-            format!(
-                "target {:.0} x {:.0} mm (green), predicted {:.1} x {:.1} mm (orange): {reach}",
-                t.length_mm, t.width_mm, predicted.length_mm, predicted.width_mm
-            ),
-        ),
-        None => (
-            None,
-            format!(
-                "no target; predicted {:.1} x {:.1} mm (orange)",
-                predicted.length_mm, predicted.width_mm
-            ),
-        ),
-    };
-    let chart = region
-        .as_ref()
-        .map(|r| region_chart(x1 + PAD_MM, -y1, r, d.target(), predicted));
     let mut doc = Document::new()
-        .set("width", format!("{w:.1}mm"))
-        .set("height", format!("{h:.1}mm"))
-        .set("viewBox", (vx, vy, w, h));
+        .set("width", format!("{:.1}mm", view.w))
+        .set("height", format!("{:.1}mm", view.h))
+        .set(
+            "viewBox",
+            (view.x0 - PAD_MM, -view.y1 - PAD_MM, view.w, view.h),
+        );
     if target_ring.len() >= 3 {
-        let mut ring = Data::new();
-        for (i, p) in target_ring.iter().enumerate() {
-            ring = if i == 0 {
-                ring.move_to((p[0], -p[1]))
-            } else {
-                ring.line_to((p[0], -p[1]))
-            };
-        }
         doc = doc.add(
             Path::new()
                 .set("id", "target-outline")
-                .set("d", ring.close())
+                .set("d", ring(target_ring))
                 .set("fill", "#eeeeee")
                 .set("stroke", "#888")
                 .set("stroke-width", 0.4)
                 .set("stroke-dasharray", "2 1"),
         );
     }
-    doc = doc.add(plate).add(handle).add(holes).add(balls);
-    if let Some(t) = target_box {
-        doc = doc.add(t);
+    doc = doc.add(plate(d)).add(handle(d)).add(holes(d)).add(balls(d));
+    if let Some(t) = d.target() {
+        doc = doc.add(target_box(t));
     }
-    if let Some(c) = chart {
-        doc = doc.add(c);
+    if let Some(r) = &region {
+        doc = doc.add(region_chart(
+            view.x1 + PAD_MM,
+            -view.y1,
+            r,
+            d.target(),
+            predicted,
+        ));
     }
-    let mut doc = doc
-        .add(
-            overlay(predicted)
-                .set("id", "predicted")
-                .set("stroke", PREDICTED_COLOUR)
-                .set("stroke-width", 0.6)
-                .set("stroke-dasharray", "2 1"),
-        )
-        .add(
-            box_label(
-                format!(
-                    "predicted {:.1} x {:.1} mm",
-                    predicted.length_mm, predicted.width_mm
-                ),
-                predicted.width_mm / 2.0,
-                predicted.length_mm - 4.5,
-                "end",
-                PREDICTED_COLOUR,
-            )
-            .set("id", "predicted-label"),
-        )
-        .add(
-            Circle::new()
-                .set("cx", 0.0)
-                .set("cy", 0.0)
-                .set("r", 0.8)
-                .set("fill", "#000"),
-        );
+    let (predicted_rect, predicted_label) = predicted_box(predicted);
+    doc = doc.add(predicted_rect).add(predicted_label).add(
+        Circle::new()
+            .set("cx", 0.0)
+            .set("cy", 0.0)
+            .set("r", 0.8)
+            .set("fill", "#000"),
+    );
     if let Some(b) = overlay_of.bound_mm {
         doc = doc.add(
             rect(b[0], b[2], b[1], b[3])
@@ -382,7 +259,204 @@ pub fn render_with(d: &Design, overlay_of: &Overlay) -> String {
                 .set("stroke-width", 0.8),
         );
     }
-    let mut items: Vec<(&str, &str, &str)> = vec![
+    let legend_y = -view.y0 + PAD_MM * 0.6 + 6.0 * 3.0;
+    doc = doc.add(legend(view.x0, legend_y, &legend_items(d, overlay_of)));
+    for (line, s) in captions(d).into_iter().enumerate() {
+        doc = doc.add(
+            Text::new(s)
+                .set("x", view.x0)
+                .set("y", -view.y0 + PAD_MM * 0.6 + 6.0 * line as f64)
+                .set("font-family", "sans-serif")
+                .set("font-size", 4.5),
+        );
+    }
+    let mut s = doc.to_string();
+    s.push('\n');
+    s
+}
+
+/// The extent of a preview's drawing and the size of its view.
+///
+/// # Units
+/// mm, handle frame (`y` up).
+struct View {
+    x0: f64,
+    x1: f64,
+    y0: f64,
+    y1: f64,
+    /// Width of the view: the drawing, its margins and the chart's inset.
+    w: f64,
+    /// Height of the view: the drawing, its margins and the legend.
+    h: f64,
+}
+
+impl View {
+    /// The box holding the plate, the overlay, the target's and the
+    /// predicted rectangles, and the view around it (with room for the
+    /// chart when `chart`).
+    fn of(d: &Design, overlay_of: &Overlay, chart: bool) -> View {
+        let hl = d.controller.handle.length_mm / 2.0;
+        let target_ring = overlay_of.target_outline_mm.as_deref().unwrap_or(&[]);
+        let bound_pts = overlay_of
+            .bound_mm
+            .map(|b| vec![[b[0], b[2]], [b[1], b[3]]])
+            .unwrap_or_default();
+        let all = || {
+            d.controller
+                .outline
+                .iter()
+                .chain(target_ring)
+                .chain(bound_pts.iter())
+        };
+        let (mut x0, mut x1) =
+            all().fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p[0]), b.max(p[0])));
+        let (mut y0, mut y1) =
+            all().fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p[1]), b.max(p[1])));
+        for s in d.target().into_iter().chain([d.result.predicted]) {
+            x0 = x0.min(-s.width_mm / 2.0);
+            x1 = x1.max(s.width_mm / 2.0);
+            y0 = y0.min(-hl);
+            y1 = y1.max(s.length_mm);
+        }
+        let inset = if chart { INSET_MM + PAD_MM } else { 0.0 };
+        View {
+            x0,
+            x1,
+            y0,
+            y1,
+            w: x1 - x0 + 2.0 * PAD_MM + inset,
+            h: (y1 - y0 + 2.0 * PAD_MM + LEGEND_MM).max(INSET_MM + 2.0 * PAD_MM),
+        }
+    }
+}
+
+/// A closed path through `pts` (handle frame, drawn with `-y`).
+fn ring(pts: &[[f64; 2]]) -> Data {
+    let mut data = Data::new();
+    for (i, p) in pts.iter().enumerate() {
+        data = if i == 0 {
+            data.move_to((p[0], -p[1]))
+        } else {
+            data.line_to((p[0], -p[1]))
+        };
+    }
+    data.close()
+}
+
+/// The plate's outline, filled.
+fn plate(d: &Design) -> Path {
+    Path::new()
+        .set("d", ring(&d.controller.outline))
+        .set("fill", "#f3e3c3")
+        .set("stroke", "#000")
+        .set("stroke-width", 0.5)
+}
+
+/// The handle's rectangle, grey.
+fn handle(d: &Design) -> Rectangle {
+    let (hw, hl) = (
+        d.controller.handle.width_mm / 2.0,
+        d.controller.handle.length_mm / 2.0,
+    );
+    rect(-hw, -hl, hw, hl)
+        .set("fill", "#9a9a9a")
+        .set("fill-opacity", 0.6)
+        .set("stroke", "none")
+}
+
+/// The carved squares (`id="holes"`).
+fn holes(d: &Design) -> Group {
+    let mut g = Group::new()
+        .set("id", "holes")
+        .set("fill", "#ffffff")
+        .set("stroke", "#1f4e9c")
+        .set("stroke-width", 0.3);
+    for hole in &d.cut.holes {
+        let (c, s) = (hole.center_mm, hole.side_mm / 2.0);
+        g = g.add(rect(c[0] - s, c[1] - s, c[0] + s, c[1] + s));
+    }
+    g
+}
+
+/// The balls (`id="balls"`).
+fn balls(d: &Design) -> Group {
+    let mut g = Group::new().set("id", "balls");
+    for b in &d.cut.balls {
+        g = g.add(
+            Circle::new()
+                .set("cx", b.center_mm[0])
+                .set("cy", -b.center_mm[1])
+                .set("r", b.diameter_mm / 2.0)
+                .set("fill", "#444"),
+        );
+    }
+    g
+}
+
+/// The rectangle of a perceived size: from the handle's centre to its
+/// length, as wide as its width, unfilled.
+fn size_box(s: crate::outline::ShapeSize) -> Rectangle {
+    rect(-s.width_mm / 2.0, 0.0, s.width_mm / 2.0, s.length_mm).set("fill", "none")
+}
+
+/// A label of a size's rectangle at `(x, y)` (handle frame).
+fn box_label(s: String, x: f64, y: f64, anchor: &str, colour: &str) -> Text {
+    Text::new(s)
+        .set("x", x)
+        .set("y", -y)
+        .set("text-anchor", anchor.to_string())
+        .set("fill", colour.to_string())
+        .set("font-family", "sans-serif")
+        .set("font-size", 3.5)
+}
+
+/// The target's rectangle, a broad translucent green band, and its label.
+fn target_box(t: crate::outline::ShapeSize) -> Group {
+    Group::new()
+        .add(
+            size_box(t)
+                .set("id", "target")
+                .set("stroke", TARGET_COLOUR)
+                .set("stroke-opacity", 0.55)
+                .set("stroke-width", 2.0),
+        )
+        .add(
+            box_label(
+                format!("target {:.0} x {:.0} mm", t.length_mm, t.width_mm),
+                -t.width_mm / 2.0,
+                t.length_mm + 2.0,
+                "start",
+                TARGET_COLOUR,
+            )
+            .set("id", "target-label"),
+        )
+}
+
+/// The predicted rectangle, thin dashed orange, and its label.
+fn predicted_box(p: crate::outline::ShapeSize) -> (Rectangle, Text) {
+    (
+        size_box(p)
+            .set("id", "predicted")
+            .set("stroke", PREDICTED_COLOUR)
+            .set("stroke-width", 0.6)
+            .set("stroke-dasharray", "2 1"),
+        box_label(
+            format!("predicted {:.1} x {:.1} mm", p.length_mm, p.width_mm),
+            p.width_mm / 2.0,
+            p.length_mm - 4.5,
+            "end",
+            PREDICTED_COLOUR,
+        )
+        .set("id", "predicted-label"),
+    )
+}
+
+/// The legend's entries: label, colour and how each is drawn.
+fn legend_items(
+    d: &Design,
+    overlay_of: &Overlay,
+) -> Vec<(&'static str, &'static str, &'static str)> {
+    let mut items = vec![
         ("plate", "#f3e3c3", "fill"),
         ("handle (taped)", "#9a9a9a", "fill"),
         ("carved square", "#1f4e9c", "stroke"),
@@ -395,34 +469,56 @@ pub fn render_with(d: &Design, overlay_of: &Overlay) -> String {
     if overlay_of.bound_mm.is_some() {
         items.push(("bound", BOUND_COLOUR, "stroke"));
     }
-    if target_ring.len() >= 3 {
+    if overlay_of
+        .target_outline_mm
+        .as_ref()
+        .is_some_and(|r| r.len() >= 3)
+    {
         items.push(("target outline", "#888", "dash"));
     }
-    doc = doc.add(legend(x0, -y0 + PAD_MM * 0.6 + 6.0 * 3.0, &items));
-    let doc = doc
-        .add(text(0, caption))
-        .add(text(
-            1,
-            format!(
-                "{:.1} g, {} balls ({}), {} carvings, {} {:.1} mm",
-                d.mass_properties.mass_g,
-                d.cut.balls.len(),
-                d.controller.weight.name,
-                d.cut.holes.len(),
-                d.controller.material.name,
-                d.controller.material.thickness_mm
-            ),
-        ))
-        .add(text(
-            2,
-            format!(
-                "model {} [{}]{prior}",
-                d.request.model.name, d.request.model.family
-            ),
-        ));
-    let mut s = doc.to_string();
-    s.push('\n');
-    s
+    items
+}
+
+/// The three caption lines: target and prediction, the plate's make-up,
+/// the model.
+fn captions(d: &Design) -> [String; 3] {
+    let predicted = d.result.predicted;
+    let reach = if d.is_reachable() {
+        "reachable"
+    } else {
+        "NOT reachable"
+    };
+    let sizes = match d.target() {
+        Some(t) => format!(
+            "target {:.0} x {:.0} mm (green), predicted {:.1} x {:.1} mm (orange): {reach}",
+            t.length_mm, t.width_mm, predicted.length_mm, predicted.width_mm
+        ),
+        None => format!(
+            "no target; predicted {:.1} x {:.1} mm (orange)",
+            predicted.length_mm, predicted.width_mm
+        ),
+    };
+    let prior = match d.request.model.basis() {
+        crate::document::ModelBasis::Prior => " (a prior, not measured on people)",
+        crate::document::ModelBasis::Synthetic => " (fitted to SYNTHETIC data, not people)",
+        crate::document::ModelBasis::Measured => "",
+    };
+    [
+        sizes,
+        format!(
+            "{:.1} g, {} balls ({}), {} carvings, {} {:.1} mm",
+            d.mass_properties.mass_g,
+            d.cut.balls.len(),
+            d.controller.weight.name,
+            d.cut.holes.len(),
+            d.controller.material.name,
+            d.controller.material.thickness_mm
+        ),
+        format!(
+            "model {} [{}]{prior}",
+            d.request.model.name, d.request.model.family
+        ),
+    ]
 }
 
 /// Colour of the target's box.

@@ -361,154 +361,20 @@ pub fn derive_from(facts: &[Fact]) -> Result<Derived> {
         .iter()
         .map(|&f| true_size.predict(f).map(|p| [p.length_mm, p.width_mm]))
         .collect::<Result<_>>()?;
-    // The design spaces' feature vertices, one set per distinct space.
-    let mut spaces: Vec<(FactSpace, f64, Vec<MassProperties>)> = Vec::new();
-    let mut space_of = Vec::with_capacity(facts.len());
-    for fact in facts {
-        if let Some(i) = spaces
-            .iter()
-            .position(|(s, m, _)| *s == fact.space && *m == fact.max_mass_g)
-        {
-            space_of.push(i);
-            continue;
-        }
-        let outline = fact_outline(&fact.space)?;
-        let req = DesignRequest {
-            target: fact.target,
-            outline: &outline,
-            material,
-            weight,
-            model: &true_size,
-            options: DesignOptions {
-                max_mass_g: fact.max_mass_g,
-                ..DesignOptions::default()
-            },
-        };
-        spaces.push((
-            fact.space.clone(),
-            fact.max_mass_g,
-            feature_vertices(&req, DEFAULT_DIRECTIONS)?,
-        ));
-        space_of.push(spaces.len() - 1);
-    }
-    let all: Vec<[f64; 3]> = spaces
-        .iter()
-        .flat_map(|(_, _, v)| v.iter().map(|p| p.features()))
-        .chain(reference.iter().copied())
-        .collect();
-    let scale = Scale::of(&all);
-    let scaled: Vec<Vec<[f64; 3]>> = spaces
-        .iter()
-        .map(|(_, _, v)| v.iter().map(|p| scale.apply(p.features())).collect())
-        .collect();
-    let masses: Vec<Vec<f64>> = spaces
-        .iter()
-        .map(|(_, _, v)| v.iter().map(|p| p.mass_g).collect())
-        .collect();
-    let ref_rows: Vec<[f64; 4]> = reference
-        .iter()
-        .map(|&f| {
-            let z = scale.apply(f);
-            [1.0, z[0], z[1], z[2]]
-        })
-        .collect();
-    let n_ref = ref_rows.len() as f64;
-    // The norm at scaled coefficients `c`: mean squared difference to the
-    // true-size prior over the kit, mm².
-    let norm_of = |c: &[[f64; 4]; 2]| -> f64 {
-        ref_rows
-            .iter()
-            .zip(&reference_size)
-            .map(|(r, s)| {
-                let z = [r[1], r[2], r[3]];
-                (dot4(&c[0], z) - s[0]).powi(2) + (dot4(&c[1], z) - s[1]).powi(2)
-            })
-            .sum::<f64>()
-            / n_ref
-    };
-    // The model of the norm alone: the start.
-    let fit = |wit: &[[f64; 3]], mu: f64| -> Result<[[f64; 4]; 2]> {
-        let mut rows = ref_rows.clone();
-        let mut w = vec![1.0 / n_ref; ref_rows.len()];
-        rows.extend(wit.iter().map(|z| [1.0, z[0], z[1], z[2]]));
-        w.extend(std::iter::repeat_n(mu, wit.len()));
-        let mut out = [[0.0; 4]; 2];
-        for o in 0..2 {
-            let y: Vec<f64> = reference_size
-                .iter()
-                .map(|s| s[o])
-                .chain(
-                    facts
-                        .iter()
-                        .take(wit.len())
-                        .map(|f| [f.target.length_mm, f.target.width_mm][o]),
-                )
-                .collect();
-            out[o] = signed_lstsq(&rows, &y, &w, SIGNS[o])?;
-        }
-        Ok(out)
-    };
-    let mut c = fit(&[], 0.0)?;
-    let mut wit: Vec<[f64; 3]> = vec![[0.0; 3]; facts.len()];
-    let mut wit_mass = vec![0.0; facts.len()];
-    let (mut mu, mut levels, mut alternations) = (1.0, 0, 0);
-    let residual = |c: &[[f64; 4]; 2], z: [f64; 3], f: &Fact| {
-        (dot4(&c[0], z) - f.target.length_mm).abs() + (dot4(&c[1], z) - f.target.width_mm).abs()
-    };
-    loop {
-        levels += 1;
-        let mut last = f64::INFINITY;
-        for _ in 0..MAX_ALTERNATIONS {
-            alternations += 1;
-            for (i, fact) in facts.iter().enumerate() {
-                let s = space_of[i];
-                let t = [fact.target.length_mm, fact.target.width_mm];
-                let lam = witness(&scaled[s], &masses[s], &c, t)?;
-                wit[i] = std::array::from_fn(|k| {
-                    lam.iter().zip(&scaled[s]).map(|(l, p)| l * p[k]).sum()
-                });
-                wit_mass[i] = lam.iter().zip(&masses[s]).map(|(l, m)| l * m).sum();
-            }
-            c = fit(&wit, mu)?;
-            let pen: f64 = facts
-                .iter()
-                .zip(&wit)
-                .map(|(f, &z)| {
-                    (dot4(&c[0], z) - f.target.length_mm).powi(2)
-                        + (dot4(&c[1], z) - f.target.width_mm).powi(2)
-                })
-                .sum();
-            let j = norm_of(&c) + mu * pen;
-            if (last - j).abs() <= 1e-10 * j.max(1.0) {
-                break;
-            }
-            last = j;
-        }
-        let worst = facts
-            .iter()
-            .zip(&wit)
-            .map(|(f, &z)| residual(&c, z, f))
-            .fold(0.0, f64::max);
-        if worst <= WITNESS_TOLERANCE_MM {
-            break;
-        }
-        if levels >= MAX_PENALTY_LEVELS {
-            return Err(Error::Internal(format!(
-                "the paper-consistent prior: a witness stays {worst:.3} mm from its target after {levels} penalty levels"
-            )));
-        }
-        mu *= PENALTY_GROWTH;
-    }
+    let (spaces, space_of) = fact_spaces(facts, material, weight, &true_size)?;
+    let problem = Problem::new(facts, &spaces, space_of, &reference, reference_size);
+    let solved = problem.solve()?;
     let model = Linear {
-        length: scale.unscale(&c[0]),
-        width: scale.unscale(&c[1]),
+        length: problem.scale.unscale(&solved.c[0]),
+        width: problem.scale.unscale(&solved.c[1]),
     };
-    let norm_mm2 = norm_of(&c);
-    let witnesses = wit
+    let witnesses = solved
+        .wit
         .iter()
-        .zip(&wit_mass)
+        .zip(&solved.wit_mass)
         .map(|(z, &m)| {
-            let f: [f64; 3] = std::array::from_fn(|k| z[k] * scale.std[k] + scale.mean[k]);
+            let f: [f64; 3] =
+                std::array::from_fn(|k| z[k] * problem.scale.std[k] + problem.scale.mean[k]);
             let p = model
                 .predict(f)
                 .map(|p| [p.length_mm, p.width_mm])
@@ -527,11 +393,234 @@ pub fn derive_from(facts: &[Fact]) -> Result<Derived> {
         .collect();
     Ok(Derived {
         model,
-        norm_mm2,
+        norm_mm2: problem.norm(&solved.c),
         witnesses,
-        levels,
-        alternations,
+        levels: solved.levels,
+        alternations: solved.alternations,
     })
+}
+
+/// The design spaces of `facts`: the feature vertices of each distinct
+/// space (outline and mass limit), and the index of each fact's space.
+fn fact_spaces(
+    facts: &[Fact],
+    material: &crate::material::Material,
+    weight: &crate::material::Weight,
+    true_size: &Model,
+) -> Result<(Vec<Vec<MassProperties>>, Vec<usize>)> {
+    let mut spaces: Vec<(FactSpace, f64, Vec<MassProperties>)> = Vec::new();
+    let mut space_of = Vec::with_capacity(facts.len());
+    for fact in facts {
+        if let Some(i) = spaces
+            .iter()
+            .position(|(s, m, _)| *s == fact.space && *m == fact.max_mass_g)
+        {
+            space_of.push(i);
+            continue;
+        }
+        let outline = fact_outline(&fact.space)?;
+        let req = DesignRequest {
+            target: fact.target,
+            outline: &outline,
+            material,
+            weight,
+            model: true_size,
+            options: DesignOptions {
+                max_mass_g: fact.max_mass_g,
+                ..DesignOptions::default()
+            },
+        };
+        spaces.push((
+            fact.space.clone(),
+            fact.max_mass_g,
+            feature_vertices(&req, DEFAULT_DIRECTIONS)?,
+        ));
+        space_of.push(spaces.len() - 1);
+    }
+    Ok((spaces.into_iter().map(|(_, _, v)| v).collect(), space_of))
+}
+
+/// The derivation's problem in scaled features: the norm over the kit and
+/// the facts' spaces.
+struct Problem<'a> {
+    facts: &'a [Fact],
+    scale: Scale,
+    /// Per space, its feature vertices scaled: `#vertices × 3`.
+    scaled: Vec<Vec<[f64; 3]>>,
+    /// Per space, its vertices' masses, g.
+    masses: Vec<Vec<f64>>,
+    /// The space of each fact.
+    space_of: Vec<usize>,
+    /// The kit's design rows `[1, z]`, scaled: `#kit × 4`.
+    ref_rows: Vec<[f64; 4]>,
+    /// What the true-size prior perceives the kit as, `(length, width)` mm.
+    reference_size: Vec<[f64; 2]>,
+}
+
+/// Scaled coefficients, the witnesses and how many steps they took.
+struct Solved {
+    c: [[f64; 4]; 2],
+    wit: Vec<[f64; 3]>,
+    wit_mass: Vec<f64>,
+    levels: usize,
+    alternations: usize,
+}
+
+impl<'a> Problem<'a> {
+    fn new(
+        facts: &'a [Fact],
+        spaces: &[Vec<MassProperties>],
+        space_of: Vec<usize>,
+        reference: &[[f64; 3]],
+        reference_size: Vec<[f64; 2]>,
+    ) -> Self {
+        let all: Vec<[f64; 3]> = spaces
+            .iter()
+            .flat_map(|v| v.iter().map(|p| p.features()))
+            .chain(reference.iter().copied())
+            .collect();
+        let scale = Scale::of(&all);
+        let scaled = spaces
+            .iter()
+            .map(|v| v.iter().map(|p| scale.apply(p.features())).collect())
+            .collect();
+        let masses = spaces
+            .iter()
+            .map(|v| v.iter().map(|p| p.mass_g).collect())
+            .collect();
+        let ref_rows = reference
+            .iter()
+            .map(|&f| {
+                let z = scale.apply(f);
+                [1.0, z[0], z[1], z[2]]
+            })
+            .collect();
+        Problem {
+            facts,
+            scale,
+            scaled,
+            masses,
+            space_of,
+            ref_rows,
+            reference_size,
+        }
+    }
+
+    /// The norm at scaled coefficients `c`: mean squared difference to the
+    /// true-size prior over the kit, mm².
+    fn norm(&self, c: &[[f64; 4]; 2]) -> f64 {
+        let n_ref = self.ref_rows.len() as f64;
+        self.ref_rows
+            .iter()
+            .zip(&self.reference_size)
+            .map(|(r, s)| {
+                let z = [r[1], r[2], r[3]];
+                (dot4(&c[0], z) - s[0]).powi(2) + (dot4(&c[1], z) - s[1]).powi(2)
+            })
+            .sum::<f64>()
+            / n_ref
+    }
+
+    /// The signed least squares of the norm with the first `wit.len()`
+    /// facts' witnesses weighted `mu`; with none, the model of the norm
+    /// alone.
+    fn fit(&self, wit: &[[f64; 3]], mu: f64) -> Result<[[f64; 4]; 2]> {
+        let n_ref = self.ref_rows.len() as f64;
+        let mut rows = self.ref_rows.clone();
+        let mut w = vec![1.0 / n_ref; self.ref_rows.len()];
+        rows.extend(wit.iter().map(|z| [1.0, z[0], z[1], z[2]]));
+        w.extend(std::iter::repeat_n(mu, wit.len()));
+        let mut out = [[0.0; 4]; 2];
+        for o in 0..2 {
+            let y: Vec<f64> = self
+                .reference_size
+                .iter()
+                .map(|s| s[o])
+                .chain(
+                    self.facts
+                        .iter()
+                        .take(wit.len())
+                        .map(|f| [f.target.length_mm, f.target.width_mm][o]),
+                )
+                .collect();
+            out[o] = signed_lstsq(&rows, &y, &w, SIGNS[o])?;
+        }
+        Ok(out)
+    }
+
+    /// The penalty method: alternate the witnesses (each fact's cheapest
+    /// point of its space at the model) and the fit, raising the penalty
+    /// until every witness meets its target.
+    fn solve(&self) -> Result<Solved> {
+        let facts = self.facts;
+        let mut s = Solved {
+            c: self.fit(&[], 0.0)?,
+            wit: vec![[0.0; 3]; facts.len()],
+            wit_mass: vec![0.0; facts.len()],
+            levels: 0,
+            alternations: 0,
+        };
+        let mut mu = 1.0;
+        loop {
+            s.levels += 1;
+            self.alternate(&mut s, mu)?;
+            let worst = facts
+                .iter()
+                .zip(&s.wit)
+                .map(|(f, &z)| {
+                    (dot4(&s.c[0], z) - f.target.length_mm).abs()
+                        + (dot4(&s.c[1], z) - f.target.width_mm).abs()
+                })
+                .fold(0.0, f64::max);
+            if worst <= WITNESS_TOLERANCE_MM {
+                return Ok(s);
+            }
+            if s.levels >= MAX_PENALTY_LEVELS {
+                return Err(Error::Internal(format!(
+                    "the paper-consistent prior: a witness stays {worst:.3} mm from its target after {} penalty levels",
+                    s.levels
+                )));
+            }
+            mu *= PENALTY_GROWTH;
+        }
+    }
+
+    /// One penalty level: witnesses and fit alternated until the penalized
+    /// objective settles.
+    fn alternate(&self, s: &mut Solved, mu: f64) -> Result<()> {
+        let mut last = f64::INFINITY;
+        for _ in 0..MAX_ALTERNATIONS {
+            s.alternations += 1;
+            for (i, fact) in self.facts.iter().enumerate() {
+                let sp = self.space_of[i];
+                let t = [fact.target.length_mm, fact.target.width_mm];
+                let lam = witness(&self.scaled[sp], &self.masses[sp], &s.c, t)?;
+                s.wit[i] = std::array::from_fn(|k| {
+                    lam.iter()
+                        .zip(&self.scaled[sp])
+                        .map(|(l, p)| l * p[k])
+                        .sum()
+                });
+                s.wit_mass[i] = lam.iter().zip(&self.masses[sp]).map(|(l, m)| l * m).sum();
+            }
+            s.c = self.fit(&s.wit, mu)?;
+            let pen: f64 = self
+                .facts
+                .iter()
+                .zip(&s.wit)
+                .map(|(f, &z)| {
+                    (dot4(&s.c[0], z) - f.target.length_mm).powi(2)
+                        + (dot4(&s.c[1], z) - f.target.width_mm).powi(2)
+                })
+                .sum();
+            let j = self.norm(&s.c) + mu * pen;
+            if (last - j).abs() <= 1e-10 * j.max(1.0) {
+                return Ok(());
+            }
+            last = j;
+        }
+        Ok(())
+    }
 }
 
 /// The derived model as a model file, with its derivation in the provenance.

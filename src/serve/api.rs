@@ -17,7 +17,7 @@
 //! | GET | `/api/sessions/{id}/files/{what}[?kerf_mm=K]` | | `dxf`, `svg`, `stl`, `3mf`, `pdf`, `design.json`, `preview.svg` or `zip` |
 
 use super::body::{self, CheckBody, DesignBody};
-use super::state::State;
+use super::sessions::State;
 use crate::error::{Error, Field};
 use serde_json::{json, Value};
 

@@ -27,10 +27,11 @@ pub mod assets;
 pub mod body;
 pub mod client;
 pub mod http;
-pub mod state;
+pub mod sessions;
+pub mod workspace;
 
 pub use http::Server;
-pub use state::State;
+pub use sessions::State;
 
 use std::net::SocketAddr;
 use std::path::PathBuf;
