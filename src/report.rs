@@ -14,13 +14,19 @@ pub fn render(d: &Design, timings: Option<&StageTimings>) -> String {
             d.controller.name, d.controller.material.name, d.cut.balls.len(), d.mass_properties.mass_g, d.result.predicted.length_mm, d.result.predicted.width_mm
         );
     };
-    let carved_area: f64 = d
-        .cut
-        .holes
-        .iter()
-        .map(|h| h.side_mm * h.side_mm)
-        .sum::<f64>()
-        .abs();
+    sizes(&mut s, d, target);
+    make_up(&mut s, d);
+    costs(&mut s, d, c);
+    reach(&mut s, d, r);
+    if let Some(t) = timings {
+        time(&mut s, t);
+    }
+    s
+}
+
+/// The heading, the target and the prediction, the model's error and the
+/// model.
+fn sizes(s: &mut String, d: &Design, target: crate::outline::ShapeSize) {
     let _ = writeln!(
         s,
         "heft design — outline {} in {}, {} balls",
@@ -60,6 +66,17 @@ pub fn render(d: &Design, timings: Option<&StageTimings>) -> String {
             crate::document::ModelBasis::Measured => String::new(),
         }
     );
+}
+
+/// Mass and mass properties, the balls, the carvings.
+fn make_up(s: &mut String, d: &Design) {
+    let carved_area: f64 = d
+        .cut
+        .holes
+        .iter()
+        .map(|h| h.side_mm * h.side_mm)
+        .sum::<f64>()
+        .abs();
     let _ = writeln!(
         s,
         "  mass       {:.1} g (limit {} g)   Ix {:.4e} g·mm²   Iy {:.4e} g·mm²   My {:.4e} g·mm",
@@ -83,6 +100,10 @@ pub fn render(d: &Design, timings: Option<&StageTimings>) -> String {
         carved_area,
         d.controller.cells.len()
     );
+}
+
+/// The cost's terms after each stage, the objective, the rounding starts.
+fn costs(s: &mut String, d: &Design, c: &crate::document::StageCosts) {
     let _ = writeln!(
         s,
         "  cost E = w_S (E_L + E_W) + w_m m   (w_S {} /mm², w_m {} /g)",
@@ -143,6 +164,10 @@ pub fn render(d: &Design, timings: Option<&StageTimings>) -> String {
             each.join(", ")
         );
     }
+}
+
+/// The reachable region, its hint, the solves short of converged.
+fn reach(s: &mut String, d: &Design, r: &crate::document::Reachability) {
     let _ = writeln!(
         s,
         "  reachable  {}   this outline within {} g feels {:.0}–{:.0} mm long, {:.0}–{:.0} mm wide",
@@ -159,21 +184,22 @@ pub fn render(d: &Design, timings: Option<&StageTimings>) -> String {
     if let Some(line) = d.result.solver.as_ref().and_then(unconverged) {
         let _ = writeln!(s, "  solver     {line}");
     }
-    if let Some(t) = timings {
-        let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
-        let _ = writeln!(
-            s,
-            "  time       {:.1} ms (grid {:.1}, placement {:.1}, carving {:.1}, refinement {:.1}, ranges {:.1}, assemble {:.1})",
-            ms(t.total()),
-            ms(t.grid),
-            ms(t.placement),
-            ms(t.carving),
-            ms(t.refine),
-            ms(t.reach),
-            ms(t.assemble)
-        );
-    }
-    s
+}
+
+/// The stages' times.
+fn time(s: &mut String, t: &StageTimings) {
+    let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
+    let _ = writeln!(
+        s,
+        "  time       {:.1} ms (grid {:.1}, placement {:.1}, carving {:.1}, refinement {:.1}, ranges {:.1}, assemble {:.1})",
+        ms(t.total()),
+        ms(t.grid),
+        ms(t.placement),
+        ms(t.carving),
+        ms(t.refine),
+        ms(t.reach),
+        ms(t.assemble)
+    );
 }
 
 /// The solves that did not converge, in words (`None` when all did): a

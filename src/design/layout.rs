@@ -269,107 +269,185 @@ pub(crate) fn lay_out(
         opt.min_feature_mm,
     );
     let t = Instant::now();
-    let (placement, finished, relaxed, placed) = match (opt.rounding, warm) {
+    let Started {
+        placement,
+        finished,
+        relaxed,
+        placed,
+    } = match (opt.rounding, warm) {
         (Rounding::MultiStart, Some(w)) if w.relaxed.len() == 2 * w.alpha.len() => {
-            let QpCaches {
-                placement: placement_cache,
-                relaxation: relaxation_cache,
-            } = caches;
-            let pending = Pending::default();
-            let (input, memo, pending) = (&input, &memo, &pending);
-            std::thread::scope(|s| -> Result<_> {
-                let (tx, rx) = std::sync::mpsc::channel();
-                let worker = s.spawn(move || -> Result<PlacedAndFinished> {
-                    let placement = place(input, Some(w.alpha.as_slice()), placement_cache)?;
-                    let starts = placement_starts(req, input, &placement);
-                    let balls: Vec<Vec<bool>> = starts.iter().map(|(_, b)| b.clone()).collect();
-                    pending.set(starts)?;
-                    // The receiver hangs up only when the relaxation failed.
-                    let _ = tx.send((placement.alpha.clone(), balls));
-                    Ok((placement, pending.finish(req, input, memo)?))
-                });
-                let join =
-                    |worker: std::thread::ScopedJoinHandle<'_, Result<PlacedAndFinished>>| {
-                        worker.join().unwrap_or_else(|_| {
-                            Err(Error::Internal("the placement's thread panicked".into()))
-                        })
-                    };
-                let relaxation = relaxed_start(
-                    input,
-                    &w.alpha,
-                    Some(w.relaxed.as_slice()),
-                    relaxation_cache,
-                );
-                let (relaxation, (alpha, worker_balls)) = match (relaxation, rx.recv()) {
-                    (Ok(r), Ok(sent)) => (r, sent),
-                    (Err(e), _) => {
-                        drop(rx);
-                        join(worker)?;
-                        return Err(e);
-                    }
-                    (Ok(_), Err(_)) => {
-                        join(worker)?;
-                        return Err(Error::Internal(
-                            "weight placement ended without its starts".into(),
-                        ));
-                    }
-                };
-                let (balls, relaxed) = relaxation;
-                let balls = within_limit(input, req.material, &alpha, balls, opt.max_carve_ratio);
-                let same = worker_balls.iter().position(|b| *b == balls);
-                let placed = t.elapsed();
-                let own = match same {
-                    Some(_) => None,
-                    None => Some(finish(req, input, memo, "relaxation".into(), balls)?),
-                };
-                // Then the placement's starts the worker has not taken yet.
-                let mine = pending.finish(req, input, memo)?;
-                let (placement, mut theirs) = join(worker)?;
-                theirs.extend(mine);
-                let mut finished = in_order(theirs);
-                if let Some(k) = same {
-                    finished[k].name.push_str(" = relaxation");
-                }
-                finished.extend(own);
-                Ok((placement, finished, relaxed, placed))
-            })?
+            overlapped(req, &input, &memo, w, caches, t)?
         }
-        _ => {
-            let placement = place(
-                &input,
-                warm.map(|w| w.alpha.as_slice()),
-                &mut caches.placement,
-            )?;
-            let mut starts = placement_starts(req, &input, &placement);
-            let mut relaxed = Vec::new();
-            if opt.rounding == Rounding::MultiStart {
-                let (balls, x) = relaxed_start(
-                    &input,
-                    &placement.alpha,
-                    warm.map(|w| w.relaxed.as_slice()),
-                    &mut caches.relaxation,
-                )?;
-                relaxed = x;
-                let balls = within_limit(
-                    &input,
-                    req.material,
-                    &placement.alpha,
-                    balls,
-                    opt.max_carve_ratio,
-                );
-                add_start(&mut starts, "relaxation", balls);
-            }
-            let placed = t.elapsed();
-            let finished = finish_all(req, &input, &memo, starts)?;
-            (placement, finished, relaxed, placed)
-        }
+        _ => in_turn(req, &input, &memo, warm, caches, t)?,
     };
     timings.placement += placed;
     let carved = finished.iter().map(|f| f.carving).sum::<Duration>();
     timings.carving += carved;
     timings.refine += t.elapsed().saturating_sub(placed).saturating_sub(carved);
 
-    let grid = &prepared.grid;
+    let (first_carving_cost, refined, outcomes) = best_start(req, &input, finished)?;
+    let refined_terms = input.cost(&super::problem::properties(
+        &input,
+        req.material,
+        &refined.balls,
+        &refined.carving.beta,
+    ))?;
+    Ok(Layout {
+        warm: Warm {
+            alpha: placement.alpha.clone(),
+            relaxed,
+        },
+        placement,
+        first_carving_cost,
+        refined,
+        refined_terms,
+        starts: outcomes,
+        skipped_aims: Vec::new(),
+    })
+}
+
+/// The placement, every start carved and refined, the relaxation's
+/// optimum (empty when it was not solved) and the time until every start's
+/// balls were known.
+struct Started {
+    placement: Placement,
+    finished: Vec<Finished>,
+    relaxed: Vec<f64>,
+    placed: Duration,
+}
+
+/// Warm multi-start: the relaxation solved on this thread while another
+/// places the weights and finishes the placement's starts; see [`lay_out`].
+fn overlapped(
+    req: &DesignRequest,
+    input: &StageInput,
+    memo: &CarvingMemo,
+    w: &Warm,
+    caches: &mut QpCaches,
+    t: Instant,
+) -> Result<Started> {
+    let opt = req.options;
+    let QpCaches {
+        placement: placement_cache,
+        relaxation: relaxation_cache,
+    } = caches;
+    let pending = Pending::default();
+    let pending = &pending;
+    std::thread::scope(|s| -> Result<_> {
+        let (tx, rx) = std::sync::mpsc::channel();
+        let worker = s.spawn(move || -> Result<PlacedAndFinished> {
+            let placement = place(input, Some(w.alpha.as_slice()), placement_cache)?;
+            let starts = placement_starts(req, input, &placement);
+            let balls: Vec<Vec<bool>> = starts.iter().map(|(_, b)| b.clone()).collect();
+            pending.set(starts)?;
+            // The receiver hangs up only when the relaxation failed.
+            let _ = tx.send((placement.alpha.clone(), balls));
+            Ok((placement, pending.finish(req, input, memo)?))
+        });
+        let join = |worker: std::thread::ScopedJoinHandle<'_, Result<PlacedAndFinished>>| {
+            worker
+                .join()
+                .unwrap_or_else(|_| Err(Error::Internal("the placement's thread panicked".into())))
+        };
+        let relaxation = relaxed_start(
+            input,
+            &w.alpha,
+            Some(w.relaxed.as_slice()),
+            relaxation_cache,
+        );
+        let (relaxation, (alpha, worker_balls)) = match (relaxation, rx.recv()) {
+            (Ok(r), Ok(sent)) => (r, sent),
+            (Err(e), _) => {
+                drop(rx);
+                join(worker)?;
+                return Err(e);
+            }
+            (Ok(_), Err(_)) => {
+                join(worker)?;
+                return Err(Error::Internal(
+                    "weight placement ended without its starts".into(),
+                ));
+            }
+        };
+        let (balls, relaxed) = relaxation;
+        let balls = within_limit(input, req.material, &alpha, balls, opt.max_carve_ratio);
+        let same = worker_balls.iter().position(|b| *b == balls);
+        let placed = t.elapsed();
+        let own = match same {
+            Some(_) => None,
+            None => Some(finish(req, input, memo, "relaxation".into(), balls)?),
+        };
+        // Then the placement's starts the worker has not taken yet.
+        let mine = pending.finish(req, input, memo)?;
+        let (placement, mut theirs) = join(worker)?;
+        theirs.extend(mine);
+        let mut finished = in_order(theirs);
+        if let Some(k) = same {
+            finished[k].name.push_str(" = relaxation");
+        }
+        finished.extend(own);
+        Ok(Started {
+            placement,
+            finished,
+            relaxed,
+            placed,
+        })
+    })
+}
+
+/// Cold, or one rounding: the placement, then the relaxation (multi-start),
+/// then every start finished on the threads of [`finish_all`].
+fn in_turn(
+    req: &DesignRequest,
+    input: &StageInput,
+    memo: &CarvingMemo,
+    warm: Option<&Warm>,
+    caches: &mut QpCaches,
+    t: Instant,
+) -> Result<Started> {
+    let opt = req.options;
+    let placement = place(
+        input,
+        warm.map(|w| w.alpha.as_slice()),
+        &mut caches.placement,
+    )?;
+    let mut starts = placement_starts(req, input, &placement);
+    let mut relaxed = Vec::new();
+    if opt.rounding == Rounding::MultiStart {
+        let (balls, x) = relaxed_start(
+            input,
+            &placement.alpha,
+            warm.map(|w| w.relaxed.as_slice()),
+            &mut caches.relaxation,
+        )?;
+        relaxed = x;
+        let balls = within_limit(
+            input,
+            req.material,
+            &placement.alpha,
+            balls,
+            opt.max_carve_ratio,
+        );
+        add_start(&mut starts, "relaxation", balls);
+    }
+    let placed = t.elapsed();
+    let finished = finish_all(req, input, memo, starts)?;
+    Ok(Started {
+        placement,
+        finished,
+        relaxed,
+        placed,
+    })
+}
+
+/// The start refined to the lowest cost (the first of equals), its cost
+/// after its first carving, and every start's outcome.
+fn best_start(
+    req: &DesignRequest,
+    input: &StageInput,
+    finished: Vec<Finished>,
+) -> Result<(CostTerms, refine::Refined, Vec<StartOutcome>)> {
+    let grid = input.grid;
     let mut best: Option<(CostTerms, refine::Refined)> = None;
     let mut outcomes = Vec::with_capacity(finished.len());
     for Finished {
@@ -380,7 +458,7 @@ pub(crate) fn lay_out(
     } in finished
     {
         let mass_g =
-            super::problem::properties(&input, req.material, &refined.balls, &refined.carving.beta)
+            super::problem::properties(input, req.material, &refined.balls, &refined.carving.beta)
                 .mass_g;
         outcomes.push(StartOutcome {
             start: name,
@@ -401,25 +479,7 @@ pub(crate) fn lay_out(
     let Some((first_carving_cost, refined)) = best else {
         return Err(Error::Internal("design: no rounding start".into()));
     };
-
-    let refined_terms = input.cost(&super::problem::properties(
-        &input,
-        req.material,
-        &refined.balls,
-        &refined.carving.beta,
-    ))?;
-    Ok(Layout {
-        warm: Warm {
-            alpha: placement.alpha.clone(),
-            relaxed,
-        },
-        placement,
-        first_carving_cost,
-        refined,
-        refined_terms,
-        starts: outcomes,
-        skipped_aims: Vec::new(),
-    })
+    Ok((first_carving_cost, refined, outcomes))
 }
 
 #[cfg(test)]

@@ -131,6 +131,10 @@ fn upper_implied(space: &dyn DesignSpace) -> Vec<bool> {
     implied
 }
 
+/// The damped Gauss–Newton QP at `x0`: minimize the objective of the
+/// linearized model plus `lambda/2 ‖x − x0‖²` within the bounds, the rows
+/// and the linearized mass limit; through the dual when the space has no
+/// rows, else by clarabel. The error is the interior point's status.
 pub(super) fn subproblem(
     space: &dyn DesignSpace,
     obj: &Objective,
@@ -140,38 +144,33 @@ pub(super) fn subproblem(
     lambda: f64,
     cache: &mut QpCache,
 ) -> std::result::Result<Subproblem, String> {
-    let (f0, jf, jm, m0) = (at.f, &at.jf, &at.jm, at.mass);
+    let (jf, jm) = (&at.jf, &at.jm);
     let n = space.len();
     let (lo, hi) = (space.lower(), space.upper());
-    let nz = n + 2;
-    // Objective ½ zᵀPz + qᵀz over z = [x, r].
-    let mut p_diag = vec![lambda; n];
-    p_diag.extend([2.0 * obj.squared[0], 2.0 * obj.squared[1]]);
-    let mut q: Vec<f64> = (0..n)
+    let q: Vec<f64> = (0..n)
         .map(|j| {
             (0..2).map(|i| obj.linear[i] * jf[i][j]).sum::<f64>() + obj.w_mass * jm[j]
                 - lambda * x0[j]
         })
         .collect();
-    let predicted = |x: Vec<f64>| {
-        // Cost of the linearized model at x (without the damping term).
-        let f_lin: [f64; 2] =
-            std::array::from_fn(|i| f0[i] + (0..n).map(|j| jf[i][j] * (x[j] - x0[j])).sum::<f64>());
-        let m_lin = m0 + (0..n).map(|j| jm[j] * (x[j] - x0[j])).sum::<f64>();
-        Subproblem {
-            predicted_cost: obj.value(f_lin, m_lin),
-            x,
-        }
+    let predicted = |x: Vec<f64>| Subproblem {
+        predicted_cost: model_cost(obj, at, x0, &x),
+        x,
     };
-    let mass_bound = max_mass_g - m0 + jm.iter().zip(x0).map(|(g, x)| g * x).sum::<f64>();
-    let offset = |i: usize| f0[i] - obj.target[i] - (0..n).map(|j| jf[i][j] * x0[j]).sum::<f64>();
+    let mass_bound = max_mass_g - at.mass + jm.iter().zip(x0).map(|(g, x)| g * x).sum::<f64>();
     if space.rows().is_empty() && lambda > 0.0 {
         let qp = BoxQp {
             lambda,
             q: &q,
             residuals: (0..2)
                 .filter(|&i| obj.squared[i] > 0.0)
-                .map(|i| (obj.squared[i], offset(i), jf[i].as_slice()))
+                .map(|i| {
+                    (
+                        obj.squared[i],
+                        residual_offset(obj, at, x0, i),
+                        jf[i].as_slice(),
+                    )
+                })
                 .collect(),
             row: (jm, mass_bound),
             lo,
@@ -181,127 +180,185 @@ pub(super) fn subproblem(
             return Ok(predicted(x));
         }
     }
-    q.extend([0.0, 0.0]);
-    // Constraint rows: A z + s = b, s in cones (zero cone first).
-    let mut trips: Vec<(usize, usize, f64)> = Vec::new();
-    let mut b: Vec<f64> = Vec::new();
-    let mut row = 0;
-    for i in 0..2 {
-        // r_i − J_i x = f_i − t_i − J_i x0
-        trips.push((row, n + i, 1.0));
-        for j in 0..n {
-            if jf[i][j] != 0.0 {
-                trips.push((row, j, -jf[i][j]));
-            }
-        }
-        b.push(offset(i));
-        row += 1;
-    }
-    let fixed: Vec<usize> = (0..n).filter(|&j| hi[j] - lo[j] <= 1e-12).collect();
-    for &j in &fixed {
-        trips.push((row, j, 1.0));
-        b.push(lo[j]);
-        row += 1;
-    }
-    let zero_rows = row;
-    let implied = upper_implied(space);
-    for j in (0..n).filter(|&j| hi[j] - lo[j] > 1e-12) {
-        if !implied[j] {
-            trips.push((row, j, 1.0));
-            b.push(hi[j]);
-            row += 1;
-        }
-        trips.push((row, j, -1.0));
-        b.push(-lo[j]);
-        row += 1;
-    }
-    for (j, &g) in jm.iter().enumerate() {
-        if g != 0.0 {
-            trips.push((row, j, g));
-        }
-    }
-    b.push(mass_bound);
-    row += 1;
-    for (coefs, rhs) in space.rows() {
-        for &(j, a) in coefs {
-            trips.push((row, j, a));
-        }
-        b.push(*rhs);
-        row += 1;
-    }
-    let a = csc(row, nz, trips);
-    let p = csc(
-        nz,
-        nz,
-        p_diag
-            .iter()
-            .enumerate()
-            .filter(|(_, &v)| v != 0.0)
-            .map(|(j, &v)| (j, j, v))
-            .collect(),
-    );
-    let cones_of = [zero_rows, row - zero_rows];
-    let reuse = cache.held.as_ref().is_some_and(|h| {
-        h.cones == cones_of
-            && h.p_pattern.0 == p.colptr
-            && h.p_pattern.1 == p.rowval
-            && h.a_pattern.0 == a.colptr
-            && h.a_pattern.1 == a.rowval
-    });
-    let held = match (reuse, cache.held.as_mut()) {
-        (true, Some(h)) => {
-            h.solver
-                .update_data(&p, &q, &a, &b)
-                .map_err(|e| e.to_string())?;
-            h
-        }
-        _ => {
-            let cones = [
-                SupportedConeT::ZeroConeT(zero_rows),
-                SupportedConeT::NonnegativeConeT(row - zero_rows),
-            ];
-            let settings = DefaultSettingsBuilder::default()
-                .verbose(false)
-                .max_iter(200)
-                .iterative_refinement_enable(false)
-                .presolve_enable(false)
-                .input_sparse_dropzeros(false)
-                .tol_gap_abs(QP_TOLERANCE)
-                .tol_gap_rel(QP_TOLERANCE)
-                .tol_feas(QP_TOLERANCE)
-                .build()
-                .map_err(|e| e.to_string())?;
-            let solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings)
-                .map_err(|e| format!("{e:?}"))?;
-            cache.held.insert(HeldQp {
-                cones: cones_of,
-                p_pattern: (p.colptr.clone(), p.rowval.clone()),
-                a_pattern: (a.colptr.clone(), a.rowval.clone()),
-                solver,
-            })
-        }
-    };
-    let solver = &mut held.solver;
-    solver.solve();
-    let solved = |s: &DefaultSolver<f64>| {
-        matches!(
-            s.solution.status,
-            SolverStatus::Solved | SolverStatus::AlmostSolved
-        )
-    };
-    if !solved(solver) && reuse {
+    let data = QpData::assemble(space, obj, x0, at, lambda, q, mass_bound);
+    match cache.solve(&data)? {
+        Some(z) => Ok(predicted(
+            (0..n).map(|j| z[j].clamp(lo[j], hi[j])).collect(),
+        )),
         // The kept solver's equilibration is that of the first subproblem;
         // one set up for this subproblem may succeed where it failed.
-        cache.held = None;
-        return subproblem(space, obj, max_mass_g, x0, at, lambda, cache);
+        None => {
+            cache.held = None;
+            match cache.solve(&data)? {
+                Some(z) => Ok(predicted(
+                    (0..n).map(|j| z[j].clamp(lo[j], hi[j])).collect(),
+                )),
+                None => Err("the interior point failed on a fresh solver".into()),
+            }
+        }
     }
-    if !solved(solver) {
-        return Err(format!("{:?}", solver.solution.status));
+}
+
+/// `f_i − t_i − J_i x0`: the offset of residual `i`'s linearization.
+fn residual_offset(obj: &Objective, at: &Linearization, x0: &[f64], i: usize) -> f64 {
+    let n = x0.len();
+    at.f[i] - obj.target[i] - (0..n).map(|j| at.jf[i][j] * x0[j]).sum::<f64>()
+}
+
+/// The subproblem as clarabel takes it: minimize `½ zᵀPz + qᵀz` over
+/// `z = [x, r]` (`#variables + 2`) with `A z + s = b`, `s` in the zero cone
+/// (`zero_rows` rows: the residuals' definitions and fixed variables) and
+/// then the nonnegative cone (bounds, the mass row, the space's rows).
+struct QpData {
+    p: clarabel::algebra::CscMatrix<f64>,
+    q: Vec<f64>,
+    a: clarabel::algebra::CscMatrix<f64>,
+    b: Vec<f64>,
+    /// Rows of the zero cone and of the nonnegative cone.
+    cones: [usize; 2],
+}
+
+impl QpData {
+    /// Assembles the subproblem; `q` is the linear term over `x`.
+    fn assemble(
+        space: &dyn DesignSpace,
+        obj: &Objective,
+        x0: &[f64],
+        at: &Linearization,
+        lambda: f64,
+        mut q: Vec<f64>,
+        mass_bound: f64,
+    ) -> QpData {
+        let jf = &at.jf;
+        let n = space.len();
+        let (lo, hi) = (space.lower(), space.upper());
+        let nz = n + 2;
+        let mut p_diag = vec![lambda; n];
+        p_diag.extend([2.0 * obj.squared[0], 2.0 * obj.squared[1]]);
+        q.extend([0.0, 0.0]);
+        let mut trips: Vec<(usize, usize, f64)> = Vec::new();
+        let mut b: Vec<f64> = Vec::new();
+        let mut row = 0;
+        for i in 0..2 {
+            // r_i − J_i x = f_i − t_i − J_i x0
+            trips.push((row, n + i, 1.0));
+            for j in 0..n {
+                if jf[i][j] != 0.0 {
+                    trips.push((row, j, -jf[i][j]));
+                }
+            }
+            b.push(residual_offset(obj, at, x0, i));
+            row += 1;
+        }
+        let fixed: Vec<usize> = (0..n).filter(|&j| hi[j] - lo[j] <= 1e-12).collect();
+        for &j in &fixed {
+            trips.push((row, j, 1.0));
+            b.push(lo[j]);
+            row += 1;
+        }
+        let zero_rows = row;
+        let implied = upper_implied(space);
+        for j in (0..n).filter(|&j| hi[j] - lo[j] > 1e-12) {
+            if !implied[j] {
+                trips.push((row, j, 1.0));
+                b.push(hi[j]);
+                row += 1;
+            }
+            trips.push((row, j, -1.0));
+            b.push(-lo[j]);
+            row += 1;
+        }
+        for (j, &g) in at.jm.iter().enumerate() {
+            if g != 0.0 {
+                trips.push((row, j, g));
+            }
+        }
+        b.push(mass_bound);
+        row += 1;
+        for (coefs, rhs) in space.rows() {
+            for &(j, a) in coefs {
+                trips.push((row, j, a));
+            }
+            b.push(*rhs);
+            row += 1;
+        }
+        let p = csc(
+            nz,
+            nz,
+            p_diag
+                .iter()
+                .enumerate()
+                .filter(|(_, &v)| v != 0.0)
+                .map(|(j, &v)| (j, j, v))
+                .collect(),
+        );
+        QpData {
+            p,
+            q,
+            a: csc(row, nz, trips),
+            b,
+            cones: [zero_rows, row - zero_rows],
+        }
     }
-    let z = &solver.solution.x;
-    Ok(predicted(
-        (0..n).map(|j| z[j].clamp(lo[j], hi[j])).collect(),
-    ))
+}
+
+impl QpCache {
+    /// Solves `data` by the kept solver when its pattern and cones match,
+    /// else by a new one kept in its place: `z`, or `None` when the kept
+    /// solver did not solve it (for the caller to try a fresh one); the
+    /// error is the status of a fresh solver that failed.
+    fn solve(&mut self, data: &QpData) -> std::result::Result<Option<Vec<f64>>, String> {
+        let QpData { p, q, a, b, cones } = data;
+        let reuse = self.held.as_ref().is_some_and(|h| {
+            h.cones == *cones
+                && h.p_pattern.0 == p.colptr
+                && h.p_pattern.1 == p.rowval
+                && h.a_pattern.0 == a.colptr
+                && h.a_pattern.1 == a.rowval
+        });
+        let held = match (reuse, self.held.as_mut()) {
+            (true, Some(h)) => {
+                h.solver
+                    .update_data(p, q, a, b)
+                    .map_err(|e| e.to_string())?;
+                h
+            }
+            _ => {
+                let cone_types = [
+                    SupportedConeT::ZeroConeT(cones[0]),
+                    SupportedConeT::NonnegativeConeT(cones[1]),
+                ];
+                let settings = DefaultSettingsBuilder::default()
+                    .verbose(false)
+                    .max_iter(200)
+                    .iterative_refinement_enable(false)
+                    .presolve_enable(false)
+                    .input_sparse_dropzeros(false)
+                    .tol_gap_abs(QP_TOLERANCE)
+                    .tol_gap_rel(QP_TOLERANCE)
+                    .tol_feas(QP_TOLERANCE)
+                    .build()
+                    .map_err(|e| e.to_string())?;
+                let solver = DefaultSolver::new(p, q, a, b, &cone_types, settings)
+                    .map_err(|e| format!("{e:?}"))?;
+                self.held.insert(HeldQp {
+                    cones: *cones,
+                    p_pattern: (p.colptr.clone(), p.rowval.clone()),
+                    a_pattern: (a.colptr.clone(), a.rowval.clone()),
+                    solver,
+                })
+            }
+        };
+        held.solver.solve();
+        let status = held.solver.solution.status;
+        if matches!(status, SolverStatus::Solved | SolverStatus::AlmostSolved) {
+            Ok(Some(held.solver.solution.x.clone()))
+        } else if reuse {
+            Ok(None)
+        } else {
+            Err(format!("{status:?}"))
+        }
+    }
 }
 
 /// Cost of the linearized model at `x` (without the damping term).

@@ -126,42 +126,16 @@ pub(crate) fn refine(
     memo: &CarvingMemo,
     options: &RefineOptions,
 ) -> Result<Refined> {
-    let grid = input.grid;
-    let c = grid.options.cell_size_mm;
-    let cost_of = |balls: &[bool], beta: &[f64]| -> Result<f64> {
-        Ok(input.cost(&properties(input, material, balls, beta))?.total)
+    let r = Refiner {
+        input,
+        material,
+        memo,
+        options,
     };
-    // A candidate's cost and carving, counted in `evaluated` once carved;
-    // `None` when carving fails or the design is over the mass limit.
-    let judge = |balls: &[bool],
-                 carving: Result<Carving>,
-                 evaluated: &mut usize|
-     -> Result<Option<(f64, Carving)>> {
-        let Ok(carving) = carving else {
-            return Ok(None);
-        };
-        *evaluated += 1;
-        let props = properties(input, material, balls, &carving.beta);
-        if props.mass_g > input.max_mass_g {
-            return Ok(None);
-        }
-        Ok(Some((input.cost(&props)?.total, carving)))
-    };
-    // Carved whole, or near the pairs a move changed, the rest kept.
-    let recarve =
-        |balls: &[bool], evaluated: &mut usize| judge(balls, memo.carve(balls), evaluated);
-    // A region that cannot keep the mass limit alone (a ball added where
-    // the limit binds) leaves the candidate to the whole plate.
-    let carve_near = |balls: &[bool], beta: &[f64], m: Move, evaluated: &mut usize| {
-        let near = region(input, balls, m, options.rings);
-        match memo.carve_region(balls, beta, &near) {
-            Err(Error::Infeasible(_)) => judge(balls, memo.carve(balls), evaluated),
-            carving => judge(balls, carving, evaluated),
-        }
-    };
-    let lowers = |c: f64, cost: f64| c < cost - 1e-9 * (1.0 + cost.abs());
     let mut best = Refined {
-        cost: cost_of(&balls, &first.beta)?,
+        cost: input
+            .cost(&properties(input, material, &balls, &first.beta))?
+            .total,
         balls,
         carving: first,
         flips: 0,
@@ -170,10 +144,112 @@ pub(crate) fn refine(
     };
     for _ in 0..options.max_rounds {
         best.rounds += 1;
-        let current = properties(input, material, &best.balls, &best.carving.beta);
-        // What flipping each pair changes, the rest of the carving kept; a
-        // pair that loses its ball starts fully carved, as carving does.
-        let flip_delta: Vec<MassProperties> = (0..grid.pairs.len())
+        if !r.round(&mut best)? {
+            break;
+        }
+    }
+    Ok(best)
+}
+
+/// A candidate carved near itself: its cost, its move, its balls and its
+/// carving.
+type Near = (f64, Move, Vec<bool>, Carving);
+
+/// What one refinement works with.
+struct Refiner<'a> {
+    input: &'a StageInput<'a>,
+    material: &'a Material,
+    memo: &'a CarvingMemo<'a>,
+    options: &'a RefineOptions,
+}
+
+/// Whether cost `c` lowers `cost` beyond rounding.
+fn lowers(c: f64, cost: f64) -> bool {
+    c < cost - 1e-9 * (1.0 + cost.abs())
+}
+
+impl Refiner<'_> {
+    /// A candidate's cost and carving, counted in `evaluated` once carved;
+    /// `None` when carving fails or the design is over the mass limit.
+    fn judge(
+        &self,
+        balls: &[bool],
+        carving: Result<Carving>,
+        evaluated: &mut usize,
+    ) -> Result<Option<(f64, Carving)>> {
+        let Ok(carving) = carving else {
+            return Ok(None);
+        };
+        *evaluated += 1;
+        let props = properties(self.input, self.material, balls, &carving.beta);
+        if props.mass_g > self.input.max_mass_g {
+            return Ok(None);
+        }
+        Ok(Some((self.input.cost(&props)?.total, carving)))
+    }
+
+    /// `balls` carved whole.
+    fn recarve(&self, balls: &[bool], evaluated: &mut usize) -> Result<Option<(f64, Carving)>> {
+        self.judge(balls, self.memo.carve(balls), evaluated)
+    }
+
+    /// `balls` carved near the pairs move `m` changed, the rest of `beta`
+    /// kept; a region that cannot keep the mass limit alone (a ball added
+    /// where the limit binds) leaves the candidate to the whole plate.
+    fn carve_near(
+        &self,
+        balls: &[bool],
+        beta: &[f64],
+        m: Move,
+        evaluated: &mut usize,
+    ) -> Result<Option<(f64, Carving)>> {
+        let near = region(self.input, balls, m, self.options.rings);
+        match self.memo.carve_region(balls, beta, &near) {
+            Err(Error::Infeasible(_)) => self.judge(balls, self.memo.carve(balls), evaluated),
+            carving => self.judge(balls, carving, evaluated),
+        }
+    }
+
+    /// One round of ranking and carving; false when no move lowered the
+    /// cost.
+    fn round(&self, best: &mut Refined) -> Result<bool> {
+        let current = properties(self.input, self.material, &best.balls, &best.carving.beta);
+        let flip_delta = self.flip_deltas(best);
+        let moves = self.candidate_moves(best, current, &flip_delta);
+        // Every candidate carved near itself, cheapest first.
+        let mut near: Vec<Near> = Vec::new();
+        for m in moves {
+            let mut b = best.balls.clone();
+            m.apply(&mut b);
+            if let Some((c, carving)) =
+                self.carve_near(&b, &best.carving.beta, m, &mut best.evaluated)?
+            {
+                near.push((c, m, b, carving));
+            }
+        }
+        near.sort_by(|x, y| x.0.total_cmp(&y.0));
+        let improving = near.iter().take_while(|n| lowers(n.0, best.cost)).count();
+        if improving == 0 {
+            return self.settle_whole(best, &near);
+        }
+        near.truncate(improving.min(1 + self.options.more_moves));
+        self.take_improving(best, near)?;
+        // The round's design carved whole: the whole plate rebalances.
+        if let Some((c, carving)) = self.recarve(&best.balls, &mut best.evaluated)? {
+            if lowers(c, best.cost) {
+                best.cost = c;
+                best.carving = carving;
+            }
+        }
+        Ok(true)
+    }
+
+    /// What flipping each pair changes, the rest of the carving kept; a
+    /// pair that loses its ball starts fully carved, as carving does.
+    fn flip_deltas(&self, best: &Refined) -> Vec<MassProperties> {
+        let (input, grid) = (self.input, self.input.grid);
+        let c = grid.options.cell_size_mm;
+        (0..grid.pairs.len())
             .map(|p| {
                 let pair = &grid.pairs[p];
                 let ball = CellStates::sum(&input.states.ball_in_socket, pair);
@@ -186,24 +262,41 @@ pub(crate) fn refine(
                         .map(|&i| {
                             MassProperties::plate(
                                 &AreaMoments::square(grid.centers[i], side),
-                                material,
+                                self.material,
                             )
                         })
                         .sum::<MassProperties>()
                 }
             })
-            .collect();
-        let mut moves: Vec<Move> =
-            ranked_moves(input, current, &flip_delta, &best.balls, options.candidates)
-                .into_iter()
-                .map(|(_, m)| m)
-                .collect();
-        // Taking a ball out is ranked far too low with the carving kept (the
-        // mass properties it loses are won back only by uncarving around it),
-        // so removals are judged after carving: every one on a small plate,
-        // the `options.removals` the kept carving ranks best on a large one
-        // (so that a round is linear in the pairs).
-        let mut removals: Vec<(f64, usize)> = (0..grid.pairs.len())
+            .collect()
+    }
+
+    /// The round's candidate moves: the best ranked with the carving kept,
+    /// then removals.
+    ///
+    /// Taking a ball out is ranked far too low with the carving kept (the
+    /// mass properties it loses are won back only by uncarving around it),
+    /// so removals are judged after carving: every one on a small plate,
+    /// the `options.removals` the kept carving ranks best on a large one
+    /// (so that a round is linear in the pairs).
+    fn candidate_moves(
+        &self,
+        best: &Refined,
+        current: MassProperties,
+        flip_delta: &[MassProperties],
+    ) -> Vec<Move> {
+        let input = self.input;
+        let mut moves: Vec<Move> = ranked_moves(
+            input,
+            current,
+            flip_delta,
+            &best.balls,
+            self.options.candidates,
+        )
+        .into_iter()
+        .map(|(_, m)| m)
+        .collect();
+        let mut removals: Vec<(f64, usize)> = (0..input.grid.pairs.len())
             .filter(|&p| best.balls[p] && !moves.contains(&Move::Flip(p)))
             .map(|p| {
                 let c = input
@@ -216,54 +309,47 @@ pub(crate) fn refine(
         moves.extend(
             removals
                 .iter()
-                .take(options.removals)
+                .take(self.options.removals)
                 .map(|&(_, p)| Move::Flip(p)),
         );
-        // Every candidate carved near itself, cheapest first.
-        let mut near: Vec<(f64, Move, Vec<bool>, Carving)> = Vec::new();
-        for m in moves {
-            let mut b = best.balls.clone();
-            m.apply(&mut b);
-            if let Some((c, carving)) = carve_near(&b, &best.carving.beta, m, &mut best.evaluated)?
-            {
-                near.push((c, m, b, carving));
-            }
-        }
-        near.sort_by(|x, y| x.0.total_cmp(&y.0));
-        let improving = near.iter().take_while(|n| lowers(n.0, best.cost)).count();
-        if improving == 0 {
-            // No move lowers the cost carved near itself: the best few are
-            // carved whole, where the whole plate rebalances.
-            let mut kept: Option<(f64, Vec<bool>, Carving)> = None;
-            for (_, _, b, _) in near.iter().take(options.whole_checks) {
-                if let Some((c, carving)) = recarve(b, &mut best.evaluated)? {
-                    if lowers(c, kept.as_ref().map_or(best.cost, |k| k.0)) {
-                        kept = Some((c, b.clone(), carving));
-                    }
+        moves
+    }
+
+    /// No move lowers the cost carved near itself: the best few are carved
+    /// whole, where the whole plate rebalances; false when none lowers it
+    /// then either.
+    fn settle_whole(&self, best: &mut Refined, near: &[Near]) -> Result<bool> {
+        let mut kept: Option<(f64, Vec<bool>, Carving)> = None;
+        for (_, _, b, _) in near.iter().take(self.options.whole_checks) {
+            if let Some((c, carving)) = self.recarve(b, &mut best.evaluated)? {
+                if lowers(c, kept.as_ref().map_or(best.cost, |k| k.0)) {
+                    kept = Some((c, b.clone(), carving));
                 }
             }
-            let Some((c, b, carving)) = kept else {
-                break;
-            };
-            best.keep(c, b, carving);
-            continue;
         }
-        // The best move, then the round's other improving moves, best first,
-        // each carved near itself on top of the ones kept and kept when it
-        // still lowers the cost.
-        near.truncate(improving.min(1 + options.more_moves));
+        let Some((c, b, carving)) = kept else {
+            return Ok(false);
+        };
+        best.keep(c, b, carving);
+        Ok(true)
+    }
+
+    /// The best move, then the round's other improving moves, best first,
+    /// each carved near itself on top of the ones kept and kept when it
+    /// still lowers the cost.
+    fn take_improving(&self, best: &mut Refined, near: Vec<Near>) -> Result<()> {
         let mut near = near.into_iter();
         if let Some((c, _, b, carving)) = near.next() {
             best.keep(c, b, carving);
         }
         for (_, m, _, _) in near {
             let applies = match m {
-                Move::Flip(p) => best.balls[p] || input.webs.ball_allowed(p, &best.balls),
+                Move::Flip(p) => best.balls[p] || self.input.webs.ball_allowed(p, &best.balls),
                 Move::Swap(a, q) => {
                     best.balls[a] && !best.balls[q] && {
                         let mut without = best.balls.clone();
                         without[a] = false;
-                        input.webs.ball_allowed(q, &without)
+                        self.input.webs.ball_allowed(q, &without)
                     }
                 }
             };
@@ -272,7 +358,8 @@ pub(crate) fn refine(
             }
             let mut b = best.balls.clone();
             m.apply(&mut b);
-            let Some((c, carving)) = carve_near(&b, &best.carving.beta, m, &mut best.evaluated)?
+            let Some((c, carving)) =
+                self.carve_near(&b, &best.carving.beta, m, &mut best.evaluated)?
             else {
                 continue;
             };
@@ -280,15 +367,8 @@ pub(crate) fn refine(
                 best.keep(c, b, carving);
             }
         }
-        // The round's design carved whole: the whole plate rebalances.
-        if let Some((c, carving)) = recarve(&best.balls, &mut best.evaluated)? {
-            if lowers(c, best.cost) {
-                best.cost = c;
-                best.carving = carving;
-            }
-        }
+        Ok(())
     }
-    Ok(best)
 }
 
 /// The pairs within `rings` (at least 1) steps of web neighbours of the
