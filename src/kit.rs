@@ -155,7 +155,8 @@ fn validate(o: &KitOptions) -> Result<()> {
     Ok(())
 }
 
-/// Designs the kit.
+/// Designs the kit: random plates and layouts within the limits, the
+/// `count` of them spread widest in log features ([`maximin`]).
 pub fn make_kit(
     o: &KitOptions,
     material: &Material,
@@ -166,92 +167,17 @@ pub fn make_kit(
     let mut rng = Rng::new(o.seed);
     let top_max = o.max_length_mm - o.handle.length_mm / 2.0;
     let top_min = o.handle.length_mm / 2.0 + MIN_PLATE_MM.0;
-    // The plate of a candidate: its outline, grid and cell states.
-    let plate = |length: f64, width: f64| -> Result<(Outline, Grid, CellStates)> {
-        let outline = Outline::new(
-            "kit".into(),
-            plate_outline(o.handle, length, width),
-            o.handle,
-            Path::new("kit"),
-        )?;
-        let grid = Grid::build(&outline, GridOptions::default())?;
-        let states = CellStates::new(
-            &grid,
-            material,
-            weight,
-            crate::design::pipeline::DEFAULT_MAX_CARVE_RATIO,
-        );
-        Ok((outline, grid, states))
-    };
-    // The lightest plate there can be: the smallest, every cell carved, no
-    // balls. Over the limit, no candidate can be within it.
     let min_width = MIN_PLATE_MM.1.max(o.handle.width_mm + 20.0);
-    let (outline, _, states) = plate(top_min, min_width)?;
-    let floor_g = states
-        .carved_max
-        .iter()
-        .fold(
-            MassProperties::plate(&AreaMoments::of_ring(&outline.ring), material),
-            |acc, c| acc - *c,
-        )
-        .mass_g;
-    if floor_g > o.max_mass_g {
-        return Err(Error::Infeasible(format!(
-            "the lightest kit plate ({:.0} x {min_width:.0} mm in {}, every cell carved, no balls) weighs {floor_g:.1} g, over the {} g limit; raise the mass limit",
-            top_min + o.handle.length_mm / 2.0,
-            material.name,
-            o.max_mass_g
-        )));
-    }
-    let mut cands: Vec<(Candidate, Outline, Grid, CellStates)> = Vec::new();
+    check_lightest(o, material, weight, top_min, min_width)?;
+    let mut cands: Vec<(Candidate, KitPlate)> = Vec::new();
     let mut tries = 0;
     while cands.len() < o.candidates && tries < 20 * o.candidates {
         tries += 1;
         let length = rng.range(top_min, top_max);
         let width = rng.range(min_width, o.max_width_mm);
-        let (outline, grid, states) = plate(length, width)?;
-        if grid.pairs.is_empty() {
-            continue;
-        }
-        let webs = WebRules::new(
-            &grid,
-            states.socket_diameter_mm,
-            DEFAULT_MIN_WEB_MM,
-            crate::design::pipeline::DEFAULT_MAX_CARVE_RATIO,
-        );
-        let n = grid.pairs.len();
-        let mut balls = vec![false; n];
-        for _ in 0..rng.below(MAX_BALL_PAIRS + 1) {
-            let p = rng.below(n);
-            if webs.ball_allowed(p, &balls) {
-                balls[p] = true;
-            }
-        }
-        let beta: Vec<f64> = webs
-            .carve_caps(&balls)
-            .iter()
-            .zip(&balls)
-            .map(|(&c, &b)| if b { 0.0 } else { c })
-            .collect();
-        let props = states.layout_properties(
-            MassProperties::plate(&AreaMoments::of_ring(&outline.ring), material),
-            &grid,
-            material,
-            &balls,
-            &beta,
-        );
-        if props.mass_g <= o.max_mass_g && props.my_g_mm > 0.0 {
-            cands.push((
-                Candidate {
-                    size: [length, width],
-                    balls,
-                    beta,
-                    props,
-                },
-                outline,
-                grid,
-                states,
-            ));
+        let plate = KitPlate::new(o, material, weight, length, width)?;
+        if let Some(c) = plate.random_layout(o, material, &mut rng) {
+            cands.push((c, plate));
         }
     }
     if cands.len() < o.count {
@@ -269,9 +195,9 @@ pub fn make_kit(
     );
     let mut kit = Vec::with_capacity(o.count);
     for (k, &i) in chosen.iter().enumerate() {
-        let (c, outline, grid, _) = &cands[i];
+        let (c, plate) = &cands[i];
         let id = format!("C{:02}", k + 1);
-        let mut outline = outline.clone();
+        let mut outline = plate.outline.clone();
         outline.name = format!("kit {id}: {:.0} x {:.0} mm plate", c.size[0], c.size[1]);
         let makeup = Makeup {
             outline: &outline,
@@ -289,10 +215,130 @@ pub fn make_kit(
         kit.push(KitController {
             id,
             plate_mm: c.size,
-            design: bare(&makeup, grid, &c.balls, &c.beta)?,
+            design: bare(&makeup, &plate.grid, &c.balls, &c.beta)?,
         });
     }
     Ok(kit)
+}
+
+/// The lightest plate there can be: the smallest, every cell carved, no
+/// balls. Over the limit, no candidate can be within it.
+fn check_lightest(
+    o: &KitOptions,
+    material: &Material,
+    weight: &Weight,
+    top_min: f64,
+    min_width: f64,
+) -> Result<()> {
+    let plate = KitPlate::new(o, material, weight, top_min, min_width)?;
+    let floor_g = plate
+        .states
+        .carved_max
+        .iter()
+        .fold(
+            MassProperties::plate(&AreaMoments::of_ring(&plate.outline.ring), material),
+            |acc, c| acc - *c,
+        )
+        .mass_g;
+    if floor_g > o.max_mass_g {
+        return Err(Error::Infeasible(format!(
+            "the lightest kit plate ({:.0} x {min_width:.0} mm in {}, every cell carved, no balls) weighs {floor_g:.1} g, over the {} g limit; raise the mass limit",
+            top_min + o.handle.length_mm / 2.0,
+            material.name,
+            o.max_mass_g
+        )));
+    }
+    Ok(())
+}
+
+/// The plate of a candidate: its size (length from the handle's centre,
+/// width; mm), outline, grid and cell states.
+struct KitPlate {
+    size_mm: [f64; 2],
+    outline: Outline,
+    grid: Grid,
+    states: CellStates,
+}
+
+impl KitPlate {
+    /// The rectangle above the handle reaching `length` mm from its centre,
+    /// `width` mm wide.
+    fn new(
+        o: &KitOptions,
+        material: &Material,
+        weight: &Weight,
+        length: f64,
+        width: f64,
+    ) -> Result<KitPlate> {
+        let outline = Outline::new(
+            "kit".into(),
+            plate_outline(o.handle, length, width),
+            o.handle,
+            Path::new("kit"),
+        )?;
+        let grid = Grid::build(&outline, GridOptions::default())?;
+        let states = CellStates::new(
+            &grid,
+            material,
+            weight,
+            crate::design::pipeline::DEFAULT_MAX_CARVE_RATIO,
+        );
+        Ok(KitPlate {
+            size_mm: [length, width],
+            outline,
+            grid,
+            states,
+        })
+    }
+
+    /// Up to [`MAX_BALL_PAIRS`] balls at random where the webs allow them,
+    /// every other pair carved to its cap; `None` when the plate has no
+    /// pairs, or the layout is over the mass limit or not ahead of the
+    /// handle.
+    fn random_layout(
+        &self,
+        o: &KitOptions,
+        material: &Material,
+        rng: &mut Rng,
+    ) -> Option<Candidate> {
+        let grid = &self.grid;
+        if grid.pairs.is_empty() {
+            return None;
+        }
+        let webs = WebRules::new(
+            grid,
+            self.states.socket_diameter_mm,
+            DEFAULT_MIN_WEB_MM,
+            crate::design::pipeline::DEFAULT_MAX_CARVE_RATIO,
+        );
+        let n = grid.pairs.len();
+        let mut balls = vec![false; n];
+        for _ in 0..rng.below(MAX_BALL_PAIRS + 1) {
+            let p = rng.below(n);
+            if webs.ball_allowed(p, &balls) {
+                balls[p] = true;
+            }
+        }
+        let beta: Vec<f64> = webs
+            .carve_caps(&balls)
+            .iter()
+            .zip(&balls)
+            .map(|(&c, &b)| if b { 0.0 } else { c })
+            .collect();
+        let props = self.states.layout_properties(
+            MassProperties::plate(&AreaMoments::of_ring(&self.outline.ring), material),
+            grid,
+            material,
+            &balls,
+            &beta,
+        );
+        (props.mass_g <= o.max_mass_g && props.my_g_mm > 0.0).then_some(Candidate {
+            size: self.size_mm,
+            balls,
+            beta,
+            props,
+        })
+    }
 }
 
 /// `(ln I_x, ln I_y, ln M_y)` of each, standardized over all of them.

@@ -26,6 +26,7 @@ pub(crate) mod num;
 pub mod outline;
 pub mod parse;
 pub mod perception;
+pub mod plot;
 pub mod preview;
 pub mod printer;
 pub mod report;

@@ -175,6 +175,43 @@ pub(crate) struct Resolved {
     pub(crate) frame: Option<Frame>,
 }
 
+/// A target given by its size alone: the controller's outline as named
+/// (or the default), no deformation.
+fn size_only(
+    size: ShapeSize,
+    bound: Option<BoundSpec>,
+    deform: Option<DeformKind>,
+    outline: Option<&str>,
+    handle: Option<Handle>,
+) -> Result<Resolved> {
+    if matches!(deform, Some(DeformKind::Deform(_))) {
+        return Err(Error::invalid(
+            Field::Deform,
+            "needs a target outline: give a target model or a template",
+        ));
+    }
+    let outline = Outline::resolve(outline.unwrap_or(DEFAULT_OUTLINE), handle)?;
+    let source = bound.map(|b| {
+        let b = b.resolve(0.0);
+        TargetSource {
+            kind: "size".into(),
+            name: format!("{}x{}", size.length_mm, size.width_mm),
+            bound_mm: Some([b.x_min, b.x_max, b.y_min, b.y_max]),
+            deformation: None,
+            asymmetry_mm: None,
+            warnings: vec![],
+        }
+    });
+    Ok(Resolved {
+        target: size,
+        outline,
+        source,
+        warnings: vec![],
+        target_outline: None,
+        frame: None,
+    })
+}
+
 /// Resolves the target and the controller's outline: a size with a given
 /// outline, or a target outline deformed into the bound (`bbw` by default
 /// when a bound is given), or given with [`DeformKind::None`]; a cage's rig
@@ -189,32 +226,7 @@ pub(crate) fn target_and_outline(
     rigs: &mut RigCache,
 ) -> Result<Resolved> {
     if let TargetSpec::Size(size) = target {
-        if matches!(deform, Some(DeformKind::Deform(_))) {
-            return Err(Error::invalid(
-                Field::Deform,
-                "needs a target outline: give a target model or a template",
-            ));
-        }
-        let outline = Outline::resolve(outline.unwrap_or(DEFAULT_OUTLINE), handle)?;
-        let source = bound.map(|b| {
-            let b = b.resolve(0.0);
-            TargetSource {
-                kind: "size".into(),
-                name: format!("{}x{}", size.length_mm, size.width_mm),
-                bound_mm: Some([b.x_min, b.x_max, b.y_min, b.y_max]),
-                deformation: None,
-                asymmetry_mm: None,
-                warnings: vec![],
-            }
-        });
-        return Ok(Resolved {
-            target: *size,
-            outline,
-            source,
-            warnings: vec![],
-            target_outline: None,
-            frame: None,
-        });
+        return size_only(*size, bound, deform, outline, handle);
     }
     let t = resolve_target(target, handle)?;
     let mut warnings = t.warnings;

@@ -29,40 +29,8 @@ pub struct Weights {
 /// Computes the weights of `controls` (each a set of vertex indices).
 pub fn bbw(mesh: &TriMesh, controls: &[Vec<usize>]) -> Result<Weights> {
     let n = mesh.vertices.len();
-    let q = bilaplacian(&cotmatrix(mesh), &voronoi_mass(mesh));
-    let scale = q
-        .iter()
-        .flat_map(|r| r.iter().map(|e| e.1.abs()))
-        .fold(0.0, f64::max)
-        .max(1e-300);
-    // Upper triangle of Q (symmetric: row j holds column j).
-    let upper = q
-        .iter()
-        .enumerate()
-        .flat_map(|(j, row)| {
-            row.iter()
-                .filter(move |e| e.0 <= j)
-                .map(move |&(i, v)| (i, j, v / scale))
-        })
-        .collect();
-    let p = crate::sparse::csc(n, n, upper);
-    let mut owner = vec![usize::MAX; n];
-    for (j, c) in controls.iter().enumerate() {
-        for &v in c {
-            if v >= n {
-                return Err(Error::Internal(format!(
-                    "control {j} names vertex {v} of {n}"
-                )));
-            }
-            if owner[v] != usize::MAX && owner[v] != j {
-                return Err(Error::Internal(format!(
-                    "vertex {v} belongs to controls {} and {j}",
-                    owner[v]
-                )));
-            }
-            owner[v] = j;
-        }
-    }
+    let p = scaled_bilaplacian(mesh);
+    let owner = owners(n, controls)?;
     let fixed: Vec<usize> = (0..n).filter(|&v| owner[v] != usize::MAX).collect();
     let free: Vec<usize> = (0..n).filter(|&v| owner[v] == usize::MAX).collect();
     // Rows: w_fixed = bc (zero cone), then -w ≤ 0 and w ≤ 1 for the free ones.
@@ -115,19 +83,71 @@ pub fn bbw(mesh: &TriMesh, controls: &[Vec<usize>]) -> Result<Weights> {
         }
         iterations.push(solver.info.iterations);
         for v in 0..n {
-            raw[v][j] = if owner[v] != usize::MAX {
-                if owner[v] == j {
-                    1.0
-                } else {
-                    0.0
-                }
-            } else {
-                solver.solution.x[v].clamp(0.0, 1.0)
+            raw[v][j] = match owner[v] {
+                usize::MAX => solver.solution.x[v].clamp(0.0, 1.0),
+                o if o == j => 1.0,
+                _ => 0.0,
             };
         }
     }
-    let normalized = raw
+    let normalized = normalize(&raw);
+    Ok(Weights {
+        raw,
+        normalized,
+        iterations,
+    })
+}
+
+/// The upper triangle of `Q = L M⁻¹ L` divided by its largest entry (the
+/// minimizer is the same; the interior point's tolerances are relative to
+/// entries of order 1).
+fn scaled_bilaplacian(mesh: &TriMesh) -> clarabel::algebra::CscMatrix<f64> {
+    let n = mesh.vertices.len();
+    let q = bilaplacian(&cotmatrix(mesh), &voronoi_mass(mesh));
+    let scale = q
         .iter()
+        .flat_map(|r| r.iter().map(|e| e.1.abs()))
+        .fold(0.0, f64::max)
+        .max(1e-300);
+    // Symmetric: row j holds column j.
+    let upper = q
+        .iter()
+        .enumerate()
+        .flat_map(|(j, row)| {
+            row.iter()
+                .filter(move |e| e.0 <= j)
+                .map(move |&(i, v)| (i, j, v / scale))
+        })
+        .collect();
+    crate::sparse::csc(n, n, upper)
+}
+
+/// The control owning each of `n` vertices (`usize::MAX`: free); a vertex
+/// out of range or of two controls is a bug of the caller.
+fn owners(n: usize, controls: &[Vec<usize>]) -> Result<Vec<usize>> {
+    let mut owner = vec![usize::MAX; n];
+    for (j, c) in controls.iter().enumerate() {
+        for &v in c {
+            if v >= n {
+                return Err(Error::Internal(format!(
+                    "control {j} names vertex {v} of {n}"
+                )));
+            }
+            if owner[v] != usize::MAX && owner[v] != j {
+                return Err(Error::Internal(format!(
+                    "vertex {v} belongs to controls {} and {j}",
+                    owner[v]
+                )));
+            }
+            owner[v] = j;
+        }
+    }
+    Ok(owner)
+}
+
+/// Rows divided by their sums (a row of zeros: equal weights).
+fn normalize(raw: &[Vec<f64>]) -> Vec<Vec<f64>> {
+    raw.iter()
         .map(|r| {
             let s: f64 = r.iter().sum();
             if s > 0.0 {
@@ -136,12 +156,7 @@ pub fn bbw(mesh: &TriMesh, controls: &[Vec<usize>]) -> Result<Weights> {
                 vec![1.0 / r.len() as f64; r.len()]
             }
         })
-        .collect();
-    Ok(Weights {
-        raw,
-        normalized,
-        iterations,
-    })
+        .collect()
 }
 
 #[cfg(test)]

@@ -128,7 +128,6 @@ pub(super) fn deform(
     options: &DeformOptions,
     rig: &CageRig,
 ) -> Result<Deformed> {
-    let h = outline.handle.rect();
     let CageRig {
         mesh,
         fixed,
@@ -136,6 +135,76 @@ pub(super) fn deform(
         cage,
         controls,
         w,
+    } = rig;
+    let (best, passes) = squeeze_passes(outline, b, kept, options, rig)?;
+    let Some((worst, map, transforms, deformed, ring)) = best else {
+        return Err(Error::Internal("cage deformation made no pass".into()));
+    };
+    let min_area = (0..mesh.triangles.len())
+        .map(|t| mesh.area(t, &deformed))
+        .fold(f64::INFINITY, f64::min);
+    if min_area <= 0.0 || worst > MAX_PROJECTION_MM {
+        let why = if min_area <= 0.0 {
+            "a triangle of the cage's mesh flipped".to_string()
+        } else {
+            format!("the skinned outline overshot the bound by {worst:.3} mm")
+        };
+        return map_image(outline, b, kept, options, passes, why);
+    }
+    let distance = |p: Point, q: Point| ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt();
+    let handle_displacement_mm = fixed
+        .iter()
+        .map(|&v| distance(deformed[v], mesh.vertices[v]))
+        .fold(0.0, f64::max);
+    let map_deviation_mm = boundary
+        .iter()
+        .map(|&v| distance(deformed[v], map.apply(mesh.vertices[v])))
+        .fold(0.0, f64::max);
+    Ok(Deformed {
+        ring,
+        method: Method::Bbw,
+        scale: map.far_scale(),
+        passes,
+        vertices: mesh.vertices.len(),
+        triangles: mesh.triangles.len(),
+        cage_points: cage.len(),
+        min_triangle_area_mm2: min_area,
+        handle_displacement_mm,
+        map_deviation_mm,
+        projection_mm: 0.0,
+        map_image: None,
+        kept_beyond_far_end: kept,
+        map: Some(map),
+        rig: Some(Rig {
+            vertices: mesh.vertices.clone(),
+            triangles: mesh.triangles.clone(),
+            controls: controls.clone(),
+            weights: w.raw.clone(),
+            transforms,
+        }),
+    })
+}
+
+/// The passes of a cage deformation: the squeeze map fitted to the bound,
+/// the cage's transforms fitted to the map, the map's aim moved inside Ω
+/// where the skinned outline overshoots; the pass that overshot least
+/// (`None` when a later pass's map failed before any succeeded) and the
+/// number of passes. A bound no map fits on the first pass is the user's
+/// error.
+fn squeeze_passes(
+    outline: &Outline,
+    b: Bound,
+    kept: bool,
+    options: &DeformOptions,
+    rig: &CageRig,
+) -> Result<(Option<Pass>, usize)> {
+    let h = outline.handle.rect();
+    let CageRig {
+        mesh,
+        boundary,
+        cage,
+        w,
+        ..
     } = rig;
     let original: Ring = boundary.iter().map(|&i| mesh.vertices[i]).collect();
     let mut rho = vec![skinning::DEFAULT_INTERIOR_WEIGHT; mesh.vertices.len()];
@@ -193,52 +262,7 @@ pub(super) fn deform(
             break;
         }
     }
-    let Some((worst, map, transforms, deformed, ring)) = best else {
-        return Err(Error::Internal("cage deformation made no pass".into()));
-    };
-    let min_area = (0..mesh.triangles.len())
-        .map(|t| mesh.area(t, &deformed))
-        .fold(f64::INFINITY, f64::min);
-    if min_area <= 0.0 || worst > MAX_PROJECTION_MM {
-        let why = if min_area <= 0.0 {
-            "a triangle of the cage's mesh flipped".to_string()
-        } else {
-            format!("the skinned outline overshot the bound by {worst:.3} mm")
-        };
-        return map_image(outline, b, kept, options, passes, why);
-    }
-    let distance = |p: Point, q: Point| ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt();
-    let handle_displacement_mm = fixed
-        .iter()
-        .map(|&v| distance(deformed[v], mesh.vertices[v]))
-        .fold(0.0, f64::max);
-    let map_deviation_mm = boundary
-        .iter()
-        .map(|&v| distance(deformed[v], map.apply(mesh.vertices[v])))
-        .fold(0.0, f64::max);
-    Ok(Deformed {
-        ring,
-        method: Method::Bbw,
-        scale: map.far_scale(),
-        passes,
-        vertices: mesh.vertices.len(),
-        triangles: mesh.triangles.len(),
-        cage_points: cage.len(),
-        min_triangle_area_mm2: min_area,
-        handle_displacement_mm,
-        map_deviation_mm,
-        projection_mm: 0.0,
-        map_image: None,
-        kept_beyond_far_end: kept,
-        map: Some(map),
-        rig: Some(Rig {
-            vertices: mesh.vertices.clone(),
-            triangles: mesh.triangles.clone(),
-            controls: controls.clone(),
-            weights: w.raw.clone(),
-            transforms,
-        }),
-    })
+    Ok((best, passes))
 }
 
 /// The fallback when the cage cannot follow the squeeze map into `b`: the

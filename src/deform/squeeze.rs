@@ -228,54 +228,76 @@ impl Squeeze {
             kept_below,
             ..Squeeze::identity(handle, ramp_mm)
         };
+        let bottom = m.fit_along(ramp_mm, outline, y_min, y_max)?;
+        m.fit_across(outline, x_lim)?;
+        m.check_scales(bottom)?;
+        Ok(m)
+    }
+}
+
+impl Squeeze {
+    /// Sets the scales along to bring `outline` within `[y_min, y_max]`
+    /// (beyond the far end only when not kept); the outline's lowest `y`.
+    fn fit_along(
+        &mut self,
+        ramp_mm: f64,
+        outline: &[Point],
+        y_min: f64,
+        y_max: f64,
+    ) -> Result<f64> {
         let (bottom, top) = outline
             .iter()
             .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
                 (lo.min(p[1]), hi.max(p[1]))
             });
         if top > y_max + TOLERANCE_MM {
-            let room = y_max - m.y_top_mm;
+            let room = y_max - self.y_top_mm;
             if room <= 0.0 {
                 return Err(Error::invalid(
                     Field::Bound,
-                    format!("y_max {y_max} leaves no room beyond the handle's top edge (y = {} mm) for the target, which reaches y = {top:.1} mm", m.y_top_mm),
+                    format!("y_max {y_max} leaves no room beyond the handle's top edge (y = {} mm) for the target, which reaches y = {top:.1} mm", self.y_top_mm),
                 ));
             }
-            m.ramp_y_mm = ramp_mm.min(room);
-            let big_b = m.ramp_y_mm * phi((top - m.y_top_mm) / m.ramp_y_mm);
-            m.k_y = (top - y_max) / big_b;
+            self.ramp_y_mm = ramp_mm.min(room);
+            let big_b = self.ramp_y_mm * phi((top - self.y_top_mm) / self.ramp_y_mm);
+            self.k_y = (top - y_max) / big_b;
         }
-        if !kept_below && bottom < y_min - TOLERANCE_MM {
-            let room = m.y_bottom_mm - y_min;
+        if !self.kept_below && bottom < y_min - TOLERANCE_MM {
+            let room = self.y_bottom_mm - y_min;
             if room <= 0.0 {
                 return Err(Error::invalid(
                     Field::Bound,
-                    format!("y_min {y_min} leaves no room beyond the handle's far end (y = {} mm) for the target, which reaches y = {bottom:.1} mm", m.y_bottom_mm),
+                    format!("y_min {y_min} leaves no room beyond the handle's far end (y = {} mm) for the target, which reaches y = {bottom:.1} mm", self.y_bottom_mm),
                 ));
             }
-            m.ramp_below_mm = ramp_mm.min(room);
-            let big_b = m.ramp_below_mm * phi((m.y_bottom_mm - bottom) / m.ramp_below_mm);
-            m.k_b = (y_min - bottom) / big_b;
+            self.ramp_below_mm = ramp_mm.min(room);
+            let big_b = self.ramp_below_mm * phi((self.y_bottom_mm - bottom) / self.ramp_below_mm);
+            self.k_b = (y_min - bottom) / big_b;
         }
+        Ok(bottom)
+    }
+
+    /// Sets the scales across to bring `outline` within `|x| ≤ x_lim`.
+    fn fit_across(&mut self, outline: &[Point], x_lim: f64) -> Result<()> {
         // Across: beyond the top edge only k_x acts, beyond the far end only
         // k_x'; beside the handle both, weighted c and 1 − c; X falls with
         // each, so raising them together keeps what is already within.
         let over = |p: &Point| p[0].abs() - x_lim;
         let beyond = |p: &&Point| over(p) > TOLERANCE_MM;
-        let geometry = m;
+        let geometry = *self;
         let parts = |p: &Point| geometry.parts([p[0].abs(), p[1]]);
         for p in outline.iter().filter(beyond) {
             let [t, b] = parts(p);
-            if p[1] >= m.y_top_mm {
-                m.k_x = m.k_x.max(over(p) / t.g);
-            } else if p[1] <= m.y_bottom_mm && !kept_below && b.g > 1e-12 {
-                m.k_xb = m.k_xb.max(over(p) / b.g);
+            if p[1] >= self.y_top_mm {
+                self.k_x = self.k_x.max(over(p) / t.g);
+            } else if p[1] <= self.y_bottom_mm && !self.kept_below && b.g > 1e-12 {
+                self.k_xb = self.k_xb.max(over(p) / b.g);
             }
         }
         for p in outline.iter().filter(beyond) {
             let [t, b] = parts(p);
-            let b_g = if kept_below { 0.0 } else { b.g };
-            let have = m.k_x * t.g + m.k_xb * b_g;
+            let b_g = if self.kept_below { 0.0 } else { b.g };
+            let have = self.k_x * t.g + self.k_xb * b_g;
             if have >= over(p) {
                 continue;
             }
@@ -292,23 +314,37 @@ impl Squeeze {
             }
             if have > 0.0 {
                 let f = over(p) / have;
-                m.k_x *= f;
-                m.k_xb *= f;
+                self.k_x *= f;
+                self.k_xb *= f;
             } else {
-                m.k_x = over(p) / (t.g + b_g);
-                if !kept_below {
-                    m.k_xb = m.k_x;
+                self.k_x = over(p) / (t.g + b_g);
+                if !self.kept_below {
+                    self.k_xb = self.k_x;
                 }
             }
         }
+        Ok(())
+    }
+
+    /// Refuses a map that would scale by less than [`MIN_SCALE`] in any
+    /// direction; `bottom` is the outline's lowest `y`.
+    fn check_scales(&self, bottom: f64) -> Result<()> {
         let hint = format!(
             "; the target reaches y = {bottom:.1} mm beyond the handle's far end, and a y_min of {bottom:.1} keeps it as it is"
         );
         for (k, what, hint) in [
-            (m.k_x, "across", ""),
-            (m.k_xb, "across, beyond the handle's far end", hint.as_str()),
-            (m.k_y, "along, beyond the handle's top edge", ""),
-            (m.k_b, "along, beyond the handle's far end", hint.as_str()),
+            (self.k_x, "across", ""),
+            (
+                self.k_xb,
+                "across, beyond the handle's far end",
+                hint.as_str(),
+            ),
+            (self.k_y, "along, beyond the handle's top edge", ""),
+            (
+                self.k_b,
+                "along, beyond the handle's far end",
+                hint.as_str(),
+            ),
         ] {
             if k > 1.0 - MIN_SCALE {
                 return Err(Error::invalid(
@@ -317,7 +353,7 @@ impl Squeeze {
                 ));
             }
         }
-        Ok(m)
+        Ok(())
     }
 }
 

@@ -127,25 +127,11 @@ pub fn solve(
     } = *polytope;
     let n = space.len();
     let (x_start, mut at, mut report) = start(stage, space, model, objective, max_mass_g, x0)?;
-    // The hull: the start, then every known vertex (weights 0).
-    let mut columns = Vertices::default();
-    columns.add(x_start.clone(), space.eval(&x_start).0);
-    for (p, q) in known.points.iter().zip(&known.props) {
-        if p.len() == n && q.mass_g <= max_mass_g {
-            columns.add(p.clone(), *q);
-        }
-    }
+    let mut columns = hull(space, &x_start, known, max_mass_g);
     // The master starts from the lowest of them alone (under a nonconvex
     // model the start's basin may not be the best one known).
     let mut w = vec![0.0; columns.len()];
-    let mut best = (0, f64::INFINITY);
-    for (k, q) in columns.props.iter().enumerate() {
-        let c = cost_and_gradient(model, objective, q)?.0;
-        if c < best.1 {
-            best = (k, c);
-        }
-    }
-    w[best.0] = 1.0;
+    w[lowest(model, objective, &columns)?] = 1.0;
     let mut x = x_start;
     let mut cache = QpCache::default();
     let mut packing = PackingLp::new(space.lower(), space.upper(), space.rows(), &at.jm);
@@ -195,26 +181,10 @@ pub fn solve(
             report.status = SolveStatus::Converged;
             break;
         }
-        // The LP meets the mass row to its tolerance; the point is moved
-        // toward the base until it meets it exactly (mass is affine).
-        let mut vertex = space.toward_base_within(sub.x, max_mass_g);
-        let mut props = space.eval(&vertex).0;
-        if model.predict(props.features()).is_err() {
-            // Outside the model's domain (the power law's I_x, I_y, M_y > 0):
-            // the furthest point toward the vertex where it predicts.
-            let here = space.eval(&x).0;
-            let t = domain_edge(model, &here, &props);
-            if t <= 0.0 {
-                report.status = SolveStatus::Stalled;
-                break;
-            }
-            vertex = x
-                .iter()
-                .zip(&vertex)
-                .map(|(a, b)| a + t * (b - a))
-                .collect();
-            props = space.eval(&vertex).0;
-        }
+        let Some((vertex, props)) = next_vertex(polytope, &x, sub.x) else {
+            report.status = SolveStatus::Stalled;
+            break;
+        };
         if props.mass_g > max_mass_g * (1.0 + 1e-12) || !columns.add(vertex.clone(), props) {
             report.status = SolveStatus::Stalled;
             break;
@@ -228,6 +198,63 @@ pub fn solve(
         x,
         diagnostics: report,
     })
+}
+
+/// The hull's columns: the start, then every vertex of `known` of this
+/// space within the mass limit.
+fn hull(space: &AffineSpace, x_start: &[f64], known: &Vertices, max_mass_g: f64) -> Vertices {
+    let n = space.len();
+    let mut columns = Vertices::default();
+    columns.add(x_start.to_vec(), space.eval(x_start).0);
+    for (p, q) in known.points.iter().zip(&known.props) {
+        if p.len() == n && q.mass_g <= max_mass_g {
+            columns.add(p.clone(), *q);
+        }
+    }
+    columns
+}
+
+/// The column of lowest cost (the first of equals).
+fn lowest(model: &Model, objective: &Objective, columns: &Vertices) -> Result<usize> {
+    let mut best = (0, f64::INFINITY);
+    for (k, q) in columns.props.iter().enumerate() {
+        let c = cost_and_gradient(model, objective, q)?.0;
+        if c < best.1 {
+            best = (k, c);
+        }
+    }
+    Ok(best.0)
+}
+
+/// The hull's new vertex from the LP's point `lp_x`, with its mass
+/// properties: the LP meets the mass row to its tolerance, so the point is
+/// moved toward the base until it meets it exactly (mass is affine); a
+/// point outside the model's domain (the power law's `I_x, I_y, M_y > 0`)
+/// is moved back toward `x` to the furthest point where the model
+/// predicts. `None` when that is `x` itself.
+fn next_vertex(
+    polytope: &Polytope<'_>,
+    x: &[f64],
+    lp_x: Vec<f64>,
+) -> Option<(Vec<f64>, MassProperties)> {
+    let (space, model) = (polytope.space, polytope.model);
+    let vertex = space.toward_base_within(lp_x, polytope.max_mass_g);
+    let props = space.eval(&vertex).0;
+    if model.predict(props.features()).is_ok() {
+        return Some((vertex, props));
+    }
+    let here = space.eval(x).0;
+    let t = domain_edge(model, &here, &props);
+    if t <= 0.0 {
+        return None;
+    }
+    let vertex: Vec<f64> = x
+        .iter()
+        .zip(&vertex)
+        .map(|(a, b)| a + t * (b - a))
+        .collect();
+    let props = space.eval(&vertex).0;
+    Some((vertex, props))
 }
 
 /// Bisection steps of [`domain_edge`] (2⁻⁴⁰ ≈ 1e-12 of the segment).

@@ -17,7 +17,7 @@
 //! | GET | `/api/sessions/{id}/files/{what}[?kerf_mm=K]` | | `dxf`, `svg`, `stl`, `3mf`, `pdf`, `design.json`, `preview.svg` or `zip` |
 
 use super::body::{self, CheckBody, DesignBody};
-use super::sessions::State;
+use super::sessions::{Slot, State};
 use crate::error::{Error, Field};
 use serde_json::{json, Value};
 
@@ -165,16 +165,7 @@ fn percent_decode(s: &str) -> String {
 /// Routes a request.
 pub fn handle(state: &State, req: &Request) -> Reply {
     if !req.path.starts_with("/api/") {
-        return match (req.method, super::assets::find(req.path)) {
-            (Method::Get, Some(a)) => Reply {
-                status: 200,
-                content_type: a.content_type,
-                body: a.bytes.to_vec(),
-                file_name: None,
-            },
-            (Method::Get, None) => Reply::error(404, format!("no page or asset at {}", req.path)),
-            _ => Reply::error(405, "pages are read with GET"),
-        };
+        return asset(req);
     }
     let parts: Vec<&str> = req.path.trim_end_matches('/').split('/').skip(2).collect();
     match (req.method, parts.as_slice()) {
@@ -197,26 +188,7 @@ pub fn handle(state: &State, req: &Request) -> Reply {
                 return unknown_session(id);
             };
             match (method, rest) {
-                (Method::Post, ["design"]) => {
-                    let b: DesignBody = match body::parse(req.body, "design") {
-                        Ok(b) => b,
-                        Err(e) => return Reply::of_error(&e),
-                    };
-                    if let Some(seq) = b.seq {
-                        slot.arrived(seq);
-                    }
-                    let mut work = slot.work();
-                    if let Some(seq) = b.seq.filter(|&s| s < slot.latest()) {
-                        return Reply::json(
-                            409,
-                            &json!({
-                                "error": format!("request {seq} was superseded by request {}", slot.latest()),
-                                "stale": true,
-                            }),
-                        );
-                    }
-                    answer(work.design(state, &b))
-                }
+                (Method::Post, ["design"]) => design(state, &slot, req),
                 (Method::Post, ["design.json"]) => answer(slot.work().load_design(req.body)),
                 (Method::Post, ["check"]) => {
                     let b: CheckBody = if req.body.iter().all(u8::is_ascii_whitespace) {
@@ -229,55 +201,96 @@ pub fn handle(state: &State, req: &Request) -> Reply {
                     };
                     answer(slot.work().check(&b))
                 }
-                (Method::Post, ["uploads"]) => {
-                    let Some(name) = query_value(req.query, "name") else {
-                        return Reply::error(
-                            400,
-                            "invalid upload: give ?name=FILE (e.g. sword.obj)",
-                        );
-                    };
-                    let units = query_value(req.query, "units");
-                    match query_value(req.query, "kind").as_deref() {
-                        None | Some("target") => answer(slot.work().upload_target(
-                            state,
-                            &name,
-                            units.as_deref(),
-                            req.body.to_vec(),
-                        )),
-                        Some("model") => answer(slot.work().upload_model(&name, req.body)),
-                        Some(other) => Reply::error(
-                            400,
-                            format!("invalid kind '{other}': expected target or model"),
-                        ),
-                    }
-                }
-                (Method::Get, ["files", what]) => {
-                    let kerf = match query_value(req.query, "kerf_mm") {
-                        None => 0.0,
-                        Some(k) => match k.parse::<f64>() {
-                            Ok(v) => v,
-                            Err(_) => {
-                                return Reply::error(
-                                    400,
-                                    format!("invalid kerf_mm '{k}': expected a number of mm"),
-                                )
-                            }
-                        },
-                    };
-                    match slot.work().file(what, kerf) {
-                        Ok((name, content_type, bytes)) => Reply {
-                            status: 200,
-                            content_type,
-                            body: bytes,
-                            file_name: Some(name),
-                        },
-                        Err(e) => Reply::of_error(&e),
-                    }
-                }
+                (Method::Post, ["uploads"]) => upload(state, &slot, req),
+                (Method::Get, ["files", what]) => file(&slot, req, what),
                 _ => not_found(req),
             }
         }
         _ => not_found(req),
+    }
+}
+
+/// A page or asset, read with GET.
+fn asset(req: &Request) -> Reply {
+    match (req.method, super::assets::find(req.path)) {
+        (Method::Get, Some(a)) => Reply {
+            status: 200,
+            content_type: a.content_type,
+            body: a.bytes.to_vec(),
+            file_name: None,
+        },
+        (Method::Get, None) => Reply::error(404, format!("no page or asset at {}", req.path)),
+        _ => Reply::error(405, "pages are read with GET"),
+    }
+}
+
+/// `POST /api/sessions/ID/design`: a request superseded by a newer one of
+/// the session is answered 409 when its turn comes.
+fn design(state: &State, slot: &Slot, req: &Request) -> Reply {
+    let b: DesignBody = match body::parse(req.body, "design") {
+        Ok(b) => b,
+        Err(e) => return Reply::of_error(&e),
+    };
+    if let Some(seq) = b.seq {
+        slot.arrived(seq);
+    }
+    let mut work = slot.work();
+    if let Some(seq) = b.seq.filter(|&s| s < slot.latest()) {
+        return Reply::json(
+            409,
+            &json!({
+                "error": format!("request {seq} was superseded by request {}", slot.latest()),
+                "stale": true,
+            }),
+        );
+    }
+    answer(work.design(state, &b))
+}
+
+/// `POST /api/sessions/ID/uploads?name=FILE[&kind=target|model][&units=U]`.
+fn upload(state: &State, slot: &Slot, req: &Request) -> Reply {
+    let Some(name) = query_value(req.query, "name") else {
+        return Reply::error(400, "invalid upload: give ?name=FILE (e.g. sword.obj)");
+    };
+    let units = query_value(req.query, "units");
+    match query_value(req.query, "kind").as_deref() {
+        None | Some("target") => {
+            answer(
+                slot.work()
+                    .upload_target(state, &name, units.as_deref(), req.body.to_vec()),
+            )
+        }
+        Some("model") => answer(slot.work().upload_model(&name, req.body)),
+        Some(other) => Reply::error(
+            400,
+            format!("invalid kind '{other}': expected target or model"),
+        ),
+    }
+}
+
+/// `GET /api/sessions/ID/files/WHAT[?kerf_mm=K]`: a file of the current
+/// design.
+fn file(slot: &Slot, req: &Request, what: &str) -> Reply {
+    let kerf = match query_value(req.query, "kerf_mm") {
+        None => 0.0,
+        Some(k) => match k.parse::<f64>() {
+            Ok(v) => v,
+            Err(_) => {
+                return Reply::error(
+                    400,
+                    format!("invalid kerf_mm '{k}': expected a number of mm"),
+                )
+            }
+        },
+    };
+    match slot.work().file(what, kerf) {
+        Ok((name, content_type, bytes)) => Reply {
+            status: 200,
+            content_type,
+            body: bytes,
+            file_name: Some(name),
+        },
+        Err(e) => Reply::of_error(&e),
     }
 }
 

@@ -122,6 +122,49 @@ pub fn run_bench(a: &BenchSessionArgs, out: &mut dyn std::io::Write) -> anyhow::
             df = df.max((err(&s) - err(&c)).abs());
         }
     }
+    let m = Measured {
+        opened,
+        warm,
+        stages,
+        cold,
+        mass_diff_g: dm,
+        error_diff_mm: df,
+    };
+    print_summary(a, &session, &targets, m, out)
+}
+
+/// What a session bench measured.
+struct Measured {
+    /// Time to open the session.
+    opened: Duration,
+    /// Each re-design's time.
+    warm: Vec<Duration>,
+    /// Each re-design's placement, carving and refinement times.
+    stages: [Vec<Duration>; 3],
+    /// Each cold run's time without the reachable region.
+    cold: Vec<Duration>,
+    /// Largest difference in the mass term, session against cold, g.
+    mass_diff_g: f64,
+    /// Largest difference in the size error, session against cold, mm.
+    error_diff_mm: f64,
+}
+
+/// Prints the bench's summary lines.
+fn print_summary(
+    a: &BenchSessionArgs,
+    session: &Session,
+    targets: &[heft::outline::ShapeSize],
+    m: Measured,
+    out: &mut dyn std::io::Write,
+) -> anyhow::Result<()> {
+    let Measured {
+        opened,
+        warm,
+        stages,
+        cold,
+        mass_diff_g: dm,
+        error_diff_mm: df,
+    } = m;
     let n = warm.len();
     let mut sorted = warm.clone();
     sorted.sort();

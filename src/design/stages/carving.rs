@@ -278,23 +278,7 @@ fn carve_pairs(
         rounds += 1;
         let report = input.minimize_cost("inner carving", &space, &x)?;
         x = report.x.clone();
-        let mut snapped = false;
-        for j in 0..x.len() {
-            if space.upper[j] - space.lower[j] <= 1e-12 {
-                continue;
-            }
-            if x[j] < ZERO_RATIO {
-                x[j] = 0.0;
-            } else if x[j] < beta_min - 1e-9 {
-                let v = if x[j] < beta_min / 2.0 { 0.0 } else { beta_min };
-                // Snapping up adds no mass, snapping down adds at most one
-                // small square's worth; keep the limit.
-                x[j] = v;
-                space.lower[j] = v;
-                space.upper[j] = v;
-                snapped = true;
-            }
-        }
+        let snapped = snap_small(&mut space, &mut x, beta_min);
         if !snapped || rounds >= MAX_SNAP_ROUNDS {
             // Final clean-up of any that remain below the minimum feature.
             for v in x.iter_mut() {
@@ -326,6 +310,30 @@ fn carve_pairs(
         report,
         rounds,
     })
+}
+
+/// Snaps the free ratios of `x` below the minimum feature `beta_min`:
+/// below [`ZERO_RATIO`] to 0, the rest to 0 or `beta_min` (whichever is
+/// nearer), fixing those in `space`; true when any was fixed. Snapping up
+/// adds no mass, snapping down adds at most one small square's worth; the
+/// caller keeps the limit.
+fn snap_small(space: &mut CarvingSpace, x: &mut [f64], beta_min: f64) -> bool {
+    let mut snapped = false;
+    for j in 0..x.len() {
+        if space.upper[j] - space.lower[j] <= 1e-12 {
+            continue;
+        }
+        if x[j] < ZERO_RATIO {
+            x[j] = 0.0;
+        } else if x[j] < beta_min - 1e-9 {
+            let v = if x[j] < beta_min / 2.0 { 0.0 } else { beta_min };
+            x[j] = v;
+            space.lower[j] = v;
+            space.upper[j] = v;
+            snapped = true;
+        }
+    }
+    snapped
 }
 
 #[cfg(test)]
