@@ -2,9 +2,35 @@
 //! virtual object they stand for (haptic shape illusion; Fujinawa, Yoshida,
 //! Koyama, Narumi, Tanikawa, Hirose, VRST 2017).
 //!
-//! Layers, each using only those below it: `geometry`, `material`, `mass`;
-//! `perception`, `target`; `design`; `preview`, `report`; `app`; `serve`;
-//! the `cli`.
+//! # The API
+//!
+//! What a front end needs:
+//!
+//! - [`app`], the application service: a cold design, a design session (what
+//!   `heft serve` keeps per page), the kit, the deformation, check and
+//!   export, the paper-consistent prior and the simulated Table 3. The CLI
+//!   and the server only translate into it and out of it.
+//! - [`document`], the contract: `design.json` read, validated and written.
+//! - The readers and writers: [`import`] (target models, templates),
+//!   [`fabricate`] (manufacturability checks and the fabrication files),
+//!   [`preview`], [`report`], [`plot`], [`io`] (atomic writes), [`parse`].
+//! - The catalogues and values the options name: [`material`], [`printer`],
+//!   [`outline`], [`perception`] (models, fitting, the calibration data).
+//! - [`error`]: typed errors naming a [`Field`] each front end spells.
+//! - [`serve`]: the server itself.
+//!
+//! The design core is public for the benches and the research scripts, at
+//! the level they drive it: [`design`] (a request, its options and run, the
+//! warm session, the grid and cell states), [`deform`] (the deformation and
+//! its options), [`assemble`] (an optimized run into a document),
+//! [`geometry`], [`mass`] and [`kit`]. The solvers, the stages and the
+//! numerical helpers are the crate's own.
+//!
+//! Layers, each using only those below it (checked by `tests/it/layers.rs`):
+//! `error`; `io`, `parse`, `limits`; `geometry`; `material`, `printer`;
+//! `mass`; `outline`; `document`; `perception`; `import`; `deform`;
+//! `design`; `assemble`; `fabricate`; `preview`, `report`, `kit`, `plot`;
+//! `app`; `serve`; the binaries' `cli`.
 
 #![warn(missing_docs)]
 
@@ -19,7 +45,7 @@ pub mod geometry;
 pub mod import;
 pub mod io;
 pub mod kit;
-pub mod limits;
+pub(crate) mod limits;
 pub mod mass;
 pub mod material;
 pub(crate) mod num;
@@ -30,8 +56,8 @@ pub mod plot;
 pub mod preview;
 pub mod printer;
 pub mod report;
-pub mod rng;
+pub(crate) mod rng;
 pub mod serve;
-pub mod sparse;
+pub(crate) mod sparse;
 
 pub use error::{Error, Field, Result};

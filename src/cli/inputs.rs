@@ -119,7 +119,7 @@ pub struct DesignInputs {
     pub cage_points: usize,
     /// Length of the ramps over which the cage's squeeze map grows from the
     /// fixed handle, mm.
-    #[arg(long, value_name = "MM", default_value_t = heft::deform::squeeze::DEFAULT_RAMP_MM, allow_negative_numbers = true)]
+    #[arg(long, value_name = "MM", default_value_t = heft::deform::DEFAULT_RAMP_MM, allow_negative_numbers = true)]
     pub ramp: f64,
     /// Controller outline: a built-in name (paper-frame, paper-sample) or a .json/.svg file
     /// (default paper-frame with --target-size).

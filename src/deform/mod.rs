@@ -2,7 +2,7 @@
 //! (Fujinawa et al. 2017, Sec. 5.2 and 5.5.1) with bounded biharmonic
 //! weights (Jacobson et al. 2011).
 //!
-//! The outline is triangulated ([`trimesh`]); one control holds every vertex
+//! The outline is triangulated (`trimesh`); one control holds every vertex
 //! of the handle and, when the bound holds it, everything beyond its far end
 //! (so the handle, and e.g. a guitar's head, stay exactly where they are;
 //! a far end the bound cuts into is squeezed like the rest, with a
@@ -10,9 +10,9 @@
 //! controls sit on the rest of the outline in mirror pairs, spread by arc
 //! length. Each control carries an affine transform and every vertex follows
 //! by linear blend skinning with the normalized weights,
-//! `v' = Σ_j ŵ_j(v) T_j v` ([`skinning`]; Jacobson et al. 2011, Eq. 1). The
+//! `v' = Σ_j ŵ_j(v) T_j v` (`skinning`; Jacobson et al. 2011, Eq. 1). The
 //! handle's transform is the identity; the cage's are fitted by least squares
-//! so that the skinned shape follows the [`squeeze`] map, a ramped
+//! so that the skinned shape follows the `squeeze` map, a ramped
 //! anisotropic scale that is the identity on the handle, brings the outline
 //! into Ω, and never folds. Affine controls, not bare translations, are what
 //! keep the outline's curvature: translations blended by weights without
@@ -31,13 +31,13 @@
 //! # Units
 //! mm, handle frame.
 
-pub mod bbw;
+pub(crate) mod bbw;
 mod cage;
-pub mod laplacian;
+pub(crate) mod laplacian;
 mod scale;
-pub mod skinning;
-pub mod squeeze;
-pub mod trimesh;
+pub(crate) mod skinning;
+pub(crate) mod squeeze;
+pub(crate) mod trimesh;
 
 use crate::error::{Error, Field, Result};
 use crate::geometry::polygon::{bbox, first_self_intersection};
@@ -48,6 +48,7 @@ use clipper2::{FillRule, Milli, Paths};
 use serde::Serialize;
 use skinning::Affine;
 use squeeze::Squeeze;
+pub use squeeze::DEFAULT_RAMP_MM;
 
 /// Default cage controls on the outline.
 pub const DEFAULT_CAGE_POINTS: usize = 24;

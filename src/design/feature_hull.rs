@@ -1,13 +1,13 @@
 //! The mass properties an outline's designs can have: vertices of the image
 //! of the convex relaxation of its design space (the polytope of
-//! [`crate::design::stages::reach`]: per mirrored pair a mixture of carved,
+//! `crate::design::stages::reach`: per mirrored pair a mixture of carved,
 //! ball and solid, within the web rules' ball conflicts and the mass limit)
 //! in the feature space `(I_x, I_y, M_y)`.
 //!
 //! The image is a polytope of the feature space (the mass properties are
 //! affine in the relaxation's variables). Its support point along a
 //! direction `c` maximizes `c · (I_x, I_y, M_y)`, a linear program over the
-//! relaxation solved by minimum cuts ([`crate::design::packing`]). The
+//! relaxation solved by minimum cuts (`crate::design::packing`). The
 //! directions are a Fibonacci lattice on the sphere (González 2010,
 //! "Measurement of areas on a sphere using Fibonacci and latitude–longitude
 //! lattices", Math. Geosci. 42) in the features scaled by their ranges, so

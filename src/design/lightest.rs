@@ -6,7 +6,7 @@
 //! an aim point and is the lightest design there (the reference check
 //! `tests/readers/check_optimum.py` measures it against the exact optimum).
 //! Lighter designs lie toward the corner of the tolerance box that feels
-//! smaller, so the cost's design is made for [`AIM_POINTS`] aim points on
+//! smaller, so the cost's design is made for nine aim points on
 //! the box (shrunk by [`AIM_MARGIN_MM`], so the design's own error stays
 //! inside it): its corners, edge midpoints and centre. Of the designs
 //! predicted within the tolerance of the user's target, the lightest is
@@ -22,8 +22,6 @@ use super::request::{DesignObjective, DesignOptions, DesignRequest, StageTimings
 use crate::error::{Error, Result};
 use crate::outline::ShapeSize;
 
-/// Aim points: the corners, the edge midpoints and the centre of the box.
-pub const AIM_POINTS: usize = 9;
 /// How far inside the tolerance box the aim points lie, mm.
 pub const AIM_MARGIN_MM: f64 = 0.05;
 

@@ -5,28 +5,29 @@
 
 pub mod cells;
 pub mod cost;
-pub mod dual_qp;
+pub(crate) mod dual_qp;
 pub mod feature_hull;
 pub mod grid;
-pub mod layout;
-pub mod lightest;
-pub mod packing;
+pub(crate) mod layout;
+pub(crate) mod lightest;
+pub(crate) mod packing;
 pub mod pipeline;
-pub mod problem;
-pub mod qp;
+pub(crate) mod problem;
+pub(crate) mod qp;
 pub mod request;
 pub mod session;
-pub mod simplicial;
-pub mod solver;
+pub(crate) mod simplicial;
+pub(crate) mod solver;
 pub mod space;
-pub mod stages;
-pub mod starts;
+pub(crate) mod stages;
+pub(crate) mod starts;
 #[cfg(test)]
 pub(crate) mod testing;
 pub mod webs;
-pub mod what_it_takes;
+pub(crate) mod what_it_takes;
 
 pub use pipeline::run;
 pub use request::{
     DesignObjective, DesignOptions, DesignRequest, Optimized, Rounding, StageTimings, StartOutcome,
 };
+pub use stages::reach::REGION_DIRECTIONS;

@@ -225,8 +225,10 @@ pub struct PackingSolution {
     pub x: Vec<f64>,
     /// The knapsack row's multiplier at the optimum (0 when the row is not
     /// binding).
+    #[cfg_attr(not(test), expect(dead_code, reason = "a diagnostic the tests read"))]
     pub lambda: f64,
     /// Minimum cuts computed.
+    #[cfg_attr(not(test), expect(dead_code, reason = "a diagnostic the tests read"))]
     pub cuts: usize,
 }
 
@@ -337,11 +339,6 @@ impl PackingLp {
     /// Number of variables.
     pub fn len(&self) -> usize {
         self.mass.len()
-    }
-
-    /// Whether there are no variables.
-    pub fn is_empty(&self) -> bool {
-        self.mass.is_empty()
     }
 
     /// Minimizes `cost · x` over the packing within `mass · x ≤ limit`.

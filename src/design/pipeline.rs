@@ -2,7 +2,7 @@
 //! plus the reachable ranges (Fujinawa et al. 2017, Fig. 8). Cage
 //! deformation of a target's own outline (Sec. 5.5.1) plugs in before the grid.
 //! The request and its answer are in [`super::request`], the layout of one
-//! target in [`super::layout`].
+//! target in `super::layout`.
 
 use super::layout::{lay_out, Layout, Prepared, QpCaches, Warm};
 use super::request::{DesignObjective, DesignRequest, Optimized, StageTimings};
@@ -19,7 +19,7 @@ pub use super::request::{
 /// Optimizes a controller: grid, weight placement, inner carving, flip
 /// refinement and the reachable ranges; with
 /// [`DesignObjective::Lightest`], the lightest of the designs aimed within
-/// the tolerance ([`super::lightest`]).
+/// the tolerance (`super::lightest`).
 pub fn run(req: &DesignRequest) -> Result<Optimized> {
     let opt = req.options;
     opt.validate()?;

@@ -69,7 +69,7 @@ pub struct DesignOptions {
     /// Rounding of weight placement; default local search.
     pub rounding: Rounding,
     /// Flip refinement with carving in the loop after inner carving
-    /// ([`super::stages::refine`]); default true.
+    /// (`super::stages::refine`); default true.
     pub refine: bool,
     /// Solver options; default 200 iterations, tolerance 1e-10.
     pub solver: SolverOptions,
@@ -112,7 +112,7 @@ impl Default for DesignOptions {
 }
 
 impl DesignOptions {
-    /// Checks every option's range ([`crate::limits`]), naming the option.
+    /// Checks every option's range (`crate::limits`), naming the option.
     pub fn validate(&self) -> Result<()> {
         use crate::limits as l;
         l::check(Field::WShape, self.w_shape, l::W_SHAPE)?;
@@ -198,7 +198,7 @@ pub struct Optimized {
     /// Its cost terms and prediction.
     pub refined_terms: CostTerms,
     /// What it would take to reach an unreachable target; filled by the
-    /// caller ([`super::what_it_takes`]), `None` from [`super::run`].
+    /// caller (`super::what_it_takes`), `None` from [`super::run`].
     pub takes: Option<WhatItTakes>,
     /// With [`DesignObjective::Lightest`]: the point the kept design was
     /// optimized toward (its stage costs are relative to it).
@@ -243,11 +243,11 @@ pub struct StartOutcome {
 pub struct WhatItTakes {
     /// The outline scaled by this factor beyond the handle's ends (the
     /// handle kept) reaches the target within the same mass limit; `None`: no scale from
-    /// 1 / [`MAX_FACTOR`](super::what_it_takes::MAX_FACTOR) to
-    /// [`MAX_FACTOR`](super::what_it_takes::MAX_FACTOR) does.
+    /// 1 / `MAX_FACTOR` to
+    /// `MAX_FACTOR` does.
     pub outline_scale: Option<f64>,
     /// This mass limit reaches the target with the same outline, g; `None`:
-    /// no limit up to [`MAX_FACTOR`](super::what_it_takes::MAX_FACTOR) times the user's does.
+    /// no limit up to `MAX_FACTOR` times the user's does.
     pub max_mass_g: Option<f64>,
     /// How it was found.
     pub method: String,

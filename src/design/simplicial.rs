@@ -77,11 +77,6 @@ impl Vertices {
         self.points.len()
     }
 
-    /// Whether there are none.
-    pub fn is_empty(&self) -> bool {
-        self.points.is_empty()
-    }
-
     /// Adds a feasible point unless it is one already held.
     fn add(&mut self, point: Vec<f64>, props: MassProperties) -> bool {
         let same = |p: &Vec<f64>| p.iter().zip(&point).all(|(a, b)| (a - b).abs() <= 1e-12);
@@ -575,7 +570,7 @@ mod tests {
             (r.diagnostics.cost - sqp.diagnostics.cost).abs() < 1e-8,
             "{r:?} against the SQP's {sqp:?}"
         );
-        assert!(!known.is_empty());
+        assert_ne!(known.len(), 0);
         let again = run(&mut known);
         assert_eq!(again.diagnostics.qp_solves, 1, "{again:?}");
         assert!((again.diagnostics.cost - r.diagnostics.cost).abs() < 1e-9);

@@ -92,7 +92,7 @@ pub enum ObjectiveRecord {
 }
 
 impl OptionsRecord {
-    /// Checks every option's range ([`crate::limits`]; the grid's is the
+    /// Checks every option's range (`crate::limits`; the grid's is the
     /// grid's own check), naming the option.
     pub fn validate(&self) -> Result<()> {
         use crate::limits as l;

@@ -4,7 +4,7 @@
 
 pub mod from_model;
 mod gltf_file;
-pub mod mesh;
+pub(crate) mod mesh;
 pub mod model;
 mod obj;
 mod soup;

@@ -11,13 +11,13 @@
 
 pub mod data;
 pub mod fit;
-pub mod gpr;
+pub(crate) mod gpr;
 pub mod linear;
-pub mod power;
+pub(crate) mod power;
 pub mod prior;
-pub mod quadratic;
-pub mod standardize;
-pub mod synthetic;
+pub(crate) mod quadratic;
+pub(crate) mod standardize;
+pub(crate) mod synthetic;
 
 use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};

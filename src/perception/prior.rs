@@ -7,7 +7,7 @@
 //! perceived length grows with the cube root of `I_x` and perceived width with
 //! the cube root of `I_y` (the cube-root law of Solomon & Turvey 1988, Pagano
 //! et al. 1993). Over reference plates of length 150–700 mm and width
-//! 60–450 mm (the range the paper studied), a [`super::power`] model is fitted
+//! 60–450 mm (the range the paper studied), a `super::power` model is fitted
 //! by linear least squares in log space with those two exponents fixed:
 //!
 //! `ln L − ⅓ ln I_x = c0 + b ln I_y + c ln M_y`,

@@ -6,9 +6,11 @@
 //!
 //! - [`api`]: the JSON API, one function of a request (method, path, query,
 //!   body) and the server's state; every failure is an error response.
-//! - [`state`]: the sessions (one per page): uploads, the cached design
-//!   session of [`crate::design::session`] (grid, web rules, reachable
-//!   region, warm start), the current design; stale requests superseded.
+//! - [`sessions`]: the sessions (one per page), the upload budget, the
+//!   folder of model files; stale requests superseded.
+//! - [`workspace`]: what one page holds: uploads, the cached design session
+//!   of [`crate::app::session`] (grid, web rules, reachable region, warm
+//!   start), the current design.
 //! - [`body`]: the request bodies, deserialized strictly.
 //! - [`assets`]: the page and its vendored libraries, embedded in the binary.
 //! - [`http`]: the HTTP server (tiny_http): bounded bodies, worker threads.

@@ -199,7 +199,7 @@ fn reachable_region_is_a_convex_polygon_around_the_design() {
     );
     let r = d.result.reachable.as_ref().unwrap();
     let g = &r.region_mm;
-    assert_eq!(g.len(), heft::design::stages::reach::REGION_DIRECTIONS);
+    assert_eq!(g.len(), heft::design::REGION_DIRECTIONS);
     let n = g.len();
     let cross = |o: [f64; 2], a: [f64; 2], b: [f64; 2]| {
         (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])

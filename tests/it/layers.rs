@@ -24,7 +24,7 @@ const LAYERS: &[&[&str]] = &[
     &["design"],
     &["assemble"],
     &["fabricate"],
-    &["preview", "report", "kit"],
+    &["preview", "report", "kit", "plot"],
     &["app"],
     &["serve"],
 ];
