@@ -153,6 +153,71 @@ fn the_checker_finds_an_upward_use() {
 }
 
 #[test]
+fn a_document_type_that_names_the_optimizer_fails_the_rule() {
+    let dir = std::env::temp_dir().join(format!("heft-layers-doc-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let leaky = dir.join("records.rs");
+    std::fs::write(
+        &leaky,
+        "pub struct Run { pub options: crate::design::DesignOptions }\n",
+    )
+    .unwrap();
+    let fitted = dir.join("controller.rs");
+    std::fs::write(&fitted, "pub fn m(x: crate::perception::Model) {}\n").unwrap();
+    let bad = violations(&[("document".into(), leaky), ("document".into(), fitted)]);
+    assert_eq!(bad.len(), 2, "{bad:?}");
+    assert!(bad[0].contains("uses crate::design"), "{bad:?}");
+    assert!(bad[1].contains("uses crate::perception"), "{bad:?}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// The `[dependencies]` of a Cargo manifest: the names before `=`.
+fn dependencies(manifest: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut inside = false;
+    for line in manifest.lines() {
+        let line = line.trim();
+        if line.starts_with('[') {
+            inside = line == "[dependencies]";
+            continue;
+        }
+        if inside && !line.starts_with('#') {
+            if let Some((name, _)) = line.split_once('=') {
+                out.push(name.trim().to_string());
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn the_formats_crate_uses_nothing_of_heft() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let manifest = std::fs::read_to_string(root.join("formats/Cargo.toml")).unwrap();
+    let deps = dependencies(&manifest);
+    assert!(deps.iter().any(|d| d == "printpdf"), "{deps:?}");
+    assert!(
+        !deps.iter().any(|d| d.starts_with("heft")),
+        "heft-formats depends on {deps:?}"
+    );
+    let mut files = Vec::new();
+    rust_files(&root.join("formats/src"), &mut files);
+    assert!(files.len() > 10, "found only {} files", files.len());
+    for f in files {
+        let text = code(&std::fs::read_to_string(&f).unwrap());
+        assert!(
+            paths(&text, "heft::").is_empty(),
+            "{} names heft",
+            f.display()
+        );
+    }
+    // The heft crate depends on it, and nothing else of the workspace.
+    let heft = dependencies(&std::fs::read_to_string(root.join("Cargo.toml")).unwrap());
+    let workspace: Vec<&String> = heft.iter().filter(|d| d.starts_with("heft")).collect();
+    assert_eq!(workspace, ["heft-formats"], "{heft:?}");
+}
+
+#[test]
 fn stages_import_no_other_stage_but_refine_the_carving() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("src/design/stages");
     let stages = ["placement", "carving", "refine", "reach"];
