@@ -281,6 +281,8 @@ fn start_record(s: &StartOutcome) -> StartRecord {
         cost: s.cost,
         mass_g: s.mass_g,
         balls: s.balls,
+        failed_carvings: s.failed_carvings,
+        carving_failure: s.carving_failure.clone(),
     }
 }
 

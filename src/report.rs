@@ -142,6 +142,18 @@ fn costs(s: &mut String, d: &Design, c: &crate::document::StageCosts) {
             );
         }
     }
+    let failed: usize = c.starts.iter().map(|o| o.failed_carvings).sum();
+    if failed > 0 {
+        let first = c
+            .starts
+            .iter()
+            .find_map(|o| o.carving_failure.as_deref())
+            .unwrap_or("no message");
+        let _ = writeln!(
+            s,
+            "  skipped    {failed} refinement candidates whose carving failed in a solver were left out (first: {first})"
+        );
+    }
     if c.starts.len() > 1 {
         let kept = c
             .starts
@@ -244,6 +256,32 @@ mod tests {
             last_predicted_decrease: None,
             mass_g: 100.0,
         }
+    }
+
+    #[test]
+    fn failed_carvings_of_the_refinement_are_shown() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("fixtures/golden/small-design.json");
+        let mut d = Design::load(&path).unwrap();
+        let plain = render(&d, None);
+        assert!(!plain.contains("skipped"), "{plain}");
+        let costs = d.result.costs.as_mut().unwrap();
+        costs.starts = vec![crate::document::run::StartRecord {
+            start: "threshold".into(),
+            cost: 1.0,
+            mass_g: 100.0,
+            balls: 4,
+            failed_carvings: 3,
+            carving_failure: Some("inner carving failed after 7 iterations".into()),
+        }];
+        let text = render(&d, None);
+        assert!(
+            text.contains(
+                "skipped    3 refinement candidates whose carving failed in a solver were left out \
+                 (first: inner carving failed after 7 iterations)"
+            ),
+            "{text}"
+        );
     }
 
     #[test]

@@ -236,6 +236,10 @@ pub struct StartOutcome {
     pub mass_g: f64,
     /// Balls after refinement.
     pub balls: usize,
+    /// Refinement candidates whose carving failed in a solver, left out.
+    pub failed_carvings: usize,
+    /// The first failed carving's error.
+    pub carving_failure: Option<String>,
 }
 
 /// What would reach the target.

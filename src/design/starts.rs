@@ -62,6 +62,7 @@ pub(crate) fn finish(
             flips: 0,
             evaluated: 0,
             rounds: 0,
+            failed_carvings: refine::Failures::default(),
         }
     };
     Ok(Finished {

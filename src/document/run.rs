@@ -147,6 +147,17 @@ pub struct StartRecord {
     pub mass_g: f64,
     /// Balls after refinement.
     pub balls: usize,
+    /// Refinement candidates whose carving failed in a solver and were left
+    /// out (written when any did).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub failed_carvings: usize,
+    /// The first failed carving's error (written when any failed).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub carving_failure: Option<String>,
+}
+
+fn is_zero(n: &usize) -> bool {
+    *n == 0
 }
 
 /// How a solve stopped.

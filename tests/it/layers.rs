@@ -286,3 +286,78 @@ fn the_flag_finder_finds_a_flag() {
         vec!["raise --max-mass".to_string()]
     );
 }
+
+/// Most lines of a source file of the library or of heft-formats.
+const MAX_FILE_LINES: usize = 700;
+/// Most lines of a function there, its signature and closing brace included.
+const MAX_FUNCTION_LINES: usize = 100;
+
+/// The functions of rustfmt-formatted `text` longer than `max` lines, by
+/// name: from a line that opens `fn` to the first line at its indentation
+/// that closes it.
+fn long_functions(text: &str, max: usize) -> Vec<(String, usize)> {
+    let lines: Vec<&str> = text.lines().collect();
+    let mut out = Vec::new();
+    for (i, line) in lines.iter().enumerate() {
+        let body = line.trim_start();
+        let indent = line.len() - body.len();
+        let signature = body
+            .trim_start_matches("pub(crate) ")
+            .trim_start_matches("pub(super) ")
+            .trim_start_matches("pub ")
+            .trim_start_matches("const ");
+        let Some(rest) = signature.strip_prefix("fn ") else {
+            continue;
+        };
+        if line.trim_end().ends_with(';') || line.trim_end().ends_with('}') {
+            continue;
+        }
+        let name: String = rest
+            .chars()
+            .take_while(|c| c.is_alphanumeric() || *c == '_')
+            .collect();
+        let end = lines[i + 1..].iter().position(|l| {
+            let t = l.trim_start();
+            l.len() - t.len() == indent && t.starts_with('}') && !t.starts_with("} else")
+        });
+        let n = end.map_or(lines.len() - i, |e| e + 2);
+        if n > max {
+            out.push((name, n));
+        }
+    }
+    out
+}
+
+#[test]
+fn no_file_over_700_lines_and_no_function_over_100() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut files = Vec::new();
+    rust_files(&root.join("src"), &mut files);
+    rust_files(&root.join("formats/src"), &mut files);
+    let mut bad = Vec::new();
+    for f in &files {
+        let text = std::fs::read_to_string(f).unwrap();
+        let n = text.lines().count();
+        if n > MAX_FILE_LINES {
+            bad.push(format!("{}: {n} lines", f.display()));
+        }
+        for (name, n) in long_functions(&text, MAX_FUNCTION_LINES) {
+            bad.push(format!("{}: fn {name} has {n} lines", f.display()));
+        }
+    }
+    assert!(bad.is_empty(), "split along an idea:\n{}", bad.join("\n"));
+}
+
+#[test]
+fn the_function_measure_finds_a_long_function() {
+    let mut text = String::from("/// Doc.\npub fn long(x: u8) -> u8 {\n");
+    for _ in 0..99 {
+        text.push_str("    let _ = x;\n");
+    }
+    text.push_str(
+        "    if x > 0 {\n        x\n    } else {\n        0\n    }\n}\n\nfn short() {}\n",
+    );
+    let found = long_functions(&text, MAX_FUNCTION_LINES);
+    assert_eq!(found, [("long".to_string(), 106)]);
+    assert!(long_functions(&text, 106).is_empty());
+}

@@ -103,6 +103,25 @@ pub struct Refined {
     pub evaluated: usize,
     /// Rounds of ranking and carving, the last one finding no better move.
     pub rounds: usize,
+    /// Candidates whose carving failed in a solver (left out of the
+    /// refinement, counted here and shown): how many, and the first one's
+    /// error.
+    pub failed_carvings: Failures,
+}
+
+/// Candidates whose carving failed: how many, and the first one's error.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Failures {
+    /// How many failed.
+    pub count: usize,
+    /// The first one's error.
+    pub first: Option<String>,
+}
+
+/// What judging candidates counts: carvings evaluated, carvings failed.
+struct Tally<'a> {
+    evaluated: &'a mut usize,
+    failed: &'a mut Failures,
 }
 
 impl Refined {
@@ -141,6 +160,7 @@ pub(crate) fn refine(
         flips: 0,
         evaluated: 0,
         rounds: 0,
+        failed_carvings: Failures::default(),
     };
     for _ in 0..options.max_rounds {
         best.rounds += 1;
@@ -169,18 +189,27 @@ fn lowers(c: f64, cost: f64) -> bool {
 }
 
 impl Refiner<'_> {
-    /// A candidate's cost and carving, counted in `evaluated` once carved;
-    /// `None` when carving fails or the design is over the mass limit.
+    /// A candidate's cost and carving, counted as evaluated once carved;
+    /// `None` when it cannot be carved within the mass limit, when its
+    /// carving fails in a solver (counted as failed) or when the design is
+    /// over the mass limit. Any other error is heft's own and returned.
     fn judge(
         &self,
         balls: &[bool],
         carving: Result<Carving>,
-        evaluated: &mut usize,
+        tally: Tally,
     ) -> Result<Option<(f64, Carving)>> {
-        let Ok(carving) = carving else {
-            return Ok(None);
+        let carving = match carving {
+            Ok(c) => c,
+            Err(Error::Infeasible(_)) => return Ok(None),
+            Err(e @ Error::Solver { .. }) => {
+                tally.failed.count += 1;
+                tally.failed.first.get_or_insert_with(|| e.to_string());
+                return Ok(None);
+            }
+            Err(e) => return Err(e),
         };
-        *evaluated += 1;
+        *tally.evaluated += 1;
         let props = properties(self.input, self.material, balls, &carving.beta);
         if props.mass_g > self.input.max_mass_g {
             return Ok(None);
@@ -189,8 +218,8 @@ impl Refiner<'_> {
     }
 
     /// `balls` carved whole.
-    fn recarve(&self, balls: &[bool], evaluated: &mut usize) -> Result<Option<(f64, Carving)>> {
-        self.judge(balls, self.memo.carve(balls), evaluated)
+    fn recarve(&self, balls: &[bool], tally: Tally) -> Result<Option<(f64, Carving)>> {
+        self.judge(balls, self.memo.carve(balls), tally)
     }
 
     /// `balls` carved near the pairs move `m` changed, the rest of `beta`
@@ -201,12 +230,12 @@ impl Refiner<'_> {
         balls: &[bool],
         beta: &[f64],
         m: Move,
-        evaluated: &mut usize,
+        tally: Tally,
     ) -> Result<Option<(f64, Carving)>> {
         let near = region(self.input, balls, m, self.options.rings);
         match self.memo.carve_region(balls, beta, &near) {
-            Err(Error::Infeasible(_)) => self.judge(balls, self.memo.carve(balls), evaluated),
-            carving => self.judge(balls, carving, evaluated),
+            Err(Error::Infeasible(_)) => self.judge(balls, self.memo.carve(balls), tally),
+            carving => self.judge(balls, carving, tally),
         }
     }
 
@@ -221,9 +250,15 @@ impl Refiner<'_> {
         for m in moves {
             let mut b = best.balls.clone();
             m.apply(&mut b);
-            if let Some((c, carving)) =
-                self.carve_near(&b, &best.carving.beta, m, &mut best.evaluated)?
-            {
+            if let Some((c, carving)) = self.carve_near(
+                &b,
+                &best.carving.beta,
+                m,
+                Tally {
+                    evaluated: &mut best.evaluated,
+                    failed: &mut best.failed_carvings,
+                },
+            )? {
                 near.push((c, m, b, carving));
             }
         }
@@ -235,7 +270,13 @@ impl Refiner<'_> {
         near.truncate(improving.min(1 + self.options.more_moves));
         self.take_improving(best, near)?;
         // The round's design carved whole: the whole plate rebalances.
-        if let Some((c, carving)) = self.recarve(&best.balls, &mut best.evaluated)? {
+        if let Some((c, carving)) = self.recarve(
+            &best.balls,
+            Tally {
+                evaluated: &mut best.evaluated,
+                failed: &mut best.failed_carvings,
+            },
+        )? {
             if lowers(c, best.cost) {
                 best.cost = c;
                 best.carving = carving;
@@ -321,7 +362,13 @@ impl Refiner<'_> {
     fn settle_whole(&self, best: &mut Refined, near: &[Near]) -> Result<bool> {
         let mut kept: Option<(f64, Vec<bool>, Carving)> = None;
         for (_, _, b, _) in near.iter().take(self.options.whole_checks) {
-            if let Some((c, carving)) = self.recarve(b, &mut best.evaluated)? {
+            if let Some((c, carving)) = self.recarve(
+                b,
+                Tally {
+                    evaluated: &mut best.evaluated,
+                    failed: &mut best.failed_carvings,
+                },
+            )? {
                 if lowers(c, kept.as_ref().map_or(best.cost, |k| k.0)) {
                     kept = Some((c, b.clone(), carving));
                 }
@@ -358,8 +405,15 @@ impl Refiner<'_> {
             }
             let mut b = best.balls.clone();
             m.apply(&mut b);
-            let Some((c, carving)) =
-                self.carve_near(&b, &best.carving.beta, m, &mut best.evaluated)?
+            let Some((c, carving)) = self.carve_near(
+                &b,
+                &best.carving.beta,
+                m,
+                Tally {
+                    evaluated: &mut best.evaluated,
+                    failed: &mut best.failed_carvings,
+                },
+            )?
             else {
                 continue;
             };
@@ -407,6 +461,61 @@ mod tests {
     use crate::material::Catalog;
     use crate::outline::{Outline, ShapeSize};
     use crate::perception::Model;
+
+    /// A candidate whose carving fails in a solver is left out and counted
+    /// with its error; one that cannot keep the mass limit is left out
+    /// uncounted; any other error is heft's own and returned.
+    #[test]
+    fn regression_a_failed_carving_is_counted_not_swallowed() {
+        let paper = crate::design::testing::PaperFrame::new();
+        let req = paper.request(300.0, 160.0);
+        let prepared = Prepared::new(&req).unwrap();
+        let input = prepared.input(&req);
+        let memo = CarvingMemo::new(&input, req.material, 0.81, 2.0);
+        let options = RefineOptions::default();
+        let r = Refiner {
+            input: &input,
+            material: req.material,
+            memo: &memo,
+            options: &options,
+        };
+        let balls = vec![false; prepared.grid.pairs.len()];
+        let (mut evaluated, mut failed) = (0, Failures::default());
+        let mut judge = |e: Error| {
+            r.judge(
+                &balls,
+                Err(e),
+                Tally {
+                    evaluated: &mut evaluated,
+                    failed: &mut failed,
+                },
+            )
+        };
+        let solver = || Error::Solver {
+            stage: "inner carving".into(),
+            iterations: 7,
+            cost: 1.0,
+            reason: "MaxIterations".into(),
+        };
+        assert!(judge(solver()).unwrap().is_none());
+        assert!(judge(solver()).unwrap().is_none());
+        assert!(judge(Error::Infeasible("over the limit".into()))
+            .unwrap()
+            .is_none());
+        assert!(matches!(
+            judge(Error::Internal("a bug".into())),
+            Err(Error::Internal(_))
+        ));
+        assert_eq!(failed.count, 2);
+        assert!(
+            failed
+                .first
+                .as_deref()
+                .is_some_and(|m| m.contains("inner carving")),
+            "{failed:?}"
+        );
+        assert_eq!(evaluated, 0);
+    }
 
     /// On a 400 × 500 mm frame over the handle (1,911 cells) several moves
     /// improve in one round; the refinement keeps more of them than it has
