@@ -181,6 +181,8 @@ pub enum Field {
     Simulate,
     /// The address a server listens on.
     Address,
+    /// The feature on a plot's vertical axis.
+    PlotY,
     /// Anything else, named by whoever found it: a field of a file
     /// (`controller.cells[3]`), an option of one front end only.
     Other(String),
@@ -223,6 +225,7 @@ impl Field {
             Field::BiasShare => "bias_share",
             Field::Simulate => "simulate",
             Field::Address => "address",
+            Field::PlotY => "the plot's vertical feature",
             Field::Other(name) => name.as_str(),
         }
     }

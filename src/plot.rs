@@ -137,8 +137,8 @@ pub fn render(
 ) -> Result<String> {
     if x == y {
         return Err(Error::invalid(
-            Field::Other("y".into()),
-            "must differ from the feature across (x)",
+            Field::PlotY,
+            "must differ from the feature across",
         ));
     }
     let third = 3 - x.index() - y.index();
@@ -210,4 +210,33 @@ pub fn render(
         root.present().map_err(|e| draw(&e))?;
     }
     Ok(svg)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_same_feature_twice_is_the_users_mistake() {
+        let model = Model::true_size_prior();
+        let e = render(&model, &[], Feature::Ix, Feature::Ix, None).unwrap_err();
+        assert!(
+            matches!(
+                &e,
+                Error::InvalidInput {
+                    field: Field::PlotY,
+                    ..
+                }
+            ),
+            "{e:?}"
+        );
+        assert!(e.is_user_error());
+    }
+
+    #[test]
+    fn two_heat_maps_are_drawn() {
+        let model = Model::true_size_prior();
+        let svg = render(&model, &[], Feature::Ix, Feature::My, None).unwrap();
+        assert!(svg.contains("perceived length L") && svg.contains("perceived width W"));
+    }
 }

@@ -35,6 +35,7 @@ pub fn flag(field: &heft::Field) -> &str {
         F::BiasShare => "--bias-share",
         F::Simulate => "--simulate",
         F::Address => "--addr",
+        F::PlotY => "--y",
         // Values no flag of the command line sets.
         F::MaxCarveRatio | F::CellSize | F::MaxIterations | F::Other(_) => field.name(),
     }

@@ -55,6 +55,7 @@ pub fn field_name(field: &Field) -> &str {
         | Field::Noise
         | Field::BiasShare
         | Field::Simulate
+        | Field::PlotY
         | Field::Address
         | Field::Other(_) => field.name(),
     }
