@@ -211,6 +211,44 @@ fn check_enough(f: &Fitter, controllers: usize) -> Result<()> {
     Ok(())
 }
 
+/// Names of the features, as the data's columns.
+const FEATURE_COLUMNS: [&str; 3] = ["ix_g_mm2", "iy_g_mm2", "my_g_mm"];
+
+/// The first feature that has one value over all of `x` (to 1e-9 of its
+/// size), and that value: no model can learn how perception depends on it.
+fn constant_feature(x: &[[f64; 3]]) -> Option<(usize, f64)> {
+    (0..3).find_map(|k| {
+        let (lo, hi) = x
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), r| {
+                (a.min(r[k]), b.max(r[k]))
+            });
+        (x.len() > 1 && hi - lo <= 1e-9 * hi.abs().max(lo.abs()).max(1.0)).then_some((k, lo))
+    })
+}
+
+/// Refuses data in which a feature does not vary over the trials (of all
+/// controllers, or of all but `without`): the user's data, not a failure of
+/// the fit.
+fn check_varies(d: &Dataset, x: &[[f64; 3]], without: Option<&str>) -> Result<()> {
+    let Some((k, v)) = constant_feature(x) else {
+        return Ok(());
+    };
+    let whose = match without {
+        None => "every controller".to_string(),
+        Some(c) => format!("every controller but {c} (left out by the cross-validation)"),
+    };
+    Err(Error::bad_file(
+        &d.source,
+        format!(
+            "{whose} has the same {} ({}): a model cannot learn how perception depends on a \
+             feature that does not vary; add controllers that differ in it",
+            FEATURE_COLUMNS[k],
+            crate::parse::show(v)
+        ),
+    ))
+}
+
 /// The folds: for each controller, the indices of its trials.
 pub(crate) fn folds(d: &Dataset) -> Vec<(String, Vec<usize>)> {
     d.controllers()
@@ -233,7 +271,9 @@ pub fn cross_validate(f: &Fitter, d: &Dataset) -> Result<CvErrors> {
     let folds = folds(d);
     check_enough(f, folds.len().saturating_sub(1))?;
     let (mut se, mut ae, mut n) = ([0.0; 2], [0.0; 2], 0usize);
-    for (_, held) in &folds {
+    let all: Vec<[f64; 3]> = d.trials.iter().map(|t| t.features).collect();
+    check_varies(d, &all, None)?;
+    for (held_out, held) in &folds {
         // Linear in the trials: `held` marked once, not searched per trial.
         let mut out = vec![false; d.trials.len()];
         for &i in held {
@@ -242,6 +282,7 @@ pub fn cross_validate(f: &Fitter, d: &Dataset) -> Result<CvErrors> {
         let keep: Vec<usize> = (0..d.trials.len()).filter(|&i| !out[i]).collect();
         let x: Vec<[f64; 3]> = keep.iter().map(|&i| d.trials[i].features).collect();
         let y: Vec<[f64; 2]> = keep.iter().map(|&i| d.trials[i].size_mm).collect();
+        check_varies(d, &x, Some(held_out.as_str()))?;
         let model = (f.fit)(&x, &y)?;
         for &i in held {
             let t = &d.trials[i];
@@ -272,6 +313,7 @@ pub fn fit_model_file(f: &Fitter, d: &Dataset, name: &str) -> Result<ModelFile> 
     check_enough(f, controllers)?;
     let x: Vec<[f64; 3]> = d.trials.iter().map(|t| t.features).collect();
     let y: Vec<[f64; 2]> = d.trials.iter().map(|t| t.size_mm).collect();
+    check_varies(d, &x, None)?;
     let model = (f.fit)(&x, &y)?;
     let cv = cross_validate(f, d)?;
     let (mut se, n) = ([0.0; 2], d.trials.len() as f64);
@@ -481,6 +523,40 @@ mod tests {
             cv.loo_rmse_length_mm
         );
         assert!(cv.loo_rmse_length_mm > 0.8 * noise);
+    }
+
+    /// Data whose `my` is the same for every controller is the user's
+    /// data, refused naming the column, for every family (GPR's kernel
+    /// used to fail as a bug); so is data where it varies only through the
+    /// controller a fold leaves out.
+    #[test]
+    fn regression_a_feature_that_does_not_vary_is_the_users_data() {
+        let mut d = dataset(
+            Model::true_size_prior().eval.as_ref(),
+            &SyntheticOptions::default(),
+        );
+        for t in &mut d.trials {
+            t.features[2] = 12_000.0;
+        }
+        for family in ["linear", "gpr"] {
+            let e = fit_model_file(fitter(family).unwrap(), &d, "m").unwrap_err();
+            assert!(e.is_user_error(), "{family}: {e}");
+            let text = e.to_string();
+            assert!(
+                text.contains("my_g_mm") && text.contains("every controller"),
+                "{text}"
+            );
+        }
+        let first = d.trials[0].controller.clone();
+        for t in d.trials.iter_mut().filter(|t| t.controller == first) {
+            t.features[2] = 15_000.0;
+        }
+        let e = cross_validate(fitter("linear").unwrap(), &d).unwrap_err();
+        assert!(
+            e.to_string()
+                .contains(&format!("every controller but {first}")),
+            "{e}"
+        );
     }
 
     #[test]
