@@ -182,7 +182,7 @@ pub fn assemble(
         carving: cost_record(&run.first_carving_cost),
         refined: cost_record(&terms),
         refine_flips: refined.flips,
-        refine_candidates: refined.evaluated,
+        refine_candidates: refined.tally.evaluated,
         starts: run.starts.iter().map(start_record).collect(),
         aim: run.aim,
         skipped_aims: run.skipped_aims.clone(),

@@ -94,8 +94,8 @@ pub struct KitController {
     pub design: Design,
 }
 
+/// A random layout of a [`KitPlate`] within the limits.
 struct Candidate {
-    size: [f64; 2],
     balls: Vec<bool>,
     beta: Vec<f64>,
     props: MassProperties,
@@ -198,7 +198,10 @@ pub fn make_kit(
         let (c, plate) = &cands[i];
         let id = format!("C{:02}", k + 1);
         let mut outline = plate.outline.clone();
-        outline.name = format!("kit {id}: {:.0} x {:.0} mm plate", c.size[0], c.size[1]);
+        outline.name = format!(
+            "kit {id}: {:.0} x {:.0} mm plate",
+            plate.size_mm[0], plate.size_mm[1]
+        );
         let makeup = Makeup {
             outline: &outline,
             material,
@@ -214,7 +217,7 @@ pub fn make_kit(
         };
         kit.push(KitController {
             id,
-            plate_mm: c.size,
+            plate_mm: plate.size_mm,
             design: bare(&makeup, &plate.grid, &c.balls, &c.beta)?,
         });
     }
@@ -333,7 +336,6 @@ impl KitPlate {
             &beta,
         );
         (props.mass_g <= o.max_mass_g && props.my_g_mm > 0.0).then_some(Candidate {
-            size: self.size_mm,
             balls,
             beta,
             props,

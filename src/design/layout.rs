@@ -471,8 +471,8 @@ fn best_start(
                 .filter(|(b, _)| **b)
                 .map(|(_, p)| p.len())
                 .sum(),
-            failed_carvings: refined.failed_carvings.count,
-            carving_failure: refined.failed_carvings.first.clone(),
+            failed_carvings: refined.tally.failed,
+            carving_failure: refined.tally.first_failure.clone(),
         });
         if best.as_ref().is_none_or(|(_, b)| refined.cost < b.cost) {
             best = Some((first, refined));

@@ -40,7 +40,7 @@ pub(super) fn lp_vertex(
     let cost: Vec<f64> = (0..n)
         .map(|j| (0..2).map(|i| obj.linear[i] * at.jf[i][j]).sum::<f64>() + obj.w_mass * at.jm[j])
         .collect();
-    let mass_bound = max_mass_g - at.mass + at.jm.iter().zip(x0).map(|(g, x)| g * x).sum::<f64>();
+    let mass_bound = linearized_mass_bound(max_mass_g, at, x0);
     if let Some(solved) = packing.and_then(|p| p.solve(&cost, mass_bound).ok()) {
         return Some(Subproblem {
             predicted_cost: model_cost(obj, at, x0, &solved.x),
@@ -157,7 +157,7 @@ pub(super) fn subproblem(
         predicted_cost: model_cost(obj, at, x0, &x),
         x,
     };
-    let mass_bound = max_mass_g - at.mass + jm.iter().zip(x0).map(|(g, x)| g * x).sum::<f64>();
+    let mass_bound = linearized_mass_bound(max_mass_g, at, x0);
     if space.rows().is_empty() && lambda > 0.0 {
         let qp = BoxQp {
             lambda,
@@ -181,22 +181,26 @@ pub(super) fn subproblem(
         }
     }
     let data = QpData::assemble(space, obj, x0, at, lambda, q, mass_bound);
-    match cache.solve(&data)? {
-        Some(z) => Ok(predicted(
-            (0..n).map(|j| z[j].clamp(lo[j], hi[j])).collect(),
-        )),
+    let z = match cache.solve(&data)? {
+        Some(z) => z,
         // The kept solver's equilibration is that of the first subproblem;
         // one set up for this subproblem may succeed where it failed.
         None => {
             cache.held = None;
-            match cache.solve(&data)? {
-                Some(z) => Ok(predicted(
-                    (0..n).map(|j| z[j].clamp(lo[j], hi[j])).collect(),
-                )),
-                None => Err("the interior point failed on a fresh solver".into()),
-            }
+            cache
+                .solve(&data)?
+                .ok_or("the interior point failed on a fresh solver")?
         }
-    }
+    };
+    Ok(predicted(
+        (0..n).map(|j| z[j].clamp(lo[j], hi[j])).collect(),
+    ))
+}
+
+/// The mass row of the linearized model at `x0`, `J_m x ≤ bound`: the
+/// limit less the mass the linearization gives at `x = 0`, g.
+fn linearized_mass_bound(max_mass_g: f64, at: &Linearization, x0: &[f64]) -> f64 {
+    max_mass_g - at.mass + at.jm.iter().zip(x0).map(|(g, x)| g * x).sum::<f64>()
 }
 
 /// `f_i − t_i − J_i x0`: the offset of residual `i`'s linearization.

@@ -60,9 +60,8 @@ pub(crate) fn finish(
             carving,
             cost: first.total,
             flips: 0,
-            evaluated: 0,
             rounds: 0,
-            failed_carvings: refine::Failures::default(),
+            tally: refine::Tally::default(),
         }
     };
     Ok(Finished {

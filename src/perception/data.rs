@@ -216,6 +216,9 @@ enum FeatureSource {
     Joined(BTreeMap<String, [f64; 3]>, std::path::PathBuf),
 }
 
+/// The columns of the three features, `[I_x, I_y, M_y]`.
+pub(crate) const FEATURE_COLUMNS: [&str; 3] = ["ix_g_mm2", "iy_g_mm2", "my_g_mm"];
+
 /// Reads `responses.csv`; features inline or joined from `controllers`
 /// (default: `controllers.csv` beside it).
 pub fn load_responses(path: &Path, controllers: Option<&Path>) -> Result<Dataset> {
@@ -227,7 +230,7 @@ pub fn load_responses(path: &Path, controllers: Option<&Path>) -> Result<Dataset
         need(&cols, "length_mm", path)?,
         need(&cols, "width_mm", path)?,
     );
-    let inline = ["ix_g_mm2", "iy_g_mm2", "my_g_mm"].map(|c| cols.get(c).copied());
+    let inline = FEATURE_COLUMNS.map(|c| cols.get(c).copied());
     let table = if let [Some(ix), Some(iy), Some(my)] = inline {
         FeatureSource::Inline([ix, iy, my])
     } else {

@@ -211,9 +211,6 @@ fn check_enough(f: &Fitter, controllers: usize) -> Result<()> {
     Ok(())
 }
 
-/// Names of the features, as the data's columns.
-const FEATURE_COLUMNS: [&str; 3] = ["ix_g_mm2", "iy_g_mm2", "my_g_mm"];
-
 /// The first feature that has one value over all of `x` (to 1e-9 of its
 /// size), and that value: no model can learn how perception depends on it.
 fn constant_feature(x: &[[f64; 3]]) -> Option<(usize, f64)> {
@@ -243,7 +240,7 @@ fn check_varies(d: &Dataset, x: &[[f64; 3]], without: Option<&str>) -> Result<()
         format!(
             "{whose} has the same {} ({}): a model cannot learn how perception depends on a \
              feature that does not vary; add controllers that differ in it",
-            FEATURE_COLUMNS[k],
+            super::data::FEATURE_COLUMNS[k],
             crate::parse::show(v)
         ),
     ))

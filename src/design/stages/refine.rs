@@ -98,30 +98,23 @@ pub struct Refined {
     pub cost: f64,
     /// Flips accepted.
     pub flips: usize,
+    /// Rounds of ranking and carving, the last one finding no better move.
+    pub rounds: usize,
+    /// The candidates' carvings: evaluated, and failed in a solver.
+    pub tally: Tally,
+}
+
+/// What judging candidates counts.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Tally {
     /// Carvings evaluated: candidates carved near themselves, and designs
     /// carved whole (solved, or met before and looked up).
     pub evaluated: usize,
-    /// Rounds of ranking and carving, the last one finding no better move.
-    pub rounds: usize,
-    /// Candidates whose carving failed in a solver (left out of the
-    /// refinement, counted here and shown): how many, and the first one's
-    /// error.
-    pub failed_carvings: Failures,
-}
-
-/// Candidates whose carving failed: how many, and the first one's error.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct Failures {
-    /// How many failed.
-    pub count: usize,
-    /// The first one's error.
-    pub first: Option<String>,
-}
-
-/// What judging candidates counts: carvings evaluated, carvings failed.
-struct Tally<'a> {
-    evaluated: &'a mut usize,
-    failed: &'a mut Failures,
+    /// Candidates whose carving failed in a solver: left out of the
+    /// refinement, counted here and shown.
+    pub failed: usize,
+    /// The first failed carving's error.
+    pub first_failure: Option<String>,
 }
 
 impl Refined {
@@ -158,9 +151,8 @@ pub(crate) fn refine(
         balls,
         carving: first,
         flips: 0,
-        evaluated: 0,
         rounds: 0,
-        failed_carvings: Failures::default(),
+        tally: Tally::default(),
     };
     for _ in 0..options.max_rounds {
         best.rounds += 1;
@@ -197,19 +189,19 @@ impl Refiner<'_> {
         &self,
         balls: &[bool],
         carving: Result<Carving>,
-        tally: Tally,
+        tally: &mut Tally,
     ) -> Result<Option<(f64, Carving)>> {
         let carving = match carving {
             Ok(c) => c,
             Err(Error::Infeasible(_)) => return Ok(None),
             Err(e @ Error::Solver { .. }) => {
-                tally.failed.count += 1;
-                tally.failed.first.get_or_insert_with(|| e.to_string());
+                tally.failed += 1;
+                tally.first_failure.get_or_insert_with(|| e.to_string());
                 return Ok(None);
             }
             Err(e) => return Err(e),
         };
-        *tally.evaluated += 1;
+        tally.evaluated += 1;
         let props = properties(self.input, self.material, balls, &carving.beta);
         if props.mass_g > self.input.max_mass_g {
             return Ok(None);
@@ -218,7 +210,7 @@ impl Refiner<'_> {
     }
 
     /// `balls` carved whole.
-    fn recarve(&self, balls: &[bool], tally: Tally) -> Result<Option<(f64, Carving)>> {
+    fn recarve(&self, balls: &[bool], tally: &mut Tally) -> Result<Option<(f64, Carving)>> {
         self.judge(balls, self.memo.carve(balls), tally)
     }
 
@@ -230,7 +222,7 @@ impl Refiner<'_> {
         balls: &[bool],
         beta: &[f64],
         m: Move,
-        tally: Tally,
+        tally: &mut Tally,
     ) -> Result<Option<(f64, Carving)>> {
         let near = region(self.input, balls, m, self.options.rings);
         match self.memo.carve_region(balls, beta, &near) {
@@ -250,15 +242,9 @@ impl Refiner<'_> {
         for m in moves {
             let mut b = best.balls.clone();
             m.apply(&mut b);
-            if let Some((c, carving)) = self.carve_near(
-                &b,
-                &best.carving.beta,
-                m,
-                Tally {
-                    evaluated: &mut best.evaluated,
-                    failed: &mut best.failed_carvings,
-                },
-            )? {
+            if let Some((c, carving)) =
+                self.carve_near(&b, &best.carving.beta, m, &mut best.tally)?
+            {
                 near.push((c, m, b, carving));
             }
         }
@@ -270,13 +256,7 @@ impl Refiner<'_> {
         near.truncate(improving.min(1 + self.options.more_moves));
         self.take_improving(best, near)?;
         // The round's design carved whole: the whole plate rebalances.
-        if let Some((c, carving)) = self.recarve(
-            &best.balls,
-            Tally {
-                evaluated: &mut best.evaluated,
-                failed: &mut best.failed_carvings,
-            },
-        )? {
+        if let Some((c, carving)) = self.recarve(&best.balls, &mut best.tally)? {
             if lowers(c, best.cost) {
                 best.cost = c;
                 best.carving = carving;
@@ -362,13 +342,7 @@ impl Refiner<'_> {
     fn settle_whole(&self, best: &mut Refined, near: &[Near]) -> Result<bool> {
         let mut kept: Option<(f64, Vec<bool>, Carving)> = None;
         for (_, _, b, _) in near.iter().take(self.options.whole_checks) {
-            if let Some((c, carving)) = self.recarve(
-                b,
-                Tally {
-                    evaluated: &mut best.evaluated,
-                    failed: &mut best.failed_carvings,
-                },
-            )? {
+            if let Some((c, carving)) = self.recarve(b, &mut best.tally)? {
                 if lowers(c, kept.as_ref().map_or(best.cost, |k| k.0)) {
                     kept = Some((c, b.clone(), carving));
                 }
@@ -405,15 +379,7 @@ impl Refiner<'_> {
             }
             let mut b = best.balls.clone();
             m.apply(&mut b);
-            let Some((c, carving)) = self.carve_near(
-                &b,
-                &best.carving.beta,
-                m,
-                Tally {
-                    evaluated: &mut best.evaluated,
-                    failed: &mut best.failed_carvings,
-                },
-            )?
+            let Some((c, carving)) = self.carve_near(&b, &best.carving.beta, m, &mut best.tally)?
             else {
                 continue;
             };
@@ -480,17 +446,8 @@ mod tests {
             options: &options,
         };
         let balls = vec![false; prepared.grid.pairs.len()];
-        let (mut evaluated, mut failed) = (0, Failures::default());
-        let mut judge = |e: Error| {
-            r.judge(
-                &balls,
-                Err(e),
-                Tally {
-                    evaluated: &mut evaluated,
-                    failed: &mut failed,
-                },
-            )
-        };
+        let mut tally = Tally::default();
+        let mut judge = |e: Error| r.judge(&balls, Err(e), &mut tally);
         let solver = || Error::Solver {
             stage: "inner carving".into(),
             iterations: 7,
@@ -506,15 +463,15 @@ mod tests {
             judge(Error::Internal("a bug".into())),
             Err(Error::Internal(_))
         ));
-        assert_eq!(failed.count, 2);
+        assert_eq!(tally.failed, 2);
         assert!(
-            failed
-                .first
+            tally
+                .first_failure
                 .as_deref()
                 .is_some_and(|m| m.contains("inner carving")),
-            "{failed:?}"
+            "{tally:?}"
         );
-        assert_eq!(evaluated, 0);
+        assert_eq!(tally.evaluated, 0);
     }
 
     /// On a 400 × 500 mm frame over the handle (1,911 cells) several moves
