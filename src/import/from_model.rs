@@ -20,12 +20,13 @@
 //! mm, handle frame.
 
 use super::model::Model3;
+use super::silhouette::{filled_outline, filled_rings, CLOSING_MM};
 use crate::error::{Error, Field, Result};
-use crate::geometry::polygon::{bbox, orient};
+use crate::geometry::polygon::{bbox, point_in_ring};
 use crate::geometry::{AreaMoments, Point, Ring};
 use crate::outline::ShapeSize;
 use crate::outline::{Handle, Outline, DEFAULT_HANDLE};
-use clipper2::{FillRule, Milli, Paths};
+use clipper2::{Milli, Paths};
 use nalgebra::{Matrix3, Vector3};
 use std::path::Path;
 
@@ -36,6 +37,12 @@ pub const ASYMMETRY_MM: f64 = 1.0;
 pub const ASYMMETRY_FRACTION: f64 = 0.01;
 /// Simplification tolerance of the projected outline, mm.
 pub const SIMPLIFY_MM: f64 = 0.05;
+/// A named handle part whose length over width in the plate's plane is
+/// under this gives a frame that is a guess, and a warning.
+pub const MIN_HANDLE_ELONGATION: f64 = 1.5;
+/// Pieces of the projection apart from the designed one at least this large
+/// are named in a warning, mm².
+pub const MIN_DROPPED_MM2: f64 = 1.0;
 
 /// How the handle is given.
 #[derive(Debug, Clone, PartialEq)]
@@ -87,6 +94,10 @@ pub struct ModelTarget {
     pub asymmetry_mm: f64,
     /// Warnings for the user.
     pub warnings: Vec<String>,
+    /// Triangles that project to a region.
+    pub projected_triangles: usize,
+    /// Of those, the ones along the projection's rim that were unioned.
+    pub unioned_triangles: usize,
 }
 
 fn v3(a: [f64; 3]) -> Vector3<f64> {
@@ -119,13 +130,14 @@ fn surface_covariance(tris: &[[Vector3<f64>; 3]]) -> (Vector3<f64>, Matrix3<f64>
     (centroid, second / area - centroid * centroid.transpose())
 }
 
-/// The handle frame and size.
+/// The handle frame and size, and a warning when the frame is a guess (a
+/// named part not elongated in the plate's plane).
 pub(crate) fn handle_frame(
     model: &Model3,
     spec: &HandleSpec,
     mm_per_unit: f64,
     size: Option<Handle>,
-) -> Result<(Frame, Handle)> {
+) -> Result<(Frame, Handle, Vec<String>)> {
     match spec {
         HandleSpec::Explicit {
             point,
@@ -144,83 +156,92 @@ pub(crate) fn handle_frame(
                     axes: [x.into(), y.into(), z.into()],
                 },
                 size.unwrap_or(DEFAULT_HANDLE),
+                vec![],
             ))
         }
-        HandleSpec::Named(name) => {
-            let handle_tris = model.part_triangles(name);
-            let handle = model.part_vertices(name).ok_or_else(|| {
-                Error::invalid(
-                    Field::HandleNode,
-                    format!(
-                        "no part named '{name}' in the model (it has: {})",
-                        model.part_names().join(", ")
-                    ),
-                )
-            })?;
-            let tri = |t: &[u32; 3]| t.map(|i| v3(model.positions[i as usize]));
-            let all: Vec<[Vector3<f64>; 3]> = model.triangles.iter().map(tri).collect();
-            let (obj_c, obj_m) = surface_covariance(&all);
-            let eig = obj_m.symmetric_eigen();
-            let zi = eig.eigenvalues.imin();
-            let z = unit(eig.eigenvectors.column(zi).into(), "object normal")?;
-            let htris: Vec<[Vector3<f64>; 3]> = handle_tris
-                .iter()
-                .map(|&t| tri(&model.triangles[t]))
-                .collect();
-            let (h_c, _) = surface_covariance(&htris);
-            let flat: Vec<[Vector3<f64>; 3]> =
-                htris.iter().map(|t| t.map(|p| p - z * z.dot(&p))).collect();
-            let (_, hm) = surface_covariance(&flat);
-            let he = hm.symmetric_eigen();
-            let yi = he.eigenvalues.imax();
-            let mut y = unit(he.eigenvectors.column(yi).into(), "handle axis")?;
-            y = unit(y - z * z.dot(&y), "handle axis")?;
-            if (obj_c - h_c).dot(&y) < 0.0 {
-                y = -y;
-            }
-            let x = y.cross(&z);
-            let mut frame = Frame {
-                origin: h_c.into(),
-                axes: [x.into(), y.into(), z.into()],
-            };
-            let local: Vec<[f64; 3]> = handle.iter().map(|&p| frame.to_local(p)).collect();
-            let ext = |k: usize| {
-                local.iter().fold((f64::MAX, f64::MIN), |(lo, hi), p| {
-                    (lo.min(p[k]), hi.max(p[k]))
-                })
-            };
-            let (ex, ey, ez) = (ext(0), ext(1), ext(2));
-            let centre = [
-                (ex.0 + ex.1) / 2.0,
-                (ey.0 + ey.1) / 2.0,
-                (ez.0 + ez.1) / 2.0,
-            ];
-            frame.origin = [0, 1, 2].map(|r| {
-                frame.origin[r]
-                    + centre[0] * frame.axes[0][r]
-                    + centre[1] * frame.axes[1][r]
-                    + centre[2] * frame.axes[2][r]
-            });
-            let measured = Handle {
-                width_mm: ex.1 - ex.0,
-                length_mm: ey.1 - ey.0,
-            };
-            if measured.width_mm <= 0.0 || measured.length_mm <= 0.0 {
-                return Err(Error::invalid(
-                    Field::HandleNode,
-                    format!("part '{name}' is flat in the plate's plane"),
-                ));
-            }
-            Ok((frame, size.unwrap_or(measured)))
-        }
+        HandleSpec::Named(name) => named_frame(model, name, size),
     }
 }
 
-fn largest(paths: &Paths<Milli>) -> Option<Ring> {
-    paths
+/// The handle frame of the part named `name`, as the module doc says.
+fn named_frame(
+    model: &Model3,
+    name: &str,
+    size: Option<Handle>,
+) -> Result<(Frame, Handle, Vec<String>)> {
+    let handle_tris = model.part_triangles(name);
+    let handle = model.part_vertices(name).ok_or_else(|| {
+        Error::invalid(
+            Field::HandleNode,
+            format!(
+                "no part named '{name}' in the model (it has: {})",
+                model.part_names().join(", ")
+            ),
+        )
+    })?;
+    let tri = |t: &[u32; 3]| t.map(|i| v3(model.positions[i as usize]));
+    let all: Vec<[Vector3<f64>; 3]> = model.triangles.iter().map(tri).collect();
+    let (obj_c, obj_m) = surface_covariance(&all);
+    let eig = obj_m.symmetric_eigen();
+    let zi = eig.eigenvalues.imin();
+    let z = unit(eig.eigenvectors.column(zi).into(), "object normal")?;
+    let htris: Vec<[Vector3<f64>; 3]> = handle_tris
         .iter()
-        .max_by(|a, b| a.signed_area().abs().total_cmp(&b.signed_area().abs()))
-        .map(|p| p.iter().map(|q| [q.x(), q.y()]).collect())
+        .map(|&t| tri(&model.triangles[t]))
+        .collect();
+    let (h_c, _) = surface_covariance(&htris);
+    let flat: Vec<[Vector3<f64>; 3]> = htris.iter().map(|t| t.map(|p| p - z * z.dot(&p))).collect();
+    let (_, hm) = surface_covariance(&flat);
+    let he = hm.symmetric_eigen();
+    let yi = he.eigenvalues.imax();
+    let mut y = unit(he.eigenvectors.column(yi).into(), "handle axis")?;
+    y = unit(y - z * z.dot(&y), "handle axis")?;
+    if (obj_c - h_c).dot(&y) < 0.0 {
+        y = -y;
+    }
+    let x = y.cross(&z);
+    let mut frame = Frame {
+        origin: h_c.into(),
+        axes: [x.into(), y.into(), z.into()],
+    };
+    let local: Vec<[f64; 3]> = handle.iter().map(|&p| frame.to_local(p)).collect();
+    let ext = |k: usize| {
+        local.iter().fold((f64::MAX, f64::MIN), |(lo, hi), p| {
+            (lo.min(p[k]), hi.max(p[k]))
+        })
+    };
+    let (ex, ey, ez) = (ext(0), ext(1), ext(2));
+    let centre = [
+        (ex.0 + ex.1) / 2.0,
+        (ey.0 + ey.1) / 2.0,
+        (ez.0 + ez.1) / 2.0,
+    ];
+    frame.origin = [0, 1, 2].map(|r| {
+        frame.origin[r]
+            + centre[0] * frame.axes[0][r]
+            + centre[1] * frame.axes[1][r]
+            + centre[2] * frame.axes[2][r]
+    });
+    let measured = Handle {
+        width_mm: ex.1 - ex.0,
+        length_mm: ey.1 - ey.0,
+    };
+    if measured.width_mm <= 0.0 || measured.length_mm <= 0.0 {
+        return Err(Error::invalid(
+            Field::HandleNode,
+            format!("part '{name}' is flat in the plate's plane"),
+        ));
+    }
+    let elongation = measured.length_mm / measured.width_mm;
+    let warning = if elongation < MIN_HANDLE_ELONGATION {
+        vec![format!(
+            "part '{name}' is not elongated ({:.1} × {:.1} mm in the plate's plane, ratio {elongation:.2}, under {MIN_HANDLE_ELONGATION}): the handle axis heft took along it is a guess; give the handle explicitly (a point on it, its axis and the plate's normal)",
+            measured.length_mm, measured.width_mm
+        )]
+    } else {
+        vec![]
+    };
+    Ok((frame, size.unwrap_or(measured), warning))
 }
 
 /// The target of a model.
@@ -231,7 +252,7 @@ pub fn target_from_model(
     handle_size: Option<Handle>,
     name: &str,
 ) -> Result<ModelTarget> {
-    let (frame, handle) = handle_frame(model, spec, mm_per_unit, handle_size)?;
+    let (frame, handle, handle_warning) = handle_frame(model, spec, mm_per_unit, handle_size)?;
     let local: Vec<Point> = model
         .positions
         .iter()
@@ -240,57 +261,30 @@ pub fn target_from_model(
             [q[0], q[1]]
         })
         .collect();
-    let tris: Vec<Vec<(f64, f64)>> = model
-        .triangles
-        .iter()
-        .filter_map(|t| {
-            let [a, b, c] = t.map(|i| local[i as usize]);
-            let s = orient(a, b, c);
-            if s.abs() < 1e-9 {
-                None
-            } else if s > 0.0 {
-                Some(vec![(a[0], a[1]), (b[0], b[1]), (c[0], c[1])])
-            } else {
-                Some(vec![(a[0], a[1]), (c[0], c[1]), (b[0], b[1])])
-            }
-        })
-        .collect();
-    if tris.is_empty() {
-        return Err(Error::invalid(
-            "target",
-            "the model projects to nothing on the handle plane (is the handle plane's normal along the handle?)",
-        ));
-    }
     let h = handle.rect();
-    let mut all = tris;
-    all.push(vec![(h[0], h[1]), (h[2], h[1]), (h[2], h[3]), (h[0], h[3])]);
-    let union = Paths::<Milli>::from(all)
-        .union_all()
-        .map_err(|e| Error::Internal(format!("clipper union: {e:?}")))?;
-    let (ring, b) = largest(&union)
-        .and_then(|ring| bbox(&ring).map(|b| (ring, b)))
-        .ok_or_else(|| Error::invalid("target", "the projected outline is empty"))?;
+    let handle_ring = vec![[h[0], h[1]], [h[2], h[1]], [h[2], h[3]], [h[0], h[3]]];
+    let mut silhouette = filled_outline(&local, &model.triangles, &[handle_ring])?;
+    let mut pieces = std::mem::take(&mut silhouette.rings);
+    let with_handle = pieces
+        .iter()
+        .position(|r| point_in_ring([0.0, 0.0], r))
+        .unwrap_or(0);
+    if pieces.is_empty() {
+        return Err(Error::invalid("target", "the projected outline is empty"));
+    }
+    let ring = pieces.swap_remove(with_handle);
+    let b =
+        bbox(&ring).ok_or_else(|| Error::invalid("target", "the projected outline is empty"))?;
+    let mut warnings = handle_warning;
+    warnings.extend(dropped_pieces(&ring, pieces));
     let m = AreaMoments::of_ring(&ring);
     let asymmetry_mm = m.sx_mm3 / m.area_mm2;
-    let mut warnings = Vec::new();
     if asymmetry_mm.abs() > ASYMMETRY_MM.max(ASYMMETRY_FRACTION * (b[2] - b[0])) {
         warnings.push(format!(
             "the target is asymmetric: its centre of area is {asymmetry_mm:+.1} mm from the handle axis; heft designs from its mirror-symmetrized outline (asymmetric designs are not supported yet)"
         ));
     }
-    let mirrored: Vec<(f64, f64)> = ring.iter().rev().map(|p| (-p[0], p[1])).collect();
-    let sym = Paths::<Milli>::from(vec![
-        ring.iter().map(|p| (p[0], p[1])).collect::<Vec<_>>(),
-        mirrored,
-    ])
-    .union_all()
-    .map_err(|e| Error::Internal(format!("clipper union: {e:?}")))?
-    .simplify(SIMPLIFY_MM, false);
-    let mut sym_ring = largest(&sym)
-        .ok_or_else(|| Error::invalid("target", "the symmetrized outline is empty"))?;
-    if crate::geometry::polygon::signed_area2(&sym_ring) < 0.0 {
-        sym_ring.reverse();
-    }
+    let sym_ring = symmetrized(&ring)?;
     let outline = Outline::new(name.to_string(), sym_ring, handle, Path::new(name))?;
     let bb = outline.bbox();
     Ok(ModelTarget {
@@ -302,17 +296,78 @@ pub fn target_from_model(
         frame,
         asymmetry_mm,
         warnings,
+        projected_triangles: silhouette.projected,
+        unioned_triangles: silhouette.rim,
     })
 }
 
-trait UnionAll {
-    fn union_all(self) -> std::result::Result<Paths<Milli>, clipper2::ClipperError>;
+/// The union of `ring` with its mirror image about the handle axis,
+/// simplified by [`SIMPLIFY_MM`] and filled again
+/// ([`super::silhouette::filled_rings`]: simplifying can make a ring cross
+/// or touch itself, the closed union undoes it): the largest ring,
+/// counter-clockwise.
+fn symmetrized(ring: &Ring) -> Result<Ring> {
+    let mirrored: Ring = ring.iter().rev().map(|p| [-p[0], p[1]]).collect();
+    let sym = filled_rings(&[ring.clone(), mirrored], CLOSING_MM)?;
+    let simplified: Vec<Ring> = Paths::<Milli>::from(
+        sym.iter()
+            .map(|r| r.iter().map(|p| (p[0], p[1])).collect::<Vec<_>>())
+            .collect::<Vec<_>>(),
+    )
+    .simplify(SIMPLIFY_MM, false)
+    .iter()
+    .map(|p| p.iter().map(|q| [q.x(), q.y()]).collect())
+    .collect();
+    // A closing can leave two lobes touching where its shrink parted them;
+    // a wider one (still within the simplification's tolerance) fuses them.
+    let mut touching = None;
+    for closing_mm in [CLOSING_MM, SIMPLIFY_MM / 2.0, SIMPLIFY_MM] {
+        let ring = filled_rings(&simplified, closing_mm)?
+            .into_iter()
+            .next()
+            .ok_or_else(|| {
+                Error::Internal("the symmetrized projection of the model is empty".into())
+            })?;
+        match crate::geometry::polygon::first_self_intersection(&ring) {
+            None => return Ok(ring),
+            Some(edges) => touching = Some(edges),
+        }
+    }
+    let (i, j) = touching.unwrap_or_default();
+    Err(Error::Internal(format!(
+        "the model's outline (its projection unioned, mirrored, simplified by {SIMPLIFY_MM} mm and closed by up to {SIMPLIFY_MM} mm) still touches itself at edges {i} and {j}; naming the handle part or exporting fewer parts may avoid it"
+    )))
 }
 
-impl UnionAll for Paths<Milli> {
-    fn union_all(self) -> std::result::Result<Paths<Milli>, clipper2::ClipperError> {
-        self.to_clipper_subject()
-            .add_clip(Paths::<Milli>::new(vec![]))
-            .union(FillRule::NonZero)
+/// Warnings for the pieces of the projection apart from the one designed
+/// from: each of at least [`MIN_DROPPED_MM2`] (and a thousandth of the
+/// kept piece) named with its area and centre, the rest counted.
+fn dropped_pieces(kept: &Ring, others: Vec<Ring>) -> Vec<String> {
+    let floor = MIN_DROPPED_MM2.max(AreaMoments::of_ring(kept).area_mm2 / 1000.0);
+    let (mut named, mut small) = (Vec::new(), 0usize);
+    for r in &others {
+        let m = AreaMoments::of_ring(r);
+        if m.area_mm2 >= floor {
+            named.push(format!(
+                "{:.0} mm² around ({:.0}, {:.0}) mm",
+                m.area_mm2,
+                m.sx_mm3 / m.area_mm2,
+                m.sy_mm3 / m.area_mm2
+            ));
+        } else {
+            small += 1;
+        }
     }
+    if named.is_empty() {
+        return vec![];
+    }
+    let rest = if small > 0 {
+        format!(" and {small} smaller")
+    } else {
+        String::new()
+    };
+    vec![format!(
+        "the model's projection has pieces apart from the one with the handle; heft designs from that one only and dropped {}{rest} (handle frame); if a dropped piece belongs to the object, join it in the model",
+        named.join(", ")
+    )]
 }

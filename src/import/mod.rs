@@ -7,6 +7,8 @@ mod gltf_file;
 pub(crate) mod mesh;
 pub mod model;
 mod obj;
+pub mod sample;
+pub mod silhouette;
 mod soup;
 mod stl;
 pub mod templates;

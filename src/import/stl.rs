@@ -39,27 +39,24 @@ pub(super) fn read(bytes: &[u8], path: &Path) -> Result<Model3> {
             .count();
         check_count(facets, path)?;
     }
-    let mesh = stl_io::read_stl(&mut std::io::Cursor::new(bytes))
+    // The triangles as they come, three corners each: the clean-up welds
+    // them (`super::soup::clean`), faster than stl_io's exact indexing.
+    let mut cursor = std::io::Cursor::new(bytes);
+    let reader = stl_io::create_stl_reader(&mut cursor)
         .map_err(|e| Error::bad_file(path, format!("not a valid STL: {e}")))?;
-    check_count(mesh.faces.len(), path)?;
-    let nv = mesh.vertices.len();
-    let mut out = Model3 {
-        positions: mesh
-            .vertices
-            .iter()
-            .map(|v| [v[0] as f64, v[1] as f64, v[2] as f64])
-            .collect(),
-        ..Default::default()
-    };
-    for f in &mesh.faces {
-        if f.vertices.iter().any(|&i| i >= nv) {
-            return Err(Error::bad_file(
-                path,
-                "a facet refers to a vertex that does not exist",
-            ));
-        }
-        out.triangles.push(f.vertices.map(to_u32));
+    let mut out = Model3::default();
+    for (k, triangle) in reader.enumerate() {
+        let triangle = triangle
+            .map_err(|e| Error::bad_file(path, format!("not a valid STL (facet {k}): {e}")))?;
+        let first = to_u32(out.positions.len());
+        out.positions.extend(
+            triangle
+                .vertices
+                .map(|v| [0, 1, 2].map(|i| f64::from(v[i]))),
+        );
+        out.triangles.push([first, first + 1, first + 2]);
     }
+    check_count(out.triangles.len(), path)?;
     out.parts.push(MeshPart {
         names: vec!["stl".into()],
         triangles: (0..out.triangles.len()).collect(),

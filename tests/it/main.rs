@@ -20,4 +20,5 @@ mod paper_model;
 mod properties;
 mod reach_table;
 mod robustness;
+mod scans;
 mod serve_api;

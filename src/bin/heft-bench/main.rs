@@ -3,7 +3,7 @@
 //! and maximum: a whole design per stage and each format (`design`), fitting
 //! (`fit`), loading and deforming a target (`deform`), the checks on plates
 //! of growing cell counts (`check`), re-designs in a session (`session`) and
-//! through the real server (`serve`). It takes the design flags of `heft
+//! through the real server (`serve`), importing generated scans (`import`). It takes the design flags of `heft
 //! design` (the same source, `src/cli/inputs.rs`). Exit codes as `heft`'s:
 //! 0 success, 1 a failure inside heft, 2 a user's mistake.
 
@@ -18,6 +18,7 @@ mod check;
 mod deform;
 mod design;
 mod fit;
+mod import;
 mod serve;
 mod session;
 
@@ -48,6 +49,20 @@ enum Command {
     Session(session::BenchSessionArgs),
     /// Time the designer's re-designs through the real server (target and bound changes).
     Serve(serve::BenchServeArgs),
+    /// Time importing generated scans of growing triangle counts (time, peak memory, slope).
+    Import(import::BenchImportArgs),
+    /// Import one STL and print its measures (one process per import of `import`).
+    #[command(hide = true)]
+    ImportOne(import::ImportOneArgs),
+}
+
+/// The machine's load average over 1, 5 and 15 minutes (`/proc/loadavg`),
+/// so that a timing taken on a busy machine says so.
+pub fn load_average() -> String {
+    std::fs::read_to_string("/proc/loadavg")
+        .ok()
+        .map(|s| s.split_whitespace().take(3).collect::<Vec<_>>().join(" "))
+        .unwrap_or_else(|| "unknown".into())
 }
 
 fn main() -> ExitCode {
@@ -61,6 +76,8 @@ fn main() -> ExitCode {
         Command::Check(a) => check::run(&a, out),
         Command::Session(a) => session::run_bench(&a, out),
         Command::Serve(a) => serve::run(&a, out),
+        Command::Import(a) => import::run(&a, out),
+        Command::ImportOne(a) => import::run_one(&a, out),
     };
     match done {
         Ok(()) => ExitCode::SUCCESS,
