@@ -46,8 +46,23 @@ fn err<T, E: std::fmt::Display>(r: Result<T, E>) -> Result<(), String> {
     r.map(|_| ()).map_err(|e| e.to_string())
 }
 
+/// Loads a model and makes its target outline (the projection's union),
+/// the handle at the origin along +y with the plate's normal +z.
 fn load_model(p: &Path, _: &Path) -> Result<(), String> {
-    err(heft::import::model::Model3::load(p, None))
+    use heft::import::from_model::{target_from_model, HandleSpec};
+    let model = heft::import::model::Model3::load(p, None).map_err(|e| e.to_string())?;
+    let spec = HandleSpec::Explicit {
+        point: [0.0, 0.0, 0.0],
+        axis: [0.0, 1.0, 0.0],
+        normal: [0.0, 0.0, 1.0],
+    };
+    err(target_from_model(
+        &model,
+        &spec,
+        model.mm_per_unit,
+        None,
+        "fuzz",
+    ))
 }
 
 /// A request to `heft serve`'s API: the input's first line is

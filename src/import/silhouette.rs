@@ -49,6 +49,11 @@ use clipper2::{EndType, FillRule, JoinType, Milli, Paths};
 
 /// Rim triangles unioned in one Clipper2 call at the cascade's leaves.
 pub const LEAF: usize = 256;
+/// Fewest polygons a leaf is halved down to where they overlap.
+pub const MIN_LEAF: usize = 16;
+/// Cover depth (the polygons' summed area over their bounding box's) above
+/// which a leaf is halved.
+pub const MAX_LEAF_OVERLAP: f64 = 2.5;
 /// Radius of the closing: each triangle is grown by the square of this
 /// half-side before the union and the union shrunk by it after, mm.
 pub const CLOSING_MM: f64 = 0.01;
@@ -235,9 +240,41 @@ fn leaves(points: &[Point], triangles: &[[u32; 3]], rim: Vec<u32>) -> Result<Vec
                         .collect()
                 })
                 .collect();
-            outer_union(&Paths::from(grown), None)
+            leaf_union(grown)
         })
         .collect()
+}
+
+/// The union of `polygons` (convex, counter-clockwise, in Morton order),
+/// holes dropped. Where they overlap more than [`MAX_LEAF_OVERLAP`] deep
+/// (instanced copies stacked on each other), a union costs their many
+/// crossings, so the leaf is halved down to [`MIN_LEAF`] and its halves
+/// merged.
+fn leaf_union(polygons: Vec<Vec<(f64, f64)>>) -> Result<Paths<Milli>> {
+    if polygons.len() > MIN_LEAF && overlap(&polygons) > MAX_LEAF_OVERLAP {
+        let mut left = polygons;
+        let right = left.split_off(left.len() / 2);
+        let (a, b) = (leaf_union(left)?, leaf_union(right)?);
+        return outer_union(&a, Some(&b));
+    }
+    outer_union(&Paths::from(polygons), None)
+}
+
+/// How many times over `polygons` cover their bounding box: the sum of
+/// their areas over its area.
+fn overlap(polygons: &[Vec<(f64, f64)>]) -> f64 {
+    let (mut lo, mut hi) = ([f64::MAX; 2], [f64::MIN; 2]);
+    let mut sum = 0.0;
+    for poly in polygons {
+        let n = poly.len();
+        for (k, p) in poly.iter().enumerate() {
+            lo = [lo[0].min(p.0), lo[1].min(p.1)];
+            hi = [hi[0].max(p.0), hi[1].max(p.1)];
+            let q = poly[(k + 1) % n];
+            sum += p.0 * q.1 - q.0 * p.1;
+        }
+    }
+    sum / 2.0 / ((hi[0] - lo[0]) * (hi[1] - lo[1])).max(1e-12)
 }
 
 /// The Minkowski sum of a triangle (either winding, or degenerate) with the

@@ -174,12 +174,17 @@ pub fn gltf_embedded(s: &Soup) -> String {
 }
 
 pub fn glb(s: &Soup) -> Vec<u8> {
-    let (json, mut bin) = gltf_parts(s);
+    let (json, bin) = gltf_parts(s);
+    glb_of(&json, bin)
+}
+
+/// A GLB of a glTF's JSON and its one binary buffer.
+pub fn glb_of(json: &serde_json::Value, mut bin: Vec<u8>) -> Vec<u8> {
     let mut j = json.to_string().into_bytes();
-    while j.len() % 4 != 0 {
+    while !j.len().is_multiple_of(4) {
         j.push(b' ');
     }
-    while bin.len() % 4 != 0 {
+    while !bin.len().is_multiple_of(4) {
         bin.push(0);
     }
     let total = 12 + 8 + j.len() + 8 + bin.len();
