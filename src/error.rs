@@ -65,7 +65,9 @@ pub enum Error {
         /// Why it stopped.
         reason: String,
     },
-    /// Writing an output failed.
+    /// Writing an output failed. The user's situation (exit 2) when the
+    /// cause is theirs: a folder that is a file or read-only, no permission,
+    /// a full disk, a name that is a folder or a link.
     #[error("cannot write {}", path.display())]
     Write {
         /// The output file.
@@ -89,7 +91,7 @@ impl Error {
                 | Error::UnknownName { .. }
                 | Error::Infeasible(_)
                 | Error::ModelDomain { .. }
-        )
+        ) || matches!(self, Error::Write { source, .. } if is_users_situation(source))
     }
 
     /// Shorthand for [`Error::InvalidInput`].
@@ -133,6 +135,8 @@ pub enum Field {
     Handle,
     /// The node or part of a 3D model that is the handle.
     HandleNode,
+    /// The handle's width × length, mm.
+    HandleSize,
     /// The normal of a 3D model's handle plane.
     Normal,
     /// The units of a 3D model.
@@ -183,6 +187,8 @@ pub enum Field {
     Address,
     /// The feature on a plot's vertical axis.
     PlotY,
+    /// The value a plot holds its third feature at.
+    PlotFixed,
     /// Anything else, named by whoever found it: a field of a file
     /// (`controller.cells[3]`), an option of one front end only.
     Other(String),
@@ -201,6 +207,7 @@ impl Field {
             Field::Deform => "deformation",
             Field::Handle => "handle",
             Field::HandleNode => "handle_node",
+            Field::HandleSize => "handle_mm",
             Field::Normal => "handle normal",
             Field::Units => "units",
             Field::MaxMass => "max_mass_g",
@@ -226,6 +233,7 @@ impl Field {
             Field::Simulate => "simulate",
             Field::Address => "address",
             Field::PlotY => "the plot's vertical feature",
+            Field::PlotFixed => "the plot's fixed feature",
             Field::Other(name) => name.as_str(),
         }
     }
@@ -241,4 +249,24 @@ impl From<String> for Field {
     fn from(name: String) -> Self {
         Field::Other(name)
     }
+}
+
+/// Whether an output error is the user's situation, not heft's: a path that
+/// is not a folder (or is one where a file goes), no permission, a read-only
+/// file system, a full disk or quota, a name that is taken by a folder or
+/// by a link heft will not write through.
+fn is_users_situation(e: &std::io::Error) -> bool {
+    use std::io::ErrorKind as K;
+    matches!(
+        e.kind(),
+        K::PermissionDenied
+            | K::ReadOnlyFilesystem
+            | K::StorageFull
+            | K::QuotaExceeded
+            | K::FileTooLarge
+            | K::NotADirectory
+            | K::IsADirectory
+            | K::AlreadyExists
+            | K::DirectoryNotEmpty
+    )
 }

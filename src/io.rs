@@ -35,12 +35,22 @@ impl OutputSet {
             let path = path.to_path_buf();
             move |source| Error::Write { path, source }
         };
+        if std::fs::metadata(dir).is_ok_and(|m| !m.is_dir()) {
+            return Err(Error::Write {
+                path: dir.to_path_buf(),
+                source: std::io::Error::new(
+                    std::io::ErrorKind::NotADirectory,
+                    "is a file, where a folder for the output was expected",
+                ),
+            });
+        }
         std::fs::create_dir_all(dir).map_err(io_err(dir))?;
         let lock = if lock {
             // The folder itself is locked (flock on its descriptor), so no
             // lock file is left in it.
             let f = std::fs::File::open(dir).map_err(io_err(dir))?;
             f.lock().map_err(io_err(dir))?;
+            remove_stale_temporaries(dir);
             Some(f)
         } else {
             None
@@ -73,7 +83,7 @@ impl OutputSet {
         );
         let mut tmp = PathBuf::new();
         let result = (|| {
-            std::fs::create_dir_all(&folder)?;
+            self.create_below(&folder)?;
             // create_new: O_CREAT | O_EXCL, which refuses an existing path
             // and does not follow a link planted at it; a taken name is
             // skipped for the next.
@@ -108,10 +118,46 @@ impl OutputSet {
         Ok(path)
     }
 
+    /// Creates `folder` (the set's folder or one below it) and every folder
+    /// between, refusing a symbolic link at any of them: a link planted at
+    /// `OUT/C01` would send the files elsewhere.
+    fn create_below(&self, folder: &Path) -> std::io::Result<()> {
+        let below = folder.strip_prefix(&self.dir).unwrap_or(Path::new(""));
+        let mut at = self.dir.clone();
+        for part in below.components() {
+            at.push(part);
+            match std::fs::symlink_metadata(&at) {
+                Ok(m) if m.file_type().is_symlink() => return Err(link_refused(&at)),
+                Ok(_) => {}
+                Err(e) if e.kind() == std::io::ErrorKind::NotFound => std::fs::create_dir(&at)?,
+                Err(e) => return Err(e),
+            }
+        }
+        Ok(())
+    }
+
     /// Renames every file into place, in the order added, and syncs the
-    /// folder. Returns the final paths.
+    /// folder. Every final name is checked first (not a folder, not a link
+    /// to one), so that a set that cannot be renamed whole renames nothing.
+    /// Returns the final paths.
     pub fn commit(mut self) -> Result<Vec<PathBuf>> {
         let files = std::mem::take(&mut self.files);
+        for (_, path) in &files {
+            if let Ok(m) = std::fs::symlink_metadata(path) {
+                if m.is_dir() {
+                    for (t, _) in &files {
+                        let _ = std::fs::remove_file(t);
+                    }
+                    return Err(Error::Write {
+                        path: path.clone(),
+                        source: std::io::Error::new(
+                            std::io::ErrorKind::IsADirectory,
+                            "a folder has the name of the file to write",
+                        ),
+                    });
+                }
+            }
+        }
         let mut done = Vec::with_capacity(files.len());
         for (k, (tmp, path)) in files.iter().enumerate() {
             if let Err(source) = std::fs::rename(tmp, path) {
@@ -138,6 +184,57 @@ impl Drop for OutputSet {
             let _ = std::fs::remove_file(tmp);
         }
     }
+}
+
+/// Removes the temporary files a killed run left in `dir` and in the
+/// folders just below it: names heft makes (`.NAME.PID-N.tmp`) whose process
+/// no longer runs. Called with the folder's lock held, so no live run is
+/// writing into it; where `/proc` is missing nothing is removed.
+fn remove_stale_temporaries(dir: &Path) {
+    if !Path::new("/proc/self").exists() {
+        return;
+    }
+    let stale = |name: &str| -> bool {
+        let Some(rest) = name.strip_prefix('.').and_then(|n| n.strip_suffix(".tmp")) else {
+            return false;
+        };
+        let Some((_, tag)) = rest.rsplit_once('.') else {
+            return false;
+        };
+        let Some((pid, n)) = tag.split_once('-') else {
+            return false;
+        };
+        let digits = |s: &str| !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit());
+        digits(pid) && digits(n) && !Path::new("/proc").join(pid).exists()
+    };
+    let mut folders = vec![dir.to_path_buf()];
+    if let Ok(entries) = std::fs::read_dir(dir) {
+        folders.extend(
+            entries
+                .flatten()
+                .filter(|e| e.file_type().is_ok_and(|t| t.is_dir()))
+                .map(|e| e.path()),
+        );
+    }
+    for folder in folders {
+        for e in std::fs::read_dir(&folder).into_iter().flatten().flatten() {
+            let is_file = e.file_type().is_ok_and(|t| t.is_file());
+            if is_file && stale(&e.file_name().to_string_lossy()) {
+                let _ = std::fs::remove_file(e.path());
+            }
+        }
+    }
+}
+
+/// The error for a symbolic link in the output's path below its folder.
+fn link_refused(at: &Path) -> std::io::Error {
+    std::io::Error::new(
+        std::io::ErrorKind::AlreadyExists,
+        format!(
+            "{} is a symbolic link; heft does not write through links inside an output folder",
+            at.display()
+        ),
+    )
 }
 
 /// Writes `path` atomically with the bytes that `fill` writes: on any error
@@ -262,5 +359,83 @@ mod tests {
             "data"
         );
         std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn regression_a_link_below_the_folder_is_refused_as_the_users() {
+        let dir = temp_dir("deep-link");
+        let elsewhere = temp_dir("deep-link-target");
+        std::os::unix::fs::symlink(&elsewhere, dir.join("C01")).unwrap();
+        let e = write_all(&dir, &[("C01/design.json", b"{}".to_vec())]).unwrap_err();
+        assert!(e.is_user_error(), "{e:?}");
+        assert!(listing(&elsewhere).is_empty(), "{:?}", listing(&elsewhere));
+        std::fs::remove_dir_all(&dir).unwrap();
+        std::fs::remove_dir_all(&elsewhere).unwrap();
+    }
+
+    #[test]
+    fn regression_a_final_name_that_is_a_folder_renames_nothing() {
+        let dir = temp_dir("folder-name");
+        std::fs::create_dir(dir.join("b.txt")).unwrap();
+        let e = write_all(&dir, &[("a.txt", b"a".to_vec()), ("b.txt", b"b".to_vec())]).unwrap_err();
+        assert!(e.is_user_error(), "{e:?}");
+        // Neither renamed, no temporary left: only the folder that was there.
+        assert_eq!(listing(&dir), vec!["b.txt".to_string()]);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn an_output_folder_that_is_a_file_is_the_users() {
+        let dir = temp_dir("out-file");
+        let file = dir.join("out");
+        std::fs::write(&file, "x").unwrap();
+        let e = write_all(&file, &[("a.txt", b"a".to_vec())]).unwrap_err();
+        assert!(e.is_user_error(), "{e:?}");
+        assert!(format!("{e:?}").contains("is a file"), "{e:?}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn regression_a_killed_runs_temporaries_are_removed_by_the_next() {
+        let dir = temp_dir("stale");
+        std::fs::create_dir(dir.join("C01")).unwrap();
+        // No process has pid 4194304 (above Linux's pid_max).
+        for name in [".design.json.4194304-7.tmp", "C01/.plate.dxf.4194304-8.tmp"] {
+            std::fs::write(dir.join(name), "partial").unwrap();
+        }
+        std::fs::write(dir.join("notes.tmp"), "the user's").unwrap();
+        write_all(&dir, &[("design.json", b"{}".to_vec())]).unwrap();
+        assert_eq!(
+            listing(&dir),
+            vec![
+                "C01".to_string(),
+                "design.json".to_string(),
+                "notes.tmp".to_string()
+            ]
+        );
+        assert!(listing(&dir.join("C01")).is_empty());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn full_disks_read_only_folders_and_no_permission_are_the_users() {
+        use std::io::ErrorKind as K;
+        for kind in [
+            K::StorageFull,
+            K::ReadOnlyFilesystem,
+            K::PermissionDenied,
+            K::QuotaExceeded,
+        ] {
+            let e = Error::Write {
+                path: PathBuf::from("out/design.json"),
+                source: std::io::Error::from(kind),
+            };
+            assert!(e.is_user_error(), "{kind:?}");
+        }
+        let bug = Error::Write {
+            path: PathBuf::from("out/design.json"),
+            source: std::io::Error::other("something else"),
+        };
+        assert!(!bug.is_user_error());
     }
 }

@@ -43,6 +43,8 @@ pub const DEFAULT_MAX_MASS_G: f64 = 124.0;
 pub const DEFAULT_CANDIDATES: usize = 1500;
 /// Smallest plate length beyond the handle and smallest width, mm.
 const MIN_PLATE_MM: (f64, f64) = (60.0, 60.0);
+/// Largest handle width or length a kit takes, mm.
+pub const MAX_KIT_HANDLE_MM: f64 = 300.0;
 /// Most ball pairs in a candidate.
 const MAX_BALL_PAIRS: usize = 8;
 
@@ -118,6 +120,23 @@ fn validate(o: &KitOptions) -> Result<()> {
             format!("{}: expected 1 to 200", o.count),
         ));
     }
+    for (what, v) in [("width", o.handle.width_mm), ("length", o.handle.length_mm)] {
+        if !(v.is_finite() && v > 0.0 && v <= MAX_KIT_HANDLE_MM) {
+            return Err(Error::invalid(
+                Field::HandleSize,
+                format!("{what} {v} mm: expected more than 0 and at most {MAX_KIT_HANDLE_MM} mm"),
+            ));
+        }
+    }
+    if o.handle.width_mm > o.max_width_mm {
+        return Err(Error::invalid(
+            Field::HandleSize,
+            format!(
+                "width {} mm is wider than the plates may be ({} mm)",
+                o.handle.width_mm, o.max_width_mm
+            ),
+        ));
+    }
     let min_len = o.handle.length_mm + MIN_PLATE_MM.0;
     if !(o.max_length_mm.is_finite() && o.max_length_mm >= min_len && o.max_length_mm <= 2000.0) {
         return Err(Error::invalid(
@@ -140,12 +159,7 @@ fn validate(o: &KitOptions) -> Result<()> {
             ),
         ));
     }
-    if !(o.max_mass_g.is_finite() && o.max_mass_g > 0.0) {
-        return Err(Error::invalid(
-            Field::MaxMass,
-            format!("{}: expected a positive mass in g", o.max_mass_g),
-        ));
-    }
+    crate::limits::check(Field::MaxMass, o.max_mass_g, crate::limits::MAX_MASS_G)?;
     if o.candidates < o.count || o.candidates > 100_000 {
         return Err(Error::invalid(
             "candidates",

@@ -19,6 +19,10 @@ pub const MAX_CARVE_RATIO: [f64; 2] = [0.0, 1.0];
 pub const MIN_WEB_MM: [f64; 2] = [0.0, 5.0];
 /// The `lightest` objective's tolerance, mm.
 pub const TOLERANCE_MM: [f64; 2] = [0.01, 50.0];
+/// Margin of the cells from the outline and the handle, mm.
+pub const MARGIN_MM: [f64; 2] = [0.0, 100.0];
+/// The grid's cell size, mm.
+pub const CELL_SIZE_MM: [f64; 2] = [1.0, 100.0];
 /// The solver's iteration limit.
 pub const MAX_ITERATIONS: [usize; 2] = [1, 100_000];
 
@@ -29,7 +33,10 @@ pub fn check(field: crate::error::Field, v: f64, [lo, hi]: [f64; 2]) -> crate::e
     } else {
         Err(crate::error::Error::invalid(
             field,
-            format!("{v}: expected a number from {lo} to {hi}"),
+            format!(
+                "{}: expected a number from {lo} to {hi}",
+                crate::num::show(v)
+            ),
         ))
     }
 }

@@ -441,12 +441,7 @@ pub(crate) fn validate_material(m: &Material) -> std::result::Result<(), String>
         MAX_DENSITY_G_PER_CM3,
         "g/cm³",
     )?;
-    if !(m.socket_clearance_mm.is_finite() && (-0.5..=2.0).contains(&m.socket_clearance_mm)) {
-        return Err(format!(
-            "socket_clearance_mm = {}, expected -0.5 to 2 mm",
-            m.socket_clearance_mm
-        ));
-    }
+    in_range("socket_clearance_mm", m.socket_clearance_mm, 0.0, 2.0, "mm")?;
     if let Some(c) = m.press_fit_clearance_mm {
         in_range("press_fit_clearance_mm", c, -0.5, 0.5, "mm")?;
     }

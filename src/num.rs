@@ -22,6 +22,15 @@ pub(crate) fn to_usize(x: f64) -> usize {
     x as usize
 }
 
+/// `v` as a message shows it: in exponent form when very large or small.
+pub(crate) fn show(v: f64) -> String {
+    if v != 0.0 && v.is_finite() && !(1e-4..1e9).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
 /// An index or count as a `u32`, saturated at `u32::MAX`. Meshes are refused
 /// past their triangle limit (far below `u32::MAX`) before this is used.
 pub(crate) fn to_u32(n: usize) -> u32 {

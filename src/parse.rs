@@ -39,15 +39,7 @@ pub fn numbers<const N: usize>(
     Ok(arr)
 }
 
-/// A number as a user reads it: plain for ordinary magnitudes, in scientific
-/// notation for the very small and the very large.
-pub(crate) fn show(v: f64) -> String {
-    if v != 0.0 && v.is_finite() && !(1e-4..1e9).contains(&v.abs()) {
-        format!("{v:e}")
-    } else {
-        format!("{v}")
-    }
-}
+pub(crate) use crate::num::show;
 
 /// Checks that `v` lies in `[lo, hi]` and is finite.
 pub(crate) fn in_range(field: impl Into<Field>, v: f64, lo: f64, hi: f64) -> Result<f64> {

@@ -82,6 +82,17 @@ fn grids(
     fixed: Option<f64>,
 ) -> Result<Grids> {
     let third = 3 - x.index() - y.index();
+    if let Some(f) = fixed {
+        if !(f.is_finite() && f > 0.0) {
+            return Err(Error::invalid(
+                Field::PlotFixed,
+                format!(
+                    "{}: expected a positive value of the third feature",
+                    crate::parse::show(f)
+                ),
+            ));
+        }
+    }
     // Ranges: the controllers padded by 10 %, else the prior's reference plates.
     let source: Vec<[f64; 3]> = if points.is_empty() {
         crate::perception::prior::samples()?

@@ -59,6 +59,9 @@ impl Default for CheckSpec {
     }
 }
 
+/// Smallest machine bed side taken, mm.
+pub const MIN_BED_MM: f64 = 1.0;
+
 impl CheckSpec {
     /// Range-checks the values given, before any design exists (so that a
     /// bad flag is refused before anything is computed or written).
@@ -80,7 +83,7 @@ impl CheckSpec {
         )?;
         if let BedChoice::Size(bed) = self.bed {
             for v in bed {
-                in_range(Field::Bed, v, 0.0, crate::printer::MAX_BED_MM)?;
+                in_range(Field::Bed, v, MIN_BED_MM, crate::printer::MAX_BED_MM)?;
             }
         }
         Ok(())
@@ -119,8 +122,8 @@ impl CheckSpec {
             BedChoice::Default => {}
             BedChoice::Size(bed) => {
                 c.bed_mm = [
-                    in_range(Field::Bed, bed[0], 0.0, crate::printer::MAX_BED_MM)?,
-                    in_range(Field::Bed, bed[1], 0.0, crate::printer::MAX_BED_MM)?,
+                    in_range(Field::Bed, bed[0], MIN_BED_MM, crate::printer::MAX_BED_MM)?,
+                    in_range(Field::Bed, bed[1], MIN_BED_MM, crate::printer::MAX_BED_MM)?,
                 ];
                 c.bed_name = format!("bed {} × {} mm", bed[0], bed[1]);
             }

@@ -14,6 +14,7 @@ pub fn flag(field: &heft::Field) -> &str {
         F::Deform => "--deform",
         F::Handle => "--handle",
         F::HandleNode => "--handle-node",
+        F::HandleSize => "--handle-size",
         F::Normal => "--normal",
         F::Units => "--units",
         F::MaxMass => "--max-mass",
@@ -36,6 +37,7 @@ pub fn flag(field: &heft::Field) -> &str {
         F::Simulate => "--simulate",
         F::Address => "--addr",
         F::PlotY => "--y",
+        F::PlotFixed => "--fixed",
         // Values no flag of the command line sets.
         F::MaxCarveRatio | F::CellSize | F::MaxIterations | F::Other(_) => field.name(),
     }

@@ -5,7 +5,7 @@
 
 use clap::Args;
 use heft::app::kit::{kit, KitSpec};
-use heft::error::{Error, Field};
+use heft::error::Field;
 use heft::fabricate::parse_formats;
 use heft::kit::KitOptions;
 use heft::material::{DEFAULT_MATERIAL, DEFAULT_WEIGHT};
@@ -89,12 +89,6 @@ pub fn run(args: &KitArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
         simulate: args.simulate,
     };
     let made = kit(&spec)?;
-    for c in &made.controllers {
-        std::fs::create_dir_all(args.out.join(&c.id)).map_err(|source| Error::Write {
-            path: args.out.join(&c.id),
-            source,
-        })?;
-    }
     let refs: Vec<(&str, Vec<u8>)> = made
         .files
         .iter()

@@ -74,20 +74,12 @@ pub struct Grid {
 impl Grid {
     /// Builds the grid of `outline`.
     pub fn build(outline: &Outline, options: GridOptions) -> Result<Self> {
-        let s = options.cell_size_mm;
-        if !(s.is_finite() && (1.0..=100.0).contains(&s)) {
-            return Err(Error::invalid(
-                Field::CellSize,
-                format!("{s}: expected 1 to 100 mm"),
-            ));
-        }
-        let m = options.margin_mm;
-        if !(m.is_finite() && (0.0..=100.0).contains(&m)) {
-            return Err(Error::invalid(
-                Field::Margin,
-                format!("{m} mm: expected 0 to 100 mm"),
-            ));
-        }
+        let s = crate::limits::check(
+            Field::CellSize,
+            options.cell_size_mm,
+            crate::limits::CELL_SIZE_MM,
+        )?;
+        let m = crate::limits::check(Field::Margin, options.margin_mm, crate::limits::MARGIN_MM)?;
         let region = if m > 0.0 {
             inset(&outline.ring, m)
         } else {

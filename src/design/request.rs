@@ -125,6 +125,8 @@ impl DesignOptions {
             l::MAX_CARVE_RATIO,
         )?;
         l::check(Field::MinWeb, self.min_web_mm, l::MIN_WEB_MM)?;
+        l::check(Field::Margin, self.grid.margin_mm, l::MARGIN_MM)?;
+        l::check(Field::CellSize, self.grid.cell_size_mm, l::CELL_SIZE_MM)?;
         if let DesignObjective::Lightest { tolerance_mm } = self.objective {
             l::check(Field::Tolerance, tolerance_mm, l::TOLERANCE_MM)?;
         }

@@ -92,10 +92,11 @@ pub enum ObjectiveRecord {
 }
 
 impl OptionsRecord {
-    /// Checks every option's range (`crate::limits`; the grid's is the
-    /// grid's own check), naming the option.
+    /// Checks every option's range (`crate::limits`), naming the option.
     pub fn validate(&self) -> Result<()> {
         use crate::limits as l;
+        l::check(Field::Margin, self.grid.margin_mm, l::MARGIN_MM)?;
+        l::check(Field::CellSize, self.grid.cell_size_mm, l::CELL_SIZE_MM)?;
         l::check(Field::WShape, self.w_shape, l::W_SHAPE)?;
         l::check(Field::WMass, self.w_mass, l::W_MASS)?;
         l::check(Field::MaxMass, self.max_mass_g, l::MAX_MASS_G)?;
@@ -248,8 +249,11 @@ mod tests {
     fn each_option_out_of_range_is_named() {
         assert!(options().validate().is_ok());
         type Edit = fn(&mut OptionsRecord);
-        let cases: [(Edit, Field); 5] = [
+        let cases: [(Edit, Field); 7] = [
             (|o| o.max_mass_g = 0.0, Field::MaxMass),
+            // A design.json's margin was refused only later, as a flag.
+            (|o| o.grid.margin_mm = -5.0, Field::Margin),
+            (|o| o.grid.cell_size_mm = 0.0, Field::CellSize),
             (|o| o.w_shape = f64::NAN, Field::WShape),
             (|o| o.max_carve_ratio = 1.5, Field::MaxCarveRatio),
             (|o| o.solver.max_iterations = 0, Field::MaxIterations),

@@ -171,13 +171,15 @@ fn named_frame(
 ) -> Result<(Frame, Handle, Vec<String>)> {
     let handle_tris = model.part_triangles(name);
     let handle = model.part_vertices(name).ok_or_else(|| {
-        Error::invalid(
-            Field::HandleNode,
+        let names = model.part_names();
+        let message = if names.iter().any(|n| n == name) {
             format!(
-                "no part named '{name}' in the model (it has: {})",
-                model.part_names().join(", ")
-            ),
-        )
+                "part '{name}' has no usable triangles (every one is degenerate: a zero scale or matrix on its node?)"
+            )
+        } else {
+            format!("no part named '{name}' in the model (it has: {})", names.join(", "))
+        };
+        Error::invalid(Field::HandleNode, message)
     })?;
     let tri = |t: &[u32; 3]| t.map(|i| v3(model.positions[i as usize]));
     let all: Vec<[Vector3<f64>; 3]> = model.triangles.iter().map(tri).collect();

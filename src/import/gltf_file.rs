@@ -45,8 +45,23 @@ pub(super) fn read(bytes: &[u8], path: &Path, folder: Option<&Path>) -> Result<M
     })
 }
 
+/// A GLB's header gives the file's length: refused when it is not.
+fn check_glb_length(bytes: &[u8]) -> std::result::Result<(), String> {
+    if let (Some(b"glTF"), Some(total)) = (bytes.get(..4), bytes.get(8..12)) {
+        let total = u32::from_le_bytes([total[0], total[1], total[2], total[3]]);
+        if u64::from(total) != bytes.len() as u64 {
+            return Err(format!(
+                "the GLB header gives a length of {total} bytes, the file has {}",
+                bytes.len()
+            ));
+        }
+    }
+    Ok(())
+}
+
 fn read_checked(bytes: &[u8], path: &Path, folder: Option<&Path>) -> Result<Model3> {
     let bad = |m: String| Error::bad_file(path, m);
+    check_glb_length(bytes).map_err(bad)?;
     let g = gltf::Gltf::from_slice(bytes).map_err(|e| bad(format!("not a valid glTF: {e}")))?;
     let buffers: Vec<Vec<u8>> = g
         .buffers()
@@ -118,7 +133,8 @@ fn read_checked(bytes: &[u8], path: &Path, folder: Option<&Path>) -> Result<Mode
             });
         }
         if node.children().len() > 0 {
-            if ancestors.len() >= MAX_DEPTH {
+            // The children are at level `ancestors.len() + 2` (a root is 1).
+            if ancestors.len() + 2 > MAX_DEPTH {
                 return Err(bad(format!(
                     "the node hierarchy is deeper than {MAX_DEPTH}"
                 )));

@@ -32,6 +32,7 @@ pub fn field_name(field: &Field) -> &str {
         Field::Bound | Field::Deform | Field::MaxSize => "bound_mm",
         Field::Handle => "target.upload.handle",
         Field::HandleNode => "target.upload.handle_node",
+        Field::HandleSize => "target.upload.handle_size",
         Field::Normal => "target.upload.handle.normal",
         Field::Units => "units",
         Field::MaxMass => "max_mass_g",
@@ -56,6 +57,7 @@ pub fn field_name(field: &Field) -> &str {
         | Field::BiasShare
         | Field::Simulate
         | Field::PlotY
+        | Field::PlotFixed
         | Field::Address
         | Field::Other(_) => field.name(),
     }

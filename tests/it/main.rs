@@ -18,6 +18,7 @@ mod model_targets;
 mod optimizer;
 mod paper_model;
 mod properties;
+mod ranges;
 mod reach_table;
 mod robustness;
 mod scans;

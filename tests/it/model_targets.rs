@@ -294,7 +294,7 @@ fn bad_model_files_are_clear_errors() {
             "bad.glb",
             b"glTF\x02\x00\x00\x00garbage".to_vec(),
             &["--handle-node", "Grip"],
-            "not a valid glTF",
+            "the GLB header gives a length of",
         ),
     ];
     for (name, bytes, flags, needle) in cases {

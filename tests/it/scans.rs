@@ -357,17 +357,7 @@ fn regression_instanced_scenes_are_answered() {
             &instanced_glb(extra, dag),
         );
         let out = dir.join(format!("o-{extra}-{dag}"));
-        let o = heft(&[
-            "design",
-            "--target",
-            p.to_str().unwrap(),
-            "--handle-node",
-            "Grip",
-            "--max-size",
-            "200x700",
-            "--out",
-            out.to_str().unwrap(),
-        ]);
+        let o = design_grip_model(&p, &out);
         let (_, err) = text(&o);
         // The DAG's guards pile up into a block around the grip (the handle
         // in the middle of the object): refused as the user's, exit 2.

@@ -29,6 +29,22 @@ pub fn heft(args: &[&str]) -> Output {
     heft_default_model(&all)
 }
 
+/// `heft design` of a model whose handle is its part `Grip`, into a
+/// 200 × 700 mm bound, written to `out`.
+pub fn design_grip_model(model: &std::path::Path, out: &std::path::Path) -> Output {
+    heft(&[
+        "design",
+        "--target",
+        model.to_str().unwrap(),
+        "--handle-node",
+        "Grip",
+        "--max-size",
+        "200x700",
+        "--out",
+        out.to_str().unwrap(),
+    ])
+}
+
 /// Runs the benchmarks' binary, `heft-bench`, with exactly `args`.
 pub fn heft_bench(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_heft-bench"))

@@ -1,0 +1,230 @@
+//! Every documented range enforced and every message naming the flag, file
+//! and field it is about; the output folder's promises on the rarer paths.
+//! Each `regression_*` test is a case that once passed or blamed the wrong
+//! thing.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests fail loudly
+
+use crate::common;
+use common::meshes::*;
+use common::*;
+
+/// Exit 2 with a message that contains `needle`.
+fn refused(args: &[&str], needle: &str) {
+    let o = heft(args);
+    let (_, err) = text(&o);
+    assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+    assert!(err.contains(needle), "{args:?}: {err}");
+    assert!(!err.contains("panicked"), "{err}");
+}
+
+/// A 300 × 160 mm design on the paper frame, written to `dir/d`.
+fn paper_frame_design(dir: &std::path::Path) -> std::path::PathBuf {
+    let d = dir.join("d");
+    let o = heft(&[
+        "design",
+        "--target-size",
+        "300x160",
+        "--out",
+        d.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o).1);
+    d
+}
+
+#[test]
+fn regression_kit_values_out_of_range_name_their_flag() {
+    let dir = temp_dir("kit-ranges");
+    let out = dir.join("k");
+    let out = out.to_str().unwrap();
+    refused(
+        &["kit", "--max-mass", "1e308", "--out", out],
+        "invalid --max-mass: 1e308",
+    );
+    refused(
+        &["kit", "--handle-size", "500x100", "--out", out],
+        "invalid --handle-size",
+    );
+    refused(
+        &[
+            "kit",
+            "--handle-size",
+            "200x100",
+            "--max-size",
+            "360x150",
+            "--out",
+            out,
+        ],
+        "invalid --handle-size",
+    );
+    assert!(!dir.join("k").exists());
+}
+
+#[test]
+fn regression_a_zero_bed_and_a_negative_socket_clearance_are_refused() {
+    let dir = temp_dir("bed-socket");
+    let d = paper_frame_design(&dir);
+    let design = d.join("design.json");
+    refused(
+        &["check", design.to_str().unwrap(), "--bed", "0x0"],
+        "invalid --bed",
+    );
+    let mat = dir.join("m.toml");
+    std::fs::write(
+        &mat,
+        "[[material]]\nname = \"x\"\nthickness_mm = 5\ndensity_g_per_cm3 = 0.7\nsocket_clearance_mm = -0.1\n",
+    )
+    .unwrap();
+    refused(
+        &[
+            "design",
+            "--target-size",
+            "300x160",
+            "--materials",
+            mat.to_str().unwrap(),
+            "--material",
+            "x",
+            "--out",
+            dir.join("e").to_str().unwrap(),
+        ],
+        "socket_clearance_mm = -0.1 mm, expected 0 to 2",
+    );
+}
+
+/// A design.json's `margin_mm: -5` was blamed on `--margin`.
+#[test]
+fn regression_a_design_files_bad_option_names_the_file_and_field() {
+    let dir = temp_dir("design-margin");
+    let d = paper_frame_design(&dir);
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("design.json")).unwrap()).unwrap();
+    v["request"]["options"]["grid"]["margin_mm"] = (-5.0).into();
+    let bad = dir.join("bad.json");
+    std::fs::write(&bad, v.to_string()).unwrap();
+    let o = heft(&["check", bad.to_str().unwrap()]);
+    let (_, err) = text(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("bad.json") && err.contains("margin_mm"),
+        "{err}"
+    );
+    assert!(!err.contains("--margin"), "{err}");
+}
+
+#[test]
+fn regression_plot_names_fixed() {
+    let dir = temp_dir("plot-fixed");
+    refused(
+        &[
+            "plot",
+            &fixture("models/synthetic-linear.json"),
+            "--out",
+            dir.join("p.svg").to_str().unwrap(),
+            "--fixed",
+            "NaN",
+        ],
+        "invalid --fixed",
+    );
+}
+
+/// The sword as a glTF JSON whose grip hangs under a chain of `levels`
+/// nodes in all.
+fn chained(levels: usize) -> Vec<u8> {
+    let (mut json, bin) = gltf_parts(&sword(false));
+    let nodes = json["nodes"].as_array_mut().unwrap();
+    let first = nodes.len();
+    for k in 0..levels - 1 {
+        let child = if k + 2 < levels { first + k + 1 } else { 0 };
+        nodes.push(serde_json::json!({ "children": [child] }));
+    }
+    json["scenes"][0]["nodes"] = serde_json::json!([first, 1, 2]);
+    glb_of(&json, bin)
+}
+
+#[test]
+fn regression_a_node_chain_over_256_levels_is_refused() {
+    let dir = temp_dir("chain");
+    let deep = dir.join("deep.glb");
+    std::fs::write(&deep, chained(257)).unwrap();
+    let ok = dir.join("ok.glb");
+    std::fs::write(&ok, chained(256)).unwrap();
+    let o = design_grip_model(&deep, &dir.join("o1"));
+    let (_, err) = text(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("deeper than 256"), "{err}");
+    let o = design_grip_model(&ok, &dir.join("o2"));
+    assert!(o.status.success(), "{}", text(&o).1);
+}
+
+#[test]
+fn regression_a_glb_whose_header_length_is_not_the_files_is_refused() {
+    let dir = temp_dir("glb-length");
+    let mut bytes = glb(&sword(false));
+    bytes[8..12].copy_from_slice(&20u32.to_le_bytes());
+    let p = dir.join("s.glb");
+    std::fs::write(&p, &bytes).unwrap();
+    let e = heft::import::model::Model3::load(&p, None).unwrap_err();
+    assert!(e.is_user_error());
+    assert!(e.to_string().contains("length of 20 bytes"), "{e}");
+}
+
+/// A zero matrix on the grip's node said "no part named 'Grip' (it has:
+/// …, Grip, …)".
+#[test]
+fn regression_a_collapsed_handle_part_says_so() {
+    let dir = temp_dir("zero-matrix");
+    let (mut json, bin) = gltf_parts(&sword(false));
+    json["nodes"][0]["scale"] = serde_json::json!([0.0, 0.0, 0.0]);
+    let p = dir.join("z.glb");
+    std::fs::write(&p, glb_of(&json, bin)).unwrap();
+    let o = design_grip_model(&p, &dir.join("o"));
+    let (_, err) = text(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("part 'Grip' has no usable triangles"), "{err}");
+}
+
+/// `--out` naming a file, and a final name taken by a folder (which renamed
+/// half a set first), were exit 1; a link planted at `OUT/C01` sent a
+/// kit's files elsewhere.
+#[test]
+fn regression_the_output_folders_promises_hold_on_the_rare_paths() {
+    let dir = temp_dir("out-paths");
+    let file = dir.join("a-file");
+    std::fs::write(&file, "x").unwrap();
+    refused(
+        &[
+            "design",
+            "--target-size",
+            "300x160",
+            "--out",
+            file.to_str().unwrap(),
+        ],
+        "is a file",
+    );
+    let taken = dir.join("taken");
+    std::fs::create_dir_all(taken.join("preview.svg")).unwrap();
+    let o = heft(&[
+        "design",
+        "--target-size",
+        "300x160",
+        "--out",
+        taken.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o).1);
+    let mut left: Vec<String> = std::fs::read_dir(&taken)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    left.sort();
+    assert_eq!(left, vec!["preview.svg".to_string()], "a mixed set");
+    let kit = dir.join("kit");
+    let elsewhere = dir.join("elsewhere");
+    std::fs::create_dir_all(&kit).unwrap();
+    std::fs::create_dir_all(&elsewhere).unwrap();
+    std::os::unix::fs::symlink(&elsewhere, kit.join("C01")).unwrap();
+    refused(
+        &["kit", "--formats", "none", "--out", kit.to_str().unwrap()],
+        "symbolic link",
+    );
+    assert_eq!(std::fs::read_dir(&elsewhere).unwrap().count(), 0);
+}
