@@ -77,11 +77,22 @@ pub fn equal_area_polygon(center: Point, r: f64, n: usize) -> Vec<Point> {
         .collect()
 }
 
-/// The rings of the part's face: outline first, then squares and (for a
-/// laser-cut part, whose sockets go through) sockets.
+/// Smallest square hole that is a ring of the face, mm.
+pub const MIN_HOLE_MM: f64 = 1e-6;
+
+/// The rings of the part's face: outline first, then squares of at least
+/// [`MIN_HOLE_MM`] and (for a laser-cut part, whose sockets go through)
+/// sockets.
 pub fn face_rings(part: &Part, circle_segments: usize) -> Vec<Vec<Point>> {
     let mut rings = vec![part.outline.clone()];
-    rings.extend(part.holes.iter().map(|h| h.corners().to_vec()));
+    // A square under MIN_HOLE_MM cuts nothing (its corners may even round to
+    // one point) and is not a ring of the face.
+    rings.extend(
+        part.holes
+            .iter()
+            .filter(|h| h.side_mm >= MIN_HOLE_MM)
+            .map(|h| h.corners().to_vec()),
+    );
     if part.printed.is_none() {
         for s in &part.sockets {
             rings.push(equal_area_polygon(

@@ -102,6 +102,10 @@ fn validate_cells(d: &Design, bad: &dyn Fn(&str, String) -> Error) -> Result<()>
         ));
     }
     let max_ratio = o.max_carve_ratio;
+    // The smallest square cut, as the optimizer makes it (`carving.rs`).
+    let min_ratio = (o.min_feature_mm / o.grid.cell_size_mm)
+        .powi(2)
+        .min(max_ratio);
     for (i, cell) in cells.iter().enumerate() {
         let field = |f: &str| format!("controller.cells[{i}].{f}");
         if cell.id != i {
@@ -133,7 +137,9 @@ fn validate_cells(d: &Design, bad: &dyn Fn(&str, String) -> Error) -> Result<()>
         }
         let r = cell.carve_ratio;
         let ratio_ok = match cell.state {
-            CellState::Carved => r.is_finite() && r > 0.0 && r <= max_ratio + 1e-12,
+            CellState::Carved => {
+                r.is_finite() && r > 0.0 && r >= min_ratio * (1.0 - 1e-9) && r <= max_ratio + 1e-12
+            }
             CellState::Ball | CellState::Solid => r == 0.0,
         };
         if !ratio_ok {
@@ -141,8 +147,12 @@ fn validate_cells(d: &Design, bad: &dyn Fn(&str, String) -> Error) -> Result<()>
                 &field("carve_ratio"),
                 match cell.state {
                     CellState::Carved => format!(
-                        "{r}: expected more than 0 and at most {max_ratio} \
-                         (request.options.max_carve_ratio) for a carved cell"
+                        "{}: expected {} (a square of request.options.min_feature_mm \
+                         = {} mm) to {max_ratio} (request.options.max_carve_ratio) \
+                         for a carved cell",
+                        crate::num::show(r),
+                        crate::num::show((min_ratio * 1e9).round() / 1e9),
+                        o.min_feature_mm
                     ),
                     _ => format!("{r}: expected 0 for a cell that is not carved"),
                 },

@@ -228,3 +228,49 @@ fn regression_the_output_folders_promises_hold_on_the_rare_paths() {
     );
     assert_eq!(std::fs::read_dir(&elsewhere).unwrap().count(), 0);
 }
+
+/// A design.json whose carving ratio was 1e-300 (inside the old range)
+/// made spade panic while the STL was tessellated, printing the panic.
+#[test]
+fn regression_a_vanishing_carving_is_refused_or_drawn_never_a_panic() {
+    use heft::document::{CellState, Design};
+    let dir = temp_dir("tiny-carving");
+    let d = paper_frame_design(&dir);
+    let base = Design::load(&d.join("design.json")).unwrap();
+    let carved: Vec<usize> = (0..base.controller.cells.len())
+        .filter(|&i| base.controller.cells[i].state == CellState::Carved)
+        .collect();
+    let tiny = |min_feature_mm: f64| {
+        let mut c = base.controller.clone();
+        for &i in &carved {
+            c.cells[i].carve_ratio = 1e-300;
+        }
+        let mut request = base.request.clone();
+        request.options.min_feature_mm = min_feature_mm;
+        Design::new(c, request, base.result.clone())
+            .to_json()
+            .unwrap()
+    };
+    // Under the design's own smallest square: refused, naming the field.
+    let p = dir.join("tiny.json");
+    std::fs::write(&p, tiny(2.0)).unwrap();
+    refused(
+        &["check", p.to_str().unwrap()],
+        "carve_ratio: 1e-300: expected 0.04",
+    );
+    // With no smallest square, taken and drawn without the vanishing squares.
+    let p = dir.join("tiny-0.json");
+    std::fs::write(&p, tiny(0.0)).unwrap();
+    let o = heft(&[
+        "export",
+        p.to_str().unwrap(),
+        "--force",
+        "--formats",
+        "stl,3mf",
+        "--out",
+        dir.join("e").to_str().unwrap(),
+    ]);
+    let (_, err) = text(&o);
+    assert!(o.status.code() == Some(0), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+}
