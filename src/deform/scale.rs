@@ -54,12 +54,16 @@ pub(super) fn deform(
 
 /// `s = [s_x, s_y, s_b]` scales across and along about
 /// the handle's top edge beyond it, and (when `below`) about its far end
-/// beyond that; the handle's band is left as it is.
+/// beyond that. In the handle's band the handle is left as it is; what
+/// reaches out beside it (a crossguard whose edge is level with the handle's
+/// top) scales across as well, never inside the handle's width.
 fn scale_point(p: Point, s: [f64; 3], h: [f64; 4], below: bool) -> Point {
     if p[1] > h[3] {
         [s[0] * p[0], h[3] + s[1] * (p[1] - h[3])]
     } else if below && p[1] < h[1] {
         [s[0] * p[0], h[1] - s[2] * (h[1] - p[1])]
+    } else if p[0].abs() > h[2] {
+        [p[0].signum() * (s[0] * p[0].abs()).max(h[2]), p[1]]
     } else {
         p
     }
@@ -67,7 +71,7 @@ fn scale_point(p: Point, s: [f64; 3], h: [f64; 4], below: bool) -> Point {
 
 /// The scale that brings the extents beyond the handle into Ω.
 fn scale_for(ring: &[Point], b: Bound, h: [f64; 4], below: bool) -> [f64; 3] {
-    let beyond = |p: &&Point| p[1] > h[3] || (below && p[1] < h[1]);
+    let beyond = |p: &&Point| p[1] > h[3] || (below && p[1] < h[1]) || p[0].abs() > h[2];
     let xmax = ring
         .iter()
         .filter(beyond)

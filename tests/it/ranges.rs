@@ -274,3 +274,33 @@ fn regression_a_vanishing_carving_is_refused_or_drawn_never_a_panic() {
     assert!(o.status.code() == Some(0), "{err}");
     assert!(!err.contains("panicked"), "{err}");
 }
+
+/// `--deform scale` failed ("solver failed in scale deformation", exit 1)
+/// on a bound the default deformation takes: the sword's crossguard is
+/// level with the grip's top, in the handle's band, and was never scaled.
+#[test]
+fn regression_scale_deformation_scales_what_reaches_out_beside_the_handle() {
+    let dir = temp_dir("scale-guard");
+    let out = dir.join("o");
+    let o = heft(&[
+        "design",
+        "--template",
+        "sword",
+        "--bound",
+        "-50,50,-50,330",
+        "--deform",
+        "scale",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o).1);
+    let d: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("design.json")).unwrap()).unwrap();
+    for p in d["controller"]["outline"].as_array().unwrap() {
+        let (x, y) = (p[0].as_f64().unwrap(), p[1].as_f64().unwrap());
+        assert!(
+            x.abs() <= 50.0 + 1e-9 && (-50.0 - 1e-9..=330.0 + 1e-9).contains(&y),
+            "{p}"
+        );
+    }
+}
