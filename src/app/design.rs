@@ -110,10 +110,12 @@ pub fn design(spec: &DesignSpec) -> Result<Designed> {
     let mut timings = run.timings;
     let (design, assemble_time) = finish_timed(&req, run, model_source, resolved.source, true)?;
     timings.assemble = assemble_time;
+    let mut warnings = resolved.warnings;
+    warnings.extend(model.domain_warning(design.mass_properties.features()));
     Ok(Designed {
         design,
         timings,
-        warnings: resolved.warnings,
+        warnings,
     })
 }
 

@@ -160,9 +160,17 @@ impl DesignSession {
             resolved.source.clone(),
             req.explain,
         )?;
+        let mut warnings = resolved.warnings.clone();
+        warnings.extend(
+            cached
+                .session
+                .request(resolved.target)
+                .model
+                .domain_warning(design.mass_properties.features()),
+        );
         Ok(SessionDesigned {
             design,
-            warnings: resolved.warnings.clone(),
+            warnings,
             frame: resolved.frame,
             target_outline_mm: resolved.target_outline.as_ref().map(|o| o.ring.clone()),
             session_reused: !fresh,

@@ -343,7 +343,24 @@ pub fn fit_model_file(f: &Fitter, d: &Dataset, name: &str) -> Result<ModelFile> 
             "training_rmse_length_mm": (se[0] / n).sqrt(),
             "training_rmse_width_mm": (se[1] / n).sqrt(),
             "cross_validation": cv,
+            "domain": domain_record(&x),
         }),
+    })
+}
+
+/// The box of the fitted controllers' features, as `provenance.domain`
+/// records it (see [`crate::perception::Model::domain`]).
+fn domain_record(x: &[[f64; 3]]) -> serde_json::Value {
+    let range = |k: usize| {
+        let lo = x.iter().map(|f| f[k]).fold(f64::INFINITY, f64::min);
+        let hi = x.iter().map(|f| f[k]).fold(f64::NEG_INFINITY, f64::max);
+        [lo, hi]
+    };
+    serde_json::json!({
+        "ix_g_mm2": range(0),
+        "iy_g_mm2": range(1),
+        "my_g_mm": range(2),
+        "source": "the features of the controllers the model was fitted to",
     })
 }
 

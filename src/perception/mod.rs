@@ -207,7 +207,9 @@ impl Model {
                 ))
             })?;
         let eval = (family.load)(&file.parameters).map_err(|m| bad(format!("parameters.{m}")))?;
-        check_predictions(eval.as_ref()).map_err(|m| bad(format!("parameters: {m}")))?;
+        let domain =
+            domain_of(&file.provenance).map_err(|m| bad(format!("provenance.domain: {m}")))?;
+        check_predictions(eval.as_ref(), domain).map_err(|m| bad(format!("parameters: {m}")))?;
         Ok(Model { file, eval })
     }
 
@@ -304,6 +306,70 @@ impl Model {
     pub fn predict(&self, features: [f64; 3]) -> Result<Perceived> {
         self.eval.predict(features)
     }
+
+    /// The features of the data a fitted model was fitted to,
+    /// `[[lo, hi]; 3]` for `[I_x g·mm², I_y g·mm², M_y g·mm]`
+    /// (`provenance.domain`, which `heft fit` writes); `None` for a model
+    /// that records none (the priors).
+    pub fn domain(&self) -> Option<[[f64; 2]; 3]> {
+        domain_of(&self.file.provenance).ok().flatten()
+    }
+
+    /// A warning when `features` (a design's) lie outside the model's
+    /// [`Model::domain`] by more than [`DOMAIN_SLACK`]: its prediction there
+    /// extrapolates from its data.
+    pub fn domain_warning(&self, features: [f64; 3]) -> Option<String> {
+        let domain = self.domain()?;
+        let names = ["I_x", "I_y", "M_y"];
+        let units = ["g·mm²", "g·mm²", "g·mm"];
+        let outside: Vec<String> = (0..3)
+            .filter(|&k| {
+                let [lo, hi] = domain[k];
+                features[k] < lo * (1.0 - DOMAIN_SLACK) || features[k] > hi * (1.0 + DOMAIN_SLACK)
+            })
+            .map(|k| {
+                format!(
+                    "{} = {:.4e} {} (data {:.4e} to {:.4e})",
+                    names[k], features[k], units[k], domain[k][0], domain[k][1]
+                )
+            })
+            .collect();
+        (!outside.is_empty()).then(|| {
+            format!(
+                "the design lies outside the data model '{}' was fitted to: {}; what it predicts there is an extrapolation (add controllers like it to the data, or use a smaller target)",
+                self.file.name,
+                outside.join(", ")
+            )
+        })
+    }
+}
+
+/// How far past its data's range a design's feature may lie before
+/// [`Model::domain_warning`] warns, as a fraction of the range's end.
+pub const DOMAIN_SLACK: f64 = 0.05;
+
+/// `provenance.domain` of a model file: `None` when absent, an error when
+/// malformed (each range two finite positive numbers, lowest first).
+fn domain_of(provenance: &serde_json::Value) -> std::result::Result<Option<[[f64; 2]; 3]>, String> {
+    let Some(d) = provenance.get("domain") else {
+        return Ok(None);
+    };
+    let mut out = [[0.0; 2]; 3];
+    for (k, key) in ["ix_g_mm2", "iy_g_mm2", "my_g_mm"].into_iter().enumerate() {
+        let r = d
+            .get(key)
+            .and_then(|v| v.as_array())
+            .filter(|a| a.len() == 2)
+            .and_then(|a| Some([a[0].as_f64()?, a[1].as_f64()?]))
+            .ok_or_else(|| format!("{key} is missing or not [lowest, highest]"))?;
+        if !(r[0].is_finite() && r[1].is_finite() && r[0] > 0.0 && r[0] <= r[1]) {
+            return Err(format!(
+                "{key} is {r:?}, expected two positive numbers, lowest first"
+            ));
+        }
+        out[k] = r;
+    }
+    Ok(Some(out))
 }
 
 /// Reads a finite number at `obj[key]`, naming the path in the error.
@@ -324,16 +390,51 @@ pub(crate) fn number(
 /// The largest perceived size a model may predict for a reference plate, mm.
 pub const MAX_PREDICTED_MM: f64 = 1e5;
 
-/// Refuses a model whose predictions for the prior's reference plates
-/// ([`prior::samples`], 150–700 mm long, 60–450 mm wide) are not finite, are
-/// larger than [`MAX_PREDICTED_MM`] in magnitude, or have non-finite
-/// gradients: coefficients no fit of real responses gives, which would only
-/// make the optimizer fail. A model may decline a plate outside its domain
-/// (an error from `predict`).
-fn check_predictions(eval: &dyn PerceptionModel) -> std::result::Result<(), String> {
-    let samples = prior::samples().map_err(|e| e.to_string())?;
-    for s in &samples {
-        let Ok(p) = eval.predict(s.mass.features()) else {
+/// Refuses a model whose predictions are not finite, are larger than
+/// [`MAX_PREDICTED_MM`] in magnitude, or have non-finite gradients:
+/// coefficients no fit of real responses gives, which would only make the
+/// optimizer fail. They are checked where the model speaks for its data: at
+/// the 27 corners, edge and face middles and centre of its `domain` (log
+/// scale) when it records one, else at the prior's reference plates
+/// ([`prior::samples`], 150–700 mm long, 60–450 mm wide; a fitted quadratic
+/// extrapolates wildly that far from its data). A model may decline a plate
+/// outside its domain (an error from `predict`).
+fn check_predictions(
+    eval: &dyn PerceptionModel,
+    domain: Option<[[f64; 2]; 3]>,
+) -> std::result::Result<(), String> {
+    let points: Vec<([f64; 3], String)> = match domain {
+        Some(d) => {
+            let at = |k: usize, i: usize| {
+                let [lo, hi] = d[k];
+                [lo, (lo * hi).sqrt(), hi][i]
+            };
+            (0..27)
+                .map(|n| {
+                    let f = [at(0, n % 3), at(1, n / 3 % 3), at(2, n / 9)];
+                    (
+                        f,
+                        format!(
+                            "I_x, I_y, M_y = {:.4e}, {:.4e}, {:.4e} (in its data's range)",
+                            f[0], f[1], f[2]
+                        ),
+                    )
+                })
+                .collect()
+        }
+        None => prior::samples()
+            .map_err(|e| e.to_string())?
+            .iter()
+            .map(|s| {
+                (
+                    s.mass.features(),
+                    format!("a {} × {} mm reference plate", s.size_mm[0], s.size_mm[1]),
+                )
+            })
+            .collect(),
+    };
+    for (f, what) in &points {
+        let Ok(p) = eval.predict(*f) else {
             continue;
         };
         let sane = |v: f64| v.is_finite() && v.abs() <= MAX_PREDICTED_MM;
@@ -342,8 +443,8 @@ fn check_predictions(eval: &dyn PerceptionModel) -> std::result::Result<(), Stri
             && p.d_length.iter().chain(&p.d_width).all(|g| g.is_finite()))
         {
             return Err(format!(
-                "the model predicts {:.4e} × {:.4e} mm (gradients {:?}, {:?}) for a {} × {} mm reference plate; a shape perception model must predict finite sizes of at most {MAX_PREDICTED_MM} mm with finite gradients",
-                p.length_mm, p.width_mm, p.d_length, p.d_width, s.size_mm[0], s.size_mm[1]
+                "the model predicts {:.4e} × {:.4e} mm (gradients {:?}, {:?}) for {what}; a shape perception model must predict finite sizes of at most {MAX_PREDICTED_MM} mm with finite gradients",
+                p.length_mm, p.width_mm, p.d_length, p.d_width
             ));
         }
     }
@@ -365,6 +466,26 @@ pub(crate) fn check_finite(family: &str, f: [f64; 3]) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_recorded_domain_is_read_and_a_malformed_one_refused() {
+        let ok = serde_json::json!({"domain": {
+            "ix_g_mm2": [1e5, 5e6], "iy_g_mm2": [1e4, 9e5], "my_g_mm": [1e3, 2e4]}});
+        assert_eq!(
+            domain_of(&ok).unwrap(),
+            Some([[1e5, 5e6], [1e4, 9e5], [1e3, 2e4]])
+        );
+        assert_eq!(domain_of(&serde_json::json!({})).unwrap(), None);
+        for bad in [
+            serde_json::json!({"domain": {"ix_g_mm2": [1e5, 5e6]}}),
+            serde_json::json!({"domain": {
+                "ix_g_mm2": [5e6, 1e5], "iy_g_mm2": [1e4, 9e5], "my_g_mm": [1e3, 2e4]}}),
+            serde_json::json!({"domain": {
+                "ix_g_mm2": [0.0, 1e5], "iy_g_mm2": [1e4, 9e5], "my_g_mm": [1e3, 2e4]}}),
+        ] {
+            assert!(domain_of(&bad).is_err(), "{bad}");
+        }
+    }
 
     /// Central finite differences of a model against its analytic gradient.
     pub(crate) fn check_gradient(model: &dyn PerceptionModel, f: [f64; 3]) {

@@ -294,3 +294,64 @@ fn regression_a_model_fitted_to_synthetic_data_says_so_everywhere() {
         "{labels}"
     );
 }
+
+/// A quadratic fitted to a 16-controller kit was refused by `heft design`
+/// ("the model predicts -1.0034e5 × -5.2690e4 mm"): the load check
+/// evaluated it at reference plates far outside its data. Now each family's
+/// fit designs, and a target that needs the model outside its data says so.
+#[test]
+fn regression_a_model_fitted_by_each_family_designs() {
+    let root = temp_dir("every-family");
+    let dir = root.join("kit");
+    let o = heft(&[
+        "kit",
+        "--out",
+        dir.to_str().unwrap(),
+        "--simulate",
+        "4",
+        "--seed",
+        "1",
+        "--formats",
+        "none",
+    ]);
+    assert!(o.status.success(), "{}", text(&o).1);
+    let responses = dir.join("responses.csv");
+    for family in ["linear", "quadratic", "power", "gpr"] {
+        let model = root.join(format!("{family}.json"));
+        let o = heft(&[
+            "fit",
+            responses.to_str().unwrap(),
+            "--family",
+            family,
+            "--out",
+            model.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{family}: {}", text(&o).1);
+        let out = root.join(format!("d-{family}"));
+        let o = heft(&[
+            "design",
+            "--target-size",
+            "300x160",
+            "--model",
+            model.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{family}: {}", text(&o).1);
+    }
+    let o = heft(&[
+        "design",
+        "--target-size",
+        "600x300",
+        "--model",
+        root.join("quadratic.json").to_str().unwrap(),
+        "--out",
+        root.join("far").to_str().unwrap(),
+    ]);
+    let (_, err) = text(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        err.contains("outside the data model") && err.contains("extrapolation"),
+        "{err}"
+    );
+}
