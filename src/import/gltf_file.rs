@@ -59,9 +59,76 @@ fn check_glb_length(bytes: &[u8]) -> std::result::Result<(), String> {
     Ok(())
 }
 
+/// The glTF JSON of a `.gltf` file or a GLB's first chunk, when it parses.
+fn json_of(bytes: &[u8]) -> Option<serde_json::Value> {
+    let text = if bytes.starts_with(b"glTF") {
+        let len = u32::from_le_bytes(bytes.get(12..16)?.try_into().ok()?) as usize;
+        bytes.get(20..20usize.checked_add(len)?)?
+    } else {
+        bytes
+    };
+    serde_json::from_slice(text).ok()
+}
+
+/// Refuses a reference to an accessor, buffer view or buffer the file does
+/// not have, naming the field (gltf 1.4's own validation indexes by them
+/// and panics). A file whose JSON does not parse is left to gltf's message.
+fn check_references(bytes: &[u8]) -> std::result::Result<(), String> {
+    let Some(json) = json_of(bytes) else {
+        return Ok(());
+    };
+    let count = |key: &str| json.get(key).and_then(|v| v.as_array()).map_or(0, Vec::len);
+    let (accessors, views, buffers) = (count("accessors"), count("bufferViews"), count("buffers"));
+    let check = |path: String, v: &serde_json::Value, n: usize, what: &str| match v.as_u64() {
+        Some(i) if usize::try_from(i).is_ok_and(|i| i < n) => Ok(()),
+        _ => Err(format!("{path} is {v}, but the file has {n} {what}")),
+    };
+    let list = |key: &str| {
+        json.get(key)
+            .and_then(|v| v.as_array())
+            .cloned()
+            .unwrap_or_default()
+    };
+    for (m, mesh) in list("meshes").iter().enumerate() {
+        let prims = mesh
+            .get("primitives")
+            .and_then(|p| p.as_array())
+            .cloned()
+            .unwrap_or_default();
+        for (k, prim) in prims.iter().enumerate() {
+            let at = format!("meshes[{m}].primitives[{k}]");
+            if let Some(attrs) = prim.get("attributes").and_then(|a| a.as_object()) {
+                for (name, v) in attrs {
+                    check(format!("{at}.attributes.{name}"), v, accessors, "accessors")?;
+                }
+            }
+            if let Some(v) = prim.get("indices") {
+                check(format!("{at}.indices"), v, accessors, "accessors")?;
+            }
+        }
+    }
+    for (a, acc) in list("accessors").iter().enumerate() {
+        if let Some(v) = acc.get("bufferView") {
+            check(
+                format!("accessors[{a}].bufferView"),
+                v,
+                views,
+                "buffer views",
+            )?;
+        }
+    }
+    for (b, view) in list("bufferViews").iter().enumerate() {
+        if let Some(v) = view.get("buffer") {
+            check(format!("bufferViews[{b}].buffer"), v, buffers, "buffers")?;
+        }
+    }
+    Ok(())
+}
+
 fn read_checked(bytes: &[u8], path: &Path, folder: Option<&Path>) -> Result<Model3> {
     let bad = |m: String| Error::bad_file(path, m);
     check_glb_length(bytes).map_err(bad)?;
+    check_references(bytes).map_err(bad)?;
     let g = gltf::Gltf::from_slice(bytes).map_err(|e| bad(format!("not a valid glTF: {e}")))?;
     let buffers: Vec<Vec<u8>> = g
         .buffers()

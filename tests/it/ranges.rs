@@ -304,3 +304,22 @@ fn regression_scale_deformation_scales_what_reaches_out_beside_the_handle() {
         );
     }
 }
+
+/// A primitive whose POSITION names an accessor the file lacks reached a
+/// panic inside gltf's own validation; its message named no field.
+#[test]
+fn regression_a_reference_past_the_accessors_names_the_field() {
+    let dir = temp_dir("bad-accessor");
+    let (mut json, bin) = gltf_parts(&sword(false));
+    json["meshes"][0]["primitives"][0]["attributes"]["POSITION"] = 7.into();
+    let p = dir.join("a.glb");
+    std::fs::write(&p, glb_of(&json, bin)).unwrap();
+    let e = heft::import::model::Model3::load(&p, None).unwrap_err();
+    assert!(e.is_user_error());
+    assert!(
+        e.to_string().contains(
+            "meshes[0].primitives[0].attributes.POSITION is 7, but the file has 6 accessors"
+        ),
+        "{e}"
+    );
+}
