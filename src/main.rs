@@ -16,28 +16,8 @@ const EXIT_CHECKS_FAILED: u8 = 3;
 
 fn main() -> ExitCode {
     let cli = cli::Cli::parse();
-    // A panic is a bug in heft: its place and message are kept (not printed
-    // as a panic with a backtrace) and reported as an internal error.
-    let panicked = std::sync::Arc::new(std::sync::Mutex::new(String::new()));
-    {
-        let panicked = std::sync::Arc::clone(&panicked);
-        std::panic::set_hook(Box::new(move |info| {
-            if let Ok(mut m) = panicked.lock() {
-                *m = info.to_string();
-            }
-        }));
-    }
     let stdout = std::io::stdout();
-    let run = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        cli::run(cli, &mut stdout.lock())
-    }));
-    let result = run.unwrap_or_else(|_| {
-        let what = panicked.lock().map(|m| m.clone()).unwrap_or_default();
-        Err(anyhow::Error::new(heft::Error::Internal(format!(
-            "heft stopped on an unexpected condition ({}); please report it with the command and its inputs",
-            what.lines().next().unwrap_or("no message")
-        ))))
-    });
+    let result = cli::errors::catching_panics(|| cli::run(cli, &mut stdout.lock()));
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

@@ -56,3 +56,41 @@ pub fn describe(e: &anyhow::Error) -> String {
         .collect::<Vec<_>>()
         .join(": ")
 }
+
+/// Runs `f`, turning a panic inside it into an internal error that keeps
+/// the panic's place and message (not printed as a panic with a backtrace):
+/// a panic is a bug in heft, reported like any other.
+pub fn catching_panics(f: impl FnOnce() -> anyhow::Result<()>) -> anyhow::Result<()> {
+    let panicked = std::sync::Arc::new(std::sync::Mutex::new(String::new()));
+    let previous = std::panic::take_hook();
+    {
+        let panicked = std::sync::Arc::clone(&panicked);
+        std::panic::set_hook(Box::new(move |info| {
+            if let Ok(mut m) = panicked.lock() {
+                *m = info.to_string();
+            }
+        }));
+    }
+    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(f));
+    std::panic::set_hook(previous);
+    result.unwrap_or_else(|_| {
+        let what = panicked.lock().map(|m| m.clone()).unwrap_or_default();
+        let what = what.lines().collect::<Vec<_>>().join(" ");
+        Err(anyhow::Error::new(heft::Error::Internal(format!(
+            "heft stopped on an unexpected condition ({what}); please report it with the command and its inputs"
+        ))))
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_panic_becomes_an_internal_error_with_its_message() {
+        let e = catching_panics(|| panic!("index 7 out of range")).unwrap_err();
+        let h = e.downcast_ref::<heft::Error>().unwrap();
+        assert!(!h.is_user_error());
+        assert!(e.to_string().contains("index 7 out of range"), "{e}");
+    }
+}

@@ -69,7 +69,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let stdout = std::io::stdout();
     let out = &mut stdout.lock();
-    let done = match cli.command {
+    let done = errors::catching_panics(|| match cli.command {
         Command::Design(a) => design::run(&a, out),
         Command::Fit(a) => fit::run(&a, out),
         Command::Deform(a) => deform::run(&a, out),
@@ -78,7 +78,7 @@ fn main() -> ExitCode {
         Command::Serve(a) => serve::run(&a, out),
         Command::Import(a) => import::run(&a, out),
         Command::ImportOne(a) => import::run_one(&a, out),
-    };
+    });
     match done {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
