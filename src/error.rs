@@ -48,7 +48,7 @@ pub enum Error {
     /// A perception model was evaluated outside the domain where it is defined.
     #[error("perception model '{model}': {message}")]
     ModelDomain {
-        /// The model's family.
+        /// The model: its name and family, or its family alone.
         model: String,
         /// What was out of its domain.
         message: String,

@@ -302,9 +302,18 @@ impl Model {
             })
     }
 
-    /// Predicts, see [`PerceptionModel::predict`].
+    /// Predicts, see [`PerceptionModel::predict`]; a domain error names the
+    /// model as well as its family.
     pub fn predict(&self, features: [f64; 3]) -> Result<Perceived> {
-        self.eval.predict(features)
+        self.eval.predict(features).map_err(|e| match e {
+            Error::ModelDomain { model, message } if model == self.file.family => {
+                Error::ModelDomain {
+                    model: format!("{} ({model})", self.file.name),
+                    message,
+                }
+            }
+            other => other,
+        })
     }
 
     /// The features of the data a fitted model was fitted to,

@@ -367,7 +367,10 @@ fn regression_instanced_scenes_are_answered() {
             "{extra} {dag}: {err}"
         );
         if !ok {
-            assert!(err.contains("toward +y"), "{err}");
+            assert!(
+                err.contains("toward +y") && err.contains("dynamic-touch-prior (power)"),
+                "{err}"
+            );
         }
     }
 }
