@@ -141,23 +141,21 @@ impl OutputSet {
     /// to one), so that a set that cannot be renamed whole renames nothing.
     /// Returns the final paths.
     pub fn commit(mut self) -> Result<Vec<PathBuf>> {
-        let files = std::mem::take(&mut self.files);
-        for (_, path) in &files {
-            if let Ok(m) = std::fs::symlink_metadata(path) {
-                if m.is_dir() {
-                    for (t, _) in &files {
-                        let _ = std::fs::remove_file(t);
-                    }
-                    return Err(Error::Write {
-                        path: path.clone(),
-                        source: std::io::Error::new(
-                            std::io::ErrorKind::IsADirectory,
-                            "a folder has the name of the file to write",
-                        ),
-                    });
-                }
-            }
+        // Refused here, the set is dropped and removes its temporaries.
+        if let Some((_, path)) = self
+            .files
+            .iter()
+            .find(|(_, path)| std::fs::symlink_metadata(path).is_ok_and(|m| m.is_dir()))
+        {
+            return Err(Error::Write {
+                path: path.clone(),
+                source: std::io::Error::new(
+                    std::io::ErrorKind::IsADirectory,
+                    "a folder has the name of the file to write",
+                ),
+            });
         }
+        let files = std::mem::take(&mut self.files);
         let mut done = Vec::with_capacity(files.len());
         for (k, (tmp, path)) in files.iter().enumerate() {
             if let Err(source) = std::fs::rename(tmp, path) {

@@ -67,7 +67,7 @@ impl CheckSpec {
     /// bad flag is refused before anything is computed or written).
     pub fn validate(&self) -> Result<()> {
         if let Some(v) = self.margin_mm {
-            in_range(Field::Margin, v, 0.0, 100.0)?;
+            crate::limits::check(Field::Margin, v, crate::limits::MARGIN_MM)?;
         }
         if let Some(v) = self.max_mass_g {
             in_range(Field::MaxMass, v, 0.0, 1e6)?;
@@ -94,11 +94,10 @@ impl CheckSpec {
     pub fn options(&self, d: &Design) -> Result<CheckOptions> {
         let o = &d.request.options;
         let mut c = CheckOptions::for_design(d);
-        c.margin_mm = in_range(
+        c.margin_mm = crate::limits::check(
             Field::Margin,
             self.margin_mm.unwrap_or(o.grid.margin_mm),
-            0.0,
-            100.0,
+            crate::limits::MARGIN_MM,
         )?;
         c.max_mass_g = in_range(
             Field::MaxMass,

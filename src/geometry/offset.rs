@@ -8,7 +8,8 @@
 use super::polygon::{Point, Ring};
 use clipper2::{EndType, FillRule, JoinType, Milli, Paths};
 
-fn to_paths(rings: &[Ring]) -> Paths<Milli> {
+/// Rings as clipper2 paths at the `Milli` scale.
+pub(crate) fn to_paths(rings: &[Ring]) -> Paths<Milli> {
     let v: Vec<Vec<(f64, f64)>> = rings
         .iter()
         .map(|r| r.iter().map(|p| (p[0], p[1])).collect())
@@ -16,7 +17,8 @@ fn to_paths(rings: &[Ring]) -> Paths<Milli> {
     Paths::<Milli>::from(v)
 }
 
-fn from_paths(paths: &Paths<Milli>) -> Vec<Ring> {
+/// Clipper2 paths as rings, those of fewer than 3 points dropped.
+pub(crate) fn from_paths(paths: &Paths<Milli>) -> Vec<Ring> {
     paths
         .iter()
         .map(|path| path.iter().map(|p| [p.x(), p.y()]).collect::<Ring>())

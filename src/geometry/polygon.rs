@@ -29,7 +29,6 @@ pub struct Polygon {
 /// Axis-aligned bounding box `[x_min, y_min, x_max, y_max]` in mm.
 pub type Bbox = [f64; 4];
 
-#[cfg(test)]
 /// The CCW ring of the rectangle `[x0, x1] × [y0, y1]`.
 pub(crate) fn rectangle_ring(x0: f64, y0: f64, x1: f64, y1: f64) -> Ring {
     vec![[x0, y0], [x1, y0], [x1, y1], [x0, y1]]

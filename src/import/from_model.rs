@@ -22,11 +22,11 @@
 use super::model::Model3;
 use super::silhouette::{filled_outline, filled_rings, CLOSING_MM};
 use crate::error::{Error, Field, Result};
-use crate::geometry::polygon::{bbox, point_in_ring};
+use crate::geometry::offset::{from_paths, to_paths};
+use crate::geometry::polygon::{bbox, mirror_x, point_in_ring, rectangle_ring};
 use crate::geometry::{AreaMoments, Point, Ring};
 use crate::outline::ShapeSize;
 use crate::outline::{Handle, Outline, DEFAULT_HANDLE};
-use clipper2::{Milli, Paths};
 use nalgebra::{Matrix3, Vector3};
 use std::path::Path;
 
@@ -58,6 +58,18 @@ pub enum HandleSpec {
         /// Direction of +z.
         normal: [f64; 3],
     },
+}
+
+impl HandleSpec {
+    /// The model's own frame as the handle frame: the handle centred on the
+    /// origin along +y, the plate's normal +z (a model already placed so).
+    pub fn model_frame() -> Self {
+        HandleSpec::Explicit {
+            point: [0.0, 0.0, 0.0],
+            axis: [0.0, 1.0, 0.0],
+            normal: [0.0, 0.0, 1.0],
+        }
+    }
 }
 
 /// An orthonormal frame.
@@ -264,19 +276,18 @@ pub fn target_from_model(
         })
         .collect();
     let h = handle.rect();
-    let handle_ring = vec![[h[0], h[1]], [h[2], h[1]], [h[2], h[3]], [h[0], h[3]]];
+    let handle_ring = rectangle_ring(h[0], h[1], h[2], h[3]);
     let mut silhouette = filled_outline(&local, &model.triangles, &[handle_ring])?;
     let mut pieces = std::mem::take(&mut silhouette.rings);
     let with_handle = pieces
         .iter()
         .position(|r| point_in_ring([0.0, 0.0], r))
         .unwrap_or(0);
-    if pieces.is_empty() {
-        return Err(Error::invalid("target", "the projected outline is empty"));
-    }
+    let b = pieces
+        .get(with_handle)
+        .and_then(|r| bbox(r))
+        .ok_or_else(|| Error::invalid("target", "the projected outline is empty"))?;
     let ring = pieces.swap_remove(with_handle);
-    let b =
-        bbox(&ring).ok_or_else(|| Error::invalid("target", "the projected outline is empty"))?;
     let mut warnings = handle_warning;
     warnings.extend(dropped_pieces(&ring, pieces));
     let m = AreaMoments::of_ring(&ring);
@@ -309,17 +320,8 @@ pub fn target_from_model(
 /// or touch itself, the closed union undoes it): the largest ring,
 /// counter-clockwise.
 fn symmetrized(ring: &Ring) -> Result<Ring> {
-    let mirrored: Ring = ring.iter().rev().map(|p| [-p[0], p[1]]).collect();
-    let sym = filled_rings(&[ring.clone(), mirrored], CLOSING_MM)?;
-    let simplified: Vec<Ring> = Paths::<Milli>::from(
-        sym.iter()
-            .map(|r| r.iter().map(|p| (p[0], p[1])).collect::<Vec<_>>())
-            .collect::<Vec<_>>(),
-    )
-    .simplify(SIMPLIFY_MM, false)
-    .iter()
-    .map(|p| p.iter().map(|q| [q.x(), q.y()]).collect())
-    .collect();
+    let sym = filled_rings(&[ring.clone(), mirror_x(ring)], CLOSING_MM)?;
+    let simplified = from_paths(&to_paths(&sym).simplify(SIMPLIFY_MM, false));
     // A closing can leave two lobes touching where its shrink parted them;
     // a wider one (still within the simplification's tolerance) fuses them.
     let mut touching = None;

@@ -77,24 +77,25 @@ fn check_references(bytes: &[u8]) -> std::result::Result<(), String> {
     let Some(json) = json_of(bytes) else {
         return Ok(());
     };
-    let count = |key: &str| json.get(key).and_then(|v| v.as_array()).map_or(0, Vec::len);
-    let (accessors, views, buffers) = (count("accessors"), count("bufferViews"), count("buffers"));
-    let check = |path: String, v: &serde_json::Value, n: usize, what: &str| match v.as_u64() {
-        Some(i) if usize::try_from(i).is_ok_and(|i| i < n) => Ok(()),
-        _ => Err(format!("{path} is {v}, but the file has {n} {what}")),
-    };
     let list = |key: &str| {
         json.get(key)
             .and_then(|v| v.as_array())
-            .cloned()
-            .unwrap_or_default()
+            .map_or(&[][..], Vec::as_slice)
+    };
+    let (accessors, views, buffers) = (
+        list("accessors").len(),
+        list("bufferViews").len(),
+        list("buffers").len(),
+    );
+    let check = |path: String, v: &serde_json::Value, n: usize, what: &str| match v.as_u64() {
+        Some(i) if usize::try_from(i).is_ok_and(|i| i < n) => Ok(()),
+        _ => Err(format!("{path} is {v}, but the file has {n} {what}")),
     };
     for (m, mesh) in list("meshes").iter().enumerate() {
         let prims = mesh
             .get("primitives")
             .and_then(|p| p.as_array())
-            .cloned()
-            .unwrap_or_default();
+            .map_or(&[][..], Vec::as_slice);
         for (k, prim) in prims.iter().enumerate() {
             let at = format!("meshes[{m}].primitives[{k}]");
             if let Some(attrs) = prim.get("attributes").and_then(|a| a.as_object()) {

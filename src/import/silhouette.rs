@@ -42,6 +42,7 @@
 //! mm, handle frame.
 
 use crate::error::{Error, Result};
+use crate::geometry::offset::{from_paths, to_paths};
 use crate::geometry::polygon::orient;
 use crate::geometry::{Point, Ring};
 use crate::outline::MAX_EXTENT_MM;
@@ -128,15 +129,7 @@ pub fn filled_outline(
         pieces = next;
     }
     let mut root = pieces.pop().unwrap_or_else(|| Paths::new(vec![]));
-    root.push(grown(
-        Paths::<Milli>::from(
-            extra
-                .iter()
-                .map(|r| r.iter().map(|p| (p[0], p[1])).collect::<Vec<_>>())
-                .collect::<Vec<_>>(),
-        ),
-        CLOSING_MM,
-    ));
+    root.push(grown(to_paths(extra), CLOSING_MM));
     let mut rings = disjoint(root, CLOSING_MM)?;
     rings.sort_by(|a, b| ring_area(b).total_cmp(&ring_area(a)));
     Ok(Silhouette {
@@ -151,13 +144,7 @@ pub fn filled_outline(
 /// disjoint rings, counter-clockwise, the largest first. Rings that touch or
 /// nearly touch (closer than twice `closing_mm`) come out fused.
 pub fn filled_rings(rings: &[Ring], closing_mm: f64) -> Result<Vec<Ring>> {
-    let paths = Paths::<Milli>::from(
-        rings
-            .iter()
-            .map(|r| r.iter().map(|p| (p[0], p[1])).collect::<Vec<_>>())
-            .collect::<Vec<_>>(),
-    );
-    let union = outer_union(&paths, None)?;
+    let union = outer_union(&to_paths(rings), None)?;
     let mut rings = disjoint(grown(union, closing_mm), closing_mm)?;
     rings.sort_by(|a, b| ring_area(b).total_cmp(&ring_area(a)));
     Ok(rings)
@@ -307,12 +294,7 @@ fn square_sum(triangle: [Point; 3], h: f64) -> Vec<Point> {
 
 /// `paths` grown by `by_mm` (square joins), holes dropped.
 fn grown(paths: Paths<Milli>, by_mm: f64) -> Paths<Milli> {
-    paths
-        .inflate(by_mm, JoinType::Square, EndType::Polygon, 2.0)
-        .iter()
-        .filter(|p| p.signed_area() > 0.0)
-        .cloned()
-        .collect()
+    outer(&paths.inflate(by_mm, JoinType::Square, EndType::Polygon, 2.0))
 }
 
 /// Interleaves the bits of two 16-bit cell numbers.
@@ -327,19 +309,27 @@ fn morton(x: u32, y: u32) -> u32 {
     spread(x) | (spread(y) << 1)
 }
 
-/// The union of `a` and `b` (non-zero rule), its holes dropped.
-fn outer_union(a: &Paths<Milli>, b: Option<&Paths<Milli>>) -> Result<Paths<Milli>> {
+/// The union of `a` and `b` (non-zero rule), holes kept.
+fn union(a: &Paths<Milli>, b: Option<&Paths<Milli>>) -> Result<Paths<Milli>> {
     let clip = b.cloned().unwrap_or_else(|| Paths::new(vec![]));
-    let union = a
-        .to_clipper_subject()
+    a.to_clipper_subject()
         .add_clip(clip)
         .union(FillRule::NonZero)
-        .map_err(|e| Error::Internal(format!("clipper union: {e:?}")))?;
-    Ok(union
+        .map_err(|e| Error::Internal(format!("clipper union: {e:?}")))
+}
+
+/// The outer (counter-clockwise) rings of `paths`: its holes dropped.
+fn outer(paths: &Paths<Milli>) -> Paths<Milli> {
+    paths
         .iter()
         .filter(|p| p.signed_area() > 0.0)
         .cloned()
-        .collect())
+        .collect()
+}
+
+/// The union of `a` and `b` (non-zero rule), its holes dropped.
+fn outer_union(a: &Paths<Milli>, b: Option<&Paths<Milli>>) -> Result<Paths<Milli>> {
+    Ok(outer(&union(a, b)?))
 }
 
 /// Outer rings of `paths` unioned until none lies inside another (each pass
@@ -347,29 +337,16 @@ fn outer_union(a: &Paths<Milli>, b: Option<&Paths<Milli>>) -> Result<Paths<Milli
 /// shrunk by `by_mm`.
 fn disjoint(mut paths: Paths<Milli>, by_mm: f64) -> Result<Vec<Ring>> {
     for _ in 0..64 {
-        let union = paths
-            .to_clipper_subject()
-            .add_clip(Paths::<Milli>::new(vec![]))
-            .union(FillRule::NonZero)
-            .map_err(|e| Error::Internal(format!("clipper union: {e:?}")))?;
-        let holes = union.iter().any(|p| p.signed_area() <= 0.0);
-        paths = union
-            .iter()
-            .filter(|p| p.signed_area() > 0.0)
-            .cloned()
-            .collect();
-        if !holes {
-            return Ok(paths
-                .inflate(
-                    -by_mm,
-                    JoinType::Miter,
-                    EndType::Polygon,
-                    MITER_LIMIT_SCALED,
-                )
-                .iter()
-                .filter(|p| p.signed_area() > 0.0)
-                .map(|p| p.iter().map(|q| [q.x(), q.y()]).collect())
-                .collect());
+        let all = union(&paths, None)?;
+        paths = outer(&all);
+        if paths.len() == all.len() {
+            let shrunk = paths.inflate(
+                -by_mm,
+                JoinType::Miter,
+                EndType::Polygon,
+                MITER_LIMIT_SCALED,
+            );
+            return Ok(from_paths(&outer(&shrunk)));
         }
     }
     Err(Error::Internal(

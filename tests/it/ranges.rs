@@ -9,13 +9,18 @@ use crate::common;
 use common::meshes::*;
 use common::*;
 
-/// Exit 2 with a message that contains `needle`.
+/// `heft args` exits 2 with a message that contains `needle`.
 fn refused(args: &[&str], needle: &str) {
-    let o = heft(args);
-    let (_, err) = text(&o);
-    assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
-    assert!(err.contains(needle), "{args:?}: {err}");
+    assert_refused(&heft(args), needle);
+}
+
+/// A run that exited 2 with a message that contains `needle`; the message.
+fn assert_refused(o: &std::process::Output, needle: &str) -> String {
+    let (_, err) = text(o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains(needle), "{err}");
     assert!(!err.contains("panicked"), "{err}");
+    err
 }
 
 /// A 300 × 160 mm design on the paper frame, written to `dir/d`.
@@ -101,13 +106,8 @@ fn regression_a_design_files_bad_option_names_the_file_and_field() {
     v["request"]["options"]["grid"]["margin_mm"] = (-5.0).into();
     let bad = dir.join("bad.json");
     std::fs::write(&bad, v.to_string()).unwrap();
-    let o = heft(&["check", bad.to_str().unwrap()]);
-    let (_, err) = text(&o);
-    assert_eq!(o.status.code(), Some(2), "{err}");
-    assert!(
-        err.contains("bad.json") && err.contains("margin_mm"),
-        "{err}"
-    );
+    let err = assert_refused(&heft(&["check", bad.to_str().unwrap()]), "bad.json");
+    assert!(err.contains("margin_mm"), "{err}");
     assert!(!err.contains("--margin"), "{err}");
 }
 
@@ -148,10 +148,10 @@ fn regression_a_node_chain_over_256_levels_is_refused() {
     std::fs::write(&deep, chained(257)).unwrap();
     let ok = dir.join("ok.glb");
     std::fs::write(&ok, chained(256)).unwrap();
-    let o = design_grip_model(&deep, &dir.join("o1"));
-    let (_, err) = text(&o);
-    assert_eq!(o.status.code(), Some(2), "{err}");
-    assert!(err.contains("deeper than 256"), "{err}");
+    assert_refused(
+        &design_grip_model(&deep, &dir.join("o1")),
+        "deeper than 256",
+    );
     let o = design_grip_model(&ok, &dir.join("o2"));
     assert!(o.status.success(), "{}", text(&o).1);
 }
@@ -177,10 +177,10 @@ fn regression_a_collapsed_handle_part_says_so() {
     json["nodes"][0]["scale"] = serde_json::json!([0.0, 0.0, 0.0]);
     let p = dir.join("z.glb");
     std::fs::write(&p, glb_of(&json, bin)).unwrap();
-    let o = design_grip_model(&p, &dir.join("o"));
-    let (_, err) = text(&o);
-    assert_eq!(o.status.code(), Some(2), "{err}");
-    assert!(err.contains("part 'Grip' has no usable triangles"), "{err}");
+    assert_refused(
+        &design_grip_model(&p, &dir.join("o")),
+        "part 'Grip' has no usable triangles",
+    );
 }
 
 /// `--out` naming a file, and a final name taken by a folder (which renamed

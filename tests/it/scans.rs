@@ -170,11 +170,7 @@ fn regression_holey_scans_give_a_valid_outline_near_the_exact_union() {
             "{area} vs {exact_area}"
         );
         // Through the whole import, the outline is a target.
-        let spec = HandleSpec::Explicit {
-            point: [0.0, 0.0, 0.0],
-            axis: [0.0, 1.0, 0.0],
-            normal: [0.0, 0.0, 1.0],
-        };
+        let spec = HandleSpec::model_frame();
         let t = target_from_model(&m, &spec, 1.0, None, "spoon").unwrap();
         assert!((t.size.length_mm - 240.0).abs() < 1.0, "{:?}", t.size);
     }
@@ -382,11 +378,7 @@ fn regression_a_far_soup_is_refused_before_any_union() {
     let dir = temp_dir("far-soup");
     let p = write(&dir, "far.obj", far_soup(10_000).as_bytes());
     let m = Model3::load(&p, None).unwrap();
-    let spec = HandleSpec::Explicit {
-        point: [0.0, 0.0, 0.0],
-        axis: [0.0, 1.0, 0.0],
-        normal: [0.0, 0.0, 1.0],
-    };
+    let spec = HandleSpec::model_frame();
     let e = target_from_model(&m, &spec, 1.0, None, "far").unwrap_err();
     assert!(e.is_user_error());
     assert!(e.to_string().contains("beyond ±3000 mm"), "{e}");

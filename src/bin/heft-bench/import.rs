@@ -39,7 +39,7 @@ pub struct ImportOneArgs {
 struct Measured {
     read_s: f64,
     outline_s: f64,
-    peak_mib: f64,
+    peak_mb: f64,
     vertices: usize,
     projected: usize,
     unioned: usize,
@@ -53,12 +53,7 @@ pub fn run_one(args: &ImportOneArgs, out: &mut dyn std::io::Write) -> anyhow::Re
     let model = Model3::load(&args.path, None)?;
     let read_s = t.elapsed().as_secs_f64();
     let t = Instant::now();
-    let spec = HandleSpec::Explicit {
-        point: [0.0, 0.0, 0.0],
-        axis: [0.0, 1.0, 0.0],
-        normal: [0.0, 0.0, 1.0],
-    };
-    let target = target_from_model(&model, &spec, 1.0, None, "scan")?;
+    let target = target_from_model(&model, &HandleSpec::model_frame(), 1.0, None, "scan")?;
     let outline_s = t.elapsed().as_secs_f64();
     for w in model.warnings.iter().chain(&target.warnings) {
         eprintln!("heft-bench: warning: {w}");
@@ -100,20 +95,18 @@ fn measure(path: &std::path::Path) -> anyhow::Result<Measured> {
         stderr.trim()
     );
     let text = String::from_utf8(child.stdout)?;
-    let v: Vec<f64> = text
-        .split_whitespace()
-        .map(str::parse)
-        .collect::<Result<_, _>>()?;
-    anyhow::ensure!(v.len() == 7, "import-one printed {text:?}");
-    let count = |x: f64| format!("{x}").parse::<usize>().unwrap_or(0);
+    let w: Vec<&str> = text.split_whitespace().collect();
+    anyhow::ensure!(w.len() == 7, "import-one printed {text:?}");
+    let real = |k: usize| w[k].parse::<f64>();
+    let count = |k: usize| w[k].parse::<usize>();
     Ok(Measured {
-        read_s: v[0],
-        outline_s: v[1],
-        peak_mib: v[2] / 1024.0,
-        vertices: count(v[3]),
-        projected: count(v[4]),
-        unioned: count(v[5]),
-        area_mm2: v[6],
+        read_s: real(0)?,
+        outline_s: real(1)?,
+        peak_mb: real(2)? * 1024.0 / 1e6,
+        vertices: count(3)?,
+        projected: count(4)?,
+        unioned: count(5)?,
+        area_mm2: real(6)?,
     })
 }
 
@@ -204,13 +197,13 @@ pub fn run(args: &BenchImportArgs, out: &mut dyn std::io::Write) -> anyhow::Resu
             m.read_s,
             m.outline_s,
             total,
-            m.peak_mib * 1.048_576,
+            m.peak_mb,
             format!("{}/{}", m.unioned, m.projected),
             m.vertices,
             m.area_mm2
         )?;
         times.push((triangles as f64, total));
-        peaks.push((triangles as f64, m.peak_mib));
+        peaks.push((triangles as f64, m.peak_mb));
     }
     std::fs::remove_dir_all(&dir).ok();
     if counts.len() >= 2 {
