@@ -18,7 +18,9 @@ pub mod layers;
 pub mod marks;
 pub mod mesh;
 pub mod pdf_sheet;
+pub mod placement;
 pub mod plane;
+pub mod print_settings;
 pub mod step_writer;
 pub mod stl_writer;
 pub mod stroke_font;
@@ -138,6 +140,10 @@ pub struct ExportOptions {
     /// reproducible files, e.g. from `SOURCE_DATE_EPOCH`); default none:
     /// the time of writing.
     pub written_at_unix_s: Option<i64>,
+    /// The printer's bed the 3MF's build item is placed on (turned and
+    /// centred by [`placement::place`]) and the sheet names; default none:
+    /// the part as drawn, its handle at the origin.
+    pub bed: Option<placement::Bed>,
 }
 
 impl ExportOptions {
@@ -160,6 +166,7 @@ impl Default for ExportOptions {
             labels: LabelStyle::default(),
             scale_bar: true,
             written_at_unix_s: None,
+            bed: None,
         }
     }
 }

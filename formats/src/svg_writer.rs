@@ -1,7 +1,7 @@
 //! SVG for laser software (LightBurn, xTool, Glowforge, Inkscape): sized in
 //! millimetres (`width="…mm"`, viewBox in mm, so it imports at true scale),
-//! the layers of [`crate::layers`] as groups with their colours, hairline
-//! strokes, no fills, every number rounded to 0.001 mm. SVG's `y` points
+//! the layers of [`crate::layers`] as groups with their colours, strokes
+//! [`STROKE_MM`] wide, no fills, every number rounded to 0.001 mm. SVG's `y` points
 //! down: the handle frame's `y` is drawn as `-y`. Kerf compensation as in
 //! the DXF; the marks are placed by [`crate::marks`].
 
@@ -14,8 +14,15 @@ use svg::node::element::path::Data;
 use svg::node::element::{Circle, Group, Path, Rectangle, Text};
 use svg::Document;
 
-/// Stroke width of a hairline, mm.
-pub const HAIRLINE_MM: f64 = 0.01;
+/// Stroke width, mm: about a laser's kerf, so the file looks in a browser
+/// or viewer as it will be cut (a 0.01 mm hairline draws no pixel at
+/// 96 dpi). Laser software (LightBurn, xTool Creative Space, Glowforge)
+/// takes the paths and their colours and ignores the width; a print-driver
+/// cutter that takes only hairlines as vectors (Epilog, Trotec, ULS) needs
+/// the strokes set to hairline after import, or the DXF. Not
+/// `vector-effect: non-scaling-stroke`: librsvg (2.54) and other viewers
+/// ignore it and draw the width in the viewBox's millimetres.
+pub const STROKE_MM: f64 = 0.2;
 /// Margin around the part, mm.
 const MARGIN_MM: f64 = 5.0;
 
@@ -27,7 +34,7 @@ fn group(layer: LaserLayer) -> Group {
         .set("id", layer.name)
         .set("fill", "none")
         .set("stroke", layer.rgb)
-        .set("stroke-width", HAIRLINE_MM)
+        .set("stroke-width", STROKE_MM)
 }
 
 /// Polylines as one path, `y` flipped; `closed` closes each.

@@ -5,17 +5,31 @@
 //! there would be printed in plastic. Where they go is the sheet's and (for
 //! a printed plate) the sealed cavities'.
 //!
-//! For a printed plate the package also carries the pause before the first
-//! layer over the cavities ([`crate::Printed`]), for the slicers that read
-//! one from a 3MF:
-//! - PrusaSlicer: `Metadata/Prusa_Slicer_custom_gcode_per_print_z.xml`, a
-//!   `code` of type 1 (pause print) at `print_z`; the G-code gets the
-//!   printer profile's pause G-code (M601 on Prusa printers) with the
-//!   message as M117.
-//! - Bambu Studio and OrcaSlicer: `Metadata/custom_gcode_per_layer.xml`, a
-//!   `layer` of type 1 (pause) at `top_z` on plate 1. Both read it only from
-//!   a project they wrote themselves, so the sheet names the layer to pause
-//!   at by hand.
+//! Given a printer's bed ([`crate::ExportOptions::bed`]), the build item's
+//! transform (core §3.4.1) places the plate on it as
+//! [`crate::placement::place`] decides (turned as the `bed` check found it
+//! fits, centred, its bottom face on the bed); PrusaSlicer's command line
+//! slices it where it stands.
+//!
+//! For a printed plate the package also carries what the print must be for
+//! the design's mass properties to hold ([`crate::print_settings`]) and the
+//! pause before the first layer over the cavities ([`crate::Printed`]):
+//! - PrusaSlicer: the print's settings in `Metadata/Slic3r_PE.config`
+//!   (`; key = value` lines: `fill_density`, `fill_pattern`, `layer_height`,
+//!   `first_layer_height`, `skirt_distance`), which its command line and
+//!   "open as project" apply; the per-object ones again in
+//!   `Metadata/Slic3r_PE_model.config` (`fill_density`, `fill_pattern`,
+//!   `layer_height`), which its "import" (geometry into the user's own
+//!   profiles) keeps; the pause in
+//!   `Metadata/Prusa_Slicer_custom_gcode_per_print_z.xml`, a `code` of type 1
+//!   (pause print) at `print_z`, whose G-code is the printer profile's pause
+//!   (M601 on Prusa printers) with the message as M117.
+//! - Bambu Studio and OrcaSlicer: the pause in
+//!   `Metadata/custom_gcode_per_layer.xml`, a `layer` of type 1 (pause) at
+//!   `top_z` on plate 1. Both read settings and pauses only from a project
+//!   whose `Application` names their own version, which this file does not
+//!   claim: they import its geometry, and the sheet lists the settings and
+//!   the layer to pause at to set by hand.
 
 use crate::mesh::{plate_mesh, Mesh};
 use crate::{ExportOptions, Exporter, FormatError, Part, Printed};
@@ -30,12 +44,17 @@ pub struct ThreeMf;
 pub const PRUSA_PAUSE_PART: &str = "Metadata/Prusa_Slicer_custom_gcode_per_print_z.xml";
 /// Bambu Studio's and OrcaSlicer's per-layer custom G-code part.
 pub const BAMBU_PAUSE_PART: &str = "Metadata/custom_gcode_per_layer.xml";
+/// PrusaSlicer's print configuration part.
+pub const PRUSA_CONFIG_PART: &str = "Metadata/Slic3r_PE.config";
+/// PrusaSlicer's per-object configuration part.
+pub const PRUSA_MODEL_CONFIG_PART: &str = "Metadata/Slic3r_PE_model.config";
 
 const CONTENT_TYPES: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
 <Types xmlns="http://schemas.openxmlformats.org/package/2006/content-types">
   <Default Extension="rels" ContentType="application/vnd.openxmlformats-package.relationships+xml"/>
   <Default Extension="model" ContentType="application/vnd.ms-package.3dmanufacturing-3dmodel+xml"/>
   <Default Extension="xml" ContentType="application/xml"/>
+  <Default Extension="config" ContentType="text/plain"/>
 </Types>
 "#;
 
@@ -77,6 +96,41 @@ pub fn bambu_pause_xml(part: &Part, p: &Printed) -> String {
     )
 }
 
+/// PrusaSlicer's print configuration of a printed plate: the settings of
+/// [`crate::print_settings::settings`] as `; key = value` lines.
+pub fn prusa_config(p: &Printed) -> String {
+    let mut s = String::from("; print settings of a heft controller: its mass properties assume them\n");
+    for setting in crate::print_settings::settings(p) {
+        let _ = writeln!(s, "; {} = {}", setting.prusa_key, setting.value);
+    }
+    s
+}
+
+/// PrusaSlicer's per-object configuration of the plate (object 1, its one
+/// volume of `triangles` triangles).
+pub fn prusa_model_config(p: &Printed, triangles: usize) -> String {
+    let mut s = String::from(
+        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<config>\n <object id=\"1\" instances_count=\"1\">\n  <metadata type=\"object\" key=\"name\" value=\"plate\"/>\n",
+    );
+    for setting in crate::print_settings::settings(p)
+        .into_iter()
+        .filter(|x| x.per_object)
+    {
+        let _ = writeln!(
+            s,
+            "  <metadata type=\"object\" key=\"{}\" value=\"{}\"/>",
+            setting.prusa_key,
+            xml_escape(&setting.value)
+        );
+    }
+    let _ = write!(
+        s,
+        "  <volume firstid=\"0\" lastid=\"{}\">\n   <metadata type=\"volume\" key=\"name\" value=\"plate\"/>\n   <metadata type=\"volume\" key=\"volume_type\" value=\"ModelPart\"/>\n  </volume>\n </object>\n</config>\n",
+        triangles.saturating_sub(1)
+    );
+    s
+}
+
 fn xml_escape(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")
@@ -109,8 +163,9 @@ fn object(out: &mut String, id: usize, name: &str, mesh: &Mesh) {
     out.push_str("        </triangles>\n      </mesh>\n    </object>\n");
 }
 
-/// The `3D/3dmodel.model` document.
-pub fn model_xml(part: &Part, options: &ExportOptions) -> Result<String, FormatError> {
+/// The `3D/3dmodel.model` document and the number of the plate's
+/// triangles.
+pub fn model_xml(part: &Part, options: &ExportOptions) -> Result<(String, usize), FormatError> {
     let mut s = String::new();
     s.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
     s.push_str("<model unit=\"millimeter\" xml:lang=\"en-US\" xmlns=\"http://schemas.microsoft.com/3dmanufacturing/core/2015/02\">\n");
@@ -139,14 +194,23 @@ pub fn model_xml(part: &Part, options: &ExportOptions) -> Result<String, FormatE
         xml_escape(&what)
     );
     s.push_str("  <metadata name=\"Application\">heft</metadata>\n  <resources>\n");
-    object(
-        &mut s,
-        1,
-        "plate",
-        &plate_mesh(part, options.circle_segments)?,
-    );
-    s.push_str("  </resources>\n  <build>\n    <item objectid=\"1\"/>\n  </build>\n</model>\n");
-    Ok(s)
+    let mesh = plate_mesh(part, options.circle_segments)?;
+    object(&mut s, 1, "plate", &mesh);
+    s.push_str("  </resources>\n  <build>\n");
+    match &options.bed {
+        Some(bed) => {
+            let m = crate::placement::place(&part.outline, bed).transform_3mf(-part.thickness_mm / 2.0);
+            let m: Vec<String> = m.iter().map(|v| format!("{:.6}", v + 0.0)).collect();
+            let _ = writeln!(
+                s,
+                "    <item objectid=\"1\" transform=\"{}\"/>",
+                m.join(" ")
+            );
+        }
+        None => s.push_str("    <item objectid=\"1\"/>\n"),
+    }
+    s.push_str("  </build>\n</model>\n");
+    Ok((s, mesh.triangles.len()))
 }
 
 /// Deflate level of the package's parts. Measured on the paper frame at
@@ -168,7 +232,7 @@ impl Exporter for ThreeMf {
         options: &ExportOptions,
         w: &mut dyn Write,
     ) -> Result<(), FormatError> {
-        let model = model_xml(part, options)?;
+        let (model, triangles) = model_xml(part, options)?;
         let mut zip = zip::ZipWriter::new(Cursor::new(Vec::new()));
         // A fixed timestamp keeps the file reproducible.
         let opts = SimpleFileOptions::default()
@@ -185,6 +249,8 @@ impl Exporter for ThreeMf {
             ("3D/3dmodel.model", model),
         ];
         if let Some(p) = &part.printed {
+            parts.push((PRUSA_CONFIG_PART, prusa_config(p)));
+            parts.push((PRUSA_MODEL_CONFIG_PART, prusa_model_config(p, triangles)));
             parts.push((PRUSA_PAUSE_PART, prusa_pause_xml(part, p)));
             parts.push((BAMBU_PAUSE_PART, bambu_pause_xml(part, p)));
         }
@@ -195,5 +261,95 @@ impl Exporter for ThreeMf {
         let bytes = zip.finish().map_err(enc)?.into_inner();
         w.write_all(&bytes)?;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::placement::Bed;
+    use crate::tests::{printed_sample_part, sample_part};
+    use std::io::Read;
+
+    fn parts(part: &Part, options: &ExportOptions) -> Vec<(String, String)> {
+        let mut buf = Vec::new();
+        ThreeMf.write(part, options, &mut buf).unwrap();
+        let mut zip = zip::ZipArchive::new(Cursor::new(buf)).unwrap();
+        (0..zip.len())
+            .map(|i| {
+                let mut f = zip.by_index(i).unwrap();
+                let mut s = String::new();
+                f.read_to_string(&mut s).unwrap();
+                (f.name().unwrap().to_string(), s)
+            })
+            .collect()
+    }
+
+    fn part_named<'a>(all: &'a [(String, String)], name: &str) -> Option<&'a str> {
+        all.iter().find(|(n, _)| n == name).map(|(_, s)| s.as_str())
+    }
+
+    #[test]
+    fn a_printed_plate_carries_its_settings_for_the_print_and_the_object() {
+        let part = printed_sample_part();
+        let all = parts(&part, &ExportOptions::default());
+        let config = part_named(&all, PRUSA_CONFIG_PART).unwrap();
+        for line in [
+            "; fill_density = 100%",
+            "; fill_pattern = rectilinear",
+            "; layer_height = 0.2",
+            "; first_layer_height = 0.2",
+            "; skirt_distance = 2",
+        ] {
+            assert!(config.lines().any(|l| l == line), "{line} in {config}");
+        }
+        let object = part_named(&all, PRUSA_MODEL_CONFIG_PART).unwrap();
+        assert!(object.contains(r#"key="fill_density" value="100%""#), "{object}");
+        assert!(!object.contains("first_layer_height"), "not an object setting: {object}");
+        // The volume spans every triangle of the one mesh.
+        let model = part_named(&all, "3D/3dmodel.model").unwrap();
+        let triangles = model.matches("<triangle ").count();
+        assert!(object.contains(&format!(r#"lastid="{}""#, triangles - 1)), "{object}");
+        assert!(part_named(&all, PRUSA_PAUSE_PART).is_some());
+        // A laser-cut plate's 3MF carries none of it.
+        let cut = parts(&sample_part(), &ExportOptions::default());
+        assert!(part_named(&cut, PRUSA_CONFIG_PART).is_none());
+        assert!(part_named(&cut, PRUSA_MODEL_CONFIG_PART).is_none());
+    }
+
+    #[test]
+    fn the_build_item_stands_on_the_bed_turned_as_it_fits() {
+        // The sample is 60 × 160 mm: on a 170 × 100 bed only turned.
+        let part = printed_sample_part();
+        let options = ExportOptions {
+            bed: Some(Bed {
+                name: "test".into(),
+                size_mm: [170.0, 100.0],
+                margin_mm: 3.0,
+            }),
+            ..ExportOptions::default()
+        };
+        let all = parts(&part, &options);
+        let model = part_named(&all, "3D/3dmodel.model").unwrap();
+        let at = model.find("transform=\"").unwrap() + 11;
+        let m: Vec<f64> = model[at..model[at..].find('"').unwrap() + at]
+            .split(' ')
+            .map(|v| v.parse().unwrap())
+            .collect();
+        assert_eq!(m.len(), 12);
+        // Turned a quarter: x' = −y, y' = x; bottom face on the bed.
+        assert!(m[0].abs() < 1e-9 && (m[1] - 1.0).abs() < 1e-9 && (m[3] + 1.0).abs() < 1e-9);
+        assert!((m[11] - part.thickness_mm / 2.0).abs() < 1e-9);
+        // The outline's turned box is centred on the bed.
+        let bb = part.bbox();
+        let xs = [-bb[1] + m[9], -bb[3] + m[9]];
+        let ys = [bb[0] + m[10], bb[2] + m[10]];
+        assert!(((xs[0] + xs[1]) / 2.0 - 85.0).abs() < 1e-6, "{xs:?}");
+        assert!(((ys[0] + ys[1]) / 2.0 - 50.0).abs() < 1e-6, "{ys:?}");
+        // Without a bed, the part as drawn.
+        let plain = parts(&part, &ExportOptions::default());
+        assert!(part_named(&plain, "3D/3dmodel.model")
+            .unwrap()
+            .contains(r#"<item objectid="1"/>"#));
     }
 }

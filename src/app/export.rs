@@ -162,6 +162,7 @@ impl CheckSpec {
             BedChoice::Printer(p) => {
                 c.bed_mm = p.bed_mm;
                 c.bed_name = checks::printer_bed_name(p);
+                c.printer_bed = true;
             }
         }
         c.swing = self.swing(c.swing)?;
@@ -182,6 +183,9 @@ pub struct Checked {
     pub options: CheckOptions,
     /// One report per check, in registry order.
     pub reports: Vec<CheckReport>,
+    /// What the files to be written leave to the user (e.g. a printed
+    /// plate's STL without its 3MF: the print settings).
+    pub warnings: Vec<String>,
 }
 
 impl Checked {
@@ -201,7 +205,42 @@ pub fn check(d: &Design, spec: &CheckSpec) -> Result<Checked> {
     let options = spec.options(d)?;
     let part = d.part();
     let reports = checks::run_all(d, &part, options.clone());
-    Ok(Checked { options, reports })
+    Ok(Checked {
+        options,
+        reports,
+        warnings: Vec::new(),
+    })
+}
+
+/// The warning of a printed plate whose files (`files`, by file name, e.g.
+/// `controller.stl`) include a mesh for the slicer but not the 3MF: the
+/// mesh carries no print settings, and a slicer's own profile (often 15 %
+/// infill) prints a plate lighter than designed and without the pause.
+pub fn print_settings_warning(d: &Design, files: &[&str]) -> Option<String> {
+    let part = d.part();
+    let printed = part.printed.as_ref()?;
+    let threemf = heft_formats::threemf_writer::ThreeMf;
+    let three = heft_formats::Exporter::file_name(&threemf);
+    if files.contains(&three) {
+        return None;
+    }
+    let meshes: Vec<&str> = ["controller.stl", "controller.step"]
+        .into_iter()
+        .filter(|f| files.contains(f))
+        .collect();
+    if meshes.is_empty() {
+        return None;
+    }
+    Some(format!(
+        "{} carr{} no print settings: the design's mass holds only when it is sliced with {} and \
+         paused at {:.2} mm (before layer {}) to drop the balls in; {three} carries them \
+         (--formats 3mf)",
+        meshes.join(" and "),
+        if meshes.len() == 1 { "ies" } else { "y" },
+        heft_formats::print_settings::summary(printed),
+        printed.pause_z_mm,
+        printed.pause_layer
+    ))
 }
 
 /// Rendered files: `(file name, bytes)`.
@@ -219,8 +258,9 @@ pub fn check_and_render(
 ) -> Result<(Checked, Result<Files>)> {
     let check_options = spec.options(d)?;
     let part = d.part();
+    let options = placed(options, &check_options);
     let (reports, files) = std::thread::scope(|s| {
-        let files = s.spawn(|| render(&part, formats, options));
+        let files = s.spawn(|| render(&part, formats, &options));
         let reports = checks::run_all(d, &part, check_options.clone());
         let files = files.join().unwrap_or_else(|_| {
             Err(crate::error::Error::Internal(
@@ -229,16 +269,33 @@ pub fn check_and_render(
         });
         (reports, files)
     });
+    let names: Vec<&str> = formats
+        .iter()
+        .filter_map(|f| heft_formats::exporter(f).map(|e| e.file_name()))
+        .collect();
     Ok((
         Checked {
             options: check_options,
             reports,
+            warnings: print_settings_warning(d, &names).into_iter().collect(),
         },
         files,
     ))
 }
 
-/// Renders `formats` of a design: `(file name, bytes)`. Nothing is written.
+/// Renders `formats` of a design: `(file name, bytes)`, its 3MF placed on
+/// the default bed of its material (a printed plate's default printer).
+/// Nothing is written.
 pub fn render_checked(d: &Design, formats: &[&str], options: &ExportOptions) -> Result<Files> {
-    render(&d.part(), formats, options)
+    render(&d.part(), formats, &placed(options, &CheckOptions::for_design(d)))
+}
+
+/// `options` with the bed the checks placed the part on, when it is a
+/// printer's (the 3MF's build item stands on it; a laser's bed places
+/// nothing).
+fn placed(options: &ExportOptions, checks: &CheckOptions) -> ExportOptions {
+    ExportOptions {
+        bed: checks.printer_bed.then(|| checks.bed()),
+        ..options.clone()
+    }
 }

@@ -145,10 +145,13 @@ impl CheckFlags {
 /// Prints the checks, as a table or as JSON.
 pub fn print(checked: &Checked, json: bool, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
     if json {
-        let v = serde_json::json!({"passed": checked.passed(), "options": checked.options, "checks": checked.reports});
+        let v = serde_json::json!({"passed": checked.passed(), "options": checked.options, "checks": checked.reports, "warnings": checked.warnings});
         writeln!(out, "{}", serde_json::to_string_pretty(&v)?)?;
     } else {
         write!(out, "{}", checks::table(&checked.reports))?;
+        for w in &checked.warnings {
+            writeln!(out, "warning: {w}")?;
+        }
     }
     Ok(())
 }
@@ -168,7 +171,23 @@ pub fn run(args: &CheckArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
     let spec = args
         .flags
         .spec(args.margin, args.max_mass, args.bound.as_deref())?;
-    let checked = heft::app::check(&d, &spec)?;
+    let mut checked = heft::app::check(&d, &spec)?;
+    // The files exported beside the design, for what they leave to the user.
+    let beside: Vec<String> = args
+        .design
+        .parent()
+        .map(|dir| if dir.as_os_str().is_empty() { std::path::Path::new(".") } else { dir })
+        .and_then(|dir| std::fs::read_dir(dir).ok())
+        .map(|entries| {
+            entries
+                .filter_map(|e| e.ok()?.file_name().into_string().ok())
+                .collect()
+        })
+        .unwrap_or_default();
+    let beside: Vec<&str> = beside.iter().map(String::as_str).collect();
+    checked
+        .warnings
+        .extend(heft::app::export::print_settings_warning(&d, &beside));
     print(&checked, args.json, out)?;
     match failures(&checked) {
         Some(f) => Err(f.into()),

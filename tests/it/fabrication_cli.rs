@@ -193,3 +193,52 @@ fn bad_export_flags_are_user_errors() {
     assert_eq!(o.status.code(), Some(2));
     assert!(text(&o).1.contains("heft-design"));
 }
+
+#[test]
+fn a_printed_plate_exported_without_its_3mf_is_warned_of_the_settings() {
+    let dir = temp_dir("printed-stl");
+    let out = dir.join("print");
+    let o = heft(&[
+        "design",
+        "--template",
+        "test-320x180",
+        "--max-size",
+        "150x240",
+        "--max-mass",
+        "300",
+        "--model",
+        "true-size",
+        "--material",
+        "pla-100",
+        "--formats",
+        "stl",
+        "--out",
+        &out.display().to_string(),
+    ]);
+    let (stdout, stderr) = text(&o);
+    assert!(o.status.success(), "{stdout}{stderr}");
+    let warned = |s: &str| {
+        s.contains("warning: controller.stl carries no print settings")
+            && s.contains("infill 100% rectilinear")
+            && s.contains("before layer")
+    };
+    assert!(warned(&stdout), "{stdout}");
+    // `heft check` sees the STL beside the design, and no 3MF.
+    let design = out.join("design.json").display().to_string();
+    let o = heft(&["check", &design]);
+    let (stdout, _) = text(&o);
+    assert!(o.status.success() && warned(&stdout), "{stdout}");
+    // With the 3MF beside it, nothing is left to the user.
+    let o = heft(&[
+        "export",
+        &design,
+        "--formats",
+        "3mf",
+        "--out",
+        &out.display().to_string(),
+    ]);
+    assert!(o.status.success(), "{:?}", text(&o));
+    let o = heft(&["check", &design]);
+    let (stdout, _) = text(&o);
+    assert!(o.status.success() && !stdout.contains("warning"), "{stdout}");
+}

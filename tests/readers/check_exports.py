@@ -221,6 +221,38 @@ def dominant(pixels):
     return f"other {r},{g},{b}"
 
 
+def check_seen_at_96_dpi(svg_path, d, work):
+    """The SVG as a viewer shows it, rsvg-convert at 96 dpi: a drawn pixel
+    (darker than light grey) within a pixel of every point sampled every
+    2 mm along the outline and of every hole's and socket's edge."""
+    png = work / (svg_path.stem + "-96dpi.png")
+    r = subprocess.run(["rsvg-convert", "--dpi-x", "96", "--dpi-y", "96", "--background-color", "white",
+                        str(svg_path), "-o", str(png)], capture_output=True, text=True)
+    check(f"{svg_path.name}: rsvg-convert renders it at 96 dpi", r.returncode == 0, r.stderr[-200:])
+    if r.returncode != 0:
+        return
+    grey = np.asarray(Image.open(png).convert("L")).astype(int)
+    vb = [float(v) for v in ET.parse(svg_path).getroot().get("viewBox").split()]
+    sx, sy = grey.shape[1] / vb[2], grey.shape[0] / vb[3]
+
+    def drawn(x, y):
+        i, j = int(round((-y - vb[1]) * sy)), int(round((x - vb[0]) * sx))
+        return grey[max(i - 1, 0):i + 2, max(j - 1, 0):j + 2].min() < 200
+
+    ring = shapely.LinearRing(d["controller"]["outline"])
+    points = [ring.interpolate(s) for s in np.arange(0, ring.length, 2.0)]
+    points = [(p.x, p.y) for p in points]
+    for h in d["cut"]["holes"]:
+        (cx, cy), a = h["center_mm"], h["side_mm"] / 2
+        points += [(cx - a, cy), (cx + a, cy), (cx, cy - a), (cx, cy + a)]
+    for so in d["cut"]["sockets"]:
+        (cx, cy), a = so["center_mm"], so["diameter_mm"] / 2
+        points += [(cx - a, cy), (cx + a, cy), (cx, cy - a), (cx, cy + a)]
+    missing = [p for p in points if not drawn(*p)]
+    check(f"{svg_path.name}: at 96 dpi every cut shows ({len(points)} points along the outline and the holes' edges)",
+          not missing, f"{len(missing)} blank, e.g. {missing[:3]}")
+
+
 def check_laser_render(svg_path, dxf_path, d, work):
     """The laser files rendered by independent renderers: the colour at each cut and mark is its operation's."""
     png = work / (svg_path.stem + "-render.png")
@@ -253,6 +285,8 @@ def check_laser_render(svg_path, dxf_path, d, work):
             samples.append((gid, (x, -y)))
     wrong = [(layer, at, got) for layer, at in samples if (got := colour_at(*at)) != LASER_LAYERS[layer][0]]
     check(f"{svg_path.name}: rendered, {len(samples)} cuts and marks drawn in their operation's colour", not wrong, str(wrong[:3]))
+
+    check_seen_at_96_dpi(svg_path, d, work)
 
     doc = ezdxf.readfile(dxf_path)
     msp = doc.modelspace()

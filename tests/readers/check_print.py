@@ -46,16 +46,40 @@ def cavity(material, ball_mm):
     return floor, top, plate, pause, round((pause - first) / lh) + 1
 
 
-def slice_file(path, out, d, bed=(250, 210)):
-    p = d["controller"]["material"].get("print", {"layer_height_mm": 0.2, "first_layer_height_mm": 0.2})
+def slice_file(path, out, d, bed=(250, 210), profile=()):
+    """Slices with PrusaSlicer's built-in defaults, the bed shape and `profile`
+    (extra options): a printed plate's 3MF carries its own settings and
+    placement, so it is sliced with no others."""
     w, h = bed
     r = subprocess.run(["prusa-slicer", "--export-gcode", "--gcode-label-objects",
-                        "--layer-height", str(p["layer_height_mm"]), "--first-layer-height", str(p["first_layer_height_mm"]),
-                        "--fill-density", "100%", "--fill-pattern", "rectilinear",
-                        "--bed-shape", f"0x0,{w}x0,{w}x{h},0x{h}", "--center", f"{w / 2},{h / 2}",
+                        "--bed-shape", f"0x0,{w}x0,{w}x{h},0x{h}", *profile,
                         "-o", str(out), str(path)], capture_output=True, text=True)
-    check(f"{path.name}: prusa-slicer slices it", r.returncode == 0 and out.exists(), "" if r.returncode == 0 else (r.stdout + r.stderr)[-300:])
+    check(f"{path.name}: prusa-slicer slices it{' with ' + ' '.join(profile) if profile else ' from its defaults and the bed alone'}",
+          r.returncode == 0 and out.exists(), "" if r.returncode == 0 else (r.stdout + r.stderr)[-300:])
     return out.read_text() if out.exists() else ""
+
+
+def solid_profile(d, bed=(250, 210)):
+    """The options a file without settings (an STL) is sliced with: 100 %
+    rectilinear in the material's layers, centred on the bed."""
+    p = d["controller"]["material"].get("print", {"layer_height_mm": 0.2, "first_layer_height_mm": 0.2})
+    return ("--layer-height", str(p["layer_height_mm"]), "--first-layer-height", str(p["first_layer_height_mm"]),
+            "--fill-density", "100%", "--fill-pattern", "rectilinear", "--center", f"{bed[0] / 2},{bed[1] / 2}")
+
+
+def extrusion_box(text):
+    """[x0, y0, x1, y1] of every extruding move of the G-code, mm."""
+    box = [math.inf, math.inf, -math.inf, -math.inf]
+    x = y = None
+    for line in text.splitlines():
+        if not (line.startswith("G1 ") or line.startswith("G0 ")):
+            continue
+        words = dict((k, float(v)) for k, v in re.findall(r"([XYE])(-?[\d.]+)", line.split(";")[0]))
+        nx, ny = words.get("X", x), words.get("Y", y)
+        if words.get("E", 0) > 0 and x is not None and nx is not None and (nx, ny) != (x, y):
+            box = [min(box[0], x, nx), min(box[1], y, ny), max(box[2], x, nx), max(box[3], y, ny)]
+        x, y = nx, ny
+    return box
 
 
 def gcode_facts(text):
@@ -126,6 +150,21 @@ def check_printed(binary, work, name, args, bed=(250, 210)):
 
     text = slice_file(out / "controller.3mf", out / "plate-3mf.gcode", d, bed)
     layers, pauses, vol, objects = gcode_facts(text)
+    box = extrusion_box(text)
+    check(f"{name}: every extrusion, skirt included, on the {bed[0]} x {bed[1]} bed "
+          f"(x {box[0]:.1f}..{box[2]:.1f}, y {box[1]:.1f}..{box[3]:.1f})",
+          text and 0 <= box[0] and box[2] <= bed[0] and 0 <= box[1] and box[3] <= bed[1])
+    p = mat["print"]
+    first = layers[0] if layers else None
+    step = layers[1] - layers[0] if len(layers) > 1 else None
+    check(f"{name}: sliced in the file's layers ({p['first_layer_height_mm']} first, then {p['layer_height_mm']} mm)",
+          first is not None and step is not None and abs(first - p["first_layer_height_mm"]) < 1e-6 and abs(step - p["layer_height_mm"]) < 1e-6,
+          f"{layers[:3]}")
+    fifteen = slice_file(out / "controller.3mf", out / "plate-15.gcode", d, bed,
+                         ("--fill-density", "15%", "--fill-pattern", "gyroid"))
+    _, _, vol15, _ = gcode_facts(fifteen)
+    check(f"{name}: under a 15 % gyroid profile the plate's own settings still print it solid ({vol15} cm3)",
+          vol15 is not None and abs(vol15 / plate_volume_cm3(d) - 1) < 0.01)
     if balls:
         at = layers[pauses[0] - 1] if pauses and pauses[0] >= 1 else None
         check(f"{name}: 3MF G-code pauses once, before layer {pause_layer} at {pause_z:.2f} mm",
@@ -141,7 +180,7 @@ def check_printed(binary, work, name, args, bed=(250, 210)):
           vol is not None and abs(vol / plate_volume_cm3(d) - 1) < 0.01)
     check(f"{name}: one object printed, the plate", len(objects) == 1, str(objects))
 
-    text = slice_file(out / "controller.stl", out / "plate-stl.gcode", d, bed)
+    text = slice_file(out / "controller.stl", out / "plate-stl.gcode", d, bed, solid_profile(d, bed))
     _, stl_pauses, stl_vol, _ = gcode_facts(text)
     check(f"{name}: STL filament {stl_vol} cm3 within 1 % of the plate's (cavities kept empty)",
           stl_vol is not None and abs(stl_vol / plate_volume_cm3(d) - 1) < 0.01)
@@ -162,7 +201,7 @@ def check_cut_3mf(binary, work):
     if r.returncode != 0:
         return
     d = json.loads((out / "design.json").read_text())
-    text = slice_file(out / "controller.3mf", out / "plate.gcode", d)
+    text = slice_file(out / "controller.3mf", out / "plate.gcode", d, profile=solid_profile(d))
     layers, pauses, vol, objects = gcode_facts(text)
     # A 5.5 mm sheet sliced in 0.2 mm layers prints to the last whole layer.
     want = plate_volume_cm3(d) * layers[-1] / d["controller"]["material"]["thickness_mm"] if layers else 0

@@ -1,30 +1,17 @@
 //! Bed: the part fits the machine bed (a laser's, `--bed WxH`, default
 //! 600 × 400 mm; or a printer's, `--printer NAME`, default `prusa-mk4` for a
-//! printed plate) as drawn, turned 90°, or turned by any whole degree (the
-//! diagonal among them). The findings are the part's width and height on
-//! the bed in the orientation that fits with the most room, or, when none
-//! fits, in the one that overshoots least, and name the bed and the angle.
+//! printed plate, less the room its skirt takes,
+//! [`heft_formats::placement::PRINT_BED_MARGIN_MM`] per side) as drawn,
+//! turned 90°, or turned by any whole degree (the diagonal among them), by
+//! the rule the 3MF is placed with ([`heft_formats::placement::place`]).
+//! The findings are the part's width and height on the bed in the
+//! orientation that fits, or, when none fits, in the one that overshoots
+//! least, and name the bed and the angle.
 
 use super::{Check, CheckInput, CheckReport, Finding, Requirement};
 
 /// The bed check.
 pub struct Bed;
-
-/// Angles tried, degrees: 0 and 90 first, then every whole degree.
-fn angles() -> impl Iterator<Item = u32> {
-    [0, 90].into_iter().chain((1..180).filter(|&a| a != 90))
-}
-
-/// Width and height of the points turned by `deg` degrees, mm.
-fn extent(points: &[[f64; 2]], deg: u32) -> (f64, f64) {
-    let (s, c) = f64::from(deg).to_radians().sin_cos();
-    let mut b = [f64::MAX, f64::MAX, f64::MIN, f64::MIN];
-    for p in points {
-        let (x, y) = (c * p[0] - s * p[1], s * p[0] + c * p[1]);
-        b = [b[0].min(x), b[1].min(y), b[2].max(x), b[3].max(y)];
-    }
-    (b[2] - b[0], b[3] - b[1])
-}
 
 impl Check for Bed {
     fn name(&self) -> &'static str {
@@ -34,45 +21,43 @@ impl Check for Bed {
         "part fits the machine bed"
     }
     fn run(&self, input: &CheckInput) -> CheckReport {
-        let [bw, bh] = input.options.bed_mm;
-        let outline = &input.part.outline;
-        // Overshoot of an orientation: ≤ 0 when it fits (−room).
-        let over = |(w, h): (f64, f64)| (w - bw).max(h - bh);
-        let turns: Vec<(u32, (f64, f64))> = angles().map(|a| (a, extent(outline, a))).collect();
-        let fitting = turns.iter().find(|(_, e)| over(*e) <= super::EPS_MM);
-        let &(deg, (pw, ph)) = fitting
-            .or_else(|| turns.iter().min_by(|a, b| over(a.1).total_cmp(&over(b.1))))
-            .unwrap_or(&(0, (0.0, 0.0)));
-        let how = match deg {
-            0 => "as drawn".to_string(),
-            90 => "turned 90°".to_string(),
-            d => format!("turned {d}°"),
+        let bed = input.options.bed();
+        let placed = heft_formats::placement::place(&input.part.outline, &bed);
+        let [pw, ph] = placed.extent_mm;
+        let room = [
+            bed.size_mm[0] - 2.0 * bed.margin_mm,
+            bed.size_mm[1] - 2.0 * bed.margin_mm,
+        ];
+        let how = placed.how();
+        let kept = if bed.margin_mm > 0.0 {
+            format!(", {} mm kept for the skirt", bed.margin_mm)
+        } else {
+            String::new()
         };
-        let bed = &input.options.bed_name;
-        let excess = over((pw, ph));
-        let tail = if fitting.is_some() {
+        let tail = if placed.fits {
             String::new()
         } else {
-            format!("; {excess:.1} mm over in the best orientation")
+            format!("; {:.1} mm over in the best orientation", placed.overshoot_mm)
         };
+        let name = &bed.name;
         let findings = vec![
             Finding {
                 cell: None,
                 at_mm: None,
                 measured: pw,
-                required: bw,
+                required: room[0],
                 requirement: Requirement::AtMost,
                 unit: "mm",
-                what: format!("part width on the {bed} ({how}){tail}"),
+                what: format!("part width on the {name} ({how}{kept}){tail}"),
             },
             Finding {
                 cell: None,
                 at_mm: None,
                 measured: ph,
-                required: bh,
+                required: room[1],
                 requirement: Requirement::AtMost,
                 unit: "mm",
-                what: format!("part height on the {bed} ({how}){tail}"),
+                what: format!("part height on the {name} ({how}{kept}){tail}"),
             },
         ];
         CheckReport::from_findings(self.name(), self.description(), findings)

@@ -59,6 +59,11 @@ pub struct CheckOptions {
     pub bed_mm: [f64; 2],
     /// What the bed is, for the findings; default the material's default bed.
     pub bed_name: String,
+    /// Whether the bed is a printer's: it keeps
+    /// [`heft_formats::placement::PRINT_BED_MARGIN_MM`] free around the
+    /// part for the skirt, and the 3MF is placed on it; default whether the
+    /// material is printed.
+    pub printer_bed: bool,
     /// Mass limit, g; default 150.
     pub max_mass_g: f64,
     /// Largest offset of the centre of mass from the `y` axis, mm; default 0.05.
@@ -99,6 +104,7 @@ impl CheckOptions {
             ),
         };
         CheckOptions {
+            printer_bed: printer.is_some(),
             bed_mm,
             bed_name,
             margin_mm: DEFAULT_MARGIN_MM,
@@ -116,6 +122,21 @@ impl CheckOptions {
                 .as_ref()
                 .map_or_else(SwingLoad::default, |s| s.load),
             structure: Requirements::default(),
+        }
+    }
+}
+
+impl CheckOptions {
+    /// The bed the part is placed on.
+    pub fn bed(&self) -> heft_formats::placement::Bed {
+        heft_formats::placement::Bed {
+            name: self.bed_name.clone(),
+            size_mm: self.bed_mm,
+            margin_mm: if self.printer_bed {
+                heft_formats::placement::PRINT_BED_MARGIN_MM
+            } else {
+                0.0
+            },
         }
     }
 }
