@@ -1,54 +1,292 @@
-//! STEP (ISO 10303-21) of the plate as a B-rep solid, through truck: one
-//! planar face bounded by the outline and, as inner wires, every square
-//! hole and (for a laser-cut plate) every socket, swept along `z` to the
-//! thickness — no boolean operations, so hundreds of holes cost
-//! milliseconds. Sockets are exact circles (two arcs each), not polygons.
+//! STEP (ISO 10303-21, AP214 `automotive_design`, the protocol truck's
+//! writer declares) of the plate as a B-rep solid, its topology built here
+//! face by face and written by truck-stepio: the bottom and top faces
+//! bounded by the outline and, as inner wires, every square hole and (for a
+//! laser-cut plate) every socket; a planar side face per outline and hole
+//! edge; a socket's wall as two half-cylinder faces (`CYLINDRICAL_SURFACE`)
+//! between `CIRCLE` edges — the circles CAD shows as arcs, not splines. No
+//! boolean operations, so hundreds of holes cost milliseconds.
 //!
 //! A printed plate's sockets are sealed cavities: each is a void of the
-//! solid (`BREP_WITH_VOIDS`), the closed shell of a disc swept from the
-//! cavity's floor to its top, faces turned into the void.
+//! solid (`BREP_WITH_VOIDS`), a closed shell of a floor disc, a top disc and
+//! the half-cylinder walls, faces turned into the void.
 //!
 //! truck's writer leaves the header's `FILE_NAME` malformed (author and
 //! organization as nested lists, which OpenCASCADE reports as unresolved
-//! references); heft writes that line itself.
+//! references) and names `ISO-10303-042` as the `FILE_SCHEMA`, which is no
+//! schema of a protocol; heft writes both lines itself, the schema as
+//! AP214's `AUTOMOTIVE_DESIGN { 1 0 10303 214 1 1 1 1 }`.
 //!
 //! # Units
 //! mm (`SI_UNIT(.MILLI.,.METRE.)`), handle frame; the plate spans
 //! `z ∈ [−t/2, t/2]`.
 
 use crate::{ExportOptions, Exporter, FormatError, Part, Point};
+use std::fmt::{Formatter, Result as FmtResult};
 use std::io::Write;
-use truck_modeling::{builder, Point3, Shell, Solid, Vector3, Vertex, Wire};
-use truck_stepio::out;
+use truck_modeling::{Line, Plane, Point3, Vector3};
+use truck_stepio::out::{
+    self, ConstStepLength, DisplayByStep, FloatDisplay, StepCurve, StepLength, StepSurface,
+    VectorAsDirection,
+};
 
 /// The STEP exporter.
 pub struct Step;
 
+/// The `FILE_SCHEMA` of AP214, the protocol the file declares.
+pub const FILE_SCHEMA: &str = "FILE_SCHEMA(('AUTOMOTIVE_DESIGN { 1 0 10303 214 1 1 1 1 }'));";
+
 /// Consecutive outline points closer than this are merged, mm.
 const MERGE_MM: f64 = 1e-6;
 
-fn vertex(p: Point, z: f64) -> Vertex {
-    builder::vertex(Point3::new(p[0], p[1], z))
+/// An edge's geometry.
+#[derive(Clone, Debug)]
+pub enum Curve {
+    /// A straight edge.
+    Line(Line<Point3>),
+    /// A circle about a `z`-parallel axis, counter-clockwise seen from `+z`
+    /// (`CIRCLE`, its reference direction `+x`); an edge on it is the arc
+    /// from its front vertex to its back vertex in that sense.
+    Circle {
+        /// Centre, mm.
+        centre: Point3,
+        /// Radius, mm.
+        radius_mm: f64,
+    },
 }
 
-/// The closed polygon through `points` at height `z`.
-fn polygon(points: &[Point], z: f64) -> Wire {
-    let v: Vec<Vertex> = points.iter().map(|p| vertex(*p, z)).collect();
-    (0..v.len())
-        .map(|i| builder::line(&v[i], &v[(i + 1) % v.len()]))
-        .collect()
+/// A face's geometry.
+#[derive(Clone, Debug)]
+pub enum Surface {
+    /// A plane (its normal the face's).
+    Plane(Plane),
+    /// A cylinder about a `z`-parallel axis (`CYLINDRICAL_SURFACE`, whose
+    /// normal points away from the axis); `inward` faces point toward the
+    /// axis (a hole's or a cavity's wall).
+    Cylinder {
+        /// A point of the axis, mm.
+        centre: Point3,
+        /// Radius, mm.
+        radius_mm: f64,
+        /// Whether the face's normal points toward the axis.
+        inward: bool,
+    },
 }
 
-/// The circle of radius `r` about `c` at height `z`, counter-clockwise,
-/// as two half arcs.
-fn circle(c: Point, r: f64, z: f64) -> Wire {
-    let v0 = vertex([c[0] + r, c[1]], z);
-    let v1 = vertex([c[0] - r, c[1]], z);
-    vec![
-        builder::circle_arc(&v0, &v1, Point3::new(c[0], c[1] + r, z)),
-        builder::circle_arc(&v1, &v0, Point3::new(c[0], c[1] - r, z)),
-    ]
-    .into()
+/// `AXIS2_PLACEMENT_3D` at `centre` with axis `+z` and reference `+x`, and
+/// its point and directions: four lines from `idx`.
+fn z_placement(idx: usize, centre: Point3, f: &mut Formatter<'_>) -> FmtResult {
+    let (loc, axis, reference) = (idx + 1, idx + 2, idx + 3);
+    writeln!(
+        f,
+        "#{idx} = AXIS2_PLACEMENT_3D('', #{loc}, #{axis}, #{reference});"
+    )?;
+    DisplayByStep::fmt(&centre, loc, f)?;
+    DisplayByStep::fmt(&VectorAsDirection(Vector3::unit_z()), axis, f)?;
+    DisplayByStep::fmt(&VectorAsDirection(Vector3::unit_x()), reference, f)
+}
+
+impl DisplayByStep for Curve {
+    fn fmt(&self, idx: usize, f: &mut Formatter<'_>) -> FmtResult {
+        match self {
+            Curve::Line(l) => DisplayByStep::fmt(l, idx, f),
+            Curve::Circle { centre, radius_mm } => {
+                writeln!(
+                    f,
+                    "#{idx} = CIRCLE('', #{}, {});",
+                    idx + 1,
+                    FloatDisplay(*radius_mm)
+                )?;
+                z_placement(idx + 1, *centre, f)
+            }
+        }
+    }
+}
+
+impl StepLength for Curve {
+    fn step_length(&self) -> usize {
+        match self {
+            Curve::Line(_) => Line::<Point3>::LENGTH,
+            Curve::Circle { .. } => 5,
+        }
+    }
+}
+
+impl StepCurve for Curve {}
+
+impl DisplayByStep for Surface {
+    fn fmt(&self, idx: usize, f: &mut Formatter<'_>) -> FmtResult {
+        match self {
+            Surface::Plane(p) => DisplayByStep::fmt(p, idx, f),
+            Surface::Cylinder {
+                centre, radius_mm, ..
+            } => {
+                writeln!(
+                    f,
+                    "#{idx} = CYLINDRICAL_SURFACE('', #{}, {});",
+                    idx + 1,
+                    FloatDisplay(*radius_mm)
+                )?;
+                z_placement(idx + 1, *centre, f)
+            }
+        }
+    }
+}
+
+impl StepLength for Surface {
+    fn step_length(&self) -> usize {
+        match self {
+            Surface::Plane(_) => Plane::LENGTH,
+            Surface::Cylinder { .. } => 5,
+        }
+    }
+}
+
+impl StepSurface for Surface {
+    fn same_sense(&self) -> bool {
+        !matches!(self, Surface::Cylinder { inward: true, .. })
+    }
+}
+
+type Vertex = truck_topology::Vertex<Point3>;
+type Edge = truck_topology::Edge<Point3, Curve>;
+type Wire = truck_topology::Wire<Point3, Curve>;
+type Face = truck_topology::Face<Point3, Curve, Surface>;
+type Shell = truck_topology::Shell<Point3, Curve, Surface>;
+/// The plate as a B-rep of lines, circles, planes and cylinders.
+pub type Solid = truck_topology::Solid<Point3, Curve, Surface>;
+
+fn invalid(what: &str, e: impl std::fmt::Display) -> FormatError {
+    FormatError::InvalidPart(format!("STEP: {what}: {e}"))
+}
+
+fn line(a: &Vertex, b: &Vertex) -> Edge {
+    Edge::new(a, b, Curve::Line(Line(a.point(), b.point())))
+}
+
+/// The plane through `o` spanned by `u` then `v` (normal `u × v`).
+fn plane(o: Point3, u: Vector3, v: Vector3) -> Surface {
+    Surface::Plane(Plane::new(o, o + u, o + v))
+}
+
+fn face(wires: Vec<Wire>, surface: Surface, what: &str) -> Result<Face, FormatError> {
+    Face::try_new(wires, surface).map_err(|e| invalid(what, e))
+}
+
+/// A ring swept from `z0` to `z1`: its bottom and top edges (each from
+/// point `i` to `i + 1`, counter-clockwise), and its side faces.
+struct Prism {
+    bottom: Vec<Edge>,
+    top: Vec<Edge>,
+    sides: Vec<Face>,
+}
+
+impl Prism {
+    /// The bottom loop, counter-clockwise seen from `+z`.
+    fn bottom_ccw(&self) -> Wire {
+        self.bottom.iter().cloned().collect()
+    }
+    /// The bottom loop, clockwise seen from `+z`.
+    fn bottom_cw(&self) -> Wire {
+        self.bottom.iter().rev().map(Edge::inverse).collect()
+    }
+    /// The top loop, counter-clockwise seen from `+z`.
+    fn top_ccw(&self) -> Wire {
+        self.top.iter().cloned().collect()
+    }
+    /// The top loop, clockwise seen from `+z`.
+    fn top_cw(&self) -> Wire {
+        self.top.iter().rev().map(Edge::inverse).collect()
+    }
+}
+
+/// The counter-clockwise polygon `ring` swept from `z0` to `z1`; the side
+/// faces point away from the ring's inside when `outer`, into it otherwise
+/// (a hole's walls).
+fn polygon_prism(ring: &[Point], z0: f64, z1: f64, outer: bool) -> Result<Prism, FormatError> {
+    let n = ring.len();
+    let lo: Vec<Vertex> = ring
+        .iter()
+        .map(|p| Vertex::new(Point3::new(p[0], p[1], z0)))
+        .collect();
+    let hi: Vec<Vertex> = ring
+        .iter()
+        .map(|p| Vertex::new(Point3::new(p[0], p[1], z1)))
+        .collect();
+    let bottom: Vec<Edge> = (0..n).map(|i| line(&lo[i], &lo[(i + 1) % n])).collect();
+    let top: Vec<Edge> = (0..n).map(|i| line(&hi[i], &hi[(i + 1) % n])).collect();
+    let up: Vec<Edge> = (0..n).map(|i| line(&lo[i], &hi[i])).collect();
+    let mut sides = Vec::with_capacity(n);
+    for i in 0..n {
+        let j = (i + 1) % n;
+        let (a, b) = (lo[i].point(), lo[j].point());
+        let along = b - a;
+        let height = Vector3::new(0.0, 0.0, z1 - z0);
+        let (wire, surface): (Wire, Surface) = if outer {
+            (
+                vec![
+                    bottom[i].clone(),
+                    up[j].clone(),
+                    top[i].inverse(),
+                    up[i].inverse(),
+                ]
+                .into(),
+                plane(a, along, height),
+            )
+        } else {
+            (
+                vec![
+                    bottom[i].inverse(),
+                    up[i].clone(),
+                    top[i].clone(),
+                    up[j].inverse(),
+                ]
+                .into(),
+                plane(a, height, along),
+            )
+        };
+        sides.push(face(vec![wire], surface, "a side face")?);
+    }
+    Ok(Prism { bottom, top, sides })
+}
+
+/// The circle of radius `r` about `c` swept from `z0` to `z1` as two half
+/// cylinders whose faces point toward the axis (a socket's or a cavity's
+/// wall); its edges are two half arcs at each end.
+fn circle_prism(c: Point, r: f64, z0: f64, z1: f64) -> Result<Prism, FormatError> {
+    let at = |x: f64, z: f64| Vertex::new(Point3::new(c[0] + x, c[1], z));
+    let (lo, hi) = ([at(r, z0), at(-r, z0)], [at(r, z1), at(-r, z1)]);
+    let arc = |a: &Vertex, b: &Vertex, z: f64| {
+        Edge::new(
+            a,
+            b,
+            Curve::Circle {
+                centre: Point3::new(c[0], c[1], z),
+                radius_mm: r,
+            },
+        )
+    };
+    let bottom = vec![arc(&lo[0], &lo[1], z0), arc(&lo[1], &lo[0], z0)];
+    let top = vec![arc(&hi[0], &hi[1], z1), arc(&hi[1], &hi[0], z1)];
+    let up = [line(&lo[0], &hi[0]), line(&lo[1], &hi[1])];
+    let wall = Surface::Cylinder {
+        centre: Point3::new(c[0], c[1], z0),
+        radius_mm: r,
+        inward: true,
+    };
+    let mut sides = Vec::with_capacity(2);
+    for i in 0..2 {
+        let j = (i + 1) % 2;
+        let wire: Wire = vec![
+            bottom[i].inverse(),
+            up[i].clone(),
+            top[i].clone(),
+            up[j].inverse(),
+        ]
+        .into();
+        sides.push(face(vec![wire], wall.clone(), "a socket's wall")?);
+    }
+    Ok(Prism { bottom, top, sides })
 }
 
 /// The outline with near-duplicate consecutive points merged, CCW.
@@ -82,9 +320,6 @@ fn outline_ring(part: &Part) -> Vec<Point> {
 
 /// The plate's solid.
 pub fn solid(part: &Part) -> Result<Solid, FormatError> {
-    fn invalid(what: &str, e: impl std::fmt::Display) -> FormatError {
-        FormatError::InvalidPart(format!("STEP: {what}: {e}"))
-    }
     let ring = outline_ring(part);
     if ring.len() < 3 {
         return Err(FormatError::InvalidPart(
@@ -92,38 +327,79 @@ pub fn solid(part: &Part) -> Result<Solid, FormatError> {
         ));
     }
     let t = part.thickness_mm;
-    let z0 = -t / 2.0;
-    let mut wires = vec![polygon(&ring, z0)];
+    let (z0, z1) = (-t / 2.0, t / 2.0);
+    let outer = polygon_prism(&ring, z0, z1, true)?;
+    let mut holes = Vec::with_capacity(part.holes.len() + part.sockets.len());
     for h in &part.holes {
-        // Clockwise: an inner boundary.
-        let mut corners = h.corners();
-        corners.reverse();
-        wires.push(polygon(&corners, z0));
+        holes.push(polygon_prism(&h.corners(), z0, z1, false)?);
     }
     if part.printed.is_none() {
         for s in &part.sockets {
-            wires.push(circle(s.center_mm, s.diameter_mm / 2.0, z0).inverse());
+            holes.push(circle_prism(s.center_mm, s.diameter_mm / 2.0, z0, z1)?);
         }
     }
-    let face = builder::try_attach_plane(&wires).map_err(|e| invalid("the plate's face", e))?;
-    let plate = builder::tsweep(&face, Vector3::new(0.0, 0.0, t));
-    let Some(p) = &part.printed else {
-        return Ok(plate);
-    };
-    let mut shells: Vec<Shell> = plate.into_boundaries();
-    let (floor, height) = (z0 + p.cavity_floor_mm, p.cavity_top_mm - p.cavity_floor_mm);
-    for s in &part.sockets {
-        let disc = builder::try_attach_plane(&[circle(s.center_mm, s.diameter_mm / 2.0, floor)])
-            .map_err(|e| invalid("a cavity's floor", e))?;
-        let cavity = builder::tsweep(&disc, Vector3::new(0.0, 0.0, height));
-        for mut shell in cavity.into_boundaries() {
-            shell.face_iter_mut().for_each(|f| {
-                f.invert();
-            });
-            shells.push(shell);
+    // Bottom (normal −z): the outline clockwise, the holes counter-clockwise.
+    let mut bottom = vec![outer.bottom_cw()];
+    bottom.extend(holes.iter().map(Prism::bottom_ccw));
+    // Top (normal +z): the outline counter-clockwise, the holes clockwise.
+    let mut top = vec![outer.top_ccw()];
+    top.extend(holes.iter().map(Prism::top_cw));
+    let mut faces = vec![
+        face(
+            bottom,
+            plane(
+                Point3::new(0.0, 0.0, z0),
+                Vector3::unit_x(),
+                -Vector3::unit_y(),
+            ),
+            "the plate's bottom face",
+        )?,
+        face(
+            top,
+            plane(
+                Point3::new(0.0, 0.0, z1),
+                Vector3::unit_x(),
+                Vector3::unit_y(),
+            ),
+            "the plate's top face",
+        )?,
+    ];
+    faces.extend(outer.sides);
+    for h in holes {
+        faces.extend(h.sides);
+    }
+    let mut shells = vec![Shell::from(faces)];
+    if let Some(p) = &part.printed {
+        let (floor, roof) = (z0 + p.cavity_floor_mm, z0 + p.cavity_top_mm);
+        for s in &part.sockets {
+            let c = s.center_mm;
+            let cavity = circle_prism(c, s.diameter_mm / 2.0, floor, roof)?;
+            // Facing into the void: the floor up, the roof down.
+            let mut void = vec![
+                face(
+                    vec![cavity.bottom_ccw()],
+                    plane(
+                        Point3::new(c[0], c[1], floor),
+                        Vector3::unit_x(),
+                        Vector3::unit_y(),
+                    ),
+                    "a cavity's floor",
+                )?,
+                face(
+                    vec![cavity.top_cw()],
+                    plane(
+                        Point3::new(c[0], c[1], roof),
+                        Vector3::unit_x(),
+                        -Vector3::unit_y(),
+                    ),
+                    "a cavity's roof",
+                )?,
+            ];
+            void.extend(cavity.sides);
+            shells.push(Shell::from(void));
         }
     }
-    Solid::try_new(shells).map_err(|e| invalid("the plate with its cavities", e))
+    Solid::try_new(shells).map_err(|e| invalid("the plate", e))
 }
 
 /// The STEP text of the plate, stamped as written at `options.written_at()`.
@@ -147,6 +423,8 @@ pub fn step_text(part: &Part, options: &ExportOptions) -> Result<String, FormatE
     for line in text.lines() {
         out.push_str(if line.starts_with("FILE_NAME(") {
             &name
+        } else if line.starts_with("FILE_SCHEMA(") {
+            FILE_SCHEMA
         } else {
             line
         });
@@ -194,6 +472,18 @@ mod tests {
         assert!(text.starts_with("ISO-10303-21;"));
         assert!(text.contains("MANIFOLD_SOLID_BREP"));
         assert!(!text.contains("((''))"), "the FILE_NAME line is mended");
+        assert!(
+            text.lines().any(|l| l == FILE_SCHEMA),
+            "the protocol's schema"
+        );
+        assert!(!text.contains("ISO-10303-042"));
+        // Each socket: two half circles at each end, two half cylinders.
+        assert_eq!(text.matches("= CIRCLE(").count(), 4 * part.sockets.len());
+        assert_eq!(
+            text.matches("= CYLINDRICAL_SURFACE(").count(),
+            2 * part.sockets.len()
+        );
+        assert!(!text.contains("B_SPLINE"), "no spline");
     }
 
     #[test]

@@ -99,7 +99,8 @@ pub fn bambu_pause_xml(part: &Part, p: &Printed) -> String {
 /// PrusaSlicer's print configuration of a printed plate: the settings of
 /// [`crate::print_settings::settings`] as `; key = value` lines.
 pub fn prusa_config(p: &Printed) -> String {
-    let mut s = String::from("; print settings of a heft controller: its mass properties assume them\n");
+    let mut s =
+        String::from("; print settings of a heft controller: its mass properties assume them\n");
     for setting in crate::print_settings::settings(p) {
         let _ = writeln!(s, "; {} = {}", setting.prusa_key, setting.value);
     }
@@ -199,7 +200,8 @@ pub fn model_xml(part: &Part, options: &ExportOptions) -> Result<(String, usize)
     s.push_str("  </resources>\n  <build>\n");
     match &options.bed {
         Some(bed) => {
-            let m = crate::placement::place(&part.outline, bed).transform_3mf(-part.thickness_mm / 2.0);
+            let m =
+                crate::placement::place(&part.outline, bed).transform_3mf(-part.thickness_mm / 2.0);
             let m: Vec<String> = m.iter().map(|v| format!("{:.6}", v + 0.0)).collect();
             let _ = writeln!(
                 s,
@@ -304,12 +306,21 @@ mod tests {
             assert!(config.lines().any(|l| l == line), "{line} in {config}");
         }
         let object = part_named(&all, PRUSA_MODEL_CONFIG_PART).unwrap();
-        assert!(object.contains(r#"key="fill_density" value="100%""#), "{object}");
-        assert!(!object.contains("first_layer_height"), "not an object setting: {object}");
+        assert!(
+            object.contains(r#"key="fill_density" value="100%""#),
+            "{object}"
+        );
+        assert!(
+            !object.contains("first_layer_height"),
+            "not an object setting: {object}"
+        );
         // The volume spans every triangle of the one mesh.
         let model = part_named(&all, "3D/3dmodel.model").unwrap();
         let triangles = model.matches("<triangle ").count();
-        assert!(object.contains(&format!(r#"lastid="{}""#, triangles - 1)), "{object}");
+        assert!(
+            object.contains(&format!(r#"lastid="{}""#, triangles - 1)),
+            "{object}"
+        );
         assert!(part_named(&all, PRUSA_PAUSE_PART).is_some());
         // A laser-cut plate's 3MF carries none of it.
         let cut = parts(&sample_part(), &ExportOptions::default());

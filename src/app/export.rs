@@ -287,7 +287,11 @@ pub fn check_and_render(
 /// the default bed of its material (a printed plate's default printer).
 /// Nothing is written.
 pub fn render_checked(d: &Design, formats: &[&str], options: &ExportOptions) -> Result<Files> {
-    render(&d.part(), formats, &placed(options, &CheckOptions::for_design(d)))
+    render(
+        &d.part(),
+        formats,
+        &placed(options, &CheckOptions::for_design(d)),
+    )
 }
 
 /// `options` with the bed the checks placed the part on, when it is a

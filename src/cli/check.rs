@@ -176,7 +176,13 @@ pub fn run(args: &CheckArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
     let beside: Vec<String> = args
         .design
         .parent()
-        .map(|dir| if dir.as_os_str().is_empty() { std::path::Path::new(".") } else { dir })
+        .map(|dir| {
+            if dir.as_os_str().is_empty() {
+                std::path::Path::new(".")
+            } else {
+                dir
+            }
+        })
         .and_then(|dir| std::fs::read_dir(dir).ok())
         .map(|entries| {
             entries

@@ -240,5 +240,8 @@ fn a_printed_plate_exported_without_its_3mf_is_warned_of_the_settings() {
     assert!(o.status.success(), "{:?}", text(&o));
     let o = heft(&["check", &design]);
     let (stdout, _) = text(&o);
-    assert!(o.status.success() && !stdout.contains("warning"), "{stdout}");
+    assert!(
+        o.status.success() && !stdout.contains("warning"),
+        "{stdout}"
+    );
 }

@@ -5,7 +5,8 @@ their STEP, and reads each back with OpenCASCADE's STEP reader: the file
 transfers, holds one valid solid whose volume is the plate's within 0.1 %,
 its face with the most wires has one per square and socket plus the outline
 (laser cut), or its shell count is one plus a void per sealed cavity
-(printed). Prints one line per check and "step: N passed, N failed"; exits
+(printed); every socket's edges are circles and its walls cylinders (no
+spline), and FILE_SCHEMA names the protocol the file declares. Prints one line per check and "step: N passed, N failed"; exits
 1 on any failure.
 
 Usage: python check_step.py HEFT_BINARY WORK_DIR
@@ -15,12 +16,15 @@ import json
 import sys
 from pathlib import Path
 
+from OCP.BRepAdaptor import BRepAdaptor_Curve, BRepAdaptor_Surface
 from OCP.BRepCheck import BRepCheck_Analyzer
+from OCP.GeomAbs import GeomAbs_Circle, GeomAbs_Cylinder, GeomAbs_Line, GeomAbs_Plane
 from OCP.BRepGProp import BRepGProp
 from OCP.GProp import GProp_GProps
 from OCP.IFSelect import IFSelect_RetDone
 from OCP.STEPControl import STEPControl_Reader
-from OCP.TopAbs import TopAbs_FACE, TopAbs_SHELL, TopAbs_SOLID, TopAbs_WIRE
+from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_SHELL, TopAbs_SOLID, TopAbs_WIRE
+from OCP.TopoDS import TopoDS
 from OCP.TopExp import TopExp_Explorer
 
 sys.path.insert(0, str(Path(__file__).parent))
@@ -34,6 +38,21 @@ def count(shape, kind):
     return n
 
 
+def kinds(shape, what):
+    """How many edges (what = "edges") or faces ("faces") of each geometric
+    type, as the explorer meets them: an edge once per face it bounds."""
+    seen = {}
+    e = TopExp_Explorer(shape, TopAbs_EDGE if what == "edges" else TopAbs_FACE)
+    while e.More():
+        if what == "edges":
+            kind = BRepAdaptor_Curve(TopoDS.Edge(e.Current())).GetType()
+        else:
+            kind = BRepAdaptor_Surface(TopoDS.Face(e.Current())).GetType()
+        seen[kind] = seen.get(kind, 0) + 1
+        e.Next()
+    return seen
+
+
 def check_step(binary, work, name, args):
     out = work / name
     r = heft(binary, "design", *args, "--model", "true-size", "--out", str(out), "--formats", "step")
@@ -42,6 +61,10 @@ def check_step(binary, work, name, args):
     if r.returncode != 0:
         return
     d = json.loads((out / "design.json").read_text())
+    text = (out / "controller.step").read_text()
+    check(f"{name}: FILE_SCHEMA names the protocol the file declares (AP214 automotive_design)",
+          "FILE_SCHEMA(('AUTOMOTIVE_DESIGN { 1 0 10303 214 1 1 1 1 }'));" in text
+          and "APPLICATION_PROTOCOL_DEFINITION('international standard', 'automotive_design'" in text)
     reader = STEPControl_Reader()
     status = reader.ReadFile(str(out / "controller.step"))
     check(f"{name}: OpenCASCADE reads the STEP", status == IFSelect_RetDone, str(status))
@@ -67,6 +90,16 @@ def check_step(binary, work, name, args):
           most == 1 + inner, str(most - 1))
     if printed:
         check(f"{name}: {sockets} sealed cavities as voids", count(shape, TopAbs_SHELL) == 1 + sockets, str(count(shape, TopAbs_SHELL)))
+    # Each socket or cavity: two half circles at each end, two half cylinders;
+    # each circle edge bounds two faces (the wall and an end).
+    edges, faces = kinds(shape, "edges"), kinds(shape, "faces")
+    want_circles = 4 * sockets
+    edges = {k: v // 2 for k, v in edges.items()}
+    check(f"{name}: OpenCASCADE sees {want_circles} circle edges and {2 * sockets} cylinders for {sockets} sockets, "
+          f"every other edge a line and face a plane",
+          edges.get(GeomAbs_Circle, 0) == want_circles and faces.get(GeomAbs_Cylinder, 0) == 2 * sockets
+          and set(edges) <= {GeomAbs_Circle, GeomAbs_Line} and set(faces) <= {GeomAbs_Cylinder, GeomAbs_Plane},
+          f"edges {edges}, faces {faces}")
 
 
 def main():

@@ -37,7 +37,10 @@ impl Check for Bed {
         let tail = if placed.fits {
             String::new()
         } else {
-            format!("; {:.1} mm over in the best orientation", placed.overshoot_mm)
+            format!(
+                "; {:.1} mm over in the best orientation",
+                placed.overshoot_mm
+            )
         };
         let name = &bed.name;
         let findings = vec![
