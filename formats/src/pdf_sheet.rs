@@ -3,11 +3,15 @@
 //! print with a pause), an overview of the whole plate with its numbered
 //! balls, and the table of every ball with its position from the handle's
 //! centre and from the plate's lower-left corner (continued on further
-//! pages when long). Then a 1:1 template of the plate with numbered
-//! sockets, tiled over as many pages as it needs — the tiles spread evenly
-//! over the part with at least 10 mm of overlap, a dashed line on every
-//! shared edge, and no page for a tile with no part on it — and a 50 mm
-//! scale bar on every page to check that it printed at 100 %. The document
+//! pages when long); for a printed plate, the print settings and where the
+//! 3MF stands on the bed. Then, for a cut plate, a 1:1 template of the plate
+//! with numbered sockets, tiled over as many pages as it needs — the tiles
+//! spread evenly over the part with at least 10 mm of overlap, a dashed line
+//! on every shared edge, no page for a tile with no part on it, the plate
+//! turned a quarter when that takes fewer pages — and a 50 mm scale bar on
+//! every page to check that it printed at 100 %. A printed plate has no
+//! template (nothing is laid over a print: the balls go into the cavities
+//! the print leaves open). Every number is at least 7 pt. The document
 //! information states when and by what it was written.
 //!
 //! # Units
@@ -39,6 +43,8 @@ const ROWS_MORE: usize = 58;
 /// Height of the overview picture on page 1, mm.
 pub const OVERVIEW_MM: f64 = 80.0;
 const ROW_MM: f64 = 4.2;
+/// Size of the ball numbers in the overview, pt: readable at 100 %.
+pub const OVERVIEW_NUMBER_PT: f32 = 7.0;
 
 /// The PDF exporter.
 pub struct Pdf;
@@ -167,6 +173,9 @@ pub fn ball_row(number: usize, from_handle: Point, from_corner: Point) -> String
 /// then the 1:1 template in tiles.
 fn pages(part: &Part, options: &ExportOptions) -> Result<Vec<Page>, FormatError> {
     let mut out = summary_pages(part, options);
+    if part.printed.is_some() {
+        return Ok(out);
+    }
     let tiles = Tiles::new(part, options);
     if out.len() + tiles.count() > MAX_PAGES {
         return Err(FormatError::InvalidPart(format!(
@@ -200,10 +209,14 @@ fn overview(p: &mut Page, part: &Part, frame: [f64; 4]) -> f64 {
         frame[3] - 3.0,
         11.0,
         true,
-        format!(
-            "Overview, scale 1:{:.1} (the template pages are 1:1)",
-            1.0 / k
-        ),
+        if part.printed.is_some() {
+            format!("Overview, scale 1:{:.1}", 1.0 / k)
+        } else {
+            format!(
+                "Overview, scale 1:{:.1} (the template pages are 1:1)",
+                1.0 / k
+            )
+        },
     );
     let x0 = frame[0] + ((frame[2] - frame[0]) - w * k) / 2.0;
     let y0 = top - h * k;
@@ -220,10 +233,17 @@ pub fn steps(part: &Part) -> Vec<String> {
     match &part.printed {
         Some(p) => {
             out.push(format!(
-                "Print controller.3mf (or controller.stl) in {}: 100 % infill, {} mm layers, first layer {} mm,",
-                part.material, p.layer_height_mm, p.first_layer_height_mm
+                "Print controller.3mf in {}: it carries the settings below and stands on the bed as placed. PrusaSlicer:",
+                part.material
             ));
-            out.push("   the settings the design's mass assumes.".into());
+            out.push(
+                "   import it (Ctrl+I) over your profiles; its first layer must be as below. Bambu Studio, OrcaSlicer, or"
+                    .into(),
+            );
+            out.push(format!(
+                "   the STL: set them by hand ({}).",
+                crate::print_settings::summary(p)
+            ));
             if n > 0 {
                 out.push(format!(
                     "The print must pause at {:.2} mm, before layer {}: PrusaSlicer reads the pause from the 3MF; in",
@@ -239,7 +259,7 @@ pub fn steps(part: &Part) -> Vec<String> {
                     part.weight
                 ));
                 out.push(
-                    "   of the table below (the template shows the numbers), check every cavity holds one, resume."
+                    "   of the table below (the overview shows the numbers), check every cavity holds one, resume."
                         .into(),
                 );
             } else {
@@ -258,6 +278,13 @@ pub fn steps(part: &Part) -> Vec<String> {
             let d = part.sockets.first().map_or(0.0, |s| s.diameter_mm);
             let b = part.balls.first().map_or(0.0, |b| b.diameter_mm);
             if n > 0 && part.press_fit {
+                out.push(format!(
+                    "Before the plate, cut one test socket ({d:.2} mm) in a scrap of the same sheet and press a ball in:"
+                ));
+                out.push(
+                    "   it must hold without cracking the sheet; if it is loose or cracks, adjust --kerf and cut again."
+                        .into(),
+                );
                 out.push(format!(
                     "Lay the template over the plate (join tiles at the overlap lines) and press each of the {n} balls"
                 ));
@@ -281,10 +308,14 @@ pub fn steps(part: &Part) -> Vec<String> {
             }
         }
     }
-    out.push(
-        "Wrap the handle (dashed rectangle on the template) in tape so the hand feels only the handle."
-            .into(),
-    );
+    out.push(format!(
+        "Wrap the handle (dashed rectangle on the {}) in tape so the hand feels only the handle.",
+        if part.printed.is_some() {
+            "overview"
+        } else {
+            "template"
+        }
+    ));
     let mut k = 0;
     out.into_iter()
         .map(|line| {
@@ -334,6 +365,52 @@ fn summary_pages(part: &Part, options: &ExportOptions) -> Vec<Page> {
     for s in steps(part) {
         p.text(MARGIN_MM, y, 9.5, false, s);
         y -= 5.0;
+    }
+    if let Some(printed) = &part.printed {
+        y -= 2.0;
+        p.text(
+            MARGIN_MM,
+            y,
+            11.0,
+            true,
+            "Print settings (carried by controller.3mf)",
+        );
+        y -= 5.5;
+        for s in crate::print_settings::settings(printed) {
+            p.text(MARGIN_MM, y, 9.0, false, s.label);
+            p.text(MARGIN_MM + 40.0, y, 9.0, true, s.value.clone());
+            p.text(
+                MARGIN_MM + 62.0,
+                y,
+                8.0,
+                false,
+                format!(
+                    "PrusaSlicer {}; Bambu Studio, OrcaSlicer {}",
+                    s.prusa_key, s.bambu_key
+                ),
+            );
+            y -= ROW_MM;
+        }
+        if let Some(bed) = &options.bed {
+            let placed = crate::placement::place(&part.outline, bed);
+            p.text(
+                MARGIN_MM,
+                y,
+                9.0,
+                false,
+                format!(
+                    "placed on the {} {}, centred{}",
+                    bed.name,
+                    placed.how(),
+                    if placed.fits {
+                        ""
+                    } else {
+                        ": it does not fit (see the bed check)"
+                    }
+                ),
+            );
+            y -= ROW_MM;
+        }
     }
     y -= 3.0;
     let (pw, _) = options.paper.size_mm();
@@ -447,7 +524,7 @@ fn draw_plate(
             p.text(
                 c[0] + r + 0.2,
                 c[1] + r * 0.2,
-                5.0,
+                OVERVIEW_NUMBER_PT,
                 true,
                 b.number.to_string(),
             );

@@ -1,7 +1,8 @@
 //! The assembly sheet's 1:1 template of the plate with numbered sockets,
 //! tiled over as many pages as it needs: tiles spread evenly over the part
 //! with at least [`OVERLAP_MM`] of overlap, a dashed line on every shared
-//! edge, no page for a tile with no part on it.
+//! edge, no page for a tile with no part on it, and the plate turned a
+//! quarter on the page when that needs fewer pages.
 //!
 //! # Units
 //! mm on paper and in the part.
@@ -12,7 +13,8 @@ use super::*;
 /// tiles' lower-left corners in part coordinates across and along (spread
 /// evenly from the part's first edge to its last, so every neighbour
 /// overlaps by at least [`OVERLAP_MM`] and no tile reaches past the part),
-/// and which tiles hold some of the part.
+/// whether the plate is turned on the page, and which tiles hold some of
+/// the part.
 pub(super) struct Tiles {
     /// Drawing area on the page `[x0, y0, x1, y1]`, mm.
     pub(super) area: [f64; 4],
@@ -20,6 +22,12 @@ pub(super) struct Tiles {
     pub(super) xs: Vec<f64>,
     /// Part `y` of each row's lower edge, mm.
     pub(super) ys: Vec<f64>,
+    /// A tile's `[width, height]` in part coordinates, mm: the area's, or
+    /// its height and width when turned.
+    pub(super) size: [f64; 2],
+    /// Whether the plate is turned a quarter counter-clockwise on the page
+    /// (its `+x` up the page, its `+y` to the page's left).
+    pub(super) turned: bool,
 }
 
 /// Lower edges of `n` tiles of length `avail` spread over `[start, start + len]`
@@ -33,7 +41,20 @@ fn spread(start: f64, len: f64, avail: f64, n: usize) -> Vec<f64> {
 }
 
 impl Tiles {
+    /// The tiling of `part` that needs fewer pages: as drawn, or turned a
+    /// quarter (as drawn on a tie).
     pub(super) fn new(part: &Part, options: &ExportOptions) -> Self {
+        let drawn = Self::with_turn(part, options, false);
+        let turned = Self::with_turn(part, options, true);
+        if turned.kept(part) < drawn.kept(part) {
+            turned
+        } else {
+            drawn
+        }
+    }
+
+    /// The tiling as drawn or turned.
+    pub(super) fn with_turn(part: &Part, options: &ExportOptions, turned: bool) -> Self {
         let (pw, ph) = options.paper.size_mm();
         let bb = part.bbox();
         let area = [
@@ -43,6 +64,7 @@ impl Tiles {
             ph - MARGIN_MM - HEADER_MM,
         ];
         let (aw, ah) = (area[2] - area[0], area[3] - area[1]);
+        let [tw, th] = if turned { [ah, aw] } else { [aw, ah] };
         let (w, h) = (bb[2] - bb[0], bb[3] - bb[1]);
         let tiles = |len: f64, avail: f64| {
             if len <= avail {
@@ -53,8 +75,31 @@ impl Tiles {
         };
         Tiles {
             area,
-            xs: spread(bb[0], w, aw, tiles(w, aw)),
-            ys: spread(bb[1], h, ah, tiles(h, ah)),
+            xs: spread(bb[0], w, tw, tiles(w, tw)),
+            ys: spread(bb[1], h, th, tiles(h, th)),
+            size: [tw, th],
+            turned,
+        }
+    }
+
+    /// The tiles that hold some of the part: the template's pages.
+    pub(super) fn kept(&self, part: &Part) -> usize {
+        (0..self.ys.len())
+            .map(|r| {
+                (0..self.xs.len())
+                    .filter(|&c| self.holds_part(part, r, c))
+                    .count()
+            })
+            .sum()
+    }
+
+    /// The page point of part point `q` on the tile at `row`, `col`.
+    pub(super) fn to_page(&self, row: usize, col: usize, q: Point) -> Point {
+        let [tx, ty, _, ty1] = self.rect(row, col);
+        if self.turned {
+            [self.area[0] + (ty1 - q[1]), self.area[1] + (q[0] - tx)]
+        } else {
+            [self.area[0] + (q[0] - tx), self.area[1] + (q[1] - ty)]
         }
     }
 
@@ -64,13 +109,12 @@ impl Tiles {
     }
 
     /// The tile at `row`, `col` in part coordinates `[x0, y0, x1, y1]`.
-    fn rect(&self, row: usize, col: usize) -> [f64; 4] {
-        let (aw, ah) = (self.area[2] - self.area[0], self.area[3] - self.area[1]);
+    pub(super) fn rect(&self, row: usize, col: usize) -> [f64; 4] {
         [
             self.xs[col],
             self.ys[row],
-            self.xs[col] + aw,
-            self.ys[row] + ah,
+            self.xs[col] + self.size[0],
+            self.ys[row] + self.size[1],
         ]
     }
 
@@ -93,7 +137,7 @@ pub(super) fn tile_page(
     let area = tiles.area;
     let (nx, ny) = (tiles.xs.len(), tiles.ys.len());
     let [tx, ty, tx1, ty1] = tiles.rect(row, col);
-    let map = |q: Point| [area[0] + (q[0] - tx), area[1] + (q[1] - ty)];
+    let map = |q: Point| tiles.to_page(row, col, q);
     let mut p = Page::new();
     p.text(
         MARGIN_MM,
@@ -101,9 +145,14 @@ pub(super) fn tile_page(
         11.0,
         true,
         format!(
-            "Template 1:1, tile row {} of {ny}, column {} of {nx}",
+            "Template 1:1, tile row {} of {ny}, column {} of {nx}{}",
             row + 1,
-            col + 1
+            col + 1,
+            if tiles.turned {
+                "; the plate turned a quarter: its tip points left"
+            } else {
+                ""
+            }
         ),
     );
     let skipped = (0..ny)
@@ -115,6 +164,7 @@ pub(super) fn tile_page(
     } else {
         String::new()
     };
+
     p.text(MARGIN_MM, ph - MARGIN_MM - 10.0, 8.0, false, format!("tile covers x {tx:.0}..{tx1:.0} mm, y {ty:.0}..{ty1:.0} mm from the handle centre; green dashed lines: where the neighbouring tiles begin{note}"));
     draw_cuts(&mut p, part, area, [tx, ty, tx1, ty1], map);
     overlap_lines(&mut p, tiles, row, col);
@@ -127,46 +177,49 @@ pub(super) fn tile_page(
 /// outside the drawing; and corner crosses.
 fn overlap_lines(p: &mut Page, tiles: &Tiles, row: usize, col: usize) {
     let area = tiles.area;
-    let [tx, ty, _, _] = tiles.rect(row, col);
+    let [tx, ty, tx1, ty1] = tiles.rect(row, col);
     let (nx, ny) = (tiles.xs.len(), tiles.ys.len());
     let green = || rgb(0.0, 0.6, 0.0);
     p.dashed(true);
-    // Neighbours across: the next one's left edge, the previous one's right edge.
-    let mut across = Vec::new();
+    // Neighbours across: the next one's left edge, the previous one's right
+    // edge; along: the next one's lower edge, the previous one's upper edge.
+    let mut lines: Vec<([Point; 2], String)> = Vec::new();
     if col + 1 < nx {
-        across.push((tiles.rect(row, col + 1)[0], col + 2, "begins"));
+        let x = tiles.rect(row, col + 1)[0];
+        lines.push((
+            [[x, ty], [x, ty1]],
+            format!("tile {},{} begins", row + 1, col + 2),
+        ));
     }
     if col > 0 {
-        across.push((tiles.rect(row, col - 1)[2], col, "ends"));
+        let x = tiles.rect(row, col - 1)[2];
+        lines.push(([[x, ty], [x, ty1]], format!("tile {},{col} ends", row + 1)));
     }
-    for (x_part, c, how) in across {
-        let x = area[0] + (x_part - tx);
-        p.stroke(&[[x, area[1]], [x, area[3]]], false, 0.4, green());
-        p.text(
-            x - 12.0,
-            area[1] - 4.0,
-            6.0,
-            false,
-            format!("tile {},{c} {how}", row + 1),
-        );
-    }
-    let mut along = Vec::new();
     if row + 1 < ny {
-        along.push((tiles.rect(row + 1, col)[1], row + 2, "begins"));
+        let y = tiles.rect(row + 1, col)[1];
+        lines.push((
+            [[tx, y], [tx1, y]],
+            format!("tile {},{} begins", row + 2, col + 1),
+        ));
     }
     if row > 0 {
-        along.push((tiles.rect(row - 1, col)[3], row, "ends"));
+        let y = tiles.rect(row - 1, col)[3];
+        lines.push(([[tx, y], [tx1, y]], format!("tile {row},{} ends", col + 1)));
     }
-    for (y_part, r, how) in along {
-        let y = area[1] + (y_part - ty);
-        p.stroke(&[[area[0], y], [area[2], y]], false, 0.4, green());
-        p.text(
-            area[2] + 0.5,
-            y - 0.8,
-            5.0,
-            false,
-            format!("{r},{} {how}", col + 1),
-        );
+    for ([a, b], label) in lines {
+        let (a, b) = (tiles.to_page(row, col, a), tiles.to_page(row, col, b));
+        p.stroke(&[a, b], false, 0.4, green());
+        if (a[0] - b[0]).abs() < 1e-9 {
+            // A line up the page: named below the drawing.
+            p.text(a[0] - 12.0, area[1] - 4.0, 7.0, false, label);
+        } else {
+            // A line across the page: named in the right margin, in two
+            // lines ("2,1" over "begins").
+            let label = label.replace("tile ", "");
+            let (at, how) = label.split_once(' ').unwrap_or((label.as_str(), ""));
+            p.text(area[2] + 0.5, a[1] - 0.8, 7.0, false, at.to_string());
+            p.text(area[2] + 0.5, a[1] - 3.6, 7.0, false, how.to_string());
+        }
     }
     p.dashed(false);
     for c in [
