@@ -351,7 +351,7 @@ mod tests {
             sealed.max_rel_diff(&parts) < 1e-12,
             "{sealed:?} vs {parts:?}"
         );
-        // The void is 9.4 of the 11.8 mm: less material goes than a through hole's.
+        // The void is 9.0 of the 11.4 mm: less material goes than a through hole's.
         let through = MassProperties::cut_plate(
             &outer,
             [],

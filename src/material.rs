@@ -8,11 +8,14 @@
 //! layer boundaries sit at `z_k = first_layer_height + k · layer_height`
 //! from the bed; the cavity's floor is the first boundary at or above
 //! `shell_mm`, its top the first boundary at or above the floor plus the
-//! ball's diameter and the socket clearance, and the plate's top the first
-//! boundary at or above the cavity's top plus `shell_mm` (and at or above
-//! `thickness_mm`). The cavity is
-//! open to the top and at full depth when the layer ending at its top is
-//! done: the print pauses before the next layer, the first to bridge it.
+//! ball's diameter and the profile's `headroom_mm`, and the plate's top the
+//! first boundary at or above the cavity's top plus `shell_mm` (and at or
+//! above `thickness_mm`). The cavity is open to the top and at full depth
+//! when the layer ending at its top is done: the print pauses before the
+//! next layer, the first to bridge it. With no headroom that layer closes
+//! onto the ball's top (less than a layer above it): the ball is held
+//! between the floor and the bridge, without glue, and cannot rattle up and
+//! down; across, the cavity is the ball plus `socket_clearance_mm`.
 //!
 //! # Units
 //! `thickness_mm`, `diameter_mm`, `socket_clearance_mm`, `shell_mm`, layer
@@ -136,6 +139,13 @@ pub struct PrintProfile {
     /// First layer height, mm; default 0.2.
     #[serde(default = "default_layer")]
     pub first_layer_height_mm: f64,
+    /// Height left above the ball before the cavity's top is rounded up to
+    /// a layer boundary, mm: 0 (the built-ins) lets the first bridging layer
+    /// close onto the ball and hold it; default, when a file gives none,
+    /// the material's `socket_clearance_mm` (the rule before the field
+    /// existed, so an older design keeps its cavities).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub headroom_mm: Option<f64>,
 }
 
 fn default_shell() -> f64 {
@@ -249,8 +259,8 @@ impl Material {
         let profile = self.print?;
         let diameter_mm = self.socket_diameter_mm(weight.diameter_mm);
         let floor_mm = profile.boundary_at_or_above(profile.shell_mm);
-        let top_mm =
-            profile.boundary_at_or_above(floor_mm + weight.diameter_mm + self.socket_clearance_mm);
+        let headroom_mm = profile.headroom_mm.unwrap_or(self.socket_clearance_mm);
+        let top_mm = profile.boundary_at_or_above(floor_mm + weight.diameter_mm + headroom_mm);
         let plate_mm =
             profile.boundary_at_or_above((top_mm + profile.shell_mm).max(self.thickness_mm));
         Some(Cavity {
@@ -514,6 +524,9 @@ pub(crate) fn validate_material(m: &Material) -> std::result::Result<(), String>
             1.0,
             "mm",
         )?;
+        if let Some(h) = p.headroom_mm {
+            in_range("print.headroom_mm", h, 0.0, 5.0, "mm")?;
+        }
     }
     Ok(())
 }
@@ -598,16 +611,30 @@ mod tests {
         let (pla, lead) = cat.plate("pla-100", "lead-9", Fit::Glue).unwrap();
         let c = pla.cavity(&lead).unwrap();
         let near = |a: f64, b: f64| (a - b).abs() < 1e-9;
-        // Floor on the boundary at the 1.2 mm shell, top at 1.2 + 9 + 0.4,
-        // plate at top + 1.2: all on 0.2 mm layers.
+        // Floor on the boundary at the 1.2 mm shell, top at 1.2 + 9 (no
+        // headroom: the bridge closes onto the ball), plate at top + 1.2:
+        // all on 0.2 mm layers; across, the ball plus 0.3 mm.
         assert!(
-            near(c.floor_mm, 1.2) && near(c.top_mm, 10.6) && near(c.plate_mm, 11.8),
+            near(c.floor_mm, 1.2) && near(c.top_mm, 10.2) && near(c.plate_mm, 11.4),
             "{c:?}"
         );
-        assert!(near(pla.thickness_mm, 11.8));
-        assert!(near(c.pause_z_mm(), 10.8));
-        assert_eq!(c.pause_layer(), 54);
-        assert!(near(c.ball_z_mm(), 1.2 + 4.5 - 5.9));
+        assert!(near(c.diameter_mm, 9.3));
+        assert!(near(pla.thickness_mm, 11.4));
+        assert!(near(c.pause_z_mm(), 10.4));
+        assert_eq!(c.pause_layer(), 52);
+        assert!(near(c.ball_z_mm(), 1.2 + 4.5 - 5.7));
+        // A profile without headroom_mm (a design.json from before) keeps
+        // the old rule: the socket clearance above the ball.
+        let old = Material {
+            print: pla.print.map(|p| PrintProfile {
+                headroom_mm: None,
+                ..p
+            }),
+            socket_clearance_mm: 0.4,
+            ..pla.clone()
+        };
+        let c = old.cavity(&lead).unwrap();
+        assert!(near(c.top_mm, 10.6) && near(c.plate_mm, 11.8), "{c:?}");
         // Raising the plate again changes nothing.
         assert_eq!(pla.for_weight(&lead), pla);
         let (mdf, _) = cat.plate("mdf-5.5", "lead-9", Fit::Glue).unwrap();
@@ -635,6 +662,7 @@ mod tests {
             shell_mm: 1.0,
             layer_height_mm: 0.15,
             first_layer_height_mm: 0.3,
+            headroom_mm: Some(0.0),
         };
         let near = |a: f64, b: f64| (a - b).abs() < 1e-9;
         assert!(near(p.boundary_at_or_above(0.1), 0.3));

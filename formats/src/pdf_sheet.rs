@@ -258,10 +258,21 @@ pub fn steps(part: &Part) -> Vec<String> {
                     p.cavity_top_mm - p.cavity_floor_mm,
                     part.weight
                 ));
-                out.push(
-                    "   of the table below (the overview shows the numbers), check every cavity holds one, resume."
-                        .into(),
-                );
+                let ball = part.balls.first().map_or(0.0, |b| b.diameter_mm);
+                let gap = p.cavity_top_mm - p.cavity_floor_mm - ball;
+                if gap < p.layer_height_mm {
+                    out.push(format!(
+                        "   of the table below (the overview shows the numbers), check each sits on its floor, resume: the"
+                    ));
+                    out.push(format!(
+                        "   first layer over the cavities closes onto the balls ({gap:.2} mm above them) and holds them, no glue."
+                    ));
+                } else {
+                    out.push(
+                        "   of the table below (the overview shows the numbers), check every cavity holds one, resume."
+                            .into(),
+                    );
+                }
             } else {
                 out.push("This design has no balls: the print needs no pause.".into());
             }

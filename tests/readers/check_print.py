@@ -4,8 +4,8 @@ Designs controllers in printed and laser-cut materials with the heft binary,
 slices their 3MF and STL with Debian's prusa-slicer, and reads the G-code:
 the print pauses once, before the first layer over the cavities (the rule of
 heft's materials: cavity floor, top and plate top on the first layer boundary
-at or above shell, floor + ball + clearance, top + shell; the pause before the
-layer above the top), the filament volume is the plate's (no ball printed;
+at or above shell, floor + ball + headroom, top + shell; the pause before the
+layer above the top, which closes onto the balls when there is no headroom), the filament volume is the plate's (no ball printed;
 within 1 %), and only the plate is printed. trimesh checks the printed
 plate's mass properties with the balls at their height in the cavities, and
 pdftotext that the sheet names the pause. The bed check is run against
@@ -40,7 +40,7 @@ def cavity(material, ball_mm):
     p = material["print"]
     first, lh, shell = p["first_layer_height_mm"], p["layer_height_mm"], p["shell_mm"]
     floor = boundary_at_or_above(shell, first, lh)
-    top = boundary_at_or_above(floor + ball_mm + material["socket_clearance_mm"], first, lh)
+    top = boundary_at_or_above(floor + ball_mm + p.get("headroom_mm", material["socket_clearance_mm"]), first, lh)
     plate = boundary_at_or_above(max(top + shell, 0.0), first, lh)
     pause = top + lh
     return floor, top, plate, pause, round((pause - first) / lh) + 1
@@ -174,6 +174,12 @@ def check_printed(binary, work, name, args, bed=(250, 210)):
         check(f"{name}: the layer before the pause ends at the cavity top {top:.2f} mm (open, full depth)",
               below is not None and abs(below - top) < 1e-6, str(below))
         check(f"{name}: the pause G-code is M601 with the message", "\nM601\n" in text and "M117 heft: drop" in text)
+        gap = top - floor - ball_mm
+        check(f"{name}: the first layer after the pause closes onto the balls: {gap:.2f} mm above their tops, "
+              f"under one {mat['print']['layer_height_mm']} mm layer, and the ball under the nozzle",
+              0 <= gap < mat["print"]["layer_height_mm"] - 1e-9 and at is not None and at > floor + ball_mm)
+        sheet = sheet_text(out / "assembly.pdf")
+        check(f"{name}: the sheet says the layer over the cavities holds the balls", "closes onto the balls" in sheet)
     else:
         check(f"{name}: no balls, no pause", not pauses, str(pauses))
     check(f"{name}: 3MF filament {vol} cm3 within 1 % of the plate's {plate_volume_cm3(d):.2f} cm3",
@@ -190,7 +196,7 @@ def check_printed(binary, work, name, args, bed=(250, 210)):
     if balls:
         check(f"{name}: the sheet names the pause height and layer",
               f"pause at {pause_z:.2f} mm, before layer {pause_layer}" in sheet)
-        check(f"{name}: the sheet lists the balls in order", all(f"ball {b['number']} " in sheet for b in balls))
+        check(f"{name}: the sheet lists the balls in order", all(re.search(rf"ball\s+{b['number']}\s", sheet) for b in balls))
     check(f"{name}: the sheet says print, not cut", "Print controller.3mf" in sheet and "Cut the plate" not in sheet)
 
 
