@@ -26,7 +26,7 @@ al. 2017, Sec. 5.5; the method of ../shared/paper.md):
   and 3MF by trimesh (the outline minus the squares and 48-segment sockets,
   extruded), the assembly sheet by reportlab (an overview and 1:1 tiles).
 
-Reads heft's own inputs (templates/outlines, templates/materials.toml,
+Reads heft's own inputs (templates/outlines, templates/materials.toml and weights.toml,
 templates/models/true-size-prior.json), so both tools design the same part.
 
     python3 scripts/peer.py --target-size 300x160 --outline paper-frame --out DIR [--json]
@@ -68,6 +68,7 @@ SOCKET_SEGMENTS = 48
 def load(outline_name, material_name="mdf-5.5", weight_name="lead-9"):
     o = json.loads((ROOT / "templates" / "outlines" / f"{outline_name}.json").read_text())
     cat = tomllib.loads((ROOT / "templates" / "materials.toml").read_text())
+    cat["weight"] = tomllib.loads((ROOT / "templates" / "weights.toml").read_text())["weight"]
     mat = next(m for m in cat["material"] if m["name"] == material_name)
     wt = next(w for w in cat["weight"] if w["name"] == weight_name)
     model = json.loads((ROOT / "templates" / "models" / "true-size-prior.json").read_text())

@@ -25,8 +25,16 @@ use crate::error::{Error, Field, Result};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
-/// The built-in catalogue, embedded at compile time.
+/// The built-in materials, embedded at compile time.
 pub const BUILTIN_MATERIALS_TOML: &str = include_str!("../templates/materials.toml");
+/// The built-in weights, embedded at compile time.
+pub const BUILTIN_WEIGHTS_TOML: &str = include_str!("../templates/weights.toml");
+/// The web a ball's cell keeps around it by the default cell rule
+/// ([`Weight::cell_size_mm`]), mm.
+pub const CELL_WEB_MM: f64 = 1.0;
+/// Least room between a ball and its cell's side a weight file may leave,
+/// mm per side (a socket's clearance and a web must fit).
+pub const MIN_CELL_ROOM_MM: f64 = 0.25;
 
 /// Default plate material: the paper's 5.5 mm MDF.
 pub const DEFAULT_MATERIAL: &str = "mdf-5.5";
@@ -323,12 +331,27 @@ pub struct Weight {
     pub diameter_mm: f64,
     /// Density, g/cm³.
     pub density_g_per_cm3: f64,
+    /// The grid cell the balls sit on, mm; default (none given) the
+    /// smallest whole millimetre at least the ball plus [`CELL_WEB_MM`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cell_size_mm: Option<f64>,
     /// Free text.
     #[serde(default, skip_serializing_if = "String::is_empty")]
     pub description: String,
+    /// Where the diameter and density come from.
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub source: String,
 }
 
 impl Weight {
+    /// The grid cell of this weight's balls, mm: the given one, else the
+    /// smallest whole millimetre at least the ball plus [`CELL_WEB_MM`]
+    /// (10 mm for 9 mm balls, the paper's).
+    pub fn cell_size_mm(&self) -> f64 {
+        self.cell_size_mm
+            .unwrap_or_else(|| (self.diameter_mm + CELL_WEB_MM - 1e-9).ceil())
+    }
+
     /// Density in g/mm³.
     pub(crate) fn density_g_per_mm3(&self) -> f64 {
         self.density_g_per_cm3 * 1e-3
@@ -366,11 +389,13 @@ impl Catalog {
         reason = "the embedded catalogue is parsed by a unit test"
     )]
     pub fn builtin() -> Self {
-        let file: CatalogFile = toml::from_str(BUILTIN_MATERIALS_TOML)
+        let materials: CatalogFile = toml::from_str(BUILTIN_MATERIALS_TOML)
             .expect("templates/materials.toml is valid (tested)");
+        let weights: CatalogFile =
+            toml::from_str(BUILTIN_WEIGHTS_TOML).expect("templates/weights.toml is valid (tested)");
         Catalog {
-            materials: file.material,
-            weights: file.weight,
+            materials: materials.material,
+            weights: weights.weight,
         }
     }
 
@@ -539,8 +564,16 @@ pub(crate) fn validate_weight(w: &Weight) -> std::result::Result<(), String> {
         "diameter_mm",
         w.diameter_mm,
         MIN_BALL_DIAMETER_MM,
-        9.5,
-        "mm (a ball must fit a 10 mm cell with a web)",
+        crate::limits::CELL_SIZE_MM[1] - 2.0 * MIN_CELL_ROOM_MM,
+        "mm",
+    )?;
+    let cell = w.cell_size_mm();
+    in_range(
+        "cell_size_mm",
+        cell,
+        w.diameter_mm + 2.0 * MIN_CELL_ROOM_MM,
+        crate::limits::CELL_SIZE_MM[1],
+        "mm (the ball and a web must fit its cell)",
     )?;
     in_range(
         "density_g_per_cm3",
@@ -562,9 +595,19 @@ mod tests {
             let m = cat.material(name).unwrap();
             validate_material(m).unwrap();
         }
-        for name in ["lead-9", "steel-9"] {
-            validate_weight(cat.weight(name).unwrap()).unwrap();
+        for name in ["lead-9", "steel-9", "steel-3/8in", "steel-8", "steel-10"] {
+            let w = cat.weight(name).unwrap();
+            validate_weight(w).unwrap();
+            assert!(!w.source.is_empty(), "{name} names its source");
+            // The built-ins' cells are the rule's.
+            let rule = Weight {
+                cell_size_mm: None,
+                ..w.clone()
+            };
+            assert_eq!(w.cell_size_mm(), rule.cell_size_mm(), "{name}");
         }
+        assert_eq!(cat.weight("lead-9").unwrap().cell_size_mm(), 10.0);
+        assert_eq!(cat.weight("steel-3/8in").unwrap().cell_size_mm(), 11.0);
         let mdf = cat.material("mdf-5.5").unwrap();
         assert_eq!((mdf.thickness_mm, mdf.density_g_per_cm3), (5.5, 0.75));
         // A 9 mm lead ball weighs 4.33 g.

@@ -261,9 +261,10 @@ pub fn steps(part: &Part) -> Vec<String> {
                 let ball = part.balls.first().map_or(0.0, |b| b.diameter_mm);
                 let gap = p.cavity_top_mm - p.cavity_floor_mm - ball;
                 if gap < p.layer_height_mm {
-                    out.push(format!(
+                    out.push(
                         "   of the table below (the overview shows the numbers), check each sits on its floor, resume: the"
-                    ));
+                            .into(),
+                    );
                     out.push(format!(
                         "   first layer over the cavities closes onto the balls ({gap:.2} mm above them) and holds them, no glue."
                     ));

@@ -5,6 +5,7 @@ use super::structure::StructureSpec;
 use super::target::{target_and_outline, BoundSpec, DeformKind, TargetSpec};
 use crate::assemble::assemble;
 use crate::deform::DeformOptions;
+use crate::design::grid::GridOptions;
 use crate::design::{self, DesignOptions, DesignRequest, Optimized, StageTimings};
 use crate::document::{Design, TargetSource};
 use crate::error::Result;
@@ -43,8 +44,11 @@ pub struct DesignSpec {
     /// `true-size`) or a file; default none (the default model,
     /// [`crate::perception::DEFAULT_MODEL`]).
     pub model: Option<PathBuf>,
-    /// Options of the optimization; default [`DesignOptions::default`].
+    /// Options of the optimization; default [`DesignOptions::default`]. Its
+    /// `grid` is the one [`Self::grid`] resolves for the weight.
     pub options: DesignOptions,
+    /// The grid's cell and margin; default the weight's cell and half of it.
+    pub grid: GridSpec,
     /// The swing the plate is analysed under and the safety the optimizer
     /// keeps; default [`StructureSpec::default`].
     pub structure: StructureSpec,
@@ -66,8 +70,52 @@ impl DesignSpec {
             materials_file: None,
             model: None,
             options: DesignOptions::default(),
+            grid: GridSpec::default(),
             structure: StructureSpec::default(),
         }
+    }
+}
+
+/// The grid a user asks for; what is not given follows the weight.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct GridSpec {
+    /// Cell size, mm; default the weight's ([`crate::material::Weight::cell_size_mm`]:
+    /// 10 mm for the paper's 9 mm balls).
+    pub cell_size_mm: Option<f64>,
+    /// Margin from the outline and the handle to every cell, mm; default
+    /// half the cell (5 mm in 10 mm cells).
+    pub margin_mm: Option<f64>,
+}
+
+impl GridSpec {
+    /// The grid of a design with balls of `weight`, range-checked: the cell
+    /// must hold the ball with [`crate::material::MIN_CELL_ROOM_MM`] on each
+    /// side.
+    pub fn resolve(&self, weight: &crate::material::Weight) -> Result<GridOptions> {
+        use crate::error::Field;
+        let cell_size_mm = match self.cell_size_mm {
+            Some(c) => {
+                crate::limits::check(Field::CellSize, c, crate::limits::CELL_SIZE_MM)?;
+                let least = weight.diameter_mm + 2.0 * crate::material::MIN_CELL_ROOM_MM;
+                if c < least {
+                    return Err(crate::error::Error::invalid(
+                        Field::CellSize,
+                        format!(
+                            "{c} mm does not hold the {} mm balls of {} with a web: at least {least} mm",
+                            weight.diameter_mm, weight.name
+                        ),
+                    ));
+                }
+                c
+            }
+            None => weight.cell_size_mm(),
+        };
+        let margin_mm = self.margin_mm.unwrap_or(cell_size_mm / 2.0);
+        crate::limits::check(Field::Margin, margin_mm, crate::limits::MARGIN_MM)?;
+        Ok(GridOptions {
+            cell_size_mm,
+            margin_mm,
+        })
     }
 }
 
@@ -94,6 +142,11 @@ pub fn design(spec: &DesignSpec) -> Result<Designed> {
         None => Catalog::builtin(),
     };
     let (material, weight) = catalog.plate(&spec.material, &spec.weight, spec.fit)?;
+    let options = DesignOptions {
+        grid: spec.grid.resolve(&weight)?,
+        ..spec.options
+    };
+    options.validate()?;
     let (model, model_source) = match &spec.model {
         Some(p) => Model::resolve(p)?,
         None => (Model::default_model(), "embedded".to_string()),
@@ -113,7 +166,7 @@ pub fn design(spec: &DesignSpec) -> Result<Designed> {
         material: &material,
         weight: &weight,
         model: &model,
-        options: spec.options,
+        options,
         carve_caps: None,
     };
     let first = design::run(&req)?;

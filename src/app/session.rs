@@ -53,8 +53,11 @@ pub struct SessionRequest {
     pub weight: String,
     /// How the balls are held in a laser-cut plate.
     pub fit: Fit,
-    /// Options of the optimization.
+    /// Options of the optimization; its `grid` is the one [`Self::grid`]
+    /// resolves for the weight.
     pub options: DesignOptions,
+    /// The grid's cell and margin; default the weight's.
+    pub grid: super::design::GridSpec,
     /// Names the perception model chosen: a session opened for another key
     /// is opened anew.
     pub model_key: String,
@@ -123,14 +126,18 @@ impl DesignSession {
         load_model: impl FnOnce() -> Result<Model>,
     ) -> Result<SessionDesigned> {
         let (material, weight) = Catalog::builtin().plate(&req.material, &req.weight, req.fit)?;
-        req.options.validate()?;
+        let options = DesignOptions {
+            grid: req.grid.resolve(&weight)?,
+            ..req.options
+        };
+        options.validate()?;
         let resolved = self.resolve(req)?;
         let fresh = self.cached.as_ref().is_none_or(|c| {
             c.outline != resolved.outline
                 || c.material != material.name
                 || c.weight != weight.name
                 || c.model_key != req.model_key
-                || c.options != req.options
+                || c.options != options
         });
         let t_open = Instant::now();
         if fresh {
@@ -140,14 +147,14 @@ impl DesignSession {
                 material.clone(),
                 weight.clone(),
                 load_model()?,
-                req.options,
+                options,
             )?;
             self.cached = Some(Cached {
                 outline: resolved.outline.clone(),
                 material: material.name.clone(),
                 weight: weight.name.clone(),
                 model_key: req.model_key.clone(),
-                options: req.options,
+                options,
                 session,
             });
         }
@@ -261,6 +268,7 @@ mod tests {
             weight: crate::material::DEFAULT_WEIGHT.into(),
             fit: Fit::Glue,
             options: DesignOptions::default(),
+            grid: crate::app::design::GridSpec::default(),
             model_key: "true-size".into(),
             model_source: "embedded".into(),
             explain: false,

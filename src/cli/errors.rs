@@ -23,6 +23,7 @@ pub fn flag(field: &heft::Field) -> &str {
         F::MinFeature => "--min-feature",
         F::MinWeb => "--min-web",
         F::Margin => "--margin",
+        F::CellSize => "--cell-size",
         F::Tolerance => "--tolerance-mm",
         F::Fit => "--fit",
         F::Kerf => "--kerf",
@@ -44,7 +45,7 @@ pub fn flag(field: &heft::Field) -> &str {
         F::MaxDeflection => "--max-deflection",
         F::MinFrequency => "--min-frequency",
         // Values no flag of the command line sets.
-        F::MaxCarveRatio | F::CellSize | F::MaxIterations | F::Other(_) => field.name(),
+        F::MaxCarveRatio | F::MaxIterations | F::Other(_) => field.name(),
     }
 }
 

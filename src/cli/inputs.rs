@@ -3,10 +3,11 @@
 //! [`DesignSpec`].
 
 use clap::{Args, ValueEnum};
+use heft::app::design::GridSpec;
 use heft::app::structure::StructureSpec;
 use heft::app::{BoundSpec, DeformKind, DesignSpec, Designed, TargetSpec};
 use heft::deform::{DeformOptions, Method};
-use heft::design::grid::GridOptions;
+
 use heft::design::{DesignObjective, DesignOptions, Rounding};
 use heft::error::{Error, Result};
 use heft::import::from_model::HandleSpec;
@@ -158,9 +159,12 @@ pub struct DesignInputs {
     /// Smallest carved square that is cut, mm.
     #[arg(long, allow_negative_numbers = true, default_value_t = heft::design::pipeline::DEFAULT_MIN_FEATURE_MM)]
     pub min_feature: f64,
-    /// Margin from the outline and the handle to every cell, mm.
-    #[arg(long, allow_negative_numbers = true, default_value_t = heft::design::grid::DEFAULT_MARGIN_MM)]
-    pub margin: f64,
+    /// Margin from the outline and the handle to every cell, mm (default: half the cell, 5 mm for 10 mm cells).
+    #[arg(long, allow_negative_numbers = true)]
+    pub margin: Option<f64>,
+    /// Grid cell the balls and squares sit on, mm (default: the weight's, 10 mm for the paper's 9 mm balls).
+    #[arg(long, allow_negative_numbers = true)]
+    pub cell_size: Option<f64>,
     /// How the continuous weight placement becomes balls.
     #[arg(long, value_enum, default_value = "multi-start")]
     pub rounding: RoundingArg,
@@ -290,10 +294,6 @@ impl DesignInputs {
             w_mass: self.w_mass,
             max_mass_g: self.max_mass,
             min_feature_mm: self.min_feature,
-            grid: GridOptions {
-                margin_mm: self.margin,
-                ..GridOptions::default()
-            },
             rounding: match self.rounding {
                 RoundingArg::Threshold => Rounding::Threshold,
                 RoundingArg::LocalSearch => Rounding::LocalSearch,
@@ -332,6 +332,10 @@ impl DesignInputs {
             materials_file: self.materials.clone(),
             model: self.model.clone(),
             options,
+            grid: GridSpec {
+                cell_size_mm: self.cell_size,
+                margin_mm: self.margin,
+            },
             structure,
         })
     }

@@ -59,7 +59,9 @@ impl WeightRecord {
             name: self.name.clone(),
             diameter_mm: self.diameter_mm,
             density_g_per_cm3: self.density_g_per_cm3,
+            cell_size_mm: None,
             description: String::new(),
+            source: String::new(),
         }
     }
 }

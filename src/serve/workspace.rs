@@ -264,6 +264,7 @@ impl Workspace {
             weight: b.weight.clone().unwrap_or_else(|| DEFAULT_WEIGHT.into()),
             fit: b.fit,
             options,
+            grid: crate::app::design::GridSpec::default(),
             model_key,
             model_source,
             explain: b.explain,

@@ -323,3 +323,85 @@ fn regression_a_reference_past_the_accessors_names_the_field() {
         "{e}"
     );
 }
+
+#[test]
+fn the_grid_follows_the_weight_and_a_cell_too_small_for_it_is_refused() {
+    let dir = temp_dir("cell-size");
+    let out = dir.join("o");
+    let out = out.to_str().unwrap();
+    let base = ["design", "--target-size", "300x160", "--model", "true-size"];
+    // 3/8 inch balls take the weight's 11 mm cell and half of it as margin.
+    let o = heft(&[&base[..], &["--weight", "steel-3/8in", "--out", out]].concat());
+    assert!(o.status.success(), "{}", text(&o).1);
+    let d: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("o/design.json")).unwrap()).unwrap();
+    let grid = &d["request"]["options"]["grid"];
+    assert_eq!(grid["cell_size_mm"], 11.0);
+    assert_eq!(grid["margin_mm"], 5.5);
+    // A cell that does not hold the ball with a web is refused by flag.
+    refused(
+        &[
+            &base[..],
+            &[
+                "--weight",
+                "steel-3/8in",
+                "--cell-size",
+                "9.8",
+                "--out",
+                out,
+            ],
+        ]
+        .concat(),
+        "invalid --cell-size: 9.8 mm does not hold the 9.525 mm balls of steel-3/8in",
+    );
+    refused(
+        &[&base[..], &["--cell-size", "0", "--out", out]].concat(),
+        "invalid --cell-size",
+    );
+    // A user's weight: no cell given takes the rule (ball + 1 mm, up to a
+    // whole millimetre); one too small for its ball is refused by field.
+    let file = dir.join("w.toml");
+    std::fs::write(
+        &file,
+        "[[weight]]\nname = \"nut-ball\"\ndiameter_mm = 11.2\ndensity_g_per_cm3 = 7.8\n",
+    )
+    .unwrap();
+    let o = heft(
+        &[
+            &base[..],
+            &[
+                "--weight",
+                "nut-ball",
+                "--materials",
+                file.to_str().unwrap(),
+                "--out",
+                out,
+            ],
+        ]
+        .concat(),
+    );
+    assert!(o.status.success(), "{}", text(&o).1);
+    let d: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("o/design.json")).unwrap()).unwrap();
+    assert_eq!(d["request"]["options"]["grid"]["cell_size_mm"], 13.0);
+    std::fs::write(
+        &file,
+        "[[weight]]\nname = \"tight\"\ndiameter_mm = 9.0\ndensity_g_per_cm3 = 7.8\ncell_size_mm = 9.2\n",
+    )
+    .unwrap();
+    refused(
+        &[
+            &base[..],
+            &[
+                "--weight",
+                "tight",
+                "--materials",
+                file.to_str().unwrap(),
+                "--out",
+                out,
+            ],
+        ]
+        .concat(),
+        "weight[0] 'tight': cell_size_mm",
+    );
+}

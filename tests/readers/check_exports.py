@@ -92,7 +92,8 @@ def check_dxf(path, d, version="AC1015", kerf=0.0):
         if circles:
             r = circles[0].dxf.radius
             want_r = d["cut"]["sockets"][0]["diameter_mm"] / 2 - kerf / 2
-            check(f"{path.name}: socket radius {want_r:.3f}", abs(r - want_r) < 1e-9, f"{r}")
+            # The DXF rounds every number to 0.001 mm.
+            check(f"{path.name}: socket radius {want_r:.4f} to the file's 0.001 mm", abs(r - want_r) <= 5e-4 + 1e-9, f"{r}")
 
 
 def about_origin(mesh):
@@ -373,6 +374,24 @@ def main():
     check_stl(wide / "controller.stl", d2)
     check_3mf(wide / "controller.3mf", d2)
     check_pdf(wide / "assembly.pdf", d2)
+
+    # Balls a maker can buy: 3/8 inch steel on the weight's 11 mm grid.
+    steel = work / "steel-3-8in"
+    r = heft(binary, "design", "--target-size", "300x160", "--outline", "paper-frame", "--model", "true-size",
+             "--weight", "steel-3/8in", "--out", str(steel), "--formats", "dxf,svg,stl,3mf,pdf")
+    check("heft design --weight steel-3/8in writes five files", r.returncode == 0, (r.stdout + r.stderr)[-300:])
+    if r.returncode == 0:
+        d3 = json.loads((steel / "design.json").read_text())
+        grid = d3["request"]["options"]["grid"]
+        check(f"steel-3/8in: {grid['cell_size_mm']} mm cells and a {grid['margin_mm']} mm margin (the weight's, half of it)",
+              grid["cell_size_mm"] == 11.0 and grid["margin_mm"] == 5.5 and d3["controller"]["weight"]["diameter_mm"] == 9.525)
+        check_dxf(steel / "controller.dxf", d3)
+        check_svg(steel / "controller.svg", d3)
+        check_stl(steel / "controller.stl", d3)
+        check_3mf(steel / "controller.3mf", d3)
+        check_pdf(steel / "assembly.pdf", d3)
+        r = heft(binary, "check", str(steel / "design.json"))
+        check("steel-3/8in: heft check passes", r.returncode == 0, r.stdout[-300:])
 
     passed = sum(RESULTS)
     failed = len(RESULTS) - passed

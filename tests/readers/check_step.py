@@ -107,6 +107,7 @@ def main():
     work.mkdir(parents=True, exist_ok=True)
     check_step(binary, work, "mdf", ["--target-size", "300x160", "--outline", "paper-frame"])
     check_step(binary, work, "pla", ["--template", "test-320x180", "--max-size", "150x240", "--max-mass", "300", "--material", "pla-100"])
+    check_step(binary, work, "steel-3-8in", ["--target-size", "300x160", "--outline", "paper-frame", "--weight", "steel-3/8in"])
     finish("step")
 
 
