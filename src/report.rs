@@ -101,6 +101,15 @@ fn make_up(s: &mut String, d: &Design) {
         carved_area,
         d.controller.cells.len()
     );
+    if let Some(p) = d.part().printed {
+        let _ = writeln!(
+            s,
+            "  print      {}; pause at {:.2} mm (before layer {}) to drop the balls in (controller.3mf carries both)",
+            heft_formats::print_settings::summary(&p),
+            p.pause_z_mm,
+            p.pause_layer
+        );
+    }
 }
 
 /// The cost's terms after each stage, the objective, the rounding starts.

@@ -228,98 +228,10 @@ fn overview(p: &mut Page, part: &Part, frame: [f64; 4]) -> f64 {
 /// The assembly steps of `part`, as lines: printing with the pause that
 /// seals the balls in, or cutting and gluing; no ball step without balls.
 pub fn steps(part: &Part) -> Vec<String> {
-    let n = part.balls.len();
-    let mut out: Vec<String> = Vec::new();
-    match &part.printed {
-        Some(p) => {
-            out.push(format!(
-                "Print controller.3mf in {}: it carries the settings below and stands on the bed as placed. PrusaSlicer:",
-                part.material
-            ));
-            out.push(
-                "   import it (Ctrl+I) over your profiles; its first layer must be as below. Bambu Studio, OrcaSlicer, or"
-                    .into(),
-            );
-            out.push(format!(
-                "   the STL: set them by hand ({}).",
-                crate::print_settings::summary(p)
-            ));
-            if n > 0 {
-                out.push(format!(
-                    "The print must pause at {:.2} mm, before layer {}: PrusaSlicer reads the pause from the 3MF; in",
-                    p.pause_z_mm, p.pause_layer
-                ));
-                out.push(format!(
-                    "   Bambu Studio, OrcaSlicer or from the STL, add a pause at layer {} ({:.2} mm) on the layer slider.",
-                    p.pause_layer, p.pause_z_mm
-                ));
-                out.push(format!(
-                    "At the pause the {n} cavities are open and {:.1} mm deep: drop one {} ball into each, in the order",
-                    p.cavity_top_mm - p.cavity_floor_mm,
-                    part.weight
-                ));
-                let ball = part.balls.first().map_or(0.0, |b| b.diameter_mm);
-                let gap = p.cavity_top_mm - p.cavity_floor_mm - ball;
-                if gap < p.layer_height_mm {
-                    out.push(
-                        "   of the table below (the overview shows the numbers), check each sits on its floor, resume: the"
-                            .into(),
-                    );
-                    out.push(format!(
-                        "   first layer over the cavities closes onto the balls ({gap:.2} mm above them) and holds them, no glue."
-                    ));
-                } else {
-                    out.push(
-                        "   of the table below (the overview shows the numbers), check every cavity holds one, resume."
-                            .into(),
-                    );
-                }
-            } else {
-                out.push("This design has no balls: the print needs no pause.".into());
-            }
-        }
-        None => {
-            out.push(
-                "Cut the plate from controller.dxf or controller.svg: MARK (black) scored first, CUT_INNER"
-                    .into(),
-            );
-            out.push("   (blue) next, CUT_OUTER (red) last.".into());
-            out.push(
-                "Print this sheet at 100 % and check the 50 mm scale bar on every page with a ruler.".into(),
-            );
-            let d = part.sockets.first().map_or(0.0, |s| s.diameter_mm);
-            let b = part.balls.first().map_or(0.0, |b| b.diameter_mm);
-            if n > 0 && part.press_fit {
-                out.push(format!(
-                    "Before the plate, cut one test socket ({d:.2} mm) in a scrap of the same sheet and press a ball in:"
-                ));
-                out.push(
-                    "   it must hold without cracking the sheet; if it is loose or cracks, adjust --kerf and cut again."
-                        .into(),
-                );
-                out.push(format!(
-                    "Lay the template over the plate (join tiles at the overlap lines) and press each of the {n} balls"
-                ));
-                out.push(format!(
-                    "   into the socket with its number: the sockets are {d:.2} mm for {b} mm balls (a press fit in"
-                ));
-                out.push(format!(
-                    "   {}); press with a flat vise jaw or a clamp, the plate flat on a board.",
-                    part.material
-                ));
-            } else if n > 0 {
-                out.push(format!(
-                    "Lay the template over the plate (join tiles at the overlap lines) and glue each of the {n} balls"
-                ));
-                out.push(format!(
-                    "   into the socket with its number: the sockets are {d:.2} mm for {b} mm balls, so a drop of"
-                ));
-                out.push("   cyanoacrylate (super glue) or hot glue holds each; let it set before handling.".into());
-            } else {
-                out.push("This design has no balls: nothing to glue.".into());
-            }
-        }
-    }
+    let mut out = match &part.printed {
+        Some(p) => print_steps(part, p),
+        None => cut_steps(part),
+    };
     out.push(format!(
         "Wrap the handle (dashed rectangle on the {}) in tape so the hand feels only the handle.",
         if part.printed.is_some() {
@@ -339,6 +251,164 @@ pub fn steps(part: &Part) -> Vec<String> {
             }
         })
         .collect()
+}
+
+/// The steps of a printed plate: slice, pause, drop the balls in.
+fn print_steps(part: &Part, p: &crate::Printed) -> Vec<String> {
+    let n = part.balls.len();
+    let mut out: Vec<String> = Vec::new();
+    out.push(format!(
+        "Print controller.3mf in {}: it carries the settings below and stands on the bed as placed. PrusaSlicer:",
+        part.material
+    ));
+    out.push(
+        "   import it (Ctrl+I) over your profiles; its first layer must be as below. Bambu Studio, OrcaSlicer, or"
+            .into(),
+    );
+    out.push(format!(
+        "   the STL: set them by hand ({}).",
+        crate::print_settings::summary(p)
+    ));
+    if n > 0 {
+        out.push(format!(
+            "The print must pause at {:.2} mm, before layer {}: PrusaSlicer reads the pause from the 3MF; in",
+            p.pause_z_mm, p.pause_layer
+        ));
+        out.push(format!(
+            "   Bambu Studio, OrcaSlicer or from the STL, add a pause at layer {} ({:.2} mm) on the layer slider.",
+            p.pause_layer, p.pause_z_mm
+        ));
+        out.push(format!(
+            "At the pause the {n} cavities are open and {:.1} mm deep: drop one {} ball into each, in the order",
+            p.cavity_top_mm - p.cavity_floor_mm,
+            part.weight
+        ));
+        let ball = part.balls.first().map_or(0.0, |b| b.diameter_mm);
+        let gap = p.cavity_top_mm - p.cavity_floor_mm - ball;
+        if gap < p.layer_height_mm {
+            out.push(
+                "   of the table below (the overview shows the numbers), check each sits on its floor, resume: the"
+                    .into(),
+            );
+            out.push(format!(
+                "   first layer over the cavities closes onto the balls ({gap:.2} mm above them) and holds them, no glue."
+            ));
+        } else {
+            out.push(
+                "   of the table below (the overview shows the numbers), check every cavity holds one, resume."
+                    .into(),
+            );
+        }
+    } else {
+        out.push("This design has no balls: the print needs no pause.".into());
+    }
+    out
+}
+
+/// The steps of a cut plate: cut, then glue or press the balls in.
+fn cut_steps(part: &Part) -> Vec<String> {
+    let n = part.balls.len();
+    let mut out: Vec<String> = Vec::new();
+    out.push(
+        "Cut the plate from controller.dxf or controller.svg: MARK (black) scored first, CUT_INNER"
+            .into(),
+    );
+    out.push("   (blue) next, CUT_OUTER (red) last.".into());
+    out.push(
+        "Print this sheet at 100 % and check the 50 mm scale bar on every page with a ruler."
+            .into(),
+    );
+    let d = part.sockets.first().map_or(0.0, |s| s.diameter_mm);
+    let b = part.balls.first().map_or(0.0, |b| b.diameter_mm);
+    if n > 0 && part.press_fit {
+        out.push(format!(
+            "Before the plate, cut one test socket ({d:.2} mm) in a scrap of the same sheet and press a ball in:"
+        ));
+        out.push(
+            "   it must hold without cracking the sheet; if it is loose or cracks, adjust --kerf and cut again."
+                .into(),
+        );
+        out.push(format!(
+            "Lay the template over the plate (join tiles at the overlap lines) and press each of the {n} balls"
+        ));
+        out.push(format!(
+            "   into the socket with its number: the sockets are {d:.2} mm for {b} mm balls (a press fit in"
+        ));
+        out.push(format!(
+            "   {}); press with a flat vise jaw or a clamp, the plate flat on a board.",
+            part.material
+        ));
+    } else if n > 0 {
+        out.push(format!(
+            "Lay the template over the plate (join tiles at the overlap lines) and glue each of the {n} balls"
+        ));
+        out.push(format!(
+            "   into the socket with its number: the sockets are {d:.2} mm for {b} mm balls, so a drop of"
+        ));
+        out.push(
+            "   cyanoacrylate (super glue) or hot glue holds each; let it set before handling."
+                .into(),
+        );
+    } else {
+        out.push("This design has no balls: nothing to glue.".into());
+    }
+    out
+}
+
+/// A printed plate's settings, one per line, and where its 3MF stands on
+/// the bed, from page height `y` down; the page `y` below them.
+fn print_settings(
+    p: &mut Page,
+    part: &Part,
+    printed: &crate::Printed,
+    options: &ExportOptions,
+    mut y: f64,
+) -> f64 {
+    y -= 2.0;
+    p.text(
+        MARGIN_MM,
+        y,
+        11.0,
+        true,
+        "Print settings (carried by controller.3mf)",
+    );
+    y -= 5.5;
+    for s in crate::print_settings::settings(printed) {
+        p.text(MARGIN_MM, y, 9.0, false, s.label);
+        p.text(MARGIN_MM + 40.0, y, 9.0, true, s.value.clone());
+        p.text(
+            MARGIN_MM + 62.0,
+            y,
+            8.0,
+            false,
+            format!(
+                "PrusaSlicer {}; Bambu Studio, OrcaSlicer {}",
+                s.prusa_key, s.bambu_key
+            ),
+        );
+        y -= ROW_MM;
+    }
+    if let Some(bed) = &options.bed {
+        let placed = crate::placement::place(&part.outline, bed);
+        p.text(
+            MARGIN_MM,
+            y,
+            9.0,
+            false,
+            format!(
+                "placed on the {} {}, centred{}",
+                bed.name,
+                placed.how(),
+                if placed.fits {
+                    ""
+                } else {
+                    ": it does not fit (see the bed check)"
+                }
+            ),
+        );
+        y -= ROW_MM;
+    }
+    y
 }
 
 /// The summary, the steps and the ball table (continued on more pages when
@@ -379,50 +449,7 @@ fn summary_pages(part: &Part, options: &ExportOptions) -> Vec<Page> {
         y -= 5.0;
     }
     if let Some(printed) = &part.printed {
-        y -= 2.0;
-        p.text(
-            MARGIN_MM,
-            y,
-            11.0,
-            true,
-            "Print settings (carried by controller.3mf)",
-        );
-        y -= 5.5;
-        for s in crate::print_settings::settings(printed) {
-            p.text(MARGIN_MM, y, 9.0, false, s.label);
-            p.text(MARGIN_MM + 40.0, y, 9.0, true, s.value.clone());
-            p.text(
-                MARGIN_MM + 62.0,
-                y,
-                8.0,
-                false,
-                format!(
-                    "PrusaSlicer {}; Bambu Studio, OrcaSlicer {}",
-                    s.prusa_key, s.bambu_key
-                ),
-            );
-            y -= ROW_MM;
-        }
-        if let Some(bed) = &options.bed {
-            let placed = crate::placement::place(&part.outline, bed);
-            p.text(
-                MARGIN_MM,
-                y,
-                9.0,
-                false,
-                format!(
-                    "placed on the {} {}, centred{}",
-                    bed.name,
-                    placed.how(),
-                    if placed.fits {
-                        ""
-                    } else {
-                        ": it does not fit (see the bed check)"
-                    }
-                ),
-            );
-            y -= ROW_MM;
-        }
+        y = print_settings(&mut p, part, printed, options, y);
     }
     y -= 3.0;
     let (pw, _) = options.paper.size_mm();

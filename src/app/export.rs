@@ -234,7 +234,7 @@ pub fn print_settings_warning(d: &Design, files: &[&str]) -> Option<String> {
     Some(format!(
         "{} carr{} no print settings: the design's mass holds only when it is sliced with {} and \
          paused at {:.2} mm (before layer {}) to drop the balls in; {three} carries them \
-         (--formats 3mf)",
+         (export it too)",
         meshes.join(" and "),
         if meshes.len() == 1 { "ies" } else { "y" },
         heft_formats::print_settings::summary(printed),

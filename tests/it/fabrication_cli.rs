@@ -223,6 +223,12 @@ fn a_printed_plate_exported_without_its_3mf_is_warned_of_the_settings() {
             && s.contains("before layer")
     };
     assert!(warned(&stdout), "{stdout}");
+    // The report states the settings and the pause.
+    assert!(
+        stdout
+            .contains("print      infill 100% rectilinear, layers 0.2 mm (first 0.2 mm); pause at"),
+        "{stdout}"
+    );
     // `heft check` sees the STL beside the design, and no 3MF.
     let design = out.join("design.json").display().to_string();
     let o = heft(&["check", &design]);

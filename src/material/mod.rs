@@ -21,14 +21,21 @@
 //! `thickness_mm`, `diameter_mm`, `socket_clearance_mm`, `shell_mm`, layer
 //! heights in mm; `density_g_per_cm3` in g/cm³ (1 g/cm³ = 10⁻³ g/mm³).
 
-use crate::error::{Error, Field, Result};
+mod catalog;
+
+pub(crate) use catalog::{validate_material, validate_weight};
+pub use catalog::{
+    Catalog, MAX_DENSITY_G_PER_CM3, MAX_THICKNESS_MM, MIN_BALL_DIAMETER_MM, MIN_DENSITY_G_PER_CM3,
+    MIN_THICKNESS_MM,
+};
+
+use crate::error::Field;
 use serde::{Deserialize, Serialize};
-use std::path::Path;
 
 /// The built-in materials, embedded at compile time.
-pub const BUILTIN_MATERIALS_TOML: &str = include_str!("../templates/materials.toml");
+pub const BUILTIN_MATERIALS_TOML: &str = include_str!("../../templates/materials.toml");
 /// The built-in weights, embedded at compile time.
-pub const BUILTIN_WEIGHTS_TOML: &str = include_str!("../templates/weights.toml");
+pub const BUILTIN_WEIGHTS_TOML: &str = include_str!("../../templates/weights.toml");
 /// The web a ball's cell keeps around it by the default cell rule
 /// ([`Weight::cell_size_mm`]), mm.
 pub const CELL_WEB_MM: f64 = 1.0;
@@ -364,229 +371,11 @@ impl Weight {
     }
 }
 
-#[derive(Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct CatalogFile {
-    #[serde(default)]
-    material: Vec<Material>,
-    #[serde(default)]
-    weight: Vec<Weight>,
-}
-
-/// Materials and weights known to a run.
-#[derive(Debug, Clone)]
-pub struct Catalog {
-    /// Plate materials, built-ins first.
-    pub materials: Vec<Material>,
-    /// Weights, built-ins first.
-    pub weights: Vec<Weight>,
-}
-
-impl Catalog {
-    /// The built-in catalogue.
-    #[expect(
-        clippy::expect_used,
-        reason = "the embedded catalogue is parsed by a unit test"
-    )]
-    pub fn builtin() -> Self {
-        let materials: CatalogFile = toml::from_str(BUILTIN_MATERIALS_TOML)
-            .expect("templates/materials.toml is valid (tested)");
-        let weights: CatalogFile =
-            toml::from_str(BUILTIN_WEIGHTS_TOML).expect("templates/weights.toml is valid (tested)");
-        Catalog {
-            materials: materials.material,
-            weights: weights.weight,
-        }
-    }
-
-    /// The built-ins plus the entries of a user TOML file, which replace
-    /// built-ins of the same name.
-    pub fn with_user_file(path: &Path) -> Result<Self> {
-        let text = crate::io::read_user_file(path, MAX_FILE_BYTES)?;
-        let mut cat = Self::builtin();
-        cat.merge_toml(&text, path)?;
-        Ok(cat)
-    }
-
-    fn merge_toml(&mut self, text: &str, path: &Path) -> Result<()> {
-        let file: CatalogFile =
-            toml::from_str(text).map_err(|e| Error::bad_file(path, e.to_string()))?;
-        for (i, m) in file.material.iter().enumerate() {
-            validate_material(m).map_err(|msg| {
-                Error::bad_file(path, format!("material[{i}] '{}': {msg}", m.name))
-            })?;
-        }
-        for (i, w) in file.weight.iter().enumerate() {
-            validate_weight(w)
-                .map_err(|msg| Error::bad_file(path, format!("weight[{i}] '{}': {msg}", w.name)))?;
-        }
-        for m in file.material {
-            self.materials.retain(|x| x.name != m.name);
-            self.materials.push(m);
-        }
-        for w in file.weight {
-            self.weights.retain(|x| x.name != w.name);
-            self.weights.push(w);
-        }
-        Ok(())
-    }
-
-    /// The material called `name`.
-    pub fn material(&self, name: &str) -> Result<&Material> {
-        self.materials
-            .iter()
-            .find(|m| m.name == name)
-            .ok_or_else(|| Error::UnknownName {
-                kind: "material",
-                name: name.to_owned(),
-                known: self
-                    .materials
-                    .iter()
-                    .map(|m| m.name.as_str())
-                    .collect::<Vec<_>>()
-                    .join(", "),
-            })
-    }
-
-    /// The material called `material` as a plate holding balls of the
-    /// weight called `weight` by `fit` ([`Material::with_fit`],
-    /// [`Material::for_weight`]), and that weight.
-    pub fn plate(&self, material: &str, weight: &str, fit: Fit) -> Result<(Material, Weight)> {
-        let w = self.weight(weight)?.clone();
-        let m = self
-            .material(material)?
-            .with_fit(fit)
-            .map_err(|m| Error::invalid(Field::Fit, m))?;
-        Ok((m.for_weight(&w), w))
-    }
-
-    /// The weight called `name`.
-    pub fn weight(&self, name: &str) -> Result<&Weight> {
-        self.weights
-            .iter()
-            .find(|w| w.name == name)
-            .ok_or_else(|| Error::UnknownName {
-                kind: "weight",
-                name: name.to_owned(),
-                known: self
-                    .weights
-                    .iter()
-                    .map(|w| w.name.as_str())
-                    .collect::<Vec<_>>()
-                    .join(", "),
-            })
-    }
-}
-
-/// Thinnest plate accepted, mm.
-pub const MIN_THICKNESS_MM: f64 = 0.5;
-/// Thickest plate accepted, mm.
-pub const MAX_THICKNESS_MM: f64 = 100.0;
-/// Lightest material accepted (rigid foams are about 0.03), g/cm³.
-pub const MIN_DENSITY_G_PER_CM3: f64 = 0.01;
-/// Densest material accepted (above tungsten's 19.3), g/cm³.
-pub const MAX_DENSITY_G_PER_CM3: f64 = 25.0;
-/// Smallest ball accepted, mm.
-pub const MIN_BALL_DIAMETER_MM: f64 = 1.0;
-
-fn in_range(field: &str, v: f64, lo: f64, hi: f64, unit: &str) -> std::result::Result<(), String> {
-    if v.is_finite() && v >= lo && v <= hi {
-        Ok(())
-    } else {
-        Err(format!(
-            "{field} = {} {unit}, expected {lo} to {hi}",
-            crate::parse::show(v)
-        ))
-    }
-}
-
-pub(crate) fn validate_material(m: &Material) -> std::result::Result<(), String> {
-    if m.name.trim().is_empty() {
-        return Err("name is empty".into());
-    }
-    in_range(
-        "thickness_mm",
-        m.thickness_mm,
-        MIN_THICKNESS_MM,
-        MAX_THICKNESS_MM,
-        "mm",
-    )?;
-    in_range(
-        "density_g_per_cm3",
-        m.density_g_per_cm3,
-        MIN_DENSITY_G_PER_CM3,
-        MAX_DENSITY_G_PER_CM3,
-        "g/cm³",
-    )?;
-    in_range("socket_clearance_mm", m.socket_clearance_mm, 0.0, 2.0, "mm")?;
-    if let Some(c) = m.press_fit_clearance_mm {
-        in_range("press_fit_clearance_mm", c, -0.5, 0.5, "mm")?;
-    }
-    if let Some(k) = &m.mechanics {
-        in_range(
-            "mechanics.youngs_modulus_mpa",
-            k.youngs_modulus_mpa,
-            MIN_YOUNGS_MODULUS_MPA,
-            MAX_YOUNGS_MODULUS_MPA,
-            "MPa",
-        )?;
-        in_range(
-            "mechanics.bending_strength_mpa",
-            k.bending_strength_mpa,
-            MIN_BENDING_STRENGTH_MPA,
-            MAX_BENDING_STRENGTH_MPA,
-            "MPa",
-        )?;
-        in_range("mechanics.poisson_ratio", k.poisson_ratio, 0.0, 0.49, "")?;
-    }
-    if let Some(p) = &m.print {
-        in_range("print.shell_mm", p.shell_mm, 0.4, 10.0, "mm")?;
-        in_range("print.layer_height_mm", p.layer_height_mm, 0.04, 1.0, "mm")?;
-        in_range(
-            "print.first_layer_height_mm",
-            p.first_layer_height_mm,
-            0.04,
-            1.0,
-            "mm",
-        )?;
-        if let Some(h) = p.headroom_mm {
-            in_range("print.headroom_mm", h, 0.0, 5.0, "mm")?;
-        }
-    }
-    Ok(())
-}
-
-pub(crate) fn validate_weight(w: &Weight) -> std::result::Result<(), String> {
-    if w.name.trim().is_empty() {
-        return Err("name is empty".into());
-    }
-    in_range(
-        "diameter_mm",
-        w.diameter_mm,
-        MIN_BALL_DIAMETER_MM,
-        crate::limits::CELL_SIZE_MM[1] - 2.0 * MIN_CELL_ROOM_MM,
-        "mm",
-    )?;
-    let cell = w.cell_size_mm();
-    in_range(
-        "cell_size_mm",
-        cell,
-        w.diameter_mm + 2.0 * MIN_CELL_ROOM_MM,
-        crate::limits::CELL_SIZE_MM[1],
-        "mm (the ball and a web must fit its cell)",
-    )?;
-    in_range(
-        "density_g_per_cm3",
-        w.density_g_per_cm3,
-        MIN_DENSITY_G_PER_CM3,
-        MAX_DENSITY_G_PER_CM3,
-        "g/cm³",
-    )
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::error::Error;
+    use std::path::Path;
 
     #[test]
     fn builtins_are_valid_and_complete() {
