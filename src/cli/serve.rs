@@ -20,6 +20,9 @@ pub struct ServeArgs {
     /// Open the page in the system's browser.
     #[arg(long)]
     pub open: bool,
+    /// A host name the page may be reached by besides IP addresses and localhost (e.g. a LAN name or a proxy's); repeatable.
+    #[arg(long, value_name = "NAME")]
+    pub allow_host: Vec<String>,
 }
 
 /// Runs `heft serve` until the process is stopped.
@@ -39,6 +42,17 @@ pub fn run(args: &ServeArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
             .into());
         }
     }
+    if let Some(bad) = args
+        .allow_host
+        .iter()
+        .find(|h| h.is_empty() || h.contains(|c: char| c.is_whitespace() || matches!(c, ':' | '/')))
+    {
+        return Err(heft::Error::invalid(
+            "--allow-host",
+            format!("'{bad}': expected a host name without a port, e.g. heft.lan"),
+        )
+        .into());
+    }
     if !(1..=4096).contains(&args.max_upload_mb) {
         return Err(heft::Error::invalid("--max-upload-mb", "expected 1 to 4096").into());
     }
@@ -46,6 +60,7 @@ pub fn run(args: &ServeArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
         addr,
         models_dir: args.models.clone(),
         max_body_bytes: args.max_upload_mb << 20,
+        allowed_hosts: args.allow_host.clone(),
         ..ServeOptions::default()
     })?;
     let url = format!("http://{}", server.addr());

@@ -1,7 +1,9 @@
 //! The JSON API of `heft serve`: routes a request to the state and answers
 //! a reply; every failure is a JSON error with a status (400 a malformed
-//! request, 404 an unknown route, session or asset, 409 a superseded
-//! design request, 413 a body over the limit, 422 a request heft
+//! request, 403 another site's page or host, 404 an unknown route, session
+//! or asset, 409 a superseded design request, 413 a body over the limit,
+//! 415 a body without its type (JSON as `application/json`, a file as
+//! `application/octet-stream` or its own type), 422 a request heft
 //! understood but cannot meet — a bad file, an unknown name, an
 //! unreachable mass limit — and 500 a bug in heft).
 //!
@@ -92,6 +94,18 @@ pub struct Request<'a> {
     pub query: &'a str,
     /// The body.
     pub body: &'a [u8],
+    /// The body's `Content-Type`, if the request gave one.
+    pub content_type: Option<&'a str>,
+}
+
+/// Largest `seq` a design request may carry: JavaScript's largest exact
+/// integer, which the page's counter never reaches.
+pub const MAX_SEQ: u64 = (1 << 53) - 1;
+
+/// The reply refusing `req`'s body when it is not of `kind`.
+fn refused_body(req: &Request, kind: super::guard::BodyKind) -> Option<Reply> {
+    let empty = req.body.iter().all(u8::is_ascii_whitespace);
+    super::guard::body_refusal(kind, req.content_type, empty).map(|m| Reply::error(415, m))
 }
 
 /// An answer.
@@ -195,6 +209,18 @@ pub fn handle(state: &State, req: &Request) -> Reply {
             let Some(slot) = state.slot(id) else {
                 return unknown_session(id);
             };
+            use super::guard::BodyKind;
+            let kind = match rest {
+                ["design" | "check"] => Some(BodyKind::Json),
+                ["design.json" | "uploads"] => Some(BodyKind::File),
+                _ => None,
+            };
+            if let Some(refusal) = kind
+                .filter(|_| method == Method::Post)
+                .and_then(|k| refused_body(req, k))
+            {
+                return refusal;
+            }
             match (method, rest) {
                 (Method::Post, ["design"]) => design(state, &slot, req),
                 (Method::Post, ["design.json"]) => answer(slot.work().load_design(req.body)),
@@ -240,6 +266,12 @@ fn design(state: &State, slot: &Slot, req: &Request) -> Reply {
         Err(e) => return Reply::of_error(&e),
     };
     if let Some(seq) = b.seq {
+        if seq > MAX_SEQ {
+            return Reply::error(
+                400,
+                format!("invalid seq: {seq}, expected a counter from 0 to {MAX_SEQ}"),
+            );
+        }
         slot.arrived(seq);
     }
     let mut work = slot.work();

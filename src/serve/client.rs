@@ -30,7 +30,9 @@ impl Answer {
 }
 
 /// Sends one request with `extra_headers` (each line ending in `\r\n`) and
-/// reads the answer.
+/// reads the answer. The `Host` is the address and a non-empty body's
+/// `Content-Type` is `application/json` when it starts as JSON does, else
+/// `application/octet-stream`, unless `extra_headers` give them.
 pub fn call(
     addr: SocketAddr,
     method: &str,
@@ -40,9 +42,30 @@ pub fn call(
 ) -> std::io::Result<Answer> {
     let bad = |m: &str| std::io::Error::new(std::io::ErrorKind::InvalidData, m.to_string());
     let mut s = TcpStream::connect(addr)?;
+    let given = |name: &str| {
+        extra_headers
+            .lines()
+            .any(|l| l.to_ascii_lowercase().starts_with(&format!("{name}:")))
+    };
+    let mut head = format!("{method} {path} HTTP/1.0\r\n");
+    if !given("host") {
+        head.push_str(&format!("Host: {addr}\r\n"));
+    }
+    if !body.is_empty() && !given("content-type") {
+        let json = body
+            .iter()
+            .find(|b| !b.is_ascii_whitespace())
+            .is_some_and(|b| matches!(b, b'{' | b'['));
+        let kind = if json {
+            "application/json"
+        } else {
+            "application/octet-stream"
+        };
+        head.push_str(&format!("Content-Type: {kind}\r\n"));
+    }
     write!(
         s,
-        "{method} {path} HTTP/1.0\r\nHost: {addr}\r\nContent-Length: {}\r\n{extra_headers}\r\n",
+        "{head}Content-Length: {}\r\n{extra_headers}\r\n",
         body.len()
     )?;
     s.write_all(body)?;

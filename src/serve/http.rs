@@ -1,7 +1,7 @@
 //! The HTTP side of `heft serve` (tiny_http): worker threads take requests
 //! off one listening socket, read each body up to the limit (413 beyond
 //! it, before anything is parsed), refuse requests from another site's
-//! page (an `Origin` that is not the server's own: 403), route them and
+//! page or a DNS-rebinding one ([`super::guard`]: 403), route them and
 //! write the answer. A panic in a handler is caught and answered 500.
 
 use super::api::{self, Method, Reply};
@@ -130,12 +130,13 @@ fn serve_one(state: &State, mut request: tiny_http::Request) {
             .find(|h| h.field.equiv(name))
             .map(|h| h.value.as_str().to_string())
     };
-    if let (Some(origin), Some(host)) = (value("Origin"), value("Host")) {
-        if origin != format!("http://{host}") {
-            let msg = format!("requests from the page of {origin} are refused");
-            return respond(request, Reply::error(403, msg));
-        }
+    let host = value("Host");
+    let refusal = super::guard::host_refusal(host.as_deref(), &state.options.allowed_hosts)
+        .or_else(|| super::guard::origin_refusal(value("Origin").as_deref(), host.as_deref()));
+    if let Some(msg) = refusal {
+        return respond(request, Reply::error(403, msg));
     }
+    let content_type = value("Content-Type");
     let method = match request.method() {
         tiny_http::Method::Get | tiny_http::Method::Head => Method::Get,
         tiny_http::Method::Post => Method::Post,
@@ -149,6 +150,7 @@ fn serve_one(state: &State, mut request: tiny_http::Request) {
         path,
         query,
         body: &body,
+        content_type: content_type.as_deref(),
     };
     let reply = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| api::handle(state, &req)))
         .unwrap_or_else(|_| {

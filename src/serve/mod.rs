@@ -28,6 +28,7 @@ pub mod api;
 pub mod assets;
 pub mod body;
 pub mod client;
+pub mod guard;
 pub mod http;
 pub mod sessions;
 pub mod workspace;
@@ -65,6 +66,10 @@ pub struct ServeOptions {
     pub workers: usize,
     /// Most sessions held; default [`DEFAULT_MAX_SESSIONS`].
     pub max_sessions: usize,
+    /// Host names answered besides IP addresses and `localhost` (a name
+    /// the server is reached by on a network; [`guard::host_refusal`]);
+    /// default none.
+    pub allowed_hosts: Vec<String>,
 }
 
 impl Default for ServeOptions {
@@ -76,6 +81,7 @@ impl Default for ServeOptions {
             upload_budget_bytes: DEFAULT_UPLOAD_BUDGET_BYTES,
             workers: DEFAULT_WORKERS,
             max_sessions: DEFAULT_MAX_SESSIONS,
+            allowed_hosts: Vec::new(),
         }
     }
 }

@@ -519,6 +519,61 @@ fn every_error_is_a_4xx_with_a_message() {
         400,
         &["kerf_mm"],
     );
+    // A DNS-rebinding page: its name as the Host, its own origin.
+    expect(
+        call(
+            addr,
+            "POST",
+            &design,
+            json!({"target": size(300.0, 160.0)}).to_string().as_bytes(),
+            &format!(
+                "Host: evil.example:{port}\r\nOrigin: http://evil.example:{port}\r\n",
+                port = addr.port()
+            ),
+        ),
+        403,
+        &["'evil.example'", "rebinding"],
+    );
+    // A body a form could post cross-site without asking: refused.
+    expect(
+        call(
+            addr,
+            "POST",
+            &design,
+            json!({"target": size(300.0, 160.0)}).to_string().as_bytes(),
+            "Content-Type: text/plain\r\n",
+        ),
+        415,
+        &["application/json", "text/plain"],
+    );
+    expect(
+        call(
+            addr,
+            "POST",
+            &format!("{base}/uploads?name=a.stl"),
+            b"solid a\nendsolid a\n",
+            "Content-Type: multipart/form-data; boundary=x\r\n",
+        ),
+        415,
+        &["application/octet-stream"],
+    );
+    // A counter past JavaScript's exact integers would supersede every
+    // later request of the session.
+    expect(
+        post(
+            addr,
+            &design,
+            &json!({"target": size(300.0, 160.0), "seq": u64::MAX}),
+        ),
+        400,
+        &["invalid seq", "9007199254740991"],
+    );
+    let a = post(
+        addr,
+        &design,
+        &json!({"target": size(300.0, 160.0), "seq": 5}),
+    );
+    assert_eq!(a.status, 200, "{}", String::from_utf8_lossy(&a.body));
 }
 
 #[test]
