@@ -11,9 +11,10 @@ const state = { session: null, seq: 0, inFlight: false, pending: null, upload: n
 window.heftState = state; // read by the browser test
 
 function setStatus(text) { $("status").textContent = text; }
+// The banner keeps its place when empty, so the drawing below never moves.
 function showError(text) {
   const e = $("error");
-  if (text) { e.textContent = text; e.hidden = false; } else { e.textContent = ""; e.hidden = true; }
+  if (text) { e.textContent = text; e.classList.add("shown"); } else { e.textContent = ""; e.classList.remove("shown"); }
 }
 
 async function api(method, path, body, raw) {
@@ -107,6 +108,13 @@ function showDesign(r) {
   state.last = r;
   state.shown += 1;
   $("drawing").innerHTML = r.preview_svg;
+  // While an edge is dragged the view keeps the scale and origin it had
+  // when the drag began, so a pixel stays the same millimetres; the answer
+  // after the drag refits it.
+  const svg = $("drawing").querySelector("svg");
+  if (state.drag && svg) {
+    for (const [k, v] of Object.entries(state.drag.frame)) if (v !== null) svg.setAttribute(k, v);
+  }
   const s = r.summary;
   $("predicted").textContent = fmtSize(s.predicted_mm);
   $("target-size").textContent = fmtSize(s.target_mm);
@@ -167,7 +175,9 @@ $("drawing").addEventListener("pointerdown", (ev) => {
   else if (inX && Math.abs(p.y - r.y0) < tol) edge = "top";
   else if (inX && Math.abs(p.y - r.y1) < tol) edge = "bottom";
   if (!edge) return;
-  state.drag = { edge };
+  const frame = {};
+  for (const k of ["viewBox", "width", "height"]) frame[k] = svg.getAttribute(k);
+  state.drag = { edge, frame };
   $("drawing").setPointerCapture(ev.pointerId);
   ev.preventDefault();
 });

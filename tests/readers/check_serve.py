@@ -103,6 +103,45 @@ def main():
             wait_designed(page, s)
             check(page.locator("#drawing #stress-map").count() == 0, "unticked, the stress map is gone")
 
+            # 1c. A drag of the target's top edge by 10 px, then held still
+            # for 20 moves: the length grows by 10 px' worth and no more
+            # (the view keeps its scale while the edge is held).
+            px_per_mm = page.evaluate("document.querySelector('#drawing svg').getScreenCTM().a")
+            box = page.locator("#drawing #target").bounding_box()
+            x, y = box["x"] + box["width"] / 2, box["y"]
+            before = float(page.input_value("#length"))
+            s = shown(page)
+            page.mouse.move(x, y)
+            page.mouse.down()
+            page.mouse.move(x, y - 10)
+            for i in range(20):
+                page.mouse.move(x, y - 10 - 0.2 * (i % 2))
+                page.wait_for_timeout(40)
+            held = float(page.input_value("#length"))
+            page.mouse.up()
+            wait_designed(page, s)
+            want = before + 10 / px_per_mm
+            check(abs(held - want) <= 1.0,
+                  f"a 10 px drag held for 20 moves: length {before:.0f} -> {held:.0f} mm (10 px = {10 / px_per_mm:.1f} mm)")
+
+            # 1d. The drawing stays put while the state above it flips:
+            # unreachable, then an error, then back.
+            top = page.locator("#drawing").bounding_box()["y"]
+            tops = []
+            for length, mass in [("700", "150"), ("700", "1"), (f"{held:.0f}", "150")]:
+                s = shown(page)
+                page.fill("#max-mass", mass)
+                page.fill("#length", length)
+                page.dispatch_event("#length", "change")
+                if mass == "1":
+                    page.wait_for_selector("#error.shown")
+                    page.wait_for_function("!window.heftState.inFlight && !window.heftState.pending")
+                else:
+                    wait_designed(page, s)
+                tops.append(page.locator("#drawing").bounding_box()["y"])
+            check(all(abs(t - top) < 0.5 for t in tops) and page.text_content("#reach") != "",
+                  f"the drawing does not move as reachable, not reachable and an error come and go ({top:.1f}: {tops})")
+
             # 2. A template in a bound; drag the bound's right edge inwards.
             s = shown(page)
             page.check("input[name=mode][value=template]")
@@ -204,7 +243,7 @@ def main():
                 document.getElementById("drop").dispatchEvent(
                     new DragEvent("drop", {dataTransfer: dt, bubbles: true, cancelable: true}));
             }""")
-            page.wait_for_selector("#error:not([hidden])")
+            page.wait_for_selector("#error.shown")
             message = page.text_content("#error")
             check("broken.obj" in message, f"a bad upload shows its message: {message!r}")
             page.screenshot(path=str(out / "4-bad-upload.png"), full_page=True)
