@@ -6,7 +6,7 @@
 
 const $ = (id) => document.getElementById(id);
 const EXPLICIT = "\u0000explicit"; // the handle-part choice "given by a point and axes"
-const state = { session: null, seq: 0, inFlight: false, pending: null, upload: null,
+const state = { session: null, seq: 0, inFlight: false, pending: null, upload: null, stale: false,
                 drag: null, last: null, shown: 0, view3d: null };
 window.heftState = state; // read by the browser test
 
@@ -95,11 +95,25 @@ async function pump() {
   try {
     const r = await api("POST", `/api/sessions/${state.session}/design`, body);
     if (r.status === 409) { /* superseded by a newer request */ }
-    else if (!r.ok) { showError(r.body.error); setStatus("the last request failed"); }
+    else if (!r.ok) { markStale(r.body.error); setStatus("the last change failed"); }
     else { showError(null); showDesign(r.body); setStatus(`designed in ${(performance.now() - t0).toFixed(0)} ms (server ${r.body.timings_ms.total.toFixed(0)} ms${r.body.session_reused ? ", warm" : ""})`); }
   } catch (e) { showError(`no answer from heft serve: ${e}`); setStatus("offline"); }
   state.inFlight = false;
   pump();
+}
+
+// After a change that failed, the drawing, numbers and report are those of
+// the last design that worked: they are greyed and labelled, and the checks
+// and downloads, which would serve that design, are off until the inputs
+// design again.
+function markStale(error) {
+  showError(`${error}\nShown: the last design that worked, not these inputs; checks and downloads are off until they design.`);
+  if (!state.last) return;
+  state.stale = true;
+  for (const id of ["drawing", "summary", "report"]) $(id).classList.add("stale");
+  $("check").disabled = true;
+  $("checks").hidden = true;
+  showDownloads();
 }
 
 function fmtSize(s) { return s ? `${s.length_mm.toFixed(1)} × ${s.width_mm.toFixed(1)} mm` : "–"; }
@@ -107,6 +121,9 @@ function fmtSize(s) { return s ? `${s.length_mm.toFixed(1)} × ${s.width_mm.toFi
 function showDesign(r) {
   state.last = r;
   state.shown += 1;
+  state.stale = false;
+  for (const id of ["drawing", "summary", "report"]) $(id).classList.remove("stale");
+  $("check").disabled = false;
   $("drawing").innerHTML = r.preview_svg;
   // While an edge is dragged the view keeps the scale and origin it had
   // when the drag began, so a pixel stays the same millimetres; the answer
@@ -137,6 +154,12 @@ function showDesign(r) {
 function showDownloads() {
   const d = $("downloads"); d.innerHTML = "";
   if (!state.session || !state.last) return;
+  if (state.stale) {
+    const note = document.createElement("span"); note.id = "downloads-off"; note.className = "hint";
+    note.textContent = "no files: the last change failed (the drawing is of an earlier design)";
+    d.appendChild(note);
+    return;
+  }
   const kerf = num("kerf") || 0;
   for (const f of ["dxf", "svg", "stl", "3mf", "pdf", "design.json", "zip"]) {
     const a = document.createElement("a");
@@ -223,7 +246,14 @@ async function uploadModel(file) {
   const units = $("units").value;
   const q = `name=${encodeURIComponent(file.name)}&kind=target${units ? "&units=" + units : ""}`;
   const r = await api("POST", `/api/sessions/${state.session}/uploads?${q}`, await file.arrayBuffer(), true);
-  if (!r.ok) { showError(r.body.error); setStatus(`${file.name} was not read`); return; }
+  if (!r.ok) {
+    // The previous model is gone: its parts, 3D view and design no longer
+    // match what the page was given.
+    state.upload = null;
+    $("handle-node").innerHTML = ""; $("model-info").textContent = "";
+    $("view3d").hidden = true;
+    markStale(r.body.error); setStatus(`${file.name} was not read`); return;
+  }
   showError(null);
   state.upload = r.body;
   const sel = $("handle-node"); sel.innerHTML = "";

@@ -136,9 +136,25 @@ def main():
                 if mass == "1":
                     page.wait_for_selector("#error.shown")
                     page.wait_for_function("!window.heftState.inFlight && !window.heftState.pending")
+                    # 1e. A failed change leaves nothing that looks current.
+                    off = page.evaluate("""() => ({
+                        check: document.getElementById("check").disabled,
+                        links: document.querySelectorAll("#downloads a").length,
+                        note: !!document.getElementById("downloads-off"),
+                        grey: document.getElementById("drawing").classList.contains("stale"),
+                        says: document.getElementById("error").textContent })""")
+                    check(off["check"] and off["links"] == 0 and off["note"] and off["grey"]
+                          and "last design that worked" in off["says"],
+                          f"a failed change greys the drawing, says so, and turns the checks and downloads off: {off}")
+                    page.screenshot(path=str(out / "1e-failed-change.png"), full_page=True)
                 else:
                     wait_designed(page, s)
                 tops.append(page.locator("#drawing").bounding_box()["y"])
+            back = page.evaluate("""() => ({check: document.getElementById("check").disabled,
+                links: document.querySelectorAll("#downloads a").length,
+                grey: document.getElementById("drawing").classList.contains("stale")})""")
+            check(not back["check"] and back["links"] > 0 and not back["grey"],
+                  f"the next design that works turns them back on: {back}")
             check(all(abs(t - top) < 0.5 for t in tops) and page.text_content("#reach") != "",
                   f"the drawing does not move as reachable, not reachable and an error come and go ({top:.1f}: {tops})")
 
@@ -247,6 +263,18 @@ def main():
             message = page.text_content("#error")
             check("broken.obj" in message, f"a bad upload shows its message: {message!r}")
             page.screenshot(path=str(out / "4-bad-upload.png"), full_page=True)
+            parts = page.locator("#handle-node option").count()
+            check(parts == 0 and page.locator("#view3d").is_hidden() and page.locator("#check").is_disabled(),
+                  f"a failed upload clears the previous model (parts left {parts}) and turns the checks off")
+            # The sword again, for the next step.
+            s = shown(page)
+            page.evaluate("""([name, text]) => {
+                const dt = new DataTransfer();
+                dt.items.add(new File([text], name, {type: "model/obj"}));
+                document.getElementById("drop").dispatchEvent(
+                    new DragEvent("drop", {dataTransfer: dt, bubbles: true, cancelable: true}));
+            }""", ["sword.obj", obj])
+            wait_designed(page, s)
 
             # 7. The handle given by a point and axes instead of a part (the
             # README's sword.obj example: --handle 100,-20,5:1,0,0 --normal 0,1,0).
