@@ -55,7 +55,10 @@ pub fn deform(spec: &DeformSpec) -> Result<DeformedOutline> {
                 "deforming needs a bound (XMIN,XMAX,YMIN,YMAX) or a largest size (WxL)",
             )
         })?
-        .resolve(t.outline.bbox()[1]);
+        .resolve(
+            [t.outline.bbox()[1], t.outline.bbox()[3]],
+            t.outline.handle.length_mm,
+        );
     let started = Instant::now();
     let deformed = deform_with(&t.outline, bound, spec.method, &spec.options)?;
     let elapsed = started.elapsed();

@@ -49,7 +49,11 @@ pub enum TargetSpec {
 pub enum BoundSpec {
     /// A rectangle of the handle frame.
     Box(Bound),
-    /// `width_mm` centred on the axis, `length_mm` from the target's lowest point.
+    /// `width_mm` centred on the axis, `length_mm` from the target's lowest
+    /// point. When the target reaches so far below the handle that this
+    /// would not hold the handle (a guitar held by its neck), the length
+    /// holds the handle and the rest is shared below and above it as the
+    /// target's extents below and above the handle are.
     Size {
         /// Full width, mm.
         width_mm: f64,
@@ -59,19 +63,30 @@ pub enum BoundSpec {
 }
 
 impl BoundSpec {
-    /// The rectangle, for a target whose lowest point is at `y_low_mm`.
-    pub fn resolve(self, y_low_mm: f64) -> Bound {
+    /// The rectangle, for a target spanning `y_mm = [lowest, highest]`
+    /// whose handle is `handle_length_mm` long (centred on the origin).
+    pub fn resolve(self, y_mm: [f64; 2], handle_length_mm: f64) -> Bound {
         match self {
             BoundSpec::Box(b) => b,
             BoundSpec::Size {
                 width_mm,
                 length_mm,
-            } => Bound {
-                x_min: -width_mm / 2.0,
-                x_max: width_mm / 2.0,
-                y_min: y_low_mm,
-                y_max: y_low_mm + length_mm,
-            },
+            } => {
+                let half = handle_length_mm / 2.0;
+                let (below, above) = ((-half - y_mm[0]).max(0.0), (y_mm[1] - half).max(0.0));
+                let y_min = if y_mm[0] + length_mm < half && length_mm > handle_length_mm {
+                    let spare = length_mm - handle_length_mm;
+                    -half - spare * below / (below + above).max(f64::MIN_POSITIVE)
+                } else {
+                    y_mm[0]
+                };
+                Bound {
+                    x_min: -width_mm / 2.0,
+                    x_max: width_mm / 2.0,
+                    y_min,
+                    y_max: y_min + length_mm,
+                }
+            }
         }
     }
 }
@@ -192,7 +207,7 @@ fn size_only(
     }
     let outline = Outline::resolve(outline.unwrap_or(DEFAULT_OUTLINE), handle)?;
     let source = bound.map(|b| {
-        let b = b.resolve(0.0);
+        let b = b.resolve([0.0, 0.0], 0.0);
         TargetSource {
             kind: "size".into(),
             name: format!("{}x{}", size.length_mm, size.width_mm),
@@ -236,7 +251,7 @@ pub(crate) fn target_and_outline(
         length_mm: tb[3],
         width_mm: tb[2] - tb[0],
     };
-    let bound = bound.map(|b| b.resolve(tb[1]));
+    let bound = bound.map(|b| b.resolve([tb[1], tb[3]], tgt.handle.length_mm));
     let kind = deform.unwrap_or(if bound.is_some() {
         DeformKind::Deform(Method::Bbw)
     } else {

@@ -854,3 +854,52 @@ fn a_material_without_mechanics_is_not_analysed_and_bad_mechanics_are_refused() 
         "bad-mechanics",
     );
 }
+
+#[test]
+fn every_built_in_template_designs_in_the_default_largest_size() {
+    // `heft serve`'s default bound for a template is this largest size.
+    let dir = temp_dir("templates-default-bound");
+    let names = std::fs::read_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/templates/targets"))
+        .unwrap()
+        .map(|e| {
+            e.unwrap()
+                .path()
+                .file_stem()
+                .unwrap()
+                .to_string_lossy()
+                .to_string()
+        })
+        .collect::<Vec<_>>();
+    assert!(names.len() >= 8, "{names:?}");
+    for name in &names {
+        let out = dir.join(name);
+        let o = heft(&[
+            "design",
+            "--template",
+            name,
+            "--max-size",
+            "120x300",
+            "--model",
+            "true-size",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{name}: {}", text(&o).1);
+    }
+    // The guitar reaches 330 mm below its handle and 575 mm above it: the
+    // bound holds the handle and shares the rest in that proportion.
+    let d: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("guitar/design.json")).unwrap())
+            .unwrap();
+    let b: Vec<f64> = d["request"]["target_source"]["bound_mm"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    let below = 200.0 * 330.0 / 905.0;
+    assert!(
+        (b[2] + 50.0 + below).abs() < 1e-6 && (b[3] - b[2] - 300.0).abs() < 1e-6,
+        "{b:?}"
+    );
+}

@@ -79,6 +79,9 @@ fn resolve_target(inputs: &DesignInputs) -> Result<(heft::outline::Outline, Opti
     for w in &t.warnings {
         eprintln!("heft: warning: {w}");
     }
-    let bound = inputs.bound()?.map(|b| b.resolve(t.outline.bbox()[1]));
+    let bb = t.outline.bbox();
+    let bound = inputs
+        .bound()?
+        .map(|b| b.resolve([bb[1], bb[3]], t.outline.handle.length_mm));
     Ok((t.outline, bound))
 }
