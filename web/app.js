@@ -78,8 +78,51 @@ function designBody(explain) {
   return body;
 }
 
+// The page's own fields checked before anything is sent: a message in the
+// field's words beside the field (its label and the range its input and
+// slider share), never a server's complaint about a JSON body.
+function fieldLabel(input) {
+  const l = input.closest("label");
+  return l ? l.childNodes[0].textContent.trim() : input.id;
+}
+
+function fieldProblems() {
+  const m = mode();
+  const ids = ["max-mass"];
+  if (m === "size") ids.push("length", "width");
+  const out = [];
+  for (const id of ids) {
+    const input = $(id), v = num(id);
+    const lo = input.min === "" ? -Infinity : +input.min, hi = input.max === "" ? Infinity : +input.max;
+    if (v === null) out.push([id, `${fieldLabel(input)} is empty: give a number${Number.isFinite(hi) ? ` from ${lo} to ${hi}` : ""}`]);
+    else if (v < lo || v > hi) out.push([id, `${fieldLabel(input)} ${v} is outside ${lo} to ${hi}`]);
+  }
+  if (m !== "size") {
+    const b = ["bx0", "bx1", "by0", "by1"].map(num);
+    if (b.some((v) => v === null) && b.some((v) => v !== null)) {
+      out.push(["bx0", "the bound needs all four values (x min, x max, y min, y max), or none for the default"]);
+    } else if (b.every((v) => v !== null) && (b[0] >= b[1] || b[2] >= b[3])) {
+      out.push(["bx0", "the bound's x min must be below x max and y min below y max"]);
+    }
+  }
+  return out;
+}
+
+function showFieldProblems(problems) {
+  document.querySelectorAll(".field-error").forEach((e) => e.remove());
+  document.querySelectorAll("input.bad").forEach((e) => e.classList.remove("bad"));
+  for (const [id, text] of problems) {
+    const input = $(id); input.classList.add("bad");
+    const note = document.createElement("span"); note.className = "field-error"; note.textContent = text;
+    (input.closest("label") || input).insertAdjacentElement("afterend", note);
+  }
+}
+
 // One request in flight; the newest waiting one replaces older waiting ones.
 function requestDesign(explain) {
+  const problems = fieldProblems();
+  showFieldProblems(problems);
+  if (problems.length) { setStatus("fix the marked field"); return; }
   const body = designBody(!!explain);
   if (!body) return;
   state.pending = body;
@@ -213,8 +256,9 @@ $("drawing").addEventListener("pointermove", (ev) => {
   const x = p.x, y = -p.y; // handle frame
   const e = state.drag.edge;
   if (mode() === "size") {
-    if (e === "left" || e === "right") { const w = Math.max(2, 2 * Math.abs(x)); $("width").value = w.toFixed(0); $("width-range").value = w; }
-    else if (e === "top") { const l = Math.max(1, y); $("length").value = l.toFixed(0); $("length-range").value = l; }
+    const clamp = (id, v) => Math.min(+$(id).max, Math.max(+$(id).min, v));
+    if (e === "left" || e === "right") { const w = clamp("width", 2 * Math.abs(x)); $("width").value = w.toFixed(0); $("width-range").value = w; }
+    else if (e === "top") { const l = clamp("length", y); $("length").value = l.toFixed(0); $("length-range").value = l; }
     else return;
   } else {
     const b = bound(); if (!b) return;

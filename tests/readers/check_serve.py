@@ -124,6 +124,24 @@ def main():
             check(abs(held - want) <= 1.0,
                   f"a 10 px drag held for 20 moves: length {before:.0f} -> {held:.0f} mm (10 px = {10 / px_per_mm:.1f} mm)")
 
+            # 1f. An emptied or out-of-range field: a message in the page's
+            # words beside it, nothing sent.
+            n = shown(page)
+            for value, words in [("", "length L, mm is empty: give a number from 50 to 700"),
+                                 ("99999", "length L, mm 99999 is outside 50 to 700")]:
+                page.fill("#length", value)
+                page.dispatch_event("#length", "change")
+                page.wait_for_timeout(300)
+                note = page.locator("#length").locator("xpath=ancestor::label/following-sibling::*[1]")
+                said = note.text_content() if note.count() else ""
+                check(said == words and shown(page) == n and "design body" not in page.text_content("body"),
+                      f"the length field {value!r} is refused beside it: {said!r}")
+            s = shown(page)
+            page.fill("#length", f"{held:.0f}")
+            page.dispatch_event("#length", "change")
+            wait_designed(page, s)
+            check(page.locator(".field-error").count() == 0, "a good value clears the message")
+
             # 1d. The drawing stays put while the state above it flips:
             # unreachable, then an error, then back.
             top = page.locator("#drawing").bounding_box()["y"]
