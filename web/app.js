@@ -134,6 +134,8 @@ async function pump() {
   const body = state.pending; state.pending = null; state.inFlight = true;
   body.seq = ++state.seq;
   setStatus("designing…");
+  // A settled request (not a drag's) may take a while: the drawing says so.
+  if (body.explain) $("drawing").classList.add("busy");
   const t0 = performance.now();
   try {
     const r = await api("POST", `/api/sessions/${state.session}/design`, body);
@@ -142,6 +144,7 @@ async function pump() {
     else { showError(null); showDesign(r.body); setStatus(`designed in ${(performance.now() - t0).toFixed(0)} ms (server ${r.body.timings_ms.total.toFixed(0)} ms${r.body.session_reused ? ", warm" : ""})`); }
   } catch (e) { showError(`no answer from heft serve: ${e}`); setStatus("offline"); }
   state.inFlight = false;
+  if (!state.pending) $("drawing").classList.remove("busy");
   pump();
 }
 
@@ -204,7 +207,7 @@ function showDownloads() {
     return;
   }
   const kerf = num("kerf") || 0;
-  for (const f of ["dxf", "svg", "stl", "3mf", "pdf", "design.json", "zip"]) {
+  for (const f of ["dxf", "svg", "stl", "3mf", "pdf", "step", "design.json", "zip"]) {
     const a = document.createElement("a");
     a.id = `download-${f.replace(".", "-")}`;
     a.href = `/api/sessions/${state.session}/files/${f}?kerf_mm=${kerf}`;
@@ -227,11 +230,12 @@ function rectOf(el) {
   return { x0: x, x1: x + w, y0: y, y1: y + h }; // SVG coordinates
 }
 
-$("drawing").addEventListener("pointerdown", (ev) => {
+// The draggable edge under the pointer, if any (within 10 px).
+function edgeAt(ev) {
   const svg = $("drawing").querySelector("svg");
-  if (!svg) return;
+  if (!svg) return null;
   const el = svg.querySelector(mode() === "size" ? "#target" : "#bound");
-  if (!el) return;
+  if (!el) return null;
   const p = svgPoint(svg, ev), r = rectOf(el);
   const tol = 10 / svg.getScreenCTM().a; // 10 px in mm
   const inY = p.y > r.y0 - tol && p.y < r.y1 + tol, inX = p.x > r.x0 - tol && p.x < r.x1 + tol;
@@ -240,6 +244,14 @@ $("drawing").addEventListener("pointerdown", (ev) => {
   else if (inY && Math.abs(p.x - r.x1) < tol) edge = "right";
   else if (inX && Math.abs(p.y - r.y0) < tol) edge = "top";
   else if (inX && Math.abs(p.y - r.y1) < tol) edge = "bottom";
+  // A size target's bottom edge is the handle's end: not draggable.
+  if (mode() === "size" && edge === "bottom") edge = null;
+  return edge;
+}
+
+$("drawing").addEventListener("pointerdown", (ev) => {
+  const svg = $("drawing").querySelector("svg");
+  const edge = edgeAt(ev);
   if (!edge) return;
   const frame = {};
   for (const k of ["viewBox", "width", "height"]) frame[k] = svg.getAttribute(k);
@@ -249,7 +261,12 @@ $("drawing").addEventListener("pointerdown", (ev) => {
 });
 
 $("drawing").addEventListener("pointermove", (ev) => {
-  if (!state.drag) return;
+  if (!state.drag) {
+    // The cue: a resize cursor over a draggable edge.
+    const edge = edgeAt(ev);
+    $("drawing").style.cursor = edge === "left" || edge === "right" ? "ew-resize" : edge ? "ns-resize" : "";
+    return;
+  }
   const svg = $("drawing").querySelector("svg");
   if (!svg) return;
   const p = svgPoint(svg, ev);
@@ -330,6 +347,10 @@ document.body.addEventListener("drop", (e) => {
   if (e.dataTransfer && e.dataTransfer.files.length) uploadModel(e.dataTransfer.files[0]);
 });
 $("model-file").addEventListener("change", (e) => uploadModel(e.target.files[0]));
+// The drop zone by keyboard: Enter or Space opens the file chooser.
+drop.addEventListener("keydown", (e) => {
+  if (e.key === "Enter" || e.key === " ") { e.preventDefault(); $("model-file").click(); }
+});
 
 $("model-json").addEventListener("change", async (e) => {
   const f = e.target.files[0]; if (!f) return;

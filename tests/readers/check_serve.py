@@ -185,6 +185,14 @@ def main():
             before_x1 = float(page.input_value("#bx1"))
             box = page.locator("#bound").bounding_box()
             x, y = box["x"] + box["width"], box["y"] + box["height"] / 2
+            page.mouse.move(x - 3, y)
+            cursor = page.evaluate("document.getElementById('drawing').style.cursor")
+            check(cursor == "ew-resize", f"a draggable edge under the pointer shows a resize cursor ({cursor!r})")
+            page.evaluate("""() => {
+                window.sawBusy = false;
+                new MutationObserver(() => { if (document.getElementById("drawing").classList.contains("busy")) window.sawBusy = true; })
+                    .observe(document.getElementById("drawing"), {attributes: true, attributeFilter: ["class"]});
+            }""")
             s = shown(page)
             page.mouse.move(x, y)
             page.mouse.down()
@@ -197,6 +205,9 @@ def main():
             after_svg = page.inner_html("#drawing")
             check(after_x1 < before_x1 - 5, f"the drag moved the bound's x max from {before_x1} to {after_x1}")
             check(after_svg != before_svg, "the drawing changed after the drag")
+            check(page.evaluate("window.sawBusy") and "busy" not in (page.get_attribute("#drawing", "class") or ""),
+                  "the drawing is marked busy while the settled design computes, and not after")
+            check(page.locator("#download-step").count() == 1, "every format is in the links, STEP too")
             check(page.locator("#error").is_hidden(), "no error after the drag")
             bound = json.loads(page.evaluate("JSON.stringify(window.heftState.last.design.request.target_source.bound_mm)"))
             check(abs(bound[1] - after_x1) < 0.51, f"the design was made for the dragged bound {bound}")
@@ -269,6 +280,13 @@ def main():
             page.click("#check")
             page.wait_for_selector("#checks:not([hidden])")
             check("margin" in page.text_content("#checks"), "the check table is shown")
+
+            # 5b. The drop zone by keyboard.
+            page.check("input[name=mode][value=model]")
+            page.focus("#drop")
+            with page.expect_file_chooser(timeout=5000) as chooser:
+                page.keyboard.press("Enter")
+            check(chooser.value is not None, "Enter on the drop zone opens the file chooser")
 
             # 6. A bad upload: a clear message on the page.
             page.evaluate("""() => {
