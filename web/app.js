@@ -65,6 +65,7 @@ function designBody(explain) {
     body.bound_mm = bound();
   } else {
     if (!state.upload) return null;
+    if ($("handle-node").value === "") return null;
     if ($("handle-node").value === EXPLICIT) {
       const three = (id) => $(id).value.split(",").map(Number);
       body.target = { upload: { id: state.upload.id,
@@ -318,11 +319,15 @@ async function uploadModel(file) {
   showError(null);
   state.upload = r.body;
   const sel = $("handle-node"); sel.innerHTML = "";
+  option(sel, "", "(pick the handle part)");
   for (const p of r.body.parts) option(sel, p);
   option(sel, EXPLICIT, "(a point and axes, below)");
-  const guess = r.body.parts.find((p) => /handle|grip|hilt/i.test(p));
-  if (guess) sel.value = guess;
+  // The server's guess (a part named like a handle, else the most elongated
+  // part a hand can hold), shown for the user to confirm; none: they pick.
+  const guess = r.body.handle_guess;
+  sel.value = guess ? guess.part : "";
   $("model-info").textContent = `${r.body.name}: ${r.body.triangles} triangles, parts: ${r.body.parts.join(", ") || "none"}`
+    + `; handle: ${guess ? guess.why : "no part looks like one: pick it, or give a point and axes"}`
     + (r.body.warnings.length ? `; ${r.body.warnings.join("; ")}` : "");
   document.querySelector("input[name=mode][value=model]").checked = true;
   modeChanged(false);
@@ -454,6 +459,8 @@ linked("length", "length-range");
 linked("width", "width-range");
 $("handle-node").addEventListener("change", () => {
   $("explicit-handle").hidden = $("handle-node").value !== EXPLICIT;
+  // Another handle is another frame: the bound is derived anew.
+  clearBound();
 });
 for (const id of ["outline", "template", "material", "weight", "fit", "max-mass", "rounding", "model", "stress-map", "handle-node", "units",
                   "bx0", "bx1", "by0", "by1", "h-point", "h-axis", "h-normal"]) {

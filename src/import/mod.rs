@@ -4,6 +4,7 @@
 
 pub mod from_model;
 mod gltf_file;
+pub mod handle_guess;
 pub(crate) mod mesh;
 pub mod model;
 mod obj;

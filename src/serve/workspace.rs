@@ -142,10 +142,12 @@ impl Workspace {
         let held = state.hold(bytes.len() as u64)?;
         self.next_upload += 1;
         let id = format!("u{}", self.next_upload);
+        let guess = crate::import::handle_guess::guess_handle(&model);
         let reply = json!({
             "id": id,
             "name": name,
             "parts": model.part_names(),
+            "handle_guess": guess.map(|g| json!({"part": g.part, "why": g.why})),
             "triangles": model.triangles.len(),
             "warnings": model.warnings,
             "mesh": view_mesh(&model),

@@ -224,9 +224,12 @@ def main():
             }""", ["sword.obj", obj])
             page.wait_for_function("document.querySelectorAll('#handle-node option').length >= 3")
             parts = page.eval_on_selector_all(
-                "#handle-node option", "os => os.map(o => o.value).filter(v => !v.startsWith('\\u0000'))")
+                "#handle-node option", "os => os.map(o => o.value).filter(v => v && !v.startsWith('\\u0000'))")
             check(sorted(parts) == ["Blade", "Grip", "Guard"], f"the page lists the model's parts {parts}")
             wait_designed(page, s)
+            info = page.text_content("#model-info")
+            check(page.input_value("#handle-node") == "Grip" and "its name, 'Grip', says so" in info,
+                  f"the handle is guessed from the part names and shown to confirm: {info!r}")
             s = shown(page)
             page.select_option("#handle-node", "Grip")
             wait_designed(page, s)

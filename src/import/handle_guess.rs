@@ -1,0 +1,165 @@
+//! Which part of a model a person would call the handle: a part named so
+//! (`handle`, `grip`, `hilt`, `haft`, `shaft`, or `squeeze`, the WebXR
+//! input profiles' name for a controller's grip), else the part whose
+//! vertices spread most along one direction (the largest ratio of the
+//! principal extents, from the eigenvectors of the vertex covariance) among
+//! those a hand can hold (the long extent 40 to 400 mm). A guess, for the
+//! user to confirm; none when no part qualifies.
+//!
+//! # Units
+//! mm.
+
+use super::model::Model3;
+use nalgebra::{Matrix3, SymmetricEigen, Vector3};
+
+/// Words in a part's name that mark it as the handle.
+pub const HANDLE_WORDS: [&str; 6] = ["handle", "grip", "hilt", "haft", "shaft", "squeeze"];
+/// The long extent of a part a hand can hold, mm: `[least, most]`.
+pub const HOLDABLE_LENGTH_MM: [f64; 2] = [40.0, 400.0];
+/// Least ratio of the long extent to the next one for a shape guess.
+pub const MIN_ELONGATION: f64 = 1.5;
+
+/// A guessed handle part and why.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HandleGuess {
+    /// The part's name.
+    pub part: String,
+    /// Why it was chosen, for the user to confirm.
+    pub why: String,
+}
+
+/// The extents of `points` along their principal axes, longest first, mm.
+fn principal_extents(points: &[[f64; 3]]) -> [f64; 3] {
+    let n = points.len().max(1) as f64;
+    let mean = points
+        .iter()
+        .fold(Vector3::zeros(), |m, p| m + Vector3::from(*p))
+        / n;
+    let cov = points.iter().fold(Matrix3::zeros(), |c, p| {
+        let d = Vector3::from(*p) - mean;
+        c + d * d.transpose()
+    }) / n;
+    let axes = SymmetricEigen::new(cov).eigenvectors;
+    let mut ext = [0.0; 3];
+    for (k, e) in ext.iter_mut().enumerate() {
+        let a = axes.column(k);
+        let (lo, hi) = points.iter().fold((f64::MAX, f64::MIN), |(lo, hi), p| {
+            let t = a.dot(&(Vector3::from(*p) - mean));
+            (lo.min(t), hi.max(t))
+        });
+        *e = (hi - lo).max(0.0);
+    }
+    ext.sort_by(|a, b| b.total_cmp(a));
+    ext
+}
+
+/// The part of `model` a person would call the handle, if any.
+pub fn guess_handle(model: &Model3) -> Option<HandleGuess> {
+    let names = model.part_names();
+    if let Some(part) = names.iter().find(|n| {
+        let n = n.to_ascii_lowercase();
+        HANDLE_WORDS.iter().any(|w| n.contains(w))
+    }) {
+        return Some(HandleGuess {
+            part: part.clone(),
+            why: format!("its name, '{part}', says so"),
+        });
+    }
+    let mut best: Option<(f64, String, [f64; 3])> = None;
+    for name in &names {
+        let Some(points) = model.part_vertices(name) else {
+            continue;
+        };
+        let e = principal_extents(&points);
+        if !(HOLDABLE_LENGTH_MM[0]..=HOLDABLE_LENGTH_MM[1]).contains(&e[0]) || e[1] <= 0.0 {
+            continue;
+        }
+        let ratio = e[0] / e[1];
+        if ratio >= MIN_ELONGATION && best.as_ref().is_none_or(|(r, _, _)| ratio > *r) {
+            best = Some((ratio, name.clone(), e));
+        }
+    }
+    best.map(|(_, part, e)| HandleGuess {
+        why: format!(
+            "no part is named like a handle; '{part}' is the most elongated one a hand can hold \
+             ({:.0} × {:.0} mm): confirm it",
+            e[0], e[1]
+        ),
+        part,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::import::model::MeshPart;
+
+    /// A model of boxes `(name, lo, hi)`, each as its 8 corners (three
+    /// triangles through all of them stand for the faces: the guess reads
+    /// vertices only).
+    fn boxes(parts: &[(&str, [f64; 3], [f64; 3])]) -> Model3 {
+        let mut m = Model3::default();
+        for (name, lo, hi) in parts {
+            let base = m.positions.len() as u32;
+            for k in 0..8 {
+                m.positions.push([
+                    if k & 1 == 0 { lo[0] } else { hi[0] },
+                    if k & 2 == 0 { lo[1] } else { hi[1] },
+                    if k & 4 == 0 { lo[2] } else { hi[2] },
+                ]);
+            }
+            let t = m.triangles.len();
+            m.triangles.push([base, base + 1, base + 2]);
+            m.triangles.push([base + 3, base + 4, base + 5]);
+            m.triangles.push([base + 6, base + 7, base]);
+            m.parts.push(MeshPart {
+                names: vec![(*name).to_string()],
+                triangles: vec![t, t + 1, t + 2],
+            });
+        }
+        m
+    }
+
+    #[test]
+    fn a_part_named_a_handle_or_squeeze_is_taken() {
+        let m = boxes(&[
+            ("Blade", [-20.0, 0.0, -2.0], [20.0, 600.0, 2.0]),
+            (
+                "xr-standard-squeeze",
+                [-15.0, -50.0, -15.0],
+                [15.0, 50.0, 15.0],
+            ),
+        ]);
+        let g = guess_handle(&m).unwrap();
+        assert_eq!(g.part, "xr-standard-squeeze");
+        assert!(g.why.contains("name"));
+    }
+
+    #[test]
+    fn else_the_most_elongated_holdable_part_is_guessed_for_the_user_to_confirm() {
+        // A controller's parts: a button (small, round), a tracking ring
+        // (wide), a body 120 × 35 × 20 mm turned 30° in the model's axes.
+        let mut m = boxes(&[
+            ("a_button", [0.0, 0.0, 0.0], [10.0, 10.0, 3.0]),
+            ("ring", [-60.0, -60.0, -10.0], [60.0, 60.0, 10.0]),
+            ("body", [-17.5, -60.0, -10.0], [17.5, 60.0, 10.0]),
+        ]);
+        let (s, c) = 30f64.to_radians().sin_cos();
+        for p in m.positions.iter_mut().skip(16) {
+            *p = [c * p[0] - s * p[1], s * p[0] + c * p[1], p[2]];
+        }
+        let g = guess_handle(&m).unwrap();
+        assert_eq!(g.part, "body");
+        assert!(
+            g.why.contains("120 × 35") && g.why.contains("confirm"),
+            "{}",
+            g.why
+        );
+        // Nothing elongated and holdable: no guess.
+        let m = boxes(&[
+            ("a", [0.0; 3], [10.0, 10.0, 10.0]),
+            ("b", [0.0; 3], [900.0, 100.0, 5.0]),
+        ]);
+        assert_eq!(guess_handle(&m), None);
+    }
+}
