@@ -100,7 +100,7 @@ mod tests {
     fn boxes(parts: &[(&str, [f64; 3], [f64; 3])]) -> Model3 {
         let mut m = Model3::default();
         for (name, lo, hi) in parts {
-            let base = m.positions.len() as u32;
+            let base = u32::try_from(m.positions.len()).unwrap();
             for k in 0..8 {
                 m.positions.push([
                     if k & 1 == 0 { lo[0] } else { hi[0] },
