@@ -123,7 +123,7 @@ function showFieldProblems(problems) {
 function requestDesign(explain) {
   const problems = fieldProblems();
   showFieldProblems(problems);
-  if (problems.length) { setStatus("fix the marked field"); return; }
+  if (problems.length) { state.replaying = false; setStatus("fix the marked field"); return; }
   const body = designBody(!!explain);
   if (!body) return;
   state.pending = body;
@@ -141,8 +141,8 @@ async function pump() {
   try {
     const r = await api("POST", `/api/sessions/${state.session}/design`, body);
     if (r.status === 409) { /* superseded by a newer request */ }
-    else if (!r.ok) { markStale(r.body.error); setStatus("the last change failed"); }
-    else { showError(null); showDesign(r.body); setStatus(`designed in ${(performance.now() - t0).toFixed(0)} ms (server ${r.body.timings_ms.total.toFixed(0)} ms${r.body.session_reused ? ", warm" : ""})`); }
+    else if (!r.ok) { state.replaying = false; markStale(r.body.error); setStatus("the last change failed"); }
+    else { showError(null); showDesign(r.body, body.explain); setStatus(`designed in ${(performance.now() - t0).toFixed(0)} ms (server ${r.body.timings_ms.total.toFixed(0)} ms${r.body.session_reused ? ", warm" : ""})`); }
   } catch (e) { showError(`no answer from heft serve: ${e}`); setStatus("offline"); }
   state.inFlight = false;
   if (!state.pending) $("drawing").classList.remove("busy");
@@ -165,7 +165,7 @@ function markStale(error) {
 
 function fmtSize(s) { return s ? `${s.length_mm.toFixed(1)} × ${s.width_mm.toFixed(1)} mm` : "–"; }
 
-function showDesign(r) {
+function showDesign(r, settled) {
   state.last = r;
   state.shown += 1;
   state.stale = false;
@@ -196,6 +196,8 @@ function showDesign(r) {
   if (r.frame && state.view3d) state.view3d.showFrame(r.frame);
   $("checks").hidden = true;
   showDownloads();
+  // A drag's re-designs are not steps of the history; the one it ends with is.
+  if (settled) remember(r);
 }
 
 function showDownloads() {
@@ -302,7 +304,7 @@ $("drawing").addEventListener("pointercancel", endDrag);
 
 // ---- uploads ----
 
-async function uploadModel(file) {
+async function uploadModel(file, replay) {
   if (!file) return;
   setStatus(`reading ${file.name}…`);
   const units = $("units").value;
@@ -332,8 +334,10 @@ async function uploadModel(file) {
   document.querySelector("input[name=mode][value=model]").checked = true;
   modeChanged(false);
   show3d(r.body.mesh);
-  clearBound();
   setStatus(`${file.name} read`);
+  if (replay) return;
+  keepModel(file);
+  clearBound();
   requestDesign(true);
 }
 
@@ -370,7 +374,7 @@ $("design-json").addEventListener("change", async (e) => {
   const f = e.target.files[0]; if (!f) return;
   const r = await api("POST", `/api/sessions/${state.session}/design.json`, await f.text(), true);
   if (!r.ok) { showError(r.body.error); return; }
-  showError(null); showDesign(r.body); setStatus(`${f.name} opened`);
+  showError(null); showDesign(r.body, false); setStatus(`${f.name} opened`);
 });
 
 $("check").addEventListener("click", async () => {
@@ -467,6 +471,127 @@ for (const id of ["outline", "template", "material", "weight", "fit", "max-mass"
   $(id).addEventListener("change", () => { if (id === "template") clearBound(); requestDesign(true); });
 }
 
+// ---- the page's state kept in the browser: reload, undo, recent ----
+// The choice: the browser keeps the inputs (localStorage) and the uploaded
+// model file (IndexedDB); a reload or a restarted server gets them sent
+// again into a new session, so nothing of a user's work lives on the
+// server. Every design that works is a step of the undo history.
+
+const STORE = "heft-designer-v1";
+const INPUTS = ["outline", "template", "material", "weight", "fit", "max-mass", "rounding", "model", "stress-map",
+                "handle-node", "units", "bx0", "bx1", "by0", "by1", "h-point", "h-axis", "h-normal",
+                "length", "width", "kerf", "printer"];
+const HISTORY_MAX = 50, RECENT_MAX = 10;
+state.history = []; state.at = -1; state.replaying = false;
+
+function snapshot() {
+  const values = {};
+  for (const id of INPUTS) { const e = $(id); values[id] = e.type === "checkbox" ? e.checked : e.value; }
+  return { mode: mode(), values, upload: state.upload ? { name: state.upload.name, units: $("units").value } : null };
+}
+
+function sameSnap(a, b) { return a && b && JSON.stringify(a) === JSON.stringify(b); }
+
+function saveStore() {
+  try {
+    const recent = state.recent || [];
+    localStorage.setItem(STORE, JSON.stringify({ current: state.history[state.at] || null, recent }));
+  } catch (_) { /* storage full or off: the page still works */ }
+}
+
+function remember(r) {
+  const snap = snapshot();
+  if (!state.replaying && !sameSnap(snap, state.history[state.at])) {
+    state.history = state.history.slice(0, state.at + 1);
+    state.history.push(snap);
+    if (state.history.length > HISTORY_MAX) state.history.shift();
+    state.at = state.history.length - 1;
+  }
+  state.replaying = false;
+  const s = r.summary;
+  const label = `${snap.mode === "size" ? `${snap.values.length} × ${snap.values.width} mm, ${snap.values.outline}`
+    : snap.mode === "template" ? snap.values.template : (snap.upload ? snap.upload.name : "model")}`
+    + ` — ${s.mass_g.toFixed(0)} g, ${s.reachable ? "reachable" : "not reachable"}`;
+  state.recent = [{ label, snap }, ...(state.recent || []).filter((x) => !sameSnap(x.snap, snap))].slice(0, RECENT_MAX);
+  showHistory();
+  saveStore();
+}
+
+function showHistory() {
+  $("undo").disabled = state.at <= 0;
+  $("redo").disabled = state.at >= state.history.length - 1;
+  const sel = $("recent"); sel.innerHTML = "";
+  option(sel, "", "designs of this browser…");
+  (state.recent || []).forEach((x, i) => option(sel, String(i), x.label));
+}
+
+async function restore(snap) {
+  if (!snap) return;
+  state.replaying = true;
+  document.querySelector(`input[name=mode][value=${snap.mode}]`).checked = true;
+  modeChanged(false);
+  if (snap.mode === "model" && snap.upload && (!state.upload || state.upload.name !== snap.upload.name)) {
+    const file = await storedModel();
+    if (!file || file.name !== snap.upload.name) { state.replaying = false; markStale(`${snap.upload.name} is not kept in this browser: drop it again`); return; }
+    $("units").value = snap.upload.units || "";
+    await uploadModel(file, true);
+  }
+  for (const id of INPUTS) {
+    const e = $(id), v = snap.values[id];
+    if (v === undefined) continue;
+    if (e.type === "checkbox") e.checked = v;
+    else if (e.tagName !== "SELECT" || [...e.options].some((o) => o.value === v)) e.value = v;
+  }
+  $("length-range").value = $("length").value; $("width-range").value = $("width").value;
+  $("explicit-handle").hidden = $("handle-node").value !== EXPLICIT;
+  requestDesign(true);
+}
+
+function step(by) {
+  const to = state.at + by;
+  if (to < 0 || to >= state.history.length) return;
+  state.at = to;
+  showHistory();
+  restore(state.history[to]);
+}
+$("undo").addEventListener("click", () => step(-1));
+$("redo").addEventListener("click", () => step(1));
+document.addEventListener("keydown", (e) => {
+  if (!(e.ctrlKey || e.metaKey) || e.altKey) return;
+  const k = e.key.toLowerCase();
+  if (k === "z" || k === "y") { e.preventDefault(); step(k === "y" || e.shiftKey ? 1 : -1); }
+});
+$("recent").addEventListener("change", () => {
+  const x = (state.recent || [])[+$("recent").value];
+  if ($("recent").value !== "" && x) restore(x.snap);
+});
+
+function idb() {
+  return new Promise((ok, fail) => {
+    const r = indexedDB.open(STORE, 1);
+    r.onupgradeneeded = () => r.result.createObjectStore("files");
+    r.onsuccess = () => ok(r.result); r.onerror = () => fail(r.error);
+  });
+}
+async function keepModel(file) {
+  try {
+    const db = await idb();
+    await new Promise((ok, fail) => {
+      const t = db.transaction("files", "readwrite"); t.objectStore("files").put(file, "model");
+      t.oncomplete = ok; t.onerror = () => fail(t.error);
+    });
+  } catch (_) { /* no IndexedDB: a reload asks for the file again */ }
+}
+async function storedModel() {
+  try {
+    const db = await idb();
+    return await new Promise((ok, fail) => {
+      const r = db.transaction("files").objectStore("files").get("model");
+      r.onsuccess = () => ok(r.result || null); r.onerror = () => fail(r.error);
+    });
+  } catch (_) { return null; }
+}
+
 async function start() {
   const cat = await api("GET", "/api/catalog");
   if (!cat.ok) { showError(cat.body.error); return; }
@@ -486,6 +611,14 @@ async function start() {
   const s = await api("POST", "/api/sessions");
   if (!s.ok) { showError(s.body.error); return; }
   state.session = s.body.session;
+  let kept = null;
+  try { kept = JSON.parse(localStorage.getItem(STORE) || "null"); } catch (_) { kept = null; }
+  if (kept && kept.current) {
+    state.recent = kept.recent || [];
+    showHistory();
+    await restore(kept.current);
+    return;
+  }
   modeChanged(false);
   requestDesign(true);
 }

@@ -142,6 +142,23 @@ def main():
             wait_designed(page, s)
             check(page.locator(".field-error").count() == 0, "a good value clears the message")
 
+            # 1g. Undo and redo re-design (the buttons and Ctrl+Z / Ctrl+Shift+Z).
+            s = shown(page)
+            page.fill("#length", "330")
+            page.dispatch_event("#length", "change")
+            wait_designed(page, s)
+            s = shown(page)
+            page.keyboard.press("Control+z")
+            wait_designed(page, s)
+            undone = (page.input_value("#length"), size_of(page.text_content("#target-size")))
+            s = shown(page)
+            page.keyboard.press("Control+Shift+z")
+            wait_designed(page, s)
+            redone = (page.input_value("#length"), size_of(page.text_content("#target-size")))
+            check(undone[1] is not None and undone[1][0] == float(undone[0]) and undone[0] != "330"
+                  and redone == ("330", (330.0, 160.0)),
+                  f"undo returns the previous design and redo the next: {undone}, {redone}")
+
             # 1d. The drawing stays put while the state above it flips:
             # unreachable, then an error, then back.
             top = page.locator("#drawing").bounding_box()["y"]
@@ -332,6 +349,18 @@ def main():
                   and page.locator("#error").is_hidden(),
                   f"a handle given by a point and axes designs (frame origin {frame and frame['origin_mm']})")
             check(page.text_content("#cost") not in ("", "–"), f"the cost is shown: {page.text_content('#cost')}")
+
+            # 7b. A reload keeps the state: the inputs and the dropped model
+            # come back from the browser and are designed anew.
+            before = page.evaluate("window.heftState.last.frame")
+            page.reload()
+            page.wait_for_function("window.heftState && window.heftState.shown > 0 && !window.heftState.inFlight "
+                                   "&& !window.heftState.pending", timeout=60_000)
+            after = page.evaluate("window.heftState.last && window.heftState.last.frame")
+            check(page.is_checked("input[name=mode][value=model]") and after is not None
+                  and [round(v) for v in after["origin_mm"]] == [round(v) for v in before["origin_mm"]]
+                  and page.locator("#recent option").count() > 1,
+                  f"a reload keeps the model, its handle and the recent designs (frame {after and after['origin_mm']})")
             page.screenshot(path=str(out / "5-explicit-handle.png"), full_page=True)
 
             check(not errors, f"no script errors on the page {errors}")
