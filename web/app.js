@@ -141,6 +141,14 @@ async function pump() {
   try {
     const r = await api("POST", `/api/sessions/${state.session}/design`, body);
     if (r.status === 409) { /* superseded by a newer request */ }
+    else if (r.status === 404 && r.body.session_gone) {
+      // The server restarted (or dropped the session): a new session gets
+      // the page's state again, and the change is sent anew.
+      state.inFlight = false;
+      if (await reopen()) { setStatus("the server was restarted: reconnected"); requestDesign(body.explain); }
+      else markStale("the server no longer holds this page's session and it could not be reopened: reload the page");
+      return;
+    }
     else if (!r.ok) { state.replaying = false; markStale(r.body.error); setStatus("the last change failed"); }
     else { showError(null); showDesign(r.body, body.explain); setStatus(`designed in ${(performance.now() - t0).toFixed(0)} ms (server ${r.body.timings_ms.total.toFixed(0)} ms${r.body.session_reused ? ", warm" : ""})`); }
   } catch (e) { showError(`no answer from heft serve: ${e}`); setStatus("offline"); }
@@ -469,6 +477,23 @@ $("handle-node").addEventListener("change", () => {
 for (const id of ["outline", "template", "material", "weight", "fit", "max-mass", "rounding", "model", "stress-map", "handle-node", "units",
                   "bx0", "bx1", "by0", "by1", "h-point", "h-axis", "h-normal"]) {
   $(id).addEventListener("change", () => { if (id === "template") clearBound(); requestDesign(true); });
+}
+
+// A new session for the page's state: the dropped model sent again from
+// the browser's copy, its handle choice kept.
+async function reopen() {
+  const s = await api("POST", "/api/sessions");
+  if (!s.ok) return false;
+  state.session = s.body.session;
+  if (mode() === "model" && state.upload) {
+    const file = await storedModel();
+    if (!file) return false;
+    const handle = $("handle-node").value;
+    await uploadModel(file, true);
+    if ([...$("handle-node").options].some((o) => o.value === handle)) $("handle-node").value = handle;
+  }
+  showDownloads();
+  return true;
 }
 
 // ---- the page's state kept in the browser: reload, undo, recent ----

@@ -341,10 +341,16 @@ fn answer(r: crate::error::Result<Value>) -> Reply {
     }
 }
 
+/// A session the server does not hold (closed, dropped, or the server
+/// restarted): `session_gone` tells the page to open another and send its
+/// state again.
 fn unknown_session(id: &str) -> Reply {
-    Reply::error(
+    Reply::json(
         404,
-        format!("no session '{id}' (it was closed or dropped): POST /api/sessions opens one"),
+        &json!({
+            "error": format!("no session '{id}' (it was closed or dropped): POST /api/sessions opens one"),
+            "session_gone": true,
+        }),
     )
 }
 

@@ -350,6 +350,23 @@ def main():
                   f"a handle given by a point and axes designs (frame origin {frame and frame['origin_mm']})")
             check(page.text_content("#cost") not in ("", "–"), f"the cost is shown: {page.text_content('#cost')}")
 
+            # 7a. The server restarts on the same address under the open page:
+            # the next change reopens a session, sends the model again and
+            # designs.
+            port = url.rsplit(":", 1)[1].strip("/")
+            server.kill()
+            server.wait()
+            server = subprocess.Popen([heft, "serve", "--addr", f"127.0.0.1:{port}"], stdout=subprocess.PIPE, text=True)
+            server.stdout.readline()
+            s = shown(page)
+            page.fill("#max-mass", "140")
+            page.dispatch_event("#max-mass", "change")
+            wait_designed(page, s)
+            frame = page.evaluate("window.heftState.last.frame")
+            check(frame is not None and [round(v) for v in frame["origin_mm"]] == [100, -20, 5]
+                  and page.locator("#error").is_hidden(),
+                  f"after a server restart the page reconnects and designs its model again (frame {frame and frame['origin_mm']})")
+
             # 7b. A reload keeps the state: the inputs and the dropped model
             # come back from the browser and are designed anew.
             before = page.evaluate("window.heftState.last.frame")
