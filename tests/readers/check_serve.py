@@ -303,10 +303,15 @@ def main():
 
             # 5b. The drop zone by keyboard.
             page.check("input[name=mode][value=model]")
+            # The file input's click is what opens the chooser; it is recorded
+            # (and the chooser itself not opened, which headless Chromium may
+            # hold back).
+            page.evaluate("""() => { window.choose = 0; document.getElementById("model-file")
+                .addEventListener("click", (e) => { window.choose += 1; e.preventDefault(); }); }""")
             page.focus("#drop")
-            with page.expect_file_chooser(timeout=5000) as chooser:
-                page.keyboard.press("Enter")
-            check(chooser.value is not None, "Enter on the drop zone opens the file chooser")
+            page.keyboard.press("Enter")
+            page.keyboard.press(" ")
+            check(page.evaluate("window.choose") == 2, "Enter and Space on the drop zone open the file chooser")
 
             # 6. A bad upload: a clear message on the page.
             page.evaluate("""() => {
