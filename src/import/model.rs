@@ -95,12 +95,7 @@ impl Model3 {
 
     /// The vertices of the part named `name`.
     pub(crate) fn part_vertices(&self, name: &str) -> Option<Vec<[f64; 3]>> {
-        let tris: Vec<usize> = self
-            .parts
-            .iter()
-            .filter(|p| p.names.iter().any(|n| n == name))
-            .flat_map(|p| p.triangles.iter().copied())
-            .collect();
+        let tris = self.part_triangles(name);
         if tris.is_empty() {
             return None;
         }
