@@ -32,6 +32,17 @@ pub struct Bed {
     pub margin_mm: f64,
 }
 
+impl Bed {
+    /// The area a part may take, `[width, depth]`: the bed less its margin
+    /// on each side, mm.
+    pub fn room_mm(&self) -> [f64; 2] {
+        [
+            self.size_mm[0] - 2.0 * self.margin_mm,
+            self.size_mm[1] - 2.0 * self.margin_mm,
+        ]
+    }
+}
+
 /// Where a part goes on a bed.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Placement {
@@ -115,10 +126,7 @@ const EPS_MM: f64 = 1e-6;
 /// bed less its margin, else the one that overshoots least; centred.
 /// An empty outline is placed as drawn at the bed's centre.
 pub fn place(outline: &[Point], bed: &Bed) -> Placement {
-    let room = [
-        bed.size_mm[0] - 2.0 * bed.margin_mm,
-        bed.size_mm[1] - 2.0 * bed.margin_mm,
-    ];
+    let room = bed.room_mm();
     let centre = [bed.size_mm[0] / 2.0, bed.size_mm[1] / 2.0];
     if outline.is_empty() {
         return Placement {

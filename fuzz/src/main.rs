@@ -96,11 +96,6 @@ fn serve_request(p: &Path, _: &Path) -> Result<(), String> {
     if path.ends_with("/design") {
         return Ok(());
     }
-    // The type a client sends with such a body, so the routes read it.
-    let json = body
-        .iter()
-        .find(|b| !b.is_ascii_whitespace())
-        .is_some_and(|b| matches!(b, b'{' | b'['));
     let reply = handle(
         &state,
         &Request {
@@ -108,11 +103,8 @@ fn serve_request(p: &Path, _: &Path) -> Result<(), String> {
             path: &path,
             query,
             body,
-            content_type: Some(if json {
-                "application/json"
-            } else {
-                "application/octet-stream"
-            }),
+            // The type a client sends with such a body, so the routes read it.
+            content_type: Some(heft::serve::client::content_type_of(body)),
         },
     );
     // A 500 is a bug; the fuzzer reports panics, so it is made one here.

@@ -96,7 +96,7 @@ impl GridSpec {
         let cell_size_mm = match self.cell_size_mm {
             Some(c) => {
                 crate::limits::check(Field::CellSize, c, crate::limits::CELL_SIZE_MM)?;
-                let least = weight.diameter_mm + 2.0 * crate::material::MIN_CELL_ROOM_MM;
+                let least = weight.least_cell_mm();
                 if c < least {
                     return Err(crate::error::Error::invalid(
                         Field::CellSize,

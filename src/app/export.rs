@@ -212,20 +212,20 @@ pub fn check(d: &Design, spec: &CheckSpec) -> Result<Checked> {
     })
 }
 
-/// The warning of a printed plate whose files (`files`, by file name, e.g.
+/// The warning of a printed plate (`part`) whose files (`files`, by file name, e.g.
 /// `controller.stl`) include a mesh for the slicer but not the 3MF: the
 /// mesh carries no print settings, and a slicer's own profile (often 15 %
 /// infill) prints a plate lighter than designed and without the pause.
-pub fn print_settings_warning(d: &Design, files: &[&str]) -> Option<String> {
-    let part = d.part();
+pub fn print_settings_warning(part: &heft_formats::Part, files: &[&str]) -> Option<String> {
     let printed = part.printed.as_ref()?;
-    let threemf = heft_formats::threemf_writer::ThreeMf;
-    let three = heft_formats::Exporter::file_name(&threemf);
+    let file = |format: &str| heft_formats::exporter(format).map(|e| e.file_name());
+    let three = file("3mf")?;
     if files.contains(&three) {
         return None;
     }
-    let meshes: Vec<&str> = ["controller.stl", "controller.step"]
+    let meshes: Vec<&str> = ["stl", "step"]
         .into_iter()
+        .filter_map(file)
         .filter(|f| files.contains(f))
         .collect();
     if meshes.is_empty() {
@@ -277,7 +277,7 @@ pub fn check_and_render(
         Checked {
             options: check_options,
             reports,
-            warnings: print_settings_warning(d, &names).into_iter().collect(),
+            warnings: print_settings_warning(&part, &names).into_iter().collect(),
         },
         files,
     ))

@@ -193,7 +193,10 @@ pub fn run(args: &CheckArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
     let beside: Vec<&str> = beside.iter().map(String::as_str).collect();
     checked
         .warnings
-        .extend(heft::app::export::print_settings_warning(&d, &beside));
+        .extend(heft::app::export::print_settings_warning(
+            &d.part(),
+            &beside,
+        ));
     print(&checked, args.json, out)?;
     match failures(&checked) {
         Some(f) => Err(f.into()),

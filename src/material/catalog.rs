@@ -218,7 +218,7 @@ pub(crate) fn validate_weight(w: &Weight) -> std::result::Result<(), String> {
     in_range(
         "cell_size_mm",
         cell,
-        w.diameter_mm + 2.0 * MIN_CELL_ROOM_MM,
+        w.least_cell_mm(),
         crate::limits::CELL_SIZE_MM[1],
         "mm (the ball and a web must fit its cell)",
     )?;

@@ -359,6 +359,12 @@ impl Weight {
             .unwrap_or_else(|| (self.diameter_mm + CELL_WEB_MM - 1e-9).ceil())
     }
 
+    /// The least cell that holds this ball with [`MIN_CELL_ROOM_MM`] on
+    /// each side, mm.
+    pub fn least_cell_mm(&self) -> f64 {
+        self.diameter_mm + 2.0 * MIN_CELL_ROOM_MM
+    }
+
     /// Density in g/mm³.
     pub(crate) fn density_g_per_mm3(&self) -> f64 {
         self.density_g_per_cm3 * 1e-3

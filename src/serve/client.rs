@@ -29,10 +29,24 @@ impl Answer {
     }
 }
 
+/// The type a client gives `body`: `application/json` when it starts as
+/// JSON does (after white space, `{` or `[`), else `application/octet-stream`.
+pub fn content_type_of(body: &[u8]) -> &'static str {
+    let json = body
+        .iter()
+        .find(|b| !b.is_ascii_whitespace())
+        .is_some_and(|b| matches!(b, b'{' | b'['));
+    if json {
+        "application/json"
+    } else {
+        "application/octet-stream"
+    }
+}
+
 /// Sends one request with `extra_headers` (each line ending in `\r\n`) and
 /// reads the answer. The `Host` is the address and a non-empty body's
-/// `Content-Type` is `application/json` when it starts as JSON does, else
-/// `application/octet-stream`, unless `extra_headers` give them.
+/// `Content-Type` is [`content_type_of`] it, unless `extra_headers` give
+/// them.
 pub fn call(
     addr: SocketAddr,
     method: &str,
@@ -52,16 +66,7 @@ pub fn call(
         head.push_str(&format!("Host: {addr}\r\n"));
     }
     if !body.is_empty() && !given("content-type") {
-        let json = body
-            .iter()
-            .find(|b| !b.is_ascii_whitespace())
-            .is_some_and(|b| matches!(b, b'{' | b'['));
-        let kind = if json {
-            "application/json"
-        } else {
-            "application/octet-stream"
-        };
-        head.push_str(&format!("Content-Type: {kind}\r\n"));
+        head.push_str(&format!("Content-Type: {}\r\n", content_type_of(body)));
     }
     write!(
         s,

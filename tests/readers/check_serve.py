@@ -53,6 +53,17 @@ def wait_designed(page, before_seq):
         "&& !window.heftState.pending", arg=before_seq, timeout=60_000)
 
 
+def drop_file(page, name, text):
+    """Drops a file of `text` called `name` onto the page's drop zone, as a
+    user dragging it from their files does."""
+    page.evaluate("""([name, text]) => {
+        const dt = new DataTransfer();
+        dt.items.add(new File([text], name, {type: "model/obj"}));
+        document.getElementById("drop").dispatchEvent(
+            new DragEvent("drop", {dataTransfer: dt, bubbles: true, cancelable: true}));
+    }""", [name, text])
+
+
 def shown(page):
     return page.evaluate("window.heftState.shown")
 
@@ -233,12 +244,7 @@ def main():
             # 3. Drop an OBJ onto the page and pick its handle.
             obj = (root / "fixtures/models/sword.obj").read_text()
             s = shown(page)
-            page.evaluate("""([name, text]) => {
-                const dt = new DataTransfer();
-                dt.items.add(new File([text], name, {type: "model/obj"}));
-                document.getElementById("drop").dispatchEvent(
-                    new DragEvent("drop", {dataTransfer: dt, bubbles: true, cancelable: true}));
-            }""", ["sword.obj", obj])
+            drop_file(page, "sword.obj", obj)
             page.wait_for_function("document.querySelectorAll('#handle-node option').length >= 3")
             parts = page.eval_on_selector_all(
                 "#handle-node option", "os => os.map(o => o.value).filter(v => v && !v.startsWith('\\u0000'))")
@@ -314,12 +320,7 @@ def main():
             check(page.evaluate("window.choose") == 2, "Enter and Space on the drop zone open the file chooser")
 
             # 6. A bad upload: a clear message on the page.
-            page.evaluate("""() => {
-                const dt = new DataTransfer();
-                dt.items.add(new File(["v 0 0 0\\nf 1 2 99\\n"], "broken.obj"));
-                document.getElementById("drop").dispatchEvent(
-                    new DragEvent("drop", {dataTransfer: dt, bubbles: true, cancelable: true}));
-            }""")
+            drop_file(page, "broken.obj", "v 0 0 0\nf 1 2 99\n")
             page.wait_for_selector("#error.shown")
             message = page.text_content("#error")
             check("broken.obj" in message, f"a bad upload shows its message: {message!r}")
@@ -329,12 +330,7 @@ def main():
                   f"a failed upload clears the previous model (parts left {parts}) and turns the checks off")
             # The sword again, for the next step.
             s = shown(page)
-            page.evaluate("""([name, text]) => {
-                const dt = new DataTransfer();
-                dt.items.add(new File([text], name, {type: "model/obj"}));
-                document.getElementById("drop").dispatchEvent(
-                    new DragEvent("drop", {dataTransfer: dt, bubbles: true, cancelable: true}));
-            }""", ["sword.obj", obj])
+            drop_file(page, "sword.obj", obj)
             wait_designed(page, s)
 
             # 7. The handle given by a point and axes instead of a part (the

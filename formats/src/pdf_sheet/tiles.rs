@@ -183,42 +183,50 @@ fn overlap_lines(p: &mut Page, tiles: &Tiles, row: usize, col: usize) {
     p.dashed(true);
     // Neighbours across: the next one's left edge, the previous one's right
     // edge; along: the next one's lower edge, the previous one's upper edge.
-    let mut lines: Vec<([Point; 2], String)> = Vec::new();
+    // Each line with its neighbour ("2,1") and whether that tile begins or
+    // ends there.
+    let mut lines: Vec<([Point; 2], String, &str)> = Vec::new();
     if col + 1 < nx {
         let x = tiles.rect(row, col + 1)[0];
         lines.push((
             [[x, ty], [x, ty1]],
-            format!("tile {},{} begins", row + 1, col + 2),
+            format!("{},{}", row + 1, col + 2),
+            "begins",
         ));
     }
     if col > 0 {
         let x = tiles.rect(row, col - 1)[2];
-        lines.push(([[x, ty], [x, ty1]], format!("tile {},{col} ends", row + 1)));
+        lines.push(([[x, ty], [x, ty1]], format!("{},{col}", row + 1), "ends"));
     }
     if row + 1 < ny {
         let y = tiles.rect(row + 1, col)[1];
         lines.push((
             [[tx, y], [tx1, y]],
-            format!("tile {},{} begins", row + 2, col + 1),
+            format!("{},{}", row + 2, col + 1),
+            "begins",
         ));
     }
     if row > 0 {
         let y = tiles.rect(row - 1, col)[3];
-        lines.push(([[tx, y], [tx1, y]], format!("tile {row},{} ends", col + 1)));
+        lines.push(([[tx, y], [tx1, y]], format!("{row},{}", col + 1), "ends"));
     }
-    for ([a, b], label) in lines {
+    for ([a, b], tile, how) in lines {
         let (a, b) = (tiles.to_page(row, col, a), tiles.to_page(row, col, b));
         p.stroke(&[a, b], false, 0.4, green());
         if (a[0] - b[0]).abs() < 1e-9 {
             // A line up the page: named below the drawing.
-            p.text(a[0] - 12.0, area[1] - 4.0, 7.0, false, label);
+            p.text(
+                a[0] - 12.0,
+                area[1] - 4.0,
+                7.0,
+                false,
+                format!("tile {tile} {how}"),
+            );
         } else {
-            // A line across the page: named in the right margin, in two
-            // lines ("2,1" over "begins").
-            let label = label.replace("tile ", "");
-            let (at, how) = label.split_once(' ').unwrap_or((label.as_str(), ""));
-            p.text(area[2] + 0.5, a[1] - 0.8, 7.0, false, at.to_string());
-            p.text(area[2] + 0.5, a[1] - 3.6, 7.0, false, how.to_string());
+            // A line across the page: named in the right margin, "2,1"
+            // over "begins".
+            p.text(area[2] + 0.5, a[1] - 0.8, 7.0, false, tile);
+            p.text(area[2] + 0.5, a[1] - 3.6, 7.0, false, how);
         }
     }
     p.dashed(false);

@@ -24,10 +24,7 @@ impl Check for Bed {
         let bed = input.options.bed();
         let placed = heft_formats::placement::place(&input.part.outline, &bed);
         let [pw, ph] = placed.extent_mm;
-        let room = [
-            bed.size_mm[0] - 2.0 * bed.margin_mm,
-            bed.size_mm[1] - 2.0 * bed.margin_mm,
-        ];
+        let room = bed.room_mm();
         let how = placed.how();
         let kept = if bed.margin_mm > 0.0 {
             format!(", {} mm kept for the skirt", bed.margin_mm)
