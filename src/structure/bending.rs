@@ -30,15 +30,20 @@ pub(crate) struct Bending {
     pub mass: SymmetricMatrix,
     /// Load, N.
     pub load: Vec<f64>,
+    /// The elimination order of the free degrees of freedom
+    /// ([`super::ordering`]).
+    pub order: Vec<usize>,
 }
 
 impl Bending {
     /// The system of `mesh` under `loading`: flexural rigidity
     /// `rigidity` (N·mm), Poisson's ratio `nu`, acceleration out of the
-    /// plane `acceleration(p)` (mm/s²).
+    /// plane `acceleration(p)` (mm/s²); the free vertices' `ranks` of
+    /// [`super::ordering::vertex_ranks`] order the unknowns.
     pub fn assemble(
         mesh: &PlateMesh,
         loading: &Loading,
+        ranks: &[Option<usize>],
         rigidity: f64,
         nu: f64,
         acceleration: impl Fn(Point) -> f64,
@@ -58,6 +63,19 @@ impl Bending {
         for &[a, b] in &mesh.edges {
             dof.push(post(!(loading.held[a] && loading.held[b])));
         }
+        let mut keys = Vec::with_capacity(n);
+        keys.extend(ranks.iter().flatten().map(|&r| (r, 0u8)));
+        for (e, &[a, b]) in mesh.edges.iter().enumerate() {
+            if dof[nv + e].is_some() {
+                let earlier = match (ranks[a], ranks[b]) {
+                    (Some(i), Some(j)) => i.min(j),
+                    (Some(i), None) | (None, Some(i)) => i,
+                    (None, None) => 0,
+                };
+                keys.push((earlier, 1u8));
+            }
+        }
+        let order = super::ordering::by_key(&keys);
         let element_dofs: Vec<[Option<usize>; 6]> = (0..mesh.triangles.len())
             .map(|k| {
                 let tri = mesh.triangles[k];
@@ -84,7 +102,8 @@ impl Bending {
                 || Error::Internal(format!("structure: triangle {k} of the mesh is degenerate")),
             )?;
             let ke = el.stiffness(rigidity * loading.section(k).0, nu);
-            k_asm.add(&dofs, |i, j| ke[(i, j)]);
+            let slots = pattern.slots(&dofs);
+            k_asm.add_at(&slots, |i, j| ke[(i, j)]);
             let density = loading.area_density(k);
             let mut me = SMatrix::<f64, 6, 6>::zeros();
             let mut fe = SVector::<f64, 6>::zeros();
@@ -109,7 +128,7 @@ impl Bending {
                     fe += phi * (wl * acceleration(p));
                 }
             }
-            m_asm.add(&dofs, |i, j| me[(i, j)]);
+            m_asm.add_at(&slots, |i, j| me[(i, j)]);
             for i in 0..6 {
                 if let Some(d) = dofs[i] {
                     load[d] += fe[i];
@@ -124,6 +143,7 @@ impl Bending {
             stiffness: k_asm.finish(),
             mass: m_asm.finish(),
             load,
+            order,
         })
     }
 

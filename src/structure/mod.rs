@@ -50,6 +50,7 @@ pub(crate) mod membrane;
 pub mod mesh;
 pub(crate) mod modes;
 pub mod morley;
+pub(crate) mod ordering;
 pub(crate) mod stress;
 pub(crate) mod system;
 
@@ -299,10 +300,11 @@ pub fn analyse_mesh(
     let rigidity = e_mpa * t.powi(3) / (12.0 * (1.0 - nu * nu));
     let plane = Matrix3::new(1.0, nu, 0.0, nu, 1.0, 0.0, 0.0, 0.0, (1.0 - nu) / 2.0)
         * (e_mpa / (1.0 - nu * nu));
-    let bending = Bending::assemble(&mesh, &loading, rigidity, nu, |p| {
+    let ranks = ordering::vertex_ranks(&mesh, &loading.held);
+    let bending = Bending::assemble(&mesh, &loading, &ranks, rigidity, nu, |p| {
         load.alpha_rad_per_s2 * p[1] + load.gravity_mm_per_s2
     })?;
-    let membrane = Membrane::assemble(&mesh, &loading, &plane, t, |p| {
+    let membrane = Membrane::assemble(&mesh, &loading, &ranks, &plane, t, |p| {
         load.omega_rad_per_s.powi(2) * p[1]
     });
     let not_held = |what: &str, bad: usize| {
@@ -318,11 +320,11 @@ pub fn analyse_mesh(
     lap(&mut timings.assemble);
     let mut bending_factor = bending
         .stiffness
-        .factor()
+        .factor(Some(bending.order.clone()))
         .map_err(|b| not_held("bending", b))?;
     let mut membrane_factor = membrane
         .stiffness
-        .factor()
+        .factor(Some(membrane.order.clone()))
         .map_err(|b| not_held("plane stress", b))?;
     lap(&mut timings.factor);
     let w = bending_factor.solve(&bending.load);
@@ -348,7 +350,7 @@ pub fn analyse_mesh(
     let (max_v, max_deflection_mm) = argmax(&magnitudes);
 
     lap(&mut timings.stress);
-    let first_frequency_hz = first_frequency_hz(&mesh, &bending, &mut bending_factor)?;
+    let first_frequency_hz = first_frequency_hz(&mesh, &bending, &mut bending_factor, &w)?;
     lap(&mut timings.modes);
     let structure = Structure {
         load,
@@ -381,20 +383,29 @@ pub fn analyse_mesh(
 }
 
 /// The lowest natural frequency of the bending system, Hz, by subspace
-/// iteration from a bend, a twist and a wobble.
+/// iteration from the swing's deflection `w` (the free degrees of
+/// freedom; a bend where it is zero), a twist and a wobble.
 fn first_frequency_hz(
     mesh: &PlateMesh,
     bending: &Bending,
     factor: &mut system::Factor,
+    w: &[f64],
 ) -> Result<f64> {
+    let bent = w.iter().any(|v| *v != 0.0);
     let mut starts = [
-        vec![0.0; bending.n],
+        if bent {
+            w.to_vec()
+        } else {
+            vec![0.0; bending.n]
+        },
         vec![0.0; bending.n],
         vec![0.0; bending.n],
     ];
     for (v, p) in mesh.vertices.iter().enumerate() {
         if let Some(d) = bending.dof[v] {
-            starts[0][d] = p[1] * p[1];
+            if !bent {
+                starts[0][d] = p[1] * p[1];
+            }
             starts[1][d] = p[0] * p[1];
             starts[2][d] = (p[1] * 0.37 + p[0] * 1.31).sin() * p[1];
         }

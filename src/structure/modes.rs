@@ -2,12 +2,13 @@
 //! (Bathe & Wilson 1972; Bathe, "Finite Element Procedures", 2nd ed.,
 //! Sec. 11.6): a block of vectors `X` is mapped to `Y = K⁻¹ M X` and
 //! replaced by the Ritz vectors of the projected 3 × 3 problem
-//! `(Yᵀ K Y) q = λ (Yᵀ M Y) q`, where `K Y = M X` spares a product with `K`.
+//! `(Yᵀ K Y) q = λ (Yᵀ M Y) q`, where `K Y = M X` spares a product with `K`
+//! and `M X` of the next block is `(M Y) q`, sparing one with `M`.
 //! The lowest Ritz value converges to the lowest eigenvalue at the rate
 //! `λ₁ / λ₄` of the block's size plus one.
 
 use super::system::{Factor, SymmetricMatrix};
-use nalgebra::{DMatrix, Matrix3};
+use nalgebra::Matrix3;
 
 /// Block size.
 const BLOCK: usize = 3;
@@ -24,14 +25,14 @@ pub fn lowest(
     starts: [Vec<f64>; BLOCK],
 ) -> Result<(f64, usize), (usize, f64)> {
     let n = mass.n();
-    let mut x: Vec<Vec<f64>> = starts.into_iter().collect();
+    let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(p, q)| p * q).sum::<f64>();
+    // M X, carried from one iteration to the next as M Y q.
+    let mut mx: Vec<Vec<f64>> = starts.iter().map(|v| mass.mul(v)).collect();
     let mut last = f64::NAN;
     let mut change = f64::INFINITY;
     for iteration in 1..=MAX_ITERATIONS {
-        let mx: Vec<Vec<f64>> = x.iter().map(|v| mass.mul(v)).collect();
         let y: Vec<Vec<f64>> = mx.iter().map(|v| factor.solve(v)).collect();
         let my: Vec<Vec<f64>> = y.iter().map(|v| mass.mul(v)).collect();
-        let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(p, q)| p * q).sum::<f64>();
         let kr = Matrix3::from_fn(|i, j| dot(&y[i], &mx[j]));
         let mr = Matrix3::from_fn(|i, j| dot(&y[i], &my[j]));
         let kr = (kr + kr.transpose()) * 0.5;
@@ -42,21 +43,25 @@ pub fn lowest(
         let l_inv = chol.l().try_inverse().ok_or((iteration, change))?;
         let a = l_inv * kr * l_inv.transpose();
         let eig = a.symmetric_eigen();
-        // Ritz vectors, ascending eigenvalues.
+        // Ritz vectors, ascending eigenvalues: X = Y q, so M X = (M Y) q.
         let mut order: Vec<usize> = (0..BLOCK).collect();
         order.sort_by(|&i, &j| eig.eigenvalues[i].total_cmp(&eig.eigenvalues[j]));
         let q = l_inv.transpose() * eig.eigenvectors;
-        let ym = DMatrix::from_fn(n, BLOCK, |r, c| y[c][r]);
-        x = order
-            .iter()
-            .map(|&k| (&ym * q.column(k)).iter().copied().collect())
-            .collect();
         let lambda = eig.eigenvalues[order[0]];
         change = ((lambda - last) / lambda).abs();
         if change < TOLERANCE {
             return Ok((lambda, iteration));
         }
         last = lambda;
+        mx = order
+            .iter()
+            .map(|&k| {
+                let c = q.column(k);
+                (0..n)
+                    .map(|r| my[0][r] * c[0] + my[1][r] * c[1] + my[2][r] * c[2])
+                    .collect()
+            })
+            .collect();
     }
     Err((MAX_ITERATIONS, change))
 }

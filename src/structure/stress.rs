@@ -8,7 +8,7 @@
 //! mm, MPa.
 
 use super::mesh::PlateMesh;
-use crate::geometry::buckets::Buckets;
+use crate::num::to_usize;
 use heft_formats::Point;
 use nalgebra::SVector;
 
@@ -34,12 +34,28 @@ const AVERAGE_SUBDIVISION: usize = 3;
 /// triangle's average is measured with the sub-triangles.
 const AVERAGE_REFINE_SHARE: f64 = 0.5;
 
-/// Samples of a field constant on each triangle: position, area, value;
-/// bucketed by the averaging radius.
+/// Most grid cells of [`Samples`] per sample (the grid's cells grow past
+/// the averaging radius when the samples are fewer).
+const CELLS_PER_SAMPLE: usize = 4;
+
+/// Samples of a field constant on each triangle, on a row-major grid of
+/// square cells at least the averaging radius wide: the samples sorted by
+/// cell, so a disc's samples lie in three runs of three cells each.
 struct Samples {
-    points: Vec<(Point, f64, f64)>,
+    /// Positions, mm, by cell.
+    x: Vec<f64>,
+    y: Vec<f64>,
+    /// Area, mm², and area × value.
+    area: Vec<f64>,
+    weighted: Vec<f64>,
     radius_mm: f64,
-    buckets: Buckets,
+    /// The grid: lower corner, cell size, cells per row and rows; `start`
+    /// (#cells + 1) indexes the sorted samples of each cell.
+    origin: Point,
+    cell_mm: f64,
+    nx: usize,
+    ny: usize,
+    start: Vec<usize>,
 }
 
 impl Samples {
@@ -71,11 +87,63 @@ impl Samples {
                 points.push((p, w, value[k]));
             }
         }
-        let buckets = Buckets::new(points.iter().map(|s| s.0), radius_mm);
+        let (mut lo, mut hi) = ([f64::MAX; 2], [f64::MIN; 2]);
+        for (p, _, _) in &points {
+            for i in 0..2 {
+                lo[i] = lo[i].min(p[i]);
+                hi[i] = hi[i].max(p[i]);
+            }
+        }
+        if points.is_empty() {
+            (lo, hi) = ([0.0; 2], [0.0; 2]);
+        }
+        let most = CELLS_PER_SAMPLE * points.len() + 1;
+        let mut cell_mm = radius_mm.max(1e-9);
+        let cells = |size: f64| to_usize(((hi[0] - lo[0]) / size).floor()) + 1;
+        while cells(cell_mm).saturating_mul(to_usize(((hi[1] - lo[1]) / cell_mm).floor()) + 1)
+            > most
+        {
+            cell_mm *= 2.0;
+        }
+        let nx = cells(cell_mm);
+        let ny = to_usize(((hi[1] - lo[1]) / cell_mm).floor()) + 1;
+        let cell_of = |p: Point| {
+            let i = to_usize((p[0] - lo[0]) / cell_mm).min(nx - 1);
+            let j = to_usize((p[1] - lo[1]) / cell_mm).min(ny - 1);
+            j * nx + i
+        };
+        let mut start = vec![0usize; nx * ny + 1];
+        for (p, _, _) in &points {
+            start[cell_of(*p) + 1] += 1;
+        }
+        for c in 0..nx * ny {
+            start[c + 1] += start[c];
+        }
+        let mut fill = start.clone();
+        let len = points.len();
+        let (mut x, mut y, mut area, mut weighted) = (
+            vec![0.0; len],
+            vec![0.0; len],
+            vec![0.0; len],
+            vec![0.0; len],
+        );
+        for (p, w, v) in points {
+            let c = cell_of(p);
+            let at = fill[c];
+            fill[c] += 1;
+            (x[at], y[at], area[at], weighted[at]) = (p[0], p[1], w, w * v);
+        }
         Self {
-            points,
+            x,
+            y,
+            area,
+            weighted,
             radius_mm,
-            buckets,
+            origin: lo,
+            cell_mm,
+            nx,
+            ny,
+            start,
         }
     }
 
@@ -83,11 +151,28 @@ impl Samples {
     fn mean_about(&self, c: Point) -> Option<f64> {
         let r2 = self.radius_mm * self.radius_mm;
         let (mut sum, mut area) = (0.0, 0.0);
-        for f in self.buckets.near(c) {
-            let (d, w, v) = self.points[f];
-            if (d[0] - c[0]).powi(2) + (d[1] - c[1]).powi(2) <= r2 {
-                sum += w * v;
-                area += w;
+        let cell = |v: f64, o: f64, n: usize| {
+            let k = ((v - o) / self.cell_mm).floor();
+            (k >= -1.0).then(|| to_usize(k)).filter(|&k| k <= n)
+        };
+        let (Some(i), Some(j)) = (
+            cell(c[0], self.origin[0], self.nx),
+            cell(c[1], self.origin[1], self.ny),
+        ) else {
+            return None;
+        };
+        let (i0, i1) = (i.saturating_sub(1), (i + 1).min(self.nx - 1));
+        for row in j.saturating_sub(1)..=(j + 1).min(self.ny - 1) {
+            if i0 > i1 {
+                break;
+            }
+            let run = self.start[row * self.nx + i0]..self.start[row * self.nx + i1 + 1];
+            for f in run {
+                let (dx, dy) = (self.x[f] - c[0], self.y[f] - c[1]);
+                if dx * dx + dy * dy <= r2 {
+                    sum += self.weighted[f];
+                    area += self.area[f];
+                }
             }
         }
         (area > 0.0).then(|| sum / area)

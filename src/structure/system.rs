@@ -1,8 +1,8 @@
 //! Sparse symmetric positive definite systems of the plate: assembled
 //! from element matrices on the sparsity pattern of their degrees of
 //! freedom (built once per mesh, shared by the stiffness and the mass), factorized once by clarabel's QDLDL (an `LDLᵀ`
-//! factorization under an approximate minimum degree ordering; Davis,
-//! Amestoy & Duff 2004) and solved for any number of right-hand sides.
+//! factorization in a given fill-reducing order, or its own approximate
+//! minimum degree order; Davis, Amestoy & Duff 2004) and solved for any number of right-hand sides.
 
 use clarabel::algebra::CscMatrix;
 use clarabel::qdldl::{QDLDLFactorisation, QDLDLSettings};
@@ -22,26 +22,47 @@ impl Pattern {
     /// The pattern of `n` degrees of freedom under `elements`, each a list
     /// of global degrees of freedom (`None`: fixed, not in the matrix).
     pub fn new<'a>(n: usize, elements: impl IntoIterator<Item = &'a [Option<usize>]>) -> Self {
-        let mut columns: Vec<Vec<usize>> = (0..n).map(|c| vec![c]).collect();
+        // Each entry as one key, column in the high half: sorted, the keys
+        // are the pattern in column-major order.
+        let key = |r: usize, c: usize| ((c as u64) << 32) | r as u64;
+        let mut keys: Vec<u64> = (0..n).map(|c| key(c, c)).collect();
         for dofs in elements {
             for r in dofs.iter().flatten() {
                 for c in dofs.iter().flatten() {
                     if r < c {
-                        columns[*c].push(*r);
+                        keys.push(key(*r, *c));
                     }
                 }
             }
         }
-        let mut colptr = Vec::with_capacity(n + 1);
-        let mut rowval = Vec::new();
-        colptr.push(0);
-        for mut col in columns {
-            col.sort_unstable();
-            col.dedup();
-            rowval.extend(col);
-            colptr.push(rowval.len());
+        keys.sort_unstable();
+        keys.dedup();
+        let low = |k: u64| usize::try_from(k & 0xffff_ffff).unwrap_or(usize::MAX);
+        let mut colptr = vec![0usize; n + 1];
+        for &k in &keys {
+            colptr[low(k >> 32) + 1] += 1;
         }
+        for c in 0..n {
+            colptr[c + 1] += colptr[c];
+        }
+        let rowval = keys.into_iter().map(low).collect();
         Self { n, colptr, rowval }
+    }
+
+    /// Where the entries of an element at the global degrees of freedom
+    /// `dofs` (`None`: fixed) are stored, for [`Assembly::add_at`].
+    pub fn slots<const N: usize>(&self, dofs: &[Option<usize>; N]) -> Slots<N> {
+        let mut entries = Vec::with_capacity(N * (N + 1) / 2);
+        for (a, ra) in dofs.iter().enumerate() {
+            let Some(r) = *ra else { continue };
+            for (b, cb) in dofs.iter().enumerate() {
+                let Some(c) = *cb else { continue };
+                if r <= c {
+                    entries.push((a, b, self.position(r, c)));
+                }
+            }
+        }
+        Slots { entries }
     }
 
     /// Where entry `(r, c)`, `r ≤ c`, of the pattern is stored.
@@ -49,6 +70,14 @@ impl Pattern {
         let (a, b) = (self.colptr[c], self.colptr[c + 1]);
         self.rowval[a..b].binary_search(&r).ok().map(|k| a + k)
     }
+}
+
+/// Where an element of `N` degrees of freedom adds into a [`Pattern`]:
+/// `(a, b, position)` for each of its entries in the upper triangle
+/// (`None`: not in the pattern).
+#[derive(Debug, Clone)]
+pub struct Slots<const N: usize> {
+    entries: Vec<(usize, usize, Option<usize>)>,
 }
 
 /// A symmetric matrix being assembled on a [`Pattern`].
@@ -82,6 +111,17 @@ impl<'p> Assembly<'p> {
                         None => self.values[0] = f64::NAN,
                     }
                 }
+            }
+        }
+    }
+
+    /// Adds the element matrix `k` at the storage positions `slots` of
+    /// [`Pattern::slots`] (one look-up for every matrix of an element).
+    pub fn add_at<const N: usize>(&mut self, slots: &Slots<N>, k: impl Fn(usize, usize) -> f64) {
+        for &(a, b, at) in &slots.entries {
+            match at {
+                Some(at) => self.values[at] += k(a, b),
+                None => self.values[0] = f64::NAN,
             }
         }
     }
@@ -123,13 +163,19 @@ impl SymmetricMatrix {
         y
     }
 
-    /// The `LDLᵀ` factorization, refused unless the matrix is positive
+    /// The `LDLᵀ` factorization in the elimination order `perm` (`perm[k]`
+    /// the `k`-th pivot; `None`: QDLDL's own approximate minimum degree
+    /// order of this matrix), refused unless the matrix is positive
     /// definite (every pivot positive): the number of pivots that were not.
-    pub fn factor(&self) -> Result<Factor, usize> {
+    pub fn factor(&self, perm: Option<Vec<usize>>) -> Result<Factor, usize> {
         let n = self.upper.n;
+        if perm.as_ref().is_some_and(|p| p.len() != n) {
+            return Err(n);
+        }
         let settings = QDLDLSettings {
             Dsigns: Some(vec![1; n]),
             regularize_enable: false,
+            perm,
             ..QDLDLSettings::default()
         };
         let f = QDLDLFactorisation::new(&self.upper, Some(settings)).map_err(|_| n)?;
@@ -148,6 +194,12 @@ pub struct Factor {
 }
 
 impl Factor {
+    /// Entries of the factor `L`: the fill its order left.
+    #[cfg(test)]
+    pub fn fill(&self) -> usize {
+        self.f.nnzL()
+    }
+
     /// `A⁻¹ b`.
     pub fn solve(&mut self, b: &[f64]) -> Vec<f64> {
         let mut x = b.to_vec();
@@ -174,13 +226,13 @@ mod tests {
         let x = [1.0, 2.0, 3.0];
         let b = m.mul(&x);
         assert_eq!(b, vec![0.0, 2.0, 1.0]);
-        let got = m.factor().unwrap().solve(&b);
+        let got = m.factor(None).unwrap().solve(&b);
         assert!(got.iter().zip(x).all(|(g, x)| (g - x).abs() < 1e-12));
         let two: [&[Option<usize>]; 1] = [&[Some(0), Some(1)]];
         let pattern = Pattern::new(2, two);
         let mut s = Assembly::new(&pattern);
         s.add(two[0], |i, j| [[1.0, 2.0], [2.0, 1.0]][i][j]);
-        assert!(s.finish().factor().is_err());
+        assert!(s.finish().factor(None).is_err());
     }
 
     #[test]
@@ -190,8 +242,8 @@ mod tests {
         let mut a = Assembly::new(&pattern);
         a.add(apart[0], |i, j| if i == j { 2.0 } else { -1.0 });
         a.add(apart[1], |_, _| 1.0);
-        assert!(a.clone().finish().factor().is_ok());
+        assert!(a.clone().finish().factor(None).is_ok());
         a.add(&[Some(0), Some(2)], |_, _| 0.5);
-        assert!(a.finish().factor().is_err());
+        assert!(a.finish().factor(None).is_err());
     }
 }

@@ -185,3 +185,55 @@ fn a_wide_plate_bends_cylindrically_in_its_middle() {
         "{got} mm vs cylindrical bending {want} mm"
     );
 }
+
+/// A 60 × 160 plate beyond the handle carved with a 4 × 12 grid of 8 mm
+/// squares (2 mm webs), on its own mesh.
+fn carved_plate() -> (Part, PlateMesh) {
+    let mut part = strip(60.0, 160.0);
+    for i in 0..4 {
+        for j in 0..12 {
+            part.holes.push(heft_formats::SquareHole {
+                center_mm: [-15.0 + 10.0 * f64::from(i), 35.0 + 10.0 * f64::from(j)],
+                side_mm: 8.0,
+            });
+        }
+    }
+    let mesh = PlateMesh::of_part(&part, &MeshOptions::default()).unwrap();
+    (part, mesh)
+}
+
+#[test]
+fn the_vertex_graph_order_fills_about_as_each_systems_own_amd_order() {
+    let (part, mesh) = carved_plate();
+    let loading = Loading::new(&part, &mesh, 0.0).unwrap();
+    let ranks = ordering::vertex_ranks(&mesh, &loading.held);
+    let bending = Bending::assemble(&mesh, &loading, &ranks, 1.0e5, 0.25, |p| p[1]).unwrap();
+    let plane = Matrix3::new(1.0, 0.25, 0.0, 0.25, 1.0, 0.0, 0.0, 0.0, 0.375) * 3733.0;
+    let membrane = Membrane::assemble(&mesh, &loading, &ranks, &plane, 5.5, |p| p[1]);
+    for (what, k, order, load) in [
+        ("bending", &bending.stiffness, &bending.order, &bending.load),
+        (
+            "plane stress",
+            &membrane.stiffness,
+            &membrane.order,
+            &membrane.load,
+        ),
+    ] {
+        let mut ours = k.factor(Some(order.clone())).unwrap();
+        let mut own = k.factor(None).unwrap();
+        let (a, b) = (ours.fill() as f64, own.fill() as f64);
+        assert!(a <= 1.15 * b, "{what}: fill {a} against AMD's {b}");
+        let (x, y) = (ours.solve(load), own.solve(load));
+        let scale = y.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        let apart = x
+            .iter()
+            .zip(&y)
+            .fold(0.0_f64, |m, (p, q)| m.max((p - q).abs()));
+        assert!(
+            apart <= 1e-9 * scale,
+            "{what}: solutions {apart} apart of {scale}"
+        );
+    }
+    // An order of the wrong length is refused, not trusted.
+    assert!(bending.stiffness.factor(Some(vec![0, 1])).is_err());
+}
