@@ -14,8 +14,10 @@ use nalgebra::Matrix3;
 const BLOCK: usize = 3;
 /// Most iterations.
 pub const MAX_ITERATIONS: usize = 200;
-/// Relative change of the lowest eigenvalue that stops the iteration.
-pub const TOLERANCE: f64 = 1e-9;
+/// Relative change of the lowest eigenvalue that stops the iteration (the
+/// frequency, its square root, then changes by half of it: far under the
+/// 0.01 Hz it is reported to).
+pub const TOLERANCE: f64 = 1e-7;
 
 /// The lowest eigenvalue, 1/s², and the iterations it took; `Err` with
 /// the iterations and the last relative change when it did not converge.
