@@ -104,30 +104,7 @@ impl Bending {
             let ke = el.stiffness(rigidity * loading.section(k).0, nu);
             let slots = pattern.slots(&dofs);
             k_asm.add_at(&slots, |i, j| ke[(i, j)]);
-            let density = loading.area_density(k);
-            let mut me = SMatrix::<f64, 6, 6>::zeros();
-            let mut fe = SVector::<f64, 6>::zeros();
-            for (l, w) in TRIANGLE_RULE {
-                let p = at(&corners, l);
-                let phi = el.values(p);
-                let wa = w * el.area_mm2 * density;
-                me += phi * phi.transpose() * wa;
-                fe += phi * (wa * acceleration(p));
-            }
-            for (kk, &e) in edges.iter().enumerate() {
-                let Some(line) = loading.rim_density(e) else {
-                    continue;
-                };
-                let (a, b) = (corners[kk], corners[(kk + 1) % 3]);
-                let len = (b[0] - a[0]).hypot(b[1] - a[1]);
-                for (u, w) in GAUSS3 {
-                    let p = [a[0] + u * (b[0] - a[0]), a[1] + u * (b[1] - a[1])];
-                    let phi = el.values(p);
-                    let wl = w * len * line;
-                    me += phi * phi.transpose() * wl;
-                    fe += phi * (wl * acceleration(p));
-                }
-            }
+            let (me, fe) = mass_and_load(&el, k, &corners, &edges, loading, &acceleration);
             m_asm.add_at(&slots, |i, j| me[(i, j)]);
             for i in 0..6 {
                 if let Some(d) = dofs[i] {
@@ -154,6 +131,44 @@ impl Bending {
         let ue = SVector::<f64, 6>::from_fn(|i, _| dofs[i].map_or(0.0, |d| w[d]));
         el.curvatures() * ue
     }
+}
+
+/// The consistent mass (t) and the inertial load (N) of triangle `k`,
+/// element `el`: its area's mass by Dunavant's rule and a rim ball's along
+/// the rim's edges by Gauss–Legendre, each under `acceleration(p)`.
+fn mass_and_load(
+    el: &MorleyTriangle,
+    k: usize,
+    corners: &[Point; 3],
+    edges: &[usize; 3],
+    loading: &Loading,
+    acceleration: &impl Fn(Point) -> f64,
+) -> (SMatrix<f64, 6, 6>, SVector<f64, 6>) {
+    let density = loading.area_density(k);
+    let mut me = SMatrix::<f64, 6, 6>::zeros();
+    let mut fe = SVector::<f64, 6>::zeros();
+    for (l, w) in TRIANGLE_RULE {
+        let p = at(corners, l);
+        let phi = el.values(p);
+        let wa = w * el.area_mm2 * density;
+        me += phi * phi.transpose() * wa;
+        fe += phi * (wa * acceleration(p));
+    }
+    for (kk, &e) in edges.iter().enumerate() {
+        let Some(line) = loading.rim_density(e) else {
+            continue;
+        };
+        let (a, b) = (corners[kk], corners[(kk + 1) % 3]);
+        let len = (b[0] - a[0]).hypot(b[1] - a[1]);
+        for (u, w) in GAUSS3 {
+            let p = [a[0] + u * (b[0] - a[0]), a[1] + u * (b[1] - a[1])];
+            let phi = el.values(p);
+            let wl = w * len * line;
+            me += phi * phi.transpose() * wl;
+            fe += phi * (wl * acceleration(p));
+        }
+    }
+    (me, fe)
 }
 
 /// The unit normal of edge `e` (`a → b`, `a < b`, turned clockwise).

@@ -307,16 +307,6 @@ pub fn analyse_mesh(
     let membrane = Membrane::assemble(&mesh, &loading, &ranks, &plane, t, |p| {
         load.omega_rad_per_s.powi(2) * p[1]
     });
-    let not_held = |what: &str, bad: usize| {
-        Error::Solver {
-        stage: format!("structure ({what})"),
-        iterations: 0,
-        cost: bad as f64,
-        reason: format!(
-            "the stiffness matrix has {bad} pivots that are not positive: a piece of the plate is not held by the handle"
-        ),
-    }
-    };
     lap(&mut timings.assemble);
     let mut bending_factor = bending
         .stiffness
@@ -348,7 +338,7 @@ pub fn analyse_mesh(
     let (max_k, max_stress_mpa) = argmax(&averaged_stress_mpa);
     let magnitudes: Vec<f64> = deflection_mm.iter().map(|d| d.abs()).collect();
     let (max_v, max_deflection_mm) = argmax(&magnitudes);
-
+    let in_plane_stress_mpa = argmax(&averaged(&mesh, &membrane_mpa, t)).1;
     lap(&mut timings.stress);
     let first_frequency_hz = first_frequency_hz(&mesh, &bending, &mut bending_factor, &w)?;
     lap(&mut timings.modes);
@@ -363,7 +353,7 @@ pub fn analyse_mesh(
         max_stress_at_mm: mesh.centroid(max_k),
         peak_stress_mpa: stress_mpa.iter().copied().fold(0.0, f64::max),
         p99_stress_mpa: area_quantile(&mesh, &stress_mpa, 0.99),
-        in_plane_stress_mpa: argmax(&averaged(&mesh, &membrane_mpa, t)).1,
+        in_plane_stress_mpa,
         safety_factor: if max_stress_mpa > 0.0 {
             mechanics.bending_strength_mpa / max_stress_mpa
         } else {
@@ -380,6 +370,19 @@ pub fn analyse_mesh(
         averaged_stress_mpa,
         timings,
     })
+}
+
+/// The error of a stiffness matrix with `bad` pivots that are not
+/// positive: a piece of the plate the handle does not hold.
+fn not_held(what: &str, bad: usize) -> Error {
+    Error::Solver {
+        stage: format!("structure ({what})"),
+        iterations: 0,
+        cost: bad as f64,
+        reason: format!(
+            "the stiffness matrix has {bad} pivots that are not positive: a piece of the plate is not held by the handle"
+        ),
+    }
 }
 
 /// The lowest natural frequency of the bending system, Hz, by subspace

@@ -5,7 +5,7 @@
 //! pairs that end between 0 and the ratio of the minimum feature are fixed to
 //! the nearer of the two and the rest solved again, until none is left there.
 
-use crate::design::problem::StageInput;
+use crate::design::problem::{StageInput, MASS_MARGIN_G};
 use crate::design::solver::SolveReport;
 use crate::design::space::{CarvingSpace, DesignSpace};
 use crate::error::{Error, Result};
@@ -70,8 +70,11 @@ fn within_mass_limit(
         let want = x[j] + 1.01 * excess / rate[j];
         x[j] = want.max(from).min(space.upper[j]);
     }
+    // `max_mass_g` keeps MASS_MARGIN_G under the user's limit: an excess
+    // under half of it (the placement's lightest carving and this one
+    // summed in another order, a solve's tolerance) still keeps that.
     let m = mass(x);
-    if m > max_mass_g {
+    if m > max_mass_g + MASS_MARGIN_G / 2.0 {
         return Err(Error::Infeasible(format!(
             "inner carving: {m:.6} g with every free pair carved as far as it may, over the {max_mass_g} g limit"
         )));
@@ -340,6 +343,40 @@ mod tests {
     use super::*;
     use crate::design::layout::Prepared;
     use crate::design::testing::PaperFrame;
+
+    /// A limit met by every pair carved to its cap, summed another way and
+    /// so a hair over (under half the margin the limit keeps under the
+    /// user's), is kept; one a milligram under that carving is refused.
+    #[test]
+    fn regression_a_limit_met_by_the_fully_carved_plate_to_a_hair_is_kept() {
+        let material = crate::material::Catalog::builtin()
+            .material("mdf-5.5")
+            .unwrap()
+            .clone();
+        let space = CarvingSpace {
+            base: crate::mass::MassProperties {
+                mass_g: 100.0,
+                ix_g_mm2: 3e6,
+                iy_g_mm2: 4e5,
+                my_g_mm: 1.2e4,
+                mx_g_mm: 0.0,
+            },
+            pairs: vec![vec![[-15.0, 55.0], [15.0, 55.0]], vec![[5.0, 205.0]]],
+            cell_size_mm: 10.0,
+            material,
+            lower: vec![0.0; 2],
+            upper: vec![0.81; 2],
+            rows: vec![],
+        };
+        let full = space.eval(&space.upper).0.mass_g;
+        let beta_min = 0.04;
+        let mut x = vec![0.5, 0.5];
+        within_mass_limit(&space, &mut x, beta_min, full - 0.4 * MASS_MARGIN_G).unwrap();
+        assert_eq!(x, space.upper);
+        let mut x = vec![0.5, 0.5];
+        let refused = within_mass_limit(&space, &mut x, beta_min, full - 1e-3);
+        assert!(matches!(refused, Err(Error::Infeasible(_))), "{refused:?}");
+    }
 
     /// The memo gives what carving gives, and solves a ball set once.
     #[test]
