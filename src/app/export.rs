@@ -249,19 +249,23 @@ pub type Files = Vec<(&'static str, Vec<u8>)>;
 /// Checks a design and renders `formats` of it side by side (two threads:
 /// the files are in memory only, so a caller that refuses a failed check
 /// writes nothing): the checks, and the files or why they could not be
-/// rendered.
+/// rendered. `known`: the structural analysis of the design's part that
+/// the design run in this process made (`Designed::analysis`), used when
+/// it is of the swing the checks ask for; `None` for a design read from a
+/// file, which is analysed.
 pub fn check_and_render(
     d: &Design,
     spec: &CheckSpec,
     formats: &[&str],
     options: &ExportOptions,
+    known: Option<&crate::structure::Structure>,
 ) -> Result<(Checked, Result<Files>)> {
     let check_options = spec.options(d)?;
     let part = d.part();
     let options = placed(options, &check_options);
     let (reports, files) = std::thread::scope(|s| {
         let files = s.spawn(|| render(&part, formats, &options));
-        let reports = checks::run_all(d, &part, check_options.clone());
+        let reports = checks::run_all_with(d, &part, check_options.clone(), known);
         let files = files.join().unwrap_or_else(|_| {
             Err(crate::error::Error::Internal(
                 "rendering the files panicked".into(),

@@ -89,7 +89,9 @@ pub fn kit(spec: &KitSpec) -> Result<Kit> {
         let part = build_part(&c.design);
         let mut copts = CheckOptions::for_design(&c.design);
         copts.max_mass_g = opts.max_mass_g;
-        let reports = checks::run_all(&c.design, &part, copts.clone());
+        let structure = checks::analysed(&c.design, &part, copts.swing);
+        let reports =
+            checks::run_all_with(&c.design, &part, copts.clone(), structure.as_ref().ok());
         // The kit's layouts are manufacturable by construction; their
         // strength under a swing is the researcher's to know, not kept.
         let structural = |r: &checks::CheckReport| STRUCTURAL_CHECKS.contains(&r.check);
@@ -100,7 +102,7 @@ pub fn kit(spec: &KitSpec) -> Result<Kit> {
                 checks::table(&reports)
             )));
         }
-        c.design.result.structure = checks::analysed(&c.design, &part, copts.swing).ok();
+        c.design.result.structure = structure.ok();
         for r in reports.iter().filter(|r| !r.passed && structural(r)) {
             if let Some(f) = &r.worst {
                 warnings.push(format!(

@@ -70,6 +70,7 @@ pub fn run(args: &DesignArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()
             &formats,
             &args.export,
             None,
+            run.analysis.as_ref().map(|a| &a.structure),
             out,
         )?);
     }

@@ -112,15 +112,18 @@ pub fn export_options(flags: &ExportFlags) -> ExportOptions {
 
 /// Checks `d` and renders `formats` of it; the check table is printed, and
 /// failed checks refuse the export unless `--force`. Nothing is written.
+/// `known`: the analysis the design run that made `d` left.
 pub fn check_and_render(
     d: &Design,
     formats: &[&str],
     flags: &ExportFlags,
     bound: Option<&str>,
+    known: Option<&heft::structure::Structure>,
     out: &mut dyn std::io::Write,
 ) -> anyhow::Result<Vec<(&'static str, Vec<u8>)>> {
     let spec = flags.check.spec(None, None, bound)?;
-    let (checked, files) = heft::app::check_and_render(d, &spec, formats, &export_options(flags))?;
+    let (checked, files) =
+        heft::app::check_and_render(d, &spec, formats, &export_options(flags), known)?;
     print(&checked, false, out)?;
     if let Some(f) = failures(&checked) {
         if !flags.force {
@@ -140,7 +143,7 @@ pub fn run(args: &ExportArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()
         .spec(None, None, args.bound.as_deref())?
         .validate()?;
     let d = Design::load(&args.design)?;
-    let files = check_and_render(&d, &formats, &args.flags, args.bound.as_deref(), out)?;
+    let files = check_and_render(&d, &formats, &args.flags, args.bound.as_deref(), None, out)?;
     for p in heft::io::write_all(&args.out, &files)? {
         writeln!(out, "  wrote      {}", p.display())?;
     }

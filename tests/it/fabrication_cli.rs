@@ -251,3 +251,31 @@ fn a_printed_plate_exported_without_its_3mf_is_warned_of_the_settings() {
         "{stdout}"
     );
 }
+
+/// The checks after a design reuse the analysis the design made: it must
+/// be the analysis of the part the checks build, for a strengthened
+/// laser-cut plate and a printed one.
+#[test]
+fn a_designs_own_analysis_is_that_of_the_part_it_checks() {
+    use heft::app::{DesignSpec, TargetSpec};
+    use heft::fabricate::checks::{analysed, CheckOptions};
+    use heft::outline::ShapeSize;
+    for (material, l, w, max_mass_g) in [
+        ("mdf-5.5", 640.0, 180.0, 150.0),
+        ("pla-100", 640.0, 200.0, 400.0),
+    ] {
+        let mut spec = DesignSpec::new(TargetSpec::Size(ShapeSize {
+            length_mm: l,
+            width_mm: w,
+        }));
+        spec.outline = Some("paper-frame".into());
+        spec.material = material.into();
+        spec.options.max_mass_g = max_mass_g;
+        let run = heft::app::design(&spec).unwrap();
+        let kept = &run.analysis.as_ref().unwrap().structure;
+        let d = &run.design;
+        let again = analysed(d, &d.part(), CheckOptions::for_design(d).swing).unwrap();
+        assert_eq!(kept, &again, "{material} {l}x{w}");
+        assert_eq!(d.result.structure.as_ref(), Some(kept));
+    }
+}

@@ -348,10 +348,27 @@ pub const CHECKS: &[&dyn Check] = &[
 
 /// Runs every check.
 pub fn run_all(design: &Design, part: &Part, options: CheckOptions) -> Vec<CheckReport> {
+    run_all_with(design, part, options, None)
+}
+
+/// Runs every check, the structural ones on `known`, the analysis of
+/// this very `part` made before (by the design that made it, in this
+/// process), when it is of the swing the options ask for; otherwise the
+/// part is analysed.
+pub fn run_all_with(
+    design: &Design,
+    part: &Part,
+    options: CheckOptions,
+    known: Option<&Structure>,
+) -> Vec<CheckReport> {
+    let structure = match known {
+        Some(s) if s.load == options.swing && s.material == part.material => Ok(s.clone()),
+        _ => analysed(design, part, options.swing),
+    };
     let input = CheckInput {
         design,
         part,
-        structure: analysed(design, part, options.swing),
+        structure,
         options,
         cells: CellIndex::new(design),
     };
