@@ -83,7 +83,10 @@ fn reader(path: &Path) -> Result<(csv::Reader<std::io::Cursor<Vec<u8>>>, String)
     }
     let bytes =
         std::fs::read(path).map_err(|e| Error::bad_file(path, format!("cannot read: {e}")))?;
-    let hash = format!("{:x}", Sha256::digest(&bytes));
+    let hash: String = Sha256::digest(&bytes)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect();
     Ok((
         csv::ReaderBuilder::new()
             .trim(csv::Trim::All)
@@ -335,7 +338,13 @@ mod tests {
         let d = load_responses(&r, None).unwrap();
         assert_eq!(d.trials.len(), 2);
         assert_eq!(d.trials[1].features, [4e6, 3e5, 1.5e4]);
-        assert_eq!(d.sha256.len(), 64);
+        // The file's SHA-256 as `sha256sum` prints it.
+        let text = std::fs::read(&r).unwrap();
+        assert_eq!(text.len(), 84);
+        assert_eq!(
+            d.sha256,
+            "f9fc39eadeb6f46e26f7731b9d42b1168896530ff518fa986a7183aeb6e218e7"
+        );
         assert!(!d.synthetic);
         let cases = [
             (
