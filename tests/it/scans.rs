@@ -185,6 +185,12 @@ fn holey_scans_of_a_third_of_a_million_triangles_stay_under_a_gigabyte() {
         let o = heft_bench(&["import", "--triangles", "324568", "--missing", missing]);
         let (out, err) = text(&o);
         assert!(o.status.success(), "{err}");
+        // A benchmark's figures end with the load they were taken under.
+        let last = out.lines().last().unwrap_or_default();
+        assert!(
+            last.starts_with("load average ") && last.contains(" before the run"),
+            "{out}"
+        );
         let row: Vec<&str> = out
             .lines()
             .find(|l| l.trim_start().starts_with(|c: char| c.is_ascii_digit()))

@@ -68,7 +68,7 @@ pub fn run(args: &BenchArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
         args.runs
     );
     design_from(&args.inputs, None, Default::default())?;
-    let mut stages: [Vec<Duration>; 7] = Default::default();
+    let mut stages: [Vec<Duration>; 8] = Default::default();
     for _ in 0..args.runs {
         let t = std::time::Instant::now();
         let r = design_from(&args.inputs, None, Default::default())?;
@@ -81,6 +81,7 @@ pub fn run(args: &BenchArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
             tm.refine,
             tm.reach,
             tm.assemble,
+            tm.structure,
             total,
         ]
         .into_iter()
@@ -107,6 +108,7 @@ pub fn run(args: &BenchArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
         "flip refinement",
         "reachable ranges",
         "assemble",
+        "structure (analyses, strengthening)",
         "total (incl. loading inputs)",
     ];
     for (name, v) in names.iter().zip(stages) {

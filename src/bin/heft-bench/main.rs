@@ -25,6 +25,7 @@ mod session;
 mod structure;
 
 use clap::{Parser, Subcommand};
+use std::io::Write as _;
 use std::process::ExitCode;
 
 /// heft-bench: time heft's design, fitting, deformation, checks and server.
@@ -60,17 +61,59 @@ enum Command {
     ImportOne(import::ImportOneArgs),
 }
 
-/// The machine's load average over 1, 5 and 15 minutes (`/proc/loadavg`),
-/// so that a timing taken on a busy machine says so.
+/// The 1-minute load average over which a run's figures are flagged:
+/// another process shared the machine's cores while it was measured.
+pub const QUIET_LOAD: f64 = 1.0;
+
+/// The load averages when the run began (read once, before any work).
+static BEFORE: std::sync::OnceLock<Option<[f64; 3]>> = std::sync::OnceLock::new();
+
+/// The 1-, 5- and 15-minute load averages of `/proc/loadavg`.
+fn read_load() -> Option<[f64; 3]> {
+    let text = std::fs::read_to_string("/proc/loadavg").ok()?;
+    let mut v = text.split_whitespace().map(|w| w.parse::<f64>().ok());
+    Some([v.next()??, v.next()??, v.next()??])
+}
+
+/// The load averages before the run (1, 5 and 15 minutes), as every
+/// benchmark prints them beside its medians.
 pub fn load_average() -> String {
-    std::fs::read_to_string("/proc/loadavg")
-        .ok()
-        .map(|s| s.split_whitespace().take(3).collect::<Vec<_>>().join(" "))
-        .unwrap_or_else(|| "unknown".into())
+    match BEFORE.get_or_init(read_load) {
+        Some([a, b, c]) => format!("{a:.2} {b:.2} {c:.2}"),
+        None => "unknown".into(),
+    }
+}
+
+/// Whether the machine was busy before the run (1-minute load over
+/// [`QUIET_LOAD`]).
+fn busy() -> bool {
+    BEFORE
+        .get_or_init(read_load)
+        .is_some_and(|[one, _, _]| one > QUIET_LOAD)
+}
+
+/// The line every benchmark ends with: the load before it ran, and a
+/// warning when that was over [`QUIET_LOAD`].
+fn load_line() -> String {
+    let warning = if busy() {
+        format!(
+            "; over {QUIET_LOAD}: another process shared the cores, so the figures may be inflated"
+        )
+    } else {
+        String::new()
+    };
+    format!("load average {} before the run{warning}", load_average())
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    // One import of `heft-bench import`'s own child processes: its output
+    // is read by the parent, which reports the load.
+    let child = matches!(cli.command, Command::ImportOne(_));
+    let _ = load_average();
+    if busy() && !child {
+        eprintln!("heft-bench: warning: {}", load_line());
+    }
     let stdout = std::io::stdout();
     let out = &mut stdout.lock();
     let done = errors::catching_panics(|| match cli.command {
@@ -83,6 +126,12 @@ fn main() -> ExitCode {
         Command::Import(a) => import::run(&a, out),
         Command::Structure(a) => structure::run(&a, out),
         Command::ImportOne(a) => import::run_one(&a, out),
+    });
+    let done = done.and_then(|()| {
+        if !child {
+            writeln!(out, "{}", load_line())?;
+        }
+        Ok(())
     });
     match done {
         Ok(()) => ExitCode::SUCCESS,
