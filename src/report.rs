@@ -190,15 +190,19 @@ fn costs(s: &mut String, d: &Design, c: &crate::document::StageCosts) {
 
 /// The reachable region, its hint, the solves short of converged.
 fn reach(s: &mut String, d: &Design, r: &crate::document::Reachability) {
+    let below = r.length_mm[0] < 0.0 || r.width_mm[0] < 0.0;
     let _ = writeln!(
         s,
-        "  reachable  {}   this outline within {} g feels {:.0}–{:.0} mm long, {:.0}–{:.0} mm wide",
+        "  reachable  {}   this outline within {} g feels {} mm long, {} mm wide{}",
         if r.reachable { "yes" } else { "NO" },
         d.request.options.max_mass_g,
-        r.length_mm[0],
-        r.length_mm[1],
-        r.width_mm[0],
-        r.width_mm[1]
+        perceived_range(r.length_mm),
+        perceived_range(r.width_mm),
+        if below {
+            " (the model's prediction falls under 0 mm at the light end: it extrapolates there)"
+        } else {
+            ""
+        }
     );
     if let Some(h) = &r.hint {
         let _ = writeln!(s, "  hint       {h}");
@@ -206,6 +210,12 @@ fn reach(s: &mut String, d: &Design, r: &crate::document::Reachability) {
     if let Some(line) = d.result.solver.as_ref().and_then(unconverged) {
         let _ = writeln!(s, "  solver     {line}");
     }
+}
+
+/// A perceived range `[lo, hi]`, mm, as the report shows it: a length or
+/// width is not negative, so a prediction under 0 shows as 0.
+fn perceived_range([lo, hi]: [f64; 2]) -> String {
+    format!("{:.0}–{:.0}", lo.max(0.0), hi.max(0.0))
 }
 
 /// The swung plate's strength, deflection and first mode, and what
@@ -297,6 +307,25 @@ mod tests {
             last_predicted_decrease: None,
             mass_g: 100.0,
         }
+    }
+
+    /// A linear model's width range can reach under 0 mm for a narrow
+    /// bound (the guitar in 120 × 300); the report shows 0 and says why.
+    #[test]
+    fn regression_a_range_under_zero_shows_as_zero_with_the_reason() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("fixtures/golden/small-design.json");
+        let mut d = Design::load(&path).unwrap();
+        let plain = render(&d, None);
+        assert!(!plain.contains("extrapolates"), "{plain}");
+        let r = d.result.reachable.as_mut().unwrap();
+        r.width_mm = [-224.4, 220.2];
+        let text = render(&d, None);
+        assert!(
+            text.contains(", 0–220 mm wide (the model's prediction falls under 0 mm"),
+            "{text}"
+        );
+        assert!(!text.contains("-224"), "{text}");
     }
 
     #[test]
