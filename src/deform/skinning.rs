@@ -73,42 +73,50 @@ pub(crate) fn fit_transforms(
     let k = 3 * (m - 1);
     let mut out = guess.to_vec();
     out[0] = IDENTITY;
-    for row in 0..2 {
-        let mut a = DMatrix::<f64>::zeros(k, k);
-        let mut rhs = DVector::<f64>::zeros(k);
-        let mut phi = vec![0.0; k];
-        for (v, p) in vertices.iter().enumerate() {
-            let w = &weights[v];
-            if w[0] >= 1.0 - 1e-12 {
-                continue;
-            }
-            let rho = rho[v];
-            for j in 1..m {
-                phi[3 * (j - 1)] = w[j] * p[0];
-                phi[3 * (j - 1) + 1] = w[j] * p[1];
-                phi[3 * (j - 1) + 2] = w[j];
-            }
+    // The normal matrix is the same for both rows of the transforms (only
+    // the right-hand side differs): assembled and factorized once.
+    let mut a = DMatrix::<f64>::zeros(k, k);
+    let mut rhs = [DVector::<f64>::zeros(k), DVector::<f64>::zeros(k)];
+    let mut phi = vec![0.0; k];
+    let mut nz: Vec<usize> = Vec::with_capacity(k);
+    for (v, p) in vertices.iter().enumerate() {
+        let w = &weights[v];
+        if w[0] >= 1.0 - 1e-12 {
+            continue;
+        }
+        let rho = rho[v];
+        for j in 1..m {
+            phi[3 * (j - 1)] = w[j] * p[0];
+            phi[3 * (j - 1) + 1] = w[j] * p[1];
+            phi[3 * (j - 1) + 2] = w[j];
+        }
+        nz.clear();
+        nz.extend((0..k).filter(|&i| phi[i] != 0.0));
+        for (row, rhs) in rhs.iter_mut().enumerate() {
             let r = targets[v][row] - w[0] * p[row];
-            let nz: Vec<usize> = (0..k).filter(|&i| phi[i] != 0.0).collect();
             for &i in &nz {
                 rhs[i] += rho * phi[i] * r;
-                for &l in &nz {
-                    a[(i, l)] += rho * phi[i] * phi[l];
-                }
             }
         }
-        let theta0: Vec<f64> = (1..m).flat_map(|j| guess[j][row]).collect();
-        for i in 0..k {
-            let d = DEFAULT_REGULARIZATION * a[(i, i)].max(1e-12);
-            a[(i, i)] += d;
-            rhs[i] += d * theta0[i];
+        for &i in &nz {
+            for &l in &nz {
+                a[(i, l)] += rho * phi[i] * phi[l];
+            }
         }
-        let chol = a.cholesky().ok_or_else(|| {
-            Error::Internal(
-                "skinning transforms: the normal matrix is not positive definite".into(),
-            )
-        })?;
-        let theta = chol.solve(&rhs);
+    }
+    for i in 0..k {
+        let d = DEFAULT_REGULARIZATION * a[(i, i)].max(1e-12);
+        a[(i, i)] += d;
+        for (row, rhs) in rhs.iter_mut().enumerate() {
+            let j = 1 + i / 3;
+            rhs[i] += d * guess[j][row][i % 3];
+        }
+    }
+    let chol = a.cholesky().ok_or_else(|| {
+        Error::Internal("skinning transforms: the normal matrix is not positive definite".into())
+    })?;
+    for (row, rhs) in rhs.iter().enumerate() {
+        let theta = chol.solve(rhs);
         for j in 1..m {
             for c in 0..3 {
                 out[j][row][c] = theta[3 * (j - 1) + c];

@@ -13,8 +13,9 @@
 //! Millimetres in the handle frame.
 
 use crate::error::{Error, Field, Result};
+use crate::geometry::bands::RegionBands;
 use crate::geometry::offset::inset;
-use crate::geometry::polygon::{bbox, rect_inside_region, rects_overlap, Bbox};
+use crate::geometry::polygon::{bbox, rects_overlap, Bbox};
 use crate::geometry::Point;
 use crate::num::{to_i64, to_usize};
 use crate::outline::Outline;
@@ -111,10 +112,12 @@ impl Grid {
                 format!("a {columns} × {rows} grid of {s} mm cells is larger than heft handles ({MAX_CELLS} cells)"),
             ));
         }
+        // One index of the region's edges for the grid's every phase.
+        let bands = RegionBands::new(&region, s);
         let mut grid = Grid {
             options,
             pairs: vec![],
-            centers: cells_at(&region, keep_out, b, s, s / 2.0, 0.0),
+            centers: cells_at(&bands, keep_out, b, s, s / 2.0, 0.0),
             phase_x_mm: s / 2.0,
             phase_y_mm: 0.0,
         };
@@ -124,7 +127,7 @@ impl Grid {
                 if phase_y >= s {
                     break;
                 }
-                let centers = cells_at(&region, keep_out, b, s, phase_x, phase_y);
+                let centers = cells_at(&bands, keep_out, b, s, phase_x, phase_y);
                 if centers.len() > grid.centers.len() {
                     grid = Grid {
                         options,
@@ -202,7 +205,7 @@ impl Grid {
 }
 
 fn cells_at(
-    region: &[crate::geometry::Ring],
+    region: &RegionBands,
     keep_out: Bbox,
     b: Bbox,
     s: f64,
@@ -219,7 +222,7 @@ fn cells_at(
         for kx in -kx_max..=kx_max {
             let cx = phase_x + kx as f64 * s;
             let r = [cx - s / 2.0, cy - s / 2.0, cx + s / 2.0, cy + s / 2.0];
-            if !rects_overlap(r, keep_out) && rect_inside_region(r, region) {
+            if !rects_overlap(r, keep_out) && region.rect_inside(r) {
                 out.push([cx, cy]);
             }
         }

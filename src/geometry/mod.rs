@@ -4,6 +4,7 @@
 //! # Units
 //! Millimetres throughout; points are `[x_mm, y_mm]` in the handle frame.
 
+pub(crate) mod bands;
 pub mod buckets;
 pub mod moments;
 pub mod offset;
