@@ -38,8 +38,13 @@ fn describe(i: &DesignInputs) -> String {
     } else {
         "(the deformed target)"
     };
+    let model = i
+        .model
+        .as_ref()
+        .map(|m| format!(" --model {}", m.display()))
+        .unwrap_or_default();
     format!(
-        "{target}{bound} --outline {}",
+        "{target}{bound} --outline {}{model}",
         i.outline.as_deref().unwrap_or(default)
     )
 }
