@@ -309,13 +309,18 @@ mod tests {
         }
     }
 
+    /// The golden small design.
+    fn small_design() -> Design {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("fixtures/golden/small-design.json");
+        Design::load(&path).unwrap()
+    }
+
     /// A linear model's width range can reach under 0 mm for a narrow
     /// bound (the guitar in 120 × 300); the report shows 0 and says why.
     #[test]
     fn regression_a_range_under_zero_shows_as_zero_with_the_reason() {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("fixtures/golden/small-design.json");
-        let mut d = Design::load(&path).unwrap();
+        let mut d = small_design();
         let plain = render(&d, None);
         assert!(!plain.contains("extrapolates"), "{plain}");
         let r = d.result.reachable.as_mut().unwrap();
@@ -330,9 +335,7 @@ mod tests {
 
     #[test]
     fn failed_carvings_of_the_refinement_are_shown() {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("fixtures/golden/small-design.json");
-        let mut d = Design::load(&path).unwrap();
+        let mut d = small_design();
         let plain = render(&d, None);
         assert!(!plain.contains("skipped"), "{plain}");
         let costs = d.result.costs.as_mut().unwrap();

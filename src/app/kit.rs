@@ -90,8 +90,7 @@ pub fn kit(spec: &KitSpec) -> Result<Kit> {
         let mut copts = CheckOptions::for_design(&c.design);
         copts.max_mass_g = opts.max_mass_g;
         let structure = checks::analysed(&c.design, &part, copts.swing);
-        let reports =
-            checks::run_all_with(&c.design, &part, copts.clone(), structure.as_ref().ok());
+        let reports = checks::run_all_on(&c.design, &part, copts.clone(), structure.clone());
         // The kit's layouts are manufacturable by construction; their
         // strength under a swing is the researcher's to know, not kept.
         let structural = |r: &checks::CheckReport| STRUCTURAL_CHECKS.contains(&r.check);

@@ -394,24 +394,20 @@ fn first_frequency_hz(
     factor: &mut system::Factor,
     w: &[f64],
 ) -> Result<f64> {
-    let bent = w.iter().any(|v| *v != 0.0);
     let mut starts = [
-        if bent {
-            w.to_vec()
-        } else {
-            vec![0.0; bending.n]
-        },
+        vec![0.0; bending.n],
         vec![0.0; bending.n],
         vec![0.0; bending.n],
     ];
     for (v, p) in mesh.vertices.iter().enumerate() {
         if let Some(d) = bending.dof[v] {
-            if !bent {
-                starts[0][d] = p[1] * p[1];
-            }
+            starts[0][d] = p[1] * p[1];
             starts[1][d] = p[0] * p[1];
             starts[2][d] = (p[1] * 0.37 + p[0] * 1.31).sin() * p[1];
         }
+    }
+    if w.iter().any(|v| *v != 0.0) {
+        starts[0] = w.to_vec();
     }
     let (lambda, _) =
         modes::lowest(factor, &bending.mass, starts).map_err(|(iterations, change)| {

@@ -99,14 +99,11 @@ impl Samples {
         }
         let most = CELLS_PER_SAMPLE * points.len() + 1;
         let mut cell_mm = radius_mm.max(1e-9);
-        let cells = |size: f64| to_usize(((hi[0] - lo[0]) / size).floor()) + 1;
-        while cells(cell_mm).saturating_mul(to_usize(((hi[1] - lo[1]) / cell_mm).floor()) + 1)
-            > most
-        {
+        let cells = |axis: usize, size: f64| to_usize(((hi[axis] - lo[axis]) / size).floor()) + 1;
+        while cells(0, cell_mm).saturating_mul(cells(1, cell_mm)) > most {
             cell_mm *= 2.0;
         }
-        let nx = cells(cell_mm);
-        let ny = to_usize(((hi[1] - lo[1]) / cell_mm).floor()) + 1;
+        let (nx, ny) = (cells(0, cell_mm), cells(1, cell_mm));
         let cell_of = |p: Point| {
             let i = to_usize((p[0] - lo[0]) / cell_mm).min(nx - 1);
             let j = to_usize((p[1] - lo[1]) / cell_mm).min(ny - 1);
@@ -163,9 +160,6 @@ impl Samples {
         };
         let (i0, i1) = (i.saturating_sub(1), (i + 1).min(self.nx - 1));
         for row in j.saturating_sub(1)..=(j + 1).min(self.ny - 1) {
-            if i0 > i1 {
-                break;
-            }
             let run = self.start[row * self.nx + i0]..self.start[row * self.nx + i1 + 1];
             for f in run {
                 let (dx, dy) = (self.x[f] - c[0], self.y[f] - c[1]);

@@ -23,7 +23,8 @@ impl Pattern {
     /// of global degrees of freedom (`None`: fixed, not in the matrix).
     pub fn new<'a>(n: usize, elements: impl IntoIterator<Item = &'a [Option<usize>]>) -> Self {
         // Each entry as one key, column in the high half: sorted, the keys
-        // are the pattern in column-major order.
+        // are the pattern in column-major order (degrees of freedom are
+        // far under 2³², the mesh's vertices bounded by its refinement).
         let key = |r: usize, c: usize| ((c as u64) << 32) | r as u64;
         let mut keys: Vec<u64> = (0..n).map(|c| key(c, c)).collect();
         for dofs in elements {
@@ -51,8 +52,9 @@ impl Pattern {
 
     /// Where the entries of an element at the global degrees of freedom
     /// `dofs` (`None`: fixed) are stored, for [`Assembly::add_at`].
-    pub fn slots<const N: usize>(&self, dofs: &[Option<usize>; N]) -> Slots<N> {
-        let mut entries = Vec::with_capacity(N * (N + 1) / 2);
+    pub fn slots(&self, dofs: &[Option<usize>]) -> Slots {
+        let n = dofs.len();
+        let mut entries = Vec::with_capacity(n * (n + 1) / 2);
         for (a, ra) in dofs.iter().enumerate() {
             let Some(r) = *ra else { continue };
             for (b, cb) in dofs.iter().enumerate() {
@@ -72,11 +74,10 @@ impl Pattern {
     }
 }
 
-/// Where an element of `N` degrees of freedom adds into a [`Pattern`]:
-/// `(a, b, position)` for each of its entries in the upper triangle
-/// (`None`: not in the pattern).
+/// Where an element adds into a [`Pattern`]: `(a, b, position)` for each
+/// of its entries in the upper triangle (`None`: not in the pattern).
 #[derive(Debug, Clone)]
-pub struct Slots<const N: usize> {
+pub struct Slots {
     entries: Vec<(usize, usize, Option<usize>)>,
 }
 
@@ -101,23 +102,12 @@ impl<'p> Assembly<'p> {
     /// skipped. Every pair of `dofs` must be in the pattern (the element
     /// was one of it), else the matrix is refused when it is finished.
     pub fn add(&mut self, dofs: &[Option<usize>], k: impl Fn(usize, usize) -> f64) {
-        for (a, ra) in dofs.iter().enumerate() {
-            let Some(r) = *ra else { continue };
-            for (b, cb) in dofs.iter().enumerate() {
-                let Some(c) = *cb else { continue };
-                if r <= c {
-                    match self.pattern.position(r, c) {
-                        Some(at) => self.values[at] += k(a, b),
-                        None => self.values[0] = f64::NAN,
-                    }
-                }
-            }
-        }
+        self.add_at(&self.pattern.slots(dofs), k);
     }
 
     /// Adds the element matrix `k` at the storage positions `slots` of
     /// [`Pattern::slots`] (one look-up for every matrix of an element).
-    pub fn add_at<const N: usize>(&mut self, slots: &Slots<N>, k: impl Fn(usize, usize) -> f64) {
+    pub fn add_at(&mut self, slots: &Slots, k: impl Fn(usize, usize) -> f64) {
         for &(a, b, at) in &slots.entries {
             match at {
                 Some(at) => self.values[at] += k(a, b),

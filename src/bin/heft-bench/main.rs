@@ -110,7 +110,8 @@ fn main() -> ExitCode {
     // One import of `heft-bench import`'s own child processes: its output
     // is read by the parent, which reports the load.
     let child = matches!(cli.command, Command::ImportOne(_));
-    let _ = load_average();
+    // The load is read now, before any work.
+    BEFORE.get_or_init(read_load);
     if busy() && !child {
         eprintln!("heft-bench: warning: {}", load_line());
     }

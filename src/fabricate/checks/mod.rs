@@ -365,6 +365,17 @@ pub fn run_all_with(
         Some(s) if s.load == options.swing && s.material == part.material => Ok(s.clone()),
         _ => analysed(design, part, options.swing),
     };
+    run_all_on(design, part, options, structure)
+}
+
+/// Runs every check, the structural ones on `structure`: the analysis of
+/// `part` under `options.swing` ([`analysed`]), or why there is none.
+pub fn run_all_on(
+    design: &Design,
+    part: &Part,
+    options: CheckOptions,
+    structure: std::result::Result<Structure, String>,
+) -> Vec<CheckReport> {
     let input = CheckInput {
         design,
         part,
