@@ -47,6 +47,8 @@ pub struct Makeup<'a> {
     pub model_source: String,
     /// The target, if the controller was made for one.
     pub target: Option<ShapeSize>,
+    /// The target's lateral offset, mm, of an asymmetric design.
+    pub target_offset_mm: Option<f64>,
     /// Where the target came from.
     pub target_source: Option<TargetSource>,
     /// Options the controller was made with.
@@ -67,6 +69,7 @@ impl<'a> Makeup<'a> {
             model: req.model,
             model_source,
             target: Some(req.target),
+            target_offset_mm: req.offset_target(),
             target_source,
             options: req.options,
         }
@@ -123,9 +126,20 @@ pub fn bare(m: &Makeup, grid: &Grid, balls: &[bool], beta: &[f64]) -> Result<Des
         },
         cells,
     };
-    let f = m.model.predict(controller.mass_properties().features())?;
+    let props = controller.mass_properties();
+    let f = m.model.predict(props.features())?;
+    let asymmetric = !m.options.grid.symmetry.is_mirror();
+    let predicted_offset_mm = if asymmetric {
+        m.model
+            .predict_offset(&props)
+            .transpose()?
+            .map(|o| o.offset_mm)
+    } else {
+        None
+    };
     let request = Request {
         target: m.target,
+        target_offset_mm: m.target_offset_mm,
         target_source: m.target_source.clone(),
         options: options_record(&m.options),
         model: ModelRecord {
@@ -142,6 +156,7 @@ pub fn bare(m: &Makeup, grid: &Grid, balls: &[bool], beta: &[f64]) -> Result<Des
             width_mm: f.width_mm,
         },
         predicted_uncertainty_mm: m.model.uncertainty_mm(),
+        predicted_offset_mm,
         structure: None,
         strengthening: None,
         costs: None,
@@ -173,7 +188,14 @@ pub fn assemble(
             props.mass_g, opt.max_mass_g
         )));
     }
-    let (terms, _) = CostTerms::evaluate(req.model, &props, req.target, opt.w_shape, opt.w_mass)?;
+    let (terms, _) = CostTerms::evaluate(
+        req.model,
+        &props,
+        req.target,
+        req.offset_target(),
+        opt.w_shape,
+        opt.w_mass,
+    )?;
     let placement = &run.placement;
     design.result.costs = Some(StageCosts {
         placement_continuous: cost_record(&placement.cost_continuous),
@@ -190,12 +212,11 @@ pub fn assemble(
         skipped_aims: run.skipped_aims.clone(),
     });
     let mut reach = Reachability {
-        reachable: req
-            .target
-            .within_mm(terms.length_mm, terms.width_mm, REACH_TOLERANCE_MM),
+        reachable: req.reached_by(&terms, REACH_TOLERANCE_MM),
         tolerance_mm: REACH_TOLERANCE_MM,
         length_mm: run.ranges.length_mm,
         width_mm: run.ranges.width_mm,
+        offset_mm: run.ranges.offset_mm,
         region_mm: run.ranges.region_mm.clone(),
         method: format!(
             "support points of the predicted (length, width) along {} directions over the convex \
@@ -210,7 +231,12 @@ pub fn assemble(
         what_it_would_take: run.takes.as_ref().map(takes_record),
     };
     if !reach.reachable {
-        reach.hint = Some(hint(req.target, &reach, opt.max_mass_g));
+        reach.hint = Some(hint(
+            req.target,
+            req.offset_target(),
+            &reach,
+            opt.max_mass_g,
+        ));
     }
     design.result.reachable = Some(reach);
     design.result.solver = Some(SolverRecord {
@@ -227,6 +253,7 @@ pub fn options_record(o: &DesignOptions) -> OptionsRecord {
     let GridOptions {
         cell_size_mm,
         margin_mm,
+        symmetry,
     } = o.grid;
     let SolverOptions {
         max_iterations,
@@ -242,6 +269,7 @@ pub fn options_record(o: &DesignOptions) -> OptionsRecord {
         grid: GridRecord {
             cell_size_mm,
             margin_mm,
+            symmetry,
         },
         rounding: rounding_record(o.rounding),
         refine: o.refine,
@@ -274,6 +302,8 @@ fn cost_record(c: &CostTerms) -> CostRecord {
         total: c.total,
         length_mm: c.length_mm,
         width_mm: c.width_mm,
+        e_offset_mm2: c.e_offset_mm2,
+        offset_mm: c.offset_mm,
     }
 }
 
@@ -312,9 +342,16 @@ fn takes_record(w: &WhatItTakes) -> WhatItTakesRecord {
     }
 }
 
-fn hint(target: ShapeSize, r: &Reachability, max_mass_g: f64) -> String {
+fn hint(target: ShapeSize, offset: Option<f64>, r: &Reachability, max_mass_g: f64) -> String {
     let t = [target.length_mm, target.width_mm];
     let mut parts = Vec::new();
+    if let (Some(o), Some([lo, hi])) = (offset, r.offset_mm) {
+        if o > hi || o < lo {
+            parts.push(format!(
+                "the target offset {o:+.0} mm is outside the {lo:+.0} to {hi:+.0} mm this outline reaches"
+            ));
+        }
+    }
     for (name, v, [lo, hi]) in [("length", t[0], r.length_mm), ("width", t[1], r.width_mm)] {
         if v > hi {
             parts.push(format!(
@@ -330,11 +367,15 @@ fn hint(target: ShapeSize, r: &Reachability, max_mass_g: f64) -> String {
         .then(|| crate::geometry::polygon::nearest_on_ring(t, &r.region_mm))
         .flatten();
     if parts.is_empty() {
-        parts.push(
+        parts.push(if offset.is_some() {
+            "the target length, width and offset are each within range but not all together \
+             (outside the reachable region)"
+                .into()
+        } else {
             "the target length and width are each within range but not together \
              (outside the reachable region)"
-                .into(),
-        );
+                .into()
+        });
     }
     let mut text = parts.join(" and ");
     if let Some((p, d)) = nearest {

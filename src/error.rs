@@ -199,6 +199,12 @@ pub enum Field {
     MaxDeflection,
     /// The least first natural frequency of the plate, Hz.
     MinFrequency,
+    /// The perception model.
+    Model,
+    /// Whether the design is mirror-symmetric about the handle axis.
+    Symmetry,
+    /// The target's lateral offset of its centre of mass, mm.
+    TargetOffset,
     /// Anything else, named by whoever found it: a field of a file
     /// (`controller.cells[3]`), an option of one front end only.
     Other(String),
@@ -249,6 +255,9 @@ impl Field {
             Field::MinSafety => "min_safety",
             Field::MaxDeflection => "max_deflection_mm",
             Field::MinFrequency => "min_frequency_hz",
+            Field::Model => "model",
+            Field::Symmetry => "symmetry",
+            Field::TargetOffset => "offset_mm",
             Field::Other(name) => name.as_str(),
         }
     }

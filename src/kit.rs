@@ -217,6 +217,7 @@ pub fn make_kit(
             plate.size_mm[0], plate.size_mm[1]
         );
         let makeup = Makeup {
+            target_offset_mm: None,
             outline: &outline,
             material,
             weight,
@@ -469,6 +470,7 @@ mod tests {
             iy_g_mm2: 1e5,
             my_g_mm: 1e4,
             mx_g_mm: 0.0,
+            ixy_g_mm2: 0.0,
         };
         let props: Vec<MassProperties> =
             [1e6, 1.1e6, 5e6, 1e7, 2e6].iter().map(|&v| p(v)).collect();

@@ -3,14 +3,17 @@
 //!
 //! A prism of plane region `R`, thickness `t`, density `ρ`, mid-plane `z = 0`:
 //! `m = ρ t A`, `M_y = ρ t ∫y dA`, `I_x = ρ (t ∫y² dA + A t³/12)`,
-//! `I_y = ρ (t ∫x² dA + A t³/12)` — the `t³/12` term is `∫z² dV`.
+//! `I_y = ρ (t ∫x² dA + A t³/12)` — the `t³/12` term is `∫z² dV` —,
+//! `M_x = ρ t ∫x dA` and the product of inertia `I_xy = ρ t ∫xy dA`.
 //! A solid ball of radius `r` at `(cx, cy, cz)`: `m = ρ 4/3 π r³`,
-//! `I_x = m (cy² + cz² + 2r²/5)`, `I_y = m (cx² + cz² + 2r²/5)`, `M_y = m cy`.
+//! `I_x = m (cy² + cz² + 2r²/5)`, `I_y = m (cx² + cz² + 2r²/5)`, `M_y = m cy`,
+//! `I_xy = m cx cy`.
 //! A prism of height `h` centred at `z = zc` (a printed plate's sealed
 //! cavity) adds `A h zc²` to `∫z² dV`.
 //!
 //! # Units
-//! `mass_g` in g, `mx_g_mm`, `my_g_mm` in g·mm, `ix_g_mm2`, `iy_g_mm2` in g·mm².
+//! `mass_g` in g, `mx_g_mm`, `my_g_mm` in g·mm, `ix_g_mm2`, `iy_g_mm2`,
+//! `ixy_g_mm2` in g·mm².
 
 use crate::geometry::{AreaMoments, Point};
 use crate::material::{Material, Weight};
@@ -33,6 +36,10 @@ pub(crate) enum SocketDepth {
     },
 }
 
+/// Rows of a design Jacobian: mass, `I_x`, `I_y`, `M_y`, `M_x`
+/// ([`MassProperties::as_array`]).
+pub const JACOBIAN_ROWS: usize = 5;
+
 /// Mass, static moments and moments of inertia about the handle frame's origin.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct MassProperties {
@@ -46,6 +53,10 @@ pub struct MassProperties {
     pub my_g_mm: f64,
     /// Static moment `M_x = ∫ρ x dV`, g·mm (zero for a symmetric design).
     pub mx_g_mm: f64,
+    /// Product of inertia `I_xy = ∫ρ x y dV`, g·mm² (zero for a symmetric
+    /// design; the inertia tensor's off-diagonal entry is its negative).
+    #[serde(default)]
+    pub ixy_g_mm2: f64,
 }
 
 impl MassProperties {
@@ -69,6 +80,7 @@ impl MassProperties {
             iy_g_mm2: rho_g_per_mm3 * (t_mm * m.jxx_mm4 + z2),
             my_g_mm: rho_g_per_mm3 * t_mm * m.sy_mm3,
             mx_g_mm: rho_g_per_mm3 * t_mm * m.sx_mm3,
+            ixy_g_mm2: rho_g_per_mm3 * t_mm * m.jxy_mm4,
         }
     }
 
@@ -88,6 +100,7 @@ impl MassProperties {
             iy_g_mm2: m * (center[0] * center[0] + k),
             my_g_mm: m * center[1],
             mx_g_mm: m * center[0],
+            ixy_g_mm2: m * center[0] * center[1],
         }
     }
 
@@ -162,16 +175,23 @@ impl MassProperties {
         [self.ix_g_mm2, self.iy_g_mm2, self.my_g_mm]
     }
 
-    /// The values as `[mass, I_x, I_y, M_y]`, the row order of design Jacobians.
-    pub fn as_array(&self) -> [f64; 4] {
-        [self.mass_g, self.ix_g_mm2, self.iy_g_mm2, self.my_g_mm]
+    /// The values as `[mass, I_x, I_y, M_y, M_x]`, the row order of design
+    /// Jacobians.
+    pub fn as_array(&self) -> [f64; JACOBIAN_ROWS] {
+        [
+            self.mass_g,
+            self.ix_g_mm2,
+            self.iy_g_mm2,
+            self.my_g_mm,
+            self.mx_g_mm,
+        ]
     }
 
     /// Largest relative difference of mass, `I_x`, `I_y` and `M_y` to `other`.
     pub fn max_rel_diff(&self, other: &Self) -> f64 {
-        self.as_array()
+        self.as_array()[..4]
             .iter()
-            .zip(other.as_array())
+            .zip(&other.as_array()[..4])
             .map(|(a, b)| (a - b).abs() / b.abs().max(1e-12))
             .fold(0.0, f64::max)
     }
@@ -186,6 +206,7 @@ impl Add for MassProperties {
             iy_g_mm2: self.iy_g_mm2 + o.iy_g_mm2,
             my_g_mm: self.my_g_mm + o.my_g_mm,
             mx_g_mm: self.mx_g_mm + o.mx_g_mm,
+            ixy_g_mm2: self.ixy_g_mm2 + o.ixy_g_mm2,
         }
     }
 }
@@ -199,6 +220,7 @@ impl Mul<f64> for MassProperties {
             iy_g_mm2: self.iy_g_mm2 * k,
             my_g_mm: self.my_g_mm * k,
             mx_g_mm: self.mx_g_mm * k,
+            ixy_g_mm2: self.ixy_g_mm2 * k,
         }
     }
 }

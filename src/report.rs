@@ -46,6 +46,13 @@ fn sizes(s: &mut String, d: &Design, target: crate::outline::ShapeSize) {
         d.result.predicted.length_mm - target.length_mm,
         d.result.predicted.width_mm - target.width_mm
     );
+    if let (Some(t), Some(o)) = (d.request.target_offset_mm, d.result.predicted_offset_mm) {
+        let _ = writeln!(
+            s,
+            "  offset     target {t:+.1} mm   predicted {o:+.1} mm (off by {:+.2} mm): the centre of mass felt beside the handle axis (+x)",
+            o - t
+        );
+    }
     if let Some([ul, uw]) = d.result.predicted_uncertainty_mm {
         let _ = writeln!(
             s,
@@ -87,6 +94,15 @@ fn make_up(s: &mut String, d: &Design) {
         d.mass_properties.iy_g_mm2,
         d.mass_properties.my_g_mm
     );
+    if d.request.target_offset_mm.is_some() {
+        let _ = writeln!(
+            s,
+            "  asymmetry  Mx {:.4e} g·mm   Ixy {:.4e} g·mm²   centre of mass {:+.1} mm beside the axis",
+            d.mass_properties.mx_g_mm,
+            d.mass_properties.ixy_g_mm2,
+            d.mass_properties.mx_g_mm / d.mass_properties.mass_g
+        );
+    }
     let _ = writeln!(
         s,
         "  balls      {} × {} ({:.2} g each)",
@@ -114,10 +130,13 @@ fn make_up(s: &mut String, d: &Design) {
 
 /// The cost's terms after each stage, the objective, the rounding starts.
 fn costs(s: &mut String, d: &Design, c: &crate::document::StageCosts) {
+    let asymmetric = d.request.target_offset_mm.is_some();
     let _ = writeln!(
         s,
-        "  cost E = w_S (E_L + E_W) + w_m m   (w_S {} /mm², w_m {} /g)",
-        d.request.options.w_shape, d.request.options.w_mass
+        "  cost E = w_S (E_L + E_W{}) + w_m m   (w_S {} /mm², w_m {} /g)",
+        if asymmetric { " + E_O" } else { "" },
+        d.request.options.w_shape,
+        d.request.options.w_mass
     );
     for (name, t) in [
         ("placement, continuous", &c.placement_continuous),
@@ -126,9 +145,13 @@ fn costs(s: &mut String, d: &Design, c: &crate::document::StageCosts) {
         ("after inner carving", &c.carving),
         ("after flip refinement", &c.refined),
     ] {
+        let offset = match t.e_offset_mm2 {
+            Some(e) => format!("   E_O {e:10.3} mm²"),
+            None => String::new(),
+        };
         let _ = writeln!(
             s,
-            "    {name:<27} E {:12.4}   E_L {:10.3} mm²   E_W {:10.3} mm²   m {:6.1} g",
+            "    {name:<27} E {:12.4}   E_L {:10.3} mm²   E_W {:10.3} mm²{offset}   m {:6.1} g",
             t.total, t.e_length_mm2, t.e_width_mm2, t.e_mass_g
         );
     }
@@ -191,9 +214,13 @@ fn costs(s: &mut String, d: &Design, c: &crate::document::StageCosts) {
 /// The reachable region, its hint, the solves short of converged.
 fn reach(s: &mut String, d: &Design, r: &crate::document::Reachability) {
     let below = r.length_mm[0] < 0.0 || r.width_mm[0] < 0.0;
+    let offset = match r.offset_mm {
+        Some([lo, hi]) => format!(", offset {lo:+.0} to {hi:+.0} mm"),
+        None => String::new(),
+    };
     let _ = writeln!(
         s,
-        "  reachable  {}   this outline within {} g feels {} mm long, {} mm wide{}",
+        "  reachable  {}   this outline within {} g feels {} mm long, {} mm wide{offset}{}",
         if r.reachable { "yes" } else { "NO" },
         d.request.options.max_mass_g,
         perceived_range(r.length_mm),

@@ -49,6 +49,10 @@ pub struct DesignSpec {
     pub options: DesignOptions,
     /// The grid's cell and margin; default the weight's cell and half of it.
     pub grid: GridSpec,
+    /// The target's perceived lateral offset of its centre of mass, mm
+    /// (`+x`), for an asymmetric design (`grid.symmetry` none); default
+    /// none (0 for an asymmetric design).
+    pub target_offset_mm: Option<f64>,
     /// The swing the plate is analysed under and the safety the optimizer
     /// keeps; default [`StructureSpec::default`].
     pub structure: StructureSpec,
@@ -71,6 +75,7 @@ impl DesignSpec {
             model: None,
             options: DesignOptions::default(),
             grid: GridSpec::default(),
+            target_offset_mm: None,
             structure: StructureSpec::default(),
         }
     }
@@ -85,6 +90,9 @@ pub struct GridSpec {
     /// Margin from the outline and the handle to every cell, mm; default
     /// half the cell (5 mm in 10 mm cells).
     pub margin_mm: Option<f64>,
+    /// Mirrored pairs of cells, or each cell alone for an asymmetric
+    /// design; default mirror.
+    pub symmetry: crate::outline::Symmetry,
 }
 
 impl GridSpec {
@@ -115,6 +123,7 @@ impl GridSpec {
         Ok(GridOptions {
             cell_size_mm,
             margin_mm,
+            symmetry: self.symmetry,
         })
     }
 }
@@ -158,10 +167,12 @@ pub fn design(spec: &DesignSpec) -> Result<Designed> {
         &spec.deform_options,
         spec.outline.as_deref(),
         spec.handle,
+        spec.grid.symmetry,
         &mut crate::deform::RigCache::default(),
     )?;
     let req = DesignRequest {
         target: resolved.target,
+        target_offset_mm: spec.target_offset_mm,
         outline: &resolved.outline,
         material: &material,
         weight: &weight,
@@ -176,7 +187,7 @@ pub fn design(spec: &DesignSpec) -> Result<Designed> {
         carve_caps: kept.caps.as_deref(),
         ..req
     };
-    if !kept.run.reaches(req.target) {
+    if !kept.run.reaches(&req) {
         let mut takes = design::what_it_takes::what_it_takes(&capped)?;
         takes.max_mass_g = super::structure::confirm_strong(
             &req,
@@ -227,7 +238,7 @@ fn finish_timed(
     source: Option<TargetSource>,
     explain: bool,
 ) -> Result<(Design, Duration)> {
-    if explain && !run.reaches(req.target) {
+    if explain && !run.reaches(req) {
         run.takes = Some(design::what_it_takes::what_it_takes(req)?);
     }
     let t = Instant::now();

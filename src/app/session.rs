@@ -237,6 +237,7 @@ impl DesignSession {
             &DeformOptions::default(),
             req.outline.as_deref(),
             None,
+            crate::outline::Symmetry::Mirror,
             &mut self.rigs,
         )?;
         self.resolved = Some((key, r.clone()));

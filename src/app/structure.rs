@@ -351,9 +351,7 @@ pub(crate) fn confirm_strong(
         };
         let at = DesignRequest { options, ..*req };
         let reached = match crate::design::run(&at) {
-            Ok(run) => strong(&at, run, spec, model_source)?
-                .run
-                .reaches(req.target),
+            Ok(run) => strong(&at, run, spec, model_source)?.run.reaches(&at),
             Err(e) if e.is_user_error() => false,
             Err(e) => return Err(e),
         };

@@ -11,7 +11,7 @@ use crate::error::{Error, Field, Result};
 use crate::import::from_model::{target_from_model, Frame, HandleSpec};
 use crate::import::model::{Model3, ModelUnits};
 use crate::import::templates;
-use crate::outline::{Bound, Handle, Outline, ShapeSize};
+use crate::outline::{Bound, Handle, Outline, ShapeSize, Symmetry};
 use std::path::{Path, PathBuf};
 
 /// The default controller outline for a target size.
@@ -198,6 +198,7 @@ fn size_only(
     deform: Option<DeformKind>,
     outline: Option<&str>,
     handle: Option<Handle>,
+    symmetry: Symmetry,
 ) -> Result<Resolved> {
     if matches!(deform, Some(DeformKind::Deform(_))) {
         return Err(Error::invalid(
@@ -205,7 +206,7 @@ fn size_only(
             "needs a target outline: give a target model or a template",
         ));
     }
-    let outline = Outline::resolve(outline.unwrap_or(DEFAULT_OUTLINE), handle)?;
+    let outline = Outline::resolve_for(outline.unwrap_or(DEFAULT_OUTLINE), handle, symmetry)?;
     let source = bound.map(|b| {
         let b = b.resolve([0.0, 0.0], 0.0);
         TargetSource {
@@ -230,7 +231,12 @@ fn size_only(
 /// Resolves the target and the controller's outline: a size with a given
 /// outline, or a target outline deformed into the bound (`bbw` by default
 /// when a bound is given), or given with [`DeformKind::None`]; a cage's rig
-/// is taken from (and kept in) `rigs`.
+/// is taken from (and kept in) `rigs`. An asymmetric design
+/// ([`Symmetry::None`]) takes a size target and an outline of any shape.
+#[expect(
+    clippy::too_many_arguments,
+    reason = "the target, the bound, the outline and how they meet, each a plain value"
+)]
 pub(crate) fn target_and_outline(
     target: &TargetSpec,
     bound: Option<BoundSpec>,
@@ -238,10 +244,18 @@ pub(crate) fn target_and_outline(
     deform_options: &DeformOptions,
     outline: Option<&str>,
     handle: Option<Handle>,
+    symmetry: Symmetry,
     rigs: &mut RigCache,
 ) -> Result<Resolved> {
     if let TargetSpec::Size(size) = target {
-        return size_only(*size, bound, deform, outline, handle);
+        return size_only(*size, bound, deform, outline, handle, symmetry);
+    }
+    if symmetry == Symmetry::None {
+        return Err(Error::invalid(
+            Field::Symmetry,
+            "none designs for a target size (with its lateral offset); a template or model target \
+             is still made mirror-symmetric: leave symmetry at mirror for it",
+        ));
     }
     let t = resolve_target(target, handle)?;
     let mut warnings = t.warnings;

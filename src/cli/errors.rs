@@ -44,6 +44,9 @@ pub fn flag(field: &heft::Field) -> &str {
         F::MinSafety => "--min-safety",
         F::MaxDeflection => "--max-deflection",
         F::MinFrequency => "--min-frequency",
+        F::Model => "--model",
+        F::Symmetry => "--symmetry",
+        F::TargetOffset => "--target-offset",
         // Values no flag of the command line sets.
         F::MaxCarveRatio | F::MaxIterations | F::Other(_) => field.name(),
     }

@@ -31,6 +31,16 @@ pub enum FitArg {
     Press,
 }
 
+/// Symmetry of the design on the command line.
+#[derive(Debug, Clone, Copy, ValueEnum, Default)]
+pub enum SymmetryArg {
+    /// Mirrored about the handle axis: the centre of mass on the axis.
+    #[default]
+    Mirror,
+    /// Every cell on its own: the design feels --target-offset to the side.
+    None,
+}
+
 /// Rounding of weight placement on the command line.
 #[derive(Debug, Clone, Copy, ValueEnum)]
 pub enum RoundingArg {
@@ -79,6 +89,12 @@ pub struct DesignInputs {
     /// Target perceived size LxW in mm (length from the handle centre along +y, full width).
     #[arg(long, value_name = "LxW", allow_hyphen_values = true, conflicts_with_all = ["target", "template"])]
     pub target_size: Option<String>,
+    /// Mirror-symmetric design (mirror) or one whose centre of mass may lie off the handle axis (none).
+    #[arg(long, value_enum, default_value_t = SymmetryArg::Mirror)]
+    pub symmetry: SymmetryArg,
+    /// The target's perceived lateral offset of its centre of mass from the handle axis, mm (+x); needs --symmetry none.
+    #[arg(long, value_name = "MM", allow_negative_numbers = true)]
+    pub target_offset: Option<f64>,
     /// Target 3D model: .obj, .stl, .gltf or .glb.
     #[arg(long, value_name = "FILE", conflicts_with = "template")]
     pub target: Option<PathBuf>,
@@ -335,7 +351,12 @@ impl DesignInputs {
             grid: GridSpec {
                 cell_size_mm: self.cell_size,
                 margin_mm: self.margin,
+                symmetry: match self.symmetry {
+                    SymmetryArg::Mirror => heft::outline::Symmetry::Mirror,
+                    SymmetryArg::None => heft::outline::Symmetry::None,
+                },
             },
+            target_offset_mm: self.target_offset,
             structure,
         })
     }

@@ -1,7 +1,8 @@
 //! The controller grid, Fujinawa et al. 2017, Sec. 5.5.2 (Fig. 9): square
 //! cells of 10 mm inside the outline with a margin to it, none over the
 //! handle, mirror-symmetric about the `y` axis and grouped in mirrored pairs
-//! that the optimizer treats as one variable.
+//! that the optimizer treats as one variable. An asymmetric design
+//! ([`Symmetry::None`]) keeps every cell as a group of its own.
 //!
 //! The margin is an exact inset (clipper2, round joins: the Minkowski erosion
 //! by a disc), so every cell keeps at least the margin to the outline, also at
@@ -18,7 +19,7 @@ use crate::geometry::offset::inset;
 use crate::geometry::polygon::{bbox, rects_overlap, Bbox};
 use crate::geometry::Point;
 use crate::num::{to_i64, to_usize};
-use crate::outline::Outline;
+use crate::outline::{Outline, Symmetry};
 use serde::{Deserialize, Serialize};
 
 /// Default cell side, mm (the paper's).
@@ -36,6 +37,9 @@ pub struct GridOptions {
     pub cell_size_mm: f64,
     /// Smallest distance from a cell to the outline and to the handle, mm; default 5.
     pub margin_mm: f64,
+    /// Mirrored pairs of cells, or every cell on its own; default mirror.
+    #[serde(default, skip_serializing_if = "Symmetry::is_mirror")]
+    pub symmetry: Symmetry,
 }
 
 impl Default for GridOptions {
@@ -43,6 +47,7 @@ impl Default for GridOptions {
         GridOptions {
             cell_size_mm: DEFAULT_CELL_SIZE_MM,
             margin_mm: DEFAULT_MARGIN_MM,
+            symmetry: Symmetry::Mirror,
         }
     }
 }
@@ -64,7 +69,9 @@ pub struct Grid {
     pub options: GridOptions,
     /// Cell centres, mm, sorted by row (`y`) then `x`.
     pub centers: Vec<Point>,
-    /// Mirrored pairs: indices into `centers`, `[left, right]` or `[on_axis]`.
+    /// The groups of cells that share one state: mirrored pairs, indices
+    /// into `centers`, `[left, right]` or `[on_axis]`; with
+    /// [`Symmetry::None`] every cell alone, `[i]`.
     pub pairs: Vec<Vec<usize>>,
     /// Grid phase: `x` of a cell centre closest to the axis (0 or half a cell), mm.
     pub phase_x_mm: f64,
@@ -139,7 +146,10 @@ impl Grid {
                 }
             }
         }
-        grid.pair_up();
+        match options.symmetry {
+            Symmetry::Mirror => grid.pair_up(),
+            Symmetry::None => grid.pairs = (0..grid.centers.len()).map(|i| vec![i]).collect(),
+        }
         Ok(grid)
     }
 

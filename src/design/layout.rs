@@ -143,6 +143,7 @@ impl Prepared {
             plate: self.plate,
             model: req.model,
             target: req.target,
+            target_offset_mm: req.offset_target(),
             w_shape: opt.w_shape,
             w_mass: opt.w_mass,
             max_mass_g: opt.max_mass_g - MASS_MARGIN_G,
@@ -585,6 +586,7 @@ mod tests {
                 length_mm: 160.0,
                 width_mm: 70.0,
             },
+            target_offset_mm: None,
             outline: &outline,
             material,
             weight,
@@ -605,6 +607,7 @@ mod tests {
                 };
                 let req = DesignRequest {
                     target,
+                    target_offset_mm: None,
                     outline: &outline,
                     material,
                     weight,

@@ -44,10 +44,7 @@ pub(crate) fn lay_out(
         ..*req
     };
     let at_target = super::layout::lay_out(&cost_req, prepared, warm, caches, timings)?;
-    let within = |l: &Layout| {
-        let t = &l.refined_terms;
-        req.target.within_mm(t.length_mm, t.width_mm, tolerance_mm)
-    };
+    let within = |l: &Layout| req.reached_by(&l.refined_terms, tolerance_mm);
     let mass = |l: &Layout| l.refined_terms.e_mass_g;
     let reach_t = (tolerance_mm - AIM_MARGIN_MM).max(0.0);
     let from_target = at_target.warm.clone();

@@ -26,6 +26,7 @@ pub(crate) mod testing;
 pub mod webs;
 pub(crate) mod what_it_takes;
 
+pub use crate::outline::Symmetry;
 pub use pipeline::run;
 pub use request::{
     DesignObjective, DesignOptions, DesignRequest, Optimized, Rounding, StageTimings, StartOutcome,

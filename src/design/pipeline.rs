@@ -24,6 +24,7 @@ pub fn run(req: &DesignRequest) -> Result<Optimized> {
     let opt = req.options;
     opt.validate()?;
     req.target.validate("target")?;
+    req.validate_symmetry()?;
     let mut timings = StageTimings::default();
     let t = Instant::now();
     let prepared = Prepared::new(req)?;

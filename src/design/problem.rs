@@ -32,6 +32,8 @@ pub struct StageInput<'a> {
     pub model: &'a Model,
     /// Target.
     pub target: ShapeSize,
+    /// Target lateral offset, mm, of an asymmetric design.
+    pub target_offset_mm: Option<f64>,
     /// `w_S`, 1/mm².
     pub w_shape: f64,
     /// `w_m`, 1/g.
@@ -172,7 +174,12 @@ impl StageInput<'_> {
         tolerance: f64,
         cache: &mut QpCache,
     ) -> Result<SolveReport> {
-        let objective = Objective::design(self.target, self.w_shape, self.w_mass);
+        let objective = Objective::design(
+            self.target,
+            self.target_offset_mm,
+            self.w_shape,
+            self.w_mass,
+        );
         let options = SolverOptions {
             tolerance: tolerance.max(self.solver.tolerance),
             ..self.solver
@@ -189,7 +196,15 @@ impl StageInput<'_> {
 
     /// Design cost of mass properties `p`.
     pub fn cost(&self, p: &MassProperties) -> Result<CostTerms> {
-        Ok(CostTerms::evaluate(self.model, p, self.target, self.w_shape, self.w_mass)?.0)
+        Ok(CostTerms::evaluate(
+            self.model,
+            p,
+            self.target,
+            self.target_offset_mm,
+            self.w_shape,
+            self.w_mass,
+        )?
+        .0)
     }
 }
 

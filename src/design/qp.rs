@@ -8,7 +8,7 @@
 //! # Units
 //! As the design space's variables; masses g.
 
-use super::cost::Objective;
+use super::cost::{Objective, OUTPUTS};
 use super::dual_qp::BoxQp;
 use super::packing::PackingLp;
 use super::solver::{Linearization, Subproblem, QP_TOLERANCE};
@@ -38,7 +38,12 @@ pub(super) fn lp_vertex(
     let n = space.len();
     let (lo, hi) = (space.lower(), space.upper());
     let cost: Vec<f64> = (0..n)
-        .map(|j| (0..2).map(|i| obj.linear[i] * at.jf[i][j]).sum::<f64>() + obj.w_mass * at.jm[j])
+        .map(|j| {
+            obj.outputs()
+                .map(|i| obj.linear[i] * at.jf[i][j])
+                .sum::<f64>()
+                + obj.w_mass * at.jm[j]
+        })
         .collect();
     let mass_bound = linearized_mass_bound(max_mass_g, at, x0);
     if let Some(solved) = packing.and_then(|p| p.solve(&cost, mass_bound).ok()) {
@@ -149,7 +154,7 @@ pub(super) fn subproblem(
     let (lo, hi) = (space.lower(), space.upper());
     let q: Vec<f64> = (0..n)
         .map(|j| {
-            (0..2).map(|i| obj.linear[i] * jf[i][j]).sum::<f64>() + obj.w_mass * jm[j]
+            obj.outputs().map(|i| obj.linear[i] * jf[i][j]).sum::<f64>() + obj.w_mass * jm[j]
                 - lambda * x0[j]
         })
         .collect();
@@ -162,7 +167,8 @@ pub(super) fn subproblem(
         let qp = BoxQp {
             lambda,
             q: &q,
-            residuals: (0..2)
+            residuals: obj
+                .outputs()
                 .filter(|&i| obj.squared[i] > 0.0)
                 .map(|i| {
                     (
@@ -210,7 +216,8 @@ fn residual_offset(obj: &Objective, at: &Linearization, x0: &[f64], i: usize) ->
 }
 
 /// The subproblem as clarabel takes it: minimize `½ zᵀPz + qᵀz` over
-/// `z = [x, r]` (`#variables + 2`) with `A z + s = b`, `s` in the zero cone
+/// `z = [x, r]` (`#variables +` one residual per output the objective
+/// weighs, [`Objective::outputs`]) with `A z + s = b`, `s` in the zero cone
 /// (`zero_rows` rows: the residuals' definitions and fixed variables) and
 /// then the nonnegative cone (bounds, the mass row, the space's rows).
 struct QpData {
@@ -236,14 +243,15 @@ impl QpData {
         let jf = &at.jf;
         let n = space.len();
         let (lo, hi) = (space.lower(), space.upper());
-        let nz = n + 2;
+        let outputs = obj.outputs();
+        let nz = n + outputs.len();
         let mut p_diag = vec![lambda; n];
-        p_diag.extend([2.0 * obj.squared[0], 2.0 * obj.squared[1]]);
-        q.extend([0.0, 0.0]);
+        p_diag.extend(outputs.clone().map(|i| 2.0 * obj.squared[i]));
+        q.extend(outputs.clone().map(|_| 0.0));
         let mut trips: Vec<(usize, usize, f64)> = Vec::new();
         let mut b: Vec<f64> = Vec::new();
         let mut row = 0;
-        for i in 0..2 {
+        for i in outputs {
             // r_i − J_i x = f_i − t_i − J_i x0
             trips.push((row, n + i, 1.0));
             for j in 0..n {
@@ -367,7 +375,7 @@ impl QpCache {
 
 /// Cost of the linearized model at `x` (without the damping term).
 fn model_cost(obj: &Objective, at: &Linearization, x0: &[f64], x: &[f64]) -> f64 {
-    let f_lin: [f64; 2] = std::array::from_fn(|i| {
+    let f_lin: [f64; OUTPUTS] = std::array::from_fn(|i| {
         at.f[i]
             + at.jf[i]
                 .iter()

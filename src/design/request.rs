@@ -14,6 +14,7 @@ use super::stages::placement::Placement;
 use super::stages::{reach, refine};
 use crate::error::{Field, Result};
 use crate::material::{Material, Weight};
+use crate::outline::Symmetry;
 use crate::outline::{Outline, ShapeSize};
 use crate::perception::Model;
 use serde::{Deserialize, Serialize};
@@ -144,6 +145,9 @@ impl DesignOptions {
 pub struct DesignRequest<'a> {
     /// Target perceived shape.
     pub target: ShapeSize,
+    /// Target perceived lateral offset of the centre of mass, mm (`+x`), for
+    /// a grid of [`Symmetry::None`]; `None` for a mirror-symmetric design.
+    pub target_offset_mm: Option<f64>,
     /// The controller outline.
     pub outline: &'a Outline,
     /// Plate material.
@@ -159,6 +163,54 @@ pub struct DesignRequest<'a> {
     /// no limit of its own.
     pub carve_caps: Option<&'a [f64]>,
 }
+
+impl DesignRequest<'_> {
+    /// The lateral offset the cost weighs, mm: the request's (0 when it
+    /// gives none) for an asymmetric grid, none for a mirrored one.
+    pub fn offset_target(&self) -> Option<f64> {
+        match self.options.grid.symmetry {
+            Symmetry::None => Some(self.target_offset_mm.unwrap_or(0.0)),
+            Symmetry::Mirror => None,
+        }
+    }
+
+    /// Whether a design of cost terms `t` is predicted within
+    /// `tolerance_mm` of the target in length and width, and in lateral
+    /// offset when the target has one.
+    pub fn reached_by(&self, t: &CostTerms, tolerance_mm: f64) -> bool {
+        self.target.within_mm(t.length_mm, t.width_mm, tolerance_mm)
+            && match (self.offset_target(), t.offset_mm) {
+                (Some(target), Some(o)) => (o - target).abs() <= tolerance_mm,
+                (Some(_), None) => false,
+                (None, _) => true,
+            }
+    }
+
+    /// Checks what the symmetry asks: an offset only of an asymmetric
+    /// design, within [`MAX_OFFSET_MM`], and a model that predicts it.
+    pub fn validate_symmetry(&self) -> Result<()> {
+        match (self.options.grid.symmetry, self.target_offset_mm) {
+            (Symmetry::Mirror, Some(o)) if o != 0.0 => Err(crate::Error::invalid(
+                Field::TargetOffset,
+                format!("{o} mm: a mirror-symmetric design has its centre of mass on the axis; an offset needs symmetry none"),
+            )),
+            (Symmetry::None, offset) => {
+                let o = offset.unwrap_or(0.0);
+                if !(o.is_finite() && o.abs() <= MAX_OFFSET_MM) {
+                    return Err(crate::Error::invalid(
+                        Field::TargetOffset,
+                        format!("{o} mm: expected a finite offset of at most {MAX_OFFSET_MM} mm either way"),
+                    ));
+                }
+                self.model.require_offset("an asymmetric design (symmetry none)")
+            }
+            _ => Ok(()),
+        }
+    }
+}
+
+/// Largest lateral offset of a target's centre of mass, mm, either way.
+pub const MAX_OFFSET_MM: f64 = 2500.0;
 
 /// Wall-clock time of each stage. The rounding starts are carved and
 /// refined side by side, so `carving` is their first carvings' time added up
@@ -233,10 +285,9 @@ pub struct Optimized {
 
 impl Optimized {
     /// Whether the design is predicted within [`REACH_TOLERANCE_MM`] of
-    /// `target` in both length and width.
-    pub fn reaches(&self, target: ShapeSize) -> bool {
-        let t = &self.refined_terms;
-        target.within_mm(t.length_mm, t.width_mm, REACH_TOLERANCE_MM)
+    /// `req`'s target ([`DesignRequest::reached_by`]).
+    pub fn reaches(&self, req: &DesignRequest) -> bool {
+        req.reached_by(&self.refined_terms, REACH_TOLERANCE_MM)
     }
 }
 

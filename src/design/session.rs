@@ -59,6 +59,7 @@ impl Session {
         let (prepared, ranges) = {
             let req = DesignRequest {
                 target: probe,
+                target_offset_mm: None,
                 outline: &outline,
                 material: &material,
                 weight: &weight,
@@ -102,6 +103,7 @@ impl Session {
     pub fn request(&self, target: ShapeSize) -> DesignRequest<'_> {
         DesignRequest {
             target,
+            target_offset_mm: None,
             outline: &self.outline,
             material: &self.material,
             weight: &self.weight,

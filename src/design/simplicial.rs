@@ -39,7 +39,7 @@
 //! # Units
 //! Costs are the objective's (mm for the region's `d · f`); masses g.
 
-use super::cost::Objective;
+use super::cost::{predict_outputs, Objective, OUTPUTS};
 use super::packing::PackingLp;
 use super::solver::{
     linearize, lp_vertex, start, subproblem, QpCache, SolveReport, SolveStatus, SolverOptions,
@@ -47,8 +47,8 @@ use super::solver::{
 };
 use super::space::{AffineSpace, DesignSpace};
 use crate::error::{Error, Result};
-use crate::mass::MassProperties;
-use crate::perception::{Model, Perceived};
+use crate::mass::{MassProperties, JACOBIAN_ROWS};
+use crate::perception::Model;
 
 /// Most pairwise Frank–Wolfe steps of one master problem.
 pub const MASTER_MAX_STEPS: usize = 2000;
@@ -298,10 +298,10 @@ fn combine(props: &[MassProperties], w: &[f64]) -> MassProperties {
 /// The objective's first-order part at the prediction `f`: the linear
 /// objective with weights `∂E/∂f_i = 2 s_i (f_i − t_i) + l_i` and the same
 /// mass weight.
-fn gradient_objective(objective: &Objective, f: [f64; 2]) -> Objective {
+fn gradient_objective(objective: &Objective, f: [f64; OUTPUTS]) -> Objective {
     Objective {
-        target: [0.0; 2],
-        squared: [0.0; 2],
+        target: [0.0; OUTPUTS],
+        squared: [0.0; OUTPUTS],
         linear: std::array::from_fn(|i| {
             2.0 * objective.squared[i] * (f[i] - objective.target[i]) + objective.linear[i]
         }),
@@ -310,23 +310,22 @@ fn gradient_objective(objective: &Objective, f: [f64; 2]) -> Objective {
 }
 
 /// The cost at mass properties `p` and its gradient with respect to
-/// `[mass, I_x, I_y, M_y]`.
+/// `[mass, I_x, I_y, M_y, M_x]`.
 fn cost_and_gradient(
     model: &Model,
     objective: &Objective,
     p: &MassProperties,
-) -> Result<(f64, [f64; 4])> {
-    let f: Perceived = model.predict(p.features())?;
-    let values = [f.length_mm, f.width_mm];
+) -> Result<(f64, [f64; JACOBIAN_ROWS])> {
+    let (values, gradient) = predict_outputs(model, p, objective.weighs_offset())?;
     let slope = gradient_objective(objective, values).linear;
-    let mut g = [objective.w_mass, 0.0, 0.0, 0.0];
-    for j in 0..3 {
-        g[j + 1] = slope[0] * f.d_length[j] + slope[1] * f.d_width[j];
+    let mut g = [objective.w_mass, 0.0, 0.0, 0.0, 0.0];
+    for (r, v) in g.iter_mut().enumerate().skip(1) {
+        *v = (0..OUTPUTS).map(|i| slope[i] * gradient[i][r]).sum();
     }
     Ok((objective.value(values, p.mass_g), g))
 }
 
-fn dot(g: &[f64; 4], p: &MassProperties) -> f64 {
+fn dot(g: &[f64; JACOBIAN_ROWS], p: &MassProperties) -> f64 {
     g.iter().zip(p.as_array()).map(|(a, b)| a * b).sum()
 }
 
@@ -531,9 +530,9 @@ mod tests {
         let mut s = space();
         s.rows.push((vec![(0, 1.0), (1, 1.0)], 1.0));
         let obj = Objective {
-            target: [2.0, 1.5],
-            squared: [1.0, 1.0],
-            linear: [0.0; 2],
+            target: [2.0, 1.5, 0.0],
+            squared: [1.0, 1.0, 0.0],
+            linear: [0.0; 3],
             w_mass: 0.0,
         };
         let mut known = Vertices::default();

@@ -24,9 +24,10 @@
 //! argmin's L-BFGS has no bounds, which these problems need; the bounds and
 //! the mass limit are hard constraints here, not a penalty.
 
-use super::cost::Objective;
+use super::cost::{predict_outputs, Objective, OUTPUTS};
 use super::space::DesignSpace;
 use crate::error::{Error, Result};
+use crate::mass::JACOBIAN_ROWS;
 use crate::perception::Model;
 use serde::{Deserialize, Serialize};
 
@@ -152,27 +153,7 @@ pub(crate) fn solve_cached(
     let n = space.len();
     let evaluate = |x: &[f64]| linearize(space, model, objective, x);
     let (mut x, mut at, mut report) = start(stage, space, model, objective, max_mass_g, x0)?;
-    let (jf, jm) = (&at.jf, &at.jm);
-    let curvature = (0..n)
-        .map(|j| {
-            (0..2)
-                .map(|i| 2.0 * objective.squared[i] * jf[i][j] * jf[i][j])
-                .sum::<f64>()
-        })
-        .fold(0.0, f64::max);
-    let slope = (0..n)
-        .map(|j| {
-            ((0..2).map(|i| objective.linear[i] * jf[i][j]).sum::<f64>() + objective.w_mass * jm[j])
-                .abs()
-        })
-        .fold(0.0, f64::max);
-    let scale = curvature.max(slope).max(1e-12);
-    let mut lambda = if curvature > 0.0 {
-        1e-4 * scale
-    } else {
-        10.0 * scale
-    };
-    let (lambda_min, lambda_max) = (1e-12 * scale, 1e10 * scale);
+    let (mut lambda, lambda_min, lambda_max) = initial_damping(objective, &at, n);
     let mut failures = 0;
     while report.iterations < options.max_iterations {
         report.iterations += 1;
@@ -242,6 +223,37 @@ pub(crate) fn solve_cached(
 /// LP's vertex.
 pub(super) const LP_REGULARIZATION: f64 = 1e-12;
 
+/// The damping of the first subproblem and its bounds, `(λ, λ_min, λ_max)`,
+/// from the scale of the objective's curvature and slope at the start.
+fn initial_damping(objective: &Objective, at: &Linearization, n: usize) -> (f64, f64, f64) {
+    let (jf, jm) = (&at.jf, &at.jm);
+    let curvature = (0..n)
+        .map(|j| {
+            objective
+                .outputs()
+                .map(|i| 2.0 * objective.squared[i] * jf[i][j] * jf[i][j])
+                .sum::<f64>()
+        })
+        .fold(0.0, f64::max);
+    let slope = (0..n)
+        .map(|j| {
+            (objective
+                .outputs()
+                .map(|i| objective.linear[i] * jf[i][j])
+                .sum::<f64>()
+                + objective.w_mass * jm[j])
+                .abs()
+        })
+        .fold(0.0, f64::max);
+    let scale = curvature.max(slope).max(1e-12);
+    let lambda = if curvature > 0.0 {
+        1e-4 * scale
+    } else {
+        10.0 * scale
+    };
+    (lambda, 1e-12 * scale, 1e10 * scale)
+}
+
 /// The start of both methods: `x0` clamped to the bounds, its linearization
 /// (a model-domain error says it was the start of `stage`), and the empty
 /// diagnostics. A start over the mass limit is heft's bug: the callers start
@@ -292,16 +304,16 @@ pub(super) fn linearize(
 ) -> Result<Linearization> {
     let n = space.len();
     let (p, jac) = space.eval(x);
-    let f = model.predict(p.features())?;
-    let jf = [f.d_length, f.d_width].map(|g| {
+    let (f, gradient) = predict_outputs(model, &p, objective.weighs_offset())?;
+    let jf = gradient.map(|g| {
         (0..n)
-            .map(|j| g[0] * jac[1][j] + g[1] * jac[2][j] + g[2] * jac[3][j])
+            .map(|j| (1..JACOBIAN_ROWS).map(|r| g[r] * jac[r][j]).sum())
             .collect()
     });
     let [jm, ..] = jac;
     Ok(Linearization {
-        cost: objective.value([f.length_mm, f.width_mm], p.mass_g),
-        f: [f.length_mm, f.width_mm],
+        cost: objective.value(f, p.mass_g),
+        f,
         jf,
         jm,
         mass: p.mass_g,
@@ -311,9 +323,10 @@ pub(super) fn linearize(
 /// The objective, prediction and their Jacobians at an iterate.
 pub(super) struct Linearization {
     pub(super) cost: f64,
-    pub(super) f: [f64; 2],
-    /// `∂f_i/∂x`: 2 × #variables.
-    pub(super) jf: [Vec<f64>; 2],
+    pub(super) f: [f64; OUTPUTS],
+    /// `∂f_i/∂x`: [`OUTPUTS`] × #variables (the offset's row 0 when the
+    /// objective does not weigh it).
+    pub(super) jf: [Vec<f64>; OUTPUTS],
     /// `∂m/∂x`: #variables.
     pub(super) jm: Vec<f64>,
     pub(super) mass: f64,
@@ -335,9 +348,9 @@ mod tests {
     #[test]
     fn reaches_interior_target_exactly() {
         let obj = Objective {
-            target: [2.5, 1.5],
-            squared: [1.0, 1.0],
-            linear: [0.0; 2],
+            target: [2.5, 1.5, 0.0],
+            squared: [1.0, 1.0, 0.0],
+            linear: [0.0; 3],
             w_mass: 0.0,
         };
         let r = solve(
@@ -362,9 +375,9 @@ mod tests {
     fn respects_bounds_and_mass_limit() {
         // Target beyond reach: both variables want to go to 1, mass limit 1.2 stops them.
         let obj = Objective {
-            target: [10.0, 10.0],
-            squared: [1.0, 1.0],
-            linear: [0.0; 2],
+            target: [10.0, 10.0, 0.0],
+            squared: [1.0, 1.0, 0.0],
+            linear: [0.0; 3],
             w_mass: 0.0,
         };
         let r = solve(
@@ -492,9 +505,9 @@ mod tests {
         s.lower[1] = 0.25;
         s.upper[1] = 0.25;
         let obj = Objective {
-            target: [3.0, 3.0],
-            squared: [1.0, 1.0],
-            linear: [0.0; 2],
+            target: [3.0, 3.0, 0.0],
+            squared: [1.0, 1.0, 0.0],
+            linear: [0.0; 3],
             w_mass: 0.0,
         };
         let r = solve(

@@ -10,10 +10,11 @@
 //!   second moments carry the square's own `s⁴/12` term, quadratic in `β`.
 //!
 //! # Shapes
-//! `jacobian`: 4 rows (mass g, `I_x` g·mm², `I_y` g·mm², `M_y` g·mm) × #variables.
+//! `jacobian`: [`JACOBIAN_ROWS`] rows (mass g, `I_x` g·mm², `I_y` g·mm², `M_y`
+//! g·mm, `M_x` g·mm: [`MassProperties::as_array`]) × #variables.
 
 use crate::geometry::{AreaMoments, Point};
-use crate::mass::MassProperties;
+use crate::mass::{MassProperties, JACOBIAN_ROWS};
 use crate::material::Material;
 
 /// A set of variables with box bounds and linear inequality rows, mapped to mass properties.
@@ -30,8 +31,8 @@ pub trait DesignSpace {
     fn upper(&self) -> &[f64];
     /// Extra rows `Σ a_j x_j ≤ b`, as `(sparse row, b)`.
     fn rows(&self) -> &[(Vec<(usize, f64)>, f64)];
-    /// Mass properties at `x` and their Jacobian (4 × #variables).
-    fn eval(&self, x: &[f64]) -> (MassProperties, [Vec<f64>; 4]);
+    /// Mass properties at `x` and their Jacobian ([`JACOBIAN_ROWS`] × #variables).
+    fn eval(&self, x: &[f64]) -> (MassProperties, [Vec<f64>; JACOBIAN_ROWS]);
 }
 
 /// `P(x) = base + Σ_j x_j columns[j]`.
@@ -78,13 +79,13 @@ impl DesignSpace for AffineSpace {
     fn rows(&self) -> &[(Vec<(usize, f64)>, f64)] {
         &self.rows
     }
-    fn eval(&self, x: &[f64]) -> (MassProperties, [Vec<f64>; 4]) {
+    fn eval(&self, x: &[f64]) -> (MassProperties, [Vec<f64>; JACOBIAN_ROWS]) {
         let p = self
             .columns
             .iter()
             .zip(x)
             .fold(self.base, |acc, (d, &xj)| acc + *d * xj);
-        let jac = [0, 1, 2, 3].map(|r| self.columns.iter().map(|d| d.as_array()[r]).collect());
+        let jac = std::array::from_fn(|r| self.columns.iter().map(|d| d.as_array()[r]).collect());
         (p, jac)
     }
 }
@@ -122,6 +123,7 @@ impl CarvingSpace {
             sy_mm3: c2 * center[1],
             jxx_mm4: c2 * (center[0] * center[0] + a / 6.0),
             jyy_mm4: c2 * (center[1] * center[1] + a / 6.0),
+            jxy_mm4: c2 * center[0] * center[1],
         };
         (m, d)
     }
@@ -140,9 +142,10 @@ impl DesignSpace for CarvingSpace {
     fn rows(&self) -> &[(Vec<(usize, f64)>, f64)] {
         &self.rows
     }
-    fn eval(&self, x: &[f64]) -> (MassProperties, [Vec<f64>; 4]) {
+    fn eval(&self, x: &[f64]) -> (MassProperties, [Vec<f64>; JACOBIAN_ROWS]) {
         let mut p = self.base;
-        let mut jac: [Vec<f64>; 4] = std::array::from_fn(|_| Vec::with_capacity(x.len()));
+        let mut jac: [Vec<f64>; JACOBIAN_ROWS] =
+            std::array::from_fn(|_| Vec::with_capacity(x.len()));
         for (cells, &beta) in self.pairs.iter().zip(x) {
             let mut removed = AreaMoments::default();
             let mut d = AreaMoments::default();
@@ -153,7 +156,7 @@ impl DesignSpace for CarvingSpace {
             }
             p = p - MassProperties::plate(&removed, &self.material);
             let dp = MassProperties::plate(&d, &self.material).as_array();
-            for r in 0..4 {
+            for r in 0..JACOBIAN_ROWS {
                 jac[r].push(-dp[r]);
             }
         }
@@ -176,6 +179,7 @@ mod tests {
                 iy_g_mm2: 4e5,
                 my_g_mm: 1.2e4,
                 mx_g_mm: 0.0,
+                ixy_g_mm2: 0.0,
             },
             pairs: vec![
                 vec![[-15.0, 55.0], [15.0, 55.0]],
@@ -196,7 +200,7 @@ mod tests {
             xp[j] += h;
             xm[j] -= h;
             let (pp, pm) = (space.eval(&xp).0.as_array(), space.eval(&xm).0.as_array());
-            for r in 0..4 {
+            for r in 0..JACOBIAN_ROWS {
                 let fd = (pp[r] - pm[r]) / (2.0 * h);
                 assert!(
                     (fd - jac[r][j]).abs() <= 1e-6 * fd.abs().max(1.0),
@@ -215,6 +219,7 @@ mod tests {
             iy_g_mm2: 3.0,
             my_g_mm: 4.0,
             mx_g_mm: 0.0,
+            ixy_g_mm2: 0.0,
         };
         let s = AffineSpace {
             base: d,
@@ -225,6 +230,6 @@ mod tests {
         };
         let (p, jac) = s.eval(&[0.5]);
         assert_eq!(p, d * 2.0);
-        assert_eq!(jac, [vec![2.0], vec![4.0], vec![6.0], vec![8.0]]);
+        assert_eq!(jac, [vec![2.0], vec![4.0], vec![6.0], vec![8.0], vec![0.0]]);
     }
 }

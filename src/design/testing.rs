@@ -33,6 +33,7 @@ impl PaperFrame {
                 length_mm,
                 width_mm,
             },
+            target_offset_mm: None,
             outline: &self.outline,
             material: self.catalog.material("mdf-5.5").unwrap(),
             weight: self.catalog.weight("lead-9").unwrap(),
@@ -64,12 +65,14 @@ pub(crate) fn linear_model() -> Model {
         features: FeatureUnits::default(),
         parameters: eval.parameters(),
         provenance: serde_json::json!({"source": "test", "description": "L = Ix, W = Iy"}),
+        offset: None,
     };
     // Built directly: its predictions (g·mm² as mm) are far outside what
     // `from_file` accepts from a user.
     Model {
         file,
         eval: Box::new(eval),
+        offset: None,
     }
 }
 
@@ -81,6 +84,7 @@ pub(crate) fn mp(mass: f64, ix: f64, iy: f64) -> MassProperties {
         iy_g_mm2: iy,
         my_g_mm: 1.0,
         mx_g_mm: 0.0,
+        ixy_g_mm2: 0.0,
     }
 }
 

@@ -18,7 +18,7 @@
 //! # Units
 //! mm, g; scales are pure numbers.
 
-use super::cost::Objective;
+use super::cost::{CostTerms, Objective};
 use super::layout::{Prepared, QpCaches};
 use super::pipeline::lay_out_for_objective;
 use super::request::{DesignRequest, StageTimings, REACH_TOLERANCE_MM};
@@ -44,7 +44,7 @@ pub use super::request::WhatItTakes;
 /// The outline scaled by `k` beyond the handle's ends, the handle kept: a
 /// point above the handle's far end `h` (half its length) moves to
 /// `(k x, h + k (y − h))`, one below its near end likewise, the others stay.
-fn scaled(outline: &Outline, k: f64) -> Result<Outline> {
+fn scaled(outline: &Outline, k: f64, symmetry: crate::outline::Symmetry) -> Result<Outline> {
     let h = outline.handle.length_mm / 2.0;
     let map = |p: &[f64; 2]| {
         if p[1] > h {
@@ -55,11 +55,12 @@ fn scaled(outline: &Outline, k: f64) -> Result<Outline> {
             *p
         }
     };
-    Outline::new(
+    Outline::new_for(
         outline.name.clone(),
         outline.ring.iter().map(map).collect(),
         outline.handle,
         std::path::Path::new(&outline.name),
+        symmetry,
     )
 }
 
@@ -73,7 +74,7 @@ fn relaxed_reaches(req: &DesignRequest) -> bool {
     if space.base.mass_g > input.max_mass_g {
         return false;
     }
-    let objective = Objective::design(req.target, 1.0, 0.0);
+    let objective = Objective::design(req.target, req.offset_target(), 1.0, 0.0);
     let Ok(r) = solve(
         "what it would take",
         &space,
@@ -85,11 +86,17 @@ fn relaxed_reaches(req: &DesignRequest) -> bool {
     ) else {
         return false;
     };
-    let Ok(f) = req.model.predict(space.eval(&r.x).0.features()) else {
+    let Ok((terms, _)) = CostTerms::evaluate(
+        req.model,
+        &space.eval(&r.x).0,
+        req.target,
+        req.offset_target(),
+        1.0,
+        0.0,
+    ) else {
         return false;
     };
-    req.target
-        .within_mm(f.length_mm, f.width_mm, REACH_TOLERANCE_MM)
+    req.reached_by(&terms, REACH_TOLERANCE_MM)
 }
 
 /// Whether a design of `req` reaches its target: its layout, as a whole
@@ -100,13 +107,8 @@ fn design_reaches(req: &DesignRequest) -> bool {
         return false;
     };
     let mut timings = StageTimings::default();
-    lay_out_for_objective(req, &prepared, None, &mut QpCaches::default(), &mut timings).is_ok_and(
-        |(l, _)| {
-            let t = &l.refined_terms;
-            req.target
-                .within_mm(t.length_mm, t.width_mm, REACH_TOLERANCE_MM)
-        },
-    )
+    lay_out_for_objective(req, &prepared, None, &mut QpCaches::default(), &mut timings)
+        .is_ok_and(|(l, _)| req.reached_by(&l.refined_terms, REACH_TOLERANCE_MM))
 }
 
 /// The least value in `[lo, hi]` at which `reaches` holds, by bisection,
@@ -159,7 +161,7 @@ fn confirm(value: f64, limit: f64, reaches: impl Fn(f64) -> bool) -> Option<f64>
 /// What it would take for `req`'s outline to reach its target.
 pub fn what_it_takes(req: &DesignRequest) -> Result<WhatItTakes> {
     let scale_reaches = |k: f64, full: bool| {
-        let Ok(outline) = scaled(req.outline, k) else {
+        let Ok(outline) = scaled(req.outline, k, req.options.grid.symmetry) else {
             return false;
         };
         let r = DesignRequest {
@@ -223,7 +225,7 @@ mod tests {
     #[test]
     fn scaling_keeps_the_handle_and_moves_the_rest() {
         let o = Outline::resolve("paper-frame", None).unwrap();
-        let s = scaled(&o, 1.5).unwrap();
+        let s = scaled(&o, 1.5, crate::outline::Symmetry::Mirror).unwrap();
         let h = o.handle.length_mm / 2.0;
         for (a, b) in o.ring.iter().zip(&s.ring) {
             if a[1] <= h && a[1] >= -h {
@@ -240,18 +242,18 @@ mod tests {
         let paper = crate::design::testing::PaperFrame::new();
         let req = paper.request(330.0, 200.0);
         let outline = &paper.outline;
-        assert!(!run(&req).unwrap().reaches(req.target));
+        assert!(!run(&req).unwrap().reaches(&req));
         let takes = what_it_takes(&req).unwrap();
         let k = takes
             .outline_scale
             .expect("a larger outline reaches 330 x 200");
         assert!(k > 1.0 && k <= MAX_FACTOR, "{k}");
-        let bigger = scaled(outline, k).unwrap();
+        let bigger = scaled(outline, k, crate::outline::Symmetry::Mirror).unwrap();
         let followed = run(&DesignRequest {
             outline: &bigger,
             ..req
         })
         .unwrap();
-        assert!(followed.reaches(req.target));
+        assert!(followed.reaches(&req));
     }
 }

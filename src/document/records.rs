@@ -196,6 +196,9 @@ pub struct Reachability {
     pub length_mm: [f64; 2],
     /// `[min, max]` perceived width, mm.
     pub width_mm: [f64; 2],
+    /// `[min, max]` perceived lateral offset, mm, of an asymmetric design.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub offset_mm: Option<[f64; 2]>,
     /// The reachable region: a convex polygon of `(length, width)` points,
     /// mm, counter-clockwise from the longest; empty in files written
     /// before it was computed.
@@ -241,6 +244,10 @@ pub struct Request {
     /// one, such as the calibration kit's).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub target: Option<ShapeSize>,
+    /// The target's perceived lateral offset of the centre of mass from the
+    /// handle axis, mm (`+x`), of an asymmetric design (absent: symmetric).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub target_offset_mm: Option<f64>,
     /// Where the target came from (absent for `--target-size` alone).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub target_source: Option<TargetSource>,
@@ -262,6 +269,11 @@ pub struct RunResult {
     /// (absent when the model states none).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub predicted_uncertainty_mm: Option<[f64; 2]>,
+    /// The perceived lateral offset of the centre of mass the model predicts,
+    /// mm, for an asymmetric design (absent: symmetric, or a model without an
+    /// offset output).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub predicted_offset_mm: Option<f64>,
     /// The plate swung flat, clamped over the handle: deflection, stress,
     /// safety factor and first mode (absent for a material without
     /// mechanics, and in a design made before the analysis).

@@ -52,6 +52,10 @@ pub struct GridRecord {
     pub cell_size_mm: f64,
     /// Smallest distance from a cell to the outline and to the handle, mm.
     pub margin_mm: f64,
+    /// `none` for an asymmetric design, whose cells are each a group of
+    /// their own (absent: `mirror`, mirrored pairs).
+    #[serde(default, skip_serializing_if = "crate::outline::Symmetry::is_mirror")]
+    pub symmetry: crate::outline::Symmetry,
 }
 
 /// The solver's limits.
@@ -128,12 +132,18 @@ pub struct CostRecord {
     pub e_width_mm2: f64,
     /// `E_m = m`, g.
     pub e_mass_g: f64,
-    /// `E = w_S (E_L + E_W) + w_m E_m`.
+    /// `E = w_S (E_L + E_W + E_O) + w_m E_m`.
     pub total: f64,
     /// Predicted perceived length, mm.
     pub length_mm: f64,
     /// Predicted perceived width, mm.
     pub width_mm: f64,
+    /// `E_O = (O − O_target)²`, mm², of an asymmetric design.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub e_offset_mm2: Option<f64>,
+    /// Predicted perceived lateral offset, mm, of an asymmetric design.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub offset_mm: Option<f64>,
 }
 
 /// Where one rounding start ended after inner carving and flip refinement.
@@ -234,6 +244,7 @@ mod tests {
             grid: GridRecord {
                 cell_size_mm: 10.0,
                 margin_mm: 5.0,
+                symmetry: crate::outline::Symmetry::Mirror,
             },
             rounding: RoundingRecord::MultiStart,
             refine: true,

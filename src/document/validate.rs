@@ -49,7 +49,15 @@ pub fn validate(d: &Design, origin: &Path) -> Result<()> {
             ),
         ));
     }
-    Outline::new(c.name.clone(), c.outline.clone(), c.handle, origin).map_err(|e| match e {
+    let symmetry = d.request.options.grid.symmetry;
+    Outline::new_for(
+        c.name.clone(),
+        c.outline.clone(),
+        c.handle,
+        origin,
+        symmetry,
+    )
+    .map_err(|e| match e {
         Error::BadFile { message, .. } => bad("controller.outline", message),
         other => other,
     })?;
@@ -160,7 +168,25 @@ fn validate_cells(d: &Design, bad: &dyn Fn(&str, String) -> Error) -> Result<()>
         }
     }
     validate_overlaps(cells, o.grid.cell_size_mm, bad)?;
-    validate_pairs(cells, bad)
+    match o.grid.symmetry {
+        crate::outline::Symmetry::Mirror => validate_pairs(cells, bad),
+        crate::outline::Symmetry::None => validate_alone(cells, bad),
+    }
+}
+
+/// Every cell of an asymmetric design is a group of its own: `pair` is its
+/// own index.
+fn validate_alone(cells: &[super::Cell], bad: &dyn Fn(&str, String) -> Error) -> Result<()> {
+    match cells.iter().enumerate().find(|(i, c)| c.pair != *i) {
+        Some((i, c)) => Err(bad(
+            &format!("controller.cells[{i}].pair"),
+            format!(
+                "{}: expected {i}, the cell's own index (request.options.grid.symmetry is none: no cells are paired)",
+                c.pair
+            ),
+        )),
+        None => Ok(()),
+    }
 }
 
 /// No two cells overlap: their centres are at least a cell size apart

@@ -2,14 +2,15 @@
 //!
 //! For a simple polygon with vertices `p_i = (x_i, y_i)`, `c_i = x_i y_{i+1} - x_{i+1} y_i`:
 //! `A = ½ Σ c_i`, `∫x dA = ⅙ Σ (x_i + x_{i+1}) c_i`, `∫y dA = ⅙ Σ (y_i + y_{i+1}) c_i`,
-//! `∫x² dA = 1/12 Σ (x_i² + x_i x_{i+1} + x_{i+1}²) c_i`, and likewise `∫y² dA`
+//! `∫x² dA = 1/12 Σ (x_i² + x_i x_{i+1} + x_{i+1}²) c_i`, and likewise `∫y² dA`,
+//! `∫xy dA = 1/24 Σ (x_i y_{i+1} + 2 x_i y_i + 2 x_{i+1} y_{i+1} + x_{i+1} y_i) c_i`
 //! (Steger, "On the calculation of arbitrary moments of polygons", 1996).
 //! Discs and centred squares have closed forms here so that sockets are exact,
 //! not polygonal approximations.
 //!
 //! # Units
 //! `area_mm2` in mm², `sx_mm3 = ∫x dA`, `sy_mm3 = ∫y dA` in mm³,
-//! `jxx_mm4 = ∫x² dA`, `jyy_mm4 = ∫y² dA` in mm⁴.
+//! `jxx_mm4 = ∫x² dA`, `jyy_mm4 = ∫y² dA`, `jxy_mm4 = ∫xy dA` in mm⁴.
 
 use super::polygon::Point;
 use std::ops::{Add, Mul, Neg, Sub};
@@ -27,6 +28,8 @@ pub struct AreaMoments {
     pub jxx_mm4: f64,
     /// `∫ y² dA`, mm⁴.
     pub jyy_mm4: f64,
+    /// `∫ x y dA`, mm⁴ (zero for a region mirror-symmetric about either axis).
+    pub jxy_mm4: f64,
 }
 
 impl AreaMoments {
@@ -46,6 +49,7 @@ impl AreaMoments {
             m.sy_mm3 += (y0 + y1) * c;
             m.jxx_mm4 += (x0 * x0 + x0 * x1 + x1 * x1) * c;
             m.jyy_mm4 += (y0 * y0 + y0 * y1 + y1 * y1) * c;
+            m.jxy_mm4 += (x0 * y1 + 2.0 * x0 * y0 + 2.0 * x1 * y1 + x1 * y0) * c;
         }
         AreaMoments {
             area_mm2: m.area_mm2 / 2.0,
@@ -53,6 +57,7 @@ impl AreaMoments {
             sy_mm3: m.sy_mm3 / 6.0,
             jxx_mm4: m.jxx_mm4 / 12.0,
             jyy_mm4: m.jyy_mm4 / 12.0,
+            jxy_mm4: m.jxy_mm4 / 24.0,
         }
     }
 
@@ -92,7 +97,8 @@ impl AreaMoments {
     }
 
     /// Moments of a region of area `a` with its centroid at `c` and central
-    /// second moments per unit area `kxx = ∫(x-cx)²dA / A`, `kyy` likewise.
+    /// second moments per unit area `kxx = ∫(x-cx)²dA / A`, `kyy` likewise,
+    /// and no central product moment (a disc, a square).
     fn centred(c: Point, a: f64, kxx: f64, kyy: f64) -> Self {
         AreaMoments {
             area_mm2: a,
@@ -100,6 +106,7 @@ impl AreaMoments {
             sy_mm3: a * c[1],
             jxx_mm4: a * (c[0] * c[0] + kxx),
             jyy_mm4: a * (c[1] * c[1] + kyy),
+            jxy_mm4: a * c[0] * c[1],
         }
     }
 }
@@ -113,6 +120,7 @@ impl Add for AreaMoments {
             sy_mm3: self.sy_mm3 + o.sy_mm3,
             jxx_mm4: self.jxx_mm4 + o.jxx_mm4,
             jyy_mm4: self.jyy_mm4 + o.jyy_mm4,
+            jxy_mm4: self.jxy_mm4 + o.jxy_mm4,
         }
     }
 }
@@ -140,6 +148,7 @@ impl Mul<f64> for AreaMoments {
             sy_mm3: self.sy_mm3 * k,
             jxx_mm4: self.jxx_mm4 * k,
             jyy_mm4: self.jyy_mm4 * k,
+            jxy_mm4: self.jxy_mm4 * k,
         }
     }
 }
@@ -169,6 +178,7 @@ mod tests {
         assert!(close(m.sy_mm3, a * cy, 1e-12));
         assert!(close(m.jxx_mm4, a * (cx * cx + w * w / 12.0), 1e-12));
         assert!(close(m.jyy_mm4, a * (cy * cy + h * h / 12.0), 1e-12));
+        assert!(close(m.jxy_mm4, a * cx * cy, 1e-12));
         assert_eq!(
             m,
             AreaMoments::of_ring(
@@ -193,6 +203,27 @@ mod tests {
         let exact = AreaMoments::square(c, s);
         assert!(close(poly.jyy_mm4, exact.jyy_mm4, 1e-12));
         assert!(close(poly.jxx_mm4, exact.jxx_mm4, 1e-12));
+        assert!(close(poly.jxy_mm4, exact.jxy_mm4, 1e-12));
+    }
+
+    /// `∫xy dA` of a right triangle with legs on the axes, `a²b²/24`, and
+    /// of the same triangle moved: the parallel-axis rule `+ A cx cy`.
+    #[test]
+    fn product_moment_of_a_triangle_is_the_closed_form() {
+        let (a, b) = (30.0, 50.0);
+        let m = AreaMoments::of_ring(&[[0.0, 0.0], [a, 0.0], [0.0, b]]);
+        assert!(close(m.jxy_mm4, a * a * b * b / 24.0, 1e-12));
+        let (dx, dy) = (-7.0, 11.0);
+        let moved = AreaMoments::of_ring(&[[dx, dy], [a + dx, dy], [dx, b + dy]]);
+        let (cx, cy, area) = (a / 3.0, b / 3.0, a * b / 2.0);
+        // Central product moment of the triangle: −a²b²/72.
+        let central = a * a * b * b / 24.0 - area * cx * cy;
+        assert!(close(central, -a * a * b * b / 72.0, 1e-12));
+        assert!(close(
+            moved.jxy_mm4,
+            central + area * (cx + dx) * (cy + dy),
+            1e-12
+        ));
     }
 
     #[test]

@@ -3,7 +3,7 @@
 //! an outline with its handle in the handle frame (`templates/targets/`).
 
 use crate::error::{Error, Result};
-use crate::outline::{Outline, BUILTIN_OUTLINES};
+use crate::outline::{Outline, Symmetry, BUILTIN_OUTLINES};
 use std::path::Path;
 
 /// Built-in targets: `(name, JSON)`.
@@ -78,7 +78,7 @@ pub fn listing() -> Result<Vec<TemplateInfo>> {
     let mut out = Vec::new();
     for (kind, list) in [("target", BUILTIN_TARGETS), ("outline", BUILTIN_OUTLINES)] {
         for (name, json) in list {
-            let o = Outline::from_json(json, Path::new(name), None)?;
+            let o = Outline::from_json_for(json, Path::new(name), None, Symmetry::None)?;
             let b = o.bbox();
             let description = serde_json::from_str::<serde_json::Value>(json)
                 .ok()

@@ -1,7 +1,8 @@
 //! Controller outlines with their handle: built-in templates, JSON and SVG files.
 //!
 //! An outline is one closed ring in the handle frame (counter-clockwise,
-//! mm), mirror-symmetric about the `y` axis, with the handle the rectangle
+//! mm), mirror-symmetric about the `y` axis (unless read for an asymmetric
+//! design, [`Symmetry::None`]), with the handle the rectangle
 //! `|x| ≤ width/2, |y| ≤ length/2` inside it.
 //!
 //! # File formats
@@ -14,9 +15,11 @@
 
 pub mod bound;
 pub mod size;
+pub mod symmetry;
 
 pub use bound::Bound;
 pub use size::{ShapeSize, MAX_TARGET_MM};
+pub use symmetry::Symmetry;
 
 use crate::error::{Error, Field, Result};
 use crate::geometry::offset::xor_area;
@@ -36,6 +39,10 @@ pub const BUILTIN_OUTLINES: &[(&str, &str)] = &[
     (
         "paper-sample",
         include_str!("../../templates/outlines/paper-sample.json"),
+    ),
+    (
+        "side-frame",
+        include_str!("../../templates/outlines/side-frame.json"),
     ),
 ];
 
@@ -125,8 +132,18 @@ impl Outline {
     /// A built-in outline by name, or a `.json` / `.svg` file by path.
     /// `handle` overrides the handle size.
     pub fn resolve(name_or_path: &str, handle: Option<Handle>) -> Result<Self> {
+        Self::resolve_for(name_or_path, handle, Symmetry::Mirror)
+    }
+
+    /// [`Outline::resolve`] for a design of `symmetry`: an outline for
+    /// [`Symmetry::None`] need not be mirror-symmetric.
+    pub fn resolve_for(
+        name_or_path: &str,
+        handle: Option<Handle>,
+        symmetry: Symmetry,
+    ) -> Result<Self> {
         if let Some((_, json)) = BUILTIN_OUTLINES.iter().find(|(n, _)| *n == name_or_path) {
-            return Self::from_json(json, Path::new(name_or_path), handle);
+            return Self::from_json_for(json, Path::new(name_or_path), handle, symmetry);
         }
         let path = Path::new(name_or_path);
         let ext = path
@@ -137,15 +154,17 @@ impl Outline {
             Some("json") | Some("svg") if !path.exists() => {
                 Err(Error::bad_file(path, "no such file"))
             }
-            Some("json") => Self::from_json(
+            Some("json") => Self::from_json_for(
                 &crate::io::read_user_file(path, MAX_FILE_BYTES)?,
                 path,
                 handle,
+                symmetry,
             ),
-            Some("svg") => Self::from_svg(
+            Some("svg") => Self::from_svg_for(
                 &crate::io::read_user_file(path, MAX_FILE_BYTES)?,
                 path,
                 handle,
+                symmetry,
             ),
             _ => Err(Error::UnknownName {
                 kind: "outline (a built-in name, or a .json or .svg file)",
@@ -157,6 +176,16 @@ impl Outline {
 
     /// Parses an outline JSON document; `origin` names it in errors.
     pub fn from_json(text: &str, origin: &Path, handle: Option<Handle>) -> Result<Self> {
+        Self::from_json_for(text, origin, handle, Symmetry::Mirror)
+    }
+
+    /// [`Outline::from_json`] for a design of `symmetry`.
+    pub fn from_json_for(
+        text: &str,
+        origin: &Path,
+        handle: Option<Handle>,
+        symmetry: Symmetry,
+    ) -> Result<Self> {
         let file: OutlineFile = serde_json::from_str(text).map_err(|e| {
             Error::bad_file(
                 origin,
@@ -164,11 +193,23 @@ impl Outline {
             )
         })?;
         let name = file.name.unwrap_or_else(|| origin.display().to_string());
-        Self::new(name, file.outline, handle.unwrap_or(file.handle), origin)
+        Self::new_for(
+            name,
+            file.outline,
+            handle.unwrap_or(file.handle),
+            origin,
+            symmetry,
+        )
     }
 
-    /// Parses an outline from the first polygon, polyline or path of an SVG.
-    pub(crate) fn from_svg(text: &str, origin: &Path, handle: Option<Handle>) -> Result<Self> {
+    /// Parses an outline from the first polygon, polyline or path of an SVG,
+    /// for a design of `symmetry`.
+    fn from_svg_for(
+        text: &str,
+        origin: &Path,
+        handle: Option<Handle>,
+        symmetry: Symmetry,
+    ) -> Result<Self> {
         let doc = roxmltree::Document::parse(text)
             .map_err(|e| Error::bad_file(origin, format!("not valid SVG/XML: {e}")))?;
         let node = doc
@@ -195,20 +236,29 @@ impl Outline {
             nums.chunks(2).map(|c| [c[0], c[1]]).collect()
         };
         let points = svg_points.into_iter().map(|[x, y]| [x, -y]).collect();
-        Self::new(
+        Self::new_for(
             origin.display().to_string(),
             points,
             handle.unwrap_or(DEFAULT_HANDLE),
             origin,
+            symmetry,
         )
     }
 
-    /// Validates and normalizes an outline.
-    pub fn new(
+    /// Validates and normalizes a mirror-symmetric outline.
+    pub fn new(name: String, points: Vec<Point>, handle: Handle, origin: &Path) -> Result<Self> {
+        Self::new_for(name, points, handle, origin, Symmetry::Mirror)
+    }
+
+    /// Validates and normalizes an outline for a design of `symmetry`: one
+    /// for [`Symmetry::Mirror`] must be mirror-symmetric within
+    /// [`SYMMETRY_TOLERANCE`].
+    pub fn new_for(
         name: String,
         mut points: Vec<Point>,
         handle: Handle,
         origin: &Path,
+        symmetry: Symmetry,
     ) -> Result<Self> {
         let bad = |msg: String| Error::bad_file(origin, msg);
         if points.len() > MAX_VERTICES {
@@ -280,11 +330,14 @@ impl Outline {
                 "the outline does not extend beyond the handle toward +y".into(),
             ));
         }
-        let asym = xor_area(&ring, &mirror_x(&ring)) / area;
+        let asym = match symmetry {
+            Symmetry::Mirror => xor_area(&ring, &mirror_x(&ring)) / area,
+            Symmetry::None => 0.0,
+        };
         if asym > SYMMETRY_TOLERANCE {
             return Err(bad(format!(
                 "outline is not mirror-symmetric about the y axis: outline XOR mirror is {:.2} % of its area \
-                 (at most {:.2} % accepted)",
+                 (at most {:.2} % accepted; an asymmetric design takes it with symmetry none)",
                 asym * 100.0,
                 SYMMETRY_TOLERANCE * 100.0
             )));
@@ -370,9 +423,18 @@ mod tests {
     #[test]
     fn builtins_load() {
         for name in Outline::builtin_names() {
-            let o = Outline::resolve(name, None).unwrap();
+            let o = Outline::resolve_for(name, None, Symmetry::None).unwrap();
             assert!(o.ring.len() >= 4);
         }
+        // The asymmetric one is refused for a mirrored design, and says how
+        // to use it.
+        let e = Outline::resolve("side-frame", None)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("not mirror-symmetric") && e.contains("symmetry none"),
+            "{e}"
+        );
         let f = Outline::resolve("paper-frame", None).unwrap();
         assert_eq!(f.bbox(), [-100.0, -40.0, 100.0, 300.0]);
         assert_eq!(
@@ -392,8 +454,8 @@ mod tests {
             width_mm: 30.0,
             length_mm: 80.0,
         });
-        let a = Outline::from_svg(poly, Path::new("a.svg"), h).unwrap();
-        let b = Outline::from_svg(path, Path::new("b.svg"), h).unwrap();
+        let a = Outline::from_svg_for(poly, Path::new("a.svg"), h, Symmetry::Mirror).unwrap();
+        let b = Outline::from_svg_for(path, Path::new("b.svg"), h, Symmetry::Mirror).unwrap();
         assert_eq!(a.bbox(), [-100.0, -40.0, 100.0, 300.0]);
         assert!(
             (AreaMoments::of_ring(&a.ring).area_mm2 - AreaMoments::of_ring(&b.ring).area_mm2).abs()

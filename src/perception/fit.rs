@@ -345,6 +345,7 @@ pub fn fit_model_file(f: &Fitter, d: &Dataset, name: &str) -> Result<ModelFile> 
             "cross_validation": cv,
             "domain": domain_record(&x),
         }),
+        offset: None,
     })
 }
 

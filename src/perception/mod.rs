@@ -13,6 +13,7 @@ pub mod data;
 pub mod fit;
 pub(crate) mod gpr;
 pub mod linear;
+pub mod offset;
 pub(crate) mod power;
 pub mod prior;
 pub(crate) mod quadratic;
@@ -20,6 +21,7 @@ pub(crate) mod standardize;
 pub(crate) mod synthetic;
 
 use crate::error::{Error, Result};
+use crate::mass::MassProperties;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -151,6 +153,10 @@ pub struct ModelFile {
     /// Where the model comes from: free-form, but always with `source` and
     /// `description`.
     pub provenance: serde_json::Value,
+    /// The perceived lateral offset of the centre of mass, for asymmetric
+    /// targets ([`offset`]); absent: the model designs symmetric ones only.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub offset: Option<offset::OffsetFile>,
 }
 
 /// A loaded model: its file and the code that evaluates it.
@@ -160,6 +166,8 @@ pub struct Model {
     pub file: ModelFile,
     /// The evaluator.
     pub eval: Box<dyn PerceptionModel>,
+    /// The offset output, when the file has one.
+    pub offset: Option<offset::ComRatio>,
 }
 
 impl Model {
@@ -210,7 +218,13 @@ impl Model {
         let domain =
             domain_of(&file.provenance).map_err(|m| bad(format!("provenance.domain: {m}")))?;
         check_predictions(eval.as_ref(), domain).map_err(|m| bad(format!("parameters: {m}")))?;
-        Ok(Model { file, eval })
+        let offset = file
+            .offset
+            .as_ref()
+            .map(offset::ComRatio::from_file)
+            .transpose()
+            .map_err(|m| bad(format!("offset.{m}")))?;
+        Ok(Model { file, eval, offset })
     }
 
     /// Reads a model JSON file.
@@ -314,6 +328,36 @@ impl Model {
             }
             other => other,
         })
+    }
+
+    /// The perceived lateral offset of `p`'s centre of mass ([`offset`]);
+    /// `None` when the model has no offset output.
+    pub fn predict_offset(&self, p: &MassProperties) -> Option<Result<offset::PerceivedOffset>> {
+        self.offset.as_ref().map(|o| {
+            o.predict(p).map_err(|e| match e {
+                Error::ModelDomain { model, message } => Error::ModelDomain {
+                    model: format!("{} ({model})", self.file.name),
+                    message,
+                },
+                other => other,
+            })
+        })
+    }
+
+    /// Refuses a model without an offset output for an asymmetric design:
+    /// `what` says what asked for it.
+    pub fn require_offset(&self, what: &str) -> Result<()> {
+        if self.offset.is_some() {
+            return Ok(());
+        }
+        Err(Error::invalid(
+            crate::error::Field::Model,
+            format!(
+                "model '{}' predicts no lateral offset (its file has no `offset` output), so it cannot design {what}; \
+                 use a built-in model or fit one with an offset_mm column (`heft fit`)",
+                self.file.name
+            ),
+        ))
     }
 
     /// The features of the data a fitted model was fitted to,

@@ -155,6 +155,7 @@ pub fn derive() -> Result<ModelFile> {
             "fit_rms_relative_error": {"length": rms[0], "width": rms[1]},
             "fit_max_relative_error": {"length": worst[0], "width": worst[1]},
         }),
+        offset: Some(super::offset::derive_prior()?),
     })
 }
 
@@ -167,7 +168,7 @@ pub fn derive_json() -> Result<String> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::perception::power::Power;
 
@@ -199,6 +200,25 @@ mod tests {
         }
         assert_eq!(embedded.provenance["source"], "prior");
         assert!(embedded.is_prior);
+        assert_offsets_agree(&embedded, &fresh);
+    }
+
+    /// The offset outputs of an embedded and a freshly derived model file
+    /// agree to 1e-9.
+    pub(crate) fn assert_offsets_agree(embedded: &ModelFile, fresh: &ModelFile) {
+        use crate::perception::offset::ComRatio;
+        let read = |m: &ModelFile| ComRatio::from_file(m.offset.as_ref().unwrap()).unwrap();
+        let (a, b) = (read(embedded), read(fresh));
+        assert!(
+            (a.ln_intercept - b.ln_intercept).abs() < 1e-9,
+            "{a:?} vs {b:?}"
+        );
+        for k in 0..3 {
+            assert!(
+                (a.exponents[k] - b.exponents[k]).abs() < 1e-9,
+                "{a:?} vs {b:?}"
+            );
+        }
     }
 
     #[test]

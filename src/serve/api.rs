@@ -46,6 +46,9 @@ pub fn field_name(field: &Field) -> &str {
         Field::MinWeb => "min_web_mm",
         Field::Margin => "margin_mm",
         Field::Formats => "formats",
+        Field::Model => "model",
+        Field::Symmetry => "symmetry",
+        Field::TargetOffset => "target.offset_mm",
         Field::WShape
         | Field::WMass
         | Field::MinFeature

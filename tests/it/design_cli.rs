@@ -10,20 +10,6 @@ use crate::common;
 use common::*;
 use heft::document::Design;
 
-fn design(args: &[&str], name: &str) -> (Design, String, std::path::PathBuf) {
-    let dir = temp_dir(name);
-    let out = dir.join("out");
-    let mut all: Vec<&str> = vec!["design"];
-    all.extend_from_slice(args);
-    let out_s = out.display().to_string();
-    all.extend_from_slice(&["--out", &out_s]);
-    let o = heft(&all);
-    let (stdout, stderr) = text(&o);
-    assert!(o.status.success(), "heft {all:?} failed: {stderr}");
-    let d = Design::load(&out.join("design.json")).unwrap();
-    (d, stdout, out)
-}
-
 /// The design's answer to what it would take to reach its target.
 fn what_it_would_take(d: &Design) -> heft::document::run::WhatItTakesRecord {
     let r = d.result.reachable.as_ref().expect("a reachability record");
@@ -351,7 +337,7 @@ fn lightest_objective_is_lighter_and_within_the_tolerance() {
         light.request.options.objective,
         heft::document::run::ObjectiveRecord::Lightest { tolerance_mm: 1.5 }
     );
-    fails(
+    design_fails(
         &[
             "--target-size",
             "300x160",
@@ -425,35 +411,16 @@ fn threshold_rounding_is_selectable_and_reported() {
     );
 }
 
-/// Runs heft expecting exit code 2, an error naming `needle`, and no output.
-fn fails(args: &[&str], needle: &str, name: &str) {
-    let dir = temp_dir(name);
-    let out = dir.join("out");
-    let out_s = out.display().to_string();
-    let mut all: Vec<&str> = vec!["design"];
-    all.extend_from_slice(args);
-    all.extend_from_slice(&["--out", &out_s]);
-    let o = heft(&all);
-    let (_, stderr) = text(&o);
-    assert_eq!(o.status.code(), Some(2), "{all:?}: {stderr}");
-    assert!(
-        stderr.contains(needle),
-        "{all:?}: '{stderr}' lacks '{needle}'"
-    );
-    assert!(!stderr.contains("panicked"), "{stderr}");
-    assert!(!out.exists(), "output written despite the error");
-}
-
 #[test]
 fn negative_size_is_an_error() {
-    fails(&["--target-size", "-300x160"], "--target-size", "neg");
-    fails(&["--target-size", "300x0"], "--target-size", "zero");
-    fails(&["--target-size", "300by160"], "LxW", "garbled");
+    design_fails(&["--target-size", "-300x160"], "--target-size", "neg");
+    design_fails(&["--target-size", "300x0"], "--target-size", "zero");
+    design_fails(&["--target-size", "300by160"], "LxW", "garbled");
 }
 
 #[test]
 fn handle_that_does_not_fit_is_an_error() {
-    fails(
+    design_fails(
         &[
             "--target-size",
             "300x160",
@@ -463,7 +430,7 @@ fn handle_that_does_not_fit_is_an_error() {
         "does not fit",
         "handle",
     );
-    fails(
+    design_fails(
         &["--target-size", "300x160", "--handle-size", "300x80"],
         "does not fit",
         "handle-flag",
@@ -472,17 +439,17 @@ fn handle_that_does_not_fit_is_an_error() {
 
 #[test]
 fn unknown_material_and_weight_are_errors() {
-    fails(
+    design_fails(
         &["--target-size", "300x160", "--material", "balsa-2"],
         "unknown material 'balsa-2'",
         "material",
     );
-    fails(
+    design_fails(
         &["--target-size", "300x160", "--weight", "gold-9"],
         "unknown weight 'gold-9'",
         "weight",
     );
-    fails(
+    design_fails(
         &["--target-size", "300x160", "--outline", "paper-triangle"],
         "paper-frame",
         "outline-name",
@@ -493,14 +460,14 @@ fn unknown_material_and_weight_are_errors() {
 fn unreadable_or_malformed_files_are_errors() {
     let dir = temp_dir("files");
     let missing = dir.join("missing.json").display().to_string();
-    fails(
+    design_fails(
         &["--target-size", "300x160", "--model", &missing],
         "missing.json",
         "model-missing",
     );
     let bad = dir.join("bad.json");
     std::fs::write(&bad, "{ \"format\": \"heft-perception-model\", ").unwrap();
-    fails(
+    design_fails(
         &[
             "--target-size",
             "300x160",
@@ -515,7 +482,7 @@ fn unreadable_or_malformed_files_are_errors() {
         serde_json::from_str(heft::perception::prior::EMBEDDED_PRIOR_JSON).unwrap();
     m["family"] = "cubic".into();
     std::fs::write(&wrong, m.to_string()).unwrap();
-    fails(
+    design_fails(
         &[
             "--target-size",
             "300x160",
@@ -525,7 +492,7 @@ fn unreadable_or_malformed_files_are_errors() {
         "family 'cubic'",
         "model-family",
     );
-    fails(
+    design_fails(
         &[
             "--target-size",
             "300x160",
@@ -541,7 +508,7 @@ fn unreadable_or_malformed_files_are_errors() {
         "[[material]]\nname = \"x\"\nthickness_mm = 0\ndensity_g_per_cm3 = 1\n",
     )
     .unwrap();
-    fails(
+    design_fails(
         &[
             "--target-size",
             "300x160",
@@ -555,17 +522,17 @@ fn unreadable_or_malformed_files_are_errors() {
 
 #[test]
 fn impossible_mass_limit_is_an_error() {
-    fails(
+    design_fails(
         &["--target-size", "300x160", "--max-mass", "20"],
         "over the mass limit of 20 g",
         "too-light",
     );
-    fails(
+    design_fails(
         &["--target-size", "300x160", "--max-mass", "-5"],
         "--max-mass",
         "negative-mass",
     );
-    fails(
+    design_fails(
         &["--target-size", "300x160", "--w-shape", "0"],
         "--w-shape",
         "w-shape",
@@ -600,17 +567,17 @@ fn deformation_flags_and_bounds_are_checked() {
         v.extend_from_slice(extra);
         v
     };
-    fails(&with(&["--cage-points", "1"]), "--cage-points", "cage-1");
-    fails(
+    design_fails(&with(&["--cage-points", "1"]), "--cage-points", "cage-1");
+    design_fails(
         &with(&["--cage-points", "100000"]),
         "--cage-points",
         "cage-big",
     );
-    fails(&with(&["--ramp", "0"]), "--ramp", "ramp-0");
-    fails(&with(&["--ramp", "nan"]), "--ramp", "ramp-nan");
+    design_fails(&with(&["--ramp", "0"]), "--ramp", "ramp-0");
+    design_fails(&with(&["--ramp", "nan"]), "--ramp", "ramp-nan");
     // The guitar's head reaches y = -380 mm: 10 mm beyond the handle's far
     // end cannot hold it, and the error says what would.
-    fails(
+    design_fails(
         &["--template", "guitar", "--bound", "-110,110,-60,420"],
         "a y_min of -380.0 keeps it as it is",
         "head-cut",
@@ -841,7 +808,7 @@ fn a_material_without_mechanics_is_not_analysed_and_bad_mechanics_are_refused() 
          [material.mechanics]\nyoungs_modulus_mpa = 9000\nbending_strength_mpa = 60\npoisson_ratio = 0.7\n",
     )
     .unwrap();
-    fails(
+    design_fails(
         &[
             "--target-size",
             "300x160",

@@ -7,6 +7,7 @@
 
 mod common;
 
+mod asymmetric;
 mod calibration_cli;
 mod contract;
 mod design_cli;

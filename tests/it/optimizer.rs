@@ -87,6 +87,7 @@ fn design_for(outline: &Outline, model: &Model, target: ShapeSize) -> heft::docu
     let cat = Catalog::builtin();
     let req = DesignRequest {
         target,
+        target_offset_mm: None,
         outline,
         material: cat.material("mdf-5.5").unwrap(),
         weight: cat.weight("lead-9").unwrap(),
@@ -176,6 +177,7 @@ fn linear_model() -> Model {
         features: FeatureUnits::default(),
         parameters: eval.parameters(),
         provenance: serde_json::json!({"source": "test", "description": "linear least squares on the prior's reference plates"}),
+        offset: None,
     };
     Model::from_file(file, Path::new("test")).unwrap()
 }

@@ -113,6 +113,8 @@ def check_stl(path, d):
     I = about_origin(mesh)
     rho_b = d["controller"]["weight"]["density_g_per_cm3"] * 1e-3
     mass, ix, iy, my = mesh.mass, I[0, 0], I[1, 1], mesh.mass * mesh.center_mass[1]
+    # The tensor's off-diagonal entry is minus the product of inertia.
+    mx, ixy = mesh.mass * mesh.center_mass[0], -I[0, 1]
     for b in d["cut"]["balls"]:
         r = b["diameter_mm"] / 2
         m = rho_b * 4 / 3 * math.pi * r ** 3
@@ -121,9 +123,18 @@ def check_stl(path, d):
         ix += m * (y * y + 0.4 * r * r)
         iy += m * (x * x + 0.4 * r * r)
         my += m * y
+        mx += m * x
+        ixy += m * x * y
     mp = d["mass_properties"]
-    for name, got, want in [("mass_g", mass, mp["mass_g"]), ("ix_g_mm2", ix, mp["ix_g_mm2"]),
-                            ("iy_g_mm2", iy, mp["iy_g_mm2"]), ("my_g_mm", my, mp["my_g_mm"])]:
+    quantities = [("mass_g", mass, mp["mass_g"]), ("ix_g_mm2", ix, mp["ix_g_mm2"]),
+                  ("iy_g_mm2", iy, mp["iy_g_mm2"]), ("my_g_mm", my, mp["my_g_mm"])]
+    if d["request"]["options"]["grid"].get("symmetry") == "none":
+        quantities += [("mx_g_mm", mx, mp["mx_g_mm"]), ("ixy_g_mm2", ixy, mp["ixy_g_mm2"])]
+    else:
+        # Mirror-symmetric: no lateral moment, no product of inertia.
+        check(f"{path.name}: M_x and I_xy vanish (mirror-symmetric)",
+              abs(mx) < 1e-6 * my and abs(ixy) < 1e-6 * ix, f"{mx:.3g}, {ixy:.3g}")
+    for name, got, want in quantities:
         check(f"{path.name}: {name} with balls within 0.5 % of design.json", abs(got / want - 1) < 5e-3, f"{got:.6g} vs {want:.6g}")
 
 
@@ -342,6 +353,17 @@ def check_svg(path, d):
           abs(float(w[:-2]) - (bb[2] - bb[0] + 10)) < 2e-3 and abs(float(h[:-2]) - (bb[3] - bb[1] + 10)) < 2e-3, f"{w} x {h}")
 
 
+def check_five_files_and_heft_check(binary, out, d):
+    """Every file of a five-format design in `out` by its reader, and `heft check` of it."""
+    check_dxf(out / "controller.dxf", d)
+    check_svg(out / "controller.svg", d)
+    check_stl(out / "controller.stl", d)
+    check_3mf(out / "controller.3mf", d)
+    check_pdf(out / "assembly.pdf", d)
+    r = heft(binary, "check", str(out / "design.json"))
+    check(f"{out.name}: heft check passes", r.returncode == 0, r.stdout[-300:])
+
+
 def main():
     binary, work = sys.argv[1], Path(sys.argv[2])
     work.mkdir(parents=True, exist_ok=True)
@@ -385,13 +407,21 @@ def main():
         grid = d3["request"]["options"]["grid"]
         check(f"steel-3/8in: {grid['cell_size_mm']} mm cells and a {grid['margin_mm']} mm margin (the weight's, half of it)",
               grid["cell_size_mm"] == 11.0 and grid["margin_mm"] == 5.5 and d3["controller"]["weight"]["diameter_mm"] == 9.525)
-        check_dxf(steel / "controller.dxf", d3)
-        check_svg(steel / "controller.svg", d3)
-        check_stl(steel / "controller.stl", d3)
-        check_3mf(steel / "controller.3mf", d3)
-        check_pdf(steel / "assembly.pdf", d3)
-        r = heft(binary, "check", str(steel / "design.json"))
-        check("steel-3/8in: heft check passes", r.returncode == 0, r.stdout[-300:])
+        check_five_files_and_heft_check(binary, steel, d3)
+
+    # An asymmetric design: its centre of mass beside the handle axis, every
+    # cell a variable of its own; trimesh recomputes M_x and I_xy from the STL.
+    side = work / "side-frame"
+    r = heft(binary, "design", "--target-size", "260x180", "--target-offset", "25", "--symmetry", "none",
+             "--outline", "side-frame", "--model", "true-size", "--out", str(side), "--formats", "dxf,svg,stl,3mf,pdf")
+    check("heft design --symmetry none --target-offset 25 writes five files", r.returncode == 0, (r.stdout + r.stderr)[-300:])
+    if r.returncode == 0:
+        d4 = json.loads((side / "design.json").read_text())
+        o = d4["result"]["predicted_offset_mm"]
+        check(f"side-frame: predicted offset {o:.3f} mm within 1 mm of the 25 mm target", abs(o - 25) <= 1.0)
+        check("side-frame: the design is not mirror-symmetric (M_x / m > 5 mm)",
+              d4["mass_properties"]["mx_g_mm"] / d4["mass_properties"]["mass_g"] > 5.0)
+        check_five_files_and_heft_check(binary, side, d4)
 
     passed = sum(RESULTS)
     failed = len(RESULTS) - passed

@@ -190,6 +190,7 @@ pub fn fact_outline(space: &FactSpace) -> Result<Outline> {
             &DeformOptions::default(),
             None,
             None,
+            crate::outline::Symmetry::Mirror,
             &mut RigCache::default(),
         )?
         .outline),
@@ -258,6 +259,7 @@ pub fn derive_from(facts: &[Fact]) -> Result<Derived> {
                     iy_g_mm2: f[1],
                     my_g_mm: f[2],
                     mx_g_mm: 0.0,
+                    ixy_g_mm2: 0.0,
                 },
                 p,
             )
@@ -293,6 +295,7 @@ fn fact_spaces(
         let outline = fact_outline(&fact.space)?;
         let req = DesignRequest {
             target: fact.target,
+            target_offset_mm: None,
             outline: &outline,
             material,
             weight,
@@ -380,6 +383,7 @@ pub fn derive_file() -> Result<ModelFile> {
             "witness_tolerance_mm": WITNESS_TOLERANCE_MM,
             "penalty_levels": d.levels,
         }),
+        offset: Some(crate::perception::offset::derive_prior()?),
     })
 }
 
@@ -428,5 +432,6 @@ mod tests {
         }
         assert_eq!(embedded.name, NAME);
         assert!(embedded.is_prior);
+        crate::perception::prior::tests::assert_offsets_agree(&embedded, &fresh);
     }
 }

@@ -97,6 +97,7 @@ pub fn run_bench(a: &BenchSessionArgs, out: &mut dyn std::io::Write) -> anyhow::
             }
             let t = Instant::now();
             let c = run(&DesignRequest {
+                target_offset_mm: None,
                 target,
                 outline: &outline,
                 material: &material,

@@ -360,6 +360,7 @@ mod tests {
                 iy_g_mm2: 4e5,
                 my_g_mm: 1.2e4,
                 mx_g_mm: 0.0,
+                ixy_g_mm2: 0.0,
             },
             pairs: vec![vec![[-15.0, 55.0], [15.0, 55.0]], vec![[5.0, 205.0]]],
             cell_size_mm: 10.0,

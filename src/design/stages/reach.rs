@@ -19,7 +19,9 @@
 //! decomposition ([`crate::design::simplicial`]: LPs of the gradient and the
 //! best point of the hull of their vertices; a few LPs when the bound is at a
 //! vertex, as under the power prior, and no creeping through a face when it
-//! is inside one), finished by the damped SQP only when it stops short.
+//! is inside one), finished by the damped SQP only when it stops short. An
+//! asymmetric design's range of perceived lateral offset is found the same
+//! way, maximizing `±f_O`.
 //!
 //! # Units
 //! mm.
@@ -55,6 +57,9 @@ pub struct Ranges {
     pub region_mm: Vec<[f64; 2]>,
     /// Diagnostics of the solves, one per direction, in the same order.
     pub solves: Vec<SolveDiagnostics>,
+    /// `[min, max]` perceived lateral offset, mm, of an asymmetric design.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub offset_mm: Option<[f64; 2]>,
 }
 
 /// Computes the reachable region and ranges: along each direction `d` of
@@ -79,21 +84,21 @@ pub fn ranges(input: &StageInput) -> Result<Ranges> {
         model: input.model,
         max_mass_g: input.max_mass_g,
     };
-    let sweep = |ks: std::ops::Range<usize>| -> Result<Vec<([f64; 2], SolveDiagnostics)>> {
+    let asymmetric = input.target_offset_mm.is_some();
+    // One sweep per half of the directions; with an asymmetric design, the
+    // first also finds the greatest offset and the second the least.
+    type Swept = (Vec<([f64; 2], SolveDiagnostics)>, Option<f64>);
+    let sweep = |ks: std::ops::Range<usize>, offset_sign: f64| -> Result<Swept> {
         let mut out = Vec::with_capacity(ks.len());
         let mut x = vec![0.0; 2 * n];
         let mut known = Vertices::default();
-        for k in ks {
-            let angle = std::f64::consts::TAU * k as f64 / REGION_DIRECTIONS as f64;
-            // Exact zeros on the axes, so each axis bound is one output alone.
-            let d = [angle.cos(), angle.sin()].map(|v| if v.abs() < 1e-12 { 0.0 } else { v });
-            let objective = Objective::toward(d);
+        let solve_toward = |objective: &Objective, x: &[f64], known: &mut Vertices| {
             let mut r = simplicial::solve(
                 "reachable region",
                 &polytope,
-                &objective,
-                &x,
-                &mut known,
+                objective,
+                x,
+                known,
                 &range_solver,
             )?;
             if r.diagnostics.status != SolveStatus::Converged {
@@ -104,35 +109,53 @@ pub fn ranges(input: &StageInput) -> Result<Ranges> {
                     "reachable region",
                     &space,
                     input.model,
-                    &objective,
+                    objective,
                     input.max_mass_g,
                     &r.x,
                     &range_solver,
                 )?;
                 r.diagnostics.qp_solves += lps;
             }
+            Ok::<_, crate::error::Error>(r)
+        };
+        for k in ks {
+            let angle = std::f64::consts::TAU * k as f64 / REGION_DIRECTIONS as f64;
+            // Exact zeros on the axes, so each axis bound is one output alone.
+            let d = [angle.cos(), angle.sin()].map(|v| if v.abs() < 1e-12 { 0.0 } else { v });
+            let r = solve_toward(&Objective::toward(d), &x, &mut known)?;
             let f = input.model.predict(space.eval(&r.x).0.features())?;
             out.push(([f.length_mm, f.width_mm], r.diagnostics));
             x = space.toward_base_within(r.x, input.max_mass_g);
         }
-        Ok(out)
+        let offset = if asymmetric {
+            let objective = Objective::toward_all([0.0, 0.0, offset_sign]);
+            let r = solve_toward(&objective, &x, &mut known)?;
+            let props = space.eval(&r.x).0;
+            let (values, _) = crate::design::cost::predict_outputs(input.model, &props, true)?;
+            Some(values[crate::design::cost::OFFSET])
+        } else {
+            None
+        };
+        Ok((out, offset))
     };
     let half = REGION_DIRECTIONS / 2;
     let (first, second) = std::thread::scope(|scope| {
-        let other = scope.spawn(|| sweep(half..REGION_DIRECTIONS));
-        let first = sweep(0..half);
+        let other = scope.spawn(|| sweep(half..REGION_DIRECTIONS, -1.0));
+        let first = sweep(0..half, 1.0);
         (first, other.join())
     });
-    let second = second.map_err(|_| {
+    let (second, least_offset) = second.map_err(|_| {
         crate::error::Error::Internal("reachable region: a sweep panicked".into())
     })??;
+    let (first, greatest_offset) = first?;
     let (region, solves): (Vec<[f64; 2]>, Vec<SolveDiagnostics>) =
-        first?.into_iter().chain(second).unzip();
+        first.into_iter().chain(second).unzip();
     let axis = |k: usize, i: usize| region[k * REGION_DIRECTIONS / 4][i];
     Ok(Ranges {
         length_mm: [axis(2, 0), axis(0, 0)],
         width_mm: [axis(3, 1), axis(1, 1)],
         region_mm: region,
         solves,
+        offset_mm: least_offset.zip(greatest_offset).map(|(lo, hi)| [lo, hi]),
     })
 }

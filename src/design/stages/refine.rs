@@ -507,6 +507,7 @@ mod tests {
                 length_mm: 588.0,
                 width_mm: 314.0,
             },
+            target_offset_mm: None,
             outline: &outline,
             material: catalog.material("mdf-5.5").unwrap(),
             weight: catalog.weight("lead-9").unwrap(),

@@ -61,6 +61,41 @@ pub fn heft_default_model(args: &[&str]) -> Output {
         .expect("heft runs")
 }
 
+/// Runs `heft design ARGS --out DIR/out` in a fresh folder named `name`:
+/// its output, the output folder and the whole command line.
+fn run_design(args: &[&str], name: &str) -> (Output, PathBuf, String) {
+    let out = temp_dir(name).join("out");
+    let out_s = out.display().to_string();
+    let mut all: Vec<&str> = vec!["design"];
+    all.extend_from_slice(args);
+    all.extend_from_slice(&["--out", &out_s]);
+    (heft(&all), out, format!("{all:?}"))
+}
+
+/// `heft design ARGS --out DIR/out` in a fresh folder named `name`, which
+/// must succeed: the design, its report and the output folder.
+pub fn design(args: &[&str], name: &str) -> (heft::document::Design, String, PathBuf) {
+    let (o, out, all) = run_design(args, name);
+    let (stdout, stderr) = text(&o);
+    assert!(o.status.success(), "heft {all} failed: {stderr}");
+    let d = heft::document::Design::load(&out.join("design.json")).unwrap();
+    (d, stdout, out)
+}
+
+/// Runs `heft design ARGS --out DIR/out` in a fresh folder named `name`,
+/// expecting exit code 2, an error naming `needle`, and no output.
+pub fn design_fails(args: &[&str], needle: &str, name: &str) {
+    let (o, out, all) = run_design(args, name);
+    let (_, stderr) = text(&o);
+    assert_eq!(o.status.code(), Some(2), "{all}: {stderr}");
+    assert!(
+        stderr.contains(needle),
+        "{all}: '{stderr}' lacks '{needle}'"
+    );
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert!(!out.exists(), "output written despite the error");
+}
+
 /// A fixture path.
 pub fn fixture(rel: &str) -> String {
     Path::new(env!("CARGO_MANIFEST_DIR"))
