@@ -172,7 +172,7 @@ pub fn design(spec: &DesignSpec) -> Result<Designed> {
     )?;
     let req = DesignRequest {
         target: resolved.target,
-        target_offset_mm: spec.target_offset_mm,
+        target_offset_mm: spec.target_offset_mm.or(resolved.target_offset_mm),
         outline: &resolved.outline,
         material: &material,
         weight: &weight,

@@ -16,4 +16,6 @@ pub mod target;
 pub use design::{design, DesignSpec, Designed};
 pub use export::{check, check_and_render, render_checked, CheckSpec, Checked};
 pub use session::{DesignSession, SessionDesigned, SessionRequest, DEFAULT_BOUND};
-pub use target::{resolve_target, BoundSpec, DeformKind, ResolvedTarget, TargetSpec};
+pub use target::{
+    resolve_target, resolve_target_for, BoundSpec, DeformKind, ResolvedTarget, TargetSpec,
+};

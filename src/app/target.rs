@@ -8,7 +8,7 @@
 use crate::deform::{deform_cached, DeformOptions, Method, RigCache};
 use crate::document::TargetSource;
 use crate::error::{Error, Field, Result};
-use crate::import::from_model::{target_from_model, Frame, HandleSpec};
+use crate::import::from_model::{target_from_model_for, Frame, HandleSpec};
 use crate::import::model::{Model3, ModelUnits};
 use crate::import::templates;
 use crate::outline::{Bound, Handle, Outline, ShapeSize, Symmetry};
@@ -117,8 +117,19 @@ pub struct ResolvedTarget {
     pub warnings: Vec<String>,
 }
 
-/// Resolves a template or model target (not a size, which has no outline).
+/// Resolves a template or model target (not a size, which has no outline)
+/// for a mirror-symmetric design.
 pub fn resolve_target(target: &TargetSpec, handle: Option<Handle>) -> Result<ResolvedTarget> {
+    resolve_target_for(target, handle, Symmetry::Mirror)
+}
+
+/// [`resolve_target`] for a design of `symmetry`: for [`Symmetry::None`] the
+/// target's outline is kept as it is, not mirrored.
+pub fn resolve_target_for(
+    target: &TargetSpec,
+    handle: Option<Handle>,
+    symmetry: Symmetry,
+) -> Result<ResolvedTarget> {
     match target {
         TargetSpec::Size(_) => Err(Error::invalid(
             Field::TargetSize,
@@ -130,17 +141,17 @@ pub fn resolve_target(target: &TargetSpec, handle: Option<Handle>) -> Result<Res
             handle: spec,
         } => {
             let model = Model3::load(path, *units)?;
-            model_target(&model, spec, path.display().to_string(), handle)
+            model_target(&model, spec, path.display().to_string(), handle, symmetry)
         }
         TargetSpec::Loaded {
             model,
             name,
             handle: spec,
-        } => model_target(model, spec, name.clone(), handle),
+        } => model_target(model, spec, name.clone(), handle, symmetry),
         TargetSpec::Template(name) => {
-            let mut t = templates::target(name)?;
+            let mut t = templates::target_for(name, symmetry)?;
             if let Some(h) = handle {
-                t = Outline::new(t.name.clone(), t.ring.clone(), h, Path::new(name))?;
+                t = Outline::new_for(t.name.clone(), t.ring.clone(), h, Path::new(name), symmetry)?;
             }
             Ok(ResolvedTarget {
                 kind: "template",
@@ -160,8 +171,9 @@ fn model_target(
     spec: &HandleSpec,
     origin: String,
     handle: Option<Handle>,
+    symmetry: Symmetry,
 ) -> Result<ResolvedTarget> {
-    let t = target_from_model(model, spec, model.mm_per_unit, handle, &origin)?;
+    let t = target_from_model_for(model, spec, model.mm_per_unit, handle, &origin, symmetry)?;
     Ok(ResolvedTarget {
         kind: "model",
         name: origin,
@@ -188,6 +200,9 @@ pub(crate) struct Resolved {
     pub(crate) target_outline: Option<Outline>,
     /// A model's handle frame.
     pub(crate) frame: Option<Frame>,
+    /// The lateral offset of a template's or model's centre of mass as a
+    /// homogeneous plate of its outline, mm, for an asymmetric design.
+    pub(crate) target_offset_mm: Option<f64>,
 }
 
 /// A target given by its size alone: the controller's outline as named
@@ -225,14 +240,17 @@ fn size_only(
         warnings: vec![],
         target_outline: None,
         frame: None,
+        target_offset_mm: None,
     })
 }
 
 /// Resolves the target and the controller's outline: a size with a given
 /// outline, or a target outline deformed into the bound (`bbw` by default
 /// when a bound is given), or given with [`DeformKind::None`]; a cage's rig
-/// is taken from (and kept in) `rigs`. An asymmetric design
-/// ([`Symmetry::None`]) takes a size target and an outline of any shape.
+/// is taken from (and kept in) `rigs`. For an asymmetric design
+/// ([`Symmetry::None`]) nothing is mirrored: a template's or a model's
+/// outline is kept as it is, deformed as it is, and its lateral offset is
+/// its outline's centre of area (the object as a homogeneous plate).
 #[expect(
     clippy::too_many_arguments,
     reason = "the target, the bound, the outline and how they meet, each a plain value"
@@ -250,14 +268,7 @@ pub(crate) fn target_and_outline(
     if let TargetSpec::Size(size) = target {
         return size_only(*size, bound, deform, outline, handle, symmetry);
     }
-    if symmetry == Symmetry::None {
-        return Err(Error::invalid(
-            Field::Symmetry,
-            "none designs for a target size (with its lateral offset); a template or model target \
-             is still made mirror-symmetric: leave symmetry at mirror for it",
-        ));
-    }
-    let t = resolve_target(target, handle)?;
+    let t = resolve_target_for(target, handle, symmetry)?;
     let mut warnings = t.warnings;
     let tgt = t.outline;
     let tb = tgt.bbox();
@@ -281,7 +292,7 @@ pub(crate) fn target_and_outline(
                 )
             })?;
             (
-                Outline::resolve(name, handle)?,
+                Outline::resolve_for(name, handle, symmetry)?,
                 serde_json::json!({"method": "none"}),
             )
         }
@@ -292,13 +303,18 @@ pub(crate) fn target_and_outline(
                     "needs a bound (XMIN,XMAX,YMIN,YMAX) or a largest size (WxL)",
                 )
             })?;
-            let d = deform_cached(&tgt, b, method, deform_options, rigs)?;
+            let options = DeformOptions {
+                symmetry,
+                ..*deform_options
+            };
+            let d = deform_cached(&tgt, b, method, &options, rigs)?;
             warnings.extend(d.warnings(&tgt, b));
-            let outline = Outline::new(
+            let outline = Outline::new_for(
                 format!("{} deformed into the bound", tgt.name),
                 d.ring.clone(),
                 tgt.handle,
                 Path::new(&tgt.name),
+                symmetry,
             )?;
             let record = serde_json::to_value(&d)
                 .map_err(|e| Error::Internal(format!("deformation record: {e}")))?;
@@ -315,6 +331,11 @@ pub(crate) fn target_and_outline(
         asymmetry_mm: t.asymmetry_mm,
         warnings: warnings.clone(),
     };
+    // The target's offset: its outline's as a homogeneous plate.
+    let target_offset_mm = (symmetry == Symmetry::None).then(|| {
+        let m = crate::geometry::AreaMoments::of_ring(&tgt.ring);
+        m.sx_mm3 / m.area_mm2
+    });
     Ok(Resolved {
         target: size,
         outline,
@@ -322,5 +343,6 @@ pub(crate) fn target_and_outline(
         warnings,
         target_outline: Some(tgt),
         frame: t.frame,
+        target_offset_mm,
     })
 }

@@ -22,7 +22,9 @@
 //! repeats.
 //! The deformed outline must lie in Ω, keep the handle, have no flipped
 //! triangle and no self-intersection; it is made exactly mirror-symmetric
-//! from its `x ≥ 0` half.
+//! from its `x ≥ 0` half (an asymmetric target's, for a design of symmetry
+//! none, is kept as it is: the squeeze map and the cage's weights take any
+//! outline; Ω stays symmetric about the axis).
 //!
 //! `--deform scale` applies a plain anisotropic scale beyond the handle's ends
 //! to the outline directly (an affine fit, for comparison); `--deform none`
@@ -43,7 +45,7 @@ use crate::error::{Error, Field, Result};
 use crate::geometry::polygon::{bbox, first_self_intersection};
 use crate::geometry::{Point, Ring};
 use crate::outline::Bound;
-use crate::outline::Outline;
+use crate::outline::{Outline, Symmetry};
 use clipper2::{FillRule, Milli, Paths};
 use serde::Serialize;
 use skinning::Affine;
@@ -152,6 +154,10 @@ pub struct DeformOptions {
     pub ramp_mm: f64,
     /// Passes to bring the outline into Ω. Default [`DEFAULT_MAX_PASSES`].
     pub max_passes: usize,
+    /// Whether the result is made exactly mirror-symmetric from its `x ≥ 0`
+    /// half ([`Symmetry::Mirror`]) or kept as the method gives it, for an
+    /// asymmetric design. Default mirror.
+    pub symmetry: Symmetry,
 }
 
 impl Default for DeformOptions {
@@ -160,6 +166,7 @@ impl Default for DeformOptions {
             cage_points: DEFAULT_CAGE_POINTS,
             ramp_mm: squeeze::DEFAULT_RAMP_MM,
             max_passes: DEFAULT_MAX_PASSES,
+            symmetry: Symmetry::Mirror,
         }
     }
 }
@@ -388,23 +395,32 @@ pub fn deform_cached(
             cage::deform(outline, b, kept, options, &rig)?
         }
     };
-    let (ring, projection_mm) = into_bound(&d.ring, b, method, d.passes)?;
+    let (ring, projection_mm) = into_bound(&d.ring, b, method, d.passes, options.symmetry)?;
     d.ring = ring;
     d.projection_mm = projection_mm;
     Ok(d)
 }
 
-/// The method's ring made mirror-symmetric from its `x ≥ 0` half and then
-/// projected onto Ω (each coordinate clamped to Ω's), so the result lies in
+/// The method's ring made mirror-symmetric from its `x ≥ 0` half (for
+/// [`Symmetry::Mirror`]) and then projected onto Ω (each coordinate clamped to Ω's), so the result lies in
 /// Ω exactly whatever the rounding of the methods' iterations; refused when
 /// that moves a vertex more than [`MAX_PROJECTION_MM`] or makes the outline
 /// intersect itself. Returns the ring and the largest move, mm.
-fn into_bound(ring: &[Point], b: Bound, method: Method, passes: usize) -> Result<(Ring, f64)> {
+fn into_bound(
+    ring: &[Point],
+    b: Bound,
+    method: Method,
+    passes: usize,
+    symmetry: Symmetry,
+) -> Result<(Ring, f64)> {
     let stage = match method {
         Method::Bbw => "cage deformation",
         Method::Scale => "scale deformation",
     };
-    let sym = symmetrize(ring)?;
+    let sym = match symmetry {
+        Symmetry::Mirror => symmetrize(ring)?,
+        Symmetry::None => ring.to_vec(),
+    };
     let o = overshoot(&sym, b);
     let worst = o[0].max(o[1]).max(o[2]);
     if worst > MAX_PROJECTION_MM {

@@ -28,8 +28,13 @@
 //! than a poor answer; the caller then solves the QP by interior point.
 //!
 //! # Shapes
-//! `residuals`: ≤ 2 rows `J_i` of #variables each; `q`, `g`, `lo`, `hi`, `x`:
-//! #variables.
+//! `residuals`: ≤ [`OUTPUTS`] rows `J_i` of #variables each; `q`, `g`, `lo`,
+//! `hi`, `x`: #variables.
+
+use super::cost::OUTPUTS;
+
+/// Unknowns of the dual: one per residual and the row's multiplier.
+const DUAL_UNKNOWNS: usize = OUTPUTS + 1;
 
 /// Most Newton steps on the dual.
 pub const MAX_NEWTON_STEPS: usize = 100;
@@ -76,7 +81,7 @@ impl Ord for Event {
     }
 }
 
-/// A box QP with up to two squared residuals and one linear row.
+/// A box QP with up to [`OUTPUTS`] squared residuals and one linear row.
 pub(crate) struct BoxQp<'a> {
     /// Damping `λ > 0`.
     pub lambda: f64,
@@ -167,7 +172,7 @@ impl BoxQp<'_> {
                 return Some(());
             }
             // Generalized Hessian (negated, so positive definite) on the free set.
-            let mut h = [[0.0f64; 3]; 3];
+            let mut h = [[0.0f64; DUAL_UNKNOWNS]; DUAL_UNKNOWNS];
             for (i, &(s, _, _)) in self.residuals.iter().enumerate() {
                 h[i][i] = 1.0 / (2.0 * s);
             }
@@ -175,7 +180,7 @@ impl BoxQp<'_> {
                 if x[j] <= self.lo[j] || x[j] >= self.hi[j] {
                     continue;
                 }
-                let col: [f64; 3] = std::array::from_fn(|i| {
+                let col: [f64; DUAL_UNKNOWNS] = std::array::from_fn(|i| {
                     if i < k {
                         self.residuals[i].2[j]
                     } else if i == k && with_mu {
@@ -414,8 +419,12 @@ impl BoxQp<'_> {
 
 /// Solves `H d = grad` for the symmetric positive definite leading `m × m`
 /// block of `h` (Cholesky); `None` when it is not positive definite.
-fn solve_spd(h: &[[f64; 3]; 3], grad: &[f64], m: usize) -> Option<Vec<f64>> {
-    let mut l = [[0.0f64; 3]; 3];
+fn solve_spd(
+    h: &[[f64; DUAL_UNKNOWNS]; DUAL_UNKNOWNS],
+    grad: &[f64],
+    m: usize,
+) -> Option<Vec<f64>> {
+    let mut l = [[0.0f64; DUAL_UNKNOWNS]; DUAL_UNKNOWNS];
     for i in 0..m {
         for j in 0..=i {
             let s: f64 = (0..j).map(|k| l[i][k] * l[j][k]).sum();

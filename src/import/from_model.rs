@@ -14,7 +14,8 @@
 //! (clipper2), holes filled, the handle rectangle added, then made
 //! mirror-symmetric about the handle axis (union with its mirror image);
 //! when the object is far from symmetric a warning with the word
-//! "asymmetric" gives the offset of its centre of area from the axis.
+//! "asymmetric" gives the offset of its centre of area from the axis. For an
+//! asymmetric design (symmetry none) the projection is kept as it is.
 //!
 //! # Units
 //! mm, handle frame.
@@ -26,7 +27,7 @@ use crate::geometry::offset::{from_paths, to_paths};
 use crate::geometry::polygon::{bbox, mirror_x, point_in_ring, rectangle_ring};
 use crate::geometry::{AreaMoments, Point, Ring};
 use crate::outline::ShapeSize;
-use crate::outline::{Handle, Outline, DEFAULT_HANDLE};
+use crate::outline::{Handle, Outline, Symmetry, DEFAULT_HANDLE};
 use nalgebra::{Matrix3, Vector3};
 use std::path::Path;
 
@@ -266,6 +267,26 @@ pub fn target_from_model(
     handle_size: Option<Handle>,
     name: &str,
 ) -> Result<ModelTarget> {
+    target_from_model_for(
+        model,
+        spec,
+        mm_per_unit,
+        handle_size,
+        name,
+        Symmetry::Mirror,
+    )
+}
+
+/// [`target_from_model`] for a design of `symmetry`: for [`Symmetry::None`]
+/// the projected outline is kept as it is, not mirrored.
+pub fn target_from_model_for(
+    model: &Model3,
+    spec: &HandleSpec,
+    mm_per_unit: f64,
+    handle_size: Option<Handle>,
+    name: &str,
+    symmetry: Symmetry,
+) -> Result<ModelTarget> {
     let (frame, handle, handle_warning) = handle_frame(model, spec, mm_per_unit, handle_size)?;
     let local: Vec<Point> = model
         .positions
@@ -292,13 +313,20 @@ pub fn target_from_model(
     warnings.extend(dropped_pieces(&ring, pieces));
     let m = AreaMoments::of_ring(&ring);
     let asymmetry_mm = m.sx_mm3 / m.area_mm2;
-    if asymmetry_mm.abs() > ASYMMETRY_MM.max(ASYMMETRY_FRACTION * (b[2] - b[0])) {
-        warnings.push(format!(
-            "the target is asymmetric: its centre of area is {asymmetry_mm:+.1} mm from the handle axis; heft designs from its mirror-symmetrized outline (asymmetric designs are not supported yet)"
-        ));
-    }
-    let sym_ring = symmetrized(&ring)?;
-    let outline = Outline::new(name.to_string(), sym_ring, handle, Path::new(name))?;
+    let outline = match symmetry {
+        Symmetry::Mirror => {
+            if asymmetry_mm.abs() > ASYMMETRY_MM.max(ASYMMETRY_FRACTION * (b[2] - b[0])) {
+                warnings.push(format!(
+                    "the target is asymmetric: its centre of area is {asymmetry_mm:+.1} mm from the handle axis; heft designs from its mirror-symmetrized outline (symmetry none designs it as it is)"
+                ));
+            }
+            let sym_ring = symmetrized(&ring)?;
+            Outline::new(name.to_string(), sym_ring, handle, Path::new(name))?
+        }
+        Symmetry::None => {
+            Outline::new_for(name.to_string(), ring, handle, Path::new(name), symmetry)?
+        }
+    };
     let bb = outline.bbox();
     Ok(ModelTarget {
         size: ShapeSize {

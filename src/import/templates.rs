@@ -1,5 +1,6 @@
 //! Built-in targets: the paper's Figure 10 objects (a sword, a tennis racket,
-//! a guitar held by its neck) and its five user-study shapes (Table 2), each
+//! a guitar held by its neck), its five user-study shapes (Table 2) and two
+//! asymmetric objects (an axe, a hammer: designed with symmetry none), each
 //! an outline with its handle in the handle frame (`templates/targets/`).
 
 use crate::error::{Error, Result};
@@ -37,10 +38,21 @@ pub const BUILTIN_TARGETS: &[(&str, &str)] = &[
         "test-320x180",
         include_str!("../../templates/targets/test-320x180.json"),
     ),
+    ("axe", include_str!("../../templates/targets/axe.json")),
+    (
+        "hammer",
+        include_str!("../../templates/targets/hammer.json"),
+    ),
 ];
 
-/// A built-in target by name.
+/// A built-in target by name, for a mirror-symmetric design.
 pub fn target(name: &str) -> Result<Outline> {
+    target_for(name, Symmetry::Mirror)
+}
+
+/// A built-in target by name, for a design of `symmetry`: an asymmetric
+/// target (the axe, the hammer) only for [`Symmetry::None`].
+pub fn target_for(name: &str, symmetry: Symmetry) -> Result<Outline> {
     let (_, json) = BUILTIN_TARGETS
         .iter()
         .find(|(n, _)| *n == name)
@@ -53,7 +65,7 @@ pub fn target(name: &str) -> Result<Outline> {
                 .collect::<Vec<_>>()
                 .join(", "),
         })?;
-    Outline::from_json(json, Path::new(name), None)
+    Outline::from_json_for(json, Path::new(name), None, symmetry)
 }
 
 /// A built-in template in the listing.
@@ -104,15 +116,22 @@ mod tests {
     #[test]
     fn every_template_loads_with_its_documented_size() {
         for (name, _) in BUILTIN_TARGETS {
-            target(name).unwrap();
+            target_for(name, Symmetry::None).unwrap();
+        }
+        // The asymmetric ones need symmetry none, and say so.
+        for name in ["axe", "hammer"] {
+            let e = target(name).unwrap_err().to_string();
+            assert!(e.contains("symmetry none"), "{e}");
         }
         for (name, l, w) in [
             ("test-640x180", 640.0, 180.0),
             ("test-320x380", 320.0, 380.0),
             ("sword", 840.0, 180.0),
             ("guitar", 625.0, 370.0),
+            ("axe", 640.0, 185.0),
+            ("hammer", 350.0, 140.0),
         ] {
-            let b = target(name).unwrap().bbox();
+            let b = target_for(name, Symmetry::None).unwrap().bbox();
             assert!(
                 (b[3] - l).abs() < 0.5 && (b[2] - b[0] - w).abs() < 0.5,
                 "{name}: {b:?}"

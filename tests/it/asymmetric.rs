@@ -97,15 +97,8 @@ fn what_an_asymmetric_design_cannot_do_is_a_clear_error() {
         "asym-outline-mirrored",
     );
     design_fails(
-        &[
-            "--template",
-            "sword",
-            "--max-size",
-            "200x700",
-            "--symmetry",
-            "none",
-        ],
-        "invalid --symmetry",
+        &["--template", "axe", "--max-size", "200x400"],
+        "(at most 0.50 % accepted; an asymmetric design takes it with symmetry none)",
         "asym-template",
     );
     let offset = [
@@ -138,6 +131,47 @@ fn what_an_asymmetric_design_cannot_do_is_a_clear_error() {
         "asym-symmetric-without-offset",
     );
     assert!(d.is_reachable());
+}
+
+/// The axe template, asymmetric, designs into a bound with symmetry none:
+/// its outline is deformed as it is (not mirrored), its target offset is
+/// its outline's centre of area, and its balls sit on the bit's side.
+#[test]
+fn the_axe_template_designs_asymmetric_into_a_bound() {
+    // The default model: under the true-size prior an axe squeezed into
+    // 400 mm cannot feel 640 mm long.
+    let args = [
+        "--template",
+        "axe",
+        "--max-size",
+        "200x400",
+        "--symmetry",
+        "none",
+        "--model",
+        "paper-consistent",
+    ];
+    let (d, stdout, _) = design(&args, "asym-axe");
+    let t = d.request.target_offset_mm.expect("the template's offset");
+    let outline = heft::outline::Outline::resolve_for("axe", None, heft::outline::Symmetry::None);
+    assert!(outline.is_err(), "a target template is not an outline");
+    let axe = heft::import::templates::target_for("axe", heft::outline::Symmetry::None).unwrap();
+    let a = heft::geometry::AreaMoments::of_ring(&axe.ring);
+    assert!((t - a.sx_mm3 / a.area_mm2).abs() < 1e-9, "{t}");
+    assert!(t > 30.0, "{t}");
+    let o = d.result.predicted_offset_mm.unwrap();
+    assert!(
+        (o - t).abs() < 5.0,
+        "offset {o} for a target of {t}:\n{stdout}"
+    );
+    // Deformed as it is: reaching farther to +x than to −x, inside the bound.
+    let xs = d.controller.outline.iter().map(|p| p[0]);
+    let (lo, hi) = xs.fold((0.0f64, 0.0f64), |(lo, hi), x| (lo.min(x), hi.max(x)));
+    assert!(hi > -lo + 50.0 && hi <= 100.0 + 1e-6, "x {lo}..{hi}");
+    assert!(d.cut.balls.iter().filter(|b| b.center_mm[0] > 0.0).count() * 2 > d.cut.balls.len());
+    let e = heft::import::templates::target("axe")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("symmetry none"), "{e}");
 }
 
 /// A design file whose cells are paired although its grid is asymmetric is

@@ -115,6 +115,21 @@ fn asymmetric_object_warns_with_the_offset() {
     // The outline is symmetrized: as wide on both sides.
     let b = t.outline.bbox();
     assert!((b[0] + b[2]).abs() < 1e-6, "{b:?}");
+    // For an asymmetric design it is kept as it is, without the warning.
+    let kept = heft::import::from_model::target_from_model_for(
+        &m,
+        &HandleSpec::Named("Grip".into()),
+        1.0,
+        None,
+        "axe",
+        heft::outline::Symmetry::None,
+    )
+    .unwrap();
+    assert!(kept.warnings.is_empty(), "{:?}", kept.warnings);
+    let k = kept.outline.bbox();
+    assert!((k[0] + k[2]).abs() > 10.0, "{k:?}");
+    let a = heft::geometry::AreaMoments::of_ring(&kept.outline.ring);
+    assert!((a.sx_mm3 / a.area_mm2 - t.asymmetry_mm).abs() < 1.0);
 }
 
 /// The example models of the README, `fixtures/models/sword.glb` and

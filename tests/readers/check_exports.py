@@ -423,6 +423,22 @@ def main():
               d4["mass_properties"]["mx_g_mm"] / d4["mass_properties"]["mass_g"] > 5.0)
         check_five_files_and_heft_check(binary, side, d4)
 
+    # The asymmetric templates, deformed into a bound as they are. The axe's
+    # thin haft under its heavy bit fails the strength check in MDF: the STL
+    # is exported anyway (--force), its mass properties are what is checked.
+    for template in ("axe", "hammer"):
+        out = work / template
+        r = heft(binary, "design", "--template", template, "--max-size", "200x400", "--symmetry", "none",
+                 "--out", str(out))
+        if r.returncode == 0:
+            r = heft(binary, "export", str(out / "design.json"), "--formats", "stl", "--force", "--out", str(out))
+        check(f"heft design --template {template} --symmetry none, exported", r.returncode == 0, (r.stdout + r.stderr)[-300:])
+        if r.returncode == 0:
+            d5 = json.loads((out / "design.json").read_text())
+            check(f"{template}: a target offset of {d5['request']['target_offset_mm']:.1f} mm, its outline's centre of area",
+                  d5["request"]["target_offset_mm"] > 5.0)
+            check_stl(out / "controller.stl", d5)
+
     passed = sum(RESULTS)
     failed = len(RESULTS) - passed
     print(f"readers: {passed} passed, {failed} failed")

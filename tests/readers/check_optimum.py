@@ -18,6 +18,11 @@ and finds the best design in it with a mixed-integer program solved by HiGHS:
   one MILP (minimize mass subject to three equality rows), solved to a relative
   gap of 1e-6; a golden-section search over `ln I_x` refines the best of the scan.
 
+An asymmetric target (`OUTLINE:LxW@OFFSET`, designed with `--symmetry none
+--target-offset OFFSET`: every cell its own variable) adds the model's lateral
+offset, `O = (M_x / M_y) exp(c0) I_x^a I_y^b M_y^c`: with `(I_x, I_y, M_y)`
+fixed, the offset at the target fixes `M_x` too, a fourth equality row.
+
 Every reference design is then evaluated exactly here (area moments of the
 outline by the shoelace formula, squares, discs and balls in closed form) and
 its cost `E = w_S (E_L + E_W) + w_m m` computed with the model. heft's own
@@ -34,7 +39,7 @@ With --grid STEP it checks every target at STEP mm steps inside the printed
 reachable ranges of the outlines paper-frame and paper-sample (the benchmark
 table of `scripts/bench-optimum`).
 
-Usage: python check_optimum.py HEFT_BINARY WORK_DIR [--table] [--grid STEP] [[OUTLINE:]LxW ...]
+Usage: python check_optimum.py HEFT_BINARY WORK_DIR [--table] [--grid STEP] [[OUTLINE:]LxW[@OFFSET] ...]
 """
 
 import json
@@ -53,7 +58,7 @@ E_TOLERANCE = 0.005
 REACH_TOLERANCE_MM = 1.0
 MASS_MARGIN_G = 1e-6
 # Targets checked by default: reachable and unreachable, small and large.
-DEFAULT_TARGETS = ["300x160", "240x170", "220x200", "255x220", "260x190", "330x200",
+DEFAULT_TARGETS = ["300x160", "240x170", "220x200", "255x220", "260x190", "330x200", "side-frame:260x180@25",
                    "paper-sample:250x230", "paper-sample:280x200"]
 RESULTS = []
 
@@ -97,9 +102,13 @@ def disc_moments(c, r):
 class Space:
     """heft's design space, rebuilt from a design.json."""
 
-    def __init__(self, design, model, family):
+    def __init__(self, design, model, family, offset_model=None):
         ctl = design["controller"]
         self.family = family
+        # The lateral offset of an asymmetric design's target, and the
+        # model's offset output that predicts it.
+        self.offset_target = design["request"].get("target_offset_mm")
+        self.offset_model = offset_model
         opts = design["request"]["options"]
         mat, wt = ctl["material"], ctl["weight"]
         self.t = mat["thickness_mm"]
@@ -124,15 +133,26 @@ class Space:
             self.pairs[c["pair"]].append(c["center_mm"])
 
     def props(self, area):
-        """[mass, Ix, Iy, My] of a prism of plane moments `area`."""
-        a, _, sy, jxx, jyy = area
+        """[mass, Ix, Iy, My, Mx] of a prism of plane moments `area`."""
+        a, sx, sy, jxx, jyy = area
         z2 = a * self.t ** 3 / 12
-        return np.array([self.rho * self.t * a, self.rho * (self.t * jyy + z2), self.rho * (self.t * jxx + z2), self.rho * self.t * sy])
+        return np.array([self.rho * self.t * a, self.rho * (self.t * jyy + z2), self.rho * (self.t * jxx + z2),
+                         self.rho * self.t * sy, self.rho * self.t * sx])
 
     def ball(self, c):
         k = 0.4 * (self.ball_d / 2) ** 2
         m = self.ball_m
-        return np.array([m, m * (c[1] ** 2 + k), m * (c[0] ** 2 + k), m * c[1]])
+        return np.array([m, m * (c[1] ** 2 + k), m * (c[0] ** 2 + k), m * c[1], m * c[0]])
+
+    def targets(self):
+        """The target's outputs: (L, W), and the offset of an asymmetric design."""
+        return self.target + (() if self.offset_target is None else (self.offset_target,))
+
+    def distance(self, ix, iy, my):
+        """The offset model's distance of the centre of mass along the axis, mm."""
+        p = self.offset_model
+        return math.exp(p["ln_intercept"] + p["ix_exponent"] * math.log(ix)
+                        + p["iy_exponent"] * math.log(iy) + p["my_exponent"] * math.log(my))
 
     def plate(self):
         return self.props(ring_moments(self.outline))
@@ -143,7 +163,7 @@ class Space:
             area = area - square_moments(c, s)
         for c, d in sockets:
             area = area - disc_moments(c, d / 2)
-        return self.props(area) + sum((self.ball(c) for c in balls), np.zeros(4))
+        return self.props(area) + sum((self.ball(c) for c in balls), np.zeros(5))
 
     def of_design(self, design):
         cut = design["cut"]
@@ -153,10 +173,15 @@ class Space:
 
     def predict(self, f):
         ix, iy, my = f[1], f[2], f[3]
+        offset = []
+        if self.offset_target is not None:
+            if min(ix, iy, my) <= 0:
+                return None
+            offset = [f[4] / my * self.distance(ix, iy, my)]
         if self.family == "linear":
             return [self.model[o]["intercept_mm"] + self.model[o]["ix_mm_per_g_mm2"] * ix
                     + self.model[o]["iy_mm_per_g_mm2"] * iy + self.model[o]["my_mm_per_g_mm"] * my
-                    for o in ("length", "width")]
+                    for o in ("length", "width")] + offset
         if min(ix, iy, my) <= 0:
             return None
         out = []
@@ -164,13 +189,13 @@ class Space:
             p = self.model[o]
             out.append(math.exp(p["ln_intercept"] + p["ix_exponent"] * math.log(ix)
                                 + p["iy_exponent"] * math.log(iy) + p["my_exponent"] * math.log(my)))
-        return out
+        return out + offset
 
     def cost(self, f):
         pred = self.predict(f)
         if pred is None:
             return math.inf, None
-        e = sum((p - t) ** 2 for p, t in zip(pred, self.target))
+        e = sum((p - t) ** 2 for p, t in zip(pred, self.targets()))
         return self.w_shape * e + self.w_mass * f[0], pred
 
 
@@ -187,13 +212,13 @@ class Reference:
         plate = s.plate()
         c = s.c
         # Per pair: a ball (minus its socket) and a carving per unit of beta.
-        ball_col = np.zeros((n, 4))
-        carve_col = np.zeros((n, 4))
+        ball_col = np.zeros((n, 5))
+        carve_col = np.zeros((n, 5))
         for p, cells in enumerate(s.pairs):
             for ctr in cells:
                 ball_col[p] += s.ball(ctr) - s.props(disc_moments(ctr, s.socket_d / 2))
                 lin = s.props(square_moments(ctr, c) )  # the whole cell: side c, beta = 1
-                own = s.rho * s.t * c ** 4 / 12 * np.array([0, 1, 1, 0])
+                own = s.rho * s.t * c ** 4 / 12 * np.array([0, 1, 1, 0, 0])
                 # beta * lin - beta * own  is the linear part; the own inertia
                 # (beta^2) by its secant over [0, cap]: beta * cap * own.
                 carve_col[p] += lin - own + s.cap_max * own
@@ -248,7 +273,8 @@ class Reference:
         feature = lambda k: [(p, ball_col[p, k]) for p in range(n)] + [(2 * n + p, -carve_col[p, k]) for p in range(n)]
         rows.append((-inf, s.max_mass - MASS_MARGIN_G - plate[0], feature(0)))
         self.feature_rows = []
-        for k in (1, 2, 3):
+        self.features = (1, 2, 3) if s.offset_target is None else (1, 2, 3, 4)
+        for k in self.features:
             self.feature_rows.append(len(rows))
             rows.append((0.0, 0.0, feature(k)))
         for lo, hi, entries in rows:
@@ -268,18 +294,31 @@ class Reference:
             b = [s.target[k] - m[o]["intercept_mm"] - m[o]["ix_mm_per_g_mm2"] * ix
                  for k, o in enumerate(("length", "width"))]
             iy, my = np.linalg.solve(a, b)
-            return self.solve_at([ix, iy, my])
+            return self.solve_at(self.with_offset([ix, iy, my]))
         bl = math.log(s.target[0]) - m["length"]["ln_intercept"] - m["length"]["ix_exponent"] * ln_ix
         bw = math.log(s.target[1]) - m["width"]["ln_intercept"] - m["width"]["ix_exponent"] * ln_ix
         a = np.array([[m["length"]["iy_exponent"], m["length"]["my_exponent"]],
                       [m["width"]["iy_exponent"], m["width"]["my_exponent"]]])
         ln_iy, ln_my = np.linalg.solve(a, [bl, bw])
-        return self.solve_at([math.exp(ln_ix), math.exp(ln_iy), math.exp(ln_my)])
+        return self.solve_at(self.with_offset([math.exp(ln_ix), math.exp(ln_iy), math.exp(ln_my)]))
+
+    def with_offset(self, want):
+        """(I_x, I_y, M_y), and for an asymmetric target the M_x at which the
+        offset is the target's; None where the offset is undefined."""
+        s = self.s
+        if s.offset_target is None:
+            return want
+        ix, iy, my = want
+        if min(ix, iy, my) <= 0:
+            return None
+        return want + [s.offset_target * my / s.distance(ix, iy, my)]
 
     def solve_at(self, want):
-        """The lightest design with (I_x, I_y, M_y) = want: (mass, design) or None."""
+        """The lightest design with (I_x, I_y, M_y[, M_x]) = want: (mass, design) or None."""
         s = self.s
-        for row, k, v in zip(self.feature_rows, (1, 2, 3), want):
+        if want is None:
+            return None
+        for row, k, v in zip(self.feature_rows, self.features, want):
             rhs = v - self.plate[k]
             self.h.changeRowBounds(row, rhs, rhs)
         self.h.run()
@@ -309,6 +348,10 @@ class Reference:
     def best(self, centers, span=0.5, scan=21, golden=14):
         """The best exact-target design: a scan of ln I_x over `span` around each
         of `centers`, then a golden-section search in the best bracket."""
+        if self.s.offset_target is not None:
+            # Each MILP of an asymmetric design has a variable per cell, not
+            # per pair: a coarser scan, the golden section finishing it.
+            scan = min(scan, 9)
         grid = np.unique(np.round(np.concatenate([np.linspace(c - span, c + span, scan) for c in centers]), 6))
         found, vals = [], []
         for u in grid:
@@ -385,6 +428,9 @@ def square_side_next_to(dx, dy, need):
 
 
 def run_heft(binary, work, target, outline, extra):
+    if "@" in target:
+        target, offset = target.split("@")
+        extra = ["--symmetry", "none", "--target-offset", offset, *extra]
     out = work / f"{outline}-{target}-{'-'.join(extra) or 'default'}"
     t = time.perf_counter()
     # The optimizer against the exact optimum of the same design space: the
@@ -405,11 +451,13 @@ def table_row(outline, target, ref, d, th, t_ref, reach):
 
 
 def load_model(name):
-    """A built-in model's family and parameters, read from its file in templates/models."""
+    """A built-in model's family, parameters and offset output's parameters,
+    read from its file in templates/models."""
     path = Path(__file__).resolve().parents[2] / "templates" / "models" / f"{name}-prior.json"
     m = json.loads(path.read_text())
     assert m["family"] in ("power", "linear"), m["family"]
-    return m["family"], m["parameters"]
+    assert m["offset"]["family"] == "com-ratio", m["offset"]
+    return m["family"], (m["parameters"], m["offset"]["parameters"])
 
 
 def check_target(job):
@@ -433,12 +481,16 @@ def target_checks(binary, work, target, model_name, family, model):
     m = ["--model", model_name]
     default, t_default, _ = run_heft(binary, work, target, outline, m)
     threshold, t_threshold, _ = run_heft(binary, work, target, outline, m + ["--rounding", "threshold"])
-    space = Space(default, model, family)
+    space = Space(default, model[0], family, model[1])
     f = space.of_design(default)
     mp = default["mass_properties"]
-    heft_f = np.array([mp["mass_g"], mp["ix_g_mm2"], mp["iy_g_mm2"], mp["my_g_mm"]])
-    checks.append((f"{outline} {target}: the mass properties rebuilt here match heft's",
-                   np.max(np.abs(f - heft_f) / np.abs(heft_f)) < 1e-9, f"{np.max(np.abs(f - heft_f) / np.abs(heft_f)):.1e}"))
+    heft_f = np.array([mp["mass_g"], mp["ix_g_mm2"], mp["iy_g_mm2"], mp["my_g_mm"], mp["mx_g_mm"]])
+    # M_x of a symmetric design is float noise: it is compared to the scale of M_y.
+    scale = np.abs(heft_f) if space.offset_target is not None else np.abs(heft_f[:4])
+    f_cmp = f if space.offset_target is not None else f[:4]
+    h_cmp = heft_f if space.offset_target is not None else heft_f[:4]
+    rel = np.max(np.abs(f_cmp - h_cmp) / scale)
+    checks.append((f"{outline} {target}: the mass properties rebuilt here match heft's", rel < 1e-9, f"{rel:.1e}"))
     e_default, _ = space.cost(f)
     e_threshold, _ = space.cost(space.of_design(threshold))
     t = time.perf_counter()
@@ -448,9 +500,10 @@ def target_checks(binary, work, target, model_name, family, model):
     reach = default["result"]["reachable"]["reachable"]
     row = (outline, target, ref, (f[0], e_default, len(default["cut"]["balls"]), t_default),
            (threshold["mass_properties"]["mass_g"], e_threshold, len(threshold["cut"]["balls"]), t_threshold), t_ref, reach)
-    if ref is None or max(abs(p - t) for p, t in zip(ref["predicted"], space.target)) > REACH_TOLERANCE_MM:
+    off = None if ref is None else max(abs(p - t) for p, t in zip(ref["predicted"], space.targets()))
+    if ref is None or off > REACH_TOLERANCE_MM:
         checks.append((f"{outline} {target}: no design within {REACH_TOLERANCE_MM} mm found, heft says unreachable", not reach,
-                       "the reference found none" if ref is None else f"reference off by {max(abs(p - t) for p, t in zip(ref['predicted'], space.target)):.2f} mm"))
+                       "the reference found none" if ref is None else f"reference off by {off:.2f} mm"))
         return row, checks
     checks.append((f"{outline} {target}: heft says reachable, as the reference", reach,
                    f"reference {ref['mass_g']:.2f} g off by {ref['predicted'][0] - space.target[0]:+.3f} / {ref['predicted'][1] - space.target[1]:+.3f} mm"))

@@ -132,6 +132,8 @@ fn matches_projected_gradient_on_random_problems() {
         let n = 3 + case % 6;
         let j0: Vec<f64> = (0..n).map(|_| next() - 0.3).collect();
         let j1: Vec<f64> = (0..n).map(|_| next() - 0.6).collect();
+        // Every other case has a third residual, an asymmetric design's offset.
+        let j2: Vec<f64> = (0..n).map(|_| next() - 0.5).collect();
         let q: Vec<f64> = (0..n).map(|_| 0.1 * (next() - 0.5)).collect();
         let g: Vec<f64> = (0..n).map(|_| next() - 0.8).collect();
         let lo: Vec<f64> = (0..n).map(|_| -next()).collect();
@@ -146,7 +148,11 @@ fn matches_projected_gradient_on_random_problems() {
         let qp = BoxQp {
             lambda,
             q: &q,
-            residuals: vec![(1.0, next() - 0.5, &j0), (0.5, next() - 0.5, &j1)],
+            residuals: [(1.0, next() - 0.5, &j0), (0.5, next() - 0.5, &j1)]
+                .into_iter()
+                .chain((case % 2 == 1).then(|| (0.7, next() - 0.5, &j2)))
+                .map(|(s, b, j)| (s, b, j.as_slice()))
+                .collect(),
             row: (&g, c),
             lo: &lo,
             hi: &hi,
