@@ -264,8 +264,13 @@ fn structure(s: &mut String, d: &Design) {
     if let Some(k) = &d.result.strengthening {
         let _ = writeln!(
             s,
-            "  strength   carving capped in {} pairs of cells over {} re-optimizations: safety {:.2} → {:.2}, mass {:.1} → {:.1} g",
+            "  strength   carving capped in {} {} over {} re-optimizations: safety {:.2} → {:.2}, mass {:.1} → {:.1} g",
             k.capped_pairs,
+            if d.request.options.grid.symmetry.is_mirror() {
+                "pairs of cells"
+            } else {
+                "cells"
+            },
             k.rounds,
             k.first_safety,
             st.safety_factor,

@@ -840,6 +840,12 @@ fn every_built_in_template_designs_in_the_default_largest_size() {
     assert!(names.len() >= 8, "{names:?}");
     for name in &names {
         let out = dir.join(name);
+        // The asymmetric ones are designed as they are.
+        let symmetry = if ["axe", "hammer"].contains(&name.as_str()) {
+            "none"
+        } else {
+            "mirror"
+        };
         let o = heft(&[
             "design",
             "--template",
@@ -848,6 +854,8 @@ fn every_built_in_template_designs_in_the_default_largest_size() {
             "120x300",
             "--model",
             "true-size",
+            "--symmetry",
+            symmetry,
             "--out",
             out.to_str().unwrap(),
         ]);
