@@ -13,6 +13,14 @@
 //! `(I_x, I_y, M_y)`: each next controller is the candidate farthest from all
 //! chosen so far.
 //!
+//! An asymmetric kit ([`KitOptions::asymmetric`]) adds half as many
+//! controllers again whose centre of mass is off the handle axis: the same
+//! plates on a grid of unpaired cells, 1 to 8 balls in cells right of the
+//! axis, chosen by the same maximin among themselves. The symmetric
+//! controllers feel no offset and say nothing of how one is felt; the offset
+//! output's one fitted scale needs a few off-axis controllers, and half the
+//! kit spans their features as the kit spans the shape's.
+//!
 //! # Units
 //! mm, g, g·mm², g·mm.
 
@@ -26,7 +34,7 @@ use crate::error::{Error, Field, Result};
 use crate::geometry::{AreaMoments, Ring};
 use crate::mass::MassProperties;
 use crate::material::{Material, Weight};
-use crate::outline::{Handle, Outline};
+use crate::outline::{Handle, Outline, Symmetry};
 use crate::perception::Model;
 use crate::rng::Rng;
 use std::path::Path;
@@ -65,6 +73,9 @@ pub struct KitOptions {
     pub candidates: usize,
     /// Seed; default 1.
     pub seed: u64,
+    /// Add `count / 2` controllers whose centre of mass is off the handle
+    /// axis, for the offset output; default false.
+    pub asymmetric: bool,
 }
 
 impl Default for KitOptions {
@@ -80,6 +91,7 @@ impl Default for KitOptions {
             },
             candidates: DEFAULT_CANDIDATES,
             seed: 1,
+            asymmetric: false,
         }
     }
 }
@@ -183,18 +195,56 @@ pub fn make_kit(
     let top_min = o.handle.length_mm / 2.0 + MIN_PLATE_MM.0;
     let min_width = MIN_PLATE_MM.1.max(o.handle.width_mm + 20.0);
     check_lightest(o, material, weight, top_min, min_width)?;
-    let mut cands: Vec<(Candidate, KitPlate)> = Vec::new();
-    let mut tries = 0;
-    while cands.len() < o.candidates && tries < 20 * o.candidates {
-        tries += 1;
-        let length = rng.range(top_min, top_max);
-        let width = rng.range(min_width, o.max_width_mm);
-        let plate = KitPlate::new(o, material, weight, length, width)?;
-        if let Some(c) = plate.random_layout(o, material, &mut rng) {
-            cands.push((c, plate));
+    let draw = |symmetry: Symmetry, rng: &mut Rng| -> Result<Vec<(Candidate, KitPlate)>> {
+        let mut cands: Vec<(Candidate, KitPlate)> = Vec::new();
+        let mut tries = 0;
+        while cands.len() < o.candidates && tries < 20 * o.candidates {
+            tries += 1;
+            let length = rng.range(top_min, top_max);
+            let width = rng.range(min_width, o.max_width_mm);
+            let plate = KitPlate::new(o, material, weight, length, width, symmetry)?;
+            if let Some(c) = plate.random_layout(o, material, rng) {
+                cands.push((c, plate));
+            }
         }
+        Ok(cands)
+    };
+    let mut kit = choose(
+        o,
+        draw(Symmetry::Mirror, &mut rng)?,
+        o.count,
+        0,
+        material,
+        weight,
+        model,
+    )?;
+    if o.asymmetric {
+        let more = choose(
+            o,
+            draw(Symmetry::None, &mut rng)?,
+            o.count / 2,
+            kit.len(),
+            material,
+            weight,
+            model,
+        )?;
+        kit.extend(more);
     }
-    if cands.len() < o.count {
+    Ok(kit)
+}
+
+/// The `count` candidates spread widest ([`maximin`]) as bare designs,
+/// numbered on from `first`.
+fn choose(
+    o: &KitOptions,
+    cands: Vec<(Candidate, KitPlate)>,
+    count: usize,
+    first: usize,
+    material: &Material,
+    weight: &Weight,
+    model: &Model,
+) -> Result<Vec<KitController>> {
+    if cands.len() < count {
         return Err(Error::Infeasible(format!(
             "only {} feasible layouts within {} g and {} x {} mm; raise the mass limit or the size",
             cands.len(),
@@ -203,14 +253,11 @@ pub fn make_kit(
             o.max_width_mm
         )));
     }
-    let chosen = maximin(
-        &cands.iter().map(|c| c.0.props).collect::<Vec<_>>(),
-        o.count,
-    );
-    let mut kit = Vec::with_capacity(o.count);
+    let chosen = maximin(&cands.iter().map(|c| c.0.props).collect::<Vec<_>>(), count);
+    let mut kit = Vec::with_capacity(count);
     for (k, &i) in chosen.iter().enumerate() {
         let (c, plate) = &cands[i];
-        let id = format!("C{:02}", k + 1);
+        let id = format!("C{:02}", first + k + 1);
         let mut outline = plate.outline.clone();
         outline.name = format!(
             "kit {id}: {:.0} x {:.0} mm plate",
@@ -227,6 +274,7 @@ pub fn make_kit(
             target_source: None,
             options: DesignOptions {
                 max_mass_g: o.max_mass_g,
+                grid: plate.grid.options,
                 ..DesignOptions::default()
             },
         };
@@ -248,7 +296,7 @@ fn check_lightest(
     top_min: f64,
     min_width: f64,
 ) -> Result<()> {
-    let plate = KitPlate::new(o, material, weight, top_min, min_width)?;
+    let plate = KitPlate::new(o, material, weight, top_min, min_width, Symmetry::Mirror)?;
     let floor_g = plate
         .states
         .carved_max
@@ -287,6 +335,7 @@ impl KitPlate {
         weight: &Weight,
         length: f64,
         width: f64,
+        symmetry: Symmetry,
     ) -> Result<KitPlate> {
         let outline = Outline::new(
             "kit".into(),
@@ -294,7 +343,13 @@ impl KitPlate {
             o.handle,
             Path::new("kit"),
         )?;
-        let grid = Grid::build(&outline, GridOptions::default())?;
+        let grid = Grid::build(
+            &outline,
+            GridOptions {
+                symmetry,
+                ..GridOptions::default()
+            },
+        )?;
         let states = CellStates::new(
             &grid,
             material,
@@ -331,8 +386,21 @@ impl KitPlate {
         );
         let n = grid.pairs.len();
         let mut balls = vec![false; n];
-        for _ in 0..rng.below(MAX_BALL_PAIRS + 1) {
-            let p = rng.below(n);
+        // Off the axis: 1 to MAX_BALL_PAIRS balls in cells right of it.
+        let asymmetric = grid.options.symmetry == Symmetry::None;
+        let right: Vec<usize> = (0..n)
+            .filter(|&p| grid.centers[grid.pairs[p][0]][0] > 0.0)
+            .collect();
+        let (pool, least) = if asymmetric {
+            (right, 1)
+        } else {
+            ((0..n).collect(), 0)
+        };
+        if pool.is_empty() {
+            return None;
+        }
+        for _ in 0..least + rng.below(MAX_BALL_PAIRS + 1 - least) {
+            let p = pool[rng.below(pool.len())];
             if webs.ball_allowed(p, &balls) {
                 balls[p] = true;
             }
@@ -350,7 +418,8 @@ impl KitPlate {
             &balls,
             &beta,
         );
-        (props.mass_g <= o.max_mass_g && props.my_g_mm > 0.0).then_some(Candidate {
+        let off_axis = !asymmetric || props.mx_g_mm > 0.0;
+        (props.mass_g <= o.max_mass_g && props.my_g_mm > 0.0 && off_axis).then_some(Candidate {
             balls,
             beta,
             props,

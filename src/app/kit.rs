@@ -14,7 +14,7 @@ use crate::fabricate::checks::{self, CheckOptions};
 use crate::fabricate::{build_part, render};
 use crate::kit::{make_kit, min_spacing, KitController, KitOptions};
 use crate::material::{Catalog, Fit, DEFAULT_MATERIAL, DEFAULT_WEIGHT};
-use crate::perception::synthetic::{simulate, write_csv, SyntheticOptions};
+use crate::perception::synthetic::{simulate, write_csv, OffsetTruth, SyntheticOptions};
 use crate::perception::Model;
 use std::fmt::Write as _;
 
@@ -155,12 +155,15 @@ pub fn kit(spec: &KitSpec) -> Result<Kit> {
 /// `controllers.csv`: each controller's plate size, balls and exact mass
 /// properties about the handle centre; the features as written (7
 /// significant digits) are what fitting reads.
+/// An asymmetric kit's also have `mx_g_mm`.
 fn controllers_csv(kit: &[KitController]) -> String {
-    let mut csv = String::from("id,length_mm,width_mm,balls,mass_g,ix_g_mm2,iy_g_mm2,my_g_mm\n");
+    let asymmetric = kit.iter().any(is_off_axis);
+    let mut csv = String::from("id,length_mm,width_mm,balls,mass_g,ix_g_mm2,iy_g_mm2,my_g_mm");
+    csv.push_str(if asymmetric { ",mx_g_mm\n" } else { "\n" });
     for c in kit {
         let d = &c.design;
         let p = d.mass_properties;
-        let _ = writeln!(
+        let _ = write!(
             csv,
             "{},{:.1},{:.1},{},{:.4},{:.6e},{:.6e},{:.6e}",
             c.id,
@@ -172,15 +175,32 @@ fn controllers_csv(kit: &[KitController]) -> String {
             p.iy_g_mm2,
             p.my_g_mm
         );
+        if asymmetric {
+            // A mirrored controller's M_x is float noise: written as 0.
+            let mx = if is_off_axis(c) { p.mx_g_mm } else { 0.0 };
+            let _ = write!(csv, ",{mx:.6e}");
+        }
+        csv.push('\n');
     }
     csv
+}
+
+/// Whether a kit controller is one of an asymmetric kit's, off the axis.
+fn is_off_axis(c: &KitController) -> bool {
+    !c.design.request.options.grid.symmetry.is_mirror()
 }
 
 /// `responses.csv`: the header alone, or the responses of simulated
 /// participants whose truth is `model`.
 fn responses(kit: &[KitController], spec: &KitSpec, model: &Model) -> Result<Vec<u8>> {
+    let asymmetric = kit.iter().any(is_off_axis);
     let Some(n) = spec.simulate else {
-        return Ok(b"participant,controller,start,repetition,length_mm,width_mm\n".to_vec());
+        let header = if asymmetric {
+            "participant,controller,start,repetition,length_mm,width_mm,offset_mm\n"
+        } else {
+            "participant,controller,start,repetition,length_mm,width_mm\n"
+        };
+        return Ok(header.as_bytes().to_vec());
     };
     let controllers: Vec<(String, [f64; 3])> = kit
         .iter()
@@ -191,7 +211,24 @@ fn responses(kit: &[KitController], spec: &KitSpec, model: &Model) -> Result<Vec
         seed: spec.options.seed,
         ..SyntheticOptions::default()
     };
-    let rows = simulate(&controllers, model.eval.as_ref(), &so)?;
+    let mx: Vec<f64> = kit
+        .iter()
+        .map(|c| {
+            if is_off_axis(c) {
+                c.design.mass_properties.mx_g_mm
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    let offsets = match (&model.offset, asymmetric) {
+        (Some(m), true) => Some(OffsetTruth {
+            mx_g_mm: &mx,
+            model: m,
+        }),
+        _ => None,
+    };
+    let rows = simulate(&controllers, model.eval.as_ref(), offsets, &so)?;
     let mut buf = Vec::new();
     write_csv(&rows, &so, &model.file.name, &mut buf)
         .map_err(|e| Error::Internal(format!("writing responses.csv in memory: {e}")))?;
@@ -214,6 +251,17 @@ fn readme(kit: &[KitController], spec: &KitSpec) -> String {
     if let Some(n) = spec.simulate {
         let _ = writeln!(s, "**`responses.csv` holds SYNTHETIC data from {n} simulated participants (seed {}), generated from the \
             embedded prior with participant bias and trial noise. It is for trying `heft fit`, not a measurement.**\n", o.seed);
+    }
+    let off: Vec<&str> = kit
+        .iter()
+        .filter(|c| is_off_axis(c))
+        .map(|c| c.id.as_str())
+        .collect();
+    if !off.is_empty() {
+        let _ = writeln!(s, "Controllers {} have their balls right of the handle axis: their centre of mass is off the axis \
+            (`mx_g_mm` in `controllers.csv`). For them the participant also places a marker where they feel the centre of \
+            mass beside the handle axis, and `offset_mm` records it (+ to the right, the side of the balls; 0 for the \
+            others). `heft fit` then fits the model's offset output too, for designs with `--symmetry none`.\n", off.join(", "));
     }
     let _ = writeln!(s, "## Protocol (Fujinawa et al. 2017, Sec. 4.1)\n");
     for step in [

@@ -60,6 +60,9 @@ pub struct KitArgs {
     /// (labelled synthetic; the truth is the embedded prior).
     #[arg(long, value_name = "N", allow_negative_numbers = true)]
     pub simulate: Option<usize>,
+    /// Add half as many controllers again whose centre of mass is off the handle axis (balls right of it), and an offset_mm column to the responses, for fitting the offset output
+    #[arg(long)]
+    pub asymmetric: bool,
 }
 
 /// Runs `heft kit`.
@@ -78,6 +81,7 @@ pub fn run(args: &KitArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
             },
             candidates: args.candidates,
             seed: args.seed,
+            asymmetric: args.asymmetric,
         },
         material: args.material.clone(),
         weight: args.weight.clone(),

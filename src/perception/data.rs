@@ -6,7 +6,10 @@
 //! `my_g_mm` inline or nothing, in which case the features are joined from
 //! `controllers.csv` (`id`, `ix_g_mm2`, `iy_g_mm2`, `my_g_mm`, …) by
 //! controller id. Optional columns: `start` (min/max), `repetition`,
-//! `source` (`synthetic…` marks simulated data). Extra columns are ignored.
+//! `source` (`synthetic…` marks simulated data), and `offset_mm`, the felt
+//! lateral offset of the centre of mass of an asymmetric kit's controller,
+//! with its `mx_g_mm` inline or in `controllers.csv`. Extra columns are
+//! ignored.
 //!
 //! # Units
 //! mm, g·mm², g·mm.
@@ -34,6 +37,19 @@ pub struct Trial {
     pub features: [f64; 3],
     /// Reported `[length_mm, width_mm]`.
     pub size_mm: [f64; 2],
+    /// The reported lateral offset and the controller's `M_x`, when the
+    /// data has an `offset_mm` column.
+    pub offset: Option<OffsetResponse>,
+}
+
+/// A reported lateral offset of the centre of mass with its controller's
+/// lateral static moment.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OffsetResponse {
+    /// `M_x`, g·mm.
+    pub mx_g_mm: f64,
+    /// The felt offset, mm (`+x`).
+    pub offset_mm: f64,
 }
 
 /// A data set of trials.
@@ -180,6 +196,34 @@ pub fn load_controllers(path: &Path) -> Result<BTreeMap<String, [f64; 3]>> {
     Ok(out)
 }
 
+/// Reads the optional `mx_g_mm` column of `controllers.csv`: id → `M_x`;
+/// `None` when the file has no such column.
+pub fn load_controller_mx(path: &Path) -> Result<Option<BTreeMap<String, f64>>> {
+    let (mut rdr, _) = reader(path)?;
+    let cols = columns(&mut rdr, path)?;
+    let (Some(&mx), id) = (cols.get("mx_g_mm"), need(&cols, "id", path)?) else {
+        return Ok(None);
+    };
+    let mut out = BTreeMap::new();
+    for (k, rec) in rdr.records().enumerate() {
+        let line = k + 2;
+        let rec = rec.map_err(|e| Error::bad_file(path, format!("line {line}: {e}")))?;
+        let v = number(&rec, mx, "mx_g_mm", line, path)?;
+        if v.abs() > MAX_STATIC_MOMENT_G_MM {
+            return Err(Error::bad_file(
+                path,
+                format!(
+                    "line {line}: mx_g_mm = {}: a static moment must be at most {} g·mm either way",
+                    crate::parse::show(v),
+                    crate::parse::show(MAX_STATIC_MOMENT_G_MM)
+                ),
+            ));
+        }
+        out.insert(rec.get(id).unwrap_or("").to_string(), v);
+    }
+    Ok(Some(out))
+}
+
 /// Largest perceived size accepted in responses, mm (100 m).
 pub const MAX_SIZE_MM: f64 = 1e5;
 /// Largest moment of inertia accepted, g·mm² (a 10 kg object at 10 m).
@@ -249,6 +293,24 @@ pub fn load_responses(path: &Path, controllers: Option<&Path>) -> Result<Dataset
         FeatureSource::Joined(load_controllers(&p)?, p)
     };
     let source = cols.get("source").copied();
+    // The offset column, and where each row's M_x comes from.
+    let offset_col = cols.get("offset_mm").copied();
+    let mx_inline = cols.get("mx_g_mm").copied();
+    let mx_table = match (&table, offset_col, mx_inline) {
+        (FeatureSource::Joined(_, tp), Some(_), None) => Some(load_controller_mx(tp)?.ok_or_else(|| {
+            Error::bad_file(
+                path,
+                format!("has an offset_mm column but neither it nor {} has mx_g_mm, the controllers' lateral static moments", tp.display()),
+            )
+        })?),
+        (FeatureSource::Inline(_), Some(_), None) => {
+            return Err(Error::bad_file(
+                path,
+                "has an offset_mm column but no mx_g_mm column, the controllers' lateral static moments",
+            ))
+        }
+        _ => None,
+    };
     let mut trials = Vec::new();
     let mut synthetic = false;
     for (k, rec) in rdr.records().enumerate() {
@@ -296,12 +358,33 @@ pub fn load_responses(path: &Path, controllers: Option<&Path>) -> Result<Dataset
         if let Some(s) = source {
             synthetic |= rec.get(s).unwrap_or("").starts_with("synthetic");
         }
+        let offset = match offset_col {
+            Some(oc) => {
+                let offset_mm = number(&rec, oc, "offset_mm", line, path)?;
+                if offset_mm.abs() > MAX_SIZE_MM {
+                    return Err(Error::bad_file(
+                        path,
+                        format!("line {line}: offset_mm = {}: an offset must be at most {MAX_SIZE_MM} mm either way", crate::parse::show(offset_mm)),
+                    ));
+                }
+                let mx_g_mm = match (mx_inline, &mx_table) {
+                    (Some(c), _) => number(&rec, c, "mx_g_mm", line, path)?,
+                    (None, Some(t)) => *t.get(&controller).ok_or_else(|| {
+                        Error::bad_file(path, format!("line {line}: controller '{controller}' has no mx_g_mm in the controllers file"))
+                    })?,
+                    (None, None) => 0.0,
+                };
+                Some(OffsetResponse { mx_g_mm, offset_mm })
+            }
+            None => None,
+        };
         trials.push(Trial {
             line,
             participant,
             controller,
             features,
             size_mm,
+            offset,
         });
     }
     if trials.is_empty() {

@@ -345,7 +345,7 @@ pub fn fit_model_file(f: &Fitter, d: &Dataset, name: &str) -> Result<ModelFile> 
             "cross_validation": cv,
             "domain": domain_record(&x),
         }),
-        offset: None,
+        offset: super::offset::fit_to(d)?,
     })
 }
 
@@ -400,7 +400,7 @@ mod tests {
 
     fn dataset(truth: &dyn PerceptionModel, o: &SyntheticOptions) -> Dataset {
         let c = controllers(truth);
-        let rows = simulate(&c, truth, o).unwrap();
+        let rows = simulate(&c, truth, None, o).unwrap();
         let feats: std::collections::BTreeMap<_, _> = c.into_iter().collect();
         Dataset {
             trials: rows
@@ -412,6 +412,7 @@ mod tests {
                     features: feats[&r.controller],
                     controller: r.controller,
                     size_mm: r.size_mm,
+                    offset: None,
                 })
                 .collect(),
             source: PathBuf::from("synthetic"),

@@ -18,7 +18,7 @@ pub(crate) mod power;
 pub mod prior;
 pub(crate) mod quadratic;
 pub(crate) mod standardize;
-pub(crate) mod synthetic;
+pub mod synthetic;
 
 use crate::error::{Error, Result};
 use crate::mass::MassProperties;

@@ -17,6 +17,12 @@
 //! b ln I_y + c ln M_y` by least squares. It is a prior, not a measurement.
 //! It predicts no tilt of the principal axes (`I_xy`).
 //!
+//! Fitted to responses ([`fit_to`]): the prior's exponents are held and its
+//! scale `exp(c0)` is fitted by least squares, `k = Σ o_i p_i / Σ p_i²` over
+//! the trials' felt offsets `o_i` and the prior's predictions `p_i`, with a
+//! leave-one-controller-out error. Four exponents from the few off-axis
+//! controllers of a kit would follow its noise; one scale does not.
+//!
 //! # Parameters (JSON)
 //! `{"ln_intercept", "ix_exponent", "iy_exponent", "my_exponent"}`;
 //! `exp(ln_intercept)` is in mm for features in g·mm², g·mm², g·mm.
@@ -245,6 +251,96 @@ pub fn derive_prior() -> Result<OffsetFile> {
             "fit_max_relative_error": worst,
         }),
     })
+}
+
+/// Fewest controllers off the handle axis an offset fit takes.
+pub const MIN_OFF_AXIS_CONTROLLERS: usize = 3;
+
+/// The offset output fitted to the data's felt offsets ([`fit_to`]'s
+/// method); `None` when the data has no `offset_mm` column.
+pub fn fit_to(d: &super::data::Dataset) -> Result<Option<OffsetFile>> {
+    let prior = prior()?;
+    let rows: Vec<(&str, f64, f64)> = d
+        .trials
+        .iter()
+        .filter_map(|t| {
+            let o = t.offset?;
+            let p = MassProperties {
+                ix_g_mm2: t.features[0],
+                iy_g_mm2: t.features[1],
+                my_g_mm: t.features[2],
+                mx_g_mm: o.mx_g_mm,
+                ..Default::default()
+            };
+            Some((t.controller.as_str(), o.offset_mm, p))
+        })
+        .map(|(c, o, p)| Ok((c, o, prior.predict(&p)?.offset_mm)))
+        .collect::<Result<_>>()?;
+    if rows.is_empty() {
+        return Ok(None);
+    }
+    let off_axis: std::collections::BTreeSet<&str> = rows
+        .iter()
+        .filter(|r| r.2.abs() > 1e-6)
+        .map(|r| r.0)
+        .collect();
+    if off_axis.len() < MIN_OFF_AXIS_CONTROLLERS {
+        return Err(Error::bad_file(
+            &d.source,
+            format!(
+                "the offset_mm column needs controllers whose centre of mass is off the handle axis: {} of them, at least {MIN_OFF_AXIS_CONTROLLERS} (make the kit with --asymmetric)",
+                off_axis.len()
+            ),
+        ));
+    }
+    let scale = |skip: Option<&str>| {
+        let (num, den) = rows
+            .iter()
+            .filter(|r| Some(r.0) != skip)
+            .fold((0.0, 0.0), |(n, m), r| (n + r.1 * r.2, m + r.2 * r.2));
+        num / den
+    };
+    let k = scale(None);
+    if !(k.is_finite() && k > 0.0) {
+        return Err(Error::bad_file(
+            &d.source,
+            format!("the felt offsets do not follow the controllers' centres of mass (least-squares scale {k:.3} of the prior's, expected positive): check the sign of offset_mm (+x is the side M_x points to)"),
+        ));
+    }
+    let rmse = |k_of: &dyn Fn(&str) -> f64| {
+        let se: f64 = rows.iter().map(|r| (r.1 - k_of(r.0) * r.2).powi(2)).sum();
+        (se / rows.len() as f64).sqrt()
+    };
+    let training = rmse(&|_| k);
+    let folds: std::collections::BTreeMap<&str, f64> =
+        off_axis.iter().map(|&c| (c, scale(Some(c)))).collect();
+    let loo = rmse(&|c| folds.get(c).copied().unwrap_or(k));
+    let fitted = ComRatio {
+        ln_intercept: prior.ln_intercept + k.ln(),
+        ..prior
+    };
+    Ok(Some(OffsetFile {
+        family: FAMILY.into(),
+        parameters: fitted.parameters(),
+        provenance: serde_json::json!({
+            "source": if d.synthetic { "fit to SYNTHETIC data" } else { "fit" },
+            "description": format!(
+                "the prior's offset scaled by {k:.4}, fitted by least squares to {} felt offsets of {} controllers off the axis; exponents held at the prior's",
+                rows.len(), off_axis.len()
+            ),
+            "scale_of_prior": k,
+            "exponents": "held at the prior's (heft::perception::offset::derive_prior)",
+            "trials": rows.len(),
+            "controllers_off_axis": off_axis.len(),
+            "training_rmse_offset_mm": training,
+            "loo_rmse_offset_mm": loo,
+        }),
+    }))
+}
+
+/// The offset prior ([`fit_prior`]'s model).
+fn prior() -> Result<ComRatio> {
+    Ok(fit_prior()?.0)
 }
 
 #[cfg(test)]

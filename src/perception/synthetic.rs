@@ -5,7 +5,11 @@
 //! the starting size of the method of adjustment (`1 ∓ s` for starts at the
 //! minimum and the maximum); responses stay within the VR model's 30–1500 mm.
 //! The protocol of the paper: two starting sizes, two repetitions.
-//! Every row is labelled `synthetic` in its `source` column.
+//! Every row is labelled `synthetic` in its `source` column. Controllers
+//! with a lateral static moment (an asymmetric kit) also get a perceived
+//! offset of their centre of mass from a truth's offset output, scaled by
+//! the same kind of participant bias and trial noise plus an absolute
+//! [`DEFAULT_OFFSET_NOISE_MM`].
 
 use super::PerceptionModel;
 use crate::error::Result;
@@ -18,6 +22,9 @@ pub const DEFAULT_PARTICIPANT_BIAS: f64 = 0.08;
 pub const DEFAULT_TRIAL_NOISE: f64 = 0.10;
 /// Default starting-size effect.
 pub const DEFAULT_START_EFFECT: f64 = 0.03;
+/// Default absolute noise of a reported offset, standard deviation, mm: a
+/// participant places the felt centre of mass to a few millimetres.
+pub const DEFAULT_OFFSET_NOISE_MM: f64 = 2.0;
 /// Smallest and largest size the VR evaluation model takes, mm (paper 4.1.2).
 pub const RESPONSE_RANGE_MM: (f64, f64) = (30.0, 1500.0);
 
@@ -64,25 +71,61 @@ pub struct Row {
     pub repetition: usize,
     /// Reported size, mm.
     pub size_mm: [f64; 2],
+    /// Reported lateral offset of the centre of mass, mm, for a controller
+    /// of an asymmetric kit.
+    pub offset_mm: Option<f64>,
 }
 
-/// Simulates the responses to `controllers` (`(id, features)`).
+/// What an asymmetric kit's simulation needs: each controller's lateral
+/// static moment (g·mm, in the order of the controllers) and the offset
+/// output of the truth.
+#[derive(Debug, Clone, Copy)]
+pub struct OffsetTruth<'a> {
+    /// `M_x` of each controller, g·mm.
+    pub mx_g_mm: &'a [f64],
+    /// The truth's offset output.
+    pub model: &'a super::offset::ComRatio,
+}
+
+/// Simulates the responses to `controllers` (`(id, features)`), with the
+/// perceived offsets of `offsets` when given.
 pub fn simulate(
     controllers: &[(String, [f64; 3])],
     truth: &dyn PerceptionModel,
+    offsets: Option<OffsetTruth>,
     o: &SyntheticOptions,
 ) -> Result<Vec<Row>> {
     let mut rng = Rng::new(o.seed);
+    // The offset's own stream: the sizes drawn are those without offsets.
+    let mut offset_rng = Rng::new(o.seed ^ 0x6f66_6673_6574);
     let mut rows = Vec::with_capacity(o.participants * controllers.len() * 2 * o.repetitions);
     for p in 0..o.participants {
         let bias = [
             (o.participant_bias * rng.normal()).exp(),
             (o.participant_bias * rng.normal()).exp(),
         ];
+        let offset_bias = (o.participant_bias * offset_rng.normal()).exp();
         for repetition in 1..=o.repetitions {
             for (start, sign) in [("min", -1.0), ("max", 1.0)] {
-                for (id, f) in controllers {
+                for (c, (id, f)) in controllers.iter().enumerate() {
                     let t = truth.predict(*f)?;
+                    let offset_mm = match offsets {
+                        Some(OffsetTruth { mx_g_mm, model }) => {
+                            let p = crate::mass::MassProperties {
+                                ix_g_mm2: f[0],
+                                iy_g_mm2: f[1],
+                                my_g_mm: f[2],
+                                mx_g_mm: mx_g_mm[c],
+                                ..Default::default()
+                            };
+                            let felt = model.predict(&p)?.offset_mm;
+                            Some(
+                                felt * offset_bias * (o.trial_noise * offset_rng.normal()).exp()
+                                    + DEFAULT_OFFSET_NOISE_MM * offset_rng.normal(),
+                            )
+                        }
+                        None => None,
+                    };
                     let size_mm = [t.length_mm, t.width_mm]
                         .iter()
                         .enumerate()
@@ -100,6 +143,7 @@ pub fn simulate(
                         start,
                         repetition,
                         size_mm: [size_mm[0], size_mm[1]],
+                        offset_mm,
                     });
                 }
             }
@@ -115,14 +159,21 @@ pub fn write_csv(
     truth_name: &str,
     w: &mut dyn Write,
 ) -> std::io::Result<()> {
+    let offsets = rows.iter().any(|r| r.offset_mm.is_some());
     writeln!(
         w,
-        "participant,controller,start,repetition,length_mm,width_mm,source"
+        "participant,controller,start,repetition,length_mm,width_mm,{}source",
+        if offsets { "offset_mm," } else { "" }
     )?;
     for r in rows {
+        let offset = match (offsets, r.offset_mm) {
+            (true, Some(v)) => format!("{v:.1},"),
+            (true, None) => "0.0,".to_string(),
+            (false, _) => String::new(),
+        };
         writeln!(
             w,
-            "{},{},{},{},{:.1},{:.1},synthetic seed={} truth={}",
+            "{},{},{},{},{:.1},{:.1},{offset}synthetic seed={} truth={}",
             r.participant,
             r.controller,
             r.start,

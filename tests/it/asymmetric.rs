@@ -8,7 +8,8 @@ use crate::common;
 use common::*;
 use heft::document::Design;
 
-const SIDE: [&str; 8] = [
+/// The side-frame's asymmetric size target.
+pub(crate) const SIDE: [&str; 8] = [
     "--target-size",
     "260x180",
     "--target-offset",

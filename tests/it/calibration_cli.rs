@@ -355,3 +355,141 @@ fn regression_a_model_fitted_by_each_family_designs() {
         "{err}"
     );
 }
+
+/// An asymmetric kit, simulated under a truth that feels every centre of
+/// mass 25 % farther out than the offset prior, fitted: the offset's scale
+/// comes back within 5 % (20 participants: their log bias of σ 0.08 alone
+/// leaves about 1.8 % of error in a mean).
+#[test]
+fn a_fitted_offset_recovers_the_simulated_truth() {
+    use heft::perception::offset::{fit_prior, fit_to, ComRatio};
+    use heft::perception::synthetic::{simulate, OffsetTruth, SyntheticOptions};
+    let cat = heft::material::Catalog::builtin();
+    let (m, w) = (
+        cat.material("mdf-5.5").unwrap(),
+        cat.weight("lead-9").unwrap(),
+    );
+    let model = heft::perception::Model::default_model();
+    let options = heft::kit::KitOptions {
+        asymmetric: true,
+        candidates: 400,
+        ..Default::default()
+    };
+    let kit = heft::kit::make_kit(&options, m, w, &model).unwrap();
+    assert_eq!(kit.len(), 24);
+    let off: Vec<bool> = kit
+        .iter()
+        .map(|c| !c.design.request.options.grid.symmetry.is_mirror())
+        .collect();
+    assert_eq!(off.iter().filter(|&&o| o).count(), 8);
+    for (c, &o) in kit.iter().zip(&off) {
+        let x = c.design.mass_properties.mx_g_mm / c.design.mass_properties.mass_g;
+        assert!(if o { x > 0.5 } else { x.abs() < 1e-9 }, "{}: {x}", c.id);
+    }
+    let prior = fit_prior().unwrap().0;
+    let truth = ComRatio {
+        ln_intercept: prior.ln_intercept + 1.25f64.ln(),
+        ..prior
+    };
+    let features: Vec<(String, [f64; 3])> = kit
+        .iter()
+        .map(|c| (c.id.clone(), c.design.mass_properties.features()))
+        .collect();
+    let mx: Vec<f64> = kit
+        .iter()
+        .zip(&off)
+        .map(|(c, &o)| {
+            if o {
+                c.design.mass_properties.mx_g_mm
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    let so = SyntheticOptions {
+        participants: 20,
+        ..Default::default()
+    };
+    let offsets = OffsetTruth {
+        mx_g_mm: &mx,
+        model: &truth,
+    };
+    let rows = simulate(&features, model.eval.as_ref(), Some(offsets), &so).unwrap();
+    let dir = temp_dir("offset-recovery");
+    let mut csv = Vec::new();
+    heft::perception::synthetic::write_csv(&rows, &so, "scaled offset", &mut csv).unwrap();
+    let responses = dir.join("responses.csv");
+    std::fs::write(&responses, csv).unwrap();
+    let mut controllers = String::from("id,ix_g_mm2,iy_g_mm2,my_g_mm,mx_g_mm\n");
+    for ((id, f), x) in features.iter().zip(&mx) {
+        controllers.push_str(&format!("{id},{:e},{:e},{:e},{x:e}\n", f[0], f[1], f[2]));
+    }
+    std::fs::write(dir.join("controllers.csv"), controllers).unwrap();
+    let d = heft::perception::data::load_responses(&responses, None).unwrap();
+    let fitted = fit_to(&d).unwrap().expect("an offset output");
+    let k = fitted.provenance["scale_of_prior"].as_f64().unwrap();
+    assert!((k / 1.25 - 1.0).abs() < 0.05, "scale {k}");
+    assert_eq!(fitted.provenance["controllers_off_axis"], 8);
+    let loo = fitted.provenance["loo_rmse_offset_mm"].as_f64().unwrap();
+    assert!(loo < 5.0, "{loo}");
+}
+
+/// `heft kit --asymmetric --simulate`, `heft fit`, and a design with the
+/// fitted model: the whole calibration loop of the offset.
+#[test]
+fn an_asymmetric_kit_fits_a_model_that_designs_asymmetric_targets() {
+    let dir = temp_dir("kit-asymmetric").join("kit");
+    let d = dir.display().to_string();
+    let o = heft(&[
+        "kit",
+        "--out",
+        &d,
+        "--asymmetric",
+        "--simulate",
+        "6",
+        "--candidates",
+        "300",
+        "--formats",
+        "none",
+    ]);
+    assert!(o.status.success(), "{:?}", text(&o));
+    let controllers = std::fs::read_to_string(dir.join("controllers.csv")).unwrap();
+    assert!(controllers.lines().next().unwrap().ends_with(",mx_g_mm"));
+    assert_eq!(controllers.lines().count(), 25);
+    let responses = std::fs::read_to_string(dir.join("responses.csv")).unwrap();
+    assert!(responses.starts_with(
+        "participant,controller,start,repetition,length_mm,width_mm,offset_mm,source"
+    ));
+    let model = dir.join("fitted.json");
+    let o = heft(&[
+        "fit",
+        dir.join("responses.csv").to_str().unwrap(),
+        "--out",
+        model.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{:?}", text(&o));
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&model).unwrap()).unwrap();
+    let k = m["offset"]["provenance"]["scale_of_prior"]
+        .as_f64()
+        .unwrap();
+    // The truth of `--simulate` is the default model, whose offset is the prior.
+    assert!((k - 1.0).abs() < 0.1, "scale {k}");
+    let with_model = [
+        &crate::asymmetric::SIDE[..],
+        &["--model", model.to_str().unwrap()],
+    ]
+    .concat();
+    let (design, _, _) = design(&with_model, "kit-asymmetric-design");
+    assert!(design.result.predicted_offset_mm.is_some());
+    // A sheet whose offsets have no M_x to go with them is refused.
+    let bad = dir.join("bad.csv");
+    std::fs::write(
+        &bad,
+        "participant,controller,length_mm,width_mm,offset_mm,ix_g_mm2,iy_g_mm2,my_g_mm\nS1,C1,200,100,5,1e6,1e5,1e4\n",
+    )
+    .unwrap();
+    let o = heft(&["fit", bad.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o).1.contains("no mx_g_mm column"), "{:?}", text(&o));
+}
