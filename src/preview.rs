@@ -324,6 +324,9 @@ pub fn render_with(d: &Design, overlay_of: &Overlay) -> String {
         ));
     }
     let (predicted_rect, predicted_label) = predicted_box(predicted);
+    if let (Some(t), Some(o)) = (d.request.target_offset_mm, d.result.predicted_offset_mm) {
+        doc = doc.add(offset_lines(t, o, predicted.length_mm));
+    }
     doc = doc.add(predicted_rect).add(predicted_label).add(
         Circle::new()
             .set("cx", 0.0)
@@ -510,6 +513,43 @@ fn target_box(t: crate::outline::ShapeSize) -> Group {
                 TARGET_COLOUR,
             )
             .set("id", "target-label"),
+        )
+}
+
+/// An asymmetric design's lateral offsets of the felt centre of mass: the
+/// target's a broad translucent green line at `x = target_mm`, the
+/// prediction's a thin dashed orange one, each `length_mm` long from the
+/// handle's centre, with a label.
+fn offset_lines(target_mm: f64, predicted_mm: f64, length_mm: f64) -> Group {
+    let line = |x: f64| {
+        Path::new()
+            .set("d", Data::new().move_to((x, 0.0)).line_to((x, -length_mm)))
+            .set("fill", "none")
+    };
+    Group::new()
+        .add(
+            line(target_mm)
+                .set("id", "target-offset")
+                .set("stroke", TARGET_COLOUR)
+                .set("stroke-opacity", 0.55)
+                .set("stroke-width", 2.0),
+        )
+        .add(
+            line(predicted_mm)
+                .set("id", "predicted-offset")
+                .set("stroke", PREDICTED_COLOUR)
+                .set("stroke-width", 0.6)
+                .set("stroke-dasharray", "2 1"),
+        )
+        .add(
+            box_label(
+                format!("offset {target_mm:+.0} mm (felt {predicted_mm:+.1})"),
+                target_mm + 1.5,
+                length_mm / 2.0,
+                "start",
+                TARGET_COLOUR,
+            )
+            .set("id", "offset-label"),
         )
 }
 

@@ -266,6 +266,71 @@ enum FeatureSource {
 /// The columns of the three features, `[I_x, I_y, M_y]`.
 pub(crate) const FEATURE_COLUMNS: [&str; 3] = ["ix_g_mm2", "iy_g_mm2", "my_g_mm"];
 
+/// Where a response's offset and its controller's `M_x` are read: the
+/// `offset_mm` column, and `mx_g_mm` inline or from the controllers file.
+struct OffsetColumns {
+    offset: Option<usize>,
+    mx_inline: Option<usize>,
+    mx_table: Option<BTreeMap<String, f64>>,
+}
+
+impl OffsetColumns {
+    /// The columns of a responses file `path` whose features come from `table`.
+    fn of(cols: &BTreeMap<String, usize>, table: &FeatureSource, path: &Path) -> Result<Self> {
+        let offset = cols.get("offset_mm").copied();
+        let mx_inline = cols.get("mx_g_mm").copied();
+        let mx_table = match (table, offset, mx_inline) {
+            (FeatureSource::Joined(_, tp), Some(_), None) => Some(load_controller_mx(tp)?.ok_or_else(|| {
+                Error::bad_file(
+                    path,
+                    format!("has an offset_mm column but neither it nor {} has mx_g_mm, the controllers' lateral static moments", tp.display()),
+                )
+            })?),
+            (FeatureSource::Inline(_), Some(_), None) => {
+                return Err(Error::bad_file(
+                    path,
+                    "has an offset_mm column but no mx_g_mm column, the controllers' lateral static moments",
+                ))
+            }
+            _ => None,
+        };
+        Ok(OffsetColumns {
+            offset,
+            mx_inline,
+            mx_table,
+        })
+    }
+
+    /// The offset of record `rec` (line `line`) of `controller`, when the
+    /// file has the column.
+    fn read(
+        &self,
+        rec: &csv::StringRecord,
+        controller: &str,
+        line: usize,
+        path: &Path,
+    ) -> Result<Option<OffsetResponse>> {
+        let Some(oc) = self.offset else {
+            return Ok(None);
+        };
+        let offset_mm = number(rec, oc, "offset_mm", line, path)?;
+        if offset_mm.abs() > MAX_SIZE_MM {
+            return Err(Error::bad_file(
+                path,
+                format!("line {line}: offset_mm = {}: an offset must be at most {MAX_SIZE_MM} mm either way", crate::parse::show(offset_mm)),
+            ));
+        }
+        let mx_g_mm = match (self.mx_inline, &self.mx_table) {
+            (Some(c), _) => number(rec, c, "mx_g_mm", line, path)?,
+            (None, Some(t)) => *t.get(controller).ok_or_else(|| {
+                Error::bad_file(path, format!("line {line}: controller '{controller}' has no mx_g_mm in the controllers file"))
+            })?,
+            (None, None) => 0.0,
+        };
+        Ok(Some(OffsetResponse { mx_g_mm, offset_mm }))
+    }
+}
+
 /// Reads `responses.csv`; features inline or joined from `controllers`
 /// (default: `controllers.csv` beside it).
 pub fn load_responses(path: &Path, controllers: Option<&Path>) -> Result<Dataset> {
@@ -293,24 +358,7 @@ pub fn load_responses(path: &Path, controllers: Option<&Path>) -> Result<Dataset
         FeatureSource::Joined(load_controllers(&p)?, p)
     };
     let source = cols.get("source").copied();
-    // The offset column, and where each row's M_x comes from.
-    let offset_col = cols.get("offset_mm").copied();
-    let mx_inline = cols.get("mx_g_mm").copied();
-    let mx_table = match (&table, offset_col, mx_inline) {
-        (FeatureSource::Joined(_, tp), Some(_), None) => Some(load_controller_mx(tp)?.ok_or_else(|| {
-            Error::bad_file(
-                path,
-                format!("has an offset_mm column but neither it nor {} has mx_g_mm, the controllers' lateral static moments", tp.display()),
-            )
-        })?),
-        (FeatureSource::Inline(_), Some(_), None) => {
-            return Err(Error::bad_file(
-                path,
-                "has an offset_mm column but no mx_g_mm column, the controllers' lateral static moments",
-            ))
-        }
-        _ => None,
-    };
+    let offsets = OffsetColumns::of(&cols, &table, path)?;
     let mut trials = Vec::new();
     let mut synthetic = false;
     for (k, rec) in rdr.records().enumerate() {
@@ -358,26 +406,7 @@ pub fn load_responses(path: &Path, controllers: Option<&Path>) -> Result<Dataset
         if let Some(s) = source {
             synthetic |= rec.get(s).unwrap_or("").starts_with("synthetic");
         }
-        let offset = match offset_col {
-            Some(oc) => {
-                let offset_mm = number(&rec, oc, "offset_mm", line, path)?;
-                if offset_mm.abs() > MAX_SIZE_MM {
-                    return Err(Error::bad_file(
-                        path,
-                        format!("line {line}: offset_mm = {}: an offset must be at most {MAX_SIZE_MM} mm either way", crate::parse::show(offset_mm)),
-                    ));
-                }
-                let mx_g_mm = match (mx_inline, &mx_table) {
-                    (Some(c), _) => number(&rec, c, "mx_g_mm", line, path)?,
-                    (None, Some(t)) => *t.get(&controller).ok_or_else(|| {
-                        Error::bad_file(path, format!("line {line}: controller '{controller}' has no mx_g_mm in the controllers file"))
-                    })?,
-                    (None, None) => 0.0,
-                };
-                Some(OffsetResponse { mx_g_mm, offset_mm })
-            }
-            None => None,
-        };
+        let offset = offsets.read(&rec, &controller, line, path)?;
         trials.push(Trial {
             line,
             participant,

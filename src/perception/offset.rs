@@ -288,7 +288,7 @@ pub fn fit_to(d: &super::data::Dataset) -> Result<Option<OffsetFile>> {
         return Err(Error::bad_file(
             &d.source,
             format!(
-                "the offset_mm column needs controllers whose centre of mass is off the handle axis: {} of them, at least {MIN_OFF_AXIS_CONTROLLERS} (make the kit with --asymmetric)",
+                "the offset_mm column needs controllers whose centre of mass is off the handle axis: {} of them, at least {MIN_OFF_AXIS_CONTROLLERS} (an asymmetric kit has them)",
                 off_axis.len()
             ),
         ));

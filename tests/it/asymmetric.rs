@@ -52,6 +52,11 @@ fn an_asymmetric_target_is_met_in_length_width_and_offset() {
     let r = d.result.reachable.as_ref().unwrap();
     let [lo, hi] = r.offset_mm.expect("an offset range");
     assert!(lo < 25.0 && 25.0 < hi, "{lo}..{hi}");
+    // The preview draws the target's and the felt offset.
+    let svg = std::fs::read_to_string(out.join("preview.svg")).unwrap();
+    for id in ["target-offset", "predicted-offset", "offset-label"] {
+        assert!(svg.contains(&format!("id=\"{id}\"")), "no {id}");
+    }
     // The file reads back and its checks pass: the symmetry check compares
     // the centre of mass with the design's own.
     let c = heft(&["check", out.join("design.json").to_str().unwrap()]);
@@ -67,7 +72,7 @@ fn an_asymmetric_target_is_met_in_length_width_and_offset() {
 #[test]
 fn a_symmetric_target_designed_without_symmetry_is_the_mirrored_design() {
     let base = ["--target-size", "300x160", "--outline", "paper-frame"];
-    let (m, _, _) = design(&base, "asym-mirror");
+    let (m, _, mirrored) = design(&base, "asym-mirror");
     let none = [&base[..], &["--symmetry", "none"]].concat();
     let (n, _, _) = design(&none, "asym-none");
     let cost = |d: &Design| d.result.costs.as_ref().unwrap().refined.total;
@@ -83,6 +88,8 @@ fn a_symmetric_target_designed_without_symmetry_is_the_mirrored_design() {
     assert!(o.abs() < 0.5, "offset {o}");
     assert!(m.result.predicted_offset_mm.is_none());
     assert!(m.request.target_offset_mm.is_none());
+    let svg = std::fs::read_to_string(mirrored.join("preview.svg")).unwrap();
+    assert!(!svg.contains("target-offset"));
 }
 
 #[test]
