@@ -65,6 +65,10 @@ pub struct SessionRequest {
     pub model_source: String,
     /// Whether to find what would reach an unreachable target (slower).
     pub explain: bool,
+    /// The target's lateral offset, mm, for an asymmetric design
+    /// (`grid.symmetry` none); default none: 0 for a size, the outline's
+    /// centre of area for a template or model.
+    pub target_offset_mm: Option<f64>,
     /// The swing the plate is analysed under and the safety the optimizer
     /// keeps; `None`: no analysis (a re-design while the user drags, whose
     /// answer must come at once; the request when they let go asks for it).
@@ -167,8 +171,9 @@ impl DesignSession {
             s.validate()?;
         }
         let t_design = Instant::now();
-        let run = cached.session.design(resolved.target)?;
-        let base = cached.session.request(resolved.target);
+        let offset = req.target_offset_mm.or(resolved.target_offset_mm);
+        let run = cached.session.design_offset(resolved.target, offset)?;
+        let base = cached.session.request_offset(resolved.target, offset);
         // Kept strong as a cold design is (its re-optimizations are cold).
         let kept = match &req.structure {
             Some(spec) => super::structure::strong(&base, run, spec, &req.model_source)?,
@@ -219,7 +224,10 @@ impl DesignSession {
     /// The resolved target and outline of `req`, from the cache while its
     /// key, bound and outline stay.
     fn resolve(&mut self, req: &SessionRequest) -> Result<Resolved> {
-        let key = format!("{}|{:?}|{:?}", req.target_key, req.bound, req.outline);
+        let key = format!(
+            "{}|{:?}|{:?}|{:?}",
+            req.target_key, req.bound, req.outline, req.grid.symmetry
+        );
         if let Some((k, r)) = &self.resolved {
             if *k == key {
                 return Ok(r.clone());
@@ -237,7 +245,7 @@ impl DesignSession {
             &DeformOptions::default(),
             req.outline.as_deref(),
             None,
-            crate::outline::Symmetry::Mirror,
+            req.grid.symmetry,
             &mut self.rigs,
         )?;
         self.resolved = Some((key, r.clone()));
@@ -274,6 +282,7 @@ mod tests {
             model_source: "embedded".into(),
             explain: false,
             structure: None,
+            target_offset_mm: None,
         }
     }
 

@@ -101,9 +101,15 @@ impl Session {
 
     /// The request for `target` over the session's inputs.
     pub fn request(&self, target: ShapeSize) -> DesignRequest<'_> {
+        self.request_offset(target, None)
+    }
+
+    /// The request for `target` and, for an asymmetric session, its
+    /// lateral offset `offset_mm`.
+    pub fn request_offset(&self, target: ShapeSize, offset_mm: Option<f64>) -> DesignRequest<'_> {
         DesignRequest {
             target,
-            target_offset_mm: None,
+            target_offset_mm: offset_mm,
             outline: &self.outline,
             material: &self.material,
             weight: &self.weight,
@@ -116,11 +122,22 @@ impl Session {
     /// Designs for `target`, warm-started from the last design; the timings
     /// are those of this design alone (grid and region 0: they are cached).
     pub fn design(&mut self, target: ShapeSize) -> Result<Optimized> {
+        self.design_offset(target, None)
+    }
+
+    /// [`Session::design`] for `target` and, for an asymmetric session, its
+    /// lateral offset `offset_mm`.
+    pub fn design_offset(
+        &mut self,
+        target: ShapeSize,
+        offset_mm: Option<f64>,
+    ) -> Result<Optimized> {
         target.validate("target")?;
+        self.request_offset(target, offset_mm).validate_symmetry()?;
         let mut timings = StageTimings::default();
         let mut caches = std::mem::take(&mut self.caches);
         let laid_out = lay_out_for_objective(
-            &self.request(target),
+            &self.request_offset(target, offset_mm),
             &self.prepared,
             self.warm.as_ref(),
             &mut caches,

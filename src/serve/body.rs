@@ -63,18 +63,27 @@ pub struct DesignBody {
     /// preview (`id="stress-map"`); default false.
     #[serde(default)]
     pub stress_map: bool,
+    /// `mirror` or `none` (an asymmetric design, its centre of mass off the
+    /// handle axis); default mirror.
+    #[serde(default)]
+    pub symmetry: crate::outline::Symmetry,
 }
 
 /// The target of a design request.
 #[derive(Debug, Clone, Deserialize, PartialEq)]
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum TargetBody {
-    /// `{"size": {"length_mm": 300, "width_mm": 160}}`.
+    /// `{"size": {"length_mm": 300, "width_mm": 160}}`, with
+    /// `"offset_mm": 25` for an asymmetric design.
     Size {
         /// Perceived length, mm.
         length_mm: f64,
         /// Perceived width, mm.
         width_mm: f64,
+        /// Perceived lateral offset of the centre of mass, mm (`+x`), with
+        /// symmetry none; default none (0).
+        #[serde(default)]
+        offset_mm: Option<f64>,
     },
     /// `{"template": "sword"}`.
     Template(String),

@@ -266,10 +266,17 @@ impl Workspace {
             weight: b.weight.clone().unwrap_or_else(|| DEFAULT_WEIGHT.into()),
             fit: b.fit,
             options,
-            grid: crate::app::design::GridSpec::default(),
+            grid: crate::app::design::GridSpec {
+                symmetry: b.symmetry,
+                ..Default::default()
+            },
             model_key,
             model_source,
             explain: b.explain,
+            target_offset_mm: match b.target {
+                TargetBody::Size { offset_mm, .. } => offset_mm,
+                _ => None,
+            },
             // The structural analysis with the settled request, as what
             // it would take: a drag's re-designs answer at once.
             structure: b
@@ -332,6 +339,7 @@ impl Workspace {
             TargetBody::Size {
                 length_mm,
                 width_mm,
+                ..
             } => {
                 let s = ShapeSize {
                     length_mm: *length_mm,

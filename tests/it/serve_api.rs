@@ -660,3 +660,43 @@ fn the_settled_request_analyses_the_plate_and_draws_its_stress() {
         .unwrap()
         .contains("id=\"stress-map\""));
 }
+
+/// An asymmetric design through the API: `symmetry` none and the target's
+/// `offset_mm`; a mirrored request with an offset is a 400 naming it.
+#[test]
+fn an_asymmetric_design_is_asked_with_symmetry_none_and_an_offset() {
+    let addr = start(ServeOptions::default());
+    let id = session(addr);
+    let url = format!("/api/sessions/{id}/design");
+    let target = json!({"size": {"length_mm": 260.0, "width_mm": 180.0, "offset_mm": 25.0}});
+    let a = post(
+        addr,
+        &url,
+        &json!({"target": target, "outline": "side-frame", "symmetry": "none"}),
+    );
+    assert_eq!(a.status, 200, "{}", a.error());
+    let d = &a.json()["design"];
+    assert_eq!(d["request"]["target_offset_mm"], 25.0);
+    assert_eq!(d["request"]["options"]["grid"]["symmetry"], "none");
+    let o = d["result"]["predicted_offset_mm"].as_f64().unwrap();
+    assert!((o - 25.0).abs() <= 1.0, "{o}");
+    assert!(a.json()["preview_svg"]
+        .as_str()
+        .unwrap()
+        .contains("id=\"target-offset\""));
+    // The same session re-designs a new offset warm.
+    let target = json!({"size": {"length_mm": 260.0, "width_mm": 180.0, "offset_mm": 20.0}});
+    let b = post(
+        addr,
+        &url,
+        &json!({"target": target, "outline": "side-frame", "symmetry": "none"}),
+    );
+    assert_eq!(b.status, 200, "{}", b.error());
+    let o = b.json()["design"]["result"]["predicted_offset_mm"]
+        .as_f64()
+        .unwrap();
+    assert!((o - 20.0).abs() <= 1.0, "{o}");
+    let bad = post(addr, &url, &json!({"target": target}));
+    assert_eq!(bad.status, 400);
+    assert!(bad.error().contains("offset_mm"), "{}", bad.error());
+}
