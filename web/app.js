@@ -57,8 +57,11 @@ function designBody(explain) {
                  rounding: $("rounding").value, model: modelChoice(), explain,
                  stress_map: explain && $("stress-map").checked };
   const mass = num("max-mass"); if (mass !== null) body.max_mass_g = mass;
+  const asymmetric = $("asymmetric").checked;
+  if (asymmetric) body.symmetry = "none";
   if (m === "size") {
     body.target = { size: { length_mm: num("length"), width_mm: num("width") } };
+    if (asymmetric) body.target.size.offset_mm = num("offset") ?? 0;
     body.outline = $("outline").value;
   } else if (m === "template") {
     body.target = { template: $("template").value };
@@ -475,7 +478,7 @@ $("handle-node").addEventListener("change", () => {
   clearBound();
 });
 for (const id of ["outline", "template", "material", "weight", "fit", "max-mass", "rounding", "model", "stress-map", "handle-node", "units",
-                  "bx0", "bx1", "by0", "by1", "h-point", "h-axis", "h-normal"]) {
+                  "bx0", "bx1", "by0", "by1", "h-point", "h-axis", "h-normal", "asymmetric", "offset"]) {
   $(id).addEventListener("change", () => { if (id === "template") clearBound(); requestDesign(true); });
 }
 
@@ -505,7 +508,7 @@ async function reopen() {
 const STORE = "heft-designer-v1";
 const INPUTS = ["outline", "template", "material", "weight", "fit", "max-mass", "rounding", "model", "stress-map",
                 "handle-node", "units", "bx0", "bx1", "by0", "by1", "h-point", "h-axis", "h-normal",
-                "length", "width", "kerf", "printer"];
+                "length", "width", "kerf", "printer", "asymmetric", "offset"];
 const HISTORY_MAX = 50, RECENT_MAX = 10;
 state.history = []; state.at = -1; state.replaying = false;
 

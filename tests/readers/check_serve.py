@@ -204,6 +204,24 @@ def main():
             check(all(abs(t - top) < 0.5 for t in tops) and page.text_content("#reach") != "",
                   f"the drawing does not move as reachable, not reachable and an error come and go ({top:.1f}: {tops})")
 
+            # 1g. An asymmetric design: the box, an offset, an outline that allows it;
+            # the preview draws the target's and the felt offset.
+            s = shown(page)
+            page.select_option("#outline", "side-frame")
+            page.fill("#length", "260")
+            page.fill("#width", "180")
+            page.fill("#offset", "25")
+            page.check("#asymmetric")
+            wait_designed(page, s)
+            drawn = page.evaluate("""() => !!document.querySelector('#drawing #target-offset')
+                && !!document.querySelector('#drawing #predicted-offset')""")
+            check(drawn and "offset     target +25.0 mm" in page.text_content("#report"),
+                  "an asymmetric design (side-frame, offset 25 mm) draws its offsets and reports them")
+            s = shown(page)
+            page.uncheck("#asymmetric")
+            page.select_option("#outline", "paper-frame")
+            wait_designed(page, s)
+
             # 2. A template in a bound; drag the bound's right edge inwards.
             s = shown(page)
             page.check("input[name=mode][value=template]")
