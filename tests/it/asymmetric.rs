@@ -199,3 +199,20 @@ fn an_asymmetric_design_file_with_paired_cells_is_refused() {
     );
     assert!(d.controller.cells.len() > 3);
 }
+
+/// A round of the refinement on unpaired cells took two removals judged
+/// near themselves, which carved whole ended 0.54 g above the exact optimum
+/// (76.48 g against 75.94 g, `check_optimum.py`): the round's best move alone,
+/// carved whole, is now kept when it costs less.
+#[test]
+fn regression_an_unpaired_round_keeps_its_best_move_alone() {
+    let args = [&SIDE[..], &["--model", "paper-consistent"]].concat();
+    let (d, _, _) = design(&args, "asym-best-alone");
+    let e = d.result.costs.as_ref().unwrap().refined.total;
+    assert!(e < 1.5195, "E {e}");
+    assert!(
+        d.mass_properties.mass_g < 76.0,
+        "{} g",
+        d.mass_properties.mass_g
+    );
+}

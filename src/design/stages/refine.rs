@@ -33,6 +33,7 @@ use crate::error::{Error, Result};
 use crate::geometry::AreaMoments;
 use crate::mass::MassProperties;
 use crate::material::Material;
+use crate::outline::Symmetry;
 
 /// Default flips judged per round.
 pub const DEFAULT_CANDIDATES: usize = 6;
@@ -254,12 +255,24 @@ impl Refiner<'_> {
             return self.settle_whole(best, &near);
         }
         near.truncate(improving.min(1 + self.options.more_moves));
+        // On a grid of unpaired cells the offset is balanced by the whole
+        // plate: moves judged near themselves one on top of another can end
+        // worse, carved whole, than the best one alone.
+        let alone = (self.input.grid.options.symmetry == Symmetry::None && near.len() > 1)
+            .then(|| near[0].2.clone());
         self.take_improving(best, near)?;
         // The round's design carved whole: the whole plate rebalances.
         if let Some((c, carving)) = self.recarve(&best.balls, &mut best.tally)? {
             if lowers(c, best.cost) {
                 best.cost = c;
                 best.carving = carving;
+            }
+        }
+        if let Some(b) = alone.filter(|b| *b != best.balls) {
+            if let Some((c, carving)) = self.recarve(&b, &mut best.tally)? {
+                if lowers(c, best.cost) {
+                    best.keep(c, b, carving);
+                }
             }
         }
         Ok(true)
