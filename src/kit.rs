@@ -388,19 +388,23 @@ impl KitPlate {
         let mut balls = vec![false; n];
         // Off the axis: 1 to MAX_BALL_PAIRS balls in cells right of it.
         let asymmetric = grid.options.symmetry == Symmetry::None;
-        let right: Vec<usize> = (0..n)
-            .filter(|&p| grid.centers[grid.pairs[p][0]][0] > 0.0)
-            .collect();
-        let (pool, least) = if asymmetric {
-            (right, 1)
+        let right: Vec<usize> = if asymmetric {
+            (0..n)
+                .filter(|&p| grid.centers[grid.pairs[p][0]][0] > 0.0)
+                .collect()
         } else {
-            ((0..n).collect(), 0)
+            vec![]
         };
-        if pool.is_empty() {
+        if asymmetric && right.is_empty() {
             return None;
         }
+        let least = usize::from(asymmetric);
         for _ in 0..least + rng.below(MAX_BALL_PAIRS + 1 - least) {
-            let p = pool[rng.below(pool.len())];
+            let p = if asymmetric {
+                right[rng.below(right.len())]
+            } else {
+                rng.below(n)
+            };
             if webs.ball_allowed(p, &balls) {
                 balls[p] = true;
             }

@@ -176,9 +176,7 @@ fn controllers_csv(kit: &[KitController]) -> String {
             p.my_g_mm
         );
         if asymmetric {
-            // A mirrored controller's M_x is float noise: written as 0.
-            let mx = if is_off_axis(c) { p.mx_g_mm } else { 0.0 };
-            let _ = write!(csv, ",{mx:.6e}");
+            let _ = write!(csv, ",{:.6e}", lateral_moment_g_mm(c));
         }
         csv.push('\n');
     }
@@ -188,6 +186,16 @@ fn controllers_csv(kit: &[KitController]) -> String {
 /// Whether a kit controller is one of an asymmetric kit's, off the axis.
 fn is_off_axis(c: &KitController) -> bool {
     !c.design.request.options.grid.symmetry.is_mirror()
+}
+
+/// A kit controller's `M_x`, g·mm: 0 for a mirrored one, whose `M_x` is
+/// float noise.
+fn lateral_moment_g_mm(c: &KitController) -> f64 {
+    if is_off_axis(c) {
+        c.design.mass_properties.mx_g_mm
+    } else {
+        0.0
+    }
 }
 
 /// `responses.csv`: the header alone, or the responses of simulated
@@ -211,16 +219,7 @@ fn responses(kit: &[KitController], spec: &KitSpec, model: &Model) -> Result<Vec
         seed: spec.options.seed,
         ..SyntheticOptions::default()
     };
-    let mx: Vec<f64> = kit
-        .iter()
-        .map(|c| {
-            if is_off_axis(c) {
-                c.design.mass_properties.mx_g_mm
-            } else {
-                0.0
-            }
-        })
-        .collect();
+    let mx: Vec<f64> = kit.iter().map(lateral_moment_g_mm).collect();
     let offsets = match (&model.offset, asymmetric) {
         (Some(m), true) => Some(OffsetTruth {
             mx_g_mm: &mx,

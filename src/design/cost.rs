@@ -13,7 +13,7 @@
 //! `E_L`, `E_W`, `E_O` in mm²; `w_S` in 1/mm², `w_m` in 1/g, so `E` is a
 //! pure number.
 
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::mass::{MassProperties, JACOBIAN_ROWS};
 use crate::outline::ShapeSize;
 use crate::perception::{Model, Perceived};
@@ -107,8 +107,8 @@ impl Objective {
 /// The outputs of a model at mass properties `p` and their gradients with
 /// respect to the Jacobian rows `[mass, I_x, I_y, M_y, M_x]`: length, width
 /// and, when `with_offset`, the lateral offset (else 0 with no gradient).
-/// An offset asked of a model without one is heft's bug: requests are
-/// checked first ([`Model::require_offset`]).
+/// An offset asked of a model without one is heft's bug
+/// ([`Model::required_offset`]).
 ///
 /// # Shapes
 /// `values`: [`OUTPUTS`]; `gradient`: [`OUTPUTS`] × [`JACOBIAN_ROWS`].
@@ -122,9 +122,7 @@ pub(crate) fn predict_outputs(
     let row = |g: [f64; 3]| [0.0, g[0], g[1], g[2], 0.0];
     let mut gradient = [row(f.d_length), row(f.d_width), [0.0; JACOBIAN_ROWS]];
     if with_offset {
-        let o = model.predict_offset(p).ok_or_else(|| {
-            Error::Internal(format!("model '{}' has no offset output", model.file.name))
-        })??;
+        let o = model.required_offset(p)?;
         values[OFFSET] = o.offset_mm;
         let [ix, iy, my, mx] = o.gradient;
         gradient[OFFSET] = [0.0, ix, iy, my, mx];
@@ -172,10 +170,8 @@ impl CostTerms {
         let e_w = (f.width_mm - target.width_mm).powi(2);
         let offset = match offset_mm {
             Some(t) => {
-                let o = model.predict_offset(p).ok_or_else(|| {
-                    Error::Internal(format!("model '{}' has no offset output", model.file.name))
-                })??;
-                Some((o.offset_mm, (o.offset_mm - t).powi(2)))
+                let o = model.required_offset(p)?.offset_mm;
+                Some((o, (o - t).powi(2)))
             }
             None => None,
         };

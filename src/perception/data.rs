@@ -158,6 +158,15 @@ fn number(
 
 /// Reads `controllers.csv`: id → features.
 pub fn load_controllers(path: &Path) -> Result<BTreeMap<String, [f64; 3]>> {
+    Ok(read_controllers(path)?.0)
+}
+
+/// The controllers table: id → features, and id → `M_x` when the file has
+/// the optional `mx_g_mm` column (an asymmetric kit's).
+type ControllerTable = (BTreeMap<String, [f64; 3]>, Option<BTreeMap<String, f64>>);
+
+/// Reads `controllers.csv` in one pass: its features and its `M_x`.
+fn read_controllers(path: &Path) -> Result<ControllerTable> {
     let (mut rdr, _) = reader(path)?;
     let cols = columns(&mut rdr, path)?;
     let (id, ix, iy, my) = (
@@ -166,7 +175,9 @@ pub fn load_controllers(path: &Path) -> Result<BTreeMap<String, [f64; 3]>> {
         need(&cols, "iy_g_mm2", path)?,
         need(&cols, "my_g_mm", path)?,
     );
+    let mx_col = cols.get("mx_g_mm").copied();
     let mut out = BTreeMap::new();
+    let mut mx = mx_col.map(|_| BTreeMap::new());
     for (k, rec) in rdr.records().enumerate() {
         let line = k + 2;
         let rec = rec.map_err(|e| Error::bad_file(path, format!("line {line}: {e}")))?;
@@ -180,6 +191,9 @@ pub fn load_controllers(path: &Path) -> Result<BTreeMap<String, [f64; 3]>> {
             number(&rec, my, "my_g_mm", line, path)?,
         ];
         check_features(f).map_err(|m| Error::bad_file(path, format!("line {line}: {m}")))?;
+        if let (Some(c), Some(table)) = (mx_col, mx.as_mut()) {
+            table.insert(name.clone(), lateral_moment(&rec, c, line, path)?);
+        }
         if out.insert(name.clone(), f).is_some() {
             return Err(Error::bad_file(
                 path,
@@ -193,35 +207,24 @@ pub fn load_controllers(path: &Path) -> Result<BTreeMap<String, [f64; 3]>> {
             ));
         }
     }
-    Ok(out)
+    Ok((out, mx))
 }
 
-/// Reads the optional `mx_g_mm` column of `controllers.csv`: id → `M_x`;
-/// `None` when the file has no such column.
-pub fn load_controller_mx(path: &Path) -> Result<Option<BTreeMap<String, f64>>> {
-    let (mut rdr, _) = reader(path)?;
-    let cols = columns(&mut rdr, path)?;
-    let (Some(&mx), id) = (cols.get("mx_g_mm"), need(&cols, "id", path)?) else {
-        return Ok(None);
-    };
-    let mut out = BTreeMap::new();
-    for (k, rec) in rdr.records().enumerate() {
-        let line = k + 2;
-        let rec = rec.map_err(|e| Error::bad_file(path, format!("line {line}: {e}")))?;
-        let v = number(&rec, mx, "mx_g_mm", line, path)?;
-        if v.abs() > MAX_STATIC_MOMENT_G_MM {
-            return Err(Error::bad_file(
-                path,
-                format!(
-                    "line {line}: mx_g_mm = {}: a static moment must be at most {} g·mm either way",
-                    crate::parse::show(v),
-                    crate::parse::show(MAX_STATIC_MOMENT_G_MM)
-                ),
-            ));
-        }
-        out.insert(rec.get(id).unwrap_or("").to_string(), v);
+/// The `mx_g_mm` of record `rec` (column `col`, line `line`), at most
+/// [`MAX_STATIC_MOMENT_G_MM`] either way.
+fn lateral_moment(rec: &csv::StringRecord, col: usize, line: usize, path: &Path) -> Result<f64> {
+    let v = number(rec, col, "mx_g_mm", line, path)?;
+    if v.abs() > MAX_STATIC_MOMENT_G_MM {
+        return Err(Error::bad_file(
+            path,
+            format!(
+                "line {line}: mx_g_mm = {}: a static moment must be at most {} g·mm either way",
+                crate::parse::show(v),
+                crate::parse::show(MAX_STATIC_MOMENT_G_MM)
+            ),
+        ));
     }
-    Ok(Some(out))
+    Ok(v)
 }
 
 /// Largest perceived size accepted in responses, mm (100 m).
@@ -260,7 +263,7 @@ enum FeatureSource {
     /// The columns of `ix_g_mm2`, `iy_g_mm2`, `my_g_mm` in the responses.
     Inline([usize; 3]),
     /// The controllers table and the file it was read from.
-    Joined(BTreeMap<String, [f64; 3]>, std::path::PathBuf),
+    Joined(ControllerTable, std::path::PathBuf),
 }
 
 /// The columns of the three features, `[I_x, I_y, M_y]`.
@@ -268,19 +271,19 @@ pub(crate) const FEATURE_COLUMNS: [&str; 3] = ["ix_g_mm2", "iy_g_mm2", "my_g_mm"
 
 /// Where a response's offset and its controller's `M_x` are read: the
 /// `offset_mm` column, and `mx_g_mm` inline or from the controllers file.
-struct OffsetColumns {
+struct OffsetColumns<'a> {
     offset: Option<usize>,
     mx_inline: Option<usize>,
-    mx_table: Option<BTreeMap<String, f64>>,
+    mx_table: Option<&'a BTreeMap<String, f64>>,
 }
 
-impl OffsetColumns {
+impl<'a> OffsetColumns<'a> {
     /// The columns of a responses file `path` whose features come from `table`.
-    fn of(cols: &BTreeMap<String, usize>, table: &FeatureSource, path: &Path) -> Result<Self> {
+    fn of(cols: &BTreeMap<String, usize>, table: &'a FeatureSource, path: &Path) -> Result<Self> {
         let offset = cols.get("offset_mm").copied();
         let mx_inline = cols.get("mx_g_mm").copied();
         let mx_table = match (table, offset, mx_inline) {
-            (FeatureSource::Joined(_, tp), Some(_), None) => Some(load_controller_mx(tp)?.ok_or_else(|| {
+            (FeatureSource::Joined((_, mx), tp), Some(_), None) => Some(mx.as_ref().ok_or_else(|| {
                 Error::bad_file(
                     path,
                     format!("has an offset_mm column but neither it nor {} has mx_g_mm, the controllers' lateral static moments", tp.display()),
@@ -320,8 +323,8 @@ impl OffsetColumns {
                 format!("line {line}: offset_mm = {}: an offset must be at most {MAX_SIZE_MM} mm either way", crate::parse::show(offset_mm)),
             ));
         }
-        let mx_g_mm = match (self.mx_inline, &self.mx_table) {
-            (Some(c), _) => number(rec, c, "mx_g_mm", line, path)?,
+        let mx_g_mm = match (self.mx_inline, self.mx_table) {
+            (Some(c), _) => lateral_moment(rec, c, line, path)?,
             (None, Some(t)) => *t.get(controller).ok_or_else(|| {
                 Error::bad_file(path, format!("line {line}: controller '{controller}' has no mx_g_mm in the controllers file"))
             })?,
@@ -355,7 +358,7 @@ pub fn load_responses(path: &Path, controllers: Option<&Path>) -> Result<Dataset
                 format!("no ix_g_mm2, iy_g_mm2, my_g_mm columns and no controllers file at {} to join them from (give the controllers file)", p.display()),
             ));
         }
-        FeatureSource::Joined(load_controllers(&p)?, p)
+        FeatureSource::Joined(read_controllers(&p)?, p)
     };
     let source = cols.get("source").copied();
     let offsets = OffsetColumns::of(&cols, &table, path)?;
@@ -398,7 +401,7 @@ pub fn load_responses(path: &Path, controllers: Option<&Path>) -> Result<Dataset
                 number(&rec, *iy, "iy_g_mm2", line, path)?,
                 number(&rec, *my, "my_g_mm", line, path)?,
             ],
-            FeatureSource::Joined(t, tp) => *t.get(&controller).ok_or_else(|| {
+            FeatureSource::Joined((t, _), tp) => *t.get(&controller).ok_or_else(|| {
                 Error::bad_file(path, format!("line {line}: controller '{controller}' has no mass properties in {} (known: {})", tp.display(), t.keys().cloned().collect::<Vec<_>>().join(", ")))
             })?,
         };

@@ -319,29 +319,38 @@ impl Model {
     /// Predicts, see [`PerceptionModel::predict`]; a domain error names the
     /// model as well as its family.
     pub fn predict(&self, features: [f64; 3]) -> Result<Perceived> {
-        self.eval.predict(features).map_err(|e| match e {
-            Error::ModelDomain { model, message } if model == self.file.family => {
-                Error::ModelDomain {
-                    model: format!("{} ({model})", self.file.name),
-                    message,
-                }
-            }
-            other => other,
-        })
+        self.eval
+            .predict(features)
+            .map_err(|e| self.named(e, &self.file.family))
     }
 
     /// The perceived lateral offset of `p`'s centre of mass ([`offset`]);
     /// `None` when the model has no offset output.
     pub fn predict_offset(&self, p: &MassProperties) -> Option<Result<offset::PerceivedOffset>> {
-        self.offset.as_ref().map(|o| {
-            o.predict(p).map_err(|e| match e {
-                Error::ModelDomain { model, message } => Error::ModelDomain {
-                    model: format!("{} ({model})", self.file.name),
-                    message,
-                },
-                other => other,
-            })
-        })
+        self.offset
+            .as_ref()
+            .map(|o| o.predict(p).map_err(|e| self.named(e, offset::FAMILY)))
+    }
+
+    /// [`Model::predict_offset`] of a model that must have the output (a
+    /// request checked by [`Model::require_offset`]): its absence is heft's
+    /// bug.
+    pub(crate) fn required_offset(&self, p: &MassProperties) -> Result<offset::PerceivedOffset> {
+        self.predict_offset(p).ok_or_else(|| {
+            Error::Internal(format!("model '{}' has no offset output", self.file.name))
+        })?
+    }
+
+    /// A domain error of the model's part `part` (its family, or the offset
+    /// output's) named with the model as well.
+    fn named(&self, e: Error, part: &str) -> Error {
+        match e {
+            Error::ModelDomain { model, message } if model == part => Error::ModelDomain {
+                model: format!("{} ({model})", self.file.name),
+                message,
+            },
+            other => other,
+        }
     }
 
     /// Refuses a model without an offset output for an asymmetric design:

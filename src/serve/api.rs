@@ -48,7 +48,7 @@ pub fn field_name(field: &Field) -> &str {
         Field::Formats => "formats",
         Field::Model => "model",
         Field::Symmetry => "symmetry",
-        Field::TargetOffset => "target.offset_mm",
+        Field::TargetOffset => "target.size.offset_mm",
         Field::WShape
         | Field::WMass
         | Field::MinFeature

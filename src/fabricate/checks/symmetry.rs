@@ -21,31 +21,29 @@ impl Check for Symmetry {
     fn run(&self, input: &CheckInput) -> CheckReport {
         let p = part_mass_properties(input.part, &input.design.controller.weight.ball());
         let offset = p.mx_g_mm / p.mass_g.max(1e-12);
-        let at_mm = Some([offset, p.my_g_mm / p.mass_g.max(1e-12)]);
-        let f = if input.design.request.options.grid.symmetry.is_mirror() {
-            Finding {
-                cell: None,
-                at_mm,
-                measured: offset.abs(),
-                required: input.options.symmetry_tolerance_mm,
-                requirement: Requirement::AtMost,
-                unit: "mm",
-                what: format!("|M_x| / m (M_x = {:.3} g·mm)", p.mx_g_mm),
-            }
+        let (measured, what) = if input.design.request.options.grid.symmetry.is_mirror() {
+            (
+                offset.abs(),
+                format!("|M_x| / m (M_x = {:.3} g·mm)", p.mx_g_mm),
+            )
         } else {
             let d = &input.design.mass_properties;
             let designed = d.mx_g_mm / d.mass_g.max(1e-12);
-            Finding {
-                cell: None,
-                at_mm,
-                measured: (offset - designed).abs(),
-                required: input.options.symmetry_tolerance_mm,
-                requirement: Requirement::AtMost,
-                unit: "mm",
-                what: format!(
+            (
+                (offset - designed).abs(),
+                format!(
                     "|M_x/m − designed| (centre of mass {offset:+.3} mm beside the axis, designed {designed:+.3} mm)"
                 ),
-            }
+            )
+        };
+        let f = Finding {
+            cell: None,
+            at_mm: Some([offset, p.my_g_mm / p.mass_g.max(1e-12)]),
+            measured,
+            required: input.options.symmetry_tolerance_mm,
+            requirement: Requirement::AtMost,
+            unit: "mm",
+            what,
         };
         CheckReport::from_findings(self.name(), self.description(), vec![f])
     }
