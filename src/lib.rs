@@ -17,6 +17,9 @@
 //! - The catalogues and values the options name: [`material`], [`printer`],
 //!   [`outline`], [`perception`] (models, fitting, the calibration data).
 //! - [`error`]: typed errors naming a [`Field`] each front end spells.
+//! - [`study`]: the perception experiment and the user study run with
+//!   people (the plan, the record, the live runner `heft serve` drives,
+//!   simulated participants, the user study's report).
 //! - [`serve`]: the server itself.
 //!
 //! The design core is public for the benches and the research scripts, at
@@ -30,7 +33,7 @@
 //! `error`; `io`, `parse`, `limits`; `geometry`; `material`, `printer`;
 //! `mass`; `outline`; `document`; `perception`; `import`; `deform`;
 //! `design`; `assemble`; `fabricate`; `preview`, `report`, `kit`, `plot`;
-//! `app`; `serve`; the binaries' `cli`.
+//! `app`; `study`; `serve`; the binaries' `cli`.
 
 #![warn(missing_docs)]
 
@@ -60,5 +63,6 @@ pub(crate) mod rng;
 pub mod serve;
 pub(crate) mod sparse;
 pub mod structure;
+pub mod study;
 
 pub use error::{Error, Field, Result};

@@ -40,6 +40,13 @@ pub fn run(args: &FitArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
     } else {
         ""
     };
+    if data.excluded > 0 {
+        eprintln!(
+            "note: {} trials of {} left out: their status is timed_out or skipped",
+            data.excluded,
+            args.responses.display()
+        );
+    }
     if args.compare {
         let mut rows = Vec::new();
         let mut notes = Vec::new();

@@ -11,6 +11,7 @@ pub mod kit;
 pub mod model;
 pub mod plot;
 pub mod serve;
+pub mod study;
 pub mod templates;
 
 use clap::{Parser, Subcommand};
@@ -47,6 +48,8 @@ pub enum Command {
     Model(model::ModelArgs),
     /// The designer in the browser: pick a target, drag the bound, download the files.
     Serve(serve::ServeArgs),
+    /// People in the loop: the perception experiment and the user study (new, simulate, report).
+    Study(study::StudyArgs),
 }
 
 /// Runs a parsed command line, writing to `out`.
@@ -62,5 +65,6 @@ pub fn run(cli: Cli, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
         Command::Plot(a) => plot::run(&a, out),
         Command::Model(a) => model::run(&a, out),
         Command::Serve(a) => serve::run(&a, out),
+        Command::Study(a) => study::run(&a, out),
     }
 }

@@ -23,6 +23,9 @@ pub struct ServeArgs {
     /// A host name the page may be reached by besides IP addresses and localhost (e.g. a LAN name or a proxy's); repeatable.
     #[arg(long, value_name = "NAME")]
     pub allow_host: Vec<String>,
+    /// A study folder (`heft study new`) to run: the headset page at /study, the experimenter's console at /study/console.
+    #[arg(long, value_name = "DIR")]
+    pub study: Option<PathBuf>,
 }
 
 /// Runs `heft serve` until the process is stopped.
@@ -61,6 +64,7 @@ pub fn run(args: &ServeArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
         models_dir: args.models.clone(),
         max_body_bytes: args.max_upload_mb << 20,
         allowed_hosts: args.allow_host.clone(),
+        study_dir: args.study.clone(),
         ..ServeOptions::default()
     })?;
     let url = format!("http://{}", server.addr());
@@ -71,6 +75,13 @@ pub fn run(args: &ServeArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
         );
     }
     writeln!(out, "heft designer at {url}  (Ctrl-C to stop)")?;
+    if let Some(dir) = &args.study {
+        writeln!(
+            out,
+            "study {}: headset page {url}/study, console {url}/study/console",
+            dir.display()
+        )?;
+    }
     out.flush()?;
     if args.open {
         let opener = if cfg!(target_os = "macos") {

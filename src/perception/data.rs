@@ -6,7 +6,9 @@
 //! `my_g_mm` inline or nothing, in which case the features are joined from
 //! `controllers.csv` (`id`, `ix_g_mm2`, `iy_g_mm2`, `my_g_mm`, …) by
 //! controller id. Optional columns: `start` (min/max), `repetition`,
-//! `source` (`synthetic…` marks simulated data), and `offset_mm`, the felt
+//! `source` (`synthetic…` marks simulated data), `status` (a study's: rows
+//! other than `ok`, timed out or skipped, are left out and counted), and
+//! `offset_mm`, the felt
 //! lateral offset of the centre of mass of an asymmetric kit's controller,
 //! with its `mx_g_mm` inline or in `controllers.csv`. Extra columns are
 //! ignored.
@@ -63,6 +65,9 @@ pub struct Dataset {
     pub sha256: String,
     /// True when the data is marked synthetic (a `source` column starting with `synthetic`).
     pub synthetic: bool,
+    /// Rows left out because their `status` is not `ok` (timed out,
+    /// skipped: a study's data file).
+    pub excluded: usize,
 }
 
 impl Dataset {
@@ -167,6 +172,20 @@ type ControllerTable = (BTreeMap<String, [f64; 3]>, Option<BTreeMap<String, f64>
 
 /// Reads `controllers.csv` in one pass: its features and its `M_x`.
 fn read_controllers(path: &Path) -> Result<ControllerTable> {
+    let (features, mx, _) = read_kit_table(path)?;
+    Ok((features, mx))
+}
+
+/// A kit's `controllers.csv` in one pass: id → features, id → `M_x` (when
+/// the file has `mx_g_mm`) and id → mass, g (when it has `mass_g`).
+pub type KitTable = (
+    BTreeMap<String, [f64; 3]>,
+    Option<BTreeMap<String, f64>>,
+    Option<BTreeMap<String, f64>>,
+);
+
+/// Reads a kit's `controllers.csv`: its features, `M_x` and masses.
+pub fn read_kit_table(path: &Path) -> Result<KitTable> {
     let (mut rdr, _) = reader(path)?;
     let cols = columns(&mut rdr, path)?;
     let (id, ix, iy, my) = (
@@ -176,8 +195,10 @@ fn read_controllers(path: &Path) -> Result<ControllerTable> {
         need(&cols, "my_g_mm", path)?,
     );
     let mx_col = cols.get("mx_g_mm").copied();
+    let mass_col = cols.get("mass_g").copied();
     let mut out = BTreeMap::new();
     let mut mx = mx_col.map(|_| BTreeMap::new());
+    let mut mass = mass_col.map(|_| BTreeMap::new());
     for (k, rec) in rdr.records().enumerate() {
         let line = k + 2;
         let rec = rec.map_err(|e| Error::bad_file(path, format!("line {line}: {e}")))?;
@@ -194,6 +215,19 @@ fn read_controllers(path: &Path) -> Result<ControllerTable> {
         if let (Some(c), Some(table)) = (mx_col, mx.as_mut()) {
             table.insert(name.clone(), lateral_moment(&rec, c, line, path)?);
         }
+        if let (Some(c), Some(table)) = (mass_col, mass.as_mut()) {
+            let m = number(&rec, c, "mass_g", line, path)?;
+            if !(m > 0.0 && m <= 1e7) {
+                return Err(Error::bad_file(
+                    path,
+                    format!(
+                        "line {line}: mass_g = {}: expected more than 0 and at most 10000000 g",
+                        crate::parse::show(m)
+                    ),
+                ));
+            }
+            table.insert(name.clone(), m);
+        }
         if out.insert(name.clone(), f).is_some() {
             return Err(Error::bad_file(
                 path,
@@ -207,7 +241,7 @@ fn read_controllers(path: &Path) -> Result<ControllerTable> {
             ));
         }
     }
-    Ok((out, mx))
+    Ok((out, mx, mass))
 }
 
 /// The `mx_g_mm` of record `rec` (column `col`, line `line`), at most
@@ -334,6 +368,29 @@ impl<'a> OffsetColumns<'a> {
     }
 }
 
+/// Whether record `rec` (line `line`) is a trial answered in time: its
+/// `status` (column `col`, when the file has one) is `ok`; `timed_out` and
+/// `skipped` are not; anything else is an error.
+fn is_ok(rec: &csv::StringRecord, col: Option<usize>, line: usize, path: &Path) -> Result<bool> {
+    match col.map(|c| rec.get(c).unwrap_or("")) {
+        None | Some("ok") => Ok(true),
+        Some("timed_out" | "skipped") => Ok(false),
+        Some(other) => Err(Error::bad_file(
+            path,
+            format!("line {line}, column status: '{other}': expected ok, timed_out or skipped"),
+        )),
+    }
+}
+
+/// Why a responses file has no trial to fit.
+fn no_trials(excluded: usize) -> String {
+    if excluded > 0 {
+        format!("no trials with status ok ({excluded} timed out or skipped)")
+    } else {
+        "no trials (only a header?)".to_string()
+    }
+}
+
 /// Reads `responses.csv`; features inline or joined from `controllers`
 /// (default: `controllers.csv` beside it).
 pub fn load_responses(path: &Path, controllers: Option<&Path>) -> Result<Dataset> {
@@ -361,9 +418,11 @@ pub fn load_responses(path: &Path, controllers: Option<&Path>) -> Result<Dataset
         FeatureSource::Joined(read_controllers(&p)?, p)
     };
     let source = cols.get("source").copied();
+    let status = cols.get("status").copied();
     let offsets = OffsetColumns::of(&cols, &table, path)?;
     let mut trials = Vec::new();
     let mut synthetic = false;
+    let mut excluded = 0;
     for (k, rec) in rdr.records().enumerate() {
         let line = k + 2;
         let rec = rec.map_err(|e| Error::bad_file(path, format!("line {line}: {e}")))?;
@@ -372,6 +431,10 @@ pub fn load_responses(path: &Path, controllers: Option<&Path>) -> Result<Dataset
                 path,
                 format!("more than {MAX_TRIALS} trials"),
             ));
+        }
+        if !is_ok(&rec, status, line, path)? {
+            excluded += 1;
+            continue;
         }
         let controller = rec.get(ctrl).unwrap_or("").to_string();
         let participant = rec.get(part).unwrap_or("").to_string();
@@ -420,13 +483,14 @@ pub fn load_responses(path: &Path, controllers: Option<&Path>) -> Result<Dataset
         });
     }
     if trials.is_empty() {
-        return Err(Error::bad_file(path, "no trials (only a header?)"));
+        return Err(Error::bad_file(path, no_trials(excluded)));
     }
     Ok(Dataset {
         trials,
         source: path.to_path_buf(),
         sha256,
         synthetic,
+        excluded,
     })
 }
 

@@ -418,6 +418,7 @@ mod tests {
             source: PathBuf::from("synthetic"),
             sha256: String::new(),
             synthetic: true,
+            excluded: 0,
         }
     }
 

@@ -17,6 +17,8 @@
 //! | POST | `/api/sessions/{id}/design.json` | a `design.json` | the same, for that design |
 //! | POST | `/api/sessions/{id}/check` | [`super::body::CheckBody`] | the check reports and table |
 //! | GET | `/api/sessions/{id}/files/{what}[?kerf_mm=K]` | | `dxf`, `svg`, `stl`, `3mf`, `pdf`, `design.json`, `preview.svg` or `zip` |
+//!
+//! The study's routes, `/api/study/…`, are [`super::study`]'s.
 
 use super::body::{self, CheckBody, DesignBody};
 use super::sessions::{Slot, State};
@@ -195,6 +197,7 @@ pub fn handle(state: &State, req: &Request) -> Reply {
     let parts: Vec<&str> = req.path.trim_end_matches('/').split('/').skip(2).collect();
     match (req.method, parts.as_slice()) {
         (Method::Get, ["catalog"]) => catalog(state),
+        (_, ["study", rest @ ..]) => super::study::handle(state.study.as_ref(), req, rest),
         (Method::Post, ["sessions"]) => Reply::json(201, &json!({"session": state.open()})),
         (Method::Delete, ["sessions", id]) => {
             if state.close(id) {

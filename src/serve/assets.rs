@@ -1,5 +1,6 @@
-//! The page of `heft serve` and its assets, embedded in the binary: the
-//! page works with no network. three.js 0.170.0 (MIT, its licence beside
+//! The pages of `heft serve` (the designer; the study's headset page and
+//! console) and their assets, embedded in the binary: the pages work with
+//! no network. three.js 0.170.0 (MIT, its licence beside
 //! it) is vendored in `web/vendor/three-0.170.0` as published on npm.
 
 /// An embedded file.
@@ -37,6 +38,26 @@ pub const ASSETS: &[Asset] = &[
         path: "/style.css",
         content_type: "text/css; charset=utf-8",
         bytes: include_bytes!("../../web/style.css"),
+    },
+    Asset {
+        path: "/study",
+        content_type: HTML,
+        bytes: include_bytes!("../../web/study/index.html"),
+    },
+    Asset {
+        path: "/study/study.js",
+        content_type: JS,
+        bytes: include_bytes!("../../web/study/study.js"),
+    },
+    Asset {
+        path: "/study/console",
+        content_type: HTML,
+        bytes: include_bytes!("../../web/study/console.html"),
+    },
+    Asset {
+        path: "/study/console.js",
+        content_type: JS,
+        bytes: include_bytes!("../../web/study/console.js"),
     },
     Asset {
         path: "/vendor/three-0.170.0/three.module.min.js",
@@ -79,5 +100,26 @@ mod tests {
             !page.contains("http://") && !page.contains("https://"),
             "the page loads nothing from the network"
         );
+    }
+
+    #[test]
+    fn the_study_pages_name_only_embedded_assets() {
+        for (page, needles) in [
+            (
+                "/study",
+                &[
+                    "/study/study.js",
+                    "/vendor/three-0.170.0/three.module.min.js",
+                ][..],
+            ),
+            ("/study/console", &["/study/console.js"][..]),
+        ] {
+            let text = std::str::from_utf8(find(page).unwrap().bytes).unwrap();
+            for needle in needles {
+                assert!(text.contains(needle), "{page}: {needle}");
+                assert!(find(needle).is_some(), "{needle} is not embedded");
+            }
+            assert!(!text.contains("http://") && !text.contains("https://"));
+        }
     }
 }

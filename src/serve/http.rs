@@ -37,9 +37,15 @@ impl Server {
             .server_addr()
             .to_ip()
             .ok_or_else(|| Error::Internal("the server has no IP address".into()))?;
+        let study = match &options.study_dir {
+            Some(dir) => Some(crate::study::Runner::open(crate::study::Study::open(dir)?)?),
+            None => None,
+        };
+        let mut state = State::new(options);
+        state.study = study;
         Ok(Server {
             http: Arc::new(http),
-            state: Arc::new(State::new(options)),
+            state: Arc::new(state),
             addr,
         })
     }

@@ -15,6 +15,7 @@
 //! - [`assets`]: the page and its vendored libraries, embedded in the binary.
 //! - [`http`]: the HTTP server (tiny_http): bounded bodies, worker threads.
 //! - [`client`]: a minimal client, for the benchmark and the tests.
+//! - [`study`]: the study's pages and API (`--study DIR`).
 //!
 //! Safety: the server binds to 127.0.0.1 unless told otherwise; request
 //! bodies are capped before they are read; uploads are parsed in memory by
@@ -31,6 +32,7 @@ pub mod client;
 pub mod guard;
 pub mod http;
 pub mod sessions;
+pub mod study;
 pub mod workspace;
 
 pub use http::Server;
@@ -70,6 +72,9 @@ pub struct ServeOptions {
     /// the server is reached by on a network; [`guard::host_refusal`]);
     /// default none.
     pub allowed_hosts: Vec<String>,
+    /// The study folder whose experiment the server runs (the headset
+    /// page at `/study`, the console at `/study/console`); default none.
+    pub study_dir: Option<PathBuf>,
 }
 
 impl Default for ServeOptions {
@@ -82,6 +87,7 @@ impl Default for ServeOptions {
             workers: DEFAULT_WORKERS,
             max_sessions: DEFAULT_MAX_SESSIONS,
             allowed_hosts: Vec::new(),
+            study_dir: None,
         }
     }
 }

@@ -51,6 +51,8 @@ pub struct State {
     upload_bytes: Arc<AtomicU64>,
     ids: std::collections::hash_map::RandomState,
     counter: AtomicU64,
+    /// The study of `--study`, when given.
+    pub study: Option<crate::study::Runner>,
 }
 
 impl State {
@@ -62,6 +64,7 @@ impl State {
             upload_bytes: Arc::new(AtomicU64::new(0)),
             ids: std::collections::hash_map::RandomState::new(),
             counter: AtomicU64::new(0),
+            study: None,
         }
     }
 

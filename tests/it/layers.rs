@@ -26,6 +26,7 @@ const LAYERS: &[&[&str]] = &[
     &["fabricate"],
     &["preview", "report", "kit", "plot"],
     &["app"],
+    &["study"],
     &["serve"],
 ];
 

@@ -24,3 +24,4 @@ mod reach_table;
 mod robustness;
 mod scans;
 mod serve_api;
+mod study;
