@@ -26,6 +26,12 @@ pub struct ServeArgs {
     /// A study folder (`heft study new`) to run: the headset page at /study, the experimenter's console at /study/console.
     #[arg(long, value_name = "DIR")]
     pub study: Option<PathBuf>,
+    /// Serve HTTPS with the server's own certificate (made once and kept; its SHA-256 fingerprint is printed): a headset's browser grants WebXR over the network only to HTTPS.
+    #[arg(long)]
+    pub tls: bool,
+    /// Folder of the HTTPS certificate (default: $XDG_CONFIG_HOME/heft/tls or ~/.config/heft/tls).
+    #[arg(long, value_name = "DIR", requires = "tls")]
+    pub tls_dir: Option<PathBuf>,
 }
 
 /// Runs `heft serve` until the process is stopped.
@@ -56,6 +62,16 @@ pub fn run(args: &ServeArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
         )
         .into());
     }
+    let tls_dir = match (args.tls, &args.tls_dir) {
+        (false, _) => None,
+        (true, Some(d)) => Some(d.clone()),
+        (true, None) => Some(heft::serve::tls::default_dir().ok_or_else(|| {
+            heft::Error::invalid(
+                "--tls-dir",
+                "no HOME or XDG_CONFIG_HOME to keep the certificate in: give --tls-dir DIR",
+            )
+        })?),
+    };
     if !(1..=4096).contains(&args.max_upload_mb) {
         return Err(heft::Error::invalid("--max-upload-mb", "expected 1 to 4096").into());
     }
@@ -65,9 +81,11 @@ pub fn run(args: &ServeArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
         max_body_bytes: args.max_upload_mb << 20,
         allowed_hosts: args.allow_host.clone(),
         study_dir: args.study.clone(),
+        tls_dir,
         ..ServeOptions::default()
     })?;
-    let url = format!("http://{}", server.addr());
+    let scheme = if server.is_tls() { "https" } else { "http" };
+    let url = format!("{scheme}://{}", server.addr());
     if !server.addr().ip().is_loopback() {
         eprintln!(
             "warning: heft serve listens on {}: anyone who reaches this address can use the designer",
@@ -75,6 +93,9 @@ pub fn run(args: &ServeArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
         );
     }
     writeln!(out, "heft designer at {url}  (Ctrl-C to stop)")?;
+    if let Some(fp) = &server.state().tls_fingerprint {
+        writeln!(out, "HTTPS certificate SHA-256 {fp}")?;
+    }
     if let Some(dir) = &args.study {
         writeln!(
             out,

@@ -197,7 +197,7 @@ pub fn handle(state: &State, req: &Request) -> Reply {
     let parts: Vec<&str> = req.path.trim_end_matches('/').split('/').skip(2).collect();
     match (req.method, parts.as_slice()) {
         (Method::Get, ["catalog"]) => catalog(state),
-        (_, ["study", rest @ ..]) => super::study::handle(state.study.as_ref(), req, rest),
+        (_, ["study", rest @ ..]) => super::study::handle(state, req, rest),
         (Method::Post, ["sessions"]) => Reply::json(201, &json!({"session": state.open()})),
         (Method::Delete, ["sessions", id]) => {
             if state.close(id) {

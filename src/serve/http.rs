@@ -16,6 +16,10 @@ pub struct Server {
     http: Arc<tiny_http::Server>,
     state: Arc<State>,
     addr: SocketAddr,
+    /// The TLS front: its listener (on `addr`) and configuration.
+    tls: Option<(std::net::TcpListener, Arc<rustls::ServerConfig>)>,
+    /// Where the HTTP server listens (`addr` without TLS).
+    backend: SocketAddr,
 }
 
 impl std::fmt::Debug for Server {
@@ -25,28 +29,58 @@ impl std::fmt::Debug for Server {
 }
 
 impl Server {
-    /// Binds the address of `options` (port 0: any free port).
+    /// Binds the address of `options` (port 0: any free port). With a
+    /// TLS folder, the address takes HTTPS and the HTTP server a loopback
+    /// port of its own behind it.
     pub fn bind(options: ServeOptions) -> Result<Self> {
-        let http = tiny_http::Server::http(options.addr).map_err(|e| {
+        let mut tls = None;
+        let mut fingerprint = None;
+        let mut plain_addr = options.addr;
+        if let Some(dir) = &options.tls_dir {
+            let mut names = options.allowed_hosts.clone();
+            if !options.addr.ip().is_unspecified() {
+                names.push(options.addr.ip().to_string());
+            }
+            let id = super::tls::Identity::load_or_create(dir, &names)?;
+            let listener = std::net::TcpListener::bind(options.addr).map_err(|e| {
+                Error::invalid(
+                    Field::Address,
+                    format!("cannot listen on {}: {e}", options.addr),
+                )
+            })?;
+            fingerprint = Some(id.fingerprint_sha256.clone());
+            tls = Some((listener, id.server_config()?));
+            plain_addr = SocketAddr::from(([127, 0, 0, 1], 0));
+        }
+        let http = tiny_http::Server::http(plain_addr).map_err(|e| {
             Error::invalid(
                 Field::Address,
                 format!("cannot listen on {}: {e}", options.addr),
             )
         })?;
-        let addr = http
+        let mut addr = http
             .server_addr()
             .to_ip()
             .ok_or_else(|| Error::Internal("the server has no IP address".into()))?;
+        let backend = addr;
+        if let Some((listener, _)) = &tls {
+            addr = listener
+                .local_addr()
+                .map_err(|e| Error::Internal(format!("the TLS listener has no address: {e}")))?;
+        }
         let study = match &options.study_dir {
             Some(dir) => Some(crate::study::Runner::open(crate::study::Study::open(dir)?)?),
             None => None,
         };
         let mut state = State::new(options);
         state.study = study;
+        state.tls_fingerprint = fingerprint;
         Ok(Server {
             http: Arc::new(http),
             state: Arc::new(state),
             addr,
+            tls,
+            backend,
         })
     }
 
@@ -60,8 +94,17 @@ impl Server {
         &self.state
     }
 
+    /// Whether it serves HTTPS.
+    pub fn is_tls(&self) -> bool {
+        self.tls.is_some()
+    }
+
     /// Serves until the process ends.
     pub fn run(self) {
+        if let Some((listener, config)) = self.tls {
+            let backend = self.backend;
+            std::thread::spawn(move || super::tls::serve_front(listener, backend, config));
+        }
         let workers = self.state.options.workers.max(1);
         let mut handles = Vec::new();
         for _ in 1..workers {

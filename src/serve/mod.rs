@@ -16,6 +16,7 @@
 //! - [`http`]: the HTTP server (tiny_http): bounded bodies, worker threads.
 //! - [`client`]: a minimal client, for the benchmark and the tests.
 //! - [`study`]: the study's pages and API (`--study DIR`).
+//! - [`tls`]: HTTPS, the server's own pinned certificate.
 //!
 //! Safety: the server binds to 127.0.0.1 unless told otherwise; request
 //! bodies are capped before they are read; uploads are parsed in memory by
@@ -33,6 +34,7 @@ pub mod guard;
 pub mod http;
 pub mod sessions;
 pub mod study;
+pub mod tls;
 pub mod workspace;
 
 pub use http::Server;
@@ -75,6 +77,9 @@ pub struct ServeOptions {
     /// The study folder whose experiment the server runs (the headset
     /// page at `/study`, the console at `/study/console`); default none.
     pub study_dir: Option<PathBuf>,
+    /// Serve HTTPS with the certificate kept in this folder (made there
+    /// once, [`tls::Identity`]); default none (HTTP).
+    pub tls_dir: Option<PathBuf>,
 }
 
 impl Default for ServeOptions {
@@ -88,6 +93,7 @@ impl Default for ServeOptions {
             max_sessions: DEFAULT_MAX_SESSIONS,
             allowed_hosts: Vec::new(),
             study_dir: None,
+            tls_dir: None,
         }
     }
 }

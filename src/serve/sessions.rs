@@ -53,6 +53,8 @@ pub struct State {
     counter: AtomicU64,
     /// The study of `--study`, when given.
     pub study: Option<crate::study::Runner>,
+    /// SHA-256 of the certificate served over HTTPS, `AB:CD:…`.
+    pub tls_fingerprint: Option<String>,
 }
 
 impl State {
@@ -65,6 +67,7 @@ impl State {
             ids: std::collections::hash_map::RandomState::new(),
             counter: AtomicU64::new(0),
             study: None,
+            tls_fingerprint: None,
         }
     }
 

@@ -4,7 +4,7 @@
 //!
 //! | method | path | body | answer |
 //! |---|---|---|---|
-//! | GET | `/api/study` | | the study: kind, options, handle, items |
+//! | GET | `/api/study` | | the study: kind, options, handle, items, the HTTPS certificate's fingerprint |
 //! | POST | `/api/study/claim` | `{"token"?, "mode": "headset"\|"pilot"}` | `{"token", "step"}`; 409 when another page holds the session |
 //! | GET | `/api/study/step?token=T` | | `{"step"}` |
 //! | POST | `/api/study/reference` | `{"token"}` | `{"step"}` |
@@ -88,9 +88,9 @@ fn parse<'a, T: Deserialize<'a>>(req: &'a Request, what: &str) -> Result<T, Repl
     super::body::parse(req.body, what).map_err(|e| Reply::of_error(&e))
 }
 
-/// Routes `/api/study/...` (`rest` after `study`) to `runner`.
-pub fn handle(runner: Option<&Runner>, req: &Request, rest: &[&str]) -> Reply {
-    let Some(runner) = runner else {
+/// Routes `/api/study/...` (`rest` after `study`) to the state's runner.
+pub fn handle(state: &super::State, req: &Request, rest: &[&str]) -> Reply {
+    let Some(runner) = state.study.as_ref() else {
         return Reply::error(404, "no study: this server runs no study folder");
     };
     let now = Instant::now();
@@ -107,6 +107,7 @@ pub fn handle(runner: Option<&Runner>, req: &Request, rest: &[&str]) -> Reply {
                     "samples": s.file.samples,
                     "designs": s.file.designs,
                     "data_file": crate::study::record::data_file(s),
+                    "tls_sha256": state.tls_fingerprint,
                 }),
             )
         }

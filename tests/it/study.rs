@@ -524,3 +524,40 @@ fn a_status_other_than_ok_timed_out_or_skipped_is_named() {
         "{e}"
     );
 }
+
+#[test]
+fn the_servers_certificate_is_made_once_and_kept_until_a_name_is_new() {
+    use heft::serve::tls::{fingerprint, Identity};
+    let dir = temp_dir("study-tls").join("tls");
+    let a = Identity::load_or_create(&dir, &[]).unwrap();
+    assert_eq!(a.fingerprint_sha256, fingerprint(&a.cert_der));
+    assert_eq!(a.fingerprint_sha256.len(), 32 * 3 - 1);
+    assert!(a.names.contains(&"localhost".to_string()));
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        let mode = std::fs::metadata(&dir).unwrap().permissions().mode();
+        assert_eq!(
+            mode & 0o077,
+            0,
+            "the key's folder is its user's only: {mode:o}"
+        );
+    }
+    let b = Identity::load_or_create(&dir, &["127.0.0.1".into()]).unwrap();
+    assert_eq!(
+        a.fingerprint_sha256, b.fingerprint_sha256,
+        "kept: the headset's exception holds"
+    );
+    b.server_config().unwrap();
+    let c = Identity::load_or_create(&dir, &["heft.lan".into()]).unwrap();
+    assert_ne!(
+        a.fingerprint_sha256, c.fingerprint_sha256,
+        "a new name needs a new certificate"
+    );
+    assert!(c.names.contains(&"heft.lan".to_string()));
+    // A damaged key is replaced, not served.
+    std::fs::write(dir.join(heft::serve::tls::KEY_FILE), b"not a key").unwrap();
+    let d = Identity::load_or_create(&dir, &["heft.lan".into()]).unwrap();
+    assert_ne!(c.fingerprint_sha256, d.fingerprint_sha256);
+    d.server_config().unwrap();
+}

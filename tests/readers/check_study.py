@@ -24,6 +24,7 @@ Usage: check_study.py HEFT_BINARY OUT_DIR
 """
 
 import csv
+import hashlib
 import json
 import math
 import os
@@ -31,6 +32,8 @@ import pathlib
 import re
 import resource
 import signal
+import socket
+import ssl
 import subprocess
 import sys
 import time
@@ -119,22 +122,29 @@ def set_options(study, **options):
     p.write_text(json.dumps(s, indent=2))
 
 
-def serve(heft, study, limit_files=False):
+def serve(heft, study, tls_dir=None):
     def ignore_xfsz():
         # A write past the file-size limit then fails (EFBIG) instead of
         # killing the server: the test's full disk.
         signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
-    server = subprocess.Popen([heft, "serve", "--addr", "127.0.0.1:0", "--study", str(study)],
+    tls = ["--tls", "--tls-dir", str(tls_dir)] if tls_dir else []
+    server = subprocess.Popen([heft, "serve", "--addr", "127.0.0.1:0", "--study", str(study), *tls],
                               stdout=subprocess.PIPE, text=True, preexec_fn=ignore_xfsz)
     line = server.stdout.readline()
-    url = re.search(r"http://\S+", line).group(0)
+    url = re.search(r"https?://\S+", line).group(0)
+    if tls_dir:
+        fp = server.stdout.readline()
+        check(fp.startswith("HTTPS certificate SHA-256 "), f"serve --tls prints its fingerprint: {fp.strip()}")
+        server.fingerprint = fp.split()[-1]
     study_line = server.stdout.readline()
     check("/study/console" in study_line, f"serve prints the study's pages: {study_line.strip()}")
     return server, url
 
 
 def headset(browser, url):
-    ctx = browser.new_context(viewport={"width": 960, "height": 600})
+    # Over HTTPS the certificate is the server's own: pinned by the test
+    # (tls_pinned), accepted here as a headset's browser is told to.
+    ctx = browser.new_context(viewport={"width": 960, "height": 600}, ignore_https_errors=True)
     ctx.add_init_script(INSTALL_XR)
     page = ctx.new_page()
     page.on("pageerror", lambda e: print(f"page error: {e}"))
@@ -330,10 +340,16 @@ def user_study(heft, out, browser):
         "--trial-time", "10", "--break-every", "0", "--no-reference")
     run(heft, "study", "simulate", str(study), "--participants", "1", "--out", str(sim))
     simulated = {int(r["trial"]): r for r in read_csv(sim / "choices.csv")}
-    server, url = serve(heft, study)
+    server, url = serve(heft, study, tls_dir=out / "tls")
     try:
-        console = browser.new_page()
+        check(url.startswith("https://"), f"the user study is served over HTTPS: {url}")
+        tls_pinned(url, out / "tls", server.fingerprint)
+        cctx = browser.new_context(ignore_https_errors=True)
+        console = cctx.new_page()
         console.goto(f"{url}/study/console")
+        console.wait_for_function("() => document.getElementById('tls').dataset.sha256 !== undefined")
+        check(console.get_attribute("#tls", "data-sha256") == server.fingerprint,
+              "the console shows the certificate's fingerprint")
         console.fill("#participant", "S01")
         console.click("#start")
         cfg = {"kind": "user-study", "goals": {}, "tolerance": 0, "hold": [],
@@ -341,18 +357,24 @@ def user_study(heft, out, browser):
         ctx, page = headset(browser, url)
         enter(page, cfg)
         wait_until("the user study done", lambda: step_of(page) == "done", 120)
+        check(page.evaluate("() => window.isSecureContext"), "the headset page is a secure context over HTTPS")
         ctx.close()
+        pilot(browser, url, console, simulated_s02(heft, study, out))
+        cctx.close()
     finally:
         server.terminate()
         server.wait()
-    rows = read_csv(study / "choices.csv")
+    rows = [r for r in read_csv(study / "choices.csv") if r["participant"] == "S01"]
     check(len(rows) == 6 and all(r["chosen"] == simulated[int(r["trial"])]["chosen"] for r in rows),
           "the user study recorded the simulated participant's picks, each trial once")
+    pilot_rows = [r for r in read_csv(study / "choices.csv") if r["participant"] == "S02"]
+    check(len(pilot_rows) == 6 and all(r["mode"] == "pilot" for r in pilot_rows),
+          "the desktop pilot's 6 answers are marked pilot")
     text = run(heft, "study", "report", str(study))
     print(text.strip())
     ids = ["T1", "T2", "T3"]
     expected = {(s, c): 0 for s in ids for c in ids}
-    for r in simulated.values():
+    for r in read_csv(study / "choices.csv"):
         expected[(r["shown"], r["chosen"])] += 1
     got = read_csv(study / "report" / "confusion.csv")
     ok = True
@@ -367,6 +389,62 @@ def user_study(heft, out, browser):
     check(len(cells) == 9 and all(abs(float(c.get("data-percent")) - float(
         next(r for r in got if r["shown"] == c.get("data-shown"))[f"{c.get('data-picked')}_percent"])) < 0.06
         for c in cells), "the heat map's cells are the matrix")
+
+
+def tls_pinned(url, tls_dir, fingerprint):
+    """The server's certificate, verified by Python's TLS (OpenSSL) against
+    the pinned cert.pem for localhost, is the one whose fingerprint it printed."""
+    port = int(url.rsplit(":", 1)[1])
+    ctx = ssl.create_default_context(cafile=str(tls_dir / "cert.pem"))
+    with socket.create_connection(("127.0.0.1", port)) as raw:
+        with ctx.wrap_socket(raw, server_hostname="localhost") as tls:
+            der = tls.getpeercert(binary_form=True)
+            tls.sendall(b"GET /api/study HTTP/1.1\r\nHost: localhost\r\nConnection: close\r\n\r\n")
+            answer = b""
+            while chunk := tls.recv(65536):
+                answer += chunk
+    got = ":".join(f"{b:02X}" for b in hashlib.sha256(der).digest())
+    check(got == fingerprint, f"OpenSSL verifies the pinned certificate, SHA-256 {got[:23]}…")
+    check(answer.startswith(b"HTTP/1.1 200") and b'"kind":"user-study"' in answer,
+          "and reads the study over it")
+
+
+def simulated_s02(heft, study, out):
+    """The picks of a second simulated participant for the pilot."""
+    sim = out / "usim2"
+    run(heft, "study", "simulate", str(study), "--participants", "2", "--out", str(sim))
+    return {int(r["trial"]): r["chosen"] for r in read_csv(sim / "choices.csv") if r["participant"] == "S02"}
+
+
+def pilot(browser, url, console, picks):
+    """A desktop pilot with the keyboard: arrows choose, Enter confirms."""
+    console.fill("#participant", "S02")
+    console.click("#start")
+    ctx = browser.new_context(viewport={"width": 960, "height": 600}, ignore_https_errors=True)
+    page = ctx.new_page()
+    page.goto(f"{url}/study")
+    page.click("#pilot")
+    check(page.is_visible("#pilot-badge"), "the pilot is marked on the page")
+    for _ in range(200):
+        s = page.evaluate("() => window.heftStudy.state.step")
+        if s and s["step"] == "done":
+            break
+        if not s or s["step"] != "trial" or page.evaluate("() => !!window.heftStudy.state.pending"):
+            time.sleep(0.1)
+            continue
+        want = s["choices"].index(picks[s["trial"]])
+        while page.evaluate("() => window.heftStudy.state.selection") != want:
+            page.keyboard.press("ArrowRight")
+        page.keyboard.press("Enter")
+        page.wait_for_function(f"() => !window.heftStudy.state.step || window.heftStudy.state.step.trial !== {s['trial']}")
+    check(page.evaluate("() => window.heftStudy.state.step.step") == "done", "the pilot answered every trial")
+    # The console ends the session: the page is told.
+    console.click("#end")
+    page.wait_for_function("() => window.heftStudy.state.step && window.heftStudy.state.step.step === 'ended'"
+                           " || (document.getElementById('message').textContent || '').includes('ended')",
+                           timeout=10_000)
+    check(True, "end: the page shows the session ended")
+    ctx.close()
 
 
 def main():

@@ -87,5 +87,11 @@ $("resume").onclick = () => post("resume");
 $("skip").onclick = () => post("skip");
 $("redo").onclick = () => post("redo");
 $("end").onclick = () => post("end");
+fetch("/api/study").then((r) => r.json()).then((s) => {
+  $("tls").textContent = s.tls_sha256
+    ? `HTTPS: the headset must be shown this certificate, SHA-256 ${s.tls_sha256}`
+    : "HTTP: a headset reaches the page only as localhost (adb reverse), or start heft serve with --tls";
+  $("tls").dataset.sha256 = s.tls_sha256 || "";
+});
 poll();
 setInterval(poll, 1000);
