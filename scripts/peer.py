@@ -12,16 +12,19 @@ al. 2017, Sec. 5.5; the method of ../shared/paper.md):
   that fits most cells;
 - weight placement: per pair a density ratio between fully carved and a
   ball, the design cost of the power prior under the mass limit and the
-  rows that keep neighbouring sockets apart (scipy SLSQP, analytic
-  Jacobian), rounded at 0.5 and improved by single flips;
+  rows that keep neighbouring sockets apart: the mass properties are four
+  linear functions of the ratios, so Levenberg-Marquardt on the residuals'
+  Gauss-Newton model, one sparse convex QP per step by HiGHS (highspy);
+  rounded at 0.5 and improved by single flips;
 - inner carving: per pair the carved fraction of its cells, capped beside
   sockets by the minimum web (L-BFGS-B on the bounds; SLSQP with the mass
   row when that optimum is over the limit);
 - flip refinement: the twelve flips the linearized cost ranks best, each
-  carved again, the best kept;
+  carved again from the current carving, the best kept;
 - the reachable region: the perceived (length, width) support points along
   eight directions over the convex relaxation (per pair carved, ball or
-  solid) by the conditional gradient, each LP by HiGHS (scipy linprog);
+  solid) by the conditional gradient, every LP one HiGHS model whose costs
+  change, each solve starting from the last basis;
 - the files: DXF by ezdxf (R2000, one layer per operation), SVG as text, STL
   and 3MF by trimesh (the outline minus the squares and 48-segment sockets,
   extruded), the assembly sheet by reportlab (an overview and 1:1 tiles).
@@ -38,6 +41,7 @@ JSON object.
 import argparse
 import json
 import math
+import os
 import pathlib
 import sys
 import time
@@ -48,7 +52,9 @@ T0 = time.perf_counter()
 import numpy as np  # noqa: E402
 import shapely  # noqa: E402
 from shapely.geometry import Polygon, box  # noqa: E402
-from scipy.optimize import linprog, minimize, minimize_scalar  # noqa: E402
+import scipy.sparse  # noqa: E402
+from scipy.optimize import minimize, minimize_scalar  # noqa: E402
+import highspy  # noqa: E402
 import ezdxf  # noqa: E402
 import trimesh  # noqa: E402
 from reportlab.lib.pagesizes import A4  # noqa: E402
@@ -179,6 +185,92 @@ def neighbours(centers, pairs):
     return edges, near
 
 
+def quiet_highs():
+    """A HiGHS instance that prints nothing (its banner, printed on stdout
+    when one is made, kept off the JSON)."""
+    sys.stdout.flush()
+    saved = os.dup(1)
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, 1)
+    try:
+        h = highspy.Highs()
+        h.setOptionValue("output_flag", False)
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
+        os.close(devnull)
+    return h
+
+
+def placement(model, base, cols, edges, target):
+    """The relaxed weight placement: min w_S |(L, W) - target|^2 + w_m m over
+    a in [0, 1]^n, the mass row and the neighbour rows, where the mass
+    properties are P = base + cols^T a (4 numbers). Levenberg-Marquardt on
+    the Gauss-Newton model of the residuals, each step one convex QP by
+    HiGHS over (a, u) with u = G (a - a_k) the residuals' change, so the
+    Hessian is diagonal and the rows stay sparse."""
+    n = cols.shape[0]
+    m_edges = len(edges)
+    # Rows: the neighbour pairs, the mass, then the two rows of u.
+    a_rows = np.concatenate([np.repeat(np.arange(m_edges), 2), np.full(n, m_edges)])
+    a_cols = np.concatenate([np.array(edges, int).ravel(), np.arange(n)])
+    a_vals = np.concatenate([np.ones(2 * m_edges), cols[:, 0]])
+    n_rows = m_edges + 3
+    h = quiet_highs()
+    inf = highspy.kHighsInf
+
+    def solve(a_k, r, G, mu):
+        # Column-wise matrix: a's columns hold their edge, mass and u rows.
+        rr = np.concatenate([a_rows, np.full(n, m_edges + 1), np.full(n, m_edges + 2), [m_edges + 1, m_edges + 2]])
+        cc = np.concatenate([a_cols, np.arange(n), np.arange(n), [n, n + 1]])
+        vv = np.concatenate([a_vals, -G[0], -G[1], [1.0, 1.0]])
+        order = np.lexsort((rr, cc))
+        rr, cc, vv = rr[order], cc[order], vv[order]
+        # HiGHS takes each column's start, not the end's.
+        start = np.searchsorted(cc, np.arange(n + 2)).astype(np.int32)
+        cost = np.concatenate([W_MASS * cols[:, 0] - mu * a_k, 2 * W_SHAPE * r])
+        lower = np.concatenate([np.zeros(n), [-inf, -inf]])
+        upper = np.concatenate([np.ones(n), [inf, inf]])
+        rhs = -G @ a_k
+        row_lo = np.concatenate([np.full(m_edges, -inf), [-inf], rhs])
+        row_hi = np.concatenate([np.ones(m_edges), [MAX_MASS - base[0]], rhs])
+        q_start = np.arange(n + 2, dtype=np.int32)
+        q_index = np.arange(n + 2, dtype=np.int32)
+        q_value = np.concatenate([np.full(n, mu), [2 * W_SHAPE, 2 * W_SHAPE]])
+        h.clearModel()
+        status = h.passModel(n + 2, n_rows, len(vv), n + 2, 1, 1, 1, 0.0, cost, lower, upper, row_lo, row_hi,
+                    start, rr.astype(np.int32), vv, q_start, q_index, q_value, np.zeros(n + 2, np.int32))
+        if status != highspy.HighsStatus.kOk or h.run() != highspy.HighsStatus.kOk:
+            raise SystemExit(f"peer: HiGHS refused the placement QP ({h.getModelStatus()})")
+        return np.asarray(h.getSolution().col_value)[:n]
+
+    def residuals(a):
+        (L, W), (gL, gW) = model.predict(base + a @ cols)
+        r = np.array([L - target[0], W - target[1]])
+        f = W_SHAPE * (r @ r) + W_MASS * (base + a @ cols)[0]
+        return f, r, np.vstack([cols @ gL, cols @ gW])
+
+    a = np.zeros(n)
+    f, r, G = residuals(a)
+    mu = 1e-3 * W_SHAPE * float((G * G).sum(axis=0).max())
+    for _ in range(100):
+        cand = np.clip(solve(a, r, G, mu), 0.0, 1.0)
+        d = cand - a
+        predicted = W_SHAPE * (2 * r @ (G @ d) + (G @ d) @ (G @ d)) + W_MASS * cols[:, 0] @ d
+        f2, r2, G2 = residuals(cand)
+        if f2 < f and predicted < 0 and (f2 - f) / predicted > 0.25:
+            done = f - f2 <= 1e-10 * (1 + f)
+            a, f, r, G = cand, f2, r2, G2
+            mu /= 3
+            if done:
+                break
+        else:
+            mu *= 4
+            if np.abs(d).max() < 1e-9:
+                break
+    return a
+
+
 def design(target, outline, mat, wt, params):
     times = {}
     t = time.perf_counter()
@@ -230,15 +322,7 @@ def design(target, outline, mat, wt, params):
     for r, (p, q) in enumerate(edges):
         A[r, p] = A[r, q] = 1.0
 
-    def fun(a):
-        e, g, _ = cost_and_grad(model, base + a @ cols, target)
-        return e, cols @ g
-
-    cons = [{"type": "ineq", "fun": lambda a: MAX_MASS - (base + a @ cols)[0], "jac": lambda a: -cols[:, 0]},
-            {"type": "ineq", "fun": lambda a: 1.0 - A @ a, "jac": lambda a: -A}]
-    res = minimize(fun, np.zeros(n), jac=True, method="SLSQP", bounds=[(0, 1)] * n,
-                   constraints=cons, options={"maxiter": 200, "ftol": FTOL})
-    alpha = res.x
+    alpha = placement(model, base, cols, edges, target)
     times["weight placement"] = time.perf_counter() - t
 
     def layout_props(has_ball, beta):
@@ -286,7 +370,9 @@ def design(target, outline, mat, wt, params):
             break
 
     # Inner carving of the pairs without balls.
-    def carve(has_ball):
+    def carve(has_ball, start=None):
+        """The carving of the pairs without balls, from `start` (each pair's
+        fraction; default every one at its cap)."""
         cap = caps(has_ball)
         solid = plate + has_ball @ balls
         free = np.flatnonzero(cap > 0)
@@ -302,7 +388,7 @@ def design(target, outline, mat, wt, params):
 
         # From every free pair carved to its cap, by L-BFGS-B on the bounds
         # alone; SLSQP with the mass row when that optimum is over the limit.
-        x0 = cap[free]
+        x0 = cap[free] if start is None else np.clip(start, 0.0, cap)[free]
         bounds = list(zip(np.zeros(len(free)), cap[free]))
         r = minimize(f, x0, jac=True, method="L-BFGS-B", bounds=bounds,
                      options={"maxiter": 500, "ftol": FTOL * 1e-2, "gtol": 1e-9})
@@ -338,7 +424,10 @@ def design(target, outline, mat, wt, params):
         trial[p] = not trial[p]
         if layout_props(trial, caps(trial))[0] > MAX_MASS:
             continue
-        b2, c2 = carve(trial)
+        # From the current carving: a pair that loses its ball starts at its cap.
+        start = beta.copy()
+        start[p] = 0.0 if trial[p] else caps(trial)[p]
+        b2, c2 = carve(trial, start)
         if c2 < cur:
             has, beta, cur = trial, b2, c2
     times["flip refinement"] = time.perf_counter() - t
@@ -355,6 +444,14 @@ def design(target, outline, mat, wt, params):
     b_ub = np.concatenate([np.ones(n), np.ones(len(edges)), [MAX_MASS - base[0]]])
     region = []
     z = np.zeros(2 * n)
+    # One LP, its costs changed for each solve: HiGHS starts from the last basis.
+    lp = quiet_highs()
+    inf = highspy.kHighsInf
+    csc = scipy.sparse.csc_matrix(A_ub)
+    lp.passModel(2 * n, A_ub.shape[0], csc.nnz, 1, 1, 0.0, np.zeros(2 * n), np.zeros(2 * n),
+                 np.ones(2 * n), np.full(A_ub.shape[0], -inf), b_ub, csc.indptr[:-1].astype(np.int32),
+                 csc.indices.astype(np.int32), csc.data, np.zeros(2 * n, np.int32))
+    every = np.arange(2 * n, dtype=np.int32)
     for k in range(8):
         ang = 2 * math.pi * k / 8
         d = np.array([math.cos(ang), math.sin(ang)])
@@ -365,8 +462,10 @@ def design(target, outline, mat, wt, params):
 
         for _ in range(30):
             v, g = neg(z)
-            lp = linprog(C @ g, A_ub=A_ub, b_ub=b_ub, bounds=(0, 1), method="highs")
-            s = lp.x
+            lp.changeColsCost(2 * n, every, C @ g)
+            if lp.run() != highspy.HighsStatus.kOk:
+                raise SystemExit(f"peer: HiGHS failed on the reachable region's LP ({lp.getModelStatus()})")
+            s = np.asarray(lp.getSolution().col_value)
             if (C @ g) @ (z - s) <= 1e-7 * (1 + abs(v)):
                 break
             ls = minimize_scalar(lambda tt: neg(z + tt * (s - z))[0], bounds=(0, 1), method="bounded",
