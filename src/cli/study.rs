@@ -194,9 +194,17 @@ fn simulate_study(a: &SimulateArgs, out: &mut dyn std::io::Write) -> anyhow::Res
     })?;
     write!(out, "{}", simulate::render(&study, &truth, &s, &sim)?)?;
     if let Some(dir) = &a.out {
-        let mut goals = String::from("participant,trial,goal_length_mm,goal_width_mm\n");
-        for (p, t, g) in &sim.goals {
-            goals.push_str(&format!("{p},{t},{:.2},{:.2}\n", g[0], g[1]));
+        let mut goals =
+            String::from("participant,trial,goal_length_mm,goal_width_mm,goal_offset_mm\n");
+        for g in &sim.goals {
+            goals.push_str(&format!(
+                "{},{},{:.2},{:.2},{}\n",
+                g.participant,
+                g.trial,
+                g.size_mm[0],
+                g.size_mm[1],
+                g.offset_mm.map_or(String::new(), |v| format!("{v:.2}"))
+            ));
         }
         let data = record::data_csv(&study, &sim.answers);
         let written = heft::io::write_all(

@@ -8,7 +8,7 @@
 //! | POST | `/api/study/claim` | `{"token"?, "mode": "headset"\|"pilot"}` | `{"token", "step"}`; 409 when another page holds the session |
 //! | GET | `/api/study/step?token=T` | | `{"step"}` |
 //! | POST | `/api/study/reference` | `{"token"}` | `{"step"}` |
-//! | POST | `/api/study/respond` | `{"token", "trial", "length_mm"?, "width_mm"?, "chosen"?, "timed_out"?}` | `{"step"}`; 409 not the current trial; 507 not kept on disk |
+//! | POST | `/api/study/respond` | `{"token", "trial", "length_mm"?, "width_mm"?, "offset_mm"?, "chosen"?, "timed_out"?}` | `{"step"}`; 409 not the current trial; 507 not kept on disk |
 //! | GET | `/api/study/overview` | | the console's view |
 //! | POST | `/api/study/control` | `{"action": "start"\|"pause"\|"resume"\|"skip"\|"redo"\|"end", "participant"?, "trial"?}` | the console's view |
 
@@ -48,6 +48,7 @@ struct RespondBody {
     trial: usize,
     length_mm: Option<f64>,
     width_mm: Option<f64>,
+    offset_mm: Option<f64>,
     chosen: Option<String>,
     #[serde(default)]
     timed_out: bool,
@@ -108,6 +109,7 @@ pub fn handle(state: &super::State, req: &Request, rest: &[&str]) -> Reply {
                     "designs": s.file.designs,
                     "data_file": crate::study::record::data_file(s),
                     "tls_sha256": state.tls_fingerprint,
+                    "max_offset_mm": crate::study::options::MAX_OFFSET_MM,
                 }),
             )
         }
@@ -161,6 +163,7 @@ fn respond(runner: &Runner, req: &Request, now: Instant) -> Reply {
         (Some(l), Some(w), None) => Answer::Size {
             length_mm: l,
             width_mm: w,
+            offset_mm: b.offset_mm,
         },
         (None, None, Some(c)) => Answer::Choice { chosen: c },
         _ => {

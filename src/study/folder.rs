@@ -24,6 +24,9 @@ pub const MAX_STUDY_BYTES: u64 = 4 << 20;
 pub const MAX_SAMPLES: usize = 256;
 /// Most test controllers of a user study.
 pub const MAX_DESIGNS: usize = 26;
+/// Smallest `|M_x|` of a sample off the axis, g·mm (a kit writes 0 for
+/// those on it).
+pub const MIN_OFF_AXIS_G_MM: f64 = 1e-6;
 /// The definition's file name in a study folder.
 pub const STUDY_FILE: &str = "study.json";
 
@@ -63,6 +66,13 @@ impl Sample {
     /// `[I_x, I_y, M_y]`.
     pub fn features(&self) -> [f64; 3] {
         [self.ix_g_mm2, self.iy_g_mm2, self.my_g_mm]
+    }
+
+    /// Whether its centre of mass is off the handle axis (an asymmetric
+    /// kit's off-axis controller): the participant then also places where
+    /// they feel it.
+    pub fn is_off_axis(&self) -> bool {
+        self.mx_g_mm.is_some_and(|m| m.abs() > MIN_OFF_AXIS_G_MM)
     }
 }
 

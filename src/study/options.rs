@@ -26,6 +26,10 @@ pub const DEFAULT_PLATE_THICKNESS_MM: f64 = 5.5;
 pub const DEFAULT_RESIZE_RATE_PER_S: f64 = 1.5;
 /// Default factor on the rate while the fine mode (the grip) is held.
 pub const DEFAULT_FINE_FACTOR: f64 = 0.15;
+/// Default speed of the felt-offset marker at a full thumbstick, mm/s.
+pub const DEFAULT_OFFSET_RATE_MM_PER_S: f64 = 120.0;
+/// Largest felt offset the marker takes either way, mm.
+pub const MAX_OFFSET_MM: f64 = 750.0;
 /// Default time a confirm may arrive after the trial's time, s: the page's
 /// countdown and the server's clock are a request apart.
 pub const DEFAULT_TIMEOUT_GRACE_S: f64 = 1.0;
@@ -67,6 +71,9 @@ pub struct StudyOptions {
     pub resize_rate_per_s: f64,
     /// Factor on the rate in the fine mode; default [`DEFAULT_FINE_FACTOR`].
     pub fine_factor: f64,
+    /// Speed of the felt-offset marker at a full thumbstick, mm/s; default
+    /// [`DEFAULT_OFFSET_RATE_MM_PER_S`].
+    pub offset_rate_mm_per_s: f64,
     /// The handle centre in the grip frame of the tracked controller
     /// fastened to the handle (WebXR's grip space: `x` right, `y` up, `z`
     /// back toward the wrist), mm; measured once per mount; default `[0, 0, 0]`.
@@ -94,6 +101,7 @@ impl Default for StudyOptions {
             plate_thickness_mm: DEFAULT_PLATE_THICKNESS_MM,
             resize_rate_per_s: DEFAULT_RESIZE_RATE_PER_S,
             fine_factor: DEFAULT_FINE_FACTOR,
+            offset_rate_mm_per_s: DEFAULT_OFFSET_RATE_MM_PER_S,
             mount_offset_mm: [0.0; 3],
             seed: 1,
             timeout_grace_s: DEFAULT_TIMEOUT_GRACE_S,
@@ -160,6 +168,16 @@ impl StudyOptions {
                 "resize_rate_per_s",
                 self.resize_rate_per_s,
                 "more than 0 and at most 20 per s",
+            ));
+        }
+        if !(self.offset_rate_mm_per_s.is_finite()
+            && self.offset_rate_mm_per_s > 0.0
+            && self.offset_rate_mm_per_s <= 2000.0)
+        {
+            return Err(bad(
+                "offset_rate_mm_per_s",
+                self.offset_rate_mm_per_s,
+                "more than 0 and at most 2000 mm/s",
             ));
         }
         if !(self.fine_factor.is_finite() && self.fine_factor > 0.0 && self.fine_factor <= 1.0) {

@@ -84,6 +84,10 @@ pub enum Answer {
         length_mm: f64,
         /// Width, mm.
         width_mm: f64,
+        /// Where the centre of mass is felt beside the handle axis, mm (`+x`),
+        /// for a sample whose centre of mass is off the axis.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        offset_mm: Option<f64>,
     },
     /// A user-study trial: the test controller picked.
     Choice {
@@ -356,9 +360,11 @@ pub fn data_csv(study: &Study, answers: &Answers) -> String {
     match f.kind {
         super::folder::StudyKind::Calibration => {
             let mx = f.samples.iter().any(|x| x.mx_g_mm.is_some());
+            // An asymmetric kit: every response has an offset, 0 for a
+            // sample on the axis (nothing to feel beside it).
             s.push_str("participant,controller,start,repetition,trial,length_mm,width_mm,ix_g_mm2,iy_g_mm2,my_g_mm,");
             if mx {
-                s.push_str("mx_g_mm,");
+                s.push_str("mx_g_mm,offset_mm,");
             }
             s.push_str("time_s,status,mode,source\n");
             for (p, trials) in answers {
@@ -366,12 +372,17 @@ pub fn data_csv(study: &Study, answers: &Answers) -> String {
                     let Some(sample) = f.samples.iter().find(|x| x.id == a.item) else {
                         continue;
                     };
-                    let (l, w) = match &a.answer {
+                    let (l, w, off) = match &a.answer {
                         Answer::Size {
                             length_mm,
                             width_mm,
-                        } => (format!("{length_mm:.1}"), format!("{width_mm:.1}")),
-                        _ => (String::new(), String::new()),
+                            offset_mm,
+                        } => (
+                            format!("{length_mm:.1}"),
+                            format!("{width_mm:.1}"),
+                            format!("{:.1}", offset_mm.unwrap_or(0.0)),
+                        ),
+                        _ => (String::new(), String::new(), String::new()),
                     };
                     let _ = write!(
                         s,
@@ -384,7 +395,7 @@ pub fn data_csv(study: &Study, answers: &Answers) -> String {
                         sample.my_g_mm
                     );
                     if mx {
-                        let _ = write!(s, "{:.6e},", sample.mx_g_mm.unwrap_or(0.0));
+                        let _ = write!(s, "{:.6e},{off},", sample.mx_g_mm.unwrap_or(0.0));
                     }
                     let _ = writeln!(
                         s,

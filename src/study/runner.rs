@@ -297,6 +297,7 @@ impl Runner {
             initial_mm,
             shape_mm,
             choices,
+            ask_offset: f.kind == StudyKind::Calibration && f.samples[next.item].is_off_axis(),
             repetition: next.repetition,
             time_limit_s: o.trial_time_s,
             remaining_s: (o.trial_time_s - elapsed).max(0.0),
@@ -333,7 +334,7 @@ impl Runner {
                 r.trial, t.trial
             )));
         }
-        self.check_answer(&r.answer)?;
+        self.check_answer(&r.answer, t.ask_offset)?;
         let o = &self.study.file.options;
         let time_s = self.elapsed_s(&mut inner, &p, t.trial, now);
         let late = time_s > o.trial_time_s + o.timeout_grace_s;
@@ -367,7 +368,7 @@ impl Runner {
         }
     }
 
-    fn check_answer(&self, a: &Answer) -> Result<()> {
+    fn check_answer(&self, a: &Answer, ask_offset: bool) -> Result<()> {
         let f = &self.study.file;
         match (f.kind, a) {
             (
@@ -375,8 +376,10 @@ impl Runner {
                 Answer::Size {
                     length_mm,
                     width_mm,
+                    offset_mm,
                 },
             ) => {
+                check_offset(*offset_mm, ask_offset)?;
                 let [lo, hi] = f.options.size_range_mm;
                 for (v, name) in [(length_mm, "length_mm"), (width_mm, "width_mm")] {
                     if !(v.is_finite() && *v >= lo * 0.999 && *v <= hi * 1.001) {
@@ -597,6 +600,27 @@ impl Runner {
             recent,
             data_file: record::data_file(&self.study),
         }
+    }
+}
+
+/// A calibration answer's felt offset: given exactly when the sample's
+/// centre of mass is off the axis, and within the marker's range.
+fn check_offset(offset_mm: Option<f64>, ask_offset: bool) -> Result<()> {
+    let max = super::options::MAX_OFFSET_MM;
+    match (ask_offset, offset_mm) {
+        (true, None) => Err(Error::invalid(
+            "offset_mm",
+            "this sample's centre of mass is off the axis: give where it is felt, mm (+x)",
+        )),
+        (false, Some(_)) => Err(Error::invalid(
+            "offset_mm",
+            "this sample's centre of mass is on the axis: give no offset",
+        )),
+        (_, Some(v)) if !(v.is_finite() && v.abs() <= max) => Err(Error::invalid(
+            "offset_mm",
+            format!("{v}: expected at most {max} mm either way"),
+        )),
+        _ => Ok(()),
     }
 }
 

@@ -174,13 +174,40 @@ pub fn adjust(
     }
 }
 
+/// Places the felt-offset marker from 0 toward `goal_mm` under the
+/// page's rate control (the fine mode within 10 mm), confirming within
+/// 0.3 mm or a quarter of the tolerance of the goal after a reaction:
+/// `(offset_mm, time_s)`.
+pub fn adjust_offset(goal_mm: f64, o: &StudyOptions, s: &SimulationOptions) -> (f64, f64) {
+    let dt = 1.0 / FRAME_HZ;
+    let (mut x, mut t) = (0.0f64, s.reaction_s);
+    // Approached from one side only (the bar starts on the axis), so a
+    // confirm short of the goal would bias every answer toward the axis:
+    // the band is a quarter of the sizes' tolerance, or 0.3 mm.
+    let within = (0.25 * s.tolerance * goal_mm.abs()).max(0.3);
+    while t < o.trial_time_s {
+        let err = goal_mm - x;
+        if err.abs() <= within {
+            return (x, t + s.reaction_s);
+        }
+        let rate = o.offset_rate_mm_per_s * if err.abs() < 10.0 { o.fine_factor } else { 1.0 };
+        let axis = (err / (0.3 * rate)).clamp(-1.0, 1.0);
+        x += rate * axis * dt;
+        t += dt;
+    }
+    (x, o.trial_time_s)
+}
+
 /// A simulated participant.
 #[derive(Debug, Clone)]
 pub struct SimulatedParticipant {
     /// Its id, `S01`….
     pub id: String,
     bias: [f64; 2],
+    offset_bias: f64,
     rng: Rng,
+    /// The offsets' own stream: the sizes drawn are those without offsets.
+    offset_rng: Rng,
 }
 
 impl SimulatedParticipant {
@@ -191,10 +218,14 @@ impl SimulatedParticipant {
             (s.participant_bias * rng.normal()).exp(),
             (s.participant_bias * rng.normal()).exp(),
         ];
+        let mut offset_rng = Rng::new(s.seed.wrapping_mul(0x6f66_6673).wrapping_add(k as u64));
+        let offset_bias = (s.participant_bias * offset_rng.normal()).exp();
         SimulatedParticipant {
             id: format!("S{:02}", k + 1),
             bias,
+            offset_bias,
             rng,
+            offset_rng,
         }
     }
 
@@ -227,6 +258,48 @@ impl SimulatedParticipant {
     }
 }
 
+impl SimulatedParticipant {
+    /// Where it feels the centre of mass of `sample` beside the axis, for a
+    /// sample off the axis: the truth's offset output, biased and noisy as
+    /// [`crate::perception::synthetic`] does it, plus its absolute noise.
+    pub fn goal_offset_mm(
+        &mut self,
+        truth: &Model,
+        sample: &super::folder::Sample,
+        s: &SimulationOptions,
+    ) -> Result<Option<f64>> {
+        if !sample.is_off_axis() {
+            return Ok(None);
+        }
+        let p = crate::mass::MassProperties {
+            ix_g_mm2: sample.ix_g_mm2,
+            iy_g_mm2: sample.iy_g_mm2,
+            my_g_mm: sample.my_g_mm,
+            mx_g_mm: sample.mx_g_mm.unwrap_or(0.0),
+            ..Default::default()
+        };
+        truth.require_offset("a simulated participant's felt offset")?;
+        let felt = truth.required_offset(&p)?.offset_mm;
+        let noisy = felt * self.offset_bias * (s.trial_noise * self.offset_rng.normal()).exp()
+            + crate::perception::synthetic::DEFAULT_OFFSET_NOISE_MM * self.offset_rng.normal();
+        let max = super::options::MAX_OFFSET_MM;
+        Ok(Some(noisy.clamp(-max, max)))
+    }
+}
+
+/// What a simulated participant aimed at in a calibration trial.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Goal {
+    /// Participant id.
+    pub participant: String,
+    /// Trial number.
+    pub trial: usize,
+    /// The size aimed at, `[length, width]` mm.
+    pub size_mm: [f64; 2],
+    /// The offset aimed at, mm, for a sample off the axis.
+    pub offset_mm: Option<f64>,
+}
+
 /// The result of a simulated study.
 #[derive(Debug, Clone)]
 pub struct Simulation {
@@ -234,7 +307,7 @@ pub struct Simulation {
     pub answers: Answers,
     /// Each trial's goal `(participant, trial, [length, width] mm)` (a
     /// calibration): what the simulated participant aimed at.
-    pub goals: Vec<(String, usize, [f64; 2])>,
+    pub goals: Vec<Goal>,
     /// Mean time of a trial, s.
     pub mean_time_s: f64,
     /// Trials that timed out.
@@ -262,13 +335,27 @@ pub fn simulate(study: &Study, truth: &Model, s: &SimulationOptions) -> Result<S
                     let sample = &study.file.samples[t.item];
                     let goal =
                         who.goal_mm(truth.eval.as_ref(), sample.features(), t.start, o, s)?;
-                    goals.push((who.id.clone(), t.trial, goal));
+                    let goal_offset = who.goal_offset_mm(truth, sample, s)?;
+                    goals.push(Goal {
+                        participant: who.id.clone(),
+                        trial: t.trial,
+                        size_mm: goal,
+                        offset_mm: goal_offset,
+                    });
                     let initial = t.start.map_or(o.size_range_mm, |st| st.size_mm(o));
-                    let a = adjust(initial, goal, o, s);
+                    let mut a = adjust(initial, goal, o, s);
+                    // The offset is placed once the size is confirmed.
+                    let offset_mm = goal_offset.map(|g| {
+                        let (x, t_s) = adjust_offset(g, o, s);
+                        a.time_s = (a.time_s + t_s).min(o.trial_time_s);
+                        a.timed_out |= a.time_s >= o.trial_time_s;
+                        x
+                    });
                     (
                         Answer::Size {
                             length_mm: a.size_mm[0],
                             width_mm: a.size_mm[1],
+                            offset_mm,
                         },
                         a,
                     )
@@ -374,6 +461,9 @@ pub struct Recovery {
     pub fitted: serde_json::Value,
     /// The truth's parameters.
     pub truth: serde_json::Value,
+    /// An asymmetric kit's: the fitted offset output's scale over the
+    /// truth's (its exponents are the prior's, held).
+    pub offset_scale_vs_truth: Option<f64>,
 }
 
 /// The answers of a calibration as a data set for fitting (status ok).
@@ -386,6 +476,7 @@ pub fn dataset(study: &Study, answers: &Answers) -> crate::perception::data::Dat
                 Answer::Size {
                     length_mm,
                     width_mm,
+                    offset_mm,
                 },
                 Status::Ok,
             ) = (&a.answer, a.status)
@@ -402,7 +493,10 @@ pub fn dataset(study: &Study, answers: &Answers) -> crate::perception::data::Dat
                 controller: a.item.clone(),
                 features: s.features(),
                 size_mm: [*length_mm, *width_mm],
-                offset: None,
+                offset: s.mx_g_mm.map(|mx| crate::perception::data::OffsetResponse {
+                    mx_g_mm: if s.is_off_axis() { mx } else { 0.0 },
+                    offset_mm: offset_mm.unwrap_or(0.0),
+                }),
             });
         }
     }
@@ -442,7 +536,18 @@ pub fn recovery(study: &Study, answers: &Answers, truth: &Model) -> Result<Recov
     }
     let n = study.file.samples.len() as f64;
     let rms = se.map(|v| (v / n).sqrt());
+    let ln_scale =
+        |f: &crate::perception::offset::OffsetFile| f.parameters["ln_intercept"].as_f64();
+    let offset_scale_vs_truth = match (
+        &truth.file.offset,
+        study.file.samples.iter().any(|s| s.is_off_axis()),
+    ) {
+        (Some(t), true) => crate::perception::offset::fit_to(&d)?
+            .and_then(|f| Some((ln_scale(&f)? - ln_scale(t)?).exp())),
+        _ => None,
+    };
     Ok(Recovery {
+        offset_scale_vs_truth,
         trials: d.trials.len(),
         families,
         family: f.name.into(),
@@ -503,6 +608,12 @@ pub fn render(
                 "the truth's family ({}) fitted to all: its predictions on the samples differ from the truth's by RMS {:.1} mm ({:.1} %) in L and {:.1} mm ({:.1} %) in W",
                 r.family, r.rms_vs_truth_mm[0], r.rms_vs_truth_percent[0], r.rms_vs_truth_mm[1], r.rms_vs_truth_percent[1]
             );
+            if let Some(k) = r.offset_scale_vs_truth {
+                let _ = writeln!(
+                    out,
+                    "the offset output fitted to the felt offsets: {k:.3} x the truth's scale"
+                );
+            }
             let _ = writeln!(out, "  fitted parameters: {}", r.fitted);
             let _ = writeln!(out, "  true parameters:   {}", r.truth);
         }

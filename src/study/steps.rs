@@ -84,6 +84,9 @@ pub struct TrialStep {
     pub shape_mm: Option<[f64; 2]>,
     /// The test controllers to choose from (user study).
     pub choices: Vec<String>,
+    /// The sample's centre of mass is off the axis: after the size, the
+    /// participant places the felt offset (calibration).
+    pub ask_offset: bool,
     /// Repetition.
     pub repetition: usize,
     /// The trial's time, s.

@@ -43,6 +43,7 @@ fn size(l: f64, w: f64) -> Answer {
     Answer::Size {
         length_mm: l,
         width_mm: w,
+        offset_mm: None,
     }
 }
 
@@ -560,4 +561,83 @@ fn the_servers_certificate_is_made_once_and_kept_until_a_name_is_new() {
     let d = Identity::load_or_create(&dir, &["heft.lan".into()]).unwrap();
     assert_ne!(c.fingerprint_sha256, d.fingerprint_sha256);
     d.server_config().unwrap();
+}
+
+#[test]
+fn a_sample_off_the_axis_is_answered_with_its_felt_offset_and_fitted() {
+    let dir = temp_dir("study-asym-kit");
+    std::fs::write(
+        dir.join("controllers.csv"),
+        "id,mass_g,ix_g_mm2,iy_g_mm2,my_g_mm,mx_g_mm\n\
+C01,116.4,4.478374e6,8.644780e5,1.966422e4,0\n\
+C02,94.7,3.254473e6,5.707461e4,1.528811e4,1.1e3\n\
+C03,65.4,1.474749e6,9.182303e4,8.313037e3,2.4e3\n\
+C04,88.6,2.254120e6,3.584377e5,1.227632e4,-8.0e2\n",
+    )
+    .unwrap();
+    let o = StudyOptions {
+        repetitions: 1,
+        break_every: 0,
+        reference: false,
+        ..StudyOptions::default()
+    };
+    let file = new_calibration(&dir, o).unwrap();
+    assert!(!file.samples[0].is_off_axis() && file.samples[1].is_off_axis());
+    let sdir = temp_dir("study-asym");
+    let _ = std::fs::remove_dir_all(&sdir);
+    heft::study::protocol::create(&sdir, &file).unwrap();
+    let s = Study::open(&sdir).unwrap();
+    let r = Runner::open(s.clone()).unwrap();
+    let t0 = Instant::now();
+    r.control(&Control::Start("P01".into()), t0).unwrap();
+    let (token, mut step) = r.claim(None, Mode::Headset, t0).unwrap();
+    let token = token.unwrap();
+    let mut offsets = 0;
+    while let Step::Trial(t) = &step {
+        let answer = |offset_mm| Response {
+            trial: t.trial,
+            answer: Answer::Size {
+                length_mm: 300.0,
+                width_mm: 120.0,
+                offset_mm,
+            },
+            timed_out: false,
+        };
+        let (wrong, right) = if t.ask_offset {
+            offsets += 1;
+            (None, Some(12.5))
+        } else {
+            (Some(3.0), None)
+        };
+        let e = r.respond(&token, &answer(wrong), t0).unwrap_err();
+        assert!(e.to_string().contains("offset_mm"), "{e}");
+        step = r.respond(&token, &answer(right), t0).unwrap();
+    }
+    assert_eq!(offsets, 6, "3 samples off the axis × 2 initial sizes");
+    let d = heft::perception::data::load_responses(&sdir.join("responses.csv"), None).unwrap();
+    let felt: Vec<f64> = d
+        .trials
+        .iter()
+        .map(|t| t.offset.unwrap().offset_mm)
+        .collect();
+    assert_eq!(felt.iter().filter(|v| **v == 12.5).count(), 6);
+    assert_eq!(felt.iter().filter(|v| **v == 0.0).count(), 2);
+    // Simulated participants feel the truth's offsets; a fit recovers its scale.
+    let truth = heft::perception::Model::default_model();
+    let sim = simulate::simulate(
+        &s,
+        &truth,
+        &simulate::SimulationOptions {
+            participants: 20,
+            ..simulate::SimulationOptions::default()
+        },
+    )
+    .unwrap();
+    assert!(sim.goals.iter().filter(|g| g.offset_mm.is_some()).count() == 20 * 6);
+    let r = simulate::recovery(&s, &sim.answers, &truth).unwrap();
+    let k = r.offset_scale_vs_truth.unwrap();
+    assert!(
+        (k - 1.0).abs() < 0.1,
+        "the fitted offset scale is {k:.3} x the truth's"
+    );
 }

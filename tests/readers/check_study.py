@@ -68,6 +68,15 @@ DRIVER = """(cfg) => {
       d.seen.push({ trial: s.trial, item: s.item, start: s.start, initial_mm: s.initial_mm });
     }
     if (d.held.has(s.trial)) { left.updateAxes('thumbstick', 0, 0); return; }
+    const c = (v) => Math.max(-1, Math.min(1, v));
+    if (cfg.kind === 'calibration' && st.phase === 'offset') {
+      const e = cfg.offsets[s.trial] - st.offset;
+      if (Math.abs(e) < 0.8) { press(); return; }
+      const o = st.study.options, fine = Math.abs(e) < 10;
+      left.updateButtonValue('squeeze', fine ? 1 : 0);
+      left.updateAxes('thumbstick', c(e / (0.3 * o.offset_rate_mm_per_s * (fine ? o.fine_factor : 1))), 0);
+      return;
+    }
     if (cfg.kind === 'calibration') {
       const g = cfg.goals[s.trial];
       const eL = Math.log(g[0] / st.size[0]), eW = Math.log(g[1] / st.size[1]);
@@ -75,7 +84,6 @@ DRIVER = """(cfg) => {
       const fine = Math.abs(eL) < 0.15 && Math.abs(eW) < 0.15;
       const o = window.heftStudy.state.study.options;
       const gain = 1 / (0.3 * o.resize_rate_per_s * (fine ? o.fine_factor : 1));
-      const c = (v) => Math.max(-1, Math.min(1, v));
       left.updateButtonValue('squeeze', fine ? 1 : 0);
       // Thumbstick up is negative y on a gamepad.
       left.updateAxes('thumbstick', c(gain * eW), -c(gain * eL));
@@ -211,7 +219,7 @@ def calibration(heft, out, browser):
         console.click("#start")
         console.wait_for_function("() => document.getElementById('handover').textContent.includes('reference')")
         check(True, "the console started S01 and says to hand over the reference controller")
-        cfg = {"kind": "calibration", "goals": goals, "tolerance": 0.02, "hold": [5], "choices": {}}
+        cfg = {"kind": "calibration", "goals": goals, "offsets": {}, "tolerance": 0.02, "hold": [5], "choices": {}}
         ctx, page = headset(browser, url)
         enter(page, cfg)
         # Trial 5 is left alone: it times out and is recorded with the size then.
@@ -329,6 +337,45 @@ def calibration(heft, out, browser):
     print(sim_text.strip().splitlines()[0])
 
 
+def asymmetric(heft, out, browser):
+    """An asymmetric kit: for a sample off the axis the participant also
+    moves a bar to where they feel the centre of mass."""
+    kit, study, sim = out / "akit", out / "astudy", out / "asim"
+    run(heft, "kit", "--out", str(kit), "--count", "6", "--asymmetric", "--candidates", "300", "--formats", "none")
+    run(heft, "study", "new", "--kit", str(kit), "--out", str(study), "--repetitions", "1", "--trial-time", "10",
+        "--break-every", "0", "--no-reference")
+    set_options(study, resize_rate_per_s=4.0)
+    run(heft, "study", "simulate", str(study), "--participants", "1", "--out", str(sim))
+    rows = [r for r in read_csv(sim / "goals.csv") if r["participant"] == "S01"]
+    goals = {int(r["trial"]): [float(r["goal_length_mm"]), float(r["goal_width_mm"])] for r in rows}
+    offsets = {int(r["trial"]): float(r["goal_offset_mm"]) for r in rows if r["goal_offset_mm"]}
+    check(len(goals) == 18 and len(offsets) == 6, f"18 trials, 6 of them off the axis ({len(offsets)})")
+    server, url = serve(heft, study)
+    try:
+        console = browser.new_page()
+        console.goto(f"{url}/study/console")
+        console.fill("#participant", "S01")
+        console.click("#start")
+        cfg = {"kind": "calibration", "goals": goals, "offsets": offsets, "tolerance": 0.02, "hold": [],
+               "choices": {}}
+        ctx, page = headset(browser, url)
+        enter(page, cfg)
+        wait_until("the asymmetric study done", lambda: step_of(page) == "done", 180)
+        ctx.close()
+        console.close()
+    finally:
+        server.terminate()
+        server.wait()
+    got = {int(r["trial"]): r for r in read_csv(study / "responses.csv")}
+    worst = max(abs(float(got[t]["offset_mm"]) - g) for t, g in offsets.items())
+    on_axis = [float(r["offset_mm"]) for t, r in got.items() if t not in offsets]
+    check(len(got) == 18 and worst < 1.0 and all(v == 0.0 for v in on_axis),
+          f"the felt offsets are recorded: worst {worst:.2f} mm from the goals; on-axis samples 0")
+    run(heft, "fit", str(study / "responses.csv"), "--out", str(out / "afitted.json"))
+    fitted = json.loads((out / "afitted.json").read_text())
+    check("offset" in fitted, "heft fit on it writes the model's offset output")
+
+
 def user_study(heft, out, browser):
     designs = []
     for k, size in enumerate(["300x160", "480x180", "320x380"]):
@@ -352,7 +399,7 @@ def user_study(heft, out, browser):
               "the console shows the certificate's fingerprint")
         console.fill("#participant", "S01")
         console.click("#start")
-        cfg = {"kind": "user-study", "goals": {}, "tolerance": 0, "hold": [],
+        cfg = {"kind": "user-study", "goals": {}, "offsets": {}, "tolerance": 0, "hold": [],
                "choices": {t: r["chosen"] for t, r in simulated.items()}}
         ctx, page = headset(browser, url)
         enter(page, cfg)
@@ -455,6 +502,7 @@ def main():
     with sync_playwright() as p:
         browser = p.chromium.launch(executable_path=CHROMIUM, args=ARGS, headless=True)
         calibration(heft, out, browser)
+        asymmetric(heft, out, browser)
         user_study(heft, out, browser)
         browser.close()
     print(f"study: {passed} passed, {failed} failed")

@@ -20,6 +20,10 @@ const state = {
   step: null,
   stepAt: 0,
   size: [30, 30],
+  // A sample off the axis: after the size ("size"), the felt centre of
+  // mass beside the axis ("offset"), mm.
+  phase: "size",
+  offset: 0,
   selection: 0,
   pending: null,
   sending: false,
@@ -87,6 +91,10 @@ handleFrame.add(handleMesh);
 const plate = new THREE.Mesh(new THREE.BoxGeometry(1, 1, 1), new THREE.MeshStandardMaterial({ color: 0xff00ff }));
 plate.visible = false;
 handleFrame.add(plate);
+// The felt-offset marker: a cyan bar along the plate at x = offset.
+const marker = new THREE.Mesh(new THREE.BoxGeometry(1, 1, 1), new THREE.MeshStandardMaterial({ color: 0x00e0ff }));
+marker.visible = false;
+handleFrame.add(marker);
 const pilotPose = new THREE.Matrix4().compose(
   new THREE.Vector3(0, 0.9, -0.5),
   new THREE.Quaternion().setFromAxisAngle(new THREE.Vector3(1, 0, 0), Math.PI / 2),
@@ -130,6 +138,13 @@ function showPlate(lengthMm, widthMm) {
   plate.visible = true;
 }
 
+function showMarker(lengthMm, offsetMm) {
+  const t = state.study.options.plate_thickness_mm;
+  marker.scale.set(4, Math.max(lengthMm, 60), t + 4);
+  marker.position.set(offsetMm, Math.max(lengthMm, 60) / 2, 0);
+  marker.visible = true;
+}
+
 function remaining() {
   const s = state.step;
   if (!s || s.step !== "trial") return 0;
@@ -144,6 +159,8 @@ function applyStep(step) {
   if (fresh) {
     if (step.initial_mm) { state.size[0] = step.initial_mm[0]; state.size[1] = step.initial_mm[1]; }
     state.selection = 0;
+    state.phase = "size";
+    state.offset = 0;
   }
   updatePanel();
 }
@@ -162,6 +179,10 @@ function updatePanel() {
     case "ended": return drawPanel(["The session has ended", ...msg]);
     case "trial": {
       const left = Math.max(0, Math.ceil(remaining()));
+      if (state.study.kind === "calibration" && state.phase === "offset") {
+        return drawPanel([`Trial ${s.trial} of ${s.of}${pilot}   ${left} s`,
+          "move the bar to where you feel the centre of mass", "stick left/right (grip: fine), trigger: confirm", ...msg]);
+      }
       if (state.study.kind === "calibration") {
         return drawPanel([`Trial ${s.trial} of ${s.of}${pilot}   ${left} s`,
           "stick: resize (grip: fine), trigger: confirm", ...msg]);
@@ -254,10 +275,17 @@ function confirm(timedOut) {
   if (s.step === "reference") {
     state.pending = { path: "/api/study/reference", body: { token: state.token } };
   } else if (s.step === "trial") {
+    // A sample off the axis: the first confirm fixes the size, the second the offset.
+    if (state.study.kind === "calibration" && s.ask_offset && state.phase === "size" && !timedOut) {
+      state.phase = "offset";
+      updatePanel();
+      return;
+    }
     const body = { token: state.token, trial: s.trial, timed_out: timedOut };
     if (state.study.kind === "calibration") {
       body.length_mm = Math.round(state.size[0] * 10) / 10;
       body.width_mm = Math.round(state.size[1] * 10) / 10;
+      if (s.ask_offset) body.offset_mm = Math.round(state.offset * 10) / 10;
     } else {
       body.chosen = s.choices[state.selection];
     }
@@ -309,7 +337,18 @@ function onFrame(time, frame) {
   }
   const s = state.step;
   if (s && state.study) {
-    if (s.step === "trial" && state.study.kind === "calibration") {
+    if (s.step === "trial" && state.study.kind === "calibration" && state.phase === "offset") {
+      if (!state.pending) {
+        const o = state.study.options;
+        const rate = o.offset_rate_mm_per_s * (fineHeld ? o.fine_factor : 1);
+        const ax = Math.abs(stick[0]) > DEADZONE ? stick[0] : 0;
+        const max = state.study.max_offset_mm;
+        state.offset = Math.min(max, Math.max(-max, state.offset + rate * ax * dt));
+      }
+      showPlate(state.size[0], state.size[1]);
+      showMarker(state.size[0], state.offset);
+    } else if (s.step === "trial" && state.study.kind === "calibration") {
+      marker.visible = false;
       if (!state.pending) {
         const o = state.study.options;
         const rate = o.resize_rate_per_s * (fineHeld ? o.fine_factor : 1);
@@ -334,6 +373,7 @@ function onFrame(time, frame) {
     } else {
       plate.visible = false;
     }
+    if (s.step !== "trial") marker.visible = false;
     if (triggerHeld && !state.trigger) confirm(false);
     state.trigger = triggerHeld;
     if (s.step === "trial" && remaining() <= 0 && !state.pending) confirm(true);
