@@ -41,6 +41,49 @@ impl Rng {
     }
 }
 
+/// Unguessable ids (a server's sessions, a study's claims): 128 bits as
+/// 32 hex digits, from the process's randomly keyed SipHash
+/// (`RandomState`) over a counter and the clock. Not a cryptographic
+/// generator; as unpredictable as the hash keys the standard library draws
+/// from the operating system.
+#[derive(Debug)]
+pub struct Ids {
+    keys: std::collections::hash_map::RandomState,
+    counter: std::sync::atomic::AtomicU64,
+}
+
+impl Default for Ids {
+    fn default() -> Self {
+        Ids {
+            keys: std::collections::hash_map::RandomState::new(),
+            counter: std::sync::atomic::AtomicU64::new(0),
+        }
+    }
+}
+
+impl Ids {
+    /// A new id.
+    pub fn next(&self) -> String {
+        use std::hash::{BuildHasher, Hasher};
+        let mut out = String::with_capacity(32);
+        for _ in 0..2 {
+            let mut h = self.keys.build_hasher();
+            h.write_u64(
+                self.counter
+                    .fetch_add(1, std::sync::atomic::Ordering::SeqCst),
+            );
+            h.write_u128(
+                std::time::SystemTime::now()
+                    .duration_since(std::time::UNIX_EPOCH)
+                    .map(|d| d.as_nanos())
+                    .unwrap_or(0),
+            );
+            out.push_str(&format!("{:016x}", h.finish()));
+        }
+        out
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -8,7 +8,6 @@ use super::workspace::Workspace;
 use super::ServeOptions;
 use crate::error::{Error, Result};
 use std::collections::HashMap;
-use std::hash::{BuildHasher, Hasher};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard};
@@ -49,8 +48,7 @@ pub struct State {
     pub options: ServeOptions,
     sessions: Mutex<HashMap<String, Arc<Slot>>>,
     upload_bytes: Arc<AtomicU64>,
-    ids: std::collections::hash_map::RandomState,
-    counter: AtomicU64,
+    ids: crate::rng::Ids,
     /// The study of `--study`, when given.
     pub study: Option<crate::study::Runner>,
     /// SHA-256 of the certificate served over HTTPS, `AB:CD:…`.
@@ -64,8 +62,7 @@ impl State {
             options,
             sessions: Mutex::new(HashMap::new()),
             upload_bytes: Arc::new(AtomicU64::new(0)),
-            ids: std::collections::hash_map::RandomState::new(),
-            counter: AtomicU64::new(0),
+            ids: crate::rng::Ids::default(),
             study: None,
             tls_fingerprint: None,
         }
@@ -73,19 +70,7 @@ impl State {
 
     /// A new random session id (128 bits, hex).
     fn new_id(&self) -> String {
-        let mut out = String::new();
-        for _ in 0..2 {
-            let mut h = self.ids.build_hasher();
-            h.write_u64(self.counter.fetch_add(1, Ordering::SeqCst));
-            h.write_u128(
-                std::time::SystemTime::now()
-                    .duration_since(std::time::UNIX_EPOCH)
-                    .map(|d| d.as_nanos())
-                    .unwrap_or(0),
-            );
-            out.push_str(&format!("{:016x}", h.finish()));
-        }
-        out
+        self.ids.next()
     }
 
     /// Opens a session; beyond the limit the least recently used one is

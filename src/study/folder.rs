@@ -195,6 +195,27 @@ impl Study {
 }
 
 impl StudyFile {
+    /// A definition of this heft's version, with the default reference plate.
+    pub fn new(
+        kind: StudyKind,
+        options: StudyOptions,
+        handle: HandleSize,
+        samples: Vec<Sample>,
+        designs: Vec<TestDesign>,
+    ) -> Self {
+        StudyFile {
+            format: STUDY_FORMAT.into(),
+            version: STUDY_VERSION,
+            generator: format!("heft {}", env!("CARGO_PKG_VERSION")),
+            kind,
+            options,
+            handle,
+            reference_mm: DEFAULT_REFERENCE_MM,
+            samples,
+            designs,
+        }
+    }
+
     /// Parses and checks `study.json`'s text; `origin` names it in errors.
     pub fn from_json(text: &str, origin: &Path) -> Result<Self> {
         let bad = |m: String| Error::bad_file(origin, m);
@@ -352,17 +373,7 @@ pub fn new_calibration(kit_dir: &Path, options: StudyOptions) -> Result<StudyFil
                 length_mm: d.controller.handle.length_mm,
             },
         );
-    let file = StudyFile {
-        format: STUDY_FORMAT.into(),
-        version: STUDY_VERSION,
-        generator: format!("heft {}", env!("CARGO_PKG_VERSION")),
-        kind: StudyKind::Calibration,
-        options,
-        handle,
-        reference_mm: DEFAULT_REFERENCE_MM,
-        samples,
-        designs: Vec::new(),
-    };
+    let file = StudyFile::new(StudyKind::Calibration, options, handle, samples, Vec::new());
     file.validate()
         .map_err(|e| Error::bad_file(&table, e.to_string()))?;
     Ok(file)
@@ -412,17 +423,7 @@ pub fn new_user_study(design_dirs: &[PathBuf], options: StudyOptions) -> Result<
         });
     }
     let handle = handle.ok_or_else(|| Error::Internal("no designs".into()))?;
-    let file = StudyFile {
-        format: STUDY_FORMAT.into(),
-        version: STUDY_VERSION,
-        generator: format!("heft {}", env!("CARGO_PKG_VERSION")),
-        kind: StudyKind::UserStudy,
-        options,
-        handle,
-        reference_mm: DEFAULT_REFERENCE_MM,
-        samples: Vec::new(),
-        designs,
-    };
+    let file = StudyFile::new(StudyKind::UserStudy, options, handle, Vec::new(), designs);
     file.validate()?;
     Ok(file)
 }

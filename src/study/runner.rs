@@ -22,7 +22,6 @@ pub use super::steps::{
 };
 use crate::error::{Error, Result};
 use std::collections::HashMap;
-use std::hash::{BuildHasher, Hasher};
 use std::sync::Mutex;
 use std::time::Instant;
 
@@ -46,7 +45,6 @@ struct Inner {
     answers: Answers,
     current: Option<String>,
     live: HashMap<String, Live>,
-    counter: u64,
 }
 
 /// The live study.
@@ -54,7 +52,7 @@ struct Inner {
 pub struct Runner {
     study: Study,
     inner: Mutex<Inner>,
-    ids: std::collections::hash_map::RandomState,
+    ids: crate::rng::Ids,
 }
 
 fn conflict(m: String) -> StudyError {
@@ -74,9 +72,8 @@ impl Runner {
                 answers,
                 current: None,
                 live: HashMap::new(),
-                counter: 0,
             }),
-            ids: std::collections::hash_map::RandomState::new(),
+            ids: crate::rng::Ids::default(),
         })
     }
 
@@ -118,23 +115,6 @@ impl Runner {
             })
     }
 
-    fn new_token(&self, inner: &mut Inner) -> String {
-        let mut out = String::new();
-        for _ in 0..2 {
-            inner.counter += 1;
-            let mut h = self.ids.build_hasher();
-            h.write_u64(inner.counter);
-            h.write_u128(
-                std::time::SystemTime::now()
-                    .duration_since(std::time::UNIX_EPOCH)
-                    .map(|d| d.as_nanos())
-                    .unwrap_or(0),
-            );
-            out.push_str(&format!("{:016x}", h.finish()));
-        }
-        out
-    }
-
     /// A page claims the session of the participant started on the
     /// console, with the token it was given before (a reload) or none;
     /// answers the token and the step. Another page's live claim refuses it.
@@ -149,7 +129,7 @@ impl Runner {
             return Ok((None, Step::Waiting));
         };
         let timeout = self.study.file.options.claim_timeout_s;
-        let fresh = self.new_token(&mut inner);
+        let fresh = self.ids.next();
         let live = self.live(&mut inner, &p);
         let held = live.token.as_deref().is_some_and(|t| Some(t) != token)
             && live

@@ -186,6 +186,15 @@ def wait_until(what, fn, timeout_s=120):
     raise SystemExit(f"timed out waiting for {what}")
 
 
+def start_console(browser, url, participant):
+    """The console in a page of its own, the participant started."""
+    console = browser.new_page()
+    console.goto(f"{url}/study/console")
+    console.fill("#participant", participant)
+    console.click("#start")
+    return console
+
+
 def console_action(console, button):
     console.click(f"#{button}")
     time.sleep(0.3)
@@ -213,10 +222,7 @@ def calibration(heft, out, browser):
     check(len(goals) == 32 and len(planned) == 32, f"the simulated plan has 32 trials ({len(goals)})")
     server, url = serve(heft, study)
     try:
-        console = browser.new_page()
-        console.goto(f"{url}/study/console")
-        console.fill("#participant", "S01")
-        console.click("#start")
+        console = start_console(browser, url, "S01")
         console.wait_for_function("() => document.getElementById('handover').textContent.includes('reference')")
         check(True, "the console started S01 and says to hand over the reference controller")
         cfg = {"kind": "calibration", "goals": goals, "offsets": {}, "tolerance": 0.02, "hold": [5], "choices": {}}
@@ -352,10 +358,7 @@ def asymmetric(heft, out, browser):
     check(len(goals) == 18 and len(offsets) == 6, f"18 trials, 6 of them off the axis ({len(offsets)})")
     server, url = serve(heft, study)
     try:
-        console = browser.new_page()
-        console.goto(f"{url}/study/console")
-        console.fill("#participant", "S01")
-        console.click("#start")
+        console = start_console(browser, url, "S01")
         cfg = {"kind": "calibration", "goals": goals, "offsets": offsets, "tolerance": 0.02, "hold": [],
                "choices": {}}
         ctx, page = headset(browser, url)
