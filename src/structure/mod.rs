@@ -243,22 +243,26 @@ pub struct Analysis {
 pub struct StructureTimings {
     /// Meshing the plate.
     pub mesh: Duration,
-    /// Loads, supports and the element matrices, both systems.
+    /// Loads, supports and the element matrices of the bending system (the
+    /// plane-stress system is assembled, factorized and solved beside it,
+    /// on another thread).
     pub assemble: Duration,
-    /// Factorizing both stiffness matrices.
+    /// Factorizing the bending stiffness matrix.
     pub factor: Duration,
-    /// Solving for the deflection and the in-plane displacements.
+    /// Solving for the deflection.
     pub solve: Duration,
-    /// Stresses and their averages.
+    /// Stresses and their averages (the first mode is found beside them,
+    /// on another thread).
     pub stress: Duration,
     /// The first natural frequency.
     pub modes: Duration,
 }
 
 impl StructureTimings {
-    /// Sum of the steps.
+    /// The analysis's time on its critical path: the steps in turn, the
+    /// stresses and the first mode side by side.
     pub fn total(&self) -> Duration {
-        self.mesh + self.assemble + self.factor + self.solve + self.stress + self.modes
+        self.mesh + self.assemble + self.factor + self.solve + self.stress.max(self.modes)
     }
 }
 
@@ -291,57 +295,91 @@ pub fn analyse_mesh(
     let t = part.thickness_mm;
     let (e_mpa, nu) = (mechanics.youngs_modulus_mpa, mechanics.poisson_ratio);
     let mut timings = StructureTimings::default();
-    let mut clock = Instant::now();
-    let mut lap = |into: &mut Duration| {
-        *into = clock.elapsed();
-        clock = Instant::now();
-    };
     let loading = Loading::new(part, &mesh, ball_mass_g)?;
     let rigidity = e_mpa * t.powi(3) / (12.0 * (1.0 - nu * nu));
     let plane = Matrix3::new(1.0, nu, 0.0, nu, 1.0, 0.0, 0.0, 0.0, (1.0 - nu) / 2.0)
         * (e_mpa / (1.0 - nu * nu));
     let ranks = ordering::vertex_ranks(&mesh, &loading.held);
-    let bending = Bending::assemble(&mesh, &loading, &ranks, rigidity, nu, |p| {
-        load.alpha_rad_per_s2 * p[1] + load.gravity_mm_per_s2
-    })?;
-    let membrane = Membrane::assemble(&mesh, &loading, &ranks, &plane, t, |p| {
-        load.omega_rad_per_s.powi(2) * p[1]
+    // The two systems are independent until the stresses: the bending one
+    // (the larger) on a thread of its own, the plane-stress one beside it.
+    let (bent, stretched) = std::thread::scope(|s| {
+        let bent = s.spawn(|| -> Result<_> {
+            let mut clock = Instant::now();
+            let mut lap = || {
+                let d = clock.elapsed();
+                clock = Instant::now();
+                d
+            };
+            let bending = Bending::assemble(&mesh, &loading, &ranks, rigidity, nu, |p| {
+                load.alpha_rad_per_s2 * p[1] + load.gravity_mm_per_s2
+            })?;
+            let assembled = lap();
+            let mut factor = bending
+                .stiffness
+                .factor(Some(bending.order.clone()))
+                .map_err(|b| not_held("bending", b))?;
+            let factored = lap();
+            let w = factor.solve(&bending.load);
+            Ok((bending, factor, w, [assembled, factored, lap()]))
+        });
+        let stretched = (|| -> Result<_> {
+            let membrane = Membrane::assemble(&mesh, &loading, &ranks, &plane, t, |p| {
+                load.omega_rad_per_s.powi(2) * p[1]
+            });
+            let mut factor = membrane
+                .stiffness
+                .factor(Some(membrane.order.clone()))
+                .map_err(|b| not_held("plane stress", b))?;
+            let uv = factor.solve(&membrane.load);
+            Ok((membrane, uv))
+        })();
+        (bent.join(), stretched)
     });
-    lap(&mut timings.assemble);
-    let mut bending_factor = bending
-        .stiffness
-        .factor(Some(bending.order.clone()))
-        .map_err(|b| not_held("bending", b))?;
-    let mut membrane_factor = membrane
-        .stiffness
-        .factor(Some(membrane.order.clone()))
-        .map_err(|b| not_held("plane stress", b))?;
-    lap(&mut timings.factor);
-    let w = bending_factor.solve(&bending.load);
-    let uv = membrane_factor.solve(&membrane.load);
-    lap(&mut timings.solve);
+    let (bending, mut bending_factor, w, laps) = bent
+        .map_err(|_| Error::Internal("structure: the bending system's thread panicked".into()))??;
+    let (membrane, uv) = stretched?;
+    [timings.assemble, timings.factor, timings.solve] = laps;
 
     let nt = mesh.triangles.len();
     let deflection_mm: Vec<f64> = (0..mesh.vertices.len())
         .map(|v| bending.dof[v].map_or(0.0, |d| w[d]))
         .collect();
-    // Stresses from the strains at the faces (a cavity's shells included:
-    // the strain is the plate's, the section smaller).
-    let (stress_mpa, membrane_mpa): (Vec<f64>, Vec<f64>) = (0..nt)
-        .map(|k| {
-            let sb = plane * bending.curvatures(k, &w) * (t / 2.0);
-            let sm = plane * membrane.strain(k, &uv);
-            (principal(sm + sb).max(principal(sm - sb)), principal(sm))
-        })
-        .unzip();
-    let averaged_stress_mpa = averaged(&mesh, &stress_mpa, t);
+    // The first mode (its own thread) beside the stresses, from the
+    // strains at the faces (a cavity's shells included: the strain is the
+    // plate's, the section smaller).
+    let (stresses, mode) = std::thread::scope(|s| {
+        let mode = s.spawn(|| {
+            let clock = Instant::now();
+            let f = first_frequency_hz(&mesh, &bending, &mut bending_factor, &w);
+            (f, clock.elapsed())
+        });
+        let clock = Instant::now();
+        let (stress_mpa, membrane_mpa): (Vec<f64>, Vec<f64>) = (0..nt)
+            .map(|k| {
+                let sb = plane * bending.curvatures(k, &w) * (t / 2.0);
+                let sm = plane * membrane.strain(k, &uv);
+                (principal(sm + sb).max(principal(sm - sb)), principal(sm))
+            })
+            .unzip();
+        let averaged_stress_mpa = averaged(&mesh, &stress_mpa, t);
+        let in_plane_stress_mpa = argmax(&averaged(&mesh, &membrane_mpa, t)).1;
+        let stresses = (
+            stress_mpa,
+            averaged_stress_mpa,
+            in_plane_stress_mpa,
+            clock.elapsed(),
+        );
+        (stresses, mode.join())
+    });
+    let (stress_mpa, averaged_stress_mpa, in_plane_stress_mpa, stress_time) = stresses;
+    let (first_frequency_hz, modes_time) =
+        mode.map_err(|_| Error::Internal("structure: the first mode's thread panicked".into()))?;
+    let first_frequency_hz = first_frequency_hz?;
+    timings.stress = stress_time;
+    timings.modes = modes_time;
     let (max_k, max_stress_mpa) = argmax(&averaged_stress_mpa);
     let magnitudes: Vec<f64> = deflection_mm.iter().map(|d| d.abs()).collect();
     let (max_v, max_deflection_mm) = argmax(&magnitudes);
-    let in_plane_stress_mpa = argmax(&averaged(&mesh, &membrane_mpa, t)).1;
-    lap(&mut timings.stress);
-    let first_frequency_hz = first_frequency_hz(&mesh, &bending, &mut bending_factor, &w)?;
-    lap(&mut timings.modes);
     let structure = Structure {
         load,
         material: part.material.clone(),
