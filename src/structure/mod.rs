@@ -300,44 +300,14 @@ pub fn analyse_mesh(
     let plane = Matrix3::new(1.0, nu, 0.0, nu, 1.0, 0.0, 0.0, 0.0, (1.0 - nu) / 2.0)
         * (e_mpa / (1.0 - nu * nu));
     let ranks = ordering::vertex_ranks(&mesh, &loading.held);
-    // The two systems are independent until the stresses: the bending one
-    // (the larger) on a thread of its own, the plane-stress one beside it.
-    let (bent, stretched) = std::thread::scope(|s| {
-        let bent = s.spawn(|| -> Result<_> {
-            let mut clock = Instant::now();
-            let mut lap = || {
-                let d = clock.elapsed();
-                clock = Instant::now();
-                d
-            };
-            let bending = Bending::assemble(&mesh, &loading, &ranks, rigidity, nu, |p| {
-                load.alpha_rad_per_s2 * p[1] + load.gravity_mm_per_s2
-            })?;
-            let assembled = lap();
-            let mut factor = bending
-                .stiffness
-                .factor(Some(bending.order.clone()))
-                .map_err(|b| not_held("bending", b))?;
-            let factored = lap();
-            let w = factor.solve(&bending.load);
-            Ok((bending, factor, w, [assembled, factored, lap()]))
-        });
-        let stretched = (|| -> Result<_> {
-            let membrane = Membrane::assemble(&mesh, &loading, &ranks, &plane, t, |p| {
-                load.omega_rad_per_s.powi(2) * p[1]
-            });
-            let mut factor = membrane
-                .stiffness
-                .factor(Some(membrane.order.clone()))
-                .map_err(|b| not_held("plane stress", b))?;
-            let uv = factor.solve(&membrane.load);
-            Ok((membrane, uv))
-        })();
-        (bent.join(), stretched)
-    });
-    let (bending, mut bending_factor, w, laps) = bent
-        .map_err(|_| Error::Internal("structure: the bending system's thread panicked".into()))??;
-    let (membrane, uv) = stretched?;
+    let Solved {
+        bending,
+        mut bending_factor,
+        w,
+        laps,
+        membrane,
+        uv,
+    } = solve_systems(&mesh, &loading, &ranks, options, [rigidity, nu, t], &plane)?;
     [timings.assemble, timings.factor, timings.solve] = laps;
 
     let nt = mesh.triangles.len();
@@ -407,6 +377,76 @@ pub fn analyse_mesh(
         stress_mpa,
         averaged_stress_mpa,
         timings,
+    })
+}
+
+/// Both systems assembled, factorized and solved.
+struct Solved {
+    bending: Bending,
+    bending_factor: system::Factor,
+    w: Vec<f64>,
+    /// The bending system's assembly, factorization and solve.
+    laps: [Duration; 3],
+    membrane: Membrane,
+    uv: Vec<f64>,
+}
+
+/// Assembles, factorizes and solves the bending and plane-stress systems
+/// of `mesh` under `options.load`; `[rigidity, nu, t]` of the plate.
+fn solve_systems(
+    mesh: &PlateMesh,
+    loading: &Loading,
+    ranks: &[Option<usize>],
+    options: &StructureOptions,
+    [rigidity, nu, t]: [f64; 3],
+    plane: &Matrix3<f64>,
+) -> Result<Solved> {
+    let load = options.load;
+    // The two systems are independent until the stresses: the bending one
+    // (the larger) on a thread of its own, the plane-stress one beside it.
+    let (bent, stretched) = std::thread::scope(|s| {
+        let bent = s.spawn(|| -> Result<_> {
+            let mut clock = Instant::now();
+            let mut lap = || {
+                let d = clock.elapsed();
+                clock = Instant::now();
+                d
+            };
+            let bending = Bending::assemble(mesh, loading, ranks, rigidity, nu, |p| {
+                load.alpha_rad_per_s2 * p[1] + load.gravity_mm_per_s2
+            })?;
+            let assembled = lap();
+            let mut factor = bending
+                .stiffness
+                .factor(Some(bending.order.clone()))
+                .map_err(|b| not_held("bending", b))?;
+            let factored = lap();
+            let w = factor.solve(&bending.load);
+            Ok((bending, factor, w, [assembled, factored, lap()]))
+        });
+        let stretched = (|| -> Result<_> {
+            let membrane = Membrane::assemble(mesh, loading, ranks, plane, t, |p| {
+                load.omega_rad_per_s.powi(2) * p[1]
+            });
+            let mut factor = membrane
+                .stiffness
+                .factor(Some(membrane.order.clone()))
+                .map_err(|b| not_held("plane stress", b))?;
+            let uv = factor.solve(&membrane.load);
+            Ok((membrane, uv))
+        })();
+        (bent.join(), stretched)
+    });
+    let (bending, bending_factor, w, laps) = bent
+        .map_err(|_| Error::Internal("structure: the bending system's thread panicked".into()))??;
+    let (membrane, uv) = stretched?;
+    Ok(Solved {
+        bending,
+        bending_factor,
+        w,
+        laps,
+        membrane,
+        uv,
     })
 }
 
