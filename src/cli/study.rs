@@ -149,10 +149,7 @@ fn new(a: &NewArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
         dir: a.out.clone(),
         file,
     };
-    let trials = match study.file.kind {
-        StudyKind::Calibration => study.items() * 2 * study.file.options.repetitions,
-        StudyKind::UserStudy => study.items() * study.file.options.choice_repetitions,
-    };
+    let trials = study.trials_per_participant();
     writeln!(
         out,
         "{} study of {} {} ({trials} trials per participant) in {}",
@@ -224,7 +221,7 @@ fn simulate_study(a: &SimulateArgs, out: &mut dyn std::io::Write) -> anyhow::Res
 /// `heft study report`.
 fn report_study(a: &ReportArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
     let study = Study::open(&a.study)?;
-    let (_, lines) = record::Record::open(&study.dir)?;
+    let lines = record::read(&study.dir)?;
     let answers = record::replay(&lines);
     let dir = a.out.clone().unwrap_or_else(|| study.dir.join("report"));
     match study.file.kind {
@@ -249,7 +246,7 @@ fn report_study(a: &ReportArgs, out: &mut dyn std::io::Write) -> anyhow::Result<
             }
         }
         StudyKind::Calibration => {
-            let n = study.items() * 2 * study.file.options.repetitions;
+            let n = study.trials_per_participant();
             writeln!(out, "calibration: {} participants", answers.len())?;
             for (p, m) in &answers {
                 let ok = m

@@ -185,6 +185,16 @@ impl Study {
         }
     }
 
+    /// Trials in every participant's plan: items × 2 initial sizes ×
+    /// repetitions (calibration), items × repetitions (user study).
+    pub fn trials_per_participant(&self) -> usize {
+        let o = &self.file.options;
+        match self.file.kind {
+            StudyKind::Calibration => self.items() * 2 * o.repetitions,
+            StudyKind::UserStudy => self.items() * o.choice_repetitions,
+        }
+    }
+
     /// The id of item `k`.
     pub fn item_id(&self, k: usize) -> &str {
         match self.file.kind {

@@ -275,25 +275,7 @@ impl Record {
             file.set_len(kept as u64).map_err(|e| storage(&path, e))?;
             file.sync_all().map_err(|e| storage(&path, e))?;
         }
-        let mut lines = Vec::new();
-        for (k, raw) in text[..kept].lines().enumerate() {
-            if raw.trim().is_empty() {
-                continue;
-            }
-            let line: Line = serde_json::from_str(raw)
-                .map_err(|e| Error::bad_file(&path, format!("line {}: {e}", k + 1)))?;
-            if line.v == 0 || line.v > LOG_VERSION {
-                return Err(Error::bad_file(
-                    &path,
-                    format!(
-                        "line {}: version {}: this heft reads record versions 1 to {LOG_VERSION}",
-                        k + 1,
-                        line.v
-                    ),
-                ));
-            }
-            lines.push(line);
-        }
+        let lines = parse_lines(&text[..kept], &path)?;
         let n = lines.len();
         Ok((
             Record {
@@ -330,6 +312,42 @@ impl Record {
     pub fn path(&self) -> &Path {
         &self.path
     }
+}
+
+/// The lines of a record's complete text (`path` names it in errors).
+fn parse_lines(text: &str, path: &Path) -> Result<Vec<Line>> {
+    let mut lines = Vec::new();
+    for (k, raw) in text.lines().enumerate() {
+        if raw.trim().is_empty() {
+            continue;
+        }
+        let line: Line = serde_json::from_str(raw)
+            .map_err(|e| Error::bad_file(path, format!("line {}: {e}", k + 1)))?;
+        if line.v == 0 || line.v > LOG_VERSION {
+            return Err(Error::bad_file(
+                path,
+                format!(
+                    "line {}: version {}: this heft reads record versions 1 to {LOG_VERSION}",
+                    k + 1,
+                    line.v
+                ),
+            ));
+        }
+        lines.push(line);
+    }
+    Ok(lines)
+}
+
+/// The lines of the record in `dir`, read without changing it (none when
+/// there is no record yet; a torn last line left out).
+pub fn read(dir: &Path) -> Result<Vec<Line>> {
+    let path = dir.join(LOG_FILE);
+    if !path.exists() {
+        return Ok(Vec::new());
+    }
+    let text = crate::io::read_user_file(&path, MAX_LOG_BYTES)?;
+    let kept = text.rfind('\n').map_or(0, |i| i + 1);
+    parse_lines(&text[..kept], &path)
 }
 
 /// Replays lines into answers.

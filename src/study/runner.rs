@@ -532,7 +532,7 @@ impl Runner {
             }
         }
         names.sort();
-        let of = self.plan("x").len();
+        let of = self.study.trials_per_participant();
         let participants = names
             .iter()
             .map(|p| {

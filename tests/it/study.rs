@@ -290,6 +290,13 @@ fn a_record_cut_short_by_a_crash_is_cut_off_and_a_bad_line_is_named() {
         format!("{kept}{{\"v\":1,\"unix_ms\":5,\"event\":\"ans"),
     )
     .unwrap();
+    // Read alone (a report): the torn line left out, the file untouched.
+    assert_eq!(record::read(&s.dir).unwrap().len(), 1);
+    assert!(std::fs::read_to_string(&log).unwrap().ends_with("\"ans"));
+    assert!(record::read(&temp_dir("study-no-record"))
+        .unwrap()
+        .is_empty());
+    assert!(!temp_dir("study-no-record").join("log.jsonl").exists());
     let (_, lines) = record::Record::open(&s.dir).unwrap();
     assert_eq!(lines.len(), 1);
     assert_eq!(
