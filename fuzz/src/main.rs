@@ -1,6 +1,7 @@
 //! `heft-fuzz`: a mutation fuzzer on stable Rust for every way a file enters
 //! heft (OBJ, STL, glTF/GLB, outline JSON and SVG, design.json, model JSON,
-//! materials TOML, responses and controllers CSV).
+//! materials TOML, responses and controllers CSV, a study's study.json and
+//! its record).
 //!
 //! Each execution writes one input to a private folder and calls the same
 //! loader the command line calls (`Model3::load`, `Design::load`, …), so
@@ -197,6 +198,21 @@ const TARGETS: &[Target] = &[
         name: "controllers-csv",
         file: "controllers.csv",
         load: |p, _| err(heft::perception::data::load_controllers(p)),
+    },
+    Target {
+        name: "study-json",
+        file: "study.json",
+        load: |_, dir| err(heft::study::Study::open(dir)),
+    },
+    Target {
+        name: "study-log",
+        file: "log.jsonl",
+        // Read as a report reads it, then as the server opens it.
+        load: |_, dir| {
+            err(heft::study::record::read(dir))?;
+            err(heft::study::record::Record::open(dir)
+                .map(|(_, lines)| heft::study::record::replay(&lines)))
+        },
     },
 ];
 
