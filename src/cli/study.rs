@@ -183,12 +183,7 @@ fn simulate_study(a: &SimulateArgs, out: &mut dyn std::io::Write) -> anyhow::Res
         seed: a.seed,
         ..SimulationOptions::default()
     };
-    let sim = simulate::simulate(&study, &truth, &s).map_err(|e| match e {
-        heft::Error::InvalidInput { message, .. } => {
-            heft::Error::invalid("--participants", message)
-        }
-        e => e,
-    })?;
+    let sim = simulate::simulate(&study, &truth, &s)?;
     write!(out, "{}", simulate::render(&study, &truth, &s, &sim)?)?;
     if let Some(dir) = &a.out {
         let mut goals =

@@ -108,7 +108,7 @@ pub struct Request<'a> {
 pub const MAX_SEQ: u64 = (1 << 53) - 1;
 
 /// The reply refusing `req`'s body when it is not of `kind`.
-fn refused_body(req: &Request, kind: super::guard::BodyKind) -> Option<Reply> {
+pub(super) fn refused_body(req: &Request, kind: super::guard::BodyKind) -> Option<Reply> {
     let empty = req.body.iter().all(u8::is_ascii_whitespace);
     super::guard::body_refusal(kind, req.content_type, empty).map(|m| Reply::error(415, m))
 }

@@ -79,12 +79,8 @@ fn step_reply(r: Result<Step, StudyError>) -> Reply {
 }
 
 fn parse<'a, T: Deserialize<'a>>(req: &'a Request, what: &str) -> Result<T, Reply> {
-    if let Some(r) = super::guard::body_refusal(
-        super::guard::BodyKind::Json,
-        req.content_type,
-        req.body.iter().all(u8::is_ascii_whitespace),
-    ) {
-        return Err(Reply::error(415, r));
+    if let Some(r) = super::api::refused_body(req, super::guard::BodyKind::Json) {
+        return Err(r);
     }
     super::body::parse(req.body, what).map_err(|e| Reply::of_error(&e))
 }

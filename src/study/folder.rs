@@ -185,6 +185,15 @@ impl Study {
         }
     }
 
+    /// `participant`'s trials in their order ([`super::plan`]).
+    pub fn plan(&self, participant: &str) -> Vec<super::plan::PlannedTrial> {
+        let o = &self.file.options;
+        match self.file.kind {
+            StudyKind::Calibration => super::plan::calibration(self.items(), o, participant),
+            StudyKind::UserStudy => super::plan::user_study(self.items(), o, participant),
+        }
+    }
+
     /// Trials in every participant's plan: items × 2 initial sizes ×
     /// repetitions (calibration), items × repetitions (user study).
     pub fn trials_per_participant(&self) -> usize {

@@ -15,7 +15,7 @@
 //! shown afresh on resume).
 
 use super::folder::{Study, StudyKind};
-use super::plan::{self, PlannedTrial};
+use super::plan::PlannedTrial;
 use super::record::{self, Answer, Answers, Event, Line, Mode, Record, Status};
 pub use super::steps::{
     Control, Overview, ParticipantOverview, Response, Step, StudyError, TrialStep,
@@ -39,12 +39,21 @@ struct Live {
     ended: bool,
 }
 
+impl Live {
+    /// Whether its page asked within the last `timeout_s`.
+    fn is_live(&self, now: Instant, timeout_s: f64) -> bool {
+        self.last_seen
+            .is_some_and(|t| now.saturating_duration_since(t).as_secs_f64() < timeout_s)
+    }
+}
+
 #[derive(Debug)]
 struct Inner {
     record: Record,
     answers: Answers,
     current: Option<String>,
     live: HashMap<String, Live>,
+    data_file_error: Option<String>,
 }
 
 /// The live study.
@@ -72,6 +81,7 @@ impl Runner {
                 answers,
                 current: None,
                 live: HashMap::new(),
+                data_file_error: None,
             }),
             ids: crate::rng::Ids::default(),
         })
@@ -86,14 +96,6 @@ impl Runner {
         self.inner.lock().unwrap_or_else(|p| p.into_inner())
     }
 
-    fn plan(&self, participant: &str) -> Vec<PlannedTrial> {
-        let o = &self.study.file.options;
-        match self.study.file.kind {
-            StudyKind::Calibration => plan::calibration(self.study.items(), o, participant),
-            StudyKind::UserStudy => plan::user_study(self.study.items(), o, participant),
-        }
-    }
-
     /// The participant's live state, made on first use: the breaks of the
     /// trials already answered (a restart's) count as taken.
     fn live<'a>(&self, inner: &'a mut Inner, participant: &str) -> &'a mut Live {
@@ -105,7 +107,7 @@ impl Runner {
                 token: None,
                 mode: Mode::Pilot,
                 last_seen: None,
-                plan: self.plan(participant),
+                plan: self.study.plan(participant),
                 shown: None,
                 paused: false,
                 breaks_taken: block,
@@ -131,10 +133,8 @@ impl Runner {
         let timeout = self.study.file.options.claim_timeout_s;
         let fresh = self.ids.next();
         let live = self.live(&mut inner, &p);
-        let held = live.token.as_deref().is_some_and(|t| Some(t) != token)
-            && live
-                .last_seen
-                .is_some_and(|t| now.saturating_duration_since(t).as_secs_f64() < timeout);
+        let held =
+            live.token.as_deref().is_some_and(|t| Some(t) != token) && live.is_live(now, timeout);
         if held {
             return Err(conflict(format!(
                 "participant {p}'s session is taken by another page (a second headset?); it is released {timeout} s after that page stops asking, or when the console ends the session"
@@ -207,7 +207,7 @@ impl Runner {
     }
 
     fn step_of(&self, inner: &mut Inner, p: &str, now: Instant) -> Step {
-        let o = self.study.file.options.clone();
+        let o = &self.study.file.options;
         let participant = p.to_string();
         let done = self.answered(inner, p);
         let block = self.block(inner, p);
@@ -260,7 +260,7 @@ impl Runner {
         let elapsed = now.saturating_duration_since(shown_at).as_secs_f64();
         let f = &self.study.file;
         let (initial_mm, shape_mm, choices) = match f.kind {
-            StudyKind::Calibration => (next.start.map(|s| s.size_mm(&o)), None, Vec::new()),
+            StudyKind::Calibration => (next.start.map(|s| s.size_mm(o)), None, Vec::new()),
             StudyKind::UserStudy => (
                 None,
                 Some(f.designs[next.item].target_mm),
@@ -316,28 +316,44 @@ impl Runner {
         }
         self.check_answer(&r.answer, t.ask_offset)?;
         let o = &self.study.file.options;
-        let time_s = self.elapsed_s(&mut inner, &p, t.trial, now);
-        let late = time_s > o.trial_time_s + o.timeout_grace_s;
+        let late =
+            self.elapsed_s(&mut inner, &p, t.trial, now) > o.trial_time_s + o.timeout_grace_s;
         let status = if r.timed_out || late {
             Status::TimedOut
         } else {
             Status::Ok
         };
-        let mode = self.live(&mut inner, &p).mode;
+        self.answer(&mut inner, &p, t, r.answer.clone(), status, now)?;
+        Ok(self.step_of(&mut inner, &p, now))
+    }
+
+    /// Records `answer` to trial `t` of `p` (its time, the page's mode)
+    /// and clears the trial's clock.
+    fn answer(
+        &self,
+        inner: &mut Inner,
+        p: &str,
+        t: TrialStep,
+        answer: Answer,
+        status: Status,
+        now: Instant,
+    ) -> std::result::Result<(), StudyError> {
+        let time_s = self.elapsed_s(inner, p, t.trial, now);
+        let mode = self.live(inner, p).mode;
         let line = Line::now(Event::Answer {
-            participant: p.clone(),
+            participant: p.to_string(),
             trial: t.trial,
-            item: t.item.clone(),
+            item: t.item,
             start: t.start,
             repetition: t.repetition,
-            answer: r.answer.clone(),
+            answer,
             time_s,
             status,
             mode,
         });
-        self.keep(&mut inner, &line)?;
-        self.live(&mut inner, &p).shown = None;
-        Ok(self.step_of(&mut inner, &p, now))
+        self.keep(inner, &line)?;
+        self.live(inner, p).shown = None;
+        Ok(())
     }
 
     /// Seconds since trial `trial` of `p` was first shown (0 if it is not).
@@ -399,20 +415,27 @@ impl Runner {
         }
     }
 
-    /// Appends a line, applies it and rewrites the data file.
+    /// Appends a line (the answer is kept once it is there), applies it and
+    /// rewrites the data file. A data file that cannot be rewritten is
+    /// derived again after the next line or at the next start: the console
+    /// is told until then ([`Overview::data_file_error`]).
     fn keep(&self, inner: &mut Inner, line: &Line) -> std::result::Result<(), StudyError> {
         let seq = inner
             .record
             .append(line)
             .map_err(|e| StudyError::Storage(error_chain(&e)))?;
         record::apply(&mut inner.answers, line, seq);
-        record::write_data(&self.study, &inner.answers).map_err(|e| {
-            StudyError::Storage(format!(
-                "the answer is in {}, but {}",
-                inner.record.path().display(),
-                error_chain(&e)
-            ))
-        })
+        inner.data_file_error = record::write_data(&self.study, &inner.answers)
+            .err()
+            .map(|e| {
+                format!(
+                    "every answer is in {}, but {} is behind: {}",
+                    inner.record.path().display(),
+                    record::data_file(&self.study),
+                    error_chain(&e)
+                )
+            });
+        Ok(())
     }
 
     /// A console action on the current participant (or, for `Start`, the
@@ -458,21 +481,7 @@ impl Runner {
                 let Step::Trial(t) = self.step_of(&mut inner, &p, now) else {
                     return Err(conflict("no trial is being shown to skip".into()));
                 };
-                let mode = self.live(&mut inner, &p).mode;
-                let time_s = self.elapsed_s(&mut inner, &p, t.trial, now);
-                let line = Line::now(Event::Answer {
-                    participant: p.clone(),
-                    trial: t.trial,
-                    item: t.item,
-                    start: t.start,
-                    repetition: t.repetition,
-                    answer: Answer::None,
-                    time_s,
-                    status: Status::Skipped,
-                    mode,
-                });
-                self.keep(&mut inner, &line)?;
-                self.live(&mut inner, &p).shown = None;
+                self.answer(&mut inner, &p, t, Answer::None, Status::Skipped, now)?;
             }
             Control::Redo(trial) => {
                 let trial = match trial {
@@ -525,16 +534,11 @@ impl Runner {
             Some(p) => self.step_of(&mut inner, p, now),
             None => Step::Waiting,
         };
-        let mut names: Vec<String> = inner.answers.keys().cloned().collect();
-        for k in inner.live.keys() {
-            if !names.contains(k) {
-                names.push(k.clone());
-            }
-        }
-        names.sort();
+        let names: std::collections::BTreeSet<&String> =
+            inner.answers.keys().chain(inner.live.keys()).collect();
         let of = self.study.trials_per_participant();
         let participants = names
-            .iter()
+            .into_iter()
             .map(|p| {
                 let a = inner.answers.get(p);
                 let count =
@@ -546,12 +550,7 @@ impl Runner {
                     timed_out: count(Status::TimedOut),
                     skipped: count(Status::Skipped),
                     of,
-                    claimed: live.is_some_and(|l| {
-                        l.token.is_some()
-                            && l.last_seen.is_some_and(|t| {
-                                now.saturating_duration_since(t).as_secs_f64() < timeout
-                            })
-                    }),
+                    claimed: live.is_some_and(|l| l.token.is_some() && l.is_live(now, timeout)),
                     mode: live.filter(|l| l.last_seen.is_some()).map(|l| l.mode),
                 }
             })
@@ -579,6 +578,7 @@ impl Runner {
             participants,
             recent,
             data_file: record::data_file(&self.study),
+            data_file_error: inner.data_file_error.clone(),
         }
     }
 }

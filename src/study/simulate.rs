@@ -13,7 +13,7 @@
 
 use super::folder::{Study, StudyKind};
 use super::options::StudyOptions;
-use super::plan::{self, PlannedTrial, Start};
+use super::plan::Start;
 use super::record::{Answer, Answered, Answers, Mode, Status};
 use crate::error::{Error, Field, Result};
 use crate::perception::{Model, PerceptionModel};
@@ -324,10 +324,7 @@ pub fn simulate(study: &Study, truth: &Model, s: &SimulationOptions) -> Result<S
     let mut seq = 0;
     for k in 0..s.participants {
         let mut who = SimulatedParticipant::new(k, s);
-        let trials: Vec<PlannedTrial> = match study.file.kind {
-            StudyKind::Calibration => plan::calibration(study.items(), o, &who.id),
-            StudyKind::UserStudy => plan::user_study(study.items(), o, &who.id),
-        };
+        let trials = study.plan(&who.id);
         let mine = answers.entry(who.id.clone()).or_default();
         for t in trials {
             let (answer, adjusted) = match study.file.kind {

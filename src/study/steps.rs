@@ -159,4 +159,7 @@ pub struct Overview {
     pub recent: Vec<serde_json::Value>,
     /// The data file's name in the study folder.
     pub data_file: &'static str,
+    /// Why the data file could not be rewritten after the last answer (the
+    /// record holds it; the file is derived again after the next one).
+    pub data_file_error: Option<String>,
 }

@@ -648,3 +648,34 @@ C04,88.6,2.254120e6,3.584377e5,1.227632e4,-8.0e2\n",
         "the fitted offset scale is {k:.3} x the truth's"
     );
 }
+
+#[test]
+fn a_data_file_that_cannot_be_rewritten_keeps_the_answer_and_tells_the_console() {
+    let s = study("study-data-file", StudyOptions::default());
+    let dir = s.dir.clone();
+    let r = Runner::open(s).unwrap();
+    let t0 = Instant::now();
+    r.control(&Control::Start("P01".into()), t0).unwrap();
+    let (token, _) = r.claim(None, Mode::Headset, t0).unwrap();
+    let token = token.unwrap();
+    let step = r.reference_done(&token, t0).unwrap();
+    // responses.csv replaced by a folder: it cannot be renamed over.
+    std::fs::remove_file(dir.join("responses.csv")).unwrap();
+    std::fs::create_dir(dir.join("responses.csv")).unwrap();
+    let step = respond(&r, &token, trial(&step).trial, t0).unwrap();
+    let o = r.overview(t0);
+    assert_eq!(
+        o.participants[0].answered, 1,
+        "the answer is kept in the record"
+    );
+    let why = o.data_file_error.unwrap();
+    assert!(
+        why.contains("log.jsonl") && why.contains("responses.csv"),
+        "{why}"
+    );
+    // Once it can be written again, the next answer brings it up to date.
+    std::fs::remove_dir(dir.join("responses.csv")).unwrap();
+    respond(&r, &token, trial(&step).trial, t0).unwrap();
+    assert_eq!(r.overview(t0).data_file_error, None);
+    assert_eq!(rows(&dir).len(), 2);
+}

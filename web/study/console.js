@@ -68,6 +68,7 @@ function show(o) {
     rb.appendChild(tr);
   }
   $("datafile").textContent = `(the study folder's ${o.data_file})`;
+  $("data-warning").textContent = o.data_file_error || "";
 }
 
 async function poll() {
