@@ -1,6 +1,9 @@
 //! A model's perceived length and width over two of the three features
 //! with the third held fixed (Fujinawa et al. 2017, Fig. 7), as an SVG of
-//! two heat maps, with controllers drawn as points.
+//! two heat maps, with controllers drawn as points. A model with an offset
+//! output ([`crate::perception::offset`]) gets a third map: the felt
+//! distance `d` of the centre of mass along the axis, the offset's one part
+//! that depends on the three features (`offset = d · M_x / M_y`).
 //!
 //! # Units
 //! Features in g·mm² (`I_x`, `I_y`) and g·mm (`M_y`); sizes in mm.
@@ -65,12 +68,13 @@ fn colour(t: f64) -> RGBColor {
 }
 
 /// The heat maps' ranges, the third feature's value and the perceived
-/// length and width at each cell's centre (`CELLS × CELLS`, row by `x`).
+/// length, width and (with an offset output) centre of mass's distance at
+/// each cell's centre (`#maps × CELLS × CELLS`, row by `x`).
 struct Grids {
     xr: (f64, f64),
     yr: (f64, f64),
     fixed: f64,
-    grids: [Vec<f64>; 2],
+    grids: Vec<Vec<f64>>,
 }
 
 /// Evaluates the model over the plot's cells.
@@ -115,7 +119,8 @@ fn grids(
     v.sort_by(f64::total_cmp);
     let fixed = fixed.unwrap_or(v[v.len() / 2]);
     let (xr, yr) = (range(x.index()), range(y.index()));
-    let mut grids = [vec![0.0; CELLS * CELLS], vec![0.0; CELLS * CELLS]];
+    let maps = if model.offset.is_some() { 3 } else { 2 };
+    let mut grids = vec![vec![0.0; CELLS * CELLS]; maps];
     for i in 0..CELLS {
         for j in 0..CELLS {
             let mut f = [0.0; 3];
@@ -125,6 +130,9 @@ fn grids(
             let p = model.predict(f)?;
             grids[0][i * CELLS + j] = p.length_mm;
             grids[1][i * CELLS + j] = p.width_mm;
+            if let Some(o) = &model.offset {
+                grids[2][i * CELLS + j] = o.distance.eval(f).0;
+            }
         }
     }
     Ok(Grids {
@@ -161,13 +169,18 @@ pub fn render(
     } = grids(model, points, x, y, fixed)?;
     let mut svg = String::new();
     {
-        let root = SVGBackend::with_string(&mut svg, (1100, 520)).into_drawing_area();
+        let width = 550 * u32::try_from(grids.len()).unwrap_or(2);
+        let root = SVGBackend::with_string(&mut svg, (width, 520)).into_drawing_area();
         let draw = |e: &dyn std::fmt::Display| Error::Internal(format!("plot: {e}"));
         root.fill(&WHITE).map_err(|e| draw(&e))?;
-        let panels = root.split_evenly((1, 2));
+        let panels = root.split_evenly((1, grids.len()));
         for (k, (area, name)) in panels
             .iter()
-            .zip(["perceived length L", "perceived width W"])
+            .zip([
+                "perceived length L",
+                "perceived width W",
+                "CoM distance d = offset My/Mx",
+            ])
             .enumerate()
         {
             let g = &grids[k];
@@ -181,7 +194,7 @@ pub fn render(
                 ["Ix", "Iy", "My"][third]
             );
             let mut chart = ChartBuilder::on(area)
-                .caption(caption, ("sans-serif", 16))
+                .caption(caption, ("sans-serif", 14))
                 .margin(12)
                 .x_label_area_size(40)
                 .y_label_area_size(70)
@@ -245,9 +258,16 @@ mod tests {
     }
 
     #[test]
-    fn two_heat_maps_are_drawn() {
-        let model = Model::true_size_prior();
+    fn two_heat_maps_are_drawn_and_a_third_for_the_offset() {
+        let mut model = Model::true_size_prior();
+        assert!(model.offset.is_some());
         let svg = render(&model, &[], Feature::Ix, Feature::My, None).unwrap();
         assert!(svg.contains("perceived length L") && svg.contains("perceived width W"));
+        assert!(svg.contains("CoM distance d"));
+        assert!(svg.contains("width=\"1650\""), "{}", &svg[..200]);
+        model.offset = None;
+        let svg = render(&model, &[], Feature::Ix, Feature::My, None).unwrap();
+        assert!(!svg.contains("CoM distance"));
+        assert!(svg.contains("width=\"1100\""));
     }
 }

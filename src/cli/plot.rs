@@ -1,6 +1,7 @@
 //! `heft plot`: a model's perceived length and width over two of the three
 //! features with the third held fixed (the paper's Figure 7), as an SVG of
-//! two heat maps, with the kit's controllers as points.
+//! two heat maps (three for a model with an offset output: the centre of
+//! mass's felt distance along the axis), with the kit's controllers as points.
 
 use clap::{Args, ValueEnum};
 use heft::perception::data::load_controllers;

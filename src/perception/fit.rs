@@ -196,6 +196,14 @@ pub struct CvErrors {
     pub loo_mae_width_mm: f64,
     /// Folds (controllers held out).
     pub folds: usize,
+    /// The offset output's RMSE over the off-axis controllers' trials, mm,
+    /// when the data has felt offsets ([`super::offset_fit`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub loo_rmse_offset_mm: Option<f64>,
+    /// The offset output's method for this family (its distance law, or
+    /// the prior's scale it fell back to).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub offset_method: Option<&'static str>,
 }
 
 fn check_enough(f: &Fitter, controllers: usize) -> Result<()> {
@@ -293,7 +301,10 @@ pub fn cross_validate(f: &Fitter, d: &Dataset) -> Result<CvErrors> {
         }
     }
     let n = n as f64;
+    let offset = super::offset_fit::fit_to(d, f.name)?;
     Ok(CvErrors {
+        loo_rmse_offset_mm: offset.as_ref().map(|o| o.loo_rmse_offset_mm),
+        offset_method: offset.as_ref().map(|o| o.method),
         family: f.name,
         loo_rmse_length_mm: (se[0] / n).sqrt(),
         loo_rmse_width_mm: (se[1] / n).sqrt(),
@@ -345,7 +356,7 @@ pub fn fit_model_file(f: &Fitter, d: &Dataset, name: &str) -> Result<ModelFile> 
             "cross_validation": cv,
             "domain": domain_record(&x),
         }),
-        offset: super::offset::fit_to(d)?,
+        offset: super::offset_fit::fit_to(d, f.name)?.map(|o| o.file),
     })
 }
 

@@ -3,12 +3,15 @@
 //! asymmetric objects (Fujinawa et al. 2017, Sec. 7: "the distance of the
 //! center of mass from the handle axis").
 //!
-//! Family `com-ratio`: `O = (M_x / M_y) · exp(c0) · I_x^a · I_y^b · M_y^c`.
-//! A plate's centre of mass lies at `(M_x, M_y) / m`, so its lateral offset
-//! is exactly `x_c = y_c · M_x / M_y`; the power law stands for the distance
+//! Family `com-ratio`: `O = (M_x / M_y) · d(I_x, I_y, M_y)`. A plate's
+//! centre of mass lies at `(M_x, M_y) / m`, so its lateral offset is exactly
+//! `x_c = y_c · M_x / M_y`; the *distance law* `d` stands for the distance
 //! `y_c` of the centre of mass along the axis, which the mass-free features
 //! `(I_x, I_y, M_y)` give only through a law like the shape outputs'. `O` is
 //! odd in `M_x` (a mirrored object is felt mirrored) and zero on the axis.
+//! The distance law is one of the shape families' one-output forms
+//! ([`DistanceLaw`]): `power` (`exp(c0) I_x^a I_y^b M_y^c`, the prior's),
+//! `linear` or `quadratic`.
 //!
 //! The embedded prior ([`derive_prior`]) is fitted the way the true-size
 //! prior is ([`super::prior`]): homogeneous reference plates of mdf-5.5 with
@@ -17,15 +20,16 @@
 //! b ln I_y + c ln M_y` by least squares. It is a prior, not a measurement.
 //! It predicts no tilt of the principal axes (`I_xy`).
 //!
-//! Fitted to responses ([`fit_to`]): the prior's exponents are held and its
-//! scale `exp(c0)` is fitted by least squares, `k = Σ o_i p_i / Σ p_i²` over
-//! the trials' felt offsets `o_i` and the prior's predictions `p_i`, with a
-//! leave-one-controller-out error. Four exponents from the few off-axis
-//! controllers of a kit would follow its noise; one scale does not.
+//! Fitted to responses: [`super::offset_fit`].
 //!
 //! # Parameters (JSON)
-//! `{"ln_intercept", "ix_exponent", "iy_exponent", "my_exponent"}`;
-//! `exp(ln_intercept)` is in mm for features in g·mm², g·mm², g·mm.
+//! `{"distance_family": "power", "ln_intercept", "ix_exponent",
+//! "iy_exponent", "my_exponent"}` (`exp(ln_intercept)` in mm for features in
+//! g·mm², g·mm², g·mm; a file without `distance_family` is `power`);
+//! `{"distance_family": "linear", "intercept_mm", "ix_mm_per_g_mm2",
+//! "iy_mm_per_g_mm2", "my_mm_per_g_mm"}`; `{"distance_family": "quadratic",
+//! "standardization", "terms", "coefficients_mm"}` (the quadratic shape
+//! family's ten terms of the standardized features).
 //!
 //! # Units
 //! `offset_mm` in mm; gradients in mm per g·mm² (`I_x`, `I_y`) and per g·mm
@@ -33,6 +37,8 @@
 
 use super::number;
 use super::prior::{HANDLE_LENGTH_MM, HANDLE_WIDTH_MM, LENGTHS_MM, WIDTHS_MM};
+use super::quadratic;
+use super::standardize::Standardizer;
 use crate::error::{Error, Result};
 use crate::geometry::polygon::rectangle_ring;
 use crate::geometry::AreaMoments;
@@ -70,13 +76,171 @@ pub struct PerceivedOffset {
     pub gradient: [f64; 4],
 }
 
-/// The `com-ratio` model.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// The distance law `d` of [`ComRatio`]: the felt distance of the centre of
+/// mass along the handle axis, mm, from `[I_x, I_y, M_y]`.
+#[derive(Debug, Clone, PartialEq)]
+pub enum DistanceLaw {
+    /// `exp(ln_intercept) · I_x^a · I_y^b · M_y^c`.
+    Power {
+        /// `c0`, natural log of mm.
+        ln_intercept: f64,
+        /// Exponents of `[I_x, I_y, M_y]`.
+        exponents: [f64; 3],
+    },
+    /// `intercept_mm + coef · [I_x, I_y, M_y]`.
+    Linear {
+        /// Intercept, mm.
+        intercept_mm: f64,
+        /// mm per g·mm², g·mm², g·mm.
+        coef: [f64; 3],
+    },
+    /// The quadratic family's ten terms of the standardized features.
+    Quadratic {
+        /// Feature standardization.
+        standardization: Standardizer,
+        /// Coefficients of [`quadratic::TERMS`], mm.
+        coefficients_mm: [f64; 10],
+    },
+}
+
+/// The distance laws' names, as `distance_family` spells them.
+pub const DISTANCE_FAMILIES: [&str; 3] = ["power", "linear", "quadratic"];
+
+impl DistanceLaw {
+    /// Its `distance_family`.
+    pub fn family(&self) -> &'static str {
+        match self {
+            DistanceLaw::Power { .. } => DISTANCE_FAMILIES[0],
+            DistanceLaw::Linear { .. } => DISTANCE_FAMILIES[1],
+            DistanceLaw::Quadratic { .. } => DISTANCE_FAMILIES[2],
+        }
+    }
+
+    /// The law times `k` (a fitted scale of it).
+    pub fn scaled(&self, k: f64) -> DistanceLaw {
+        match self.clone() {
+            DistanceLaw::Power {
+                ln_intercept,
+                exponents,
+            } => DistanceLaw::Power {
+                ln_intercept: ln_intercept + k.ln(),
+                exponents,
+            },
+            DistanceLaw::Linear { intercept_mm, coef } => DistanceLaw::Linear {
+                intercept_mm: k * intercept_mm,
+                coef: coef.map(|c| k * c),
+            },
+            DistanceLaw::Quadratic {
+                standardization,
+                coefficients_mm,
+            } => DistanceLaw::Quadratic {
+                standardization,
+                coefficients_mm: coefficients_mm.map(|c| k * c),
+            },
+        }
+    }
+
+    /// `d` and `∂d/∂[I_x, I_y, M_y]` (power: the features must be positive).
+    pub fn eval(&self, f: [f64; 3]) -> (f64, [f64; 3]) {
+        match self {
+            DistanceLaw::Power {
+                ln_intercept,
+                exponents,
+            } => {
+                let d = (ln_intercept
+                    + exponents
+                        .iter()
+                        .zip(f)
+                        .map(|(e, x)| e * x.ln())
+                        .sum::<f64>())
+                .exp();
+                (d, [0, 1, 2].map(|k| d * exponents[k] / f[k]))
+            }
+            DistanceLaw::Linear { intercept_mm, coef } => (
+                intercept_mm + coef.iter().zip(f).map(|(c, x)| c * x).sum::<f64>(),
+                *coef,
+            ),
+            DistanceLaw::Quadratic {
+                standardization,
+                coefficients_mm,
+            } => quadratic::eval(standardization, coefficients_mm, f),
+        }
+    }
+
+    fn from_json(v: &serde_json::Value) -> std::result::Result<Self, String> {
+        let p = "parameters";
+        let family = match v.get("distance_family") {
+            None => "power",
+            Some(f) => f.as_str().ok_or(format!(
+                "{p}.distance_family is not a string (expected one of {})",
+                DISTANCE_FAMILIES.join(", ")
+            ))?,
+        };
+        match family {
+            "power" => Ok(DistanceLaw::Power {
+                ln_intercept: number(v, p, "ln_intercept")?,
+                exponents: [
+                    number(v, p, "ix_exponent")?,
+                    number(v, p, "iy_exponent")?,
+                    number(v, p, "my_exponent")?,
+                ],
+            }),
+            "linear" => Ok(DistanceLaw::Linear {
+                intercept_mm: number(v, p, "intercept_mm")?,
+                coef: [
+                    number(v, p, "ix_mm_per_g_mm2")?,
+                    number(v, p, "iy_mm_per_g_mm2")?,
+                    number(v, p, "my_mm_per_g_mm")?,
+                ],
+            }),
+            "quadratic" => Ok(DistanceLaw::Quadratic {
+                standardization: Standardizer::from_json(v).map_err(|e| format!("{p}.{e}"))?,
+                coefficients_mm: quadratic::coefficients(v, "").map_err(|e| format!("{p}.{e}"))?,
+            }),
+            other => Err(format!(
+                "{p}.distance_family is '{other}', expected one of {}",
+                DISTANCE_FAMILIES.join(", ")
+            )),
+        }
+    }
+
+    fn to_json(&self) -> serde_json::Value {
+        match self {
+            DistanceLaw::Power {
+                ln_intercept,
+                exponents,
+            } => serde_json::json!({
+                "distance_family": self.family(),
+                "ln_intercept": ln_intercept,
+                "ix_exponent": exponents[0],
+                "iy_exponent": exponents[1],
+                "my_exponent": exponents[2],
+            }),
+            DistanceLaw::Linear { intercept_mm, coef } => serde_json::json!({
+                "distance_family": self.family(),
+                "intercept_mm": intercept_mm,
+                "ix_mm_per_g_mm2": coef[0],
+                "iy_mm_per_g_mm2": coef[1],
+                "my_mm_per_g_mm": coef[2],
+            }),
+            DistanceLaw::Quadratic {
+                standardization,
+                coefficients_mm,
+            } => serde_json::json!({
+                "distance_family": self.family(),
+                "standardization": standardization.to_json(),
+                "terms": quadratic::TERMS,
+                "coefficients_mm": coefficients_mm,
+            }),
+        }
+    }
+}
+
+/// The `com-ratio` model: `O = (M_x / M_y) · d`.
+#[derive(Debug, Clone, PartialEq)]
 pub struct ComRatio {
-    /// `c0`, natural log of mm.
-    pub ln_intercept: f64,
-    /// Exponents of `[I_x, I_y, M_y]` in the centre of mass's distance.
-    pub exponents: [f64; 3],
+    /// The centre of mass's felt distance along the axis.
+    pub distance: DistanceLaw,
 }
 
 impl ComRatio {
@@ -92,24 +256,19 @@ impl ComRatio {
                 ));
             }
         }
-        let v = &file.parameters;
         let m = ComRatio {
-            ln_intercept: number(v, "parameters", "ln_intercept")?,
-            exponents: [
-                number(v, "parameters", "ix_exponent")?,
-                number(v, "parameters", "iy_exponent")?,
-                number(v, "parameters", "my_exponent")?,
-            ],
+            distance: DistanceLaw::from_json(&file.parameters)?,
         };
-        // The distance it gives a reference plate must be a length, not an
-        // overflow: exponents no fit of plates gives.
-        for s in samples().map_err(|e| e.to_string())? {
-            let d = m.distance_mm(&s.mass);
+        // The distance it gives a reference plate where it speaks for its
+        // data must be a length, not an overflow or a centre of mass behind
+        // the handle: parameters no fit of plates or people gives.
+        let domain =
+            super::domain_of(&file.provenance).map_err(|e| format!("provenance.domain: {e}"))?;
+        for (f, what) in check_points(domain).map_err(|e| e.to_string())? {
+            let d = m.distance.eval(f).0;
             if !(d.is_finite() && d > 0.0 && d <= super::MAX_PREDICTED_MM) {
                 return Err(format!(
-                    "parameters give a centre of mass {d:.4e} mm along the axis for a {} × {} mm reference plate; expected a positive distance of at most {} mm",
-                    s.size_mm[0],
-                    s.size_mm[1],
+                    "parameters give a centre of mass {d:.4e} mm along the axis for {what}; expected a positive distance of at most {} mm",
                     super::MAX_PREDICTED_MM
                 ));
             }
@@ -119,25 +278,12 @@ impl ComRatio {
 
     /// The `parameters` object.
     pub fn parameters(&self) -> serde_json::Value {
-        serde_json::json!({
-            "ln_intercept": self.ln_intercept,
-            "ix_exponent": self.exponents[0],
-            "iy_exponent": self.exponents[1],
-            "my_exponent": self.exponents[2],
-        })
+        self.distance.to_json()
     }
 
-    /// `exp(c0) I_x^a I_y^b M_y^c`, mm (the features must be positive).
-    fn distance_mm(&self, p: &MassProperties) -> f64 {
-        let f = p.features();
-        (self.ln_intercept
-            + self
-                .exponents
-                .iter()
-                .zip(f)
-                .map(|(e, x)| e * x.ln())
-                .sum::<f64>())
-        .exp()
+    /// The centre of mass's felt distance along the axis `d`, mm.
+    pub fn distance_mm(&self, p: &MassProperties) -> f64 {
+        self.distance.eval(p.features()).0
     }
 
     /// The perceived offset of mass properties `p`; a domain error where
@@ -153,15 +299,62 @@ impl ComRatio {
                 ),
             });
         }
-        let d = self.distance_mm(p);
+        let (d, dd) = self.distance.eval(f);
+        if !(d.is_finite() && d > 0.0) {
+            return Err(Error::ModelDomain {
+                model: format!("{FAMILY} ({})", self.distance.family()),
+                message: format!(
+                    "its {} law puts the centre of mass {d:.4e} mm along the axis at I_x = {:.4e} g·mm², I_y = {:.4e} g·mm², M_y = {:.4e} g·mm (behind the handle: far outside the controllers it was fitted to)",
+                    self.distance.family(), f[0], f[1], f[2]
+                ),
+            });
+        }
         let ratio = p.mx_g_mm / f[2];
         let o = ratio * d;
-        let [a, b, c] = self.exponents;
         Ok(PerceivedOffset {
             offset_mm: o,
-            gradient: [o * a / f[0], o * b / f[1], o * (c - 1.0) / f[2], d / f[2]],
+            gradient: [
+                ratio * dd[0],
+                ratio * dd[1],
+                ratio * dd[2] - o / f[2],
+                d / f[2],
+            ],
         })
     }
+}
+
+/// Where an offset law is checked: the reference plates ([`samples`])
+/// whose features lie in `domain` (the off-axis controllers' box, widened
+/// by [`super::DOMAIN_SLACK`]), else all of them. Plates, not the box's
+/// corners: an offset is only ever asked of a plate, and a corner such as
+/// the largest `I_x` with the smallest `M_y` is none.
+fn check_points(domain: Option<[[f64; 2]; 3]>) -> Result<Vec<([f64; 3], String)>> {
+    let slack = super::DOMAIN_SLACK;
+    let inside = |f: &[f64; 3]| match domain {
+        None => true,
+        Some(d) => {
+            (0..3).all(|k| f[k] >= d[k][0] * (1.0 - slack) && f[k] <= d[k][1] * (1.0 + slack))
+        }
+    };
+    Ok(samples()?
+        .into_iter()
+        .map(|s| (s.mass.features(), s))
+        .filter(|(f, _)| inside(f))
+        .map(|(f, s)| {
+            let shift = if s.shift_mm > 0.0 {
+                format!(", blade {:.0} mm to +x", s.shift_mm)
+            } else {
+                String::new()
+            };
+            (
+                f,
+                format!(
+                    "a {} × {} mm reference plate{shift}",
+                    s.size_mm[0], s.size_mm[1]
+                ),
+            )
+        })
+        .collect())
 }
 
 /// One reference plate of the prior: its true size, shift and mass properties.
@@ -219,8 +412,10 @@ pub fn fit_prior() -> Result<(ComRatio, [f64; 2])> {
     let y = DVector::from_fn(n, |i, _| (s[i].mass.my_g_mm / s[i].mass.mass_g).ln());
     let beta = super::fit::lstsq(&x, &y)?;
     let model = ComRatio {
-        ln_intercept: beta[0],
-        exponents: [beta[1], beta[2], beta[3]],
+        distance: DistanceLaw::Power {
+            ln_intercept: beta[0],
+            exponents: [beta[1], beta[2], beta[3]],
+        },
     };
     let (mut sq, mut worst, mut count) = (0.0, 0.0f64, 0usize);
     for sample in s.iter().filter(|s| s.shift_mm > 0.0) {
@@ -253,106 +448,12 @@ pub fn derive_prior() -> Result<OffsetFile> {
     })
 }
 
-/// Fewest controllers off the handle axis an offset fit takes.
-pub const MIN_OFF_AXIS_CONTROLLERS: usize = 3;
-
-/// The offset output fitted to the data's felt offsets ([`fit_to`]'s
-/// method); `None` when the data has no `offset_mm` column.
-pub fn fit_to(d: &super::data::Dataset) -> Result<Option<OffsetFile>> {
-    let prior = prior()?;
-    let rows: Vec<(&str, f64, f64)> = d
-        .trials
-        .iter()
-        .filter_map(|t| {
-            let o = t.offset?;
-            let p = MassProperties {
-                ix_g_mm2: t.features[0],
-                iy_g_mm2: t.features[1],
-                my_g_mm: t.features[2],
-                mx_g_mm: o.mx_g_mm,
-                ..Default::default()
-            };
-            Some((t.controller.as_str(), o.offset_mm, p))
-        })
-        .map(|(c, o, p)| Ok((c, o, prior.predict(&p)?.offset_mm)))
-        .collect::<Result<_>>()?;
-    if rows.is_empty() {
-        return Ok(None);
-    }
-    let off_axis: std::collections::BTreeSet<&str> = rows
-        .iter()
-        .filter(|r| r.2.abs() > 1e-6)
-        .map(|r| r.0)
-        .collect();
-    if off_axis.len() < MIN_OFF_AXIS_CONTROLLERS {
-        return Err(Error::bad_file(
-            &d.source,
-            format!(
-                "the offset_mm column needs controllers whose centre of mass is off the handle axis: {} of them, at least {MIN_OFF_AXIS_CONTROLLERS} (an asymmetric kit has them)",
-                off_axis.len()
-            ),
-        ));
-    }
-    let scale = |skip: Option<&str>| {
-        let (num, den) = rows
-            .iter()
-            .filter(|r| Some(r.0) != skip)
-            .fold((0.0, 0.0), |(n, m), r| (n + r.1 * r.2, m + r.2 * r.2));
-        num / den
-    };
-    let k = scale(None);
-    if !(k.is_finite() && k > 0.0) {
-        return Err(Error::bad_file(
-            &d.source,
-            format!("the felt offsets do not follow the controllers' centres of mass (least-squares scale {k:.3} of the prior's, expected positive): check the sign of offset_mm (+x is the side M_x points to)"),
-        ));
-    }
-    let rmse = |k_of: &dyn Fn(&str) -> f64| {
-        let se: f64 = rows.iter().map(|r| (r.1 - k_of(r.0) * r.2).powi(2)).sum();
-        (se / rows.len() as f64).sqrt()
-    };
-    let training = rmse(&|_| k);
-    let folds: std::collections::BTreeMap<&str, f64> =
-        off_axis.iter().map(|&c| (c, scale(Some(c)))).collect();
-    let loo = rmse(&|c| folds.get(c).copied().unwrap_or(k));
-    let fitted = ComRatio {
-        ln_intercept: prior.ln_intercept + k.ln(),
-        ..prior
-    };
-    Ok(Some(OffsetFile {
-        family: FAMILY.into(),
-        parameters: fitted.parameters(),
-        provenance: serde_json::json!({
-            "source": if d.synthetic { "fit to SYNTHETIC data" } else { "fit" },
-            "description": format!(
-                "the prior's offset scaled by {k:.4}, fitted by least squares to {} felt offsets of {} controllers off the axis; exponents held at the prior's",
-                rows.len(), off_axis.len()
-            ),
-            "scale_of_prior": k,
-            "exponents": "held at the prior's (heft::perception::offset::derive_prior)",
-            "trials": rows.len(),
-            "controllers_off_axis": off_axis.len(),
-            "training_rmse_offset_mm": training,
-            "loo_rmse_offset_mm": loo,
-        }),
-    }))
-}
-
-/// The offset prior ([`fit_prior`]'s model).
-fn prior() -> Result<ComRatio> {
-    Ok(fit_prior()?.0)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
     #[test]
     fn gradient_matches_finite_differences() {
-        let m = ComRatio {
-            ln_intercept: 0.4,
-            exponents: [0.6, -0.1, -0.15],
-        };
         let p = MassProperties {
             mass_g: 100.0,
             ix_g_mm2: 4e6,
@@ -361,6 +462,33 @@ mod tests {
             mx_g_mm: 900.0,
             ixy_g_mm2: 0.0,
         };
+        for distance in laws() {
+            check_gradient(&ComRatio { distance }, p);
+        }
+    }
+
+    /// One law of each distance family.
+    fn laws() -> [DistanceLaw; 3] {
+        [
+            DistanceLaw::Power {
+                ln_intercept: 0.4,
+                exponents: [0.6, -0.1, -0.15],
+            },
+            DistanceLaw::Linear {
+                intercept_mm: 40.0,
+                coef: [2e-5, 1e-5, 4e-3],
+            },
+            DistanceLaw::Quadratic {
+                standardization: Standardizer {
+                    mean: [3e6, 4e5, 1.5e4],
+                    std: [1e6, 1e5, 4e3],
+                },
+                coefficients_mm: [150.0, 20.0, 5.0, 8.0, 0.01, 0.02, 0.01, 0.0, 0.0, 0.01],
+            },
+        ]
+    }
+
+    fn check_gradient(m: &ComRatio, p: MassProperties) {
         let g = m.predict(&p).unwrap().gradient;
         let fields: [fn(&mut MassProperties) -> &mut f64; 4] = [
             |p| &mut p.ix_g_mm2,
@@ -377,9 +505,27 @@ mod tests {
                 (m.predict(&hi).unwrap().offset_mm - m.predict(&lo).unwrap().offset_mm) / (2.0 * h);
             assert!(
                 (fd - g[k]).abs() <= 1e-6 * fd.abs().max(1e-9),
-                "{k}: {fd} vs {}",
+                "{} {k}: {fd} vs {}",
+                m.distance.family(),
                 g[k]
             );
+        }
+    }
+
+    #[test]
+    fn every_distance_law_reads_back_what_it_writes() {
+        for distance in laws() {
+            let m = ComRatio { distance };
+            let file = OffsetFile {
+                family: FAMILY.into(),
+                parameters: m.parameters(),
+                provenance: serde_json::json!({"source": "test", "description": "a law"}),
+            };
+            assert_eq!(ComRatio::from_file(&file).unwrap(), m);
+            let k = m.distance.scaled(1.5);
+            let p = samples().unwrap()[7].mass;
+            let (a, b) = (k.eval(p.features()).0, m.distance.eval(p.features()).0);
+            assert!((a / b - 1.5).abs() < 1e-12, "{a} {b}");
         }
     }
 
@@ -406,12 +552,26 @@ mod tests {
     fn bad_offset_objects_name_the_field() {
         let mut file = derive_prior().unwrap();
         assert!(ComRatio::from_file(&file).is_ok());
+        // A file written before the distance families is a power law.
+        let mut legacy = file.clone();
+        legacy
+            .parameters
+            .as_object_mut()
+            .unwrap()
+            .remove("distance_family");
+        assert_eq!(
+            ComRatio::from_file(&legacy).unwrap(),
+            ComRatio::from_file(&file).unwrap()
+        );
         file.parameters["ix_exponent"] = serde_json::json!(40.0);
         let e = ComRatio::from_file(&file).unwrap_err();
         assert!(e.contains("reference plate"), "{e}");
         file.parameters["ix_exponent"] = serde_json::json!("a");
         let e = ComRatio::from_file(&file).unwrap_err();
         assert!(e.contains("parameters.ix_exponent"), "{e}");
+        file.parameters["distance_family"] = serde_json::json!("cubic");
+        let e = ComRatio::from_file(&file).unwrap_err();
+        assert!(e.contains("parameters.distance_family is 'cubic'"), "{e}");
         file.family = "tilt".into();
         assert!(ComRatio::from_file(&file).unwrap_err().contains("family"));
         let mut file = derive_prior().unwrap();
@@ -419,6 +579,41 @@ mod tests {
         assert!(ComRatio::from_file(&file)
             .unwrap_err()
             .contains("provenance.description"));
+    }
+
+    #[test]
+    fn a_law_is_checked_where_its_data_lies_and_refused_behind_the_handle() {
+        // Positive for small plates, negative for the largest: refused over
+        // all reference plates, accepted over a domain of small ones, and
+        // a prediction behind the handle is a domain error.
+        let m = ComRatio {
+            distance: DistanceLaw::Linear {
+                intercept_mm: 200.0,
+                coef: [-1e-5, 0.0, 0.0],
+            },
+        };
+        let small = samples().unwrap()[0].mass;
+        let mut file = OffsetFile {
+            family: FAMILY.into(),
+            parameters: m.parameters(),
+            provenance: serde_json::json!({"source": "test", "description": "a law"}),
+        };
+        let e = ComRatio::from_file(&file).unwrap_err();
+        assert!(e.contains("reference plate"), "{e}");
+        let f = small.features();
+        file.provenance["domain"] = serde_json::json!({
+            "ix_g_mm2": [f[0], f[0]], "iy_g_mm2": [f[1], f[1]], "my_g_mm": [f[2], f[2]],
+        });
+        assert_eq!(ComRatio::from_file(&file).unwrap(), m);
+        assert!(m.predict(&small).is_ok());
+        let far = MassProperties {
+            ix_g_mm2: 1e8,
+            mx_g_mm: 100.0,
+            ..small
+        };
+        let e = m.predict(&far).unwrap_err();
+        assert!(matches!(e, Error::ModelDomain { .. }), "{e:?}");
+        assert!(e.to_string().contains("behind the handle"), "{e}");
     }
 
     #[test]

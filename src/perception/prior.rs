@@ -209,15 +209,15 @@ pub(crate) mod tests {
         use crate::perception::offset::ComRatio;
         let read = |m: &ModelFile| ComRatio::from_file(m.offset.as_ref().unwrap()).unwrap();
         let (a, b) = (read(embedded), read(fresh));
-        assert!(
-            (a.ln_intercept - b.ln_intercept).abs() < 1e-9,
-            "{a:?} vs {b:?}"
-        );
-        for k in 0..3 {
-            assert!(
-                (a.exponents[k] - b.exponents[k]).abs() < 1e-9,
-                "{a:?} vs {b:?}"
-            );
+        let numbers = |m: &ComRatio| match m.distance {
+            crate::perception::offset::DistanceLaw::Power {
+                ln_intercept,
+                exponents,
+            } => [ln_intercept, exponents[0], exponents[1], exponents[2]],
+            ref other => panic!("the prior's distance law is a power law, not {other:?}"),
+        };
+        for (x, y) in numbers(&a).iter().zip(numbers(&b)) {
+            assert!((x - y).abs() < 1e-9, "{a:?} vs {b:?}");
         }
     }
 

@@ -79,46 +79,54 @@ impl Quadratic {
     /// Reads the `parameters` object.
     pub fn from_json(v: &serde_json::Value) -> std::result::Result<Self, String> {
         let standardization = Standardizer::from_json(v)?;
-        let coefs = |out: &str| -> std::result::Result<[f64; 10], String> {
-            let a = v
-                .get(out)
-                .and_then(|o| o.get("coefficients_mm"))
-                .and_then(|a| a.as_array())
-                .ok_or(format!(
-                    "{out}.coefficients_mm is missing (10 numbers expected)"
-                ))?;
-            if a.len() != 10 {
-                return Err(format!(
-                    "{out}.coefficients_mm has {} numbers, 10 expected",
-                    a.len()
-                ));
-            }
-            let mut c = [0.0; 10];
-            for (k, x) in a.iter().enumerate() {
-                c[k] = x
-                    .as_f64()
-                    .filter(|v| v.is_finite())
-                    .ok_or(format!("{out}.coefficients_mm[{k}] is not a finite number"))?;
-            }
-            Ok(c)
-        };
         Ok(Quadratic {
             standardization,
-            length: coefs("length")?,
-            width: coefs("width")?,
+            length: coefficients(v, "length")?,
+            width: coefficients(v, "width")?,
         })
     }
 
     fn eval(&self, c: &[f64; 10], f: [f64; 3]) -> (f64, [f64; 3]) {
-        let z = self.standardization.apply(f);
-        let t = terms(z);
-        let g = term_gradients(z);
-        let v = c.iter().zip(t).map(|(a, b)| a * b).sum();
-        let d = [0, 1, 2].map(|k| {
-            c.iter().zip(&g).map(|(a, gk)| a * gk[k]).sum::<f64>() / self.standardization.std[k]
-        });
-        (v, d)
+        eval(&self.standardization, c, f)
     }
+}
+
+/// Reads the ten `coefficients_mm` of output `out` (`""`: of `v` itself).
+pub(crate) fn coefficients(
+    v: &serde_json::Value,
+    out: &str,
+) -> std::result::Result<[f64; 10], String> {
+    let (o, path) = if out.is_empty() {
+        (Some(v), "coefficients_mm".to_string())
+    } else {
+        (v.get(out), format!("{out}.coefficients_mm"))
+    };
+    let a = o
+        .and_then(|o| o.get("coefficients_mm"))
+        .and_then(|a| a.as_array())
+        .ok_or(format!("{path} is missing (10 numbers expected)"))?;
+    if a.len() != 10 {
+        return Err(format!("{path} has {} numbers, 10 expected", a.len()));
+    }
+    let mut c = [0.0; 10];
+    for (k, x) in a.iter().enumerate() {
+        c[k] = x
+            .as_f64()
+            .filter(|v| v.is_finite())
+            .ok_or(format!("{path}[{k}] is not a finite number"))?;
+    }
+    Ok(c)
+}
+
+/// One output `Σ c_j t_j(z)` at raw features `f` and its gradient with
+/// respect to them (mm per feature unit).
+pub(crate) fn eval(s: &Standardizer, c: &[f64; 10], f: [f64; 3]) -> (f64, [f64; 3]) {
+    let z = s.apply(f);
+    let t = terms(z);
+    let g = term_gradients(z);
+    let v = c.iter().zip(t).map(|(a, b)| a * b).sum();
+    let d = [0, 1, 2].map(|k| c.iter().zip(&g).map(|(a, gk)| a * gk[k]).sum::<f64>() / s.std[k]);
+    (v, d)
 }
 
 impl PerceptionModel for Quadratic {

@@ -539,8 +539,10 @@ pub fn recovery(study: &Study, answers: &Answers, truth: &Model) -> Result<Recov
         &truth.file.offset,
         study.file.samples.iter().any(|s| s.is_off_axis()),
     ) {
-        (Some(t), true) => crate::perception::offset::fit_to(&d)?
-            .and_then(|f| Some((ln_scale(&f)? - ln_scale(t)?).exp())),
+        (Some(t), true) => {
+            use crate::perception::offset_fit::{fit_to, PRIOR_SCALE};
+            fit_to(&d, PRIOR_SCALE)?.and_then(|f| Some((ln_scale(&f.file)? - ln_scale(t)?).exp()))
+        }
         _ => None,
     };
     Ok(Recovery {

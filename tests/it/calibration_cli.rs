@@ -362,7 +362,8 @@ fn regression_a_model_fitted_by_each_family_designs() {
 /// leaves about 1.8 % of error in a mean).
 #[test]
 fn a_fitted_offset_recovers_the_simulated_truth() {
-    use heft::perception::offset::{fit_prior, fit_to, ComRatio};
+    use heft::perception::offset::{fit_prior, ComRatio};
+    use heft::perception::offset_fit::{fit_to, PRIOR_SCALE};
     use heft::perception::synthetic::{simulate, OffsetTruth, SyntheticOptions};
     let cat = heft::material::Catalog::builtin();
     let (m, w) = (
@@ -388,8 +389,7 @@ fn a_fitted_offset_recovers_the_simulated_truth() {
     }
     let prior = fit_prior().unwrap().0;
     let truth = ComRatio {
-        ln_intercept: prior.ln_intercept + 1.25f64.ln(),
-        ..prior
+        distance: prior.distance.scaled(1.25),
     };
     let features: Vec<(String, [f64; 3])> = kit
         .iter()
@@ -426,12 +426,57 @@ fn a_fitted_offset_recovers_the_simulated_truth() {
     }
     std::fs::write(dir.join("controllers.csv"), controllers).unwrap();
     let d = heft::perception::data::load_responses(&responses, None).unwrap();
-    let fitted = fit_to(&d).unwrap().expect("an offset output");
+    let fitted = fit_to(&d, PRIOR_SCALE)
+        .unwrap()
+        .expect("an offset output")
+        .file;
     let k = fitted.provenance["scale_of_prior"].as_f64().unwrap();
     assert!((k / 1.25 - 1.0).abs() < 0.05, "scale {k}");
     assert_eq!(fitted.provenance["controllers_off_axis"], 8);
     let loo = fitted.provenance["loo_rmse_offset_mm"].as_f64().unwrap();
     assert!(loo < 5.0, "{loo}");
+    // Each family's own distance law: its felt offsets of the kit's
+    // off-axis controllers against the truth's. The truth is a power law:
+    // the power fit (and gpr's, which is one) recovers it within 5 %, the
+    // quadratic falls back to the prior's scale (8 controllers off the
+    // axis, 10 terms), and cross-validation tells the misspecified linear
+    // law from the power law.
+    let off_axis: Vec<heft::mass::MassProperties> = kit
+        .iter()
+        .zip(&off)
+        .filter(|(_, &o)| o)
+        .map(|(c, _)| c.design.mass_properties)
+        .collect();
+    let mut loo = std::collections::BTreeMap::new();
+    for (family, method) in [
+        ("linear", "linear"),
+        ("power", "power"),
+        ("gpr", "power"),
+        ("quadratic", PRIOR_SCALE),
+    ] {
+        let fit = fit_to(&d, family).unwrap().unwrap();
+        assert_eq!(fit.method, method, "{family}");
+        assert_eq!(
+            fit.fallback.is_some(),
+            method == PRIOR_SCALE,
+            "{family}: {:?}",
+            fit.fallback
+        );
+        let model = ComRatio::from_file(&fit.file).unwrap();
+        let worst = off_axis
+            .iter()
+            .map(|p| {
+                let a = model.predict(p).unwrap().offset_mm;
+                (a / truth.predict(p).unwrap().offset_mm - 1.0).abs()
+            })
+            .fold(0.0f64, f64::max);
+        if family != "linear" {
+            assert!(worst < 0.05, "{family}: worst relative error {worst}");
+            assert!(fit.loo_rmse_offset_mm < 5.0, "{family}: {fit:?}");
+        }
+        loo.insert(family, fit.loo_rmse_offset_mm);
+    }
+    assert!(loo["linear"] > 1.5 * loo["power"], "{loo:?}");
 }
 
 /// `heft kit --asymmetric --simulate`, `heft fit`, and a design with the

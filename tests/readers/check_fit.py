@@ -7,6 +7,10 @@ the documented model JSON) and their leave-one-controller-out errors against
 scikit-learn's LinearRegression / PolynomialFeatures with LeaveOneGroupOut, to
 1e-6 relative; the GPR's log marginal likelihood at heft's hyperparameters
 against GaussianProcessRegressor.log_marginal_likelihood, and its predictions.
+The offset output of an asymmetric kit's fit: the linear law against numpy's
+least squares on (Mx/My)·[1, Ix, Iy, My] (predictions and leave-one-out),
+the power law against scipy's least_squares, the prior's scale against its
+closed form.
 Closes with "N passed, N failed"; exits 1 on any failure.
 
 Usage: python check_fit.py HEFT_BINARY WORK_DIR
@@ -127,6 +131,89 @@ def prior_by_numpy():
     return bl, bw
 
 
+def load_offsets(kit):
+    """Off-axis trials: features, Mx/My, felt offset, controller."""
+    feats = {}
+    with open(kit / "controllers.csv") as f:
+        for row in csv.DictReader(f):
+            feats[row["id"]] = [float(row[k]) for k in ("ix_g_mm2", "iy_g_mm2", "my_g_mm", "mx_g_mm")]
+    X, r, o, groups = [], [], [], []
+    with open(kit / "responses.csv") as f:
+        for row in csv.DictReader(f):
+            ix, iy, my, mx = feats[row["controller"]]
+            if mx != 0.0:
+                X.append([ix, iy, my])
+                r.append(mx / my)
+                o.append(float(row["offset_mm"]))
+                groups.append(row["controller"])
+    return np.array(X), np.array(r), np.array(o), np.array(groups)
+
+
+def distance(params, X):
+    """The documented distance laws of a model file's offset."""
+    fam = params.get("distance_family", "power")
+    if fam == "linear":
+        return params["intercept_mm"] + X @ np.array([params["ix_mm_per_g_mm2"], params["iy_mm_per_g_mm2"], params["my_mm_per_g_mm"]])
+    if fam == "power":
+        e = np.array([params["ix_exponent"], params["iy_exponent"], params["my_exponent"]])
+        return np.exp(params["ln_intercept"] + np.log(X) @ e)
+    raise ValueError(fam)
+
+
+def check_offsets(binary, work):
+    from scipy.optimize import least_squares
+
+    kit = work / "asymmetric-kit"
+    heft(binary, "kit", "--out", str(kit), "--asymmetric", "--simulate", "10", "--formats", "none", "--candidates", "300", "--seed", "4")
+    X, r, o, groups = load_offsets(kit)
+    responses = str(kit / "responses.csv")
+    check("asymmetric data set: 8 controllers off the axis", len(set(groups)) == 8, ", ".join(sorted(set(map(str, groups)))))
+    cmp = {f["family"]: f for f in json.loads(heft(binary, "fit", responses, "--compare", "--json"))["families"]}
+
+    lin = json.loads(heft(binary, "fit", responses, "--family", "linear"))["offset"]
+    check("linear offset: a linear distance law", lin["parameters"].get("distance_family") == "linear", lin["provenance"].get("fallback"))
+    A = r[:, None] * np.column_stack([np.ones(len(r)), X])
+    beta = np.linalg.lstsq(A, o, rcond=None)[0]
+    ours = r * distance(lin["parameters"], X)
+    check("linear offset predictions = numpy least squares to 1e-6", rel(ours, A @ beta) < 1e-6, f"{rel(ours, A @ beta):.2e}")
+    se = 0.0
+    for g in sorted(set(groups)):
+        keep = groups != g
+        b = np.linalg.lstsq(A[keep], o[keep], rcond=None)[0]
+        se += float(((A[~keep] @ b - o[~keep]) ** 2).sum())
+    ref = (se / len(o)) ** 0.5
+    got = cmp["linear"]["loo_rmse_offset_mm"]
+    check("linear offset LOO RMSE = numpy leave-one-controller-out", rel(got, ref) < 1e-6, f"{got:.6f} vs {ref:.6f}")
+
+    pw = json.loads(heft(binary, "fit", responses, "--family", "power"))["offset"]
+    q = pw["parameters"]
+    check("power offset: a power distance law", q.get("distance_family") == "power", pw["provenance"].get("fallback"))
+    L = np.log(X)
+    mu = L.mean(axis=0)
+
+    def resid(b):
+        return r * np.exp(b[0] + (L - mu) @ b[1:]) - o
+
+    e = np.array([q["ix_exponent"], q["iy_exponent"], q["my_exponent"]])
+    start = np.array([q["ln_intercept"] + mu @ e, *e])
+    sol = least_squares(resid, start, xtol=1e-14, ftol=1e-14, gtol=1e-14)
+    ours_sse, ref_sse = float((resid(start) ** 2).sum()), float((sol.fun ** 2).sum())
+    check("power offset: scipy least_squares cannot improve heft's fit by 1e-7", ours_sse <= ref_sse * (1 + 1e-7), f"{ours_sse:.6f} vs {ref_sse:.6f}")
+    prior = json.loads(heft(binary, "model", "show", "true-size"))["offset"]["parameters"]
+    pe = np.array([prior["ix_exponent"], prior["iy_exponent"], prior["my_exponent"]])
+    cold = least_squares(resid, np.array([prior["ln_intercept"] + mu @ pe, *pe]), xtol=1e-14, ftol=1e-14, gtol=1e-14)
+    ours_pred = r * distance(q, X)
+    check("power offset predictions = scipy least_squares from the prior to 1e-5", rel(ours_pred, cold.fun + o) < 1e-5, f"{rel(ours_pred, cold.fun + o):.2e}")
+
+    quad = json.loads(heft(binary, "fit", responses, "--family", "quadratic"))["offset"]
+    p = r * distance(prior, X)
+    k = float((o * p).sum() / (p * p).sum())
+    got = quad["provenance"]["scale_of_prior"]
+    check("quadratic offset (8 controllers < 11) falls back to the prior's scale = closed form", quad["provenance"]["method"] == "prior-scale" and rel(got, k) < 1e-9, f"{got} vs {k}")
+    ours = r * distance(quad["parameters"], X)
+    check("the scaled prior's predictions = k × the prior's", rel(ours, k * p) < 1e-9, f"{rel(ours, k * p):.2e}")
+
+
 def main():
     warnings.filterwarnings("ignore", module="sklearn")
     binary, work = sys.argv[1], Path(sys.argv[2])
@@ -183,6 +270,8 @@ def main():
         own = GaussianProcessRegressor(kernel=kernel.clone_with_theta(theta), normalize_y=True, alpha=1e-10, n_restarts_optimizer=0).fit(Z, Y[:, k])
         check(f"GPR {o}: heft's hyperparameters are a local optimum (scikit-learn cannot improve them by >1e-3)",
               own.log_marginal_likelihood_value_ <= lml + 1e-3, f"{own.log_marginal_likelihood_value_:.6f} vs {lml:.6f}")
+
+    check_offsets(binary, work)
 
     passed = sum(RESULTS)
     print(f"fitref: {passed} passed, {len(RESULTS) - passed} failed")
