@@ -336,9 +336,18 @@ async function uploadModel(file, replay) {
   for (const p of r.body.parts) option(sel, p);
   option(sel, EXPLICIT, "(a point and axes, below)");
   // The server's guess (a part named like a handle, else the most elongated
-  // part a hand can hold), shown for the user to confirm; none: they pick.
+  // part a hand can hold, else a WebXR grip frame), shown for the user to
+  // confirm; none: they pick.
   const guess = r.body.handle_guess;
-  sel.value = guess ? guess.part : "";
+  if (guess && guess.point_mm) {
+    sel.value = EXPLICIT;
+    $("h-point").value = guess.point_mm.join(",");
+    $("h-axis").value = guess.axis.join(",");
+    $("h-normal").value = guess.normal.join(",");
+  } else {
+    sel.value = guess ? guess.part : "";
+  }
+  $("explicit-handle").hidden = sel.value !== EXPLICIT;
   $("model-info").textContent = `${r.body.name}: ${r.body.triangles} triangles, parts: ${r.body.parts.join(", ") || "none"}`
     + `; handle: ${guess ? guess.why : "no part looks like one: pick it, or give a point and axes"}`
     + (r.body.warnings.length ? `; ${r.body.warnings.join("; ")}` : "");

@@ -3,13 +3,19 @@
 //! input profiles' name for a controller's grip), else the part whose
 //! vertices spread most along one direction (the largest ratio of the
 //! principal extents, from the eigenvectors of the vertex covariance) among
-//! those a hand can hold (the long extent 40 to 400 mm). A guess, for the
-//! user to confirm; none when no part qualifies.
+//! those a hand can hold (the long extent 40 to 400 mm), else, for a model
+//! whose origin lies inside it with room ahead of a handle along `−Z`, the
+//! WebXR grip convention the input profiles' controller models follow (WebXR
+//! Device API, `gripSpace`: the origin at the centroid of the fist, `−Z`
+//! the way a rod held in it points, `+X` out of the palm): a handle at the
+//! origin along `−Z`, the plate in the `Y`–`Z` plane. A guess, for the user
+//! to confirm; none when nothing qualifies.
 //!
 //! # Units
 //! mm.
 
 use super::model::Model3;
+use crate::outline::DEFAULT_HANDLE;
 use nalgebra::{Matrix3, SymmetricEigen, Vector3};
 
 /// Words in a part's name that mark it as the handle.
@@ -19,13 +25,44 @@ pub const HOLDABLE_LENGTH_MM: [f64; 2] = [40.0, 400.0];
 /// Least ratio of the long extent to the next one for a shape guess.
 pub const MIN_ELONGATION: f64 = 1.5;
 
-/// A guessed handle part and why.
+/// Least room ahead of the grip-convention handle's far end, mm: a model
+/// whose outline ends there would have nothing beyond the handle.
+pub const MIN_AHEAD_OF_GRIP_MM: f64 = 10.0;
+
+/// What is guessed to be the handle.
+#[derive(Debug, Clone, PartialEq)]
+pub enum GuessedHandle {
+    /// A part, by name.
+    Part(String),
+    /// A handle frame in the model's coordinates (mm): its centre, its axis
+    /// (`+y` of the handle frame, toward the object) and the plate's normal.
+    Frame {
+        /// The handle's centre, mm.
+        point_mm: [f64; 3],
+        /// Unit direction from the handle toward the rest of the object.
+        axis: [f64; 3],
+        /// Unit normal of the plate's plane.
+        normal: [f64; 3],
+    },
+}
+
+/// A guessed handle and why.
 #[derive(Debug, Clone, PartialEq)]
 pub struct HandleGuess {
-    /// The part's name.
-    pub part: String,
+    /// The guess.
+    pub handle: GuessedHandle,
     /// Why it was chosen, for the user to confirm.
     pub why: String,
+}
+
+impl HandleGuess {
+    /// The guessed part's name, when a part is guessed.
+    pub fn part(&self) -> Option<&str> {
+        match &self.handle {
+            GuessedHandle::Part(p) => Some(p),
+            GuessedHandle::Frame { .. } => None,
+        }
+    }
 }
 
 /// The extents of `points` along their principal axes, longest first, mm.
@@ -61,7 +98,7 @@ pub fn guess_handle(model: &Model3) -> Option<HandleGuess> {
         HANDLE_WORDS.iter().any(|w| n.contains(w))
     }) {
         return Some(HandleGuess {
-            part: part.clone(),
+            handle: GuessedHandle::Part(part.clone()),
             why: format!("its name, '{part}', says so"),
         });
     }
@@ -85,7 +122,38 @@ pub fn guess_handle(model: &Model3) -> Option<HandleGuess> {
              ({:.0} × {:.0} mm): confirm it",
             e[0], e[1]
         ),
-        part,
+        handle: GuessedHandle::Part(part),
+    })
+    .or_else(|| grip_convention(model))
+}
+
+/// The WebXR grip convention's handle, when the model's origin lies inside
+/// its bounds and the model reaches past the handle's far end along `−Z`.
+fn grip_convention(model: &Model3) -> Option<HandleGuess> {
+    let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+    for p in &model.positions {
+        for k in 0..3 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    }
+    let inside = (0..3).all(|k| lo[k] < 0.0 && hi[k] > 0.0);
+    let half = DEFAULT_HANDLE.length_mm / 2.0;
+    if !(inside && -lo[2] >= half + MIN_AHEAD_OF_GRIP_MM) {
+        return None;
+    }
+    Some(HandleGuess {
+        handle: GuessedHandle::Frame {
+            point_mm: [0.0; 3],
+            axis: [0.0, 0.0, -1.0],
+            normal: [1.0, 0.0, 0.0],
+        },
+        why: format!(
+            "no part is named or shaped like a handle; the model's origin is inside it, so it is \
+             read as a WebXR controller's grip (the fist at the origin, the handle along -Z, the \
+             palm facing +X), {:.0} mm of it ahead of the fist: confirm it",
+            -lo[2]
+        ),
     })
 }
 
@@ -131,7 +199,7 @@ mod tests {
             ),
         ]);
         let g = guess_handle(&m).unwrap();
-        assert_eq!(g.part, "xr-standard-squeeze");
+        assert_eq!(g.part(), Some("xr-standard-squeeze"));
         assert!(g.why.contains("name"));
     }
 
@@ -149,17 +217,41 @@ mod tests {
             *p = [c * p[0] - s * p[1], s * p[0] + c * p[1], p[2]];
         }
         let g = guess_handle(&m).unwrap();
-        assert_eq!(g.part, "body");
+        assert_eq!(g.part(), Some("body"));
         assert!(
             g.why.contains("120 × 35") && g.why.contains("confirm"),
             "{}",
             g.why
         );
-        // Nothing elongated and holdable: no guess.
+        // Nothing elongated and holdable, the origin outside: no guess.
         let m = boxes(&[
             ("a", [0.0; 3], [10.0, 10.0, 10.0]),
             ("b", [0.0; 3], [900.0, 100.0, 5.0]),
         ]);
+        assert_eq!(guess_handle(&m), None);
+    }
+
+    #[test]
+    fn a_controller_in_grip_space_gets_the_grip_conventions_handle() {
+        // A Valve Index-like body, 185 × 130 × 60 mm (not elongated enough
+        // for a shape guess), around the origin, 74 mm of it along -Z.
+        let m = boxes(&[("controller", [-35.0, -33.0, -74.0], [89.0, 41.0, 106.0])]);
+        let g = guess_handle(&m).unwrap();
+        assert_eq!(
+            g.handle,
+            GuessedHandle::Frame {
+                point_mm: [0.0; 3],
+                axis: [0.0, 0.0, -1.0],
+                normal: [1.0, 0.0, 0.0],
+            }
+        );
+        assert!(
+            g.why.contains("WebXR") && g.why.contains("74 mm"),
+            "{}",
+            g.why
+        );
+        // Nothing beyond the handle along -Z: no guess.
+        let m = boxes(&[("controller", [-35.0, -33.0, -55.0], [89.0, 41.0, 106.0])]);
         assert_eq!(guess_handle(&m), None);
     }
 }

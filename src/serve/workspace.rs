@@ -147,7 +147,7 @@ impl Workspace {
             "id": id,
             "name": name,
             "parts": model.part_names(),
-            "handle_guess": guess.map(|g| json!({"part": g.part, "why": g.why})),
+            "handle_guess": guess.map(guess_json),
             "triangles": model.triangles.len(),
             "warnings": model.warnings,
             "mesh": view_mesh(&model),
@@ -577,4 +577,18 @@ fn summary(d: &Design) -> Value {
         "material": d.controller.material.name,
         "weight": d.controller.weight.name,
     })
+}
+
+/// A handle guess as the page reads it: `{"part", "why"}` or `{"point_mm",
+/// "axis", "normal", "why"}`.
+fn guess_json(g: crate::import::handle_guess::HandleGuess) -> Value {
+    use crate::import::handle_guess::GuessedHandle;
+    match g.handle {
+        GuessedHandle::Part(part) => json!({"part": part, "why": g.why}),
+        GuessedHandle::Frame {
+            point_mm,
+            axis,
+            normal,
+        } => json!({"point_mm": point_mm, "axis": axis, "normal": normal, "why": g.why}),
+    }
 }

@@ -3,12 +3,15 @@ start the server on a free port, load the page, design paper-frame for
 300 x 160 and read the predicted size from the page, drag the bound's edge
 with the mouse and see the drawing change, drop an OBJ and pick its handle,
 download the DXF and the zip and read them back with ezdxf and lib3mf, and
-see a bad upload's message on the page. Screenshots of every step go to
-OUT_DIR for a person to look at.
+see a bad upload's message on the page, and design the Valve Index, Meta
+Quest 3 and HTC Vive controllers' own models (the WebXR input profiles'
+GLBs, fetched once with npm into target/xr-profiles) with no handle or bound
+given. Screenshots of every step go to OUT_DIR for a person to look at.
 
 Usage: check_serve.py HEFT_BINARY OUT_DIR
 """
 
+import base64
 import io
 import json
 import pathlib
@@ -62,6 +65,48 @@ def drop_file(page, name, text):
         document.getElementById("drop").dispatchEvent(
             new DragEvent("drop", {dataTransfer: dt, bubbles: true, cancelable: true}));
     }""", [name, text])
+
+
+# The WebXR input profiles' controller models: (profile, file, what the
+# handle is guessed from). Quest 3's controllers are meta-quest-touch-plus.
+XR_ASSETS = "@webxr-input-profiles/assets@1.0.20"
+XR_MODELS = [
+    ("valve-index", "right.glb", "WebXR controller's grip"),
+    ("meta-quest-touch-plus", "right.glb", "its name, 'squeeze', says so"),
+    ("htc-vive", "none.glb", "its name, 'left_squeeze', says so"),
+]
+
+
+def xr_models(cache):
+    """The three controllers' GLBs, from the npm package (packed once into
+    `cache`, 94 MB; the GLBs extracted beside it)."""
+    import tarfile
+
+    cache.mkdir(parents=True, exist_ok=True)
+    tgz = cache / "webxr-input-profiles-assets-1.0.20.tgz"
+    if not tgz.exists():
+        subprocess.run(["npm", "pack", XR_ASSETS, "--silent"], cwd=cache, check=True,
+                       stdout=subprocess.DEVNULL, timeout=600)
+    out = []
+    with tarfile.open(tgz) as t:
+        for profile, name, why in XR_MODELS:
+            path = cache / f"{profile}-{name}"
+            if not path.exists():
+                data = t.extractfile(f"package/dist/profiles/{profile}/{name}").read()
+                path.write_bytes(data)
+            out.append((path, why))
+    return out
+
+
+def drop_bytes(page, name, data):
+    """Drops a binary file onto the drop zone."""
+    page.evaluate("""([name, b64]) => {
+        const bin = Uint8Array.from(atob(b64), (c) => c.charCodeAt(0));
+        const dt = new DataTransfer();
+        dt.items.add(new File([bin], name, {type: "model/gltf-binary"}));
+        document.getElementById("drop").dispatchEvent(
+            new DragEvent("drop", {dataTransfer: dt, bubbles: true, cancelable: true}));
+    }""", [name, base64.b64encode(data).decode()])
 
 
 def shown(page):
@@ -398,6 +443,23 @@ def main():
                   and page.locator("#recent option").count() > 1,
                   f"a reload keeps the model, its handle and the recent designs (frame {after and after['origin_mm']})")
             page.screenshot(path=str(out / "5-explicit-handle.png"), full_page=True)
+
+            # 8. The VR controllers' own models, dropped as they come: the
+            # handle guessed (by name, else the WebXR grip convention), the
+            # bound derived, a design with balls, nothing set by the user.
+            for path, why in xr_models(root / "target" / "xr-profiles"):
+                s = shown(page)
+                drop_bytes(page, path.name, path.read_bytes())
+                page.wait_for_function("(n) => window.heftState.upload && window.heftState.upload.name === n",
+                                       arg=path.name, timeout=60_000)
+                wait_designed(page, s)
+                info = page.text_content("#model-info")
+                last = page.evaluate("window.heftState.last.design")
+                source = last["request"]["target_source"]
+                balls = len(last["cut"]["balls"])
+                check(why in info and page.locator("#error").is_hidden() and source["name"] == path.name and balls > 0,
+                      f"{path.stem}: designs with the guessed handle and the derived bound ({balls} balls; {info[:160]!r})")
+                page.screenshot(path=str(out / f"8-{path.stem}.png"), full_page=True)
 
             check(not errors, f"no script errors on the page {errors}")
             browser.close()
