@@ -348,15 +348,18 @@ pub fn render_with(d: &Design, overlay_of: &Overlay) -> String {
     }
     let legend_y = -view.y0 + PAD_MM * 0.6 + 6.0 * 3.0;
     doc = doc.add(legend(view.x0, legend_y, &legend_items(d, overlay_of)));
+    let mut lines = Group::new()
+        .set("id", "captions")
+        .set("font-family", "sans-serif")
+        .set("font-size", 4.5);
     for (line, s) in captions(d).into_iter().enumerate() {
-        doc = doc.add(
+        lines = lines.add(
             Text::new(s)
                 .set("x", view.x0)
-                .set("y", -view.y0 + PAD_MM * 0.6 + 6.0 * line as f64)
-                .set("font-family", "sans-serif")
-                .set("font-size", 4.5),
+                .set("y", -view.y0 + PAD_MM * 0.6 + 6.0 * line as f64),
         );
     }
+    doc = doc.add(lines);
     let mut s = doc.to_string();
     s.push('\n');
     s

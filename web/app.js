@@ -190,6 +190,7 @@ function showDesign(r, settled) {
   if (state.drag && svg) {
     for (const [k, v] of Object.entries(state.drag.frame)) if (v !== null) svg.setAttribute(k, v);
   }
+  if (svg) layoutDrawing(svg);
   const s = r.summary;
   $("predicted").textContent = fmtSize(s.predicted_mm);
   $("target-size").textContent = fmtSize(s.target_mm);
@@ -209,6 +210,68 @@ function showDesign(r, settled) {
   showDownloads();
   // A drag's re-designs are not steps of the history; the one it ends with is.
   if (settled) remember(r);
+}
+
+// ---- the drawing on screen ----
+
+const SVGNS = "http://www.w3.org/2000/svg";
+// The least size of text drawn on the page, px (the preview file's text is
+// 3.5 mm, for print at 1:1).
+const TEXT_PX = 12;
+
+// The preview is drawn for print (1 unit = 1 mm); on the page its chart, key
+// and captions move beside the drawing at a readable size, the labels the
+// summary already gives leave the drawing, the view fits what is left (kept
+// while an edge is dragged), and the remaining text is scaled to TEXT_PX.
+function layoutDrawing(svg) {
+  for (const id of ["reach-chart", "key", "caption-lines"]) $(id).innerHTML = "";
+  const chart = svg.querySelector("#reachable-region");
+  if (chart) {
+    const bb = chart.getBBox(), pad = 2, k = TEXT_PX / 3.5;
+    const c = document.createElementNS(SVGNS, "svg");
+    c.setAttribute("viewBox", `${bb.x - pad} ${bb.y - pad} ${bb.width + 2 * pad} ${bb.height + 2 * pad}`);
+    c.setAttribute("width", ((bb.width + 2 * pad) * k).toFixed(0));
+    c.setAttribute("height", ((bb.height + 2 * pad) * k).toFixed(0));
+    c.appendChild(chart);
+    $("reach-chart").appendChild(c);
+  }
+  const legend = svg.querySelector("#legend");
+  if (legend) {
+    for (const r of legend.querySelectorAll("rect")) {
+      const t = r.nextElementSibling;
+      if (!t || t.tagName !== "text") continue;
+      const li = document.createElement("li");
+      const sw = document.createElementNS(SVGNS, "svg");
+      sw.setAttribute("viewBox", "-0.8 -0.8 6.6 4.6"); sw.setAttribute("width", "22"); sw.setAttribute("height", "15");
+      const swatch = r.cloneNode();
+      swatch.setAttribute("x", "0"); swatch.setAttribute("y", "0");
+      sw.appendChild(swatch);
+      li.append(sw, t.textContent);
+      $("key").appendChild(li);
+    }
+    const dot = document.createElement("li");
+    dot.textContent = "● the handle centre, where sizes are measured from";
+    $("key").appendChild(dot);
+    legend.remove();
+  }
+  const captions = svg.querySelector("#captions");
+  if (captions) {
+    for (const t of captions.querySelectorAll("text")) {
+      const p = document.createElement("p"); p.textContent = t.textContent; $("caption-lines").appendChild(p);
+    }
+    captions.remove();
+  }
+  for (const id of ["target-label", "predicted-label"]) { const e = svg.querySelector(`#${id}`); if (e) e.remove(); }
+  svg.removeAttribute("width"); svg.removeAttribute("height");
+  // Twice: the labels' size depends on the scale, the view on the labels.
+  for (let pass = 0; pass < 2; pass++) {
+    if (!state.drag) {
+      const bb = svg.getBBox(), m = 0.04 * Math.max(bb.width, bb.height);
+      svg.setAttribute("viewBox", `${bb.x - m} ${bb.y - m} ${bb.width + 2 * m} ${bb.height + 2 * m}`);
+    }
+    const px = svg.getScreenCTM().a;
+    for (const t of svg.querySelectorAll("text")) t.setAttribute("font-size", (TEXT_PX / px).toFixed(2));
+  }
 }
 
 function showDownloads() {
@@ -269,7 +332,10 @@ $("drawing").addEventListener("pointerdown", (ev) => {
   if (!edge) return;
   const frame = {};
   for (const k of ["viewBox", "width", "height"]) frame[k] = svg.getAttribute(k);
-  state.drag = { edge, frame };
+  // The edge follows the pointer's movement from where it was grabbed (not
+  // the pointer itself): a grab a few pixels off the edge does not jump it.
+  const p0 = svgPoint(svg, ev);
+  state.drag = { edge, frame, x0: p0.x, y0: -p0.y, length: num("length"), width: num("width"), bound: bound() };
   $("drawing").setPointerCapture(ev.pointerId);
   ev.preventDefault();
 });
@@ -284,19 +350,24 @@ $("drawing").addEventListener("pointermove", (ev) => {
   const svg = $("drawing").querySelector("svg");
   if (!svg) return;
   const p = svgPoint(svg, ev);
-  const x = p.x, y = -p.y; // handle frame
-  const e = state.drag.edge;
+  const d = state.drag, e = d.edge;
+  const dx = p.x - d.x0, dy = -p.y - d.y0; // handle frame, mm
   if (mode() === "size") {
     const clamp = (id, v) => Math.min(+$(id).max, Math.max(+$(id).min, v));
-    if (e === "left" || e === "right") { const w = clamp("width", 2 * Math.abs(x)); $("width").value = w.toFixed(0); $("width-range").value = w; }
-    else if (e === "top") { const l = clamp("length", y); $("length").value = l.toFixed(0); $("length-range").value = l; }
-    else return;
+    if ((e === "left" || e === "right") && d.width !== null) {
+      const w = clamp("width", d.width + 2 * (e === "right" ? dx : -dx));
+      $("width").value = w.toFixed(0); $("width-range").value = w;
+    } else if (e === "top" && d.length !== null) {
+      const l = clamp("length", d.length + dy);
+      $("length").value = l.toFixed(0); $("length-range").value = l;
+    } else return;
   } else {
-    const b = bound(); if (!b) return;
-    if (e === "left") b[0] = Math.min(x, b[1] - 5);
-    if (e === "right") b[1] = Math.max(x, b[0] + 5);
-    if (e === "bottom") b[2] = Math.min(y, b[3] - 5);
-    if (e === "top") b[3] = Math.max(y, b[2] + 5);
+    if (!d.bound) return;
+    const b = [...d.bound];
+    if (e === "left") b[0] = Math.min(b[0] + dx, b[1] - 5);
+    if (e === "right") b[1] = Math.max(b[1] + dx, b[0] + 5);
+    if (e === "bottom") b[2] = Math.min(b[2] + dy, b[3] - 5);
+    if (e === "top") b[3] = Math.max(b[3] + dy, b[2] + 5);
     setBound(b);
     const el = svg.querySelector("#bound");
     if (el) { el.setAttribute("x", b[0]); el.setAttribute("width", b[1] - b[0]); el.setAttribute("y", -b[3]); el.setAttribute("height", b[3] - b[2]); }

@@ -461,6 +461,37 @@ def main():
                       f"{path.stem}: designs with the guessed handle and the derived bound ({balls} balls; {info[:160]!r})")
                 page.screenshot(path=str(out / f"8-{path.stem}.png"), full_page=True)
 
+            # 9. At 1024 × 700 the page does not scroll, the drawing and the
+            # main actions are in sight, and every text is 11 px or more.
+            small = browser.new_page(viewport={"width": 1024, "height": 700})
+            small.on("pageerror", lambda e: errors.append(str(e)))
+            small.goto(url)
+            wait_designed(small, 0)
+            for mode in ["size", "template"]:
+                if mode == "template":
+                    s = shown(small)
+                    small.check("input[name=mode][value=template]")
+                    small.select_option("#template", "guitar")
+                    wait_designed(small, s)
+                m = small.evaluate("""() => {
+                  const px = (t) => parseFloat(getComputedStyle(t).fontSize) * t.getScreenCTM().a;
+                  const svgText = [...document.querySelectorAll("#drawing svg text, #reach-chart svg text")].map(px);
+                  const html = [...document.querySelectorAll("#key li, #caption-lines p, #summary, #actions a, #actions button")]
+                    .map((e) => parseFloat(getComputedStyle(e).fontSize));
+                  const inView = (id) => { const r = document.getElementById(id).getBoundingClientRect();
+                    return r.height > 0 && r.top >= 0 && r.bottom <= innerHeight && r.right <= innerWidth; };
+                  const chart = document.querySelector("#reach-chart svg");
+                  return {scroll: document.documentElement.scrollHeight, svgText: Math.min(...svgText), html: Math.min(...html),
+                          seen: ["drawing", "check", "download-zip", "summary"].every(inView),
+                          chart: chart ? chart.getBoundingClientRect().width : 0};
+                }""")
+                check(m["scroll"] <= 700 and m["seen"], f"{mode} at 1024 x 700: no page scroll ({m['scroll']} px), drawing and actions in sight")
+                check(m["svgText"] >= 11 and m["html"] >= 11,
+                      f"{mode} at 1024 x 700: drawing text {m['svgText']:.1f} px, page text {m['html']:.1f} px (11 asked)")
+                check(m["chart"] >= 200, f"{mode} at 1024 x 700: the reachable-region chart is {m['chart']:.0f} px wide")
+                small.screenshot(path=str(out / f"9-{mode}-1024x700.png"))
+            small.close()
+
             check(not errors, f"no script errors on the page {errors}")
             browser.close()
     finally:
