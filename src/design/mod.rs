@@ -32,3 +32,4 @@ pub use request::{
     DesignObjective, DesignOptions, DesignRequest, Optimized, Rounding, StageTimings, StartOutcome,
 };
 pub use stages::reach::REGION_DIRECTIONS;
+pub use what_it_takes::what_it_takes;

@@ -6,8 +6,10 @@
 //! Each is found on the convex relaxation of the design space
 //! (per pair a mixture of ball, solid and fully carved; the space of the
 //! reachable ranges): at a scale or limit, the relaxed design nearest to the
-//! target (the design cost without its mass term, by the constrained
-//! solver) decides. The mass limit is found by bisection (a higher limit
+//! target (the design cost without its mass term) decides. It is found as
+//! the reachable region's support points are, by simplicial decomposition
+//! ([`crate::design::simplicial`]: a few min-cut LPs and a master over their
+//! vertices), finished by the damped SQP only when that stops short. The mass limit is found by bisection (a higher limit
 //! reaches more); the scale by a scan of [`SCALE_PROBES`] (a larger plate
 //! reaches further but weighs more, so the largest scale need not reach),
 //! then bisection in the first bracket that reaches. The answer is then confirmed by a whole
@@ -22,7 +24,8 @@ use super::cost::{CostTerms, Objective};
 use super::layout::{Prepared, QpCaches};
 use super::pipeline::lay_out_for_objective;
 use super::request::{DesignRequest, StageTimings, REACH_TOLERANCE_MM};
-use super::solver::solve;
+use super::simplicial::{self, Polytope, Vertices};
+use super::solver::{solve, SolveStatus};
 use super::space::DesignSpace;
 use crate::error::Result;
 use crate::outline::Outline;
@@ -75,16 +78,38 @@ fn relaxed_reaches(req: &DesignRequest) -> bool {
         return false;
     }
     let objective = Objective::design(req.target, req.offset_target(), 1.0, 0.0);
-    let Ok(r) = solve(
-        "what it would take",
-        &space,
-        req.model,
+    let polytope = Polytope {
+        space: &space,
+        model: req.model,
+        max_mass_g: input.max_mass_g,
+    };
+    let x0 = vec![0.0; space.len()];
+    let stage = "what it would take";
+    let decomposed = simplicial::solve(
+        stage,
+        &polytope,
         &objective,
-        input.max_mass_g,
-        &vec![0.0; space.len()],
+        &x0,
+        &mut Vertices::default(),
         &input.solver,
-    ) else {
-        return false;
+    );
+    let r = match decomposed {
+        Ok(r) if r.diagnostics.status == SolveStatus::Converged => r,
+        // Out of LPs or stalled: the damped SQP finishes from where the
+        // decomposition stopped.
+        Ok(r) => match solve(
+            stage,
+            &space,
+            req.model,
+            &objective,
+            input.max_mass_g,
+            &r.x,
+            &input.solver,
+        ) {
+            Ok(r) => r,
+            Err(_) => return false,
+        },
+        Err(_) => return false,
     };
     let Ok((terms, _)) = CostTerms::evaluate(
         req.model,

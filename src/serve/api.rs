@@ -21,6 +21,7 @@
 //! The study's routes, `/api/study/…`, are [`super::study`]'s.
 
 use super::body::{self, CheckBody, DesignBody};
+use super::lanes::{Lane, MAX_WAITING_PER_SESSION};
 use super::sessions::{Slot, State};
 use crate::error::{Error, Field};
 use serde_json::{json, Value};
@@ -227,6 +228,18 @@ pub fn handle(state: &State, req: &Request) -> Reply {
             {
                 return refusal;
             }
+            // Work that computes is counted in its session while it waits
+            // and runs (`lanes`).
+            let computes =
+                method == Method::Post && matches!(rest, ["design" | "check" | "uploads"]);
+            let _queued = if computes {
+                let Some(q) = slot.queue() else {
+                    return too_many();
+                };
+                Some(q)
+            } else {
+                None
+            };
             match (method, rest) {
                 (Method::Post, ["design"]) => design(state, &slot, req),
                 (Method::Post, ["design.json"]) => answer(slot.work().load_design(req.body)),
@@ -239,7 +252,9 @@ pub fn handle(state: &State, req: &Request) -> Reply {
                             Err(e) => return Reply::of_error(&e),
                         }
                     };
-                    answer(slot.work().check(&b))
+                    let work = slot.work();
+                    let _permit = state.lanes.enter(Lane::Slow);
+                    answer(work.check(&b))
                 }
                 (Method::Post, ["uploads"]) => upload(state, &slot, req),
                 (Method::Get, ["files", what]) => file(&slot, req, what),
@@ -280,17 +295,36 @@ fn design(state: &State, slot: &Slot, req: &Request) -> Reply {
         }
         slot.arrived(seq);
     }
+    let superseded = || {
+        b.seq.filter(|&s| s < slot.latest()).map(|seq| {
+            Reply::json(
+                409,
+                &json!({
+                    "error": format!("request {seq} was superseded by request {}", slot.latest()),
+                    "stale": true,
+                }),
+            )
+        })
+    };
     let mut work = slot.work();
-    if let Some(seq) = b.seq.filter(|&s| s < slot.latest()) {
-        return Reply::json(
-            409,
-            &json!({
-                "error": format!("request {seq} was superseded by request {}", slot.latest()),
-                "stale": true,
-            }),
-        );
+    if let Some(r) = superseded() {
+        return r;
+    }
+    let lane = if b.explain { Lane::Slow } else { Lane::Quick };
+    let _permit = state.lanes.enter(lane);
+    // Superseded while it waited for the lane: not computed.
+    if let Some(r) = superseded() {
+        return r;
     }
     answer(work.design(state, &b))
+}
+
+/// 429: a session with [`MAX_WAITING_PER_SESSION`] requests in already.
+fn too_many() -> Reply {
+    Reply::error(
+        429,
+        format!("too many requests of this session at once (at most {MAX_WAITING_PER_SESSION} in): wait for an answer"),
+    )
 }
 
 /// `POST /api/sessions/ID/uploads?name=FILE[&kind=target|model][&units=U]`.
@@ -301,10 +335,9 @@ fn upload(state: &State, slot: &Slot, req: &Request) -> Reply {
     let units = query_value(req.query, "units");
     match query_value(req.query, "kind").as_deref() {
         None | Some("target") => {
-            answer(
-                slot.work()
-                    .upload_target(state, &name, units.as_deref(), req.body.to_vec()),
-            )
+            let mut work = slot.work();
+            let _permit = state.lanes.enter(Lane::Slow);
+            answer(work.upload_target(state, &name, units.as_deref(), req.body.to_vec()))
         }
         Some("model") => answer(slot.work().upload_model(&name, req.body)),
         Some(other) => Reply::error(

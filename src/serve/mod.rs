@@ -14,6 +14,8 @@
 //! - [`body`]: the request bodies, deserialized strictly.
 //! - [`assets`]: the page and its vendored libraries, embedded in the binary.
 //! - [`http`]: the HTTP server (tiny_http): bounded bodies, worker threads.
+//! - [`lanes`]: fair scheduling: computing work waits its turn in a quick
+//!   or a slow lane, so slow work never holds up a drag or a page.
 //! - [`client`]: a minimal client, for the benchmark and the tests.
 //! - [`study`]: the study's pages and API (`--study DIR`).
 //! - [`tls`]: HTTPS, the server's own pinned certificate.
@@ -32,6 +34,7 @@ pub mod body;
 pub mod client;
 pub mod guard;
 pub mod http;
+pub mod lanes;
 pub mod sessions;
 pub mod study;
 pub mod tls;
@@ -49,8 +52,11 @@ pub const DEFAULT_ADDR: &str = "127.0.0.1:8717";
 pub const DEFAULT_MAX_BODY_BYTES: u64 = 64 << 20;
 /// Default most bytes of uploads held over every session.
 pub const DEFAULT_UPLOAD_BUDGET_BYTES: u64 = 1 << 30;
-/// Default number of worker threads.
-pub const DEFAULT_WORKERS: usize = 8;
+/// Default number of worker threads: more than the requests that may wait
+/// in the lanes at once under a load of hundreds of pages, so a request
+/// that computes nothing finds a worker while designs wait (an idle worker
+/// is a blocked thread: a stack reserved, not used).
+pub const DEFAULT_WORKERS: usize = 256;
 /// Default most sessions held; beyond it the least recently used is dropped.
 pub const DEFAULT_MAX_SESSIONS: usize = 256;
 
@@ -68,6 +74,12 @@ pub struct ServeOptions {
     pub upload_budget_bytes: u64,
     /// Worker threads; default [`DEFAULT_WORKERS`].
     pub workers: usize,
+    /// Permits of the quick lane (re-designs during a drag); default the
+    /// machine's cores ([`lanes::default_quick_permits`]).
+    pub quick_permits: usize,
+    /// Permits of the slow lane (settled designs, checks, uploads); default
+    /// [`lanes::DEFAULT_SLOW_PERMITS`].
+    pub slow_permits: usize,
     /// Most sessions held; default [`DEFAULT_MAX_SESSIONS`].
     pub max_sessions: usize,
     /// Host names answered besides IP addresses and `localhost` (a name
@@ -90,6 +102,8 @@ impl Default for ServeOptions {
             max_body_bytes: DEFAULT_MAX_BODY_BYTES,
             upload_budget_bytes: DEFAULT_UPLOAD_BUDGET_BYTES,
             workers: DEFAULT_WORKERS,
+            quick_permits: lanes::default_quick_permits(),
+            slow_permits: lanes::DEFAULT_SLOW_PERMITS,
             max_sessions: DEFAULT_MAX_SESSIONS,
             allowed_hosts: Vec::new(),
             study_dir: None,

@@ -37,6 +37,9 @@ impl Drop for Held {
 #[derive(Debug)]
 pub struct Slot {
     latest_seq: AtomicU64,
+    /// Requests of the session waiting for its workspace or a lane, or
+    /// computing ([`super::lanes::MAX_WAITING_PER_SESSION`]).
+    waiting: std::sync::atomic::AtomicUsize,
     last_used: Mutex<Instant>,
     work: Mutex<Workspace>,
 }
@@ -51,6 +54,8 @@ pub struct State {
     ids: crate::rng::Ids,
     /// The study of `--study`, when given.
     pub study: Option<crate::study::Runner>,
+    /// The lanes computing work waits in.
+    pub lanes: super::lanes::Lanes,
     /// SHA-256 of the certificate served over HTTPS, `AB:CD:…`.
     pub tls_fingerprint: Option<String>,
 }
@@ -59,6 +64,7 @@ impl State {
     /// A server state with no sessions.
     pub fn new(options: ServeOptions) -> Self {
         State {
+            lanes: super::lanes::Lanes::new(options.quick_permits, options.slow_permits),
             options,
             sessions: Mutex::new(HashMap::new()),
             upload_bytes: Arc::new(AtomicU64::new(0)),
@@ -92,6 +98,7 @@ impl State {
             id.clone(),
             Arc::new(Slot {
                 latest_seq: AtomicU64::new(0),
+                waiting: std::sync::atomic::AtomicUsize::new(0),
                 last_used: Mutex::new(Instant::now()),
                 work: Mutex::new(Workspace::default()),
             }),
@@ -189,5 +196,25 @@ impl Slot {
     /// The workspace, locked.
     pub fn work(&self) -> MutexGuard<'_, Workspace> {
         lock(&self.work)
+    }
+
+    /// Counts a request in until the guard drops; `None` when the session
+    /// already has [`super::lanes::MAX_WAITING_PER_SESSION`] in.
+    pub fn queue(&self) -> Option<Queued<'_>> {
+        let before = self.waiting.fetch_add(1, Ordering::SeqCst);
+        let q = Queued { slot: self };
+        (before < super::lanes::MAX_WAITING_PER_SESSION).then_some(q)
+    }
+}
+
+/// A request counted in its session's [`Slot::queue`].
+#[derive(Debug)]
+pub struct Queued<'a> {
+    slot: &'a Slot,
+}
+
+impl Drop for Queued<'_> {
+    fn drop(&mut self) {
+        self.slot.waiting.fetch_sub(1, Ordering::SeqCst);
     }
 }

@@ -24,4 +24,5 @@ mod reach_table;
 mod robustness;
 mod scans;
 mod serve_api;
+mod serve_lanes;
 mod study;

@@ -3,8 +3,9 @@
 //! and maximum: a whole design per stage and each format (`design`), fitting
 //! (`fit`), loading and deforming a target (`deform`), the checks on plates
 //! of growing cell counts (`check`), re-designs in a session (`session`) and
-//! through the real server (`serve`), importing generated scans (`import`),
-//! the structural analysis of a swung plate (`structure`). It takes the design flags of `heft
+//! through the real server (`serve`) and many sessions at once (`load`), importing generated scans (`import`),
+//! the structural analysis of a swung plate (`structure`), "what it would
+//! take" for unreachable targets (`takes`). It takes the design flags of `heft
 //! design` (the same source, `src/cli/inputs.rs`). Exit codes as `heft`'s:
 //! 0 success, 1 a failure inside heft, 2 a user's mistake.
 
@@ -20,9 +21,11 @@ mod deform;
 mod design;
 mod fit;
 mod import;
+mod load;
 mod serve;
 mod session;
 mod structure;
+mod takes;
 
 use clap::{Parser, Subcommand};
 use std::io::Write as _;
@@ -52,8 +55,12 @@ enum Command {
     Session(session::BenchSessionArgs),
     /// Time the designer's re-designs through the real server (target and bound changes).
     Serve(serve::BenchServeArgs),
+    /// Many sessions designing at once through the real server: throughput and latencies.
+    Load(load::BenchLoadArgs),
     /// Time the structural analysis of a design's swung plate, per step.
     Structure(structure::BenchStructureArgs),
+    /// Time "what it would take" for targets an outline cannot reach.
+    Takes(takes::BenchTakesArgs),
     /// Time importing generated scans of growing triangle counts (time, peak memory, slope).
     Import(import::BenchImportArgs),
     /// Import one STL and print its measures (one process per import of `import`).
@@ -124,8 +131,10 @@ fn main() -> ExitCode {
         Command::Check(a) => check::run(&a, out),
         Command::Session(a) => session::run_bench(&a, out),
         Command::Serve(a) => serve::run(&a, out),
+        Command::Load(a) => load::run(&a, out),
         Command::Import(a) => import::run(&a, out),
         Command::Structure(a) => structure::run(&a, out),
+        Command::Takes(a) => takes::run(&a, out),
         Command::ImportOne(a) => import::run_one(&a, out),
     });
     let done = done.and_then(|()| {

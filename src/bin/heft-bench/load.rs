@@ -1,0 +1,168 @@
+//! `heft-bench load`: many sessions designing at once through the real
+//! server — each session a thread sending its target changes one after
+//! another (the next when the last is answered), a share of them settled
+//! requests for targets the outline cannot reach (which ask "what it would
+//! take"), and a probe timing the catalog, a fast request, while the load
+//! runs. Reports the re-designs per second, their latency (median, 95th
+//! percentile, max) and the catalog's.
+
+use crate::design::summary;
+use clap::Args;
+use heft::serve::client::call;
+use heft::serve::{ServeOptions, Server};
+use serde_json::{json, Value};
+use std::net::SocketAddr;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+/// Arguments of `heft-bench load`.
+#[derive(Debug, Args)]
+pub struct BenchLoadArgs {
+    /// Sessions designing at once.
+    #[arg(long, default_value_t = 50, allow_negative_numbers = true)]
+    pub sessions: usize,
+    /// Target changes per session.
+    #[arg(long, default_value_t = 20, allow_negative_numbers = true)]
+    pub changes: usize,
+    /// Every this many changes of a session is a settled request for a
+    /// target the outline cannot reach (0: none).
+    #[arg(long, default_value_t = 5, allow_negative_numbers = true)]
+    pub unreachable_every: usize,
+    /// The outline.
+    #[arg(long, default_value = "paper-frame")]
+    pub outline: String,
+}
+
+/// Session `s`'s change `k`: a drag's small steps around a size of its
+/// own, or every `every`-th one a settled, unreachable 900 × 500 mm.
+fn body(outline: &str, s: usize, k: usize, every: usize) -> Value {
+    let unreachable = every > 0 && k % every == every - 1;
+    let (l, w) = if unreachable {
+        (900.0, 500.0)
+    } else {
+        let base = 240.0 + 4.0 * (s % 20) as f64;
+        (base + 2.0 * k as f64, 150.0 + 2.0 * (s % 10) as f64)
+    };
+    json!({"outline": outline, "seq": k + 1, "explain": unreachable,
+           "target": {"size": {"length_mm": l, "width_mm": w}}})
+}
+
+fn ms(d: Duration) -> f64 {
+    d.as_secs_f64() * 1e3
+}
+
+fn p95(mut v: Vec<Duration>) -> f64 {
+    v.sort();
+    let i = (v.len() * 95).div_ceil(100).saturating_sub(1);
+    v.get(i).map_or(0.0, |d| ms(*d))
+}
+
+/// One session's changes: each request's time and whether it asked what
+/// it would take.
+fn session(addr: SocketAddr, a: &BenchLoadArgs, s: usize) -> anyhow::Result<Vec<(Duration, bool)>> {
+    let opened = call(addr, "POST", "/api/sessions", b"", "")?;
+    let v: Value = serde_json::from_slice(&opened.body)?;
+    let id = v["session"]
+        .as_str()
+        .ok_or_else(|| anyhow::anyhow!("no session id in {v}"))?
+        .to_string();
+    let mut out = Vec::with_capacity(a.changes);
+    for k in 0..a.changes {
+        let b = body(&a.outline, s, k, a.unreachable_every);
+        let t = Instant::now();
+        let r = call(
+            addr,
+            "POST",
+            &format!("/api/sessions/{id}/design"),
+            b.to_string().as_bytes(),
+            "",
+        )?;
+        let took = t.elapsed();
+        anyhow::ensure!(
+            r.status == 200,
+            "session {s}, change {k}: the server answered {}: {}",
+            r.status,
+            String::from_utf8_lossy(&r.body)
+        );
+        out.push((took, b["explain"] == json!(true)));
+    }
+    Ok(out)
+}
+
+/// Runs `heft-bench load`.
+pub fn run(a: &BenchLoadArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
+    anyhow::ensure!(
+        (1..=500).contains(&a.sessions) && (1..=1000).contains(&a.changes),
+        heft::error::Error::invalid(
+            "--sessions/--changes",
+            "expected 1 to 500 sessions, 1 to 1000 changes"
+        )
+    );
+    let server = Server::bind(ServeOptions {
+        addr: SocketAddr::from(([127, 0, 0, 1], 0)),
+        ..ServeOptions::default()
+    })?;
+    let addr = server.addr();
+    std::thread::spawn(move || server.run());
+    let done = AtomicBool::new(false);
+    let t = Instant::now();
+    let (results, catalog) = std::thread::scope(|scope| {
+        let probe = scope.spawn(|| {
+            let mut times = Vec::new();
+            while !done.load(Ordering::Relaxed) {
+                let t = Instant::now();
+                if call(addr, "GET", "/api/catalog", b"", "").is_ok_and(|r| r.status == 200) {
+                    times.push(t.elapsed());
+                }
+                std::thread::sleep(Duration::from_millis(100));
+            }
+            times
+        });
+        let handles: Vec<_> = (0..a.sessions)
+            .map(|s| scope.spawn(move || session(addr, a, s)))
+            .collect();
+        let results: Vec<_> = handles
+            .into_iter()
+            .map(|h| {
+                h.join()
+                    .unwrap_or_else(|_| Err(anyhow::anyhow!("a session thread panicked")))
+            })
+            .collect();
+        done.store(true, Ordering::Relaxed);
+        (results, probe.join().unwrap_or_default())
+    });
+    let wall = t.elapsed();
+    let mut all = Vec::new();
+    for r in results {
+        all.extend(r?);
+    }
+    let of = |explain: bool| -> Vec<Duration> {
+        all.iter().filter(|x| x.1 == explain).map(|x| x.0).collect()
+    };
+    let (fast, slow) = (of(false), of(true));
+    let line = |v: Vec<Duration>| {
+        let n = v.len();
+        let p = p95(v.clone());
+        let (median, _, max) = summary(v);
+        format!("{n} requests, median {median:.0} ms, 95th percentile {p:.0} ms, max {max:.0} ms")
+    };
+    writeln!(
+        out,
+        "heft-bench load — {} sessions × {} changes on {} ({} of every {} asking what it would take), through the HTTP server",
+        a.sessions, a.changes, a.outline, usize::from(a.unreachable_every > 0), a.unreachable_every
+    )?;
+    writeln!(
+        out,
+        "  all answered in {:.1} s: {:.1} re-designs per second",
+        wall.as_secs_f64(),
+        all.len() as f64 / wall.as_secs_f64()
+    )?;
+    writeln!(out, "  drag changes      {}", line(fast))?;
+    if !slow.is_empty() {
+        writeln!(out, "  what it would take {}", line(slow))?;
+    }
+    if !catalog.is_empty() {
+        writeln!(out, "  /api/catalog      {}", line(catalog))?;
+    }
+    Ok(())
+}
