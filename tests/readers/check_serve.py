@@ -492,6 +492,18 @@ def main():
                 small.screenshot(path=str(out / f"9-{mode}-1024x700.png"))
             small.close()
 
+            # 10. A DNS-rebinding page: another site's name in Host, with a
+            # matching Origin, is refused.
+            import http.client
+            port = int(url.rsplit(":", 1)[1].strip("/"))
+            conn = http.client.HTTPConnection("127.0.0.1", port, timeout=30)
+            conn.request("POST", "/api/sessions", body=b"", headers={
+                "Host": f"evil.example:{port}", "Origin": f"http://evil.example:{port}"})
+            r = conn.getresponse()
+            body = r.read().decode()
+            check(r.status == 403, f"a rebinding Host gets {r.status}: {body[:120]!r}")
+            conn.close()
+
             check(not errors, f"no script errors on the page {errors}")
             browser.close()
     finally:
