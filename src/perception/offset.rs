@@ -98,7 +98,8 @@ pub enum DistanceLaw {
     Quadratic {
         /// Feature standardization.
         standardization: Standardizer,
-        /// Coefficients of [`quadratic::TERMS`], mm.
+        /// Coefficients of the quadratic family's ten terms (1, the three
+        /// standardized features, their squares and products), mm.
         coefficients_mm: [f64; 10],
     },
 }
