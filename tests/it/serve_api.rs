@@ -39,7 +39,8 @@ fn post(addr: SocketAddr, path: &str, body: &Value) -> Answer {
     call(addr, "POST", path, body.to_string().as_bytes(), "")
 }
 
-fn start(options: ServeOptions) -> SocketAddr {
+/// A server of `options` on a free port, running; its address.
+pub(crate) fn start(options: ServeOptions) -> SocketAddr {
     let server = Server::bind(ServeOptions {
         addr: "127.0.0.1:0".parse().unwrap(),
         ..options
@@ -50,7 +51,8 @@ fn start(options: ServeOptions) -> SocketAddr {
     addr
 }
 
-fn session(addr: SocketAddr) -> String {
+/// A new session of the server at `addr`; its id.
+pub(crate) fn session(addr: SocketAddr) -> String {
     let a = call(addr, "POST", "/api/sessions", b"", "");
     assert_eq!(a.status, 201);
     a.json()["session"].as_str().unwrap().to_string()

@@ -5,30 +5,13 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests fail loudly
 
+use crate::serve_api::{session, start};
 use heft::serve::client;
 use heft::serve::lanes::MAX_WAITING_PER_SESSION;
-use heft::serve::{ServeOptions, Server};
+use heft::serve::ServeOptions;
 use serde_json::{json, Value};
 use std::net::SocketAddr;
 use std::time::{Duration, Instant};
-
-fn start(options: ServeOptions) -> SocketAddr {
-    let server = Server::bind(ServeOptions {
-        addr: "127.0.0.1:0".parse().unwrap(),
-        ..options
-    })
-    .unwrap();
-    let addr = server.addr();
-    std::thread::spawn(move || server.run());
-    addr
-}
-
-fn session(addr: SocketAddr) -> String {
-    let a = client::call(addr, "POST", "/api/sessions", b"", "").unwrap();
-    assert_eq!(a.status, 201);
-    let v: Value = serde_json::from_slice(&a.body).unwrap();
-    v["session"].as_str().unwrap().to_string()
-}
 
 /// A settled request for a target the paper frame cannot reach: what it
 /// would take and the structure, the slow lane's work.

@@ -7,6 +7,7 @@
 //! percentile, max) and the catalog's.
 
 use crate::design::summary;
+use crate::serve::{design, open_session};
 use clap::Args;
 use heft::serve::client::call;
 use heft::serve::{ServeOptions, Server};
@@ -60,33 +61,15 @@ fn p95(mut v: Vec<Duration>) -> f64 {
 /// One session's changes: each request's time and whether it asked what
 /// it would take.
 fn session(addr: SocketAddr, a: &BenchLoadArgs, s: usize) -> anyhow::Result<Vec<(Duration, bool)>> {
-    let opened = call(addr, "POST", "/api/sessions", b"", "")?;
-    let v: Value = serde_json::from_slice(&opened.body)?;
-    let id = v["session"]
-        .as_str()
-        .ok_or_else(|| anyhow::anyhow!("no session id in {v}"))?
-        .to_string();
-    let mut out = Vec::with_capacity(a.changes);
-    for k in 0..a.changes {
-        let b = body(&a.outline, s, k, a.unreachable_every);
-        let t = Instant::now();
-        let r = call(
-            addr,
-            "POST",
-            &format!("/api/sessions/{id}/design"),
-            b.to_string().as_bytes(),
-            "",
-        )?;
-        let took = t.elapsed();
-        anyhow::ensure!(
-            r.status == 200,
-            "session {s}, change {k}: the server answered {}: {}",
-            r.status,
-            String::from_utf8_lossy(&r.body)
-        );
-        out.push((took, b["explain"] == json!(true)));
-    }
-    Ok(out)
+    let id = open_session(addr)?;
+    (0..a.changes)
+        .map(|k| {
+            let b = body(&a.outline, s, k, a.unreachable_every);
+            let (took, _) = design(addr, &id, &b)
+                .map_err(|e| anyhow::anyhow!("session {s}, change {k}: {e}"))?;
+            Ok((took, b["explain"] == json!(true)))
+        })
+        .collect()
 }
 
 /// Runs `heft-bench load`.

@@ -50,8 +50,22 @@ fn bounds() -> Vec<[f64; 4]> {
     v
 }
 
+/// Opens a session; its id.
+pub(crate) fn open_session(addr: SocketAddr) -> anyhow::Result<String> {
+    let s = call(addr, "POST", "/api/sessions", b"", "")?;
+    let v: Value = serde_json::from_slice(&s.body)?;
+    v["session"]
+        .as_str()
+        .map(str::to_string)
+        .ok_or_else(|| anyhow::anyhow!("no session id in {v}"))
+}
+
 /// One design request; its time and the server's answer.
-fn design(addr: SocketAddr, session: &str, body: &Value) -> anyhow::Result<(Duration, Value)> {
+pub(crate) fn design(
+    addr: SocketAddr,
+    session: &str,
+    body: &Value,
+) -> anyhow::Result<(Duration, Value)> {
     let t = Instant::now();
     let a = call(
         addr,
@@ -146,14 +160,7 @@ pub fn run(a: &BenchServeArgs, out: &mut dyn std::io::Write) -> anyhow::Result<(
     })?;
     let addr = server.addr();
     std::thread::spawn(move || server.run());
-    let open = || -> anyhow::Result<String> {
-        let s = call(addr, "POST", "/api/sessions", b"", "")?;
-        let v: Value = serde_json::from_slice(&s.body)?;
-        v["session"]
-            .as_str()
-            .map(str::to_string)
-            .ok_or_else(|| anyhow::anyhow!("no session id in {v}"))
-    };
+    let open = || open_session(addr);
     writeln!(
         out,
         "heft-bench serve — through the HTTP server at {addr}, request to response, {} rounds after a warm-up",
