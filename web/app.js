@@ -315,6 +315,15 @@ function edgeAt(ev) {
   if (!el) return null;
   const p = svgPoint(svg, ev), r = rectOf(el);
   const tol = 10 / svg.getScreenCTM().a; // 10 px in mm
+  // An asymmetric size target's offset line, dragged sideways.
+  const line = mode() === "size" && $("asymmetric").checked && svg.querySelector("#target-offset");
+  if (line) {
+    const m = /M\s*(-?[\d.e+-]+)[ ,]+(-?[\d.e+-]+)\s*L\s*(-?[\d.e+-]+)[ ,]+(-?[\d.e+-]+)/.exec(line.getAttribute("d") || "");
+    if (m) {
+      const x = +m[1], ya = Math.min(+m[2], +m[4]), yb = Math.max(+m[2], +m[4]);
+      if (Math.abs(p.x - x) < tol / 2 && p.y > ya && p.y < yb) return "offset";
+    }
+  }
   const inY = p.y > r.y0 - tol && p.y < r.y1 + tol, inX = p.x > r.x0 - tol && p.x < r.x1 + tol;
   let edge = null;
   if (inY && Math.abs(p.x - r.x0) < tol) edge = "left";
@@ -335,7 +344,7 @@ $("drawing").addEventListener("pointerdown", (ev) => {
   // The edge follows the pointer's movement from where it was grabbed (not
   // the pointer itself): a grab a few pixels off the edge does not jump it.
   const p0 = svgPoint(svg, ev);
-  state.drag = { edge, frame, x0: p0.x, y0: -p0.y, length: num("length"), width: num("width"), bound: bound() };
+  state.drag = { edge, frame, x0: p0.x, y0: -p0.y, length: num("length"), width: num("width"), offset: num("offset"), bound: bound() };
   $("drawing").setPointerCapture(ev.pointerId);
   ev.preventDefault();
 });
@@ -344,7 +353,7 @@ $("drawing").addEventListener("pointermove", (ev) => {
   if (!state.drag) {
     // The cue: a resize cursor over a draggable edge.
     const edge = edgeAt(ev);
-    $("drawing").style.cursor = edge === "left" || edge === "right" ? "ew-resize" : edge ? "ns-resize" : "";
+    $("drawing").style.cursor = ["left", "right", "offset"].includes(edge) ? "ew-resize" : edge ? "ns-resize" : "";
     return;
   }
   const svg = $("drawing").querySelector("svg");
@@ -357,6 +366,8 @@ $("drawing").addEventListener("pointermove", (ev) => {
     if ((e === "left" || e === "right") && d.width !== null) {
       const w = clamp("width", d.width + 2 * (e === "right" ? dx : -dx));
       $("width").value = w.toFixed(0); $("width-range").value = w;
+    } else if (e === "offset" && d.offset !== null) {
+      $("offset").value = clamp("offset", d.offset + dx).toFixed(0);
     } else if (e === "top" && d.length !== null) {
       const l = clamp("length", d.length + dy);
       $("length").value = l.toFixed(0); $("length-range").value = l;

@@ -262,6 +262,24 @@ def main():
                 && !!document.querySelector('#drawing #predicted-offset')""")
             check(drawn and "offset     target +25.0 mm" in page.text_content("#report"),
                   "an asymmetric design (side-frame, offset 25 mm) draws its offsets and reports them")
+            # Its offset line dragged 10 px to the left: the offset moves by
+            # 10 px' worth.
+            line = page.evaluate("""() => {
+                const svg = document.querySelector('#drawing svg'), l = svg.querySelector('#target-offset');
+                const b = l.getBoundingClientRect();
+                return [b.x + b.width / 2, b.y + b.height / 2, svg.getScreenCTM().a];
+            }""")
+            page.mouse.move(line[0], line[1])
+            cursor = page.evaluate("document.getElementById('drawing').style.cursor")
+            s = shown(page)
+            page.mouse.down()
+            page.mouse.move(line[0] - 10, line[1])
+            page.mouse.up()
+            wait_designed(page, s)
+            moved = float(page.input_value("#offset"))
+            want = 25 - 10 / line[2]
+            check(cursor == "ew-resize" and abs(moved - want) <= 1.0 and page.locator("#error").is_hidden(),
+                  f"the offset line dragged 10 px: offset 25 -> {moved:.0f} mm (10 px = {10 / line[2]:.1f} mm; cursor {cursor!r})")
             s = shown(page)
             page.uncheck("#asymmetric")
             page.select_option("#outline", "paper-frame")
