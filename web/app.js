@@ -318,11 +318,8 @@ function edgeAt(ev) {
   // An asymmetric size target's offset line, dragged sideways.
   const line = mode() === "size" && $("asymmetric").checked && svg.querySelector("#target-offset");
   if (line) {
-    const m = /M\s*(-?[\d.e+-]+)[ ,]+(-?[\d.e+-]+)\s*L\s*(-?[\d.e+-]+)[ ,]+(-?[\d.e+-]+)/.exec(line.getAttribute("d") || "");
-    if (m) {
-      const x = +m[1], ya = Math.min(+m[2], +m[4]), yb = Math.max(+m[2], +m[4]);
-      if (Math.abs(p.x - x) < tol / 2 && p.y > ya && p.y < yb) return "offset";
-    }
+    const b = line.getBBox(); // a vertical line: its x and its extent
+    if (Math.abs(p.x - (b.x + b.width / 2)) < tol / 2 && p.y > b.y && p.y < b.y + b.height) return "offset";
   }
   const inY = p.y > r.y0 - tol && p.y < r.y1 + tol, inX = p.x > r.x0 - tol && p.x < r.x1 + tol;
   let edge = null;
@@ -429,7 +426,7 @@ async function uploadModel(file, replay) {
   } else {
     sel.value = guess ? guess.part : "";
   }
-  $("explicit-handle").hidden = sel.value !== EXPLICIT;
+  showExplicitHandle();
   $("model-info").textContent = `${r.body.name}: ${r.body.triangles} triangles, parts: ${r.body.parts.join(", ") || "none"}`
     + `; handle: ${guess ? guess.why : "no part looks like one: pick it, or give a point and axes"}`
     + (r.body.warnings.length ? `; ${r.body.warnings.join("; ")}` : "");
@@ -442,6 +439,9 @@ async function uploadModel(file, replay) {
   clearBound();
   requestDesign(true);
 }
+
+// The point-and-axes fields, shown when the handle is given by them.
+function showExplicitHandle() { $("explicit-handle").hidden = $("handle-node").value !== EXPLICIT; }
 
 function clearBound() { ["bx0", "bx1", "by0", "by1"].forEach((id) => { $(id).value = ""; }); }
 
@@ -564,7 +564,7 @@ function linked(numberId, rangeId) {
 linked("length", "length-range");
 linked("width", "width-range");
 $("handle-node").addEventListener("change", () => {
-  $("explicit-handle").hidden = $("handle-node").value !== EXPLICIT;
+  showExplicitHandle();
   // Another handle is another frame: the bound is derived anew.
   clearBound();
 });
@@ -662,7 +662,7 @@ async function restore(snap) {
     else if (e.tagName !== "SELECT" || [...e.options].some((o) => o.value === v)) e.value = v;
   }
   $("length-range").value = $("length").value; $("width-range").value = $("width").value;
-  $("explicit-handle").hidden = $("handle-node").value !== EXPLICIT;
+  showExplicitHandle();
   requestDesign(true);
 }
 

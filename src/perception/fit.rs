@@ -271,8 +271,26 @@ pub(crate) fn folds(d: &Dataset) -> Vec<(String, Vec<usize>)> {
         .collect()
 }
 
-/// Leave-one-controller-out cross-validation of `f` on `d`.
+/// Leave-one-controller-out cross-validation of `f` on `d`: the shape's
+/// and, when the data has felt offsets, the offset output's.
 pub fn cross_validate(f: &Fitter, d: &Dataset) -> Result<CvErrors> {
+    let cv = shape_errors(f, d)?;
+    Ok(cv.with_offset(super::offset_fit::fit_to(d, f.name)?.as_ref()))
+}
+
+impl CvErrors {
+    /// These errors with the offset output's of `offset`.
+    fn with_offset(self, offset: Option<&super::offset_fit::OffsetFit>) -> Self {
+        CvErrors {
+            loo_rmse_offset_mm: offset.map(|o| o.loo_rmse_offset_mm),
+            offset_method: offset.map(|o| o.method),
+            ..self
+        }
+    }
+}
+
+/// The shape's leave-one-controller-out errors of `f` on `d` (no offset's).
+fn shape_errors(f: &Fitter, d: &Dataset) -> Result<CvErrors> {
     let folds = folds(d);
     check_enough(f, folds.len().saturating_sub(1))?;
     let (mut se, mut ae, mut n) = ([0.0; 2], [0.0; 2], 0usize);
@@ -301,10 +319,9 @@ pub fn cross_validate(f: &Fitter, d: &Dataset) -> Result<CvErrors> {
         }
     }
     let n = n as f64;
-    let offset = super::offset_fit::fit_to(d, f.name)?;
     Ok(CvErrors {
-        loo_rmse_offset_mm: offset.as_ref().map(|o| o.loo_rmse_offset_mm),
-        offset_method: offset.as_ref().map(|o| o.method),
+        loo_rmse_offset_mm: None,
+        offset_method: None,
         family: f.name,
         loo_rmse_length_mm: (se[0] / n).sqrt(),
         loo_rmse_width_mm: (se[1] / n).sqrt(),
@@ -323,7 +340,11 @@ pub fn fit_model_file(f: &Fitter, d: &Dataset, name: &str) -> Result<ModelFile> 
     let y: Vec<[f64; 2]> = d.trials.iter().map(|t| t.size_mm).collect();
     check_varies(d, &x, None)?;
     let model = (f.fit)(&x, &y)?;
-    let cv = cross_validate(f, d)?;
+    // The offset output is fitted (and cross-validated) once, for its
+    // errors and its file.
+    let shape_cv = shape_errors(f, d)?;
+    let offset = super::offset_fit::fit_to(d, f.name)?;
+    let cv = shape_cv.with_offset(offset.as_ref());
     let (mut se, n) = ([0.0; 2], d.trials.len() as f64);
     for t in &d.trials {
         let p = model.predict(t.features)?;
@@ -354,25 +375,32 @@ pub fn fit_model_file(f: &Fitter, d: &Dataset, name: &str) -> Result<ModelFile> 
             "training_rmse_length_mm": (se[0] / n).sqrt(),
             "training_rmse_width_mm": (se[1] / n).sqrt(),
             "cross_validation": cv,
-            "domain": domain_record(&x),
+            "domain": domain_record(
+                feature_box(&x),
+                "the features of the controllers the model was fitted to"
+            ),
         }),
-        offset: super::offset_fit::fit_to(d, f.name)?.map(|o| o.file),
+        offset: offset.map(|o| o.file),
     })
 }
 
 /// The box of the fitted controllers' features, as `provenance.domain`
 /// records it (see [`crate::perception::Model::domain`]).
-fn domain_record(x: &[[f64; 3]]) -> serde_json::Value {
-    let range = |k: usize| {
+pub(crate) fn domain_record(b: [[f64; 2]; 3], source: &str) -> serde_json::Value {
+    serde_json::json!({
+        "ix_g_mm2": b[0],
+        "iy_g_mm2": b[1],
+        "my_g_mm": b[2],
+        "source": source,
+    })
+}
+
+/// `[lowest, highest]` of each feature of `x` (`#rows × [I_x, I_y, M_y]`).
+pub(crate) fn feature_box(x: &[[f64; 3]]) -> [[f64; 2]; 3] {
+    [0, 1, 2].map(|k| {
         let lo = x.iter().map(|f| f[k]).fold(f64::INFINITY, f64::min);
         let hi = x.iter().map(|f| f[k]).fold(f64::NEG_INFINITY, f64::max);
         [lo, hi]
-    };
-    serde_json::json!({
-        "ix_g_mm2": range(0),
-        "iy_g_mm2": range(1),
-        "my_g_mm": range(2),
-        "source": "the features of the controllers the model was fitted to",
     })
 }
 

@@ -26,7 +26,14 @@ pub struct LinearOutput {
 
 impl LinearOutput {
     fn from_json(v: &serde_json::Value, path: &str) -> std::result::Result<Self, String> {
-        let o = v.get(path).ok_or_else(|| format!("{path} is missing"))?;
+        Self::read(
+            v.get(path).ok_or_else(|| format!("{path} is missing"))?,
+            path,
+        )
+    }
+
+    /// Reads the output's fields from `o`, whose path errors name.
+    pub(crate) fn read(o: &serde_json::Value, path: &str) -> std::result::Result<Self, String> {
         Ok(LinearOutput {
             intercept_mm: number(o, path, "intercept_mm")?,
             coef: [
@@ -37,7 +44,7 @@ impl LinearOutput {
         })
     }
 
-    fn to_json(self) -> serde_json::Value {
+    pub(crate) fn to_json(self) -> serde_json::Value {
         serde_json::json!({
             "intercept_mm": self.intercept_mm,
             "ix_mm_per_g_mm2": self.coef[0],
@@ -46,7 +53,7 @@ impl LinearOutput {
         })
     }
 
-    fn eval(&self, f: [f64; 3]) -> f64 {
+    pub(crate) fn eval(&self, f: [f64; 3]) -> f64 {
         self.intercept_mm + self.coef.iter().zip(f).map(|(c, x)| c * x).sum::<f64>()
     }
 }

@@ -15,7 +15,7 @@ pub(crate) mod gpr;
 pub mod linear;
 pub mod offset;
 pub mod offset_fit;
-pub(crate) mod power;
+pub mod power;
 pub mod prior;
 pub(crate) mod quadratic;
 pub(crate) mod standardize;
@@ -468,31 +468,7 @@ fn check_predictions(
     eval: &dyn PerceptionModel,
     domain: Option<[[f64; 2]; 3]>,
 ) -> std::result::Result<(), String> {
-    for (f, what) in &check_points(domain)? {
-        let Ok(p) = eval.predict(*f) else {
-            continue;
-        };
-        let sane = |v: f64| v.is_finite() && v.abs() <= MAX_PREDICTED_MM;
-        if !(sane(p.length_mm)
-            && sane(p.width_mm)
-            && p.d_length.iter().chain(&p.d_width).all(|g| g.is_finite()))
-        {
-            return Err(format!(
-                "the model predicts {:.4e} × {:.4e} mm (gradients {:?}, {:?}) for {what}; a shape perception model must predict finite sizes of at most {MAX_PREDICTED_MM} mm with finite gradients",
-                p.length_mm, p.width_mm, p.d_length, p.d_width
-            ));
-        }
-    }
-    Ok(())
-}
-
-/// Where a model is checked ([`check_predictions`]): the 27 points of
-/// `domain` (log scale) when given, else the prior's reference plates;
-/// each with how an error names it.
-fn check_points(
-    domain: Option<[[f64; 2]; 3]>,
-) -> std::result::Result<Vec<([f64; 3], String)>, String> {
-    Ok(match domain {
+    let points: Vec<([f64; 3], String)> = match domain {
         Some(d) => {
             let at = |k: usize, i: usize| {
                 let [lo, hi] = d[k];
@@ -521,7 +497,23 @@ fn check_points(
                 )
             })
             .collect(),
-    })
+    };
+    for (f, what) in &points {
+        let Ok(p) = eval.predict(*f) else {
+            continue;
+        };
+        let sane = |v: f64| v.is_finite() && v.abs() <= MAX_PREDICTED_MM;
+        if !(sane(p.length_mm)
+            && sane(p.width_mm)
+            && p.d_length.iter().chain(&p.d_width).all(|g| g.is_finite()))
+        {
+            return Err(format!(
+                "the model predicts {:.4e} × {:.4e} mm (gradients {:?}, {:?}) for {what}; a shape perception model must predict finite sizes of at most {MAX_PREDICTED_MM} mm with finite gradients",
+                p.length_mm, p.width_mm, p.d_length, p.d_width
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// Checks that every feature is finite.

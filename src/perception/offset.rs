@@ -35,7 +35,8 @@
 //! `offset_mm` in mm; gradients in mm per g·mm² (`I_x`, `I_y`) and per g·mm
 //! (`M_y`, `M_x`).
 
-use super::number;
+use super::linear::LinearOutput;
+use super::power::PowerOutput;
 use super::prior::{HANDLE_LENGTH_MM, HANDLE_WIDTH_MM, LENGTHS_MM, WIDTHS_MM};
 use super::quadratic;
 use super::standardize::Standardizer;
@@ -77,23 +78,14 @@ pub struct PerceivedOffset {
 }
 
 /// The distance law `d` of [`ComRatio`]: the felt distance of the centre of
-/// mass along the handle axis, mm, from `[I_x, I_y, M_y]`.
+/// mass along the handle axis, mm, from `[I_x, I_y, M_y]`; one output of a
+/// shape family.
 #[derive(Debug, Clone, PartialEq)]
 pub enum DistanceLaw {
     /// `exp(ln_intercept) · I_x^a · I_y^b · M_y^c`.
-    Power {
-        /// `c0`, natural log of mm.
-        ln_intercept: f64,
-        /// Exponents of `[I_x, I_y, M_y]`.
-        exponents: [f64; 3],
-    },
+    Power(PowerOutput),
     /// `intercept_mm + coef · [I_x, I_y, M_y]`.
-    Linear {
-        /// Intercept, mm.
-        intercept_mm: f64,
-        /// mm per g·mm², g·mm², g·mm.
-        coef: [f64; 3],
-    },
+    Linear(LinearOutput),
     /// The quadratic family's ten terms of the standardized features.
     Quadratic {
         /// Feature standardization.
@@ -111,8 +103,8 @@ impl DistanceLaw {
     /// Its `distance_family`.
     pub fn family(&self) -> &'static str {
         match self {
-            DistanceLaw::Power { .. } => DISTANCE_FAMILIES[0],
-            DistanceLaw::Linear { .. } => DISTANCE_FAMILIES[1],
+            DistanceLaw::Power(_) => DISTANCE_FAMILIES[0],
+            DistanceLaw::Linear(_) => DISTANCE_FAMILIES[1],
             DistanceLaw::Quadratic { .. } => DISTANCE_FAMILIES[2],
         }
     }
@@ -120,17 +112,14 @@ impl DistanceLaw {
     /// The law times `k` (a fitted scale of it).
     pub fn scaled(&self, k: f64) -> DistanceLaw {
         match self.clone() {
-            DistanceLaw::Power {
-                ln_intercept,
-                exponents,
-            } => DistanceLaw::Power {
-                ln_intercept: ln_intercept + k.ln(),
-                exponents,
-            },
-            DistanceLaw::Linear { intercept_mm, coef } => DistanceLaw::Linear {
-                intercept_mm: k * intercept_mm,
-                coef: coef.map(|c| k * c),
-            },
+            DistanceLaw::Power(p) => DistanceLaw::Power(PowerOutput {
+                ln_intercept: p.ln_intercept + k.ln(),
+                ..p
+            }),
+            DistanceLaw::Linear(l) => DistanceLaw::Linear(LinearOutput {
+                intercept_mm: k * l.intercept_mm,
+                coef: l.coef.map(|c| k * c),
+            }),
             DistanceLaw::Quadratic {
                 standardization,
                 coefficients_mm,
@@ -144,23 +133,8 @@ impl DistanceLaw {
     /// `d` and `∂d/∂[I_x, I_y, M_y]` (power: the features must be positive).
     pub fn eval(&self, f: [f64; 3]) -> (f64, [f64; 3]) {
         match self {
-            DistanceLaw::Power {
-                ln_intercept,
-                exponents,
-            } => {
-                let d = (ln_intercept
-                    + exponents
-                        .iter()
-                        .zip(f)
-                        .map(|(e, x)| e * x.ln())
-                        .sum::<f64>())
-                .exp();
-                (d, [0, 1, 2].map(|k| d * exponents[k] / f[k]))
-            }
-            DistanceLaw::Linear { intercept_mm, coef } => (
-                intercept_mm + coef.iter().zip(f).map(|(c, x)| c * x).sum::<f64>(),
-                *coef,
-            ),
+            DistanceLaw::Power(p) => p.eval(f),
+            DistanceLaw::Linear(l) => (l.eval(f), l.coef),
             DistanceLaw::Quadratic {
                 standardization,
                 coefficients_mm,
@@ -178,22 +152,8 @@ impl DistanceLaw {
             ))?,
         };
         match family {
-            "power" => Ok(DistanceLaw::Power {
-                ln_intercept: number(v, p, "ln_intercept")?,
-                exponents: [
-                    number(v, p, "ix_exponent")?,
-                    number(v, p, "iy_exponent")?,
-                    number(v, p, "my_exponent")?,
-                ],
-            }),
-            "linear" => Ok(DistanceLaw::Linear {
-                intercept_mm: number(v, p, "intercept_mm")?,
-                coef: [
-                    number(v, p, "ix_mm_per_g_mm2")?,
-                    number(v, p, "iy_mm_per_g_mm2")?,
-                    number(v, p, "my_mm_per_g_mm")?,
-                ],
-            }),
+            "power" => Ok(DistanceLaw::Power(PowerOutput::read(v, p)?)),
+            "linear" => Ok(DistanceLaw::Linear(LinearOutput::read(v, p)?)),
             "quadratic" => Ok(DistanceLaw::Quadratic {
                 standardization: Standardizer::from_json(v).map_err(|e| format!("{p}.{e}"))?,
                 coefficients_mm: quadratic::coefficients(v, "").map_err(|e| format!("{p}.{e}"))?,
@@ -206,34 +166,20 @@ impl DistanceLaw {
     }
 
     fn to_json(&self) -> serde_json::Value {
-        match self {
-            DistanceLaw::Power {
-                ln_intercept,
-                exponents,
-            } => serde_json::json!({
-                "distance_family": self.family(),
-                "ln_intercept": ln_intercept,
-                "ix_exponent": exponents[0],
-                "iy_exponent": exponents[1],
-                "my_exponent": exponents[2],
-            }),
-            DistanceLaw::Linear { intercept_mm, coef } => serde_json::json!({
-                "distance_family": self.family(),
-                "intercept_mm": intercept_mm,
-                "ix_mm_per_g_mm2": coef[0],
-                "iy_mm_per_g_mm2": coef[1],
-                "my_mm_per_g_mm": coef[2],
-            }),
+        let mut v = match self {
+            DistanceLaw::Power(p) => p.to_json(),
+            DistanceLaw::Linear(l) => l.to_json(),
             DistanceLaw::Quadratic {
                 standardization,
                 coefficients_mm,
             } => serde_json::json!({
-                "distance_family": self.family(),
                 "standardization": standardization.to_json(),
                 "terms": quadratic::TERMS,
                 "coefficients_mm": coefficients_mm,
             }),
-        }
+        };
+        v["distance_family"] = self.family().into();
+        v
     }
 }
 
@@ -260,13 +206,22 @@ impl ComRatio {
         let m = ComRatio {
             distance: DistanceLaw::from_json(&file.parameters)?,
         };
-        // The distance it gives a reference plate where it speaks for its
-        // data must be a length, not an overflow or a centre of mass behind
-        // the handle: parameters no fit of plates or people gives.
         let domain =
             super::domain_of(&file.provenance).map_err(|e| format!("provenance.domain: {e}"))?;
+        m.check_within(domain)?;
+        Ok(m)
+    }
+
+    /// Refuses a law that, at a reference plate within `domain` (all of
+    /// them without one, [`check_points`]), gives no length: an overflow or
+    /// a centre of mass behind the handle, parameters no fit of plates or
+    /// people gives.
+    pub(crate) fn check_within(
+        &self,
+        domain: Option<[[f64; 2]; 3]>,
+    ) -> std::result::Result<(), String> {
         for (f, what) in check_points(domain).map_err(|e| e.to_string())? {
-            let d = m.distance.eval(f).0;
+            let d = self.distance.eval(f).0;
             if !(d.is_finite() && d > 0.0 && d <= super::MAX_PREDICTED_MM) {
                 return Err(format!(
                     "parameters give a centre of mass {d:.4e} mm along the axis for {what}; expected a positive distance of at most {} mm",
@@ -274,7 +229,7 @@ impl ComRatio {
                 ));
             }
         }
-        Ok(m)
+        Ok(())
     }
 
     /// The `parameters` object.
@@ -413,10 +368,10 @@ pub fn fit_prior() -> Result<(ComRatio, [f64; 2])> {
     let y = DVector::from_fn(n, |i, _| (s[i].mass.my_g_mm / s[i].mass.mass_g).ln());
     let beta = super::fit::lstsq(&x, &y)?;
     let model = ComRatio {
-        distance: DistanceLaw::Power {
+        distance: DistanceLaw::Power(PowerOutput {
             ln_intercept: beta[0],
             exponents: [beta[1], beta[2], beta[3]],
-        },
+        }),
     };
     let (mut sq, mut worst, mut count) = (0.0, 0.0f64, 0usize);
     for sample in s.iter().filter(|s| s.shift_mm > 0.0) {
@@ -471,14 +426,14 @@ mod tests {
     /// One law of each distance family.
     fn laws() -> [DistanceLaw; 3] {
         [
-            DistanceLaw::Power {
+            DistanceLaw::Power(PowerOutput {
                 ln_intercept: 0.4,
                 exponents: [0.6, -0.1, -0.15],
-            },
-            DistanceLaw::Linear {
+            }),
+            DistanceLaw::Linear(LinearOutput {
                 intercept_mm: 40.0,
                 coef: [2e-5, 1e-5, 4e-3],
-            },
+            }),
             DistanceLaw::Quadratic {
                 standardization: Standardizer {
                     mean: [3e6, 4e5, 1.5e4],
@@ -588,10 +543,10 @@ mod tests {
         // all reference plates, accepted over a domain of small ones, and
         // a prediction behind the handle is a domain error.
         let m = ComRatio {
-            distance: DistanceLaw::Linear {
+            distance: DistanceLaw::Linear(LinearOutput {
                 intercept_mm: 200.0,
                 coef: [-1e-5, 0.0, 0.0],
-            },
+            }),
         };
         let small = samples().unwrap()[0].mass;
         let mut file = OffsetFile {

@@ -25,7 +25,9 @@
 //! Offsets and errors in mm; features in g·mm², g·mm², g·mm.
 
 use super::data::Dataset;
+use super::linear::LinearOutput;
 use super::offset::{fit_prior, ComRatio, DistanceLaw, OffsetFile, FAMILY};
+use super::power::PowerOutput;
 use super::quadratic;
 use super::standardize::Standardizer;
 use crate::error::{Error, Result};
@@ -199,7 +201,10 @@ fn provenance(
         "training_rmse_offset_mm": training,
         "loo_rmse_offset_mm": loo,
         "errors_over": "the trials of the controllers off the axis",
-        "domain": domain_record(rows),
+        "domain": super::fit::domain_record(
+            domain_of(rows),
+            "the features of the controllers off the axis the offset was fitted to"
+        ),
     })
 }
 
@@ -212,24 +217,22 @@ fn cross_validated(
     prior: &ComRatio,
 ) -> std::result::Result<(ComRatio, f64, f64), String> {
     let model = fit_rows(rows, method, prior)?;
-    let rmse = |m: &ComRatio, of: &dyn Fn(&Row) -> bool| {
-        let (se, n) = rows
-            .iter()
+    // The sum of squared errors of `m` over the rows `of` picks.
+    let squared_errors = |m: &ComRatio, of: &dyn Fn(&Row) -> bool| -> f64 {
+        rows.iter()
             .filter(|r| of(r))
-            .fold((0.0, 0usize), |(se, n), r| {
-                (se + (r.offset_mm - predict(m, r)).powi(2), n + 1)
-            });
-        (se, n)
+            .map(|r| (r.offset_mm - predict(m, r)).powi(2))
+            .sum()
     };
-    let (se, n) = rmse(&model, &|_| true);
-    let training = (se / n.max(1) as f64).sqrt();
+    let n = rows.len().max(1) as f64;
+    let training = (squared_errors(&model, &|_| true) / n).sqrt();
     let mut loo_se = 0.0;
     for &c in off_axis {
         let kept: Vec<Row> = rows.iter().copied().filter(|r| r.controller != c).collect();
         let fold = fit_rows(&kept, method, prior)?;
-        loo_se += rmse(&fold, &|r| r.controller == c).0;
+        loo_se += squared_errors(&fold, &|r| r.controller == c);
     }
-    Ok((model, training, (loo_se / n.max(1) as f64).sqrt()))
+    Ok((model, training, (loo_se / n).sqrt()))
 }
 
 /// `r · d(f)` of one row.
@@ -258,12 +261,8 @@ fn fit_rows(rows: &[Row], method: &str, prior: &ComRatio) -> std::result::Result
         other => return Err(format!("no distance law '{other}'")),
     };
     let m = ComRatio { distance };
-    let file = OffsetFile {
-        family: FAMILY.into(),
-        parameters: m.parameters(),
-        provenance: serde_json::json!({"source": "fit", "description": "a fold", "domain": domain_record(rows)}),
-    };
-    ComRatio::from_file(&file).map_err(|e| format!("the {method} law fitted {e}"))?;
+    m.check_within(Some(domain_of(rows)))
+        .map_err(|e| format!("the {method} law fitted {e}"))?;
     Ok(m)
 }
 
@@ -286,10 +285,10 @@ fn least_squares(rows: &[Row], method: &str) -> Result<DistanceLaw> {
     let y = DVector::from_fn(rows.len(), |i, _| rows[i].offset_mm);
     let b = super::fit::lstsq(&design, &y)?;
     Ok(if method == "linear" {
-        DistanceLaw::Linear {
+        DistanceLaw::Linear(LinearOutput {
             intercept_mm: b[0] - (0..3).map(|k| b[k + 1] * s.mean[k] / s.std[k]).sum::<f64>(),
             coef: [0, 1, 2].map(|k| b[k + 1] / s.std[k]),
-        }
+        })
     } else {
         let mut c = [0.0; 10];
         c.copy_from_slice(b.as_slice());
@@ -303,10 +302,10 @@ fn least_squares(rows: &[Row], method: &str) -> Result<DistanceLaw> {
 /// Levenberg–Marquardt on `b = (c0', a, b, c)` of `d = exp(c0' + Σ e_k u_k)`,
 /// `u = ln f − mean(ln f)`, from `start` (a power law).
 fn power(rows: &[Row], start: &DistanceLaw) -> std::result::Result<DistanceLaw, String> {
-    let DistanceLaw::Power {
+    let DistanceLaw::Power(PowerOutput {
         ln_intercept,
         exponents,
-    } = start
+    }) = start
     else {
         return Err("the power fit starts from a power law".into());
     };
@@ -373,30 +372,15 @@ fn power(rows: &[Row], start: &DistanceLaw) -> std::result::Result<DistanceLaw, 
             (cost / n).sqrt()
         ));
     }
-    Ok(DistanceLaw::Power {
+    Ok(DistanceLaw::Power(PowerOutput {
         ln_intercept: b[0] - (0..3).map(|k| b[k + 1] * mean[k]).sum::<f64>(),
         exponents: [b[1], b[2], b[3]],
-    })
+    }))
 }
 
-/// The box of the rows' features, as `provenance.domain` records it (the
-/// offset's law is checked there, see [`ComRatio::from_file`]).
-fn domain_record(rows: &[Row]) -> serde_json::Value {
-    let range = |k: usize| {
-        let lo = rows
-            .iter()
-            .map(|r| r.features[k])
-            .fold(f64::INFINITY, f64::min);
-        let hi = rows
-            .iter()
-            .map(|r| r.features[k])
-            .fold(f64::NEG_INFINITY, f64::max);
-        [lo, hi]
-    };
-    serde_json::json!({
-        "ix_g_mm2": range(0),
-        "iy_g_mm2": range(1),
-        "my_g_mm": range(2),
-        "source": "the features of the controllers off the axis the offset was fitted to",
-    })
+/// The box of the rows' features: where the offset's law is checked
+/// ([`ComRatio::check_within`]) and what `provenance.domain` records.
+fn domain_of(rows: &[Row]) -> [[f64; 2]; 3] {
+    let x: Vec<[f64; 3]> = rows.iter().map(|r| r.features).collect();
+    super::fit::feature_box(&x)
 }

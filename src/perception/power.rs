@@ -29,7 +29,14 @@ pub struct PowerOutput {
 
 impl PowerOutput {
     fn from_json(v: &serde_json::Value, path: &str) -> std::result::Result<Self, String> {
-        let o = v.get(path).ok_or_else(|| format!("{path} is missing"))?;
+        Self::read(
+            v.get(path).ok_or_else(|| format!("{path} is missing"))?,
+            path,
+        )
+    }
+
+    /// Reads the output's fields from `o`, whose path errors name.
+    pub(crate) fn read(o: &serde_json::Value, path: &str) -> std::result::Result<Self, String> {
         Ok(PowerOutput {
             ln_intercept: number(o, path, "ln_intercept")?,
             exponents: [
@@ -40,7 +47,7 @@ impl PowerOutput {
         })
     }
 
-    fn to_json(self) -> serde_json::Value {
+    pub(crate) fn to_json(self) -> serde_json::Value {
         serde_json::json!({
             "ln_intercept": self.ln_intercept,
             "ix_exponent": self.exponents[0],
@@ -50,7 +57,7 @@ impl PowerOutput {
     }
 
     /// Value and gradient: `∂v/∂f_k = v · e_k / f_k`.
-    fn eval(&self, f: [f64; 3]) -> (f64, [f64; 3]) {
+    pub(crate) fn eval(&self, f: [f64; 3]) -> (f64, [f64; 3]) {
         let ln = self.ln_intercept
             + self
                 .exponents

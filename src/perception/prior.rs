@@ -210,10 +210,12 @@ pub(crate) mod tests {
         let read = |m: &ModelFile| ComRatio::from_file(m.offset.as_ref().unwrap()).unwrap();
         let (a, b) = (read(embedded), read(fresh));
         let numbers = |m: &ComRatio| match m.distance {
-            crate::perception::offset::DistanceLaw::Power {
-                ln_intercept,
-                exponents,
-            } => [ln_intercept, exponents[0], exponents[1], exponents[2]],
+            crate::perception::offset::DistanceLaw::Power(p) => [
+                p.ln_intercept,
+                p.exponents[0],
+                p.exponents[1],
+                p.exponents[2],
+            ],
             ref other => panic!("the prior's distance law is a power law, not {other:?}"),
         };
         for (x, y) in numbers(&a).iter().zip(numbers(&b)) {

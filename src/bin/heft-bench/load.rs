@@ -7,10 +7,9 @@
 //! percentile, max) and the catalog's.
 
 use crate::design::summary;
-use crate::serve::{design, open_session};
+use crate::serve::{design, open_session, p95, start_server};
 use clap::Args;
 use heft::serve::client::call;
-use heft::serve::{ServeOptions, Server};
 use serde_json::{json, Value};
 use std::net::SocketAddr;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -48,16 +47,6 @@ fn body(outline: &str, s: usize, k: usize, every: usize) -> Value {
            "target": {"size": {"length_mm": l, "width_mm": w}}})
 }
 
-fn ms(d: Duration) -> f64 {
-    d.as_secs_f64() * 1e3
-}
-
-fn p95(mut v: Vec<Duration>) -> f64 {
-    v.sort();
-    let i = (v.len() * 95).div_ceil(100).saturating_sub(1);
-    v.get(i).map_or(0.0, |d| ms(*d))
-}
-
 /// One session's changes: each request's time and whether it asked what
 /// it would take.
 fn session(addr: SocketAddr, a: &BenchLoadArgs, s: usize) -> anyhow::Result<Vec<(Duration, bool)>> {
@@ -81,12 +70,7 @@ pub fn run(a: &BenchLoadArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()
             "expected 1 to 500 sessions, 1 to 1000 changes"
         )
     );
-    let server = Server::bind(ServeOptions {
-        addr: SocketAddr::from(([127, 0, 0, 1], 0)),
-        ..ServeOptions::default()
-    })?;
-    let addr = server.addr();
-    std::thread::spawn(move || server.run());
+    let addr = start_server()?;
     let done = AtomicBool::new(false);
     let t = Instant::now();
     let (results, catalog) = std::thread::scope(|scope| {

@@ -50,6 +50,17 @@ fn bounds() -> Vec<[f64; 4]> {
     v
 }
 
+/// `heft serve` started in-process on a free loopback port; its address.
+pub(crate) fn start_server() -> anyhow::Result<SocketAddr> {
+    let server = Server::bind(ServeOptions {
+        addr: SocketAddr::from(([127, 0, 0, 1], 0)),
+        ..ServeOptions::default()
+    })?;
+    let addr = server.addr();
+    std::thread::spawn(move || server.run());
+    Ok(addr)
+}
+
 /// Opens a session; its id.
 pub(crate) fn open_session(addr: SocketAddr) -> anyhow::Result<String> {
     let s = call(addr, "POST", "/api/sessions", b"", "")?;
@@ -142,7 +153,8 @@ fn timed_sweep(
     Ok(s)
 }
 
-fn p95(mut v: Vec<Duration>) -> f64 {
+/// The 95th percentile of `v`, ms.
+pub(crate) fn p95(mut v: Vec<Duration>) -> f64 {
     v.sort();
     let i = (v.len() * 95).div_ceil(100).saturating_sub(1);
     v.get(i).map_or(0.0, |d| d.as_secs_f64() * 1e3)
@@ -154,12 +166,7 @@ pub fn run(a: &BenchServeArgs, out: &mut dyn std::io::Write) -> anyhow::Result<(
         (1..=100).contains(&a.rounds),
         heft::error::Error::invalid("--rounds", "expected 1 to 100")
     );
-    let server = Server::bind(ServeOptions {
-        addr: SocketAddr::from(([127, 0, 0, 1], 0)),
-        ..ServeOptions::default()
-    })?;
-    let addr = server.addr();
-    std::thread::spawn(move || server.run());
+    let addr = start_server()?;
     let open = || open_session(addr);
     writeln!(
         out,
