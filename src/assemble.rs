@@ -118,12 +118,7 @@ pub fn bare(m: &Makeup, grid: &Grid, balls: &[bool], beta: &[f64]) -> Result<Des
         outline: m.outline.ring.clone(),
         handle: m.outline.handle,
         material: m.material.clone(),
-        weight: WeightRecord {
-            name: m.weight.name.clone(),
-            diameter_mm: m.weight.diameter_mm,
-            density_g_per_cm3: m.weight.density_g_per_cm3,
-            mass_g: m.weight.mass_g(),
-        },
+        weight: WeightRecord::of(m.weight),
         cells,
     };
     let props = controller.mass_properties();

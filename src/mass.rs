@@ -8,6 +8,9 @@
 //! A solid ball of radius `r` at `(cx, cy, cz)`: `m = ρ 4/3 π r³`,
 //! `I_x = m (cy² + cz² + 2r²/5)`, `I_y = m (cx² + cz² + 2r²/5)`, `M_y = m cy`,
 //! `I_xy = m cx cy`.
+//! A hex nut (a hexagonal prism with a hole) at the same place: the same
+//! with its own `∫(y² + z²) dm / m` ([`Weight::gyration_mm2`]) for `2r²/5`;
+//! its socket is a regular hexagon, whose area moments are its ring's.
 //! A prism of height `h` centred at `z = zc` (a printed plate's sealed
 //! cavity) adds `A h zc²` to `∫z² dV`.
 //!
@@ -17,6 +20,7 @@
 
 use crate::geometry::{AreaMoments, Point};
 use crate::material::{Material, Weight};
+use heft_formats::SocketShape;
 use serde::{Deserialize, Serialize};
 use std::ops::{Add, Mul, Neg, Sub};
 
@@ -89,11 +93,11 @@ impl MassProperties {
         Self::ball_at(center, 0.0, weight)
     }
 
-    /// A solid ball of `weight` centred at `center`, `z_mm` above the mid-plane.
+    /// A weight (a solid ball or a nut) centred at `center`, `z_mm` above
+    /// the mid-plane.
     pub fn ball_at(center: Point, z_mm: f64, weight: &Weight) -> Self {
-        let r = weight.diameter_mm / 2.0;
         let m = weight.mass_g();
-        let k = 0.4 * r * r + z_mm * z_mm;
+        let k = weight.gyration_mm2() + z_mm * z_mm;
         MassProperties {
             mass_g: m,
             ix_g_mm2: m * (center[1] * center[1] + k),
@@ -110,9 +114,10 @@ impl MassProperties {
     /// the cavity's floor). `material` is the plate as it holds the balls
     /// ([`Material::for_weight`]).
     pub fn ball_in_socket(center: Point, material: &Material, weight: &Weight) -> Self {
-        let disc = AreaMoments::disc(
+        let disc = socket_moments(
             center,
-            material.socket_diameter_mm(weight.diameter_mm) / 2.0,
+            material.socket_diameter_mm(weight),
+            Material::socket_shape(weight),
         );
         let rho = material.density_g_per_mm3();
         match material.cavity(weight) {
@@ -125,7 +130,7 @@ impl MassProperties {
     }
 
     /// A plate cut from `outline` with square holes `(centre, side_mm)` and
-    /// round sockets `(centre, diameter_mm)` of `depth`, `t_mm` thick of
+    /// sockets `(centre, diameter_mm, shape)` of `depth`, `t_mm` thick of
     /// `rho_g_per_mm3`, plus a ball of `weight` in each of `balls`: the part
     /// as made and assembled.
     #[expect(
@@ -135,7 +140,7 @@ impl MassProperties {
     pub(crate) fn cut_plate(
         outline: &[Point],
         holes: impl IntoIterator<Item = (Point, f64)>,
-        sockets: impl IntoIterator<Item = (Point, f64)>,
+        sockets: impl IntoIterator<Item = (Point, f64, SocketShape)>,
         depth: SocketDepth,
         t_mm: f64,
         rho_g_per_mm3: f64,
@@ -147,8 +152,8 @@ impl MassProperties {
             area = area - AreaMoments::square(c, side);
         }
         let mut voids = Self::default();
-        for (c, d) in sockets {
-            let disc = AreaMoments::disc(c, d / 2.0);
+        for (c, d, shape) in sockets {
+            let disc = socket_moments(c, d, shape);
             match depth {
                 SocketDepth::Through => area = area - disc,
                 SocketDepth::Sealed {
@@ -245,6 +250,22 @@ impl std::iter::Sum for MassProperties {
     }
 }
 
+/// Area moments of a socket of `diameter_mm` (a hexagon's across corners)
+/// centred at `center`: a disc's closed form, or the hexagon's ring.
+pub(crate) fn socket_moments(center: Point, diameter_mm: f64, shape: SocketShape) -> AreaMoments {
+    match shape {
+        SocketShape::Circle => AreaMoments::disc(center, diameter_mm / 2.0),
+        SocketShape::Hexagon => AreaMoments::of_ring(
+            &heft_formats::Socket {
+                center_mm: center,
+                diameter_mm,
+                shape,
+            }
+            .ring(6),
+        ),
+    }
+}
+
 /// Side of the centred square that carves a ratio `beta` of a cell of side
 /// `cell_size_mm` (`β` = carved area / cell area), mm.
 pub fn square_side_mm(cell_size_mm: f64, beta: f64) -> f64 {
@@ -328,7 +349,7 @@ mod tests {
         let cut = MassProperties::cut_plate(
             &outer,
             [([-20.0, 100.0], 9.0)],
-            [([30.0, 150.0], 9.1)],
+            [([30.0, 150.0], 9.1, SocketShape::Circle)],
             SocketDepth::Through,
             mat.thickness_mm,
             mat.density_g_per_mm3(),
@@ -360,7 +381,7 @@ mod tests {
         let sealed = MassProperties::cut_plate(
             &outer,
             [],
-            [(at, c.diameter_mm)],
+            [(at, c.diameter_mm, SocketShape::Circle)],
             depth,
             t,
             rho,
@@ -377,7 +398,7 @@ mod tests {
         let through = MassProperties::cut_plate(
             &outer,
             [],
-            [(at, c.diameter_mm)],
+            [(at, c.diameter_mm, SocketShape::Circle)],
             SocketDepth::Through,
             t,
             rho,
@@ -393,6 +414,36 @@ mod tests {
     }
 
     proptest! {
+        /// A nut anywhere in its hexagonal socket: the nut's own inertia and
+        /// the hexagon's plate, each against a fine polygon's integration.
+        #[test]
+        fn a_nut_in_its_socket_is_the_nut_less_its_hexagon(x in -80.0f64..80.0, y in 20.0f64..300.0) {
+            let cat = Catalog::builtin();
+            let (mdf, nut) = cat.plate("mdf-5.5", "nut-m6", crate::material::Fit::Glue).unwrap();
+            let got = MassProperties::ball_in_socket([x, y], &mdf, &nut);
+            // The hexagon of the socket, 10.1 mm across flats.
+            let r = 10.1 / 3f64.sqrt();
+            let hex: Vec<Point> = (0..6).map(|k| {
+                let a = f64::from(k) * std::f64::consts::PI / 3.0;
+                [x + r * a.cos(), y + r * a.sin()]
+            }).collect();
+            let plate = MassProperties::plate(&AreaMoments::of_ring(&hex), &mdf);
+            // The nut: a hexagon 10 mm across flats less a 5.35 mm hole,
+            // integrated as rings, at its catalogue mass.
+            let rn = 10.0 / 3f64.sqrt();
+            let body: Vec<Point> = (0..6).map(|k| {
+                let a = f64::from(k) * std::f64::consts::PI / 3.0;
+                [x + rn * a.cos(), y + rn * a.sin()]
+            }).collect();
+            let hole = circle_ring([x, y], 5.35 / 2.0, 20000);
+            let ring = AreaMoments::of_polygon(&Polygon { outer: body, holes: vec![hole] });
+            let t = 5.2;
+            let rho = 2.617 / (ring.area_mm2 * t);
+            let own = MassProperties::prism(&ring, t, rho);
+            let want = own - plate;
+            prop_assert!(got.max_rel_diff(&want) < 1e-6, "{:?} vs {:?}", got, want);
+        }
+
         /// Cutting a rectangle in two at any height: the parts add up to the whole.
         #[test]
         fn mass_properties_add_up(x0 in -200.0f64..0.0, w in 1.0f64..300.0, y0 in -100.0f64..100.0,

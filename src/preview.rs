@@ -468,17 +468,36 @@ fn holes(d: &Design) -> Group {
     g
 }
 
-/// The balls (`id="balls"`).
+/// The balls, or a nut's hexagons (`id="balls"`).
 fn balls(d: &Design) -> Group {
     let mut g = Group::new().set("id", "balls");
+    let nut = !d.controller.weight.weight().is_ball();
     for b in &d.cut.balls {
-        g = g.add(
-            Circle::new()
-                .set("cx", b.center_mm[0])
-                .set("cy", -b.center_mm[1])
-                .set("r", b.diameter_mm / 2.0)
-                .set("fill", "#444"),
-        );
+        g = if nut {
+            let corners = heft_formats::Socket {
+                center_mm: b.center_mm,
+                diameter_mm: b.diameter_mm * 2.0 / 3f64.sqrt(),
+                shape: heft_formats::SocketShape::Hexagon,
+            }
+            .ring(6);
+            let points: Vec<String> = corners
+                .iter()
+                .map(|p| format!("{:.3},{:.3}", p[0], -p[1]))
+                .collect();
+            g.add(
+                svg::node::element::Polygon::new()
+                    .set("points", points.join(" "))
+                    .set("fill", "#444"),
+            )
+        } else {
+            g.add(
+                Circle::new()
+                    .set("cx", b.center_mm[0])
+                    .set("cy", -b.center_mm[1])
+                    .set("r", b.diameter_mm / 2.0)
+                    .set("fill", "#444"),
+            )
+        };
     }
     g
 }
@@ -492,7 +511,15 @@ fn legend_items(
         ("plate", "#f3e3c3", "fill"),
         ("handle (taped)", "#9a9a9a", "fill"),
         ("carved square", "#1f4e9c", "stroke"),
-        ("ball", "#444", "fill"),
+        (
+            if d.controller.weight.weight().is_ball() {
+                "ball"
+            } else {
+                "hex nut"
+            },
+            "#444",
+            "fill",
+        ),
     ];
     if d.target().is_some() {
         items.push(("target size", TARGET_COLOUR, "band"));
@@ -538,9 +565,10 @@ fn captions(d: &Design) -> [String; 3] {
     [
         sizes,
         format!(
-            "{:.1} g, {} balls ({}), {} carvings, {} {:.1} mm",
+            "{:.1} g, {} {}s ({}), {} carvings, {} {:.1} mm",
             d.mass_properties.mass_g,
             d.cut.balls.len(),
+            d.controller.weight.weight().noun(),
             d.controller.weight.name,
             d.cut.holes.len(),
             d.controller.material.name,

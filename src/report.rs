@@ -10,8 +10,8 @@ pub fn render(d: &Design, timings: Option<&StageTimings>) -> String {
     let (Some(c), Some(r), Some(target)) = (&d.result.costs, &d.result.reachable, d.target())
     else {
         return format!(
-            "heft controller — {} in {}, {} balls; mass {:.1} g; perceived {:.1} x {:.1} mm (not optimized)\n",
-            d.controller.name, d.controller.material.name, d.cut.balls.len(), d.mass_properties.mass_g, d.result.predicted.length_mm, d.result.predicted.width_mm
+            "heft controller — {} in {}, {} {}s; mass {:.1} g; perceived {:.1} x {:.1} mm (not optimized)\n",
+            d.controller.name, d.controller.material.name, d.cut.balls.len(), d.controller.weight.weight().noun(), d.mass_properties.mass_g, d.result.predicted.length_mm, d.result.predicted.width_mm
         );
     };
     sizes(&mut s, d, target);
@@ -30,8 +30,11 @@ pub fn render(d: &Design, timings: Option<&StageTimings>) -> String {
 fn sizes(s: &mut String, d: &Design, target: crate::outline::ShapeSize) {
     let _ = writeln!(
         s,
-        "heft design — outline {} in {}, {} balls",
-        d.controller.name, d.controller.material.name, d.controller.weight.name
+        "heft design — outline {} in {}, {} {}s",
+        d.controller.name,
+        d.controller.material.name,
+        d.controller.weight.name,
+        d.controller.weight.weight().noun()
     );
     let _ = writeln!(
         s,
@@ -105,7 +108,8 @@ fn make_up(s: &mut String, d: &Design) {
     }
     let _ = writeln!(
         s,
-        "  balls      {} × {} ({:.2} g each)",
+        "  {:<11}{} × {} ({:.2} g each)",
+        format!("{}s", d.controller.weight.weight().noun()),
         d.cut.balls.len(),
         d.controller.weight.name,
         d.controller.weight.mass_g
@@ -120,10 +124,11 @@ fn make_up(s: &mut String, d: &Design) {
     if let Some(p) = d.part().printed {
         let _ = writeln!(
             s,
-            "  print      {}; pause at {:.2} mm (before layer {}) to drop the balls in (controller.3mf carries both)",
+            "  print      {}; pause at {:.2} mm (before layer {}) to drop the {}s in (controller.3mf carries both)",
             heft_formats::print_settings::summary(&p),
             p.pause_z_mm,
-            p.pause_layer
+            p.pause_layer,
+            d.controller.weight.weight().noun()
         );
     }
 }

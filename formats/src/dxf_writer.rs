@@ -17,7 +17,9 @@
 use crate::kerf::compensate;
 use crate::layers::{micrometre as um, CUT_INNER, CUT_OUTER, LASER_LAYERS, MARK, MARK_SCALE};
 use crate::marks::{self, Label};
-use crate::{DxfVersion, ExportOptions, Exporter, FormatError, LabelStyle, Part, Point};
+use crate::{
+    DxfVersion, ExportOptions, Exporter, FormatError, LabelStyle, Part, Point, SocketShape,
+};
 use dxf::entities::{Circle, Entity, EntityType, LwPolyline, Polyline, Text, Vertex};
 use dxf::enums::{AcadVersion, Units};
 use dxf::tables::Layer;
@@ -143,8 +145,13 @@ pub fn drawing(part: &Part, options: &ExportOptions) -> Result<Drawing, FormatEr
         polyline(&mut d, version, LAYER_CUT_INNER, &h.corners(), true);
     }
     for s in &part.sockets {
-        let c = Circle::new(point(s.center_mm), um(s.diameter_mm / 2.0));
-        d.add_entity(entity(LAYER_CUT_INNER, EntityType::Circle(c)));
+        match s.shape {
+            SocketShape::Circle => {
+                let c = Circle::new(point(s.center_mm), um(s.diameter_mm / 2.0));
+                d.add_entity(entity(LAYER_CUT_INNER, EntityType::Circle(c)));
+            }
+            SocketShape::Hexagon => polyline(&mut d, version, LAYER_CUT_INNER, &s.ring(6), true),
+        }
     }
     polyline(&mut d, version, LAYER_CUT_OUTER, &part.outline, true);
     Ok(d)
@@ -277,5 +284,41 @@ mod tests {
             .entities()
             .any(|e| e.common.layer == LAYER_CUT_OUTER
                 && matches!(e.specific, EntityType::Polyline(_))));
+    }
+
+    #[test]
+    fn a_nut_socket_is_a_closed_hexagon() {
+        let part = crate::tests::nut_sample_part();
+        let mut buf = Vec::new();
+        Dxf.write(&part, &ExportOptions::default(), &mut buf)
+            .unwrap();
+        let d = Drawing::load(&mut buf.as_slice()).unwrap();
+        let inner: Vec<&Entity> = d
+            .entities()
+            .filter(|e| e.common.layer == LAYER_CUT_INNER)
+            .collect();
+        assert!(!inner
+            .iter()
+            .any(|e| matches!(e.specific, EntityType::Circle(_))));
+        let hexagons: Vec<&LwPolyline> = inner
+            .iter()
+            .filter_map(|e| match &e.specific {
+                EntityType::LwPolyline(p) if p.vertices.len() == 6 => Some(p),
+                _ => None,
+            })
+            .collect();
+        assert_eq!(hexagons.len(), part.sockets.len());
+        for h in hexagons {
+            assert!(h.is_closed());
+            let ys: Vec<f64> = h.vertices.iter().map(|v| v.y).collect();
+            let xs: Vec<f64> = h.vertices.iter().map(|v| v.x).collect();
+            let span = |v: &[f64]| {
+                v.iter().copied().fold(f64::MIN, f64::max)
+                    - v.iter().copied().fold(f64::MAX, f64::min)
+            };
+            // 10.1 mm across flats (along y), 11.66 across corners (x), to the file's 0.001 mm.
+            assert!((span(&ys) - 10.1).abs() < 2e-3, "{}", span(&ys));
+            assert!((span(&xs) - 10.1 * 2.0 / 3f64.sqrt()).abs() < 2e-3);
+        }
     }
 }

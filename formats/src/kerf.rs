@@ -1,12 +1,13 @@
 //! Kerf compensation for laser cutting: the beam removes a strip `kerf` wide
 //! centred on the path, so the outline's path is offset outward by `kerf/2`
 //! (clipper2, mitred corners, `Milli` scale) and every hole's path inward by
-//! `kerf/2`: squares lose `kerf` of side, sockets `kerf` of diameter.
+//! `kerf/2`: squares lose `kerf` of side, round sockets `kerf` of diameter,
+//! hexagonal ones `kerf` across flats.
 //!
 //! # Units
 //! mm.
 
-use crate::{FormatError, Part, Point};
+use crate::{FormatError, Part, Point, SocketShape};
 use clipper2::{EndType, JoinType, Milli, Paths};
 
 /// Largest kerf accepted, mm.
@@ -49,7 +50,12 @@ pub fn compensate(part: &Part, kerf_mm: f64) -> Result<Part, FormatError> {
         }
     }
     for s in &mut out.sockets {
-        s.diameter_mm -= kerf_mm;
+        // Each side moves in by kerf/2: a circle's diameter and a hexagon's
+        // width across flats lose the kerf, its corners' diameter 2/√3 of it.
+        s.diameter_mm -= match s.shape {
+            SocketShape::Circle => kerf_mm,
+            SocketShape::Hexagon => kerf_mm * 2.0 / 3f64.sqrt(),
+        };
     }
     Ok(out)
 }
@@ -71,5 +77,15 @@ mod tests {
         assert!((k.holes[0].side_mm - (p.holes[0].side_mm - 0.2)).abs() < 1e-12);
         assert!((k.sockets[0].diameter_mm - (p.sockets[0].diameter_mm - 0.2)).abs() < 1e-12);
         assert!(compensate(&p, -1.0).is_err());
+    }
+
+    #[test]
+    fn a_hexagon_loses_the_kerf_across_its_flats() {
+        let p = crate::tests::nut_sample_part();
+        let k = compensate(&p, 0.2).unwrap();
+        assert!(
+            (k.sockets[0].across_flats_mm() - (p.sockets[0].across_flats_mm() - 0.2)).abs() < 1e-12
+        );
+        assert_eq!(k.sockets[0].shape, crate::SocketShape::Hexagon);
     }
 }

@@ -232,23 +232,93 @@ impl SquareHole {
     }
 }
 
-/// A circular through hole that holds a ball.
+/// The shape of a socket.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SocketShape {
+    /// A circle of the socket's diameter: it holds a ball.
+    #[default]
+    Circle,
+    /// A regular hexagon whose corners lie on the circle of the socket's
+    /// diameter, two of them on the line through its centre parallel to `x`
+    /// (its flats parallel to `x`): it holds a hex nut.
+    Hexagon,
+}
+
+impl SocketShape {
+    /// Whether this is the circle (the default, not written to JSON).
+    pub fn is_circle(&self) -> bool {
+        *self == SocketShape::Circle
+    }
+}
+
+/// A through hole (or a printed plate's sealed cavity) that holds a ball or
+/// a hex nut.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Socket {
     /// Centre, mm.
     pub center_mm: Point,
-    /// Diameter, mm.
+    /// Diameter of the circle, or of the hexagon's corners (across
+    /// corners), mm.
     pub diameter_mm: f64,
+    /// Circle or hexagon; default circle.
+    #[serde(default, skip_serializing_if = "SocketShape::is_circle")]
+    pub shape: SocketShape,
 }
 
-/// A ball pressed into a socket, centred on the mid-plane.
+impl Socket {
+    /// A circular socket.
+    pub fn circle(center_mm: Point, diameter_mm: f64) -> Self {
+        Socket {
+            center_mm,
+            diameter_mm,
+            shape: SocketShape::Circle,
+        }
+    }
+
+    /// The socket's width across flats, mm: a hexagon's `d √3 / 2`, a
+    /// circle's diameter.
+    pub fn across_flats_mm(&self) -> f64 {
+        match self.shape {
+            SocketShape::Circle => self.diameter_mm,
+            SocketShape::Hexagon => self.diameter_mm * 3f64.sqrt() / 2.0,
+        }
+    }
+
+    /// Area, mm²: `π d² / 4`, or the hexagon's `3 √3 d² / 8`.
+    pub fn area_mm2(&self) -> f64 {
+        match self.shape {
+            SocketShape::Circle => std::f64::consts::PI * self.diameter_mm * self.diameter_mm / 4.0,
+            SocketShape::Hexagon => 3.0 * 3f64.sqrt() * self.diameter_mm * self.diameter_mm / 8.0,
+        }
+    }
+
+    /// The boundary, counter-clockwise: the hexagon's 6 corners (from the
+    /// one on `+x`), or a circle of `circle_segments` corners on it.
+    pub fn ring(&self, circle_segments: usize) -> Vec<Point> {
+        let n = match self.shape {
+            SocketShape::Circle => circle_segments.max(3),
+            SocketShape::Hexagon => 6,
+        };
+        let (c, r) = (self.center_mm, self.diameter_mm / 2.0);
+        (0..n)
+            .map(|i| {
+                let a = std::f64::consts::TAU * i as f64 / n as f64;
+                [c[0] + r * a.cos(), c[1] + r * a.sin()]
+            })
+            .collect()
+    }
+}
+
+/// A ball (or a hex nut, in a hexagonal socket) pressed into a socket,
+/// centred on the mid-plane.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Ball {
     /// Number on the assembly sheet, from 1.
     pub number: usize,
     /// Centre, mm.
     pub center_mm: Point,
-    /// Diameter, mm.
+    /// Diameter of a ball, or a nut's width across flats, mm.
     pub diameter_mm: f64,
 }
 
@@ -302,9 +372,40 @@ pub struct Part {
     /// Whether the balls are pressed into press-fit sockets (else glued).
     #[serde(default)]
     pub press_fit: bool,
+    /// The hex nut every socket holds, when the weights are nuts; none for
+    /// balls.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub nut: Option<NutSize>,
+}
+
+/// A hex nut's size, as the writers and the sheet need it.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct NutSize {
+    /// Width across flats, mm.
+    pub across_flats_mm: f64,
+    /// Thickness, mm.
+    pub thickness_mm: f64,
 }
 
 impl Part {
+    /// What one weight is called: "ball", or "nut".
+    pub fn weight_noun(&self) -> &'static str {
+        if self.nut.is_some() {
+            "nut"
+        } else {
+            "ball"
+        }
+    }
+
+    /// A weight's height through the plate: a ball's diameter, a nut's
+    /// thickness, mm (0 without weights).
+    pub fn weight_height_mm(&self) -> f64 {
+        match self.nut {
+            Some(n) => n.thickness_mm,
+            None => self.balls.first().map_or(0.0, |b| b.diameter_mm),
+        }
+    }
+
     /// Bounding box `[x0, y0, x1, y1]` of the outline, mm.
     pub fn bbox(&self) -> [f64; 4] {
         self.outline
@@ -332,11 +433,7 @@ impl Part {
             .abs()
             / 2.0;
         let holes: f64 = self.holes.iter().map(|h| h.side_mm * h.side_mm).sum();
-        let sockets: f64 = self
-            .sockets
-            .iter()
-            .map(|s| std::f64::consts::PI * s.diameter_mm * s.diameter_mm / 4.0)
-            .sum();
+        let sockets: f64 = self.sockets.iter().map(Socket::area_mm2).sum();
         outer - holes - sockets
     }
 
@@ -348,11 +445,7 @@ impl Part {
         match &self.printed {
             None => net,
             Some(p) => {
-                let sockets: f64 = self
-                    .sockets
-                    .iter()
-                    .map(|s| std::f64::consts::PI * s.diameter_mm * s.diameter_mm / 4.0)
-                    .sum();
+                let sockets: f64 = self.sockets.iter().map(Socket::area_mm2).sum();
                 net + sockets * (self.thickness_mm - (p.cavity_top_mm - p.cavity_floor_mm))
             }
         }
@@ -387,14 +480,8 @@ pub(crate) mod tests {
                 },
             ],
             sockets: vec![
-                Socket {
-                    center_mm: [-15.0, 100.0],
-                    diameter_mm: 9.1,
-                },
-                Socket {
-                    center_mm: [15.0, 100.0],
-                    diameter_mm: 9.1,
-                },
+                Socket::circle([-15.0, 100.0], 9.1),
+                Socket::circle([15.0, 100.0], 9.1),
             ],
             balls: vec![
                 Ball {
@@ -416,7 +503,27 @@ pub(crate) mod tests {
             handle_rect_mm: [-15.0, -40.0, 15.0, 40.0],
             printed: None,
             press_fit: false,
+            nut: None,
         }
+    }
+
+    /// [`sample_part`] with M6 nuts (10 mm across flats, 5.2 mm thick) in
+    /// hexagonal sockets 10.1 mm across flats.
+    pub(crate) fn nut_sample_part() -> Part {
+        let mut part = sample_part();
+        for s in &mut part.sockets {
+            s.shape = SocketShape::Hexagon;
+            s.diameter_mm = 10.1 * 2.0 / 3f64.sqrt();
+        }
+        for b in &mut part.balls {
+            b.diameter_mm = 10.0;
+        }
+        part.weight = "nut-m6".into();
+        part.nut = Some(NutSize {
+            across_flats_mm: 10.0,
+            thickness_mm: 5.2,
+        });
+        part
     }
 
     /// [`sample_part`] printed: 11.8 mm thick, its sockets sealed cavities

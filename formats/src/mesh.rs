@@ -24,7 +24,7 @@
 //! mm, handle frame; the plate spans `z ∈ [−t/2, t/2]`.
 
 use crate::plane::orient;
-use crate::{FormatError, Part, Point};
+use crate::{FormatError, Part, Point, Socket, SocketShape};
 use spade::{ConstrainedDelaunayTriangulation, Point2, Triangulation};
 
 /// A triangle mesh.
@@ -95,14 +95,21 @@ pub fn face_rings(part: &Part, circle_segments: usize) -> Vec<Vec<Point>> {
     );
     if part.printed.is_none() {
         for s in &part.sockets {
-            rings.push(equal_area_polygon(
-                s.center_mm,
-                s.diameter_mm / 2.0,
-                circle_segments,
-            ));
+            rings.push(socket_ring(s, circle_segments));
         }
     }
     rings
+}
+
+/// A socket's ring in a mesh: a circle's polygon of equal area, a
+/// hexagon's own six corners.
+fn socket_ring(s: &Socket, circle_segments: usize) -> Vec<Point> {
+    match s.shape {
+        SocketShape::Circle => {
+            equal_area_polygon(s.center_mm, s.diameter_mm / 2.0, circle_segments)
+        }
+        SocketShape::Hexagon => s.ring(6),
+    }
 }
 
 /// The 2D triangulation of the part's face: vertices and CCW triangles.
@@ -285,7 +292,7 @@ pub fn plate_mesh(part: &Part, circle_segments: usize) -> Result<Mesh, FormatErr
     if let Some(p) = &part.printed {
         let (z0, z1) = (p.cavity_floor_mm - h, p.cavity_top_mm - h);
         for s in &part.sockets {
-            let ring = equal_area_polygon(s.center_mm, s.diameter_mm / 2.0, circle_segments);
+            let ring = socket_ring(s, circle_segments);
             add_void_prism(&mut mesh, &ring, z0, z1)?;
         }
     }
@@ -333,6 +340,25 @@ mod tests {
             "{} vs {exact}",
             m.volume_mm3()
         );
+    }
+
+    #[test]
+    fn a_nut_plate_mesh_has_its_hexagons_exactly() {
+        // Through sockets and sealed cavities: the hexagon is its own ring,
+        // so the volume is exact whatever the circle segments.
+        let mut part = crate::tests::nut_sample_part();
+        for segments in [6, 48] {
+            let m = plate_mesh(&part, segments).unwrap();
+            assert!(m.is_closed_and_oriented());
+            let exact = part.net_area_mm2() * part.thickness_mm;
+            assert!((m.volume_mm3() - exact).abs() < 1e-6 * exact);
+        }
+        let printed = crate::tests::printed_sample_part().printed;
+        part.thickness_mm = 11.8;
+        part.printed = printed;
+        let m = plate_mesh(&part, 48).unwrap();
+        assert!(m.is_closed_and_oriented());
+        assert!((m.volume_mm3() - part.volume_mm3()).abs() < 1e-6 * part.volume_mm3());
     }
 
     /// Twice the signed area of every triangle of `face`, mm².

@@ -152,21 +152,20 @@ impl Page {
     }
 }
 
-fn circle(c: Point, r: f64) -> Vec<Point> {
-    (0..48)
-        .map(|i| {
-            let a = std::f64::consts::TAU * i as f64 / 48.0;
-            [c[0] + r * a.cos(), c[1] + r * a.sin()]
-        })
-        .collect()
-}
-
-/// One line of the ball table.
-pub fn ball_row(number: usize, from_handle: Point, from_corner: Point) -> String {
+/// One line of the table of weights, each a `noun` ("ball" or "nut").
+pub fn weight_row(noun: &str, number: usize, from_handle: Point, from_corner: Point) -> String {
     format!(
-        "ball {number:>3}    x {:>8.1}   y {:>8.1}    |    x {:>8.1}   y {:>8.1}",
+        "{noun} {number:>3}    x {:>8.1}   y {:>8.1}    |    x {:>8.1}   y {:>8.1}",
         from_handle[0], from_handle[1], from_corner[0], from_corner[1]
     )
+}
+
+/// `word` with its first letter in upper case.
+fn title_case(word: &str) -> String {
+    let mut c = word.chars();
+    c.next()
+        .map(|f| f.to_uppercase().chain(c).collect())
+        .unwrap_or_default()
 }
 
 /// The pages of the sheet: the summary with the steps and the ball table,
@@ -256,6 +255,7 @@ pub fn steps(part: &Part) -> Vec<String> {
 /// The steps of a printed plate: slice, pause, drop the balls in.
 fn print_steps(part: &Part, p: &crate::Printed) -> Vec<String> {
     let n = part.balls.len();
+    let noun = part.weight_noun();
     let mut out: Vec<String> = Vec::new();
     out.push(format!(
         "Print controller.3mf in {}: it carries the settings below and stands on the bed as placed. PrusaSlicer:",
@@ -279,19 +279,18 @@ fn print_steps(part: &Part, p: &crate::Printed) -> Vec<String> {
             p.pause_layer, p.pause_z_mm
         ));
         out.push(format!(
-            "At the pause the {n} cavities are open and {:.1} mm deep: drop one {} ball into each, in the order",
+            "At the pause the {n} cavities are open and {:.1} mm deep: drop one {} {noun} into each, in the order",
             p.cavity_top_mm - p.cavity_floor_mm,
             part.weight
         ));
-        let ball = part.balls.first().map_or(0.0, |b| b.diameter_mm);
-        let gap = p.cavity_top_mm - p.cavity_floor_mm - ball;
+        let gap = p.cavity_top_mm - p.cavity_floor_mm - part.weight_height_mm();
         if gap < p.layer_height_mm {
             out.push(
                 "   of the table below (the overview shows the numbers), check each sits on its floor, resume: the"
                     .into(),
             );
             out.push(format!(
-                "   first layer over the cavities closes onto the balls ({gap:.2} mm above them) and holds them, no glue."
+                "   first layer over the cavities closes onto the {noun}s ({gap:.2} mm above them) and holds them, no glue."
             ));
         } else {
             out.push(
@@ -300,7 +299,9 @@ fn print_steps(part: &Part, p: &crate::Printed) -> Vec<String> {
             );
         }
     } else {
-        out.push("This design has no balls: the print needs no pause.".into());
+        out.push(format!(
+            "This design has no {noun}s: the print needs no pause."
+        ));
     }
     out
 }
@@ -308,6 +309,7 @@ fn print_steps(part: &Part, p: &crate::Printed) -> Vec<String> {
 /// The steps of a cut plate: cut, then glue or press the balls in.
 fn cut_steps(part: &Part) -> Vec<String> {
     let n = part.balls.len();
+    let noun = part.weight_noun();
     let mut out: Vec<String> = Vec::new();
     out.push(
         "Cut the plate from controller.dxf or controller.svg: MARK (black) scored first, CUT_INNER"
@@ -318,21 +320,25 @@ fn cut_steps(part: &Part) -> Vec<String> {
         "Print this sheet at 100 % and check the 50 mm scale bar on every page with a ruler."
             .into(),
     );
-    let d = part.sockets.first().map_or(0.0, |s| s.diameter_mm);
+    let d = part.sockets.first().map_or(0.0, |s| s.across_flats_mm());
     let b = part.balls.first().map_or(0.0, |b| b.diameter_mm);
+    let sizes = match part.nut {
+        None => format!("the sockets are {d:.2} mm for {b} mm balls"),
+        Some(_) => format!("the sockets are {d:.2} mm across flats for nuts of {b} mm"),
+    };
     if n > 0 && part.press_fit {
         out.push(format!(
-            "Before the plate, cut one test socket ({d:.2} mm) in a scrap of the same sheet and press a ball in:"
+            "Before the plate, cut one test socket ({d:.2} mm) in a scrap of the same sheet and press a {noun} in:"
         ));
         out.push(
             "   it must hold without cracking the sheet; if it is loose or cracks, adjust --kerf and cut again."
                 .into(),
         );
         out.push(format!(
-            "Lay the template over the plate (join tiles at the overlap lines) and press each of the {n} balls"
+            "Lay the template over the plate (join tiles at the overlap lines) and press each of the {n} {noun}s"
         ));
         out.push(format!(
-            "   into the socket with its number: the sockets are {d:.2} mm for {b} mm balls (a press fit in"
+            "   into the socket with its number: {sizes} (a press fit in"
         ));
         out.push(format!(
             "   {}); press with a flat vise jaw or a clamp, the plate flat on a board.",
@@ -340,17 +346,17 @@ fn cut_steps(part: &Part) -> Vec<String> {
         ));
     } else if n > 0 {
         out.push(format!(
-            "Lay the template over the plate (join tiles at the overlap lines) and glue each of the {n} balls"
+            "Lay the template over the plate (join tiles at the overlap lines) and glue each of the {n} {noun}s"
         ));
         out.push(format!(
-            "   into the socket with its number: the sockets are {d:.2} mm for {b} mm balls, so a drop of"
+            "   into the socket with its number: {sizes}, so a drop of"
         ));
         out.push(
             "   cyanoacrylate (super glue) or hot glue holds each; let it set before handling."
                 .into(),
         );
     } else {
-        out.push("This design has no balls: nothing to glue.".into());
+        out.push(format!("This design has no {noun}s: nothing to glue."));
     }
     out
 }
@@ -432,10 +438,11 @@ fn summary_pages(part: &Part, options: &ExportOptions) -> Vec<Page> {
         9.5,
         false,
         format!(
-            "plate: {} ({} mm); {} balls of {}; outline {:.1} x {:.1} mm",
+            "plate: {} ({} mm); {} {}s of {}; outline {:.1} x {:.1} mm",
             part.material,
             part.thickness_mm,
             part.balls.len(),
+            part.weight_noun(),
             part.weight,
             bb[2] - bb[0],
             bb[3] - bb[1]
@@ -463,7 +470,10 @@ fn summary_pages(part: &Part, options: &ExportOptions) -> Vec<Page> {
         y,
         11.0,
         true,
-        "Ball positions, mm: from the handle centre  |  from the plate's lower-left corner",
+        format!(
+            "{} positions, mm: from the handle centre  |  from the plate's lower-left corner",
+            title_case(part.weight_noun())
+        ),
     );
     y -= 6.0;
     let mut rows_left = rows_in(y - MARGIN_MM - FOOTER_MM, ROW_MM);
@@ -473,7 +483,7 @@ fn summary_pages(part: &Part, options: &ExportOptions) -> Vec<Page> {
             out.push(p);
             p = Page::new();
             y = ph - MARGIN_MM - 6.0;
-            p.text(MARGIN_MM, y, 11.0, true, "Ball positions (continued), mm: from the handle centre  |  from the plate's lower-left corner");
+            p.text(MARGIN_MM, y, 11.0, true, format!("{} positions (continued), mm: from the handle centre  |  from the plate's lower-left corner", title_case(part.weight_noun())));
             y -= 7.0;
             rows_left = ROWS_MORE;
         }
@@ -483,13 +493,19 @@ fn summary_pages(part: &Part, options: &ExportOptions) -> Vec<Page> {
             y,
             9.0,
             false,
-            ball_row(b.number, b.center_mm, from_corner),
+            weight_row(part.weight_noun(), b.number, b.center_mm, from_corner),
         );
         y -= ROW_MM;
         rows_left -= 1;
     }
     if part.balls.is_empty() {
-        p.text(MARGIN_MM, y, 9.0, false, "no balls in this design");
+        p.text(
+            MARGIN_MM,
+            y,
+            9.0,
+            false,
+            format!("no {}s in this design", part.weight_noun()),
+        );
     }
     p.scale_bar(MARGIN_MM, MARGIN_MM);
     out.push(p);
@@ -546,10 +562,7 @@ fn draw_plate(
         .iter()
         .filter(|s| shown(s.center_mm, s.diameter_mm))
     {
-        let ring: Vec<Point> = circle(s.center_mm, s.diameter_mm / 2.0)
-            .into_iter()
-            .map(map)
-            .collect();
+        let ring: Vec<Point> = s.ring(48).into_iter().map(map).collect();
         p.stroke(&ring, true, w(0.6), rgb(0.8, 0.0, 0.0));
     }
     for b in part

@@ -4,12 +4,13 @@
 //! bounded by the outline and, as inner wires, every square hole and (for a
 //! laser-cut plate) every socket; a planar side face per outline and hole
 //! edge; a socket's wall as two half-cylinder faces (`CYLINDRICAL_SURFACE`)
-//! between `CIRCLE` edges — the circles CAD shows as arcs, not splines. No
+//! between `CIRCLE` edges — the circles CAD shows as arcs, not splines — or
+//! a hex nut's socket as six planar faces. No
 //! boolean operations, so hundreds of holes cost milliseconds.
 //!
 //! A printed plate's sockets are sealed cavities: each is a void of the
-//! solid (`BREP_WITH_VOIDS`), a closed shell of a floor disc, a top disc and
-//! the half-cylinder walls, faces turned into the void.
+//! solid (`BREP_WITH_VOIDS`), a closed shell of a floor, a roof and the
+//! socket's walls, faces turned into the void.
 //!
 //! truck's writer leaves the header's `FILE_NAME` malformed (author and
 //! organization as nested lists, which OpenCASCADE reports as unresolved
@@ -21,7 +22,7 @@
 //! mm (`SI_UNIT(.MILLI.,.METRE.)`), handle frame; the plate spans
 //! `z ∈ [−t/2, t/2]`.
 
-use crate::{ExportOptions, Exporter, FormatError, Part, Point};
+use crate::{ExportOptions, Exporter, FormatError, Part, Point, Socket, SocketShape};
 use std::fmt::{Formatter, Result as FmtResult};
 use std::io::Write;
 use truck_modeling::{Line, Plane, Point3, Vector3};
@@ -289,6 +290,15 @@ fn circle_prism(c: Point, r: f64, z0: f64, z1: f64) -> Result<Prism, FormatError
     Ok(Prism { bottom, top, sides })
 }
 
+/// A socket's wall from `z0` to `z1`, facing into the socket: a circle's
+/// two half cylinders, or a hexagon's six planes.
+fn socket_prism(s: &Socket, z0: f64, z1: f64) -> Result<Prism, FormatError> {
+    match s.shape {
+        SocketShape::Circle => circle_prism(s.center_mm, s.diameter_mm / 2.0, z0, z1),
+        SocketShape::Hexagon => polygon_prism(&s.ring(6), z0, z1, false),
+    }
+}
+
 /// The outline with near-duplicate consecutive points merged, CCW.
 fn outline_ring(part: &Part) -> Vec<Point> {
     let mut ring: Vec<Point> = Vec::with_capacity(part.outline.len());
@@ -335,7 +345,7 @@ pub fn solid(part: &Part) -> Result<Solid, FormatError> {
     }
     if part.printed.is_none() {
         for s in &part.sockets {
-            holes.push(circle_prism(s.center_mm, s.diameter_mm / 2.0, z0, z1)?);
+            holes.push(socket_prism(s, z0, z1)?);
         }
     }
     // Bottom (normal −z): the outline clockwise, the holes counter-clockwise.
@@ -373,7 +383,7 @@ pub fn solid(part: &Part) -> Result<Solid, FormatError> {
         let (floor, roof) = (z0 + p.cavity_floor_mm, z0 + p.cavity_top_mm);
         for s in &part.sockets {
             let c = s.center_mm;
-            let cavity = circle_prism(c, s.diameter_mm / 2.0, floor, roof)?;
+            let cavity = socket_prism(s, floor, roof)?;
             // Facing into the void: the floor up, the roof down.
             let mut void = vec![
                 face(
@@ -494,5 +504,20 @@ mod tests {
         assert!(step_text(&part, &ExportOptions::default())
             .unwrap()
             .contains("BREP_WITH_VOIDS"));
+    }
+
+    #[test]
+    fn a_nut_socket_is_six_planar_walls() {
+        let part = crate::tests::nut_sample_part();
+        let s = solid(&part).unwrap();
+        let faces = s.boundaries()[0].len();
+        // Top and bottom, a wall per outline edge, 4 per square, 6 per hexagon.
+        assert_eq!(
+            faces,
+            2 + part.outline.len() + 4 * part.holes.len() + 6 * part.sockets.len()
+        );
+        let text = step_text(&part, &ExportOptions::default()).unwrap();
+        assert!(!text.contains("= CIRCLE("));
+        assert!(!text.contains("CYLINDRICAL_SURFACE"));
     }
 }

@@ -8,7 +8,7 @@
 use crate::kerf::compensate;
 use crate::layers::{micrometre as um, LaserLayer, CUT_INNER, CUT_OUTER, MARK, MARK_SCALE};
 use crate::marks::{self, Label};
-use crate::{ExportOptions, Exporter, FormatError, LabelStyle, Part, Point};
+use crate::{ExportOptions, Exporter, FormatError, LabelStyle, Part, Point, SocketShape};
 use std::io::Write;
 use svg::node::element::path::Data;
 use svg::node::element::{Circle, Group, Path, Rectangle, Text};
@@ -97,12 +97,15 @@ pub fn document(part: &Part, options: &ExportOptions) -> Result<Document, Format
         );
     }
     for s in &part.sockets {
-        inner = inner.add(
-            Circle::new()
-                .set("cx", um(s.center_mm[0]))
-                .set("cy", um(-s.center_mm[1]))
-                .set("r", um(s.diameter_mm / 2.0)),
-        );
+        inner = match s.shape {
+            SocketShape::Circle => inner.add(
+                Circle::new()
+                    .set("cx", um(s.center_mm[0]))
+                    .set("cy", um(-s.center_mm[1]))
+                    .set("r", um(s.diameter_mm / 2.0)),
+            ),
+            SocketShape::Hexagon => inner.add(polylines(std::slice::from_ref(&s.ring(6)), true)),
+        };
     }
     let outer = group(CUT_OUTER).add(polylines(std::slice::from_ref(&part.outline), true));
     let mut mark = group(MARK);
@@ -143,5 +146,33 @@ impl Exporter for Svg {
         let doc = document(part, options)?;
         writeln!(w, "{doc}")?;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_nut_socket_is_a_closed_hexagonal_path_on_cut_inner() {
+        let part = crate::tests::nut_sample_part();
+        let mut buf = Vec::new();
+        Svg.write(&part, &ExportOptions::default(), &mut buf)
+            .unwrap();
+        let text = String::from_utf8(buf).unwrap();
+        let inner = text
+            .split("id=\"CUT_INNER\"")
+            .nth(1)
+            .and_then(|t| t.split("</g>").next())
+            .unwrap();
+        assert_eq!(inner.matches("<circle").count(), 0);
+        assert_eq!(inner.matches("<rect").count(), part.holes.len());
+        let paths: Vec<&str> = inner.split("<path").skip(1).collect();
+        assert_eq!(paths.len(), part.sockets.len());
+        for p in paths {
+            // A move, five lines and a close: six corners.
+            assert_eq!(p.matches('L').count(), 5, "{p}");
+            assert!(p.contains('z') || p.contains('Z'), "{p}");
+        }
     }
 }

@@ -109,8 +109,10 @@ impl GridSpec {
                     return Err(crate::error::Error::invalid(
                         Field::CellSize,
                         format!(
-                            "{c} mm does not hold the {} mm balls of {} with a web: at least {least} mm",
-                            weight.diameter_mm, weight.name
+                            "{c} mm does not hold the {} mm {}s of {} with a web: at least {least} mm",
+                            crate::parse::show(weight.footprint_mm()),
+                            weight.noun(),
+                            weight.name
                         ),
                     ));
                 }

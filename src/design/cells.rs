@@ -28,7 +28,7 @@ pub struct CellStates {
 impl CellStates {
     /// Computes the states of every cell of `grid`.
     pub fn new(grid: &Grid, material: &Material, weight: &Weight, max_carve_ratio: f64) -> Self {
-        let socket_diameter_mm = material.socket_diameter_mm(weight.diameter_mm);
+        let socket_diameter_mm = material.socket_diameter_mm(weight);
         let max_side_mm = square_side_mm(grid.options.cell_size_mm, max_carve_ratio);
         let carved =
             |c: Point| MassProperties::plate(&AreaMoments::square(c, max_side_mm), material);

@@ -64,9 +64,10 @@ pub struct Controller {
 }
 
 impl Controller {
-    /// Diameter of every socket: the ball plus the material's clearance, mm.
+    /// Diameter of every socket: the ball plus the material's clearance
+    /// (a nut's hexagon across corners), mm.
     pub(crate) fn socket_diameter_mm(&self) -> f64 {
-        self.material.socket_diameter_mm(self.weight.diameter_mm)
+        self.material.socket_diameter_mm(&self.weight.weight())
     }
 
     /// The cut geometry: a ball cell becomes a socket and a ball (numbered
@@ -74,6 +75,8 @@ impl Controller {
     /// `size · √β`.
     pub fn cut(&self) -> CutGeometry {
         let socket_mm = self.socket_diameter_mm();
+        let weight = self.weight.weight();
+        let shape = Material::socket_shape(&weight);
         let mut cut = CutGeometry::default();
         for c in &self.cells {
             match c.state {
@@ -82,12 +85,13 @@ impl Controller {
                         cell: c.id,
                         center_mm: c.center_mm,
                         diameter_mm: socket_mm,
+                        shape,
                     });
                     cut.balls.push(Ball {
                         number: cut.balls.len() + 1,
                         cell: c.id,
                         center_mm: c.center_mm,
-                        diameter_mm: self.weight.diameter_mm,
+                        diameter_mm: weight.width_mm(),
                     });
                 }
                 CellState::Carved => cut.holes.push(Hole {
@@ -105,6 +109,7 @@ impl Controller {
     /// writers that print them.
     pub fn part(&self, labels: Vec<String>) -> heft_formats::Part {
         let cut = self.cut();
+        let weight = self.weight.weight();
         heft_formats::Part {
             outline: self.outline.clone(),
             holes: cut
@@ -121,6 +126,7 @@ impl Controller {
                 .map(|s| heft_formats::Socket {
                     center_mm: s.center_mm,
                     diameter_mm: s.diameter_mm,
+                    shape: s.shape,
                 })
                 .collect(),
             balls: cut
@@ -139,7 +145,7 @@ impl Controller {
             density_g_per_cm3: self.material.density_g_per_cm3,
             printed: self
                 .material
-                .cavity(&self.weight.ball())
+                .cavity(&weight)
                 .map(|c| heft_formats::Printed {
                     cavity_floor_mm: c.floor_mm,
                     cavity_top_mm: c.top_mm,
@@ -149,6 +155,10 @@ impl Controller {
                     first_layer_height_mm: c.profile.first_layer_height_mm,
                 }),
             press_fit: self.material.fit == crate::material::Fit::Press,
+            nut: weight.hex_nut().map(|n| heft_formats::NutSize {
+                across_flats_mm: n.across_flats_mm,
+                thickness_mm: n.thickness_mm,
+            }),
             handle_rect_mm: [
                 -self.handle.width_mm / 2.0,
                 -self.handle.length_mm / 2.0,
@@ -161,7 +171,7 @@ impl Controller {
     /// Exact mass properties of the cut and assembled controller: the plate
     /// minus its squares and sockets, plus the balls at mid-thickness.
     pub fn mass_properties(&self) -> MassProperties {
-        part_mass_properties(&self.part(vec![]), &self.weight.ball())
+        part_mass_properties(&self.part(vec![]), &self.weight.weight())
     }
 }
 
@@ -173,13 +183,15 @@ pub(crate) fn part_mass_properties(part: &heft_formats::Part, ball: &Weight) -> 
         Some(p) => SocketDepth::Sealed {
             height_mm: p.cavity_top_mm - p.cavity_floor_mm,
             center_z_mm: (p.cavity_floor_mm + p.cavity_top_mm - part.thickness_mm) / 2.0,
-            ball_z_mm: p.cavity_floor_mm + ball.diameter_mm / 2.0 - part.thickness_mm / 2.0,
+            ball_z_mm: p.cavity_floor_mm + ball.height_mm() / 2.0 - part.thickness_mm / 2.0,
         },
     };
     MassProperties::cut_plate(
         &part.outline,
         part.holes.iter().map(|h| (h.center_mm, h.side_mm)),
-        part.sockets.iter().map(|s| (s.center_mm, s.diameter_mm)),
+        part.sockets
+            .iter()
+            .map(|s| (s.center_mm, s.diameter_mm, s.shape)),
         depth,
         part.thickness_mm,
         part.density_g_per_cm3 * 1e-3,

@@ -20,7 +20,7 @@ pub struct Hole {
     pub side_mm: f64,
 }
 
-/// A circular socket as cut (a through hole the ball sits in).
+/// A socket as cut (a through hole the ball or nut sits in).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Socket {
@@ -28,8 +28,12 @@ pub struct Socket {
     pub cell: usize,
     /// Centre, mm.
     pub center_mm: [f64; 2],
-    /// Diameter, mm (ball plus clearance).
+    /// Diameter, mm (ball plus clearance; a nut's hexagon across corners).
     pub diameter_mm: f64,
+    /// Circle (a ball's, the default) or hexagon (a nut's, flats parallel
+    /// to `x`).
+    #[serde(default, skip_serializing_if = "heft_formats::SocketShape::is_circle")]
+    pub shape: heft_formats::SocketShape,
 }
 
 /// A ball, centred on the plate's mid-plane.
@@ -42,7 +46,7 @@ pub struct Ball {
     pub cell: usize,
     /// Centre, mm.
     pub center_mm: [f64; 2],
-    /// Diameter, mm.
+    /// Diameter of a ball, or a nut's width across flats, mm.
     pub diameter_mm: f64,
 }
 

@@ -44,25 +44,78 @@ impl Default for UnitsRecord {
 pub struct WeightRecord {
     /// Name, e.g. `lead-9`.
     pub name: String,
-    /// Ball diameter, mm.
-    pub diameter_mm: f64,
-    /// Density, g/cm³.
-    pub density_g_per_cm3: f64,
-    /// Mass of one ball, g.
+    /// Ball diameter, mm; none for a hex nut.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub diameter_mm: Option<f64>,
+    /// Ball density, g/cm³; none for a hex nut.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub density_g_per_cm3: Option<f64>,
+    /// A hex nut's size and mass; none for a ball.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hex_nut: Option<crate::material::HexNut>,
+    /// Mass of one weight, g.
     pub mass_g: f64,
 }
 
 impl WeightRecord {
-    /// The ball this record describes.
-    pub fn ball(&self) -> crate::material::Weight {
-        crate::material::Weight {
+    /// The record of `w`.
+    pub fn of(w: &crate::material::Weight) -> Self {
+        let (diameter_mm, density_g_per_cm3, hex_nut) = match w.shape {
+            crate::material::WeightShape::Ball {
+                diameter_mm,
+                density_g_per_cm3,
+            } => (Some(diameter_mm), Some(density_g_per_cm3), None),
+            crate::material::WeightShape::HexNut(n) => (None, None, Some(n)),
+        };
+        WeightRecord {
+            name: w.name.clone(),
+            diameter_mm,
+            density_g_per_cm3,
+            hex_nut,
+            mass_g: w.mass_g(),
+        }
+    }
+
+    /// The weight this record describes; the message names the field a
+    /// ball or a nut lacks or should not have.
+    pub fn checked(&self) -> std::result::Result<crate::material::Weight, String> {
+        let shape = match (self.diameter_mm, self.density_g_per_cm3, self.hex_nut) {
+            (None, None, Some(n)) => crate::material::WeightShape::HexNut(n),
+            (Some(diameter_mm), Some(density_g_per_cm3), None) => {
+                crate::material::WeightShape::Ball {
+                    diameter_mm,
+                    density_g_per_cm3,
+                }
+            }
+            (_, _, Some(_)) => {
+                return Err("a hex nut (hex_nut) has no diameter_mm or density_g_per_cm3".into())
+            }
+            _ => {
+                return Err(
+                    "a ball needs diameter_mm and density_g_per_cm3 (or a hex_nut instead)".into(),
+                )
+            }
+        };
+        Ok(crate::material::Weight {
             name: self.name.clone(),
-            diameter_mm: self.diameter_mm,
-            density_g_per_cm3: self.density_g_per_cm3,
+            shape,
             cell_size_mm: None,
             description: String::new(),
             source: String::new(),
-        }
+        })
+    }
+
+    /// The weight this record describes, as loaded (a loaded document's
+    /// record is [`WeightRecord::checked`]; an unchecked one lacking a
+    /// ball's fields reads them as 0).
+    pub fn weight(&self) -> crate::material::Weight {
+        self.checked().unwrap_or_else(|_| {
+            crate::material::Weight::ball(
+                &self.name,
+                self.diameter_mm.unwrap_or(0.0),
+                self.density_g_per_cm3.unwrap_or(0.0),
+            )
+        })
     }
 }
 

@@ -38,14 +38,25 @@ pub fn validate(d: &Design, origin: &Path) -> Result<()> {
     c.material
         .validate()
         .map_err(|m| bad("controller.material", m))?;
-    crate::material::validate_weight(&c.weight.ball()).map_err(|m| bad("controller.weight", m))?;
-    let mass_g = c.weight.ball().mass_g();
+    let weight = c
+        .weight
+        .checked()
+        .map_err(|m| bad("controller.weight", m))?;
+    crate::material::validate_weight(&weight).map_err(|m| bad("controller.weight", m))?;
+    let mass_g = weight.mass_g();
     if (c.weight.mass_g - mass_g).abs() > 1e-9 * mass_g {
         return Err(bad(
             "controller.weight.mass_g",
             format!(
-                "{} g, but a ball of {} mm and {} g/cm³ weighs {mass_g} g",
-                c.weight.mass_g, c.weight.diameter_mm, c.weight.density_g_per_cm3
+                "{} g, but {} weighs {mass_g} g",
+                c.weight.mass_g,
+                match weight.shape {
+                    crate::material::WeightShape::Ball {
+                        diameter_mm,
+                        density_g_per_cm3,
+                    } => format!("a ball of {diameter_mm} mm and {density_g_per_cm3} g/cm³"),
+                    crate::material::WeightShape::HexNut(_) => "its hex_nut".to_owned(),
+                }
             ),
         ));
     }

@@ -207,26 +207,61 @@ pub(crate) fn validate_weight(w: &Weight) -> std::result::Result<(), String> {
     if w.name.trim().is_empty() {
         return Err("name is empty".into());
     }
-    in_range(
-        "diameter_mm",
-        w.diameter_mm,
-        MIN_BALL_DIAMETER_MM,
-        crate::limits::CELL_SIZE_MM[1] - 2.0 * MIN_CELL_ROOM_MM,
-        "mm",
-    )?;
+    let most = crate::limits::CELL_SIZE_MM[1] - 2.0 * MIN_CELL_ROOM_MM;
+    match w.shape {
+        WeightShape::Ball {
+            diameter_mm,
+            density_g_per_cm3,
+        } => {
+            in_range("diameter_mm", diameter_mm, MIN_BALL_DIAMETER_MM, most, "mm")?;
+            in_range(
+                "density_g_per_cm3",
+                density_g_per_cm3,
+                MIN_DENSITY_G_PER_CM3,
+                MAX_DENSITY_G_PER_CM3,
+                "g/cm³",
+            )?;
+        }
+        WeightShape::HexNut(n) => {
+            in_range(
+                "across_flats_mm",
+                n.across_flats_mm,
+                MIN_BALL_DIAMETER_MM,
+                most * 3f64.sqrt() / 2.0,
+                "mm",
+            )?;
+            in_range(
+                "thickness_mm",
+                n.thickness_mm,
+                MIN_BALL_DIAMETER_MM / 2.0,
+                most,
+                "mm",
+            )?;
+            in_range(
+                "hole_mm",
+                n.hole_mm,
+                0.0,
+                0.9 * n.across_flats_mm,
+                "mm (at most 0.9 of the width across flats)",
+            )?;
+            let rho = w.density_g_per_cm3();
+            if !(n.mass_g.is_finite()
+                && (MIN_DENSITY_G_PER_CM3..=MAX_DENSITY_G_PER_CM3).contains(&rho))
+            {
+                return Err(format!(
+                    "mass_g = {} g is {} g/cm³ over the nut's volume, expected {MIN_DENSITY_G_PER_CM3} to {MAX_DENSITY_G_PER_CM3}",
+                    crate::parse::show(n.mass_g),
+                    crate::parse::show(rho)
+                ));
+            }
+        }
+    }
     let cell = w.cell_size_mm();
     in_range(
         "cell_size_mm",
         cell,
         w.least_cell_mm(),
         crate::limits::CELL_SIZE_MM[1],
-        "mm (the ball and a web must fit its cell)",
-    )?;
-    in_range(
-        "density_g_per_cm3",
-        w.density_g_per_cm3,
-        MIN_DENSITY_G_PER_CM3,
-        MAX_DENSITY_G_PER_CM3,
-        "g/cm³",
+        "mm (the weight and a web must fit its cell)",
     )
 }

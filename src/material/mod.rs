@@ -22,6 +22,7 @@
 //! heights in mm; `density_g_per_cm3` in g/cm³ (1 g/cm³ = 10⁻³ g/mm³).
 
 mod catalog;
+mod weight;
 
 pub(crate) use catalog::{validate_material, validate_weight};
 pub use catalog::{
@@ -31,6 +32,7 @@ pub use catalog::{
 
 use crate::error::Field;
 use serde::{Deserialize, Serialize};
+pub use weight::{HexNut, Weight, WeightShape};
 
 /// The built-in materials, embedded at compile time.
 pub const BUILTIN_MATERIALS_TOML: &str = include_str!("../../templates/materials.toml");
@@ -198,10 +200,12 @@ pub struct Cavity {
     pub top_mm: f64,
     /// Plate thickness, mm.
     pub plate_mm: f64,
-    /// Cavity diameter (the socket's), mm.
+    /// Cavity diameter (the socket's: across corners for a nut's
+    /// hexagon), mm.
     pub diameter_mm: f64,
-    /// Ball diameter, mm.
-    pub ball_diameter_mm: f64,
+    /// Height of the weight it holds (a ball's diameter, a nut's
+    /// thickness), mm.
+    pub weight_height_mm: f64,
     /// The print profile the heights come from.
     pub profile: PrintProfile,
 }
@@ -217,9 +221,9 @@ impl Cavity {
         (self.floor_mm + self.top_mm - self.plate_mm) / 2.0
     }
 
-    /// Centre of a ball resting on the floor, handle frame `z`, mm.
+    /// Centre of a weight resting on the floor, handle frame `z`, mm.
     pub fn ball_z_mm(&self) -> f64 {
-        self.floor_mm + self.ball_diameter_mm / 2.0 - self.plate_mm / 2.0
+        self.floor_mm + self.weight_height_mm / 2.0 - self.plate_mm / 2.0
     }
 
     /// Height of the pause, mm from the bed: the top of the first layer
@@ -239,10 +243,27 @@ impl Material {
         self.density_g_per_cm3 * 1e-3
     }
 
-    /// Diameter of the socket a ball of `ball_diameter_mm` sits in: the ball
-    /// plus this material's fit clearance, mm.
-    pub(crate) fn socket_diameter_mm(&self, ball_diameter_mm: f64) -> f64 {
-        ball_diameter_mm + self.socket_clearance_mm
+    /// Diameter of the socket `weight` sits in, mm: a ball's plus this
+    /// material's fit clearance; for a hex nut, the corners' circle of a
+    /// hexagon the clearance wider across flats than the nut,
+    /// `(s + clearance) · 2 / √3`.
+    pub fn socket_diameter_mm(&self, weight: &Weight) -> f64 {
+        match weight.shape {
+            WeightShape::Ball { diameter_mm, .. } => diameter_mm + self.socket_clearance_mm,
+            WeightShape::HexNut(n) => {
+                (n.across_flats_mm + self.socket_clearance_mm) * 2.0 / 3f64.sqrt()
+            }
+        }
+    }
+
+    /// The shape of the socket `weight` sits in: a circle for a ball, a
+    /// hexagon for a nut.
+    pub fn socket_shape(weight: &Weight) -> heft_formats::SocketShape {
+        if weight.is_ball() {
+            heft_formats::SocketShape::Circle
+        } else {
+            heft_formats::SocketShape::Hexagon
+        }
     }
 
     /// Checks every field's range; the message names the field.
@@ -272,10 +293,10 @@ impl Material {
     /// module doc); `None` for a laser-cut material.
     pub fn cavity(&self, weight: &Weight) -> Option<Cavity> {
         let profile = self.print?;
-        let diameter_mm = self.socket_diameter_mm(weight.diameter_mm);
+        let diameter_mm = self.socket_diameter_mm(weight);
         let floor_mm = profile.boundary_at_or_above(profile.shell_mm);
         let headroom_mm = profile.headroom_mm.unwrap_or(self.socket_clearance_mm);
-        let top_mm = profile.boundary_at_or_above(floor_mm + weight.diameter_mm + headroom_mm);
+        let top_mm = profile.boundary_at_or_above(floor_mm + weight.height_mm() + headroom_mm);
         let plate_mm =
             profile.boundary_at_or_above((top_mm + profile.shell_mm).max(self.thickness_mm));
         Some(Cavity {
@@ -283,7 +304,7 @@ impl Material {
             top_mm,
             plate_mm,
             diameter_mm,
-            ball_diameter_mm: weight.diameter_mm,
+            weight_height_mm: weight.height_mm(),
             profile,
         })
     }
@@ -325,55 +346,6 @@ impl Material {
             m.thickness_mm = c.plate_mm;
         }
         m
-    }
-}
-
-/// A ball weight.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Weight {
-    /// Name used on the command line, e.g. `lead-9`.
-    pub name: String,
-    /// Ball diameter, mm.
-    pub diameter_mm: f64,
-    /// Density, g/cm³.
-    pub density_g_per_cm3: f64,
-    /// The grid cell the balls sit on, mm; default (none given) the
-    /// smallest whole millimetre at least the ball plus [`CELL_WEB_MM`].
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub cell_size_mm: Option<f64>,
-    /// Free text.
-    #[serde(default, skip_serializing_if = "String::is_empty")]
-    pub description: String,
-    /// Where the diameter and density come from.
-    #[serde(default, skip_serializing_if = "String::is_empty")]
-    pub source: String,
-}
-
-impl Weight {
-    /// The grid cell of this weight's balls, mm: the given one, else the
-    /// smallest whole millimetre at least the ball plus [`CELL_WEB_MM`]
-    /// (10 mm for 9 mm balls, the paper's).
-    pub fn cell_size_mm(&self) -> f64 {
-        self.cell_size_mm
-            .unwrap_or_else(|| (self.diameter_mm + CELL_WEB_MM - 1e-9).ceil())
-    }
-
-    /// The least cell that holds this ball with [`MIN_CELL_ROOM_MM`] on
-    /// each side, mm.
-    pub fn least_cell_mm(&self) -> f64 {
-        self.diameter_mm + 2.0 * MIN_CELL_ROOM_MM
-    }
-
-    /// Density in g/mm³.
-    pub(crate) fn density_g_per_mm3(&self) -> f64 {
-        self.density_g_per_cm3 * 1e-3
-    }
-
-    /// Mass of one ball, g.
-    pub fn mass_g(&self) -> f64 {
-        let r = self.diameter_mm / 2.0;
-        self.density_g_per_mm3() * 4.0 / 3.0 * std::f64::consts::PI * r * r * r
     }
 }
 
@@ -484,7 +456,7 @@ mod tests {
         let cat = Catalog::builtin();
         let (mdf, lead) = cat.plate("mdf-5.5", "lead-9", Fit::Press).unwrap();
         assert_eq!(mdf.fit, Fit::Press);
-        assert!(mdf.socket_diameter_mm(lead.diameter_mm) < lead.diameter_mm);
+        assert!(mdf.socket_diameter_mm(&lead) < lead.width_mm());
         for (name, why) in [("acrylic-5", "no press fit"), ("pla-100", "sealed")] {
             let e = cat
                 .plate(name, "lead-9", Fit::Press)

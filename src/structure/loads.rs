@@ -9,7 +9,7 @@
 use super::mesh::PlateMesh;
 use crate::error::{Error, Result};
 use crate::geometry::buckets::Buckets;
-use heft_formats::{Part, Point};
+use heft_formats::{Part, Point, SocketShape};
 
 /// `g/cm³` in `t/mm³`.
 pub(crate) const T_PER_MM3_PER_G_PER_CM3: f64 = 1e-9;
@@ -22,8 +22,29 @@ const RIM_SLACK_MM: f64 = 0.5;
 /// A socket and what it holds.
 pub(crate) struct Site {
     pub center: Point,
+    /// The socket's circle, or its hexagon's corners' circle, mm.
     pub radius_mm: f64,
+    pub shape: SocketShape,
     pub ball_t: f64,
+}
+
+impl Site {
+    /// Whether `p` lies in the socket grown by `slack_mm`: within the
+    /// circle, or within every pair of the hexagon's parallel flats
+    /// (`|y| ≤ s/2`, `|x| √3/2 + |y|/2 ≤ s/2` for its flats parallel to `x`).
+    fn contains(&self, p: Point, slack_mm: f64) -> bool {
+        let (dx, dy) = (p[0] - self.center[0], p[1] - self.center[1]);
+        match self.shape {
+            SocketShape::Circle => {
+                let r = self.radius_mm + slack_mm;
+                dx * dx + dy * dy <= r * r
+            }
+            SocketShape::Hexagon => {
+                let half = self.radius_mm * 3f64.sqrt() / 2.0 + slack_mm;
+                dy.abs() <= half && dx.abs() * 3f64.sqrt() / 2.0 + dy.abs() / 2.0 <= half
+            }
+        }
+    }
 }
 
 /// The plate's supports and masses on its mesh.
@@ -57,6 +78,7 @@ impl Loading {
             .map(|s| Site {
                 center: s.center_mm,
                 radius_mm: s.diameter_mm / 2.0,
+                shape: s.shape,
                 ball_t: ball_mass_g * T_PER_G,
             })
             .collect();
@@ -172,10 +194,8 @@ impl SiteGrid {
 
     /// The socket whose circle, grown by `slack_mm`, contains `p`.
     fn containing(&self, sites: &[Site], p: Point, slack_mm: f64) -> Option<usize> {
-        self.buckets.near(p).find(|&s| {
-            let c = sites[s].center;
-            let r = sites[s].radius_mm + slack_mm;
-            (p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2) <= r * r
-        })
+        self.buckets
+            .near(p)
+            .find(|&s| sites[s].contains(p, slack_mm))
     }
 }

@@ -244,6 +244,7 @@ pub(crate) fn test_part(outline: Vec<Point>, handle_rect_mm: [f64; 4]) -> Part {
         handle_rect_mm,
         printed: None,
         press_fit: false,
+        nut: None,
     }
 }
 
@@ -267,10 +268,8 @@ mod tests {
             center_mm: [0.0, 50.0],
             side_mm: 8.0,
         });
-        p.sockets.push(heft_formats::Socket {
-            center_mm: [20.0, 70.0],
-            diameter_mm: 9.1,
-        });
+        p.sockets
+            .push(heft_formats::Socket::circle([20.0, 70.0], 9.1));
         let m = PlateMesh::of_part(&p, &MeshOptions::default()).unwrap();
         let exact = 80.0 * 120.0 - 64.0 - std::f64::consts::PI * 4.55 * 4.55;
         assert!(

@@ -123,10 +123,7 @@ fn a_ball_at_the_tip_lowers_the_frequency_as_a_tip_mass_does() {
     let (b, l, t) = (20.0_f64, 200.0_f64, 5.5_f64);
     let mut part = strip(b, l);
     let at = [0.0, l - 8.0];
-    part.sockets.push(heft_formats::Socket {
-        center_mm: at,
-        diameter_mm: 9.1,
-    });
+    part.sockets.push(heft_formats::Socket::circle(at, 9.1));
     let ball_g = 4.33;
     let a = analyse(&part, &MDF, ball_g, &only(0.0, 0.0)).unwrap();
     let ei = MDF.youngs_modulus_mpa * b * t.powi(3) / 12.0;

@@ -16,6 +16,7 @@ mod fabrication_cli;
 mod golden;
 mod layers;
 mod model_targets;
+mod nuts;
 mod optimizer;
 mod paper_model;
 mod properties;

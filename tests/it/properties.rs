@@ -14,7 +14,7 @@ use std::path::Path;
 /// deformed into a bound that is a fraction of its extent beyond the handle.
 fn request() -> impl Strategy<Value = DesignSpec> {
     let materials = prop::sample::select(vec!["mdf-5.5", "plywood-3", "acrylic-5", "pla-100"]);
-    let weights = prop::sample::select(vec!["lead-9", "steel-9"]);
+    let weights = prop::sample::select(vec!["lead-9", "steel-9", "nut-m6"]);
     let sized = (
         150.0..700.0f64,
         60.0..450.0f64,

@@ -28,6 +28,9 @@ from ezdxf.addons.drawing import Frontend, RenderContext, layout as dxf_layout, 
 from ezdxf.addons.drawing.config import BackgroundPolicy, Configuration
 from PIL import Image
 
+sys.path.insert(0, str(Path(__file__).parent))
+from readers_common import hexagon, socket_area_mm2, weight_inertia  # noqa: E402
+
 # The laser layers, their colours and DXF colour indices, in job order.
 LASER_LAYERS = {"MARK": ("#000000", 7), "MARK_SCALE": ("#000000", 7),
                 "CUT_INNER": ("#0000ff", 5), "CUT_OUTER": ("#ff0000", 1)}
@@ -58,7 +61,7 @@ def net_area(d):
         a += x0 * y1 - x1 * y0
     a = abs(a) / 2
     a -= sum(h["side_mm"] ** 2 for h in d["cut"]["holes"])
-    a -= sum(math.pi * s["diameter_mm"] ** 2 / 4 for s in d["cut"]["sockets"])
+    a -= sum(socket_area_mm2(s) for s in d["cut"]["sockets"])
     return a
 
 
@@ -75,11 +78,19 @@ def check_dxf(path, d, version="AC1015", kerf=0.0):
           all(names.get(n) == v[1] for n, v in LASER_LAYERS.items()), str(names))
     msp = doc.modelspace()
     poly = "LWPOLYLINE" if version != "AC1009" else "POLYLINE"
-    squares = msp.query(f'{poly}[layer=="CUT_INNER"]')
+    inner = list(msp.query(f'{poly}[layer=="CUT_INNER"]'))
+    corners = [len(list(e.vertices() if poly == "LWPOLYLINE" else e.points())) for e in inner]
+    squares = [e for e, n in zip(inner, corners) if n == 4]
+    hexagons = [e for e, n in zip(inner, corners) if n == 6]
     circles = msp.query('CIRCLE[layer=="CUT_INNER"]')
     outer = msp.query(f'{poly}[layer=="CUT_OUTER"]')
+    round_sockets = [s for s in d["cut"]["sockets"] if s.get("shape", "circle") == "circle"]
+    hex_sockets = [s for s in d["cut"]["sockets"] if s.get("shape") == "hexagon"]
     check(f"{path.name}: {len(d['cut']['holes'])} squares on CUT_INNER", len(squares) == len(d["cut"]["holes"]), str(len(squares)))
-    check(f"{path.name}: {len(d['cut']['sockets'])} circles on CUT_INNER", len(circles) == len(d["cut"]["sockets"]), str(len(circles)))
+    check(f"{path.name}: {len(round_sockets)} circles and {len(hex_sockets)} closed hexagons on CUT_INNER",
+          len(circles) == len(round_sockets) and len(hexagons) == len(hex_sockets)
+          and all(e.is_closed for e in hexagons) and len(inner) == len(squares) + len(hexagons),
+          f"{len(circles)} circles, {len(hexagons)} hexagons, {len(inner)} polylines")
     check(f"{path.name}: one closed outline on CUT_OUTER", len(outer) == 1 and outer[0].is_closed, str(len(outer)))
     strokes = msp.query(f'{poly}[layer=="MARK"]')
     check(f"{path.name}: ball numbers as strokes on MARK", len(strokes) >= len(d["cut"]["balls"]), str(len(strokes)))
@@ -91,9 +102,21 @@ def check_dxf(path, d, version="AC1015", kerf=0.0):
         check(f"{path.name}: outline x_max {want_x:.3f} (kerf {kerf})", abs(max(xs) - want_x) < 1e-3, f"{max(xs):.4f}")
         if circles:
             r = circles[0].dxf.radius
-            want_r = d["cut"]["sockets"][0]["diameter_mm"] / 2 - kerf / 2
+            want_r = round_sockets[0]["diameter_mm"] / 2 - kerf / 2
             # The DXF rounds every number to 0.001 mm.
             check(f"{path.name}: socket radius {want_r:.4f} to the file's 0.001 mm", abs(r - want_r) <= 5e-4 + 1e-9, f"{r}")
+        if hexagons:
+            # Across flats (along y) and corners (along x) of every hexagon,
+            # less the kerf across its flats.
+            s = hex_sockets[0]
+            flats = s["diameter_mm"] * math.sqrt(3) / 2 - kerf
+            worst = 0.0
+            for e in hexagons:
+                pts = list(e.get_points("xy"))
+                xs, ys = [p[0] for p in pts], [p[1] for p in pts]
+                worst = max(worst, abs(max(ys) - min(ys) - flats), abs(max(xs) - min(xs) - flats * 2 / math.sqrt(3)))
+            check(f"{path.name}: every hexagon {flats:.3f} mm across flats (y), {flats * 2 / math.sqrt(3):.3f} across corners (x)",
+                  worst <= 2e-3, f"worst {worst:.4f} mm")
 
 
 def about_origin(mesh):
@@ -111,17 +134,15 @@ def check_stl(path, d):
     check(f"{path.name}: volume = area x thickness within 0.1 %", abs(mesh.volume / exact - 1) < 1e-3, f"{mesh.volume:.1f} vs {exact:.1f} mm3")
     mesh.density = d["controller"]["material"]["density_g_per_cm3"] * 1e-3
     I = about_origin(mesh)
-    rho_b = d["controller"]["weight"]["density_g_per_cm3"] * 1e-3
     mass, ix, iy, my = mesh.mass, I[0, 0], I[1, 1], mesh.mass * mesh.center_mass[1]
     # The tensor's off-diagonal entry is minus the product of inertia.
     mx, ixy = mesh.mass * mesh.center_mass[0], -I[0, 1]
+    m, own_x, own_y = weight_inertia(d["controller"]["weight"])
     for b in d["cut"]["balls"]:
-        r = b["diameter_mm"] / 2
-        m = rho_b * 4 / 3 * math.pi * r ** 3
         x, y = b["center_mm"]
         mass += m
-        ix += m * (y * y + 0.4 * r * r)
-        iy += m * (x * x + 0.4 * r * r)
+        ix += m * y * y + own_x
+        iy += m * x * x + own_y
         my += m * y
         mx += m * x
         ixy += m * x * y
@@ -169,7 +190,7 @@ def check_pdf(path, d, paper="A4"):
     x0 = min(p[0] for p in d["controller"]["outline"])
     y0 = min(p[1] for p in d["controller"]["outline"])
     rows = {}
-    for m in re.finditer(r"ball\s+(\d+)\s+x\s+(-?[\d.]+)\s+y\s+(-?[\d.]+)\s+\|\s+x\s+(-?[\d.]+)\s+y\s+(-?[\d.]+)", text):
+    for m in re.finditer(r"(?:ball|nut)\s+(\d+)\s+x\s+(-?[\d.]+)\s+y\s+(-?[\d.]+)\s+\|\s+x\s+(-?[\d.]+)\s+y\s+(-?[\d.]+)", text):
         rows[int(m.group(1))] = [float(v) for v in m.groups()[1:]]
     bad = []
     for b in d["cut"]["balls"]:
@@ -190,7 +211,8 @@ def cuts_of(d):
     squares = [shapely.box(h["center_mm"][0] - h["side_mm"] / 2, h["center_mm"][1] - h["side_mm"] / 2,
                            h["center_mm"][0] + h["side_mm"] / 2, h["center_mm"][1] + h["side_mm"] / 2)
                for h in d["cut"]["holes"]]
-    sockets = [shapely.Point(s["center_mm"]).buffer(s["diameter_mm"] / 2, 256) for s in d["cut"]["sockets"]]
+    sockets = [shapely.Polygon(hexagon(s["center_mm"], s["diameter_mm"])) if s.get("shape") == "hexagon"
+               else shapely.Point(s["center_mm"]).buffer(s["diameter_mm"] / 2, 256) for s in d["cut"]["sockets"]]
     return squares + sockets, shapely.Polygon(d["controller"]["outline"])
 
 
@@ -259,7 +281,10 @@ def check_seen_at_96_dpi(svg_path, d, work):
         points += [(cx - a, cy), (cx + a, cy), (cx, cy - a), (cx, cy + a)]
     for so in d["cut"]["sockets"]:
         (cx, cy), a = so["center_mm"], so["diameter_mm"] / 2
-        points += [(cx - a, cy), (cx + a, cy), (cx, cy - a), (cx, cy + a)]
+        if so.get("shape") == "hexagon":
+            points += hexagon(so["center_mm"], so["diameter_mm"])
+        else:
+            points += [(cx - a, cy), (cx + a, cy), (cx, cy - a), (cx, cy + a)]
     missing = [p for p in points if not drawn(*p)]
     check(f"{svg_path.name}: at 96 dpi every cut shows ({len(points)} points along the outline and the holes' edges)",
           not missing, f"{len(missing)} blank, e.g. {missing[:3]}")
@@ -339,8 +364,11 @@ def check_svg(path, d):
     groups = {g.get("id"): g for g in root.findall("s:g", ns)}
     check(f"{path.name}: layer groups", set(groups) >= {"CUT_INNER", "CUT_OUTER", "MARK"}, str(sorted(groups)))
     inner = groups["CUT_INNER"]
-    check(f"{path.name}: {len(d['cut']['holes'])} squares, {len(d['cut']['sockets'])} circles",
-          len(inner.findall("s:rect", ns)) == len(d["cut"]["holes"]) and len(inner.findall("s:circle", ns)) == len(d["cut"]["sockets"]))
+    hexes = [s for s in d["cut"]["sockets"] if s.get("shape") == "hexagon"]
+    check(f"{path.name}: {len(d['cut']['holes'])} squares, {len(d['cut']['sockets']) - len(hexes)} circles, {len(hexes)} hexagons",
+          len(inner.findall("s:rect", ns)) == len(d["cut"]["holes"])
+          and len(inner.findall("s:circle", ns)) == len(d["cut"]["sockets"]) - len(hexes)
+          and len(inner.findall("s:path", ns)) == len(hexes))
     order = [g.get("id") for g in root.findall("s:g", ns)]
     check(f"{path.name}: one colour per operation, in job order, no fills",
           order == list(LASER_LAYERS) and all(groups[k].get("stroke") == v[0] for k, v in LASER_LAYERS.items())
@@ -408,6 +436,29 @@ def main():
         check(f"steel-3/8in: {grid['cell_size_mm']} mm cells and a {grid['margin_mm']} mm margin (the weight's, half of it)",
               grid["cell_size_mm"] == 11.0 and grid["margin_mm"] == 5.5 and d3["controller"]["weight"]["diameter_mm"] == 9.525)
         check_five_files_and_heft_check(binary, steel, d3)
+
+    # Hex nuts (M6, ISO 4032) in hexagonal sockets on the nut's 13 mm grid:
+    # the DXF's and SVG's hexagons, the mesh's mass properties with each
+    # nut's own inertia from a trimesh prism of it, the sheet's nut table.
+    nuts = work / "nut-m6"
+    r = heft(binary, "design", "--target-size", "300x160", "--outline", "paper-frame", "--model", "true-size",
+             "--weight", "nut-m6", "--out", str(nuts), "--formats", "dxf,svg,stl,3mf,pdf")
+    check("heft design --weight nut-m6 writes five files", r.returncode == 0, (r.stdout + r.stderr)[-300:])
+    if r.returncode == 0:
+        d5 = json.loads((nuts / "design.json").read_text())
+        grid = d5["request"]["options"]["grid"]
+        check(f"nut-m6: {len(d5['cut']['balls'])} nuts in hexagonal sockets on {grid['cell_size_mm']} mm cells",
+              grid["cell_size_mm"] == 13.0 and d5["cut"]["balls"]
+              and all(s.get("shape") == "hexagon" for s in d5["cut"]["sockets"]))
+        check_five_files_and_heft_check(binary, nuts, d5)
+        check_laser_render(nuts / "controller.svg", nuts / "controller.dxf", d5, work)
+        cut = work / "nut-kerf"
+        r = heft(binary, "export", str(nuts / "design.json"), "--formats", "dxf", "--kerf", "0.15", "--out", str(cut))
+        check("nut-m6: heft export --kerf 0.15", r.returncode == 0)
+        check_dxf(cut / "controller.dxf", d5, kerf=0.15)
+        sheet = subprocess.run(["pdftotext", "-layout", str(nuts / "assembly.pdf"), "-"], capture_output=True, text=True).stdout
+        check("nut-m6: the sheet's steps glue nuts into sockets across flats",
+              f"glue each of the {len(d5['cut']['balls'])} nuts" in sheet and "10.10 mm across flats" in sheet)
 
     # An asymmetric design: its centre of mass beside the handle axis, every
     # cell a variable of its own; trimesh recomputes M_x and I_xy from the STL.

@@ -26,7 +26,7 @@ import numpy as np
 import trimesh
 
 sys.path.insert(0, str(Path(__file__).parent))
-from readers_common import check, finish, heft, plate_volume_mm3  # noqa: E402
+from readers_common import check, finish, heft, plate_volume_mm3, weight_height_mm, weight_inertia  # noqa: E402
 
 def boundary_at_or_above(z, first, lh):
     """The first layer boundary first + k·lh at or above z."""
@@ -111,7 +111,11 @@ def about_origin(mesh):
     return mesh.moment_inertia + mesh.mass * (np.dot(c, c) * np.eye(3) - np.outer(c, c))
 
 
-def check_printed(binary, work, name, args, bed=(250, 210)):
+def check_printed(binary, work, name, args, bed=(250, 210), filament_tolerance=0.01, why=""):
+    """A printed design sliced from its 3MF and STL. The filament is the
+    plate's within `filament_tolerance` (`why` says what a wider one is for),
+    and the printed mass, the filament's and the weights', the design's
+    within 1 %."""
     out = work / name
     r = heft(binary, "design", *args, "--model", "true-size", "--out", str(out), "--formats", "stl,3mf,pdf")
     check(f"{name}: heft design {' '.join(args)}", r.returncode == 0, "" if r.returncode == 0 else (r.stdout + r.stderr)[-400:])
@@ -120,7 +124,9 @@ def check_printed(binary, work, name, args, bed=(250, 210)):
     d = json.loads((out / "design.json").read_text())
     mat = d["controller"]["material"]
     balls = d["cut"]["balls"]
-    ball_mm = d["controller"]["weight"]["diameter_mm"]
+    w = d["controller"]["weight"]
+    noun = "nut" if "hex_nut" in w else "ball"
+    ball_mm = weight_height_mm(w)
     floor, top, plate, pause_z, pause_layer = cavity(mat, ball_mm)
     check(f"{name}: plate {mat['thickness_mm']} mm by the rule (cavity {floor:.1f}-{top:.1f} mm)",
           abs(mat["thickness_mm"] - plate) < 1e-6, f"{mat['thickness_mm']} vs {plate}")
@@ -132,16 +138,14 @@ def check_printed(binary, work, name, args, bed=(250, 210)):
           f"{mesh.volume / 1000:.3f} vs {plate_volume_cm3(d):.3f} cm3")
     mesh.density = mat["density_g_per_cm3"] * 1e-3
     inertia = about_origin(mesh)
-    w = d["controller"]["weight"]
-    rb = ball_mm / 2
-    mb = w["density_g_per_cm3"] * 1e-3 * 4 / 3 * math.pi * rb ** 3
-    zb = floor + rb - plate / 2
+    mb, own_x, own_y = weight_inertia(w)
+    zb = floor + ball_mm / 2 - plate / 2
     mass, ix, iy, my = mesh.mass, inertia[0, 0], inertia[1, 1], mesh.mass * mesh.center_mass[1]
     for b in balls:
         x, y = b["center_mm"]
         mass += mb
-        ix += mb * (y * y + zb * zb + 0.4 * rb * rb)
-        iy += mb * (x * x + zb * zb + 0.4 * rb * rb)
+        ix += mb * (y * y + zb * zb) + own_x
+        iy += mb * (x * x + zb * zb) + own_y
         my += mb * y
     mp = d["mass_properties"]
     for key, got in [("mass_g", mass), ("ix_g_mm2", ix), ("iy_g_mm2", iy), ("my_g_mm", my)]:
@@ -164,7 +168,7 @@ def check_printed(binary, work, name, args, bed=(250, 210)):
                          ("--fill-density", "15%", "--fill-pattern", "gyroid"))
     _, _, vol15, _ = gcode_facts(fifteen)
     check(f"{name}: under a 15 % gyroid profile the plate's own settings still print it solid ({vol15} cm3)",
-          vol15 is not None and abs(vol15 / plate_volume_cm3(d) - 1) < 0.01)
+          vol15 is not None and vol is not None and abs(vol15 / vol - 1) < 1e-3, f"{vol15} vs {vol}")
     if balls:
         at = layers[pauses[0] - 1] if pauses and pauses[0] >= 1 else None
         check(f"{name}: 3MF G-code pauses once, before layer {pause_layer} at {pause_z:.2f} mm",
@@ -175,28 +179,33 @@ def check_printed(binary, work, name, args, bed=(250, 210)):
               below is not None and abs(below - top) < 1e-6, str(below))
         check(f"{name}: the pause G-code is M601 with the message", "\nM601\n" in text and "M117 heft: drop" in text)
         gap = top - floor - ball_mm
-        check(f"{name}: the first layer after the pause closes onto the balls: {gap:.2f} mm above their tops, "
-              f"under one {mat['print']['layer_height_mm']} mm layer, and the ball under the nozzle",
+        check(f"{name}: the first layer after the pause closes onto the {noun}s: {gap:.2f} mm above their tops, "
+              f"under one {mat['print']['layer_height_mm']} mm layer, and the {noun} under the nozzle",
               0 <= gap < mat["print"]["layer_height_mm"] - 1e-9 and at is not None and at > floor + ball_mm)
         sheet = sheet_text(out / "assembly.pdf")
-        check(f"{name}: the sheet says the layer over the cavities holds the balls", "closes onto the balls" in sheet)
+        check(f"{name}: the sheet says the layer over the cavities holds the {noun}s", f"closes onto the {noun}s" in sheet)
     else:
         check(f"{name}: no balls, no pause", not pauses, str(pauses))
-    check(f"{name}: 3MF filament {vol} cm3 within 1 % of the plate's {plate_volume_cm3(d):.2f} cm3",
-          vol is not None and abs(vol / plate_volume_cm3(d) - 1) < 0.01)
+    check(f"{name}: 3MF filament {vol} cm3 within {filament_tolerance:.0%} of the plate's {plate_volume_cm3(d):.2f} cm3{why}",
+          vol is not None and abs(vol / plate_volume_cm3(d) - 1) < filament_tolerance)
+    if vol is not None:
+        printed_g = vol * mat["density_g_per_cm3"] + mb * len(balls)
+        check(f"{name}: printed, the filament's {vol * mat['density_g_per_cm3']:.1f} g and {len(balls)} {noun}s' "
+              f"{mb * len(balls):.1f} g weigh {printed_g:.1f} g, within 1 % of the design's {mp['mass_g']:.1f} g",
+              abs(printed_g / mp["mass_g"] - 1) < 0.01)
     check(f"{name}: one object printed, the plate", len(objects) == 1, str(objects))
 
     text = slice_file(out / "controller.stl", out / "plate-stl.gcode", d, bed, solid_profile(d, bed))
     _, stl_pauses, stl_vol, _ = gcode_facts(text)
-    check(f"{name}: STL filament {stl_vol} cm3 within 1 % of the plate's (cavities kept empty)",
-          stl_vol is not None and abs(stl_vol / plate_volume_cm3(d) - 1) < 0.01)
+    check(f"{name}: STL filament {stl_vol} cm3 within {filament_tolerance:.0%} of the plate's (cavities kept empty)",
+          stl_vol is not None and abs(stl_vol / plate_volume_cm3(d) - 1) < filament_tolerance)
     check(f"{name}: the STL carries no pause (the sheet says where to add one)", not stl_pauses)
 
     sheet = sheet_text(out / "assembly.pdf")
     if balls:
         check(f"{name}: the sheet names the pause height and layer",
               f"pause at {pause_z:.2f} mm, before layer {pause_layer}" in sheet)
-        check(f"{name}: the sheet lists the balls in order", all(re.search(rf"ball\s+{b['number']}\s", sheet) for b in balls))
+        check(f"{name}: the sheet lists the {noun}s in order", all(re.search(rf"{noun}\s+{b['number']}\s", sheet) for b in balls))
     check(f"{name}: the sheet says print, not cut", "Print controller.3mf" in sheet and "Cut the plate" not in sheet)
 
 
@@ -255,6 +264,12 @@ def main():
     base = ["--template", "test-320x180", "--max-size", "150x240", "--max-mass", "300"]
     check_printed(binary, work, "pla", [*base, "--material", "pla-100"])
     check_printed(binary, work, "petg", [*base, "--material", "petg-100", "--printer", "prusa-xl"], bed=(360, 360))
+    # 57 nuts, one in every cell: PrusaSlicer bridges each cavity with round
+    # threads (the layer over them +20 % of its plastic) and overlaps the
+    # perimeters in the 1.1 mm webs between the hexagons' corners (+1.6 % in
+    # the cavities' layers): +1.8 % of filament, +0.9 % of the printed mass.
+    check_printed(binary, work, "pla-nut-m6", [*base, "--material", "pla-100", "--weight", "nut-m6"],
+                  filament_tolerance=0.02, why=" (its bridges and narrow webs: the mass check below holds to 1 %)")
     check_cut_3mf(binary, work)
     check_fit(binary, work)
     check_beds(binary, work)

@@ -53,7 +53,13 @@ def main():
             ("an unknown top-level field", lambda d: d.update(extra=1)),
             ("a cell state heft does not write", lambda d: d["controller"]["cells"][0].update(state="hollow")),
             ("a missing mass property", lambda d: d["mass_properties"].pop("ix_g_mm2")),
+            ("a weight both a ball and a hex nut", lambda d: d["controller"]["weight"].update(
+                hex_nut={"across_flats_mm": 10.0, "thickness_mm": 5.2, "hole_mm": 5.35, "mass_g": 2.6})),
+            ("a socket of a shape heft does not cut", lambda d: d["cut"]["sockets"].append(
+                {"cell": 0, "center_mm": [0.0, 0.0], "diameter_mm": 9.1, "shape": "square"})),
         ]
+        nuts = [d for d in designs if "hex_nut" in d["controller"]["weight"]]
+        check("designs with hex nuts were checked", nuts, f"{len(nuts)} designs")
         for name, edit in edits:
             d = copy.deepcopy(base)
             edit(d)

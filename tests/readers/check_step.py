@@ -90,14 +90,19 @@ def check_step(binary, work, name, args):
           most == 1 + inner, str(most - 1))
     if printed:
         check(f"{name}: {sockets} sealed cavities as voids", count(shape, TopAbs_SHELL) == 1 + sockets, str(count(shape, TopAbs_SHELL)))
-    # Each socket or cavity: two half circles at each end, two half cylinders;
-    # each circle edge bounds two faces (the wall and an end).
+    # Each round socket or cavity: two half circles at each end, two half
+    # cylinders; each circle edge bounds two faces (the wall and an end). A
+    # nut's hexagonal one: six planar walls.
     edges, faces = kinds(shape, "edges"), kinds(shape, "faces")
-    want_circles = 4 * sockets
+    hexes = sum(1 for s in d["cut"]["sockets"] if s.get("shape") == "hexagon")
+    rounds = sockets - hexes
+    want_circles = 4 * rounds
     edges = {k: v // 2 for k, v in edges.items()}
-    check(f"{name}: OpenCASCADE sees {want_circles} circle edges and {2 * sockets} cylinders for {sockets} sockets, "
+    check(f"{name}: OpenCASCADE sees {want_circles} circle edges and {2 * rounds} cylinders for {rounds} round sockets"
+          f"{f', at least {6 * hexes + 4 * holes + 2} planes for {hexes} hexagonal ones' if hexes else ''}, "
           f"every other edge a line and face a plane",
-          edges.get(GeomAbs_Circle, 0) == want_circles and faces.get(GeomAbs_Cylinder, 0) == 2 * sockets
+          edges.get(GeomAbs_Circle, 0) == want_circles and faces.get(GeomAbs_Cylinder, 0) == 2 * rounds
+          and faces.get(GeomAbs_Plane, 0) >= 6 * hexes + 4 * holes + 2
           and set(edges) <= {GeomAbs_Circle, GeomAbs_Line} and set(faces) <= {GeomAbs_Cylinder, GeomAbs_Plane},
           f"edges {edges}, faces {faces}")
 
@@ -108,6 +113,9 @@ def main():
     check_step(binary, work, "mdf", ["--target-size", "300x160", "--outline", "paper-frame"])
     check_step(binary, work, "pla", ["--template", "test-320x180", "--max-size", "150x240", "--max-mass", "300", "--material", "pla-100"])
     check_step(binary, work, "steel-3-8in", ["--target-size", "300x160", "--outline", "paper-frame", "--weight", "steel-3/8in"])
+    check_step(binary, work, "nut-m6", ["--target-size", "300x160", "--outline", "paper-frame", "--weight", "nut-m6"])
+    check_step(binary, work, "pla-nut-m6", ["--template", "test-320x180", "--max-size", "150x240", "--max-mass", "300",
+                                            "--material", "pla-100", "--weight", "nut-m6"])
     finish("step")
 
 

@@ -31,6 +31,7 @@ impl Check for HandleFree {
                         let dy = (h[1] - center[1]).max(center[1] - h[3]).max(0.0);
                         ((dx * dx + dy * dy).sqrt() - r).max(0.0)
                     }
+                    Cut::Hexagon { .. } => cut.distance_to_rect(h),
                 };
                 let overlaps =
                     gap == 0.0 && b[0] < h[2] && h[0] < b[2] && b[1] < h[3] && h[1] < b[3];

@@ -81,10 +81,8 @@ mod tests {
         assert_eq!(f.required, 5.0);
         // A socket outside the plate altogether.
         let mut part = build_part(d);
-        part.sockets.push(heft_formats::Socket {
-            center_mm: [150.0, 150.0],
-            diameter_mm: 9.1,
-        });
+        part.sockets
+            .push(heft_formats::Socket::circle([150.0, 150.0], 9.1));
         let r = run_check("margin", d, &part, CheckOptions::for_design(d));
         assert!(r.failures.iter().any(|f| f.measured < 0.0), "{r:?}");
     }

@@ -16,7 +16,7 @@ impl Check for Mass {
         "mass of plate and balls within the limit"
     }
     fn run(&self, input: &CheckInput) -> CheckReport {
-        let p = part_mass_properties(input.part, &input.design.controller.weight.ball());
+        let p = part_mass_properties(input.part, &input.design.controller.weight.weight());
         let f = Finding {
             cell: None,
             at_mm: None,

@@ -557,5 +557,35 @@ pub(crate) mod tests {
         assert!((a.distance_to(&c) - 0.95).abs() < 1e-12);
         assert!((a.distance_to_segment([-20.0, 10.0], [20.0, 10.0]) - 5.5).abs() < 1e-12);
         assert_eq!(a.distance_to_segment([-20.0, 0.0], [20.0, 0.0]), 0.0);
+        // Hexagons of corners on r = 6 (flats ±3√3): side by side along x
+        // corner to corner, along y flat to flat, against a square, a
+        // circle, a segment and overlapping.
+        let r = 6.0;
+        let flat = r * 3f64.sqrt() / 2.0;
+        let hex = |x: f64, y: f64| Cut::Hexagon { center: [x, y], r };
+        assert!((hex(0.0, 0.0).distance_to(&hex(13.0, 0.0)) - 1.0).abs() < 1e-12);
+        assert!((hex(0.0, 0.0).distance_to(&hex(0.0, 13.0)) - (13.0 - 2.0 * flat)).abs() < 1e-12);
+        assert!((hex(20.0, 0.0).distance_to(&a) - (20.0 - r - 4.5)).abs() < 1e-12);
+        assert!((hex(30.0, 0.0).distance_to(&c) - (14.0 - 4.55)).abs() < 1e-12);
+        assert!((hex(0.0, 20.0).distance_to_point([0.0, 30.0]) - (10.0 - flat)).abs() < 1e-12);
+        assert!(
+            (hex(0.0, 0.0).distance_to_segment([-20.0, 10.0], [20.0, 10.0]) - (10.0 - flat)).abs()
+                < 1e-12
+        );
+        assert_eq!(
+            hex(0.0, 0.0).distance_to_segment([-20.0, 1.0], [20.0, 1.0]),
+            0.0
+        );
+        assert_eq!(hex(0.0, 0.0).distance_to(&hex(5.0, 0.0)), 0.0);
+        assert_eq!(
+            hex(0.0, 0.0).distance_to(&Cut::Square {
+                center: [0.0, 0.0],
+                side: 1.0
+            }),
+            0.0
+        );
+        assert!(
+            (hex(0.0, 0.0).distance_to_rect([10.0, -1.0, 20.0, 1.0]) - (10.0 - r)).abs() < 1e-12
+        );
     }
 }

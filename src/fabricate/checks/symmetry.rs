@@ -19,7 +19,7 @@ impl Check for Symmetry {
         "centre of mass on the handle axis (mirror symmetry), or where an asymmetric design puts it"
     }
     fn run(&self, input: &CheckInput) -> CheckReport {
-        let p = part_mass_properties(input.part, &input.design.controller.weight.ball());
+        let p = part_mass_properties(input.part, &input.design.controller.weight.weight());
         let offset = p.mx_g_mm / p.mass_g.max(1e-12);
         let (measured, what) = if input.design.request.options.grid.symmetry.is_mirror() {
             (

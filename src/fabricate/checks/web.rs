@@ -89,10 +89,10 @@ mod tests {
             (o.center_mm[0] - s.center_mm[0] - 10.0).abs() > 1e-9
                 || (o.center_mm[1] - s.center_mm[1]).abs() > 1e-9
         });
-        part.sockets.push(heft_formats::Socket {
-            center_mm: [s.center_mm[0] + 10.0, s.center_mm[1]],
-            diameter_mm: 9.1,
-        });
+        part.sockets.push(heft_formats::Socket::circle(
+            [s.center_mm[0] + 10.0, s.center_mm[1]],
+            9.1,
+        ));
         let r = run_check("web", d, &part, CheckOptions::for_design(d));
         assert!(!r.passed);
         assert!(
