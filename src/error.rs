@@ -163,6 +163,8 @@ pub enum Field {
     MaxIterations,
     /// How the ball fit is made (glue or press).
     Fit,
+    /// The weight the sockets hold.
+    Weight,
     /// The laser's kerf, mm.
     Kerf,
     /// The laser bed, mm.
@@ -237,6 +239,7 @@ impl Field {
             Field::Tolerance => "tolerance_mm",
             Field::MaxIterations => "max_iterations",
             Field::Fit => "fit",
+            Field::Weight => "weight",
             Field::Kerf => "kerf_mm",
             Field::Bed => "bed_mm",
             Field::Printer => "printer",

@@ -471,7 +471,7 @@ fn holes(d: &Design) -> Group {
 /// The balls, or a nut's hexagons (`id="balls"`).
 fn balls(d: &Design) -> Group {
     let mut g = Group::new().set("id", "balls");
-    let nut = !d.controller.weight.weight().is_ball();
+    let nut = d.controller.weight.weight().hex_nut().is_some();
     for b in &d.cut.balls {
         g = if nut {
             let corners = heft_formats::Socket {
@@ -512,10 +512,10 @@ fn legend_items(
         ("handle (taped)", "#9a9a9a", "fill"),
         ("carved square", "#1f4e9c", "stroke"),
         (
-            if d.controller.weight.weight().is_ball() {
-                "ball"
-            } else {
-                "hex nut"
+            match d.controller.weight.weight().shape {
+                crate::material::WeightShape::Ball { .. } => "ball",
+                crate::material::WeightShape::HexNut(_) => "hex nut",
+                crate::material::WeightShape::Shot(_) => "shot fill",
             },
             "#444",
             "fill",

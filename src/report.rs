@@ -124,11 +124,14 @@ fn make_up(s: &mut String, d: &Design) {
     if let Some(p) = d.part().printed {
         let _ = writeln!(
             s,
-            "  print      {}; pause at {:.2} mm (before layer {}) to drop the {}s in (controller.3mf carries both)",
+            "  print      {}; pause at {:.2} mm (before layer {}) to {} (controller.3mf carries both)",
             heft_formats::print_settings::summary(&p),
             p.pause_z_mm,
             p.pause_layer,
-            d.controller.weight.weight().noun()
+            match d.controller.weight.weight().noun() {
+                "shot fill" => "fill the cavities with shot".to_owned(),
+                noun => format!("drop the {noun}s in"),
+            }
         );
     }
 }

@@ -376,6 +376,21 @@ pub struct Part {
     /// balls.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub nut: Option<NutSize>,
+    /// The shot every (printed) cavity is filled with, when the weights are
+    /// shot; none otherwise.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shot: Option<ShotSize>,
+}
+
+/// A cavity's fill of shot, as the sheet needs it.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ShotSize {
+    /// Height of the fill, mm.
+    pub fill_height_mm: f64,
+    /// Mass of one cavity's fill, g.
+    pub mass_g: f64,
+    /// Whether that mass was weighed (else estimated from a packing).
+    pub weighed: bool,
 }
 
 /// A hex nut's size, as the writers and the sheet need it.
@@ -388,21 +403,24 @@ pub struct NutSize {
 }
 
 impl Part {
-    /// What one weight is called: "ball", or "nut".
+    /// What one weight is called: "ball", "nut" or "shot fill".
     pub fn weight_noun(&self) -> &'static str {
         if self.nut.is_some() {
             "nut"
+        } else if self.shot.is_some() {
+            "shot fill"
         } else {
             "ball"
         }
     }
 
     /// A weight's height through the plate: a ball's diameter, a nut's
-    /// thickness, mm (0 without weights).
+    /// thickness, a fill's height, mm (0 without weights).
     pub fn weight_height_mm(&self) -> f64 {
-        match self.nut {
-            Some(n) => n.thickness_mm,
-            None => self.balls.first().map_or(0.0, |b| b.diameter_mm),
+        match (self.nut, self.shot) {
+            (Some(n), _) => n.thickness_mm,
+            (None, Some(s)) => s.fill_height_mm,
+            (None, None) => self.balls.first().map_or(0.0, |b| b.diameter_mm),
         }
     }
 
@@ -504,6 +522,7 @@ pub(crate) mod tests {
             printed: None,
             press_fit: false,
             nut: None,
+            shot: None,
         }
     }
 

@@ -224,143 +224,6 @@ fn overview(p: &mut Page, part: &Part, frame: [f64; 4]) -> f64 {
     y0
 }
 
-/// The assembly steps of `part`, as lines: printing with the pause that
-/// seals the balls in, or cutting and gluing; no ball step without balls.
-pub fn steps(part: &Part) -> Vec<String> {
-    let mut out = match &part.printed {
-        Some(p) => print_steps(part, p),
-        None => cut_steps(part),
-    };
-    out.push(format!(
-        "Wrap the handle (dashed rectangle on the {}) in tape so the hand feels only the handle.",
-        if part.printed.is_some() {
-            "overview"
-        } else {
-            "template"
-        }
-    ));
-    let mut k = 0;
-    out.into_iter()
-        .map(|line| {
-            if line.starts_with("   ") {
-                line
-            } else {
-                k += 1;
-                format!("{k}. {line}")
-            }
-        })
-        .collect()
-}
-
-/// The steps of a printed plate: slice, pause, drop the balls in.
-fn print_steps(part: &Part, p: &crate::Printed) -> Vec<String> {
-    let n = part.balls.len();
-    let noun = part.weight_noun();
-    let mut out: Vec<String> = Vec::new();
-    out.push(format!(
-        "Print controller.3mf in {}: it carries the settings below and stands on the bed as placed. PrusaSlicer:",
-        part.material
-    ));
-    out.push(
-        "   import it (Ctrl+I) over your profiles; its first layer must be as below. Bambu Studio, OrcaSlicer, or"
-            .into(),
-    );
-    out.push(format!(
-        "   the STL: set them by hand ({}).",
-        crate::print_settings::summary(p)
-    ));
-    if n > 0 {
-        out.push(format!(
-            "The print must pause at {:.2} mm, before layer {}: PrusaSlicer reads the pause from the 3MF; in",
-            p.pause_z_mm, p.pause_layer
-        ));
-        out.push(format!(
-            "   Bambu Studio, OrcaSlicer or from the STL, add a pause at layer {} ({:.2} mm) on the layer slider.",
-            p.pause_layer, p.pause_z_mm
-        ));
-        out.push(format!(
-            "At the pause the {n} cavities are open and {:.1} mm deep: drop one {} {noun} into each, in the order",
-            p.cavity_top_mm - p.cavity_floor_mm,
-            part.weight
-        ));
-        let gap = p.cavity_top_mm - p.cavity_floor_mm - part.weight_height_mm();
-        if gap < p.layer_height_mm {
-            out.push(
-                "   of the table below (the overview shows the numbers), check each sits on its floor, resume: the"
-                    .into(),
-            );
-            out.push(format!(
-                "   first layer over the cavities closes onto the {noun}s ({gap:.2} mm above them) and holds them, no glue."
-            ));
-        } else {
-            out.push(
-                "   of the table below (the overview shows the numbers), check every cavity holds one, resume."
-                    .into(),
-            );
-        }
-    } else {
-        out.push(format!(
-            "This design has no {noun}s: the print needs no pause."
-        ));
-    }
-    out
-}
-
-/// The steps of a cut plate: cut, then glue or press the balls in.
-fn cut_steps(part: &Part) -> Vec<String> {
-    let n = part.balls.len();
-    let noun = part.weight_noun();
-    let mut out: Vec<String> = Vec::new();
-    out.push(
-        "Cut the plate from controller.dxf or controller.svg: MARK (black) scored first, CUT_INNER"
-            .into(),
-    );
-    out.push("   (blue) next, CUT_OUTER (red) last.".into());
-    out.push(
-        "Print this sheet at 100 % and check the 50 mm scale bar on every page with a ruler."
-            .into(),
-    );
-    let d = part.sockets.first().map_or(0.0, |s| s.across_flats_mm());
-    let b = part.balls.first().map_or(0.0, |b| b.diameter_mm);
-    let sizes = match part.nut {
-        None => format!("the sockets are {d:.2} mm for {b} mm balls"),
-        Some(_) => format!("the sockets are {d:.2} mm across flats for nuts of {b} mm"),
-    };
-    if n > 0 && part.press_fit {
-        out.push(format!(
-            "Before the plate, cut one test socket ({d:.2} mm) in a scrap of the same sheet and press a {noun} in:"
-        ));
-        out.push(
-            "   it must hold without cracking the sheet; if it is loose or cracks, adjust --kerf and cut again."
-                .into(),
-        );
-        out.push(format!(
-            "Lay the template over the plate (join tiles at the overlap lines) and press each of the {n} {noun}s"
-        ));
-        out.push(format!(
-            "   into the socket with its number: {sizes} (a press fit in"
-        ));
-        out.push(format!(
-            "   {}); press with a flat vise jaw or a clamp, the plate flat on a board.",
-            part.material
-        ));
-    } else if n > 0 {
-        out.push(format!(
-            "Lay the template over the plate (join tiles at the overlap lines) and glue each of the {n} {noun}s"
-        ));
-        out.push(format!(
-            "   into the socket with its number: {sizes}, so a drop of"
-        ));
-        out.push(
-            "   cyanoacrylate (super glue) or hot glue holds each; let it set before handling."
-                .into(),
-        );
-    } else {
-        out.push(format!("This design has no {noun}s: nothing to glue."));
-    }
-    out
-}
-
 /// A printed plate's settings, one per line, and where its 3MF stands on
 /// the bed, from page height `y` down; the page `y` below them.
 fn print_settings(
@@ -700,7 +563,10 @@ fn fix_document_id(bytes: &mut [u8]) {
     }
 }
 
+mod steps;
 mod tiles;
+
+pub use steps::steps;
 use tiles::{tile_page, Tiles};
 
 #[cfg(test)]

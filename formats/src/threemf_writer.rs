@@ -66,11 +66,20 @@ const RELS: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
 
 /// The message shown at the pause.
 pub fn pause_message(part: &Part) -> String {
-    format!(
-        "heft: drop {} {} balls into their cavities, then resume",
-        part.balls.len(),
-        part.weight
-    )
+    if part.shot.is_some() {
+        format!(
+            "heft: fill the {} cavities level with {} shot, then resume",
+            part.balls.len(),
+            part.weight
+        )
+    } else {
+        format!(
+            "heft: drop {} {} {}s into their cavities, then resume",
+            part.balls.len(),
+            part.weight,
+            part.weight_noun()
+        )
+    }
 }
 
 /// PrusaSlicer's pause part for a printed plate.
@@ -177,15 +186,18 @@ pub fn model_xml(part: &Part, options: &ExportOptions) -> Result<(String, usize)
     );
     let what = match &part.printed {
         Some(p) => format!(
-            "The plate; {} balls ({}) are dropped into its sealed cavities when the print pauses at {:.2} mm (before layer {}).",
+            "The plate; {} {}s ({}) are {} into its sealed cavities when the print pauses at {:.2} mm (before layer {}).",
             part.balls.len(),
+            part.weight_noun(),
             part.weight,
+            if part.shot.is_some() { "poured" } else { "dropped" },
             p.pause_z_mm,
             p.pause_layer
         ),
         None => format!(
-            "The plate; its {} balls ({}) are not in this file (see the assembly sheet).",
+            "The plate; its {} {}s ({}) are not in this file (see the assembly sheet).",
             part.balls.len(),
+            part.weight_noun(),
             part.weight
         ),
     };

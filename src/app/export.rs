@@ -233,7 +233,7 @@ pub fn print_settings_warning(part: &heft_formats::Part, files: &[&str]) -> Opti
     }
     Some(format!(
         "{} carr{} no print settings: the design's mass holds only when it is sliced with {} and \
-         paused at {:.2} mm (before layer {}) to drop the {}s in; {three} carries them \
+         paused at {:.2} mm (before layer {}) to put the {}s in; {three} carries them \
          (export it too)",
         meshes.join(" and "),
         if meshes.len() == 1 { "ies" } else { "y" },

@@ -26,6 +26,7 @@ pub fn flag(field: &heft::Field) -> &str {
         F::CellSize => "--cell-size",
         F::Tolerance => "--tolerance-mm",
         F::Fit => "--fit",
+        F::Weight => "--weight",
         F::Kerf => "--kerf",
         F::Bed => "--bed",
         F::Printer => "--printer",

@@ -159,6 +159,11 @@ impl Controller {
                 across_flats_mm: n.across_flats_mm,
                 thickness_mm: n.thickness_mm,
             }),
+            shot: weight.shot().map(|f| heft_formats::ShotSize {
+                fill_height_mm: f.fill_height_mm,
+                mass_g: f.mass_g(),
+                weighed: f.mass_g.is_some(),
+            }),
             handle_rect_mm: [
                 -self.handle.width_mm / 2.0,
                 -self.handle.length_mm / 2.0,

@@ -53,6 +53,9 @@ pub struct WeightRecord {
     /// A hex nut's size and mass; none for a ball.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub hex_nut: Option<crate::material::HexNut>,
+    /// A shot fill's cavity, metal and packing; none for a ball.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shot_fill: Option<crate::material::ShotFill>,
     /// Mass of one weight, g.
     pub mass_g: f64,
 }
@@ -60,39 +63,49 @@ pub struct WeightRecord {
 impl WeightRecord {
     /// The record of `w`.
     pub fn of(w: &crate::material::Weight) -> Self {
-        let (diameter_mm, density_g_per_cm3, hex_nut) = match w.shape {
+        let mut r = WeightRecord {
+            name: w.name.clone(),
+            diameter_mm: None,
+            density_g_per_cm3: None,
+            hex_nut: None,
+            shot_fill: None,
+            mass_g: w.mass_g(),
+        };
+        match w.shape {
             crate::material::WeightShape::Ball {
                 diameter_mm,
                 density_g_per_cm3,
-            } => (Some(diameter_mm), Some(density_g_per_cm3), None),
-            crate::material::WeightShape::HexNut(n) => (None, None, Some(n)),
-        };
-        WeightRecord {
-            name: w.name.clone(),
-            diameter_mm,
-            density_g_per_cm3,
-            hex_nut,
-            mass_g: w.mass_g(),
+            } => {
+                r.diameter_mm = Some(diameter_mm);
+                r.density_g_per_cm3 = Some(density_g_per_cm3);
+            }
+            crate::material::WeightShape::HexNut(n) => r.hex_nut = Some(n),
+            crate::material::WeightShape::Shot(f) => r.shot_fill = Some(f),
         }
+        r
     }
 
     /// The weight this record describes; the message names the field a
     /// ball or a nut lacks or should not have.
     pub fn checked(&self) -> std::result::Result<crate::material::Weight, String> {
-        let shape = match (self.diameter_mm, self.density_g_per_cm3, self.hex_nut) {
-            (None, None, Some(n)) => crate::material::WeightShape::HexNut(n),
-            (Some(diameter_mm), Some(density_g_per_cm3), None) => {
+        let shape = match (
+            self.diameter_mm,
+            self.density_g_per_cm3,
+            self.hex_nut,
+            self.shot_fill,
+        ) {
+            (None, None, Some(n), None) => crate::material::WeightShape::HexNut(n),
+            (None, None, None, Some(f)) => crate::material::WeightShape::Shot(f),
+            (Some(diameter_mm), Some(density_g_per_cm3), None, None) => {
                 crate::material::WeightShape::Ball {
                     diameter_mm,
                     density_g_per_cm3,
                 }
             }
-            (_, _, Some(_)) => {
-                return Err("a hex nut (hex_nut) has no diameter_mm or density_g_per_cm3".into())
-            }
             _ => {
                 return Err(
-                    "a ball needs diameter_mm and density_g_per_cm3 (or a hex_nut instead)".into(),
+                    "a weight is a ball (diameter_mm and density_g_per_cm3), a hex_nut or a shot_fill, one of them"
+                        .into(),
                 )
             }
         };

@@ -56,6 +56,7 @@ pub fn validate(d: &Design, origin: &Path) -> Result<()> {
                         density_g_per_cm3,
                     } => format!("a ball of {diameter_mm} mm and {density_g_per_cm3} g/cm³"),
                     crate::material::WeightShape::HexNut(_) => "its hex_nut".to_owned(),
+                    crate::material::WeightShape::Shot(_) => "its shot_fill".to_owned(),
                 }
             ),
         ));

@@ -100,10 +100,9 @@ impl Catalog {
     /// [`Material::for_weight`]), and that weight.
     pub fn plate(&self, material: &str, weight: &str, fit: Fit) -> Result<(Material, Weight)> {
         let w = self.weight(weight)?.clone();
-        let m = self
-            .material(material)?
-            .with_fit(fit)
-            .map_err(|m| Error::invalid(Field::Fit, m))?;
+        let m = self.material(material)?;
+        m.holds(&w).map_err(|m| Error::invalid(Field::Weight, m))?;
+        let m = m.with_fit(fit).map_err(|m| Error::invalid(Field::Fit, m))?;
         Ok((m.for_weight(&w), w))
     }
 
@@ -222,39 +221,8 @@ pub(crate) fn validate_weight(w: &Weight) -> std::result::Result<(), String> {
                 "g/cm³",
             )?;
         }
-        WeightShape::HexNut(n) => {
-            in_range(
-                "across_flats_mm",
-                n.across_flats_mm,
-                MIN_BALL_DIAMETER_MM,
-                most * 3f64.sqrt() / 2.0,
-                "mm",
-            )?;
-            in_range(
-                "thickness_mm",
-                n.thickness_mm,
-                MIN_BALL_DIAMETER_MM / 2.0,
-                most,
-                "mm",
-            )?;
-            in_range(
-                "hole_mm",
-                n.hole_mm,
-                0.0,
-                0.9 * n.across_flats_mm,
-                "mm (at most 0.9 of the width across flats)",
-            )?;
-            let rho = w.density_g_per_cm3();
-            if !(n.mass_g.is_finite()
-                && (MIN_DENSITY_G_PER_CM3..=MAX_DENSITY_G_PER_CM3).contains(&rho))
-            {
-                return Err(format!(
-                    "mass_g = {} g is {} g/cm³ over the nut's volume, expected {MIN_DENSITY_G_PER_CM3} to {MAX_DENSITY_G_PER_CM3}",
-                    crate::parse::show(n.mass_g),
-                    crate::parse::show(rho)
-                ));
-            }
-        }
+        WeightShape::HexNut(n) => validate_nut(w, &n, most)?,
+        WeightShape::Shot(f) => validate_shot(w, &f, most)?,
     }
     let cell = w.cell_size_mm();
     in_range(
@@ -264,4 +232,83 @@ pub(crate) fn validate_weight(w: &Weight) -> std::result::Result<(), String> {
         crate::limits::CELL_SIZE_MM[1],
         "mm (the weight and a web must fit its cell)",
     )
+}
+
+/// A hex nut's ranges: its size within a cell, its hole within its flats,
+/// its mass a metal's over its volume.
+fn validate_nut(w: &Weight, n: &HexNut, most: f64) -> std::result::Result<(), String> {
+    in_range(
+        "across_flats_mm",
+        n.across_flats_mm,
+        MIN_BALL_DIAMETER_MM,
+        most * 3f64.sqrt() / 2.0,
+        "mm",
+    )?;
+    in_range(
+        "thickness_mm",
+        n.thickness_mm,
+        MIN_BALL_DIAMETER_MM / 2.0,
+        most,
+        "mm",
+    )?;
+    in_range(
+        "hole_mm",
+        n.hole_mm,
+        0.0,
+        0.9 * n.across_flats_mm,
+        "mm (at most 0.9 of the width across flats)",
+    )?;
+    let rho = w.density_g_per_cm3();
+    if !(n.mass_g.is_finite() && (MIN_DENSITY_G_PER_CM3..=MAX_DENSITY_G_PER_CM3).contains(&rho)) {
+        return Err(format!(
+                "mass_g = {} g is {} g/cm³ over the nut's volume, expected {MIN_DENSITY_G_PER_CM3} to {MAX_DENSITY_G_PER_CM3}",
+                crate::parse::show(n.mass_g),
+                crate::parse::show(rho)
+            ));
+    }
+    Ok(())
+}
+
+/// A shot fill's ranges: its cavity within a cell, at least two pellets
+/// across, a packing of spheres, a weighed mass at most the solid metal's.
+fn validate_shot(w: &Weight, f: &ShotFill, most: f64) -> std::result::Result<(), String> {
+    in_range(
+        "pocket_diameter_mm",
+        f.pocket_diameter_mm,
+        MIN_BALL_DIAMETER_MM,
+        most,
+        "mm",
+    )?;
+    in_range("fill_height_mm", f.fill_height_mm, 0.5, 50.0, "mm")?;
+    in_range(
+        "density_g_per_cm3",
+        f.shot_density_g_per_cm3,
+        MIN_DENSITY_G_PER_CM3,
+        MAX_DENSITY_G_PER_CM3,
+        "g/cm³",
+    )?;
+    in_range(
+        "shot_diameter_mm",
+        f.shot_diameter_mm,
+        0.1,
+        f.pocket_diameter_mm / 2.0,
+        "mm (at least two pellets across the cavity)",
+    )?;
+    in_range(
+        "packing_fraction",
+        f.packing_fraction,
+        0.3,
+        0.74,
+        "(random packings of equal spheres fill 0.55-0.64; 0.74 is the densest)",
+    )?;
+    if let Some(m) = f.mass_g {
+        let rho = w.density_g_per_cm3();
+        if !(m.is_finite() && m > 0.0 && rho <= f.shot_density_g_per_cm3) {
+            return Err(format!(
+                "mass_g = {} g, expected a fill above 0 and at most the cavity full of solid metal",
+                crate::parse::show(m)
+            ));
+        }
+    }
+    Ok(())
 }

@@ -32,7 +32,7 @@ pub use catalog::{
 
 use crate::error::Field;
 use serde::{Deserialize, Serialize};
-pub use weight::{HexNut, Weight, WeightShape};
+pub use weight::{HexNut, ShotFill, Weight, WeightShape};
 
 /// The built-in materials, embedded at compile time.
 pub const BUILTIN_MATERIALS_TOML: &str = include_str!("../../templates/materials.toml");
@@ -253,16 +253,47 @@ impl Material {
             WeightShape::HexNut(n) => {
                 (n.across_flats_mm + self.socket_clearance_mm) * 2.0 / 3f64.sqrt()
             }
+            // Shot fills its cavity: no fit to allow for.
+            WeightShape::Shot(f) => f.pocket_diameter_mm,
         }
     }
 
-    /// The shape of the socket `weight` sits in: a circle for a ball, a
-    /// hexagon for a nut.
+    /// Whether this plate can hold `weight`; the message says why not: shot
+    /// needs a printed plate's sealed cavity, filled to its top (its fill
+    /// height a whole number of layers above the cavity's floor).
+    pub fn holds(&self, weight: &Weight) -> std::result::Result<(), String> {
+        let Some(f) = weight.shot() else {
+            return Ok(());
+        };
+        let Some(c) = self.cavity(weight) else {
+            return Err(format!(
+                "{} is shot, which needs a sealed cavity: {} is laser cut; choose a printed material (e.g. pla-100)",
+                weight.name, self.name
+            ));
+        };
+        if (c.height_mm() - f.fill_height_mm).abs() > LAYER_EPS_MM {
+            let layer = c.profile.layer_height_mm;
+            let below = (c.height_mm() - layer).max(layer);
+            return Err(format!(
+                "{}'s fill_height_mm {} mm is not a whole number of {}'s {layer} mm layers above its cavity floor \
+                 (the layer after the pause must close onto the shot): use {} or {} mm",
+                weight.name,
+                crate::parse::show(f.fill_height_mm),
+                self.name,
+                crate::parse::show((below * 1e6).round() / 1e6),
+                crate::parse::show((c.height_mm() * 1e6).round() / 1e6)
+            ));
+        }
+        Ok(())
+    }
+
+    /// The shape of the socket `weight` sits in: a hexagon for a nut, else
+    /// a circle.
     pub fn socket_shape(weight: &Weight) -> heft_formats::SocketShape {
-        if weight.is_ball() {
-            heft_formats::SocketShape::Circle
-        } else {
+        if weight.hex_nut().is_some() {
             heft_formats::SocketShape::Hexagon
+        } else {
+            heft_formats::SocketShape::Circle
         }
     }
 
@@ -295,7 +326,12 @@ impl Material {
         let profile = self.print?;
         let diameter_mm = self.socket_diameter_mm(weight);
         let floor_mm = profile.boundary_at_or_above(profile.shell_mm);
-        let headroom_mm = profile.headroom_mm.unwrap_or(self.socket_clearance_mm);
+        // Shot is poured level to the fill's height: nothing above it.
+        let headroom_mm = if weight.shot().is_some() {
+            0.0
+        } else {
+            profile.headroom_mm.unwrap_or(self.socket_clearance_mm)
+        };
         let top_mm = profile.boundary_at_or_above(floor_mm + weight.height_mm() + headroom_mm);
         let plate_mm =
             profile.boundary_at_or_above((top_mm + profile.shell_mm).max(self.thickness_mm));

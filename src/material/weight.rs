@@ -15,6 +15,13 @@
 //! `∫ z² dm = m t² / 12`. It lies with its flats parallel to the grid's
 //! `x` axis.
 //!
+//! Shot (lead-free: bismuth, steel, tungsten; sold 2-5 mm) is a fill: it is
+//! poured level into a round sealed cavity of a printed plate, `D` across
+//! and `h` high, which the first layer after the pause closes onto, so it
+//! cannot shift. Its mass is `φ ρ π D² h / 4` with `φ` the packing fraction
+//! (an estimate until a filled cavity is weighed: `mass_g`), and about its
+//! centre a uniform cylinder's `∫ y² dm = m D² / 16`, `∫ z² dm = m h² / 12`.
+//!
 //! # Units
 //! `diameter_mm`, `across_flats_mm`, `thickness_mm`, `hole_mm`,
 //! `cell_size_mm` in mm; `density_g_per_cm3` in g/cm³; `mass_g` in g.
@@ -34,6 +41,42 @@ pub enum WeightShape {
     },
     /// A hex nut laid flat.
     HexNut(HexNut),
+    /// Shot poured into a sealed cavity.
+    Shot(ShotFill),
+}
+
+/// A cavity's fill of shot.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ShotFill {
+    /// Diameter of the round cavity it fills, mm.
+    pub pocket_diameter_mm: f64,
+    /// Height of the fill, the cavity's, mm.
+    pub fill_height_mm: f64,
+    /// Density of the shot's metal, g/cm³.
+    pub shot_density_g_per_cm3: f64,
+    /// Diameter of one pellet, mm.
+    pub shot_diameter_mm: f64,
+    /// Share of the cavity's volume the pellets fill.
+    pub packing_fraction: f64,
+    /// Mass of one cavity's fill, g, when weighed; none: the estimate
+    /// `φ ρ π D² h / 4`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mass_g: Option<f64>,
+}
+
+impl ShotFill {
+    /// Mass of one cavity's fill, g: the weighed one, else `φ ρ π D² h / 4`.
+    pub fn mass_g(&self) -> f64 {
+        self.mass_g.unwrap_or_else(|| {
+            self.packing_fraction
+                * self.shot_density_g_per_cm3
+                * 1e-3
+                * std::f64::consts::PI
+                * self.pocket_diameter_mm.powi(2)
+                / 4.0
+                * self.fill_height_mm
+        })
+    }
 }
 
 /// A hex nut's size and mass.
@@ -87,7 +130,8 @@ pub struct Weight {
 
 /// A weight as a TOML or JSON entry: a ball gives `diameter_mm` and
 /// `density_g_per_cm3`; a hex nut `shape = "hex-nut"` and the fields of
-/// [`HexNut`].
+/// [`HexNut`]; shot `shape = "shot-fill"`, `density_g_per_cm3` (the
+/// metal's) and the other fields of [`ShotFill`].
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct WeightEntry {
@@ -107,6 +151,14 @@ struct WeightEntry {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     mass_g: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    pocket_diameter_mm: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    fill_height_mm: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    shot_diameter_mm: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    packing_fraction: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     cell_size_mm: Option<f64>,
     #[serde(default, skip_serializing_if = "String::is_empty")]
     description: String,
@@ -118,68 +170,99 @@ struct WeightEntry {
 pub const HEX_NUT: &str = "hex-nut";
 /// The name of the ball shape in a weights file (the default).
 pub const BALL: &str = "ball";
+/// The name of the shot fill in a weights file.
+pub const SHOT_FILL: &str = "shot-fill";
 
 impl TryFrom<WeightEntry> for Weight {
     type Error = String;
 
     fn try_from(e: WeightEntry) -> Result<Self, String> {
-        let given = |name: &str, v: Option<f64>| (name.to_owned(), v);
-        let pick =
-            |fields: Vec<(String, Option<f64>)>, others: Vec<(String, Option<f64>)>, what: &str| {
-                if let Some((name, _)) = others.iter().find(|(_, v)| v.is_some()) {
-                    return Err(format!(
-                        "weight '{}': {name} is not a field of a {what}",
-                        e.name
-                    ));
-                }
-                let missing: Vec<&str> = fields
-                    .iter()
-                    .filter(|(_, v)| v.is_none())
-                    .map(|(n, _)| n.as_str())
-                    .collect();
-                if missing.is_empty() {
-                    Ok(fields
-                        .iter()
-                        .map(|(_, v)| v.unwrap_or(0.0))
-                        .collect::<Vec<f64>>())
-                } else {
-                    Err(format!(
-                        "weight '{}': a {what} needs {}",
-                        e.name,
-                        missing.join(", ")
-                    ))
-                }
-            };
-        let ball = vec![
-            given("diameter_mm", e.diameter_mm),
-            given("density_g_per_cm3", e.density_g_per_cm3),
+        let fields = [
+            ("diameter_mm", e.diameter_mm),
+            ("density_g_per_cm3", e.density_g_per_cm3),
+            ("across_flats_mm", e.across_flats_mm),
+            ("thickness_mm", e.thickness_mm),
+            ("hole_mm", e.hole_mm),
+            ("mass_g", e.mass_g),
+            ("pocket_diameter_mm", e.pocket_diameter_mm),
+            ("fill_height_mm", e.fill_height_mm),
+            ("shot_diameter_mm", e.shot_diameter_mm),
+            ("packing_fraction", e.packing_fraction),
         ];
-        let nut = vec![
-            given("across_flats_mm", e.across_flats_mm),
-            given("thickness_mm", e.thickness_mm),
-            given("hole_mm", e.hole_mm),
-            given("mass_g", e.mass_g),
-        ];
+        let value = |n: &str| fields.iter().find(|(f, _)| *f == n).and_then(|(_, v)| *v);
+        // The fields a shape needs and the ones it may give; any other is
+        // another shape's.
+        let take = |what: &str, needs: &[&str], may: &[&str]| -> Result<(), String> {
+            if let Some((name, _)) = fields
+                .iter()
+                .find(|(n, v)| v.is_some() && !needs.contains(n) && !may.contains(n))
+            {
+                return Err(format!(
+                    "weight '{}': {name} is not a field of a {what}",
+                    e.name
+                ));
+            }
+            let missing: Vec<&str> = needs
+                .iter()
+                .copied()
+                .filter(|n| value(n).is_none())
+                .collect();
+            if missing.is_empty() {
+                Ok(())
+            } else {
+                Err(format!(
+                    "weight '{}': a {what} needs {}",
+                    e.name,
+                    missing.join(", ")
+                ))
+            }
+        };
+        let v = |n: &str| value(n).unwrap_or(0.0);
         let shape = match e.shape.as_deref().unwrap_or(BALL) {
             BALL => {
-                let v = pick(ball, nut, "ball")?;
+                take("ball", &["diameter_mm", "density_g_per_cm3"], &[])?;
                 WeightShape::Ball {
-                    diameter_mm: v[0],
-                    density_g_per_cm3: v[1],
+                    diameter_mm: v("diameter_mm"),
+                    density_g_per_cm3: v("density_g_per_cm3"),
                 }
             }
             HEX_NUT => {
-                let v = pick(nut, ball, "hex nut")?;
+                take(
+                    "hex nut",
+                    &["across_flats_mm", "thickness_mm", "hole_mm", "mass_g"],
+                    &[],
+                )?;
                 WeightShape::HexNut(HexNut {
-                    across_flats_mm: v[0],
-                    thickness_mm: v[1],
-                    hole_mm: v[2],
-                    mass_g: v[3],
+                    across_flats_mm: v("across_flats_mm"),
+                    thickness_mm: v("thickness_mm"),
+                    hole_mm: v("hole_mm"),
+                    mass_g: v("mass_g"),
+                })
+            }
+            SHOT_FILL => {
+                take(
+                    "shot fill",
+                    &[
+                        "pocket_diameter_mm",
+                        "fill_height_mm",
+                        "density_g_per_cm3",
+                        "shot_diameter_mm",
+                        "packing_fraction",
+                    ],
+                    &["mass_g"],
+                )?;
+                WeightShape::Shot(ShotFill {
+                    pocket_diameter_mm: v("pocket_diameter_mm"),
+                    fill_height_mm: v("fill_height_mm"),
+                    shot_density_g_per_cm3: v("density_g_per_cm3"),
+                    shot_diameter_mm: v("shot_diameter_mm"),
+                    packing_fraction: v("packing_fraction"),
+                    mass_g: value("mass_g"),
                 })
             }
             other => {
                 return Err(format!(
-                    "weight '{}': shape '{other}', expected '{BALL}' or '{HEX_NUT}'",
+                    "weight '{}': shape '{other}', expected '{BALL}', '{HEX_NUT}' or '{SHOT_FILL}'",
                     e.name
                 ))
             }
@@ -218,6 +301,15 @@ impl From<Weight> for WeightEntry {
                 e.hole_mm = Some(n.hole_mm);
                 e.mass_g = Some(n.mass_g);
             }
+            WeightShape::Shot(f) => {
+                e.shape = Some(SHOT_FILL.into());
+                e.pocket_diameter_mm = Some(f.pocket_diameter_mm);
+                e.fill_height_mm = Some(f.fill_height_mm);
+                e.density_g_per_cm3 = Some(f.shot_density_g_per_cm3);
+                e.shot_diameter_mm = Some(f.shot_diameter_mm);
+                e.packing_fraction = Some(f.packing_fraction);
+                e.mass_g = f.mass_g;
+            }
         }
         e
     }
@@ -242,21 +334,30 @@ impl Weight {
     pub fn hex_nut(&self) -> Option<&HexNut> {
         match &self.shape {
             WeightShape::HexNut(n) => Some(n),
-            WeightShape::Ball { .. } => None,
+            _ => None,
+        }
+    }
+
+    /// The shot fill, if the weight is one.
+    pub fn shot(&self) -> Option<&ShotFill> {
+        match &self.shape {
+            WeightShape::Shot(f) => Some(f),
+            _ => None,
         }
     }
 
     /// Whether the weight is a ball.
     pub fn is_ball(&self) -> bool {
-        self.hex_nut().is_none()
+        matches!(self.shape, WeightShape::Ball { .. })
     }
 
     /// The weight's size as its socket is sized: a ball's diameter, a nut's
-    /// width across flats, mm.
+    /// width across flats, a fill's cavity, mm.
     pub fn width_mm(&self) -> f64 {
         match self.shape {
             WeightShape::Ball { diameter_mm, .. } => diameter_mm,
             WeightShape::HexNut(n) => n.across_flats_mm,
+            WeightShape::Shot(f) => f.pocket_diameter_mm,
         }
     }
 
@@ -266,6 +367,7 @@ impl Weight {
         match self.shape {
             WeightShape::Ball { diameter_mm, .. } => diameter_mm,
             WeightShape::HexNut(n) => n.across_corners_mm(),
+            WeightShape::Shot(f) => f.pocket_diameter_mm,
         }
     }
 
@@ -275,6 +377,7 @@ impl Weight {
         match self.shape {
             WeightShape::Ball { diameter_mm, .. } => diameter_mm,
             WeightShape::HexNut(n) => n.thickness_mm,
+            WeightShape::Shot(f) => f.fill_height_mm,
         }
     }
 
@@ -304,6 +407,7 @@ impl Weight {
                 density_g_per_cm3 * 1e-3 * 4.0 / 3.0 * std::f64::consts::PI * r * r * r
             }
             WeightShape::HexNut(n) => n.mass_g,
+            WeightShape::Shot(f) => f.mass_g(),
         }
     }
 
@@ -314,6 +418,9 @@ impl Weight {
         match self.shape {
             WeightShape::Ball { diameter_mm, .. } => 0.1 * diameter_mm * diameter_mm,
             WeightShape::HexNut(n) => n.in_plane_gyration_mm2() + n.thickness_mm.powi(2) / 12.0,
+            WeightShape::Shot(f) => {
+                f.pocket_diameter_mm.powi(2) / 16.0 + f.fill_height_mm.powi(2) / 12.0
+            }
         }
     }
 
@@ -330,15 +437,21 @@ impl Weight {
                     1.5 * 3f64.sqrt() * r * r - std::f64::consts::PI * n.hole_mm * n.hole_mm / 4.0;
                 n.mass_g / (area * n.thickness_mm) * 1e3
             }
+            WeightShape::Shot(f) => {
+                f.mass_g()
+                    / (std::f64::consts::PI * f.pocket_diameter_mm.powi(2) / 4.0 * f.fill_height_mm)
+                    * 1e3
+            }
         }
     }
 
-    /// What one of these is called in the sheet's steps: "ball" or "nut".
+    /// What one of these is called in the sheet's steps: "ball", "nut" or
+    /// "shot fill".
     pub fn noun(&self) -> &'static str {
-        if self.is_ball() {
-            "ball"
-        } else {
-            "nut"
+        match self.shape {
+            WeightShape::Ball { .. } => "ball",
+            WeightShape::HexNut(_) => "nut",
+            WeightShape::Shot(_) => "shot fill",
         }
     }
 }
@@ -394,6 +507,32 @@ mod tests {
     }
 
     #[test]
+    fn a_shot_fill_is_a_cylinder_of_its_packing() {
+        let w = crate::material::Catalog::builtin()
+            .weight("shot-bismuth")
+            .unwrap()
+            .clone();
+        let f = *w.shot().unwrap();
+        let volume_mm3 = std::f64::consts::PI * 25.0 * 6.0;
+        assert!((w.mass_g() - 0.6 * 9.6e-3 * volume_mm3).abs() < 1e-12);
+        assert!((w.density_g_per_cm3() - 0.6 * 9.6).abs() < 1e-12);
+        // A uniform cylinder about a diameter through its centre: D²/16 + h²/12.
+        assert!((w.gyration_mm2() - (100.0 / 16.0 + 36.0 / 12.0)).abs() < 1e-12);
+        assert_eq!(
+            (w.width_mm(), w.height_mm(), w.cell_size_mm()),
+            (10.0, 6.0, 11.0)
+        );
+        let weighed = Weight {
+            shape: WeightShape::Shot(ShotFill {
+                mass_g: Some(2.5),
+                ..f
+            }),
+            ..w
+        };
+        assert_eq!(weighed.mass_g(), 2.5);
+    }
+
+    #[test]
     fn an_entry_with_the_wrong_fields_for_its_shape_is_refused_by_name() {
         let parse = |t: &str| toml::from_str::<Weight>(t).map_err(|e| e.to_string());
         let e = parse("name = \"n\"\nshape = \"hex-nut\"\nacross_flats_mm = 10.0\nthickness_mm = 5.0\nhole_mm = 6.0\n").unwrap_err();
@@ -403,9 +542,11 @@ mod tests {
         assert!(e.contains("mass_g is not a field of a ball"), "{e}");
         let e = parse("name = \"n\"\nshape = \"cube\"\n").unwrap_err();
         assert!(
-            e.contains("shape 'cube', expected 'ball' or 'hex-nut'"),
+            e.contains("shape 'cube', expected 'ball', 'hex-nut' or 'shot-fill'"),
             "{e}"
         );
+        let e = parse("name = \"n\"\nshape = \"shot-fill\"\npocket_diameter_mm = 10.0\nfill_height_mm = 6.0\ndensity_g_per_cm3 = 9.6\nshot_diameter_mm = 3.8\n").unwrap_err();
+        assert!(e.contains("a shot fill needs packing_fraction"), "{e}");
         // A nut's entry round-trips through JSON.
         let w = m6();
         let back: Weight = serde_json::from_str(&serde_json::to_string(&w).unwrap()).unwrap();

@@ -43,6 +43,7 @@ pub fn field_name(field: &Field) -> &str {
         Field::MaxMass => "max_mass_g",
         Field::Tolerance => "objective.tolerance_mm",
         Field::Fit => "fit",
+        Field::Weight => "weight",
         Field::Kerf => "kerf_mm",
         Field::Bed => "bed_mm",
         Field::Printer => "printer",

@@ -245,6 +245,7 @@ pub(crate) fn test_part(outline: Vec<Point>, handle_rect_mm: [f64; 4]) -> Part {
         printed: None,
         press_fit: false,
         nut: None,
+        shot: None,
     }
 }
 

@@ -111,11 +111,12 @@ def about_origin(mesh):
     return mesh.moment_inertia + mesh.mass * (np.dot(c, c) * np.eye(3) - np.outer(c, c))
 
 
-def check_printed(binary, work, name, args, bed=(250, 210), filament_tolerance=0.01, why=""):
+def check_printed(binary, work, name, args, bed=(250, 210), filament_tolerance=0.01, why="", other_weights=False):
     """A printed design sliced from its 3MF and STL. The filament is the
     plate's within `filament_tolerance` (`why` says what a wider one is for),
     and the printed mass, the filament's and the weights', the design's
-    within 1 %."""
+    within 1 %. For `other_weights` (another weight in a material already
+    sliced both ways) the 3MF alone, without the 15 % profile."""
     out = work / name
     r = heft(binary, "design", *args, "--model", "true-size", "--out", str(out), "--formats", "stl,3mf,pdf")
     check(f"{name}: heft design {' '.join(args)}", r.returncode == 0, "" if r.returncode == 0 else (r.stdout + r.stderr)[-400:])
@@ -125,7 +126,7 @@ def check_printed(binary, work, name, args, bed=(250, 210), filament_tolerance=0
     mat = d["controller"]["material"]
     balls = d["cut"]["balls"]
     w = d["controller"]["weight"]
-    noun = "nut" if "hex_nut" in w else "ball"
+    noun = "nut" if "hex_nut" in w else "shot fill" if "shot_fill" in w else "ball"
     ball_mm = weight_height_mm(w)
     floor, top, plate, pause_z, pause_layer = cavity(mat, ball_mm)
     check(f"{name}: plate {mat['thickness_mm']} mm by the rule (cavity {floor:.1f}-{top:.1f} mm)",
@@ -164,11 +165,12 @@ def check_printed(binary, work, name, args, bed=(250, 210), filament_tolerance=0
     check(f"{name}: sliced in the file's layers ({p['first_layer_height_mm']} first, then {p['layer_height_mm']} mm)",
           first is not None and step is not None and abs(first - p["first_layer_height_mm"]) < 1e-6 and abs(step - p["layer_height_mm"]) < 1e-6,
           f"{layers[:3]}")
-    fifteen = slice_file(out / "controller.3mf", out / "plate-15.gcode", d, bed,
-                         ("--fill-density", "15%", "--fill-pattern", "gyroid"))
-    _, _, vol15, _ = gcode_facts(fifteen)
-    check(f"{name}: under a 15 % gyroid profile the plate's own settings still print it solid ({vol15} cm3)",
-          vol15 is not None and vol is not None and abs(vol15 / vol - 1) < 1e-3, f"{vol15} vs {vol}")
+    if not other_weights:
+        fifteen = slice_file(out / "controller.3mf", out / "plate-15.gcode", d, bed,
+                             ("--fill-density", "15%", "--fill-pattern", "gyroid"))
+        _, _, vol15, _ = gcode_facts(fifteen)
+        check(f"{name}: under a 15 % gyroid profile the plate's own settings still print it solid ({vol15} cm3)",
+              vol15 is not None and vol is not None and abs(vol15 / vol - 1) < 1e-3, f"{vol15} vs {vol}")
     if balls:
         at = layers[pauses[0] - 1] if pauses and pauses[0] >= 1 else None
         check(f"{name}: 3MF G-code pauses once, before layer {pause_layer} at {pause_z:.2f} mm",
@@ -177,13 +179,14 @@ def check_printed(binary, work, name, args, bed=(250, 210), filament_tolerance=0
         below = layers[pauses[0] - 2] if pauses and pauses[0] >= 2 else None
         check(f"{name}: the layer before the pause ends at the cavity top {top:.2f} mm (open, full depth)",
               below is not None and abs(below - top) < 1e-6, str(below))
-        check(f"{name}: the pause G-code is M601 with the message", "\nM601\n" in text and "M117 heft: drop" in text)
+        check(f"{name}: the pause G-code is M601 with the message", "\nM601\n" in text and ("M117 heft: fill" if "shot_fill" in w else "M117 heft: drop") in text)
         gap = top - floor - ball_mm
         check(f"{name}: the first layer after the pause closes onto the {noun}s: {gap:.2f} mm above their tops, "
               f"under one {mat['print']['layer_height_mm']} mm layer, and the {noun} under the nozzle",
               0 <= gap < mat["print"]["layer_height_mm"] - 1e-9 and at is not None and at > floor + ball_mm)
         sheet = sheet_text(out / "assembly.pdf")
-        check(f"{name}: the sheet says the layer over the cavities holds the {noun}s", f"closes onto the {noun}s" in sheet)
+        held = "closes onto the shot" if "shot_fill" in w else f"closes onto the {noun}s"
+        check(f"{name}: the sheet says the layer over the cavities holds the {noun}s", held in sheet)
     else:
         check(f"{name}: no balls, no pause", not pauses, str(pauses))
     check(f"{name}: 3MF filament {vol} cm3 within {filament_tolerance:.0%} of the plate's {plate_volume_cm3(d):.2f} cm3{why}",
@@ -195,11 +198,12 @@ def check_printed(binary, work, name, args, bed=(250, 210), filament_tolerance=0
               abs(printed_g / mp["mass_g"] - 1) < 0.01)
     check(f"{name}: one object printed, the plate", len(objects) == 1, str(objects))
 
-    text = slice_file(out / "controller.stl", out / "plate-stl.gcode", d, bed, solid_profile(d, bed))
-    _, stl_pauses, stl_vol, _ = gcode_facts(text)
-    check(f"{name}: STL filament {stl_vol} cm3 within {filament_tolerance:.0%} of the plate's (cavities kept empty)",
-          stl_vol is not None and abs(stl_vol / plate_volume_cm3(d) - 1) < filament_tolerance)
-    check(f"{name}: the STL carries no pause (the sheet says where to add one)", not stl_pauses)
+    if not other_weights:
+        text = slice_file(out / "controller.stl", out / "plate-stl.gcode", d, bed, solid_profile(d, bed))
+        _, stl_pauses, stl_vol, _ = gcode_facts(text)
+        check(f"{name}: STL filament {stl_vol} cm3 within {filament_tolerance:.0%} of the plate's (cavities kept empty)",
+              stl_vol is not None and abs(stl_vol / plate_volume_cm3(d) - 1) < filament_tolerance)
+        check(f"{name}: the STL carries no pause (the sheet says where to add one)", not stl_pauses)
 
     sheet = sheet_text(out / "assembly.pdf")
     if balls:
@@ -268,8 +272,13 @@ def main():
     # threads (the layer over them +20 % of its plastic) and overlaps the
     # perimeters in the 1.1 mm webs between the hexagons' corners (+1.6 % in
     # the cavities' layers): +1.8 % of filament, +0.9 % of the printed mass.
+    # Lead-free shot poured level into 60 round cavities, 10 x 6 mm, 1 mm
+    # apart: the same, +1.1 % of filament.
+    wide = " (its bridges and narrow webs: the mass check below holds to 1 %)"
     check_printed(binary, work, "pla-nut-m6", [*base, "--material", "pla-100", "--weight", "nut-m6"],
-                  filament_tolerance=0.02, why=" (its bridges and narrow webs: the mass check below holds to 1 %)")
+                  filament_tolerance=0.02, why=wide, other_weights=True)
+    check_printed(binary, work, "pla-shot-bismuth", [*base, "--material", "pla-100", "--weight", "shot-bismuth"],
+                  filament_tolerance=0.02, why=wide, other_weights=True)
     check_cut_3mf(binary, work)
     check_fit(binary, work)
     check_beds(binary, work)

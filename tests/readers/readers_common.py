@@ -32,12 +32,20 @@ def weight_mass_g(w):
     its volume, or a hex nut's own mass."""
     if "hex_nut" in w:
         return w["hex_nut"]["mass_g"]
+    if "shot_fill" in w:
+        f = w["shot_fill"]
+        return f.get("mass_g") or (f["packing_fraction"] * f["shot_density_g_per_cm3"] * 1e-3
+                                   * math.pi * f["pocket_diameter_mm"] ** 2 / 4 * f["fill_height_mm"])
     return w["density_g_per_cm3"] * 1e-3 * 4 / 3 * math.pi * (w["diameter_mm"] / 2) ** 3
 
 
 def weight_height_mm(w):
     """A weight's height through the plate: a ball's diameter, a nut's thickness."""
-    return w["hex_nut"]["thickness_mm"] if "hex_nut" in w else w["diameter_mm"]
+    if "hex_nut" in w:
+        return w["hex_nut"]["thickness_mm"]
+    if "shot_fill" in w:
+        return w["shot_fill"]["fill_height_mm"]
+    return w["diameter_mm"]
 
 
 def hexagon(center, diameter_mm):
@@ -60,13 +68,21 @@ def socket_area_mm2(s):
 def weight_inertia(w):
     """(mass g, ∫(y² + z²) dm about its centre g·mm², the same with x): a
     ball's 2mr²/5; a hex nut meshed by trimesh (a hexagonal prism across its
-    flats, less its hole, extruded by shapely and trimesh) at its own mass."""
+    flats, less its hole, extruded by shapely and trimesh) and a shot fill (a
+    cylinder of its cavity) at their own mass."""
     m = weight_mass_g(w)
+    import shapely
+    import trimesh
+    if "shot_fill" in w:
+        # A uniform cylinder of the fill, meshed finely by trimesh.
+        f = w["shot_fill"]
+        mesh = trimesh.creation.cylinder(radius=f["pocket_diameter_mm"] / 2, height=f["fill_height_mm"], sections=512)
+        mesh.density = m / mesh.volume
+        inertia = mesh.moment_inertia
+        return m, inertia[0, 0], inertia[1, 1]
     if "hex_nut" not in w:
         r = w["diameter_mm"] / 2
         return m, 0.4 * m * r * r, 0.4 * m * r * r
-    import shapely
-    import trimesh
     n = w["hex_nut"]
     body = shapely.Polygon(hexagon((0.0, 0.0), n["across_flats_mm"] * 2 / math.sqrt(3)))
     body = body.difference(shapely.Point(0, 0).buffer(n["hole_mm"] / 2, 512))

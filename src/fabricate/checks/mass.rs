@@ -13,7 +13,7 @@ impl Check for Mass {
         "mass"
     }
     fn description(&self) -> &'static str {
-        "mass of plate and balls within the limit"
+        "mass of plate and weights within the limit"
     }
     fn run(&self, input: &CheckInput) -> CheckReport {
         let p = part_mass_properties(input.part, &input.design.controller.weight.weight());
@@ -24,7 +24,7 @@ impl Check for Mass {
             required: input.options.max_mass_g,
             requirement: Requirement::AtMost,
             unit: "g",
-            what: "plate and balls".into(),
+            what: "plate and weights".into(),
         };
         CheckReport::from_findings(self.name(), self.description(), vec![f])
     }

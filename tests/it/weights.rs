@@ -1,7 +1,9 @@
-//! Hex nuts as weights: an M6 design end to end (hexagonal sockets on the
-//! nut's grid, its checks, every file), the mass that adds up from the
-//! nuts' catalogue mass, and a user's nut read from a weights file whose
-//! mistakes name their field.
+//! Weights other than balls. Hex nuts: an M6 design end to end (hexagonal
+//! sockets on the nut's grid, its checks, every file), the mass that adds
+//! up from the nuts' catalogue mass, and a user's nut read from a weights
+//! file whose mistakes name their field. Shot: a fill of a printed plate's
+//! sealed cavities only, its height a whole number of layers, its weighed
+//! mass taken over the estimate.
 
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests fail loudly
 
@@ -138,4 +140,100 @@ fn a_users_nut_is_read_and_a_wrong_entry_names_its_field() {
             "{toml}: {stderr}"
         );
     }
+}
+
+#[test]
+fn shot_fills_a_printed_plates_cavities_to_whole_layers_only() {
+    let base = [
+        "--template",
+        "test-320x180",
+        "--max-size",
+        "150x240",
+        "--max-mass",
+        "300",
+    ];
+    // A laser-cut plate has no sealed cavity: refused by the weight's flag.
+    design_fails(
+        &[&base[..], &["--weight", "shot-bismuth"]].concat(),
+        "invalid --weight: shot-bismuth is shot, which needs a sealed cavity: mdf-5.5 is laser cut",
+        "shot-laser",
+    );
+    let (d, report, out) = design(
+        &[
+            &base[..],
+            &[
+                "--weight",
+                "shot-bismuth",
+                "--material",
+                "pla-100",
+                "--formats",
+                "3mf,pdf",
+            ],
+        ]
+        .concat(),
+        "shot-pla",
+    );
+    let n = d.cut.balls.len();
+    assert!(n > 0, "{report}");
+    assert!(
+        report.contains("to fill the cavities with shot"),
+        "{report}"
+    );
+    // 10 x 6 mm cavities from the 1.2 mm floor to 7.2 mm, the plate 8.4 mm.
+    assert!((d.controller.material.thickness_mm - 8.4).abs() < 1e-9);
+    assert!(d
+        .cut
+        .sockets
+        .iter()
+        .all(|s| s.shape == SocketShape::Circle && (s.diameter_mm - 10.0).abs() < 1e-12));
+    let fill = 0.6 * 9.6e-3 * std::f64::consts::PI * 25.0 * 6.0;
+    assert!((d.controller.weight.mass_g - fill).abs() < 1e-9);
+    let o = heft(&["check", out.join("design.json").to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o).0);
+
+    // A user's weighed fill, and a height off the layers with the two nearest.
+    let dir = temp_dir("user-shot");
+    let file = dir.join("w.toml");
+    let entry = |h: &str, extra: &str| {
+        format!("[[weight]]\nname = \"my-shot\"\nshape = \"shot-fill\"\npocket_diameter_mm = 10.0\nfill_height_mm = {h}\ndensity_g_per_cm3 = 9.6\nshot_diameter_mm = 3.8\npacking_fraction = 0.6\n{extra}")
+    };
+    let run = |toml: String, name: &str| {
+        std::fs::write(&file, toml).unwrap();
+        let args = [
+            &base[..],
+            &[
+                "--material",
+                "pla-100",
+                "--weight",
+                "my-shot",
+                "--materials",
+                file.to_str().unwrap(),
+            ],
+        ]
+        .concat();
+        (
+            args.iter().map(|a| a.to_string()).collect::<Vec<_>>(),
+            name.to_owned(),
+        )
+    };
+    let (args, name) = run(entry("6.0", "mass_g = 2.5\n"), "shot-weighed");
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    let (d, _, _) = design(&args, &name);
+    assert_eq!(d.controller.weight.mass_g, 2.5);
+    assert_eq!(d.controller.weight.shot_fill.unwrap().mass_g, Some(2.5));
+    let (args, name) = run(entry("6.1", ""), "shot-off-layers");
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    design_fails(
+        &args,
+        "invalid --weight: my-shot's fill_height_mm 6.1 mm is not a whole number of pla-100's 0.2 mm layers above its cavity floor",
+        &name,
+    );
+    let (args, name) = run(
+        entry("6.1", "")
+            .replace("6.1", "6.0")
+            .replace("packing_fraction = 0.6", "packing_fraction = 0.9"),
+        "shot-packing",
+    );
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    design_fails(&args, "packing_fraction = 0.9", &name);
 }
