@@ -252,7 +252,8 @@ fn print_settings(
             false,
             format!(
                 "PrusaSlicer {}; Bambu Studio, OrcaSlicer {}",
-                s.prusa_key, s.bambu_key
+                s.prusa_key,
+                s.bambu_name()
             ),
         );
         y -= ROW_MM;

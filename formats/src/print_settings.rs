@@ -18,6 +18,8 @@ use crate::Printed;
 pub const INFILL_PERCENT: u32 = 100;
 /// Infill pattern that accepts 100 % in PrusaSlicer (its key's value).
 pub const INFILL_PATTERN: &str = "rectilinear";
+/// The same pattern by Bambu Studio's and OrcaSlicer's name.
+pub const BAMBU_INFILL_PATTERN: &str = "zig-zag";
 /// Skirt distance from the part, mm (PrusaSlicer's default is 6).
 pub const SKIRT_DISTANCE_MM: f64 = 2.0;
 
@@ -29,12 +31,27 @@ pub struct Setting {
     pub prusa_key: &'static str,
     /// Bambu Studio's and OrcaSlicer's name of the same setting.
     pub bambu_key: &'static str,
-    /// Whether PrusaSlicer takes it per object (else only for the print).
+    /// Whether the slicers take it per object (else only for the print).
     pub per_object: bool,
     /// The value as PrusaSlicer writes it, e.g. `100%`, `0.2`.
     pub value: String,
+    /// The value as Bambu Studio and OrcaSlicer write it (their pattern
+    /// names differ: PrusaSlicer's rectilinear is their zig-zag).
+    pub bambu_value: String,
     /// What it is, as the sheet and the report name it.
     pub label: &'static str,
+}
+
+impl Setting {
+    /// Bambu Studio's and OrcaSlicer's key, with their value when it is
+    /// not PrusaSlicer's, e.g. `sparse_infill_pattern (zig-zag)`.
+    pub fn bambu_name(&self) -> String {
+        if self.bambu_value == self.value {
+            self.bambu_key.to_string()
+        } else {
+            format!("{} ({})", self.bambu_key, self.bambu_value)
+        }
+    }
 }
 
 /// Formats a height the way the slicers' configs write it: no trailing
@@ -54,13 +71,15 @@ pub fn settings(p: &Printed) -> Vec<Setting> {
             bambu_key: "sparse_infill_density",
             per_object: true,
             value: format!("{INFILL_PERCENT}%"),
+            bambu_value: format!("{INFILL_PERCENT}%"),
             label: "infill",
         },
         Setting {
             prusa_key: "fill_pattern",
-            bambu_key: "sparse_infill_pattern (zig-zag)",
+            bambu_key: "sparse_infill_pattern",
             per_object: true,
             value: INFILL_PATTERN.to_string(),
+            bambu_value: BAMBU_INFILL_PATTERN.to_string(),
             label: "infill pattern",
         },
         Setting {
@@ -68,6 +87,7 @@ pub fn settings(p: &Printed) -> Vec<Setting> {
             bambu_key: "layer_height",
             per_object: true,
             value: height(p.layer_height_mm),
+            bambu_value: height(p.layer_height_mm),
             label: "layer height, mm",
         },
         Setting {
@@ -75,6 +95,7 @@ pub fn settings(p: &Printed) -> Vec<Setting> {
             bambu_key: "initial_layer_print_height",
             per_object: false,
             value: height(p.first_layer_height_mm),
+            bambu_value: height(p.first_layer_height_mm),
             label: "first layer height, mm",
         },
         Setting {
@@ -82,6 +103,7 @@ pub fn settings(p: &Printed) -> Vec<Setting> {
             bambu_key: "skirt_distance",
             per_object: false,
             value: height(SKIRT_DISTANCE_MM),
+            bambu_value: height(SKIRT_DISTANCE_MM),
             label: "skirt distance, mm",
         },
     ]

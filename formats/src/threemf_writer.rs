@@ -24,12 +24,17 @@
 //!   `Metadata/Prusa_Slicer_custom_gcode_per_print_z.xml`, a `code` of type 1
 //!   (pause print) at `print_z`, whose G-code is the printer profile's pause
 //!   (M601 on Prusa printers) with the message as M117.
-//! - Bambu Studio and OrcaSlicer: the pause in
+//! - Bambu Studio and OrcaSlicer: the per-object settings in
+//!   `Metadata/model_settings.config` (`sparse_infill_density`,
+//!   `sparse_infill_pattern`, `layer_height` as metadata of object 1),
+//!   which their 3MF loader (`bbs_3mf.cpp`) reads from any file and applies
+//!   as the object's settings; the pause in
 //!   `Metadata/custom_gcode_per_layer.xml`, a `layer` of type 1 (pause) at
-//!   `top_z` on plate 1. Both read settings and pauses only from a project
-//!   whose `Application` names their own version, which this file does not
-//!   claim: they import its geometry, and the sheet lists the settings and
-//!   the layer to pause at to set by hand.
+//!   `top_z` on plate 1, which the same loader reads (with the print's
+//!   settings in `Metadata/project_settings.config`, not written) only from
+//!   a project whose `Application` names their own version of the same
+//!   major number. This file does not claim to be theirs: the sheet lists
+//!   the print-wide settings and the layer to pause at to set by hand.
 
 use crate::mesh::{plate_mesh, Mesh};
 use crate::{ExportOptions, Exporter, FormatError, Part, Printed};
@@ -48,6 +53,8 @@ pub const BAMBU_PAUSE_PART: &str = "Metadata/custom_gcode_per_layer.xml";
 pub const PRUSA_CONFIG_PART: &str = "Metadata/Slic3r_PE.config";
 /// PrusaSlicer's per-object configuration part.
 pub const PRUSA_MODEL_CONFIG_PART: &str = "Metadata/Slic3r_PE_model.config";
+/// Bambu Studio's and OrcaSlicer's per-object configuration part.
+pub const BAMBU_MODEL_CONFIG_PART: &str = "Metadata/model_settings.config";
 
 const CONTENT_TYPES: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
 <Types xmlns="http://schemas.openxmlformats.org/package/2006/content-types">
@@ -138,6 +145,27 @@ pub fn prusa_model_config(p: &Printed, triangles: usize) -> String {
         "  <volume firstid=\"0\" lastid=\"{}\">\n   <metadata type=\"volume\" key=\"name\" value=\"plate\"/>\n   <metadata type=\"volume\" key=\"volume_type\" value=\"ModelPart\"/>\n  </volume>\n </object>\n</config>\n",
         triangles.saturating_sub(1)
     );
+    s
+}
+
+/// Bambu Studio's and OrcaSlicer's per-object configuration of the plate
+/// (object 1 of the model; its mesh is its one part, so no `part` entry).
+pub fn bambu_model_config(p: &Printed) -> String {
+    let mut s = String::from(
+        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<config>\n  <object id=\"1\">\n    <metadata key=\"name\" value=\"plate\"/>\n",
+    );
+    for setting in crate::print_settings::settings(p)
+        .into_iter()
+        .filter(|x| x.per_object)
+    {
+        let _ = writeln!(
+            s,
+            "    <metadata key=\"{}\" value=\"{}\"/>",
+            setting.bambu_key,
+            xml_escape(&setting.bambu_value)
+        );
+    }
+    s.push_str("  </object>\n</config>\n");
     s
 }
 
@@ -265,6 +293,7 @@ impl Exporter for ThreeMf {
         if let Some(p) = &part.printed {
             parts.push((PRUSA_CONFIG_PART, prusa_config(p)));
             parts.push((PRUSA_MODEL_CONFIG_PART, prusa_model_config(p, triangles)));
+            parts.push((BAMBU_MODEL_CONFIG_PART, bambu_model_config(p)));
             parts.push((PRUSA_PAUSE_PART, prusa_pause_xml(part, p)));
             parts.push((BAMBU_PAUSE_PART, bambu_pause_xml(part, p)));
         }
@@ -334,10 +363,26 @@ mod tests {
             "{object}"
         );
         assert!(part_named(&all, PRUSA_PAUSE_PART).is_some());
+        // Bambu Studio's and OrcaSlicer's object 1, the model's one object.
+        let bambu = part_named(&all, BAMBU_MODEL_CONFIG_PART).unwrap();
+        for entry in [
+            r#"<object id="1">"#,
+            r#"<metadata key="sparse_infill_density" value="100%"/>"#,
+            r#"<metadata key="sparse_infill_pattern" value="zig-zag"/>"#,
+            r#"<metadata key="layer_height" value="0.2"/>"#,
+        ] {
+            assert!(bambu.contains(entry), "{entry} in {bambu}");
+        }
+        assert!(model.contains(r#"<object id="1" name="plate""#));
+        assert!(
+            !bambu.contains("initial_layer_print_height"),
+            "print-wide: {bambu}"
+        );
         // A laser-cut plate's 3MF carries none of it.
         let cut = parts(&sample_part(), &ExportOptions::default());
         assert!(part_named(&cut, PRUSA_CONFIG_PART).is_none());
         assert!(part_named(&cut, PRUSA_MODEL_CONFIG_PART).is_none());
+        assert!(part_named(&cut, BAMBU_MODEL_CONFIG_PART).is_none());
     }
 
     #[test]

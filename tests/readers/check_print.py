@@ -111,6 +111,27 @@ def about_origin(mesh):
     return mesh.moment_inertia + mesh.mass * (np.dot(c, c) * np.eye(3) - np.outer(c, c))
 
 
+def check_bambu_object_settings(name, path, profile):
+    """Bambu Studio's and OrcaSlicer's per-object settings, read as their
+    loader reads them (bbs_3mf.cpp): `Metadata/model_settings.config`'s
+    object whose id is an object of `3D/3dmodel.model`, its metadata
+    (other than the name) the object's settings."""
+    import xml.etree.ElementTree as ET
+    import zipfile
+    with zipfile.ZipFile(path) as z:
+        config = ET.fromstring(z.read("Metadata/model_settings.config"))
+        model = ET.fromstring(z.read("3D/3dmodel.model"))
+    ns = {"m": "http://schemas.microsoft.com/3dmanufacturing/core/2015/02"}
+    ids = {o.get("id") for o in model.findall("m:resources/m:object", ns)}
+    objects = config.findall("object")
+    got = {m.get("key"): m.get("value") for m in objects[0].findall("metadata")} if objects else {}
+    want = {"name": "plate", "sparse_infill_density": "100%", "sparse_infill_pattern": "zig-zag",
+            "layer_height": f"{profile['layer_height_mm']:g}"}
+    check(f"{name}: model_settings.config sets the model's object {objects[0].get('id') if objects else '?'} "
+          f"to 100 % zig-zag in {want['layer_height']} mm layers for Bambu Studio and OrcaSlicer",
+          len(objects) == 1 and objects[0].get("id") in ids and got == want, f"{got}, model objects {sorted(ids)}")
+
+
 def check_printed(binary, work, name, args, bed=(250, 210), filament_tolerance=0.01, why="", other_weights=False):
     """A printed design sliced from its 3MF and STL. The filament is the
     plate's within `filament_tolerance` (`why` says what a wider one is for),
@@ -153,6 +174,7 @@ def check_printed(binary, work, name, args, bed=(250, 210), filament_tolerance=0
         check(f"{name}: {key} of the mesh and balls at z {zb:+.2f} mm within 0.5 % of design.json",
               abs(got / mp[key] - 1) < 5e-3, f"{got:.6g} vs {mp[key]:.6g}")
 
+    check_bambu_object_settings(name, out / "controller.3mf", mat["print"])
     text = slice_file(out / "controller.3mf", out / "plate-3mf.gcode", d, bed)
     layers, pauses, vol, objects = gcode_facts(text)
     box = extrusion_box(text)

@@ -42,11 +42,11 @@ fn print_steps(part: &Part, p: &crate::Printed) -> Vec<String> {
         part.material
     ));
     out.push(
-        "   import it (Ctrl+I) over your profiles; its first layer must be as below. Bambu Studio, OrcaSlicer, or"
+        "   import it (Ctrl+I) over your profiles; its first layer must be as below. Bambu Studio, OrcaSlicer: the"
             .into(),
     );
     out.push(format!(
-        "   the STL: set them by hand ({}).",
+        "   plate keeps its infill and layers; set the first layer by hand. From the STL: set all ({}).",
         crate::print_settings::summary(p)
     ));
     if n > 0 {
