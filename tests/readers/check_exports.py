@@ -392,6 +392,16 @@ def check_five_files_and_heft_check(binary, out, d):
     check(f"{out.name}: heft check passes", r.returncode == 0, r.stdout[-300:])
 
 
+def design_with_weight(binary, work, weight, folder):
+    """The paper frame designed to 300 x 160 mm with `weight` into WORK/folder
+    in five formats: the folder and its design.json (None when it failed)."""
+    out = work / folder
+    r = heft(binary, "design", "--target-size", "300x160", "--outline", "paper-frame", "--model", "true-size",
+             "--weight", weight, "--out", str(out), "--formats", "dxf,svg,stl,3mf,pdf")
+    check(f"heft design --weight {weight} writes five files", r.returncode == 0, (r.stdout + r.stderr)[-300:])
+    return out, json.loads((out / "design.json").read_text()) if r.returncode == 0 else None
+
+
 def main():
     binary, work = sys.argv[1], Path(sys.argv[2])
     work.mkdir(parents=True, exist_ok=True)
@@ -426,12 +436,8 @@ def main():
     check_pdf(wide / "assembly.pdf", d2)
 
     # Balls a maker can buy: 3/8 inch steel on the weight's 11 mm grid.
-    steel = work / "steel-3-8in"
-    r = heft(binary, "design", "--target-size", "300x160", "--outline", "paper-frame", "--model", "true-size",
-             "--weight", "steel-3/8in", "--out", str(steel), "--formats", "dxf,svg,stl,3mf,pdf")
-    check("heft design --weight steel-3/8in writes five files", r.returncode == 0, (r.stdout + r.stderr)[-300:])
-    if r.returncode == 0:
-        d3 = json.loads((steel / "design.json").read_text())
+    steel, d3 = design_with_weight(binary, work, "steel-3/8in", "steel-3-8in")
+    if d3:
         grid = d3["request"]["options"]["grid"]
         check(f"steel-3/8in: {grid['cell_size_mm']} mm cells and a {grid['margin_mm']} mm margin (the weight's, half of it)",
               grid["cell_size_mm"] == 11.0 and grid["margin_mm"] == 5.5 and d3["controller"]["weight"]["diameter_mm"] == 9.525)
@@ -440,12 +446,8 @@ def main():
     # Hex nuts (M6, ISO 4032) in hexagonal sockets on the nut's 13 mm grid:
     # the DXF's and SVG's hexagons, the mesh's mass properties with each
     # nut's own inertia from a trimesh prism of it, the sheet's nut table.
-    nuts = work / "nut-m6"
-    r = heft(binary, "design", "--target-size", "300x160", "--outline", "paper-frame", "--model", "true-size",
-             "--weight", "nut-m6", "--out", str(nuts), "--formats", "dxf,svg,stl,3mf,pdf")
-    check("heft design --weight nut-m6 writes five files", r.returncode == 0, (r.stdout + r.stderr)[-300:])
-    if r.returncode == 0:
-        d5 = json.loads((nuts / "design.json").read_text())
+    nuts, d5 = design_with_weight(binary, work, "nut-m6", "nut-m6")
+    if d5:
         grid = d5["request"]["options"]["grid"]
         check(f"nut-m6: {len(d5['cut']['balls'])} nuts in hexagonal sockets on {grid['cell_size_mm']} mm cells",
               grid["cell_size_mm"] == 13.0 and d5["cut"]["balls"]
