@@ -6,6 +6,7 @@
 pub mod deform;
 pub mod design;
 pub mod export;
+pub mod files;
 pub mod kit;
 pub mod paper_prior;
 pub mod session;

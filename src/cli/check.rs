@@ -173,7 +173,7 @@ pub fn run(args: &CheckArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
         .spec(args.margin, args.max_mass, args.bound.as_deref())?;
     let mut checked = heft::app::check(&d, &spec)?;
     // The files exported beside the design, for what they leave to the user.
-    let beside: Vec<String> = args
+    let dir = args
         .design
         .parent()
         .map(|dir| {
@@ -183,7 +183,9 @@ pub fn run(args: &CheckArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
                 dir
             }
         })
-        .and_then(|dir| std::fs::read_dir(dir).ok())
+        .unwrap_or(std::path::Path::new("."));
+    let beside: Vec<String> = std::fs::read_dir(dir)
+        .ok()
         .map(|entries| {
             entries
                 .filter_map(|e| e.ok()?.file_name().into_string().ok())
@@ -197,6 +199,10 @@ pub fn run(args: &CheckArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
             &d.part(),
             &beside,
         ));
+    // Whether they are the sets heft wrote, whole.
+    let files = heft::app::files::check_files(&args.design, &beside)?;
+    checked.reports.extend(files.report);
+    checked.warnings.extend(files.warning);
     print(&checked, args.json, out)?;
     match failures(&checked) {
         Some(f) => Err(f.into()),

@@ -131,4 +131,18 @@ fn the_kit_writes_bare_controllers_with_no_target() {
     let d = Design::load(&out.join("C01").join("design.json")).unwrap();
     assert!(d.target().is_none());
     assert!(d.result.costs.is_none() && d.result.reachable.is_none());
+    // Its controllers' files are checked against the kit's manifest.
+    let o = heft(&[
+        "check",
+        &out.join("C01").join("design.json").display().to_string(),
+    ]);
+    let (stdout, stderr) = text(&o);
+    assert!(o.status.success(), "{stdout}{stderr}");
+    assert!(
+        stdout
+            .lines()
+            .any(|l| l.starts_with("files") && l.contains(" ok ")),
+        "{stdout}"
+    );
+    assert!(!stdout.contains("warning: no heft.sha256"), "{stdout}");
 }

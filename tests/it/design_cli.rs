@@ -59,12 +59,13 @@ fn readme_example_is_reachable_and_writes_both_files() {
         .descendants()
         .any(|n| n.attribute("id") == Some("predicted")));
     preview_reads_at_a_glance(&doc, &d);
-    // No temporary files left behind.
-    let names: Vec<String> = std::fs::read_dir(&out)
+    // No temporary files left behind: the two files and their manifest.
+    let mut names: Vec<String> = std::fs::read_dir(&out)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .collect();
-    assert_eq!(names.len(), 2, "{names:?}");
+    names.sort();
+    assert_eq!(names, ["design.json", "heft.sha256", "preview.svg"]);
 }
 
 #[test]

@@ -542,6 +542,9 @@ fn regression_a_solve_with_nothing_to_move_round_trips() {
     // What heft writes when a stage has no free variable.
     d["result"]["solver"]["carving"]["last_predicted_decrease"] = serde_json::Value::Null;
     std::fs::write(&p, serde_json::to_string_pretty(&d).unwrap()).unwrap();
+    // Edited by hand, it is no longer the set heft wrote: without the
+    // manifest, only the design is checked.
+    std::fs::remove_file(out.join("heft.sha256")).unwrap();
     let o = heft(&["check", p.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(0), "{:?}", text(&o));
 }
@@ -714,4 +717,115 @@ fn regression_an_impossible_kit_mass_is_refused_at_once() {
         stderr.contains("lightest kit plate") && stderr.contains("raise the mass limit"),
         "{stderr}"
     );
+}
+
+/// The files of a design folder are one set: `heft.sha256` lists them (and
+/// coreutils' `sha256sum` agrees), an export into the folder adds its files
+/// to it, and `heft check` fails on a file another run left (exit 3,
+/// naming it) and warns when the manifest is gone.
+#[test]
+fn a_design_folder_is_one_whole_set_and_heft_check_tells_a_mixed_one() {
+    let (_, report, out) = design(
+        &[
+            "--target-size",
+            "300x160",
+            "--outline",
+            "paper-frame",
+            "--formats",
+            "dxf,svg",
+        ],
+        "set-whole",
+    );
+    assert!(
+        !report.contains("heft.sha256"),
+        "the manifest is not listed: {report}"
+    );
+    let sha256sum = || {
+        std::process::Command::new("sha256sum")
+            .args(["--check", "--strict", "--quiet", "heft.sha256"])
+            .current_dir(&out)
+            .status()
+            .unwrap()
+            .success()
+    };
+    let names = || -> Vec<String> {
+        std::fs::read_to_string(out.join("heft.sha256"))
+            .unwrap()
+            .lines()
+            .map(|l| l.split_once("  ").unwrap().1.to_owned())
+            .collect()
+    };
+    assert!(sha256sum());
+    assert_eq!(
+        names(),
+        [
+            "controller.dxf",
+            "controller.svg",
+            "design.json",
+            "preview.svg"
+        ]
+    );
+    let design_json = out.join("design.json");
+    let check = || heft(&["check", design_json.to_str().unwrap()]);
+    let o = check();
+    let (stdout, stderr) = text(&o);
+    assert!(o.status.success(), "{stdout}{stderr}");
+    assert!(
+        stdout.contains("12 checks, 12 passed, 0 failed"),
+        "{stdout}"
+    );
+    assert!(
+        stdout
+            .lines()
+            .any(|l| l.starts_with("files") && l.contains(" ok ")),
+        "{stdout}"
+    );
+    // An export into the folder: the manifest keeps the design's entries.
+    let o = heft(&[
+        "export",
+        design_json.to_str().unwrap(),
+        "--formats",
+        "pdf",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{:?}", text(&o));
+    assert!(sha256sum());
+    assert_eq!(names().len(), 5);
+    // Another run's file beside the others: a mixed set, named.
+    std::fs::write(out.join("controller.svg"), "<svg/>").unwrap();
+    let o = check();
+    let (stdout, _) = text(&o);
+    assert_eq!(o.status.code(), Some(3), "{stdout}");
+    assert!(
+        stdout.contains("controller.svg: not the file its set wrote"),
+        "{stdout}"
+    );
+    // A new design into the folder (without exports) starts a new
+    // manifest: the old run's exports beside it are of no set it lists.
+    let o = heft(&[
+        "design",
+        "--target-size",
+        "300x160",
+        "--outline",
+        "paper-frame",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{:?}", text(&o));
+    assert_eq!(names(), ["design.json", "preview.svg"]);
+    let o = check();
+    let (stdout, _) = text(&o);
+    assert_eq!(o.status.code(), Some(3), "{stdout}");
+    assert!(
+        stdout.contains("controller.dxf: beside the design but of no set heft.sha256 lists"),
+        "{stdout}"
+    );
+    // No manifest: a warning that the set cannot be told whole.
+    std::fs::remove_file(out.join("heft.sha256")).unwrap();
+    let o = check();
+    let (stdout, _) = text(&o);
+    assert!(o.status.success(), "{stdout}");
+    assert!(stdout.contains("warning: no heft.sha256 in"), "{stdout}");
+    assert!(stdout.contains("11 checks, 11 passed"), "{stdout}");
 }

@@ -6,6 +6,11 @@
 //! of it is complete before the first is renamed, the folder is locked for
 //! the set (an advisory lock on the folder itself: two runs into one folder
 //! take turns and never mix their files), and a failed set removes its temporary files and renames nothing.
+//! A set written by [`write_set`] also keeps the folder's manifest
+//! ([`manifest`]), so that a set cut short between two renames is told
+//! from a whole one.
+
+pub mod manifest;
 
 use crate::error::{Error, Result};
 use std::io::Write;
@@ -25,6 +30,15 @@ pub struct OutputSet {
     _lock: Option<std::fs::File>,
     /// `(temporary, final)` paths of the files added.
     files: Vec<(PathBuf, PathBuf)>,
+    /// `(name in the folder, SHA-256)` of each file added, in order.
+    digests: Vec<(String, String)>,
+    /// Whether the last file is the folder's manifest, which goes first:
+    /// the old one is removed before the first rename.
+    replaces_manifest: bool,
+    /// A run killed after this many renames, for the tests of what it
+    /// leaves.
+    #[cfg(test)]
+    killed_after: Option<usize>,
 }
 
 impl OutputSet {
@@ -59,6 +73,10 @@ impl OutputSet {
             dir: dir.to_path_buf(),
             _lock: lock,
             files: Vec::new(),
+            digests: Vec::new(),
+            replaces_manifest: false,
+            #[cfg(test)]
+            killed_after: None,
         })
     }
 
@@ -105,16 +123,24 @@ impl OutputSet {
                     other => break other?,
                 }
             };
-            let mut writer = std::io::BufWriter::new(file);
+            let mut writer = Hashing {
+                inner: std::io::BufWriter::new(file),
+                hasher: sha2::Sha256::default(),
+            };
             fill(&mut writer)?;
-            let file = writer.into_inner().map_err(|e| e.into_error())?;
-            file.sync_all()
+            let file = writer.inner.into_inner().map_err(|e| e.into_error())?;
+            file.sync_all()?;
+            Ok(manifest::hex(&sha2::Digest::finalize(writer.hasher)))
         })();
-        if let Err(source) = result {
-            let _ = std::fs::remove_file(&tmp);
-            return Err(Error::Write { path, source });
-        }
+        let digest = match result {
+            Ok(d) => d,
+            Err(source) => {
+                let _ = std::fs::remove_file(&tmp);
+                return Err(Error::Write { path, source });
+            }
+        };
         self.files.push((tmp, path.clone()));
+        self.digests.push((name.replace('\\', "/"), digest));
         Ok(path)
     }
 
@@ -155,9 +181,26 @@ impl OutputSet {
                 ),
             });
         }
+        if self.replaces_manifest {
+            let old = self.dir.join(manifest::MANIFEST);
+            match std::fs::remove_file(&old) {
+                Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+                    return Err(Error::Write {
+                        path: old,
+                        source: e,
+                    })
+                }
+                _ => {}
+            }
+        }
         let files = std::mem::take(&mut self.files);
         let mut done = Vec::with_capacity(files.len());
         for (k, (tmp, path)) in files.iter().enumerate() {
+            #[cfg(test)]
+            if self.killed_after == Some(k) {
+                // As a kill would: the temporaries stay.
+                return Err(Error::Internal("killed".into()));
+            }
             if let Err(source) = std::fs::rename(tmp, path) {
                 for (t, _) in &files[k..] {
                     let _ = std::fs::remove_file(t);
@@ -173,6 +216,48 @@ impl OutputSet {
             let _ = d.sync_all();
         }
         Ok(done)
+    }
+}
+
+impl OutputSet {
+    /// Adds the folder's manifest and commits: the old manifest is removed
+    /// before the first rename, the new one renamed last. The new one lists
+    /// this set's files, and — for a set `derived_from` the design whose
+    /// SHA-256 the old one lists as `design.json` (an export into its
+    /// folder) — the old one's other files. Returns the final paths, the
+    /// manifest's last.
+    pub fn commit_with_manifest(mut self, derived_from: Option<&str>) -> Result<Vec<PathBuf>> {
+        // The old entries stay only for files derived from the design the
+        // folder's manifest lists: a new design starts a new manifest.
+        let old = manifest::read(&self.dir)
+            .unwrap_or(None)
+            .unwrap_or_default();
+        let mut entries = match derived_from {
+            Some(d) if old.get(manifest::DESIGN).map(String::as_str) == Some(d) => old,
+            _ => manifest::Entries::new(),
+        };
+        entries.extend(self.digests.iter().cloned());
+        let text = manifest::render(&entries);
+        self.add(manifest::MANIFEST, |w| w.write_all(text.as_bytes()))?;
+        self.replaces_manifest = true;
+        self.commit()
+    }
+}
+
+/// A writer that hashes what passes through it.
+struct Hashing<W> {
+    inner: W,
+    hasher: sha2::Sha256,
+}
+
+impl<W: Write> Write for Hashing<W> {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        let n = self.inner.write(buf)?;
+        sha2::Digest::update(&mut self.hasher, &buf[..n]);
+        Ok(n)
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.inner.flush()
     }
 }
 
@@ -267,6 +352,23 @@ pub fn write_all(dir: &Path, files: &[(&str, Vec<u8>)]) -> Result<Vec<PathBuf>> 
         set.add(name, |w| w.write_all(bytes))?;
     }
     set.commit()
+}
+
+/// Writes a set of files into `dir` as [`write_all`] does, and keeps the
+/// folder's manifest ([`manifest`], [`OutputSet::commit_with_manifest`]):
+/// removed before the first rename, written after the last. `derived_from`:
+/// the SHA-256 of the design the files were exported from. Returns their
+/// paths, the manifest's last.
+pub fn write_set(
+    dir: &Path,
+    files: &[(&str, Vec<u8>)],
+    derived_from: Option<&str>,
+) -> Result<Vec<PathBuf>> {
+    let mut set = OutputSet::begin(dir, true)?;
+    for (name, bytes) in files {
+        set.add(name, |w| w.write_all(bytes))?;
+    }
+    set.commit_with_manifest(derived_from)
 }
 
 /// Reads a user file to a string, naming the file in the error.
