@@ -212,29 +212,24 @@ mod tests {
     #[test]
     fn a_set_keeps_the_folders_manifest_and_sha256sum_agrees() {
         let dir = temp_dir("keeps");
-        super::super::write_set(
-            &dir,
-            &[
-                ("design.json", b"{}".to_vec()),
-                ("C01/a.txt", b"a".to_vec()),
-            ],
-            None,
-        )
-        .unwrap();
+        let design_set = || {
+            super::super::write_set(
+                &dir,
+                &[
+                    ("design.json", b"{}".to_vec()),
+                    ("C01/a.txt", b"a".to_vec()),
+                ],
+                None,
+            )
+            .unwrap()
+        };
+        design_set();
         assert!(sha256sum_agrees(&dir));
         // Files exported from another design start a manifest of their own.
         super::super::write_set(&dir, &[("x.dxf", b"x".to_vec())], Some(&digest_hex(b"[]")))
             .unwrap();
         assert_eq!(read(&dir).unwrap().unwrap().len(), 1);
-        super::super::write_set(
-            &dir,
-            &[
-                ("design.json", b"{}".to_vec()),
-                ("C01/a.txt", b"a".to_vec()),
-            ],
-            None,
-        )
-        .unwrap();
+        design_set();
         // A set exported from the folder's design keeps its other entries.
         super::super::write_set(
             &dir,
