@@ -204,6 +204,8 @@ mod tests {
         std::process::Command::new("sha256sum")
             .args(["--check", "--strict", "--quiet", MANIFEST])
             .current_dir(dir)
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
             .status()
             .unwrap()
             .success()

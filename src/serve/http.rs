@@ -103,7 +103,14 @@ impl Server {
     pub fn run(self) {
         if let Some((listener, config)) = self.tls {
             let backend = self.backend;
-            std::thread::spawn(move || super::tls::serve_front(listener, backend, config));
+            std::thread::spawn(move || {
+                super::tls::serve_front(
+                    listener,
+                    backend,
+                    config,
+                    super::tls::DEFAULT_MAX_TLS_CONNECTIONS,
+                )
+            });
         }
         let workers = self.state.options.workers.max(1);
         let mut handles = Vec::new();

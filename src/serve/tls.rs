@@ -192,13 +192,36 @@ impl Identity {
     }
 }
 
+/// Default most connections the TLS front relays at once (each takes two
+/// threads); one more is closed as it comes. As many as the plain server's
+/// workers ([`super::DEFAULT_WORKERS`]), which answer them.
+pub const DEFAULT_MAX_TLS_CONNECTIONS: usize = super::DEFAULT_WORKERS;
+/// How long a relayed connection may send nothing before it is closed, s
+/// (a browser's idle keep-alive closes well before).
+pub const TLS_IDLE_TIMEOUT_S: u64 = 120;
+
 /// Accepts TLS connections on `listener` until the process ends, relaying
-/// each to the plain server at `backend`.
-pub fn serve_front(listener: TcpListener, backend: SocketAddr, config: Arc<rustls::ServerConfig>) {
+/// each to the plain server at `backend`, at most `max_connections` at once
+/// (one more is closed as it comes, so a flood of connections takes no
+/// more threads); a connection silent for [`TLS_IDLE_TIMEOUT_S`] is closed.
+pub fn serve_front(
+    listener: TcpListener,
+    backend: SocketAddr,
+    config: Arc<rustls::ServerConfig>,
+    max_connections: usize,
+) {
+    let open = Arc::new(std::sync::atomic::AtomicUsize::new(0));
     for stream in listener.incoming().flatten() {
-        let config = config.clone();
+        if open.fetch_add(1, std::sync::atomic::Ordering::AcqRel) >= max_connections {
+            open.fetch_sub(1, std::sync::atomic::Ordering::AcqRel);
+            drop(stream);
+            continue;
+        }
+        let (config, open) = (config.clone(), open.clone());
+        let _ = stream.set_read_timeout(Some(std::time::Duration::from_secs(TLS_IDLE_TIMEOUT_S)));
         std::thread::spawn(move || {
             let _ = relay(stream, backend, config);
+            open.fetch_sub(1, std::sync::atomic::Ordering::AcqRel);
         });
     }
 }
@@ -289,4 +312,59 @@ fn relay(
     let _ = server_out.shutdown(std::net::Shutdown::Write);
     let _ = back.join();
     result
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::time::Duration;
+
+    /// A backend that reads each connection to its end and closes it.
+    fn draining_backend() -> SocketAddr {
+        let l = TcpListener::bind("127.0.0.1:0").unwrap();
+        let addr = l.local_addr().unwrap();
+        std::thread::spawn(move || {
+            for s in l.incoming().flatten() {
+                std::thread::spawn(move || {
+                    let mut s = s;
+                    let _ = std::io::copy(&mut s, &mut std::io::sink());
+                });
+            }
+        });
+        addr
+    }
+
+    /// Whether the front closed `s` (a read ends) within `wait`.
+    fn closed_within(s: &mut TcpStream, wait: Duration) -> bool {
+        s.set_read_timeout(Some(wait)).unwrap();
+        matches!(s.read(&mut [0u8; 16]), Ok(0))
+    }
+
+    #[test]
+    fn connections_over_the_cap_are_closed_as_they_come() {
+        let dir = std::env::temp_dir().join(format!("heft-tls-cap-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let config = Identity::load_or_create(&dir, &[])
+            .unwrap()
+            .server_config()
+            .unwrap();
+        let front = TcpListener::bind("127.0.0.1:0").unwrap();
+        let addr = front.local_addr().unwrap();
+        let backend = draining_backend();
+        std::thread::spawn(move || serve_front(front, backend, config, 2));
+        // Two connections held open (no handshake yet): the third is closed.
+        let mut a = TcpStream::connect(addr).unwrap();
+        let mut b = TcpStream::connect(addr).unwrap();
+        std::thread::sleep(Duration::from_millis(200));
+        let mut c = TcpStream::connect(addr).unwrap();
+        assert!(closed_within(&mut c, Duration::from_secs(5)));
+        assert!(!closed_within(&mut a, Duration::from_millis(200)));
+        assert!(!closed_within(&mut b, Duration::from_millis(200)));
+        // One of them gone, a new one is relayed.
+        drop(a);
+        std::thread::sleep(Duration::from_millis(300));
+        let mut d = TcpStream::connect(addr).unwrap();
+        assert!(!closed_within(&mut d, Duration::from_millis(300)));
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 }
