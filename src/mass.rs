@@ -117,7 +117,7 @@ impl MassProperties {
         let disc = socket_moments(
             center,
             material.socket_diameter_mm(weight),
-            Material::socket_shape(weight),
+            weight.socket_shape(),
         );
         let rho = material.density_g_per_mm3();
         match material.cavity(weight) {

@@ -21,14 +21,19 @@ pub struct FilesChecked {
     pub warning: Option<String>,
 }
 
+/// The folder of the file `design` (`.` for a bare file name).
+pub fn folder_of(design: &Path) -> &Path {
+    match design.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    }
+}
+
 /// The files of the design `design` (a path to its `design.json`), whose
 /// folder holds the files named `beside`. An unreadable manifest is an
 /// error naming it.
 pub fn check_files(design: &Path, beside: &[&str]) -> Result<FilesChecked> {
-    let dir = match design.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
+    let dir = folder_of(design);
     let ours =
         |f: &str| f == "preview.svg" || heft_formats::EXPORTERS.iter().any(|e| e.file_name() == f);
     let listed = manifest::verify(dir).map_err(|(path, m)| Error::bad_file(path, m))?;

@@ -173,17 +173,7 @@ pub fn run(args: &CheckArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
         .spec(args.margin, args.max_mass, args.bound.as_deref())?;
     let mut checked = heft::app::check(&d, &spec)?;
     // The files exported beside the design, for what they leave to the user.
-    let dir = args
-        .design
-        .parent()
-        .map(|dir| {
-            if dir.as_os_str().is_empty() {
-                std::path::Path::new(".")
-            } else {
-                dir
-            }
-        })
-        .unwrap_or(std::path::Path::new("."));
+    let dir = heft::app::files::folder_of(&args.design);
     let beside: Vec<String> = std::fs::read_dir(dir)
         .ok()
         .map(|entries| {

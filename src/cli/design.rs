@@ -74,17 +74,8 @@ pub fn run(args: &DesignArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()
             out,
         )?);
     }
-    for p in written_files(heft::io::write_set(&args.out, &files, None)?) {
+    for p in heft::io::write_set(&args.out, &files, None)? {
         writeln!(out, "  wrote      {}", p.display())?;
     }
     Ok(())
-}
-
-/// The files a set wrote, less the folder's manifest (`heft.sha256`, kept
-/// beside every set and not listed with them).
-pub(crate) fn written_files(paths: Vec<std::path::PathBuf>) -> Vec<std::path::PathBuf> {
-    paths
-        .into_iter()
-        .filter(|p| p.file_name().and_then(|n| n.to_str()) != Some(heft::io::manifest::MANIFEST))
-        .collect()
 }

@@ -146,11 +146,7 @@ pub fn run(args: &ExportArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()
     let files = check_and_render(&d, &formats, &args.flags, args.bound.as_deref(), None, out)?;
     // Exported into the design's own folder, the files join its manifest.
     let derived_from = heft::io::manifest::file_digest(&args.design).ok();
-    for p in super::design::written_files(heft::io::write_set(
-        &args.out,
-        &files,
-        derived_from.as_deref(),
-    )?) {
+    for p in heft::io::write_set(&args.out, &files, derived_from.as_deref())? {
         writeln!(out, "  wrote      {}", p.display())?;
     }
     Ok(())

@@ -101,7 +101,7 @@ pub fn run(args: &KitArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
         .iter()
         .map(|(n, b)| (n.as_str(), b.clone()))
         .collect();
-    let written = super::design::written_files(heft::io::write_set(&args.out, &refs, None)?);
+    let written = heft::io::write_set(&args.out, &refs, None)?;
     writeln!(
         out,
         "heft kit: {} controllers (min spacing {:.2} in standardized log features)",

@@ -76,7 +76,7 @@ impl Controller {
     pub fn cut(&self) -> CutGeometry {
         let socket_mm = self.socket_diameter_mm();
         let weight = self.weight.weight();
-        let shape = Material::socket_shape(&weight);
+        let shape = weight.socket_shape();
         let mut cut = CutGeometry::default();
         for c in &self.cells {
             match c.state {

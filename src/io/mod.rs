@@ -32,9 +32,6 @@ pub struct OutputSet {
     files: Vec<(PathBuf, PathBuf)>,
     /// `(name in the folder, SHA-256)` of each file added, in order.
     digests: Vec<(String, String)>,
-    /// Whether the last file is the folder's manifest, which goes first:
-    /// the old one is removed before the first rename.
-    replaces_manifest: bool,
     /// A run killed after this many renames, for the tests of what it
     /// leaves.
     #[cfg(test)]
@@ -74,7 +71,6 @@ impl OutputSet {
             _lock: lock,
             files: Vec::new(),
             digests: Vec::new(),
-            replaces_manifest: false,
             #[cfg(test)]
             killed_after: None,
         })
@@ -166,7 +162,13 @@ impl OutputSet {
     /// folder. Every final name is checked first (not a folder, not a link
     /// to one), so that a set that cannot be renamed whole renames nothing.
     /// Returns the final paths.
-    pub fn commit(mut self) -> Result<Vec<PathBuf>> {
+    pub fn commit(self) -> Result<Vec<PathBuf>> {
+        self.rename_all(None)
+    }
+
+    /// [`OutputSet::commit`], removing the file `first` (if there is one)
+    /// after the names are checked and before the first rename.
+    fn rename_all(mut self, first: Option<PathBuf>) -> Result<Vec<PathBuf>> {
         // Refused here, the set is dropped and removes its temporaries.
         if let Some((_, path)) = self
             .files
@@ -181,8 +183,7 @@ impl OutputSet {
                 ),
             });
         }
-        if self.replaces_manifest {
-            let old = self.dir.join(manifest::MANIFEST);
+        if let Some(old) = first {
             match std::fs::remove_file(&old) {
                 Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
                     return Err(Error::Write {
@@ -224,8 +225,8 @@ impl OutputSet {
     /// before the first rename, the new one renamed last. The new one lists
     /// this set's files, and — for a set `derived_from` the design whose
     /// SHA-256 the old one lists as `design.json` (an export into its
-    /// folder) — the old one's other files. Returns the final paths, the
-    /// manifest's last.
+    /// folder) — the old one's other files. Returns the final paths of the
+    /// set's files (not the manifest's).
     pub fn commit_with_manifest(mut self, derived_from: Option<&str>) -> Result<Vec<PathBuf>> {
         // The old entries stay only for files derived from the design the
         // folder's manifest lists: a new design starts a new manifest.
@@ -238,9 +239,10 @@ impl OutputSet {
         };
         entries.extend(self.digests.iter().cloned());
         let text = manifest::render(&entries);
-        self.add(manifest::MANIFEST, |w| w.write_all(text.as_bytes()))?;
-        self.replaces_manifest = true;
-        self.commit()
+        let at = self.add(manifest::MANIFEST, |w| w.write_all(text.as_bytes()))?;
+        let mut done = self.rename_all(Some(at))?;
+        done.pop();
+        Ok(done)
     }
 }
 
@@ -347,28 +349,29 @@ pub fn write_atomic(
 /// Writes a set of files into `dir` as one [`OutputSet`] (locked, every
 /// file complete before any is renamed). Returns their paths.
 pub fn write_all(dir: &Path, files: &[(&str, Vec<u8>)]) -> Result<Vec<PathBuf>> {
+    filled(dir, files)?.commit()
+}
+
+/// A locked set in `dir` holding `files`, not yet renamed.
+fn filled(dir: &Path, files: &[(&str, Vec<u8>)]) -> Result<OutputSet> {
     let mut set = OutputSet::begin(dir, true)?;
     for (name, bytes) in files {
         set.add(name, |w| w.write_all(bytes))?;
     }
-    set.commit()
+    Ok(set)
 }
 
 /// Writes a set of files into `dir` as [`write_all`] does, and keeps the
 /// folder's manifest ([`manifest`], [`OutputSet::commit_with_manifest`]):
 /// removed before the first rename, written after the last. `derived_from`:
 /// the SHA-256 of the design the files were exported from. Returns their
-/// paths, the manifest's last.
+/// paths (not the manifest's).
 pub fn write_set(
     dir: &Path,
     files: &[(&str, Vec<u8>)],
     derived_from: Option<&str>,
 ) -> Result<Vec<PathBuf>> {
-    let mut set = OutputSet::begin(dir, true)?;
-    for (name, bytes) in files {
-        set.add(name, |w| w.write_all(bytes))?;
-    }
-    set.commit_with_manifest(derived_from)
+    filled(dir, files)?.commit_with_manifest(derived_from)
 }
 
 /// Reads a user file to a string, naming the file in the error.

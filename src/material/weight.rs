@@ -346,6 +346,16 @@ impl Weight {
         }
     }
 
+    /// The shape of the socket the weight sits in: a hexagon for a nut,
+    /// else a circle.
+    pub fn socket_shape(&self) -> heft_formats::SocketShape {
+        if self.hex_nut().is_some() {
+            heft_formats::SocketShape::Hexagon
+        } else {
+            heft_formats::SocketShape::Circle
+        }
+    }
+
     /// Whether the weight is a ball.
     pub fn is_ball(&self) -> bool {
         matches!(self.shape, WeightShape::Ball { .. })

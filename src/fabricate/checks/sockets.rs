@@ -22,7 +22,7 @@ impl Check for Sockets {
         let d = input.design;
         let want = d.controller.socket_diameter_mm();
         let weight = d.controller.weight.weight();
-        let shape = crate::material::Material::socket_shape(&weight);
+        let shape = weight.socket_shape();
         let mut findings = Vec::new();
         for s in &input.part.sockets {
             let cell = super::cell_at(input, s.center_mm);
