@@ -9,8 +9,11 @@
 //! as `1 / w`. A cell whose neighbourhood (the triangles within `¾ c` of its
 //! centre) is stressed `k` times the allowed stress `f / (S · m)` (bending
 //! strength `f`, required safety `S`, margin `m` = [`STRENGTH_MARGIN`])
-//! gets its webs widened to `k w`: its carving is capped at
-//! `((c − k w) / c)²`, none when that square is under the minimum feature.
+//! gets its webs widened to `kᵍ w` (`g` = [`WEB_GAIN`]): its carving is
+//! capped at `((c − kᵍ w) / c)²`, none when that square is under the
+//! minimum feature. The `1 / w` law alone (`g` = 1) under-corrects: the
+//! peak sits at the clamp's end, a cell or two from the webs that relieve
+//! it, and each round closed about half of what was missing.
 //! An over-stressed place with no carved cell that near (the clamp's
 //! corners, beyond the handle's solid margin) is answered for by the carved
 //! cells within two cells: more material there spreads the moment that
@@ -20,7 +23,9 @@
 //! fails, for at most [`MAX_STRENGTH_ROUNDS`] rounds. Where the stress does
 //! not come from carving (at the clamp's end of a plate too heavy for its
 //! material), no cap helps: the design is kept with the safety it has, and
-//! the check says so.
+//! the check says so; so it is when the caps leave too little carving for
+//! the mass limit (the capped request is infeasible): the best run so far
+//! is kept.
 
 use crate::assemble::assemble;
 use crate::design::{DesignOptions, DesignRequest, Optimized};
@@ -40,6 +45,16 @@ const NEIGHBOURHOOD_CELLS: f64 = 0.75;
 /// carved cell in its neighbourhood (the clamp's corners, beyond the
 /// handle's solid margin), in cells.
 const FAR_CELLS: f64 = 2.0;
+/// The power of a cell's over-stress its webs are widened by. Measured on
+/// the paper frame (`heft design --outline paper-frame`): at
+/// 640 × 180 mm under the default model, 1 (the `1 / w` law) met the
+/// safety of 2 in four re-optimizations (124.7 g), 1.5 in two (124.8 g),
+/// 2 in one (124.9 g, 0.24 mm off in width where the others are within
+/// 0.03 mm); at 300 × 160 under `true-size`, 1 fell short after four
+/// (1.99), 1.5 met it in two. Higher powers overshoot stricter limits
+/// and lose accuracy there (`--min-safety 3`: 3.00 at 1, 3.07 at 1.5,
+/// 3.10 at 2; 2.7, 3.3 and 4.4 mm off in width).
+pub const WEB_GAIN: f64 = 1.5;
 
 /// The structural side of a design request.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -141,7 +156,7 @@ pub(crate) fn tighten(
         }
         let side = c * cell.carve_ratio.sqrt();
         let web = (c - side).max(options.min_web_mm.max(1e-3));
-        let wider = c - over * web;
+        let wider = c - over.powf(WEB_GAIN) * web;
         let cap = if wider >= options.min_feature_mm && wider > 0.0 {
             (wider / c).powi(2)
         } else {
@@ -263,12 +278,18 @@ pub(crate) fn strong(
             &mut caps,
         )
     {
-        rounds += 1;
         let capped = DesignRequest {
             carve_caps: Some(&caps),
             ..*req
         };
-        let run = crate::design::run(&capped)?;
+        // Caps the request cannot meet (the mass limit needs more carving
+        // than they leave) end the strengthening with the best run so far.
+        let run = match crate::design::run(&capped) {
+            Ok(run) => run,
+            Err(e) if e.is_user_error() => break,
+            Err(e) => return Err(e),
+        };
+        rounds += 1;
         let (d, a) = analysed(&capped, &run, spec, model_source, &mut time)?;
         let Some(a) = a else { break };
         if score(&a.structure, r) > score(&best.2.structure, r) {

@@ -90,7 +90,7 @@ impl Bending {
                 ]
             })
             .collect();
-        let pattern = Pattern::new(n, element_dofs.iter().map(|d| &d[..]));
+        let (pattern, slots) = Pattern::with_slots(n, &element_dofs);
         let mut k_asm = Assembly::new(&pattern);
         let mut m_asm = Assembly::new(&pattern);
         let mut load = vec![0.0; n];
@@ -102,10 +102,10 @@ impl Bending {
                 || Error::Internal(format!("structure: triangle {k} of the mesh is degenerate")),
             )?;
             let ke = el.stiffness(rigidity * loading.section(k).0, nu);
-            let slots = pattern.slots(&dofs);
-            k_asm.add_at(&slots, |i, j| ke[(i, j)]);
+            let slots = slots.of(k);
+            k_asm.add_at(slots, |i, j| ke[(i, j)]);
             let (me, fe) = mass_and_load(&el, k, &corners, &edges, loading, &acceleration);
-            m_asm.add_at(&slots, |i, j| me[(i, j)]);
+            m_asm.add_at(slots, |i, j| me[(i, j)]);
             for i in 0..6 {
                 if let Some(d) = dofs[i] {
                     load[d] += fe[i];

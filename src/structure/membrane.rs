@@ -60,7 +60,7 @@ impl Membrane {
             .iter()
             .map(|tri| std::array::from_fn(|i| dof[2 * tri[i / 2] + i % 2]))
             .collect();
-        let pattern = Pattern::new(n, element_dofs.iter().map(|d| &d[..]));
+        let (pattern, slots) = Pattern::with_slots(n, &element_dofs);
         let mut k_asm = Assembly::new(&pattern);
         let mut load = vec![0.0; n];
         let mut elements = Vec::with_capacity(mesh.triangles.len());
@@ -77,7 +77,7 @@ impl Membrane {
                 bm[(2, 2 * i + 1)] = bx[i] / (2.0 * area);
             }
             let ke = bm.transpose() * plane * bm * (area * t * loading.section(k).1);
-            k_asm.add(&dofs, |i, j| ke[(i, j)]);
+            k_asm.add_at(slots.of(k), |i, j| ke[(i, j)]);
             let density = loading.area_density(k);
             for (l, w) in TRIANGLE_RULE {
                 let force = w * area * density * acceleration(at(&c, l));

@@ -4,6 +4,9 @@
 //! least angle and a largest triangle area, the holes excluded by spade's
 //! even–odd flood from the convex hull.
 //!
+//! The input vertices are moved by at most [`JITTER_MM`] so that no four
+//! are exactly cocircular ([`jittered`]).
+//!
 //! Sockets are the regular polygons of the exports
 //! ([`heft_formats::mesh::equal_area_polygon`]), so the face has the area
 //! of the part. Edges are numbered once, each with its two triangles.
@@ -90,13 +93,15 @@ impl PlateMesh {
         for ring in &rings {
             let start = points.len();
             for (k, p) in ring.iter().enumerate() {
-                points.push(Point2::new(p[0], p[1]));
+                let [x, y] = jittered(*p, points.len());
+                points.push(Point2::new(x, y));
                 constraints.push([start + k, start + (k + 1) % ring.len()]);
             }
         }
         for p in clamp_points(part.handle_rect_mm, options.clamp_spacing_mm) {
             if inside_odd(&rings, p) {
-                points.push(Point2::new(p[0], p[1]));
+                let [x, y] = jittered(p, points.len());
+                points.push(Point2::new(x, y));
             }
         }
         let mut conflicts = 0usize;
@@ -187,6 +192,25 @@ impl PlateMesh {
     pub fn total_area(&self) -> f64 {
         (0..self.triangles.len()).map(|t| self.area(t)).sum()
     }
+}
+
+/// Largest move of an input vertex, mm, along each axis.
+pub const JITTER_MM: f64 = 1e-9;
+
+/// Point `p`, the `k`-th vertex given to the triangulation, moved by at
+/// most [`JITTER_MM`] along each axis, by the additive recurrence of the
+/// plastic number's powers (a low-discrepancy sequence, so that no two
+/// neighbours move alike). A carved grid puts four square corners on
+/// every circle of its cells: exactly cocircular, they send every
+/// incircle test of the triangulation past its floating-point filter to
+/// its exact adaptive expansion (Shewchuk 1997), which took half the
+/// meshing; moved this little, the filter decides them, and the face's
+/// area changes by under a millionth of a square millimetre per metre of
+/// boundary.
+fn jittered(p: Point, k: usize) -> Point {
+    const STEP: [f64; 2] = [0.754_877_666_246_693, 0.569_840_290_998_053];
+    let u = |m: f64| ((k as f64 * m).fract() - 0.5) * 2.0 * JITTER_MM;
+    [p[0] + u(STEP[0]), p[1] + u(STEP[1])]
 }
 
 /// Most vertices placed along the handle's edges.
@@ -282,5 +306,45 @@ mod tests {
         assert!((0..m.triangles.len()).all(|t| m.area(t) <= DEFAULT_MAX_AREA_MM2 * 1.0001));
         // Every edge has one or two triangles; the boundary is closed.
         assert!(m.edge_triangles.iter().all(|&n| n == 1 || n == 2));
+    }
+
+    #[test]
+    fn jittered_grid_corners_are_not_cocircular() {
+        // The corners of a grid's 10 mm squares, as the mesh is given them:
+        // each square's four jittered corners' incircle determinant stands
+        // clear of the floating-point filter's bound (Shewchuk's
+        // `iccerrboundA` ≈ 1.1e-15 of the permanent).
+        let mut k = 0;
+        let mut corner = |x: f64, y: f64| {
+            k += 1;
+            let p = jittered([x, y], k);
+            assert!((p[0] - x).abs() <= JITTER_MM && (p[1] - y).abs() <= JITTER_MM);
+            p
+        };
+        for i in 0..20 {
+            let (x, y) = (
+                f64::from(i % 5) * 10.0 - 20.0,
+                f64::from(i / 5) * 10.0 + 30.0,
+            );
+            let q = [
+                corner(x, y),
+                corner(x + 10.0, y),
+                corner(x + 10.0, y + 10.0),
+                corner(x, y + 10.0),
+            ];
+            let d = q.map(|p| [p[0] - q[3][0], p[1] - q[3][1]]);
+            let lift = |p: [f64; 2]| p[0] * p[0] + p[1] * p[1];
+            let cross = |a: [f64; 2], b: [f64; 2]| a[0] * b[1] - a[1] * b[0];
+            let det = lift(d[0]) * cross(d[1], d[2])
+                + lift(d[1]) * cross(d[2], d[0])
+                + lift(d[2]) * cross(d[0], d[1]);
+            let permanent = lift(d[0]) * cross(d[1], d[2]).abs()
+                + lift(d[1]) * cross(d[2], d[0]).abs()
+                + lift(d[2]) * cross(d[0], d[1]).abs();
+            assert!(
+                det.abs() > 1e-14 * permanent,
+                "square {i}: {det:e} of {permanent:e}"
+            );
+        }
     }
 }

@@ -8,6 +8,7 @@
 //! mm, MPa.
 
 use super::mesh::PlateMesh;
+use crate::geometry::buckets::Buckets;
 use crate::num::to_usize;
 use heft_formats::Point;
 use nalgebra::SVector;
@@ -59,9 +60,15 @@ struct Samples {
 }
 
 impl Samples {
-    /// Each triangle of `mesh` sampled at the centroids of its `n²`
-    /// sub-triangles.
-    fn new(mesh: &PlateMesh, value: &[f64], n: usize, radius_mm: f64) -> Self {
+    /// The triangles `of` of `mesh` sampled at the centroids of their
+    /// `n²` sub-triangles.
+    fn new(
+        mesh: &PlateMesh,
+        of: impl ExactSizeIterator<Item = usize>,
+        value: &[f64],
+        n: usize,
+        radius_mm: f64,
+    ) -> Self {
         let mut sub = Vec::with_capacity(n * n);
         let nf = n as f64;
         for i in 0..n {
@@ -74,8 +81,8 @@ impl Samples {
             }
         }
         let share = 1.0 / sub.len() as f64;
-        let mut points = Vec::with_capacity(mesh.triangles.len() * sub.len());
-        for k in 0..mesh.triangles.len() {
+        let mut points = Vec::with_capacity(of.len() * sub.len());
+        for k in of {
             let [p0, p1, p2] = mesh.corners(k);
             let w = mesh.area(k) * share;
             for l in &sub {
@@ -178,10 +185,13 @@ impl Samples {
 /// their centroids, and for the triangles whose average is at least
 /// [`AVERAGE_REFINE_SHARE`] of the largest, by the centroids of their
 /// sub-triangles ([`AVERAGE_SUBDIVISION`]): a triangle about as large as
-/// the disc is then counted by the part of it inside.
+/// the disc is then counted by the part of it inside. Only the triangles
+/// that can reach those discs are sub-sampled: those whose centroid lies
+/// within the radius plus the farthest any triangle's corner lies from
+/// its centroid.
 pub(crate) fn averaged(mesh: &PlateMesh, value: &[f64], radius_mm: f64) -> Vec<f64> {
     let nt = mesh.triangles.len();
-    let coarse_samples = Samples::new(mesh, value, 1, radius_mm);
+    let coarse_samples = Samples::new(mesh, 0..nt, value, 1, radius_mm);
     let mut out: Vec<f64> = (0..nt)
         .map(|k| {
             coarse_samples
@@ -190,11 +200,38 @@ pub(crate) fn averaged(mesh: &PlateMesh, value: &[f64], radius_mm: f64) -> Vec<f
         })
         .collect();
     let top = out.iter().copied().fold(0.0, f64::max);
-    let fine = Samples::new(mesh, value, AVERAGE_SUBDIVISION, radius_mm);
-    for k in 0..nt {
-        if out[k] >= AVERAGE_REFINE_SHARE * top {
-            out[k] = fine.mean_about(mesh.centroid(k)).unwrap_or(out[k]);
-        }
+    let refined: Vec<usize> = (0..nt)
+        .filter(|&k| out[k] >= AVERAGE_REFINE_SHARE * top)
+        .collect();
+    let corner_reach = (0..nt)
+        .map(|k| {
+            let c = mesh.centroid(k);
+            mesh.corners(k)
+                .iter()
+                .map(|p| (p[0] - c[0]).hypot(p[1] - c[1]))
+                .fold(0.0, f64::max)
+        })
+        .fold(0.0, f64::max);
+    let reach = radius_mm + corner_reach;
+    let near_refined = Buckets::new(refined.iter().map(|&k| mesh.centroid(k)), reach.max(1e-9));
+    let reached: Vec<usize> = (0..nt)
+        .filter(|&j| {
+            let p = mesh.centroid(j);
+            near_refined.near(p).any(|i| {
+                let q = mesh.centroid(refined[i]);
+                (p[0] - q[0]).hypot(p[1] - q[1]) <= reach
+            })
+        })
+        .collect();
+    let fine = Samples::new(
+        mesh,
+        reached.into_iter(),
+        value,
+        AVERAGE_SUBDIVISION,
+        radius_mm,
+    );
+    for k in refined {
+        out[k] = fine.mean_about(mesh.centroid(k)).unwrap_or(out[k]);
     }
     out
 }

@@ -20,65 +20,131 @@ pub struct Pattern {
 
 impl Pattern {
     /// The pattern of `n` degrees of freedom under `elements`, each a list
-    /// of global degrees of freedom (`None`: fixed, not in the matrix).
-    pub fn new<'a>(n: usize, elements: impl IntoIterator<Item = &'a [Option<usize>]>) -> Self {
-        // Each entry as one key, column in the high half: sorted, the keys
-        // are the pattern in column-major order (degrees of freedom are
-        // far under 2³², the mesh's vertices bounded by its refinement).
-        let key = |r: usize, c: usize| ((c as u64) << 32) | r as u64;
-        let mut keys: Vec<u64> = (0..n).map(|c| key(c, c)).collect();
-        for dofs in elements {
-            for r in dofs.iter().flatten() {
-                for c in dofs.iter().flatten() {
-                    if r < c {
-                        keys.push(key(*r, *c));
+    /// of global degrees of freedom below `n` (`None`: fixed, not in the
+    /// matrix), with where each element's entries are stored.
+    ///
+    /// Built column by column from the elements holding each degree of
+    /// freedom (an incidence list), so the storage position of every
+    /// element entry is known as its column is laid out, without search.
+    pub fn with_slots<E: AsRef<[Option<usize>]>>(n: usize, elements: &[E]) -> (Self, ElementSlots) {
+        let dofs = |e: usize| elements[e].as_ref().iter().enumerate();
+        // Elements by degree of freedom, in compressed rows.
+        let mut held = vec![0usize; n + 1];
+        let mut start = Vec::with_capacity(elements.len() + 1);
+        start.push(0);
+        for e in 0..elements.len() {
+            let m = dofs(e).filter(|(_, d)| d.is_some()).count();
+            for (_, d) in dofs(e) {
+                if let Some(d) = *d {
+                    held[d + 1] += 1;
+                }
+            }
+            start.push(start[e] + m * (m + 1) / 2);
+        }
+        for c in 0..n {
+            held[c + 1] += held[c];
+        }
+        let mut holders = vec![0usize; held[n]];
+        let mut fill = held.clone();
+        for e in 0..elements.len() {
+            for (_, d) in dofs(e) {
+                if let Some(d) = *d {
+                    holders[fill[d]] = e;
+                    fill[d] += 1;
+                }
+            }
+        }
+        // Column c: the rows r ≤ c its holders share, sorted; `at[r]` their
+        // positions while column c is laid out (`seen[r] == c`).
+        let mut seen = vec![usize::MAX; n];
+        let mut at = vec![0usize; n];
+        let mut colptr = Vec::with_capacity(n + 1);
+        colptr.push(0);
+        let mut rowval = Vec::new();
+        let mut slots = vec![(0u8, 0u8, 0usize); start[elements.len()]];
+        let mut cursor = start.clone();
+        for c in 0..n {
+            let first = rowval.len();
+            seen[c] = c;
+            rowval.push(c);
+            for &e in &holders[held[c]..held[c + 1]] {
+                for (_, r) in dofs(e) {
+                    if let Some(r) = *r {
+                        if r <= c && seen[r] != c {
+                            seen[r] = c;
+                            rowval.push(r);
+                        }
+                    }
+                }
+            }
+            rowval[first..].sort_unstable();
+            for (k, &r) in rowval.iter().enumerate().skip(first) {
+                at[r] = k;
+            }
+            colptr.push(rowval.len());
+            for &e in &holders[held[c]..held[c + 1]] {
+                for (b, cb) in dofs(e) {
+                    if *cb != Some(c) {
+                        continue;
+                    }
+                    for (a, r) in dofs(e) {
+                        if let Some(r) = *r {
+                            if r <= c {
+                                slots[cursor[e]] = (local(a), local(b), at[r]);
+                                cursor[e] += 1;
+                            }
+                        }
                     }
                 }
             }
         }
-        keys.sort_unstable();
-        keys.dedup();
-        let low = |k: u64| usize::try_from(k & 0xffff_ffff).unwrap_or(usize::MAX);
-        let mut colptr = vec![0usize; n + 1];
-        for &k in &keys {
-            colptr[low(k >> 32) + 1] += 1;
-        }
-        for c in 0..n {
-            colptr[c + 1] += colptr[c];
-        }
-        let rowval = keys.into_iter().map(low).collect();
-        Self { n, colptr, rowval }
+        (Self { n, colptr, rowval }, ElementSlots { start, slots })
     }
 
     /// Where the entries of an element at the global degrees of freedom
-    /// `dofs` (`None`: fixed) are stored, for [`Assembly::add_at`].
-    pub fn slots(&self, dofs: &[Option<usize>]) -> Slots {
-        let n = dofs.len();
-        let mut entries = Vec::with_capacity(n * (n + 1) / 2);
+    /// `dofs` are stored, by search: the oracle of [`Pattern::with_slots`].
+    #[cfg(test)]
+    fn slots(&self, dofs: &[Option<usize>]) -> Vec<Slot> {
+        let mut entries = Vec::new();
         for (a, ra) in dofs.iter().enumerate() {
             let Some(r) = *ra else { continue };
             for (b, cb) in dofs.iter().enumerate() {
                 let Some(c) = *cb else { continue };
                 if r <= c {
-                    entries.push((a, b, self.position(r, c)));
+                    let (lo, hi) = (self.colptr[c], self.colptr[c + 1]);
+                    let k = self.rowval[lo..hi]
+                        .binary_search(&r)
+                        .expect("in the pattern");
+                    entries.push((local(a), local(b), lo + k));
                 }
             }
         }
-        Slots { entries }
-    }
-
-    /// Where entry `(r, c)`, `r ≤ c`, of the pattern is stored.
-    fn position(&self, r: usize, c: usize) -> Option<usize> {
-        let (a, b) = (self.colptr[c], self.colptr[c + 1]);
-        self.rowval[a..b].binary_search(&r).ok().map(|k| a + k)
+        entries
     }
 }
 
-/// Where an element adds into a [`Pattern`]: `(a, b, position)` for each
-/// of its entries in the upper triangle (`None`: not in the pattern).
+/// A local index of an element's degree of freedom (elements hold a few).
+fn local(a: usize) -> u8 {
+    u8::try_from(a).unwrap_or(u8::MAX)
+}
+
+/// Where an element adds one entry into a [`Pattern`]: its local row and
+/// column, and the storage position of the entry in the upper triangle.
+pub type Slot = (u8, u8, usize);
+
+/// The [`Slot`]s of every element of a [`Pattern`], element by element.
 #[derive(Debug, Clone)]
-pub struct Slots {
-    entries: Vec<(usize, usize, Option<usize>)>,
+pub struct ElementSlots {
+    /// `#elements + 1` offsets into `slots`.
+    start: Vec<usize>,
+    slots: Vec<Slot>,
+}
+
+impl ElementSlots {
+    /// The slots of element `k`.
+    pub fn of(&self, k: usize) -> &[Slot] {
+        &self.slots[self.start[k]..self.start[k + 1]]
+    }
 }
 
 /// A symmetric matrix being assembled on a [`Pattern`].
@@ -97,22 +163,12 @@ impl<'p> Assembly<'p> {
         }
     }
 
-    /// Adds the element matrix `k` (`dofs.len()` square, symmetric) at the
-    /// global degrees of freedom `dofs`; `None` entries (fixed) are
-    /// skipped. Every pair of `dofs` must be in the pattern (the element
-    /// was one of it), else the matrix is refused when it is finished.
-    pub fn add(&mut self, dofs: &[Option<usize>], k: impl Fn(usize, usize) -> f64) {
-        self.add_at(&self.pattern.slots(dofs), k);
-    }
-
-    /// Adds the element matrix `k` at the storage positions `slots` of
-    /// [`Pattern::slots`] (one look-up for every matrix of an element).
-    pub fn add_at(&mut self, slots: &Slots, k: impl Fn(usize, usize) -> f64) {
-        for &(a, b, at) in &slots.entries {
-            match at {
-                Some(at) => self.values[at] += k(a, b),
-                None => self.values[0] = f64::NAN,
-            }
+    /// Adds the element matrix `k` (square, symmetric, indexed by the
+    /// element's local degrees of freedom) at the storage positions
+    /// `slots` of [`ElementSlots::of`].
+    pub fn add_at(&mut self, slots: &[Slot], k: impl Fn(usize, usize) -> f64) {
+        for &(a, b, at) in slots {
+            self.values[at] += k(usize::from(a), usize::from(b));
         }
     }
 
@@ -205,10 +261,10 @@ mod tests {
     #[test]
     fn a_small_system_solves_and_an_indefinite_one_is_refused() {
         let elements: [&[Option<usize>]; 2] = [&[Some(0), Some(1)], &[Some(1), None, Some(2)]];
-        let pattern = Pattern::new(3, elements);
+        let (pattern, slots) = Pattern::with_slots(3, &elements);
         let mut a = Assembly::new(&pattern);
-        a.add(elements[0], |i, j| [[2.0, -1.0], [-1.0, 2.0]][i][j]);
-        a.add(elements[1], |i, j| {
+        a.add_at(slots.of(0), |i, j| [[2.0, -1.0], [-1.0, 2.0]][i][j]);
+        a.add_at(slots.of(1), |i, j| {
             [[1.0, 5.0, -1.0], [5.0, 0.0, 0.0], [-1.0, 0.0, 1.0]][i][j]
         });
         let m = a.finish();
@@ -219,21 +275,34 @@ mod tests {
         let got = m.factor(None).unwrap().solve(&b);
         assert!(got.iter().zip(x).all(|(g, x)| (g - x).abs() < 1e-12));
         let two: [&[Option<usize>]; 1] = [&[Some(0), Some(1)]];
-        let pattern = Pattern::new(2, two);
+        let (pattern, slots) = Pattern::with_slots(2, &two);
         let mut s = Assembly::new(&pattern);
-        s.add(two[0], |i, j| [[1.0, 2.0], [2.0, 1.0]][i][j]);
+        s.add_at(slots.of(0), |i, j| [[1.0, 2.0], [2.0, 1.0]][i][j]);
         assert!(s.finish().factor(None).is_err());
     }
 
     #[test]
-    fn an_element_outside_the_pattern_spoils_the_matrix() {
-        let apart: [&[Option<usize>]; 2] = [&[Some(0), Some(1)], &[Some(2)]];
-        let pattern = Pattern::new(3, apart);
-        let mut a = Assembly::new(&pattern);
-        a.add(apart[0], |i, j| if i == j { 2.0 } else { -1.0 });
-        a.add(apart[1], |_, _| 1.0);
-        assert!(a.clone().finish().factor(None).is_ok());
-        a.add(&[Some(0), Some(2)], |_, _| 0.5);
-        assert!(a.finish().factor(None).is_err());
+    fn every_slot_is_where_its_pair_is_stored() {
+        // Overlapping elements with fixed entries, out of order, and a
+        // degree of freedom no element holds (its diagonal alone, zero).
+        let elements: [&[Option<usize>]; 4] = [
+            &[Some(4), Some(1), None, Some(2)],
+            &[Some(2), Some(0)],
+            &[None, Some(6), Some(4), Some(0)],
+            &[Some(5)],
+        ];
+        let (pattern, slots) = Pattern::with_slots(7, &elements);
+        for (k, dofs) in elements.iter().enumerate() {
+            let mut got = slots.of(k).to_vec();
+            let mut want = pattern.slots(dofs);
+            got.sort_unstable();
+            want.sort_unstable();
+            assert_eq!(got, want, "element {k}");
+        }
+        for c in 0..7 {
+            let rows = &pattern.rowval[pattern.colptr[c]..pattern.colptr[c + 1]];
+            assert!(rows.windows(2).all(|w| w[0] < w[1]), "column {c} sorted");
+        }
+        assert_eq!(pattern.rowval[pattern.colptr[3]..pattern.colptr[4]], [3]);
     }
 }
