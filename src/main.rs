@@ -2,6 +2,11 @@
 //! failure inside heft, 2 a user's mistake, 3 failed manufacturability
 //! checks.
 
+/// mimalloc keeps freed pages for the next allocation: an analysis's
+/// large vectors are faulted in once, not at every allocation.
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 mod cli;
 
 use clap::Parser;

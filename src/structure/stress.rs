@@ -261,3 +261,59 @@ pub(crate) fn tip_deflection(mesh: &PlateMesh, w: &[f64]) -> f64 {
         .map(|(_, w)| w.abs())
         .fold(0.0, f64::max)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::structure::mesh::{test_part, MeshOptions};
+
+    #[test]
+    fn averaged_sub_samples_every_triangle_a_refined_disc_reaches() {
+        // A peaked value on a coarse mesh of a strip with a hole: every
+        // refined triangle's average is what sub-sampling all triangles
+        // gives.
+        let mut part = test_part(
+            vec![[-30.0, -10.0], [30.0, -10.0], [30.0, 120.0], [-30.0, 120.0]],
+            [-10.0, -10.0, 10.0, 10.0],
+        );
+        part.holes.push(heft_formats::SquareHole {
+            center_mm: [0.0, 40.0],
+            side_mm: 8.0,
+        });
+        let options = MeshOptions {
+            max_area_mm2: 20.0,
+            ..MeshOptions::default()
+        };
+        let mesh = PlateMesh::of_part(&part, &options).unwrap();
+        let nt = mesh.triangles.len();
+        let value: Vec<f64> = (0..nt)
+            .map(|k| {
+                let c = mesh.centroid(k);
+                1.0 / (1.0 + (c[0] - 4.0).powi(2) + (c[1] - 36.0).powi(2))
+            })
+            .collect();
+        let radius_mm = 5.5;
+        let got = averaged(&mesh, &value, radius_mm);
+        let coarse = Samples::new(&mesh, 0..nt, &value, 1, radius_mm);
+        let all = Samples::new(&mesh, 0..nt, &value, AVERAGE_SUBDIVISION, radius_mm);
+        let first: Vec<f64> = (0..nt)
+            .map(|k| coarse.mean_about(mesh.centroid(k)).unwrap_or(value[k]))
+            .collect();
+        let top = first.iter().copied().fold(0.0, f64::max);
+        let mut refined = 0;
+        for k in 0..nt {
+            let want = if first[k] >= AVERAGE_REFINE_SHARE * top {
+                refined += 1;
+                all.mean_about(mesh.centroid(k)).unwrap_or(first[k])
+            } else {
+                first[k]
+            };
+            assert!(
+                (got[k] - want).abs() <= 1e-12 * want.abs(),
+                "triangle {k}: {} vs {want}",
+                got[k]
+            );
+        }
+        assert!(refined > 3 && refined < nt / 2, "{refined} of {nt} refined");
+    }
+}

@@ -9,6 +9,11 @@
 //! design` (the same source, `src/cli/inputs.rs`). Exit codes as `heft`'s:
 //! 0 success, 1 a failure inside heft, 2 a user's mistake.
 
+/// mimalloc keeps freed pages for the next allocation: an analysis's
+/// large vectors are faulted in once, not at every allocation.
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 #[allow(dead_code)] // heft-bench uses a part of the design flags' helpers
 #[path = "../../cli/inputs.rs"]
 mod inputs;
