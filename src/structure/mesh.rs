@@ -5,7 +5,7 @@
 //! even–odd flood from the convex hull.
 //!
 //! The input vertices are moved by at most [`JITTER_MM`] so that no four
-//! are exactly cocircular ([`jittered`]).
+//! are exactly cocircular (`jittered`).
 //!
 //! Sockets are the regular polygons of the exports
 //! ([`heft_formats::mesh::equal_area_polygon`]), so the face has the area
