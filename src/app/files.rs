@@ -21,13 +21,7 @@ pub struct FilesChecked {
     pub warning: Option<String>,
 }
 
-/// The folder of the file `design` (`.` for a bare file name).
-pub fn folder_of(design: &Path) -> &Path {
-    match design.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    }
-}
+pub use crate::io::folder_of;
 
 /// The files of the design `design` (a path to its `design.json`), whose
 /// folder holds the files named `beside`. An unreadable manifest is an

@@ -130,14 +130,10 @@ pub fn verify(dir: &Path) -> std::result::Result<Option<Verified>, (PathBuf, Str
     let (root, entries) = match read(dir)? {
         Some(e) => (dir.to_path_buf(), e),
         None => {
-            let (Some(parent), Some(name)) = (dir.parent(), dir.file_name()) else {
+            let Some(name) = dir.file_name() else {
                 return Ok(None);
             };
-            let parent = if parent.as_os_str().is_empty() {
-                Path::new(".")
-            } else {
-                parent
-            };
+            let parent = super::folder_of(dir);
             let Some(all) = read(parent)? else {
                 return Ok(None);
             };

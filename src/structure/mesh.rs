@@ -93,15 +93,13 @@ impl PlateMesh {
         for ring in &rings {
             let start = points.len();
             for (k, p) in ring.iter().enumerate() {
-                let [x, y] = jittered(*p, points.len());
-                points.push(Point2::new(x, y));
+                points.push(jittered(*p, points.len()));
                 constraints.push([start + k, start + (k + 1) % ring.len()]);
             }
         }
         for p in clamp_points(part.handle_rect_mm, options.clamp_spacing_mm) {
             if inside_odd(&rings, p) {
-                let [x, y] = jittered(p, points.len());
-                points.push(Point2::new(x, y));
+                points.push(jittered(p, points.len()));
             }
         }
         let mut conflicts = 0usize;
@@ -207,10 +205,10 @@ pub const JITTER_MM: f64 = 1e-9;
 /// meshing; moved this little, the filter decides them, and the face's
 /// area changes by under a millionth of a square millimetre per metre of
 /// boundary.
-fn jittered(p: Point, k: usize) -> Point {
+fn jittered(p: Point, k: usize) -> Point2<f64> {
     const STEP: [f64; 2] = [0.754_877_666_246_693, 0.569_840_290_998_053];
     let u = |m: f64| ((k as f64 * m).fract() - 0.5) * 2.0 * JITTER_MM;
-    [p[0] + u(STEP[0]), p[1] + u(STEP[1])]
+    Point2::new(p[0] + u(STEP[0]), p[1] + u(STEP[1]))
 }
 
 /// Most vertices placed along the handle's edges.
@@ -318,8 +316,8 @@ mod tests {
         let mut corner = |x: f64, y: f64| {
             k += 1;
             let p = jittered([x, y], k);
-            assert!((p[0] - x).abs() <= JITTER_MM && (p[1] - y).abs() <= JITTER_MM);
-            p
+            assert!((p.x - x).abs() <= JITTER_MM && (p.y - y).abs() <= JITTER_MM);
+            [p.x, p.y]
         };
         for i in 0..20 {
             let (x, y) = (

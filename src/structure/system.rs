@@ -20,24 +20,31 @@ pub struct Pattern {
 
 impl Pattern {
     /// The pattern of `n` degrees of freedom under `elements`, each a list
-    /// of global degrees of freedom below `n` (`None`: fixed, not in the
-    /// matrix), with where each element's entries are stored.
+    /// of distinct global degrees of freedom below `n` (`None`: fixed, not
+    /// in the matrix), with where each element's entries are stored.
     ///
     /// Built column by column from the elements holding each degree of
     /// freedom (an incidence list), so the storage position of every
     /// element entry is known as its column is laid out, without search.
     pub fn with_slots<E: AsRef<[Option<usize>]>>(n: usize, elements: &[E]) -> (Self, ElementSlots) {
-        let dofs = |e: usize| elements[e].as_ref().iter().enumerate();
-        // Elements by degree of freedom, in compressed rows.
+        // The free degrees of freedom of element `e`: (local, global).
+        let free = |e: usize| {
+            elements[e]
+                .as_ref()
+                .iter()
+                .enumerate()
+                .filter_map(|(a, d)| d.map(|d| (a, d)))
+        };
+        // Elements by degree of freedom, in compressed rows; each element's
+        // `m (m + 1) / 2` slots of its `m` free ones.
         let mut held = vec![0usize; n + 1];
         let mut start = Vec::with_capacity(elements.len() + 1);
         start.push(0);
         for e in 0..elements.len() {
-            let m = dofs(e).filter(|(_, d)| d.is_some()).count();
-            for (_, d) in dofs(e) {
-                if let Some(d) = *d {
-                    held[d + 1] += 1;
-                }
+            let mut m = 0;
+            for (_, d) in free(e) {
+                held[d + 1] += 1;
+                m += 1;
             }
             start.push(start[e] + m * (m + 1) / 2);
         }
@@ -47,11 +54,9 @@ impl Pattern {
         let mut holders = vec![0usize; held[n]];
         let mut fill = held.clone();
         for e in 0..elements.len() {
-            for (_, d) in dofs(e) {
-                if let Some(d) = *d {
-                    holders[fill[d]] = e;
-                    fill[d] += 1;
-                }
+            for (_, d) in free(e) {
+                holders[fill[d]] = e;
+                fill[d] += 1;
             }
         }
         // Column c: the rows r ≤ c its holders share, sorted; `at[r]` their
@@ -68,12 +73,10 @@ impl Pattern {
             seen[c] = c;
             rowval.push(c);
             for &e in &holders[held[c]..held[c + 1]] {
-                for (_, r) in dofs(e) {
-                    if let Some(r) = *r {
-                        if r <= c && seen[r] != c {
-                            seen[r] = c;
-                            rowval.push(r);
-                        }
+                for (_, r) in free(e) {
+                    if r <= c && seen[r] != c {
+                        seen[r] = c;
+                        rowval.push(r);
                     }
                 }
             }
@@ -83,17 +86,10 @@ impl Pattern {
             }
             colptr.push(rowval.len());
             for &e in &holders[held[c]..held[c + 1]] {
-                for (b, cb) in dofs(e) {
-                    if *cb != Some(c) {
-                        continue;
-                    }
-                    for (a, r) in dofs(e) {
-                        if let Some(r) = *r {
-                            if r <= c {
-                                slots[cursor[e]] = (local(a), local(b), at[r]);
-                                cursor[e] += 1;
-                            }
-                        }
+                for (b, _) in free(e).filter(|&(_, d)| d == c) {
+                    for (a, r) in free(e).filter(|&(_, r)| r <= c) {
+                        slots[cursor[e]] = (local(a), local(b), at[r]);
+                        cursor[e] += 1;
                     }
                 }
             }
