@@ -265,6 +265,7 @@ pub(crate) fn strong(
         });
     }
     let first_safety = analysis.structure.safety_factor;
+    let recap = crate::design::pipeline::Recap::of(&first);
     let mut caps = vec![1.0; first.grid.pairs.len()];
     let mut current = (design, analysis.clone());
     let mut best = (first, None::<Vec<f64>>, analysis);
@@ -284,7 +285,7 @@ pub(crate) fn strong(
         };
         // Caps the request cannot meet (the mass limit needs more carving
         // than they leave) end the strengthening with the best run so far.
-        let run = match crate::design::run(&capped) {
+        let run = match recap.run(&capped) {
             Ok(run) => run,
             Err(e) if e.is_user_error() => break,
             Err(e) => return Err(e),

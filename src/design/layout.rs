@@ -52,8 +52,28 @@ fn relaxed_start(
         ROUNDED_SOLVE_TOLERANCE,
         cache,
     )?;
-    let a: Vec<f64> = report.x.iter().step_by(2).copied().collect();
-    Ok((input.threshold(&a), report.x))
+    Ok(relaxed_balls(input, report.x))
+}
+
+/// The balls of the relaxed optimum `x` (2 × #pairs, ball and solid
+/// alternating), thresholded at 0.5, and `x`.
+fn relaxed_balls(input: &StageInput, x: Vec<f64>) -> (Vec<bool>, Vec<f64>) {
+    let a: Vec<f64> = x.iter().step_by(2).copied().collect();
+    (input.threshold(&a), x)
+}
+
+/// The continuous solves of an earlier layout of the same request but for
+/// its carving caps: weight placement (with its rounding) and the convex
+/// relaxation's optimum. Neither reads the caps (they weigh every cell
+/// without a ball fully carved or solid), so a layout with other caps takes
+/// them as they are and only carves and refines again.
+#[derive(Debug, Clone)]
+pub(crate) struct Solved {
+    /// Weight placement.
+    pub placement: Placement,
+    /// The convex relaxation's optimum, 2 × #pairs (empty when it was not
+    /// solved).
+    pub relaxed: Vec<f64>,
 }
 
 /// Drops ball pairs from `balls`, the least wanted (lowest continuous density
@@ -177,6 +197,7 @@ impl Layout {
         timings: StageTimings,
     ) -> Optimized {
         Optimized {
+            relaxed: self.warm.relaxed,
             refined_terms: self.refined_terms,
             takes: None,
             aim: None,
@@ -262,6 +283,19 @@ pub(crate) fn lay_out(
     caches: &mut QpCaches,
     timings: &mut StageTimings,
 ) -> Result<Layout> {
+    lay_out_solved(req, prepared, warm, None, caches, timings)
+}
+
+/// [`lay_out`], with the continuous solves taken from `solved` (see
+/// [`Solved`]) when given: the starts are then carved and refined in turn.
+pub(crate) fn lay_out_solved(
+    req: &DesignRequest,
+    prepared: &Prepared,
+    warm: Option<&Warm>,
+    solved: Option<&Solved>,
+    caches: &mut QpCaches,
+    timings: &mut StageTimings,
+) -> Result<Layout> {
     let opt = req.options;
     if let Some(caps) = req.carve_caps {
         if caps.len() != prepared.grid.pairs.len() {
@@ -285,11 +319,11 @@ pub(crate) fn lay_out(
         finished,
         relaxed,
         placed,
-    } = match (opt.rounding, warm) {
-        (Rounding::MultiStart, Some(w)) if w.relaxed.len() == 2 * w.alpha.len() => {
+    } = match (opt.rounding, warm, solved) {
+        (Rounding::MultiStart, Some(w), None) if w.relaxed.len() == 2 * w.alpha.len() => {
             overlapped(req, &input, &memo, w, caches, t)?
         }
-        _ => in_turn(req, &input, &memo, warm, caches, t)?,
+        _ => in_turn(req, &input, &memo, warm, solved, caches, t)?,
     };
     timings.placement += placed;
     let carved = finished.iter().map(|f| f.carving).sum::<Duration>();
@@ -406,31 +440,41 @@ fn overlapped(
     })
 }
 
-/// Cold, or one rounding: the placement, then the relaxation (multi-start),
-/// then every start finished on the threads of [`finish_all`].
+/// Cold, one rounding, or solved: the placement, then the relaxation
+/// (multi-start), each taken from `solved` when it holds them, then every
+/// start finished on the threads of [`finish_all`].
 fn in_turn(
     req: &DesignRequest,
     input: &StageInput,
     memo: &CarvingMemo,
     warm: Option<&Warm>,
+    solved: Option<&Solved>,
     caches: &mut QpCaches,
     t: Instant,
 ) -> Result<Started> {
     let opt = req.options;
-    let placement = place(
-        input,
-        warm.map(|w| w.alpha.as_slice()),
-        &mut caches.placement,
-    )?;
+    let placement = match solved {
+        Some(s) if s.placement.alpha.len() == input.grid.pairs.len() => s.placement.clone(),
+        _ => place(
+            input,
+            warm.map(|w| w.alpha.as_slice()),
+            &mut caches.placement,
+        )?,
+    };
     let mut starts = placement_starts(req, input, &placement);
     let mut relaxed = Vec::new();
     if opt.rounding == Rounding::MultiStart {
-        let (balls, x) = relaxed_start(
-            input,
-            &placement.alpha,
-            warm.map(|w| w.relaxed.as_slice()),
-            &mut caches.relaxation,
-        )?;
+        let (balls, x) = match solved {
+            Some(s) if s.relaxed.len() == 2 * placement.alpha.len() => {
+                relaxed_balls(input, s.relaxed.clone())
+            }
+            _ => relaxed_start(
+                input,
+                &placement.alpha,
+                warm.map(|w| w.relaxed.as_slice()),
+                &mut caches.relaxation,
+            )?,
+        };
         relaxed = x;
         let balls = within_limit(
             input,

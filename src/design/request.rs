@@ -281,6 +281,9 @@ pub struct Optimized {
     pub ranges: reach::Ranges,
     /// Wall-clock time of each stage (`assemble` is left 0).
     pub timings: StageTimings,
+    /// The convex relaxation's optimum the rounding started from, 2 ×
+    /// #pairs (empty when it was not solved).
+    pub(crate) relaxed: Vec<f64>,
 }
 
 impl Optimized {
