@@ -5,6 +5,7 @@
 
 pub mod cells;
 pub mod cost;
+pub(crate) mod curvature;
 pub(crate) mod dual_qp;
 pub mod feature_hull;
 pub mod grid;

@@ -163,7 +163,7 @@ pub(super) fn subproblem(
         x,
     };
     let mass_bound = linearized_mass_bound(max_mass_g, at, x0);
-    if space.rows().is_empty() && lambda > 0.0 {
+    if space.rows().is_empty() && lambda > 0.0 && at.curvature.is_empty() {
         let qp = BoxQp {
             lambda,
             q: &q,
@@ -244,10 +244,13 @@ impl QpData {
         let n = space.len();
         let (lo, hi) = (space.lower(), space.upper());
         let outputs = obj.outputs();
-        let nz = n + outputs.len();
+        let curved = at.curvature.len();
+        let nz = n + outputs.len() + curved;
         let mut p_diag = vec![lambda; n];
         p_diag.extend(outputs.clone().map(|i| 2.0 * obj.squared[i]));
-        q.extend(outputs.clone().map(|_| 0.0));
+        // The second-order rows: residuals of weight ½.
+        p_diag.extend((0..curved).map(|_| 1.0));
+        q.extend((n..nz).map(|_| 0.0));
         let mut trips: Vec<(usize, usize, f64)> = Vec::new();
         let mut b: Vec<f64> = Vec::new();
         let mut row = 0;
@@ -260,6 +263,13 @@ impl QpData {
                 }
             }
             b.push(residual_offset(obj, at, x0, i));
+            row += 1;
+        }
+        // c_k − L_k x = −L_k x0, every entry kept so the pattern holds.
+        for (k, l) in at.curvature.iter().enumerate() {
+            trips.push((row, n + obj.outputs().len() + k, 1.0));
+            trips.extend(l.iter().enumerate().map(|(j, &v)| (row, j, -v)));
+            b.push(-l.iter().zip(x0).map(|(a, b)| a * b).sum::<f64>());
             row += 1;
         }
         let fixed: Vec<usize> = (0..n).filter(|&j| hi[j] - lo[j] <= 1e-12).collect();
@@ -389,7 +399,19 @@ fn model_cost(obj: &Objective, at: &Linearization, x0: &[f64], x: &[f64]) -> f64
             .zip(x.iter().zip(x0))
             .map(|(j, (a, b))| j * (a - b))
             .sum::<f64>();
-    obj.value(f_lin, m_lin)
+    let second: f64 = at
+        .curvature
+        .iter()
+        .map(|l| {
+            let c: f64 = l
+                .iter()
+                .zip(x.iter().zip(x0))
+                .map(|(v, (a, b))| v * (a - b))
+                .sum();
+            0.5 * c * c
+        })
+        .sum();
+    obj.value(f_lin, m_lin) + second
 }
 
 #[cfg(test)]

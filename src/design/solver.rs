@@ -38,6 +38,12 @@ pub(super) use super::qp::{lp_vertex, subproblem};
 pub const DEFAULT_MAX_ITERATIONS: usize = 200;
 /// Default relative cost decrease below which the solver has converged.
 pub const DEFAULT_TOLERANCE: f64 = 1e-10;
+/// Gauss–Newton iterations after which a solve that has not converged adds
+/// its residuals' second-order term to every subproblem
+/// ([`super::curvature`]): a target within reach converges before (the
+/// paper-frame designs of the embedded models in at most ~10), one beyond it
+/// crawls along the reachable region's edge without it.
+pub const GAUSS_NEWTON_ITERATIONS: usize = 8;
 /// Gap and feasibility tolerance of each QP subproblem (clarabel's default is
 /// 1e-8): the outer iteration corrects what a subproblem leaves, and the
 /// designs of the paper-frame targets are the same to the digits reported.
@@ -161,6 +167,10 @@ pub(crate) fn solve_cached(
             report.status = SolveStatus::Converged;
             break;
         }
+        let augmented = report.iterations > GAUSS_NEWTON_ITERATIONS;
+        if augmented && report.iterations == GAUSS_NEWTON_ITERATIONS + 1 {
+            at = with_curvature(model, objective, at);
+        }
         report.qp_solves += 1;
         let sub = match subproblem(space, objective, max_mass_g, &x, &at, lambda, cache) {
             Ok(s) => s,
@@ -194,7 +204,11 @@ pub(crate) fn solve_cached(
             Ok(next) if next.cost.is_finite() && at.cost - next.cost >= 0.1 * predicted => {
                 let decrease = at.cost - next.cost;
                 x = sub.x;
-                at = next;
+                at = if augmented {
+                    with_curvature(model, objective, next)
+                } else {
+                    next
+                };
                 lambda = (lambda / 4.0).max(lambda_min);
                 if decrease <= tol && predicted <= 10.0 * tol {
                     report.status = SolveStatus::Converged;
@@ -310,14 +324,25 @@ pub(super) fn linearize(
             .map(|j| (1..JACOBIAN_ROWS).map(|r| g[r] * jac[r][j]).sum())
             .collect()
     });
-    let [jm, ..] = jac;
+    let [jm, jx, jy, jmy, _] = jac;
     Ok(Linearization {
         cost: objective.value(f, p.mass_g),
         f,
         jf,
         jm,
         mass: p.mass_g,
+        features: p.features(),
+        jc: [jx, jy, jmy],
+        curvature: Vec::new(),
     })
+}
+
+/// `at` with the rows of its residuals' second-order term
+/// ([`super::curvature`]).
+fn with_curvature(model: &Model, objective: &Objective, mut at: Linearization) -> Linearization {
+    let [jx, jy, jmy] = &at.jc;
+    at.curvature = super::curvature::rows(model, objective, at.features, &at.f, &[jx, jy, jmy]);
+    at
 }
 
 /// The objective, prediction and their Jacobians at an iterate.
@@ -330,6 +355,13 @@ pub(super) struct Linearization {
     /// `∂m/∂x`: #variables.
     pub(super) jm: Vec<f64>,
     pub(super) mass: f64,
+    /// The features `(I_x, I_y, M_y)` at the iterate.
+    pub(super) features: [f64; 3],
+    /// Their Jacobian rows: 3 × #variables.
+    pub(super) jc: [Vec<f64>; 3],
+    /// Rows of the second-order term the subproblem adds (≤ 3 ×
+    /// #variables; empty in a Gauss–Newton iteration).
+    pub(super) curvature: Vec<Vec<f64>>,
 }
 
 pub(super) struct Subproblem {

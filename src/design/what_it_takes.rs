@@ -29,6 +29,7 @@ use super::solver::{solve, SolveStatus};
 use super::space::DesignSpace;
 use crate::error::Result;
 use crate::outline::Outline;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// The search goes up to this many times the user's mass limit, and the
 /// outline's scale from 1 / this to this.
@@ -157,8 +158,13 @@ fn bisect(lo: f64, hi: f64, reaches: impl Fn(f64) -> bool) -> Option<f64> {
 /// The first of `probes` (rising from 1) at which `reaches` holds, refined
 /// by bisection from the probe before it.
 fn search(probes: &[f64], reaches: impl Fn(f64) -> bool) -> Option<f64> {
+    search_in(&mut probes.iter().copied(), reaches)
+}
+
+/// [`search`] over the probes an iterator yields.
+fn search_in(probes: &mut dyn Iterator<Item = f64>, reaches: impl Fn(f64) -> bool) -> Option<f64> {
     let mut before = 1.0;
-    for &p in probes {
+    for p in probes {
         if reaches(p) {
             return bisect(before, p, &reaches);
         }
@@ -210,24 +216,50 @@ pub fn what_it_takes(req: &DesignRequest) -> Result<WhatItTakes> {
             relaxed_reaches(&r)
         }
     };
-    // The two searches share nothing: they run side by side.
+    // A larger outline feels larger, a smaller one smaller; neither is
+    // monotone to the end (a larger plate is heavier), so the first scale
+    // that reaches is found on a scan, then refined by bisection.
+    let grow = || {
+        search(&SCALE_PROBES, |k| scale_reaches(k, false))
+            .and_then(|k| confirm(k, MAX_FACTOR, |k| scale_reaches(k, true)))
+    };
+    let shrink = |stop: &AtomicBool| {
+        let mut probes = SCALE_PROBES
+            .iter()
+            .copied()
+            .take_while(|_| !stop.load(Ordering::Relaxed));
+        let found = search_in(&mut probes, |inv| scale_reaches(1.0 / inv, false));
+        if stop.load(Ordering::Relaxed) {
+            return None;
+        }
+        Some(
+            found
+                .and_then(|inv| confirm(inv, MAX_FACTOR, |inv| scale_reaches(1.0 / inv, true)))
+                .map(|inv| 1.0 / inv),
+        )
+    };
+    // The mass search and the growing scale's run side by side; the
+    // shrinking scale's, needed only when no larger outline reaches, follows
+    // the mass search on its thread and stops once a larger one is found
+    // (then it is not needed), so its answer is the one a search after the
+    // growing one would give.
+    let grown = AtomicBool::new(false);
     let (outline_scale, max_mass_g) = std::thread::scope(|s| {
         let mass = s.spawn(|| {
-            bisect(m0, MAX_FACTOR * m0, |m| mass_reaches(m, false))
-                .and_then(|m| confirm(m, MAX_FACTOR * m0, |m| mass_reaches(m, true)))
+            let m = bisect(m0, MAX_FACTOR * m0, |m| mass_reaches(m, false))
+                .and_then(|m| confirm(m, MAX_FACTOR * m0, |m| mass_reaches(m, true)));
+            (m, shrink(&grown))
         });
-        // A larger outline feels larger, a smaller one smaller; neither is
-        // monotone to the end (a larger plate is heavier), so the first scale
-        // that reaches is found on a scan, then refined by bisection.
-        let grow = search(&SCALE_PROBES, |k| scale_reaches(k, false))
-            .and_then(|k| confirm(k, MAX_FACTOR, |k| scale_reaches(k, true)));
-        let outline_scale = grow.or_else(|| {
-            search(&SCALE_PROBES, |inv| scale_reaches(1.0 / inv, false))
-                .and_then(|inv| confirm(inv, MAX_FACTOR, |inv| scale_reaches(1.0 / inv, true)))
-                .map(|inv| 1.0 / inv)
-        });
+        let up = grow();
+        grown.store(up.is_some(), Ordering::Relaxed);
         // A search thread that panicked found nothing.
-        (outline_scale, mass.join().ok().flatten())
+        let (m, down) = mass.join().unwrap_or((None, None));
+        let outline_scale = match (up, down) {
+            (Some(k), _) => Some(k),
+            (None, Some(d)) => d,
+            (None, None) => shrink(&AtomicBool::new(false)).flatten(),
+        };
+        (outline_scale, m)
     });
     Ok(WhatItTakes {
         outline_scale,
