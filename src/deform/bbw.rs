@@ -50,6 +50,9 @@ pub fn bbw(mesh: &TriMesh, controls: &[Vec<usize>]) -> Result<Weights> {
     ];
     let mut raw = vec![vec![0.0; controls.len()]; n];
     let mut iterations = Vec::with_capacity(controls.len());
+    // The controls' QPs differ in `b` alone: one solver, its set-up (the
+    // equilibration, the KKT ordering and symbolic factorization) kept.
+    let mut held: Option<DefaultSolver<f64>> = None;
     for j in 0..controls.len() {
         let mut b: Vec<f64> = fixed
             .iter()
@@ -59,16 +62,29 @@ pub fn bbw(mesh: &TriMesh, controls: &[Vec<usize>]) -> Result<Weights> {
             b.push(0.0);
             b.push(1.0);
         }
-        let settings = DefaultSettingsBuilder::default()
-            .verbose(false)
-            .max_iter(400)
-            .tol_gap_abs(1e-12)
-            .tol_gap_rel(1e-12)
-            .tol_feas(1e-12)
-            .build()
-            .map_err(|e| Error::Internal(e.to_string()))?;
-        let mut solver = DefaultSolver::new(&p, &vec![0.0; n], &a, &b, &cones, settings)
-            .map_err(|e| Error::Internal(format!("BBW QP: {e:?}")))?;
+        let solver = match held.as_mut() {
+            Some(solver) => {
+                solver
+                    .update_b(&b)
+                    .map_err(|e| Error::Internal(format!("BBW QP: {e}")))?;
+                solver
+            }
+            None => {
+                let settings = DefaultSettingsBuilder::default()
+                    .verbose(false)
+                    .max_iter(400)
+                    .presolve_enable(false)
+                    .input_sparse_dropzeros(false)
+                    .tol_gap_abs(1e-12)
+                    .tol_gap_rel(1e-12)
+                    .tol_feas(1e-12)
+                    .build()
+                    .map_err(|e| Error::Internal(e.to_string()))?;
+                let solver = DefaultSolver::new(&p, &vec![0.0; n], &a, &b, &cones, settings)
+                    .map_err(|e| Error::Internal(format!("BBW QP: {e:?}")))?;
+                held.insert(solver)
+            }
+        };
         solver.solve();
         if !matches!(
             solver.solution.status,

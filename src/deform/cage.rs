@@ -11,7 +11,7 @@
 //! # Units
 //! mm, handle frame.
 
-use super::skinning::{self, fit_transforms, skin, Affine, IDENTITY};
+use super::skinning::{self, skin, Affine, Normal, IDENTITY};
 use super::squeeze::Squeeze;
 use super::trimesh::TriMesh;
 use super::{bbw, overshoot, DeformOptions, Deformed, Method, Rig};
@@ -212,6 +212,7 @@ fn squeeze_passes(
         rho[v] = 1.0;
     }
     let mut passes = 0;
+    let mut normal = Normal::new(&mesh.vertices, &w.normalized, cage.len() + 1);
     let (mut x_lim, mut y_min, mut y_max) = (b.x_max, b.y_min, b.y_max);
     // The pass that overshot least.
     let mut best: Option<Pass> = None;
@@ -230,7 +231,8 @@ fn squeeze_passes(
         let mut guess = vec![IDENTITY];
         guess.extend(cage.iter().map(|&v| map.linearization(mesh.vertices[v])));
         let targets: Vec<Point> = mesh.vertices.iter().map(|&p| map.apply(p)).collect();
-        let (transforms, moved) = fit_unfolded(mesh, &w.normalized, &targets, &mut rho, &guess)?;
+        let (transforms, moved) =
+            fit_unfolded(mesh, &mut normal, &w.normalized, &targets, &mut rho, &guess)?;
         let ring: Ring = boundary.iter().map(|&i| moved[i]).collect();
         let o = overshoot(&ring, b);
         let worst = o[0].max(o[1]).max(o[2]);
@@ -342,13 +344,14 @@ fn insert_on_edges(ring: &[Point], points: &[Point]) -> Ring {
     out
 }
 
-/// The cage transforms fitted to `targets` ([`fit_transforms`]) and the
+/// The cage transforms fitted to `targets` ([`Normal::fit`]) and the
 /// skinned vertices; where a triangle flips, its vertices weigh
 /// [`UNFOLD_FACTOR`] times more (up to [`MAX_UNFOLD_WEIGHT`]) and the fit
 /// repeats, at most [`MAX_UNFOLD_ROUNDS`] times. `rho` keeps the raised
 /// weights for the next pass.
 fn fit_unfolded(
     mesh: &TriMesh,
+    normal: &mut Normal,
     weights: &[Vec<f64>],
     targets: &[Point],
     rho: &mut [f64],
@@ -357,7 +360,7 @@ fn fit_unfolded(
     let mut round = 0;
     loop {
         round += 1;
-        let transforms = fit_transforms(&mesh.vertices, weights, targets, rho, guess)?;
+        let transforms = normal.fit(targets, rho, guess)?;
         let moved = skin(&mesh.vertices, weights, &transforms);
         let flipped: Vec<usize> = (0..mesh.triangles.len())
             .filter(|&t| mesh.area(t, &moved) <= 0.0)

@@ -59,6 +59,7 @@ pub(crate) fn skin(vertices: &[Point], weights: &[Vec<f64>], transforms: &[Affin
 ///
 /// `rho[v]` weighs vertex `v`'s residual; `guess` holds a first guess for
 /// every control (its entry 0 is ignored).
+#[cfg(test)]
 pub(crate) fn fit_transforms(
     vertices: &[Point],
     weights: &[Vec<f64>],
@@ -66,64 +67,141 @@ pub(crate) fn fit_transforms(
     rho: &[f64],
     guess: &[Affine],
 ) -> Result<Vec<Affine>> {
-    let m = guess.len();
-    if m < 2 {
-        return Ok(guess.to_vec());
-    }
-    let k = 3 * (m - 1);
-    let mut out = guess.to_vec();
-    out[0] = IDENTITY;
-    // The normal matrix is the same for both rows of the transforms (only
-    // the right-hand side differs): assembled and factorized once.
-    let mut a = DMatrix::<f64>::zeros(k, k);
-    let mut rhs = [DVector::<f64>::zeros(k), DVector::<f64>::zeros(k)];
-    let mut phi = vec![0.0; k];
-    let mut nz: Vec<usize> = Vec::with_capacity(k);
-    for (v, p) in vertices.iter().enumerate() {
-        let w = &weights[v];
-        if w[0] >= 1.0 - 1e-12 {
-            continue;
+    Normal::new(vertices, weights, guess.len()).fit(targets, rho, guess)
+}
+
+/// The normal matrix `Σ_v ρ_v φ_v φ_vᵀ` of one mesh and its weights, kept
+/// between fits: the same for both rows of the transforms (only the
+/// right-hand side differs), and when the residual weights `ρ` change at a
+/// few vertices (the unfolding raises them where a triangle flips) only
+/// those vertices' terms are added again, `(ρ'_v − ρ_v) φ_v φ_vᵀ`.
+///
+/// # Shapes
+/// `a`: `3 (#controls − 1)` square; `rho`: #vertices.
+pub(crate) struct Normal<'a> {
+    vertices: &'a [Point],
+    weights: &'a [Vec<f64>],
+    controls: usize,
+    a: DMatrix<f64>,
+    rho: Vec<f64>,
+}
+
+impl<'a> Normal<'a> {
+    /// The normal matrix of `vertices` under `weights` (`controls` per
+    /// vertex), every residual weight 0 until the first fit sets them.
+    pub(crate) fn new(vertices: &'a [Point], weights: &'a [Vec<f64>], controls: usize) -> Self {
+        let k = 3 * controls.saturating_sub(1);
+        Normal {
+            vertices,
+            weights,
+            controls,
+            a: DMatrix::zeros(k, k),
+            rho: vec![0.0; vertices.len()],
         }
-        let rho = rho[v];
-        for j in 1..m {
+    }
+
+    /// `φ_v` of vertex `v` into `phi`, its nonzero entries into `nz`;
+    /// false for a vertex of the fixed control alone.
+    fn phi(&self, v: usize, phi: &mut [f64], nz: &mut Vec<usize>) -> bool {
+        let (w, p) = (&self.weights[v], self.vertices[v]);
+        if w[0] >= 1.0 - 1e-12 {
+            return false;
+        }
+        for j in 1..self.controls {
             phi[3 * (j - 1)] = w[j] * p[0];
             phi[3 * (j - 1) + 1] = w[j] * p[1];
             phi[3 * (j - 1) + 2] = w[j];
         }
         nz.clear();
-        nz.extend((0..k).filter(|&i| phi[i] != 0.0));
-        for (row, rhs) in rhs.iter_mut().enumerate() {
-            let r = targets[v][row] - w[0] * p[row];
-            for &i in &nz {
-                rhs[i] += rho * phi[i] * r;
+        nz.extend((0..phi.len()).filter(|&i| phi[i] != 0.0));
+        true
+    }
+
+    /// The matrix brought to the residual weights `rho`.
+    fn weigh(&mut self, rho: &[f64], phi: &mut [f64], nz: &mut Vec<usize>) {
+        for v in 0..self.vertices.len() {
+            let d = rho[v] - self.rho[v];
+            if d == 0.0 || !self.phi(v, phi, nz) {
+                continue;
             }
-        }
-        for &i in &nz {
-            for &l in &nz {
-                a[(i, l)] += rho * phi[i] * phi[l];
+            for &i in nz.iter() {
+                for &l in nz.iter().filter(|&&l| l >= i) {
+                    self.a[(i, l)] += d * phi[i] * phi[l];
+                }
             }
+            self.rho[v] = rho[v];
         }
     }
-    for i in 0..k {
-        let d = DEFAULT_REGULARIZATION * a[(i, i)].max(1e-12);
-        a[(i, i)] += d;
-        for (row, rhs) in rhs.iter_mut().enumerate() {
-            let j = 1 + i / 3;
-            rhs[i] += d * guess[j][row][i % 3];
+
+    /// [`fit_transforms`] with this matrix: the transforms of controls `1..`
+    /// that bring the skinned vertices closest to `targets`, each vertex's
+    /// residual weighed by `rho` (#vertices), from the first guess `guess`
+    /// (one per control, its entry 0 ignored); control 0 keeps the identity.
+    pub(crate) fn fit(
+        &mut self,
+        targets: &[Point],
+        rho: &[f64],
+        guess: &[Affine],
+    ) -> Result<Vec<Affine>> {
+        let m = guess.len();
+        if m < 2 {
+            return Ok(guess.to_vec());
         }
-    }
-    let chol = a.cholesky().ok_or_else(|| {
-        Error::Internal("skinning transforms: the normal matrix is not positive definite".into())
-    })?;
-    for (row, rhs) in rhs.iter().enumerate() {
-        let theta = chol.solve(rhs);
-        for j in 1..m {
-            for c in 0..3 {
-                out[j][row][c] = theta[3 * (j - 1) + c];
+        if m != self.controls {
+            return Err(Error::Internal(format!(
+                "skinning transforms: {m} guesses for {} controls",
+                self.controls
+            )));
+        }
+        let k = 3 * (m - 1);
+        let mut out = guess.to_vec();
+        out[0] = IDENTITY;
+        let mut phi = vec![0.0; k];
+        let mut nz: Vec<usize> = Vec::with_capacity(k);
+        self.weigh(rho, &mut phi, &mut nz);
+        let mut rhs = [DVector::<f64>::zeros(k), DVector::<f64>::zeros(k)];
+        for (v, p) in self.vertices.iter().enumerate() {
+            if !self.phi(v, &mut phi, &mut nz) {
+                continue;
+            }
+            let w0 = self.weights[v][0];
+            for (row, rhs) in rhs.iter_mut().enumerate() {
+                let r = targets[v][row] - w0 * p[row];
+                for &i in &nz {
+                    rhs[i] += rho[v] * phi[i] * r;
+                }
             }
         }
+        // The upper triangle was summed; the lower mirrors it.
+        let mut a = self.a.clone();
+        for i in 0..k {
+            for l in 0..i {
+                a[(i, l)] = a[(l, i)];
+            }
+        }
+        for i in 0..k {
+            let d = DEFAULT_REGULARIZATION * a[(i, i)].max(1e-12);
+            a[(i, i)] += d;
+            for (row, rhs) in rhs.iter_mut().enumerate() {
+                let j = 1 + i / 3;
+                rhs[i] += d * guess[j][row][i % 3];
+            }
+        }
+        let chol = a.cholesky().ok_or_else(|| {
+            Error::Internal(
+                "skinning transforms: the normal matrix is not positive definite".into(),
+            )
+        })?;
+        for (row, rhs) in rhs.iter().enumerate() {
+            let theta = chol.solve(rhs);
+            for j in 1..m {
+                for c in 0..3 {
+                    out[j][row][c] = theta[3 * (j - 1) + c];
+                }
+            }
+        }
+        Ok(out)
     }
-    Ok(out)
 }
 
 #[cfg(test)]
@@ -177,5 +255,49 @@ mod tests {
         {
             assert_eq!(again[v], *p, "the fixed control moved");
         }
+    }
+
+    /// A matrix kept while the weights change at a few vertices fits what a
+    /// fresh one does.
+    #[test]
+    fn a_kept_normal_matrix_fits_as_a_fresh_one() {
+        let vertices: Vec<Point> = (0..40)
+            .map(|i| [(i % 8) as f64 * 7.0 + 1.0, (i / 8) as f64 * 9.0])
+            .collect();
+        let weights: Vec<Vec<f64>> = vertices
+            .iter()
+            .map(|p| {
+                let w1 = 0.2 + 0.5 * p[0] / 60.0;
+                let w2 = 0.1 + 0.3 * p[1] / 40.0;
+                vec![1.0 - w1 - w2, w1, w2]
+            })
+            .collect();
+        let targets: Vec<Point> = vertices
+            .iter()
+            .map(|p| [1.1 * p[0] + 2.0, 0.9 * p[1] - p[0] * 0.05])
+            .collect();
+        let mut rho = vec![1.0; vertices.len()];
+        let mut kept = Normal::new(&vertices, &weights, 3);
+        kept.fit(&targets, &rho, &[IDENTITY; 3]).unwrap();
+        for v in [3, 17, 30] {
+            rho[v] *= 4.0;
+        }
+        let again = kept.fit(&targets, &rho, &[IDENTITY; 3]).unwrap();
+        let fresh = fit_transforms(&vertices, &weights, &targets, &rho, &[IDENTITY; 3]).unwrap();
+        for (a, b) in again.iter().zip(&fresh) {
+            for r in 0..2 {
+                for c in 0..3 {
+                    assert!(
+                        (a[r][c] - b[r][c]).abs() <= 1e-9 * (1.0 + b[r][c].abs()),
+                        "{a:?} {b:?}"
+                    );
+                }
+            }
+        }
+        assert_ne!(
+            again,
+            kept.fit(&targets, &vec![1.0; vertices.len()], &[IDENTITY; 3])
+                .unwrap()
+        );
     }
 }

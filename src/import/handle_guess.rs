@@ -3,7 +3,8 @@
 //! input profiles' name for a controller's grip), else the part whose
 //! vertices spread most along one direction (the largest ratio of the
 //! principal extents, from the eigenvectors of the vertex covariance) among
-//! those a hand can hold (the long extent 40 to 400 mm), else, for a model
+//! those a hand can hold (the long extent 40 to 400 mm) and that the rest of
+//! the model reaches past along that direction, else, for a model
 //! whose origin lies inside it with room ahead of a handle along `−Z`, the
 //! WebXR grip convention the input profiles' controller models follow (WebXR
 //! Device API, `gripSpace`: the origin at the centroid of the fist, `−Z`
@@ -25,8 +26,10 @@ pub const HOLDABLE_LENGTH_MM: [f64; 2] = [40.0, 400.0];
 /// Least ratio of the long extent to the next one for a shape guess.
 pub const MIN_ELONGATION: f64 = 1.5;
 
-/// Least room ahead of the grip-convention handle's far end, mm: a model
-/// whose outline ends there would have nothing beyond the handle.
+/// Least room ahead of a guessed handle's far end, mm (of the grip
+/// convention's handle, or past either end of a part guessed by its shape):
+/// a model whose outline ends there would have nothing beyond the handle to
+/// design.
 pub const MIN_AHEAD_OF_GRIP_MM: f64 = 10.0;
 
 /// What is guessed to be the handle.
@@ -65,8 +68,9 @@ impl HandleGuess {
     }
 }
 
-/// The extents of `points` along their principal axes, longest first, mm.
-fn principal_extents(points: &[[f64; 3]]) -> [f64; 3] {
+/// The extents of `points` along their principal axes, longest first, mm,
+/// and the longest axis (a unit vector).
+fn principal_extents(points: &[[f64; 3]]) -> ([f64; 3], Vector3<f64>) {
     let n = points.len().max(1) as f64;
     let mean = points
         .iter()
@@ -77,17 +81,31 @@ fn principal_extents(points: &[[f64; 3]]) -> [f64; 3] {
         c + d * d.transpose()
     }) / n;
     let axes = SymmetricEigen::new(cov).eigenvectors;
-    let mut ext = [0.0; 3];
-    for (k, e) in ext.iter_mut().enumerate() {
-        let a = axes.column(k);
-        let (lo, hi) = points.iter().fold((f64::MAX, f64::MIN), |(lo, hi), p| {
-            let t = a.dot(&(Vector3::from(*p) - mean));
-            (lo.min(t), hi.max(t))
-        });
-        *e = (hi - lo).max(0.0);
-    }
-    ext.sort_by(|a, b| b.total_cmp(a));
-    ext
+    let mut ext: Vec<(f64, Vector3<f64>)> = (0..3)
+        .map(|k| {
+            let a: Vector3<f64> = axes.column(k).into();
+            let (lo, hi) = span(points, &a);
+            ((hi - lo).max(0.0), a)
+        })
+        .collect();
+    ext.sort_by(|a, b| b.0.total_cmp(&a.0));
+    ([ext[0].0, ext[1].0, ext[2].0], ext[0].1)
+}
+
+/// The least and greatest of `points` along `axis`, mm.
+fn span(points: &[[f64; 3]], axis: &Vector3<f64>) -> (f64, f64) {
+    points.iter().fold((f64::MAX, f64::MIN), |(lo, hi), p| {
+        let t = axis.dot(&Vector3::from(*p));
+        (lo.min(t), hi.max(t))
+    })
+}
+
+/// How far `model` reaches past either end of `part` along `axis`, mm: the
+/// rest of the object a handle is held toward.
+fn room_beyond(model: &Model3, part: &[[f64; 3]], axis: &Vector3<f64>) -> f64 {
+    let (lo, hi) = span(part, axis);
+    let (all_lo, all_hi) = span(&model.positions, axis);
+    (all_hi - hi).max(lo - all_lo)
 }
 
 /// The part of `model` a person would call the handle, if any.
@@ -107,8 +125,11 @@ pub fn guess_handle(model: &Model3) -> Option<HandleGuess> {
         let Some(points) = model.part_vertices(name) else {
             continue;
         };
-        let e = principal_extents(&points);
-        if !(HOLDABLE_LENGTH_MM[0]..=HOLDABLE_LENGTH_MM[1]).contains(&e[0]) || e[1] <= 0.0 {
+        let (e, axis) = principal_extents(&points);
+        if !(HOLDABLE_LENGTH_MM[0]..=HOLDABLE_LENGTH_MM[1]).contains(&e[0])
+            || e[1] <= 0.0
+            || room_beyond(model, &points, &axis) < MIN_AHEAD_OF_GRIP_MM
+        {
             continue;
         }
         let ratio = e[0] / e[1];
@@ -223,6 +244,13 @@ mod tests {
             "{}",
             g.why
         );
+        // The elongated part is the whole object (a remote): nothing lies
+        // beyond it to design, so it is no handle.
+        let m = boxes(&[
+            ("button", [-5.0, 20.0, 10.0], [5.0, 30.0, 14.0]),
+            ("body", [-20.0, -60.0, -10.0], [20.0, 60.0, 10.0]),
+        ]);
+        assert_eq!(guess_handle(&m), None);
         // Nothing elongated and holdable, the origin outside: no guess.
         let m = boxes(&[
             ("a", [0.0; 3], [10.0, 10.0, 10.0]),
