@@ -163,7 +163,7 @@ pub(super) fn subproblem(
         x,
     };
     let mass_bound = linearized_mass_bound(max_mass_g, at, x0);
-    if space.rows().is_empty() && lambda > 0.0 && at.curvature.is_empty() {
+    if space.rows().is_empty() && lambda > 0.0 {
         let qp = BoxQp {
             lambda,
             q: &q,
@@ -177,6 +177,11 @@ pub(super) fn subproblem(
                         jf[i].as_slice(),
                     )
                 })
+                // The second-order rows: `½ (L_k (x − x0))²`.
+                .chain(at.curvature.iter().map(|l| {
+                    let offset = -l.iter().zip(x0).map(|(a, b)| a * b).sum::<f64>();
+                    (0.5, offset, l.as_slice())
+                }))
                 .collect(),
             row: (jm, mass_bound),
             lo,

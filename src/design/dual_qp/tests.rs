@@ -132,8 +132,12 @@ fn matches_projected_gradient_on_random_problems() {
         let n = 3 + case % 6;
         let j0: Vec<f64> = (0..n).map(|_| next() - 0.3).collect();
         let j1: Vec<f64> = (0..n).map(|_| next() - 0.6).collect();
-        // Every other case has a third residual, an asymmetric design's offset.
+        // Every other case has a third residual, an asymmetric design's offset;
+        // every third case three more, the rows of a second-order term.
         let j2: Vec<f64> = (0..n).map(|_| next() - 0.5).collect();
+        let curved: Vec<Vec<f64>> = (0..3)
+            .map(|_| (0..n).map(|_| next() - 0.5).collect())
+            .collect();
         let q: Vec<f64> = (0..n).map(|_| 0.1 * (next() - 0.5)).collect();
         let g: Vec<f64> = (0..n).map(|_| next() - 0.8).collect();
         let lo: Vec<f64> = (0..n).map(|_| -next()).collect();
@@ -151,6 +155,12 @@ fn matches_projected_gradient_on_random_problems() {
             residuals: [(1.0, next() - 0.5, &j0), (0.5, next() - 0.5, &j1)]
                 .into_iter()
                 .chain((case % 2 == 1).then(|| (0.7, next() - 0.5, &j2)))
+                .chain(
+                    curved
+                        .iter()
+                        .filter(|_| case % 3 == 2)
+                        .map(|l| (0.5, next() - 0.5, l)),
+                )
                 .map(|(s, b, j)| (s, b, j.as_slice()))
                 .collect(),
             row: (&g, c),
