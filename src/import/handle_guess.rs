@@ -1,6 +1,8 @@
 //! Which part of a model a person would call the handle: a part named so
 //! (`handle`, `grip`, `hilt`, `haft`, `shaft`, or `squeeze`, the WebXR
-//! input profiles' name for a controller's grip), else the part whose
+//! input profiles' name for a controller's grip button) that is long enough
+//! to hold (at least 40 mm: the profiles' `squeeze` parts are 12–30 mm
+//! buttons), else the part whose
 //! vertices spread most along one direction (the largest ratio of the
 //! principal extents, from the eigenvectors of the vertex covariance) among
 //! those a hand can hold (the long extent 40 to 400 mm) and that the rest of
@@ -111,17 +113,59 @@ fn room_beyond(model: &Model3, part: &[[f64; 3]], axis: &Vector3<f64>) -> f64 {
 /// The part of `model` a person would call the handle, if any.
 pub fn guess_handle(model: &Model3) -> Option<HandleGuess> {
     let names = model.part_names();
-    if let Some(part) = names.iter().find(|n| {
+    // A part named like a handle but too short to hold is a grip button
+    // (the WebXR profiles' `squeeze`), not the grip: the shape and the grip
+    // convention come first, the button last.
+    let mut small = Vec::new();
+    for part in names.iter().filter(|n| {
         let n = n.to_ascii_lowercase();
         HANDLE_WORDS.iter().any(|w| n.contains(w))
     }) {
-        return Some(HandleGuess {
-            handle: GuessedHandle::Part(part.clone()),
-            why: format!("its name, '{part}', says so"),
-        });
+        let long_mm = model
+            .part_vertices(part)
+            .map_or(0.0, |points| principal_extents(&points).0[0]);
+        if long_mm >= HOLDABLE_LENGTH_MM[0] {
+            return Some(HandleGuess {
+                handle: GuessedHandle::Part(part.clone()),
+                why: format!("its name, '{part}', says so"),
+            });
+        }
+        small.push((part.clone(), long_mm));
     }
+    let short = |parts: &[(String, f64)]| {
+        parts
+            .iter()
+            .map(|(p, l)| format!("'{p}' ({l:.0} mm)"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let guess = by_shape(model, &names).or_else(|| grip_convention(model));
+    match (guess, small.first()) {
+        (Some(mut g), Some(_)) => {
+            g.why = format!(
+                "{}; the parts named like one are shorter than the {:.0} mm a hand holds: {}",
+                g.why,
+                HOLDABLE_LENGTH_MM[0],
+                short(&small)
+            );
+            Some(g)
+        }
+        (Some(g), None) => Some(g),
+        (None, Some((part, long_mm))) => Some(HandleGuess {
+            handle: GuessedHandle::Part(part.clone()),
+            why: format!(
+                "its name, '{part}', says so, but it is {long_mm:.0} mm long (a grip button?) and \
+                 no other part is named or shaped like a handle: confirm it"
+            ),
+        }),
+        (None, None) => None,
+    }
+}
+
+/// The most elongated holdable part that the rest of the model reaches past.
+fn by_shape(model: &Model3, names: &[String]) -> Option<HandleGuess> {
     let mut best: Option<(f64, String, [f64; 3])> = None;
-    for name in &names {
+    for name in names {
         let Some(points) = model.part_vertices(name) else {
             continue;
         };
@@ -145,7 +189,6 @@ pub fn guess_handle(model: &Model3) -> Option<HandleGuess> {
         ),
         handle: GuessedHandle::Part(part),
     })
-    .or_else(|| grip_convention(model))
 }
 
 /// The WebXR grip convention's handle, when the model's origin lies inside
@@ -222,6 +265,30 @@ mod tests {
         let g = guess_handle(&m).unwrap();
         assert_eq!(g.part(), Some("xr-standard-squeeze"));
         assert!(g.why.contains("name"));
+    }
+
+    /// The WebXR profiles' `squeeze` is a grip button of 12–30 mm: the
+    /// grip convention wins over it, and it is the last resort.
+    #[test]
+    fn a_part_named_like_a_handle_but_too_short_to_hold_comes_last() {
+        let button = ("squeeze", [-6.0, -12.0, -10.0], [6.0, 12.0, 10.0]);
+        let m = boxes(&[button, ("body", [-35.0, -33.0, -74.0], [60.0, 41.0, 106.0])]);
+        let g = guess_handle(&m).unwrap();
+        assert!(matches!(g.handle, GuessedHandle::Frame { .. }), "{g:?}");
+        assert!(
+            g.why.contains("WebXR") && g.why.contains("'squeeze' (24 mm)"),
+            "{}",
+            g.why
+        );
+        // No room ahead of a grip: the button, to confirm.
+        let m = boxes(&[button, ("body", [-35.0, -33.0, -40.0], [60.0, 41.0, 106.0])]);
+        let g = guess_handle(&m).unwrap();
+        assert_eq!(g.part(), Some("squeeze"));
+        assert!(
+            g.why.contains("24 mm long") && g.why.contains("confirm"),
+            "{}",
+            g.why
+        );
     }
 
     #[test]

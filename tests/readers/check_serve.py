@@ -73,7 +73,7 @@ XR_ASSETS = "@webxr-input-profiles/assets@1.0.20"
 XR_MODELS = [
     ("valve-index", "right.glb", "WebXR controller's grip"),
     ("meta-quest-touch-plus", "right.glb", "its name, 'squeeze', says so"),
-    ("htc-vive", "none.glb", "its name, 'left_squeeze', says so"),
+    ("htc-vive", "none.glb", "WebXR controller's grip"),
 ]
 
 
