@@ -347,9 +347,15 @@ impl Squeeze {
             ),
         ] {
             if k > 1.0 - MIN_SCALE {
+                // A scale at or below 0 is no scale to name.
+                let scale = if k >= 1.0 {
+                    format!("not even a scale of 0 would fit it {what}")
+                } else {
+                    format!("it would be scaled by {:.3} {what}", 1.0 - k)
+                };
                 return Err(Error::invalid(
                     Field::Bound,
-                    format!("is too tight for this target: it would be scaled by {:.3} {what} (at least {MIN_SCALE} is needed){hint}", 1.0 - k),
+                    format!("is too tight for this target: {scale} (at least {MIN_SCALE} is needed){hint}"),
                 ));
             }
         }
@@ -369,6 +375,28 @@ mod tests {
             k_y: 0.7,
             ..Squeeze::identity(HANDLE, DEFAULT_RAMP_MM)
         }
+    }
+
+    /// A map that would have to scale below zero says so, not a negative
+    /// scale.
+    #[test]
+    fn regression_a_scale_below_zero_is_not_named() {
+        let over = Squeeze {
+            k_xb: 32.0,
+            ..Squeeze::identity(HANDLE, DEFAULT_RAMP_MM)
+        };
+        let e = over.check_scales(-60.0).unwrap_err().to_string();
+        assert!(
+            e.contains("not even a scale of 0 would fit it across, beyond the handle's far end"),
+            "{e}"
+        );
+        assert!(!e.contains("-31"), "{e}");
+        let tight = Squeeze {
+            k_x: 0.97,
+            ..Squeeze::identity(HANDLE, DEFAULT_RAMP_MM)
+        };
+        let e = tight.check_scales(-60.0).unwrap_err().to_string();
+        assert!(e.contains("scaled by 0.030 across"), "{e}");
     }
 
     #[test]
