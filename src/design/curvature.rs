@@ -27,6 +27,9 @@ use super::cost::Objective;
 use crate::perception::Model;
 use nalgebra::{Matrix3, SymmetricEigen};
 
+/// Most rows of the term: one per feature.
+pub const MAX_ROWS: usize = 3;
+
 /// Step of the central differences, relative to each feature (at least 1
 /// in the feature's unit).
 pub const DIFFERENCE_STEP: f64 = 1e-4;
@@ -38,6 +41,9 @@ pub const EIGEN_FLOOR: f64 = 1e-9;
 /// The rows of the positive part of the residuals' second-order term at
 /// features `u` with outputs `f` (length, width, offset), or none when the
 /// model has no curvature there or cannot be evaluated around `u`.
+///
+/// The subproblem holds row `l` as the residual `½ (l · (x − x0))²`, whose
+/// offset at `x = 0` is [`offset`].
 pub(crate) fn rows(
     model: &Model,
     objective: &Objective,
@@ -54,7 +60,7 @@ pub(crate) fn rows(
         .iter()
         .fold(0.0_f64, |m, v| m.max(v.abs()));
     let n = c[0].len();
-    (0..3)
+    (0..MAX_ROWS)
         .filter(|&k| eigen.eigenvalues[k] > EIGEN_FLOOR * top && top > 0.0)
         .map(|k| {
             let root = eigen.eigenvalues[k].sqrt();
@@ -64,6 +70,11 @@ pub(crate) fn rows(
                 .collect()
         })
         .collect()
+}
+
+/// `−l · x0`: the offset of row `l`'s residual linearized at `x0`.
+pub(crate) fn offset(l: &[f64], x0: &[f64]) -> f64 {
+    -l.iter().zip(x0).map(|(a, b)| a * b).sum::<f64>()
 }
 
 /// `S = Σ_i (2 s_i r_i + l_i) H_i` over length and width, symmetrized.

@@ -28,15 +28,16 @@
 //! than a poor answer; the caller then solves the QP by interior point.
 //!
 //! # Shapes
-//! `residuals`: ≤ [`OUTPUTS`] + 3 rows `J_i` of #variables each; `q`, `g`, `lo`,
+//! `residuals`: ≤ [`OUTPUTS`] + `MAX_ROWS` rows `J_i` of #variables each; `q`, `g`, `lo`,
 //! `hi`, `x`: #variables.
 
 use super::cost::OUTPUTS;
+use super::curvature::MAX_ROWS;
 
-/// Unknowns of the dual: one per residual (the outputs' and the up to three
-/// rows of their second-order term, [`crate::design::curvature`]) and the
-/// row's multiplier.
-const DUAL_UNKNOWNS: usize = OUTPUTS + 3 + 1;
+/// Unknowns of the dual: one per residual (the outputs' and the rows of
+/// their second-order term, [`crate::design::curvature`]) and the row's
+/// multiplier.
+const DUAL_UNKNOWNS: usize = OUTPUTS + MAX_ROWS + 1;
 
 /// Most Newton steps on the dual.
 pub const MAX_NEWTON_STEPS: usize = 100;
@@ -83,7 +84,8 @@ impl Ord for Event {
     }
 }
 
-/// A box QP with up to [`OUTPUTS`] + 3 squared residuals and one linear row.
+/// A box QP with up to [`OUTPUTS`] + `MAX_ROWS` squared residuals and one
+/// linear row.
 pub(crate) struct BoxQp<'a> {
     /// Damping `λ > 0`.
     pub lambda: f64,

@@ -9,6 +9,7 @@
 //! As the design space's variables; masses g.
 
 use super::cost::{Objective, OUTPUTS};
+use super::curvature;
 use super::dual_qp::BoxQp;
 use super::packing::PackingLp;
 use super::solver::{Linearization, Subproblem, QP_TOLERANCE};
@@ -178,10 +179,11 @@ pub(super) fn subproblem(
                     )
                 })
                 // The second-order rows: `½ (L_k (x − x0))²`.
-                .chain(at.curvature.iter().map(|l| {
-                    let offset = -l.iter().zip(x0).map(|(a, b)| a * b).sum::<f64>();
-                    (0.5, offset, l.as_slice())
-                }))
+                .chain(
+                    at.curvature
+                        .iter()
+                        .map(|l| (0.5, curvature::offset(l, x0), l.as_slice())),
+                )
                 .collect(),
             row: (jm, mass_bound),
             lo,
@@ -250,7 +252,8 @@ impl QpData {
         let (lo, hi) = (space.lower(), space.upper());
         let outputs = obj.outputs();
         let curved = at.curvature.len();
-        let nz = n + outputs.len() + curved;
+        let first_curved = n + outputs.len();
+        let nz = first_curved + curved;
         let mut p_diag = vec![lambda; n];
         p_diag.extend(outputs.clone().map(|i| 2.0 * obj.squared[i]));
         // The second-order rows: residuals of weight ½.
@@ -272,9 +275,9 @@ impl QpData {
         }
         // c_k − L_k x = −L_k x0, every entry kept so the pattern holds.
         for (k, l) in at.curvature.iter().enumerate() {
-            trips.push((row, n + obj.outputs().len() + k, 1.0));
+            trips.push((row, first_curved + k, 1.0));
             trips.extend(l.iter().enumerate().map(|(j, &v)| (row, j, -v)));
-            b.push(-l.iter().zip(x0).map(|(a, b)| a * b).sum::<f64>());
+            b.push(curvature::offset(l, x0));
             row += 1;
         }
         let fixed: Vec<usize> = (0..n).filter(|&j| hi[j] - lo[j] <= 1e-12).collect();

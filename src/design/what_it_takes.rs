@@ -157,12 +157,7 @@ fn bisect(lo: f64, hi: f64, reaches: impl Fn(f64) -> bool) -> Option<f64> {
 
 /// The first of `probes` (rising from 1) at which `reaches` holds, refined
 /// by bisection from the probe before it.
-fn search(probes: &[f64], reaches: impl Fn(f64) -> bool) -> Option<f64> {
-    search_in(&mut probes.iter().copied(), reaches)
-}
-
-/// [`search`] over the probes an iterator yields.
-fn search_in(probes: &mut dyn Iterator<Item = f64>, reaches: impl Fn(f64) -> bool) -> Option<f64> {
+fn search(probes: impl IntoIterator<Item = f64>, reaches: impl Fn(f64) -> bool) -> Option<f64> {
     let mut before = 1.0;
     for p in probes {
         if reaches(p) {
@@ -220,15 +215,14 @@ pub fn what_it_takes(req: &DesignRequest) -> Result<WhatItTakes> {
     // monotone to the end (a larger plate is heavier), so the first scale
     // that reaches is found on a scan, then refined by bisection.
     let grow = || {
-        search(&SCALE_PROBES, |k| scale_reaches(k, false))
+        search(SCALE_PROBES, |k| scale_reaches(k, false))
             .and_then(|k| confirm(k, MAX_FACTOR, |k| scale_reaches(k, true)))
     };
     let shrink = |stop: &AtomicBool| {
-        let mut probes = SCALE_PROBES
-            .iter()
-            .copied()
+        let probes = SCALE_PROBES
+            .into_iter()
             .take_while(|_| !stop.load(Ordering::Relaxed));
-        let found = search_in(&mut probes, |inv| scale_reaches(1.0 / inv, false));
+        let found = search(probes, |inv| scale_reaches(1.0 / inv, false));
         if stop.load(Ordering::Relaxed) {
             return None;
         }

@@ -132,34 +132,28 @@ pub fn guess_handle(model: &Model3) -> Option<HandleGuess> {
         }
         small.push((part.clone(), long_mm));
     }
-    let short = |parts: &[(String, f64)]| {
-        parts
-            .iter()
-            .map(|(p, l)| format!("'{p}' ({l:.0} mm)"))
-            .collect::<Vec<_>>()
-            .join(", ")
-    };
-    let guess = by_shape(model, &names).or_else(|| grip_convention(model));
-    match (guess, small.first()) {
-        (Some(mut g), Some(_)) => {
+    if let Some(mut g) = by_shape(model, &names).or_else(|| grip_convention(model)) {
+        if !small.is_empty() {
+            let listed: Vec<String> = small
+                .iter()
+                .map(|(p, l)| format!("'{p}' ({l:.0} mm)"))
+                .collect();
             g.why = format!(
                 "{}; the parts named like one are shorter than the {:.0} mm a hand holds: {}",
                 g.why,
                 HOLDABLE_LENGTH_MM[0],
-                short(&small)
+                listed.join(", ")
             );
-            Some(g)
         }
-        (Some(g), None) => Some(g),
-        (None, Some((part, long_mm))) => Some(HandleGuess {
-            handle: GuessedHandle::Part(part.clone()),
-            why: format!(
-                "its name, '{part}', says so, but it is {long_mm:.0} mm long (a grip button?) and \
-                 no other part is named or shaped like a handle: confirm it"
-            ),
-        }),
-        (None, None) => None,
+        return Some(g);
     }
+    small.into_iter().next().map(|(part, long_mm)| HandleGuess {
+        why: format!(
+            "its name, '{part}', says so, but it is {long_mm:.0} mm long (a grip button?) and \
+             no other part is named or shaped like a handle: confirm it"
+        ),
+        handle: GuessedHandle::Part(part),
+    })
 }
 
 /// The most elongated holdable part that the rest of the model reaches past.

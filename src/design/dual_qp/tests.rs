@@ -135,7 +135,7 @@ fn matches_projected_gradient_on_random_problems() {
         // Every other case has a third residual, an asymmetric design's offset;
         // every third case three more, the rows of a second-order term.
         let j2: Vec<f64> = (0..n).map(|_| next() - 0.5).collect();
-        let curved: Vec<Vec<f64>> = (0..3)
+        let curved: Vec<Vec<f64>> = (0..crate::design::curvature::MAX_ROWS)
             .map(|_| (0..n).map(|_| next() - 0.5).collect())
             .collect();
         let q: Vec<f64> = (0..n).map(|_| 0.1 * (next() - 0.5)).collect();
