@@ -12,6 +12,26 @@ pub(crate) fn to_i64(x: f64) -> i64 {
     x as i64
 }
 
+/// `x` rounded half away from zero, as `to_i64(x.round())`, without the
+/// library call `round` is on baseline x86-64: for `|x| < 2⁵²` truncation is
+/// one instruction and `x − trunc(x)` is exact.
+pub(crate) fn round_to_i64(x: f64) -> i64 {
+    const EXACT: f64 = 4_503_599_627_370_496.0;
+    if x.is_nan() || x.abs() >= EXACT {
+        return to_i64(x.round());
+    }
+    let t = to_i64(x);
+    #[expect(clippy::cast_precision_loss, reason = "|t| < 2^52 is exact")]
+    let f = x - t as f64;
+    if f >= 0.5 {
+        t + 1
+    } else if f <= -0.5 {
+        t - 1
+    } else {
+        t
+    }
+}
+
 /// `x` as a `usize`: truncated toward zero, saturated at 0 and `usize::MAX`,
 /// `NaN` → 0. Callers compare the result against their own limits.
 #[expect(
@@ -40,6 +60,36 @@ pub(crate) fn to_u32(n: usize) -> u32 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn rounding_to_an_integer_is_the_library_rounding() {
+        let mut x = 0.123_456_789_f64;
+        let mut cases = vec![
+            0.5,
+            -0.5,
+            1.5,
+            -1.5,
+            2.5,
+            0.499_999_999_999_999_94,
+            -0.499_999_999_999_999_94,
+            4_503_599_627_370_495.5,
+            4_503_599_627_370_497.0,
+            1e300,
+            -1e300,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            -0.0,
+        ];
+        for _ in 0..10_000 {
+            x = (x * 7919.0 + 0.271).fract();
+            cases.push((x - 0.5) * 1e7);
+            cases.push(((x - 0.5) * 2e4).round() / 2.0);
+        }
+        for v in cases {
+            assert_eq!(round_to_i64(v), to_i64(v.round()), "{v}");
+        }
+    }
 
     #[test]
     fn conversions_saturate() {

@@ -20,8 +20,8 @@
 //! # Units
 //! mm, handle frame.
 
-use super::model::Model3;
-use super::silhouette::{filled_outline, filled_rings, CLOSING_MM};
+use super::model::{MeshPart, Model3};
+use super::silhouette::{filled_outline, filled_rings, Copies, CLOSING_MM};
 use crate::error::{Error, Field, Result};
 use crate::geometry::offset::{from_paths, to_paths};
 use crate::geometry::polygon::{bbox, mirror_x, point_in_ring, rectangle_ring};
@@ -125,22 +125,78 @@ fn unit(v: Vector3<f64>, what: impl Into<Field>) -> Result<Vector3<f64>> {
     Ok(v / n)
 }
 
-/// Centroid and covariance of a surface: each triangle contributes its
-/// exact second moment of area, `A/12 (Σ v vᵀ + (Σ v)(Σ v)ᵀ)`, so symmetric
-/// meshes give axes aligned with their symmetry.
-fn surface_covariance(tris: &[[Vector3<f64>; 3]]) -> (Vector3<f64>, Matrix3<f64>) {
-    let (mut area, mut first, mut second) = (0.0, Vector3::zeros(), Matrix3::zeros());
-    for [a, b, c] in tris {
-        let ar = (b - a).cross(&(c - a)).norm() / 2.0;
-        let s = a + b + c;
-        area += ar;
-        first += s * (ar / 3.0);
-        second += (a * a.transpose() + b * b.transpose() + c * c.transpose() + s * s.transpose())
-            * (ar / 12.0);
+/// The area and the first and second moments of area of a surface: each
+/// triangle contributes its exact second moment of area,
+/// `A/12 (Σ v vᵀ + (Σ v)(Σ v)ᵀ)`, so symmetric meshes give axes aligned
+/// with their symmetry.
+#[derive(Debug, Clone, Copy)]
+struct SurfaceMoments {
+    area: f64,
+    first: Vector3<f64>,
+    second: Matrix3<f64>,
+}
+
+impl SurfaceMoments {
+    /// The moments of `tris`.
+    fn of(tris: impl IntoIterator<Item = [Vector3<f64>; 3]>) -> Self {
+        let mut m = Self {
+            area: 0.0,
+            first: Vector3::zeros(),
+            second: Matrix3::zeros(),
+        };
+        for [a, b, c] in tris {
+            let ar = (b - a).cross(&(c - a)).norm() / 2.0;
+            let s = a + b + c;
+            m.area += ar;
+            m.first += s * (ar / 3.0);
+            m.second +=
+                (a * a.transpose() + b * b.transpose() + c * c.transpose() + s * s.transpose())
+                    * (ar / 12.0);
+        }
+        m
     }
-    let area = area.max(1e-300);
-    let centroid = first / area;
-    (centroid, second / area - centroid * centroid.transpose())
+
+    /// Adds the surface `other` moved by each of `offsets`: a move by `d`
+    /// adds `A d` to the first moment and `f dᵀ + d fᵀ + A d dᵀ` to the
+    /// second.
+    fn add_moved(&mut self, other: &Self, offsets: impl IntoIterator<Item = Vector3<f64>>) {
+        for d in offsets {
+            self.area += other.area;
+            self.first += other.first + d * other.area;
+            self.second += other.second
+                + other.first * d.transpose()
+                + d * other.first.transpose()
+                + d * d.transpose() * other.area;
+        }
+    }
+
+    /// Centroid and covariance.
+    fn centroid_covariance(&self) -> (Vector3<f64>, Matrix3<f64>) {
+        let area = self.area.max(1e-300);
+        let centroid = self.first / area;
+        (
+            centroid,
+            self.second / area - centroid * centroid.transpose(),
+        )
+    }
+}
+
+/// The moments of the triangles `tris` of `model` with every copy of the
+/// parts `copied` (those that list `tris`' triangles), each triangle mapped
+/// by `map` (a linear map: the copies' moves are mapped by it too).
+fn moments_with_copies<'m>(
+    model: &Model3,
+    tris: &[usize],
+    copied: impl IntoIterator<Item = &'m MeshPart>,
+    map: impl Fn(Vector3<f64>) -> Vector3<f64>,
+) -> SurfaceMoments {
+    let tri = |t: usize| model.triangles[t].map(|i| map(v3(model.positions[i as usize])));
+    let mut m = SurfaceMoments::of(tris.iter().map(|&t| tri(t)));
+    for part in copied {
+        let own = SurfaceMoments::of(part.triangles.iter().map(|&t| tri(t)));
+        m.add_moved(&own, part.copies_mm.iter().map(|&d| map(v3(d))));
+    }
+    m
 }
 
 /// The handle frame and size, and a warning when the frame is a guess (a
@@ -183,7 +239,7 @@ fn named_frame(
     size: Option<Handle>,
 ) -> Result<(Frame, Handle, Vec<String>)> {
     let handle_tris = model.part_triangles(name);
-    let handle = model.part_vertices(name).ok_or_else(|| {
+    let handle = model.part_points(name).ok_or_else(|| {
         let names = model.part_names();
         let message = if names.iter().any(|n| n == name) {
             format!(
@@ -194,19 +250,16 @@ fn named_frame(
         };
         Error::invalid(Field::HandleNode, message)
     })?;
-    let tri = |t: &[u32; 3]| t.map(|i| v3(model.positions[i as usize]));
-    let all: Vec<[Vector3<f64>; 3]> = model.triangles.iter().map(tri).collect();
-    let (obj_c, obj_m) = surface_covariance(&all);
+    let all: Vec<usize> = (0..model.triangles.len()).collect();
+    let copied = || model.parts.iter().filter(|p| !p.copies_mm.is_empty());
+    let (obj_c, obj_m) = moments_with_copies(model, &all, copied(), |p| p).centroid_covariance();
     let eig = obj_m.symmetric_eigen();
     let zi = eig.eigenvalues.imin();
     let z = unit(eig.eigenvectors.column(zi).into(), "object normal")?;
-    let htris: Vec<[Vector3<f64>; 3]> = handle_tris
-        .iter()
-        .map(|&t| tri(&model.triangles[t]))
-        .collect();
-    let (h_c, _) = surface_covariance(&htris);
-    let flat: Vec<[Vector3<f64>; 3]> = htris.iter().map(|t| t.map(|p| p - z * z.dot(&p))).collect();
-    let (_, hm) = surface_covariance(&flat);
+    let named = || copied().filter(|p| p.names.iter().any(|n| n == name));
+    let (h_c, _) = moments_with_copies(model, &handle_tris, named(), |p| p).centroid_covariance();
+    let (_, hm) = moments_with_copies(model, &handle_tris, named(), |p| p - z * z.dot(&p))
+        .centroid_covariance();
     let he = hm.symmetric_eigen();
     let yi = he.eigenvalues.imax();
     let mut y = unit(he.eigenvectors.column(yi).into(), "handle axis")?;
@@ -219,11 +272,10 @@ fn named_frame(
         origin: h_c.into(),
         axes: [x.into(), y.into(), z.into()],
     };
-    let local: Vec<[f64; 3]> = handle.iter().map(|&p| frame.to_local(p)).collect();
     let ext = |k: usize| {
-        local.iter().fold((f64::MAX, f64::MIN), |(lo, hi), p| {
-            (lo.min(p[k]), hi.max(p[k]))
-        })
+        let along = v3(frame.axes[k]).dot(&v3(frame.origin));
+        let (lo, hi) = handle.span(&v3(frame.axes[k]));
+        (lo - along, hi - along)
     };
     let (ex, ey, ez) = (ext(0), ext(1), ext(2));
     let centre = [
@@ -296,9 +348,22 @@ pub fn target_from_model_for(
             [q[0], q[1]]
         })
         .collect();
+    let copies: Vec<Copies> = model
+        .parts
+        .iter()
+        .filter(|p| !p.copies_mm.is_empty())
+        .map(|p| Copies {
+            triangles: p.triangles.iter().map(|&t| crate::num::to_u32(t)).collect(),
+            offsets: p
+                .copies_mm
+                .iter()
+                .map(|&d| [0, 1].map(|k| v3(frame.axes[k]).dot(&v3(d))))
+                .collect(),
+        })
+        .collect();
     let h = handle.rect();
     let handle_ring = rectangle_ring(h[0], h[1], h[2], h[3]);
-    let mut silhouette = filled_outline(&local, &model.triangles, &[handle_ring])?;
+    let mut silhouette = filled_outline(&local, &model.triangles, &copies, &[handle_ring])?;
     let mut pieces = std::mem::take(&mut silhouette.rings);
     let with_handle = pieces
         .iter()

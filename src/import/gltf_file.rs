@@ -144,6 +144,7 @@ fn read_checked(bytes: &[u8], path: &Path, folder: Option<&Path>) -> Result<Mode
     let mut stack: Vec<(gltf::Node, [[f64; 4]; 4], Vec<usize>)> =
         scene.nodes().map(|n| (n, identity(), Vec::new())).collect();
     let mut visits = 0usize;
+    let mut placed = Placed::default();
     while let Some((node, parent, ancestors)) = stack.pop() {
         visits += 1;
         if visits > MAX_NODE_VISITS {
@@ -154,51 +155,7 @@ fn read_checked(bytes: &[u8], path: &Path, folder: Option<&Path>) -> Result<Mode
         let local = node.transform().matrix().map(|c| c.map(f64::from));
         let world = mul(parent, local);
         if let Some(mesh) = node.mesh() {
-            let mut names = Vec::new();
-            if let Some(n) = node.name() {
-                names.push(n.to_string());
-            }
-            if let Some(n) = mesh.name() {
-                names.push(n.to_string());
-            }
-            let mesh_name = mesh.name().unwrap_or("?");
-            let first = out.triangles.len();
-            for prim in mesh.primitives() {
-                if prim.mode() != gltf::mesh::Mode::Triangles {
-                    continue;
-                }
-                let where_ = |m: String| bad(format!("mesh '{mesh_name}': {m}"));
-                let pos_acc = prim
-                    .get(&gltf::Semantic::Positions)
-                    .ok_or_else(|| where_("a primitive has no POSITION".into()))?;
-                let pos = positions(&pos_acc, &buffers).map_err(where_)?;
-                if out.positions.len() + pos.len() > MAX_VERTICES {
-                    return Err(bad(format!(
-                        "more than {MAX_VERTICES} vertices over every instance"
-                    )));
-                }
-                let base = to_u32(out.positions.len());
-                let nv = to_u32(pos.len());
-                out.positions
-                    .extend(pos.iter().map(|p| apply(world, p.map(f64::from))));
-                let idx: Vec<u32> = match prim.indices() {
-                    Some(acc) => indices(&acc, &buffers).map_err(where_)?,
-                    None => (0..nv).collect(),
-                };
-                check_count(out.triangles.len() + idx.len() / 3, path)?;
-                for (k, t) in idx.chunks(3).enumerate() {
-                    if t.len() < 3 || t.iter().any(|&i| i >= nv) {
-                        return Err(where_(format!(
-                            "triangle {k} refers to a vertex that does not exist"
-                        )));
-                    }
-                    out.triangles.push([t[0] + base, t[1] + base, t[2] + base]);
-                }
-            }
-            out.parts.push(MeshPart {
-                names,
-                triangles: (first..out.triangles.len()).collect(),
-            });
+            placed.add(&mut out, &node, &mesh, world, &buffers, path)?;
         }
         if node.children().len() > 0 {
             // The children are at level `ancestors.len() + 2` (a root is 1).
@@ -221,6 +178,119 @@ fn read_checked(bytes: &[u8], path: &Path, folder: Option<&Path>) -> Result<Mode
         }
     }
     Ok(out)
+}
+
+/// The mesh instances a scene walk has placed: each part by its mesh, the
+/// linear part of its world transform (bit for bit) and its names, with the
+/// translation of its first place; and the triangles and vertices over
+/// every instance, which the limits count.
+#[derive(Default)]
+struct Placed {
+    parts: rustc_hash::FxHashMap<(usize, [u64; 9], Vec<String>), Instance>,
+    triangles: usize,
+    vertices: usize,
+}
+
+/// A mesh placed by a node: its part in the model, where its first place
+/// is, and its vertices.
+#[derive(Clone, Copy)]
+struct Instance {
+    part: usize,
+    translation: [f64; 3],
+    vertices: usize,
+}
+
+impl Placed {
+    /// Adds `mesh` at `world` to `out`: read as a part when it is the first
+    /// instance of its mesh, linear part and names, else a copy of that
+    /// part (the translation from its first place).
+    fn add(
+        &mut self,
+        out: &mut Model3,
+        node: &gltf::Node,
+        mesh: &gltf::Mesh,
+        world: [[f64; 4]; 4],
+        buffers: &[Vec<u8>],
+        path: &Path,
+    ) -> Result<()> {
+        let bad = |m: String| Error::bad_file(path, m);
+        let mut names = Vec::new();
+        if let Some(n) = node.name() {
+            names.push(n.to_string());
+        }
+        if let Some(n) = mesh.name() {
+            names.push(n.to_string());
+        }
+        let linear: [u64; 9] = std::array::from_fn(|k| world[k / 3][k % 3].to_bits());
+        let translation = [world[3][0], world[3][1], world[3][2]];
+        let key = (mesh.index(), linear, names);
+        if let Some(&Instance {
+            part,
+            translation: at,
+            vertices,
+        }) = self.parts.get(&key)
+        {
+            self.count(out.parts[part].triangles.len(), vertices, path)?;
+            out.parts[part]
+                .copies_mm
+                .push([0, 1, 2].map(|k| translation[k] - at[k]));
+            return Ok(());
+        }
+        let mesh_name = mesh.name().unwrap_or("?");
+        let (first, first_vertex) = (out.triangles.len(), out.positions.len());
+        for prim in mesh.primitives() {
+            if prim.mode() != gltf::mesh::Mode::Triangles {
+                continue;
+            }
+            let where_ = |m: String| bad(format!("mesh '{mesh_name}': {m}"));
+            let pos_acc = prim
+                .get(&gltf::Semantic::Positions)
+                .ok_or_else(|| where_("a primitive has no POSITION".into()))?;
+            let pos = positions(&pos_acc, buffers).map_err(where_)?;
+            self.count(0, pos.len(), path)?;
+            let base = to_u32(out.positions.len());
+            let nv = to_u32(pos.len());
+            out.positions
+                .extend(pos.iter().map(|p| apply(world, p.map(f64::from))));
+            let idx: Vec<u32> = match prim.indices() {
+                Some(acc) => indices(&acc, buffers).map_err(where_)?,
+                None => (0..nv).collect(),
+            };
+            self.count(idx.len() / 3, 0, path)?;
+            for (k, t) in idx.chunks(3).enumerate() {
+                if t.len() < 3 || t.iter().any(|&i| i >= nv) {
+                    return Err(where_(format!(
+                        "triangle {k} refers to a vertex that does not exist"
+                    )));
+                }
+                out.triangles.push([t[0] + base, t[1] + base, t[2] + base]);
+            }
+        }
+        self.parts.insert(
+            (key.0, key.1, key.2.clone()),
+            Instance {
+                part: out.parts.len(),
+                translation,
+                vertices: out.positions.len() - first_vertex,
+            },
+        );
+        out.parts
+            .push(MeshPart::new(key.2, (first..out.triangles.len()).collect()));
+        Ok(())
+    }
+
+    /// Counts `triangles` and `vertices` more, refused past the limits.
+    fn count(&mut self, triangles: usize, vertices: usize, path: &Path) -> Result<()> {
+        self.vertices += vertices;
+        if self.vertices > MAX_VERTICES {
+            return Err(Error::bad_file(
+                path,
+                format!("more than {MAX_VERTICES} vertices over every instance"),
+            ));
+        }
+        self.triangles += triangles;
+        check_count(self.triangles, path)
+    }
 }
 
 /// The bytes of buffer `b`: exactly its declared `byteLength`.

@@ -17,9 +17,9 @@
 //! # Units
 //! mm.
 
-use super::model::Model3;
+use super::model::{Model3, PointSet};
 use crate::outline::DEFAULT_HANDLE;
-use nalgebra::{Matrix3, SymmetricEigen, Vector3};
+use nalgebra::{SymmetricEigen, Vector3};
 
 /// Words in a part's name that mark it as the handle.
 pub const HANDLE_WORDS: [&str; 6] = ["handle", "grip", "hilt", "haft", "shaft", "squeeze"];
@@ -72,21 +72,13 @@ impl HandleGuess {
 
 /// The extents of `points` along their principal axes, longest first, mm,
 /// and the longest axis (a unit vector).
-fn principal_extents(points: &[[f64; 3]]) -> ([f64; 3], Vector3<f64>) {
-    let n = points.len().max(1) as f64;
-    let mean = points
-        .iter()
-        .fold(Vector3::zeros(), |m, p| m + Vector3::from(*p))
-        / n;
-    let cov = points.iter().fold(Matrix3::zeros(), |c, p| {
-        let d = Vector3::from(*p) - mean;
-        c + d * d.transpose()
-    }) / n;
+fn principal_extents(points: &PointSet) -> ([f64; 3], Vector3<f64>) {
+    let (_, cov) = points.mean_covariance();
     let axes = SymmetricEigen::new(cov).eigenvectors;
     let mut ext: Vec<(f64, Vector3<f64>)> = (0..3)
         .map(|k| {
             let a: Vector3<f64> = axes.column(k).into();
-            let (lo, hi) = span(points, &a);
+            let (lo, hi) = points.span(&a);
             ((hi - lo).max(0.0), a)
         })
         .collect();
@@ -94,19 +86,11 @@ fn principal_extents(points: &[[f64; 3]]) -> ([f64; 3], Vector3<f64>) {
     ([ext[0].0, ext[1].0, ext[2].0], ext[0].1)
 }
 
-/// The least and greatest of `points` along `axis`, mm.
-fn span(points: &[[f64; 3]], axis: &Vector3<f64>) -> (f64, f64) {
-    points.iter().fold((f64::MAX, f64::MIN), |(lo, hi), p| {
-        let t = axis.dot(&Vector3::from(*p));
-        (lo.min(t), hi.max(t))
-    })
-}
-
 /// How far `model` reaches past either end of `part` along `axis`, mm: the
 /// rest of the object a handle is held toward.
-fn room_beyond(model: &Model3, part: &[[f64; 3]], axis: &Vector3<f64>) -> f64 {
-    let (lo, hi) = span(part, axis);
-    let (all_lo, all_hi) = span(&model.positions, axis);
+fn room_beyond(model: &Model3, part: &PointSet, axis: &Vector3<f64>) -> f64 {
+    let (lo, hi) = part.span(axis);
+    let (all_lo, all_hi) = model.span(axis);
     (all_hi - hi).max(lo - all_lo)
 }
 
@@ -122,7 +106,7 @@ pub fn guess_handle(model: &Model3) -> Option<HandleGuess> {
         HANDLE_WORDS.iter().any(|w| n.contains(w))
     }) {
         let long_mm = model
-            .part_vertices(part)
+            .part_points(part)
             .map_or(0.0, |points| principal_extents(&points).0[0]);
         if long_mm >= HOLDABLE_LENGTH_MM[0] {
             return Some(HandleGuess {
@@ -160,7 +144,7 @@ pub fn guess_handle(model: &Model3) -> Option<HandleGuess> {
 fn by_shape(model: &Model3, names: &[String]) -> Option<HandleGuess> {
     let mut best: Option<(f64, String, [f64; 3])> = None;
     for name in names {
-        let Some(points) = model.part_vertices(name) else {
+        let Some(points) = model.part_points(name) else {
             continue;
         };
         let (e, axis) = principal_extents(&points);
@@ -189,11 +173,8 @@ fn by_shape(model: &Model3, names: &[String]) -> Option<HandleGuess> {
 /// its bounds and the model reaches past the handle's far end along `−Z`.
 fn grip_convention(model: &Model3) -> Option<HandleGuess> {
     let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
-    for p in &model.positions {
-        for k in 0..3 {
-            lo[k] = lo[k].min(p[k]);
-            hi[k] = hi[k].max(p[k]);
-        }
+    for k in 0..3 {
+        (lo[k], hi[k]) = model.span(&Vector3::ith(k, 1.0));
     }
     let inside = (0..3).all(|k| lo[k] < 0.0 && hi[k] > 0.0);
     let half = DEFAULT_HANDLE.length_mm / 2.0;
@@ -238,10 +219,10 @@ mod tests {
             m.triangles.push([base, base + 1, base + 2]);
             m.triangles.push([base + 3, base + 4, base + 5]);
             m.triangles.push([base + 6, base + 7, base]);
-            m.parts.push(MeshPart {
-                names: vec![(*name).to_string()],
-                triangles: vec![t, t + 1, t + 2],
-            });
+            m.parts.push(MeshPart::new(
+                vec![(*name).to_string()],
+                vec![t, t + 1, t + 2],
+            ));
         }
         m
     }

@@ -28,6 +28,12 @@ impl Model3 {
         let meta = std::fs::metadata(path)
             .map_err(|e| Error::bad_file(path, format!("cannot read: {e}")))?;
         too_large(path, meta.len())?;
+        if extension(path) == "stl" {
+            // Read as it is parsed: a binary STL's triangles are not held
+            // twice, as bytes and as corners.
+            let model = super::stl::read_file(path, meta.len())?;
+            return Self::finish(model, ModelUnits::Mm, path, units);
+        }
         let bytes =
             std::fs::read(path).map_err(|e| Error::bad_file(path, format!("cannot read: {e}")))?;
         let folder = path.parent().unwrap_or(Path::new("."));
@@ -51,12 +57,7 @@ impl Model3 {
         units: Option<ModelUnits>,
         folder: Option<&Path>,
     ) -> Result<Self> {
-        let ext = path
-            .extension()
-            .and_then(|e| e.to_str())
-            .map(str::to_ascii_lowercase)
-            .unwrap_or_default();
-        let (mut model, native) = match ext.as_str() {
+        let (model, native) = match extension(path).as_str() {
             "obj" => (super::obj::read(bytes, path)?, ModelUnits::Mm),
             "stl" => (super::stl::read(bytes, path)?, ModelUnits::Mm),
             "gltf" | "glb" => (super::gltf_file::read(bytes, path, folder)?, ModelUnits::M),
@@ -67,6 +68,17 @@ impl Model3 {
                 ))
             }
         };
+        Self::finish(model, native, path, units)
+    }
+
+    /// A model as read in its `native` units: scaled to millimetres by
+    /// `units` (else `native`), checked finite and cleaned (`soup`).
+    fn finish(
+        mut model: Self,
+        native: ModelUnits,
+        path: &Path,
+        units: Option<ModelUnits>,
+    ) -> Result<Self> {
         if model.triangles.is_empty() {
             return Err(Error::bad_file(path, "the model has no triangles"));
         }
@@ -81,6 +93,20 @@ impl Model3 {
             .position(|p| p.iter().any(|v| !v.is_finite()))
         {
             return Err(Error::bad_file(path, format!("vertex {i} is not finite")));
+        }
+        for part in &mut model.parts {
+            for d in &mut part.copies_mm {
+                *d = d.map(|v| v * s);
+                if d.iter().any(|v| !v.is_finite()) {
+                    return Err(Error::bad_file(
+                        path,
+                        format!(
+                            "an instance of '{}' is moved by a translation that is not finite",
+                            part.names.join("/")
+                        ),
+                    ));
+                }
+            }
         }
         let repairs = super::soup::clean(&mut model);
         if model.triangles.is_empty() {
@@ -97,4 +123,12 @@ impl Model3 {
         }
         Ok(model)
     }
+}
+
+/// The lowercase extension of `path` ("" when it has none).
+fn extension(path: &Path) -> String {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase)
+        .unwrap_or_default()
 }

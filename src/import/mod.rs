@@ -2,6 +2,7 @@
 //! template or a 3D model (OBJ, STL, glTF/GLB), with its handle frame and the
 //! projected, symmetrized outline ([`from_model`]).
 
+mod buckets;
 pub mod from_model;
 mod gltf_file;
 pub mod handle_guess;
@@ -11,5 +12,6 @@ mod obj;
 pub mod sample;
 pub mod silhouette;
 mod soup;
+pub mod stacked;
 mod stl;
 pub mod templates;

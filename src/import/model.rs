@@ -3,10 +3,18 @@
 //! `import`: the readers (`obj`, `stl`, `gltf_file`), the clean-up (`soup`)
 //! and the loader (`mesh`) use it; it uses none of them.
 //!
+//! A part instanced several times with one linear part (a glTF mesh under
+//! nodes that only move it) is stored once, at its first place, with the
+//! translations to its other places ([`MeshPart::copies_mm`]): the work of
+//! reading, cleaning and projecting it is that of one copy, and whatever
+//! reads the model as a whole ([`Model3::span`], [`Model3::part_points`],
+//! [`Model3::placed_triangles`]) counts every copy.
+//!
 //! # Units
-//! Positions mm.
+//! Positions and copies mm.
 
 use crate::error::{Error, Result};
+use nalgebra::{Matrix3, Vector3};
 use std::path::Path;
 
 /// Largest model file heft reads, bytes.
@@ -32,12 +40,117 @@ pub struct MeshPart {
     pub names: Vec<String>,
     /// Its triangles, indices into [`Model3::triangles`].
     pub triangles: Vec<usize>,
+    /// The translations that place the part again beyond where its
+    /// triangles are, mm (none for a part placed once): `#copies`, each
+    /// distinct and none zero once the model is cleaned.
+    pub copies_mm: Vec<[f64; 3]>,
+}
+
+impl MeshPart {
+    /// A part placed once.
+    pub fn new(names: Vec<String>, triangles: Vec<usize>) -> Self {
+        Self {
+            names,
+            triangles,
+            copies_mm: Vec::new(),
+        }
+    }
+
+    /// How many times the part stands in the model: its own place and its
+    /// copies.
+    pub fn places(&self) -> usize {
+        1 + self.copies_mm.len()
+    }
+}
+
+/// Points standing at several places: pieces of points, each moved by
+/// every one of its offsets. A part's vertices with its copies are one
+/// piece; reading them this way costs the part's vertices plus its copies,
+/// not their product.
+///
+/// # Units
+/// mm.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct PointSet {
+    /// Every point of a piece at every one of its offsets.
+    pieces: Vec<Piece>,
+}
+
+/// Points and the offsets each of them stands at, mm.
+type Piece = (Vec<[f64; 3]>, Vec<[f64; 3]>);
+
+impl PointSet {
+    /// `points` where they are.
+    pub fn at_place(points: Vec<[f64; 3]>) -> Self {
+        let mut set = Self::default();
+        set.push(points, vec![[0.0; 3]]);
+        set
+    }
+
+    /// Adds every point of `points` at every offset of `offsets`.
+    pub fn push(&mut self, points: Vec<[f64; 3]>, offsets: Vec<[f64; 3]>) {
+        if !points.is_empty() && !offsets.is_empty() {
+            self.pieces.push((points, offsets));
+        }
+    }
+
+    /// Whether the set has no point.
+    pub fn is_empty(&self) -> bool {
+        self.pieces.is_empty()
+    }
+
+    /// The least and greatest of the points along `axis`, mm.
+    pub fn span(&self, axis: &Vector3<f64>) -> (f64, f64) {
+        self.pieces
+            .iter()
+            .fold((f64::MAX, f64::MIN), |(lo, hi), (points, offsets)| {
+                let (p_lo, p_hi) = span_of(points, axis);
+                let (d_lo, d_hi) = span_of(offsets, axis);
+                (lo.min(p_lo + d_lo), hi.max(p_hi + d_hi))
+            })
+    }
+
+    /// The mean of the points and their covariance (over their count), mm
+    /// and mm²: a piece of `P` points at `D` offsets is the sum `p + d`
+    /// over every pair, whose moments follow from each side's own.
+    pub fn mean_covariance(&self) -> (Vector3<f64>, Matrix3<f64>) {
+        let (mut n, mut first, mut second) = (0.0, Vector3::zeros(), Matrix3::zeros());
+        for (points, offsets) in &self.pieces {
+            let (np, sp, qp) = moments(points);
+            let (nd, sd, qd) = moments(offsets);
+            n += np * nd;
+            first += sp * nd + sd * np;
+            second += qp * nd + sp * sd.transpose() + sd * sp.transpose() + qd * np;
+        }
+        let n = n.max(1.0);
+        let mean = first / n;
+        (mean, second / n - mean * mean.transpose())
+    }
+}
+
+/// The least and greatest of `points` along `axis`.
+fn span_of(points: &[[f64; 3]], axis: &Vector3<f64>) -> (f64, f64) {
+    points.iter().fold((f64::MAX, f64::MIN), |(lo, hi), p| {
+        let t = axis.dot(&Vector3::from(*p));
+        (lo.min(t), hi.max(t))
+    })
+}
+
+/// The count, sum and sum of outer products of `points`.
+fn moments(points: &[[f64; 3]]) -> (f64, Vector3<f64>, Matrix3<f64>) {
+    points
+        .iter()
+        .fold((0.0, Vector3::zeros(), Matrix3::zeros()), |(n, s, q), p| {
+            let v = Vector3::from(*p);
+            (n + 1.0, s + v, q + v * v.transpose())
+        })
 }
 
 /// A triangle soup in millimetres.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Model3 {
-    /// Vertex positions, mm.
+    /// Vertex positions, mm (once the model is cleaned, those its
+    /// triangles use, welded).
     pub positions: Vec<[f64; 3]>,
     /// Triangles as vertex indices.
     pub triangles: Vec<[u32; 3]>,
@@ -93,20 +206,71 @@ impl Model3 {
             .collect()
     }
 
-    /// The vertices of the part named `name`.
-    pub(crate) fn part_vertices(&self, name: &str) -> Option<Vec<[f64; 3]>> {
+    /// The vertices of the part named `name` at every place it stands
+    /// (its copies included), or `None` when it has no triangle.
+    pub(crate) fn part_points(&self, name: &str) -> Option<PointSet> {
         let tris = self.part_triangles(name);
         if tris.is_empty() {
             return None;
         }
-        let mut idx: Vec<u32> = tris.iter().flat_map(|&t| self.triangles[t]).collect();
+        let mut set = PointSet::at_place(self.vertices_of(&tris));
+        for part in &self.parts {
+            if !part.copies_mm.is_empty() && part.names.iter().any(|n| n == name) {
+                set.push(self.vertices_of(&part.triangles), part.copies_mm.clone());
+            }
+        }
+        Some(set)
+    }
+
+    /// The distinct vertices of `triangles`.
+    fn vertices_of(&self, triangles: &[usize]) -> Vec<[f64; 3]> {
+        let mut idx: Vec<u32> = triangles.iter().flat_map(|&t| self.triangles[t]).collect();
         idx.sort_unstable();
         idx.dedup();
-        Some(
-            idx.into_iter()
-                .map(|i| self.positions[i as usize])
-                .collect(),
-        )
+        idx.into_iter()
+            .map(|i| self.positions[i as usize])
+            .collect()
+    }
+
+    /// The least and greatest of the model's positions along `axis`, its
+    /// parts' copies included, mm.
+    pub(crate) fn span(&self, axis: &Vector3<f64>) -> (f64, f64) {
+        let mut copies = PointSet::default();
+        for part in self.parts.iter().filter(|p| !p.copies_mm.is_empty()) {
+            copies.push(self.vertices_of(&part.triangles), part.copies_mm.clone());
+        }
+        let (lo, hi) = span_of(&self.positions, axis);
+        let (c_lo, c_hi) = copies.span(axis);
+        (lo.min(c_lo), hi.max(c_hi))
+    }
+
+    /// The triangles the model holds at every place they stand: each part's
+    /// copies counted.
+    pub fn placed_triangle_count(&self) -> usize {
+        self.triangles.len()
+            + self
+                .parts
+                .iter()
+                .map(|p| p.triangles.len() * p.copies_mm.len())
+                .sum::<usize>()
+    }
+
+    /// Every triangle at every place it stands, as its three corners, mm:
+    /// the model's triangles where they are, then each part's copies.
+    pub fn placed_triangles(&self) -> impl Iterator<Item = [[f64; 3]; 3]> + '_ {
+        let corners = move |t: usize, d: [f64; 3]| {
+            self.triangles[t].map(|i| {
+                let p = self.positions[i as usize];
+                [p[0] + d[0], p[1] + d[1], p[2] + d[2]]
+            })
+        };
+        let here = (0..self.triangles.len()).map(move |t| corners(t, [0.0; 3]));
+        let copies = self.parts.iter().flat_map(move |part| {
+            part.copies_mm
+                .iter()
+                .flat_map(move |&d| part.triangles.iter().map(move |&t| corners(t, d)))
+        });
+        here.chain(copies)
     }
 }
 

@@ -82,10 +82,10 @@ pub(super) fn read(bytes: &[u8], path: &Path) -> Result<Model3> {
             out.triangles.push([t[0] + base, t[1] + base, t[2] + base]);
         }
         check_count(out.triangles.len(), path)?;
-        out.parts.push(MeshPart {
-            names: vec![m.name.clone()],
-            triangles: (first..out.triangles.len()).collect(),
-        });
+        out.parts.push(MeshPart::new(
+            vec![m.name.clone()],
+            (first..out.triangles.len()).collect(),
+        ));
     }
     Ok(out)
 }

@@ -151,10 +151,7 @@ pub fn spoon(options: &ScanOptions) -> Model3 {
     Model3 {
         positions,
         triangles: kept,
-        parts: vec![MeshPart {
-            names: vec!["spoon".into()],
-            triangles: (0..n).collect(),
-        }],
+        parts: vec![MeshPart::new(vec!["spoon".into()], (0..n).collect())],
         mm_per_unit: 1.0,
         warnings: vec![],
     }

@@ -41,6 +41,7 @@
 //! # Units
 //! mm, handle frame.
 
+use super::buckets::bucketed;
 use crate::error::{Error, Result};
 use crate::geometry::offset::{from_paths, to_paths};
 use crate::geometry::polygon::orient;
@@ -77,65 +78,182 @@ pub struct Silhouette {
     pub rim: usize,
 }
 
+/// A part standing at several places: its triangles and, for each copy,
+/// the move on the plane that places it.
+///
+/// # Units
+/// mm, handle frame.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Copies {
+    /// The part's triangles, indices into the soup's triangles.
+    pub triangles: Vec<u32>,
+    /// The moves of its copies, `#copies`.
+    pub offsets: Vec<Point>,
+}
+
 /// The filled union of `triangles` (indices into `points`, the corners
-/// projected on the plane) and of the rings in `extra` (counter-clockwise).
+/// projected on the plane), of each of `copies` at every one of its moves
+/// (beyond its triangles where they are, which `triangles` holds) and of
+/// the rings in `extra` (counter-clockwise).
+///
+/// A copied part is unioned once, grown, and its union placed at each move:
+/// the union of the grown copies is the union of the grown triangles at
+/// every place (up to Clipper2's grid), at the cost of one copy's triangles
+/// and a union of the copies' outlines.
 ///
 /// Errors when a projected corner lies beyond ±[`MAX_EXTENT_MM`] (before any
 /// union is made) or nothing projects to a region.
 pub fn filled_outline(
     points: &[Point],
     triangles: &[[u32; 3]],
+    copies: &[Copies],
     extra: &[Ring],
 ) -> Result<Silhouette> {
-    let corners = |t: &[u32; 3]| t.map(|i| points[i as usize]);
-    let mut kept: Vec<u32> = Vec::with_capacity(triangles.len());
-    for (t, tri) in triangles.iter().enumerate() {
-        let [a, b, c] = corners(tri);
-        if orient(a, b, c).abs() < MIN_PROJECTED_AREA2_MM2 {
-            continue;
-        }
-        if let Some(p) = [a, b, c]
-            .into_iter()
-            .find(|p| !(p[0].abs() <= MAX_EXTENT_MM && p[1].abs() <= MAX_EXTENT_MM))
-        {
-            return Err(Error::invalid(
-                "target",
-                format!(
-                    "the model projects to ({:.0}, {:.0}) mm from the handle, beyond ±{MAX_EXTENT_MM} mm (are the model's units right?)",
-                    p[0], p[1]
-                ),
-            ));
-        }
-        kept.push(crate::num::to_u32(t));
+    let all: Vec<u32> = (0..crate::num::to_u32(triangles.len())).collect();
+    let kept = projecting(points, triangles, &all, &[[0.0; 2]])?;
+    let copied: Vec<(Vec<u32>, &Copies)> = copies
+        .iter()
+        .map(|c| Ok((projecting(points, triangles, &c.triangles, &c.offsets)?, c)))
+        .collect::<Result<_>>()?;
+    let mut projected = kept.len();
+    for (k, c) in &copied {
+        projected += k.len() * c.offsets.len();
     }
-    if kept.is_empty() {
+    if projected == 0 {
         return Err(Error::invalid(
             "target",
             "the model projects to nothing on the handle plane (is the handle plane's normal along the handle?)",
         ));
     }
     let rim = rim_triangles(points, triangles, &kept);
-    let rim_count = rim.len();
+    let mut rim_count = rim.len();
     let mut pieces: Vec<Paths<Milli>> = leaves(points, triangles, rim)?;
-    while pieces.len() > 1 {
-        let mut next = Vec::with_capacity(pieces.len().div_ceil(2));
-        let mut it = pieces.into_iter();
-        while let Some(a) = it.next() {
-            next.push(match it.next() {
-                Some(b) => outer_union(&a, Some(&b))?,
-                None => a,
-            });
-        }
-        pieces = next;
+    for (kept, c) in copied {
+        let rim = rim_triangles(points, triangles, &kept);
+        rim_count += rim.len() * c.offsets.len();
+        let one = cascade(leaves(points, triangles, rim)?)?;
+        pieces.extend(placed(&one, &c.offsets)?);
     }
-    let mut root = pieces.pop().unwrap_or_else(|| Paths::new(vec![]));
+    let mut root = cascade(pieces)?;
     root.push(grown(to_paths(extra), CLOSING_MM));
     let mut rings = disjoint(root, CLOSING_MM)?;
     rings.sort_by(|a, b| ring_area(b).total_cmp(&ring_area(a)));
     Ok(Silhouette {
         rings,
-        projected: kept.len(),
+        projected,
         rim: rim_count,
+    })
+}
+
+/// The triangles of `of` that project to a region, refused when a corner
+/// at any of `moves` lies beyond ±[`MAX_EXTENT_MM`].
+fn projecting(
+    points: &[Point],
+    triangles: &[[u32; 3]],
+    of: &[u32],
+    moves: &[Point],
+) -> Result<Vec<u32>> {
+    let (mut lo, mut hi) = ([f64::MAX; 2], [f64::MIN; 2]);
+    for d in moves {
+        for k in 0..2 {
+            lo[k] = lo[k].min(d[k]);
+            hi[k] = hi[k].max(d[k]);
+        }
+    }
+    let mut kept: Vec<u32> = Vec::with_capacity(of.len());
+    for &t in of {
+        let [a, b, c] = triangles[t as usize].map(|i| points[i as usize]);
+        if orient(a, b, c).abs() < MIN_PROJECTED_AREA2_MM2 {
+            continue;
+        }
+        for p in [a, b, c] {
+            let reach = [0, 1].map(|k| (p[k] + lo[k]).abs().max((p[k] + hi[k]).abs()));
+            if !(reach[0] <= MAX_EXTENT_MM && reach[1] <= MAX_EXTENT_MM) {
+                let far = [0, 1].map(|k| {
+                    if (p[k] + lo[k]).abs() > (p[k] + hi[k]).abs() {
+                        p[k] + lo[k]
+                    } else {
+                        p[k] + hi[k]
+                    }
+                });
+                return Err(Error::invalid(
+                    "target",
+                    format!(
+                        "the model projects to ({:.0}, {:.0}) mm from the handle, beyond ±{MAX_EXTENT_MM} mm (are the model's units right?)",
+                        far[0], far[1]
+                    ),
+                ));
+            }
+        }
+        kept.push(t);
+    }
+    Ok(kept)
+}
+
+/// `pieces` unioned pairwise up a balanced tree, holes dropped; each
+/// level's pairs on two threads ([`in_halves`]).
+fn cascade(mut pieces: Vec<Paths<Milli>>) -> Result<Paths<Milli>> {
+    while pieces.len() > 1 {
+        let mut pairs = Vec::with_capacity(pieces.len().div_ceil(2));
+        let mut it = pieces.into_iter();
+        while let Some(a) = it.next() {
+            pairs.push((a, it.next()));
+        }
+        pieces = in_halves(pairs, |(a, b)| match b {
+            Some(b) => outer_union(&a, Some(&b)),
+            None => Ok(a),
+        })?;
+    }
+    Ok(pieces.pop().unwrap_or_else(|| Paths::new(vec![])))
+}
+
+/// Fewest items [`in_halves`] splits between two threads.
+const MIN_SPLIT: usize = 8;
+
+/// `f` of each of `items`, in order: the second half on a thread of its own
+/// when there are at least [`MIN_SPLIT`] (the unions of the leaves and of
+/// each level are independent, and Clipper2 keeps no shared state).
+fn in_halves<T: Send, R: Send>(
+    mut items: Vec<T>,
+    f: impl Fn(T) -> Result<R> + Sync,
+) -> Result<Vec<R>> {
+    if items.len() < MIN_SPLIT {
+        return items.into_iter().map(&f).collect();
+    }
+    let second = items.split_off(items.len() / 2);
+    let f = &f;
+    let (a, b) = std::thread::scope(|s| {
+        let b = s.spawn(move || second.into_iter().map(f).collect::<Result<Vec<R>>>());
+        let a = items.into_iter().map(f).collect::<Result<Vec<R>>>();
+        (a, b.join())
+    });
+    let mut a = a?;
+    a.extend(b.map_err(|_| Error::Internal("a union thread panicked".into()))??);
+    Ok(a)
+}
+
+/// `one` (outer rings) placed at each of `moves`, in Morton order of the
+/// moves, unioned [`LEAF`] corners' worth of copies at a time (halved
+/// where they stack, as [`leaf_union`] does).
+fn placed(one: &Paths<Milli>, moves: &[Point]) -> Result<Vec<Paths<Milli>>> {
+    let corners: usize = one.iter().map(|p| p.len()).sum();
+    if corners == 0 || moves.is_empty() {
+        return Ok(vec![]);
+    }
+    let per_leaf = (LEAF * 7 / corners).max(1);
+    let order = morton_order(moves.iter().copied());
+    in_halves(order.chunks(per_leaf).collect(), |chunk| {
+        let polygons: Vec<Vec<(f64, f64)>> = chunk
+            .iter()
+            .flat_map(|&(_, k)| {
+                let d = moves[k as usize];
+                one.translate(d[0], d[1])
+                    .iter()
+                    .map(|p| p.clone().into())
+                    .collect::<Vec<_>>()
+            })
+            .collect();
+        leaf_union(polygons)
     })
 }
 
@@ -157,33 +275,50 @@ fn ring_area(r: &Ring) -> f64 {
 
 /// The triangles of `kept` with a rim edge: an edge that is not crossed
 /// (its triangles' third corners all on one side of it, or it has one
-/// triangle).
+/// triangle). Edges are grouped by their lower vertex ([`bucketed`]), then
+/// by the higher one within each group.
 fn rim_triangles(points: &[Point], triangles: &[[u32; 3]], kept: &[u32]) -> Vec<u32> {
-    // (edge key, triangle, side bit): side 1 when the third corner lies left
-    // of the edge from its lower to its higher vertex index, 2 when right.
-    let mut edges: Vec<(u64, u32, u8)> = Vec::with_capacity(3 * kept.len());
-    for &t in kept {
+    let Some(first) = kept.iter().flat_map(|&t| triangles[t as usize]).min() else {
+        return vec![];
+    };
+    let last = kept
+        .iter()
+        .flat_map(|&t| triangles[t as usize])
+        .max()
+        .unwrap_or(first);
+    // Per edge of listing k: (its higher vertex, k, side bit), by its lower
+    // vertex; side 1 when the third corner lies left of the edge from its
+    // lower to its higher vertex, 2 when right.
+    let sides = |tri: [u32; 3]| [(tri[0], tri[1]), (tri[1], tri[2]), (tri[2], tri[0])];
+    let lows = kept
+        .iter()
+        .flat_map(|&t| sides(triangles[t as usize]).map(|(i, j)| (i.min(j) - first) as usize));
+    let edges = kept.iter().enumerate().flat_map(|(k, &t)| {
         let tri = triangles[t as usize];
         let [a, b, c] = tri.map(|i| points[i as usize]);
         let left = orient(a, b, c) > 0.0;
-        for (i, j) in [(tri[0], tri[1]), (tri[1], tri[2]), (tri[2], tri[0])] {
+        let k = crate::num::to_u32(k);
+        sides(tri).map(move |(i, j)| {
             let (lo, hi, side) = if i < j { (i, j, left) } else { (j, i, !left) };
-            let key = (u64::from(lo) << 32) | u64::from(hi);
-            edges.push((key, t, if side { 1 } else { 2 }));
-        }
-    }
-    edges.sort_unstable_by_key(|e| e.0);
-    let mut is_rim = vec![false; triangles.len()];
-    for group in edges.chunk_by(|a, b| a.0 == b.0) {
-        if group.iter().fold(0u8, |s, e| s | e.2) != 3 {
-            for e in group {
-                is_rim[e.1 as usize] = true;
+            ((lo - first) as usize, (hi, k, if side { 1u8 } else { 2 }))
+        })
+    });
+    let (mut edges, start) = bucketed((last - first) as usize + 1, lows, edges);
+    let mut is_rim = vec![false; kept.len()];
+    for w in start.windows(2) {
+        let group = &mut edges[w[0] as usize..w[1] as usize];
+        group.sort_unstable_by_key(|e| e.0);
+        for same in group.chunk_by(|a, b| a.0 == b.0) {
+            if same.iter().fold(0u8, |s, e| s | e.2) != 3 {
+                for e in same {
+                    is_rim[e.1 as usize] = true;
+                }
             }
         }
     }
     kept.iter()
-        .copied()
-        .filter(|&t| is_rim[t as usize])
+        .zip(is_rim)
+        .filter_map(|(&t, rim)| rim.then_some(t))
         .collect()
 }
 
@@ -194,9 +329,27 @@ fn leaves(points: &[Point], triangles: &[[u32; 3]], rim: Vec<u32>) -> Result<Vec
         let [a, b, c] = triangles[t as usize].map(|i| points[i as usize]);
         [(a[0] + b[0] + c[0]) / 3.0, (a[1] + b[1] + c[1]) / 3.0]
     };
+    let order = morton_order(rim.iter().map(|&t| centroid(t)));
+    in_halves(order.chunks(LEAF).collect(), |chunk| {
+        let grown: Vec<Vec<(f64, f64)>> = chunk
+            .iter()
+            .map(|&(_, k)| {
+                let corners = triangles[rim[k as usize] as usize].map(|i| points[i as usize]);
+                square_sum(corners, CLOSING_MM)
+                    .iter()
+                    .map(|p| (p[0], p[1]))
+                    .collect()
+            })
+            .collect();
+        leaf_union(grown)
+    })
+}
+
+/// The indices of `points` sorted along a Morton curve over their bounding
+/// box: `(code, index)`.
+fn morton_order(points: impl Iterator<Item = Point> + Clone) -> Vec<(u32, u32)> {
     let (mut lo, mut hi) = ([f64::MAX; 2], [f64::MIN; 2]);
-    for &t in &rim {
-        let c = centroid(t);
+    for c in points.clone() {
         for k in 0..2 {
             lo[k] = lo[k].min(c[k]);
             hi[k] = hi[k].max(c[k]);
@@ -206,30 +359,12 @@ fn leaves(points: &[Point], triangles: &[[u32; 3]], rim: Vec<u32>) -> Result<Vec
         let span = (hi[k] - lo[k]).max(1e-9);
         crate::num::to_u32(crate::num::to_usize(((v - lo[k]) / span * 65535.0).round()))
     };
-    let mut order: Vec<(u32, u32)> = rim
-        .into_iter()
-        .map(|t| {
-            let c = centroid(t);
-            (morton(cell(0, c[0]), cell(1, c[1])), t)
-        })
+    let mut order: Vec<(u32, u32)> = points
+        .enumerate()
+        .map(|(k, c)| (morton(cell(0, c[0]), cell(1, c[1])), crate::num::to_u32(k)))
         .collect();
     order.sort_unstable();
     order
-        .chunks(LEAF)
-        .map(|chunk| {
-            let grown: Vec<Vec<(f64, f64)>> = chunk
-                .iter()
-                .map(|&(_, t)| {
-                    let corners = triangles[t as usize].map(|i| points[i as usize]);
-                    square_sum(corners, CLOSING_MM)
-                        .iter()
-                        .map(|p| (p[0], p[1]))
-                        .collect()
-                })
-                .collect();
-            leaf_union(grown)
-        })
-        .collect()
 }
 
 /// The union of `polygons` (convex, counter-clockwise, in Morton order),
@@ -390,7 +525,7 @@ mod tests {
     #[test]
     fn a_welded_sheet_unions_only_its_border_triangles() {
         let (p, t) = sheet(20, 100.0, |_| false);
-        let s = filled_outline(&p, &t, &[]).unwrap();
+        let s = filled_outline(&p, &t, &[], &[]).unwrap();
         assert_eq!(s.projected, 800);
         // 4 × 20 border squares, fewer where corners share; each has one or
         // two border triangles.
@@ -414,7 +549,7 @@ mod tests {
                 tri.swap(1, 2);
             }
         }
-        let s = filled_outline(&p, &t, &[]).unwrap();
+        let s = filled_outline(&p, &t, &[], &[]).unwrap();
         assert_eq!(s.rings.len(), 1);
         assert!(
             (area(&s.rings[0]) - 8100.0).abs() < 0.05,
@@ -443,7 +578,7 @@ mod tests {
             tris.push([k, k + 1, k + 2]);
             tris.push([k, k + 2, k + 3]);
         }
-        let s = filled_outline(&points, &tris, &[]).unwrap();
+        let s = filled_outline(&points, &tris, &[], &[]).unwrap();
         assert_eq!(s.rings.len(), 2);
         assert!((area(&s.rings[0]) - 10_000.0).abs() < 0.05);
         assert!((area(&s.rings[1]) - 900.0).abs() < 0.05);
@@ -452,7 +587,7 @@ mod tests {
     #[test]
     fn far_corners_are_refused_before_any_union() {
         let p = vec![[0.0, 0.0], [1.0, 0.0], [0.0, 4000.0]];
-        let e = filled_outline(&p, &[[0, 1, 2]], &[]).unwrap_err();
+        let e = filled_outline(&p, &[[0, 1, 2]], &[], &[]).unwrap_err();
         assert!(e.is_user_error());
         assert!(e.to_string().contains("beyond ±3000 mm"), "{e}");
     }
@@ -461,7 +596,7 @@ mod tests {
     fn the_extra_rings_are_unioned_in() {
         let p = vec![[0.0, 0.0], [10.0, 0.0], [0.0, 10.0]];
         let rect: Ring = vec![[-5.0, -5.0], [5.0, -5.0], [5.0, 5.0], [-5.0, 5.0]];
-        let s = filled_outline(&p, &[[0, 1, 2]], &[rect]).unwrap();
+        let s = filled_outline(&p, &[[0, 1, 2]], &[], &[rect]).unwrap();
         assert_eq!(s.rings.len(), 1);
         // Triangle 50, square 100, overlap the square's quarter 25; the
         // 14 mm of diagonal edge stand out by up to 0.0042 mm.

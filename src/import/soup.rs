@@ -9,13 +9,19 @@
 //! weld tolerance off its longest edge) and duplicates (the same three
 //! welded corners, in any order or winding) anywhere in the model. A part
 //! whose triangle duplicates another part's keeps it: the part lists point
-//! at the one kept.
+//! at the one kept. A part's copies in one weld cell of each other or of its
+//! own place are one copy; the counts are of triangles at every place they
+//! stand (a copied part's triangle counts once per place). A copy that
+//! lands on another part's triangles is kept and not counted: finding it
+//! would cost the written-out soup the copies spare, and it changes no
+//! outline.
 //!
 //! # Units
 //! mm (the model is scaled before it is cleaned).
 
+use super::buckets::bucketed;
 use super::model::Model3;
-use crate::num::{to_i64, to_u32};
+use crate::num::{round_to_i64, to_u32};
 use rustc_hash::FxHashMap;
 
 /// Corners in one cell of this size are one vertex, and a triangle less
@@ -51,38 +57,51 @@ impl std::fmt::Display for Repairs {
 }
 
 /// Welds `model`, drops its degenerate and duplicate triangles and
-/// renumbers the parts' triangle lists. Positions are kept; triangles point
-/// at the first position of each weld cell.
+/// renumbers the parts' triangle lists. The positions left are those the
+/// kept triangles use, the first position of each weld cell, in the order
+/// the triangles first use them.
 pub(crate) fn clean(model: &mut Model3) -> Repairs {
-    let weld = weld(&model.positions);
+    // The positions become the weld cells' first ones at once, so that
+    // every array indexed by vertex below is as long as the welded model's.
+    let (weld, cells) = weld(&model.positions);
+    model.positions = cells;
     let mut repairs = Repairs {
-        total: model.triangles.len(),
+        total: model.placed_triangle_count(),
         ..Repairs::default()
     };
     // Every listing of a triangle by a part that is not degenerate, in
-    // order: (part, welded corners), and (sorted corners, listing number).
+    // order: (part, welded corners).
     let mut listings: Vec<(usize, [u32; 3])> = Vec::with_capacity(model.triangles.len());
-    let mut keys: Vec<([u32; 3], u32)> = Vec::with_capacity(model.triangles.len());
     for (p, part) in model.parts.iter().enumerate() {
         for &t in &part.triangles {
             let tri = model.triangles[t].map(|i| weld[i as usize]);
             if tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2] || sliver(model, tri) {
-                repairs.degenerate += 1;
+                repairs.degenerate += part.places();
                 continue;
             }
-            let mut c = tri;
-            c.sort_unstable();
-            keys.push((c, to_u32(listings.len())));
             listings.push((p, tri));
         }
     }
     drop(weld);
-    // The first listing of each triangle stands for all of them.
-    keys.sort_unstable();
+    // The first listing of each triangle stands for all of them: listings
+    // grouped by their lowest corner (`bucketed`), then by the other two.
+    let sorted = listings.iter().enumerate().map(|(l, &(_, tri))| {
+        let mut c = tri;
+        c.sort_unstable();
+        (c[0] as usize, (c[1], c[2], to_u32(l)))
+    });
+    let lowest = listings
+        .iter()
+        .map(|(_, tri)| tri[0].min(tri[1]).min(tri[2]) as usize);
+    let (mut keys, start) = bucketed(model.positions.len(), lowest, sorted);
     let mut first_of: Vec<u32> = vec![0; listings.len()];
-    for group in keys.chunk_by(|a, b| a.0 == b.0) {
-        for k in group {
-            first_of[k.1 as usize] = group[0].1;
+    for w in start.windows(2) {
+        let group = &mut keys[w[0] as usize..w[1] as usize];
+        group.sort_unstable();
+        for same in group.chunk_by(|a, b| (a.0, a.1) == (b.0, b.1)) {
+            for k in same {
+                first_of[k.2 as usize] = same[0].2;
+            }
         }
     }
     drop(keys);
@@ -101,7 +120,13 @@ pub(crate) fn clean(model: &mut Model3) -> Repairs {
             kept.push(tri);
             continue;
         }
-        repairs.duplicate += 1;
+        // A part's own duplicate stands at each of its places; another
+        // part's, at the one place they share.
+        repairs.duplicate += if listings[first].0 == p {
+            model.parts[p].places()
+        } else {
+            1
+        };
         let k = kept_of[first];
         kept_of[l] = k;
         if last_part[k] != p {
@@ -111,20 +136,63 @@ pub(crate) fn clean(model: &mut Model3) -> Repairs {
     }
     for (part, list) in model.parts.iter_mut().zip(lists) {
         part.triangles = list;
+        let copies = distinct_copies(&part.copies_mm);
+        repairs.duplicate += (part.copies_mm.len() - copies.len()) * part.triangles.len();
+        part.copies_mm = copies;
     }
     model.triangles = kept;
+    compact(model);
     repairs
 }
 
-/// Per position, the first position in its weld cell of [`MERGE_MM`].
-fn weld(positions: &[[f64; 3]]) -> Vec<u32> {
-    let key = |p: [f64; 3]| p.map(|v| to_i64((v / MERGE_MM).round()));
+/// Drops the positions no triangle uses, renumbering the triangles.
+fn compact(model: &mut Model3) {
+    let mut new_of = vec![u32::MAX; model.positions.len()];
+    let mut positions = Vec::new();
+    for t in &mut model.triangles {
+        for i in t {
+            let k = &mut new_of[*i as usize];
+            if *k == u32::MAX {
+                *k = to_u32(positions.len());
+                positions.push(model.positions[*i as usize]);
+            }
+            *i = *k;
+        }
+    }
+    model.positions = positions;
+}
+
+/// `copies` without the ones in the weld cell of an earlier one or of no
+/// move at all, in their order.
+fn distinct_copies(copies: &[[f64; 3]]) -> Vec<[f64; 3]> {
+    let key = |p: &[f64; 3]| p.map(|v| round_to_i64(v / MERGE_MM));
+    let mut seen: rustc_hash::FxHashSet<[i64; 3]> = rustc_hash::FxHashSet::default();
+    seen.insert([0; 3]);
+    copies
+        .iter()
+        .filter(|d| seen.insert(key(d)))
+        .copied()
+        .collect()
+}
+
+/// Per position, its weld cell of [`MERGE_MM`] (numbered in the order the
+/// cells are first met), and each cell's first position.
+fn weld(positions: &[[f64; 3]]) -> (Vec<u32>, Vec<[f64; 3]>) {
+    let key = |p: [f64; 3]| p.map(|v| round_to_i64(v / MERGE_MM));
     // Not reserved for every position: a triangle soup repeats each corner
     // about six times, and a table sized for all of them would not fit a cache.
-    let mut first: FxHashMap<[i64; 3], u32> = FxHashMap::default();
-    (0..positions.len())
-        .map(|i| *first.entry(key(positions[i])).or_insert(to_u32(i)))
-        .collect()
+    let mut cell: FxHashMap<[i64; 3], u32> = FxHashMap::default();
+    let mut cells = Vec::new();
+    let of = positions
+        .iter()
+        .map(|&p| {
+            *cell.entry(key(p)).or_insert_with(|| {
+                cells.push(p);
+                to_u32(cells.len() - 1)
+            })
+        })
+        .collect();
+    (of, cells)
 }
 
 /// Whether triangle `t` of `model` is less high than [`MERGE_MM`] over its
@@ -153,10 +221,7 @@ mod tests {
         Model3 {
             positions,
             triangles,
-            parts: vec![MeshPart {
-                names: vec!["p".into()],
-                triangles: (0..n).collect(),
-            }],
+            parts: vec![MeshPart::new(vec!["p".into()], (0..n).collect())],
             mm_per_unit: 1.0,
             warnings: vec![],
         }
@@ -209,7 +274,10 @@ mod tests {
         );
         let r = clean(&mut m);
         assert_eq!(r.degenerate, 1);
-        assert_eq!(m.triangles, vec![[0, 1, 3]]);
+        // The sliver's far corner is dropped with it.
+        assert_eq!(m.triangles, vec![[0, 1, 2]]);
+        assert_eq!(m.positions[2], [0.0, 10.0, 0.0]);
+        assert_eq!(m.positions.len(), 3);
     }
 
     #[test]
@@ -226,7 +294,17 @@ mod tests {
             vec![[0, 1, 2], [3, 5, 4]],
         );
         assert!(!clean(&mut m).any());
-        assert_eq!(m.triangles, vec![[0, 1, 2], [1, 5, 2]]);
+        // Welded to the first corners; the positions left are the four used.
+        assert_eq!(m.triangles, vec![[0, 1, 2], [1, 3, 2]]);
+        assert_eq!(
+            m.positions,
+            vec![
+                [0.0, 0.0, 0.0],
+                [10.0, 0.0, 0.0],
+                [0.0, 10.0, 0.0],
+                [10.0, 10.0, 0.0]
+            ]
+        );
     }
 
     #[test]
@@ -239,10 +317,7 @@ mod tests {
         );
         m.parts = [vec![0], vec![1], vec![2, 3]]
             .into_iter()
-            .map(|t| MeshPart {
-                names: vec!["grip".into()],
-                triangles: t,
-            })
+            .map(|t| MeshPart::new(vec!["grip".into()], t))
             .collect();
         let r = clean(&mut m);
         assert_eq!((r.degenerate, r.duplicate), (0, 3));

@@ -6,60 +6,99 @@
 use super::model::{check_count, MeshPart, Model3};
 use crate::error::{Error, Result};
 use crate::num::to_u32;
+use rustc_hash::FxHashMap;
+use std::io::Read;
 use std::path::Path;
+
+/// Bytes at a file's start that tell an ASCII STL from a binary one.
+const SNIFF_BYTES: usize = 4096;
+
+/// Whether `start` (a file's first bytes) is an ASCII STL's.
+fn looks_ascii(start: &[u8]) -> bool {
+    start.trim_ascii_start().starts_with(b"solid")
+        && start.windows(5).take(SNIFF_BYTES).any(|w| w == b"facet")
+}
+
+/// The triangles a binary STL's header claims, checked against the file's
+/// `len` in bytes and the limit.
+fn binary_count(header: &[u8], len: u64, path: &Path) -> Result<()> {
+    if header.len() < 84 {
+        return Err(Error::bad_file(
+            path,
+            format!("binary STL is {len} bytes, shorter than its 84-byte header"),
+        ));
+    }
+    let n = u64::from(u32::from_le_bytes([
+        header[80], header[81], header[82], header[83],
+    ]));
+    let want = 84 + 50 * n;
+    if want != len {
+        return Err(Error::bad_file(path, format!("binary STL header claims {n} triangles ({want} bytes) but the file has {len} bytes")));
+    }
+    check_count(usize::try_from(n).unwrap_or(usize::MAX), path)
+}
 
 /// Reads a binary or ASCII STL as one part named `stl`; the triangles are
 /// counted (the binary header's claim, checked against the file's size, or
 /// the ASCII `endfacet`s) before it is parsed.
 pub(super) fn read(bytes: &[u8], path: &Path) -> Result<Model3> {
-    let looks_ascii = bytes.trim_ascii_start().starts_with(b"solid")
-        && bytes.windows(5).take(4096).any(|w| w == b"facet");
-    if !looks_ascii {
-        if bytes.len() < 84 {
-            return Err(Error::bad_file(
-                path,
-                format!(
-                    "binary STL is {} bytes, shorter than its 84-byte header",
-                    bytes.len()
-                ),
-            ));
-        }
-        let n = u64::from(u32::from_le_bytes([
-            bytes[80], bytes[81], bytes[82], bytes[83],
-        ]));
-        let want = 84 + 50 * n;
-        if want != bytes.len() as u64 {
-            return Err(Error::bad_file(path, format!("binary STL header claims {n} triangles ({want} bytes) but the file has {} bytes", bytes.len())));
-        }
-        check_count(usize::try_from(n).unwrap_or(usize::MAX), path)?;
-    } else {
+    if looks_ascii(bytes) {
         let facets = bytes
             .windows(8)
             .filter(|w| w.eq_ignore_ascii_case(b"endfacet"))
             .count();
         check_count(facets, path)?;
+    } else {
+        binary_count(bytes, bytes.len() as u64, path)?;
     }
-    // The triangles as they come, three corners each: the clean-up welds
-    // them (`super::soup::clean`), faster than stl_io's exact indexing.
-    let mut cursor = std::io::Cursor::new(bytes);
-    let reader = stl_io::create_stl_reader(&mut cursor)
+    triangles_of(&mut std::io::Cursor::new(bytes), path)
+}
+
+/// [`read`] of the file at `path`, `len` bytes: a binary STL is parsed as
+/// it is read, never held whole.
+pub(super) fn read_file(path: &Path, len: u64) -> Result<Model3> {
+    let cannot = |e: std::io::Error| Error::bad_file(path, format!("cannot read: {e}"));
+    let mut file = std::fs::File::open(path).map_err(cannot)?;
+    let mut start = Vec::with_capacity(SNIFF_BYTES);
+    std::io::Read::by_ref(&mut file)
+        .take(SNIFF_BYTES as u64)
+        .read_to_end(&mut start)
+        .map_err(cannot)?;
+    if looks_ascii(&start) {
+        let bytes = std::fs::read(path).map_err(cannot)?;
+        return read(&bytes, path);
+    }
+    binary_count(&start, len, path)?;
+    std::io::Seek::rewind(&mut file).map_err(cannot)?;
+    triangles_of(&mut std::io::BufReader::new(file), path)
+}
+
+/// The triangles of the STL `source`, counted already: corners with the
+/// same coordinates (bit for bit) are one position as they are read, the
+/// clean-up welds the rest (`super::soup::clean`).
+fn triangles_of<R: std::io::Read + std::io::Seek>(source: &mut R, path: &Path) -> Result<Model3> {
+    let reader = stl_io::create_stl_reader(source)
         .map_err(|e| Error::bad_file(path, format!("not a valid STL: {e}")))?;
     let mut out = Model3::default();
+    let mut index: FxHashMap<[u32; 3], u32> = FxHashMap::default();
     for (k, triangle) in reader.enumerate() {
         let triangle = triangle
             .map_err(|e| Error::bad_file(path, format!("not a valid STL (facet {k}): {e}")))?;
-        let first = to_u32(out.positions.len());
-        out.positions.extend(
-            triangle
-                .vertices
-                .map(|v| [0, 1, 2].map(|i| f64::from(v[i]))),
-        );
-        out.triangles.push([first, first + 1, first + 2]);
+        let corners = triangle.vertices.map(|v| {
+            let next = to_u32(out.positions.len());
+            *index
+                .entry([0, 1, 2].map(|i| v[i].to_bits()))
+                .or_insert_with(|| {
+                    out.positions.push([0, 1, 2].map(|i| f64::from(v[i])));
+                    next
+                })
+        });
+        out.triangles.push(corners);
     }
     check_count(out.triangles.len(), path)?;
-    out.parts.push(MeshPart {
-        names: vec!["stl".into()],
-        triangles: (0..out.triangles.len()).collect(),
-    });
+    out.parts.push(MeshPart::new(
+        vec!["stl".into()],
+        (0..out.triangles.len()).collect(),
+    ));
     Ok(out)
 }

@@ -103,16 +103,17 @@ fn upload_name(name: &str) -> Result<String> {
 /// coordinates, 0.01 mm), triangles flattened, at most
 /// [`MAX_VIEW_TRIANGLES`] (every k-th beyond it).
 fn view_mesh(m: &Model3) -> Value {
-    let step = m.triangles.len().div_ceil(MAX_VIEW_TRIANGLES).max(1);
+    let count = m.placed_triangle_count();
+    let step = count.div_ceil(MAX_VIEW_TRIANGLES).max(1);
     let mut index = HashMap::new();
     let mut positions: Vec<f64> = Vec::new();
     let mut triangles: Vec<u32> = Vec::new();
-    for t in m.triangles.iter().step_by(step) {
-        for &v in t {
+    for t in m.placed_triangles().step_by(step) {
+        for p in t {
+            let p = p.map(|x| (x * 100.0).round() / 100.0);
             let next = u32::try_from(index.len()).unwrap_or(u32::MAX);
-            let i = *index.entry(v).or_insert_with(|| {
-                let p = m.positions[v as usize];
-                positions.extend(p.map(|x| (x * 100.0).round() / 100.0));
+            let i = *index.entry(p.map(f64::to_bits)).or_insert_with(|| {
+                positions.extend(p);
                 next
             });
             triangles.push(i);
@@ -122,7 +123,7 @@ fn view_mesh(m: &Model3) -> Value {
         "positions_mm": positions,
         "triangles": triangles,
         "shown_triangles": triangles.len() / 3,
-        "triangles_in_model": m.triangles.len(),
+        "triangles_in_model": count,
     })
 }
 
@@ -148,7 +149,7 @@ impl Workspace {
             "name": name,
             "parts": model.part_names(),
             "handle_guess": guess.map(guess_json),
-            "triangles": model.triangles.len(),
+            "triangles": model.placed_triangle_count(),
             "warnings": model.warnings,
             "mesh": view_mesh(&model),
         });

@@ -10,7 +10,7 @@ use common::meshes::*;
 use common::*;
 use heft::geometry::AreaMoments;
 use heft::import::from_model::{target_from_model, HandleSpec};
-use heft::import::model::Model3;
+use heft::import::model::{MeshPart, Model3};
 use heft::import::sample::{spoon, to_binary_stl, ScanOptions};
 use heft::import::silhouette::filled_outline;
 
@@ -30,7 +30,7 @@ fn grip() -> HandleSpec {
 fn a_closed_box_projects_to_its_rectangle() {
     let (v, t) = cuboid([-10.0, 0.0, -2.0], [10.0, 50.0, 2.0]);
     let points: Vec<[f64; 2]> = v.iter().map(|p| [p[0], p[1]]).collect();
-    let s = filled_outline(&points, &t, &[]).unwrap();
+    let s = filled_outline(&points, &t, &[], &[]).unwrap();
     assert_eq!(s.rings.len(), 1);
     assert_eq!(s.projected, 4);
     let area = AreaMoments::of_ring(&s.rings[0]).area_mm2;
@@ -142,7 +142,7 @@ fn regression_holey_scans_give_a_valid_outline_near_the_exact_union() {
         let p = write(&dir, &format!("spoon-{missing}.stl"), &to_binary_stl(&scan));
         let m = Model3::load(&p, None).unwrap();
         let points: Vec<[f64; 2]> = m.positions.iter().map(|q| [q[0], q[1]]).collect();
-        let ours = filled_outline(&points, &m.triangles, &[]).unwrap();
+        let ours = filled_outline(&points, &m.triangles, &[], &[]).unwrap();
         let ring = &ours.rings[0];
         let area = AreaMoments::of_ring(ring).area_mm2;
         let exact = reference(&m);
@@ -375,6 +375,112 @@ fn regression_instanced_scenes_are_answered() {
             );
         }
     }
+}
+
+/// `m` with every copy of its parts written out as triangles of their own
+/// (each copy a part of the same names, placed once): the soup a reader
+/// that does not keep instances would make.
+fn flattened(m: &Model3) -> Model3 {
+    let mut flat = Model3 {
+        positions: m.positions.clone(),
+        triangles: m.triangles.clone(),
+        parts: m
+            .parts
+            .iter()
+            .map(|p| MeshPart::new(p.names.clone(), p.triangles.clone()))
+            .collect(),
+        mm_per_unit: m.mm_per_unit,
+        warnings: vec![],
+    };
+    for part in &m.parts {
+        for d in &part.copies_mm {
+            let first = flat.triangles.len();
+            for &t in &part.triangles {
+                let base = u32::try_from(flat.positions.len()).unwrap();
+                for i in m.triangles[t] {
+                    let p = m.positions[i as usize];
+                    flat.positions.push([p[0] + d[0], p[1] + d[1], p[2] + d[2]]);
+                }
+                flat.triangles.push([base, base + 1, base + 2]);
+            }
+            let own = (first..flat.triangles.len()).collect();
+            flat.parts.push(MeshPart::new(part.names.clone(), own));
+        }
+    }
+    flat
+}
+
+/// A glTF mesh placed by many nodes that only move it is read once, with
+/// its copies: the target, the handle frame and the counts are those of
+/// the soup with every instance written out, whichever part is the handle
+/// (the grip, placed once, or the blade's mesh, placed 40 more times).
+#[test]
+fn an_instanced_scene_gives_the_target_of_its_written_out_soup() {
+    let dir = temp_dir("instanced-flat");
+    let p = write(&dir, "i.glb", &instanced_glb(40, 12));
+    let m = Model3::load(&p, None).unwrap();
+    let copies: Vec<usize> = m.parts.iter().map(|p| p.copies_mm.len()).collect();
+    assert!(copies.contains(&143) && copies.contains(&39), "{copies:?}");
+    let flat = flattened(&m);
+    assert_eq!(flat.triangles.len(), m.placed_triangle_count());
+    assert_eq!(flat.placed_triangle_count(), m.placed_triangle_count());
+    for spec in [grip(), HandleSpec::Named("BladeMesh".into())] {
+        let a = target_from_model(&m, &spec, 1.0, None, "instanced").unwrap();
+        let b = target_from_model(&flat, &spec, 1.0, None, "flat").unwrap();
+        for k in 0..3 {
+            assert!(
+                (a.frame.origin[k] - b.frame.origin[k]).abs() < 1e-9,
+                "{spec:?}"
+            );
+            for j in 0..3 {
+                assert!(
+                    (a.frame.axes[k][j] - b.frame.axes[k][j]).abs() < 1e-9,
+                    "{spec:?}"
+                );
+            }
+        }
+        let (ha, hb) = (a.outline.handle, b.outline.handle);
+        assert!(
+            (ha.width_mm - hb.width_mm).abs() < 1e-5 && (ha.length_mm - hb.length_mm).abs() < 1e-5,
+            "{spec:?}: {ha:?} {hb:?}"
+        );
+        assert_eq!(a.projected_triangles, b.projected_triangles, "{spec:?}");
+        let (ra, rb) = (
+            paths(std::slice::from_ref(&a.outline.ring)),
+            paths(std::slice::from_ref(&b.outline.ring)),
+        );
+        let apart = outside_mm2(&ra, &rb) + outside_mm2(&rb, &ra);
+        let area = AreaMoments::of_ring(&b.outline.ring).area_mm2;
+        assert!(apart < 1e-6 * area, "{spec:?}: {apart} mm² apart of {area}");
+        assert!(
+            (a.size.length_mm - b.size.length_mm).abs() < 2e-3,
+            "{spec:?}"
+        );
+        assert!((a.size.width_mm - b.size.width_mm).abs() < 2e-3, "{spec:?}");
+    }
+}
+
+/// Copies of a part at one place are duplicates: the blade's mesh placed by
+/// 120 nameless nodes at 50 places on 2 mm steps is one part (the named
+/// blade another) with 49 copies, and the 70 copies dropped are counted as
+/// their triangles (12 each). One of the 50 places is the named blade's,
+/// which a copy of another part does not count against.
+#[test]
+fn copies_at_one_place_are_counted_as_duplicates() {
+    let dir = temp_dir("instanced-dup");
+    let p = write(&dir, "d.glb", &instanced_glb(120, 0));
+    let m = Model3::load(&p, None).unwrap();
+    let blade = m.parts.iter().find(|p| !p.copies_mm.is_empty()).unwrap();
+    assert_eq!(blade.copies_mm.len(), 49, "{:?}", blade.copies_mm);
+    assert_eq!(blade.triangles.len(), 12);
+    let dropped = (119 - 49) * 12;
+    assert!(
+        m.warnings
+            .iter()
+            .any(|w| w.contains(&format!("0 degenerate and {dropped} duplicate"))),
+        "{:?}",
+        m.warnings
+    );
 }
 
 /// 10,000 coincident triangles 5 m from the handle spent minutes in the

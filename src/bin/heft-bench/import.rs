@@ -3,12 +3,15 @@
 //! triangle counts — reading, cleaning, the handle frame and the projected
 //! outline — each in a fresh process of its own (`heft-bench import-one`),
 //! whose peak resident memory it reports, and fits the slope of time and
-//! memory over the counts (`t ∝ n^k`).
+//! memory over the counts (`t ∝ n^k`). With `--stacked`, the scenes are
+//! instanced GLBs of copies stacked on each other
+//! ([`heft::import::stacked`]) instead.
 
 use clap::Args;
 use heft::import::from_model::{target_from_model, HandleSpec};
 use heft::import::model::Model3;
 use heft::import::sample::{spoon, to_binary_stl, ScanOptions};
+use heft::import::stacked::stacked_glb;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -21,6 +24,10 @@ pub struct BenchImportArgs {
     /// Fraction of the triangles missing at random (besides the 40 holes).
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub missing: f64,
+    /// Instead of scans, stacked instanced scenes: the sizes `n` of their
+    /// `n × n` node DAGs (`n²` copies of a sphere), comma-separated.
+    #[arg(long)]
+    pub stacked: Option<String>,
     /// Timed runs per count (each in its own process; the median is shown).
     #[arg(long, default_value_t = 1, allow_negative_numbers = true)]
     pub runs: usize,
@@ -44,6 +51,30 @@ struct Measured {
     projected: usize,
     unioned: usize,
     area_mm2: f64,
+}
+
+/// The column titles of [`Measured::cells`].
+fn measure_header() -> String {
+    format!(
+        "{:>10} {:>10} {:>10} {:>9} {:>16} {:>9} {:>11}",
+        "read s", "outline s", "total s", "peak MB", "unioned", "vertices", "area mm²"
+    )
+}
+
+impl Measured {
+    /// The measures as a table's cells, under [`measure_header`].
+    fn cells(&self) -> String {
+        format!(
+            "{:>10.3} {:>10.3} {:>10.3} {:>9.0} {:>16} {:>9} {:>11.0}",
+            self.read_s,
+            self.outline_s,
+            self.read_s + self.outline_s,
+            self.peak_mb,
+            format!("{}/{}", self.unioned, self.projected),
+            self.vertices,
+            self.area_mm2
+        )
+    }
 }
 
 /// Runs `heft-bench import-one`: imports the file and prints its measures
@@ -120,6 +151,61 @@ fn slope(points: &[(f64, f64)]) -> f64 {
     sxy / sxx
 }
 
+/// The median of `runs` imports of `path`, each in its own process.
+fn median_of(path: &std::path::Path, runs: usize) -> anyhow::Result<Measured> {
+    let mut runs = (0..runs)
+        .map(|_| measure(path))
+        .collect::<anyhow::Result<Vec<Measured>>>()?;
+    runs.sort_by(|a, b| (a.read_s + a.outline_s).total_cmp(&(b.read_s + b.outline_s)));
+    Ok(runs[runs.len() / 2])
+}
+
+/// `heft-bench import --stacked`: the stacked scenes of DAG sizes `sizes`.
+fn run_stacked(sizes: &str, runs: usize, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
+    let sizes = sizes
+        .split(',')
+        .map(|s| {
+            s.trim()
+                .parse::<usize>()
+                .ok()
+                .filter(|n| (1..=316).contains(n))
+                .ok_or_else(|| anyhow::anyhow!("--stacked {s:?}: expected DAG sizes from 1 to 316"))
+        })
+        .collect::<anyhow::Result<Vec<usize>>>()?;
+    let dir = std::env::temp_dir().join(format!("heft-bench-stacked-{}", std::process::id()));
+    std::fs::create_dir_all(&dir)?;
+    writeln!(
+        out,
+        "heft-bench import --stacked: n × n node DAGs placing n² copies of a 100-triangle sphere 0.1 mm apart, GLB, each import in its own process, median of {runs} run(s); load average {}",
+        crate::load_average()
+    )?;
+    writeln!(
+        out,
+        "{:>6} {:>10} {:>9} {}",
+        "n",
+        "copies",
+        "file KB",
+        measure_header()
+    )?;
+    for &n in &sizes {
+        let path = dir.join(format!("stacked-{n}.glb"));
+        let bytes = stacked_glb(n);
+        std::fs::write(&path, &bytes)?;
+        let m = median_of(&path, runs)?;
+        std::fs::remove_file(&path)?;
+        writeln!(
+            out,
+            "{:>6} {:>10} {:>9.0} {}",
+            n,
+            n * n,
+            bytes.len() as f64 / 1e3,
+            m.cells()
+        )?;
+    }
+    std::fs::remove_dir_all(&dir).ok();
+    Ok(())
+}
+
 /// Runs `heft-bench import`.
 pub fn run(args: &BenchImportArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
     anyhow::ensure!(
@@ -132,6 +218,9 @@ pub fn run(args: &BenchImportArgs, out: &mut dyn std::io::Write) -> anyhow::Resu
         "--missing {}: expected a fraction from 0 to 0.95",
         args.missing
     );
+    if let Some(sizes) = &args.stacked {
+        return run_stacked(sizes, args.runs, out);
+    }
     let counts = args
         .triangles
         .split(',')
@@ -159,16 +248,10 @@ pub fn run(args: &BenchImportArgs, out: &mut dyn std::io::Write) -> anyhow::Resu
     )?;
     writeln!(
         out,
-        "{:>10} {:>9} {:>10} {:>10} {:>10} {:>9} {:>10} {:>9} {:>11}",
+        "{:>10} {:>9} {}",
         "triangles",
         "file MB",
-        "read s",
-        "outline s",
-        "total s",
-        "peak MB",
-        "unioned",
-        "vertices",
-        "area mm²"
+        measure_header()
     )?;
     let (mut times, mut peaks) = (Vec::new(), Vec::new());
     for &n in &counts {
@@ -182,25 +265,15 @@ pub fn run(args: &BenchImportArgs, out: &mut dyn std::io::Write) -> anyhow::Resu
         std::fs::write(&path, &bytes)?;
         let triangles = model.triangles.len();
         drop(model);
-        let mut runs = (0..args.runs)
-            .map(|_| measure(&path))
-            .collect::<anyhow::Result<Vec<Measured>>>()?;
+        let m = median_of(&path, args.runs)?;
         std::fs::remove_file(&path)?;
-        runs.sort_by(|a, b| (a.read_s + a.outline_s).total_cmp(&(b.read_s + b.outline_s)));
-        let m = runs[runs.len() / 2];
         let total = m.read_s + m.outline_s;
         writeln!(
             out,
-            "{:>10} {:>9.1} {:>10.3} {:>10.3} {:>10.3} {:>9.0} {:>10} {:>9} {:>11.0}",
+            "{:>10} {:>9.1} {}",
             triangles,
             bytes.len() as f64 / 1e6,
-            m.read_s,
-            m.outline_s,
-            total,
-            m.peak_mb,
-            format!("{}/{}", m.unioned, m.projected),
-            m.vertices,
-            m.area_mm2
+            m.cells()
         )?;
         times.push((triangles as f64, total));
         peaks.push((triangles as f64, m.peak_mb));
