@@ -7,7 +7,7 @@
 //! nodes that only move it) is stored once, at its first place, with the
 //! translations to its other places ([`MeshPart::copies_mm`]): the work of
 //! reading, cleaning and projecting it is that of one copy, and whatever
-//! reads the model as a whole ([`Model3::span`], [`Model3::part_points`],
+//! reads the model as a whole (`Model3::span`, `Model3::part_points`,
 //! [`Model3::placed_triangles`]) counts every copy.
 //!
 //! # Units
