@@ -186,12 +186,12 @@ impl SurfaceMoments {
 /// by `map` (a linear map: the copies' moves are mapped by it too).
 fn moments_with_copies<'m>(
     model: &Model3,
-    tris: &[usize],
+    tris: impl IntoIterator<Item = usize>,
     copied: impl IntoIterator<Item = &'m MeshPart>,
     map: impl Fn(Vector3<f64>) -> Vector3<f64>,
 ) -> SurfaceMoments {
     let tri = |t: usize| model.triangles[t].map(|i| map(v3(model.positions[i as usize])));
-    let mut m = SurfaceMoments::of(tris.iter().map(|&t| tri(t)));
+    let mut m = SurfaceMoments::of(tris.into_iter().map(tri));
     for part in copied {
         let own = SurfaceMoments::of(part.triangles.iter().map(|&t| tri(t)));
         m.add_moved(&own, part.copies_mm.iter().map(|&d| map(v3(d))));
@@ -250,15 +250,16 @@ fn named_frame(
         };
         Error::invalid(Field::HandleNode, message)
     })?;
-    let all: Vec<usize> = (0..model.triangles.len()).collect();
+    let all = 0..model.triangles.len();
     let copied = || model.parts.iter().filter(|p| !p.copies_mm.is_empty());
-    let (obj_c, obj_m) = moments_with_copies(model, &all, copied(), |p| p).centroid_covariance();
+    let (obj_c, obj_m) = moments_with_copies(model, all, copied(), |p| p).centroid_covariance();
     let eig = obj_m.symmetric_eigen();
     let zi = eig.eigenvalues.imin();
     let z = unit(eig.eigenvectors.column(zi).into(), "object normal")?;
     let named = || copied().filter(|p| p.names.iter().any(|n| n == name));
-    let (h_c, _) = moments_with_copies(model, &handle_tris, named(), |p| p).centroid_covariance();
-    let (_, hm) = moments_with_copies(model, &handle_tris, named(), |p| p - z * z.dot(&p))
+    let handle_tris = || handle_tris.iter().copied();
+    let (h_c, _) = moments_with_copies(model, handle_tris(), named(), |p| p).centroid_covariance();
+    let (_, hm) = moments_with_copies(model, handle_tris(), named(), |p| p - z * z.dot(&p))
         .centroid_covariance();
     let he = hm.symmetric_eigen();
     let yi = he.eigenvalues.imax();

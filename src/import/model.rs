@@ -284,3 +284,80 @@ pub(super) fn check_count(n: usize, path: &Path) -> Result<()> {
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every point of `set` at every one of its offsets, written out.
+    fn written_out(set: &PointSet) -> Vec<[f64; 3]> {
+        set.pieces
+            .iter()
+            .flat_map(|(points, offsets)| {
+                offsets.iter().flat_map(move |d| {
+                    points
+                        .iter()
+                        .map(move |p| [p[0] + d[0], p[1] + d[1], p[2] + d[2]])
+                })
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_point_set_with_offsets_has_the_moments_and_spans_of_its_points_written_out() {
+        let mut set = PointSet::at_place(vec![[1.0, 2.0, 3.0], [-4.0, 0.5, 2.0], [0.0, 7.0, -1.0]]);
+        set.push(
+            vec![[10.0, 0.0, 0.0], [12.0, 1.0, -3.0]],
+            vec![
+                [0.5, 0.0, 0.0],
+                [-3.0, 2.0, 1.0],
+                [40.0, -9.0, 0.25],
+                [0.0, 0.0, 5.0],
+            ],
+        );
+        let flat = written_out(&set);
+        assert_eq!(flat.len(), 3 + 8);
+        let (mean, cov) = set.mean_covariance();
+        let (m_flat, c_flat) = PointSet::at_place(flat.clone()).mean_covariance();
+        let n = flat.len() as f64;
+        let direct_mean = flat
+            .iter()
+            .fold(Vector3::zeros(), |m, p| m + Vector3::from(*p))
+            / n;
+        let direct_cov = flat.iter().fold(Matrix3::zeros(), |c, p| {
+            let d = Vector3::from(*p) - direct_mean;
+            c + d * d.transpose()
+        }) / n;
+        assert!((mean - direct_mean).norm() < 1e-12 && (m_flat - direct_mean).norm() < 1e-12);
+        assert!((cov - direct_cov).norm() < 1e-9 && (c_flat - direct_cov).norm() < 1e-9);
+        for axis in [Vector3::x(), Vector3::new(0.3, -0.5, 0.8).normalize()] {
+            let (lo, hi) = set.span(&axis);
+            let (flo, fhi) = span_of(&flat, &axis);
+            assert!(
+                (lo - flo).abs() < 1e-12 && (hi - fhi).abs() < 1e-12,
+                "{lo} {flo} {hi} {fhi}"
+            );
+        }
+    }
+
+    #[test]
+    fn placed_triangles_list_every_copy() {
+        let mut part = MeshPart::new(vec!["p".into()], vec![0]);
+        part.copies_mm = vec![[1.0, 0.0, 0.0], [0.0, 2.0, 0.0]];
+        let m = Model3 {
+            positions: vec![[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
+            triangles: vec![[0, 1, 2]],
+            parts: vec![part],
+            mm_per_unit: 1.0,
+            warnings: vec![],
+        };
+        assert_eq!(m.placed_triangle_count(), 3);
+        let placed: Vec<[[f64; 3]; 3]> = m.placed_triangles().collect();
+        assert_eq!(
+            placed[2],
+            [[0.0, 2.0, 0.0], [1.0, 2.0, 0.0], [0.0, 3.0, 0.0]]
+        );
+        let (lo, hi) = m.span(&Vector3::y());
+        assert_eq!((lo, hi), (0.0, 3.0));
+    }
+}

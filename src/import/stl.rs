@@ -102,3 +102,50 @@ fn triangles_of<R: std::io::Read + std::io::Seek>(source: &mut R, path: &Path) -
     ));
     Ok(out)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Two triangles sharing an edge, as binary STL bytes.
+    fn binary() -> Vec<u8> {
+        let tris = [
+            [[0.0f32, 0.0, 0.0], [10.0, 0.0, 0.0], [0.0, 10.0, 0.0]],
+            [[10.0, 0.0, 0.0], [10.0, 10.0, 0.0], [0.0, 10.0, 0.0]],
+        ];
+        let mut b = vec![0u8; 80];
+        b.extend(2u32.to_le_bytes());
+        for t in tris {
+            b.extend([0u8; 12]);
+            for v in t.iter().flatten() {
+                b.extend(v.to_le_bytes());
+            }
+            b.extend([0u8; 2]);
+        }
+        b
+    }
+
+    #[test]
+    fn a_file_read_as_it_is_parsed_is_the_bytes_read_whole() {
+        let dir = std::env::temp_dir().join(format!("heft-stl-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let ascii = b"solid s\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid s\n".to_vec();
+        for (name, bytes) in [("b.stl", binary()), ("a.stl", ascii)] {
+            let path = dir.join(name);
+            std::fs::write(&path, &bytes).unwrap();
+            let streamed = read_file(&path, bytes.len() as u64).unwrap();
+            assert_eq!(streamed, read(&bytes, &path).unwrap(), "{name}");
+        }
+        // The shared corners are one position each.
+        let m = read(&binary(), Path::new("b.stl")).unwrap();
+        assert_eq!((m.positions.len(), m.triangles.len()), (4, 2));
+        let short = dir.join("short.stl");
+        std::fs::write(&short, [0u8; 40]).unwrap();
+        let e = read_file(&short, 40).unwrap_err().to_string();
+        assert!(
+            e.contains("40 bytes, shorter than its 84-byte header"),
+            "{e}"
+        );
+        std::fs::remove_dir_all(&dir).ok();
+    }
+}
