@@ -28,11 +28,17 @@ impl Model3 {
         let meta = std::fs::metadata(path)
             .map_err(|e| Error::bad_file(path, format!("cannot read: {e}")))?;
         too_large(path, meta.len())?;
-        if extension(path) == "stl" {
-            // Read as it is parsed: a binary STL's triangles are not held
+        match extension(path).as_str() {
+            // Read as they are parsed: a scan's triangles are not held
             // twice, as bytes and as corners.
-            let model = super::stl::read_file(path, meta.len())?;
-            return Self::finish(model, ModelUnits::Mm, path, units);
+            "stl" => {
+                let model = super::stl::read_file(path, meta.len())?;
+                return Self::finish(model, ModelUnits::Mm, path, units);
+            }
+            "obj" => {
+                return Self::finish(super::obj::read_file(path)?, ModelUnits::Mm, path, units)
+            }
+            _ => {}
         }
         let bytes =
             std::fs::read(path).map_err(|e| Error::bad_file(path, format!("cannot read: {e}")))?;
