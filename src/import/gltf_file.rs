@@ -266,16 +266,18 @@ impl Placed {
                 out.triangles.push([t[0] + base, t[1] + base, t[2] + base]);
             }
         }
+        let triangles = (first..out.triangles.len()).collect();
+        out.parts.push(MeshPart::new(key.2.clone(), triangles));
+        let vertices = out.positions.len() - first_vertex;
+        let part = out.parts.len() - 1;
         self.parts.insert(
-            (key.0, key.1, key.2.clone()),
+            key,
             Instance {
-                part: out.parts.len(),
+                part,
                 translation,
-                vertices: out.positions.len() - first_vertex,
+                vertices,
             },
         );
-        out.parts
-            .push(MeshPart::new(key.2, (first..out.triangles.len()).collect()));
         Ok(())
     }
 

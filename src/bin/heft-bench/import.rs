@@ -141,6 +141,31 @@ fn measure(path: &std::path::Path) -> anyhow::Result<Measured> {
     })
 }
 
+/// The comma-separated counts of `list`, each in `range`, else an error
+/// naming `flag` and what the counts are (`what`).
+fn counts_in(
+    list: &str,
+    flag: &str,
+    what: &str,
+    range: std::ops::RangeInclusive<usize>,
+) -> anyhow::Result<Vec<usize>> {
+    list.split(',')
+        .map(|s| {
+            s.trim()
+                .parse::<usize>()
+                .ok()
+                .filter(|n| range.contains(n))
+                .ok_or_else(|| {
+                    anyhow::anyhow!(
+                        "{flag} {s:?}: expected {what} from {} to {}",
+                        range.start(),
+                        range.end()
+                    )
+                })
+        })
+        .collect()
+}
+
 /// The least-squares slope of `ln y` over `ln x`.
 fn slope(points: &[(f64, f64)]) -> f64 {
     let n = points.len() as f64;
@@ -162,16 +187,7 @@ fn median_of(path: &std::path::Path, runs: usize) -> anyhow::Result<Measured> {
 
 /// `heft-bench import --stacked`: the stacked scenes of DAG sizes `sizes`.
 fn run_stacked(sizes: &str, runs: usize, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
-    let sizes = sizes
-        .split(',')
-        .map(|s| {
-            s.trim()
-                .parse::<usize>()
-                .ok()
-                .filter(|n| (1..=316).contains(n))
-                .ok_or_else(|| anyhow::anyhow!("--stacked {s:?}: expected DAG sizes from 1 to 316"))
-        })
-        .collect::<anyhow::Result<Vec<usize>>>()?;
+    let sizes = counts_in(sizes, "--stacked", "DAG sizes", 1..=316)?;
     let dir = std::env::temp_dir().join(format!("heft-bench-stacked-{}", std::process::id()));
     std::fs::create_dir_all(&dir)?;
     writeln!(
@@ -221,22 +237,12 @@ pub fn run(args: &BenchImportArgs, out: &mut dyn std::io::Write) -> anyhow::Resu
     if let Some(sizes) = &args.stacked {
         return run_stacked(sizes, args.runs, out);
     }
-    let counts = args
-        .triangles
-        .split(',')
-        .map(|s| {
-            s.trim()
-                .parse::<usize>()
-                .ok()
-                .filter(|n| (100..=heft::import::model::MAX_TRIANGLES).contains(n))
-                .ok_or_else(|| {
-                    anyhow::anyhow!(
-                        "--triangles {s:?}: expected counts from 100 to {}",
-                        heft::import::model::MAX_TRIANGLES
-                    )
-                })
-        })
-        .collect::<anyhow::Result<Vec<usize>>>()?;
+    let counts = counts_in(
+        &args.triangles,
+        "--triangles",
+        "counts",
+        100..=heft::import::model::MAX_TRIANGLES,
+    )?;
     let dir = std::env::temp_dir().join(format!("heft-bench-import-{}", std::process::id()));
     std::fs::create_dir_all(&dir)?;
     writeln!(
