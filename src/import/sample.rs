@@ -178,6 +178,24 @@ pub fn to_binary_stl(model: &Model3) -> Vec<u8> {
     out
 }
 
+/// `model` as an OBJ's text: its positions to 0.1 µm, one group per part.
+pub fn to_obj(model: &Model3) -> Vec<u8> {
+    use std::io::Write;
+    let mut out = Vec::with_capacity(40 * model.positions.len() + 30 * model.triangles.len());
+    for [x, y, z] in &model.positions {
+        // Writing to a vector does not fail.
+        let _ = writeln!(out, "v {x:.4} {y:.4} {z:.4}");
+    }
+    for part in &model.parts {
+        let _ = writeln!(out, "g {}", part.names.join("/"));
+        for &t in &part.triangles {
+            let [a, b, c] = model.triangles[t].map(|i| i + 1);
+            let _ = writeln!(out, "f {a} {b} {c}");
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -199,5 +217,19 @@ mod tests {
         });
         let ratio = half.triangles.len() as f64 / holey.triangles.len() as f64;
         assert!((0.48..0.52).contains(&ratio), "{ratio}");
+    }
+
+    #[test]
+    fn the_spoon_written_as_obj_reads_back_as_its_triangles() {
+        let model = spoon(&ScanOptions {
+            triangles: 2_000,
+            ..ScanOptions::default()
+        });
+        let back =
+            Model3::from_bytes(&to_obj(&model), std::path::Path::new("s.obj"), None).unwrap();
+        let stl = Model3::from_bytes(&to_binary_stl(&model), std::path::Path::new("s.stl"), None)
+            .unwrap();
+        assert_eq!(back.triangles.len(), stl.triangles.len());
+        assert_eq!(back.positions.len(), stl.positions.len());
     }
 }

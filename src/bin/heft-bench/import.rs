@@ -1,6 +1,6 @@
 //! `heft-bench import`: times importing generated scans
 //! ([`heft::import::sample::spoon`], written as binary STL) of growing
-//! triangle counts — reading, cleaning, the handle frame and the projected
+//! triangle counts (`--format obj`: as OBJ text) — reading, cleaning, the handle frame and the projected
 //! outline — each in a fresh process of its own (`heft-bench import-one`),
 //! whose peak resident memory it reports, and fits the slope of time and
 //! memory over the counts (`t ∝ n^k`). With `--stacked`, the scenes are
@@ -10,7 +10,7 @@
 use clap::Args;
 use heft::import::from_model::{target_from_model, HandleSpec};
 use heft::import::model::Model3;
-use heft::import::sample::{spoon, to_binary_stl, ScanOptions};
+use heft::import::sample::{spoon, to_binary_stl, to_obj, ScanOptions};
 use heft::import::stacked::stacked_glb;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -24,6 +24,9 @@ pub struct BenchImportArgs {
     /// Fraction of the triangles missing at random (besides the 40 holes).
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub missing: f64,
+    /// The scans' file format: `stl` (binary) or `obj`.
+    #[arg(long, default_value = "stl")]
+    pub format: String,
     /// Instead of scans, stacked instanced scenes: the sizes `n` of their
     /// `n × n` node DAGs (`n²` copies of a sphere), comma-separated.
     #[arg(long)]
@@ -36,7 +39,7 @@ pub struct BenchImportArgs {
 /// Arguments of `heft-bench import-one`.
 #[derive(Debug, Args)]
 pub struct ImportOneArgs {
-    /// The STL to import, its handle centred on the origin along +y with
+    /// The model to import, its handle centred on the origin along +y with
     /// the plate's normal +z.
     pub path: PathBuf,
 }
@@ -234,6 +237,11 @@ pub fn run(args: &BenchImportArgs, out: &mut dyn std::io::Write) -> anyhow::Resu
         "--missing {}: expected a fraction from 0 to 0.95",
         args.missing
     );
+    let write: fn(&Model3) -> Vec<u8> = match args.format.as_str() {
+        "stl" => to_binary_stl,
+        "obj" => to_obj,
+        other => anyhow::bail!("--format {other:?}: expected stl or obj"),
+    };
     if let Some(sizes) = &args.stacked {
         return run_stacked(sizes, args.runs, out);
     }
@@ -247,8 +255,9 @@ pub fn run(args: &BenchImportArgs, out: &mut dyn std::io::Write) -> anyhow::Resu
     std::fs::create_dir_all(&dir)?;
     writeln!(
         out,
-        "heft-bench import: generated spoon scans (40 holes, 1 % flipped, jitter a quarter of the spacing, {:.0} % missing), binary STL, each import in its own process, median of {} run(s); load average {}",
+        "heft-bench import: generated spoon scans (40 holes, 1 % flipped, jitter a quarter of the spacing, {:.0} % missing), {}, each import in its own process, median of {} run(s); load average {}",
         100.0 * args.missing,
+        if args.format == "obj" { "OBJ" } else { "binary STL" },
         args.runs,
         crate::load_average()
     )?;
@@ -266,8 +275,8 @@ pub fn run(args: &BenchImportArgs, out: &mut dyn std::io::Write) -> anyhow::Resu
             missing: args.missing,
             ..ScanOptions::default()
         });
-        let path = dir.join(format!("spoon-{n}.stl"));
-        let bytes = to_binary_stl(&model);
+        let path = dir.join(format!("spoon-{n}.{}", args.format));
+        let bytes = write(&model);
         std::fs::write(&path, &bytes)?;
         let triangles = model.triangles.len();
         drop(model);
