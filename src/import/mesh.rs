@@ -1,5 +1,5 @@
-//! Target models from 3D files: OBJ (a streaming reader of its geometry),
-//! STL binary and ASCII (stl_io), glTF 2.0 `.gltf` and `.glb` (gltf) — into
+//! Target models from 3D files: OBJ and ASCII STL (streaming readers),
+//! binary STL (stl_io), glTF 2.0 `.gltf` and `.glb` (gltf) — into
 //! one triangle soup with named parts, scaled to millimetres.
 //!
 //! ModelUnits: glTF is in metres by its specification; OBJ and STL carry no unit

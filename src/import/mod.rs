@@ -14,4 +14,5 @@ pub mod silhouette;
 mod soup;
 pub mod stacked;
 mod stl;
+mod stl_ascii;
 pub mod templates;

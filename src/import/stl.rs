@@ -1,4 +1,5 @@
-//! STL models (stl_io), binary and ASCII: the whole file is one part.
+//! STL models, binary (stl_io) and ASCII (`super::stl_ascii`): the whole
+//! file is one part.
 //!
 //! # Units
 //! none in the file; millimetres unless `--units` says otherwise.
@@ -12,6 +13,9 @@ use std::path::Path;
 
 /// Bytes at a file's start that tell an ASCII STL from a binary one.
 const SNIFF_BYTES: usize = 4096;
+
+/// Bytes read from an ASCII file at a time.
+const READ_BUFFER_BYTES: usize = 1 << 20;
 
 /// Whether `start` (a file's first bytes) is an ASCII STL's.
 fn looks_ascii(start: &[u8]) -> bool {
@@ -38,24 +42,19 @@ fn binary_count(header: &[u8], len: u64, path: &Path) -> Result<()> {
     check_count(usize::try_from(n).unwrap_or(usize::MAX), path)
 }
 
-/// Reads a binary or ASCII STL as one part named `stl`; the triangles are
-/// counted (the binary header's claim, checked against the file's size, or
-/// the ASCII `endfacet`s) before it is parsed.
+/// Reads a binary or ASCII STL as one part named `stl`; a binary STL's
+/// triangles are counted (its header's claim, checked against the file's
+/// size) before it is parsed, an ASCII STL's as they are parsed.
 pub(super) fn read(bytes: &[u8], path: &Path) -> Result<Model3> {
     if looks_ascii(bytes) {
-        let facets = bytes
-            .windows(8)
-            .filter(|w| w.eq_ignore_ascii_case(b"endfacet"))
-            .count();
-        check_count(facets, path)?;
-    } else {
-        binary_count(bytes, bytes.len() as u64, path)?;
+        return super::stl_ascii::read(&mut &bytes[..], bytes.len() as u64, path);
     }
+    binary_count(bytes, bytes.len() as u64, path)?;
     triangles_of(&mut std::io::Cursor::new(bytes), path)
 }
 
-/// [`read`] of the file at `path`, `len` bytes: a binary STL is parsed as
-/// it is read, never held whole.
+/// [`read`] of the file at `path`, `len` bytes: parsed as it is read,
+/// never held whole.
 pub(super) fn read_file(path: &Path, len: u64) -> Result<Model3> {
     let cannot = |e: std::io::Error| Error::bad_file(path, format!("cannot read: {e}"));
     let mut file = std::fs::File::open(path).map_err(cannot)?;
@@ -65,42 +64,77 @@ pub(super) fn read_file(path: &Path, len: u64) -> Result<Model3> {
         .read_to_end(&mut start)
         .map_err(cannot)?;
     if looks_ascii(&start) {
-        let bytes = std::fs::read(path).map_err(cannot)?;
-        return read(&bytes, path);
+        std::io::Seek::rewind(&mut file).map_err(cannot)?;
+        let mut source = std::io::BufReader::with_capacity(READ_BUFFER_BYTES, file);
+        return super::stl_ascii::read(&mut source, len, path);
     }
     binary_count(&start, len, path)?;
     std::io::Seek::rewind(&mut file).map_err(cannot)?;
     triangles_of(&mut std::io::BufReader::new(file), path)
 }
 
-/// The triangles of the STL `source`, counted already: corners with the
-/// same coordinates (bit for bit) are one position as they are read, the
-/// clean-up welds the rest (`super::soup::clean`).
+/// An STL's triangles as they are read: corners with the same coordinates
+/// (bit for bit) are one position, the clean-up welds the rest
+/// (`super::soup::clean`).
+pub(super) struct Corners {
+    /// The model so far, one part named `stl` once it is made.
+    model: Model3,
+    /// Each position's index, by its coordinates' bits.
+    index: FxHashMap<[u32; 3], u32>,
+}
+
+impl Corners {
+    /// Room for `triangles` triangles.
+    pub(super) fn with_capacity(triangles: usize) -> Self {
+        let mut model = Model3::default();
+        model.triangles.reserve_exact(triangles);
+        Self {
+            model,
+            index: FxHashMap::default(),
+        }
+    }
+
+    /// The triangles so far.
+    pub(super) fn len(&self) -> usize {
+        self.model.triangles.len()
+    }
+
+    /// Adds a triangle of these corners.
+    pub(super) fn push(&mut self, corners: &[[f32; 3]; 3]) {
+        let positions = &mut self.model.positions;
+        let triangle = corners.map(|v| {
+            let next = to_u32(positions.len());
+            *self.index.entry(v.map(f32::to_bits)).or_insert_with(|| {
+                positions.push(v.map(f64::from));
+                next
+            })
+        });
+        self.model.triangles.push(triangle);
+    }
+
+    /// The model: every triangle one part named `stl`.
+    pub(super) fn into_model(mut self) -> Model3 {
+        let all = (0..self.model.triangles.len()).collect();
+        self.model
+            .parts
+            .push(MeshPart::new(vec!["stl".into()], all));
+        self.model
+    }
+}
+
+/// The triangles of the binary STL `source`, counted already.
 fn triangles_of<R: std::io::Read + std::io::Seek>(source: &mut R, path: &Path) -> Result<Model3> {
     let reader = stl_io::create_stl_reader(source)
         .map_err(|e| Error::bad_file(path, format!("not a valid STL: {e}")))?;
-    let mut out = Model3::default();
-    let mut index: FxHashMap<[u32; 3], u32> = FxHashMap::default();
+    let mut corners = Corners::with_capacity(0);
     for (k, triangle) in reader.enumerate() {
         let triangle = triangle
             .map_err(|e| Error::bad_file(path, format!("not a valid STL (facet {k}): {e}")))?;
-        let corners = triangle.vertices.map(|v| {
-            let next = to_u32(out.positions.len());
-            *index
-                .entry([0, 1, 2].map(|i| v[i].to_bits()))
-                .or_insert_with(|| {
-                    out.positions.push([0, 1, 2].map(|i| f64::from(v[i])));
-                    next
-                })
-        });
-        out.triangles.push(corners);
+        corners.push(&triangle.vertices.map(|v| [v[0], v[1], v[2]]));
     }
-    check_count(out.triangles.len(), path)?;
-    out.parts.push(MeshPart::new(
-        vec!["stl".into()],
-        (0..out.triangles.len()).collect(),
-    ));
-    Ok(out)
+    let model = corners.into_model();
+    check_count(model.triangles.len(), path)?;
+    Ok(model)
 }
 
 #[cfg(test)]
