@@ -178,6 +178,30 @@ pub fn to_binary_stl(model: &Model3) -> Vec<u8> {
     out
 }
 
+/// `model` as an ASCII STL: one solid, each facet's normal zero, its
+/// corners in single precision in their shortest exact decimals (as the
+/// binary STL's).
+pub fn to_ascii_stl(model: &Model3) -> Vec<u8> {
+    use std::io::Write;
+    let mut out = Vec::with_capacity(16 + 160 * model.triangles.len());
+    // Writing to a vector does not fail.
+    let _ = writeln!(out, "solid spoon");
+    for t in &model.triangles {
+        let _ = writeln!(out, "facet normal 0 0 0\n outer loop");
+        for &i in t {
+            #[expect(
+                clippy::cast_possible_truncation,
+                reason = "STL stores single-precision coordinates"
+            )]
+            let [x, y, z] = model.positions[i as usize].map(|v| v as f32);
+            let _ = writeln!(out, "  vertex {x} {y} {z}");
+        }
+        let _ = writeln!(out, " endloop\nendfacet");
+    }
+    let _ = writeln!(out, "endsolid spoon");
+    out
+}
+
 /// `model` as an OBJ's text: its positions to 0.1 µm, one group per part.
 pub fn to_obj(model: &Model3) -> Vec<u8> {
     use std::io::Write;
@@ -231,5 +255,18 @@ mod tests {
             .unwrap();
         assert_eq!(back.triangles.len(), stl.triangles.len());
         assert_eq!(back.positions.len(), stl.positions.len());
+    }
+
+    #[test]
+    fn the_spoon_written_as_ascii_stl_reads_back_as_its_binary_stl() {
+        let model = spoon(&ScanOptions {
+            triangles: 2_000,
+            ..ScanOptions::default()
+        });
+        let name = std::path::Path::new("s.stl");
+        let ascii = Model3::from_bytes(&to_ascii_stl(&model), name, None).unwrap();
+        let binary = Model3::from_bytes(&to_binary_stl(&model), name, None).unwrap();
+        assert_eq!(ascii.triangles, binary.triangles);
+        assert_eq!(ascii.positions, binary.positions);
     }
 }

@@ -1,6 +1,6 @@
 //! `heft-bench import`: times importing generated scans
 //! ([`heft::import::sample::spoon`], written as binary STL) of growing
-//! triangle counts (`--format obj`: as OBJ text) — reading, cleaning, the handle frame and the projected
+//! triangle counts (`--format obj`: as OBJ text, `stl-ascii`: as ASCII STL) — reading, cleaning, the handle frame and the projected
 //! outline — each in a fresh process of its own (`heft-bench import-one`),
 //! whose peak resident memory it reports, and fits the slope of time and
 //! memory over the counts (`t ∝ n^k`). With `--stacked`, the scenes are
@@ -10,7 +10,7 @@
 use clap::Args;
 use heft::import::from_model::{target_from_model, HandleSpec};
 use heft::import::model::Model3;
-use heft::import::sample::{spoon, to_binary_stl, to_obj, ScanOptions};
+use heft::import::sample::{spoon, to_ascii_stl, to_binary_stl, to_obj, ScanOptions};
 use heft::import::stacked::stacked_glb;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -24,7 +24,7 @@ pub struct BenchImportArgs {
     /// Fraction of the triangles missing at random (besides the 40 holes).
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub missing: f64,
-    /// The scans' file format: `stl` (binary) or `obj`.
+    /// The scans' file format: `stl` (binary), `stl-ascii` or `obj`.
     #[arg(long, default_value = "stl")]
     pub format: String,
     /// Instead of scans, stacked instanced scenes: the sizes `n` of their
@@ -237,10 +237,11 @@ pub fn run(args: &BenchImportArgs, out: &mut dyn std::io::Write) -> anyhow::Resu
         "--missing {}: expected a fraction from 0 to 0.95",
         args.missing
     );
-    let write: fn(&Model3) -> Vec<u8> = match args.format.as_str() {
-        "stl" => to_binary_stl,
-        "obj" => to_obj,
-        other => anyhow::bail!("--format {other:?}: expected stl or obj"),
+    let (write, extension, title): (fn(&Model3) -> Vec<u8>, _, _) = match args.format.as_str() {
+        "stl" => (to_binary_stl, "stl", "binary STL"),
+        "stl-ascii" => (to_ascii_stl, "stl", "ASCII STL"),
+        "obj" => (to_obj, "obj", "OBJ"),
+        other => anyhow::bail!("--format {other:?}: expected stl, stl-ascii or obj"),
     };
     if let Some(sizes) = &args.stacked {
         return run_stacked(sizes, args.runs, out);
@@ -257,7 +258,7 @@ pub fn run(args: &BenchImportArgs, out: &mut dyn std::io::Write) -> anyhow::Resu
         out,
         "heft-bench import: generated spoon scans (40 holes, 1 % flipped, jitter a quarter of the spacing, {:.0} % missing), {}, each import in its own process, median of {} run(s); load average {}",
         100.0 * args.missing,
-        if args.format == "obj" { "OBJ" } else { "binary STL" },
+        title,
         args.runs,
         crate::load_average()
     )?;
@@ -275,7 +276,7 @@ pub fn run(args: &BenchImportArgs, out: &mut dyn std::io::Write) -> anyhow::Resu
             missing: args.missing,
             ..ScanOptions::default()
         });
-        let path = dir.join(format!("spoon-{n}.{}", args.format));
+        let path = dir.join(format!("spoon-{n}.{extension}"));
         let bytes = write(&model);
         std::fs::write(&path, &bytes)?;
         let triangles = model.triangles.len();
