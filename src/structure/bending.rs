@@ -1,6 +1,7 @@
 //! The plate's bending system on Morley triangles ([`super::morley`]):
-//! stiffness `K`, consistent mass `M` and the out-of-plane load `f` over
-//! the free degrees of freedom (`w` at the vertices, `∂w/∂n` at the edges'
+//! stiffness `K` ([`Bending`]), and consistent mass `M` and the
+//! out-of-plane load `f` ([`Inertia`], apart, so that they are integrated
+//! while `K` is factorized) over the free degrees of freedom (`w` at the vertices, `∂w/∂n` at the edges'
 //! midpoints; those over the handle fixed). The plate's mass and a sealed
 //! ball's are integrated over the triangles (Dunavant's rule), a rim's
 //! ball along the rim's edges (Gauss–Legendre).
@@ -11,12 +12,12 @@
 use super::loads::Loading;
 use super::mesh::PlateMesh;
 use super::morley::{at, MorleyTriangle, GAUSS3, TRIANGLE_RULE};
-use super::system::{Assembly, Pattern, SymmetricMatrix};
+use super::system::{Assembly, ElementSlots, Pattern, SymmetricMatrix};
 use crate::error::{Error, Result};
 use heft_formats::Point;
 use nalgebra::{SMatrix, SVector};
 
-/// The assembled bending system.
+/// The assembled bending stiffness.
 pub(crate) struct Bending {
     /// Per vertex, then per edge: the free degree of freedom, if free.
     pub dof: Vec<Option<usize>>,
@@ -26,27 +27,34 @@ pub(crate) struct Bending {
     pub elements: Vec<(MorleyTriangle, [Option<usize>; 6])>,
     /// Stiffness, N/mm.
     pub stiffness: SymmetricMatrix,
+    /// The elimination order of the free degrees of freedom
+    /// ([`super::ordering`]).
+    pub order: Vec<usize>,
+    /// The sparsity of the stiffness (the mass's too) and where each
+    /// element's entries are stored.
+    pattern: Pattern,
+    slots: ElementSlots,
+}
+
+/// The inertia of the bending system under a swing: the consistent mass
+/// and the out-of-plane load, on the stiffness's pattern.
+pub(crate) struct Inertia {
     /// Consistent mass, t.
     pub mass: SymmetricMatrix,
     /// Load, N.
     pub load: Vec<f64>,
-    /// The elimination order of the free degrees of freedom
-    /// ([`super::ordering`]).
-    pub order: Vec<usize>,
 }
 
 impl Bending {
-    /// The system of `mesh` under `loading`: flexural rigidity
-    /// `rigidity` (N·mm), Poisson's ratio `nu`, acceleration out of the
-    /// plane `acceleration(p)` (mm/s²); the free vertices' `ranks` of
-    /// [`super::ordering::vertex_ranks`] order the unknowns.
+    /// The stiffness of `mesh` held as `loading` holds it: flexural
+    /// rigidity `rigidity` (N·mm), Poisson's ratio `nu`; the free vertices'
+    /// `ranks` of [`super::ordering::vertex_ranks`] order the unknowns.
     pub fn assemble(
         mesh: &PlateMesh,
         loading: &Loading,
         ranks: &[Option<usize>],
         rigidity: f64,
         nu: f64,
-        acceleration: impl Fn(Point) -> f64,
     ) -> Result<Self> {
         let nv = mesh.vertices.len();
         let mut n = 0usize;
@@ -92,8 +100,6 @@ impl Bending {
             .collect();
         let (pattern, slots) = Pattern::with_slots(n, &element_dofs);
         let mut k_asm = Assembly::new(&pattern);
-        let mut m_asm = Assembly::new(&pattern);
-        let mut load = vec![0.0; n];
         let mut elements = Vec::with_capacity(mesh.triangles.len());
         for (k, &dofs) in element_dofs.iter().enumerate() {
             let corners = mesh.corners(k);
@@ -102,26 +108,46 @@ impl Bending {
                 || Error::Internal(format!("structure: triangle {k} of the mesh is degenerate")),
             )?;
             let ke = el.stiffness(rigidity * loading.section(k).0, nu);
-            let slots = slots.of(k);
-            k_asm.add_at(slots, |i, j| ke[(i, j)]);
-            let (me, fe) = mass_and_load(&el, k, &corners, &edges, loading, &acceleration);
-            m_asm.add_at(slots, |i, j| me[(i, j)]);
+            k_asm.add_at(slots.of(k), |i, j| ke[(i, j)]);
+            elements.push((el, dofs));
+        }
+        let stiffness = k_asm.finish();
+        Ok(Self {
+            dof,
+            n,
+            elements,
+            stiffness,
+            order,
+            pattern,
+            slots,
+        })
+    }
+
+    /// The consistent mass and the load of `mesh` under `loading` at the
+    /// acceleration out of the plane `acceleration(p)` (mm/s²).
+    pub fn inertia(
+        &self,
+        mesh: &PlateMesh,
+        loading: &Loading,
+        acceleration: impl Fn(Point) -> f64,
+    ) -> Inertia {
+        let mut m_asm = Assembly::new(&self.pattern);
+        let mut load = vec![0.0; self.n];
+        for (k, (el, dofs)) in self.elements.iter().enumerate() {
+            let corners = mesh.corners(k);
+            let edges = mesh.triangle_edges[k];
+            let (me, fe) = mass_and_load(el, k, &corners, &edges, loading, &acceleration);
+            m_asm.add_at(self.slots.of(k), |i, j| me[(i, j)]);
             for i in 0..6 {
                 if let Some(d) = dofs[i] {
                     load[d] += fe[i];
                 }
             }
-            elements.push((el, dofs));
         }
-        Ok(Self {
-            dof,
-            n,
-            elements,
-            stiffness: k_asm.finish(),
+        Inertia {
             mass: m_asm.finish(),
             load,
-            order,
-        })
+        }
     }
 
     /// The curvatures `(w_xx, w_yy, 2 w_xy)` of triangle `k` under the

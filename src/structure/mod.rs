@@ -56,7 +56,7 @@ pub(crate) mod system;
 
 use crate::error::{Error, Field, Result};
 use crate::material::Mechanics;
-use bending::Bending;
+use bending::{Bending, Inertia};
 use heft_formats::{Part, Point};
 use loads::Loading;
 use membrane::Membrane;
@@ -243,16 +243,18 @@ pub struct Analysis {
 pub struct StructureTimings {
     /// Meshing the plate.
     pub mesh: Duration,
-    /// Loads, supports and the element matrices of the bending system (the
-    /// plane-stress system is assembled, factorized and solved beside it,
-    /// on another thread).
+    /// Loads, supports and the element stiffnesses of the bending system
+    /// (the plane-stress system is assembled, factorized and solved beside
+    /// it, on another thread).
     pub assemble: Duration,
-    /// Factorizing the bending stiffness matrix.
+    /// Factorizing the bending stiffness matrix (its mass and load are
+    /// integrated beside it, on another thread).
     pub factor: Duration,
     /// Solving for the deflection.
     pub solve: Duration,
-    /// Stresses and their averages (the first mode is found beside them,
-    /// on another thread).
+    /// The surface stresses and their average (the first mode is found
+    /// beside them, on another thread; the in-plane stress's average beside
+    /// the bending system, on the plane-stress system's thread).
     pub stress: Duration,
     /// The first natural frequency.
     pub modes: Duration,
@@ -302,11 +304,13 @@ pub fn analyse_mesh(
     let ranks = ordering::vertex_ranks(&mesh, &loading.held);
     let Solved {
         bending,
+        inertia,
         mut bending_factor,
         w,
         laps,
         membrane,
         uv,
+        in_plane_stress_mpa,
     } = solve_systems(&mesh, &loading, &ranks, options, [rigidity, nu, t], &plane)?;
     [timings.assemble, timings.factor, timings.solve] = laps;
 
@@ -314,34 +318,28 @@ pub fn analyse_mesh(
     let deflection_mm: Vec<f64> = (0..mesh.vertices.len())
         .map(|v| bending.dof[v].map_or(0.0, |d| w[d]))
         .collect();
-    // The first mode (its own thread) beside the stresses, from the
-    // strains at the faces (a cavity's shells included: the strain is the
-    // plate's, the section smaller).
+    // The first mode (its own thread) beside the surface stresses and
+    // their average, from the strains at the faces (a cavity's shells
+    // included: the strain is the plate's, the section smaller).
     let (stresses, mode) = std::thread::scope(|s| {
         let mode = s.spawn(|| {
             let clock = Instant::now();
-            let f = first_frequency_hz(&mesh, &bending, &mut bending_factor, &w);
+            let f = first_frequency_hz(&mesh, &bending, &inertia.mass, &mut bending_factor, &w);
             (f, clock.elapsed())
         });
         let clock = Instant::now();
-        let (stress_mpa, membrane_mpa): (Vec<f64>, Vec<f64>) = (0..nt)
+        let stress_mpa: Vec<f64> = (0..nt)
             .map(|k| {
                 let sb = plane * bending.curvatures(k, &w) * (t / 2.0);
                 let sm = plane * membrane.strain(k, &uv);
-                (principal(sm + sb).max(principal(sm - sb)), principal(sm))
+                principal(sm + sb).max(principal(sm - sb))
             })
-            .unzip();
+            .collect();
         let averaged_stress_mpa = averaged(&mesh, &stress_mpa, t);
-        let in_plane_stress_mpa = argmax(&averaged(&mesh, &membrane_mpa, t)).1;
-        let stresses = (
-            stress_mpa,
-            averaged_stress_mpa,
-            in_plane_stress_mpa,
-            clock.elapsed(),
-        );
+        let stresses = (stress_mpa, averaged_stress_mpa, clock.elapsed());
         (stresses, mode.join())
     });
-    let (stress_mpa, averaged_stress_mpa, in_plane_stress_mpa, stress_time) = stresses;
+    let (stress_mpa, averaged_stress_mpa, stress_time) = stresses;
     let (first_frequency_hz, modes_time) =
         mode.map_err(|_| Error::Internal("structure: the first mode's thread panicked".into()))?;
     let first_frequency_hz = first_frequency_hz?;
@@ -383,12 +381,15 @@ pub fn analyse_mesh(
 /// Both systems assembled, factorized and solved.
 struct Solved {
     bending: Bending,
+    inertia: Inertia,
     bending_factor: system::Factor,
     w: Vec<f64>,
     /// The bending system's assembly, factorization and solve.
     laps: [Duration; 3],
     membrane: Membrane,
     uv: Vec<f64>,
+    /// The largest in-plane stress averaged over the thickness's disc, MPa.
+    in_plane_stress_mpa: f64,
 }
 
 /// Assembles, factorizes and solves the bending and plane-stress systems
@@ -402,29 +403,11 @@ fn solve_systems(
     plane: &Matrix3<f64>,
 ) -> Result<Solved> {
     let load = options.load;
-    // The two systems are independent until the stresses: the bending one
-    // (the larger) on a thread of its own, the plane-stress one beside it.
+    // The two systems are independent until the surface stresses: the
+    // plane-stress one, and the average of its stress, on a thread of its
+    // own beside the bending one (the larger).
     let (bent, stretched) = std::thread::scope(|s| {
-        let bent = s.spawn(|| -> Result<_> {
-            let mut clock = Instant::now();
-            let mut lap = || {
-                let d = clock.elapsed();
-                clock = Instant::now();
-                d
-            };
-            let bending = Bending::assemble(mesh, loading, ranks, rigidity, nu, |p| {
-                load.alpha_rad_per_s2 * p[1] + load.gravity_mm_per_s2
-            })?;
-            let assembled = lap();
-            let mut factor = bending
-                .stiffness
-                .factor(Some(bending.order.clone()))
-                .map_err(|b| not_held("bending", b))?;
-            let factored = lap();
-            let w = factor.solve(&bending.load);
-            Ok((bending, factor, w, [assembled, factored, lap()]))
-        });
-        let stretched = (|| -> Result<_> {
+        let stretched = s.spawn(|| -> Result<_> {
             let membrane = Membrane::assemble(mesh, loading, ranks, plane, t, |p| {
                 load.omega_rad_per_s.powi(2) * p[1]
             });
@@ -433,20 +416,55 @@ fn solve_systems(
                 .factor(Some(membrane.order.clone()))
                 .map_err(|b| not_held("plane stress", b))?;
             let uv = factor.solve(&membrane.load);
-            Ok((membrane, uv))
+            let membrane_mpa: Vec<f64> = (0..mesh.triangles.len())
+                .map(|k| principal(plane * membrane.strain(k, &uv)))
+                .collect();
+            let in_plane_stress_mpa = argmax(&averaged(mesh, &membrane_mpa, t)).1;
+            Ok((membrane, uv, in_plane_stress_mpa))
+        });
+        let bent = (|| -> Result<_> {
+            let mut clock = Instant::now();
+            let mut lap = || {
+                let d = clock.elapsed();
+                clock = Instant::now();
+                d
+            };
+            let bending = Bending::assemble(mesh, loading, ranks, rigidity, nu)?;
+            let assembled = lap();
+            // The mass and the load are integrated while the stiffness is
+            // factorized.
+            let (factor, inertia) = std::thread::scope(|s| {
+                let inertia = s.spawn(|| {
+                    bending.inertia(mesh, loading, |p| {
+                        load.alpha_rad_per_s2 * p[1] + load.gravity_mm_per_s2
+                    })
+                });
+                let factor = bending.stiffness.factor(Some(bending.order.clone()));
+                (factor, inertia.join())
+            });
+            let inertia = inertia.map_err(|_| {
+                Error::Internal("structure: the bending inertia's thread panicked".into())
+            })?;
+            let mut factor = factor.map_err(|b| not_held("bending", b))?;
+            let factored = lap();
+            let w = factor.solve(&inertia.load);
+            Ok((bending, inertia, factor, w, [assembled, factored, lap()]))
         })();
-        (bent.join(), stretched)
+        (bent, stretched.join())
     });
-    let (bending, bending_factor, w, laps) = bent
-        .map_err(|_| Error::Internal("structure: the bending system's thread panicked".into()))??;
-    let (membrane, uv) = stretched?;
+    let (bending, inertia, bending_factor, w, laps) = bent?;
+    let (membrane, uv, in_plane_stress_mpa) = stretched.map_err(|_| {
+        Error::Internal("structure: the plane-stress system's thread panicked".into())
+    })??;
     Ok(Solved {
         bending,
+        inertia,
         bending_factor,
         w,
         laps,
         membrane,
         uv,
+        in_plane_stress_mpa,
     })
 }
 
@@ -469,6 +487,7 @@ fn not_held(what: &str, bad: usize) -> Error {
 fn first_frequency_hz(
     mesh: &PlateMesh,
     bending: &Bending,
+    mass: &system::SymmetricMatrix,
     factor: &mut system::Factor,
     w: &[f64],
 ) -> Result<f64> {
@@ -488,13 +507,11 @@ fn first_frequency_hz(
         starts[0] = w.to_vec();
     }
     let (lambda, _) =
-        modes::lowest(factor, &bending.mass, starts).map_err(|(iterations, change)| {
-            Error::Solver {
-                stage: "structure (first mode)".into(),
-                iterations,
-                cost: change,
-                reason: "subspace iteration did not converge".into(),
-            }
+        modes::lowest(factor, mass, starts).map_err(|(iterations, change)| Error::Solver {
+            stage: "structure (first mode)".into(),
+            iterations,
+            cost: change,
+            reason: "subspace iteration did not converge".into(),
         })?;
     Ok(lambda.max(0.0).sqrt() / std::f64::consts::TAU)
 }

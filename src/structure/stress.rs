@@ -9,7 +9,7 @@
 
 use super::mesh::PlateMesh;
 use crate::geometry::buckets::Buckets;
-use crate::num::to_usize;
+use crate::num::{to_i64, to_usize};
 use heft_formats::Point;
 use nalgebra::SVector;
 
@@ -38,10 +38,14 @@ const AVERAGE_REFINE_SHARE: f64 = 0.5;
 /// Most grid cells of [`Samples`] per sample (the grid's cells grow past
 /// the averaging radius when the samples are fewer).
 const CELLS_PER_SAMPLE: usize = 4;
+/// Cells of [`Samples`] across the averaging radius, at most: a disc's
+/// `(2·2 + 1)²` cells hold 6.25 r² of samples, against 9 r² in the 3 × 3
+/// cells of radius-wide ones, for its π r².
+const CELLS_PER_RADIUS: f64 = 2.0;
 
 /// Samples of a field constant on each triangle, on a row-major grid of
-/// square cells at least the averaging radius wide: the samples sorted by
-/// cell, so a disc's samples lie in three runs of three cells each.
+/// square cells: the samples sorted by cell, so a disc's samples lie in
+/// one run of cells per row it crosses.
 struct Samples {
     /// Positions, mm, by cell.
     x: Vec<f64>,
@@ -50,10 +54,12 @@ struct Samples {
     area: Vec<f64>,
     weighted: Vec<f64>,
     radius_mm: f64,
-    /// The grid: lower corner, cell size, cells per row and rows; `start`
+    /// The grid: lower corner, cell size, the cells a disc reaches on
+    /// each side of its centre's, cells per row and rows; `start`
     /// (#cells + 1) indexes the sorted samples of each cell.
     origin: Point,
     cell_mm: f64,
+    span: usize,
     nx: usize,
     ny: usize,
     start: Vec<usize>,
@@ -105,7 +111,7 @@ impl Samples {
             (lo, hi) = ([0.0; 2], [0.0; 2]);
         }
         let most = CELLS_PER_SAMPLE * points.len() + 1;
-        let mut cell_mm = radius_mm.max(1e-9);
+        let mut cell_mm = (radius_mm / CELLS_PER_RADIUS).max(1e-9);
         let cells = |axis: usize, size: f64| to_usize(((hi[axis] - lo[axis]) / size).floor()) + 1;
         while cells(0, cell_mm).saturating_mul(cells(1, cell_mm)) > most {
             cell_mm *= 2.0;
@@ -145,6 +151,7 @@ impl Samples {
             radius_mm,
             origin: lo,
             cell_mm,
+            span: to_usize((radius_mm / cell_mm).ceil()).max(1),
             nx,
             ny,
             start,
@@ -155,25 +162,38 @@ impl Samples {
     fn mean_about(&self, c: Point) -> Option<f64> {
         let r2 = self.radius_mm * self.radius_mm;
         let (mut sum, mut area) = (0.0, 0.0);
-        let cell = |v: f64, o: f64, n: usize| {
-            let k = ((v - o) / self.cell_mm).floor();
-            (k >= -1.0).then(|| to_usize(k)).filter(|&k| k <= n)
+        let span = i64::try_from(self.span).unwrap_or(i64::MAX);
+        // The cells within `span` of the one holding `v`, clipped to the
+        // grid; none when the grid lies beyond them.
+        let cells = |v: f64, o: f64, n: usize| {
+            let k = to_i64(((v - o) / self.cell_mm).floor());
+            let last = i64::try_from(n).unwrap_or(i64::MAX) - 1;
+            let (lo, hi) = (
+                k.saturating_sub(span).max(0),
+                k.saturating_add(span).min(last),
+            );
+            let index = |i: i64| usize::try_from(i).unwrap_or(0);
+            (lo <= hi).then(|| (index(lo), index(hi)))
         };
-        let (Some(i), Some(j)) = (
-            cell(c[0], self.origin[0], self.nx),
-            cell(c[1], self.origin[1], self.ny),
+        let (Some((i0, i1)), Some((j0, j1))) = (
+            cells(c[0], self.origin[0], self.nx),
+            cells(c[1], self.origin[1], self.ny),
         ) else {
             return None;
         };
-        let (i0, i1) = (i.saturating_sub(1), (i + 1).min(self.nx - 1));
-        for row in j.saturating_sub(1)..=(j + 1).min(self.ny - 1) {
+        for row in j0..=j1 {
             let run = self.start[row * self.nx + i0]..self.start[row * self.nx + i1 + 1];
-            for f in run {
-                let (dx, dy) = (self.x[f] - c[0], self.y[f] - c[1]);
-                if dx * dx + dy * dy <= r2 {
-                    sum += self.weighted[f];
-                    area += self.area[f];
-                }
+            // Branch-free: about half of a run's samples lie in the disc.
+            for (((x, y), w), a) in self.x[run.clone()]
+                .iter()
+                .zip(&self.y[run.clone()])
+                .zip(&self.weighted[run.clone()])
+                .zip(&self.area[run])
+            {
+                let (dx, dy) = (x - c[0], y - c[1]);
+                let inside = f64::from(u8::from(dx * dx + dy * dy <= r2));
+                sum += inside * w;
+                area += inside * a;
             }
         }
         (area > 0.0).then(|| sum / area)
@@ -208,18 +228,20 @@ pub(crate) fn averaged(mesh: &PlateMesh, value: &[f64], radius_mm: f64) -> Vec<f
             let c = mesh.centroid(k);
             mesh.corners(k)
                 .iter()
-                .map(|p| (p[0] - c[0]).hypot(p[1] - c[1]))
+                .map(|p| (p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2))
                 .fold(0.0, f64::max)
         })
-        .fold(0.0, f64::max);
+        .fold(0.0, f64::max)
+        .sqrt();
     let reach = radius_mm + corner_reach;
+    let reach2 = reach * reach;
     let near_refined = Buckets::new(refined.iter().map(|&k| mesh.centroid(k)), reach.max(1e-9));
     let reached: Vec<usize> = (0..nt)
         .filter(|&j| {
             let p = mesh.centroid(j);
             near_refined.near(p).any(|i| {
                 let q = mesh.centroid(refined[i]);
-                (p[0] - q[0]).hypot(p[1] - q[1]) <= reach
+                (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) <= reach2
             })
         })
         .collect();
