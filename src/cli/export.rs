@@ -142,11 +142,10 @@ pub fn run(args: &ExportArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()
         .check
         .spec(None, None, args.bound.as_deref())?
         .validate()?;
-    let d = Design::load(&args.design)?;
+    let (d, digest) = Design::load_with_digest(&args.design)?;
     let files = check_and_render(&d, &formats, &args.flags, args.bound.as_deref(), None, out)?;
     // Exported into the design's own folder, the files join its manifest.
-    let derived_from = heft::io::manifest::file_digest(&args.design).ok();
-    for p in heft::io::write_set(&args.out, &files, derived_from.as_deref())? {
+    for p in heft::io::write_set(&args.out, &files, Some(&digest))? {
         writeln!(out, "  wrote      {}", p.display())?;
     }
     Ok(())

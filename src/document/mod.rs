@@ -211,6 +211,15 @@ impl Design {
     pub fn load(path: &Path) -> Result<Self> {
         Self::from_json(&crate::io::read_user_file(path, MAX_DESIGN_BYTES)?, path)
     }
+
+    /// [`Design::load`], with the lowercase hex SHA-256 of the very bytes
+    /// read (what a folder's manifest lists for it): the file is read once,
+    /// so the digest is of the design loaded even if the file changes.
+    pub fn load_with_digest(path: &Path) -> Result<(Self, String)> {
+        let text = crate::io::read_user_file(path, MAX_DESIGN_BYTES)?;
+        let digest = crate::io::manifest::digest_hex(text.as_bytes());
+        Ok((Self::from_json(&text, path)?, digest))
+    }
 }
 
 /// Regroups a version 1 design (one flat object) into version 2's
