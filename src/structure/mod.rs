@@ -305,7 +305,7 @@ pub fn analyse_mesh(
     let Solved {
         bending,
         inertia,
-        mut bending_factor,
+        bending_factor,
         w,
         laps,
         membrane,
@@ -324,7 +324,7 @@ pub fn analyse_mesh(
     let (stresses, mode) = std::thread::scope(|s| {
         let mode = s.spawn(|| {
             let clock = Instant::now();
-            let f = first_frequency_hz(&mesh, &bending, &inertia.mass, &mut bending_factor, &w);
+            let f = first_frequency_hz(&mesh, &bending, &inertia.mass, &bending_factor, &w);
             (f, clock.elapsed())
         });
         let clock = Instant::now();
@@ -488,7 +488,7 @@ fn first_frequency_hz(
     mesh: &PlateMesh,
     bending: &Bending,
     mass: &system::SymmetricMatrix,
-    factor: &mut system::Factor,
+    factor: &system::Factor,
     w: &[f64],
 ) -> Result<f64> {
     let mut starts = [

@@ -22,19 +22,19 @@ pub const TOLERANCE: f64 = 1e-7;
 /// The lowest eigenvalue, 1/s², and the iterations it took; `Err` with
 /// the iterations and the last relative change when it did not converge.
 pub fn lowest(
-    factor: &mut Factor,
+    factor: &Factor,
     mass: &SymmetricMatrix,
     starts: [Vec<f64>; BLOCK],
 ) -> Result<(f64, usize), (usize, f64)> {
     let n = mass.n();
     let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(p, q)| p * q).sum::<f64>();
     // M X, carried from one iteration to the next as M Y q.
-    let mut mx: Vec<Vec<f64>> = starts.iter().map(|v| mass.mul(v)).collect();
+    let mut mx: [Vec<f64>; BLOCK] = mass.mul_block(&starts);
     let mut last = f64::NAN;
     let mut change = f64::INFINITY;
     for iteration in 1..=MAX_ITERATIONS {
-        let y: Vec<Vec<f64>> = mx.iter().map(|v| factor.solve(v)).collect();
-        let my: Vec<Vec<f64>> = y.iter().map(|v| mass.mul(v)).collect();
+        let y = factor.solve_block(&mx);
+        let my = mass.mul_block(&y);
         let kr = Matrix3::from_fn(|i, j| dot(&y[i], &mx[j]));
         let mr = Matrix3::from_fn(|i, j| dot(&y[i], &my[j]));
         let kr = (kr + kr.transpose()) * 0.5;
@@ -46,7 +46,7 @@ pub fn lowest(
         let a = l_inv * kr * l_inv.transpose();
         let eig = a.symmetric_eigen();
         // Ritz vectors, ascending eigenvalues: X = Y q, so M X = (M Y) q.
-        let mut order: Vec<usize> = (0..BLOCK).collect();
+        let mut order: [usize; BLOCK] = std::array::from_fn(|k| k);
         order.sort_by(|&i, &j| eig.eigenvalues[i].total_cmp(&eig.eigenvalues[j]));
         let q = l_inv.transpose() * eig.eigenvectors;
         let lambda = eig.eigenvalues[order[0]];
@@ -55,15 +55,12 @@ pub fn lowest(
             return Ok((lambda, iteration));
         }
         last = lambda;
-        mx = order
-            .iter()
-            .map(|&k| {
-                let c = q.column(k);
-                (0..n)
-                    .map(|r| my[0][r] * c[0] + my[1][r] * c[1] + my[2][r] * c[2])
-                    .collect()
-            })
-            .collect();
+        mx = order.map(|k| {
+            let c = q.column(k);
+            (0..n)
+                .map(|r| my[0][r] * c[0] + my[1][r] * c[1] + my[2][r] * c[2])
+                .collect()
+        });
     }
     Err((MAX_ITERATIONS, change))
 }

@@ -189,7 +189,28 @@ impl SymmetricMatrix {
         self.upper.n
     }
 
-    /// `A x`.
+    /// `A x` for each of `K` vectors, the matrix read once for all of
+    /// them (each product to the bit what the one-vector product of the
+    /// tests makes).
+    pub fn mul_block<const K: usize>(&self, xs: &[Vec<f64>; K]) -> [Vec<f64>; K] {
+        let a = &self.upper;
+        let mut y: [Vec<f64>; K] = std::array::from_fn(|_| vec![0.0; a.n]);
+        for c in 0..a.n {
+            for j in a.colptr[c]..a.colptr[c + 1] {
+                let (r, v) = (a.rowval[j], a.nzval[j]);
+                for k in 0..K {
+                    y[k][r] += v * xs[k][c];
+                    if r != c {
+                        y[k][c] += v * xs[k][r];
+                    }
+                }
+            }
+        }
+        y
+    }
+
+    /// `A x`, one vector: the oracle of [`SymmetricMatrix::mul_block`].
+    #[cfg(test)]
     pub fn mul(&self, x: &[f64]) -> Vec<f64> {
         let a = &self.upper;
         let mut y = vec![0.0; a.n];
@@ -248,6 +269,51 @@ impl Factor {
         self.f.solve(&mut x);
         x
     }
+
+    /// `A⁻¹ b` for each of `K` right-hand sides, the factor read once for
+    /// all of them: each solution's operations are [`Factor::solve`]'s, in
+    /// its order (forward substitution with `L`, then `D⁻¹` and backward
+    /// substitution with `Lᵀ` in one pass), so the solutions are its to the
+    /// bit. `bs`: `K` vectors of the matrix's order.
+    pub fn solve_block<const K: usize>(&self, bs: &[Vec<f64>; K]) -> [Vec<f64>; K] {
+        let (perm, dinv) = (&self.f.perm, &self.f.Dinv);
+        let l = &self.f.L;
+        let n = dinv.len();
+        // The permuted right-hand sides, interleaved: x[i][k].
+        let mut x: Vec<[f64; K]> = perm
+            .iter()
+            .map(|&p| std::array::from_fn(|k| bs[k][p]))
+            .collect();
+        for i in 0..n {
+            let xi = x[i];
+            let (f, e) = (l.colptr[i], l.colptr[i + 1]);
+            for (&r, &v) in l.rowval[f..e].iter().zip(&l.nzval[f..e]) {
+                for k in 0..K {
+                    x[r][k] -= v * xi[k];
+                }
+            }
+        }
+        for i in (0..n).rev() {
+            let mut s = [0.0; K];
+            let (f, e) = (l.colptr[i], l.colptr[i + 1]);
+            for (&r, &v) in l.rowval[f..e].iter().zip(&l.nzval[f..e]) {
+                for k in 0..K {
+                    s[k] += v * x[r][k];
+                }
+            }
+            for k in 0..K {
+                x[i][k] *= dinv[i];
+                x[i][k] -= s[k];
+            }
+        }
+        let mut out: [Vec<f64>; K] = std::array::from_fn(|_| vec![0.0; n]);
+        for (i, &p) in perm.iter().enumerate() {
+            for k in 0..K {
+                out[k][p] = x[i][k];
+            }
+        }
+        out
+    }
 }
 
 #[cfg(test)]
@@ -275,6 +341,34 @@ mod tests {
         let mut s = Assembly::new(&pattern);
         s.add_at(slots.of(0), |i, j| [[1.0, 2.0], [2.0, 1.0]][i][j]);
         assert!(s.finish().factor(None).is_err());
+    }
+
+    #[test]
+    fn block_products_and_solves_are_the_single_ones_to_the_bit() {
+        // A chain of 40 unknowns with a few long couplings, positive definite.
+        let n = 40;
+        let mut elements: Vec<Vec<Option<usize>>> =
+            (0..n - 1).map(|i| vec![Some(i), Some(i + 1)]).collect();
+        elements.extend((0..n - 7).step_by(5).map(|i| vec![Some(i), Some(i + 7)]));
+        let (pattern, slots) = Pattern::with_slots(n, &elements);
+        let mut a = Assembly::new(&pattern);
+        for (k, e) in elements.iter().enumerate() {
+            let w = 1.0 + 0.1 * k as f64 + 0.01 * e.len() as f64;
+            a.add_at(slots.of(k), |i, j| if i == j { 2.5 * w } else { -w });
+        }
+        let m = a.finish();
+        let xs: [Vec<f64>; 3] = std::array::from_fn(|k| {
+            (0..n)
+                .map(|i| ((i * (k + 2)) as f64 * 0.37).sin())
+                .collect()
+        });
+        let products = m.mul_block(&xs);
+        let mut f = m.factor(None).unwrap();
+        let solved = f.solve_block(&xs);
+        for k in 0..3 {
+            assert_eq!(products[k], m.mul(&xs[k]), "product {k}");
+            assert_eq!(solved[k], f.solve(&xs[k]), "solve {k}");
+        }
     }
 
     #[test]
