@@ -27,9 +27,6 @@ pub(crate) struct Bending {
     pub elements: Vec<(MorleyTriangle, [Option<usize>; 6])>,
     /// Stiffness, N/mm.
     pub stiffness: SymmetricMatrix,
-    /// The elimination order of the free degrees of freedom
-    /// ([`super::ordering`]).
-    pub order: Vec<usize>,
     /// The sparsity of the stiffness (the mass's too) and where each
     /// element's entries are stored.
     pattern: Pattern,
@@ -47,15 +44,10 @@ pub(crate) struct Inertia {
 
 impl Bending {
     /// The stiffness of `mesh` held as `loading` holds it: flexural
-    /// rigidity `rigidity` (N·mm), Poisson's ratio `nu`; the free vertices'
-    /// `ranks` of [`super::ordering::vertex_ranks`] order the unknowns.
-    pub fn assemble(
-        mesh: &PlateMesh,
-        loading: &Loading,
-        ranks: &[Option<usize>],
-        rigidity: f64,
-        nu: f64,
-    ) -> Result<Self> {
+    /// rigidity `rigidity` (N·mm), Poisson's ratio `nu`; the unknowns in
+    /// the order of the vertices, then of the edges (eliminated in
+    /// [`Bending::order`]'s).
+    pub fn assemble(mesh: &PlateMesh, loading: &Loading, rigidity: f64, nu: f64) -> Result<Self> {
         let nv = mesh.vertices.len();
         let mut n = 0usize;
         let mut dof: Vec<Option<usize>> = Vec::with_capacity(nv + mesh.edges.len());
@@ -71,19 +63,6 @@ impl Bending {
         for &[a, b] in &mesh.edges {
             dof.push(post(!(loading.held[a] && loading.held[b])));
         }
-        let mut keys = Vec::with_capacity(n);
-        keys.extend(ranks.iter().flatten().map(|&r| (r, 0u8)));
-        for (e, &[a, b]) in mesh.edges.iter().enumerate() {
-            if dof[nv + e].is_some() {
-                let earlier = match (ranks[a], ranks[b]) {
-                    (Some(i), Some(j)) => i.min(j),
-                    (Some(i), None) | (None, Some(i)) => i,
-                    (None, None) => 0,
-                };
-                keys.push((earlier, 1u8));
-            }
-        }
-        let order = super::ordering::by_key(&keys);
         let element_dofs: Vec<[Option<usize>; 6]> = (0..mesh.triangles.len())
             .map(|k| {
                 let tri = mesh.triangles[k];
@@ -117,10 +96,29 @@ impl Bending {
             n,
             elements,
             stiffness,
-            order,
             pattern,
             slots,
         })
+    }
+
+    /// The elimination order of the free degrees of freedom of `mesh`: the
+    /// free vertices' `ranks` of [`super::ordering::vertex_ranks`], each
+    /// free edge's slope right after the earlier of its two vertices.
+    pub fn order(&self, mesh: &PlateMesh, ranks: &[Option<usize>]) -> Vec<usize> {
+        let nv = mesh.vertices.len();
+        let mut keys = Vec::with_capacity(self.n);
+        keys.extend(ranks.iter().flatten().map(|&r| (r, 0u8)));
+        for (e, &[a, b]) in mesh.edges.iter().enumerate() {
+            if self.dof[nv + e].is_some() {
+                let earlier = match (ranks[a], ranks[b]) {
+                    (Some(i), Some(j)) => i.min(j),
+                    (Some(i), None) | (None, Some(i)) => i,
+                    (None, None) => 0,
+                };
+                keys.push((earlier, 1u8));
+            }
+        }
+        super::ordering::by_key(&keys)
     }
 
     /// The consistent mass and the load of `mesh` under `loading` at the

@@ -21,20 +21,28 @@ pub(crate) struct Membrane {
     pub stiffness: SymmetricMatrix,
     /// Load, N.
     pub load: Vec<f64>,
-    /// The elimination order of the free displacements
-    /// ([`super::ordering`]).
-    pub order: Vec<usize>,
+}
+
+/// The elimination order of the free displacements: each free vertex's
+/// `u` then `v` in the order of the vertices' `ranks` of
+/// [`super::ordering::vertex_ranks`].
+pub(crate) fn order(ranks: &[Option<usize>]) -> Vec<usize> {
+    let keys: Vec<(usize, usize)> = ranks
+        .iter()
+        .flatten()
+        .flat_map(|&r| [(r, 0), (r, 1)])
+        .collect();
+    super::ordering::by_key(&keys)
 }
 
 impl Membrane {
     /// The system of `mesh` under `loading`: plane-stress matrix `plane`
     /// (MPa), thickness `t` (mm), acceleration along `+y`
-    /// `acceleration(p)` (mm/s²); the free vertices' `ranks` of
-    /// [`super::ordering::vertex_ranks`] order the unknowns.
+    /// `acceleration(p)` (mm/s²); the unknowns of each free vertex, `u`
+    /// then `v`, in the order of the vertices (eliminated in [`order`]'s).
     pub fn assemble(
         mesh: &PlateMesh,
         loading: &Loading,
-        ranks: &[Option<usize>],
         plane: &Matrix3<f64>,
         t: f64,
         acceleration: impl Fn(Point) -> f64,
@@ -49,12 +57,6 @@ impl Membrane {
                 }));
             }
         }
-        let keys: Vec<(usize, usize)> = ranks
-            .iter()
-            .flatten()
-            .flat_map(|&r| [(r, 0), (r, 1)])
-            .collect();
-        let order = super::ordering::by_key(&keys);
         let element_dofs: Vec<[Option<usize>; 6]> = mesh
             .triangles
             .iter()
@@ -111,7 +113,6 @@ impl Membrane {
             elements,
             stiffness: k_asm.finish(),
             load,
-            order,
         }
     }
 

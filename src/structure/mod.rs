@@ -243,9 +243,9 @@ pub struct Analysis {
 pub struct StructureTimings {
     /// Meshing the plate.
     pub mesh: Duration,
-    /// Loads, supports and the element stiffnesses of the bending system
-    /// (the plane-stress system is assembled, factorized and solved beside
-    /// it, on another thread).
+    /// The vertices' elimination order and the element stiffnesses of the
+    /// bending system (the plane-stress system is assembled, factorized and
+    /// solved beside it, on another thread: [`StructureTimings::plane_stress`]).
     pub assemble: Duration,
     /// Factorizing the bending stiffness matrix (its mass and load are
     /// integrated beside it, on another thread).
@@ -258,13 +258,19 @@ pub struct StructureTimings {
     pub stress: Duration,
     /// The first natural frequency.
     pub modes: Duration,
+    /// The plane-stress system's thread, beside the bending system's
+    /// assembly, factorization and solve: its assembly, factorization,
+    /// solve and averaged stress.
+    pub plane_stress: Duration,
+    /// The whole analysis (the mesh included when it made it), from its
+    /// start to its result: what the steps above take on two cores.
+    pub wall: Duration,
 }
 
 impl StructureTimings {
-    /// The analysis's time on its critical path: the steps in turn, the
-    /// stresses and the first mode side by side.
+    /// The analysis's wall-clock time ([`StructureTimings::wall`]).
     pub fn total(&self) -> Duration {
-        self.mesh + self.assemble + self.factor + self.solve + self.stress.max(self.modes)
+        self.wall
     }
 }
 
@@ -282,6 +288,7 @@ pub fn analyse(
     let meshing = t.elapsed();
     let mut a = analyse_mesh(part, mechanics, ball_mass_g, options, mesh)?;
     a.timings.mesh = meshing;
+    a.timings.wall += meshing;
     Ok(a)
 }
 
@@ -293,6 +300,7 @@ pub fn analyse_mesh(
     options: &StructureOptions,
     mesh: PlateMesh,
 ) -> Result<Analysis> {
+    let wall = Instant::now();
     let load = options.load;
     let t = part.thickness_mm;
     let (e_mpa, nu) = (mechanics.youngs_modulus_mpa, mechanics.poisson_ratio);
@@ -301,7 +309,6 @@ pub fn analyse_mesh(
     let rigidity = e_mpa * t.powi(3) / (12.0 * (1.0 - nu * nu));
     let plane = Matrix3::new(1.0, nu, 0.0, nu, 1.0, 0.0, 0.0, 0.0, (1.0 - nu) / 2.0)
         * (e_mpa / (1.0 - nu * nu));
-    let ranks = ordering::vertex_ranks(&mesh, &loading.held);
     let Solved {
         bending,
         inertia,
@@ -311,8 +318,13 @@ pub fn analyse_mesh(
         membrane,
         uv,
         in_plane_stress_mpa,
-    } = solve_systems(&mesh, &loading, &ranks, options, [rigidity, nu, t], &plane)?;
-    [timings.assemble, timings.factor, timings.solve] = laps;
+    } = solve_systems(&mesh, &loading, options, [rigidity, nu, t], &plane)?;
+    [
+        timings.assemble,
+        timings.factor,
+        timings.solve,
+        timings.plane_stress,
+    ] = laps;
 
     let nt = mesh.triangles.len();
     let deflection_mm: Vec<f64> = (0..mesh.vertices.len())
@@ -368,6 +380,7 @@ pub fn analyse_mesh(
         first_frequency_hz,
         mesh_triangles: nt,
     };
+    timings.wall = wall.elapsed();
     Ok(Analysis {
         structure,
         mesh,
@@ -384,8 +397,9 @@ struct Solved {
     inertia: Inertia,
     bending_factor: system::Factor,
     w: Vec<f64>,
-    /// The bending system's assembly, factorization and solve.
-    laps: [Duration; 3],
+    /// The bending system's assembly, factorization and solve, and the
+    /// plane-stress system's thread.
+    laps: [Duration; 4],
     membrane: Membrane,
     uv: Vec<f64>,
     /// The largest in-plane stress averaged over the thickness's disc, MPa.
@@ -397,7 +411,6 @@ struct Solved {
 fn solve_systems(
     mesh: &PlateMesh,
     loading: &Loading,
-    ranks: &[Option<usize>],
     options: &StructureOptions,
     [rigidity, nu, t]: [f64; 3],
     plane: &Matrix3<f64>,
@@ -405,22 +418,29 @@ fn solve_systems(
     let load = options.load;
     // The two systems are independent until the surface stresses: the
     // plane-stress one, and the average of its stress, on a thread of its
-    // own beside the bending one (the larger).
+    // own beside the bending one. Both are eliminated in one order of the
+    // vertices (`ordering`), found while the plane-stress system is
+    // assembled and sent to it.
+    let (ranks_sent, ranks_received) = std::sync::mpsc::sync_channel::<Vec<Option<usize>>>(1);
     let (bent, stretched) = std::thread::scope(|s| {
-        let stretched = s.spawn(|| -> Result<_> {
-            let membrane = Membrane::assemble(mesh, loading, ranks, plane, t, |p| {
+        let stretched = s.spawn(move || -> Result<_> {
+            let clock = Instant::now();
+            let membrane = Membrane::assemble(mesh, loading, plane, t, |p| {
                 load.omega_rad_per_s.powi(2) * p[1]
             });
+            let ranks = ranks_received
+                .recv()
+                .map_err(|_| Error::Internal("structure: the vertices' order never came".into()))?;
             let mut factor = membrane
                 .stiffness
-                .factor(Some(membrane.order.clone()))
+                .factor(Some(membrane::order(&ranks)))
                 .map_err(|b| not_held("plane stress", b))?;
             let uv = factor.solve(&membrane.load);
             let membrane_mpa: Vec<f64> = (0..mesh.triangles.len())
                 .map(|k| principal(plane * membrane.strain(k, &uv)))
                 .collect();
             let in_plane_stress_mpa = argmax(&averaged(mesh, &membrane_mpa, t)).1;
-            Ok((membrane, uv, in_plane_stress_mpa))
+            Ok((membrane, uv, in_plane_stress_mpa, clock.elapsed()))
         });
         let bent = (|| -> Result<_> {
             let mut clock = Instant::now();
@@ -429,7 +449,12 @@ fn solve_systems(
                 clock = Instant::now();
                 d
             };
-            let bending = Bending::assemble(mesh, loading, ranks, rigidity, nu)?;
+            let ranks = ordering::vertex_ranks(mesh, &loading.held);
+            // A plane-stress thread that has failed no longer listens: its
+            // error is the one reported.
+            let _ = ranks_sent.send(ranks.clone());
+            let bending = Bending::assemble(mesh, loading, rigidity, nu)?;
+            let order = bending.order(mesh, &ranks);
             let assembled = lap();
             // The mass and the load are integrated while the stiffness is
             // factorized.
@@ -439,7 +464,7 @@ fn solve_systems(
                         load.alpha_rad_per_s2 * p[1] + load.gravity_mm_per_s2
                     })
                 });
-                let factor = bending.stiffness.factor(Some(bending.order.clone()));
+                let factor = bending.stiffness.factor(Some(order));
                 (factor, inertia.join())
             });
             let inertia = inertia.map_err(|_| {
@@ -452,8 +477,8 @@ fn solve_systems(
         })();
         (bent, stretched.join())
     });
-    let (bending, inertia, bending_factor, w, laps) = bent?;
-    let (membrane, uv, in_plane_stress_mpa) = stretched.map_err(|_| {
+    let (bending, inertia, bending_factor, w, [assembled, factored, solved]) = bent?;
+    let (membrane, uv, in_plane_stress_mpa, plane_stress) = stretched.map_err(|_| {
         Error::Internal("structure: the plane-stress system's thread panicked".into())
     })??;
     Ok(Solved {
@@ -461,7 +486,7 @@ fn solve_systems(
         inertia,
         bending_factor,
         w,
-        laps,
+        laps: [assembled, factored, solved, plane_stress],
         membrane,
         uv,
         in_plane_stress_mpa,

@@ -204,16 +204,18 @@ fn the_vertex_graph_order_fills_about_as_each_systems_own_amd_order() {
     let (part, mesh) = carved_plate();
     let loading = Loading::new(&part, &mesh, 0.0).unwrap();
     let ranks = ordering::vertex_ranks(&mesh, &loading.held);
-    let bending = Bending::assemble(&mesh, &loading, &ranks, 1.0e5, 0.25).unwrap();
+    let bending = Bending::assemble(&mesh, &loading, 1.0e5, 0.25).unwrap();
+    let bending_order = bending.order(&mesh, &ranks);
     let inertia = bending.inertia(&mesh, &loading, |p| p[1]);
     let plane = Matrix3::new(1.0, 0.25, 0.0, 0.25, 1.0, 0.0, 0.0, 0.0, 0.375) * 3733.0;
-    let membrane = Membrane::assemble(&mesh, &loading, &ranks, &plane, 5.5, |p| p[1]);
+    let membrane = Membrane::assemble(&mesh, &loading, &plane, 5.5, |p| p[1]);
+    let membrane_order = super::membrane::order(&ranks);
     for (what, k, order, load) in [
-        ("bending", &bending.stiffness, &bending.order, &inertia.load),
+        ("bending", &bending.stiffness, &bending_order, &inertia.load),
         (
             "plane stress",
             &membrane.stiffness,
-            &membrane.order,
+            &membrane_order,
             &membrane.load,
         ),
     ] {

@@ -1,6 +1,7 @@
 //! `heft-bench structure`: times the structural analysis of a design's
 //! swung plate (mesh, assembly, factorization, solves, stresses, first
-//! mode) over repeated runs, after one warm-up run.
+//! mode, the plane-stress system's thread beside them, and the whole
+//! analysis's wall-clock time) over repeated runs, after one warm-up run.
 
 use crate::design::summary;
 use crate::inputs::{design_from, DesignInputs};
@@ -38,7 +39,7 @@ pub fn run(args: &BenchStructureArgs, out: &mut dyn std::io::Write) -> anyhow::R
             .ok_or_else(|| anyhow::anyhow!("{} has no mechanics", design.controller.material.name))
     };
     let first = analyse()?;
-    let mut steps: [Vec<Duration>; 7] = Default::default();
+    let mut steps: [Vec<Duration>; 8] = Default::default();
     for _ in 0..args.runs {
         let t = analyse()?.timings;
         for (k, d) in [
@@ -48,6 +49,7 @@ pub fn run(args: &BenchStructureArgs, out: &mut dyn std::io::Write) -> anyhow::R
             t.solve,
             t.stress,
             t.modes,
+            t.plane_stress,
             t.total(),
         ]
         .into_iter()
@@ -78,7 +80,7 @@ pub fn run(args: &BenchStructureArgs, out: &mut dyn std::io::Write) -> anyhow::R
         "step", "median ms", "min ms", "max ms"
     )?;
     for (name, v) in [
-        "mesh", "assemble", "factor", "solve", "stress", "modes", "total",
+        "mesh", "assemble", "factor", "solve", "stress", "modes", "in-plane", "total",
     ]
     .iter()
     .zip(steps)
