@@ -61,6 +61,9 @@ impl std::fmt::Display for Repairs {
 /// kept triangles use, the first position of each weld cell, in the order
 /// the triangles first use them.
 pub(crate) fn clean(model: &mut Model3) -> Repairs {
+    // Positions no triangle uses (an OBJ may list millions it never
+    // references) are dropped first, so the weld hashes only the used.
+    drop_unused(model);
     // The positions become the weld cells' first ones at once, so that
     // every array indexed by vertex below is as long as the welded model's.
     let (weld, cells) = weld(&model.positions);
@@ -145,6 +148,35 @@ pub(crate) fn clean(model: &mut Model3) -> Repairs {
     repairs
 }
 
+/// Drops the positions no triangle uses, keeping the others in their
+/// order (so the weld meets them as before), renumbering the triangles;
+/// nothing when every position is used.
+fn drop_unused(model: &mut Model3) {
+    let mut new_of = vec![u32::MAX; model.positions.len()];
+    for t in &model.triangles {
+        for &i in t {
+            new_of[i as usize] = 0;
+        }
+    }
+    let used = new_of.iter().filter(|&&k| k == 0).count();
+    if used == model.positions.len() {
+        return;
+    }
+    let mut positions = Vec::with_capacity(used);
+    for (k, p) in new_of.iter_mut().zip(&model.positions) {
+        if *k == 0 {
+            *k = to_u32(positions.len());
+            positions.push(*p);
+        }
+    }
+    for t in &mut model.triangles {
+        for i in t {
+            *i = new_of[*i as usize];
+        }
+    }
+    model.positions = positions;
+}
+
 /// Drops the positions no triangle uses, renumbering the triangles.
 fn compact(model: &mut Model3) {
     let mut new_of = vec![u32::MAX; model.positions.len()];
@@ -225,6 +257,25 @@ mod tests {
             mm_per_unit: 1.0,
             warnings: vec![],
         }
+    }
+
+    /// Regression: an OBJ of 29.5 M vertices and a thousand faces took
+    /// 29 s and 4.8 GB, its weld hashing every listed vertex.
+    #[test]
+    fn regression_positions_no_triangle_uses_are_not_welded() {
+        let mut positions: Vec<[f64; 3]> = (0..1000).map(|i| [f64::from(i), 0.5, 0.0]).collect();
+        positions.extend([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]);
+        // An unused position within the weld distance of a used one does
+        // not stand for it.
+        positions.push([1.0, 0.0, 1e-7]);
+        let mut m = model(positions, vec![[1000, 1001, 1002]]);
+        let r = clean(&mut m);
+        assert!(!r.any());
+        assert_eq!(
+            m.positions,
+            vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]
+        );
+        assert_eq!(m.triangles, vec![[0, 1, 2]]);
     }
 
     #[test]
