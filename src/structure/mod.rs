@@ -267,13 +267,6 @@ pub struct StructureTimings {
     pub wall: Duration,
 }
 
-impl StructureTimings {
-    /// The analysis's wall-clock time ([`StructureTimings::wall`]).
-    pub fn total(&self) -> Duration {
-        self.wall
-    }
-}
-
 /// Analyses `part` under `options.load`: its material's `mechanics`, each
 /// ball of `ball_mass_g`.
 pub fn analyse(
@@ -288,7 +281,7 @@ pub fn analyse(
     let meshing = t.elapsed();
     let mut a = analyse_mesh(part, mechanics, ball_mass_g, options, mesh)?;
     a.timings.mesh = meshing;
-    a.timings.wall += meshing;
+    a.timings.wall = t.elapsed();
     Ok(a)
 }
 

@@ -50,7 +50,7 @@ pub fn run(args: &BenchStructureArgs, out: &mut dyn std::io::Write) -> anyhow::R
             t.stress,
             t.modes,
             t.plane_stress,
-            t.total(),
+            t.wall,
         ]
         .into_iter()
         .enumerate()
