@@ -11,6 +11,7 @@
 
 use super::loads::Loading;
 use super::mesh::PlateMesh;
+use super::mirror::Parity;
 use super::morley::{at, MorleyTriangle, GAUSS3, TRIANGLE_RULE};
 use super::system::{Assembly, ElementSlots, Pattern, SymmetricMatrix};
 use crate::error::{Error, Result};
@@ -47,6 +48,10 @@ impl Bending {
     /// rigidity `rigidity` (N·mm), Poisson's ratio `nu`; the unknowns in
     /// the order of the vertices, then of the edges (eliminated in
     /// [`Bending::order`]'s).
+    ///
+    /// On a half (`loading.on_axis`) both the deflection on the axis and
+    /// the slope across it are unknowns: each parity keeps one of them
+    /// ([`Restriction`]).
     pub fn assemble(mesh: &PlateMesh, loading: &Loading, rigidity: f64, nu: f64) -> Result<Self> {
         let nv = mesh.vertices.len();
         let mut n = 0usize;
@@ -105,6 +110,11 @@ impl Bending {
     /// free vertices' `ranks` of [`super::ordering::vertex_ranks`], each
     /// free edge's slope right after the earlier of its two vertices.
     pub fn order(&self, mesh: &PlateMesh, ranks: &[Option<usize>]) -> Vec<usize> {
+        super::ordering::by_key(&self.keys(mesh, ranks))
+    }
+
+    /// The sort key of each free degree of freedom in [`Bending::order`].
+    pub fn keys(&self, mesh: &PlateMesh, ranks: &[Option<usize>]) -> Vec<(usize, u8)> {
         let nv = mesh.vertices.len();
         let mut keys = Vec::with_capacity(self.n);
         keys.extend(ranks.iter().flatten().map(|&r| (r, 0u8)));
@@ -118,7 +128,7 @@ impl Bending {
                 keys.push((earlier, 1u8));
             }
         }
-        super::ordering::by_key(&keys)
+        keys
     }
 
     /// The consistent mass and the load of `mesh` under `loading` at the
@@ -154,6 +164,80 @@ impl Bending {
         let (el, dofs) = &self.elements[k];
         let ue = SVector::<f64, 6>::from_fn(|i, _| dofs[i].map_or(0.0, |d| w[d]));
         el.curvatures() * ue
+    }
+}
+
+/// The system of one parity of a mirror-symmetric plate's half
+/// (`super::mirror`): the bending's free degrees of freedom but the
+/// slopes across the axis (symmetric) or the deflections on it
+/// (antisymmetric).
+pub(crate) struct Restriction {
+    /// Per free degree of freedom of the bending system (#free): its
+    /// number in this one, if kept.
+    pub keep: Vec<Option<usize>>,
+    /// Degrees of freedom kept.
+    pub n: usize,
+}
+
+impl Restriction {
+    /// The restriction of `bending` on the half `mesh` (its vertices on
+    /// the axis as `loading` has them) to `parity`.
+    pub fn new(bending: &Bending, mesh: &PlateMesh, loading: &Loading, parity: Parity) -> Self {
+        let nv = mesh.vertices.len();
+        let mut dropped = vec![false; bending.n];
+        for (v, p) in bending.dof[..nv].iter().enumerate() {
+            if let Some(d) = *p {
+                dropped[d] = parity == Parity::Antisymmetric && loading.on_axis(v);
+            }
+        }
+        for (e, &[a, b]) in mesh.edges.iter().enumerate() {
+            if let Some(d) = bending.dof[nv + e] {
+                dropped[d] =
+                    parity == Parity::Symmetric && loading.on_axis(a) && loading.on_axis(b);
+            }
+        }
+        let mut n = 0;
+        let keep = dropped
+            .iter()
+            .map(|&gone| {
+                (!gone).then(|| {
+                    n += 1;
+                    n - 1
+                })
+            })
+            .collect();
+        Self { keep, n }
+    }
+
+    /// The elimination order of the kept degrees of freedom from the
+    /// bending system's sort `keys` ([`Bending::keys`]).
+    pub fn order(&self, keys: &[(usize, u8)]) -> Vec<usize> {
+        let kept: Vec<(usize, u8)> = keys
+            .iter()
+            .zip(&self.keep)
+            .filter(|(_, k)| k.is_some())
+            .map(|(key, _)| *key)
+            .collect();
+        super::ordering::by_key(&kept)
+    }
+
+    /// The kept entries of `v` (#free).
+    pub fn vector(&self, v: &[f64]) -> Vec<f64> {
+        v.iter()
+            .zip(&self.keep)
+            .filter(|(_, k)| k.is_some())
+            .map(|(x, _)| *x)
+            .collect()
+    }
+
+    /// `v` (#kept) on all the free degrees of freedom, zero where dropped.
+    pub fn expand(&self, v: &[f64]) -> Vec<f64> {
+        self.keep.iter().map(|k| k.map_or(0.0, |i| v[i])).collect()
+    }
+
+    /// The kept rows and columns of `m`.
+    pub fn matrix(&self, m: &SymmetricMatrix) -> SymmetricMatrix {
+        m.restricted(&self.keep, self.n)
     }
 }
 

@@ -51,6 +51,9 @@ impl Site {
 pub(crate) struct Loading {
     /// Per vertex: over the handle.
     pub held: Vec<bool>,
+    /// Per vertex of a mirror-symmetric plate's half: on its axis
+    /// (`super::mirror`); `None` for a whole plate.
+    pub on_axis: Option<Vec<bool>>,
     /// The sockets.
     pub sites: Vec<Site>,
     /// A printed plate's share of the section left over a cavity, in
@@ -71,7 +74,6 @@ pub(crate) struct Loading {
 impl Loading {
     /// The loading of `part` on `mesh`, each ball of `ball_mass_g`.
     pub fn new(part: &Part, mesh: &PlateMesh, ball_mass_g: f64) -> Result<Self> {
-        let t = part.thickness_mm;
         let sites: Vec<Site> = part
             .sockets
             .iter()
@@ -82,6 +84,47 @@ impl Loading {
                 ball_t: ball_mass_g * T_PER_G,
             })
             .collect();
+        Self::with_sites(part, mesh, sites, None)
+    }
+
+    /// The loading of a mirror-symmetric `part` on the mesh of its half
+    /// `x ≤ 0` (`super::mirror`), whose vertices `on_axis` lie on the
+    /// axis: the sockets of that half, those centred on the axis with
+    /// half their ball.
+    pub fn of_half(
+        part: &Part,
+        half: &PlateMesh,
+        ball_mass_g: f64,
+        on_axis: Vec<bool>,
+    ) -> Result<Self> {
+        use super::mirror::MIRROR_TOLERANCE_MM;
+        let sites: Vec<Site> = part
+            .sockets
+            .iter()
+            .filter(|s| s.center_mm[0] <= MIRROR_TOLERANCE_MM)
+            .map(|s| Site {
+                center: s.center_mm,
+                radius_mm: s.diameter_mm / 2.0,
+                shape: s.shape,
+                ball_t: ball_mass_g
+                    * T_PER_G
+                    * if s.center_mm[0].abs() <= MIRROR_TOLERANCE_MM {
+                        0.5
+                    } else {
+                        1.0
+                    },
+            })
+            .collect();
+        Self::with_sites(part, half, sites, Some(on_axis))
+    }
+
+    fn with_sites(
+        part: &Part,
+        mesh: &PlateMesh,
+        sites: Vec<Site>,
+        on_axis: Option<Vec<bool>>,
+    ) -> Result<Self> {
+        let t = part.thickness_mm;
         let grid = SiteGrid::new(&sites);
         let [hx0, hy0, hx1, hy1] = part.handle_rect_mm;
         let tol = 1e-9 * (1.0 + hx1.abs().max(hy1.abs()).max(hx0.abs()).max(hy0.abs()));
@@ -145,6 +188,7 @@ impl Loading {
         }
         Ok(Self {
             held,
+            on_axis,
             sites,
             cavity,
             over_site,
@@ -168,6 +212,11 @@ impl Loading {
     pub fn area_density(&self, k: usize) -> f64 {
         self.plate_t_per_mm2 * self.section(k).1
             + self.over_site[k].map_or(0.0, |s| self.sites[s].ball_t / self.site_area[s])
+    }
+
+    /// Whether vertex `v` lies on a half's axis.
+    pub fn on_axis(&self, v: usize) -> bool {
+        self.on_axis.as_ref().is_some_and(|a| a[v])
     }
 
     /// Mass per unit length along edge `e` when it is a rim, t/mm.

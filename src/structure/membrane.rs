@@ -15,6 +15,9 @@ use nalgebra::{Matrix3, SMatrix, SVector};
 
 /// The assembled in-plane system.
 pub(crate) struct Membrane {
+    /// Per vertex, `u` then `v`: the free degree of freedom, if free
+    /// (#vertices × 2).
+    pub dof: Vec<Option<usize>>,
     /// Each triangle's strain matrix `B` (3 × 6) and degrees of freedom.
     pub elements: Vec<(SMatrix<f64, 3, 6>, [Option<usize>; 6])>,
     /// Stiffness, N/mm.
@@ -23,14 +26,15 @@ pub(crate) struct Membrane {
     pub load: Vec<f64>,
 }
 
-/// The elimination order of the free displacements: each free vertex's
-/// `u` then `v` in the order of the vertices' `ranks` of
-/// [`super::ordering::vertex_ranks`].
-pub(crate) fn order(ranks: &[Option<usize>]) -> Vec<usize> {
-    let keys: Vec<(usize, usize)> = ranks
+/// The elimination order of the free displacements `dof` (#vertices × 2,
+/// [`Membrane::dof`]): each free vertex's `u` then `v` in the order of the
+/// vertices' `ranks` of [`super::ordering::vertex_ranks`].
+pub(crate) fn order(dof: &[Option<usize>], ranks: &[Option<usize>]) -> Vec<usize> {
+    let keys: Vec<(usize, usize)> = dof
         .iter()
-        .flatten()
-        .flat_map(|&r| [(r, 0), (r, 1)])
+        .enumerate()
+        .filter(|(_, d)| d.is_some())
+        .map(|(i, _)| (ranks[i / 2].unwrap_or(0), i % 2))
         .collect();
     super::ordering::by_key(&keys)
 }
@@ -50,8 +54,10 @@ impl Membrane {
         let mut n = 0usize;
         let mut dof: Vec<Option<usize>> = Vec::with_capacity(2 * mesh.vertices.len());
         for v in 0..mesh.vertices.len() {
-            for _ in 0..2 {
-                dof.push((!loading.held[v]).then(|| {
+            for axis in 0..2 {
+                // On a half's axis the displacement across it is fixed.
+                let across = axis == 0 && loading.on_axis(v);
+                dof.push((!loading.held[v] && !across).then(|| {
                     n += 1;
                     n - 1
                 }));
@@ -110,6 +116,7 @@ impl Membrane {
             elements.push((bm, dofs));
         }
         Self {
+            dof,
             elements,
             stiffness: k_asm.finish(),
             load,

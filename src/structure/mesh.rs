@@ -102,6 +102,17 @@ impl PlateMesh {
                 points.push(jittered(p, points.len()));
             }
         }
+        Self::refined(points, constraints, options)
+    }
+
+    /// The refined constrained Delaunay triangulation of `points` with the
+    /// `constraints` between them (a face's rings: its triangles are those
+    /// an odd number of them enclose).
+    pub(crate) fn refined(
+        points: Vec<Point2<f64>>,
+        constraints: Vec<[usize; 2]>,
+        options: &MeshOptions,
+    ) -> Result<Self, MeshError> {
         let mut conflicts = 0usize;
         let mut cdt = ConstrainedDelaunayTriangulation::<Point2<f64>>::try_bulk_load_cdt(
             points,
@@ -205,7 +216,7 @@ pub const JITTER_MM: f64 = 1e-9;
 /// meshing; moved this little, the filter decides them, and the face's
 /// area changes by under a millionth of a square millimetre per metre of
 /// boundary.
-fn jittered(p: Point, k: usize) -> Point2<f64> {
+pub(super) fn jittered(p: Point, k: usize) -> Point2<f64> {
     const STEP: [f64; 2] = [0.754_877_666_246_693, 0.569_840_290_998_053];
     let u = |m: f64| ((k as f64 * m).fract() - 0.5) * 2.0 * JITTER_MM;
     Point2::new(p[0] + u(STEP[0]), p[1] + u(STEP[1]))
@@ -216,7 +227,7 @@ const MAX_CLAMP_POINTS: usize = 20_000;
 
 /// Points along the rectangle `[x0, y0, x1, y1]`'s edges, about `spacing`
 /// apart, corners included.
-fn clamp_points([x0, y0, x1, y1]: [f64; 4], spacing: f64) -> Vec<Point> {
+pub(super) fn clamp_points([x0, y0, x1, y1]: [f64; 4], spacing: f64) -> Vec<Point> {
     let mut out = Vec::new();
     let drawable = spacing > 0.0 && x1 > x0 && y1 > y0;
     if !drawable {
@@ -236,12 +247,12 @@ fn clamp_points([x0, y0, x1, y1]: [f64; 4], spacing: f64) -> Vec<Point> {
 }
 
 /// How near a ring a placed vertex may lie, mm.
-const NEAR_RING_MM: f64 = 1e-3;
+pub(super) const NEAR_RING_MM: f64 = 1e-3;
 
 /// Whether `p` lies inside an odd number of `rings` and at least
 /// [`NEAR_RING_MM`] from every ring (a point on a ring is left out: the
 /// ring has its own vertices there).
-fn inside_odd(rings: &[Vec<Point>], p: Point) -> bool {
+pub(super) fn inside_odd(rings: &[Vec<Point>], p: Point) -> bool {
     use crate::geometry::polygon::{point_in_ring, point_segment_distance};
     let clear = rings.iter().all(|ring| {
         (0..ring.len())

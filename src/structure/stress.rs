@@ -210,9 +210,21 @@ impl Samples {
 /// within the radius plus the farthest any triangle's corner lies from
 /// its centroid.
 pub(crate) fn averaged(mesh: &PlateMesh, value: &[f64], radius_mm: f64) -> Vec<f64> {
+    averaged_first(mesh, value, radius_mm, mesh.triangles.len())
+}
+
+/// [`averaged`] of the first `count` triangles only (#count), over the
+/// discs of the whole mesh: of a mirrored mesh's half (`super::mirror`),
+/// whose other half has the same averages.
+pub(crate) fn averaged_first(
+    mesh: &PlateMesh,
+    value: &[f64],
+    radius_mm: f64,
+    count: usize,
+) -> Vec<f64> {
     let nt = mesh.triangles.len();
     let coarse_samples = Samples::new(mesh, 0..nt, value, 1, radius_mm);
-    let mut out: Vec<f64> = (0..nt)
+    let mut out: Vec<f64> = (0..count.min(nt))
         .map(|k| {
             coarse_samples
                 .mean_about(mesh.centroid(k))
@@ -220,7 +232,7 @@ pub(crate) fn averaged(mesh: &PlateMesh, value: &[f64], radius_mm: f64) -> Vec<f
         })
         .collect();
     let top = out.iter().copied().fold(0.0, f64::max);
-    let refined: Vec<usize> = (0..nt)
+    let refined: Vec<usize> = (0..out.len())
         .filter(|&k| out[k] >= AVERAGE_REFINE_SHARE * top)
         .collect();
     let corner_reach = (0..nt)

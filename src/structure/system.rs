@@ -189,6 +189,32 @@ impl SymmetricMatrix {
         self.upper.n
     }
 
+    /// The matrix of the degrees of freedom `keep` keeps: `keep[d]` is
+    /// `d`'s number among the kept (#rows; the kept numbered in
+    /// ascending order, `None`: dropped), `n` of them.
+    pub fn restricted(&self, keep: &[Option<usize>], n: usize) -> SymmetricMatrix {
+        let a = &self.upper;
+        let mut colptr = Vec::with_capacity(n + 1);
+        colptr.push(0);
+        let mut rowval = Vec::with_capacity(a.rowval.len());
+        let mut nzval = Vec::with_capacity(a.nzval.len());
+        for c in 0..a.n {
+            if keep[c].is_none() {
+                continue;
+            }
+            for j in a.colptr[c]..a.colptr[c + 1] {
+                if let Some(r) = keep[a.rowval[j]] {
+                    rowval.push(r);
+                    nzval.push(a.nzval[j]);
+                }
+            }
+            colptr.push(rowval.len());
+        }
+        SymmetricMatrix {
+            upper: CscMatrix::new(n, n, colptr, rowval, nzval),
+        }
+    }
+
     /// `A x` for each of `K` vectors, the matrix read once for all of
     /// them (each product to the bit what the one-vector product of the
     /// tests makes).
@@ -341,6 +367,44 @@ mod tests {
         let mut s = Assembly::new(&pattern);
         s.add_at(slots.of(0), |i, j| [[1.0, 2.0], [2.0, 1.0]][i][j]);
         assert!(s.finish().factor(None).is_err());
+    }
+
+    #[test]
+    fn a_restricted_matrix_is_the_kept_rows_and_columns() {
+        let elements: [&[Option<usize>]; 3] = [
+            &[Some(0), Some(1), Some(3)],
+            &[Some(1), Some(2)],
+            &[Some(2), Some(3)],
+        ];
+        let (pattern, slots) = Pattern::with_slots(4, &elements);
+        let mut a = Assembly::new(&pattern);
+        for k in 0..3 {
+            a.add_at(slots.of(k), |i, j| {
+                if i == j {
+                    4.0 + k as f64
+                } else {
+                    -1.0 - (i + j + k) as f64
+                }
+            });
+        }
+        let m = a.finish();
+        let keep = [Some(0), None, Some(1), Some(2)];
+        let r = m.restricted(&keep, 3);
+        // Column j of each, by products with unit vectors.
+        for (d, kept) in keep.iter().enumerate() {
+            let Some(j) = *kept else { continue };
+            let mut e = vec![0.0; 4];
+            e[d] = 1.0;
+            let full = m.mul(&e);
+            let mut u = vec![0.0; 3];
+            u[j] = 1.0;
+            let got = r.mul(&u);
+            let want: Vec<f64> = (0..4)
+                .filter(|&i| keep[i].is_some())
+                .map(|i| full[i])
+                .collect();
+            assert_eq!(got, want, "column {d}");
+        }
     }
 
     #[test]

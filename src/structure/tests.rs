@@ -1,5 +1,11 @@
+use super::bending::{Bending, Restriction};
+use super::loads::Loading;
+use super::membrane::Membrane;
+use super::mirror::Parity;
 use super::*;
 use crate::material::Mechanics;
+use heft_formats::Part;
+use nalgebra::Matrix3;
 
 const MDF: Mechanics = Mechanics {
     youngs_modulus_mpa: 3500.0,
@@ -209,7 +215,7 @@ fn the_vertex_graph_order_fills_about_as_each_systems_own_amd_order() {
     let inertia = bending.inertia(&mesh, &loading, |p| p[1]);
     let plane = Matrix3::new(1.0, 0.25, 0.0, 0.25, 1.0, 0.0, 0.0, 0.0, 0.375) * 3733.0;
     let membrane = Membrane::assemble(&mesh, &loading, &plane, 5.5, |p| p[1]);
-    let membrane_order = super::membrane::order(&ranks);
+    let membrane_order = super::membrane::order(&membrane.dof, &ranks);
     for (what, k, order, load) in [
         ("bending", &bending.stiffness, &bending_order, &inertia.load),
         (
@@ -236,4 +242,172 @@ fn the_vertex_graph_order_fills_about_as_each_systems_own_amd_order() {
     }
     // An order of the wrong length is refused, not trusted.
     assert!(bending.stiffness.factor(Some(vec![0, 1])).is_err());
+}
+
+/// A mirror-symmetric carved plate beyond a 30 mm handle: square holes on
+/// the axis and beside it, sockets on the axis and beside it with their
+/// balls; `printed`: a printed plate whose balls are sealed in cavities.
+fn symmetric_plate(printed: bool) -> Part {
+    let mut part = super::mesh::test_part(
+        vec![
+            [-45.0, -40.0],
+            [45.0, -40.0],
+            [45.0, 130.0],
+            [0.0, 170.0],
+            [-45.0, 130.0],
+        ],
+        [-15.0, -40.0, 15.0, 40.0],
+    );
+    for (x, y, side) in [
+        (0.0, 60.0, 8.0),
+        (-20.0, 60.0, 8.5),
+        (20.0, 60.0, 8.5),
+        (0.0, 100.0, 6.0),
+        (-30.0, 110.0, 7.0),
+        (30.0, 110.0, 7.0),
+    ] {
+        part.holes.push(heft_formats::SquareHole {
+            center_mm: [x, y],
+            side_mm: side,
+        });
+    }
+    for (x, y) in [(0.0, 140.0), (-25.0, 85.0), (25.0, 85.0)] {
+        part.sockets.push(heft_formats::Socket::circle([x, y], 9.1));
+    }
+    if printed {
+        part.material = "pla-100".into();
+        part.density_g_per_cm3 = 1.24;
+        part.printed = Some(heft_formats::Printed {
+            cavity_floor_mm: 0.6,
+            cavity_top_mm: 4.9,
+            pause_z_mm: 4.9,
+            pause_layer: 24,
+            layer_height_mm: 0.2,
+            first_layer_height_mm: 0.2,
+        });
+    }
+    part
+}
+
+/// Whether `half` and `whole` agree to `rel` of `whole`'s largest.
+fn agree(what: &str, half: &[f64], whole: &[f64], rel: f64) {
+    assert_eq!(half.len(), whole.len(), "{what}: lengths");
+    let scale = whole.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    for (i, (p, q)) in half.iter().zip(whole).enumerate() {
+        assert!(
+            (p - q).abs() <= rel * scale,
+            "{what} {i}: half {p} vs whole {q} (of {scale})"
+        );
+    }
+}
+
+#[test]
+fn a_symmetric_plate_solved_on_its_half_is_its_mirrored_whole_solved() {
+    for printed in [false, true] {
+        let part = symmetric_plate(printed);
+        let options = StructureOptions::default();
+        let mirrored = super::mirror::Mirrored::of_part(&part, &options.mesh)
+            .unwrap()
+            .expect("a symmetric plate");
+        let half = analyse(&part, &MDF, 4.3, &options).unwrap();
+        let whole = analyse_mesh(&part, &MDF, 4.3, &options, mirrored.whole.clone()).unwrap();
+        let (a, b) = (&half.structure, &whole.structure);
+        for (what, x, y) in [
+            ("max deflection", a.max_deflection_mm, b.max_deflection_mm),
+            ("tip deflection", a.tip_deflection_mm, b.tip_deflection_mm),
+            ("max stress", a.max_stress_mpa, b.max_stress_mpa),
+            ("peak stress", a.peak_stress_mpa, b.peak_stress_mpa),
+            ("p99 stress", a.p99_stress_mpa, b.p99_stress_mpa),
+            (
+                "in-plane stress",
+                a.in_plane_stress_mpa,
+                b.in_plane_stress_mpa,
+            ),
+            (
+                "first frequency",
+                a.first_frequency_hz,
+                b.first_frequency_hz,
+            ),
+        ] {
+            agree(what, &[x], &[y], 1e-7);
+        }
+        assert_eq!(a.mesh_triangles, b.mesh_triangles);
+        agree(
+            "deflection",
+            &half.deflection_mm,
+            &whole.deflection_mm,
+            1e-7,
+        );
+        agree("stress", &half.stress_mpa, &whole.stress_mpa, 1e-7);
+        agree(
+            "averaged stress",
+            &half.averaged_stress_mpa,
+            &whole.averaged_stress_mpa,
+            1e-7,
+        );
+        // The plate is not trivially loaded: its balls and holes count.
+        assert!(
+            a.max_deflection_mm > 0.1 && a.first_frequency_hz > 1.0,
+            "{a:?}"
+        );
+    }
+}
+
+#[test]
+fn a_plate_whose_first_mode_twists_has_it_found_on_its_half() {
+    // A bar across the end of a narrow stem: the stem twists more easily
+    // than it bends, so the first mode is antisymmetric.
+    let part = super::mesh::test_part(
+        vec![
+            [-10.0, -20.0],
+            [10.0, -20.0],
+            [10.0, 40.0],
+            [120.0, 40.0],
+            [120.0, 70.0],
+            [-120.0, 70.0],
+            [-120.0, 40.0],
+            [-10.0, 40.0],
+        ],
+        [-10.0, -20.0, 10.0, 20.0],
+    );
+    let options = StructureOptions::default();
+    let mirrored = super::mirror::Mirrored::of_part(&part, &options.mesh)
+        .unwrap()
+        .expect("a symmetric plate");
+    let half = analyse(&part, &MDF, 0.0, &options).unwrap();
+    let whole = analyse_mesh(&part, &MDF, 0.0, &options, mirrored.whole.clone()).unwrap();
+    let (f_half, f_whole) = (
+        half.structure.first_frequency_hz,
+        whole.structure.first_frequency_hz,
+    );
+    assert!(
+        (f_half - f_whole).abs() <= 1e-7 * f_whole,
+        "{f_half} vs {f_whole}"
+    );
+    // The half's symmetric modes alone ring higher.
+    let loading = Loading::of_half(&part, &mirrored.half, 0.0, mirrored.on_axis.clone()).unwrap();
+    let mesh = &mirrored.half;
+    let ranks = ordering::vertex_ranks(mesh, &loading.held);
+    let rigidity = MDF.youngs_modulus_mpa * 5.5_f64.powi(3) / (12.0 * (1.0 - 0.0625));
+    let bending = Bending::assemble(mesh, &loading, rigidity, 0.25).unwrap();
+    let sym = Restriction::new(&bending, mesh, &loading, Parity::Symmetric);
+    let mass = sym.matrix(&bending.inertia(mesh, &loading, |_| 0.0).mass);
+    let factor = sym
+        .matrix(&bending.stiffness)
+        .factor(Some(sym.order(&bending.keys(mesh, &ranks))))
+        .unwrap();
+    let starts = [0.0, 1.0, 2.0].map(|phase: f64| {
+        let mut v = vec![0.0; bending.n];
+        for (i, p) in mesh.vertices.iter().enumerate() {
+            if let Some(d) = bending.dof[i] {
+                v[d] = p[1] * p[1] * (1.0 + phase * (p[1] * 0.1).sin());
+            }
+        }
+        sym.vector(&v)
+    });
+    let symmetric = super::analysis::lowest_hz(&factor, &mass, starts).unwrap();
+    assert!(
+        symmetric > 1.1 * f_whole,
+        "symmetric {symmetric} Hz, first {f_whole} Hz"
+    );
 }
