@@ -17,9 +17,11 @@
 //! out-of-plane load and plane stress on linear triangles (constant strain)
 //! for the in-plane one, on a refined constrained Delaunay mesh of the face
 //! ([`mesh`]); every degree of freedom over the handle fixed; the systems
-//! factorized by QDLDL (`system`). A laser-cut plate's ball sits in a
-//! through socket, glued or pressed to its rim: its mass is spread evenly
-//! along the rim. A printed plate's ball is sealed in a cavity: the
+//! factorized by QDLDL (`system`). A mirror-symmetric plate is solved on
+//! its half, with the symmetric and antisymmetric conditions on the axis
+//! (`mirror`; the steps and their schedule: `analysis`). A laser-cut
+//! plate's ball sits in a through socket, glued or pressed to its rim: its
+//! mass is spread evenly along the rim. A printed plate's ball is sealed in a cavity: the
 //! triangles over it lose the cavity's share of the section
 //! (`1 − (c³ + 12 c e²)/t³` in bending and `1 − c/t` in plane, cavity
 //! height `c` at offset `e` from the mid-plane) and carry the ball's mass
