@@ -18,6 +18,7 @@ use crate::error::{Error, Result};
 use crate::material::Mechanics;
 use heft_formats::Part;
 use nalgebra::Matrix3;
+use std::borrow::Cow;
 use std::sync::mpsc::{sync_channel, Receiver, SyncSender};
 use std::time::{Duration, Instant};
 
@@ -280,8 +281,8 @@ fn bending_side(
         })
     });
     let (stiffness, order) = match &halves {
-        Some([(sym, keys), _]) => (sym.matrix(&bending.stiffness), sym.order(keys)),
-        None => (bending.stiffness.clone(), bending.order(mesh, &ranks)),
+        Some([(sym, keys), _]) => (Cow::Owned(sym.matrix(&bending.stiffness)), sym.order(keys)),
+        None => (Cow::Borrowed(&bending.stiffness), bending.order(mesh, &ranks)),
     };
     timings.assemble = lap();
     // The mass and the load are integrated while the stiffness is
@@ -305,9 +306,9 @@ fn bending_side(
                 order: anti.order(keys),
                 starts: starts(mesh, &bending, Parity::Antisymmetric).map(|v| anti.vector(&v)),
             });
-            sym.matrix(&inertia.mass)
+            Cow::Owned(sym.matrix(&inertia.mass))
         }
-        None => inertia.mass.clone(),
+        None => Cow::Borrowed(&inertia.mass),
     };
     timings.factor = lap();
     let w = match &halves {
