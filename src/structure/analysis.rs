@@ -32,7 +32,7 @@ pub fn analyse(
 ) -> Result<Analysis> {
     let t = Instant::now();
     let meshed = |e: MeshError| Error::Internal(format!("structure: {}", e.0));
-    let plate = match Mirrored::of_part(part, &options.mesh).map_err(meshed)? {
+    let plate = match Mirrored::of_part(part, &options.mesh) {
         Some(m) => Plate::Half(m),
         None => Plate::Whole(PlateMesh::of_part(part, &options.mesh).map_err(meshed)?),
     };
@@ -282,7 +282,10 @@ fn bending_side(
     });
     let (stiffness, order) = match &halves {
         Some([(sym, keys), _]) => (Cow::Owned(sym.matrix(&bending.stiffness)), sym.order(keys)),
-        None => (Cow::Borrowed(&bending.stiffness), bending.order(mesh, &ranks)),
+        None => (
+            Cow::Borrowed(&bending.stiffness),
+            bending.order(mesh, &ranks),
+        ),
     };
     timings.assemble = lap();
     // The mass and the load are integrated while the stiffness is

@@ -23,7 +23,7 @@
 //! # Units
 //! mm, handle frame.
 
-use super::mesh::{clamp_points, inside_odd, jittered, MeshError, MeshOptions, PlateMesh};
+use super::mesh::{clamp_points, inside_odd, jittered, MeshOptions, PlateMesh};
 use crate::geometry::buckets::Buckets;
 use heft_formats::{mesh::face_rings, Part, Point};
 use rustc_hash::FxHashMap;
@@ -66,21 +66,21 @@ pub(crate) struct Mirrored {
 
 impl Mirrored {
     /// The half mesh of `part` and its mirrored whole, `None` when the
-    /// part is not mirror-symmetric (or a ring runs along the axis).
-    pub fn of_part(part: &Part, options: &MeshOptions) -> Result<Option<Self>, MeshError> {
+    /// part is not mirror-symmetric (or a ring runs along the axis, or the
+    /// half cannot be meshed on its side of it).
+    pub fn of_part(part: &Part, options: &MeshOptions) -> Option<Self> {
         if !symmetric(part) {
-            return Ok(None);
+            return None;
         }
-        let Some(input) = half_face(part, options) else {
-            return Ok(None);
-        };
-        let half = PlateMesh::refined(input.points, input.constraints, options)?;
+        let input = half_face(part, options)?;
+        // A half that cannot be meshed, or whose mesh reaches past its
+        // axis, leaves the plate to be meshed whole (where a face that
+        // cannot be meshed is an error).
+        let half = PlateMesh::refined(input.points, input.constraints, options).ok()?;
         if half.vertices.iter().any(|p| p[0] > 0.0) {
-            return Err(MeshError(
-                "the half plate's mesh reaches past its axis".into(),
-            ));
+            return None;
         }
-        Ok(Some(Self::of_half(half)))
+        Some(Self::of_half(half))
     }
 
     /// `half` (every vertex at `x ≤ 0`) and its mirror image.
@@ -356,7 +356,7 @@ mod tests {
     fn the_mirrored_half_covers_the_face_and_closes_on_the_axis() {
         let p = carved();
         let options = MeshOptions::default();
-        let m = Mirrored::of_part(&p, &options).unwrap().expect("symmetric");
+        let m = Mirrored::of_part(&p, &options).expect("symmetric");
         let full = PlateMesh::of_part(&p, &options).unwrap();
         let whole = m.whole.total_area();
         assert!(
@@ -405,9 +405,7 @@ mod tests {
     fn an_asymmetric_part_is_not_halved() {
         let mut p = carved();
         p.holes[1].center_mm[1] += 1e-6;
-        assert!(Mirrored::of_part(&p, &MeshOptions::default())
-            .unwrap()
-            .is_none());
+        assert!(Mirrored::of_part(&p, &MeshOptions::default()).is_none());
         let mut q = carved();
         q.outline[3][0] = 0.5;
         assert!(!symmetric(&q));

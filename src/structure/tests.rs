@@ -306,9 +306,8 @@ fn a_symmetric_plate_solved_on_its_half_is_its_mirrored_whole_solved() {
     for printed in [false, true] {
         let part = symmetric_plate(printed);
         let options = StructureOptions::default();
-        let mirrored = super::mirror::Mirrored::of_part(&part, &options.mesh)
-            .unwrap()
-            .expect("a symmetric plate");
+        let mirrored =
+            super::mirror::Mirrored::of_part(&part, &options.mesh).expect("a symmetric plate");
         let half = analyse(&part, &MDF, 4.3, &options).unwrap();
         let whole = analyse_mesh(&part, &MDF, 4.3, &options, mirrored.whole.clone()).unwrap();
         let (a, b) = (&half.structure, &whole.structure);
@@ -371,9 +370,8 @@ fn a_plate_whose_first_mode_twists_has_it_found_on_its_half() {
         [-10.0, -20.0, 10.0, 20.0],
     );
     let options = StructureOptions::default();
-    let mirrored = super::mirror::Mirrored::of_part(&part, &options.mesh)
-        .unwrap()
-        .expect("a symmetric plate");
+    let mirrored =
+        super::mirror::Mirrored::of_part(&part, &options.mesh).expect("a symmetric plate");
     let half = analyse(&part, &MDF, 0.0, &options).unwrap();
     let whole = analyse_mesh(&part, &MDF, 0.0, &options, mirrored.whole.clone()).unwrap();
     let (f_half, f_whole) = (
