@@ -247,8 +247,8 @@ pub fn print_settings_warning(part: &heft_formats::Part, files: &[&str]) -> Opti
 /// Rendered files: `(file name, bytes)`.
 pub type Files = Vec<(&'static str, Vec<u8>)>;
 
-/// Checks a design and renders `formats` of it side by side (two threads:
-/// the files are in memory only, so a caller that refuses a failed check
+/// Checks a design and renders `formats` of it side by side (two threads,
+/// the checks' joining the files' when done: the files are in memory only, so a caller that refuses a failed check
 /// writes nothing): the checks, and the files or why they could not be
 /// rendered. `known`: the structural analysis of the design's part that
 /// the design run in this process made (`Designed::analysis`), used when
@@ -264,14 +264,19 @@ pub fn check_and_render(
     let check_options = spec.options(d)?;
     let part = d.part();
     let options = placed(options, &check_options);
+    // The files from a queue the second thread starts on and this one
+    // joins once the checks are done.
+    let queue = crate::fabricate::Queue::new(&part, formats, &options);
     let (reports, files) = std::thread::scope(|s| {
-        let files = s.spawn(|| render(&part, formats, &options));
+        let theirs = s.spawn(|| queue.take_all());
         let reports = checks::run_all_with(d, &part, check_options.clone(), known);
-        let files = files.join().unwrap_or_else(|_| {
-            Err(crate::error::Error::Internal(
+        let mine = queue.take_all();
+        let files = match theirs.join() {
+            Ok(theirs) => queue.gather([mine, theirs]),
+            Err(_) => Err(crate::error::Error::Internal(
                 "rendering the files panicked".into(),
-            ))
-        });
+            )),
+        };
         (reports, files)
     });
     let names: Vec<&str> = formats

@@ -52,15 +52,109 @@ pub fn render(
 ) -> Result<Vec<(&'static str, Vec<u8>)>> {
     formats
         .iter()
-        .map(|name| {
-            let e = heft_formats::exporter(name)
-                .ok_or_else(|| Error::Internal(format!("format {name} vanished")))?;
-            let mut buf = Vec::new();
-            e.write(part, options, &mut buf).map_err(|err| match err {
-                heft_formats::FormatError::InvalidPart(m) => Error::invalid(Field::Kerf, m),
-                other => Error::Internal(format!("{name}: {other}")),
-            })?;
-            Ok((e.file_name(), buf))
-        })
+        .map(|name| render_one(part, name, options))
         .collect()
+}
+
+/// Renders the part in format `name`: `(file name, bytes)`.
+pub fn render_one(
+    part: &Part,
+    name: &str,
+    options: &ExportOptions,
+) -> Result<(&'static str, Vec<u8>)> {
+    let e = heft_formats::exporter(name)
+        .ok_or_else(|| Error::Internal(format!("format {name} vanished")))?;
+    let mut buf = Vec::new();
+    e.write(part, options, &mut buf).map_err(|err| match err {
+        heft_formats::FormatError::InvalidPart(m) => Error::invalid(Field::Kerf, m),
+        other => Error::Internal(format!("{name}: {other}")),
+    })?;
+    Ok((e.file_name(), buf))
+}
+
+/// The formats still to render, taken one at a time by whichever thread
+/// is free ([`Queue::take_all`]), so that a thread that finishes other
+/// work first joins in on what is left.
+pub struct Queue<'a> {
+    part: &'a Part,
+    formats: &'a [&'a str],
+    options: &'a ExportOptions,
+    next: std::sync::atomic::AtomicUsize,
+}
+
+/// A format's place in the queue and its rendering.
+pub type Rendered = (usize, Result<(&'static str, Vec<u8>)>);
+
+impl<'a> Queue<'a> {
+    /// The queue of `formats` of `part`.
+    pub fn new(part: &'a Part, formats: &'a [&'a str], options: &'a ExportOptions) -> Self {
+        Self {
+            part,
+            formats,
+            options,
+            next: std::sync::atomic::AtomicUsize::new(0),
+        }
+    }
+
+    /// Renders formats from the queue until it is empty: each with its
+    /// place in the queue.
+    pub fn take_all(&self) -> Vec<Rendered> {
+        let mut out = Vec::new();
+        loop {
+            let i = self.next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            let Some(name) = self.formats.get(i) else {
+                return out;
+            };
+            out.push((i, render_one(self.part, name, self.options)));
+        }
+    }
+
+    /// The renderings of every format, in the queue's order, from the
+    /// threads' `parts` (the first error in that order if any failed).
+    pub fn gather(
+        &self,
+        parts: impl IntoIterator<Item = Vec<Rendered>>,
+    ) -> Result<Vec<(&'static str, Vec<u8>)>> {
+        let mut all: Vec<Rendered> = parts.into_iter().flatten().collect();
+        all.sort_by_key(|(i, _)| *i);
+        if all.len() != self.formats.len() {
+            return Err(Error::Internal(format!(
+                "{} of {} formats rendered",
+                all.len(),
+                self.formats.len()
+            )));
+        }
+        all.into_iter().map(|(_, r)| r).collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_queue_taken_by_two_threads_renders_each_format_once_in_order() {
+        let part = crate::structure::mesh::test_part(
+            vec![[-40.0, -20.0], [40.0, -20.0], [40.0, 100.0], [-40.0, 100.0]],
+            [-10.0, -20.0, 10.0, 20.0],
+        );
+        let formats = ["dxf", "svg", "stl", "3mf", "pdf"];
+        let options = ExportOptions::default();
+        let queue = Queue::new(&part, &formats, &options);
+        let (a, b) = std::thread::scope(|s| {
+            let other = s.spawn(|| queue.take_all());
+            let mine = queue.take_all();
+            (mine, other.join().unwrap())
+        });
+        let got = queue.gather([a, b]).unwrap();
+        let want = render(&part, &formats, &options).unwrap();
+        assert_eq!(got.len(), want.len());
+        for ((n, bytes), (m, expected)) in got.iter().zip(&want) {
+            assert_eq!(n, m);
+            // The PDF carries no clock, the 3MF a fixed one: the same bytes.
+            assert_eq!(bytes, expected, "{n}");
+        }
+        // A missing rendering is an internal error, not a short list.
+        assert!(queue.gather([Vec::new()]).is_err());
+    }
 }

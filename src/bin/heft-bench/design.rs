@@ -122,9 +122,12 @@ pub fn run(args: &BenchArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
     }
     if args.formats != "none" {
         let formats = heft::fabricate::parse_formats(&args.formats)?;
-        let design = design_from(&args.inputs, None, Default::default())?.design;
+        let designed = design_from(&args.inputs, None, Default::default())?;
+        let (design, known) = (designed.design, designed.analysis.map(|a| a.structure));
         let options = heft_formats::ExportOptions::default();
-        let mut times: Vec<Vec<Duration>> = vec![Vec::new(); formats.len() + 1];
+        let n = formats.len();
+        let mut times: Vec<Vec<Duration>> = vec![Vec::new(); n + 3];
+        let spec = heft::app::CheckSpec::default();
         for _ in 0..args.runs {
             let all = std::time::Instant::now();
             let part = heft::fabricate::build_part(&design);
@@ -134,7 +137,23 @@ pub fn run(args: &BenchArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
                 std::hint::black_box(files);
                 times[k].push(t.elapsed());
             }
-            times[formats.len()].push(all.elapsed());
+            times[n].push(all.elapsed());
+            // The checks alone, on the design's own analysis, and the checks
+            // with the files on two threads, as `heft design` and `heft
+            // export` run them.
+            let t = std::time::Instant::now();
+            std::hint::black_box(heft::fabricate::checks::run_all_with(
+                &design,
+                &part,
+                spec.options(&design)?,
+                known.as_ref(),
+            ));
+            times[n + 1].push(t.elapsed());
+            let t = std::time::Instant::now();
+            let (checked, files) =
+                heft::app::check_and_render(&design, &spec, &formats, &options, known.as_ref())?;
+            std::hint::black_box((checked, files?));
+            times[n + 2].push(t.elapsed());
         }
         writeln!(
             out,
@@ -144,7 +163,11 @@ pub fn run(args: &BenchArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
         let labels: Vec<String> = formats
             .iter()
             .map(|f| f.to_string())
-            .chain(["all formats + part".to_string()])
+            .chain([
+                "all formats + part".to_string(),
+                "checks".to_string(),
+                "checks + all formats, two threads".to_string(),
+            ])
             .collect();
         for (name, v) in labels.iter().zip(times) {
             let (med, lo, hi) = summary(v);
