@@ -255,11 +255,13 @@ pub struct StructureTimings {
     /// beside them, on another thread; the in-plane stress's average beside
     /// the bending system, on the plane-stress system's thread).
     pub stress: Duration,
-    /// The first natural frequency.
+    /// The first natural frequency (of a half, its symmetric modes').
     pub modes: Duration,
     /// The plane-stress system's thread, beside the bending system's
     /// assembly, factorization and solve: its assembly, factorization,
-    /// solve and averaged stress.
+    /// solve and averaged stress (on a half, the antisymmetric first mode
+    /// follows on that thread, beside the stresses and the symmetric one,
+    /// and is timed within `wall` only).
     pub plane_stress: Duration,
     /// The whole analysis (the mesh included when it made it), from its
     /// start to its result: what the steps above take on two cores.
