@@ -121,58 +121,65 @@ pub fn run(args: &BenchArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
         writeln!(out, "{name:<34} {med:>10.2} {lo:>10.2} {hi:>10.2}")?;
     }
     if args.formats != "none" {
-        let formats = heft::fabricate::parse_formats(&args.formats)?;
-        let designed = design_from(&args.inputs, None, Default::default())?;
-        let (design, known) = (designed.design, designed.analysis.map(|a| a.structure));
-        let options = heft_formats::ExportOptions::default();
-        let n = formats.len();
-        let mut times: Vec<Vec<Duration>> = vec![Vec::new(); n + 3];
-        let spec = heft::app::CheckSpec::default();
-        for _ in 0..args.runs {
-            let all = std::time::Instant::now();
-            let part = heft::fabricate::build_part(&design);
-            for (k, f) in formats.iter().enumerate() {
-                let t = std::time::Instant::now();
-                let files = heft::fabricate::render(&part, &[f], &options)?;
-                std::hint::black_box(files);
-                times[k].push(t.elapsed());
-            }
-            times[n].push(all.elapsed());
-            // The checks alone, on the design's own analysis, and the checks
-            // with the files on two threads, as `heft design` and `heft
-            // export` run them.
+        time_formats(args, out)?;
+    }
+    Ok(())
+}
+
+/// Times each of `args.formats` written in memory, the checks, and the
+/// checks with the files on two threads, over `args.runs` runs.
+fn time_formats(args: &BenchArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
+    let formats = heft::fabricate::parse_formats(&args.formats)?;
+    let designed = design_from(&args.inputs, None, Default::default())?;
+    let (design, known) = (designed.design, designed.analysis.map(|a| a.structure));
+    let options = heft_formats::ExportOptions::default();
+    let n = formats.len();
+    let mut times: Vec<Vec<Duration>> = vec![Vec::new(); n + 3];
+    let spec = heft::app::CheckSpec::default();
+    for _ in 0..args.runs {
+        let all = std::time::Instant::now();
+        let part = heft::fabricate::build_part(&design);
+        for (k, f) in formats.iter().enumerate() {
             let t = std::time::Instant::now();
-            std::hint::black_box(heft::fabricate::checks::run_all_with(
-                &design,
-                &part,
-                spec.options(&design)?,
-                known.as_ref(),
-            ));
-            times[n + 1].push(t.elapsed());
-            let t = std::time::Instant::now();
-            let (checked, files) =
-                heft::app::check_and_render(&design, &spec, &formats, &options, known.as_ref())?;
-            std::hint::black_box((checked, files?));
-            times[n + 2].push(t.elapsed());
+            let files = heft::fabricate::render(&part, &[f], &options)?;
+            std::hint::black_box(files);
+            times[k].push(t.elapsed());
         }
-        writeln!(
-            out,
-            "{:<34} {:>10} {:>10} {:>10}",
-            "export (in memory)", "median ms", "min ms", "max ms"
-        )?;
-        let labels: Vec<String> = formats
-            .iter()
-            .map(|f| f.to_string())
-            .chain([
-                "all formats + part".to_string(),
-                "checks".to_string(),
-                "checks + all formats, two threads".to_string(),
-            ])
-            .collect();
-        for (name, v) in labels.iter().zip(times) {
-            let (med, lo, hi) = summary(v);
-            writeln!(out, "{name:<34} {med:>10.2} {lo:>10.2} {hi:>10.2}")?;
-        }
+        times[n].push(all.elapsed());
+        // The checks alone, on the design's own analysis, and the checks
+        // with the files on two threads, as `heft design` and `heft
+        // export` run them.
+        let t = std::time::Instant::now();
+        std::hint::black_box(heft::fabricate::checks::run_all_with(
+            &design,
+            &part,
+            spec.options(&design)?,
+            known.as_ref(),
+        ));
+        times[n + 1].push(t.elapsed());
+        let t = std::time::Instant::now();
+        let (checked, files) =
+            heft::app::check_and_render(&design, &spec, &formats, &options, known.as_ref())?;
+        std::hint::black_box((checked, files?));
+        times[n + 2].push(t.elapsed());
+    }
+    writeln!(
+        out,
+        "{:<34} {:>10} {:>10} {:>10}",
+        "export (in memory)", "median ms", "min ms", "max ms"
+    )?;
+    let labels: Vec<String> = formats
+        .iter()
+        .map(|f| f.to_string())
+        .chain([
+            "all formats + part".to_string(),
+            "checks".to_string(),
+            "checks + all formats, two threads".to_string(),
+        ])
+        .collect();
+    for (name, v) in labels.iter().zip(times) {
+        let (med, lo, hi) = summary(v);
+        writeln!(out, "{name:<34} {med:>10.2} {lo:>10.2} {hi:>10.2}")?;
     }
     Ok(())
 }
