@@ -271,17 +271,15 @@ fn bending_side(
     // the one reported.
     let _ = ranks_sent.send(ranks.clone());
     let bending = Bending::assemble(mesh, loading, p.rigidity, p.nu)?;
+    // On a half: its symmetric and antisymmetric parts, and the bending
+    // system's sort keys both are ordered by.
     let halves = matches!(p.plate, Plate::Half(_)).then(|| {
-        let keys = bending.keys(mesh, &ranks);
-        [Parity::Symmetric, Parity::Antisymmetric].map(|parity| {
-            (
-                Restriction::new(&bending, mesh, loading, parity),
-                keys.clone(),
-            )
-        })
+        let parts = [Parity::Symmetric, Parity::Antisymmetric]
+            .map(|parity| Restriction::new(&bending, mesh, loading, parity));
+        (parts, bending.keys(mesh, &ranks))
     });
     let (stiffness, order) = match &halves {
-        Some([(sym, keys), _]) => (Cow::Owned(sym.matrix(&bending.stiffness)), sym.order(keys)),
+        Some(([sym, _], keys)) => (Cow::Owned(sym.matrix(&bending.stiffness)), sym.order(keys)),
         None => (
             Cow::Borrowed(&bending.stiffness),
             bending.order(mesh, &ranks),
@@ -302,7 +300,7 @@ fn bending_side(
         .map_err(|_| Error::Internal("structure: the bending inertia's thread panicked".into()))?;
     let mut factor = factor.map_err(|b| not_held("bending", b))?;
     let mass = match &halves {
-        Some([(sym, _), (anti, keys)]) => {
+        Some(([sym, anti], keys)) => {
             let _ = twist_sent.send(Twist {
                 stiffness: anti.matrix(&bending.stiffness),
                 mass: anti.matrix(&inertia.mass),
@@ -315,7 +313,7 @@ fn bending_side(
     };
     timings.factor = lap();
     let w = match &halves {
-        Some([(sym, _), _]) => sym.expand(&factor.solve(&sym.vector(&inertia.load))),
+        Some(([sym, _], _)) => sym.expand(&factor.solve(&sym.vector(&inertia.load))),
         None => factor.solve(&inertia.load),
     };
     timings.solve = lap();
@@ -323,7 +321,7 @@ fn bending_side(
         .recv()
         .map_err(|_| Error::Internal("structure: the plane-stress side stopped".into()))?;
     timings.plane_stress = stretched.time;
-    let sym = halves.as_ref().map(|[(sym, _), _]| sym);
+    let sym = halves.as_ref().map(|([sym, _], _)| sym);
     stresses_and_mode(p, &bending, (&factor, &mass), w, sym, stretched, timings)
 }
 

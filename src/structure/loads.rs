@@ -9,7 +9,7 @@
 use super::mesh::PlateMesh;
 use crate::error::{Error, Result};
 use crate::geometry::buckets::Buckets;
-use heft_formats::{Part, Point, SocketShape};
+use heft_formats::{Part, Point, Socket, SocketShape};
 
 /// `g/cm³` in `t/mm³`.
 pub(crate) const T_PER_MM3_PER_G_PER_CM3: f64 = 1e-9;
@@ -29,6 +29,16 @@ pub(crate) struct Site {
 }
 
 impl Site {
+    /// The site of socket `s` holding a ball of `ball_t` tonnes.
+    fn of(s: &Socket, ball_t: f64) -> Self {
+        Self {
+            center: s.center_mm,
+            radius_mm: s.diameter_mm / 2.0,
+            shape: s.shape,
+            ball_t,
+        }
+    }
+
     /// Whether `p` lies in the socket grown by `slack_mm`: within the
     /// circle, or within every pair of the hexagon's parallel flats
     /// (`|y| ≤ s/2`, `|x| √3/2 + |y|/2 ≤ s/2` for its flats parallel to `x`).
@@ -77,12 +87,7 @@ impl Loading {
         let sites: Vec<Site> = part
             .sockets
             .iter()
-            .map(|s| Site {
-                center: s.center_mm,
-                radius_mm: s.diameter_mm / 2.0,
-                shape: s.shape,
-                ball_t: ball_mass_g * T_PER_G,
-            })
+            .map(|s| Site::of(s, ball_mass_g * T_PER_G))
             .collect();
         Self::with_sites(part, mesh, sites, None)
     }
@@ -102,17 +107,13 @@ impl Loading {
             .sockets
             .iter()
             .filter(|s| s.center_mm[0] <= MIRROR_TOLERANCE_MM)
-            .map(|s| Site {
-                center: s.center_mm,
-                radius_mm: s.diameter_mm / 2.0,
-                shape: s.shape,
-                ball_t: ball_mass_g
-                    * T_PER_G
-                    * if s.center_mm[0].abs() <= MIRROR_TOLERANCE_MM {
-                        0.5
-                    } else {
-                        1.0
-                    },
+            .map(|s| {
+                let share = if s.center_mm[0].abs() <= MIRROR_TOLERANCE_MM {
+                    0.5
+                } else {
+                    1.0
+                };
+                Site::of(s, ball_mass_g * T_PER_G * share)
             })
             .collect();
         Self::with_sites(part, half, sites, Some(on_axis))

@@ -253,12 +253,19 @@ pub(super) const NEAR_RING_MM: f64 = 1e-3;
 /// [`NEAR_RING_MM`] from every ring (a point on a ring is left out: the
 /// ring has its own vertices there).
 pub(super) fn inside_odd(rings: &[Vec<Point>], p: Point) -> bool {
-    use crate::geometry::polygon::{point_in_ring, point_segment_distance};
+    use crate::geometry::polygon::point_segment_distance;
     let clear = rings.iter().all(|ring| {
         (0..ring.len())
             .all(|i| point_segment_distance(p, ring[i], ring[(i + 1) % ring.len()]) >= NEAR_RING_MM)
     });
-    clear && rings.iter().filter(|ring| point_in_ring(p, ring)).count() % 2 == 1
+    clear && inside_face(rings, p)
+}
+
+/// Whether `p` lies inside an odd number of `rings`: in the face they
+/// bound (even–odd).
+pub(super) fn inside_face(rings: &[Vec<Point>], p: Point) -> bool {
+    use crate::geometry::polygon::point_in_ring;
+    rings.iter().filter(|ring| point_in_ring(p, ring)).count() % 2 == 1
 }
 
 /// A plain 5.5 mm MDF part of `outline` (no cuts), held over `handle_rect_mm`.

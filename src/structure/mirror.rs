@@ -23,7 +23,7 @@
 //! # Units
 //! mm, handle frame.
 
-use super::mesh::{clamp_points, inside_odd, jittered, MeshOptions, PlateMesh};
+use super::mesh::{clamp_points, inside_face, inside_odd, jittered, MeshOptions, PlateMesh};
 use crate::geometry::buckets::Buckets;
 use heft_formats::{mesh::face_rings, Part, Point};
 use rustc_hash::FxHashMap;
@@ -310,51 +310,66 @@ impl HalfInput {
             .collect();
         along.sort_by(|a, b| a.0.total_cmp(&b.0));
         for w in along.windows(2) {
-            let mid = [0.0, (w[0].0 + w[1].0) / 2.0];
-            let inside = rings
-                .iter()
-                .filter(|ring| crate::geometry::polygon::point_in_ring(mid, ring))
-                .count()
-                % 2
-                == 1;
-            if inside {
+            if inside_face(rings, [0.0, (w[0].0 + w[1].0) / 2.0]) {
                 self.constraints.push([w[0].1, w[1].1]);
             }
         }
     }
 }
 
+/// A mirror-symmetric carved plate beyond a 30 mm handle: square holes on
+/// the axis and beside it, sockets on the axis and beside it with their
+/// balls; `printed`: a printed plate whose balls are sealed in cavities.
+#[cfg(test)]
+pub(crate) fn test_symmetric_part(printed: bool) -> Part {
+    let mut part = super::mesh::test_part(
+        vec![
+            [-45.0, -40.0],
+            [45.0, -40.0],
+            [45.0, 130.0],
+            [0.0, 170.0],
+            [-45.0, 130.0],
+        ],
+        [-15.0, -40.0, 15.0, 40.0],
+    );
+    for (x, y, side) in [
+        (0.0, 60.0, 8.0),
+        (-20.0, 60.0, 8.5),
+        (20.0, 60.0, 8.5),
+        (0.0, 100.0, 6.0),
+        (-30.0, 110.0, 7.0),
+        (30.0, 110.0, 7.0),
+    ] {
+        part.holes.push(heft_formats::SquareHole {
+            center_mm: [x, y],
+            side_mm: side,
+        });
+    }
+    for (x, y) in [(0.0, 140.0), (-25.0, 85.0), (25.0, 85.0)] {
+        part.sockets.push(heft_formats::Socket::circle([x, y], 9.1));
+    }
+    if printed {
+        part.material = "pla-100".into();
+        part.density_g_per_cm3 = 1.24;
+        part.printed = Some(heft_formats::Printed {
+            cavity_floor_mm: 0.6,
+            cavity_top_mm: 4.9,
+            pause_z_mm: 4.9,
+            pause_layer: 24,
+            layer_height_mm: 0.2,
+            first_layer_height_mm: 0.2,
+        });
+    }
+    part
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::structure::mesh::test_part;
-
-    fn carved() -> Part {
-        let mut p = test_part(
-            vec![
-                [-40.0, -20.0],
-                [40.0, -20.0],
-                [40.0, 90.0],
-                [0.0, 120.0],
-                [-40.0, 90.0],
-            ],
-            [-10.0, -20.0, 10.0, 20.0],
-        );
-        for (x, y, side) in [(0.0, 50.0, 8.0), (-20.0, 40.0, 6.0), (20.0, 40.0, 6.0)] {
-            p.holes.push(heft_formats::SquareHole {
-                center_mm: [x, y],
-                side_mm: side,
-            });
-        }
-        for (x, y) in [(0.0, 80.0), (-25.0, 70.0), (25.0, 70.0)] {
-            p.sockets.push(heft_formats::Socket::circle([x, y], 9.1));
-        }
-        p
-    }
 
     #[test]
     fn the_mirrored_half_covers_the_face_and_closes_on_the_axis() {
-        let p = carved();
+        let p = test_symmetric_part(false);
         let options = MeshOptions::default();
         let m = Mirrored::of_part(&p, &options).expect("symmetric");
         let full = PlateMesh::of_part(&p, &options).unwrap();
@@ -403,15 +418,15 @@ mod tests {
 
     #[test]
     fn an_asymmetric_part_is_not_halved() {
-        let mut p = carved();
+        let mut p = test_symmetric_part(false);
         p.holes[1].center_mm[1] += 1e-6;
         assert!(Mirrored::of_part(&p, &MeshOptions::default()).is_none());
-        let mut q = carved();
+        let mut q = test_symmetric_part(false);
         q.outline[3][0] = 0.5;
         assert!(!symmetric(&q));
-        let mut r = carved();
-        r.handle_rect_mm[0] = -11.0;
+        let mut r = test_symmetric_part(false);
+        r.handle_rect_mm[0] = -16.0;
         assert!(!symmetric(&r));
-        assert!(symmetric(&carved()));
+        assert!(symmetric(&test_symmetric_part(false)));
     }
 }

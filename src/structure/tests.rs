@@ -244,51 +244,6 @@ fn the_vertex_graph_order_fills_about_as_each_systems_own_amd_order() {
     assert!(bending.stiffness.factor(Some(vec![0, 1])).is_err());
 }
 
-/// A mirror-symmetric carved plate beyond a 30 mm handle: square holes on
-/// the axis and beside it, sockets on the axis and beside it with their
-/// balls; `printed`: a printed plate whose balls are sealed in cavities.
-fn symmetric_plate(printed: bool) -> Part {
-    let mut part = super::mesh::test_part(
-        vec![
-            [-45.0, -40.0],
-            [45.0, -40.0],
-            [45.0, 130.0],
-            [0.0, 170.0],
-            [-45.0, 130.0],
-        ],
-        [-15.0, -40.0, 15.0, 40.0],
-    );
-    for (x, y, side) in [
-        (0.0, 60.0, 8.0),
-        (-20.0, 60.0, 8.5),
-        (20.0, 60.0, 8.5),
-        (0.0, 100.0, 6.0),
-        (-30.0, 110.0, 7.0),
-        (30.0, 110.0, 7.0),
-    ] {
-        part.holes.push(heft_formats::SquareHole {
-            center_mm: [x, y],
-            side_mm: side,
-        });
-    }
-    for (x, y) in [(0.0, 140.0), (-25.0, 85.0), (25.0, 85.0)] {
-        part.sockets.push(heft_formats::Socket::circle([x, y], 9.1));
-    }
-    if printed {
-        part.material = "pla-100".into();
-        part.density_g_per_cm3 = 1.24;
-        part.printed = Some(heft_formats::Printed {
-            cavity_floor_mm: 0.6,
-            cavity_top_mm: 4.9,
-            pause_z_mm: 4.9,
-            pause_layer: 24,
-            layer_height_mm: 0.2,
-            first_layer_height_mm: 0.2,
-        });
-    }
-    part
-}
-
 /// Whether `half` and `whole` agree to `rel` of `whole`'s largest.
 fn agree(what: &str, half: &[f64], whole: &[f64], rel: f64) {
     assert_eq!(half.len(), whole.len(), "{what}: lengths");
@@ -304,7 +259,7 @@ fn agree(what: &str, half: &[f64], whole: &[f64], rel: f64) {
 #[test]
 fn a_symmetric_plate_solved_on_its_half_is_its_mirrored_whole_solved() {
     for printed in [false, true] {
-        let part = symmetric_plate(printed);
+        let part = super::mirror::test_symmetric_part(printed);
         let options = StructureOptions::default();
         let mirrored =
             super::mirror::Mirrored::of_part(&part, &options.mesh).expect("a symmetric plate");
