@@ -72,13 +72,24 @@ pub fn render_one(
     Ok((e.file_name(), buf))
 }
 
+/// The formats by how long they take to render, longest first, so that
+/// two threads taking them from a [`Queue`] end close together: on the
+/// paper frame at 300 × 160 mm (`heft-bench design --formats
+/// dxf,svg,stl,3mf,pdf,step`, medians of 7 runs) STEP 14.8 ms, 3MF 7.7,
+/// PDF 5.1, DXF 2.6, STL 1.8 and SVG 0.7 ms. A format not listed comes
+/// last.
+pub const RENDER_ORDER: &[&str] = &["step", "3mf", "pdf", "dxf", "stl", "svg"];
+
 /// The formats still to render, taken one at a time by whichever thread
-/// is free ([`Queue::take_all`]), so that a thread that finishes other
-/// work first joins in on what is left.
+/// is free ([`Queue::take_all`]), the longest first ([`RENDER_ORDER`]),
+/// so that a thread that finishes other work first joins in on what is
+/// left.
 pub struct Queue<'a> {
     part: &'a Part,
     formats: &'a [&'a str],
     options: &'a ExportOptions,
+    /// The places in `formats` in the order they are taken.
+    order: Vec<usize>,
     next: std::sync::atomic::AtomicUsize,
 }
 
@@ -88,10 +99,19 @@ pub type Rendered = (usize, Result<(&'static str, Vec<u8>)>);
 impl<'a> Queue<'a> {
     /// The queue of `formats` of `part`.
     pub fn new(part: &'a Part, formats: &'a [&'a str], options: &'a ExportOptions) -> Self {
+        let rank = |name: &str| {
+            RENDER_ORDER
+                .iter()
+                .position(|n| *n == name)
+                .unwrap_or(RENDER_ORDER.len())
+        };
+        let mut order: Vec<usize> = (0..formats.len()).collect();
+        order.sort_by_key(|&i| rank(formats[i]));
         Self {
             part,
             formats,
             options,
+            order,
             next: std::sync::atomic::AtomicUsize::new(0),
         }
     }
@@ -101,11 +121,11 @@ impl<'a> Queue<'a> {
     pub fn take_all(&self) -> Vec<Rendered> {
         let mut out = Vec::new();
         loop {
-            let i = self.next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-            let Some(name) = self.formats.get(i) else {
+            let taken = self.next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            let Some(&i) = self.order.get(taken) else {
                 return out;
             };
-            out.push((i, render_one(self.part, name, self.options)));
+            out.push((i, render_one(self.part, self.formats[i], self.options)));
         }
     }
 
@@ -132,12 +152,17 @@ impl<'a> Queue<'a> {
 mod tests {
     use super::*;
 
-    #[test]
-    fn a_queue_taken_by_two_threads_renders_each_format_once_in_order() {
-        let part = crate::structure::mesh::test_part(
+    /// A plain rectangular plate held over its handle.
+    fn plate() -> Part {
+        crate::structure::mesh::test_part(
             vec![[-40.0, -20.0], [40.0, -20.0], [40.0, 100.0], [-40.0, 100.0]],
             [-10.0, -20.0, 10.0, 20.0],
-        );
+        )
+    }
+
+    #[test]
+    fn a_queue_taken_by_two_threads_renders_each_format_once_in_order() {
+        let part = plate();
         let formats = ["dxf", "svg", "stl", "3mf", "pdf"];
         let options = ExportOptions::default();
         let queue = Queue::new(&part, &formats, &options);
@@ -156,5 +181,37 @@ mod tests {
         }
         // A missing rendering is an internal error, not a short list.
         assert!(queue.gather([Vec::new()]).is_err());
+    }
+
+    #[test]
+    fn a_queue_hands_out_the_longest_format_first() {
+        let part = plate();
+        let formats = ["svg", "dxf", "3mf", "stl", "pdf"];
+        let options = ExportOptions::default();
+        let queue = Queue::new(&part, &formats, &options);
+        let taken: Vec<&str> = queue.order.iter().map(|&i| formats[i]).collect();
+        assert_eq!(taken, ["3mf", "pdf", "dxf", "stl", "svg"]);
+        // One thread takes them all, longest first; gathered in the asked order.
+        let one = queue.take_all();
+        assert_eq!(
+            one.iter().map(|(i, _)| formats[*i]).collect::<Vec<_>>(),
+            taken
+        );
+        let names: Vec<&str> = queue
+            .gather([one])
+            .unwrap()
+            .into_iter()
+            .map(|(n, _)| n)
+            .collect();
+        assert_eq!(
+            names,
+            [
+                "controller.svg",
+                "controller.dxf",
+                "controller.3mf",
+                "controller.stl",
+                "assembly.pdf"
+            ]
+        );
     }
 }

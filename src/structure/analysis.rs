@@ -144,10 +144,22 @@ fn analyse_plate(
     let (ranks_sent, ranks_received) = sync_channel::<Vec<Option<usize>>>(1);
     let (stretched_sent, stretched_received) = sync_channel::<Stretched>(1);
     let (twist_sent, twist_received) = sync_channel::<Twist>(1);
+    let (twist_mass_sent, twist_mass_received) = sync_channel::<system::SymmetricMatrix>(1);
     let (bent, twisted) = std::thread::scope(|s| {
-        let side =
-            s.spawn(move || plane_stress_side(p, ranks_received, stretched_sent, twist_received));
-        let bent = bending_side(p, ranks_sent, twist_sent, &stretched_received);
+        let side = s.spawn(move || {
+            plane_stress_side(
+                p,
+                ranks_received,
+                stretched_sent,
+                (twist_received, twist_mass_received),
+            )
+        });
+        let bent = bending_side(
+            p,
+            ranks_sent,
+            (twist_sent, twist_mass_sent),
+            &stretched_received,
+        );
         (bent, side.join())
     });
     let twisted = twisted
@@ -183,11 +195,11 @@ struct Stretched {
     time: Duration,
 }
 
-/// A half's antisymmetric bending system: stiffness, mass, elimination
-/// order and the subspace iteration's start vectors.
+/// A half's antisymmetric bending system: stiffness, elimination order
+/// and the subspace iteration's start vectors, sent as soon as the
+/// stiffness is assembled (its mass follows once integrated).
 struct Twist {
     stiffness: system::SymmetricMatrix,
-    mass: system::SymmetricMatrix,
     order: Vec<usize>,
     starts: [Vec<f64>; 3],
 }
@@ -204,12 +216,13 @@ struct Bent {
 
 /// The plane-stress system assembled, factorized in `ranks`' order,
 /// solved and its stress averaged, sent back; then, on a half, the
-/// antisymmetric bending system's first frequency (Hz).
+/// antisymmetric bending system's first frequency (Hz): its stiffness
+/// factorized as it comes, its mass awaited after.
 fn plane_stress_side(
     p: &Plated,
     ranks: Receiver<Vec<Option<usize>>>,
     stretched: SyncSender<Stretched>,
-    twist: Receiver<Twist>,
+    (twist, twist_mass): (Receiver<Twist>, Receiver<system::SymmetricMatrix>),
 ) -> Result<Option<f64>> {
     let clock = Instant::now();
     let (mesh, load) = (p.plate.solved(), p.options.load);
@@ -246,7 +259,10 @@ fn plane_stress_side(
         .stiffness
         .factor(Some(twist.order))
         .map_err(|b| not_held("bending, antisymmetric", b))?;
-    lowest_hz(&factor, &twist.mass, twist.starts).map(Some)
+    let Ok(mass) = twist_mass.recv() else {
+        return Ok(None);
+    };
+    lowest_hz(&factor, &mass, twist.starts).map(Some)
 }
 
 /// The bending system assembled, factorized and solved (on a half, its
@@ -255,7 +271,7 @@ fn plane_stress_side(
 fn bending_side(
     p: &Plated,
     ranks_sent: SyncSender<Vec<Option<usize>>>,
-    twist_sent: SyncSender<Twist>,
+    (twist_sent, twist_mass_sent): (SyncSender<Twist>, SyncSender<system::SymmetricMatrix>),
     stretched: &Receiver<Stretched>,
 ) -> Result<Bent> {
     let (mesh, loading, load) = (p.plate.solved(), &p.loading, p.options.load);
@@ -278,6 +294,15 @@ fn bending_side(
             .map(|parity| Restriction::new(&bending, mesh, loading, parity));
         (parts, bending.keys(mesh, &ranks))
     });
+    if let Some(([_, anti], keys)) = &halves {
+        // Factorized on the plane-stress side once its own system is
+        // solved, beside this side's factorization.
+        let _ = twist_sent.send(Twist {
+            stiffness: anti.matrix(&bending.stiffness),
+            order: anti.order(keys),
+            starts: starts(mesh, &bending, Parity::Antisymmetric).map(|v| anti.vector(&v)),
+        });
+    }
     let (stiffness, order) = match &halves {
         Some(([sym, _], keys)) => (Cow::Owned(sym.matrix(&bending.stiffness)), sym.order(keys)),
         None => (
@@ -300,13 +325,8 @@ fn bending_side(
         .map_err(|_| Error::Internal("structure: the bending inertia's thread panicked".into()))?;
     let mut factor = factor.map_err(|b| not_held("bending", b))?;
     let mass = match &halves {
-        Some(([sym, anti], keys)) => {
-            let _ = twist_sent.send(Twist {
-                stiffness: anti.matrix(&bending.stiffness),
-                mass: anti.matrix(&inertia.mass),
-                order: anti.order(keys),
-                starts: starts(mesh, &bending, Parity::Antisymmetric).map(|v| anti.vector(&v)),
-            });
+        Some(([sym, anti], _)) => {
+            let _ = twist_mass_sent.send(anti.matrix(&inertia.mass));
             Cow::Owned(sym.matrix(&inertia.mass))
         }
         None => Cow::Borrowed(&inertia.mass),

@@ -13,7 +13,7 @@ use super::loads::Loading;
 use super::mesh::PlateMesh;
 use super::mirror::Parity;
 use super::morley::{at, MorleyTriangle, GAUSS3, TRIANGLE_RULE};
-use super::system::{Assembly, ElementSlots, Pattern, SymmetricMatrix};
+use super::system::{Assembly, ElementSlots, Kept, Pattern, SymmetricMatrix};
 use crate::error::{Error, Result};
 use heft_formats::Point;
 use nalgebra::{SMatrix, SVector};
@@ -175,8 +175,8 @@ pub(crate) struct Restriction {
     /// Per free degree of freedom of the bending system (#free): its
     /// number in this one, if kept.
     pub keep: Vec<Option<usize>>,
-    /// Degrees of freedom kept.
-    pub n: usize,
+    /// The entries of the bending system's matrices kept.
+    kept: Kept,
 }
 
 impl Restriction {
@@ -205,8 +205,9 @@ impl Restriction {
                     n - 1
                 })
             })
-            .collect();
-        Self { keep, n }
+            .collect::<Vec<_>>();
+        let kept = bending.pattern.restricted(&keep, n);
+        Self { keep, kept }
     }
 
     /// The elimination order of the kept degrees of freedom from the
@@ -235,9 +236,10 @@ impl Restriction {
         self.keep.iter().map(|k| k.map_or(0.0, |i| v[i])).collect()
     }
 
-    /// The kept rows and columns of `m`.
+    /// The kept rows and columns of `m`, a matrix on the bending system's
+    /// pattern (its stiffness or its mass).
     pub fn matrix(&self, m: &SymmetricMatrix) -> SymmetricMatrix {
-        m.restricted(&self.keep, self.n)
+        m.gather(&self.kept)
     }
 }
 

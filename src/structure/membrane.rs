@@ -30,11 +30,11 @@ pub(crate) struct Membrane {
 /// [`Membrane::dof`]): each free vertex's `u` then `v` in the order of the
 /// vertices' `ranks` of [`super::ordering::vertex_ranks`].
 pub(crate) fn order(dof: &[Option<usize>], ranks: &[Option<usize>]) -> Vec<usize> {
-    let keys: Vec<(usize, usize)> = dof
+    let keys: Vec<(usize, u8)> = dof
         .iter()
         .enumerate()
         .filter(|(_, d)| d.is_some())
-        .map(|(i, _)| (ranks[i / 2].unwrap_or(0), i % 2))
+        .map(|(i, _)| (ranks[i / 2].unwrap_or(0), u8::from(i % 2 == 1)))
         .collect();
     super::ordering::by_key(&keys)
 }

@@ -65,11 +65,52 @@ pub(crate) fn vertex_ranks(mesh: &PlateMesh, held: &[bool]) -> Vec<Option<usize>
 }
 
 /// The elimination order of a system's degrees of freedom from a sort key
-/// for each (`keys[d]`, any totally ordered key): the permutation listing
-/// the degrees of freedom in ascending key, as QDLDL takes it (`perm[k]`
+/// for each (`keys[d]`: a vertex's rank and which of that vertex's
+/// degrees of freedom it is): the permutation listing the degrees of
+/// freedom in ascending key, ties by number, as QDLDL takes it (`perm[k]`
 /// is the `k`-th pivot).
-pub(crate) fn by_key<K: Ord + Copy>(keys: &[K]) -> Vec<usize> {
-    let mut perm: Vec<usize> = (0..keys.len()).collect();
-    perm.sort_unstable_by_key(|&d| (keys[d], d));
+///
+/// A counting sort: the keys are ranks below `#keys` and a few parts, so
+/// one pass counts each key's degrees of freedom and a second lays them
+/// out, in `O(#keys + largest key)` rather than a comparison sort's
+/// `O(#keys log #keys)`.
+pub(crate) fn by_key(keys: &[(usize, u8)]) -> Vec<usize> {
+    let parts = keys
+        .iter()
+        .map(|&(_, p)| usize::from(p))
+        .max()
+        .map_or(1, |p| p + 1);
+    let slot = |&(rank, part): &(usize, u8)| rank * parts + usize::from(part);
+    let slots = keys.iter().map(slot).max().map_or(0, |s| s + 1);
+    let mut start = vec![0usize; slots + 1];
+    for key in keys {
+        start[slot(key) + 1] += 1;
+    }
+    for s in 0..slots {
+        start[s + 1] += start[s];
+    }
+    let mut perm = vec![0usize; keys.len()];
+    for (d, key) in keys.iter().enumerate() {
+        let at = &mut start[slot(key)];
+        perm[*at] = d;
+        *at += 1;
+    }
     perm
+}
+
+#[cfg(test)]
+mod tests {
+    use super::by_key;
+    use proptest::prelude::*;
+
+    proptest! {
+        #[test]
+        fn the_counting_sort_orders_as_a_comparison_sort(
+            keys in proptest::collection::vec((0usize..50, 0u8..3), 0..200)
+        ) {
+            let mut want: Vec<usize> = (0..keys.len()).collect();
+            want.sort_by_key(|&d| (keys[d], d));
+            prop_assert_eq!(by_key(&keys), want);
+        }
+    }
 }

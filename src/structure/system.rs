@@ -97,6 +97,37 @@ impl Pattern {
         (Self { n, colptr, rowval }, ElementSlots { start, slots })
     }
 
+    /// The stored entries of this pattern's matrices that the degrees of
+    /// freedom `keep` keeps: `keep[d]` is `d`'s number among the kept
+    /// (#rows; numbered in ascending order, `None`: dropped), `n` of them.
+    /// Found once and gathered from each matrix on the pattern
+    /// ([`SymmetricMatrix::gather`]).
+    pub fn restricted(&self, keep: &[Option<usize>], n: usize) -> Kept {
+        let mut colptr = Vec::with_capacity(n + 1);
+        colptr.push(0);
+        let mut rowval = Vec::with_capacity(self.rowval.len());
+        let mut entries = Vec::with_capacity(self.rowval.len());
+        for c in 0..self.n {
+            if keep[c].is_none() {
+                continue;
+            }
+            for j in self.colptr[c]..self.colptr[c + 1] {
+                if let Some(r) = keep[self.rowval[j]] {
+                    rowval.push(r);
+                    entries.push(j);
+                }
+            }
+            colptr.push(rowval.len());
+        }
+        Kept {
+            n,
+            colptr,
+            rowval,
+            entries,
+            of: self.rowval.len(),
+        }
+    }
+
     /// Where the entries of an element at the global degrees of freedom
     /// `dofs` are stored, by search: the oracle of [`Pattern::with_slots`].
     #[cfg(test)]
@@ -141,6 +172,18 @@ impl ElementSlots {
     pub fn of(&self, k: usize) -> &[Slot] {
         &self.slots[self.start[k]..self.start[k + 1]]
     }
+}
+
+/// The kept rows and columns of the matrices on a [`Pattern`]: their
+/// pattern (compressed columns of the upper triangle, `n` columns) and,
+/// per entry, where it is stored in the pattern's (`of` entries).
+#[derive(Debug, Clone)]
+pub struct Kept {
+    n: usize,
+    colptr: Vec<usize>,
+    rowval: Vec<usize>,
+    entries: Vec<usize>,
+    of: usize,
 }
 
 /// A symmetric matrix being assembled on a [`Pattern`].
@@ -189,50 +232,57 @@ impl SymmetricMatrix {
         self.upper.n
     }
 
-    /// The matrix of the degrees of freedom `keep` keeps: `keep[d]` is
-    /// `d`'s number among the kept (#rows; the kept numbered in
-    /// ascending order, `None`: dropped), `n` of them.
-    pub fn restricted(&self, keep: &[Option<usize>], n: usize) -> SymmetricMatrix {
-        let a = &self.upper;
-        let mut colptr = Vec::with_capacity(n + 1);
-        colptr.push(0);
-        let mut rowval = Vec::with_capacity(a.rowval.len());
-        let mut nzval = Vec::with_capacity(a.nzval.len());
-        for c in 0..a.n {
-            if keep[c].is_none() {
-                continue;
-            }
-            for j in a.colptr[c]..a.colptr[c + 1] {
-                if let Some(r) = keep[a.rowval[j]] {
-                    rowval.push(r);
-                    nzval.push(a.nzval[j]);
-                }
-            }
-            colptr.push(rowval.len());
-        }
+    /// The matrix of the entries `kept` keeps, found on the pattern this
+    /// matrix was assembled on ([`Pattern::restricted`]).
+    pub fn gather(&self, kept: &Kept) -> SymmetricMatrix {
+        debug_assert_eq!(self.upper.nzval.len(), kept.of);
+        let nzval = kept.entries.iter().map(|&j| self.upper.nzval[j]).collect();
         SymmetricMatrix {
-            upper: CscMatrix::new(n, n, colptr, rowval, nzval),
+            upper: CscMatrix::new(
+                kept.n,
+                kept.n,
+                kept.colptr.clone(),
+                kept.rowval.clone(),
+                nzval,
+            ),
         }
     }
 
     /// `A x` for each of `K` vectors, the matrix read once for all of
     /// them (each product to the bit what the one-vector product of the
     /// tests makes).
+    ///
+    /// The vectors are interleaved (`x[i][k]`) so that an entry updates
+    /// all of them from one place; column `c`'s own sums are held apart
+    /// until the column ends (no earlier column of the upper triangle
+    /// reaches row `c`), in the same order of additions.
     pub fn mul_block<const K: usize>(&self, xs: &[Vec<f64>; K]) -> [Vec<f64>; K] {
         let a = &self.upper;
-        let mut y: [Vec<f64>; K] = std::array::from_fn(|_| vec![0.0; a.n]);
+        let x: Vec<[f64; K]> = (0..a.n)
+            .map(|i| std::array::from_fn(|k| xs[k][i]))
+            .collect();
+        let mut y = vec![[0.0; K]; a.n];
         for c in 0..a.n {
-            for j in a.colptr[c]..a.colptr[c + 1] {
-                let (r, v) = (a.rowval[j], a.nzval[j]);
-                for k in 0..K {
-                    y[k][r] += v * xs[k][c];
-                    if r != c {
-                        y[k][c] += v * xs[k][r];
+            let xc = x[c];
+            let mut yc = [0.0; K];
+            let (f, e) = (a.colptr[c], a.colptr[c + 1]);
+            for (&r, &v) in a.rowval[f..e].iter().zip(&a.nzval[f..e]) {
+                if r == c {
+                    for k in 0..K {
+                        yc[k] += v * xc[k];
+                    }
+                } else {
+                    let xr = x[r];
+                    let yr = &mut y[r];
+                    for k in 0..K {
+                        yr[k] += v * xc[k];
+                        yc[k] += v * xr[k];
                     }
                 }
             }
+            y[c] = yc;
         }
-        y
+        std::array::from_fn(|k| y.iter().map(|yi| yi[k]).collect())
     }
 
     /// `A x`, one vector: the oracle of [`SymmetricMatrix::mul_block`].
@@ -389,7 +439,7 @@ mod tests {
         }
         let m = a.finish();
         let keep = [Some(0), None, Some(1), Some(2)];
-        let r = m.restricted(&keep, 3);
+        let r = m.gather(&pattern.restricted(&keep, 3));
         // Column j of each, by products with unit vectors.
         for (d, kept) in keep.iter().enumerate() {
             let Some(j) = *kept else { continue };

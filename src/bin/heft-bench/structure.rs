@@ -1,7 +1,8 @@
 //! `heft-bench structure`: times the structural analysis of a design's
 //! swung plate (mesh, assembly, factorization, solves, stresses, first
 //! mode, the plane-stress system's thread beside them, and the whole
-//! analysis's wall-clock time) over repeated runs, after one warm-up run.
+//! analysis's wall-clock time) over repeated runs, after one warm-up run
+//! (the first, a cold process's analysis: its own column).
 
 use crate::design::summary;
 use crate::inputs::{design_from, DesignInputs};
@@ -39,22 +40,11 @@ pub fn run(args: &BenchStructureArgs, out: &mut dyn std::io::Write) -> anyhow::R
             .ok_or_else(|| anyhow::anyhow!("{} has no mechanics", design.controller.material.name))
     };
     let first = analyse()?;
+    let cold = step_times(&first.timings);
     let mut steps: [Vec<Duration>; 8] = Default::default();
     for _ in 0..args.runs {
-        let t = analyse()?.timings;
-        for (k, d) in [
-            t.mesh,
-            t.assemble,
-            t.factor,
-            t.solve,
-            t.stress,
-            t.modes,
-            t.plane_stress,
-            t.wall,
-        ]
-        .into_iter()
-        .enumerate()
-        {
+        let t = step_times(&analyse()?.timings);
+        for (k, d) in t.into_iter().enumerate() {
             steps[k].push(d);
         }
     }
@@ -76,17 +66,36 @@ pub fn run(args: &BenchStructureArgs, out: &mut dyn std::io::Write) -> anyhow::R
     )?;
     writeln!(
         out,
-        "  {:<10} {:>10} {:>10} {:>10}",
-        "step", "median ms", "min ms", "max ms"
+        "  {:<10} {:>10} {:>10} {:>10} {:>10}",
+        "step", "median ms", "min ms", "max ms", "first ms"
     )?;
-    for (name, v) in [
+    for ((name, v), first) in [
         "mesh", "assemble", "factor", "solve", "stress", "modes", "in-plane", "total",
     ]
     .iter()
     .zip(steps)
+    .zip(cold)
     {
         let (median, min, max) = summary(v);
-        writeln!(out, "  {name:<10} {median:>10.1} {min:>10.1} {max:>10.1}")?;
+        let first_ms = 1e3 * first.as_secs_f64();
+        writeln!(
+            out,
+            "  {name:<10} {median:>10.1} {min:>10.1} {max:>10.1} {first_ms:>10.1}"
+        )?;
     }
     Ok(())
+}
+
+/// The steps of `t` in the order of the table.
+fn step_times(t: &heft::structure::StructureTimings) -> [Duration; 8] {
+    [
+        t.mesh,
+        t.assemble,
+        t.factor,
+        t.solve,
+        t.stress,
+        t.modes,
+        t.plane_stress,
+        t.wall,
+    ]
 }
