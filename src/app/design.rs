@@ -13,6 +13,7 @@ use crate::material::{Catalog, DEFAULT_MATERIAL, DEFAULT_WEIGHT};
 use crate::outline::Handle;
 use crate::perception::Model;
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 /// Everything a design run needs, typed and in mm.
@@ -131,7 +132,7 @@ impl GridSpec {
 }
 
 /// A finished design run.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct Designed {
     /// The design.
     pub design: Design,
@@ -142,10 +143,28 @@ pub struct Designed {
     /// The analysis of the design's plate, with its fields on the mesh
     /// (`None`: its material has no mechanics).
     pub analysis: Option<crate::structure::Analysis>,
+    /// The files asked for with the design ([`design_with_files`]),
+    /// rendered from the part the optimizer made first while its
+    /// structure was analysed; [`super::check_and_render`] takes them when
+    /// the design kept that part.
+    pub prerendered: Option<super::export::Prerendered>,
 }
 
 /// Designs a controller.
 pub fn design(spec: &DesignSpec) -> Result<Designed> {
+    design_with_files(spec, None)
+}
+
+/// Designs a controller and, when `files` asks for them, renders its
+/// files on a thread of their own while the plate's structure is
+/// analysed ([`Designed::prerendered`]): the two cores the analysis
+/// leaves idle in parts (its mesh is made on one) render them. The
+/// rendering stops at the next file once the analysis has sent the design
+/// back to the optimizer (its part will change).
+pub fn design_with_files(
+    spec: &DesignSpec,
+    files: Option<super::export::FilesRequest>,
+) -> Result<Designed> {
     spec.options.validate()?;
     spec.structure.validate()?;
     let catalog = match &spec.materials_file {
@@ -184,7 +203,17 @@ pub fn design(spec: &DesignSpec) -> Result<Designed> {
     };
     let first = design::run(&req)?;
     let mut timings = first.timings;
-    let mut kept = super::structure::strong(&req, first, &spec.structure, &model_source)?;
+    let (kept, prerendered) = match files {
+        None => (
+            super::structure::strong(&req, first, &spec.structure, &model_source),
+            None,
+        ),
+        Some(files) => {
+            let ahead = assemble(&req, model_source.clone(), resolved.source.clone(), &first)?;
+            strong_beside_files(&req, first, &spec.structure, &model_source, (&ahead, files))
+        }
+    };
+    let mut kept = kept?;
     let capped = DesignRequest {
         carve_caps: kept.caps.as_deref(),
         ..req
@@ -216,6 +245,32 @@ pub fn design(spec: &DesignSpec) -> Result<Designed> {
         timings,
         warnings,
         analysis: kept.analysis,
+        prerendered,
+    })
+}
+
+/// [`super::structure::strong`] of `first`, with `files` of the design
+/// `ahead` (`first` assembled) rendered on a second thread meanwhile,
+/// until the analysis sends `first` back to the optimizer. A rendering
+/// that stopped, failed or panicked gives `None` (the files are rendered
+/// again with the checks, where an error is reported).
+fn strong_beside_files(
+    req: &DesignRequest,
+    first: Optimized,
+    spec: &StructureSpec,
+    model_source: &str,
+    (ahead, files): (&Design, super::export::FilesRequest),
+) -> (
+    Result<super::structure::Kept>,
+    Option<super::export::Prerendered>,
+) {
+    let superseded = AtomicBool::new(false);
+    std::thread::scope(|s| {
+        let render = s.spawn(|| super::export::Prerendered::render(ahead, &files, &superseded));
+        let kept = super::structure::strong_with(req, first, spec, model_source, &|| {
+            superseded.store(true, Ordering::Relaxed);
+        });
+        (kept, render.join().ok().and_then(|r| r.ok().flatten()))
     })
 }
 

@@ -247,27 +247,112 @@ pub fn print_settings_warning(part: &heft_formats::Part, files: &[&str]) -> Opti
 /// Rendered files: `(file name, bytes)`.
 pub type Files = Vec<(&'static str, Vec<u8>)>;
 
+/// The files asked for with a design, rendered while its structure is
+/// analysed ([`super::design::design_with_files`]).
+#[derive(Debug, Clone, Copy)]
+pub struct FilesRequest<'a> {
+    /// The formats ([`crate::fabricate::parse_formats`]).
+    pub formats: &'a [&'a str],
+    /// Their options.
+    pub options: &'a ExportOptions,
+    /// The checks' spec (it places a printed part's 3MF on its bed).
+    pub checks: &'a CheckSpec,
+}
+
+/// Files rendered ahead of the checks, of a part with its options:
+/// [`check_and_render`] takes them when its design's part and options are
+/// the same, and renders the files itself otherwise (a design the
+/// strength limit optimized again, a warning the sheet gained).
+#[derive(Debug)]
+pub struct Prerendered {
+    part: heft_formats::Part,
+    options: ExportOptions,
+    formats: Vec<String>,
+    files: Result<Files>,
+}
+
+impl Prerendered {
+    /// `request`'s files of `d`, rendered on this thread one after the
+    /// other; `None` when `superseded` is set before the last is done.
+    pub(crate) fn render(
+        d: &Design,
+        request: &FilesRequest,
+        superseded: &std::sync::atomic::AtomicBool,
+    ) -> Result<Option<Self>> {
+        let options = placed(request.options, &request.checks.options(d)?);
+        let part = d.part();
+        let mut files = Vec::with_capacity(request.formats.len());
+        for name in request.formats {
+            if superseded.load(std::sync::atomic::Ordering::Relaxed) {
+                return Ok(None);
+            }
+            files.push(crate::fabricate::render_one(&part, name, &options));
+        }
+        let files = files.into_iter().collect();
+        Ok(Some(Self {
+            part,
+            options,
+            formats: request.formats.iter().map(|f| (*f).to_string()).collect(),
+            files,
+        }))
+    }
+
+    /// Whether these are the files of `part` in `formats` with `options`.
+    pub(crate) fn is_for(
+        &self,
+        part: &heft_formats::Part,
+        formats: &[&str],
+        options: &ExportOptions,
+    ) -> bool {
+        self.part == *part
+            && self.options == *options
+            && self.formats.len() == formats.len()
+            && self.formats.iter().zip(formats).all(|(a, b)| a == b)
+    }
+
+    /// The files, when they are those of `part` in `formats` with
+    /// `options`.
+    fn files_for(
+        self,
+        part: &heft_formats::Part,
+        formats: &[&str],
+        options: &ExportOptions,
+    ) -> Option<Result<Files>> {
+        self.is_for(part, formats, options).then_some(self.files)
+    }
+}
+
 /// Checks a design and renders `formats` of it side by side (two threads,
 /// the checks' joining the files' when done: the files are in memory only, so a caller that refuses a failed check
 /// writes nothing): the checks, and the files or why they could not be
 /// rendered. `known`: the structural analysis of the design's part that
 /// the design run in this process made (`Designed::analysis`), used when
 /// it is of the swing the checks ask for; `None` for a design read from a
-/// file, which is analysed.
+/// file, which is analysed. `ahead`: files rendered while the design was
+/// made ([`super::design::Designed::prerendered`]), taken when they are of
+/// this part with these options.
 pub fn check_and_render(
     d: &Design,
     spec: &CheckSpec,
     formats: &[&str],
     options: &ExportOptions,
     known: Option<&crate::structure::Structure>,
+    ahead: Option<Prerendered>,
 ) -> Result<(Checked, Result<Files>)> {
     let check_options = spec.options(d)?;
     let part = d.part();
     let options = placed(options, &check_options);
+    let ahead = ahead.and_then(|a| a.files_for(&part, formats, &options));
     // The files from a queue the second thread starts on and this one
-    // joins once the checks are done.
+    // joins once the checks are done, unless they were rendered ahead.
     let queue = crate::fabricate::Queue::new(&part, formats, &options);
     let (reports, files) = std::thread::scope(|s| {
+        if let Some(files) = ahead {
+            return (
+                checks::run_all_with(d, &part, check_options.clone(), known),
+                files,
+            );
+        }
         let theirs = s.spawn(|| queue.take_all());
         let reports = checks::run_all_with(d, &part, check_options.clone(), known);
         let mine = queue.take_all();
@@ -311,5 +396,92 @@ fn placed(options: &ExportOptions, checks: &CheckOptions) -> ExportOptions {
     ExportOptions {
         bed: checks.printer_bed.then(|| checks.bed()),
         ..options.clone()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::app::design::{design_with_files, DesignSpec};
+    use crate::app::target::TargetSpec;
+    use crate::outline::ShapeSize;
+
+    /// Files rendered while the design was analysed are the files of the
+    /// design kept: taken when its part is the one they were rendered from
+    /// (the default model's paper frame); stopped when the strength limit
+    /// sends the design back to the optimizer (the true-size prior's); the
+    /// files of another part not taken. The same bytes either way.
+    #[test]
+    fn files_rendered_during_the_analysis_are_those_of_the_design_kept() {
+        let formats = ["dxf", "svg", "stl", "3mf", "pdf"];
+        // A fixed clock: the sheet and the package carry the time written.
+        let options = ExportOptions {
+            written_at_unix_s: Some(1_766_000_000),
+            ..ExportOptions::default()
+        };
+        let checks = CheckSpec::default();
+        let request = FilesRequest {
+            formats: &formats,
+            options: &options,
+            checks: &checks,
+        };
+        let designed = |model: Option<&str>| {
+            let mut spec = DesignSpec::new(TargetSpec::Size(ShapeSize {
+                length_mm: 300.0,
+                width_mm: 160.0,
+            }));
+            spec.model = model.map(Into::into);
+            design_with_files(&spec, Some(request)).unwrap()
+        };
+        let files = |d: &crate::app::Designed, ahead: Option<Prerendered>| {
+            let known = d.analysis.as_ref().map(|a| &a.structure);
+            check_and_render(&d.design, &checks, &formats, &options, known, ahead)
+                .unwrap()
+                .1
+                .unwrap()
+        };
+        let mut kept = designed(None);
+        assert!(kept.design.result.strengthening.is_none());
+        let ahead = kept.prerendered.take().unwrap();
+        let placed_ours = placed(&options, &checks.options(&kept.design).unwrap());
+        assert!(ahead.is_for(&kept.design.part(), &formats, &placed_ours));
+        let fresh = files(&kept, None);
+        let mut strengthened = designed(Some("true-size"));
+        assert!(
+            strengthened
+                .design
+                .result
+                .strengthening
+                .as_ref()
+                .unwrap()
+                .rounds
+                > 0
+        );
+        // Stopped, or done before the first analysis came back: not taken.
+        let placed_theirs = placed(&options, &checks.options(&strengthened.design).unwrap());
+        assert!(strengthened.prerendered.take().is_none_or(|a| !a.is_for(
+            &strengthened.design.part(),
+            &formats,
+            &placed_theirs
+        )));
+        // The first design's files are not the strengthened one's.
+        assert!(!ahead.is_for(&strengthened.design.part(), &formats, &placed_ours));
+        let theirs = files(&strengthened, None);
+        let ahead_copy = Prerendered::render(
+            &kept.design,
+            &request,
+            &std::sync::atomic::AtomicBool::new(false),
+        )
+        .unwrap()
+        .unwrap();
+        assert!(files(&strengthened, Some(ahead_copy)) == theirs);
+        assert!(files(&kept, Some(ahead)) == fresh);
+        // Superseded before it starts, it renders nothing.
+        let stopped = Prerendered::render(
+            &kept.design,
+            &request,
+            &std::sync::atomic::AtomicBool::new(true),
+        );
+        assert!(stopped.unwrap().is_none());
     }
 }

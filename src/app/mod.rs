@@ -14,8 +14,10 @@ pub mod structure;
 pub mod table3;
 pub mod target;
 
-pub use design::{design, DesignSpec, Designed};
-pub use export::{check, check_and_render, render_checked, CheckSpec, Checked};
+pub use design::{design, design_with_files, DesignSpec, Designed};
+pub use export::{
+    check, check_and_render, render_checked, CheckSpec, Checked, FilesRequest, Prerendered,
+};
 pub use session::{DesignSession, SessionDesigned, SessionRequest, DEFAULT_BOUND};
 pub use target::{
     resolve_target, resolve_target_for, BoundSpec, DeformKind, ResolvedTarget, TargetSpec,

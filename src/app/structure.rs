@@ -247,6 +247,19 @@ pub(crate) fn strong(
     spec: &StructureSpec,
     model_source: &str,
 ) -> Result<Kept> {
+    strong_with(req, first, spec, model_source, &|| ())
+}
+
+/// [`strong`], calling `reoptimizing` once its first analysis has shown
+/// that `first` misses the requirements (so that work done for `first`'s
+/// part beside it can stop).
+pub(crate) fn strong_with(
+    req: &DesignRequest,
+    first: Optimized,
+    spec: &StructureSpec,
+    model_source: &str,
+    reoptimizing: &dyn Fn(),
+) -> Result<Kept> {
     let mut time = Duration::ZERO;
     let r = &spec.requirements;
     let (design, analysis) = analysed(req, &first, spec, model_source, &mut time)?;
@@ -264,6 +277,7 @@ pub(crate) fn strong(
             ..Kept::unanalysed(first)
         });
     }
+    reoptimizing();
     let first_safety = analysis.structure.safety_factor;
     let recap = crate::design::pipeline::Recap::of(&first);
     let mut caps = vec![1.0; first.grid.pairs.len()];

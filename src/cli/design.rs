@@ -1,7 +1,7 @@
 //! `heft design`: a design request's flags ([`super::inputs`]) designed,
 //! reported and written, with the fabrication files when asked.
 
-use super::inputs::{design_from, DesignInputs};
+use super::inputs::{design_with_files_from, DesignInputs};
 use clap::Args;
 use std::path::PathBuf;
 
@@ -35,10 +35,16 @@ pub fn run(args: &DesignArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()
     // Every flag is checked before anything is computed or written.
     let check = args.export.check.spec(None, None, None)?;
     check.validate()?;
-    let run = design_from(
+    let options = super::export::export_options(&args.export);
+    let mut run = design_with_files_from(
         &args.inputs,
         args.export.check.min_web,
         check.structure_spec()?,
+        formats.as_deref().map(|formats| heft::app::FilesRequest {
+            formats,
+            options: &options,
+            checks: &check,
+        }),
     )?;
     let mut files = vec![
         ("design.json", run.design.to_json()?.into_bytes()),
@@ -71,6 +77,7 @@ pub fn run(args: &DesignArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()
             &args.export,
             None,
             run.analysis.as_ref().map(|a| &a.structure),
+            run.prerendered.take(),
             out,
         )?);
     }

@@ -112,18 +112,20 @@ pub fn export_options(flags: &ExportFlags) -> ExportOptions {
 
 /// Checks `d` and renders `formats` of it; the check table is printed, and
 /// failed checks refuse the export unless `--force`. Nothing is written.
-/// `known`: the analysis the design run that made `d` left.
+/// `known`: the analysis the design run that made `d` left; `ahead`: the
+/// files it rendered while it was analysed.
 pub fn check_and_render(
     d: &Design,
     formats: &[&str],
     flags: &ExportFlags,
     bound: Option<&str>,
     known: Option<&heft::structure::Structure>,
+    ahead: Option<heft::app::Prerendered>,
     out: &mut dyn std::io::Write,
 ) -> anyhow::Result<Vec<(&'static str, Vec<u8>)>> {
     let spec = flags.check.spec(None, None, bound)?;
     let (checked, files) =
-        heft::app::check_and_render(d, &spec, formats, &export_options(flags), known)?;
+        heft::app::check_and_render(d, &spec, formats, &export_options(flags), known, ahead)?;
     print(&checked, false, out)?;
     if let Some(f) = failures(&checked) {
         if !flags.force {
@@ -143,7 +145,15 @@ pub fn run(args: &ExportArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()
         .spec(None, None, args.bound.as_deref())?
         .validate()?;
     let (d, digest) = Design::load_with_digest(&args.design)?;
-    let files = check_and_render(&d, &formats, &args.flags, args.bound.as_deref(), None, out)?;
+    let files = check_and_render(
+        &d,
+        &formats,
+        &args.flags,
+        args.bound.as_deref(),
+        None,
+        None,
+        out,
+    )?;
     // Exported into the design's own folder, the files join its manifest.
     for p in heft::io::write_set(&args.out, &files, Some(&digest))? {
         writeln!(out, "  wrote      {}", p.display())?;

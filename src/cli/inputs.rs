@@ -370,13 +370,16 @@ fn units_of(u: UnitsArg) -> ModelUnits {
     }
 }
 
-/// Runs the design of the flags, printing its warnings.
-pub fn design_from(
+/// Runs the design of the flags, printing its warnings; `files`: the
+/// files to render while the design's structure is analysed
+/// ([`heft::app::design_with_files`]).
+pub fn design_with_files_from(
     inputs: &DesignInputs,
     min_web_mm: Option<f64>,
     structure: StructureSpec,
+    files: Option<heft::app::FilesRequest>,
 ) -> Result<Designed> {
-    let run = heft::app::design(&inputs.spec(min_web_mm, structure)?)?;
+    let run = heft::app::design_with_files(&inputs.spec(min_web_mm, structure)?, files)?;
     for w in &run.warnings {
         eprintln!("heft: warning: {w}");
     }

@@ -2,7 +2,7 @@
 //! runs, then writing each fabrication format of the result (in memory, no
 //! disk), and prints the median, minimum and maximum of each.
 
-use crate::inputs::{design_from, DesignInputs};
+use crate::inputs::{design_with_files_from, DesignInputs};
 use clap::Args;
 use std::time::Duration;
 
@@ -72,11 +72,11 @@ pub fn run(args: &BenchArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
         "--runs {}: expected 1 to 10000",
         args.runs
     );
-    design_from(&args.inputs, None, Default::default())?;
+    design_with_files_from(&args.inputs, None, Default::default(), None)?;
     let mut stages: [Vec<Duration>; 8] = Default::default();
     for _ in 0..args.runs {
         let t = std::time::Instant::now();
-        let r = design_from(&args.inputs, None, Default::default())?;
+        let r = design_with_files_from(&args.inputs, None, Default::default(), None)?;
         let total = t.elapsed();
         let tm = r.timings;
         for (k, d) in [
@@ -122,6 +122,52 @@ pub fn run(args: &BenchArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
     }
     if args.formats != "none" {
         time_formats(args, out)?;
+        time_design_and_files(args, out)?;
+    }
+    Ok(())
+}
+
+/// Times the design with its checked files in memory, as `heft design
+/// --formats` makes them: the files rendered after the design, and
+/// rendered while its structure is analysed.
+fn time_design_and_files(args: &BenchArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
+    let formats = heft::fabricate::parse_formats(&args.formats)?;
+    let options = heft_formats::ExportOptions::default();
+    let spec = heft::app::CheckSpec::default();
+    let mut times: [Vec<Duration>; 2] = Default::default();
+    for _ in 0..args.runs {
+        for (k, ahead) in [false, true].into_iter().enumerate() {
+            let t = std::time::Instant::now();
+            let files = ahead.then_some(heft::app::FilesRequest {
+                formats: &formats,
+                options: &options,
+                checks: &spec,
+            });
+            let mut r = design_with_files_from(&args.inputs, None, Default::default(), files)?;
+            let known = r.analysis.as_ref().map(|a| &a.structure);
+            let (checked, files) = heft::app::check_and_render(
+                &r.design,
+                &spec,
+                &formats,
+                &options,
+                known,
+                r.prerendered.take(),
+            )?;
+            std::hint::black_box((checked, files?));
+            times[k].push(t.elapsed());
+        }
+    }
+    writeln!(
+        out,
+        "{:<34} {:>10} {:>10} {:>10}",
+        "design + checked files (in memory)", "median ms", "min ms", "max ms"
+    )?;
+    for (name, v) in ["files after the design", "files during its analysis"]
+        .iter()
+        .zip(times)
+    {
+        let (med, lo, hi) = summary(v);
+        writeln!(out, "{name:<34} {med:>10.2} {lo:>10.2} {hi:>10.2}")?;
     }
     Ok(())
 }
@@ -130,7 +176,7 @@ pub fn run(args: &BenchArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
 /// checks with the files on two threads, over `args.runs` runs.
 fn time_formats(args: &BenchArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()> {
     let formats = heft::fabricate::parse_formats(&args.formats)?;
-    let designed = design_from(&args.inputs, None, Default::default())?;
+    let designed = design_with_files_from(&args.inputs, None, Default::default(), None)?;
     let (design, known) = (designed.design, designed.analysis.map(|a| a.structure));
     let options = heft_formats::ExportOptions::default();
     let n = formats.len();
@@ -159,7 +205,7 @@ fn time_formats(args: &BenchArgs, out: &mut dyn std::io::Write) -> anyhow::Resul
         times[n + 1].push(t.elapsed());
         let t = std::time::Instant::now();
         let (checked, files) =
-            heft::app::check_and_render(&design, &spec, &formats, &options, known.as_ref())?;
+            heft::app::check_and_render(&design, &spec, &formats, &options, known.as_ref(), None)?;
         std::hint::black_box((checked, files?));
         times[n + 2].push(t.elapsed());
     }

@@ -5,7 +5,7 @@
 //! (the first, a cold process's analysis: its own column).
 
 use crate::design::summary;
-use crate::inputs::{design_from, DesignInputs};
+use crate::inputs::{design_with_files_from, DesignInputs};
 use clap::Args;
 use heft::structure::SwingLoad;
 use std::time::Duration;
@@ -28,7 +28,7 @@ pub fn run(args: &BenchStructureArgs, out: &mut dyn std::io::Write) -> anyhow::R
         "--runs {}: expected 1 to 10000",
         args.runs
     );
-    let design = design_from(&args.inputs, None, Default::default())?.design;
+    let design = design_with_files_from(&args.inputs, None, Default::default(), None)?.design;
     let part = design.part();
     let load = design
         .result
