@@ -306,8 +306,11 @@ impl Prerendered {
     ) -> bool {
         self.part == *part
             && self.options == *options
-            && self.formats.len() == formats.len()
-            && self.formats.iter().zip(formats).all(|(a, b)| a == b)
+            && self
+                .formats
+                .iter()
+                .map(String::as_str)
+                .eq(formats.iter().copied())
     }
 
     /// The files, when they are those of `part` in `formats` with
@@ -342,28 +345,27 @@ pub fn check_and_render(
     let check_options = spec.options(d)?;
     let part = d.part();
     let options = placed(options, &check_options);
-    let ahead = ahead.and_then(|a| a.files_for(&part, formats, &options));
-    // The files from a queue the second thread starts on and this one
-    // joins once the checks are done, unless they were rendered ahead.
-    let queue = crate::fabricate::Queue::new(&part, formats, &options);
-    let (reports, files) = std::thread::scope(|s| {
-        if let Some(files) = ahead {
-            return (
-                checks::run_all_with(d, &part, check_options.clone(), known),
-                files,
-            );
+    let run_checks = || checks::run_all_with(d, &part, check_options.clone(), known);
+    let (reports, files) = match ahead.and_then(|a| a.files_for(&part, formats, &options)) {
+        Some(files) => (run_checks(), files),
+        // The files from a queue the second thread starts on and this one
+        // joins once the checks are done.
+        None => {
+            let queue = crate::fabricate::Queue::new(&part, formats, &options);
+            std::thread::scope(|s| {
+                let theirs = s.spawn(|| queue.take_all());
+                let reports = run_checks();
+                let mine = queue.take_all();
+                let files = match theirs.join() {
+                    Ok(theirs) => queue.gather([mine, theirs]),
+                    Err(_) => Err(crate::error::Error::Internal(
+                        "rendering the files panicked".into(),
+                    )),
+                };
+                (reports, files)
+            })
         }
-        let theirs = s.spawn(|| queue.take_all());
-        let reports = checks::run_all_with(d, &part, check_options.clone(), known);
-        let mine = queue.take_all();
-        let files = match theirs.join() {
-            Ok(theirs) => queue.gather([mine, theirs]),
-            Err(_) => Err(crate::error::Error::Internal(
-                "rendering the files panicked".into(),
-            )),
-        };
-        (reports, files)
-    });
+    };
     let names: Vec<&str> = formats
         .iter()
         .filter_map(|f| heft_formats::exporter(f).map(|e| e.file_name()))

@@ -101,11 +101,6 @@ pub fn run(args: &BenchArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
         describe(&args.inputs),
         args.runs
     )?;
-    writeln!(
-        out,
-        "{:<34} {:>10} {:>10} {:>10}",
-        "stage", "median ms", "min ms", "max ms"
-    )?;
     let names = [
         "grid + cell states",
         "weight placement",
@@ -116,10 +111,7 @@ pub fn run(args: &BenchArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()>
         "structure (analyses, strengthening)",
         "total (incl. loading inputs)",
     ];
-    for (name, v) in names.iter().zip(stages) {
-        let (med, lo, hi) = summary(v);
-        writeln!(out, "{name:<34} {med:>10.2} {lo:>10.2} {hi:>10.2}")?;
-    }
+    table(out, "stage", names.into_iter().zip(stages))?;
     if args.formats != "none" {
         time_formats(args, out)?;
         time_design_and_files(args, out)?;
@@ -157,19 +149,13 @@ fn time_design_and_files(args: &BenchArgs, out: &mut dyn std::io::Write) -> anyh
             times[k].push(t.elapsed());
         }
     }
-    writeln!(
+    table(
         out,
-        "{:<34} {:>10} {:>10} {:>10}",
-        "design + checked files (in memory)", "median ms", "min ms", "max ms"
-    )?;
-    for (name, v) in ["files after the design", "files during its analysis"]
-        .iter()
-        .zip(times)
-    {
-        let (med, lo, hi) = summary(v);
-        writeln!(out, "{name:<34} {med:>10.2} {lo:>10.2} {hi:>10.2}")?;
-    }
-    Ok(())
+        "design + checked files (in memory)",
+        ["files after the design", "files during its analysis"]
+            .into_iter()
+            .zip(times),
+    )
 }
 
 /// Times each of `args.formats` written in memory, the checks, and the
@@ -209,11 +195,6 @@ fn time_formats(args: &BenchArgs, out: &mut dyn std::io::Write) -> anyhow::Resul
         std::hint::black_box((checked, files?));
         times[n + 2].push(t.elapsed());
     }
-    writeln!(
-        out,
-        "{:<34} {:>10} {:>10} {:>10}",
-        "export (in memory)", "median ms", "min ms", "max ms"
-    )?;
     let labels: Vec<String> = formats
         .iter()
         .map(|f| f.to_string())
@@ -223,7 +204,26 @@ fn time_formats(args: &BenchArgs, out: &mut dyn std::io::Write) -> anyhow::Resul
             "checks + all formats, two threads".to_string(),
         ])
         .collect();
-    for (name, v) in labels.iter().zip(times) {
+    table(
+        out,
+        "export (in memory)",
+        labels.iter().map(String::as_str).zip(times),
+    )
+}
+
+/// A table of timings: the `heading` of its first column, then a row per
+/// `(name, times)` with their median, minimum and maximum, ms.
+fn table<'a>(
+    out: &mut dyn std::io::Write,
+    heading: &str,
+    rows: impl IntoIterator<Item = (&'a str, Vec<Duration>)>,
+) -> anyhow::Result<()> {
+    writeln!(
+        out,
+        "{:<34} {:>10} {:>10} {:>10}",
+        heading, "median ms", "min ms", "max ms"
+    )?;
+    for (name, v) in rows {
         let (med, lo, hi) = summary(v);
         writeln!(out, "{name:<34} {med:>10.2} {lo:>10.2} {hi:>10.2}")?;
     }
