@@ -30,9 +30,11 @@ al. 2017, Sec. 5.5; the method of ../shared/paper.md):
   extruded), the assembly sheet by reportlab (an overview and 1:1 tiles).
 
 Reads heft's own inputs (templates/outlines, templates/materials.toml and weights.toml,
-templates/models/true-size-prior.json), so both tools design the same part.
+templates/models/*-prior.json), so both tools design the same part: under
+heft's default model (paper-consistent, linear) unless --model true-size
+(the power prior) is given.
 
-    python3 scripts/peer.py --target-size 300x160 --outline paper-frame --out DIR [--json]
+    python3 scripts/peer.py --target-size 300x160 --outline paper-frame --out DIR [--model NAME] [--json]
 
 With --json it prints its stage times (ms) and the design's numbers as one
 JSON object.
@@ -71,14 +73,33 @@ FTOL = 1e-8
 SOCKET_SEGMENTS = 48
 
 
-def load(outline_name, material_name="mdf-5.5", weight_name="lead-9"):
+MODELS = ("paper-consistent", "true-size")
+
+
+def load(outline_name, model_name="paper-consistent", material_name="mdf-5.5", weight_name="lead-9"):
     o = json.loads((ROOT / "templates" / "outlines" / f"{outline_name}.json").read_text())
     cat = tomllib.loads((ROOT / "templates" / "materials.toml").read_text())
     cat["weight"] = tomllib.loads((ROOT / "templates" / "weights.toml").read_text())["weight"]
     mat = next(m for m in cat["material"] if m["name"] == material_name)
     wt = next(w for w in cat["weight"] if w["name"] == weight_name)
-    model = json.loads((ROOT / "templates" / "models" / "true-size-prior.json").read_text())
-    return o, mat, wt, model["parameters"]
+    model = json.loads((ROOT / "templates" / "models" / f"{model_name}-prior.json").read_text())
+    return o, mat, wt, model
+
+
+class Linear:
+    """The linear model: f = intercept + a Ix + b Iy + c My, per output."""
+
+    def __init__(self, p):
+        self.k = [np.array([p[o]["intercept_mm"], p[o]["ix_mm_per_g_mm2"], p[o]["iy_mm_per_g_mm2"],
+                            p[o]["my_mm_per_g_mm"]]) for o in ("length", "width")]
+
+    def predict(self, P):
+        """(L, W) and their gradients with respect to P = [m, Ix, Iy, My]."""
+        out, grads = [], []
+        for k in self.k:
+            out.append(float(k[0] + k[1:] @ P[1:4]))
+            grads.append(np.concatenate([[0.0], k[1:]]))
+        return out, grads
 
 
 class Power:
@@ -271,10 +292,11 @@ def placement(model, base, cols, edges, target):
     return a
 
 
-def design(target, outline, mat, wt, params):
+def design(target, outline, mat, wt, model_file):
     times = {}
     t = time.perf_counter()
-    model = Power(params)
+    families = {"linear": Linear, "power": Power}
+    model = families[model_file["family"]](model_file["parameters"])
     th, rho = mat["thickness_mm"], mat["density_g_per_cm3"] / 1000.0
     r_ball = wt["diameter_mm"] / 2
     m_ball = wt["density_g_per_cm3"] / 1000.0 * 4 / 3 * math.pi * r_ball ** 3
@@ -610,13 +632,14 @@ def main():
     ap.add_argument("--target-size", required=True)
     ap.add_argument("--outline", default="paper-frame")
     ap.add_argument("--out", required=True)
+    ap.add_argument("--model", default=MODELS[0], choices=MODELS)
     ap.add_argument("--json", action="store_true")
     a = ap.parse_args()
     target = tuple(float(v) for v in a.target_size.lower().split("x"))
     out = pathlib.Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
-    outline, mat, wt, params = load(a.outline)
-    d = design(target, outline, mat, wt, params)
+    outline, mat, wt, model = load(a.outline, a.model)
+    d = design(target, outline, mat, wt, model)
     holes, sockets = part_geometry(d, outline)
     r, t = d["r_socket"], d["thickness"]
     times = d["times"]

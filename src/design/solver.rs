@@ -14,8 +14,11 @@
 //! sparse. Mass is linear in the variables of every design space, so the mass
 //! limit is met exactly, not penalized. A step is accepted when the true cost
 //! falls by at least a tenth of what the QP predicted (then `λ` shrinks), else
-//! `λ` grows and the step is retried. With the linear perception model and no
-//! curvature in the space the first subproblem is the exact QP of the stage.
+//! `λ` grows and the step is retried. With an affine perception model (the
+//! linear family), an affine design space (weight placement, the convex
+//! relaxation) and no offset weighed, the model of the subproblem is the
+//! stage's own objective: its damping starts at its floor, and the first step
+//! accepted is the optimum (to the QP's tolerance) and ends the solve.
 //!
 //! A space without coupling rows (inner carving) has its subproblem solved
 //! through the dual in its two or three multipliers instead
@@ -160,6 +163,11 @@ pub(crate) fn solve_cached(
     let evaluate = |x: &[f64]| linearize(space, model, objective, x);
     let (mut x, mut at, mut report) = start(stage, space, model, objective, max_mass_g, x0)?;
     let (mut lambda, lambda_min, lambda_max) = initial_damping(objective, &at, n);
+    // The subproblem is the stage's own problem: solved undamped, once.
+    let exact = model.eval.is_affine() && space.is_affine() && !objective.weighs_offset();
+    if exact {
+        lambda = lambda_min;
+    }
     let mut failures = 0;
     while report.iterations < options.max_iterations {
         report.iterations += 1;
@@ -210,7 +218,7 @@ pub(crate) fn solve_cached(
                     next
                 };
                 lambda = (lambda / 4.0).max(lambda_min);
-                if decrease <= tol && predicted <= 10.0 * tol {
+                if exact || (decrease <= tol && predicted <= 10.0 * tol) {
                     report.status = SolveStatus::Converged;
                     break;
                 }
@@ -454,6 +462,108 @@ mod tests {
         )
         .unwrap();
         assert!((r.diagnostics.cost + 3.0).abs() < 1e-5, "{r:?}");
+    }
+
+    /// A linear model that does not say it is affine: the solver damps
+    /// its subproblems as for any other model.
+    #[derive(Debug)]
+    struct Opaque(Box<dyn crate::perception::PerceptionModel>);
+
+    impl crate::perception::PerceptionModel for Opaque {
+        fn family(&self) -> &'static str {
+            self.0.family()
+        }
+        fn predict(&self, f: [f64; 3]) -> Result<crate::perception::Perceived> {
+            self.0.predict(f)
+        }
+        fn parameters(&self) -> serde_json::Value {
+            self.0.parameters()
+        }
+    }
+
+    /// An affine model over an affine space is solved by one undamped QP,
+    /// to the optimum the damped iteration converges to: random spaces
+    /// with pair rows and a binding mass limit, targets inside and beyond
+    /// reach.
+    #[test]
+    fn an_affine_stage_is_solved_by_one_qp_at_the_damped_optimum() {
+        let mut rng = crate::rng::Rng::new(11);
+        for case in 0..12 {
+            let n = 30;
+            let columns: Vec<MassProperties> = (0..n)
+                .map(|_| {
+                    mp(
+                        0.5 + rng.range(0.0, 1.0),
+                        rng.range(0.0, 2.0),
+                        rng.range(0.0, 1.0),
+                    )
+                })
+                .collect();
+            let rows = (0..20)
+                .map(|_| (rng.below(n), rng.below(n)))
+                .filter(|(a, b)| a != b)
+                .map(|(a, b)| (vec![(a, 1.0), (b, 1.0)], 1.0))
+                .collect();
+            let s = AffineSpace {
+                base: mp(1.0, 1.0, 1.0),
+                columns,
+                lower: vec![0.0; n],
+                upper: vec![1.0; n],
+                rows,
+            };
+            let obj = Objective {
+                target: [rng.range(2.0, 40.0), rng.range(2.0, 20.0), 0.0],
+                squared: [1.0, 1.0, 0.0],
+                linear: [0.0; 3],
+                w_mass: 0.02,
+            };
+            let max_mass = 1.0 + rng.range(2.0, 20.0);
+            let exact = linear_model();
+            let damped = Model {
+                eval: Box::new(Opaque(linear_model().eval)),
+                ..linear_model()
+            };
+            let x0 = vec![0.0; n];
+            let run = |model: &Model| {
+                solve(
+                    "t",
+                    &s,
+                    model,
+                    &obj,
+                    max_mass,
+                    &x0,
+                    &SolverOptions::default(),
+                )
+                .unwrap()
+            };
+            let (one, many) = (run(&exact), run(&damped));
+            assert_eq!(
+                one.diagnostics.status,
+                SolveStatus::Converged,
+                "case {case}"
+            );
+            assert_eq!(
+                (one.diagnostics.iterations, one.diagnostics.qp_solves),
+                (1, 1),
+                "case {case}"
+            );
+            assert!(many.diagnostics.qp_solves > 1, "case {case}: {many:?}");
+            let gap = one.diagnostics.cost - many.diagnostics.cost;
+            assert!(
+                gap.abs() <= 1e-6 * (1.0 + many.diagnostics.cost.abs()),
+                "case {case}: one QP {} damped {}",
+                one.diagnostics.cost,
+                many.diagnostics.cost
+            );
+            // The interior point meets the mass row to its tolerance, as
+            // the damped iteration's last subproblem does.
+            let (m, md) = (s.eval(&one.x).0.mass_g, s.eval(&many.x).0.mass_g);
+            let slack = QP_TOLERANCE * (1.0 + max_mass);
+            assert!(
+                m <= max_mass + slack && md <= max_mass + slack,
+                "case {case}: {m} g ({md} damped), limit {max_mass}"
+            );
+        }
     }
 
     /// The simplex vertex, the minimum-cut LP and the interior-point LP

@@ -33,6 +33,11 @@ pub trait DesignSpace {
     fn rows(&self) -> &[(Vec<(usize, f64)>, f64)];
     /// Mass properties at `x` and their Jacobian ([`JACOBIAN_ROWS`] × #variables).
     fn eval(&self, x: &[f64]) -> (MassProperties, [Vec<f64>; JACOBIAN_ROWS]);
+    /// Whether the mass properties are affine in the variables (their
+    /// Jacobian the same everywhere); default false.
+    fn is_affine(&self) -> bool {
+        false
+    }
 }
 
 /// `P(x) = base + Σ_j x_j columns[j]`.
@@ -87,6 +92,9 @@ impl DesignSpace for AffineSpace {
             .fold(self.base, |acc, (d, &xj)| acc + *d * xj);
         let jac = std::array::from_fn(|r| self.columns.iter().map(|d| d.as_array()[r]).collect());
         (p, jac)
+    }
+    fn is_affine(&self) -> bool {
+        true
     }
 }
 

@@ -82,6 +82,10 @@ impl PerceptionModel for Linear {
         "linear"
     }
 
+    fn is_affine(&self) -> bool {
+        true
+    }
+
     fn predict(&self, f: [f64; 3]) -> Result<Perceived> {
         check_finite("linear", f)?;
         Ok(Perceived {

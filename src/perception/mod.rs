@@ -91,6 +91,11 @@ pub trait PerceptionModel: std::fmt::Debug + Send + Sync {
     fn predict(&self, features: [f64; 3]) -> Result<Perceived>;
     /// The family-specific `parameters` object of the model file.
     fn parameters(&self) -> serde_json::Value;
+    /// Whether both outputs are affine in the features (their gradient
+    /// the same everywhere); default false.
+    fn is_affine(&self) -> bool {
+        false
+    }
 }
 
 /// A model family in the registry.

@@ -18,6 +18,9 @@ pub struct BenchSessionArgs {
     /// The controller outline, a built-in name or a file.
     #[arg(long, default_value = "paper-frame")]
     pub outline: String,
+    /// The perception model, a built-in name or a model file.
+    #[arg(long, default_value = heft::perception::DEFAULT_MODEL)]
+    pub model: std::path::PathBuf,
     /// Times the sweep is repeated (after one warm-up sweep).
     #[arg(long, default_value_t = 3, allow_negative_numbers = true)]
     pub rounds: usize,
@@ -66,16 +69,16 @@ pub fn run_bench(a: &BenchSessionArgs, out: &mut dyn std::io::Write) -> anyhow::
     let material = catalog.material(DEFAULT_MATERIAL)?.clone();
     let weight = catalog.weight(DEFAULT_WEIGHT)?.clone();
     let options = DesignOptions::default();
+    let (model, _) = Model::resolve(&a.model)?;
     let t = Instant::now();
     let mut session = Session::new(
         outline.clone(),
         material.clone(),
         weight.clone(),
-        Model::true_size_prior(),
+        Model::resolve(&a.model)?.0,
         options,
     )?;
     let opened = t.elapsed();
-    let model = Model::true_size_prior();
     let targets = sweep();
     let mut warm = Vec::new();
     let mut stages: [Vec<Duration>; 3] = Default::default();
@@ -180,8 +183,9 @@ fn print_summary(
     let setup = session.setup_timings();
     writeln!(
         out,
-        "heft-bench session — {}, {} re-designs ({} rounds of {} targets: 2 mm steps and jumps)",
+        "heft-bench session — {}, --model {}, {} re-designs ({} rounds of {} targets: 2 mm steps and jumps)",
         a.outline,
+        a.model.display(),
         n,
         a.rounds,
         targets.len()
