@@ -254,8 +254,8 @@ pub fn handle(state: &State, req: &Request) -> Reply {
                         }
                     };
                     let work = slot.work();
-                    let _permit = state.lanes.enter(Lane::Slow);
-                    answer(work.check(&b))
+                    let w = &*work;
+                    state.lanes.run(Lane::Slow, || answer(w.check(&b)))
                 }
                 (Method::Post, ["uploads"]) => upload(state, &slot, req),
                 (Method::Get, ["files", what]) => file(&slot, req, what),
@@ -312,12 +312,14 @@ fn design(state: &State, slot: &Slot, req: &Request) -> Reply {
         return r;
     }
     let lane = if b.explain { Lane::Slow } else { Lane::Quick };
-    let _permit = state.lanes.enter(lane);
-    // Superseded while it waited for the lane: not computed.
-    if let Some(r) = superseded() {
-        return r;
-    }
-    answer(work.design(state, &b))
+    let w = &mut *work;
+    state.lanes.run(lane, || {
+        // Superseded while it waited for the lane: not computed.
+        if let Some(r) = superseded() {
+            return r;
+        }
+        answer(w.design(state, &b))
+    })
 }
 
 /// 429: a session with [`MAX_WAITING_PER_SESSION`] requests in already.
@@ -337,8 +339,10 @@ fn upload(state: &State, slot: &Slot, req: &Request) -> Reply {
     match query_value(req.query, "kind").as_deref() {
         None | Some("target") => {
             let mut work = slot.work();
-            let _permit = state.lanes.enter(Lane::Slow);
-            answer(work.upload_target(state, &name, units.as_deref(), req.body.to_vec()))
+            let w = &mut *work;
+            state.lanes.run(Lane::Slow, || {
+                answer(w.upload_target(state, &name, units.as_deref(), req.body.to_vec()))
+            })
         }
         Some("model") => answer(slot.work().upload_model(&name, req.body)),
         Some(other) => Reply::error(

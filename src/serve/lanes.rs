@@ -13,7 +13,16 @@
 //!
 //! Requests that compute nothing (the catalog, the page, a design's files)
 //! take no lane, and the server's workers outnumber the lanes' permits, so
-//! they are answered while designs wait. A session waits for a permit
+//! they are answered while designs wait.
+//!
+//! A lane's work runs on the lane's own threads, as many as its permits
+//! ([`Lanes::run`]), not on the worker that took the request: the
+//! allocator keeps each thread's freed pages for that thread, so work on a
+//! few long-lived threads finds its memory warm, where the server's many
+//! workers, each taking a request in turn, would each fault fresh pages
+//! in (with transparent huge pages, 2 MB at a time). The threads start
+//! with the lane's first work; should the system refuse them, the work
+//! runs on the worker that took the request, as before. A session waits for a permit
 //! holding its own workspace (its other requests queue behind it, nobody
 //! else's); a design request superseded while it waited is answered 409
 //! without being computed ([`crate::serve::api`]), and a session may have
@@ -21,7 +30,7 @@
 
 use super::sessions::lock;
 use std::collections::VecDeque;
-use std::sync::{Condvar, Mutex};
+use std::sync::{Condvar, Mutex, OnceLock};
 
 /// Most requests of one session waiting for its workspace or a lane at
 /// once; more are refused (429) rather than holding the server's workers.
@@ -111,14 +120,52 @@ impl Drop for Permit<'_> {
 pub struct Lanes {
     quick: FairSemaphore,
     slow: FairSemaphore,
+    /// The quick lane's threads, one per permit, started with its first
+    /// work (`None`: the system refused them).
+    quick_threads: OnceLock<Option<rayon_core::ThreadPool>>,
+    /// The slow lane's threads, likewise.
+    slow_threads: OnceLock<Option<rayon_core::ThreadPool>>,
+    /// Permits (and threads) of the quick and the slow lane.
+    permits: [usize; 2],
+}
+
+/// `n` threads (at least one) named `name-K`; `None` when the system
+/// refuses them.
+fn threads(n: usize, name: &'static str) -> Option<rayon_core::ThreadPool> {
+    rayon_core::ThreadPoolBuilder::new()
+        .num_threads(n.max(1))
+        .thread_name(move |k| format!("{name}-{k}"))
+        .build()
+        .ok()
 }
 
 impl Lanes {
-    /// Lanes of `quick` and `slow` permits.
+    /// Lanes of `quick` and `slow` permits, each with as many threads.
     pub fn new(quick: usize, slow: usize) -> Self {
         Lanes {
             quick: FairSemaphore::new(quick),
             slow: FairSemaphore::new(slow),
+            quick_threads: OnceLock::new(),
+            slow_threads: OnceLock::new(),
+            permits: [quick, slow],
+        }
+    }
+
+    /// Runs `work` on a thread of `lane` once a permit of it is free,
+    /// and returns its result (a panic of `work` reaches the caller).
+    pub fn run<R: Send>(&self, lane: Lane, work: impl FnOnce() -> R + Send) -> R {
+        let _permit = self.enter(lane);
+        let pool = match lane {
+            Lane::Quick => self
+                .quick_threads
+                .get_or_init(|| threads(self.permits[0], "heft-quick")),
+            Lane::Slow => self
+                .slow_threads
+                .get_or_init(|| threads(self.permits[1], "heft-slow")),
+        };
+        match pool {
+            Some(p) => p.install(work),
+            None => work(),
         }
     }
 
@@ -173,5 +220,36 @@ mod tests {
         for (i, &k) in got.iter().enumerate() {
             assert!(k.abs_diff(i) <= 1, "{got:?}");
         }
+    }
+
+    #[test]
+    fn a_lanes_work_runs_on_its_own_few_threads_and_its_panic_reaches_the_caller() {
+        let lanes = Lanes::new(2, 1);
+        let mut seen = std::collections::HashSet::new();
+        for _ in 0..20 {
+            let (id, name) = lanes.run(Lane::Quick, || {
+                let t = std::thread::current();
+                (t.id(), t.name().map(String::from))
+            });
+            assert!(name.is_some_and(|n| n.starts_with("heft-quick-")));
+            seen.insert(id);
+        }
+        assert!(seen.len() <= 2, "{} threads", seen.len());
+        assert_ne!(seen.iter().next(), Some(&std::thread::current().id()));
+        let slow = lanes.run(Lane::Slow, || {
+            std::thread::current().name().map(String::from)
+        });
+        assert_eq!(slow.as_deref(), Some("heft-slow-0"));
+        // Work that borrows the caller's data.
+        let mut total = 0;
+        lanes.run(Lane::Slow, || total += 3);
+        assert_eq!(total, 3);
+        let panicked = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            lanes.run(Lane::Quick, || panic!("a bug in the work"))
+        }));
+        assert!(panicked.is_err());
+        // The permit was given back and the lane still works.
+        assert_eq!(lanes.run(Lane::Quick, || 7), 7);
+        assert_eq!(lanes.run(Lane::Quick, || 8), 8);
     }
 }
