@@ -113,10 +113,14 @@ pub fn run(a: &BenchLoadArgs, out: &mut dyn std::io::Write) -> anyhow::Result<()
         let (median, _, max) = summary(v);
         format!("{n} requests, median {median:.0} ms, 95th percentile {p:.0} ms, max {max:.0} ms")
     };
+    let settled = match a.unreachable_every {
+        0 => "none asking what it would take".to_string(),
+        k => format!("1 of every {k} asking what it would take"),
+    };
     writeln!(
         out,
-        "heft-bench load — {} sessions × {} changes on {} ({} of every {} asking what it would take), through the HTTP server",
-        a.sessions, a.changes, a.outline, usize::from(a.unreachable_every > 0), a.unreachable_every
+        "heft-bench load — {} sessions × {} changes on {} ({settled}), through the HTTP server",
+        a.sessions, a.changes, a.outline
     )?;
     writeln!(
         out,
