@@ -272,7 +272,7 @@ fn structure(s: &mut String, d: &Design) {
     if let Some(k) = &d.result.strengthening {
         let _ = writeln!(
             s,
-            "  strength   carving capped in {} {} over {} re-optimizations: safety {:.2} → {:.2}, mass {:.1} → {:.1} g",
+            "  strength   carving capped in {} {} over {} re-optimization{}: safety {:.2} → {:.2}, mass {:.1} → {:.1} g",
             k.capped_pairs,
             if d.request.options.grid.symmetry.is_mirror() {
                 "pairs of cells"
@@ -280,6 +280,7 @@ fn structure(s: &mut String, d: &Design) {
                 "cells"
             },
             k.rounds,
+            if k.rounds == 1 { "" } else { "s" },
             k.first_safety,
             st.safety_factor,
             k.first_mass_g,

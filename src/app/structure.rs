@@ -18,6 +18,8 @@
 //! corners, beyond the handle's solid margin) is answered for by the carved
 //! cells within two cells: more material there spreads the moment that
 //! the clamp's corner concentrates.
+//! The first round's caps aim a further [`FIRST_ROUND_MARGIN`] under
+//! (that round, from a plate with no caps, otherwise lands short).
 //! The optimizer then places the balls and carves again within the caps;
 //! the analysis confirms, and the caps tighten further where it still
 //! fails, for at most [`MAX_STRENGTH_ROUNDS`] rounds. Where the stress does
@@ -39,6 +41,18 @@ use std::time::{Duration, Instant};
 pub const MAX_STRENGTH_ROUNDS: usize = 4;
 /// The stress the caps aim under, as a share of the allowed stress.
 pub const STRENGTH_MARGIN: f64 = 1.05;
+/// The further share the first round's caps aim under. The first round
+/// widens the webs of a plate with no caps and lands short: at
+/// [`STRENGTH_MARGIN`] alone its safety was 0.93–0.97 of the required 2
+/// on the paper frame (`heft design --outline paper-frame`: 640 × 180,
+/// 480 × 380 and 480 × 180 under the default model, 300 × 160, 280 × 150,
+/// 260 × 170 under `true-size`), so every one took a second
+/// re-optimization and a third analysis. With 1.05, five of those eight
+/// designs meet it in one (300 × 160: 2.03, 123.94 g against 2.02,
+/// 123.89 g in two; 640 × 180: 2.03, 124.81 g, 0.06 mm off in width
+/// against 2.04, 124.71 g, 0.003 mm); 1.08 met it in all eight but left
+/// the 640 × 180 design 0.16 mm off in width.
+pub const FIRST_ROUND_MARGIN: f64 = 1.05;
 /// A cell's neighbourhood for its stress, in cells from its centre.
 const NEIGHBOURHOOD_CELLS: f64 = 0.75;
 /// How far the carved cells answer for an over-stressed place with no
@@ -289,7 +303,8 @@ pub(crate) fn strong_with(
         && tighten(
             &current.0,
             &current.1,
-            allowed_stress_mpa(&current.1.structure, r),
+            allowed_stress_mpa(&current.1.structure, r)
+                / if rounds == 0 { FIRST_ROUND_MARGIN } else { 1.0 },
             &mut caps,
         )
     {

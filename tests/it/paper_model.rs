@@ -50,7 +50,7 @@ fn the_five_test_shapes_of_table_2_are_reachable_on_the_paper_frame() {
         let size = format!("{l}x{w}");
         // The paper's controllers, made as the paper made them: without
         // a structural limit on their carving (with it, 640 x 180 takes
-        // 0.6 g more than the paper's 124 g: README, "Structure").
+        // 0.8 g more than the paper's 124 g: README, "Structure").
         let d = design(
             &[
                 "--target-size",
