@@ -115,65 +115,76 @@ impl Drop for Permit<'_> {
     }
 }
 
+/// One lane: its permits and the threads its work runs on.
+#[derive(Debug)]
+struct LaneOf {
+    permits: FairSemaphore,
+    /// As many threads as permits, started with the lane's first work
+    /// (`None`: the system refused them).
+    threads: OnceLock<Option<rayon_core::ThreadPool>>,
+    /// Its permits (and threads).
+    size: usize,
+    /// Its threads are named `name-K`.
+    name: &'static str,
+}
+
+impl LaneOf {
+    fn new(size: usize, name: &'static str) -> Self {
+        LaneOf {
+            permits: FairSemaphore::new(size),
+            threads: OnceLock::new(),
+            size,
+            name,
+        }
+    }
+
+    /// The lane's threads, started at the first call; `None` when the
+    /// system refuses them.
+    fn threads(&self) -> Option<&rayon_core::ThreadPool> {
+        self.threads
+            .get_or_init(|| {
+                let name = self.name;
+                rayon_core::ThreadPoolBuilder::new()
+                    .num_threads(self.size.max(1))
+                    .thread_name(move |k| format!("{name}-{k}"))
+                    .build()
+                    .ok()
+            })
+            .as_ref()
+    }
+}
+
 /// The server's two lanes.
 #[derive(Debug)]
 pub struct Lanes {
-    quick: FairSemaphore,
-    slow: FairSemaphore,
-    /// The quick lane's threads, one per permit, started with its first
-    /// work (`None`: the system refused them).
-    quick_threads: OnceLock<Option<rayon_core::ThreadPool>>,
-    /// The slow lane's threads, likewise.
-    slow_threads: OnceLock<Option<rayon_core::ThreadPool>>,
-    /// Permits (and threads) of the quick and the slow lane.
-    permits: [usize; 2],
-}
-
-/// `n` threads (at least one) named `name-K`; `None` when the system
-/// refuses them.
-fn threads(n: usize, name: &'static str) -> Option<rayon_core::ThreadPool> {
-    rayon_core::ThreadPoolBuilder::new()
-        .num_threads(n.max(1))
-        .thread_name(move |k| format!("{name}-{k}"))
-        .build()
-        .ok()
+    quick: LaneOf,
+    slow: LaneOf,
 }
 
 impl Lanes {
     /// Lanes of `quick` and `slow` permits, each with as many threads.
     pub fn new(quick: usize, slow: usize) -> Self {
         Lanes {
-            quick: FairSemaphore::new(quick),
-            slow: FairSemaphore::new(slow),
-            quick_threads: OnceLock::new(),
-            slow_threads: OnceLock::new(),
-            permits: [quick, slow],
+            quick: LaneOf::new(quick, "heft-quick"),
+            slow: LaneOf::new(slow, "heft-slow"),
+        }
+    }
+
+    fn of(&self, lane: Lane) -> &LaneOf {
+        match lane {
+            Lane::Quick => &self.quick,
+            Lane::Slow => &self.slow,
         }
     }
 
     /// Runs `work` on a thread of `lane` once a permit of it is free,
     /// and returns its result (a panic of `work` reaches the caller).
     pub fn run<R: Send>(&self, lane: Lane, work: impl FnOnce() -> R + Send) -> R {
-        let _permit = self.enter(lane);
-        let pool = match lane {
-            Lane::Quick => self
-                .quick_threads
-                .get_or_init(|| threads(self.permits[0], "heft-quick")),
-            Lane::Slow => self
-                .slow_threads
-                .get_or_init(|| threads(self.permits[1], "heft-slow")),
-        };
-        match pool {
+        let l = self.of(lane);
+        let _permit = l.permits.acquire();
+        match l.threads() {
             Some(p) => p.install(work),
             None => work(),
-        }
-    }
-
-    /// Waits for a permit of `lane`.
-    pub fn enter(&self, lane: Lane) -> Permit<'_> {
-        match lane {
-            Lane::Quick => self.quick.acquire(),
-            Lane::Slow => self.slow.acquire(),
         }
     }
 }

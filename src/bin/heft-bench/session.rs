@@ -69,13 +69,15 @@ pub fn run_bench(a: &BenchSessionArgs, out: &mut dyn std::io::Write) -> anyhow::
     let material = catalog.material(DEFAULT_MATERIAL)?.clone();
     let weight = catalog.weight(DEFAULT_WEIGHT)?.clone();
     let options = DesignOptions::default();
+    // One for the session, one for the cold runs (a model is not cloned).
     let (model, _) = Model::resolve(&a.model)?;
+    let (session_model, _) = Model::resolve(&a.model)?;
     let t = Instant::now();
     let mut session = Session::new(
         outline.clone(),
         material.clone(),
         weight.clone(),
-        Model::resolve(&a.model)?.0,
+        session_model,
         options,
     )?;
     let opened = t.elapsed();
